@@ -1,0 +1,51 @@
+/*
+ * Compiled policy tables (docs/FORMATS.md "Policy tables"): the action distribution of one
+ * policy (pi* or pi_hat) for every (human cell, remaining-target set) of one layout.
+ *
+ * arm_policy_table_load allocates the probability array once (at most 2^8*49*5 floats);
+ * lookups never allocate. arm_policy_table_destroy is NULL-safe and frees a partial load.
+ */
+#ifndef ARM_POLICY_TABLE_H
+#define ARM_POLICY_TABLE_H
+
+#include "core/arm_common.h"
+#include "core/scenario.h"
+
+#define ARM_TABLE_VERSION 1
+#define ARM_TABLE_HEADER_BYTES 244
+
+typedef enum arm_policy_kind { ARM_POLICY_HUMAN = 0, ARM_POLICY_AIRL = 1 } arm_policy_kind_t;
+
+typedef struct arm_policy_table {
+    uint32_t version;
+    arm_policy_kind_t kind;
+    int n_targets;
+    uint64_t layout_hash;
+    char scenario_name[64];
+    char source[64];
+    float *probs; /* [2^n_targets][ARM_N_CELLS][ARM_N_ACTIONS] */
+} arm_policy_table_t;
+
+/* Load and verify path. When expect is not NULL the table must match its layout hash and
+ * target count; when expect_kind >= 0 it must be of that kind. Errors name the file. */
+int arm_policy_table_load(arm_policy_table_t *t, const char *path, const arm_scenario_t *expect,
+                          int expect_kind, char *err, size_t errlen);
+
+/* Same, from a buffer (used by the fuzzers and tests); name is used in messages. */
+int arm_policy_table_parse(arm_policy_table_t *t, const uint8_t *buf, size_t len, const char *name,
+                           const arm_scenario_t *expect, int expect_kind, char *err, size_t errlen);
+
+/* Distribution row for (cell, remaining), or NULL when out of range. */
+const float *arm_policy_table_lookup(const arm_policy_table_t *t, arm_cell_t cell,
+                                     uint32_t remaining);
+
+/* Most likely action; ties go to the lowest action index. -1 when out of range. */
+int arm_policy_table_argmax(const arm_policy_table_t *t, arm_cell_t cell, uint32_t remaining);
+
+void arm_policy_table_destroy(arm_policy_table_t *t);
+
+/* CRC-32 (IEEE, zlib-compatible) and FNV-1a 64 used by the formats. */
+uint32_t arm_crc32(const uint8_t *buf, size_t len);
+uint64_t arm_fnv1a64(const uint8_t *buf, size_t len);
+
+#endif /* ARM_POLICY_TABLE_H */
