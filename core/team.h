@@ -1,0 +1,61 @@
+/*
+ * The team at one sampling instant and a plan for it: the C-side values that the sim, the
+ * planner, the checker and the firmware exchange (mirrors of armchair_team_state_t and
+ * armchair_plan_t in lcm_types/, without LCM). Fixed capacities, no allocation.
+ *
+ * Indices: robots 0..n_robots-1 (robot id = index + 1); the human is agent n_robots.
+ * Robot state vector x = [rx m, vx m/s, ry m, vy m/s]; input u = [ax, ay] m/s^2.
+ * Plan step l is at time t0 + l*T; states x[0..horizon], inputs u[0..horizon-1].
+ */
+#ifndef ARM_TEAM_H
+#define ARM_TEAM_H
+
+#include "core/arm_common.h"
+
+typedef struct arm_team_state {
+    int64_t utime;               /* simulated time of instant k, us */
+    int64_t mission_id;
+    int step;                    /* k */
+    arm_cell_t human_cell;       /* human cell at instant k (on a cell centre) */
+    uint32_t remaining;          /* bit e = target e not yet captured */
+    int n_robots;
+    double robot_x[ARM_MAX_ROBOTS][4];
+    bool robot_alive[ARM_MAX_ROBOTS]; /* false: the robot's firmware is not responding */
+} arm_team_state_t;
+
+typedef enum arm_plan_status {
+    ARM_PLAN_OPTIMAL = 0,          /* proven optimal within the gap tolerance */
+    ARM_PLAN_FEASIBLE = 1,         /* feasible, time limit hit before proof */
+    ARM_PLAN_FALLBACK_SHIFTED = 2, /* no new plan: previous plan shifted by one step */
+    ARM_PLAN_FALLBACK_BRAKE = 3,   /* no new plan: braking to a stop */
+    ARM_PLAN_REJECTED_INPUT = 4,   /* team state rejected; braking plan */
+    ARM_PLAN_DONE = 5              /* mission over (human at F): hold */
+} arm_plan_status_t;
+
+#define ARM_AGENT_NONE (-1)
+
+typedef struct arm_plan {
+    int64_t utime;       /* start time t0 = utime of the team state, us */
+    int64_t mission_id;
+    int step;            /* k of the team state it answers */
+    int n_robots;
+    int horizon;         /* N, 0..ARM_MAX_HORIZON */
+    double x[ARM_MAX_ROBOTS][ARM_MAX_HORIZON + 1][4];
+    double u[ARM_MAX_ROBOTS][ARM_MAX_HORIZON][2];
+    /* Human prediction (Algorithm 1), positions at the sampling instants 0..n_pred-1. */
+    int n_pred;
+    double human_pred[ARM_MAX_HORIZON + 1][2];
+    arm_cell_t human_pred_cell[ARM_MAX_HORIZON + 1];
+    bool pred_truncated;  /* N_max or a loop hit before F */
+    /* Allocation: per target, the agent that takes it (ARM_AGENT_NONE, 0..n_robots-1,
+     * n_robots = human) and the plan step at which it does. */
+    int n_targets;
+    int target_agent[ARM_MAX_TARGETS];
+    int target_step[ARM_MAX_TARGETS];
+    arm_plan_status_t status;
+    double objective, best_bound, gap;
+    int nodes;
+    double predict_ms, build_ms, solve_ms;
+} arm_plan_t;
+
+#endif /* ARM_TEAM_H */
