@@ -1,0 +1,537 @@
+/*
+ * Independent plan checker (see checker.h). Written from docs/PLANNER_MODEL.md only; the
+ * geometry here is deliberately its own (no core/geometry, no planner/milp).
+ */
+#include "planner/checker.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define ARENA_M 7.0
+
+static const char *const family_names[ARM_CHECK_N_FAMILIES] = {
+    [ARM_CHECK_STRUCTURE] = "structure",
+    [ARM_CHECK_FINITE] = "finite",
+    [ARM_CHECK_PREDICTION] = "prediction",
+    [ARM_CHECK_INITIAL] = "initial state",
+    [ARM_CHECK_DYNAMICS] = "dynamics",
+    [ARM_CHECK_INPUT] = "input bound",
+    [ARM_CHECK_VELOCITY] = "velocity octagon",
+    [ARM_CHECK_ARENA] = "arena",
+    [ARM_CHECK_OBSTACLE] = "obstacle",
+    [ARM_CHECK_ROBOT_ROBOT] = "robot-robot",
+    [ARM_CHECK_HUMAN_SAFETY] = "human safety",
+    [ARM_CHECK_TARGET] = "target",
+    [ARM_CHECK_REMAINING] = "remaining",
+    [ARM_CHECK_ONCE] = "at most once",
+    [ARM_CHECK_CONNECTIVITY] = "connectivity",
+    [ARM_CHECK_OBJECTIVE] = "objective",
+};
+
+const char *arm_check_family_name(arm_check_family_t f) {
+    if ((int)f < 0 || f >= ARM_CHECK_N_FAMILIES) return "?";
+    return family_names[f];
+}
+
+/* Record one violation of family f with the given amount; the message is prefixed with the
+ * family name. */
+#if defined(__GNUC__)
+__attribute__((format(printf, 4, 5)))
+#endif
+static void violate(arm_check_report_t *rep, arm_check_family_t f, double amount,
+                    const char *fmt, ...) {
+    char body[ARM_CHECK_MSG_LEN];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(body, sizeof body, fmt, ap);
+    va_end(ap);
+    rep->n_violations++;
+    rep->count[f]++;
+    if (!(rep->worst[f] >= amount)) rep->worst[f] = amount; /* also replaces NaN */
+    if (rep->n_msgs < ARM_CHECK_MAX_MSGS) {
+        snprintf(rep->msg[rep->n_msgs], ARM_CHECK_MSG_LEN, "%s: %.*s", family_names[f],
+                 ARM_CHECK_MSG_LEN - 32, body);
+        if (rep->n_msgs == 0) memcpy(rep->first, rep->msg[0], ARM_CHECK_MSG_LEN);
+        rep->n_msgs++;
+    }
+}
+
+static void report_init(arm_check_report_t *rep) {
+    memset(rep, 0, sizeof *rep);
+    rep->objective_recomputed = NAN;
+}
+
+/* ---- geometry of the model (own implementation) ------------------------------------ */
+
+/* Largest facet excess of p over the regular octagon of circumradius radius, vertices at
+ * k*45 deg (facet normals at 22.5 + k*45 deg, offset radius*cos(22.5 deg)), each offset
+ * reduced by |n_x|*shrink_x + |n_y|*shrink_y (Minkowski difference with a centred box of
+ * those half-widths). <= 0 means inside. */
+static double octagon_excess(double px, double py, double radius, double shrink_x,
+                             double shrink_y) {
+    const double d = radius * cos(M_PI / 8.0);
+    double worst = -INFINITY;
+    for (int k = 0; k < 8; k++) {
+        double a = M_PI / 8.0 + k * M_PI / 4.0;
+        double nx = cos(a), ny = sin(a);
+        double e = nx * px + ny * py - (d - (fabs(nx) * shrink_x + fabs(ny) * shrink_y));
+        if (e > worst) worst = e;
+    }
+    return worst;
+}
+
+/* Depth by which the point (px, py) lies inside the open box centred at (cx, cy) with
+ * half-widths (wx, wy): > 0 inside (the smaller of the two axis penetrations), <= 0 outside
+ * or on the boundary. */
+static double box_depth(double px, double py, double cx, double cy, double wx, double wy) {
+    double ix = wx - fabs(px - cx);
+    double iy = wy - fabs(py - cy);
+    return ix < iy ? ix : iy;
+}
+
+/* Index of the scenario target on cell a, or -1 (own lookup: the checker needs nothing of
+ * core/ beyond the scenario's values and inline helpers). */
+static int target_on(const arm_scenario_t *scn, arm_cell_t a) {
+    for (int e = 0; e < scn->n_targets; e++)
+        if (arm_cell_eq(scn->targets[e].cell, a)) return e;
+    return -1;
+}
+
+/* Human position at plan step l (last predicted position beyond the prediction). */
+static void human_at(const arm_plan_t *plan, int l, double *hx, double *hy) {
+    int m = l < plan->n_pred ? l : plan->n_pred - 1;
+    if (m < 0) m = 0;
+    *hx = plan->human_pred[m][0];
+    *hy = plan->human_pred[m][1];
+}
+
+/* ---- structure --------------------------------------------------------------------- */
+
+static void check_structure(const arm_scenario_t *scn, const arm_team_state_t *team,
+                            const arm_plan_t *plan, int min_h, int max_h, bool milp,
+                            arm_check_report_t *rep) {
+    if (plan->horizon < min_h || plan->horizon > max_h)
+        violate(rep, ARM_CHECK_STRUCTURE, 1, "horizon %d outside %d..%d", plan->horizon,
+                min_h, max_h);
+    if (plan->n_robots < 1 || plan->n_robots > ARM_MAX_ROBOTS)
+        violate(rep, ARM_CHECK_STRUCTURE, 1, "n_robots %d outside 1..%d", plan->n_robots,
+                ARM_MAX_ROBOTS);
+    if (plan->n_robots != team->n_robots)
+        violate(rep, ARM_CHECK_STRUCTURE, 1, "n_robots %d, team state has %d",
+                plan->n_robots, team->n_robots);
+    if (scn->n_targets < 0 || scn->n_targets > ARM_MAX_TARGETS)
+        violate(rep, ARM_CHECK_STRUCTURE, 1, "scenario n_targets %d outside 0..%d",
+                scn->n_targets, ARM_MAX_TARGETS);
+    else if (milp ? plan->n_targets != scn->n_targets
+                       : plan->n_targets < 0 || plan->n_targets > ARM_MAX_TARGETS)
+        violate(rep, ARM_CHECK_STRUCTURE, 1, "n_targets %d, scenario has %d",
+                plan->n_targets, scn->n_targets);
+    if (milp && (plan->n_pred < 1 || plan->n_pred > ARM_MAX_HORIZON + 1))
+        violate(rep, ARM_CHECK_STRUCTURE, 1, "n_pred %d outside 1..%d", plan->n_pred,
+                ARM_MAX_HORIZON + 1);
+    if (plan->step != team->step)
+        violate(rep, ARM_CHECK_STRUCTURE, 1, "step %d answers team state step %d",
+                plan->step, team->step);
+    if (plan->utime != team->utime)
+        violate(rep, ARM_CHECK_STRUCTURE, 1, "utime %lld, team state %lld",
+                (long long)plan->utime, (long long)team->utime);
+    if (plan->mission_id != team->mission_id)
+        violate(rep, ARM_CHECK_STRUCTURE, 1, "mission_id %lld, team state %lld",
+                (long long)plan->mission_id, (long long)team->mission_id);
+}
+
+static void check_finite(const arm_plan_t *plan, bool with_pred, arm_check_report_t *rep) {
+    const int n = plan->horizon;
+    for (int i = 0; i < plan->n_robots; i++) {
+        for (int l = 0; l <= n; l++)
+            for (int c = 0; c < 4; c++)
+                if (!isfinite(plan->x[i][l][c]))
+                    violate(rep, ARM_CHECK_FINITE, 1, "robot %d step %d: x[%d] = %g", i + 1,
+                            l, c, plan->x[i][l][c]);
+        for (int l = 0; l < n; l++)
+            for (int c = 0; c < 2; c++)
+                if (!isfinite(plan->u[i][l][c]))
+                    violate(rep, ARM_CHECK_FINITE, 1, "robot %d step %d: u[%d] = %g", i + 1,
+                            l, c, plan->u[i][l][c]);
+    }
+    if (with_pred) {
+        for (int l = 0; l < plan->n_pred; l++)
+            for (int c = 0; c < 2; c++)
+                if (!isfinite(plan->human_pred[l][c]))
+                    violate(rep, ARM_CHECK_FINITE, 1, "human step %d: human_pred[%d] = %g",
+                            l, c, plan->human_pred[l][c]);
+        if (!isfinite(plan->objective))
+            violate(rep, ARM_CHECK_FINITE, 1, "objective = %g", plan->objective);
+    }
+}
+
+/* ---- robots: initial state, dynamics, bounds --------------------------------------- */
+
+static void check_initial(const arm_team_state_t *team, const arm_plan_t *plan,
+                          bool skip_nonfinite, arm_check_report_t *rep) {
+    static const char *const comp[4] = { "rx", "vx", "ry", "vy" };
+    for (int i = 0; i < plan->n_robots; i++)
+        for (int c = 0; c < 4; c++) {
+            double want = team->robot_x[i][c];
+            if (skip_nonfinite && !isfinite(want)) continue;
+            double d = fabs(plan->x[i][0][c] - want);
+            if (!(d <= ARM_CHECK_TOL))
+                violate(rep, ARM_CHECK_INITIAL, d,
+                        "robot %d step 0: %s = %.9g, team state %.9g (off by %.3g)", i + 1,
+                        comp[c], plan->x[i][0][c], want, d);
+        }
+}
+
+static void check_dynamics(const arm_params_t *p, const arm_plan_t *plan,
+                           arm_check_report_t *rep) {
+    static const char *const comp[4] = { "rx", "vx", "ry", "vy" };
+    const double t = p->sample_period_s;
+    for (int i = 0; i < plan->n_robots; i++)
+        for (int l = 0; l < plan->horizon; l++) {
+            const double *x = plan->x[i][l], *u = plan->u[i][l], *y = plan->x[i][l + 1];
+            double want[4] = {
+                x[0] + t * x[1] + 0.5 * t * t * u[0],
+                x[1] + t * u[0],
+                x[2] + t * x[3] + 0.5 * t * t * u[1],
+                x[3] + t * u[1],
+            };
+            for (int c = 0; c < 4; c++) {
+                double d = fabs(y[c] - want[c]);
+                if (!(d <= ARM_CHECK_TOL))
+                    violate(rep, ARM_CHECK_DYNAMICS, d,
+                            "robot %d step %d: %s = %.9g, A x + B u gives %.9g (off by %.3g)",
+                            i + 1, l + 1, comp[c], y[c], want[c], d);
+            }
+        }
+}
+
+static void check_bounds(const arm_params_t *p, const arm_plan_t *plan,
+                         arm_check_report_t *rep) {
+    for (int i = 0; i < plan->n_robots; i++) {
+        for (int l = 0; l < plan->horizon; l++)
+            for (int c = 0; c < 2; c++) {
+                double e = fabs(plan->u[i][l][c]) - p->a_max_mps2;
+                if (e > ARM_CHECK_TOL)
+                    violate(rep, ARM_CHECK_INPUT, e,
+                            "robot %d step %d: |u_%c| = %.9g > a_max %.9g (by %.3g)", i + 1,
+                            l, c ? 'y' : 'x', fabs(plan->u[i][l][c]), p->a_max_mps2, e);
+            }
+        for (int l = 1; l <= plan->horizon; l++) {
+            double e = octagon_excess(plan->x[i][l][1], plan->x[i][l][3], p->v_max_mps, 0, 0);
+            if (e > ARM_CHECK_TOL)
+                violate(rep, ARM_CHECK_VELOCITY, e,
+                        "robot %d step %d: v = (%.6g, %.6g) outside the octagon (by %.3g)",
+                        i + 1, l, plan->x[i][l][1], plan->x[i][l][3], e);
+        }
+    }
+}
+
+/* ---- collision freedom ------------------------------------------------------------- */
+
+static void check_arena_obstacles(const arm_scenario_t *scn, const arm_plan_t *plan,
+                                  arm_check_report_t *rep) {
+    const double hs = scn->params.robot_size_m / 2;
+    for (int i = 0; i < plan->n_robots; i++)
+        for (int l = 1; l <= plan->horizon; l++) {
+            double rx = plan->x[i][l][0], ry = plan->x[i][l][2];
+            double e = hs - rx;
+            if (hs - ry > e) e = hs - ry;
+            if (rx - (ARENA_M - hs) > e) e = rx - (ARENA_M - hs);
+            if (ry - (ARENA_M - hs) > e) e = ry - (ARENA_M - hs);
+            if (e > ARM_CHECK_TOL)
+                violate(rep, ARM_CHECK_ARENA, e,
+                        "robot %d step %d: centre (%.6g, %.6g) outside [%g, %g]^2 (by %.3g)",
+                        i + 1, l, rx, ry, hs, ARENA_M - hs, e);
+            for (int r = 0; r < ARM_GRID; r++)
+                for (int c = 0; c < ARM_GRID; c++) {
+                    if (!scn->obstacle[r][c]) continue;
+                    /* body overlaps the cell by the smallest of the four separations */
+                    double d = box_depth(rx, ry, c + 0.5, r + 0.5, 0.5 + hs, 0.5 + hs);
+                    if (d > ARM_CHECK_TOL)
+                        violate(rep, ARM_CHECK_OBSTACLE, d,
+                                "robot %d step %d: body at (%.6g, %.6g) overlaps obstacle "
+                                "(%d, %d) (by %.3g)", i + 1, l, rx, ry, c, r, d);
+                }
+        }
+}
+
+static void check_robot_robot(const arm_scenario_t *scn, const arm_plan_t *plan,
+                              arm_check_report_t *rep) {
+    const double s = scn->params.robot_size_m;
+    for (int l = 1; l <= plan->horizon; l++)
+        for (int i = 0; i < plan->n_robots; i++)
+            for (int j = i + 1; j < plan->n_robots; j++) {
+                double d = box_depth(plan->x[i][l][0], plan->x[i][l][2], plan->x[j][l][0],
+                                     plan->x[j][l][2], s, s);
+                if (d > ARM_CHECK_TOL)
+                    violate(rep, ARM_CHECK_ROBOT_ROBOT, d,
+                            "robots %d and %d step %d: bodies overlap (by %.3g)", i + 1,
+                            j + 1, l, d);
+            }
+}
+
+/* Robot centre at step l against the safety box around the human position (hx, hy) of
+ * step l-1. */
+static void check_human_safety_step(const arm_params_t *p, const arm_plan_t *plan, int l,
+                                    double hx, double hy, arm_check_report_t *rep) {
+    const double wx = p->human_size_x_m / 2 + 1 + p->robot_size_m / 2;
+    const double wy = p->human_size_y_m / 2 + 1 + p->robot_size_m / 2;
+    for (int i = 0; i < plan->n_robots; i++) {
+        double rx = plan->x[i][l][0], ry = plan->x[i][l][2];
+        double d = box_depth(rx, ry, hx, hy, wx, wy);
+        if (d > ARM_CHECK_TOL)
+            violate(rep, ARM_CHECK_HUMAN_SAFETY, d,
+                    "robot %d step %d: centre (%.6g, %.6g) inside the safety box of the "
+                    "human at (%.6g, %.6g) (by %.3g)", i + 1, l, rx, ry, hx, hy, d);
+    }
+}
+
+/* ---- human prediction and its collections ------------------------------------------ */
+
+static void check_prediction(const arm_scenario_t *scn, const arm_team_state_t *team,
+                             const arm_plan_t *plan, arm_check_report_t *rep) {
+    const int np = plan->n_pred;
+    const arm_cell_t *h = plan->human_pred_cell;
+    if (!arm_cell_eq(h[0], team->human_cell))
+        violate(rep, ARM_CHECK_PREDICTION, 1, "step 0: cell (%d, %d), team human cell (%d, %d)",
+                h[0].c, h[0].r, team->human_cell.c, team->human_cell.r);
+    for (int l = 0; l < np; l++) {
+        if (arm_scenario_is_obstacle(scn, h[l])) {
+            violate(rep, ARM_CHECK_PREDICTION, 1, "step %d: cell (%d, %d) is not a free cell",
+                    l, h[l].c, h[l].r);
+            continue;
+        }
+        double dx = fabs(plan->human_pred[l][0] - arm_cell_x_m(h[l]));
+        double dy = fabs(plan->human_pred[l][1] - arm_cell_y_m(h[l]));
+        double d = dx > dy ? dx : dy;
+        if (!(d <= ARM_CHECK_TOL))
+            violate(rep, ARM_CHECK_PREDICTION, d,
+                    "step %d: position (%.6g, %.6g) is not the centre of cell (%d, %d)", l,
+                    plan->human_pred[l][0], plan->human_pred[l][1], h[l].c, h[l].r);
+        if (l > 0 && abs(h[l].c - h[l - 1].c) + abs(h[l].r - h[l - 1].r) > 1)
+            violate(rep, ARM_CHECK_PREDICTION, 1,
+                    "step %d: jump from (%d, %d) to (%d, %d), not one move", l, h[l - 1].c,
+                    h[l - 1].r, h[l].c, h[l].r);
+        if (arm_cell_eq(h[l], scn->terminal) && l < np - 1)
+            violate(rep, ARM_CHECK_PREDICTION, 1, "step %d: at F before the last step %d", l,
+                    np - 1);
+    }
+    if (!plan->pred_truncated && !arm_cell_eq(h[np - 1], scn->terminal))
+        violate(rep, ARM_CHECK_PREDICTION, 1,
+                "last cell (%d, %d) is not F and the prediction is not truncated",
+                h[np - 1].c, h[np - 1].r);
+    int want_n = np - 1;
+    if (want_n < 1) want_n = 1;
+    if (want_n > scn->params.horizon_max) want_n = scn->params.horizon_max;
+    if (plan->horizon != want_n)
+        violate(rep, ARM_CHECK_PREDICTION, 1,
+                "horizon %d, expected clamp(n_pred - 1 = %d, 1, horizon_max = %d) = %d",
+                plan->horizon, np - 1, scn->params.horizon_max, want_n);
+
+    /* Collections. tail = first index of the final run of equal cells. */
+    int tail = np - 1;
+    while (tail > 0 && arm_cell_eq(h[tail - 1], h[np - 1])) tail--;
+    uint32_t taken = 0;
+    for (int l = 0; l + 1 < np; l++) {
+        if (!arm_cell_eq(h[l], h[l + 1])) continue;
+        bool certain = l < tail;
+        if (!certain && l != tail) break; /* later stays of the final run: the loop */
+        int e = target_on(scn, h[l]);
+        bool ok = e >= 0 && e < scn->n_targets && ((team->remaining >> e) & 1u) &&
+                  !((taken >> e) & 1u);
+        if (ok) {
+            taken |= 1u << e;
+            rep->human_collect_step[e] = l + 1;
+            if (!certain) rep->human_maybe |= 1u << e;
+        } else if (certain) {
+            violate(rep, ARM_CHECK_PREDICTION, 1,
+                    "steps %d-%d: stay on (%d, %d) without a remaining target to collect, "
+                    "yet the path moves on", l, l + 1, h[l].c, h[l].r);
+        }
+    }
+}
+
+/* ---- targets ----------------------------------------------------------------------- */
+
+static void check_targets(const arm_scenario_t *scn, const arm_team_state_t *team,
+                          const arm_plan_t *plan, arm_check_report_t *rep) {
+    const int human = plan->n_robots;
+    for (int e = 0; e < scn->n_targets; e++) {
+        int a = plan->target_agent[e], s = plan->target_step[e];
+        arm_cell_t cell = scn->targets[e].cell;
+        if (a == ARM_AGENT_NONE) {
+            if (rep->human_collect_step[e] > 0 && !((rep->human_maybe >> e) & 1u))
+                violate(rep, ARM_CHECK_ONCE, 1,
+                        "target %d: the prediction collects it at step %d, not assigned to "
+                        "the human", e, rep->human_collect_step[e]);
+            continue;
+        }
+        if (a < 0 || a > human) {
+            violate(rep, ARM_CHECK_TARGET, 1, "target %d: agent %d outside -1..%d", e, a,
+                    human);
+            continue;
+        }
+        if (!((team->remaining >> e) & 1u))
+            violate(rep, ARM_CHECK_REMAINING, 1,
+                    "target %d: assigned to agent %d but already captured", e, a);
+        if (s < 1 || s > plan->horizon) {
+            violate(rep, ARM_CHECK_TARGET, 1, "target %d: step %d outside 1..%d", e, s,
+                    plan->horizon);
+            continue;
+        }
+        if (a == human) {
+            if (rep->human_collect_step[e] != s)
+                violate(rep, ARM_CHECK_TARGET, 1,
+                        "target %d: human at step %d, but the prediction %s", e, s,
+                        rep->human_collect_step[e] > 0 ? "collects it at another step"
+                                                       : "does not collect it");
+            continue;
+        }
+        if (rep->human_collect_step[e] > 0)
+            violate(rep, ARM_CHECK_ONCE, 1,
+                    "target %d: assigned to robot %d, but the human's prediction %s it at "
+                    "step %d", e, a + 1,
+                    ((rep->human_maybe >> e) & 1u) ? "may collect" : "collects",
+                    rep->human_collect_step[e]);
+        double rx = plan->x[a][s][0], ry = plan->x[a][s][2];
+        double ex = fabs(rx - (cell.c + 0.5)) - 0.5;
+        double ey = fabs(ry - (cell.r + 0.5)) - 0.5;
+        double ev = ex > ey ? ex : ey;
+        if (ev > ARM_CHECK_TOL)
+            violate(rep, ARM_CHECK_TARGET, ev,
+                    "target %d: robot %d step %d centre (%.6g, %.6g) outside cell (%d, %d) "
+                    "(by %.3g)", e, a + 1, s, rx, ry, cell.c, cell.r, ev);
+    }
+}
+
+/* ---- connectivity ------------------------------------------------------------------ */
+
+static double link_excess(const arm_params_t *p, const arm_plan_t *plan, int l, int u,
+                          int v) {
+    const int human = plan->n_robots;
+    if (u == human || v == human) {
+        int i = u == human ? v : u;
+        double hx, hy;
+        human_at(plan, l - 1, &hx, &hy);
+        return octagon_excess(plan->x[i][l][0] - hx, plan->x[i][l][2] - hy, p->comm_radius_m,
+                              p->human_size_x_m / 2 + 1, p->human_size_y_m / 2 + 1);
+    }
+    return octagon_excess(plan->x[u][l][0] - plan->x[v][l][0],
+                          plan->x[u][l][2] - plan->x[v][l][2], p->comm_radius_m, 0, 0);
+}
+
+static void check_connectivity(const arm_params_t *p, const arm_plan_t *plan,
+                               arm_check_report_t *rep) {
+    const int nv = plan->n_robots + 1; /* robots, then the human */
+    for (int l = 1; l <= plan->horizon; l++) {
+        double ex[ARM_MAX_ROBOTS + 1][ARM_MAX_ROBOTS + 1];
+        for (int u = 0; u < nv; u++)
+            for (int v = u + 1; v < nv; v++) ex[u][v] = ex[v][u] = link_excess(p, plan, l, u, v);
+        bool seen[ARM_MAX_ROBOTS + 1] = { false };
+        int queue[ARM_MAX_ROBOTS + 1], head = 0, tail = 0, n_seen = 1;
+        seen[nv - 1] = true;
+        queue[tail++] = nv - 1;
+        while (head < tail) {
+            int u = queue[head++];
+            for (int v = 0; v < nv; v++)
+                if (!seen[v] && ex[u][v] <= ARM_CHECK_TOL) {
+                    seen[v] = true;
+                    queue[tail++] = v;
+                    n_seen++;
+                }
+        }
+        if (n_seen == nv) continue;
+        double best = INFINITY;
+        int cut = -1;
+        for (int u = 0; u < nv; u++)
+            for (int v = 0; v < nv; v++)
+                if (seen[u] && !seen[v] && ex[u][v] < best) {
+                    best = ex[u][v];
+                    cut = v;
+                }
+        violate(rep, ARM_CHECK_CONNECTIVITY, best,
+                "step %d: %d of %d agents reached from the human; robot %d cut off (nearest "
+                "link short by %.3g)", l, n_seen, nv, cut + 1, best);
+    }
+}
+
+/* ---- objective --------------------------------------------------------------------- */
+
+static double input_cost(const arm_params_t *p, const arm_plan_t *plan) {
+    double j = 0;
+    for (int i = 0; i < plan->n_robots; i++)
+        for (int l = 0; l < plan->horizon; l++)
+            j += p->gamma_u * (fabs(plan->u[i][l][0]) + fabs(plan->u[i][l][1]));
+    return j;
+}
+
+static void check_objective(const arm_params_t *p, const arm_plan_t *plan,
+                            arm_check_report_t *rep) {
+    int n_taken = 0;
+    for (int e = 0; e < plan->n_targets; e++)
+        if (plan->target_agent[e] != ARM_AGENT_NONE) n_taken++;
+    double j = input_cost(p, plan) - p->gamma_t * n_taken;
+    rep->objective_recomputed = j;
+    double d = fabs(j - plan->objective);
+    double tol = ARM_CHECK_OBJ_RTOL * fabs(j);
+    if (tol < ARM_CHECK_OBJ_TOL) tol = ARM_CHECK_OBJ_TOL;
+    if (!(d <= tol))
+        violate(rep, ARM_CHECK_OBJECTIVE, d,
+                "reported %.12g, recomputed %.12g (%d targets) (off by %.3g)", plan->objective,
+                j, n_taken, d);
+}
+
+/* ---- entry points ------------------------------------------------------------------ */
+
+int arm_check_plan(const arm_scenario_t *scn, const arm_team_state_t *team,
+                   const arm_plan_t *plan, arm_check_report_t *rep) {
+    if (!scn || !team || !plan || !rep) return ARM_ERR_INVALID;
+    report_init(rep);
+    const arm_params_t *p = &scn->params;
+    int max_h = p->horizon_max < ARM_MAX_HORIZON ? p->horizon_max : ARM_MAX_HORIZON;
+    check_structure(scn, team, plan, 1, max_h, true, rep);
+    if (rep->n_violations) return ARM_ERR_INVALID;
+    check_finite(plan, true, rep);
+    if (rep->n_violations) return ARM_ERR_INVALID;
+
+    check_prediction(scn, team, plan, rep);
+    check_initial(team, plan, false, rep);
+    check_dynamics(p, plan, rep);
+    check_bounds(p, plan, rep);
+    check_arena_obstacles(scn, plan, rep);
+    check_robot_robot(scn, plan, rep);
+    for (int l = 1; l <= plan->horizon; l++) {
+        double hx, hy;
+        human_at(plan, l - 1, &hx, &hy);
+        check_human_safety_step(p, plan, l, hx, hy, rep);
+    }
+    check_targets(scn, team, plan, rep);
+    check_connectivity(p, plan, rep);
+    check_objective(p, plan, rep);
+    return rep->n_violations ? ARM_ERR_INVALID : ARM_OK;
+}
+
+int arm_check_plan_safety(const arm_scenario_t *scn, const arm_team_state_t *team,
+                          const arm_plan_t *plan, arm_check_report_t *rep) {
+    if (!scn || !team || !plan || !rep) return ARM_ERR_INVALID;
+    report_init(rep);
+    const arm_params_t *p = &scn->params;
+    check_structure(scn, team, plan, 0, ARM_MAX_HORIZON, false, rep);
+    if (rep->n_violations) return ARM_ERR_INVALID;
+    check_finite(plan, false, rep);
+    if (rep->n_violations) return ARM_ERR_INVALID;
+
+    check_initial(team, plan, true, rep);
+    check_dynamics(p, plan, rep);
+    check_bounds(p, plan, rep);
+    check_arena_obstacles(scn, plan, rep);
+    check_robot_robot(scn, plan, rep);
+    if (plan->horizon >= 1)
+        check_human_safety_step(p, plan, 1, arm_cell_x_m(team->human_cell),
+                                arm_cell_y_m(team->human_cell), rep);
+    rep->objective_recomputed = input_cost(p, plan);
+    return rep->n_violations ? ARM_ERR_INVALID : ARM_OK;
+}

@@ -1,0 +1,165 @@
+/*
+ * Independent plan checker: verifies numerically that a plan satisfies the planning model of
+ * docs/PLANNER_MODEL.md (the MILP of the paper's Section III-C with the robust sets of
+ * III-D). It is written from that page only, shares no code with the MILP builder
+ * (planner/milp.c) nor with core/geometry, and links neither GLPK nor any other planner
+ * module: its geometry (octagons, boxes, cells) is its own. Used by the tests to judge the
+ * plans that the real planner returns.
+ *
+ * Two entry points:
+ *
+ *   arm_check_plan         a MILP solution (status ARM_PLAN_OPTIMAL / ARM_PLAN_FEASIBLE):
+ *                          every family below.
+ *   arm_check_plan_safety  a fallback plan (FALLBACK_SHIFTED, FALLBACK_BRAKE,
+ *                          REJECTED_INPUT, DONE), which is no MILP solution and need not
+ *                          collect targets nor keep the network connected: only that the
+ *                          robots move legally and hit nothing (see its comment).
+ *
+ * Conventions (PLANNER_MODEL.md): plan steps l = 0..N with N = plan->horizon; states
+ * x[i][0..N], inputs u[i][0..N-1]; geometric constraints hold at the sampling instants
+ * l = 1..N only. The human position at step l is plan->human_pred[l] for l < n_pred, and the
+ * last predicted position beyond. Every inequality and equality is checked with the absolute
+ * tolerance ARM_CHECK_TOL (m, m/s, m/s^2); the objective with ARM_CHECK_OBJ_TOL, relative
+ * ARM_CHECK_OBJ_RTOL, whichever is larger.
+ *
+ * Families, each counted apart in the report (ARM_CHECK_*):
+ *
+ *   STRUCTURE   horizon in 1..min(horizon_max, ARM_MAX_HORIZON); n_robots in
+ *               1..ARM_MAX_ROBOTS and equal to the team state's; n_targets equal to the
+ *               scenario's; n_pred in 1..ARM_MAX_HORIZON + 1; step, utime and mission_id
+ *               equal to the team state's. When STRUCTURE fails nothing else is checked
+ *               (array bounds would not be safe).
+ *   FINITE      every x[i][0..N], u[i][0..N-1], human_pred[0..n_pred-1] and the objective
+ *               are finite numbers. When FINITE fails the numeric families are skipped.
+ *   PREDICTION  the human prediction is a path of Algorithm 1: human_pred_cell[0] is the
+ *               team's human cell; each cell is a free grid cell (no obstacle); consecutive
+ *               cells are equal or 4-neighbours; human_pred[l] is the centre of
+ *               human_pred_cell[l]; the terminal F appears only as the last cell, and is the
+ *               last cell unless pred_truncated; N = clamp(n_pred - 1, 1, horizon_max); a
+ *               stay (h(l) == h(l+1)) followed later by a move must be a collect of a
+ *               remaining target not yet collected (see "human collections" below).
+ *   INITIAL     x[i][0] equals team->robot_x[i] (every component).
+ *   DYNAMICS    x[i][l+1] = A x[i][l] + B u[i][l], l = 0..N-1 (A, B of the double
+ *               integrator with T = sample_period_s).
+ *   INPUT       |u_x|, |u_y| <= a_max, l = 0..N-1.
+ *   VELOCITY    (v_x, v_y) at l = 1..N inside the octagon of radius v_max with vertices at
+ *               k*45 deg: n_k . v <= v_max cos(22.5 deg) for the normals at 22.5 + k*45 deg.
+ *   ARENA       s/2 <= r_x, r_y <= 7 - s/2 (s = robot_size_m), l = 1..N.
+ *   OBSTACLE    the robot body is clear of every obstacle cell [c,c+1]x[r,r+1] (one of the
+ *               four separating inequalities holds), l = 1..N.
+ *   ROBOT_ROBOT |dx| >= s or |dy| >= s for every pair, l = 1..N.
+ *   HUMAN_SAFETY at step l the robot centre is outside the open box centred at the human's
+ *               position at step l-1 with half-widths hx/2 + 1 + s/2, hy/2 + 1 + s/2
+ *               (hx, hy = human_size_x_m, human_size_y_m); touching is allowed, l = 1..N.
+ *   TARGET      the allocation is well formed and its implications hold: target_agent in
+ *               ARM_AGENT_NONE..n_robots; an assigned target has target_step in 1..N; a
+ *               robot's centre lies in the closed cell of the target at target_step; a
+ *               target given to the human (agent n_robots) is collected by the prediction
+ *               at that step (h(step-1) == h(step) == the target's cell, a collect, see
+ *               below).
+ *   REMAINING   only remaining targets (bit e of team->remaining) are assigned.
+ *   ONCE        every target is taken at most once: no robot is assigned a target that the
+ *               human's prediction collects, and every collection of the prediction is
+ *               assigned to the human (the human's predicted collections are fixed and
+ *               count, in the allocation and in the cost).
+ *   CONNECTIVITY at every step l = 1..N the graph of the robots and the human is connected
+ *               (breadth-first search), with robot-robot edges r_i(l) - r_j(l) in the
+ *               octagon C (radius comm_radius_m, vertices at k*45 deg) and robot-human
+ *               edges r_i(l) - h(l-1) in C ~ R_bar_h (each facet offset reduced by
+ *               |n_x| (hx/2 + 1) + |n_y| (hy/2 + 1)). The amount reported is the smallest
+ *               facet excess of a link that would join a cut-off vertex.
+ *   OBJECTIVE   gamma_u * sum |u_x| + |u_y| - gamma_t * (number of assigned targets)
+ *               equals plan->objective; the recomputed value is in the report either way.
+ *
+ * Human collections. The prediction carries cells, not actions, so the checker infers the
+ * collects from the MDP: policy and transitions are deterministic functions of (cell,
+ * remaining set) in Algorithm 1, so a stay that is NOT a collect of a remaining target
+ * (a blocked move, a collect on nothing) repeats the same state forever: the path cannot
+ * move again. Hence a stay h(l) == h(l+1) followed later by a move is a certain collect,
+ * taken at step l + 1, of the target on that cell (which must be remaining and not yet
+ * collected, else PREDICTION). A stay in the final run of equal cells of a truncated
+ * prediction is ambiguous (a collect, or the loop that truncated it): it may be assigned to
+ * the human or not, but not to a robot (ONCE), since the human may take it.
+ *
+ * Amounts: each violation's amount is in the family's units (m, m/s, m/s^2, objective
+ * units; 1 for discrete facts). Messages name the family, the robot (1-based, as the
+ * user-facing numbering of FORMATS.md), the step and the amount.
+ *
+ * Not checked (outside PLANNER_MODEL.md): robot_alive (every robot of the plan is
+ * checked), the solver fields (best_bound, gap, nodes, times), pred_truncated beyond the
+ * rules above, and anything between sampling instants.
+ *
+ * Nothing is allocated; the functions are reentrant (no globals).
+ */
+#ifndef ARM_CHECKER_H
+#define ARM_CHECKER_H
+
+#include "core/arm_common.h"
+#include "core/scenario.h"
+#include "core/team.h"
+
+#define ARM_CHECK_TOL      1e-6  /* absolute tolerance of every (in)equality */
+#define ARM_CHECK_OBJ_TOL  1e-6  /* absolute tolerance of the objective */
+#define ARM_CHECK_OBJ_RTOL 1e-9  /* relative tolerance of the objective */
+#define ARM_CHECK_MAX_MSGS 8     /* messages kept per report (the first ones) */
+#define ARM_CHECK_MSG_LEN  256
+
+typedef enum arm_check_family {
+    ARM_CHECK_STRUCTURE = 0,
+    ARM_CHECK_FINITE,
+    ARM_CHECK_PREDICTION,
+    ARM_CHECK_INITIAL,
+    ARM_CHECK_DYNAMICS,
+    ARM_CHECK_INPUT,
+    ARM_CHECK_VELOCITY,
+    ARM_CHECK_ARENA,
+    ARM_CHECK_OBSTACLE,
+    ARM_CHECK_ROBOT_ROBOT,
+    ARM_CHECK_HUMAN_SAFETY,
+    ARM_CHECK_TARGET,
+    ARM_CHECK_REMAINING,
+    ARM_CHECK_ONCE,
+    ARM_CHECK_CONNECTIVITY,
+    ARM_CHECK_OBJECTIVE,
+    ARM_CHECK_N_FAMILIES
+} arm_check_family_t;
+
+typedef struct arm_check_report {
+    int n_violations;                       /* all families together */
+    int count[ARM_CHECK_N_FAMILIES];        /* violations per family */
+    double worst[ARM_CHECK_N_FAMILIES];     /* largest amount per family (0 when none) */
+    char first[ARM_CHECK_MSG_LEN];          /* first message, "" when none */
+    int n_msgs;                             /* messages kept in msg, <= ARM_CHECK_MAX_MSGS */
+    char msg[ARM_CHECK_MAX_MSGS][ARM_CHECK_MSG_LEN]; /* the first n_msgs messages */
+    double objective_recomputed;            /* NAN when not computed (STRUCTURE/FINITE) */
+    /* Human collections inferred from the prediction (see above), per target: the plan
+     * step at which the prediction collects it, or 0; human_maybe has bit e set when that
+     * collect is the ambiguous one of a truncated prediction's final stay. Filled by
+     * arm_check_plan only (zero otherwise). */
+    int human_collect_step[ARM_MAX_TARGETS];
+    uint32_t human_maybe;
+} arm_check_report_t;
+
+/* Check plan, a MILP solution, against every family above, for scenario scn and the team
+ * state it answers. rep (required) is filled whatever the outcome.
+ * Returns ARM_OK when no violation was found, ARM_ERR_INVALID when at least one was (see
+ * rep), ARM_ERR_INVALID as well with no report change when an argument is NULL. */
+int arm_check_plan(const arm_scenario_t *scn, const arm_team_state_t *team,
+                   const arm_plan_t *plan, arm_check_report_t *rep);
+
+/* Check a fallback plan for safety only: STRUCTURE (horizon 0..ARM_MAX_HORIZON, n_robots,
+ * n_targets in 0..ARM_MAX_TARGETS, step/utime/mission_id; n_pred is not used), FINITE (x, u), INITIAL (only the
+ * team-state components that are finite: a REJECTED_INPUT plan may answer a state with
+ * NaN), DYNAMICS, INPUT, VELOCITY, and collision freedom at l = 1..N: ARENA, OBSTACLE,
+ * ROBOT_ROBOT, and HUMAN_SAFETY at step 1 only, against the box around the team's measured
+ * human cell (the human is where it was measured at step 0; later steps depend on a
+ * prediction that a fallback plan does not follow). Targets, connectivity and the objective
+ * are not checked; objective_recomputed is the input cost alone. Horizon 0 (a DONE hold)
+ * checks only the structure and the initial state. Returns as arm_check_plan. */
+int arm_check_plan_safety(const arm_scenario_t *scn, const arm_team_state_t *team,
+                          const arm_plan_t *plan, arm_check_report_t *rep);
+
+/* Short lower-case name of a family ("dynamics", "human safety", ...); "?" outside. */
+const char *arm_check_family_name(arm_check_family_t f);
+
+#endif /* ARM_CHECKER_H */
