@@ -1,0 +1,310 @@
+/* Tests of core/metrics: geometry predicates and the mission scorer's rules. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include "core/metrics.h"
+
+/* Fixture: env1-like layout built by hand (obstacles (2,1) (2,2) (4,4) (4,5), F (6,6)),
+ * two targets: 0 at (3,2), 1 at (5,1). */
+static void make_scenario(arm_scenario_t *s) {
+    memset(s, 0, sizeof(*s));
+    s->params.sample_period_s = 1.0;
+    s->params.substeps = 10;
+    s->params.max_steps = 30;
+    s->params.robot_size_m = 0.5;
+    s->params.human_size_x_m = 0.41;
+    s->params.human_size_y_m = 0.29;
+    s->params.comm_radius_m = 4.0;
+    s->obstacle[1][2] = s->obstacle[2][2] = s->obstacle[4][4] = s->obstacle[5][4] = 1;
+    s->terminal = (arm_cell_t){ 6, 6 };
+    s->human_start = (arm_cell_t){ 0, 0 };
+    s->n_targets = 2;
+    s->targets[0] = (arm_target_t){ ARM_TARGET_A, { 3, 2 } };
+    s->targets[1] = (arm_target_t){ ARM_TARGET_B, { 5, 1 } };
+    s->n_robots = 2;
+}
+
+static void init_metrics(arm_metrics_t *m, int n_robots) {
+    arm_scenario_t s;
+    arm_metrics_settings_t set;
+    char err[ARM_ERRMSG_LEN];
+    make_scenario(&s);
+    arm_metrics_default_settings(&set);
+    assert_int_equal(arm_metrics_init(m, &s, n_robots, &set, err, sizeof err), ARM_OK);
+}
+
+static int count_type(const arm_event_t *ev, int n, arm_event_type_t t) {
+    int k = 0;
+    for (int i = 0; i < n; i++)
+        k += ev[i].type == t;
+    return k;
+}
+
+static void test_boxes_overlap(void **state) {
+    (void)state;
+    const double h[2] = { 0.25, 0.25 };
+    double a[2] = { 1.0, 1.0 }, b[2] = { 1.5, 1.0 }; /* touching along x */
+    assert_false(arm_geom_boxes_overlap(a, h, b, h, ARM_METRICS_TOL_M));
+    b[0] = 1.5 - 1e-7; /* within tolerance */
+    assert_false(arm_geom_boxes_overlap(a, h, b, h, ARM_METRICS_TOL_M));
+    b[0] = 1.49;
+    assert_true(arm_geom_boxes_overlap(a, h, b, h, ARM_METRICS_TOL_M));
+    b[1] = 1.6; /* separated along y */
+    assert_false(arm_geom_boxes_overlap(a, h, b, h, ARM_METRICS_TOL_M));
+}
+
+static void test_octagon(void **state) {
+    (void)state;
+    double p[2] = { 4.0, 0.0 }; /* a vertex */
+    assert_true(arm_geom_in_octagon(p, 4.0, ARM_METRICS_TOL_M));
+    p[0] = 4.01;
+    assert_false(arm_geom_in_octagon(p, 4.0, ARM_METRICS_TOL_M));
+    double q[2] = { 2.6, 2.6 }; /* |q| = 3.68, on the 45 deg vertex side: inside */
+    assert_true(arm_geom_in_octagon(q, 4.0, ARM_METRICS_TOL_M));
+    double f[2] = { 3.5, 1.6 }; /* inside the circle (3.85) but beyond the 22.5 deg facet */
+    assert_false(arm_geom_in_octagon(f, 4.0, ARM_METRICS_TOL_M));
+    double g[2] = { -2.9, -2.9 };
+    assert_false(arm_geom_in_octagon(g, 4.0, ARM_METRICS_TOL_M));
+}
+
+static void test_in_cell_closed(void **state) {
+    (void)state;
+    arm_cell_t c = { 3, 2 };
+    double p[2] = { 4.0, 2.0 }; /* a corner */
+    assert_true(arm_geom_in_cell(p, c, 0.0));
+    p[0] = 4.0 + 5e-7;
+    assert_true(arm_geom_in_cell(p, c, ARM_METRICS_TOL_M));
+    p[0] = 4.01;
+    assert_false(arm_geom_in_cell(p, c, ARM_METRICS_TOL_M));
+}
+
+static void test_connected(void **state) {
+    (void)state;
+    double p[3][2] = { { 0.5, 0.5 }, { 3.5, 0.5 }, { 6.5, 0.5 } };
+    assert_true(arm_geom_connected(p, 3, 4.0, ARM_METRICS_TOL_M)); /* chain */
+    p[1][1] = 6.5;
+    assert_false(arm_geom_connected(p, 3, 4.0, ARM_METRICS_TOL_M));
+    assert_true(arm_geom_connected(p, 1, 4.0, ARM_METRICS_TOL_M));
+}
+
+static void test_collision_once_per_interval(void **state) {
+    (void)state;
+    arm_metrics_t m;
+    arm_event_t ev[ARM_METRICS_MAX_EVENTS];
+    int n_ev = 0;
+    init_metrics(&m, 2);
+    double human[2] = { 0.5, 0.5 };
+    double far[2][2] = { { 3.5, 0.5 }, { 3.5, 3.5 } };
+    double close[2][2] = { { 3.5, 3.3 }, { 3.5, 3.5 } };
+    /* instant 0: nothing */
+    assert_int_equal(arm_metrics_sample(&m, far, human, m.target_cell[0], false, ev,
+                                        ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
+    assert_int_equal(count_type(ev, n_ev, ARM_EVENT_COLLISION), 0);
+    /* interval 0: overlapping at three substeps, apart at the instant */
+    for (int j = 0; j < 3; j++)
+        arm_metrics_substep(&m, close, human);
+    arm_metrics_substep(&m, far, human);
+    assert_int_equal(arm_metrics_sample(&m, far, human, m.target_cell[0], false, ev,
+                                        ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
+    assert_int_equal(count_type(ev, n_ev, ARM_EVENT_COLLISION), 1);
+    assert_int_equal(ev[0].agent_a, 0);
+    assert_int_equal(ev[0].agent_b, 1);
+    assert_false(ev[0].at_sample);
+    assert_int_equal(ev[0].step, 1);
+    assert_int_equal(m.counts.collisions_strict, 1);
+    assert_int_equal(m.counts.collisions_sample, 0);
+    /* interval 1: overlapping at a substep and at the instant: one pair, at_sample */
+    arm_metrics_substep(&m, close, human);
+    assert_int_equal(arm_metrics_sample(&m, close, human, m.target_cell[0], false, ev,
+                                        ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
+    assert_int_equal(count_type(ev, n_ev, ARM_EVENT_COLLISION), 1);
+    assert_true(ev[0].at_sample);
+    assert_int_equal(m.counts.collisions_strict, 2);
+    assert_int_equal(m.counts.collisions_sample, 1);
+    assert_int_equal(m.counts.collisions_strict_by_kind[ARM_COLL_ROBOT_ROBOT], 2);
+    assert_true(m.counts.collisions_sample <= m.counts.collisions_strict);
+}
+
+static void test_collision_kinds(void **state) {
+    (void)state;
+    arm_metrics_t m;
+    arm_event_t ev[ARM_METRICS_MAX_EVENTS];
+    int n_ev = 0;
+    init_metrics(&m, 3);
+    double human[2] = { 0.5, 0.5 };
+    /* robot 0 on the human, robot 1 into obstacle (2,1), robot 2 through the wall */
+    double x[3][2] = { { 0.7, 0.6 }, { 2.0, 1.5 }, { 6.9, 4.5 } };
+    assert_int_equal(arm_metrics_sample(&m, x, human, m.target_cell[0], false, ev,
+                                        ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
+    assert_int_equal(count_type(ev, n_ev, ARM_EVENT_COLLISION), 3);
+    assert_int_equal(m.counts.collisions_sample_by_kind[ARM_COLL_ROBOT_HUMAN], 1);
+    assert_int_equal(m.counts.collisions_sample_by_kind[ARM_COLL_ROBOT_OBSTACLE], 1);
+    assert_int_equal(m.counts.collisions_sample_by_kind[ARM_COLL_ROBOT_WALL], 1);
+    assert_int_equal(ev[0].agent_b, 3); /* the human is agent n_robots */
+    assert_int_equal(ev[1].agent_b, ARM_AGENT_OBSTACLE);
+    assert_int_equal(ev[2].agent_b, ARM_AGENT_WALL);
+    /* a robot touching an obstacle and the wall exactly is no collision */
+    double y[3][2] = { { 1.75, 1.5 }, { 4.5, 3.75 }, { 6.75, 0.25 } };
+    double h2[2] = { 0.5, 6.5 };
+    assert_int_equal(arm_metrics_sample(&m, y, h2, m.target_cell[0], false, ev,
+                                        ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
+    assert_int_equal(count_type(ev, n_ev, ARM_EVENT_COLLISION), 0);
+}
+
+static void test_captures_and_redundant(void **state) {
+    (void)state;
+    arm_metrics_t m;
+    arm_event_t ev[ARM_METRICS_MAX_EVENTS];
+    int n_ev = 0;
+    init_metrics(&m, 2);
+    double human[2] = { 0.5, 0.5 };
+    arm_cell_t hc = { 0, 0 };
+    assert_int_equal(arm_metrics_remaining(&m), 3u);
+    /* robot 1 on the border of target 0's cell (x = 4.0) captures it; robot 0 elsewhere */
+    double x[2][2] = { { 0.5, 3.5 }, { 4.0, 2.5 } };
+    assert_int_equal(arm_metrics_sample(&m, x, human, hc, false, ev, ARM_METRICS_MAX_EVENTS,
+                                        &n_ev), ARM_OK);
+    assert_int_equal(count_type(ev, n_ev, ARM_EVENT_TARGET_CAPTURED), 1);
+    assert_int_equal(m.captured_by[0], 1);
+    assert_int_equal(m.counts.targets_by_robots, 1);
+    assert_int_equal(arm_metrics_remaining(&m), 2u);
+    /* robot 1 stays: not redundant (its own); robot 0 comes in: redundant, once */
+    double y[2][2] = { { 3.5, 2.5 }, { 4.0, 2.5 } };
+    for (int t = 0; t < 3; t++)
+        assert_int_equal(arm_metrics_sample(&m, y, human, hc, false, ev,
+                                            ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
+    assert_int_equal(m.counts.redundant_visits, 1);
+    /* the human collects on the captured target's cell: redundant once */
+    double hp[2] = { 3.5, 2.5 };
+    arm_cell_t tc = { 3, 2 };
+    double z[2][2] = { { 0.5, 3.5 }, { 0.5, 5.5 } };
+    assert_int_equal(arm_metrics_sample(&m, z, hp, tc, true, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
+                     ARM_OK);
+    assert_int_equal(n_ev, 1);
+    assert_int_equal(ev[0].type, ARM_EVENT_REDUNDANT_VISIT);
+    assert_int_equal(ev[0].agent_a, 2); /* the human */
+    assert_int_equal(ev[0].agent_b, 1); /* captured by robot 1 */
+    assert_int_equal(ev[0].target, 0);
+    assert_int_equal(arm_metrics_sample(&m, z, hp, tc, true, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
+                     ARM_OK);
+    assert_int_equal(m.counts.redundant_visits, 2);
+}
+
+static void test_human_first_and_lowest_robot(void **state) {
+    (void)state;
+    arm_metrics_t m;
+    arm_event_t ev[ARM_METRICS_MAX_EVENTS];
+    int n_ev = 0;
+    init_metrics(&m, 3);
+    /* the human collects target 1 at (5,1) while robot 2 is in that cell: human first,
+     * the robot's presence is a redundant visit; robots 0 and 1 both in target 0's cell:
+     * robot 0 captures, robot 1 visits redundantly. */
+    double hp[2] = { 5.5, 1.5 };
+    arm_cell_t hc = { 5, 1 };
+    double x[3][2] = { { 3.1, 2.1 }, { 3.9, 2.9 }, { 5.9, 1.9 } };
+    assert_int_equal(arm_metrics_sample(&m, x, hp, hc, true, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
+                     ARM_OK);
+    assert_int_equal(m.captured_by[1], 3);
+    assert_int_equal(m.captured_by[0], 0);
+    assert_int_equal(m.counts.targets_by_human, 1);
+    assert_int_equal(m.counts.targets_by_robots, 1);
+    assert_int_equal(m.counts.redundant_visits, 2);
+    assert_int_equal(arm_metrics_remaining(&m), 0u);
+    /* the human collecting on an empty cell or on its own capture: nothing */
+    assert_int_equal(arm_metrics_sample(&m, x, hp, hc, true, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
+                     ARM_OK);
+    assert_int_equal(m.counts.redundant_visits, 2);
+    assert_int_equal(m.counts.targets_by_human, 1);
+}
+
+static void test_disconnections(void **state) {
+    (void)state;
+    arm_metrics_t m;
+    arm_event_t ev[ARM_METRICS_MAX_EVENTS];
+    int n_ev = 0;
+    init_metrics(&m, 2);
+    double human[2] = { 0.5, 0.5 };
+    arm_cell_t hc = { 0, 0 };
+    double linked[2][2] = { { 3.5, 0.5 }, { 3.5, 3.5 } };
+    double apart[2][2] = { { 0.5, 3.5 }, { 6.5, 6.5 } };
+    assert_int_equal(arm_metrics_sample(&m, linked, human, hc, false, ev,
+                                        ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
+    assert_int_equal(m.counts.disconnections, 0);
+    assert_int_equal(arm_metrics_sample(&m, apart, human, hc, false, ev,
+                                        ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
+    assert_int_equal(arm_metrics_sample(&m, apart, human, hc, false, ev,
+                                        ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
+    assert_int_equal(m.counts.disconnections, 2);
+    assert_int_equal(ev[n_ev - 1].type, ARM_EVENT_DISCONNECTION);
+    assert_int_equal(m.counts.instants, 3);
+}
+
+static void test_no_robots(void **state) {
+    (void)state;
+    arm_metrics_t m;
+    arm_event_t ev[ARM_METRICS_MAX_EVENTS];
+    int n_ev = 0;
+    init_metrics(&m, 0);
+    double hp[2] = { 3.5, 2.5 };
+    arm_cell_t hc = { 3, 2 };
+    arm_metrics_substep(&m, NULL, hp);
+    assert_int_equal(arm_metrics_sample(&m, NULL, hp, hc, true, ev, ARM_METRICS_MAX_EVENTS,
+                                        &n_ev), ARM_OK);
+    assert_int_equal(n_ev, 1);
+    assert_int_equal(ev[0].type, ARM_EVENT_TARGET_CAPTURED);
+    assert_int_equal(ev[0].agent_a, 0); /* the human is agent n_robots = 0 */
+    assert_int_equal(m.counts.disconnections, 0);
+}
+
+static void test_capacity(void **state) {
+    (void)state;
+    arm_metrics_t m;
+    arm_event_t ev[1];
+    int n_ev = 0;
+    init_metrics(&m, 3);
+    double human[2] = { 0.5, 0.5 };
+    double x[3][2] = { { 0.7, 0.6 }, { 2.0, 1.5 }, { 6.9, 4.5 } };
+    assert_int_equal(arm_metrics_sample(&m, x, human, m.target_cell[0], false, ev, 1, &n_ev),
+                     ARM_ERR_CAPACITY);
+    assert_int_equal(n_ev, 1);
+    assert_int_equal(m.counts.collisions_sample, 3); /* counts stay right */
+}
+
+static void test_settings(void **state) {
+    (void)state;
+    arm_metrics_settings_t set;
+    arm_scenario_t s;
+    arm_metrics_t m;
+    char err[ARM_ERRMSG_LEN];
+    arm_metrics_default_settings(&set);
+    assert_int_equal(arm_metrics_validate_settings(&set, err, sizeof err), ARM_OK);
+    set.tol_m = -1.0;
+    assert_int_equal(arm_metrics_validate_settings(&set, err, sizeof err), ARM_ERR_RANGE);
+    assert_non_null(strstr(err, "tol_m"));
+    arm_metrics_default_settings(&set);
+    make_scenario(&s);
+    assert_int_equal(arm_metrics_init(&m, &s, 10, &set, err, sizeof err), ARM_ERR_RANGE);
+    assert_int_equal(arm_metrics_init(NULL, &s, 1, &set, err, sizeof err), ARM_ERR_INVALID);
+}
+
+int main(void) {
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_boxes_overlap),
+        cmocka_unit_test(test_octagon),
+        cmocka_unit_test(test_in_cell_closed),
+        cmocka_unit_test(test_connected),
+        cmocka_unit_test(test_collision_once_per_interval),
+        cmocka_unit_test(test_collision_kinds),
+        cmocka_unit_test(test_captures_and_redundant),
+        cmocka_unit_test(test_human_first_and_lowest_robot),
+        cmocka_unit_test(test_disconnections),
+        cmocka_unit_test(test_no_robots),
+        cmocka_unit_test(test_capacity),
+        cmocka_unit_test(test_settings),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
