@@ -36,7 +36,8 @@ void arm_mdp_env_from_scenario(arm_mdp_env_t *e, const arm_scenario_t *s);
 void arm_mdp_reset(const arm_mdp_env_t *e, arm_cell_t start, arm_mdp_state_t *st);
 
 /* One step (FORMATS.md). Writes *next and *reward. Returns ARM_OK, or ARM_ERR_INVALID for
- * an action outside 0..4, ARM_ERR_STATE for a done state (next and reward untouched). */
+ * an action outside 0..4 or a pos outside the grid, ARM_ERR_STATE for a done state (checked
+ * in that order; next and reward untouched on error). */
 int arm_mdp_step(const arm_mdp_env_t *e, const arm_mdp_state_t *st, int action,
                  arm_mdp_state_t *next, double *reward);
 
@@ -51,7 +52,9 @@ void arm_mdp_features(const arm_mdp_env_t *e, const arm_mdp_state_t *st,
 int arm_mdp_target_here(const arm_mdp_env_t *e, arm_cell_t pos, uint32_t remaining);
 
 /* Randomized training environment of Appendix A (FORMATS.md): keeps e's obstacles,
- * terminal, rewards and max_steps; redraws the targets and writes the start. */
+ * terminal, rewards and max_steps; redraws the targets and writes the start. A degenerate
+ * layout with fewer than 5 cells that are neither obstacle nor F (no valid scenario has one)
+ * gets no targets and the first such cell (or F) as start, without a draw. */
 void arm_mdp_random_env(arm_mdp_env_t *e, arm_cell_t *start, arm_rng_t *g);
 
 #endif /* ARM_MDP_H */
