@@ -3,22 +3,11 @@
  */
 #include "core/metrics.h"
 
-#include <math.h>
 #include <stdio.h>
 #include <string.h>
 
 #define HIT_ANY 1u
 #define HIT_SAMPLE 2u
-
-/* cos(22.5 deg) and the facet normals of the link octagon, at 22.5 + k*45 deg. */
-#define COS_22_5 0.92387953251128673848
-#define SIN_22_5 0.38268343236508978178
-
-static const double k_facet[8][2] = {
-    { COS_22_5, SIN_22_5 },   { SIN_22_5, COS_22_5 },   { -SIN_22_5, COS_22_5 },
-    { -COS_22_5, SIN_22_5 },  { -COS_22_5, -SIN_22_5 }, { -SIN_22_5, -COS_22_5 },
-    { SIN_22_5, -COS_22_5 },  { COS_22_5, -SIN_22_5 },
-};
 
 static void set_err(char *err, size_t errlen, const char *msg) {
     if (err && errlen > 0)
@@ -41,25 +30,7 @@ int arm_metrics_validate_settings(const arm_metrics_settings_t *s, char *err, si
     return ARM_OK;
 }
 
-bool arm_geom_boxes_overlap(const double a[2], const double ha[2], const double b[2],
-                            const double hb[2], double tol) {
-    return fabs(a[0] - b[0]) < ha[0] + hb[0] - tol && fabs(a[1] - b[1]) < ha[1] + hb[1] - tol;
-}
-
-bool arm_geom_in_octagon(const double p[2], double r, double tol) {
-    double d = r * COS_22_5 + tol;
-    for (int k = 0; k < 8; k++)
-        if (k_facet[k][0] * p[0] + k_facet[k][1] * p[1] > d)
-            return false;
-    return true;
-}
-
-bool arm_geom_in_cell(const double p[2], arm_cell_t cell, double tol) {
-    return p[0] >= cell.c - tol && p[0] <= cell.c + 1 + tol && p[1] >= cell.r - tol &&
-           p[1] <= cell.r + 1 + tol;
-}
-
-bool arm_geom_connected(const double p[][2], int n, double r, double tol) {
+bool arm_metrics_connected(const double p[][2], int n, const arm_octagon_t *link, double tol) {
     if (n <= 1)
         return true;
     if (n > ARM_MAX_ROBOTS + 1)
@@ -74,8 +45,7 @@ bool arm_geom_connected(const double p[][2], int n, double r, double tol) {
         for (int b = 0; b < n; b++) {
             if (seen[b])
                 continue;
-            double d[2] = { p[b][0] - p[a][0], p[b][1] - p[a][1] };
-            if (arm_geom_in_octagon(d, r, tol)) {
+            if (arm_geom_octagon_contains(link, p[b][0] - p[a][0], p[b][1] - p[a][1], tol)) {
                 seen[b] = true;
                 queue[tail++] = b;
                 reached++;
@@ -108,7 +78,8 @@ int arm_metrics_init(arm_metrics_t *m, const arm_scenario_t *s, int n_robots,
     m->robot_half_m = 0.5 * s->params.robot_size_m;
     m->human_half_x_m = 0.5 * s->params.human_size_x_m;
     m->human_half_y_m = 0.5 * s->params.human_size_y_m;
-    m->comm_radius_m = s->params.comm_radius_m;
+    arm_geom_octagon(s->params.comm_radius_m, &m->link);
+    m->arena = arm_geom_arena_centre_box(&s->params);
     for (int r = 0; r < ARM_GRID; r++)
         for (int c = 0; c < ARM_GRID; c++)
             if (s->obstacle[r][c]) {
@@ -134,30 +105,33 @@ uint32_t arm_metrics_remaining(const arm_metrics_t *m) {
     return rem;
 }
 
-/* Record the overlaps at one instant into the interval table. */
+/* Record the overlaps at one instant into the interval table. Two bodies collide when the
+ * robot centre lies strictly inside the other body grown by the robot's half size, shrunk
+ * by tol (touching is no collision); a robot hits the wall when its centre leaves the arena
+ * centre box by more than tol. */
 static void check_collisions(arm_metrics_t *m, const double robot_xy[][2],
                              const double human_xy[2], uint8_t flag) {
-    const double tol = m->set.tol_m;
-    const double hr[2] = { m->robot_half_m, m->robot_half_m };
-    const double hh[2] = { m->human_half_x_m, m->human_half_y_m };
-    const double hc[2] = { 0.5, 0.5 };
+    const double tol = m->set.tol_m, s = m->robot_half_m;
     const int n = m->n_robots;
     for (int i = 0; i < n; i++) {
-        const double *p = robot_xy[i];
-        for (int j = i + 1; j < n; j++)
-            if (arm_geom_boxes_overlap(p, hr, robot_xy[j], hr, tol))
+        const double x = robot_xy[i][0], y = robot_xy[i][1];
+        for (int j = i + 1; j < n; j++) {
+            arm_box_t b = arm_geom_box_centred(robot_xy[j][0], robot_xy[j][1], 2 * s, 2 * s);
+            if (arm_geom_box_interior(b, x, y, tol))
                 m->hit[i][j] |= flag;
-        if (arm_geom_boxes_overlap(p, hr, human_xy, hh, tol))
+        }
+        arm_box_t hb = arm_geom_box_centred(human_xy[0], human_xy[1], m->human_half_x_m + s,
+                                            m->human_half_y_m + s);
+        if (arm_geom_box_interior(hb, x, y, tol))
             m->hit[i][ARM_MAX_ROBOTS] |= flag;
         for (int o = 0; o < m->n_obstacles; o++) {
-            double oc[2] = { m->obstacles[o].c + 0.5, m->obstacles[o].r + 0.5 };
-            if (arm_geom_boxes_overlap(p, hr, oc, hc, tol)) {
+            arm_box_t ob = arm_geom_box_grow(arm_geom_cell_box(m->obstacles[o]), s, s);
+            if (arm_geom_box_interior(ob, x, y, tol)) {
                 m->hit[i][ARM_MAX_ROBOTS + 1] |= flag;
                 break;
             }
         }
-        double lo = m->robot_half_m - tol, hi = ARM_GRID - m->robot_half_m + tol;
-        if (p[0] < lo || p[0] > hi || p[1] < lo || p[1] > hi)
+        if (!arm_geom_box_contains(m->arena, x, y, tol))
             m->hit[i][ARM_MAX_ROBOTS + 2] |= flag;
     }
 }
@@ -247,7 +221,8 @@ int arm_metrics_sample(arm_metrics_t *m, const double robot_xy[][2], const doubl
         if (m->captured_by[e] >= 0)
             continue;
         for (int i = 0; i < n; i++) {
-            if (arm_geom_in_cell(robot_xy[i], m->target_cell[e], tol)) {
+            if (arm_geom_box_contains(arm_geom_cell_box(m->target_cell[e]), robot_xy[i][0],
+                                      robot_xy[i][1], tol)) {
                 m->captured_by[e] = i;
                 m->captured_step[e] = k;
                 c->targets_by_robots++;
@@ -263,7 +238,8 @@ int arm_metrics_sample(arm_metrics_t *m, const double robot_xy[][2], const doubl
             int by = m->captured_by[e];
             if (by < 0 || by == i || m->redundant_seen[i][e])
                 continue;
-            if (arm_geom_in_cell(robot_xy[i], m->target_cell[e], tol)) {
+            if (arm_geom_box_contains(arm_geom_cell_box(m->target_cell[e]), robot_xy[i][0],
+                                      robot_xy[i][1], tol)) {
                 m->redundant_seen[i][e] = 1;
                 c->redundant_visits++;
                 push(ev, cap, &count, &lost, mk_event(ARM_EVENT_REDUNDANT_VISIT, k, i, by, e, true));
@@ -279,7 +255,7 @@ int arm_metrics_sample(arm_metrics_t *m, const double robot_xy[][2], const doubl
     }
     pts[n][0] = human_xy[0];
     pts[n][1] = human_xy[1];
-    if (!arm_geom_connected(pts, n + 1, m->comm_radius_m, tol)) {
+    if (!arm_metrics_connected(pts, n + 1, &m->link, tol)) {
         c->disconnections++;
         push(ev, cap, &count, &lost, mk_event(ARM_EVENT_DISCONNECTION, k, -1, -1, -1, true));
     }

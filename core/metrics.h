@@ -19,6 +19,7 @@
 #define ARM_METRICS_H
 
 #include "core/arm_common.h"
+#include "core/geometry.h"
 #include "core/scenario.h"
 
 /* Default geometric tolerance, m: an overlap must exceed it to be a collision, a link or a
@@ -86,7 +87,8 @@ typedef struct arm_metrics {
     double robot_half_m;      /* half of robot_size_m */
     double human_half_x_m;    /* half of human_size_x_m */
     double human_half_y_m;    /* half of human_size_y_m */
-    double comm_radius_m;
+    arm_octagon_t link;       /* link region C (radius comm_radius_m) */
+    arm_box_t arena;          /* where a robot centre may be: [s/2, 7 - s/2]^2 */
     int n_obstacles;
     arm_cell_t obstacles[ARM_N_CELLS];
     int n_targets;
@@ -131,22 +133,8 @@ int arm_metrics_sample(arm_metrics_t *m, const double robot_xy[][2], const doubl
 /* Remaining-target mask: bit e set while target e is not captured. */
 uint32_t arm_metrics_remaining(const arm_metrics_t *m);
 
-/* ---- geometry, shared with the tests and usable by other tools ----------------------- */
-
-/* Axis-aligned boxes centred at a and b with half sizes ha, hb overlap by more than tol
- * along both axes. */
-bool arm_geom_boxes_overlap(const double a[2], const double ha[2], const double b[2],
-                            const double hb[2], double tol);
-
-/* p lies in the regular octagon inscribed in the circle of radius r, vertices at k*45 deg
- * (every facet n_k . p <= r cos 22.5 deg + tol, n_k at 22.5 + k*45 deg). */
-bool arm_geom_in_octagon(const double p[2], double r, double tol);
-
-/* p lies in the closed cell [c, c+1] x [r, r+1] grown by tol. */
-bool arm_geom_in_cell(const double p[2], arm_cell_t cell, double tol);
-
-/* The graph on n points (n <= ARM_MAX_ROBOTS + 1) with an edge when p_i - p_j is in the
- * octagon of radius r is connected (true for n <= 1). */
-bool arm_geom_connected(const double p[][2], int n, double r, double tol);
+/* The graph on n points (n <= ARM_MAX_ROBOTS + 1) with an edge when p_i - p_j lies in the
+ * link octagon link (core/geometry.h, within tol) is connected (true for n <= 1). */
+bool arm_metrics_connected(const double p[][2], int n, const arm_octagon_t *link, double tol);
 
 #endif /* ARM_METRICS_H */

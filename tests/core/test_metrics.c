@@ -44,51 +44,62 @@ static int count_type(const arm_event_t *ev, int n, arm_event_type_t t) {
     return k;
 }
 
-static void test_boxes_overlap(void **state) {
+static void test_touching_is_no_collision(void **state) {
     (void)state;
-    const double h[2] = { 0.25, 0.25 };
-    double a[2] = { 1.0, 1.0 }, b[2] = { 1.5, 1.0 }; /* touching along x */
-    assert_false(arm_geom_boxes_overlap(a, h, b, h, ARM_METRICS_TOL_M));
-    b[0] = 1.5 - 1e-7; /* within tolerance */
-    assert_false(arm_geom_boxes_overlap(a, h, b, h, ARM_METRICS_TOL_M));
-    b[0] = 1.49;
-    assert_true(arm_geom_boxes_overlap(a, h, b, h, ARM_METRICS_TOL_M));
-    b[1] = 1.6; /* separated along y */
-    assert_false(arm_geom_boxes_overlap(a, h, b, h, ARM_METRICS_TOL_M));
-}
-
-static void test_octagon(void **state) {
-    (void)state;
-    double p[2] = { 4.0, 0.0 }; /* a vertex */
-    assert_true(arm_geom_in_octagon(p, 4.0, ARM_METRICS_TOL_M));
-    p[0] = 4.01;
-    assert_false(arm_geom_in_octagon(p, 4.0, ARM_METRICS_TOL_M));
-    double q[2] = { 2.6, 2.6 }; /* |q| = 3.68, on the 45 deg vertex side: inside */
-    assert_true(arm_geom_in_octagon(q, 4.0, ARM_METRICS_TOL_M));
-    double f[2] = { 3.5, 1.6 }; /* inside the circle (3.85) but beyond the 22.5 deg facet */
-    assert_false(arm_geom_in_octagon(f, 4.0, ARM_METRICS_TOL_M));
-    double g[2] = { -2.9, -2.9 };
-    assert_false(arm_geom_in_octagon(g, 4.0, ARM_METRICS_TOL_M));
-}
-
-static void test_in_cell_closed(void **state) {
-    (void)state;
-    arm_cell_t c = { 3, 2 };
-    double p[2] = { 4.0, 2.0 }; /* a corner */
-    assert_true(arm_geom_in_cell(p, c, 0.0));
-    p[0] = 4.0 + 5e-7;
-    assert_true(arm_geom_in_cell(p, c, ARM_METRICS_TOL_M));
-    p[0] = 4.01;
-    assert_false(arm_geom_in_cell(p, c, ARM_METRICS_TOL_M));
+    arm_metrics_t m;
+    arm_event_t ev[ARM_METRICS_MAX_EVENTS];
+    int n_ev = 0;
+    init_metrics(&m, 2);
+    double human[2] = { 0.5, 0.5 };
+    double x[2][2] = { { 1.0, 4.0 }, { 1.5, 4.0 } }; /* touching along x */
+    arm_metrics_substep(&m, x, human);
+    x[1][0] = 1.5 - 1e-7; /* within tolerance */
+    arm_metrics_substep(&m, x, human);
+    assert_int_equal(arm_metrics_sample(&m, x, human, m.target_cell[0], false, ev,
+                                        ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
+    assert_int_equal(count_type(ev, n_ev, ARM_EVENT_COLLISION), 0);
+    x[1][0] = 1.49;
+    assert_int_equal(arm_metrics_sample(&m, x, human, m.target_cell[0], false, ev,
+                                        ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
+    assert_int_equal(count_type(ev, n_ev, ARM_EVENT_COLLISION), 1);
+    x[1][1] = 4.6; /* separated along y */
+    assert_int_equal(arm_metrics_sample(&m, x, human, m.target_cell[0], false, ev,
+                                        ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
+    assert_int_equal(count_type(ev, n_ev, ARM_EVENT_COLLISION), 0);
 }
 
 static void test_connected(void **state) {
     (void)state;
-    double p[3][2] = { { 0.5, 0.5 }, { 3.5, 0.5 }, { 6.5, 0.5 } };
-    assert_true(arm_geom_connected(p, 3, 4.0, ARM_METRICS_TOL_M)); /* chain */
-    p[1][1] = 6.5;
-    assert_false(arm_geom_connected(p, 3, 4.0, ARM_METRICS_TOL_M));
-    assert_true(arm_geom_connected(p, 1, 4.0, ARM_METRICS_TOL_M));
+    arm_octagon_t o;
+    arm_geom_octagon(4.0, &o);
+    double p[3][2] = { { 0.5, 0.5 }, { 4.5, 0.5 }, { 6.5, 0.5 } };
+    assert_true(arm_metrics_connected(p, 3, &o, ARM_METRICS_TOL_M)); /* 4 m along x: a vertex */
+    p[1][0] = 4.51;
+    assert_false(arm_metrics_connected(p, 3, &o, ARM_METRICS_TOL_M));
+    double q[2][2] = { { 0.0, 0.0 }, { 3.5, 1.6 } }; /* 3.85 m, beyond the 22.5 deg facet */
+    assert_false(arm_metrics_connected(q, 2, &o, ARM_METRICS_TOL_M));
+    q[1][0] = 2.6;
+    q[1][1] = 2.6; /* 3.68 m towards the 45 deg vertex */
+    assert_true(arm_metrics_connected(q, 2, &o, ARM_METRICS_TOL_M));
+    assert_true(arm_metrics_connected(p, 1, &o, ARM_METRICS_TOL_M));
+}
+
+static void test_capture_on_cell_border(void **state) {
+    (void)state;
+    arm_metrics_t m;
+    arm_event_t ev[ARM_METRICS_MAX_EVENTS];
+    int n_ev = 0;
+    init_metrics(&m, 1);
+    double human[2] = { 0.5, 0.5 };
+    double x[1][2] = { { 4.01, 2.0 } }; /* 1 cm outside target 0's cell */
+    assert_int_equal(arm_metrics_sample(&m, x, human, m.target_cell[0], false, ev,
+                                        ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
+    assert_int_equal(m.counts.targets_by_robots, 0);
+    x[0][0] = 4.0 + 5e-7; /* on the corner, within tolerance */
+    assert_int_equal(arm_metrics_sample(&m, x, human, m.target_cell[0], false, ev,
+                                        ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
+    assert_int_equal(m.counts.targets_by_robots, 1);
+    assert_int_equal(m.captured_step[0], 1);
 }
 
 static void test_collision_once_per_interval(void **state) {
@@ -293,10 +304,9 @@ static void test_settings(void **state) {
 
 int main(void) {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_boxes_overlap),
-        cmocka_unit_test(test_octagon),
-        cmocka_unit_test(test_in_cell_closed),
+        cmocka_unit_test(test_touching_is_no_collision),
         cmocka_unit_test(test_connected),
+        cmocka_unit_test(test_capture_on_cell_border),
         cmocka_unit_test(test_collision_once_per_interval),
         cmocka_unit_test(test_collision_kinds),
         cmocka_unit_test(test_captures_and_redundant),
