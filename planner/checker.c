@@ -48,6 +48,7 @@ static void violate(arm_check_report_t *rep, arm_check_family_t f, double amount
     va_start(ap, fmt);
     vsnprintf(body, sizeof body, fmt, ap);
     va_end(ap);
+    if (isnan(amount)) amount = INFINITY; /* a NaN compared as a violation */
     rep->n_violations++;
     rep->count[f]++;
     if (!(rep->worst[f] >= amount)) rep->worst[f] = amount; /* also replaces NaN */

@@ -1,0 +1,593 @@
+/*
+ * The plan checker catches each violation family. Every case starts from one hand-made plan
+ * that satisfies PLANNER_MODEL.md (checked by the first test) and breaks exactly one thing;
+ * the test then asserts that the checker reports that family and no other. No MILP here.
+ *
+ * The tiny world (arena 7 x 7, T = 1, horizon_max = 4, obstacles (4,4) (4,5), F (6,6)):
+ *   targets: 0 B (0,1)  1 A (2,0)  2 A (5,0)  3 B (6,3) (3 already captured)
+ *   human prediction (truncated at N = 4): (0,1) (0,1) (0,2) (0,3) (0,4): it collects
+ *     target 0 at step 1 (a stay followed by moves), then walks north along column 0;
+ *   robot 1: holds at (2.0, 2.5), beside the human's column (1.5 m away, the safety box
+ *     half-width along x is 1.455 m), linked to the human at every step;
+ *   robot 2: waits at (2.1, 0.5) inside target 1's cell (takes it at step 1), then
+ *     u = (-2, 1), (3, -1) brings it to (0.6, 1.5) at step 4.
+ *   J = 0.01 * (2 + 3 + 1 + 1) - 5 * 2 = -9.93.
+ */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdio.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include "planner/checker.h"
+
+typedef struct fixture {
+    arm_scenario_t scn;
+    arm_team_state_t team;
+    arm_plan_t plan;
+    arm_check_report_t rep;
+} fixture_t;
+
+/* |a - b| <= eps in double precision (this cmocka has only a float comparison). */
+#define assert_near(a, b, eps) assert_near_at((a), (b), (eps), __FILE__, __LINE__)
+static void assert_near_at(double a, double b, double eps, const char *file, int line) {
+    if (!(fabs(a - b) <= eps)) {
+        print_error("%s:%d: %.12g != %.12g (eps %g)\n", file, line, a, b, eps);
+        fail();
+    }
+}
+
+static const double R2_U[4][2] = { { 0, 0 }, { 0, 0 }, { -2, 1 }, { 3, -1 } };
+static const double ZERO_U[4][2] = { { 0, 0 } };
+
+/* Give robot i the start x0 (in the team state and the plan) and the inputs u[0..N-1];
+ * states follow the double integrator with T = 1. */
+static void set_robot(fixture_t *f, int i, const double x0[4], const double (*u)[2]) {
+    arm_plan_t *p = &f->plan;
+    memcpy(f->team.robot_x[i], x0, sizeof(double) * 4);
+    memcpy(p->x[i][0], x0, sizeof(double) * 4);
+    for (int l = 0; l < p->horizon; l++) {
+        const double *x = p->x[i][l];
+        double *y = p->x[i][l + 1];
+        p->u[i][l][0] = u[l][0];
+        p->u[i][l][1] = u[l][1];
+        y[0] = x[0] + x[1] + 0.5 * u[l][0];
+        y[1] = x[1] + u[l][0];
+        y[2] = x[2] + x[3] + 0.5 * u[l][1];
+        y[3] = x[3] + u[l][1];
+    }
+}
+
+static void set_human_path(fixture_t *f, const arm_cell_t *cells, int n) {
+    f->plan.n_pred = n;
+    for (int l = 0; l < n; l++) {
+        f->plan.human_pred_cell[l] = cells[l];
+        f->plan.human_pred[l][0] = cells[l].c + 0.5;
+        f->plan.human_pred[l][1] = cells[l].r + 0.5;
+    }
+    f->team.human_cell = cells[0];
+}
+
+static void fixture_make(fixture_t *f) {
+    memset(f, 0, sizeof *f);
+    arm_params_t *p = &f->scn.params;
+    p->sample_period_s = 1.0;
+    p->substeps = 10;
+    p->max_steps = 30;
+    p->horizon_max = 4;
+    p->robot_size_m = 0.5;
+    p->human_size_x_m = 0.41;
+    p->human_size_y_m = 0.29;
+    p->v_max_mps = 2.5;
+    p->a_max_mps2 = 5.0;
+    p->comm_radius_m = 4.0;
+    p->gamma_u = 0.01;
+    p->gamma_t = 5.0;
+    strcpy(f->scn.name, "tiny");
+    f->scn.obstacle[4][4] = 1;
+    f->scn.obstacle[5][4] = 1;
+    f->scn.terminal = (arm_cell_t){ 6, 6 };
+    f->scn.n_targets = 4;
+    f->scn.targets[0] = (arm_target_t){ ARM_TARGET_B, { 0, 1 } };
+    f->scn.targets[1] = (arm_target_t){ ARM_TARGET_A, { 2, 0 } };
+    f->scn.targets[2] = (arm_target_t){ ARM_TARGET_A, { 5, 0 } };
+    f->scn.targets[3] = (arm_target_t){ ARM_TARGET_B, { 6, 3 } };
+    f->scn.n_robots = 2;
+    f->scn.human_start = (arm_cell_t){ 0, 1 };
+
+    f->team.utime = 7000000;
+    f->team.mission_id = 42;
+    f->team.step = 7;
+    f->team.remaining = 0x7; /* target 3 captured */
+    f->team.n_robots = 2;
+    f->team.robot_alive[0] = f->team.robot_alive[1] = true;
+
+    arm_plan_t *pl = &f->plan;
+    pl->utime = f->team.utime;
+    pl->mission_id = f->team.mission_id;
+    pl->step = f->team.step;
+    pl->n_robots = 2;
+    pl->horizon = 4;
+    pl->pred_truncated = true;
+    static const arm_cell_t path[5] = { { 0, 1 }, { 0, 1 }, { 0, 2 }, { 0, 3 }, { 0, 4 } };
+    set_human_path(f, path, 5);
+    const double x1[4] = { 2.0, 0, 2.5, 0 };
+    const double x2[4] = { 2.1, 0, 0.5, 0 };
+    set_robot(f, 0, x1, ZERO_U);
+    set_robot(f, 1, x2, R2_U);
+    pl->n_targets = 4;
+    for (int e = 0; e < 4; e++) {
+        pl->target_agent[e] = ARM_AGENT_NONE;
+        pl->target_step[e] = 0;
+    }
+    pl->target_agent[0] = 2; /* the human */
+    pl->target_step[0] = 1;
+    pl->target_agent[1] = 1; /* robot 2 */
+    pl->target_step[1] = 1;
+    pl->status = ARM_PLAN_OPTIMAL;
+    pl->objective = 0.01 * 7 - 5.0 * 2;
+}
+
+static int setup(void **state) {
+    static fixture_t f;
+    fixture_make(&f);
+    *state = &f;
+    return 0;
+}
+
+static void print_report(const arm_check_report_t *rep) {
+    for (int k = 0; k < rep->n_msgs; k++) print_message("  %s\n", rep->msg[k]);
+}
+
+/* Exactly family fam is reported (at least once), no other. */
+static void assert_only(const arm_check_report_t *rep, int rc, arm_check_family_t fam) {
+    if (rep->count[fam] == 0 || rep->n_violations != rep->count[fam]) print_report(rep);
+    assert_int_equal(rc, ARM_ERR_INVALID);
+    assert_true(rep->count[fam] > 0);
+    assert_int_equal(rep->n_violations, rep->count[fam]);
+    assert_true(strstr(rep->first, arm_check_family_name(fam)) == rep->first);
+}
+
+static void check_only(fixture_t *f, arm_check_family_t fam) {
+    int rc = arm_check_plan(&f->scn, &f->team, &f->plan, &f->rep);
+    assert_only(&f->rep, rc, fam);
+}
+
+static void assert_clean(fixture_t *f, int rc) {
+    if (rc != ARM_OK) print_report(&f->rep);
+    assert_int_equal(rc, ARM_OK);
+    assert_int_equal(f->rep.n_violations, 0);
+    assert_string_equal(f->rep.first, "");
+}
+
+/* ---- the valid plan ---------------------------------------------------------------- */
+
+static void test_valid_plan_passes(void **state) {
+    fixture_t *f = *state;
+    int rc = arm_check_plan(&f->scn, &f->team, &f->plan, &f->rep);
+    assert_clean(f, rc);
+    assert_near(f->rep.objective_recomputed, -9.93, 1e-12);
+    assert_int_equal(f->rep.human_collect_step[0], 1);
+    assert_int_equal(f->rep.human_maybe, 0);
+}
+
+static void test_null_arguments_rejected(void **state) {
+    fixture_t *f = *state;
+    assert_int_equal(arm_check_plan(NULL, &f->team, &f->plan, &f->rep), ARM_ERR_INVALID);
+    assert_int_equal(arm_check_plan(&f->scn, &f->team, &f->plan, NULL), ARM_ERR_INVALID);
+    assert_int_equal(arm_check_plan_safety(&f->scn, NULL, &f->plan, &f->rep), ARM_ERR_INVALID);
+}
+
+/* ---- structural -------------------------------------------------------------------- */
+
+static void test_structure_horizon_over_capacity(void **state) {
+    fixture_t *f = *state;
+    f->plan.horizon = ARM_MAX_HORIZON + 1;
+    check_only(f, ARM_CHECK_STRUCTURE);
+}
+
+static void test_structure_horizon_over_horizon_max(void **state) {
+    fixture_t *f = *state;
+    f->scn.params.horizon_max = 3;
+    check_only(f, ARM_CHECK_STRUCTURE);
+}
+
+static void test_structure_robot_count_mismatch(void **state) {
+    fixture_t *f = *state;
+    f->team.n_robots = 3;
+    check_only(f, ARM_CHECK_STRUCTURE);
+}
+
+static void test_structure_wrong_step_answered(void **state) {
+    fixture_t *f = *state;
+    f->plan.step = 6;
+    check_only(f, ARM_CHECK_STRUCTURE);
+}
+
+static void test_finite_nan_state(void **state) {
+    fixture_t *f = *state;
+    f->plan.x[1][2][0] = NAN;
+    check_only(f, ARM_CHECK_FINITE);
+}
+
+static void test_finite_infinite_objective(void **state) {
+    fixture_t *f = *state;
+    f->plan.objective = -INFINITY;
+    check_only(f, ARM_CHECK_FINITE);
+}
+
+/* ---- human prediction -------------------------------------------------------------- */
+
+static void test_prediction_must_start_at_measured_cell(void **state) {
+    fixture_t *f = *state;
+    f->team.human_cell = (arm_cell_t){ 0, 0 };
+    check_only(f, ARM_CHECK_PREDICTION);
+}
+
+static void test_prediction_untruncated_must_end_at_terminal(void **state) {
+    fixture_t *f = *state;
+    f->plan.pred_truncated = false;
+    check_only(f, ARM_CHECK_PREDICTION);
+}
+
+/* A stay on a cell with no target, followed by moves, cannot come from Algorithm 1. */
+static void test_prediction_stay_without_target(void **state) {
+    fixture_t *f = *state;
+    f->scn.targets[0].cell = (arm_cell_t){ 1, 6 }; /* target 0 away from the stay */
+    f->plan.target_agent[0] = ARM_AGENT_NONE;
+    f->plan.objective += 5.0;
+    check_only(f, ARM_CHECK_PREDICTION);
+}
+
+/* ---- robots ------------------------------------------------------------------------ */
+
+static void test_initial_state_differs(void **state) {
+    fixture_t *f = *state;
+    f->team.robot_x[0][2] += 0.01;
+    check_only(f, ARM_CHECK_INITIAL);
+    assert_near(f->rep.worst[ARM_CHECK_INITIAL], 0.01, 1e-9);
+}
+
+static void test_dynamics_violated(void **state) {
+    fixture_t *f = *state;
+    f->plan.x[1][3][1] += 1e-3; /* vx at step 3: breaks steps 3 and 4 */
+    check_only(f, ARM_CHECK_DYNAMICS);
+    assert_near(f->rep.worst[ARM_CHECK_DYNAMICS], 1e-3, 1e-9);
+}
+
+static void test_dynamics_within_tolerance_passes(void **state) {
+    fixture_t *f = *state;
+    f->plan.x[1][3][0] += 5e-7;
+    assert_clean(f, arm_check_plan(&f->scn, &f->team, &f->plan, &f->rep));
+}
+
+static void test_input_bound_violated(void **state) {
+    fixture_t *f = *state;
+    f->scn.params.a_max_mps2 = 2.5; /* robot 2 uses u_x = 3 at step 3 */
+    check_only(f, ARM_CHECK_INPUT);
+    assert_int_equal(f->rep.count[ARM_CHECK_INPUT], 1);
+    assert_near(f->rep.worst[ARM_CHECK_INPUT], 0.5, 1e-12);
+}
+
+static void test_velocity_octagon_violated(void **state) {
+    fixture_t *f = *state;
+    /* v = (-2, 1) at step 3 is inside the 2.5 octagon, outside the 2.2 one */
+    f->scn.params.v_max_mps = 2.2;
+    check_only(f, ARM_CHECK_VELOCITY);
+    assert_int_equal(f->rep.count[ARM_CHECK_VELOCITY], 1);
+}
+
+/* The octagon, not the disc. Robot 1 accelerates by a for one step, brakes by -a the next:
+ * its velocity at step 1 is a. a = (2.45, 0) (toward a vertex) passes; a of speed 2.4 at
+ * 22.5 deg (toward a facet normal: the facet lies at 2.5 cos(22.5) = 2.31) fails although
+ * it is inside the disc of radius 2.5. */
+static void octagon_case(fixture_t *f, double ax, double ay) {
+    const double x1[4] = { 2.0, 0, 2.5, 0 };
+    const double u[4][2] = { { ax, ay }, { -ax, -ay }, { 0, 0 }, { 0, 0 } };
+    f->scn.params.comm_radius_m = 20; /* keep links out of the picture */
+    set_robot(f, 0, x1, u);
+    f->plan.objective = 0.01 * (7 + 2 * (fabs(ax) + fabs(ay))) - 10;
+}
+
+static void test_velocity_octagon_shape(void **state) {
+    fixture_t *f = *state;
+    octagon_case(f, 2.45, 0);
+    assert_clean(f, arm_check_plan(&f->scn, &f->team, &f->plan, &f->rep));
+    octagon_case(f, 2.4 * cos(M_PI / 8), 2.4 * sin(M_PI / 8));
+    check_only(f, ARM_CHECK_VELOCITY);
+    assert_int_equal(f->rep.count[ARM_CHECK_VELOCITY], 1);
+    assert_near(f->rep.worst[ARM_CHECK_VELOCITY], 2.4 - 2.5 * cos(M_PI / 8), 1e-9);
+}
+
+/* ---- collision freedom ------------------------------------------------------------- */
+
+static void test_arena_violated(void **state) {
+    fixture_t *f = *state;
+    const double x2[4] = { 2.1, 0, 0.2, 0 }; /* body below y = 0 at steps 1 and 2 */
+    set_robot(f, 1, x2, R2_U);
+    check_only(f, ARM_CHECK_ARENA);
+    assert_int_equal(f->rep.count[ARM_CHECK_ARENA], 2);
+    assert_near(f->rep.worst[ARM_CHECK_ARENA], 0.05, 1e-9);
+}
+
+static void test_obstacle_overlap(void **state) {
+    fixture_t *f = *state;
+    f->scn.obstacle[2][2] = 1; /* cell [2,3]x[2,3]: robot 1's body at (2, 2.5) overlaps it */
+    check_only(f, ARM_CHECK_OBSTACLE);
+    assert_int_equal(f->rep.count[ARM_CHECK_OBSTACLE], 4);
+    assert_near(f->rep.worst[ARM_CHECK_OBSTACLE], 0.25, 1e-12);
+}
+
+/* Touching an obstacle is allowed: robot 1 held at (2.25, 2.5) has its body's left edge
+ * on x = 2, the right edge of obstacle (1, 2); 1 mm further left overlaps. */
+static void test_obstacle_touching_passes(void **state) {
+    fixture_t *f = *state;
+    const double x_touch[4] = { 2.25, 0, 2.5, 0 }, x_in[4] = { 2.249, 0, 2.5, 0 };
+    f->scn.obstacle[2][1] = 1;
+    set_robot(f, 0, x_touch, ZERO_U);
+    assert_clean(f, arm_check_plan(&f->scn, &f->team, &f->plan, &f->rep));
+    set_robot(f, 0, x_in, ZERO_U);
+    check_only(f, ARM_CHECK_OBSTACLE);
+    assert_near(f->rep.worst[ARM_CHECK_OBSTACLE], 1e-3, 1e-9);
+}
+
+static void test_robot_robot_overlap(void **state) {
+    fixture_t *f = *state;
+    const double x1[4] = { 2.0, 0, 2.5, 0 };
+    set_robot(f, 1, x1, ZERO_U); /* both robots hold the same spot */
+    f->plan.target_agent[1] = ARM_AGENT_NONE;
+    f->plan.objective = -5.0;
+    check_only(f, ARM_CHECK_ROBOT_ROBOT);
+    assert_int_equal(f->rep.count[ARM_CHECK_ROBOT_ROBOT], 4);
+    assert_near(f->rep.worst[ARM_CHECK_ROBOT_ROBOT], 0.5, 1e-12);
+}
+
+static void test_human_safety_violated(void **state) {
+    fixture_t *f = *state;
+    const double x1[4] = { 1.9, 0, 2.5, 0 }; /* 1.4 m from the human's column < 1.455 */
+    set_robot(f, 0, x1, ZERO_U);
+    check_only(f, ARM_CHECK_HUMAN_SAFETY);
+    assert_int_equal(f->rep.count[ARM_CHECK_HUMAN_SAFETY], 4);
+    assert_near(f->rep.worst[ARM_CHECK_HUMAN_SAFETY], 0.055, 1e-9);
+}
+
+/* The region at step l is around the human's position at step l - 1, not l: with the
+ * human staying on (0,2) at steps 2-3 (collecting target 2 there) and moving to (0,3) at
+ * step 4, robot 2 at (0.6, 1.5) at step 4 is 1 m south of h(3) (inside its box) though 2 m
+ * from h(4) (outside). */
+static void test_human_safety_uses_previous_step(void **state) {
+    fixture_t *f = *state;
+    /* h(3) = (0,2) instead of (0,3): robot 2 at (0.6, 1.5) at step 4 is 1 m from it */
+    static const arm_cell_t path[5] = { { 0, 1 }, { 0, 1 }, { 0, 2 }, { 0, 2 }, { 0, 3 } };
+    f->scn.targets[2].cell = (arm_cell_t){ 0, 2 }; /* so that the second stay collects */
+    set_human_path(f, path, 5);
+    f->plan.target_agent[2] = 2;
+    f->plan.target_step[2] = 3;
+    f->plan.objective -= 5.0;
+    check_only(f, ARM_CHECK_HUMAN_SAFETY);
+    assert_int_equal(f->rep.count[ARM_CHECK_HUMAN_SAFETY], 1);
+    assert_true(strstr(f->rep.first, "robot 2 step 4") != NULL);
+}
+
+/* ---- targets ----------------------------------------------------------------------- */
+
+static void test_target_robot_not_in_cell(void **state) {
+    fixture_t *f = *state;
+    f->plan.target_step[1] = 3; /* robot 2 is at (1.1, 1.0) then, outside [2,3]x[0,1] */
+    check_only(f, ARM_CHECK_TARGET);
+    assert_near(f->rep.worst[ARM_CHECK_TARGET], 0.9, 1e-9);
+}
+
+static void test_target_human_wrong_step(void **state) {
+    fixture_t *f = *state;
+    f->plan.target_step[0] = 2; /* the prediction collects target 0 at step 1 */
+    check_only(f, ARM_CHECK_TARGET);
+}
+
+static void test_target_step_out_of_horizon(void **state) {
+    fixture_t *f = *state;
+    f->plan.target_step[1] = 0; /* step 0 is the measured state, not plannable */
+    check_only(f, ARM_CHECK_TARGET);
+}
+
+static void test_target_agent_out_of_range(void **state) {
+    fixture_t *f = *state;
+    f->plan.target_agent[1] = 3; /* agents are -1..2 */
+    check_only(f, ARM_CHECK_TARGET);
+}
+
+static void test_remaining_only(void **state) {
+    fixture_t *f = *state;
+    f->team.remaining &= ~(1u << 1); /* target 1 already captured, yet robot 2 takes it */
+    check_only(f, ARM_CHECK_REMAINING);
+}
+
+static void test_once_robot_takes_human_target(void **state) {
+    fixture_t *f = *state;
+    /* robot 2 is inside target 0's cell at step 4; the human collects it at step 1 */
+    f->plan.target_agent[0] = 1;
+    f->plan.target_step[0] = 4;
+    check_only(f, ARM_CHECK_ONCE);
+}
+
+static void test_once_human_collection_not_assigned(void **state) {
+    fixture_t *f = *state;
+    f->plan.target_agent[0] = ARM_AGENT_NONE;
+    f->plan.objective += 5.0; /* consistent objective: only the allocation is wrong */
+    check_only(f, ARM_CHECK_ONCE);
+}
+
+/* A truncated prediction that ends staying on a target: a collect or the loop that
+ * truncated it. The human may be given it, or nobody; a robot may not. */
+static void test_once_ambiguous_tail_stay(void **state) {
+    fixture_t *f = *state;
+    static const arm_cell_t path[5] = { { 0, 1 }, { 0, 1 }, { 0, 2 }, { 0, 3 }, { 0, 3 } };
+    f->scn.targets[2].cell = (arm_cell_t){ 0, 3 };
+    set_human_path(f, path, 5);
+    assert_clean(f, arm_check_plan(&f->scn, &f->team, &f->plan, &f->rep));
+    assert_int_equal(f->rep.human_collect_step[2], 4);
+    assert_int_equal(f->rep.human_maybe, 1u << 2);
+    f->plan.target_agent[2] = 2;
+    f->plan.target_step[2] = 4;
+    f->plan.objective -= 5.0;
+    assert_clean(f, arm_check_plan(&f->scn, &f->team, &f->plan, &f->rep));
+    f->plan.target_agent[2] = 0; /* robot 1 cannot be in (0,3) anyway: two families */
+    int rc = arm_check_plan(&f->scn, &f->team, &f->plan, &f->rep);
+    assert_int_equal(rc, ARM_ERR_INVALID);
+    assert_true(f->rep.count[ARM_CHECK_ONCE] > 0);
+}
+
+/* ---- connectivity ------------------------------------------------------------------ */
+
+static void test_connectivity_lost(void **state) {
+    fixture_t *f = *state;
+    f->scn.params.comm_radius_m = 3.0; /* the shrunk links to the human no longer reach */
+    check_only(f, ARM_CHECK_CONNECTIVITY);
+    assert_int_equal(f->rep.count[ARM_CHECK_CONNECTIVITY], 4);
+}
+
+/* Connectivity is graph search, not the paper's sufficient degree condition: a chain
+ * human - 1 - 2 - 3 (degrees 1, 2, 1 among robots: 1 + 1 < 3) is connected. */
+static void test_connectivity_chain_passes(void **state) {
+    fixture_t *f = *state;
+    const double x2[4] = { 5.0, 0, 2.5, 0 }, x3[4] = { 5.5, 0, 5.5, 0 };
+    f->team.n_robots = f->plan.n_robots = 3;
+    set_robot(f, 1, x2, ZERO_U);
+    set_robot(f, 2, x3, ZERO_U);
+    f->plan.target_agent[0] = 3; /* the human is agent n_robots = 3 */
+    f->plan.target_agent[1] = ARM_AGENT_NONE;
+    f->plan.objective = -5.0;
+    assert_clean(f, arm_check_plan(&f->scn, &f->team, &f->plan, &f->rep));
+    /* and robot 3 one step too far from robot 2 is caught */
+    const double x3far[4] = { 5.5, 0, 6.3, 0 };
+    set_robot(f, 2, x3far, ZERO_U);
+    check_only(f, ARM_CHECK_CONNECTIVITY);
+    assert_true(strstr(f->rep.first, "robot 3 cut off") != NULL);
+}
+
+/* ---- objective --------------------------------------------------------------------- */
+
+static void test_objective_mismatch(void **state) {
+    fixture_t *f = *state;
+    f->plan.objective += 1e-3;
+    check_only(f, ARM_CHECK_OBJECTIVE);
+    assert_near(f->rep.objective_recomputed, -9.93, 1e-12);
+}
+
+/* ---- safety check of fallback plans ------------------------------------------------ */
+
+static void test_safety_ignores_milp_only_families(void **state) {
+    fixture_t *f = *state;
+    f->scn.params.comm_radius_m = 3.0;  /* disconnected */
+    f->plan.objective = 123;            /* wrong objective */
+    f->plan.status = ARM_PLAN_FALLBACK_BRAKE;
+    assert_clean(f, arm_check_plan_safety(&f->scn, &f->team, &f->plan, &f->rep));
+    assert_near(f->rep.objective_recomputed, 0.07, 1e-12);
+}
+
+static void test_safety_catches_dynamics_and_collisions(void **state) {
+    fixture_t *f = *state;
+    f->plan.x[1][3][1] += 1e-3;
+    int rc = arm_check_plan_safety(&f->scn, &f->team, &f->plan, &f->rep);
+    assert_only(&f->rep, rc, ARM_CHECK_DYNAMICS);
+    fixture_make(f);
+    f->scn.obstacle[2][2] = 1;
+    rc = arm_check_plan_safety(&f->scn, &f->team, &f->plan, &f->rep);
+    assert_only(&f->rep, rc, ARM_CHECK_OBSTACLE);
+    fixture_make(f);
+    const double x1[4] = { 2.0, 0, 2.5, 0 };
+    set_robot(f, 1, x1, ZERO_U);
+    rc = arm_check_plan_safety(&f->scn, &f->team, &f->plan, &f->rep);
+    assert_only(&f->rep, rc, ARM_CHECK_ROBOT_ROBOT);
+}
+
+/* Human safety in a fallback plan: step 1 only, against the measured human cell. */
+static void test_safety_human_region_step_one_only(void **state) {
+    fixture_t *f = *state;
+    f->plan.n_pred = 0; /* a fallback plan need not carry a prediction */
+    const double x1[4] = { 1.9, 0, 2.5, 0 }; /* 1.4 m from the human at (0.5, 1.5) */
+    set_robot(f, 0, x1, ZERO_U);
+    int rc = arm_check_plan_safety(&f->scn, &f->team, &f->plan, &f->rep);
+    assert_only(&f->rep, rc, ARM_CHECK_HUMAN_SAFETY);
+    assert_int_equal(f->rep.count[ARM_CHECK_HUMAN_SAFETY], 1);
+}
+
+static void test_safety_hold_horizon_zero(void **state) {
+    fixture_t *f = *state;
+    f->plan.horizon = 0;
+    f->plan.status = ARM_PLAN_DONE;
+    assert_clean(f, arm_check_plan_safety(&f->scn, &f->team, &f->plan, &f->rep));
+    f->team.robot_x[1][0] = 3.0; /* but x(0) must still be the measured state */
+    int rc = arm_check_plan_safety(&f->scn, &f->team, &f->plan, &f->rep);
+    assert_only(&f->rep, rc, ARM_CHECK_INITIAL);
+}
+
+/* A REJECTED_INPUT plan answers a state with NaN: those components are not compared. */
+static void test_safety_skips_nonfinite_team_components(void **state) {
+    fixture_t *f = *state;
+    f->team.robot_x[1][1] = NAN;
+    f->plan.status = ARM_PLAN_REJECTED_INPUT;
+    assert_clean(f, arm_check_plan_safety(&f->scn, &f->team, &f->plan, &f->rep));
+    /* the full check would compare it */
+    int rc = arm_check_plan(&f->scn, &f->team, &f->plan, &f->rep);
+    assert_only(&f->rep, rc, ARM_CHECK_INITIAL);
+}
+
+static void test_family_names(void **state) {
+    (void)state;
+    assert_string_equal(arm_check_family_name(ARM_CHECK_HUMAN_SAFETY), "human safety");
+    assert_string_equal(arm_check_family_name(ARM_CHECK_N_FAMILIES), "?");
+    for (int k = 0; k < ARM_CHECK_N_FAMILIES; k++)
+        assert_true(strlen(arm_check_family_name((arm_check_family_t)k)) > 1);
+}
+
+#define T(f) cmocka_unit_test_setup(f, setup)
+
+int main(void) {
+    const struct CMUnitTest tests[] = {
+        T(test_valid_plan_passes),
+        T(test_null_arguments_rejected),
+        T(test_structure_horizon_over_capacity),
+        T(test_structure_horizon_over_horizon_max),
+        T(test_structure_robot_count_mismatch),
+        T(test_structure_wrong_step_answered),
+        T(test_finite_nan_state),
+        T(test_finite_infinite_objective),
+        T(test_prediction_must_start_at_measured_cell),
+        T(test_prediction_untruncated_must_end_at_terminal),
+        T(test_prediction_stay_without_target),
+        T(test_initial_state_differs),
+        T(test_dynamics_violated),
+        T(test_dynamics_within_tolerance_passes),
+        T(test_input_bound_violated),
+        T(test_velocity_octagon_violated),
+        T(test_velocity_octagon_shape),
+        T(test_arena_violated),
+        T(test_obstacle_overlap),
+        T(test_obstacle_touching_passes),
+        T(test_robot_robot_overlap),
+        T(test_human_safety_violated),
+        T(test_human_safety_uses_previous_step),
+        T(test_target_robot_not_in_cell),
+        T(test_target_human_wrong_step),
+        T(test_target_step_out_of_horizon),
+        T(test_target_agent_out_of_range),
+        T(test_remaining_only),
+        T(test_once_robot_takes_human_target),
+        T(test_once_human_collection_not_assigned),
+        T(test_once_ambiguous_tail_stay),
+        T(test_connectivity_lost),
+        T(test_connectivity_chain_passes),
+        T(test_objective_mismatch),
+        T(test_safety_ignores_milp_only_families),
+        T(test_safety_catches_dynamics_and_collisions),
+        T(test_safety_human_region_step_one_only),
+        T(test_safety_hold_horizon_zero),
+        T(test_safety_skips_nonfinite_team_components),
+        T(test_family_names),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
