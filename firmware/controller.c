@@ -272,19 +272,21 @@ int arm_ctrl_step(arm_ctrl_t *c, int64_t utime, const double x[4], arm_ctrl_cmd_
         double xr[4], uff[2];
         int l = 0;
         (void)arm_ctrl_eval(c, utime, xr, uff, &l); /* covered: checked above */
-        double a[2];
-        a[0] = uff[0] + c->set.kp_per_s2 * (xr[0] - x[0]) + c->set.kd_per_s * (xr[1] - x[1]);
-        a[1] = uff[1] + c->set.kp_per_s2 * (xr[2] - x[2]) + c->set.kd_per_s * (xr[3] - x[3]);
-        /* Speed guard: beyond v_max, drop the component that would speed the robot up. */
+        double fb[2];
+        fb[0] = c->set.kp_per_s2 * (xr[0] - x[0]) + c->set.kd_per_s * (xr[1] - x[1]);
+        fb[1] = c->set.kp_per_s2 * (xr[2] - x[2]) + c->set.kd_per_s * (xr[3] - x[3]);
+        /* Speed guard: beyond v_max, the feedback may not speed the robot up further (the
+         * feed-forward is the plan's and stays exact). */
         const double v2 = x[1] * x[1] + x[3] * x[3];
         const double vm = c->set.v_max_mps * (1.0 + 1e-9);
         if (v2 > vm * vm) {
-            const double along = (a[0] * x[1] + a[1] * x[3]) / v2;
+            const double along = (fb[0] * x[1] + fb[1] * x[3]) / v2;
             if (along > 0.0) {
-                a[0] -= along * x[1];
-                a[1] -= along * x[3];
+                fb[0] -= along * x[1];
+                fb[1] -= along * x[3];
             }
         }
+        const double a[2] = { uff[0] + fb[0], uff[1] + fb[1] };
         cmd->accel_mps2[0] = clamp(a[0], c->set.a_max_mps2);
         cmd->accel_mps2[1] = clamp(a[1], c->set.a_max_mps2);
         for (int j = 0; j < 4; j++)

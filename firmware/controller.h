@@ -64,7 +64,8 @@ typedef struct arm_ctrl_settings {
     double kp_per_s2;       /* position gain Kp, 1/s^2, >= 0 */
     double kd_per_s;        /* velocity gain Kd, 1/s, >= 0 */
     double a_max_mps2;      /* per-axis acceleration bound, m/s^2, > 0 */
-    double v_max_mps;       /* speed bound, m/s, > 0: feedback never pushes |v| beyond it */
+    double v_max_mps;       /* speed bound, m/s, > 0: beyond it the feedback term may not
+                             * add speed (the plan's feed-forward is kept as is) */
     int64_t watchdog_us;    /* a plan older than this (or none for this long) brakes, us */
     double sample_period_s; /* T of the plans, s, > 0 (whole microseconds) */
     double cmd_period_s;    /* command period assumed until two states measure it, s */
