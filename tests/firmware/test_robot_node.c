@@ -1,0 +1,268 @@
+/* firmware/robot_node: one command per state, rejection counting, missions, LCM memq. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <string.h>
+#include <cmocka.h>
+
+#include "firmware/robot_node.h"
+
+#define MISSION_A 1001
+#define MISSION_B 2002
+
+static arm_node_t g_node;
+static armchair_plan_t g_plan_msg;
+static uint8_t g_buf[65536];
+
+/* A two-robot plan at rest at the given start time, horizon 3. */
+static int encode_plan(int64_t mission, int64_t t0_us, double x_robot2)
+{
+    memset(&g_plan_msg, 0, sizeof(g_plan_msg));
+    g_plan_msg.utime = t0_us;
+    g_plan_msg.mission_id = mission;
+    g_plan_msg.step = (int32_t)(t0_us / 1000000);
+    g_plan_msg.n_robots = 2;
+    g_plan_msg.horizon = 3;
+    for (int i = 0; i < 2; i++)
+        for (int l = 0; l <= 3; l++) {
+            g_plan_msg.robot_x[i][l][0] = i == 1 ? x_robot2 : 1.5;
+            g_plan_msg.robot_x[i][l][2] = 2.5;
+        }
+    g_plan_msg.n_pred = 1;
+    g_plan_msg.human_pred_xy[0][0] = 0.5;
+    g_plan_msg.human_pred_xy[0][1] = 0.5;
+    g_plan_msg.status = ARMCHAIR_PLAN_T_STATUS_OPTIMAL;
+    int n = armchair_plan_t_encode(g_buf, 0, sizeof(g_buf), &g_plan_msg);
+    assert_true(n > 0);
+    return n;
+}
+
+static int encode_state(int64_t mission, int robot_id, int64_t utime, const double x[4])
+{
+    armchair_robot_state_t m;
+    memset(&m, 0, sizeof(m));
+    m.utime = utime;
+    m.mission_id = mission;
+    m.robot_id = robot_id;
+    m.step = (int32_t)(utime / 1000000);
+    m.substep = (int32_t)((utime % 1000000) / 100000);
+    memcpy(m.x, x, sizeof(m.x));
+    int n = armchair_robot_state_t_encode(g_buf, 0, sizeof(g_buf), &m);
+    assert_true(n > 0);
+    return n;
+}
+
+static void decode_cmd(armchair_robot_cmd_t *c)
+{
+    assert_true(armchair_robot_cmd_t_decode(g_node.cmd_buf, 0, g_node.cmd_len, c) > 0);
+}
+
+static void test_init_and_channels(void **st)
+{
+    (void)st;
+    assert_int_equal(arm_node_init(&g_node, NULL, 0, NULL), ARM_ERR_RANGE);
+    assert_int_equal(arm_node_init(&g_node, NULL, 7, NULL), ARM_OK);
+    assert_string_equal(g_node.chan_state, "ROBOT_STATE_7");
+    assert_string_equal(g_node.chan_cmd, "ROBOT_CMD_7");
+    arm_node_cleanup(&g_node);
+    arm_node_cleanup(&g_node);
+    arm_node_cleanup(NULL);
+}
+
+/* The first plan of a mission arrives before its first robot state (lockstep order). */
+static void test_one_command_per_state_and_pending_first_plan(void **st)
+{
+    (void)st;
+    assert_int_equal(arm_node_init(&g_node, NULL, 2, NULL), ARM_OK);
+    g_node.log = NULL;
+    int n = encode_plan(MISSION_A, 0, 3.5);
+    assert_int_equal(arm_node_on_plan_bytes(&g_node, g_buf, (size_t)n), ARM_OK);
+    assert_true(g_node.has_pending);
+    assert_false(g_node.ctrl.has_plan);
+
+    const double x[4] = { 3.5, 0.0, 2.5, 0.0 };
+    for (int s = 0; s < 10; s++) {
+        const int64_t t = s * 100000;
+        n = encode_state(MISSION_A, 2, t, x);
+        const int64_t before = g_node.stats.cmds;
+        assert_int_equal(arm_node_on_state_bytes(&g_node, g_buf, (size_t)n), ARM_OK);
+        assert_true(g_node.stats.cmds == before + 1);
+        armchair_robot_cmd_t c;
+        decode_cmd(&c);
+        assert_true(c.utime == t);
+        assert_true(c.mission_id == MISSION_A);
+        assert_int_equal(c.robot_id, 2);
+        assert_int_equal(c.mode, ARMCHAIR_ROBOT_CMD_T_MODE_TRACKING);
+        assert_true(c.plan_utime == 0);
+        assert_int_equal(c.plan_step, 0);
+        assert_true(c.accel_mps2[0] == 0.0 && c.accel_mps2[1] == 0.0);
+        assert_int_equal(c.rejected_msgs, 0);
+    }
+    assert_false(g_node.has_pending);
+    assert_true(g_node.stats.missions == 1);
+    assert_true(g_node.stats.plans_applied == 1);
+    arm_node_cleanup(&g_node);
+}
+
+static void test_garbage_and_foreign_messages_are_counted(void **st)
+{
+    (void)st;
+    assert_int_equal(arm_node_init(&g_node, NULL, 1, NULL), ARM_OK);
+    g_node.log = NULL;
+    const uint8_t junk[13] = { 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13 };
+    assert_int_equal(arm_node_on_plan_bytes(&g_node, junk, sizeof(junk)), ARM_ERR_FORMAT);
+    assert_int_equal(arm_node_on_state_bytes(&g_node, junk, sizeof(junk)), ARM_ERR_FORMAT);
+    assert_int_equal(arm_node_on_state_bytes(&g_node, junk, 0), ARM_ERR_FORMAT);
+    /* A robot state encoded as a plan (wrong fingerprint) and a truncated plan. */
+    const double x[4] = { 1.5, 0.0, 2.5, 0.0 };
+    int n = encode_state(MISSION_A, 1, 0, x);
+    assert_int_equal(arm_node_on_plan_bytes(&g_node, g_buf, (size_t)n), ARM_ERR_FORMAT);
+    n = encode_plan(MISSION_A, 0, 3.5);
+    assert_int_equal(arm_node_on_plan_bytes(&g_node, g_buf, (size_t)n - 8), ARM_ERR_FORMAT);
+    assert_true(g_node.stats.cmds == 0);
+    assert_true(g_node.stats.garbage == 5);
+
+    /* A state on our channel for robot 2: no answer, counted. */
+    n = encode_state(MISSION_A, 2, 0, x);
+    assert_int_equal(arm_node_on_state_bytes(&g_node, g_buf, (size_t)n), ARM_ERR_MISMATCH);
+    assert_true(g_node.stats.cmds == 0);
+
+    /* A plan that decodes but is invalid (NaN in robot 1's row). */
+    n = encode_plan(MISSION_A, 0, 3.5);
+    g_plan_msg.robot_x[0][1][0] = NAN;
+    n = armchair_plan_t_encode(g_buf, 0, sizeof(g_buf), &g_plan_msg);
+    assert_int_equal(arm_node_on_plan_bytes(&g_node, g_buf, (size_t)n), ARM_ERR_INVALID);
+
+    /* The next answered state reports all seven. */
+    n = encode_state(MISSION_A, 1, 0, x);
+    assert_int_equal(arm_node_on_state_bytes(&g_node, g_buf, (size_t)n), ARM_OK);
+    armchair_robot_cmd_t c;
+    decode_cmd(&c);
+    assert_int_equal(c.rejected_msgs, 7);
+    assert_int_equal(c.mode, ARMCHAIR_ROBOT_CMD_T_MODE_HOLDING);
+    assert_true(c.plan_utime == -1);
+
+    /* An invalid state value is still answered (lockstep), braking with zero input. */
+    const double bad[4] = { 1.5, NAN, 2.5, 0.0 };
+    n = encode_state(MISSION_A, 1, 100000, bad);
+    assert_int_equal(arm_node_on_state_bytes(&g_node, g_buf, (size_t)n), ARM_ERR_INVALID);
+    decode_cmd(&c);
+    assert_true(c.utime == 100000);
+    assert_int_equal(c.mode, ARMCHAIR_ROBOT_CMD_T_MODE_BRAKING);
+    assert_true(c.accel_mps2[0] == 0.0 && c.accel_mps2[1] == 0.0);
+    assert_int_equal(c.rejected_msgs, 8);
+    assert_true(g_node.stats.cmds == 2);
+    arm_node_cleanup(&g_node);
+}
+
+static void test_new_mission_resets(void **st)
+{
+    (void)st;
+    assert_int_equal(arm_node_init(&g_node, NULL, 1, NULL), ARM_OK);
+    g_node.log = NULL;
+    const double x[4] = { 1.5, 0.0, 2.5, 0.0 };
+    int n = encode_state(MISSION_A, 1, 0, x);
+    assert_int_equal(arm_node_on_state_bytes(&g_node, g_buf, (size_t)n), ARM_OK);
+    n = encode_plan(MISSION_A, 0, 3.5);
+    assert_int_equal(arm_node_on_plan_bytes(&g_node, g_buf, (size_t)n), ARM_OK);
+    assert_true(g_node.ctrl.has_plan);
+    n = encode_state(MISSION_A, 1, 100000, x);
+    assert_int_equal(arm_node_on_state_bytes(&g_node, g_buf, (size_t)n), ARM_OK);
+    assert_int_equal(g_node.cmd.mode, ARM_CTRL_MODE_TRACKING);
+
+    /* Mission B starts with a state: plan of A dropped, holding; utime starts over. */
+    n = encode_state(MISSION_B, 1, 0, x);
+    assert_int_equal(arm_node_on_state_bytes(&g_node, g_buf, (size_t)n), ARM_OK);
+    assert_false(g_node.ctrl.has_plan);
+    assert_int_equal(g_node.cmd.mode, ARM_CTRL_MODE_HOLDING);
+    armchair_robot_cmd_t c;
+    decode_cmd(&c);
+    assert_true(c.mission_id == MISSION_B);
+    /* A late plan of A: parked, then dropped (counted) when B's plan replaces it. */
+    n = encode_plan(MISSION_A, 1000000, 3.5);
+    assert_int_equal(arm_node_on_plan_bytes(&g_node, g_buf, (size_t)n), ARM_OK);
+    assert_true(g_node.has_pending);
+    n = encode_plan(MISSION_B, 0, 3.5);
+    assert_int_equal(arm_node_on_plan_bytes(&g_node, g_buf, (size_t)n), ARM_OK);
+    assert_true(g_node.ctrl.has_plan);
+    assert_true(g_node.has_pending); /* A's plan still parked */
+    /* A third mission C adopts nothing from A. */
+    n = encode_state(3003, 1, 0, x);
+    assert_int_equal(arm_node_on_state_bytes(&g_node, g_buf, (size_t)n), ARM_OK);
+    assert_false(g_node.has_pending);
+    assert_false(g_node.ctrl.has_plan);
+    decode_cmd(&c);
+    assert_int_equal(c.rejected_msgs, 1);
+    assert_true(g_node.stats.missions == 3);
+    arm_node_cleanup(&g_node);
+}
+
+/* ---------------------------------------------------------------- over LCM (memq) */
+
+typedef struct cmd_log {
+    int n;
+    armchair_robot_cmd_t last;
+} cmd_log_t;
+
+static void on_cmd(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
+{
+    (void)channel;
+    cmd_log_t *log = user;
+    assert_true(armchair_robot_cmd_t_decode(rbuf->data, 0, (int)rbuf->data_size, &log->last) > 0);
+    log->n++;
+}
+
+static void drain(lcm_t *lcm)
+{
+    for (int i = 0; i < 100 && lcm_handle_timeout(lcm, 10) > 0; i++)
+        ;
+}
+
+static void test_round_trip_over_memq(void **st)
+{
+    (void)st;
+    lcm_t *lcm = lcm_create("memq://");
+    assert_non_null(lcm);
+    assert_int_equal(arm_node_init(&g_node, lcm, 1, NULL), ARM_OK);
+    g_node.log = NULL;
+    cmd_log_t log;
+    memset(&log, 0, sizeof(log));
+    lcm_subscription_t *sub = lcm_subscribe(lcm, "ROBOT_CMD_1", on_cmd, &log);
+    assert_non_null(sub);
+
+    int n = encode_plan(MISSION_A, 0, 3.5);
+    assert_int_equal(lcm_publish(lcm, ARM_CHAN_PLAN, g_buf, (unsigned)n), 0);
+    const double x[4] = { 1.0, 0.0, 2.5, 0.0 }; /* 0.5 m behind in x */
+    for (int s = 0; s < 5; s++) {
+        n = encode_state(MISSION_A, 1, s * 100000, x);
+        assert_int_equal(lcm_publish(lcm, "ROBOT_STATE_1", g_buf, (unsigned)n), 0);
+        drain(lcm);
+        assert_int_equal(log.n, s + 1);
+        assert_true(log.last.utime == s * 100000);
+    }
+    assert_true(log.last.mission_id == MISSION_A);
+    assert_int_equal(log.last.mode, ARMCHAIR_ROBOT_CMD_T_MODE_TRACKING);
+    assert_true(log.last.accel_mps2[0] > 0.0); /* pulls toward the plan */
+    /* Another robot's channel is not ours. */
+    n = encode_state(MISSION_A, 2, 600000, x);
+    assert_int_equal(lcm_publish(lcm, "ROBOT_STATE_2", g_buf, (unsigned)n), 0);
+    drain(lcm);
+    assert_int_equal(log.n, 5);
+
+    lcm_unsubscribe(lcm, sub);
+    arm_node_cleanup(&g_node);
+    lcm_destroy(lcm);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_init_and_channels),
+        cmocka_unit_test(test_one_command_per_state_and_pending_first_plan),
+        cmocka_unit_test(test_garbage_and_foreign_messages_are_counted),
+        cmocka_unit_test(test_new_mission_resets),
+        cmocka_unit_test(test_round_trip_over_memq),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
