@@ -98,7 +98,7 @@ class BatchEnv:
         self.n = n
         self.layout = layout or Layout()
         self.k_max = k_max
-        self.n_targets_max = n_targets_max
+        self.n_targets_max = min(n_targets_max, k_max)
         self.max_steps = max_steps
         rw = dict(DEFAULT_REWARDS)
         rw.update(rewards or {})

@@ -24,7 +24,12 @@ from .scenario import TARGET_A, layout_hash, load
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 DEFAULT_OUT = os.path.join("data", "golden", "mdp_golden.txt")
-SCENARIOS = ("scenarios/env1_sparse.scn", "scenarios/env2_grouped.scn")
+SEED_BASE_SCENARIO = "scenarios/env1_sparse.scn"
+# The shipped scenarios, plus two shared parser fixtures: one with every parameter changed
+# (other rewards, max_steps 40) and one with 8 targets and `obstacle =` lines.
+SCENARIOS = ("scenarios/env1_sparse.scn", "scenarios/env2_grouped.scn",
+             "tests/data/scenarios/good_all_keys.scn",
+             "tests/data/scenarios/good_extra_targets_obstacles.scn")
 
 RNG_SEEDS = (0, 1, 42, 1234567, 0xDEADBEEF, MASK64, 1 << 63, 0x0123456789ABCDEF)
 STREAM_SEEDS = (0, 7, 20240601, MASK64)
@@ -33,6 +38,11 @@ UINT_CASES = ((0, 1), (1, 2), (3, 5), (9, 49), (11, 45), (12345, 1000), (77, 0xF
 N_RANDOM_ENVS = 30
 ENV_SEED_BASE = 1000
 N_SAMPLE = 40
+
+
+def seed_base_env() -> mdp.Env:
+    """The environment that `env ID seed SEED` records redraw: scenarios/env1_sparse.scn."""
+    return mdp.Env.from_scenario(load(os.path.join(REPO, SEED_BASE_SCENARIO)))
 
 
 def _g(x: float) -> str:
@@ -80,6 +90,10 @@ def _choose_action(env: mdp.Env, st: mdp.State, g: Rng, goal_bias: float) -> int
     if u < 0.08 + goal_bias:
         fc, fr = env.terminal
         c, r = st.pos
+        rem = [(abs(tc - c) + abs(tr - r), tc, tr) for e, (_, tc, tr) in enumerate(env.targets)
+               if (st.remaining >> e) & 1]
+        if rem and g.uniform01() < 0.6:
+            _, fc, fr = min(rem)
         moves = []
         if fr > r:
             moves.append(mdp.NORTH)
@@ -92,6 +106,41 @@ def _choose_action(env: mdp.Env, st: mdp.State, g: Rng, goal_bias: float) -> int
         if moves:
             return moves[g.uniform_int(len(moves))]
     return g.uniform_int(4)
+
+
+def _bfs_path(env: mdp.Env, start, goal) -> List[int]:
+    """Shortest list of moves from start to goal (not through F), or [] when none."""
+    prev = {tuple(start): None}
+    queue = [tuple(start)]
+    for cell in queue:
+        if cell == tuple(goal):
+            break
+        for a in range(4):
+            nxt = mdp.next_cell(env, cell, a)
+            if nxt not in prev and nxt != tuple(env.terminal):
+                prev[nxt] = (cell, a)
+                queue.append(nxt)
+    if tuple(goal) not in prev:
+        return []
+    moves, cell = [], tuple(goal)
+    while prev[cell] is not None:
+        cell, a = prev[cell]
+        moves.append(a)
+    return moves[::-1]
+
+
+def _collect_at_limit_actions(env: mdp.Env, start) -> List[int]:
+    """Walk to target 0, bump into walls/obstacles (or collect on empty) until the last
+    step, then collect it: the step that collects, hits the limit and pays R_F at once."""
+    _, tc, tr = env.targets[0]
+    moves = _bfs_path(env, start, (tc, tr))
+    acts = list(moves)
+    cell = (tc, tr)
+    blocked = [a for a in range(4) if mdp.next_cell(env, cell, a) == cell]
+    while len(acts) < env.max_steps - 1:
+        acts.append(blocked[len(acts) % len(blocked)])
+    acts.append(mdp.COLLECT)
+    return acts
 
 
 def generate() -> List[str]:
@@ -119,16 +168,29 @@ def generate() -> List[str]:
         L.append(f"sample {seed} " + " ".join(_p32(x) for x in p) + f" {a}")
 
     envs = []  # (id, env, start, head)
-    base = mdp.fixed_layout_env()
+    base = seed_base_env()
     for k in range(N_RANDOM_ENVS):
         seed = ENV_SEED_BASE + k
-        env, start = mdp.random_env(base, Rng(seed))
+        env, start = mdp.random_env(base, Rng.stream(seed, STREAM_ENV))
         envs.append((k, env, start, f"seed {seed}"))
     for j, rel in enumerate(SCENARIOS):
         scn = load(os.path.join(REPO, rel))
         L.append(f"layout {rel} 0x{layout_hash(scn):016x}")
         envs.append((N_RANDOM_ENVS + j, mdp.Env.from_scenario(scn), scn.human_start,
                      f"scenario {rel}"))
+
+    # One scripted episode: the collect on the last allowed step (R_M + R_A/R_B + R_F).
+    scripted = {}
+    for k in range(N_RANDOM_ENVS):
+        _, env, start, head = envs[k]
+        if env.n_targets and env.targets[0][1:] != tuple(start) and \
+                0 < len(_bfs_path(env, start, env.targets[0][1:])) < env.max_steps - 1 and \
+                any(mdp.next_cell(env, env.targets[0][1:], a) == env.targets[0][1:]
+                    for a in range(4)):
+            eid = len(envs)
+            envs.append((eid, env, start, head))
+            scripted[eid] = _collect_at_limit_actions(env, start)
+            break
 
     for eid, env, start, head in envs:
         L.append(f"env {eid} {head} {env.n_targets}"
@@ -137,10 +199,11 @@ def generate() -> List[str]:
         g = Rng.stream(eid, STREAM_HUMAN)
         goal_bias = (0.0, 0.25, 0.5, 0.75)[eid % 4]
         st = mdp.reset(env, start)
+        script = scripted.get(eid)
         while not st.done:
-            a = _choose_action(env, st, g, goal_bias)
+            a = script[st.t] if script else _choose_action(env, st, g, goal_bias)
             nx, rew = mdp.step(env, st, a)
-            feat = " ".join(f"0x{b:013x}" for b in mdp.features_bits(env, nx))
+            feat = " ".join(f"{b:x}" for b in mdp.features_bits(env, nx))
             L.append(f"step {eid} {st.pos[0]} {st.pos[1]} {st.remaining} {st.t} {a} "
                      f"{nx.pos[0]} {nx.pos[1]} {nx.remaining} {nx.t} {_g(rew)} "
                      f"{int(nx.done)} {feat}")
@@ -163,8 +226,9 @@ def verify(lines: List[str], name: str = "golden") -> dict:
     state = {}
     cov = {k: 0 for k in ("rng", "stream", "uint", "sample", "layout", "env", "step",
                           "wall", "obstacle", "collect_a", "collect_b", "collect_empty",
-                          "reach_f", "time_limit")}
-    base = mdp.fixed_layout_env()
+                          "reach_f", "time_limit", "time_limit_blocked",
+                          "time_limit_collect", "reach_f_at_limit")}
+    base = seed_base_env()
     for ln, line in enumerate(lines, 1):
         def fail(msg):
             raise GoldenError(f"{name}:{ln}: {msg}")
@@ -210,7 +274,7 @@ def verify(lines: List[str], name: str = "golden") -> dict:
                 if len(f) != 7 + 3 * n_t:
                     fail("env: wrong number of fields")
                 if frm == "seed":
-                    env, st0 = mdp.random_env(base, Rng(int(src)))
+                    env, st0 = mdp.random_env(base, Rng.stream(int(src), STREAM_ENV))
                 elif frm == "scenario":
                     scn = load(os.path.join(REPO, src))
                     env, st0 = mdp.Env.from_scenario(scn), scn.human_start
@@ -235,8 +299,8 @@ def verify(lines: List[str], name: str = "golden") -> dict:
                     fail(f"step {eid}: expected {want}, got {nx}")
                 if _exact_float(f[11]) != rew or _g(rew) != f[11]:
                     fail(f"step {eid}: reward expected {f[11]}, got {_g(rew)}")
-                bits = tuple(int(x, 16) for x in f[13:18])
-                if bits != mdp.features_bits(env, nx) or len(f) != 18:
+                want_feat = [f"{b:x}" for b in mdp.features_bits(env, nx)]
+                if f[13:18] != want_feat or len(f) != 18:
                     fail(f"step {eid}: features differ")
                 # coverage
                 if a < 4 and nx.pos == st.pos:
@@ -250,7 +314,14 @@ def verify(lines: List[str], name: str = "golden") -> dict:
                     else:
                         cov["collect_a" if env.targets[e][0] == TARGET_A else "collect_b"] += 1
                 if nx.done:
-                    cov["reach_f" if nx.pos == tuple(env.terminal) else "time_limit"] += 1
+                    at_f = nx.pos == tuple(env.terminal)
+                    cov["reach_f" if at_f else "time_limit"] += 1
+                    if at_f and nx.t == env.max_steps:
+                        cov["reach_f_at_limit"] += 1
+                    if not at_f and a < 4 and nx.pos == st.pos:
+                        cov["time_limit_blocked"] += 1
+                    if not at_f and a == 4 and nx.remaining != st.remaining:
+                        cov["time_limit_collect"] += 1
                 state[eid] = nx
             else:
                 fail(f"unknown record '{rec}'")

@@ -140,6 +140,8 @@ def step(env: Env, state: State, a) -> Tuple[State, float]:
         raise ValueError("step: the episode is over (done state)")
     a = _check_action(a)
     c, r = state.pos
+    if not (0 <= c < GRID and 0 <= r < GRID):
+        raise ValueError(f"step: position {state.pos} outside the grid")
     rem = state.remaining
     reward = env.reward_move
     if a < COLLECT:
@@ -193,6 +195,9 @@ def random_env(env: Env, rng) -> Tuple[Env, Tuple[int, int]]:
     fc, fr = env.terminal
     cand = [(i % GRID, i // GRID) for i in range(N_CELLS)
             if not env.obstacle[i // GRID, i % GRID] and (i % GRID, i // GRID) != (fc, fr)]
+    if len(cand) < 5:
+        # Degenerate layout (no valid scenario has one): no targets, first free cell (as C).
+        return env.with_targets([]), (cand[0] if cand else (fc, fr))
     n_t = rng.uniform_int(5)
     n_b = rng.uniform_int(n_t + 1)
     n_a = n_t - n_b

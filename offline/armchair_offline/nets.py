@@ -20,12 +20,53 @@ N_IN_CH = 5
 GRID = 7
 N_ACTIONS = 5
 
-DEFAULT_ARCH = dict(conv=[16], hidden=[256, 256])
+EGO = 2 * GRID - 1  # 13: an egocentric window that covers the grid from any cell
+
+
+def _ego_index() -> torch.Tensor:
+    """[49, 169]: for the human on flat cell p, the absolute flat cell seen at egocentric
+    cell (er, ec) of a 13x13 window centred on p, or 49 (outside the grid)."""
+    idx = torch.full((GRID * GRID, EGO * EGO), GRID * GRID, dtype=torch.long)
+    for p in range(GRID * GRID):
+        r0, c0 = divmod(p, GRID)
+        for er in range(EGO):
+            for ec in range(EGO):
+                r, c = r0 + er - (GRID - 1), c0 + ec - (GRID - 1)
+                if 0 <= r < GRID and 0 <= c < GRID:
+                    idx[p, er * EGO + ec] = r * GRID + c
+    return idx
+
+
+class EgoView(nn.Module):
+    """The four maps A, B, obstacles, terminal re-centred on the human (a 13x13 window,
+    the outside of the grid reads as obstacle). A fixed, parameter-free function of the
+    five maps (the human's cell is read from the pos map), so a net using it is still a
+    policy of the paper's state. It gives every rule that depends on *relative* position
+    ("a B one cell east", "standing on a target") one set of weights for all 49 cells,
+    instead of one per cell as a flat MLP has to learn them."""
+
+    def __init__(self):
+        super().__init__()
+        self.register_buffer("idx", _ego_index(), persistent=False)
+        self.out_dim = 4 * EGO * EGO
+
+    def forward(self, obs):
+        n = obs.shape[0]
+        flat = obs.reshape(n, N_IN_CH, GRID * GRID)
+        pos = flat[:, 0].argmax(dim=1)
+        pad = torch.tensor([0.0, 0.0, 1.0, 0.0], dtype=obs.dtype).expand(n, 4)[:, :, None]
+        padded = torch.cat([flat[:, 1:], pad], dim=2)  # [n, 4, 50]
+        ix = self.idx[pos][:, None, :].expand(n, 4, EGO * EGO)
+        return padded.gather(2, ix).reshape(n, self.out_dim)
+
+
+DEFAULT_ARCH = dict(conv=[], hidden=[256, 256], ego=True)
 
 
 class Trunk(nn.Module):
-    def __init__(self, conv=(16,), hidden=(256, 256), extra_in: int = 0):
+    def __init__(self, conv=(), hidden=(256, 256), extra_in: int = 0, ego: bool = True):
         super().__init__()
+        self.ego = EgoView() if ego else None
         layers = []
         ch = N_IN_CH
         for c in conv:
@@ -33,7 +74,7 @@ class Trunk(nn.Module):
             ch = c
         self.conv = nn.Sequential(*layers)
         self.extra_in = extra_in
-        width = ch * GRID * GRID + extra_in
+        width = ch * GRID * GRID + extra_in + (self.ego.out_dim if ego else 0)
         fc = []
         for h in hidden:
             fc += [nn.Linear(width, h), nn.ReLU()]
@@ -44,6 +85,8 @@ class Trunk(nn.Module):
     def forward(self, obs, extra=None):
         assert obs.dim() == 4 and obs.shape[1:] == (N_IN_CH, GRID, GRID), obs.shape
         x = self.conv(obs).flatten(1)
+        if self.ego is not None:
+            x = torch.cat([x, self.ego(obs)], dim=1)
         if self.extra_in:
             x = torch.cat([x, extra.reshape(x.shape[0], self.extra_in)], dim=1)
         return self.fc(x)
@@ -52,10 +95,10 @@ class Trunk(nn.Module):
 class PolicyNet(nn.Module):
     """pi(a|s): logits over the 5 actions from the five maps only."""
 
-    def __init__(self, conv=(16,), hidden=(256, 256)):
+    def __init__(self, conv=(), hidden=(256, 256), ego=True):
         super().__init__()
-        self.arch = dict(conv=list(conv), hidden=list(hidden))
-        self.trunk = Trunk(conv, hidden)
+        self.arch = dict(conv=list(conv), hidden=list(hidden), ego=bool(ego))
+        self.trunk = Trunk(conv, hidden, ego=ego)
         self.head = nn.Linear(self.trunk.out_dim, N_ACTIONS)
         with torch.no_grad():  # small initial logits: a near-uniform start
             self.head.weight.mul_(0.01)
@@ -75,10 +118,11 @@ class ValueNet(nn.Module):
     """V(s[, steps left]): the critic. With ``time_input`` it also sees the fraction of
     steps left (asymmetric critic, see ppo.py), which the actor never sees."""
 
-    def __init__(self, conv=(16,), hidden=(256, 256), time_input: bool = False):
+    def __init__(self, conv=(), hidden=(256, 256), time_input: bool = False, ego=True):
         super().__init__()
-        self.arch = dict(conv=list(conv), hidden=list(hidden), time_input=bool(time_input))
-        self.trunk = Trunk(conv, hidden, extra_in=1 if time_input else 0)
+        self.arch = dict(conv=list(conv), hidden=list(hidden), time_input=bool(time_input),
+                         ego=bool(ego))
+        self.trunk = Trunk(conv, hidden, extra_in=1 if time_input else 0, ego=ego)
         self.head = nn.Linear(self.trunk.out_dim, 1)
 
     def forward(self, obs, steps_left=None):
@@ -88,16 +132,17 @@ class ValueNet(nn.Module):
 class ScalarStateNet(nn.Module):
     """A state-only scalar network (AIRL g(s) or h(s)): MLP with LeakyReLU(0.01) as MORAL."""
 
-    def __init__(self, conv=(), hidden=(128, 128)):
+    def __init__(self, conv=(), hidden=(128, 128), ego=True):
         super().__init__()
-        self.arch = dict(conv=list(conv), hidden=list(hidden))
+        self.arch = dict(conv=list(conv), hidden=list(hidden), ego=bool(ego))
+        self.ego = EgoView() if ego else None
         layers = []
         ch = N_IN_CH
         for c in conv:
             layers += [nn.Conv2d(ch, c, 3, padding=1), nn.LeakyReLU(0.01)]
             ch = c
         self.conv = nn.Sequential(*layers)
-        width = ch * GRID * GRID
+        width = ch * GRID * GRID + (self.ego.out_dim if ego else 0)
         fc = []
         for h in hidden:
             fc += [nn.Linear(width, h), nn.LeakyReLU(0.01)]
@@ -107,7 +152,10 @@ class ScalarStateNet(nn.Module):
 
     def forward(self, obs):
         assert obs.dim() == 4 and obs.shape[1:] == (N_IN_CH, GRID, GRID), obs.shape
-        return self.fc(self.conv(obs).flatten(1)).squeeze(-1)
+        x = self.conv(obs).flatten(1)
+        if self.ego is not None:
+            x = torch.cat([x, self.ego(obs)], dim=1)
+        return self.fc(x).squeeze(-1)
 
 
 def save(path, **modules_and_meta):

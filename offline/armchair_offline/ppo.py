@@ -41,12 +41,15 @@ class PPOConfig:
     lam: float = 0.95
     clip: float = 0.1
     ent_coef: float = 0.01
+    ent_coef_final: float | None = None  # linear schedule from ent_coef (None: constant)
     vf_coef: float = 0.5
     max_grad_norm: float = 0.5
+    norm_adv: bool = False  # MORAL does not normalise advantages (see README)
     time_critic: bool = True
     bootstrap_truncation: bool = False
-    conv: tuple = (16,)
+    conv: tuple = ()
     hidden: tuple = (256, 256)
+    ego: bool = True
     seed: int = 0
 
 
@@ -62,8 +65,8 @@ def gae(rewards, values, next_values, terminal, ends, gamma, lam):
     next_values, so a segment cut in the middle of an episode is handled).
     """
     T = rewards.shape[0]
-    nonterm = 1.0 - terminal.float()
-    cont = 1.0 - ends.float()
+    nonterm = 1.0 - terminal.to(rewards.dtype)
+    cont = 1.0 - ends.to(rewards.dtype)
     delta = rewards + gamma * nonterm * next_values - values
     adv = torch.zeros_like(rewards)
     last = torch.zeros_like(rewards[0])
@@ -80,7 +83,7 @@ def discounted_returns(rewards, ends, gamma, bootstrap=None):
     ret = torch.zeros_like(rewards)
     last = torch.zeros_like(rewards[0]) if bootstrap is None else bootstrap.clone()
     for t in range(T - 1, -1, -1):
-        last = rewards[t] + gamma * (1.0 - ends[t].float()) * last
+        last = rewards[t] + gamma * (1.0 - ends[t].to(rewards.dtype)) * last
         ret[t] = last
     return ret
 
@@ -128,8 +131,8 @@ class PPO:
     def __init__(self, cfg: PPOConfig, policy: PolicyNet | None = None):
         self.cfg = cfg
         torch.manual_seed(cfg.seed)
-        self.policy = policy or PolicyNet(cfg.conv, cfg.hidden)
-        self.value = ValueNet(cfg.conv, cfg.hidden, time_input=cfg.time_critic)
+        self.policy = policy or PolicyNet(cfg.conv, cfg.hidden, cfg.ego)
+        self.value = ValueNet(cfg.conv, cfg.hidden, time_input=cfg.time_critic, ego=cfg.ego)
         self.opt = torch.optim.Adam(list(self.policy.parameters()) +
                                     list(self.value.parameters()), lr=cfg.lr, eps=1e-5)
         self.gen = torch.Generator().manual_seed(cfg.seed * 7919 + 17)
@@ -184,9 +187,12 @@ class PPO:
                   self.cfg.lam)
         return adv, adv + values
 
-    def update(self, ro, rewards):
-        """PPO epochs on one rollout with the given rewards [T, B]. Returns loss stats."""
+    def update(self, ro, rewards, progress: float = 0.0):
+        """PPO epochs on one rollout with the given rewards [T, B]; progress in [0, 1]
+        drives the entropy schedule. Returns loss stats."""
         cfg = self.cfg
+        ent_coef = cfg.ent_coef if cfg.ent_coef_final is None else \
+            cfg.ent_coef + (cfg.ent_coef_final - cfg.ent_coef) * min(1.0, progress)
         adv, ret = self.advantages(ro, rewards)
         T, B = rewards.shape
         n = T * B
@@ -196,7 +202,8 @@ class PPO:
         logp_old = ro["logp"].reshape(n)
         adv = adv.reshape(n)
         ret = ret.reshape(n)
-        adv = (adv - adv.mean()) / (adv.std() + 1e-8)
+        if cfg.norm_adv:
+            adv = (adv - adv.mean()) / (adv.std() + 1e-8)
         mb = n // cfg.minibatches
         stats = dict(pi_loss=0.0, v_loss=0.0, entropy=0.0, clipfrac=0.0)
         k = 0
@@ -214,15 +221,15 @@ class PPO:
                 ent = -(logp_all.exp() * logp_all).sum(1).mean()
                 v = self.v(obs[idx], sl[idx])
                 v_loss = (v - ret[idx]).pow(2).mean()
-                loss = pi_loss + cfg.vf_coef * v_loss - cfg.ent_coef * ent
+                loss = pi_loss + cfg.vf_coef * v_loss - ent_coef * ent
                 self.opt.zero_grad()
                 loss.backward()
                 nn.utils.clip_grad_norm_(params, cfg.max_grad_norm)
                 self.opt.step()
-                stats["pi_loss"] += float(pi_loss)
-                stats["v_loss"] += float(v_loss)
-                stats["entropy"] += float(ent)
-                stats["clipfrac"] += float(((ratio - 1).abs() > cfg.clip).float().mean())
+                stats["pi_loss"] += float(pi_loss.detach())
+                stats["v_loss"] += float(v_loss.detach())
+                stats["entropy"] += float(ent.detach())
+                stats["clipfrac"] += float(((ratio.detach() - 1).abs() > cfg.clip).float().mean())
                 k += 1
         return {key: val / k for key, val in stats.items()}
 
@@ -244,7 +251,7 @@ def train_pi_star(cfg: PPOConfig, log=print, env_seed: int | None = None):
     history = []
     for u in range(1, n_updates + 1):
         ro = ppo.rollout(env, stats)
-        loss = ppo.update(ro, ro["rew"])
+        loss = ppo.update(ro, ro["rew"], progress=(u - 1) / n_updates)
         steps += per_update
         ep = stats.pop()
         rec = dict(update=u, steps=steps, **{k: round(v, 4) if isinstance(v, float) else v

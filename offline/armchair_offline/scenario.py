@@ -50,6 +50,15 @@ class ScenarioError(Exception):
         else:
             super().__init__(f"{path}:{line}: {msg}")
 
+    def as_bytes(self) -> bytes:
+        """The message as the C parser prints it: bytes of the file verbatim (the message
+        text holds them as latin-1 characters), the path as the OS spells it."""
+        head = os.fsencode(self.path) + (b": " if self.line is None else b":%d: " % self.line)
+        try:
+            return head + self.msg.encode("latin-1")
+        except UnicodeEncodeError:
+            return head + self.msg.encode("utf-8", errors="surrogateescape")
+
 
 @dataclass
 class Params:
@@ -127,17 +136,20 @@ class Scenario:
         return -1
 
 
-def _range_text(lo, hi, lo_open, hi_open) -> str:
-    def num(v):
-        return f"{v:g}"
-
-    return f"{'(' if lo_open else '['}{num(lo)}, {num(hi)}{')' if hi_open else ']'}"
+RANGE_TEXT = {
+    "sample_period_s": "(0, 10]", "substeps": "1..100", "max_steps": "1..1000",
+    "horizon_max": "1..40", "gamma": "(0, 1]", "robot_size_m": "(0, 1]",
+    "human_size_x_m": "(0, 1]", "human_size_y_m": "(0, 1]", "v_max_mps": "(0, 10]",
+    "a_max_mps2": "(0, 50]", "comm_radius_m": "(0, 20]", "gamma_u": "[0, 100]",
+    "gamma_t": "[0, 1000]",
+}
+MAX_LINE = 1024
 
 
 def _in_range(v, lo, hi, lo_open, hi_open) -> bool:
-    if lo is not None and (v <= lo if lo_open else v < lo):
+    if lo is not None and not (v > lo if lo_open else v >= lo):
         return False
-    if hi is not None and (v >= hi if hi_open else v > hi):
+    if hi is not None and not (v < hi if hi_open else v <= hi):
         return False
     return True
 
@@ -169,38 +181,44 @@ def params_validate(p: Params) -> Optional[str]:
     """First out-of-range field of p as a message, or None (the C arm_params_validate)."""
     for key, (kind, lo, hi, lo_open, hi_open) in PARAM_SPECS.items():
         v = getattr(p, key)
-        if kind == "real" and not math.isfinite(v):
-            return f"{key}: not a finite number"
-        if not _in_range(v, lo, hi, lo_open, hi_open):
-            if kind == "int":
-                return f"{key} = {v} out of range {lo}..{hi}"
-            return f"{key} = {v:g} out of range {_range_text(lo, hi, lo_open, hi_open)}"
+        if kind == "int":
+            if not _in_range(v, lo, hi, lo_open, hi_open):
+                return f"{key}: {v} out of range {RANGE_TEXT[key]}"
+        elif not math.isfinite(v) or not _in_range(v, lo, hi, lo_open, hi_open):
+            return f"{key}: {v:g} out of range {RANGE_TEXT.get(key, '(finite)')}"
     return None
 
 
-def _default_name(path: str) -> str:
-    base = os.path.basename(path)
-    dot = base.rfind(".")
-    if dot > 0:
-        base = base[:dot]
-    return base[:63]
-
-
 def _split_lines(text: str) -> List[str]:
+    """Lines as C feeds them: split at '\n', no extra line after a final '\n'."""
     lines = text.split("\n")
     if lines and lines[-1] == "":
         lines.pop()
-    return [ln[:-1] if ln.endswith("\r") else ln for ln in lines]
+    return lines
 
 
-def _cell_text(c: int, r: int) -> str:
-    return f"({c},{r})"
+def _q(text: str) -> str:
+    """Offending text as C prints it with %.*s (it stops at a NUL byte)."""
+    return text.split("\0", 1)[0]
 
 
-def parse(text, path: str = "<string>") -> Scenario:
-    """Parse scenario text (str or bytes); path names it in errors and gives the default name."""
-    if isinstance(text, (bytes, bytearray)):
-        text = bytes(text).decode("latin-1")
+def _grid_coord(word: str) -> Optional[int]:
+    v = parse_int32(word)
+    if v is None or not 0 <= v < GRID:
+        return None
+    return v
+
+
+def _words(value: str) -> List[str]:
+    return [w for w in re.split(r"[ \t]+", value) if w != ""]
+
+
+def parse(text, path: str = "<text>") -> Scenario:
+    """Parse scenario text (bytes, or str taken as its UTF-8 bytes); path names it in errors
+    and gives the default name. Mirrors core/scenario.c step by step (FORMATS.md order)."""
+    if isinstance(text, str):
+        text = text.encode("utf-8")
+    text = bytes(text).decode("latin-1")  # one character per byte, as in C
     lines = _split_lines(text)
     last_line = max(len(lines), 1)
 
@@ -209,182 +227,183 @@ def parse(text, path: str = "<string>") -> Scenario:
 
     params = Params()
     name = None
-    seen_keys = {}
-    map_line = None
-    rows = []  # (line number, row text without spaces/tabs)
-    extra_targets = []  # (type, c, r, line)
-    extra_obstacles = []  # (c, r, line)
+    key_line = {}
+    map_line = 0
+    rows = []  # (line, cells)
+    map_obstacle = np.zeros((GRID, GRID), dtype=np.uint8)
+    map_targets = []  # (type, c, r, line)
+    line_targets = []  # (type, c, r, line)
+    obstacle_lines = []  # (c, r, line) in file order
+    h_cells, f_cells = [], []
+    robots = {}  # digit -> [(c, r, line)]
 
-    i = 0
-    n = len(lines)
-    while i < n:
-        lineno = i + 1
-        raw = lines[i]
-        i += 1
-        body = raw.split("#", 1)[0]
-        stripped = body.strip(_WS)
-        if stripped == "":
+    for idx, line in enumerate(lines):
+        lineno = idx + 1
+        if line.endswith("\r"):
+            line = line[:-1]
+        if len(line) > MAX_LINE:
+            fail(lineno, f"line too long (more than {MAX_LINE} characters)")
+        if map_line and len(rows) < GRID:
+            row_n = len(rows) + 1
+            r = GRID - 1 - len(rows)
+            cells = "".join(ch for ch in line if ch not in _WS)
+            if len(cells) != GRID:
+                fail(lineno, f"map row {row_n}: expected 7 cells, got {len(cells)}")
+            for c, ch in enumerate(cells):
+                if ch == ".":
+                    pass
+                elif ch == "O":
+                    map_obstacle[r, c] = 1
+                elif ch in "AB":
+                    map_targets.append((TARGET_A if ch == "A" else TARGET_B, c, r, lineno))
+                elif ch == "F":
+                    f_cells.append((c, r))
+                elif ch == "H":
+                    h_cells.append((c, r))
+                elif "1" <= ch <= "9":
+                    robots.setdefault(int(ch), []).append((c, r, lineno))
+                elif 0x21 <= ord(ch) <= 0x7E:
+                    fail(lineno, f"map row {row_n}: unknown map character '{ch}'")
+                else:
+                    fail(lineno, f"map row {row_n}: unknown map character 0x{ord(ch):02x}")
+            rows.append((lineno, cells))
             continue
-        if stripped == "map:":
-            if map_line is not None:
-                fail(lineno, f"second 'map:' (the first is on line {map_line})")
+        body = line.split("#", 1)[0].strip(_WS)
+        if body == "":
+            continue
+        if body == "map:":
+            if map_line:
+                fail(lineno, f"second 'map:' (first on line {map_line})")
             map_line = lineno
-            while len(rows) < GRID:
-                if i >= n:
-                    fail(last_line, f"map: expected {GRID} rows, got {len(rows)} before end of file")
-                row_no = len(rows) + 1
-                cells = "".join(ch for ch in lines[i] if ch not in _WS)
-                i += 1
-                if len(cells) != GRID:
-                    fail(i, f"map row {row_no}: expected {GRID} cells, got {len(cells)}")
-                for ch in cells:
-                    if ch not in ".OABFH123456789":
-                        fail(i, f"map row {row_no}: unknown map character '{ch}'")
-                rows.append((i, cells))
             continue
         eq = body.find("=")
         if eq < 0:
-            fail(lineno, f"expected 'key = value' or 'map:', got '{stripped}'")
+            fail(lineno, "expected 'key = value' or 'map:'")
         key = body[:eq].strip(_WS)
         value = body[eq + 1:].strip(_WS)
         if not _KEY_RE.fullmatch(key):
-            fail(lineno, f"bad key '{key}'")
+            fail(lineno, f"bad key '{_q(key)}'")
         if key not in KEYS:
             fail(lineno, f"unknown key '{key}'")
-        if key not in ("target", "obstacle"):
-            if key in seen_keys:
-                fail(lineno, f"duplicate key '{key}' (first on line {seen_keys[key]})")
-            seen_keys[key] = lineno
+        if key not in ("target", "obstacle") and key in key_line:
+            fail(lineno, f"duplicate key '{key}' (first on line {key_line[key]})")
+        key_line.setdefault(key, lineno)
         if key == "name":
             if not _NAME_RE.fullmatch(value):
-                fail(lineno, f"name: bad name '{value}' (expected [A-Za-z0-9_.-], 1 to 63 characters)")
+                fail(lineno, f"name: bad name '{_q(value)}' (expected [A-Za-z0-9_.-]{{1,63}})")
             name = value
         elif key == "target":
-            parts = [p for p in re.split(r"[ \t]+", value) if p != ""]
-            if len(parts) != 3 or parts[0] not in ("A", "B"):
-                fail(lineno, f"target: expected 'T c r' with T A or B, got '{value}'")
-            c = parse_int32(parts[1])
-            r = parse_int32(parts[2])
+            w = _words(value)
+            c = r = None
+            if len(w) == 3 and w[0] in ("A", "B"):
+                c, r = _grid_coord(w[1]), _grid_coord(w[2])
             if c is None or r is None:
-                fail(lineno, f"target: bad number in '{value}'")
-            if not (0 <= c < GRID and 0 <= r < GRID):
-                fail(lineno, f"target: cell {_cell_text(c, r)} out of range 0..6")
-            extra_targets.append((TARGET_A if parts[0] == "A" else TARGET_B, c, r, lineno))
+                fail(lineno, f"target: bad value '{_q(value)}' "
+                             f"(expected 'A|B c r' with 0 <= c,r <= 6)")
+            line_targets.append((TARGET_A if w[0] == "A" else TARGET_B, c, r, lineno))
         elif key == "obstacle":
-            parts = [p for p in re.split(r"[ \t]+", value) if p != ""]
-            if len(parts) != 2:
-                fail(lineno, f"obstacle: expected 'c r', got '{value}'")
-            c = parse_int32(parts[0])
-            r = parse_int32(parts[1])
+            w = _words(value)
+            c = r = None
+            if len(w) == 2:
+                c, r = _grid_coord(w[0]), _grid_coord(w[1])
             if c is None or r is None:
-                fail(lineno, f"obstacle: bad number in '{value}'")
-            if not (0 <= c < GRID and 0 <= r < GRID):
-                fail(lineno, f"obstacle: cell {_cell_text(c, r)} out of range 0..6")
-            extra_obstacles.append((c, r, lineno))
+                fail(lineno, f"obstacle: bad value '{_q(value)}' "
+                             f"(expected 'c r' with 0 <= c,r <= 6)")
+            obstacle_lines.append((c, r, lineno))
         else:
             kind, lo, hi, lo_open, hi_open = PARAM_SPECS[key]
             if kind == "int":
+                if not _INT_RE.fullmatch(value):
+                    fail(lineno, f"{key}: bad number '{_q(value)}' (expected an integer)")
                 v = parse_int32(value)
                 if v is None:
-                    fail(lineno, f"{key}: bad integer '{value}'")
-                if not _in_range(v, lo, hi, lo_open, hi_open):
-                    fail(lineno, f"{key} = {value} out of range {lo}..{hi}")
+                    fail(lineno, f"{key}: integer '{value}' does not fit in 32 bits")
             else:
-                v = parse_real(value)
-                if v is None:
-                    fail(lineno, f"{key}: bad number '{value}'")
-                if not _in_range(v, lo, hi, lo_open, hi_open):
-                    fail(lineno, f"{key} = {value} out of range "
-                                 f"{_range_text(lo, hi, lo_open, hi_open)}")
+                if not _REAL_RE.fullmatch(value):
+                    fail(lineno, f"{key}: bad number '{_q(value)}' (expected a real)")
+                v = float(value)
+                if not math.isfinite(v):
+                    fail(lineno, f"{key}: number '{value}' is not finite")
+            if not _in_range(v, lo, hi, lo_open, hi_open):
+                fail(lineno, f"{key}: '{value}' out of range {RANGE_TEXT[key]}")
             setattr(params, key, v)
 
-    if map_line is None:
-        fail(last_line, "no 'map:'")
+    # Whole-file checks, in the order of FORMATS.md.
+    if map_line and len(rows) < GRID:
+        fail(map_line, f"map: only {len(rows)} of 7 rows before end of file")
+    if not map_line:
+        fail(last_line, "no 'map:' line")
+    if not h_cells:
+        fail(map_line, "map has no H (human start)")
+    if len(h_cells) > 1:
+        fail(map_line, f"map has {len(h_cells)} H, expected one")
+    if not f_cells:
+        fail(map_line, "map has no F (terminal)")
+    if len(f_cells) > 1:
+        fail(map_line, f"map has {len(f_cells)} F, expected one")
+    for d in range(1, 10):
+        if len(robots.get(d, ())) > 1:
+            fail(map_line, f"robot {d} appears twice in the map")
+    n_robots = max(robots) if robots else 0
+    for d in range(1, n_robots + 1):
+        if d not in robots:
+            fail(map_line, f"robot digits must be 1..n: robot {d} is missing")
+    human, terminal = h_cells[0], f_cells[0]
 
-    # The map, top row (r = 6) first.
-    obstacle = np.zeros((GRID, GRID), dtype=np.uint8)
-    humans, terminals = [], []
-    robots = {}  # digit -> [(c, r, line)]
-    targets = []  # (type, c, r, line)
-    for k, (lineno, cells) in enumerate(rows):
-        r = GRID - 1 - k
-        for c, ch in enumerate(cells):
-            if ch == "O":
-                obstacle[r, c] = 1
-            elif ch in "AB":
-                targets.append((TARGET_A if ch == "A" else TARGET_B, c, r, lineno))
-            elif ch == "F":
-                terminals.append((c, r, lineno))
-            elif ch == "H":
-                humans.append((c, r, lineno))
-            elif ch in "123456789":
-                robots.setdefault(int(ch), []).append((c, r, lineno))
-    if not humans:
-        fail(map_line, "map: no human start 'H'")
-    if len(humans) > 1:
-        fail(map_line, f"map: {len(humans)} human starts 'H' (expected one)")
-    if not terminals:
-        fail(map_line, "map: no terminal 'F'")
-    if len(terminals) > 1:
-        fail(map_line, f"map: {len(terminals)} terminals 'F' (expected one)")
-    for d in sorted(robots):
-        if len(robots[d]) > 1:
-            fail(map_line, f"map: robot {d} appears {len(robots[d])} times")
-    n_robots = len(robots)
-    if sorted(robots) != list(range(1, n_robots + 1)):
-        missing = min(set(range(1, n_robots + 1)) - set(robots))
-        fail(map_line, f"map: robot digits must be 1..{n_robots} (robot {missing} missing)")
-    hc, hr, _ = humans[0]
-    fc, fr, _ = terminals[0]
-
-    all_targets = targets + extra_targets
+    all_targets = map_targets + line_targets
     if len(all_targets) > MAX_TARGETS:
         fail(all_targets[MAX_TARGETS][3], f"more than {MAX_TARGETS} targets")
-    for e, (t, c, r, lineno) in enumerate(all_targets):
-        if obstacle[r, c]:
-            fail(lineno, f"target {e + 1} at {_cell_text(c, r)} is on an obstacle")
-        if (c, r) == (fc, fr):
-            fail(lineno, f"target {e + 1} at {_cell_text(c, r)} is on the terminal F")
+    for e, (_, c, r, lineno) in enumerate(all_targets):
+        if map_obstacle[r, c]:
+            fail(lineno, f"target at ({c}, {r}) lies on an obstacle")
+        if (c, r) == terminal:
+            fail(lineno, f"target at ({c}, {r}) lies on the terminal F")
         for e2 in range(e):
             if all_targets[e2][1:3] == (c, r):
-                fail(lineno, f"target {e + 1} at {_cell_text(c, r)} is on target {e2 + 1}")
-    for c, r, lineno in extra_obstacles:
+                fail(lineno, f"two targets at ({c}, {r})")
+
+    for c, r, lineno in obstacle_lines:
         what = None
-        if (c, r) == (hc, hr):
+        if (c, r) == human:
             what = "the human start H"
-        elif (c, r) == (fc, fr):
+        elif (c, r) == terminal:
             what = "the terminal F"
         else:
             for d in range(1, n_robots + 1):
                 if robots[d][0][:2] == (c, r):
-                    what = f"robot {d}"
+                    what = f"robot {d}'s start"
                     break
-            if what is None:
-                for e, tg in enumerate(all_targets):
-                    if tg[1:3] == (c, r):
-                        what = f"target {e + 1}"
-                        break
+            if what is None and any(t[1:3] == (c, r) for t in all_targets):
+                what = "a target"
         if what is not None:
-            fail(lineno, f"obstacle at {_cell_text(c, r)} is on {what}")
-        obstacle[r, c] = 1
+            fail(lineno, f"obstacle at ({c}, {r}) lies on {what}")
 
-    # Robot bodies against the human's one-step safety region.
-    s2 = params.robot_size_m / 2.0
-    gx = params.human_size_x_m / 2.0 + 1.0 + s2
-    gy = params.human_size_y_m / 2.0 + 1.0 + s2
+    lim_x = (params.robot_size_m + params.human_size_x_m) / 2 + 1
+    lim_y = (params.robot_size_m + params.human_size_y_m) / 2 + 1
     for d in range(1, n_robots + 1):
         c, r, lineno = robots[d][0]
-        dx = abs((c + 0.5) - (hc + 0.5))
-        dy = abs((r + 0.5) - (hr + 0.5))
-        if dx < gx and dy < gy:
-            fail(lineno, f"robot {d} start {_cell_text(c, r)} overlaps the human's safety region")
+        if abs(float(c - human[0])) < lim_x and abs(float(r - human[1])) < lim_y:
+            fail(lineno, f"robot {d} at ({c}, {r}) starts inside the human's safety region")
 
+    if name is None:
+        base = path.rsplit("/", 1)[-1]
+        dot = base.rfind(".")
+        if dot >= 0:
+            base = base[:dot]
+        if not _NAME_RE.fullmatch(base):
+            fail(last_line, f"default name '{_q(base)}' (from the file name) is not valid; "
+                            f"set 'name ='")
+        name = base
+
+    obstacle = map_obstacle.copy()
+    for c, r, _ in obstacle_lines:
+        obstacle[r, c] = 1
     return Scenario(
-        name=name if name is not None else _default_name(path),
+        name=name,
         params=params,
         obstacle=obstacle,
-        terminal=(fc, fr),
-        human_start=(hc, hr),
+        terminal=terminal,
+        human_start=human,
         targets=[(t, c, r) for t, c, r, _ in all_targets],
         robot_starts=[robots[d][0][:2] for d in range(1, n_robots + 1)],
         path=path,
@@ -436,7 +455,9 @@ def main(argv=None) -> int:
         try:
             s = load(p)
         except ScenarioError as e:
-            print(str(e), file=sys.stderr)
+            sys.stderr.flush()
+            sys.stderr.buffer.write(e.as_bytes() + b"\n")
+            sys.stderr.buffer.flush()
             rc = 1
             continue
         print(f"{p}: ok ({s.n_targets} targets, {s.n_robots} robots, hash 0x{layout_hash(s):016x})")

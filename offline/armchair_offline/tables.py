@@ -7,6 +7,7 @@ target mask, flat cell): probs float32 [2^n_t][49][5].
 
 from __future__ import annotations
 
+import math
 import os
 import struct
 import zlib
@@ -14,7 +15,7 @@ from typing import Optional, Tuple
 
 import numpy as np
 
-from .scenario import GRID, MAX_TARGETS, N_CELLS, layout_hash
+from .scenario import GRID, MAX_TARGETS, N_CELLS, fnv1a64, layout_hash
 
 MAGIC = b"ARMTBL\0\0"
 VERSION = 1
@@ -61,19 +62,35 @@ def _fixed_str(s: str, what: str) -> bytes:
     return b + b"\0" * (64 - len(b))
 
 
+def _fmt_g(x: float) -> str:
+    """C's %g, including glibc's "-nan"."""
+    if math.isnan(x):
+        return "-nan" if math.copysign(1.0, x) < 0 else "nan"
+    return "%g" % x
+
+
 def _check_probs(probs: np.ndarray) -> Optional[str]:
-    """First problem of a probability array as a message, or None."""
-    bad = ~np.isfinite(probs) | (probs < 0) | (probs > 1)
-    if bad.any():
-        m, i, a = (int(x) for x in np.argwhere(bad)[0])
-        return f"bad probability at (mask {m}, cell {i}, action {a}): {float(probs[m, i, a])!r}"
-    sums = probs.astype(np.float64).sum(axis=2)
-    off = np.abs(sums - 1.0) > ROW_SUM_TOL
-    if off.any():
-        m, i = (int(x) for x in np.argwhere(off)[0])
-        return (f"bad probability at (mask {m}, cell {i}): row sums to {sums[m, i]:.9g}, "
-                f"not 1")
-    return None
+    """First problem of a probability array as the C loader words it, or None. Rows are
+    checked in (mask, cell) order: first their values (finite, in [0, 1]), then their sum
+    (float64, in action order) within 1e-4 of 1."""
+    p = np.asarray(probs, dtype=np.float32)
+    n_m = p.shape[0]
+    flat = p.reshape(n_m * N_CELLS, N_ACTIONS)
+    with np.errstate(invalid="ignore"):
+        bad_val = ~np.isfinite(flat) | (flat < 0) | (flat > 1)
+    d = flat.astype(np.float64)
+    sums = (((d[:, 0] + d[:, 1]) + d[:, 2]) + d[:, 3]) + d[:, 4]
+    with np.errstate(invalid="ignore"):
+        bad_sum = ~(np.abs(sums - 1.0) <= ROW_SUM_TOL)
+    bad_row = bad_val.any(axis=1) | bad_sum
+    if not bad_row.any():
+        return None
+    k = int(np.argmax(bad_row))
+    m, i = divmod(k, N_CELLS)
+    if bad_val[k].any():
+        a = int(np.argmax(bad_val[k]))
+        return f"bad probability {_fmt_g(float(flat[k, a]))} at (mask {m}, cell {i}, action {a})"
+    return f"row (mask {m}, cell {i}) sums to {'%.9g' % sums[k]}, not 1 within 1e-4"
 
 
 def header_bytes(scn, kind, source: str = "") -> bytes:
@@ -126,57 +143,72 @@ def write_table(path: str, scn, kind, probs, source: str = "") -> None:
 
 
 def _cstr(b: bytes) -> str:
-    return b.split(b"\0", 1)[0].decode("utf-8", errors="replace")
+    """A NUL-padded text field as C reads it (at most 63 characters)."""
+    return b[:63].split(b"\0", 1)[0].decode("utf-8", errors="replace")
+
+
+def stored_layout_hash(data: bytes, n_t: int) -> Optional[int]:
+    """Hash of the layout stored in a table header, or None when the bytes are not a
+    layout (obstacle bytes 0/1, terminal and targets in the grid, types 0/1, unused target
+    entries 0xFF)."""
+    lay = bytearray([GRID, GRID])
+    obs = data[40:40 + N_CELLS]
+    if any(o > 1 for o in obs):
+        return None
+    lay += obs
+    if data[89] >= GRID or data[90] >= GRID:
+        return None
+    lay += bytes([data[89], data[90], n_t])
+    for e in range(MAX_TARGETS):
+        t = data[91 + 3 * e:94 + 3 * e]
+        if e < n_t:
+            if t[0] > 1 or t[1] >= GRID or t[2] >= GRID:
+                return None
+            lay += t
+        elif t != b"\xff\xff\xff":
+            return None
+    return fnv1a64(bytes(lay))
 
 
 def parse_table(data: bytes, name: str, scn=None, kind=None) -> Tuple[dict, np.ndarray]:
-    """Verify and decode a table held in data; name is used in messages."""
+    """Verify and decode a table held in data; name is used in messages. The checks, their
+    order and their messages are those of core/policy_table.c (FORMATS.md)."""
 
     def fail(msg):
         raise TableError(f"{name}: {msg}")
 
     n = len(data)
-    if n < HEADER_BYTES + 4:
-        fail(f"truncated: {n} bytes, a table has at least {HEADER_BYTES + 4}")
+    min_bytes = HEADER_BYTES + 4
+    if n < min_bytes:
+        fail(f"truncated: {n} bytes (a table has at least {min_bytes})")
     if data[:8] != MAGIC:
-        fail("bad magic (not an ARMCHAIR policy table)")
+        fail("bad magic (not a policy table)")
     version, kcode, cols, rows, n_act, n_t = struct.unpack_from("<6I", data, 8)
     if version != VERSION:
-        fail(f"unsupported version {version} (this build reads version {VERSION})")
-    if cols != GRID or rows != GRID or n_act != N_ACTIONS or n_t > MAX_TARGETS:
-        fail(f"bad header: grid {cols}x{rows}, {n_act} actions, {n_t} targets "
-             f"(expected 7x7, 5 actions, at most {MAX_TARGETS} targets)")
+        fail(f"unsupported version {version} (expected {VERSION})")
+    if n_t > MAX_TARGETS:
+        fail(f"bad n_targets {n_t} (at most {MAX_TARGETS})")
     exp = expected_size(n_t)
+    if n < exp:
+        fail(f"truncated: {n} bytes, expected {exp}")
     if n != exp:
-        fail(f"truncated: {n} bytes, expected {exp} for {n_t} targets" if n < exp else
-             f"bad size: {n} bytes, expected {exp} for {n_t} targets")
+        fail(f"wrong size: {n} bytes, expected {exp}")
     (crc_file,) = struct.unpack_from("<I", data, n - 4)
     crc = zlib.crc32(data[:n - 4]) & 0xFFFFFFFF
     if crc != crc_file:
-        fail(f"checksum mismatch (file says 0x{crc_file:08x}, content gives 0x{crc:08x})")
+        fail(f"checksum mismatch (stored 0x{crc_file:08x}, computed 0x{crc:08x})")
+    if cols != GRID or rows != GRID or n_act != N_ACTIONS:
+        fail(f"grid {cols} x {rows} with {n_act} actions, expected 7 x 7 with 5")
     if kcode not in (0, 1):
-        fail(f"bad kind {kcode} (expected 0 human or 1 airl)")
-    (h_file,) = struct.unpack_from("<Q", data, 32)
-    obstacle = np.frombuffer(data, dtype=np.uint8, count=N_CELLS, offset=40).reshape(GRID, GRID)
-    terminal = (data[89], data[90])
-    targets = [(data[91 + 3 * e], data[92 + 3 * e], data[93 + 3 * e]) for e in range(n_t)]
-    scen_name = _cstr(data[115:179])
-    header = {
-        "version": version,
-        "kind": KINDS[kcode],
-        "kind_code": kcode,
-        "n_targets": n_t,
-        "layout_hash": h_file,
-        "obstacle": obstacle.copy(),
-        "terminal": terminal,
-        "targets": targets,
-        "scenario_name": scen_name,
-        "source": _cstr(data[179:243]),
-    }
+        fail(f"bad kind {kcode} (0 human, 1 airl)")
     if kind is not None:
         want = kind_code(kind)
         if want != kcode:
-            fail(f"wrong kind: table is {KINDS[kcode]}, expected {KINDS[want]}")
+            fail(f"wrong kind: table holds the {KINDS[kcode]} policy, expected {KINDS[want]}")
+    (h_file,) = struct.unpack_from("<Q", data, 32)
+    scen_name = _cstr(data[115:179])
+    if stored_layout_hash(data, n_t) != h_file:
+        fail(f"corrupt layout: the stored layout does not give the stored hash 0x{h_file:016x}")
     if scn is not None:
         h_scn = layout_hash(scn)
         if h_scn != h_file or len(scn.targets) != n_t:
@@ -187,6 +219,19 @@ def parse_table(data: bytes, name: str, scn=None, kind=None) -> Tuple[dict, np.n
     problem = _check_probs(probs)
     if problem:
         fail(problem)
+    obstacle = np.frombuffer(data, dtype=np.uint8, count=N_CELLS, offset=40).reshape(GRID, GRID)
+    header = {
+        "version": version,
+        "kind": KINDS[kcode],
+        "kind_code": kcode,
+        "n_targets": n_t,
+        "layout_hash": h_file,
+        "obstacle": obstacle.copy(),
+        "terminal": (data[89], data[90]),
+        "targets": [tuple(data[91 + 3 * e:94 + 3 * e]) for e in range(n_t)],
+        "scenario_name": scen_name,
+        "source": _cstr(data[179:243]),
+    }
     return header, probs.astype(np.float32)
 
 
