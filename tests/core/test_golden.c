@@ -45,6 +45,7 @@ typedef struct golden {
     arm_mdp_env_t base;
     bool have_env[GOLDEN_MAX_ENVS];
     arm_mdp_env_t env[GOLDEN_MAX_ENVS];
+    arm_mdp_state_t episode[GOLDEN_MAX_ENVS]; /* the state the next step record starts from */
 } golden_t;
 
 __attribute__((format(printf, 2, 3)))
@@ -177,13 +178,13 @@ static void check_sample(golden_t *g, char **tok, int n)
         return;
     }
     for (a = 0; a < ARM_N_ACTIONS; a++) {
-        double d;
+        char *end;
 
-        if (!to_double(tok[2 + a], &d)) {
+        p[a] = strtof(tok[2 + a], &end);
+        if (end == tok[2 + a] || *end != '\0') {
             gfail(g, "sample: bad probability '%s'", tok[2 + a]);
             return;
         }
-        p[a] = (float)d;
     }
     arm_rng_init(&r, seed);
     got = arm_rng_sample(&r, p, ARM_N_ACTIONS);
@@ -273,8 +274,11 @@ static void check_env(golden_t *g, char **tok, int n)
     if (!arm_cell_eq(start, want_start))
         gfail(g, "env %d: start expected (%d, %d), C gives (%d, %d)", id, want_start.c,
               want_start.r, start.c, start.r);
+    if (g->have_env[id])
+        gfail(g, "env %d: second env record with this id", id);
     g->env[id] = e;
     g->have_env[id] = true;
+    arm_mdp_reset(&e, want_start, &g->episode[id]);
 }
 
 static uint64_t feature_bits(const float f[ARM_GRID][ARM_GRID])
@@ -333,6 +337,16 @@ static void check_step(golden_t *g, char **tok, int n)
     e = &g->env[id];
     st.remaining = (uint32_t)rem;
     st.done = false;
+    {
+        const arm_mdp_state_t *ep = &g->episode[id];
+
+        if (ep->done || !arm_cell_eq(ep->pos, st.pos) || ep->remaining != st.remaining ||
+            ep->t != st.t)
+            gfail(g, "step %d: recorded state (%d, %d) rem %u t %d is not the episode's "
+                     "(%d, %d) rem %u t %d%s",
+                  id, st.pos.c, st.pos.r, st.remaining, st.t, ep->pos.c, ep->pos.r,
+                  ep->remaining, ep->t, ep->done ? " (done)" : "");
+    }
     want.remaining = (uint32_t)rem2;
     want.done = done == 1;
     if (arm_mdp_step(e, &st, a, &nx, &reward) != ARM_OK) {
@@ -357,6 +371,7 @@ static void check_step(golden_t *g, char **tok, int n)
                   tok[13 + ch], (unsigned long long)got);
     }
     step_coverage(g, e, &st, a, &nx);
+    g->episode[id] = nx;
 }
 
 static int tokenize(char *line, char **tok)
@@ -430,6 +445,12 @@ static void test_every_golden_record_agrees_with_the_c_core(void **state)
         check_record(&g, line);
     }
     fclose(f);
+    for (i = 0; i < GOLDEN_MAX_ENVS; i++) {
+        if (g.have_env[i] && !g.episode[i].done) {
+            print_error("%s: the episode of env %d does not end in a done state\n", g.path, i);
+            g.failures++;
+        }
+    }
     for (i = 0; i < COV_N; i++) {
         if (g.cov[i] == 0) {
             print_error("%s: no %s case covered\n", g.path, cov_names[i]);
