@@ -238,6 +238,9 @@ def verify(lines: List[str], name: str = "golden") -> dict:
             continue
         f = s.split()
         rec = f[0]
+        want_n = {"rng": 9, "stream": 5, "uint": 6, "sample": 8, "layout": 3, "step": 18}
+        if rec in want_n and len(f) != want_n[rec]:
+            fail(f"{rec}: {len(f)} fields, expected {want_n[rec]}")
         try:
             if rec == "rng":
                 g = Rng(int(f[1]))
@@ -272,7 +275,7 @@ def verify(lines: List[str], name: str = "golden") -> dict:
                     tg.append((0 if t == "A" else 1, int(c), int(r)))
                 start = (int(f[5 + 3 * n_t]), int(f[6 + 3 * n_t]))
                 if len(f) != 7 + 3 * n_t:
-                    fail("env: wrong number of fields")
+                    fail(f"env: {len(f)} fields, expected {7 + 3 * n_t}")
                 if frm == "seed":
                     env, st0 = mdp.random_env(base, Rng.stream(int(src), STREAM_ENV))
                 elif frm == "scenario":
