@@ -407,6 +407,16 @@ static void test_missing_file_reports_cannot_open_without_line(void **state)
                              "No such file or directory");
 }
 
+static void test_directory_reports_cannot_open(void **state)
+{
+    arm_scenario_t s;
+    char err[ARM_ERRMSG_LEN];
+
+    (void)state;
+    assert_int_equal(arm_scenario_load(&s, FIXTURE_DIR, err, sizeof err), ARM_ERR_IO);
+    assert_string_equal(err, FIXTURE_DIR ": cannot open: Is a directory");
+}
+
 static void test_error_leaves_output_untouched(void **state)
 {
     arm_scenario_t s, before;
@@ -641,6 +651,7 @@ int main(void)
         cmocka_unit_test(test_crlf_file_equals_lf_file),
         cmocka_unit_test(test_default_name_is_base_name_without_extension),
         cmocka_unit_test(test_missing_file_reports_cannot_open_without_line),
+        cmocka_unit_test(test_directory_reports_cannot_open),
         cmocka_unit_test(test_error_leaves_output_untouched),
         cmocka_unit_test(test_embedded_nul_byte_is_an_unknown_map_character),
         cmocka_unit_test(test_line_of_1024_bytes_is_accepted_and_1025_rejected),
