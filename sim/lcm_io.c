@@ -1,0 +1,442 @@
+/*
+ * The LCM host of the step loop: see sim/lcm_io.h and docs/SYSTEM.md.
+ */
+#include "sim/lcm_io.h"
+
+#include <errno.h>
+#include <inttypes.h>
+#include <stdio.h>
+#include <string.h>
+#include <time.h>
+
+static int fail(char *err, size_t errlen, int code, const char *msg) {
+    if (err && errlen > 0)
+        snprintf(err, errlen, "%s", msg);
+    return code;
+}
+
+int64_t arm_lcm_io_now_us(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
+}
+
+void arm_lcm_io_default_settings(arm_lcm_io_settings_t *s) {
+    memset(s, 0, sizeof(*s));
+    s->realtime = false;
+    s->expect_plans = true;
+    s->peer_timeout_us = ARM_LCM_IO_DEFAULT_PEER_TIMEOUT_US;
+    s->retry_us = ARM_LCM_IO_DEFAULT_RETRY_US;
+    s->verbose = false;
+}
+
+int arm_lcm_io_validate_settings(const arm_lcm_io_settings_t *s, char *err, size_t errlen) {
+    if (!s)
+        return fail(err, errlen, ARM_ERR_INVALID, "lcm io settings: NULL");
+    if (s->peer_timeout_us <= 0 || s->peer_timeout_us > 3600LL * 1000000)
+        return fail(err, errlen, ARM_ERR_RANGE, "lcm io settings: peer_timeout_us must be in (0, 1 h]");
+    if (s->retry_us <= 0 || s->retry_us > s->peer_timeout_us)
+        return fail(err, errlen, ARM_ERR_RANGE,
+                    "lcm io settings: retry_us must be in (0, peer_timeout_us]");
+    return ARM_OK;
+}
+
+/* ---- receiving --------------------------------------------------------------------------- */
+
+static void on_plan(const lcm_recv_buf_t *rbuf, const char *channel, void *user) {
+    (void)channel;
+    arm_lcm_io_t *io = user;
+    if (armchair_plan_t_decode(rbuf->data, 0, (int)rbuf->data_size, &io->plan_msg) < 0) {
+        io->stats.garbage++;
+        return;
+    }
+    const armchair_plan_t *m = &io->plan_msg;
+    bool take;
+    if (io->set.realtime)
+        take = m->mission_id == io->mission_id;
+    else
+        take = m->mission_id == io->mission_id && io->want_plan_step >= 0 &&
+               m->step == io->want_plan_step && !io->got_plan;
+    if (take) {
+        arm_plan_t *p = &io->plan;
+        memset(p, 0, sizeof(*p));
+        p->utime = m->utime;
+        p->mission_id = m->mission_id;
+        p->step = m->step;
+        p->n_robots = m->n_robots;
+        p->horizon = m->horizon;
+        p->n_pred = m->n_pred;
+        p->n_targets = m->n_targets;
+        p->status = (arm_plan_status_t)m->status;
+        p->objective = m->objective;
+        p->best_bound = m->best_bound;
+        p->gap = m->gap;
+        p->nodes = m->nodes;
+        p->predict_ms = m->predict_ms;
+        p->build_ms = m->build_ms;
+        p->solve_ms = m->solve_ms;
+        io->got_plan = true;
+        io->plan_fresh = true;
+        io->stats.plans++;
+    } else {
+        io->stats.ignored++;
+    }
+    armchair_plan_t_decode_cleanup(&io->plan_msg);
+}
+
+static void on_cmd(const lcm_recv_buf_t *rbuf, const char *channel, void *user) {
+    (void)channel;
+    arm_lcm_io_t *io = user;
+    if (armchair_robot_cmd_t_decode(rbuf->data, 0, (int)rbuf->data_size, &io->cmd_msg) < 0) {
+        io->stats.garbage++;
+        return;
+    }
+    const armchair_robot_cmd_t *m = &io->cmd_msg;
+    int i = m->robot_id - 1;
+    bool ok = i >= 0 && i < io->n_robots && m->mission_id == io->mission_id;
+    if (ok && !io->set.realtime)
+        ok = io->want_cmd_utime >= 0 && m->utime == io->want_cmd_utime && !io->got_cmd[i];
+    if (ok) {
+        arm_ctrl_cmd_t *c = &io->cmd[i];
+        memset(c, 0, sizeof(*c));
+        c->utime = m->utime;
+        c->mission_id = m->mission_id;
+        c->robot_id = m->robot_id;
+        c->plan_utime = m->plan_utime;
+        c->plan_step = m->plan_step;
+        c->mode = (arm_ctrl_mode_t)m->mode;
+        c->accel_mps2[0] = m->accel_mps2[0];
+        c->accel_mps2[1] = m->accel_mps2[1];
+        c->rejected_msgs = m->rejected_msgs;
+        io->got_cmd[i] = true;
+        io->has_cmd[i] = true;
+        if (io->set.realtime && m->utime >= io->want_cmd_utime)
+            io->fresh_cmd[i] = true;
+        io->stats.cmds++;
+    } else {
+        io->stats.ignored++;
+    }
+    armchair_robot_cmd_t_decode_cleanup(&io->cmd_msg);
+}
+
+/* Handle messages until the wall clock reaches deadline_us (monotonic) or done() holds. */
+typedef bool (*arm_done_fn)(const arm_lcm_io_t *io);
+
+static int pump_until(arm_lcm_io_t *io, int64_t deadline_us, arm_done_fn done) {
+    for (;;) {
+        if (done && done(io))
+            return ARM_OK;
+        if (io->stop && *io->stop)
+            return ARM_ERR_STATE;
+        int64_t now = arm_lcm_io_now_us();
+        if (now >= deadline_us)
+            return done ? ARM_ERR_STATE : ARM_OK;
+        int64_t left_ms = (deadline_us - now + 999) / 1000;
+        if (left_ms > 200)
+            left_ms = 200; /* look at the stop flag now and then */
+        int r = lcm_handle_timeout(io->lcm, (int)left_ms);
+        if (r < 0) {
+            if (errno == EINTR)
+                continue;
+            return ARM_ERR_IO;
+        }
+    }
+}
+
+static bool plan_done(const arm_lcm_io_t *io) { return io->got_plan; }
+
+static bool cmds_done(const arm_lcm_io_t *io) {
+    for (int i = 0; i < io->n_robots; i++)
+        if (!io->got_cmd[i])
+            return false;
+    return true;
+}
+
+/* ---- sending ----------------------------------------------------------------------------- */
+
+static int publish_team_state(arm_lcm_io_t *io) {
+    int len = armchair_team_state_t_encoded_size(&io->ts_msg);
+    if (len > ARM_LCM_IO_BUF_LEN ||
+        armchair_team_state_t_encode(io->buf, 0, ARM_LCM_IO_BUF_LEN, &io->ts_msg) < 0)
+        return ARM_ERR_CAPACITY;
+    if (lcm_publish(io->lcm, ARM_CHAN_TEAM_STATE, io->buf, (unsigned)len) < 0)
+        return ARM_ERR_IO;
+    io->stats.team_states++;
+    return ARM_OK;
+}
+
+static void fill_team_state(arm_lcm_io_t *io, const arm_team_state_t *ts,
+                            arm_world_status_t status) {
+    const arm_world_t *w = io->world;
+    armchair_team_state_t *m = &io->ts_msg;
+    memset(m, 0, sizeof(*m));
+    m->utime = ts->utime;
+    m->mission_id = ts->mission_id;
+    m->step = ts->step;
+    m->status = (int32_t)status;
+    m->human_c = ts->human_cell.c;
+    m->human_r = ts->human_cell.r;
+    m->human_x_m = arm_cell_x_m(ts->human_cell);
+    m->human_y_m = arm_cell_y_m(ts->human_cell);
+    m->n_targets = w->scn.n_targets;
+    for (int e = 0; e < w->scn.n_targets; e++) {
+        m->target_type[e] = (int8_t)w->scn.targets[e].type;
+        m->target_c[e] = (int8_t)w->scn.targets[e].cell.c;
+        m->target_r[e] = (int8_t)w->scn.targets[e].cell.r;
+        m->target_remaining[e] = (ts->remaining >> e) & 1u ? 1 : 0;
+        m->target_captured_by[e] = (int8_t)arm_world_captured_by(w, e);
+    }
+    m->n_robots = ts->n_robots;
+    for (int i = 0; i < ts->n_robots; i++) {
+        memcpy(m->robot_x[i], ts->robot_x[i], sizeof(m->robot_x[i]));
+        m->robot_alive[i] = io->set.realtime ? (io->alive[i] ? 1 : 0) : (ts->robot_alive[i] ? 1 : 0);
+    }
+}
+
+static int io_team_state(void *ctx, const arm_team_state_t *ts, arm_world_status_t status,
+                         bool final, arm_plan_t *plan, bool *have_plan) {
+    arm_lcm_io_t *io = ctx;
+    *have_plan = false;
+    if (io->set.realtime && ts->step == 0 && io->wall_start_us == 0)
+        io->wall_start_us = arm_lcm_io_now_us();
+    if (io->set.realtime) {
+        /* alive: a command answered a state of the step that just ended */
+        for (int i = 0; i < io->n_robots; i++) {
+            io->alive[i] = ts->step == 0 ? true : io->fresh_cmd[i];
+            io->fresh_cmd[i] = false;
+        }
+    }
+    fill_team_state(io, ts, status);
+    int rc = publish_team_state(io);
+    if (rc != ARM_OK)
+        return fail(io->err, sizeof io->err, rc, "cannot publish TEAM_STATE");
+    if (io->set.verbose)
+        fprintf(stderr, "armchair-sim: TEAM_STATE step %d utime %" PRId64 " status %d\n",
+                ts->step, ts->utime, (int)status);
+    bool want = io->set.expect_plans && io->n_robots > 0 && !final;
+    if (!want)
+        return ARM_OK;
+    if (io->set.realtime) {
+        if (io->plan_fresh) {
+            *plan = io->plan;
+            *have_plan = true;
+            io->plan_fresh = false;
+        }
+        return ARM_OK;
+    }
+    io->want_plan_step = ts->step;
+    io->got_plan = false;
+    int64_t t0 = arm_lcm_io_now_us(), deadline = t0 + io->set.peer_timeout_us;
+    for (;;) {
+        int64_t until = deadline;
+        if (ts->step == 0 && t0 + io->set.retry_us < deadline)
+            until = t0 + io->set.retry_us;
+        rc = pump_until(io, until, plan_done);
+        if (rc == ARM_OK)
+            break;
+        if (rc == ARM_ERR_IO || (io->stop && *io->stop) || arm_lcm_io_now_us() >= deadline) {
+            io->want_plan_step = -1;
+            if (io->stop && *io->stop)
+                return fail(io->err, sizeof io->err, ARM_ERR_STATE, "interrupted");
+            snprintf(io->err, sizeof io->err,
+                     "no PLAN for step %d within %.1f s: is armchair-planner running on the "
+                     "same LCM URL (and for mission %" PRId64 ")?",
+                     ts->step, io->set.peer_timeout_us * 1e-6, io->mission_id);
+            return rc == ARM_ERR_IO ? ARM_ERR_IO : ARM_ERR_STATE;
+        }
+        /* step 0: the planner may still be starting; say it again */
+        t0 = arm_lcm_io_now_us();
+        io->stats.retries++;
+        rc = publish_team_state(io);
+        if (rc != ARM_OK)
+            return fail(io->err, sizeof io->err, rc, "cannot publish TEAM_STATE");
+    }
+    io->want_plan_step = -1;
+    *plan = io->plan;
+    *have_plan = true;
+    return ARM_OK;
+}
+
+static int publish_robot_state(arm_lcm_io_t *io, int step, int substep, int64_t utime, int id,
+                               const double x[4]) {
+    armchair_robot_state_t m;
+    memset(&m, 0, sizeof m);
+    m.utime = utime;
+    m.mission_id = io->mission_id;
+    m.robot_id = id;
+    m.step = step;
+    m.substep = substep;
+    memcpy(m.x, x, sizeof m.x);
+    int len = armchair_robot_state_t_encoded_size(&m);
+    if (len > ARM_LCM_IO_BUF_LEN || armchair_robot_state_t_encode(io->buf, 0, ARM_LCM_IO_BUF_LEN, &m) < 0)
+        return ARM_ERR_CAPACITY;
+    char chan[ARM_CHAN_LEN];
+    if (lcm_publish(io->lcm, arm_chan_robot_state(chan, id), io->buf, (unsigned)len) < 0)
+        return ARM_ERR_IO;
+    io->stats.robot_states++;
+    return ARM_OK;
+}
+
+static int io_robot_states(void *ctx, int step, int substep, int64_t utime, int n,
+                           const double x[][4], arm_ctrl_cmd_t cmd[]) {
+    arm_lcm_io_t *io = ctx;
+    int rc;
+    if (io->set.realtime) {
+        /* publish at the substep's wall time, then collect until its slot ends */
+        int64_t slot_start = io->wall_start_us + utime;
+        rc = pump_until(io, slot_start, NULL);
+        if (rc != ARM_OK)
+            return fail(io->err, sizeof io->err, rc, rc == ARM_ERR_IO ? "lcm_handle failed" : "interrupted");
+        io->want_cmd_utime = utime;
+        for (int i = 0; i < n; i++) {
+            io->got_cmd[i] = false;
+            rc = publish_robot_state(io, step, substep, utime, i + 1, x[i]);
+            if (rc != ARM_OK)
+                return fail(io->err, sizeof io->err, rc, "cannot publish ROBOT_STATE");
+        }
+        int64_t dt_us = arm_world_utime(io->world, step, substep + 1) - utime;
+        rc = pump_until(io, slot_start + dt_us, NULL);
+        if (rc != ARM_OK)
+            return fail(io->err, sizeof io->err, rc, rc == ARM_ERR_IO ? "lcm_handle failed" : "interrupted");
+        for (int i = 0; i < n; i++) {
+            if (io->has_cmd[i]) {
+                cmd[i] = io->cmd[i];
+            } else {
+                memset(&cmd[i], 0, sizeof cmd[i]);
+                cmd[i].robot_id = i + 1;
+                cmd[i].mode = ARM_CTRL_MODE_HOLDING;
+                cmd[i].plan_utime = -1;
+                cmd[i].plan_step = -1;
+            }
+            if (!io->got_cmd[i])
+                io->stats.late_cmds++;
+            cmd[i].utime = utime; /* applied over this substep */
+        }
+        return ARM_OK;
+    }
+    if (n == 0)
+        return ARM_OK;
+    io->want_cmd_utime = utime;
+    for (int i = 0; i < n; i++)
+        io->got_cmd[i] = false;
+    for (int i = 0; i < n; i++) {
+        rc = publish_robot_state(io, step, substep, utime, i + 1, x[i]);
+        if (rc != ARM_OK)
+            return fail(io->err, sizeof io->err, rc, "cannot publish ROBOT_STATE");
+    }
+    rc = pump_until(io, arm_lcm_io_now_us() + io->set.peer_timeout_us, cmds_done);
+    io->want_cmd_utime = -1;
+    if (rc != ARM_OK) {
+        if (io->stop && *io->stop)
+            return fail(io->err, sizeof io->err, ARM_ERR_STATE, "interrupted");
+        int missing = 0;
+        for (int i = 0; i < n; i++)
+            if (!io->got_cmd[i]) {
+                missing = i + 1;
+                break;
+            }
+        snprintf(io->err, sizeof io->err,
+                 "robot %d never answered ROBOT_STATE_%d (step %d substep %d utime %" PRId64
+                 ") within %.1f s: is 'armchair-robot --id %d' running on the same LCM URL?",
+                 missing, missing, step, substep, utime, io->set.peer_timeout_us * 1e-6, missing);
+        return rc == ARM_ERR_IO ? ARM_ERR_IO : ARM_ERR_STATE;
+    }
+    for (int i = 0; i < n; i++)
+        cmd[i] = io->cmd[i];
+    return ARM_OK;
+}
+
+static void io_event(void *ctx, int64_t utime, const arm_event_t *e) {
+    arm_lcm_io_t *io = ctx;
+    armchair_mission_event_t m;
+    memset(&m, 0, sizeof m);
+    m.utime = utime;
+    m.mission_id = io->mission_id;
+    m.step = e->step;
+    m.type = (int32_t)e->type;
+    m.agent_a = e->agent_a;
+    m.agent_b = e->agent_b;
+    m.target = e->target;
+    m.at_sample = e->at_sample ? 1 : 0;
+    int len = armchair_mission_event_t_encoded_size(&m);
+    if (len > ARM_LCM_IO_BUF_LEN ||
+        armchair_mission_event_t_encode(io->buf, 0, ARM_LCM_IO_BUF_LEN, &m) < 0)
+        return;
+    if (lcm_publish(io->lcm, ARM_CHAN_MISSION_EVENT, io->buf, (unsigned)len) == 0)
+        io->stats.events++;
+}
+
+int arm_lcm_io_publish_summary(arm_lcm_io_t *io, const arm_mission_result_t *r,
+                               const char *scenario, arm_method_t method, uint64_t seed) {
+    char scn[64], meth[32];
+    snprintf(scn, sizeof scn, "%s", scenario);
+    snprintf(meth, sizeof meth, "%s", arm_method_name(method));
+    armchair_mission_summary_t m;
+    memset(&m, 0, sizeof m);
+    m.utime = arm_world_utime(io->world, r->steps, 0);
+    m.mission_id = io->mission_id;
+    m.seed = (int64_t)seed;
+    m.scenario = scn;
+    m.method = meth;
+    m.steps = r->steps;
+    m.end_status = (int32_t)r->end_status;
+    m.targets_total = r->targets_total;
+    m.targets_by_human = r->counts.targets_by_human;
+    m.targets_by_robots = r->counts.targets_by_robots;
+    m.collisions_sample = r->counts.collisions_sample;
+    m.collisions_strict = r->counts.collisions_strict;
+    m.disconnections = r->counts.disconnections;
+    m.redundant_visits = r->counts.redundant_visits;
+    m.planner_fallbacks = r->planner_fallbacks;
+    int len = armchair_mission_summary_t_encoded_size(&m);
+    if (len > ARM_LCM_IO_BUF_LEN ||
+        armchair_mission_summary_t_encode(io->buf, 0, ARM_LCM_IO_BUF_LEN, &m) < 0)
+        return ARM_ERR_CAPACITY;
+    if (lcm_publish(io->lcm, ARM_CHAN_MISSION_SUMMARY, io->buf, (unsigned)len) < 0)
+        return ARM_ERR_IO;
+    return ARM_OK;
+}
+
+int arm_lcm_io_init(arm_lcm_io_t *io, lcm_t *lcm, const arm_world_t *w,
+                    const arm_lcm_io_settings_t *set, char *err, size_t errlen) {
+    if (!io || !lcm || !w || !set)
+        return fail(err, errlen, ARM_ERR_INVALID, "lcm io: NULL argument");
+    int rc = arm_lcm_io_validate_settings(set, err, errlen);
+    if (rc != ARM_OK)
+        return rc;
+    memset(io, 0, sizeof(*io));
+    io->lcm = lcm;
+    io->set = *set;
+    io->world = w;
+    io->mission_id = w->set.mission_id;
+    io->n_robots = w->n_robots;
+    io->want_plan_step = -1;
+    io->want_cmd_utime = -1;
+    io->sub_plan = lcm_subscribe(lcm, ARM_CHAN_PLAN, on_plan, io);
+    io->sub_cmd = lcm_subscribe(lcm, ARM_CHAN_ROBOT_CMD_RE, on_cmd, io);
+    if (!io->sub_plan || !io->sub_cmd) {
+        arm_lcm_io_cleanup(io);
+        return fail(err, errlen, ARM_ERR_IO, "lcm io: cannot subscribe PLAN / ROBOT_CMD_*");
+    }
+    lcm_subscription_set_queue_capacity(io->sub_plan, ARM_LCM_IO_QUEUE);
+    lcm_subscription_set_queue_capacity(io->sub_cmd, ARM_LCM_IO_QUEUE);
+    return ARM_OK;
+}
+
+void arm_lcm_io_bind(arm_lcm_io_t *io, arm_mission_io_t *out) {
+    out->ctx = io;
+    out->team_state = io_team_state;
+    out->robot_states = io_robot_states;
+    out->event = io_event;
+}
+
+void arm_lcm_io_cleanup(arm_lcm_io_t *io) {
+    if (!io || !io->lcm)
+        return;
+    if (io->sub_plan)
+        lcm_unsubscribe(io->lcm, io->sub_plan);
+    if (io->sub_cmd)
+        lcm_unsubscribe(io->lcm, io->sub_cmd);
+    io->sub_plan = NULL;
+    io->sub_cmd = NULL;
+}

@@ -1,0 +1,109 @@
+/*
+ * The LCM host of the step loop (sim/step_loop.h): what armchair-sim runs.
+ *
+ * Publishes TEAM_STATE at each sampling instant, ROBOT_STATE_<id> every substep,
+ * MISSION_EVENT for every event and, at the end, MISSION_SUMMARY; listens to PLAN and
+ * ROBOT_CMD_<id>. Two modes (docs/SYSTEM.md "Lockstep and real time"):
+ *   - lockstep: after TEAM_STATE(k) it waits for PLAN(k); after the ROBOT_STATEs of a
+ *     substep it waits for the ROBOT_CMD of every robot answering them (same utime and
+ *     mission id). A peer that does not answer within peer_timeout_us stops the mission
+ *     with a message naming it. TEAM_STATE(0) is repeated every retry_us until PLAN(0)
+ *     comes (the planner may still be starting); no other message is ever repeated.
+ *   - real time: substep j of step k is published at wall time start + utime(k, j); the
+ *     command applied over a substep is the latest one received before the substep's wall
+ *     slot ends (zero before the first); late plans and commands are simply late.
+ *
+ * Every message is encoded into the host's own fixed buffers and sent with lcm_publish;
+ * received messages are decoded into the host's structs (no allocation, no pointer into an
+ * LCM buffer kept). Not thread-safe: one thread drives it.
+ */
+#ifndef ARM_SIM_LCM_IO_H
+#define ARM_SIM_LCM_IO_H
+
+#include <signal.h>
+#include <lcm/lcm.h>
+
+#include "armchair_mission_event_t.h"
+#include "armchair_mission_summary_t.h"
+#include "armchair_plan_t.h"
+#include "armchair_robot_cmd_t.h"
+#include "armchair_robot_state_t.h"
+#include "armchair_team_state_t.h"
+#include "lcm_types/channels.h"
+#include "sim/step_loop.h"
+
+#define ARM_LCM_IO_DEFAULT_PEER_TIMEOUT_US 60000000 /* 60 s: a slow MILP solve included */
+#define ARM_LCM_IO_DEFAULT_RETRY_US 1000000         /* TEAM_STATE(0) repeat period */
+#define ARM_LCM_IO_BUF_LEN 4096 /* >= encoded TEAM_STATE / ROBOT_STATE / EVENT / SUMMARY */
+#define ARM_LCM_IO_QUEUE 1024   /* subscription queue capacity, messages */
+
+typedef struct arm_lcm_io_settings {
+    bool realtime;            /* false: lockstep */
+    bool expect_plans;        /* a planner is running (false for no-support) */
+    int64_t peer_timeout_us;  /* lockstep: longest wait for one answer, us, > 0 */
+    int64_t retry_us;         /* lockstep: TEAM_STATE(0) repeat period, us, > 0 */
+    bool verbose;             /* one line per step on stderr */
+} arm_lcm_io_settings_t;
+
+typedef struct arm_lcm_io_stats {
+    int64_t team_states, robot_states, events;  /* published */
+    int64_t plans, cmds;                        /* received and used */
+    int64_t ignored;                            /* received: other mission, step, late, dup */
+    int64_t garbage;                            /* undecodable */
+    int64_t retries;                            /* TEAM_STATE(0) repeats */
+    int64_t late_cmds;                          /* real time: substeps without a fresh cmd */
+} arm_lcm_io_stats_t;
+
+typedef struct arm_lcm_io {
+    lcm_t *lcm;                   /* borrowed */
+    arm_lcm_io_settings_t set;
+    const arm_world_t *world;     /* borrowed: targets and captures for TEAM_STATE */
+    int64_t mission_id;
+    volatile sig_atomic_t *stop;  /* set by a signal handler: stop waiting (may be NULL) */
+    lcm_subscription_t *sub_plan;
+    lcm_subscription_t *sub_cmd;
+    /* lockstep waits */
+    int want_plan_step;           /* -1: not waiting */
+    bool got_plan;
+    int64_t want_cmd_utime;       /* -1: not waiting */
+    int n_robots;
+    bool got_cmd[ARM_MAX_ROBOTS];
+    /* received values */
+    armchair_plan_t plan_msg;     /* decode target */
+    arm_plan_t plan;              /* summary of the latest accepted plan */
+    bool plan_fresh;              /* real time: a plan arrived since the last TEAM_STATE */
+    armchair_robot_cmd_t cmd_msg; /* decode target */
+    arm_ctrl_cmd_t cmd[ARM_MAX_ROBOTS];
+    bool has_cmd[ARM_MAX_ROBOTS]; /* real time: any command yet */
+    bool fresh_cmd[ARM_MAX_ROBOTS]; /* real time: a command answered a state in this step */
+    bool alive[ARM_MAX_ROBOTS];
+    /* real time clock */
+    int64_t wall_start_us;
+    /* outgoing */
+    armchair_team_state_t ts_msg;
+    uint8_t buf[ARM_LCM_IO_BUF_LEN];
+    arm_lcm_io_stats_t stats;
+    char err[ARM_ERRMSG_LEN];     /* why the last callback failed */
+} arm_lcm_io_t;
+
+void arm_lcm_io_default_settings(arm_lcm_io_settings_t *s);
+int arm_lcm_io_validate_settings(const arm_lcm_io_settings_t *s, char *err, size_t errlen);
+
+/* Subscribe PLAN and ROBOT_CMD_[1-9] on lcm for the mission of world w (initialised). */
+int arm_lcm_io_init(arm_lcm_io_t *io, lcm_t *lcm, const arm_world_t *w,
+                    const arm_lcm_io_settings_t *set, char *err, size_t errlen);
+
+/* The step loop's interface bound to io. */
+void arm_lcm_io_bind(arm_lcm_io_t *io, arm_mission_io_t *out);
+
+/* Publish MISSION_SUMMARY for res. */
+int arm_lcm_io_publish_summary(arm_lcm_io_t *io, const arm_mission_result_t *res,
+                               const char *scenario, arm_method_t method, uint64_t seed);
+
+/* Unsubscribe (NULL-safe, idempotent); the lcm_t stays the caller's. */
+void arm_lcm_io_cleanup(arm_lcm_io_t *io);
+
+/* Monotonic wall clock, us. */
+int64_t arm_lcm_io_now_us(void);
+
+#endif /* ARM_SIM_LCM_IO_H */

@@ -1,0 +1,392 @@
+/*
+ * armchair-sim: the simulator process (docs/SYSTEM.md "armchair-sim").
+ *
+ *   armchair-sim --scenario FILE [--table FILE] [--seed N] [--method M] [--no-robots]
+ *                [--lockstep | --realtime] [--substeps S] [--max-steps N] [--lcm-url URL]
+ *                [--summary FILE] [--dump FILE] [--mission-id N] [--peer-timeout-s S]
+ *                [--in-process [--airl-table FILE] [--deterministic]] [--verbose] [--help]
+ *
+ * Owns the clock and the world (sim/world.h); over LCM (sim/lcm_io.h) it publishes
+ * TEAM_STATE, ROBOT_STATE_<i>, MISSION_EVENT and MISSION_SUMMARY and listens to PLAN and
+ * ROBOT_CMD_<i>; with --in-process it runs the same mission by library calls (sim/mission.h).
+ * Exit status: 0 the mission ran to its end; 1 it was stopped (a peer never answered, an
+ * LCM failure, a signal); 2 bad usage or input.
+ */
+#include <errno.h>
+#include <inttypes.h>
+#include <limits.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "core/policy_table.h"
+#include "core/scenario.h"
+#include "sim/lcm_io.h"
+#include "sim/mission.h"
+
+/* The one file-scope variable: a signal handler can reach nothing else. */
+static volatile sig_atomic_t g_stop = 0;
+
+static void on_signal(int sig) {
+    (void)sig;
+    g_stop = 1;
+}
+
+typedef struct options {
+    const char *scenario;
+    const char *table;
+    const char *airl_table;
+    const char *lcm_url;
+    const char *summary;
+    const char *dump;
+    uint64_t seed;
+    arm_method_t method;
+    bool no_robots;
+    bool realtime;
+    bool in_process;
+    bool deterministic;
+    bool verbose;
+    int substeps;
+    int max_steps;
+    int64_t mission_id;
+    double peer_timeout_s;
+} options_t;
+
+static void usage(FILE *f) {
+    fprintf(f,
+        "usage: armchair-sim --scenario FILE [options]\n"
+        "  Simulates one ARMCHAIR mission: the human from pi*, the robots from their\n"
+        "  ROBOT_CMDs; publishes TEAM_STATE, ROBOT_STATE_<i>, MISSION_EVENT, MISSION_SUMMARY.\n"
+        "options:\n"
+        "  --scenario FILE     scenario file (required)\n"
+        "  --table FILE        pi* table (default data/tables/<name>.human.tbl, else the\n"
+        "                      fixture tests/data/tables/<name>.heur.human.tbl)\n"
+        "  --seed N            mission seed, the human's actions (default 1)\n"
+        "  --method M          armchair | open-loop | no-support (default armchair); the\n"
+        "                      sim only records it, except no-support = --no-robots\n"
+        "  --no-robots         no robot support: no robots, no planner, no firmware\n"
+        "  --lockstep          wait for PLAN(k) and every ROBOT_CMD of a substep (default)\n"
+        "  --realtime          keep wall-clock time; late messages are late\n"
+        "  --substeps S        physics substeps per step (default: the scenario's, 10)\n"
+        "  --max-steps N       episode limit (default: the scenario's, 30)\n"
+        "  --lcm-url URL       LCM provider (default $LCM_DEFAULT_URL or udpm default)\n"
+        "  --summary FILE      write the mission's metrics as JSON\n"
+        "  --dump FILE         write the trajectory dump (docs/SYSTEM.md)\n"
+        "  --mission-id N      mission id (default: from the clock)\n"
+        "  --peer-timeout-s S  lockstep: longest wait for one PLAN / ROBOT_CMD (default %g)\n"
+        "  --in-process        no LCM: planner and firmware by library calls\n"
+        "  --airl-table FILE   in-process: pi_hat table (default data/tables/<name>.airl.tbl,\n"
+        "                      else tests/data/tables/<name>.heur.airl.tbl)\n"
+        "  --deterministic     in-process: planner limited by work, as armchair-planner\n"
+        "                      --deterministic\n"
+        "  --verbose           one line per step on stderr\n"
+        "  --help              this text\n"
+        "exit status: 0 mission complete, 1 stopped (peer timeout, LCM, signal), 2 bad input\n",
+        ARM_LCM_IO_DEFAULT_PEER_TIMEOUT_US * 1e-6);
+}
+
+static int parse_i64(const char *opt, const char *s, long long lo, long long hi, long long *out) {
+    char *end = NULL;
+    errno = 0;
+    long long v = strtoll(s, &end, 10);
+    if (errno != 0 || end == s || *end != '\0' || v < lo || v > hi) {
+        fprintf(stderr, "armchair-sim: %s: expected an integer in %lld..%lld, got '%s'\n", opt,
+                lo, hi, s);
+        return -1;
+    }
+    *out = v;
+    return 0;
+}
+
+static int parse_options(int argc, char **argv, options_t *o) {
+    memset(o, 0, sizeof(*o));
+    o->seed = 1;
+    o->method = ARM_METHOD_ARMCHAIR;
+    o->mission_id = -1;
+    o->peer_timeout_s = ARM_LCM_IO_DEFAULT_PEER_TIMEOUT_US * 1e-6;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        long long v = 0;
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+            usage(stdout);
+            exit(0);
+        } else if (!strcmp(a, "--no-robots")) {
+            o->no_robots = true;
+        } else if (!strcmp(a, "--lockstep")) {
+            o->realtime = false;
+        } else if (!strcmp(a, "--realtime")) {
+            o->realtime = true;
+        } else if (!strcmp(a, "--in-process")) {
+            o->in_process = true;
+        } else if (!strcmp(a, "--deterministic")) {
+            o->deterministic = true;
+        } else if (!strcmp(a, "--verbose")) {
+            o->verbose = true;
+        } else if (i + 1 >= argc) {
+            fprintf(stderr, "armchair-sim: unknown option or missing value: '%s'\n", a);
+            return -1;
+        } else {
+            const char *val = argv[++i];
+            if (!strcmp(a, "--scenario"))
+                o->scenario = val;
+            else if (!strcmp(a, "--table"))
+                o->table = val;
+            else if (!strcmp(a, "--airl-table"))
+                o->airl_table = val;
+            else if (!strcmp(a, "--lcm-url"))
+                o->lcm_url = val;
+            else if (!strcmp(a, "--summary"))
+                o->summary = val;
+            else if (!strcmp(a, "--dump"))
+                o->dump = val;
+            else if (!strcmp(a, "--seed")) {
+                if (parse_i64(a, val, 0, LLONG_MAX, &v))
+                    return -1;
+                o->seed = (uint64_t)v;
+            } else if (!strcmp(a, "--method")) {
+                if (arm_method_parse(val, &o->method) != ARM_OK) {
+                    fprintf(stderr, "armchair-sim: --method: expected armchair, open-loop or "
+                                    "no-support, got '%s'\n", val);
+                    return -1;
+                }
+            } else if (!strcmp(a, "--substeps")) {
+                if (parse_i64(a, val, 1, ARM_WORLD_MAX_SUBSTEPS, &v))
+                    return -1;
+                o->substeps = (int)v;
+            } else if (!strcmp(a, "--max-steps")) {
+                if (parse_i64(a, val, 1, 1000, &v))
+                    return -1;
+                o->max_steps = (int)v;
+            } else if (!strcmp(a, "--mission-id")) {
+                if (parse_i64(a, val, 0, LLONG_MAX, &v))
+                    return -1;
+                o->mission_id = v;
+            } else if (!strcmp(a, "--peer-timeout-s")) {
+                if (parse_i64(a, val, 1, 3600, &v))
+                    return -1;
+                o->peer_timeout_s = (double)v;
+            } else {
+                fprintf(stderr, "armchair-sim: unknown option '%s'\n", a);
+                return -1;
+            }
+        }
+    }
+    if (!o->scenario) {
+        fprintf(stderr, "armchair-sim: --scenario is required\n");
+        return -1;
+    }
+    if (o->method == ARM_METHOD_NO_SUPPORT)
+        o->no_robots = true;
+    if (o->no_robots)
+        o->method = ARM_METHOD_NO_SUPPORT;
+    return 0;
+}
+
+static bool file_exists(const char *p) {
+    struct stat st;
+    return stat(p, &st) == 0 && S_ISREG(st.st_mode);
+}
+
+/* The table given, else data/tables/<name>.<kind>.tbl, else the heuristic fixture. */
+static const char *pick_table(const char *given, const char *name, const char *kind, char *buf,
+                              size_t len) {
+    if (given)
+        return given;
+    snprintf(buf, len, "data/tables/%s.%s.tbl", name, kind);
+    if (file_exists(buf))
+        return buf;
+    snprintf(buf, len, "tests/data/tables/%s.heur.%s.tbl", name, kind);
+    return buf;
+}
+
+static int64_t clock_mission_id(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    return ((int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000) ^ ((int64_t)getpid() << 40);
+}
+
+static void print_result(FILE *f, const arm_mission_result_t *r, const char *scn,
+                         arm_method_t method, uint64_t seed) {
+    const arm_metrics_counts_t *c = &r->counts;
+    fprintf(f,
+            "armchair-sim: %s %s seed %" PRIu64 ": %d steps (%s), targets %d/%d (human %d, "
+            "robots %d), collisions %d sample / %d strict, disconnections %d, redundant "
+            "visits %d, planner fallbacks %d\n",
+            scn, arm_method_name(method), seed, r->steps,
+            r->end_status == ARM_WORLD_DONE_TERMINAL ? "reached F"
+            : r->end_status == ARM_WORLD_DONE_MAX_STEPS ? "max steps" : "stopped",
+            r->targets_total, r->n_targets, c->targets_by_human, c->targets_by_robots,
+            c->collisions_sample, c->collisions_strict, c->disconnections, c->redundant_visits,
+            r->planner_fallbacks);
+}
+
+static int write_summary(const options_t *o, const arm_mission_result_t *r, const char *scn,
+                         int64_t mission_id) {
+    if (!o->summary)
+        return 0;
+    FILE *f = fopen(o->summary, "w");
+    if (!f) {
+        fprintf(stderr, "armchair-sim: %s: cannot open: %s\n", o->summary, strerror(errno));
+        return -1;
+    }
+    const char *mode = o->in_process ? "in-process" : (o->realtime ? "realtime" : "lockstep");
+    int rc = arm_mission_write_summary(f, r, scn, o->method, o->seed, mission_id, mode);
+    if (fclose(f) != 0 || rc != ARM_OK) {
+        fprintf(stderr, "armchair-sim: %s: write failed\n", o->summary);
+        return -1;
+    }
+    return 0;
+}
+
+int main(int argc, char **argv) {
+    /* large values in static storage, not on the stack */
+    static arm_scenario_t scn;
+    static arm_world_t world;
+    static arm_lcm_io_t lio;
+    static arm_mission_t mission;
+    options_t o;
+    char err[ARM_ERRMSG_LEN];
+    char path_pi[512], path_hat[512];
+    arm_policy_table_t pi_star, pi_hat;
+    memset(&pi_star, 0, sizeof pi_star);
+    memset(&pi_hat, 0, sizeof pi_hat);
+
+    if (parse_options(argc, argv, &o) != 0) {
+        usage(stderr);
+        return 2;
+    }
+    if (arm_scenario_load(&scn, o.scenario, err, sizeof err) != ARM_OK) {
+        fprintf(stderr, "armchair-sim: %s\n", err);
+        return 2;
+    }
+    const char *tpath = pick_table(o.table, scn.name, "human", path_pi, sizeof path_pi);
+    if (arm_policy_table_load(&pi_star, tpath, &scn, ARM_POLICY_HUMAN, err, sizeof err) != ARM_OK) {
+        fprintf(stderr, "armchair-sim: %s\n", err);
+        return 2;
+    }
+    if (o.mission_id < 0)
+        o.mission_id = clock_mission_id() & INT64_MAX;
+
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+
+    FILE *dump = NULL;
+    if (o.dump && !(dump = fopen(o.dump, "w"))) {
+        fprintf(stderr, "armchair-sim: %s: cannot open: %s\n", o.dump, strerror(errno));
+        arm_policy_table_destroy(&pi_star);
+        return 2;
+    }
+    fprintf(stderr, "armchair-sim: scenario %s, pi* %s, seed %" PRIu64 ", method %s, %s\n",
+            scn.name, tpath, o.seed, arm_method_name(o.method),
+            o.in_process ? "in-process" : (o.realtime ? "real time" : "lockstep"));
+
+    arm_mission_result_t res;
+    memset(&res, 0, sizeof res);
+    int status = 0, rc;
+    if (o.in_process) {
+        arm_mission_settings_t ms;
+        arm_mission_default_settings(&ms);
+        ms.method = o.method;
+        ms.world.substeps = o.substeps;
+        ms.world.max_steps = o.max_steps;
+        ms.planner.deterministic = o.deterministic;
+        const arm_policy_table_t *hat = NULL;
+        if (o.method != ARM_METHOD_NO_SUPPORT) {
+            const char *hpath = pick_table(o.airl_table, scn.name, "airl", path_hat, sizeof path_hat);
+            if (arm_policy_table_load(&pi_hat, hpath, &scn, ARM_POLICY_AIRL, err, sizeof err) != ARM_OK) {
+                fprintf(stderr, "armchair-sim: %s\n", err);
+                status = 2;
+                goto out;
+            }
+            hat = &pi_hat;
+            fprintf(stderr, "armchair-sim: pi_hat %s\n", hpath);
+        }
+        rc = arm_mission_init(&mission, &scn, &pi_star, hat, &ms, err, sizeof err);
+        if (rc != ARM_OK) {
+            fprintf(stderr, "armchair-sim: %s\n", err);
+            status = 2;
+            goto out;
+        }
+        rc = arm_mission_run(&mission, o.seed, o.mission_id, dump, &res, err, sizeof err);
+        arm_mission_destroy(&mission);
+        if (rc != ARM_OK) {
+            fprintf(stderr, "armchair-sim: %s (%s)\n", err, arm_strerror(rc));
+            status = 1;
+        }
+    } else {
+        arm_world_settings_t ws;
+        arm_world_default_settings(&ws);
+        ws.seed = o.seed;
+        ws.mission_id = o.mission_id;
+        ws.substeps = o.substeps;
+        ws.max_steps = o.max_steps;
+        ws.no_robots = o.no_robots;
+        rc = arm_world_init(&world, &scn, &pi_star, &ws, err, sizeof err);
+        if (rc != ARM_OK) {
+            fprintf(stderr, "armchair-sim: %s\n", err);
+            status = 2;
+            goto out;
+        }
+        lcm_t *lcm = lcm_create(o.lcm_url);
+        if (!lcm) {
+            fprintf(stderr, "armchair-sim: cannot create LCM (url '%s'); on loopback run "
+                            "`ip link set lo multicast on; ip route add 224.0.0.0/4 dev lo`\n",
+                    o.lcm_url ? o.lcm_url : "default");
+            status = 1;
+            goto out;
+        }
+        arm_lcm_io_settings_t ls;
+        arm_lcm_io_default_settings(&ls);
+        ls.realtime = o.realtime;
+        ls.expect_plans = !o.no_robots;
+        ls.peer_timeout_us = (int64_t)(o.peer_timeout_s * 1e6);
+        ls.verbose = o.verbose;
+        rc = arm_lcm_io_init(&lio, lcm, &world, &ls, err, sizeof err);
+        if (rc != ARM_OK) {
+            fprintf(stderr, "armchair-sim: %s\n", err);
+            lcm_destroy(lcm);
+            status = 1;
+            goto out;
+        }
+        lio.stop = &g_stop;
+        arm_mission_io_t io;
+        arm_lcm_io_bind(&lio, &io);
+        rc = arm_mission_drive(&world, &io, dump, &res);
+        if (rc != ARM_OK) {
+            fprintf(stderr, "armchair-sim: mission stopped at step %d: %s\n", world.step,
+                    lio.err[0] ? lio.err : arm_strerror(rc));
+            status = 1;
+        } else if (arm_lcm_io_publish_summary(&lio, &res, scn.name, o.method, o.seed) != ARM_OK) {
+            fprintf(stderr, "armchair-sim: cannot publish MISSION_SUMMARY\n");
+            status = 1;
+        }
+        fprintf(stderr,
+                "armchair-sim: published %" PRId64 " TEAM_STATE, %" PRId64 " ROBOT_STATE, %" PRId64
+                " events; received %" PRId64 " plans, %" PRId64 " commands; ignored %" PRId64
+                ", undecodable %" PRId64 ", TEAM_STATE(0) repeats %" PRId64 ", late %" PRId64 "\n",
+                lio.stats.team_states, lio.stats.robot_states, lio.stats.events, lio.stats.plans,
+                lio.stats.cmds, lio.stats.ignored, lio.stats.garbage, lio.stats.retries,
+                lio.stats.late_cmds);
+        arm_lcm_io_cleanup(&lio);
+        lcm_destroy(lcm);
+    }
+    if (status == 0) {
+        print_result(stdout, &res, scn.name, o.method, o.seed);
+        if (write_summary(&o, &res, scn.name, o.mission_id) != 0)
+            status = 1;
+    }
+out:
+    if (dump && fclose(dump) != 0 && status == 0)
+        status = 1;
+    arm_policy_table_destroy(&pi_hat);
+    arm_policy_table_destroy(&pi_star);
+    return status;
+}
