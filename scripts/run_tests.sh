@@ -13,7 +13,7 @@ passed=0; failed=0; broken=()
 
 run_c() {
   local bins
-  bins=$(find build/san/tests -type f -perm -u+x -name 'test_*' 2>/dev/null | sort)
+  bins=$(find build/san/tests -type f -perm -u+x -name 'test_*' ! -name '*.d' 2>/dev/null | sort)
   if [ -z "$bins" ]; then broken+=("c: no test binaries (run make test-bins)"); return; fi
   for b in $bins; do
     local out rc p f
