@@ -144,7 +144,11 @@ def write_table(path: str, scn, kind, probs, source: str = "") -> None:
 
 def _cstr(b: bytes) -> str:
     """A NUL-padded text field as C reads it (at most 63 characters)."""
-    return b[:63].split(b"\0", 1)[0].decode("utf-8", errors="replace")
+    raw = b[:63].split(b"\0", 1)[0]
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError:
+        return raw.decode("latin-1")  # one character per byte, as C prints it
 
 
 def stored_layout_hash(data: bytes, n_t: int) -> Optional[int]:

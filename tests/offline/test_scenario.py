@@ -333,3 +333,83 @@ def test_cli(tmp_path):
     assert r.stdout.startswith("scenarios/env2_grouped.scn: ok")
     assert r.stderr == f"{bad}:10: unknown key 'speed'\n"
     assert "Traceback" not in r.stderr
+
+
+# ---- differential check against core/scenario.c --------------------------------------------
+
+def _py_verdict(path):
+    from conftest import esc
+    try:
+        s = S.load(path)
+    except ScenarioError as e:
+        return "ERR " + esc(str(e))
+    p = s.params
+    out = f"OK {s.name} {s.n_targets} {s.n_robots} {S.layout_hash(s):016x}"
+    out += "".join(f" {t},{c},{r}" for t, c, r in s.targets)
+    out += "".join(f" R{c},{r}" for c, r in s.robot_starts)
+    out += f" H{s.human_start[0]},{s.human_start[1]} F{s.terminal[0]},{s.terminal[1]} P"
+    vals = [getattr(p, k) for k in S.PARAM_SPECS]
+    out += ",".join(str(v) if isinstance(v, int) else "%.17g" % v for v in vals)
+    return out
+
+
+_KEYS = list(S.KEYS) + ["speed", "Name", "", "map", "_x"]
+_VALS = ["0", "1", "-1", "0.5", "1e3", "1e999", ".5", "5.", "+3", "2147483648", "-2147483649",
+         "abc", "", "A 1 1", "B 6 6", "A 2 1", "3 3", "0 0", "6 6", "1 1 1", "inf", "nan",
+         "0x10", "1_0", "A\t3\t3", "00000000000000000005", "1e-400", "-0", "10", "40", "41",
+         "a.b", "x" * 70]
+_CHARS = list(".OABFH0123456789# \t=\r-+eE.x:") + ["\x00", "\xe9", "\x7f"]
+
+
+def _mutate(rnd, data: bytes, n_mut: int) -> bytes:
+    lines = data.decode("latin-1").split("\n")
+    for _ in range(rnd.randint(1, n_mut)):
+        k = rnd.randint(0, 9)
+        i = rnd.randrange(len(lines)) if lines else 0
+        if k == 0 and lines:
+            del lines[i]
+        elif k == 1 and lines:
+            lines.insert(i, lines[i])
+        elif k == 2:
+            lines.insert(i, f"{rnd.choice(_KEYS)} = {rnd.choice(_VALS)}")
+        elif k == 3:
+            lines.insert(i, rnd.choice(["map:", " map: # x", "", "# c", "hello", ". . . . . . .",
+                                        "H . . . . . F"]))
+        elif k in (4, 5, 6) and lines and lines[i]:
+            j = rnd.randrange(len(lines[i]))
+            lines[i] = lines[i][:j] + rnd.choice(_CHARS) + lines[i][j + 1:]
+        elif k == 7 and lines:
+            j = rnd.randrange(len(lines))
+            lines[i], lines[j] = lines[j], lines[i]
+        elif k == 8:
+            lines = lines[:rnd.randint(0, len(lines))]
+        elif k == 9 and lines:
+            lines[i] += "\r"
+    out = "\n".join(lines)
+    if rnd.random() < 0.2:
+        out = out.rstrip("\n")
+    return out.encode("latin-1")
+
+
+def test_same_verdicts_as_c(c_core, tmp_path):
+    """Every shared fixture and 600 mutated files: same accept/reject, message, line, and for
+    accepted files the same scenario (targets, robots, starts, parameters, hash)."""
+    import random
+    import subprocess
+    rnd = random.Random(20240601)
+    seeds = sorted(glob.glob(os.path.join(FIXTURE_SCENARIOS, "*.scn")) +
+                   glob.glob(os.path.join(SCENARIO_DIR, "*.scn")))
+    paths = list(seeds)
+    blobs = [open(p, "rb").read() for p in seeds]
+    for n in range(600):
+        p = str(tmp_path / f"m{n:04d}.scn")
+        with open(p, "wb") as f:
+            f.write(_mutate(rnd, rnd.choice(blobs), 1 if n < 400 else 4))
+        paths.append(p)
+    r = subprocess.run([c_core, "scn", *paths], capture_output=True, timeout=120)
+    c_lines = r.stdout.decode("latin-1").splitlines()
+    assert len(c_lines) == len(paths), r.stderr
+    diffs = [(p, c, q) for p, c in zip(paths, c_lines) if c != (q := _py_verdict(p))]
+    accepted = sum(c.startswith("OK") for c in c_lines)
+    assert accepted >= 20
+    assert not diffs, "\n".join(f"{p}\n  C : {c}\n  py: {q}" for p, c, q in diffs[:5])

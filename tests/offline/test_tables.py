@@ -282,3 +282,70 @@ def test_heuristic_cli(tmp_path):
     assert r.returncode == 1 and r.stderr == f"{bad}:1: map: only 0 of 7 rows before end of file\n"
     r = run_module("armchair_offline.heuristic", str(bad), "--out", out, "--temperature", "0")
     assert r.returncode == 2 and "Traceback" not in r.stderr
+
+
+# ---- differential check against core/policy_table.c ----------------------------------------
+
+def test_same_verdicts_as_c(c_core, tmp_path, env1, env2):
+    """300 damaged tables, loaded with no expectation, as env1 human and as env2 airl: the
+    C loader and read_table give the same verdict and the same message."""
+    import random
+    import subprocess
+    from conftest import esc
+    rnd = random.Random(7)
+    good = bytearray(T.encode_table(env1, "human", random_probs(4, 1), "fuzz"))
+    paths = []
+    for n in range(300):
+        b = bytearray(good)
+        k = n % 9
+        if k == 0:
+            b = b[:rnd.randint(0, len(b) + 8)] if rnd.random() < 0.8 else b + b"\0" * 3
+        elif k == 1:
+            b[rnd.randrange(len(b))] ^= 1 << rnd.randrange(8)
+        elif k == 2:
+            b[rnd.randrange(244)] = rnd.randrange(256)
+            fix_crc(b)
+        elif k == 3:
+            struct.pack_into("<I", b, rnd.choice([8, 12, 16, 20, 24, 28]),
+                             rnd.choice([0, 1, 2, 5, 7, 8, 9, 255]))
+            fix_crc(b)
+        elif k in (4, 5):
+            for _ in range(1 + k % 2):
+                off = 244 + 4 * rnd.randrange((len(b) - 248) // 4)
+                struct.pack_into("<f", b, off, rnd.choice(
+                    [float("nan"), -float("nan"), float("inf"), -0.5, 1.5, 0.0, 1.0, 0.3, -0.0,
+                     rnd.random()]))
+            fix_crc(b)
+        elif k == 6:
+            b[115:179] = (b"x" * rnd.randint(60, 64)).ljust(64, b"\0")
+            fix_crc(b)
+        elif k == 7:
+            b[rnd.randrange(40, 115)] = rnd.choice([0, 1, 2, 6, 7, 0xFF])
+            fix_crc(b)
+        else:
+            nt = rnd.choice([0, 1, 3, 8])
+            struct.pack_into("<I", b, 28, nt)
+            b = b[:244] + b"\0" * ((1 << nt) * 980) + b"\0" * 4
+            fix_crc(b)
+        p = str(tmp_path / f"t{n:03d}.tbl")
+        with open(p, "wb") as f:
+            f.write(bytes(b))
+        paths.append(p)
+    for scn_path, kind, scn in (("-", -1, None),
+                                (os.path.join(SCENARIO_DIR, "env1_sparse.scn"), 0, env1),
+                                (os.path.join(SCENARIO_DIR, "env2_grouped.scn"), 1, env2)):
+        r = subprocess.run([c_core, "tbl", scn_path, str(kind), *paths], capture_output=True,
+                           timeout=120)
+        c_lines = r.stdout.decode("latin-1").splitlines()
+        assert len(c_lines) == len(paths), r.stderr
+        diffs = []
+        for p, c in zip(paths, c_lines):
+            try:
+                h, _ = T.read_table(p, scn, None if kind < 0 else kind)
+                q = (f"OK {h['n_targets']} {h['layout_hash']:016x} "
+                     f"{esc(h['scenario_name'])}|{esc(h['source'])}")
+            except TableError as e:
+                q = "ERR " + esc(str(e))
+            if q != c:
+                diffs.append((p, c, q))
+        assert not diffs, "\n".join(f"{p}\n  C : {c}\n  py: {q}" for p, c, q in diffs[:5])
