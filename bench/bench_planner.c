@@ -1,0 +1,278 @@
+/*
+ * bench-planner: solve a fixed, seeded set of planning instances drawn from missions on
+ * env1 and env2 (every step of every mission) and print, per family (scenario x robots),
+ * the model size, the whole planning time per step (prediction + build + heuristics +
+ * solve: median, p95, max), the share proven optimal, the share within 1 % (final gap),
+ * the mean gap and the fallbacks.
+ *
+ * Missions: the human samples pi* (the human table) with a seeded generator (stream 1 of
+ * FORMATS.md), the robots follow their plans exactly (x <- plan x(1)), a robot captures a
+ * target when its centre is in the target's cell at a sampling instant; a mission ends at F
+ * or max_steps. Tables: data/tables/<scn>.{airl,human}.tbl, else the fixtures
+ * tests/data/tables/<scn>.heur.{airl,human}.tbl.
+ *
+ * Usage: bench-planner [--missions M] [--seed S] [--robots LIST] [--time-limit-ms T]
+ *                      [--deterministic] [--scenario PATH]... [--verbose]
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "core/geometry.h"
+#include "core/mdp.h"
+#include "core/policy_table.h"
+#include "core/rng.h"
+#include "core/scenario.h"
+#include "planner/milp.h"
+#include "planner/planner.h"
+
+#define BENCH_MAX_STEPS 4096
+#define BENCH_MAX_SCN 4
+
+typedef struct sample {
+    double ms;
+    double gap;
+    int status, rows, cols, bins, horizon;
+} sample_t;
+
+static sample_t samples[BENCH_MAX_STEPS];
+static int bench_max_steps = 1000;
+
+static int cmp_double(const void *a, const void *b) {
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+static int load_table(arm_policy_table_t *t, const arm_scenario_t *s, const char *kind, int k) {
+    char path[512], err[ARM_ERRMSG_LEN];
+    snprintf(path, sizeof path, "data/tables/%s.%s.tbl", s->name, kind);
+    if (arm_policy_table_load(t, path, s, k, err, sizeof err) == ARM_OK) return ARM_OK;
+    snprintf(path, sizeof path, "tests/data/tables/%s.heur.%s.tbl", s->name, kind);
+    int rc = arm_policy_table_load(t, path, s, k, err, sizeof err);
+    if (rc != ARM_OK) fprintf(stderr, "bench-planner: %s\n", err);
+    return rc;
+}
+
+/* Start states of n robots: the scenario's starts, then free cells clear of the human. */
+static void robot_starts(const arm_scenario_t *s, int n, double x[][4]) {
+    static const int extra[][2] = { { 0, 3 }, { 3, 6 }, { 6, 0 }, { 0, 6 }, { 5, 2 }, { 3, 3 },
+                                    { 1, 5 }, { 6, 2 }, { 5, 6 } };
+    int k = 0;
+    for (int i = 0; i < n && i < s->n_robots; i++, k++) {
+        x[k][0] = arm_cell_x_m(s->robot_start[i]);
+        x[k][2] = arm_cell_y_m(s->robot_start[i]);
+        x[k][1] = x[k][3] = 0;
+    }
+    arm_box_t hb = arm_geom_human_safety_box(&s->params, arm_cell_x_m(s->human_start),
+                                             arm_cell_y_m(s->human_start));
+    for (size_t e = 0; k < n && e < sizeof extra / sizeof extra[0]; e++) {
+        arm_cell_t c = { extra[e][0], extra[e][1] };
+        if (arm_scenario_is_obstacle(s, c) || arm_scenario_target_at(s, c) >= 0 ||
+            arm_cell_eq(c, s->terminal) || arm_geom_box_interior(hb, c.c + 0.5, c.r + 0.5, 0))
+            continue;
+        bool clash = false;
+        for (int j = 0; j < k; j++)
+            if (fabs(x[j][0] - (c.c + 0.5)) < 1 && fabs(x[j][2] - (c.r + 0.5)) < 1) clash = true;
+        if (clash) continue;
+        x[k][0] = c.c + 0.5;
+        x[k][2] = c.r + 0.5;
+        x[k][1] = x[k][3] = 0;
+        k++;
+    }
+}
+
+typedef struct family_stats {
+    int n, n_opt, n_within1, n_fallback;
+    double gap_sum;
+    int gap_n;
+    double rows, cols, bins, hor;
+    int rows_max, cols_max, bins_max, hor_max;
+    int targets_robot, targets_human, targets_total;
+} family_stats_t;
+
+static void run_family(const arm_scenario_t *s, const arm_policy_table_t *airl,
+                       const arm_policy_table_t *human, int n_robots, int missions, uint64_t seed,
+                       const arm_planner_settings_t *set, bool verbose) {
+    char err[ARM_ERRMSG_LEN];
+    arm_planner_t *p = NULL;
+    if (arm_planner_create(&p, s, n_robots, airl, set, err, sizeof err) != ARM_OK) {
+        fprintf(stderr, "bench-planner: %s\n", err);
+        exit(1);
+    }
+    arm_mdp_env_t env;
+    arm_mdp_env_from_scenario(&env, s);
+    family_stats_t fs;
+    memset(&fs, 0, sizeof fs);
+    static arm_plan_t plan;
+    int ns = 0;
+    for (int mi = 0; mi < missions; mi++) {
+        arm_rng_t g;
+        arm_rng_init_stream(&g, seed + (uint64_t)mi, ARM_STREAM_HUMAN);
+        arm_team_state_t team;
+        memset(&team, 0, sizeof team);
+        team.mission_id = (int64_t)(seed * 1000 + mi);
+        team.n_robots = n_robots;
+        robot_starts(s, n_robots, team.robot_x);
+        arm_mdp_state_t hs;
+        arm_mdp_reset(&env, s->human_start, &hs);
+        arm_planner_reset(p);
+        for (int k = 0; !hs.done && ns < BENCH_MAX_STEPS && k < bench_max_steps; k++) {
+            team.step = k;
+            team.utime = (int64_t)k * 1000000;
+            team.human_cell = hs.pos;
+            team.remaining = hs.remaining;
+            arm_planner_step(p, &team, &plan);
+            sample_t *q = &samples[ns++];
+            q->ms = plan.predict_ms + plan.build_ms + plan.solve_ms;
+            q->status = plan.status;
+            q->gap = plan.gap;
+            arm_planner_last_model_size(p, &q->rows, &q->cols, &q->bins);
+            q->horizon = plan.horizon;
+            if (verbose)
+                printf("  m%d k%2d N=%2d rows=%4d cols=%4d bins=%4d %-16s obj=%8.4f gap=%.2e "
+                       "nodes=%5d %7.1f ms (pred %.2f build %.2f solve %.1f)\n",
+                       mi, k, plan.horizon, q->rows, q->cols, q->bins,
+                       arm_plan_status_name(plan.status), plan.objective, plan.gap, plan.nodes,
+                       q->ms, plan.predict_ms, plan.build_ms, plan.solve_ms);
+            /* Robots follow the plan; then the human acts; then captures. */
+            for (int i = 0; i < n_robots; i++)
+                if (plan.horizon >= 1) memcpy(team.robot_x[i], plan.x[i][1], sizeof team.robot_x[i]);
+            const float *row = arm_policy_table_lookup(human, hs.pos, hs.remaining);
+            int a = arm_rng_sample(&g, row, ARM_N_ACTIONS);
+            arm_mdp_state_t nx;
+            double rw;
+            uint32_t before = hs.remaining;
+            arm_mdp_step(&env, &hs, a, &nx, &rw);
+            fs.targets_human += __builtin_popcount(before & ~nx.remaining);
+            hs = nx;
+            for (int e = 0; e < s->n_targets; e++) {
+                if (!((hs.remaining >> e) & 1u)) continue;
+                arm_box_t b = arm_geom_cell_box(s->targets[e].cell);
+                for (int i = 0; i < n_robots; i++)
+                    if (arm_geom_box_contains(b, team.robot_x[i][0], team.robot_x[i][2], 0)) {
+                        hs.remaining &= ~(1u << e);
+                        fs.targets_robot++;
+                        break;
+                    }
+            }
+        }
+        fs.targets_total += s->n_targets;
+    }
+    /* Statistics. */
+    static double ms[BENCH_MAX_STEPS];
+    for (int i = 0; i < ns; i++) {
+        const sample_t *q = &samples[i];
+        ms[i] = q->ms;
+        fs.n++;
+        fs.n_opt += q->status == ARM_PLAN_OPTIMAL;
+        bool solved = q->status == ARM_PLAN_OPTIMAL || q->status == ARM_PLAN_FEASIBLE;
+        if (solved && (q->status == ARM_PLAN_OPTIMAL || q->gap <= 0.01)) fs.n_within1++;
+        if (solved && isfinite(q->gap)) {
+            fs.gap_sum += q->gap;
+            fs.gap_n++;
+        }
+        fs.n_fallback += q->status == ARM_PLAN_FALLBACK_SHIFTED || q->status == ARM_PLAN_FALLBACK_BRAKE;
+        fs.rows += q->rows;
+        fs.cols += q->cols;
+        fs.bins += q->bins;
+        fs.hor += q->horizon;
+        if (q->rows > fs.rows_max) fs.rows_max = q->rows;
+        if (q->cols > fs.cols_max) fs.cols_max = q->cols;
+        if (q->bins > fs.bins_max) fs.bins_max = q->bins;
+        if (q->horizon > fs.hor_max) fs.hor_max = q->horizon;
+    }
+    qsort(ms, ns, sizeof ms[0], cmp_double);
+    double med = ns ? ms[ns / 2] : 0, p95 = ns ? ms[(int)ceil(0.95 * ns) - 1] : 0,
+           mx = ns ? ms[ns - 1] : 0;
+    printf("%-13s %d robots: %4d steps | N mean %4.1f max %2d | rows %5.0f (max %5d) cols %5.0f "
+           "(max %5d) bins %4.0f (max %4d) | ms median %6.1f p95 %6.1f max %6.1f | optimal %5.1f%% "
+           "within-1%% %5.1f%% mean gap %.2e | fallbacks %d | targets robots %d human %d of %d\n",
+           s->name, n_robots, fs.n, fs.hor / fs.n, fs.hor_max, fs.rows / fs.n, fs.rows_max,
+           fs.cols / fs.n, fs.cols_max, fs.bins / fs.n, fs.bins_max, med, p95, mx,
+           100.0 * fs.n_opt / fs.n, 100.0 * fs.n_within1 / fs.n,
+           fs.gap_n ? fs.gap_sum / fs.gap_n : 0.0, fs.n_fallback, fs.targets_robot,
+           fs.targets_human, fs.targets_total);
+    fflush(stdout);
+    arm_planner_destroy(p);
+}
+
+int main(int argc, char **argv) {
+    int missions = 4;
+    uint64_t seed = 1;
+    int robots[8] = { 2, 3 }, n_rob = 2;
+    const char *scns[BENCH_MAX_SCN] = { "scenarios/env1_sparse.scn", "scenarios/env2_grouped.scn" };
+    int n_scn = 2, user_scn = 0;
+    bool verbose = false;
+    arm_planner_settings_t set;
+    arm_planner_default_settings(&set);
+    for (int a = 1; a < argc; a++) {
+        if (!strcmp(argv[a], "--missions") && a + 1 < argc)
+            missions = atoi(argv[++a]);
+        else if (!strcmp(argv[a], "--seed") && a + 1 < argc)
+            seed = strtoull(argv[++a], NULL, 10);
+        else if (!strcmp(argv[a], "--time-limit-ms") && a + 1 < argc)
+            set.time_limit_ms = atoi(argv[++a]);
+        else if (!strcmp(argv[a], "--deterministic"))
+            set.deterministic = true;
+        else if (!strcmp(argv[a], "--no-warm-start"))
+            set.warm_start = false;
+        else if (!strcmp(argv[a], "--no-rollout"))
+            set.rollout = false;
+        else if (!strcmp(argv[a], "--degree"))
+            set.connectivity = ARM_PLANNER_CONN_DEGREE;
+        else if (!strcmp(argv[a], "--branching") && a + 1 < argc)
+            set.branching = atoi(argv[++a]);
+        else if (!strcmp(argv[a], "--backtracking") && a + 1 < argc)
+            set.backtracking = atoi(argv[++a]);
+        else if (!strcmp(argv[a], "--mip-gap") && a + 1 < argc)
+            set.mip_gap = atof(argv[++a]);
+        else if (!strcmp(argv[a], "--verbose"))
+            verbose = true;
+        else if (!strcmp(argv[a], "--glpk-verbose"))
+            set.verbosity = 2;
+        else if (!strcmp(argv[a], "--max-steps") && a + 1 < argc)
+            bench_max_steps = atoi(argv[++a]);
+        else if (!strcmp(argv[a], "--scenario") && a + 1 < argc) {
+            if (!user_scn) n_scn = 0;
+            user_scn = 1;
+            if (n_scn < BENCH_MAX_SCN) scns[n_scn++] = argv[++a];
+        } else if (!strcmp(argv[a], "--robots") && a + 1 < argc) {
+            n_rob = 0;
+            for (char *t = strtok(argv[++a], ","); t && n_rob < 8; t = strtok(NULL, ","))
+                robots[n_rob++] = atoi(t);
+        } else {
+            fprintf(stderr,
+                    "usage: bench-planner [--missions M] [--seed S] [--robots 2,3] "
+                    "[--time-limit-ms T] [--deterministic] [--no-warm-start] [--no-rollout] "
+                    "[--degree] [--branching 0..4] [--backtracking 0..3] [--mip-gap G] "
+                    "[--scenario PATH]... [--verbose]\n");
+            return 2;
+        }
+    }
+    char err[ARM_ERRMSG_LEN];
+    if (arm_planner_validate_settings(&set, err, sizeof err) != ARM_OK) {
+        fprintf(stderr, "bench-planner: %s\n", err);
+        return 2;
+    }
+    printf("bench-planner: %d missions per family, seed %llu, time limit %d ms%s\n", missions,
+           (unsigned long long)seed, set.time_limit_ms, set.deterministic ? ", deterministic" : "");
+    for (int k = 0; k < n_scn; k++) {
+        arm_scenario_t s;
+        if (arm_scenario_load(&s, scns[k], err, sizeof err) != ARM_OK) {
+            fprintf(stderr, "bench-planner: %s\n", err);
+            return 1;
+        }
+        arm_policy_table_t airl, human;
+        memset(&airl, 0, sizeof airl);
+        memset(&human, 0, sizeof human);
+        if (load_table(&airl, &s, "airl", ARM_POLICY_AIRL) != ARM_OK ||
+            load_table(&human, &s, "human", ARM_POLICY_HUMAN) != ARM_OK)
+            return 1;
+        for (int r = 0; r < n_rob; r++)
+            run_family(&s, &airl, &human, robots[r], missions, seed, &set, verbose);
+        arm_policy_table_destroy(&airl);
+        arm_policy_table_destroy(&human);
+    }
+    return 0;
+}

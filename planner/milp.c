@@ -1,0 +1,1045 @@
+/* The planning MILP with GLPK (see milp.h). */
+#include "planner/milp.h"
+
+#include <glpk.h>
+#include <limits.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#define R_MAX ARM_MAX_ROBOTS
+#define H_MAX ARM_MAX_HORIZON
+#define MILP_EPS 1e-9       /* geometric slack of "always / never" decisions, m */
+#define MILP_FEAS_TOL 1e-6  /* feasibility of a supplied point, per row */
+#define MILP_MAX_LEXPR 4    /* terms of a geometric side (two robots, two axes) */
+#define MILP_MAX_EDGES (R_MAX * (R_MAX - 1) / 2 + R_MAX)
+
+enum { LINK_ABSENT = 0, LINK_ALWAYS = 1, LINK_BINARY = 2 };
+
+/* A side of a box disjunction: sign * (p_i[axis] - p_j[axis]) <= beta (p_j = 0 if j < 0). */
+typedef struct milp_side {
+    int col; /* binary column, 0 when the side is a plain row */
+    int axis;
+    double sign, beta;
+} milp_side_t;
+
+typedef struct milp_disj {
+    int i, j, l, n;
+    milp_side_t side[4];
+} milp_disj_t;
+
+typedef struct milp_tgt {
+    int i, e, l, col;
+} milp_tgt_t;
+
+/* A linear expression of positions at one step: sum coef * p_rob[axis] + cst. */
+typedef struct milp_lexpr {
+    int n, l;
+    int rob[MILP_MAX_LEXPR], axis[MILP_MAX_LEXPR];
+    double coef[MILP_MAX_LEXPR];
+    double cst;
+} milp_lexpr_t;
+
+struct arm_milp {
+    const arm_scenario_t *scn;
+    int n_robots, max_h;
+    arm_box_t rects[ARM_MAX_OBST_RECTS];
+    int n_rects;
+    arm_octagon_t vel_oct, link_oct, human_oct;
+
+    /* capacities and build buffers (1-based like GLPK) */
+    int cap_rows, cap_cols, cap_nnz, cap_disj, cap_tgt;
+    int n_rows, n_cols, nnz, n_bin;
+    int *ia, *ja;
+    double *ar;
+    int *row_type;
+    double *row_lb, *row_ub;
+    int *col_type;
+    double *col_lb, *col_ub, *col_obj;
+    char *col_bin;
+    double *pt, *act; /* a point (n_cols + 1) and row activities (n_rows + 1) */
+    double *inc;      /* the incumbent to hand over */
+    bool has_inc;
+
+    /* the current row under construction */
+    int row_start;
+    double row_cst;
+
+    /* index maps */
+    int col_r[R_MAX][H_MAX + 1][2], col_v[R_MAX][H_MAX + 1][2];
+    int col_up[R_MAX][H_MAX][2], col_um[R_MAX][H_MAX][2];
+    int col_goal[R_MAX][2];
+    double plo[R_MAX][H_MAX + 1][2], phi[R_MAX][H_MAX + 1][2];
+    double vlo[R_MAX][H_MAX + 1][2], vhi[R_MAX][H_MAX + 1][2];
+    int link_state[H_MAX + 1][MILP_MAX_EDGES], link_col[H_MAX + 1][MILP_MAX_EDGES];
+    int n_edges, edge_i[MILP_MAX_EDGES], edge_j[MILP_MAX_EDGES]; /* j = -1: the human */
+    milp_disj_t *disj;
+    int n_disj;
+    milp_tgt_t *tgt;
+    int n_tgt;
+
+    arm_milp_problem_t pb;
+    arm_milp_opts_t opts;
+    glp_prob *P;
+    bool built, infeasible;
+
+    /* search state (callback) */
+    const arm_milp_limits_t *lim;
+    bool inc_given;
+    double cb_bound;
+    int cb_nodes;
+    bool stopped_by_gap;
+};
+
+double arm_milp_now_s(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+/* ---- capacity ---------------------------------------------------------------------- */
+
+static void milp_capacity(arm_milp_t *m) {
+    int n = m->n_robots, H = m->max_h, nt = m->scn->n_targets, nr = m->n_rects;
+    int pairs = n * (n - 1) / 2;
+    int cuts = n <= ARM_MILP_CUTS_MAX_ROBOTS ? (1 << n) - 1 : pairs + 1;
+    int rows_step = n * (4 + 8 + 5 * nr + 5 + 5 + 4 * nt + 2) + pairs * (5 + 8) + n * 8 + cuts;
+    int cols_step = n * (8 + 4 * nr + 4 + nt + 1) + pairs * 5 + 2 * n;
+    int edges = pairs + n;
+    m->cap_rows = H * rows_step + nt + 4 * n + 16;
+    m->cap_cols = H * cols_step + 4 * n + 16;
+    m->cap_nnz = H * (n * (4 * 5 + 8 * 2 + 5 * nr * 3 + 5 * 3 + 4 * (2 + nt) + 5 * nt + 2 * 2) +
+                      pairs * (5 * 4 + 8 * 5) + n * 8 * 3 + cuts * edges) +
+                 nt * n * H + 4 * n * 2 + 16;
+    m->cap_disj = H * (n * (nr + 1) + pairs) + 4;
+    m->cap_tgt = H * n * nt + 4;
+}
+
+int arm_milp_create(arm_milp_t **out, const arm_scenario_t *scn, int n_robots, int max_horizon) {
+    if (out == NULL) return ARM_ERR_INVALID;
+    *out = NULL;
+    if (scn == NULL || n_robots < 1 || n_robots > R_MAX || max_horizon < 1 ||
+        max_horizon > H_MAX)
+        return ARM_ERR_INVALID;
+    arm_milp_t *m = calloc(1, sizeof *m);
+    if (m == NULL) return ARM_ERR_NOMEM;
+    *out = m;
+    m->scn = scn;
+    m->n_robots = n_robots;
+    m->max_h = max_horizon;
+    m->n_rects = arm_geom_obstacle_rects(scn, m->rects);
+    milp_capacity(m);
+    m->ia = malloc(sizeof(int) * (m->cap_nnz + 1));
+    m->ja = malloc(sizeof(int) * (m->cap_nnz + 1));
+    m->ar = malloc(sizeof(double) * (m->cap_nnz + 1));
+    m->row_type = malloc(sizeof(int) * (m->cap_rows + 1));
+    m->row_lb = malloc(sizeof(double) * (m->cap_rows + 1));
+    m->row_ub = malloc(sizeof(double) * (m->cap_rows + 1));
+    m->act = malloc(sizeof(double) * (m->cap_rows + 1));
+    m->col_type = malloc(sizeof(int) * (m->cap_cols + 1));
+    m->col_lb = malloc(sizeof(double) * (m->cap_cols + 1));
+    m->col_ub = malloc(sizeof(double) * (m->cap_cols + 1));
+    m->col_obj = malloc(sizeof(double) * (m->cap_cols + 1));
+    m->col_bin = malloc(m->cap_cols + 1);
+    m->pt = malloc(sizeof(double) * (m->cap_cols + 1));
+    m->inc = malloc(sizeof(double) * (m->cap_cols + 1));
+    m->disj = malloc(sizeof(milp_disj_t) * m->cap_disj);
+    m->tgt = malloc(sizeof(milp_tgt_t) * m->cap_tgt);
+    if (!m->ia || !m->ja || !m->ar || !m->row_type || !m->row_lb || !m->row_ub || !m->act ||
+        !m->col_type || !m->col_lb || !m->col_ub || !m->col_obj || !m->col_bin || !m->pt ||
+        !m->inc || !m->disj || !m->tgt) {
+        arm_milp_destroy(m);
+        *out = NULL;
+        return ARM_ERR_NOMEM;
+    }
+    /* Edges: robot pairs i < j, then robot-human. */
+    for (int i = 0; i < n_robots; i++)
+        for (int j = i + 1; j < n_robots; j++) {
+            m->edge_i[m->n_edges] = i;
+            m->edge_j[m->n_edges++] = j;
+        }
+    for (int i = 0; i < n_robots; i++) {
+        m->edge_i[m->n_edges] = i;
+        m->edge_j[m->n_edges++] = -1;
+    }
+    return ARM_OK;
+}
+
+void arm_milp_destroy(arm_milp_t *m) {
+    if (m == NULL) return;
+    if (m->P) glp_delete_prob(m->P);
+    free(m->ia);
+    free(m->ja);
+    free(m->ar);
+    free(m->row_type);
+    free(m->row_lb);
+    free(m->row_ub);
+    free(m->act);
+    free(m->col_type);
+    free(m->col_lb);
+    free(m->col_ub);
+    free(m->col_obj);
+    free(m->col_bin);
+    free(m->pt);
+    free(m->inc);
+    free(m->disj);
+    free(m->tgt);
+    free(m);
+}
+
+/* ---- model assembly helpers -------------------------------------------------------- */
+
+static int add_col(arm_milp_t *m, double lb, double ub, double obj, bool bin) {
+    if (m->n_cols >= m->cap_cols) {
+        m->infeasible = true; /* capacity bug: never in practice; refuse to solve */
+        return m->n_cols;
+    }
+    int j = ++m->n_cols;
+    m->col_lb[j] = lb;
+    m->col_ub[j] = ub;
+    m->col_type[j] = lb == ub ? GLP_FX : GLP_DB;
+    m->col_obj[j] = obj;
+    m->col_bin[j] = bin;
+    if (bin) m->n_bin++;
+    return j;
+}
+
+static void row_begin(arm_milp_t *m) {
+    m->row_start = m->nnz;
+    m->row_cst = 0.0;
+}
+
+static void row_add(arm_milp_t *m, int col, double coef) {
+    if (coef == 0.0) return;
+    if (m->nnz >= m->cap_nnz) {
+        m->infeasible = true;
+        return;
+    }
+    int k = ++m->nnz;
+    m->ia[k] = m->n_rows + 1;
+    m->ja[k] = col;
+    m->ar[k] = coef;
+}
+
+/* Position term: a constant at l = 0. */
+static void row_add_pos(arm_milp_t *m, int i, int l, int axis, double coef) {
+    if (l == 0)
+        m->row_cst += coef * m->pb.x0[i][axis == 0 ? 0 : 2];
+    else
+        row_add(m, m->col_r[i][l][axis], coef);
+}
+
+static void row_add_vel(arm_milp_t *m, int i, int l, int axis, double coef) {
+    if (l == 0)
+        m->row_cst += coef * m->pb.x0[i][axis == 0 ? 1 : 3];
+    else
+        row_add(m, m->col_v[i][l][axis], coef);
+}
+
+/* Close the row: lb <= expr + cst <= ub; GLP_FR/LO/UP/DB/FX by the infinities. */
+static void row_end(arm_milp_t *m, double lb, double ub) {
+    if (m->n_rows >= m->cap_rows) {
+        m->infeasible = true;
+        m->nnz = m->row_start;
+        return;
+    }
+    int r = ++m->n_rows;
+    lb -= m->row_cst;
+    ub -= m->row_cst;
+    int t;
+    if (isinf(lb) && isinf(ub))
+        t = GLP_FR;
+    else if (isinf(ub))
+        t = GLP_LO;
+    else if (isinf(lb))
+        t = GLP_UP;
+    else if (lb == ub)
+        t = GLP_FX;
+    else
+        t = GLP_DB;
+    m->row_type[r] = t;
+    m->row_lb[r] = isinf(lb) ? 0.0 : lb;
+    m->row_ub[r] = isinf(ub) ? 0.0 : ub;
+}
+
+static void lexpr_range(const arm_milp_t *m, const milp_lexpr_t *e, double *mn, double *mx) {
+    double lo = e->cst, hi = e->cst;
+    for (int k = 0; k < e->n; k++) {
+        double a = m->plo[e->rob[k]][e->l][e->axis[k]], b = m->phi[e->rob[k]][e->l][e->axis[k]];
+        double c = e->coef[k];
+        lo += c > 0 ? c * a : c * b;
+        hi += c > 0 ? c * b : c * a;
+    }
+    *mn = lo;
+    *mx = hi;
+}
+
+/* Emit "expr + M b <= beta + M" (b = col, 0 for a plain row "expr <= beta"). */
+static void emit_le(arm_milp_t *m, const milp_lexpr_t *e, double beta, int bcol, double M) {
+    row_begin(m);
+    for (int k = 0; k < e->n; k++) row_add_pos(m, e->rob[k], e->l, e->axis[k], e->coef[k]);
+    m->row_cst += e->cst;
+    if (bcol > 0) {
+        row_add(m, bcol, M);
+        row_end(m, -INFINITY, beta + M);
+    } else {
+        row_end(m, -INFINITY, beta);
+    }
+}
+
+static double lexpr_eval(const arm_milp_t *m, const milp_lexpr_t *e, const double *pt) {
+    (void)m;
+    double v = e->cst;
+    for (int k = 0; k < e->n; k++) v += e->coef[k] * pt[m->col_r[e->rob[k]][e->l][e->axis[k]]];
+    return v;
+}
+
+static void side_expr(const milp_disj_t *d, const milp_side_t *s, milp_lexpr_t *e) {
+    e->n = 1;
+    e->l = d->l;
+    e->cst = 0.0;
+    e->rob[0] = d->i;
+    e->axis[0] = s->axis;
+    e->coef[0] = s->sign;
+    if (d->j >= 0) {
+        e->n = 2;
+        e->rob[1] = d->j;
+        e->axis[1] = s->axis;
+        e->coef[1] = -s->sign;
+    }
+}
+
+/* Robot i (minus robot j when j >= 0) outside the open box b at step l (b in the
+ * coordinates of p_i - p_j). */
+static void add_box_disjunction(arm_milp_t *m, int i, int j, int l, arm_box_t b) {
+    milp_side_t cand[4] = {
+        { 0, 0, 1.0, b.xmin }, { 0, 0, -1.0, -b.xmax }, { 0, 1, 1.0, b.ymin }, { 0, 1, -1.0, -b.ymax }
+    };
+    milp_disj_t d;
+    memset(&d, 0, sizeof d);
+    d.i = i;
+    d.j = j;
+    d.l = l;
+    double Ms[4];
+    for (int k = 0; k < 4; k++) {
+        milp_lexpr_t e;
+        double mn, mx;
+        side_expr(&d, &cand[k], &e);
+        lexpr_range(m, &e, &mn, &mx);
+        if (mx <= cand[k].beta + MILP_EPS) return; /* always holds: nothing to enforce */
+        if (mn > cand[k].beta - MILP_EPS) continue; /* cannot hold */
+        Ms[d.n] = mx - cand[k].beta;
+        d.side[d.n++] = cand[k];
+    }
+    if (d.n == 0) {
+        m->infeasible = true;
+        return;
+    }
+    if (d.n == 1) {
+        milp_lexpr_t e;
+        side_expr(&d, &d.side[0], &e);
+        emit_le(m, &e, d.side[0].beta, 0, 0.0);
+    } else {
+        for (int k = 0; k < d.n; k++) d.side[k].col = add_col(m, 0, 1, 0, true);
+        for (int k = 0; k < d.n; k++) {
+            milp_lexpr_t e;
+            side_expr(&d, &d.side[k], &e);
+            emit_le(m, &e, d.side[k].beta, d.side[k].col, Ms[k]);
+        }
+        row_begin(m);
+        for (int k = 0; k < d.n; k++) row_add(m, d.side[k].col, 1.0);
+        row_end(m, 1.0, m->opts.exactly_one_side ? 1.0 : INFINITY);
+    }
+    if (m->n_disj < m->cap_disj) m->disj[m->n_disj++] = d;
+}
+
+/* Link between robot i and robot j (j >= 0) or the human (j < 0) at step l. */
+static void add_link(arm_milp_t *m, int edge, int l) {
+    int i = m->edge_i[edge], j = m->edge_j[edge];
+    const arm_octagon_t *o = j >= 0 ? &m->link_oct : &m->human_oct;
+    milp_lexpr_t e[ARM_OCT_N];
+    double M[ARM_OCT_N];
+    bool need[ARM_OCT_N];
+    int n_need = 0;
+    for (int k = 0; k < ARM_OCT_N; k++) {
+        milp_lexpr_t *x = &e[k];
+        x->l = l;
+        x->n = 0;
+        x->cst = 0.0;
+        for (int a = 0; a < 2; a++) {
+            double c = a == 0 ? o->nx[k] : o->ny[k];
+            x->rob[x->n] = i;
+            x->axis[x->n] = a;
+            x->coef[x->n++] = c;
+            if (j >= 0) {
+                x->rob[x->n] = j;
+                x->axis[x->n] = a;
+                x->coef[x->n++] = -c;
+            } else {
+                x->cst -= c * m->pb.human_xy[l - 1][a];
+            }
+        }
+        double mn, mx;
+        lexpr_range(m, x, &mn, &mx);
+        if (mn > o->d[k] - MILP_EPS) {
+            m->link_state[l][edge] = LINK_ABSENT;
+            return;
+        }
+        need[k] = mx > o->d[k] + MILP_EPS;
+        M[k] = mx - o->d[k];
+        n_need += need[k];
+    }
+    if (n_need == 0) {
+        m->link_state[l][edge] = LINK_ALWAYS;
+        return;
+    }
+    int col = add_col(m, 0, 1, 0, true);
+    m->link_state[l][edge] = LINK_BINARY;
+    m->link_col[l][edge] = col;
+    for (int k = 0; k < ARM_OCT_N; k++)
+        if (need[k]) emit_le(m, &e[k], o->d[k], col, M[k]);
+}
+
+static void add_connectivity(arm_milp_t *m, int l) {
+    int n = m->n_robots;
+    bool cuts = m->opts.connectivity == ARM_CONN_CUTS && n <= ARM_MILP_CUTS_MAX_ROBOTS;
+    if (cuts) {
+        for (unsigned S = 1; S < (1u << n); S++) {
+            bool sat = false;
+            int n_bin = 0;
+            row_begin(m);
+            for (int g = 0; g < m->n_edges && !sat; g++) {
+                int i = m->edge_i[g], j = m->edge_j[g];
+                bool in_i = (S >> i) & 1u, in_j = j >= 0 ? ((S >> j) & 1u) : false;
+                if (in_i == in_j) continue;
+                if (m->link_state[l][g] == LINK_ALWAYS) sat = true;
+                if (m->link_state[l][g] == LINK_BINARY) {
+                    row_add(m, m->link_col[l][g], 1.0);
+                    n_bin++;
+                }
+            }
+            if (sat) {
+                m->nnz = m->row_start;
+                continue;
+            }
+            if (n_bin == 0) {
+                m->nnz = m->row_start;
+                m->infeasible = true;
+                return;
+            }
+            row_end(m, 1.0, INFINITY);
+        }
+        return;
+    }
+    /* Degree condition (corrected) between robots, plus one robot-human link. */
+    int pair_edge[R_MAX][R_MAX];
+    for (int g = 0; g < m->n_edges; g++)
+        if (m->edge_j[g] >= 0) {
+            pair_edge[m->edge_i[g]][m->edge_j[g]] = g;
+            pair_edge[m->edge_j[g]][m->edge_i[g]] = g;
+        }
+    for (int i = 0; i < n; i++)
+        for (int j = i + 1; j < n; j++) {
+            double coef[MILP_MAX_EDGES] = { 0 };
+            for (int k = 0; k < n; k++) {
+                if (k != i) coef[pair_edge[i][k]] += 1.0;
+                if (k != j) coef[pair_edge[j][k]] += 1.0;
+            }
+            coef[pair_edge[i][j]] += n - 1;
+            row_begin(m);
+            double cst = 0.0;
+            for (int g = 0; g < m->n_edges; g++) {
+                if (coef[g] == 0.0) continue;
+                if (m->link_state[l][g] == LINK_ALWAYS) cst += coef[g];
+                if (m->link_state[l][g] == LINK_BINARY) row_add(m, m->link_col[l][g], coef[g]);
+            }
+            m->row_cst = cst;
+            if (cst >= n - 1) {
+                m->nnz = m->row_start;
+                continue;
+            }
+            if (m->nnz == m->row_start) {
+                m->infeasible = true;
+                return;
+            }
+            row_end(m, n - 1, INFINITY);
+        }
+    row_begin(m);
+    for (int g = 0; g < m->n_edges; g++) {
+        if (m->edge_j[g] >= 0) continue;
+        if (m->link_state[l][g] == LINK_ALWAYS) {
+            m->nnz = m->row_start;
+            return;
+        }
+        if (m->link_state[l][g] == LINK_BINARY) row_add(m, m->link_col[l][g], 1.0);
+    }
+    if (m->nnz == m->row_start) {
+        m->infeasible = true;
+        return;
+    }
+    row_end(m, 1.0, INFINITY);
+}
+
+/* Targets of robot i at step l: at most one, centre in its (shrunk) cell. */
+static void add_targets(arm_milp_t *m, int i, int l, int *n_per_target_cols) {
+    (void)n_per_target_cols;
+    const arm_scenario_t *s = m->scn;
+    double g = m->opts.target_margin_m;
+    int cols[ARM_MAX_TARGETS], es[ARM_MAX_TARGETS], n = 0;
+    arm_box_t boxes[ARM_MAX_TARGETS];
+    for (int e = 0; e < s->n_targets; e++) {
+        if (!((m->pb.robot_targets >> e) & 1u)) continue;
+        arm_box_t b = arm_geom_box_grow(arm_geom_cell_box(s->targets[e].cell), -g, -g);
+        if (b.xmax < m->plo[i][l][0] - MILP_EPS || b.xmin > m->phi[i][l][0] + MILP_EPS ||
+            b.ymax < m->plo[i][l][1] - MILP_EPS || b.ymin > m->phi[i][l][1] + MILP_EPS)
+            continue;
+        es[n] = e;
+        boxes[n] = b;
+        cols[n] = add_col(m, 0, 1, -m->scn->params.gamma_t, true);
+        if (m->n_tgt < m->cap_tgt) {
+            milp_tgt_t t = { i, e, l, cols[n] };
+            m->tgt[m->n_tgt++] = t;
+        }
+        n++;
+    }
+    if (n == 0) return;
+    if (n >= 2) {
+        row_begin(m);
+        for (int k = 0; k < n; k++) row_add(m, cols[k], 1.0);
+        row_end(m, -INFINITY, 1.0);
+    }
+    for (int a = 0; a < 2; a++) {
+        double lo = m->plo[i][l][a], hi = m->phi[i][l][a];
+        int groups = m->opts.aggregate_targets ? 1 : n;
+        for (int gi = 0; gi < groups; gi++) {
+            int k0 = m->opts.aggregate_targets ? 0 : gi, k1 = m->opts.aggregate_targets ? n : gi + 1;
+            /* p >= lo + sum (bmin - lo)+ b */
+            row_begin(m);
+            row_add(m, m->col_r[i][l][a], 1.0);
+            bool any = false;
+            for (int k = k0; k < k1; k++) {
+                double bmin = a == 0 ? boxes[k].xmin : boxes[k].ymin;
+                if (bmin - lo > MILP_EPS) {
+                    row_add(m, cols[k], -(bmin - lo));
+                    any = true;
+                }
+            }
+            if (any)
+                row_end(m, lo, INFINITY);
+            else
+                m->nnz = m->row_start;
+            /* p <= hi - sum (hi - bmax)+ b */
+            row_begin(m);
+            row_add(m, m->col_r[i][l][a], 1.0);
+            any = false;
+            for (int k = k0; k < k1; k++) {
+                double bmax = a == 0 ? boxes[k].xmax : boxes[k].ymax;
+                if (hi - bmax > MILP_EPS) {
+                    row_add(m, cols[k], hi - bmax);
+                    any = true;
+                }
+            }
+            if (any)
+                row_end(m, -INFINITY, hi);
+            else
+                m->nnz = m->row_start;
+        }
+    }
+    (void)es;
+}
+
+/* ---- build ------------------------------------------------------------------------- */
+
+int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_opts_t *o) {
+    if (m == NULL || pb == NULL || o == NULL) return ARM_ERR_INVALID;
+    if (pb->n_robots != m->n_robots || pb->horizon < 1 || pb->horizon > m->max_h)
+        return ARM_ERR_INVALID;
+    const arm_params_t *p = &m->scn->params;
+    int n = m->n_robots, N = pb->horizon;
+    double T = p->sample_period_s;
+    m->pb = *pb;
+    m->opts = *o;
+    m->n_rows = m->n_cols = m->nnz = m->n_bin = 0;
+    m->n_disj = m->n_tgt = 0;
+    m->infeasible = false;
+    m->has_inc = false;
+    m->built = false;
+    memset(m->col_r, 0, sizeof m->col_r);
+    memset(m->col_v, 0, sizeof m->col_v);
+    memset(m->col_goal, 0, sizeof m->col_goal);
+    memset(m->link_state, 0, sizeof m->link_state);
+
+    arm_geom_octagon(p->v_max_mps, &m->vel_oct);
+    arm_octagon_t c;
+    arm_geom_octagon(p->comm_radius_m, &c);
+    arm_geom_octagon_shrink_box(&c, o->margin_m, o->margin_m, &m->link_oct);
+    arm_octagon_t hc;
+    arm_geom_human_link_region(p, &hc);
+    arm_geom_octagon_shrink_box(&hc, o->margin_m, o->margin_m, &m->human_oct);
+    arm_box_t arena = arm_geom_arena_centre_box(p);
+
+    /* Bounds: reach intervals within the arena and the speed cap. */
+    for (int i = 0; i < n; i++)
+        for (int a = 0; a < 2; a++) {
+            double lo[H_MAX + 1], hi[H_MAX + 1], vl[H_MAX + 1], vh[H_MAX + 1];
+            arm_geom_reach_axis(pb->x0[i][2 * a], pb->x0[i][2 * a + 1], T, p->a_max_mps2,
+                                p->v_max_mps, N, lo, hi, vl, vh);
+            double amin = a == 0 ? arena.xmin : arena.ymin, amax = a == 0 ? arena.xmax : arena.ymax;
+            for (int l = 0; l <= N; l++) {
+                if (l == 0) {
+                    m->plo[i][0][a] = m->phi[i][0][a] = pb->x0[i][2 * a];
+                    m->vlo[i][0][a] = m->vhi[i][0][a] = pb->x0[i][2 * a + 1];
+                    continue;
+                }
+                m->plo[i][l][a] = fmax(lo[l], amin);
+                m->phi[i][l][a] = fmin(hi[l], amax);
+                m->vlo[i][l][a] = fmax(vl[l], -p->v_max_mps);
+                m->vhi[i][l][a] = fmin(vh[l], p->v_max_mps);
+                if (l == N && o->stop_at_end) m->vlo[i][l][a] = m->vhi[i][l][a] = 0.0;
+                if (m->plo[i][l][a] > m->phi[i][l][a] + MILP_EPS ||
+                    m->vlo[i][l][a] > m->vhi[i][l][a] + MILP_EPS)
+                    m->infeasible = true;
+                if (m->plo[i][l][a] > m->phi[i][l][a]) m->plo[i][l][a] = m->phi[i][l][a];
+                if (m->vlo[i][l][a] > m->vhi[i][l][a]) m->vlo[i][l][a] = m->vhi[i][l][a];
+            }
+        }
+
+    /* Continuous columns. */
+    for (int i = 0; i < n; i++) {
+        for (int l = 1; l <= N; l++)
+            for (int a = 0; a < 2; a++) {
+                m->col_r[i][l][a] = add_col(m, m->plo[i][l][a], m->phi[i][l][a], 0, false);
+                m->col_v[i][l][a] = add_col(m, m->vlo[i][l][a], m->vhi[i][l][a], 0, false);
+            }
+        for (int l = 0; l < N; l++)
+            for (int a = 0; a < 2; a++) {
+                m->col_up[i][l][a] = add_col(m, 0, p->a_max_mps2, p->gamma_u, false);
+                m->col_um[i][l][a] = add_col(m, 0, p->a_max_mps2, p->gamma_u, false);
+            }
+    }
+
+    /* Dynamics and the velocity octagon. */
+    for (int i = 0; i < n; i++)
+        for (int l = 0; l < N; l++)
+            for (int a = 0; a < 2; a++) {
+                row_begin(m);
+                row_add_vel(m, i, l + 1, a, 1.0);
+                row_add_vel(m, i, l, a, -1.0);
+                row_add(m, m->col_up[i][l][a], -T);
+                row_add(m, m->col_um[i][l][a], T);
+                row_end(m, 0.0, 0.0);
+                row_begin(m);
+                row_add_pos(m, i, l + 1, a, 1.0);
+                row_add_pos(m, i, l, a, -1.0);
+                row_add_vel(m, i, l, a, -T);
+                row_add(m, m->col_up[i][l][a], -T * T / 2);
+                row_add(m, m->col_um[i][l][a], T * T / 2);
+                row_end(m, 0.0, 0.0);
+            }
+    for (int i = 0; i < n; i++)
+        for (int l = 1; l <= N; l++)
+            for (int k = 0; k < ARM_OCT_N; k++) {
+                const arm_octagon_t *v = &m->vel_oct;
+                double mx = (v->nx[k] > 0 ? v->nx[k] * m->vhi[i][l][0] : v->nx[k] * m->vlo[i][l][0]) +
+                            (v->ny[k] > 0 ? v->ny[k] * m->vhi[i][l][1] : v->ny[k] * m->vlo[i][l][1]);
+                if (mx <= v->d[k]) continue;
+                row_begin(m);
+                row_add(m, m->col_v[i][l][0], v->nx[k]);
+                row_add(m, m->col_v[i][l][1], v->ny[k]);
+                row_end(m, -INFINITY, v->d[k]);
+            }
+
+    /* Avoidance: obstacles, the human's safety box, robot pairs. */
+    double g = o->margin_m, s = p->robot_size_m;
+    for (int l = 1; l <= N; l++)
+        for (int i = 0; i < n; i++) {
+            for (int k = 0; k < m->n_rects; k++)
+                add_box_disjunction(m, i, -1, l, arm_geom_box_grow(m->rects[k], s / 2 + g, s / 2 + g));
+            arm_box_t hb = arm_geom_human_safety_box(p, pb->human_xy[l - 1][0], pb->human_xy[l - 1][1]);
+            add_box_disjunction(m, i, -1, l, arm_geom_box_grow(hb, g, g));
+            for (int j = i + 1; j < n; j++) {
+                arm_box_t rb = arm_geom_box_centred(0, 0, s + g, s + g);
+                add_box_disjunction(m, i, j, l, rb);
+            }
+        }
+
+    /* Targets, at most once over the horizon. */
+    if (o->with_targets) {
+        for (int l = 1; l <= N; l++)
+            for (int i = 0; i < n; i++) add_targets(m, i, l, NULL);
+        for (int e = 0; e < m->scn->n_targets; e++) {
+            int cnt = 0;
+            for (int t = 0; t < m->n_tgt; t++) cnt += m->tgt[t].e == e;
+            if (cnt < 2) continue;
+            row_begin(m);
+            for (int t = 0; t < m->n_tgt; t++)
+                if (m->tgt[t].e == e) row_add(m, m->tgt[t].col, 1.0);
+            row_end(m, -INFINITY, 1.0);
+        }
+    }
+
+    /* Links and connectivity. */
+    if (o->with_connectivity) {
+        for (int l = 1; l <= N; l++) {
+            for (int e = 0; e < m->n_edges; e++) add_link(m, e, l);
+            add_connectivity(m, l);
+        }
+    }
+
+    /* Guidance term of the rollout. */
+    if (pb->goal_weight > 0) {
+        for (int i = 0; i < n; i++) {
+            if (!pb->has_goal[i]) continue;
+            for (int a = 0; a < 2; a++) {
+                int d = add_col(m, 0, 2 * ARM_GRID, pb->goal_weight, false);
+                m->col_goal[i][a] = d;
+                row_begin(m);
+                row_add(m, d, 1.0);
+                row_add(m, m->col_r[i][N][a], -1.0);
+                row_end(m, -pb->goal[i][a], INFINITY);
+                row_begin(m);
+                row_add(m, d, 1.0);
+                row_add(m, m->col_r[i][N][a], 1.0);
+                row_end(m, pb->goal[i][a], INFINITY);
+            }
+        }
+    }
+
+    /* Hand it to GLPK. */
+    if (m->P) glp_delete_prob(m->P);
+    m->P = glp_create_prob();
+    glp_set_obj_dir(m->P, GLP_MIN);
+    glp_set_obj_coef(m->P, 0, pb->objective_constant);
+    if (m->n_rows > 0) glp_add_rows(m->P, m->n_rows);
+    glp_add_cols(m->P, m->n_cols);
+    for (int r = 1; r <= m->n_rows; r++)
+        glp_set_row_bnds(m->P, r, m->row_type[r], m->row_lb[r], m->row_ub[r]);
+    for (int j = 1; j <= m->n_cols; j++) {
+        if (m->col_bin[j]) glp_set_col_kind(m->P, j, GLP_BV);
+        glp_set_col_bnds(m->P, j, m->col_type[j], m->col_lb[j], m->col_ub[j]);
+        glp_set_obj_coef(m->P, j, m->col_obj[j]);
+    }
+    if (m->nnz > 0) glp_load_matrix(m->P, m->nnz, m->ia, m->ja, m->ar);
+    glp_scale_prob(m->P, GLP_SF_AUTO);
+    m->built = true;
+    return ARM_OK;
+}
+
+void arm_milp_get_size(const arm_milp_t *m, arm_milp_size_t *sz) {
+    sz->rows = m->n_rows;
+    sz->cols = m->n_cols;
+    sz->binaries = m->n_bin;
+    sz->nonzeros = m->nnz;
+}
+
+/* ---- points ------------------------------------------------------------------------ */
+
+/* Worst violation of pt over the rows and column bounds. */
+static double point_violation(arm_milp_t *m, const double *pt) {
+    double worst = 0.0;
+    for (int j = 1; j <= m->n_cols; j++) {
+        worst = fmax(worst, m->col_lb[j] - pt[j]);
+        worst = fmax(worst, pt[j] - m->col_ub[j]);
+        if (m->col_bin[j] && pt[j] != 0.0 && pt[j] != 1.0) return INFINITY;
+    }
+    for (int r = 1; r <= m->n_rows; r++) m->act[r] = 0.0;
+    for (int k = 1; k <= m->nnz; k++) m->act[m->ia[k]] += m->ar[k] * pt[m->ja[k]];
+    for (int r = 1; r <= m->n_rows; r++) {
+        int t = m->row_type[r];
+        if (t == GLP_LO || t == GLP_DB || t == GLP_FX) worst = fmax(worst, m->row_lb[r] - m->act[r]);
+        if (t == GLP_UP || t == GLP_DB || t == GLP_FX) worst = fmax(worst, m->act[r] - m->row_ub[r]);
+    }
+    return worst;
+}
+
+/* Binaries of pt from its continuous part (positions must be filled). */
+static void derive_binaries(arm_milp_t *m, double *pt) {
+    for (int j = 1; j <= m->n_cols; j++)
+        if (m->col_bin[j]) pt[j] = 0.0;
+    for (int k = 0; k < m->n_disj; k++) {
+        const milp_disj_t *d = &m->disj[k];
+        if (d->n < 2) continue;
+        int best = 0;
+        double best_v = INFINITY;
+        for (int q = 0; q < d->n; q++) {
+            milp_lexpr_t e;
+            side_expr(d, &d->side[q], &e);
+            double v = lexpr_eval(m, &e, pt) - d->side[q].beta;
+            if (v <= 0) {
+                best = q;
+                break;
+            }
+            if (v < best_v) {
+                best_v = v;
+                best = q;
+            }
+        }
+        pt[d->side[best].col] = 1.0;
+    }
+    if (m->opts.with_connectivity) {
+        for (int l = 1; l <= m->pb.horizon; l++)
+            for (int g = 0; g < m->n_edges; g++) {
+                if (m->link_state[l][g] != LINK_BINARY) continue;
+                int i = m->edge_i[g], j = m->edge_j[g];
+                double dx = pt[m->col_r[i][l][0]], dy = pt[m->col_r[i][l][1]];
+                const arm_octagon_t *o = j >= 0 ? &m->link_oct : &m->human_oct;
+                if (j >= 0) {
+                    dx -= pt[m->col_r[j][l][0]];
+                    dy -= pt[m->col_r[j][l][1]];
+                } else {
+                    dx -= m->pb.human_xy[l - 1][0];
+                    dy -= m->pb.human_xy[l - 1][1];
+                }
+                pt[m->link_col[l][g]] = arm_geom_octagon_contains(o, dx, dy, 0.0) ? 1.0 : 0.0;
+            }
+    }
+    /* Targets greedily in step order (tgt is built in step order). */
+    uint32_t taken = 0;
+    bool busy[R_MAX][H_MAX + 1];
+    memset(busy, 0, sizeof busy);
+    double gm = m->opts.target_margin_m;
+    for (int t = 0; t < m->n_tgt; t++) {
+        const milp_tgt_t *q = &m->tgt[t];
+        if ((taken >> q->e) & 1u || busy[q->i][q->l]) continue;
+        arm_box_t b = arm_geom_box_grow(arm_geom_cell_box(m->scn->targets[q->e].cell), -gm, -gm);
+        if (arm_geom_box_contains(b, pt[m->col_r[q->i][q->l][0]], pt[m->col_r[q->i][q->l][1]], 0.0)) {
+            pt[q->col] = 1.0;
+            taken |= 1u << q->e;
+            busy[q->i][q->l] = true;
+        }
+    }
+}
+
+bool arm_milp_set_incumbent(arm_milp_t *m, const double (*x)[ARM_MAX_HORIZON + 1][4],
+                            const double (*u)[ARM_MAX_HORIZON][2], bool repair,
+                            const arm_milp_limits_t *lim) {
+    if (m == NULL || !m->built || m->infeasible || x == NULL || u == NULL) return false;
+    int n = m->n_robots, N = m->pb.horizon;
+    double *pt = m->pt;
+    for (int j = 1; j <= m->n_cols; j++) pt[j] = 0.0;
+    for (int i = 0; i < n; i++) {
+        for (int l = 1; l <= N; l++)
+            for (int a = 0; a < 2; a++) {
+                pt[m->col_r[i][l][a]] = x[i][l][2 * a];
+                pt[m->col_v[i][l][a]] = x[i][l][2 * a + 1];
+            }
+        for (int l = 0; l < N; l++)
+            for (int a = 0; a < 2; a++) {
+                pt[m->col_up[i][l][a]] = fmax(u[i][l][a], 0.0);
+                pt[m->col_um[i][l][a]] = fmax(-u[i][l][a], 0.0);
+            }
+        for (int a = 0; a < 2; a++)
+            if (m->col_goal[i][a]) pt[m->col_goal[i][a]] = fabs(x[i][N][2 * a] - m->pb.goal[i][a]);
+    }
+    derive_binaries(m, pt);
+    double viol = point_violation(m, pt);
+    if (viol > MILP_FEAS_TOL) {
+        if (!repair) return false;
+        /* Fix the binaries, find the best continuous part for them. */
+        for (int j = 1; j <= m->n_cols; j++)
+            if (m->col_bin[j]) glp_set_col_bnds(m->P, j, GLP_FX, pt[j], pt[j]);
+        glp_smcp sm;
+        glp_init_smcp(&sm);
+        sm.msg_lev = lim && lim->verbosity >= 2 ? GLP_MSG_ON : GLP_MSG_OFF;
+        sm.meth = GLP_DUALP;
+        if (lim && lim->deterministic)
+            sm.it_lim = lim->max_iterations > 0 ? lim->max_iterations : INT_MAX;
+        else if (lim) {
+            double left_ms = (lim->deadline_s - arm_milp_now_s()) * 1e3;
+            sm.tm_lim = left_ms < 1 ? 1 : (int)left_ms;
+        }
+        int ret = glp_simplex(m->P, &sm);
+        bool ok = ret == 0 && glp_get_status(m->P) == GLP_OPT;
+        if (ok)
+            for (int j = 1; j <= m->n_cols; j++)
+                pt[j] = m->col_bin[j] ? pt[j] : glp_get_col_prim(m->P, j);
+        for (int j = 1; j <= m->n_cols; j++)
+            if (m->col_bin[j]) glp_set_col_bnds(m->P, j, GLP_DB, 0.0, 1.0);
+        if (!ok) return false;
+        /* Clamp tiny bound excursions of the LP solution. */
+        for (int j = 1; j <= m->n_cols; j++) pt[j] = fmin(fmax(pt[j], m->col_lb[j]), m->col_ub[j]);
+        viol = point_violation(m, pt);
+        if (viol > MILP_FEAS_TOL) return false;
+    }
+    memcpy(m->inc, pt, sizeof(double) * (m->n_cols + 1));
+    m->has_inc = true;
+    return true;
+}
+
+/* ---- solve ------------------------------------------------------------------------- */
+
+static double point_objective(const arm_milp_t *m, const double *pt) {
+    double z = m->pb.objective_constant;
+    for (int j = 1; j <= m->n_cols; j++) z += m->col_obj[j] * pt[j];
+    return z;
+}
+
+static void milp_callback(glp_tree *T, void *info) {
+    arm_milp_t *m = info;
+    const arm_milp_limits_t *lim = m->lim;
+    int reason = glp_ios_reason(T);
+    if (reason == GLP_IHEUR && m->has_inc && !m->inc_given) {
+        m->inc_given = true;
+        glp_ios_heur_sol(T, m->inc);
+    }
+    int a_cnt, n_cnt, t_cnt;
+    glp_ios_tree_size(T, &a_cnt, &n_cnt, &t_cnt);
+    m->cb_nodes = t_cnt;
+    int best = glp_ios_best_node(T);
+    if (best != 0) {
+        double b = glp_ios_node_bound(T, best);
+        if (b > m->cb_bound) m->cb_bound = b;
+    }
+    /* Do not stop before the incumbent has been handed over (the root's IHEUR). */
+    if (m->has_inc && !m->inc_given) return;
+    if (reason == GLP_IBINGO || reason == GLP_ISELECT || reason == GLP_IHEUR) {
+        glp_prob *P = glp_ios_get_prob(T);
+        int st = glp_mip_status(P);
+        if ((st == GLP_FEAS || st == GLP_OPT) && best != 0 &&
+            glp_mip_obj_val(P) - m->cb_bound <= lim->abs_gap) {
+            m->stopped_by_gap = true;
+            glp_ios_terminate(T);
+            return;
+        }
+    }
+    if (lim->deterministic) {
+        if ((lim->max_nodes > 0 && t_cnt >= lim->max_nodes) ||
+            (lim->max_iterations > 0 && glp_get_it_cnt(glp_ios_get_prob(T)) >= lim->max_iterations))
+            glp_ios_terminate(T);
+    } else if (arm_milp_now_s() >= lim->deadline_s) {
+        glp_ios_terminate(T);
+    }
+}
+
+static void solution_from_point(arm_milp_t *m, const double *pt, arm_milp_solution_t *sol) {
+    const arm_params_t *p = &m->scn->params;
+    int n = m->n_robots, N = m->pb.horizon;
+    sol->horizon = N;
+    double effort = 0.0;
+    for (int i = 0; i < n; i++) {
+        for (int k = 0; k < 4; k++) sol->x[i][0][k] = m->pb.x0[i][k];
+        for (int l = 1; l <= N; l++)
+            for (int a = 0; a < 2; a++) {
+                sol->x[i][l][2 * a] = pt[m->col_r[i][l][a]];
+                sol->x[i][l][2 * a + 1] = pt[m->col_v[i][l][a]];
+            }
+        for (int l = 0; l < N; l++)
+            for (int a = 0; a < 2; a++) {
+                sol->u[i][l][a] = pt[m->col_up[i][l][a]] - pt[m->col_um[i][l][a]];
+                effort += fabs(sol->u[i][l][a]);
+            }
+    }
+    for (int e = 0; e < ARM_MAX_TARGETS; e++) sol->target_robot[e] = sol->target_step[e] = -1;
+    int n_taken = 0;
+    for (int t = 0; t < m->n_tgt; t++) {
+        const milp_tgt_t *q = &m->tgt[t];
+        if (pt[q->col] > 0.5 && sol->target_robot[q->e] < 0) {
+            sol->target_robot[q->e] = q->i;
+            sol->target_step[q->e] = q->l;
+            n_taken++;
+        }
+    }
+    sol->objective = m->pb.objective_constant + p->gamma_u * effort - p->gamma_t * n_taken;
+}
+
+int arm_milp_solve(arm_milp_t *m, const arm_milp_limits_t *lim, arm_milp_solution_t *sol) {
+    if (m == NULL || lim == NULL || sol == NULL) return ARM_ERR_INVALID;
+    if (!m->built) return ARM_ERR_STATE;
+    memset(sol, 0, sizeof *sol);
+    sol->horizon = m->pb.horizon;
+    sol->best_bound = -INFINITY;
+    sol->gap = INFINITY;
+    if (m->infeasible) {
+        sol->result = ARM_MILP_INFEASIBLE;
+        return ARM_OK;
+    }
+    int msg = lim->verbosity >= 2 ? GLP_MSG_ON : lim->verbosity == 1 ? GLP_MSG_ERR : GLP_MSG_OFF;
+    glp_smcp sm;
+    glp_init_smcp(&sm);
+    sm.msg_lev = msg;
+    sm.meth = GLP_DUALP;
+    if (lim->deterministic) {
+        sm.it_lim = lim->max_iterations > 0 ? lim->max_iterations : INT_MAX;
+    } else {
+        double left_ms = (lim->deadline_s - arm_milp_now_s()) * 1e3;
+        sm.tm_lim = left_ms < 1 ? 1 : (int)left_ms;
+    }
+    int ret = glp_simplex(m->P, &sm);
+    int lp = glp_get_status(m->P);
+    if (ret != 0 && (ret == GLP_EBADB || ret == GLP_ESING || ret == GLP_ECOND)) {
+        glp_std_basis(m->P);
+        ret = glp_simplex(m->P, &sm);
+        lp = glp_get_status(m->P);
+    }
+    if (ret == 0 && lp == GLP_NOFEAS) {
+        sol->result = ARM_MILP_INFEASIBLE;
+        sol->iterations = glp_get_it_cnt(m->P);
+        return ARM_OK;
+    }
+    bool root_ok = ret == 0 && lp == GLP_OPT;
+    if (root_ok) {
+        glp_iocp io;
+        glp_init_iocp(&io);
+        io.msg_lev = msg;
+        io.br_tech = lim->br_tech;
+        io.bt_tech = lim->bt_tech;
+        io.presolve = GLP_OFF;
+        io.clq_cuts = lim->clique_cuts ? GLP_ON : GLP_OFF;
+        io.mir_cuts = lim->mir_cuts ? GLP_ON : GLP_OFF;
+        io.gmi_cuts = lim->gomory_cuts ? GLP_ON : GLP_OFF;
+        io.cov_cuts = lim->cover_cuts ? GLP_ON : GLP_OFF;
+        io.fp_heur = lim->fp_heur ? GLP_ON : GLP_OFF;
+        io.mip_gap = lim->mip_gap;
+        if (!lim->deterministic) {
+            double left_ms = (lim->deadline_s - arm_milp_now_s()) * 1e3;
+            io.tm_lim = left_ms < 1 ? 1 : (int)left_ms;
+        }
+        io.cb_func = milp_callback;
+        io.cb_info = m;
+        m->lim = lim;
+        m->inc_given = false;
+        m->cb_bound = -INFINITY;
+        m->cb_nodes = 0;
+        m->stopped_by_gap = false;
+        ret = glp_intopt(m->P, &io);
+        int st = glp_mip_status(m->P);
+        sol->nodes = m->cb_nodes;
+        sol->iterations = glp_get_it_cnt(m->P);
+        sol->used_incumbent = m->inc_given;
+        if (st == GLP_OPT || st == GLP_FEAS) {
+            for (int j = 1; j <= m->n_cols; j++) m->pt[j] = glp_mip_col_val(m->P, j);
+            for (int j = 1; j <= m->n_cols; j++)
+                if (m->col_bin[j]) m->pt[j] = m->pt[j] > 0.5 ? 1.0 : 0.0;
+            double z = glp_mip_obj_val(m->P);
+            solution_from_point(m, m->pt, sol);
+            bool proven = st == GLP_OPT && ret == 0;
+            double bound = proven ? z : m->cb_bound;
+            if (bound > z) bound = z;
+            sol->best_bound = bound;
+            sol->gap = fabs(z - bound) / (1e-9 + fabs(z));
+            if (proven || m->stopped_by_gap || ret == GLP_EMIPGAP || sol->gap <= lim->mip_gap ||
+                z - bound <= lim->abs_gap)
+                sol->result = ARM_MILP_OPTIMAL;
+            else
+                sol->result = ARM_MILP_FEASIBLE;
+            return ARM_OK;
+        }
+        if (st == GLP_NOFEAS && ret == 0) {
+            sol->result = ARM_MILP_INFEASIBLE;
+            return ARM_OK;
+        }
+    }
+    /* No solution from the search: the checked incumbent, if any. */
+    if (m->has_inc) {
+        solution_from_point(m, m->inc, sol);
+        double z = point_objective(m, m->inc);
+        sol->used_incumbent = true;
+        sol->best_bound = root_ok ? fmin(glp_get_obj_val(m->P), z) : -INFINITY;
+        sol->gap = isinf(sol->best_bound) ? INFINITY : fabs(z - sol->best_bound) / (1e-9 + fabs(z));
+        sol->result = ARM_MILP_FEASIBLE;
+        return ARM_OK;
+    }
+    sol->result = ARM_MILP_NO_SOLUTION;
+    return ARM_OK;
+}

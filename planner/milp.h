@@ -1,0 +1,152 @@
+/*
+ * The MILP of the paper's Section III-C with the robust sets of III-D, as fixed by
+ * docs/PLANNER_MODEL.md, built with GLPK's C API for any number of robots. Internal to the
+ * planner library (planner.h is the public API); glp_prob and its 1-based arrays stay here.
+ *
+ * Variables, per robot i and plan step l (x(0) is data, not a variable):
+ *   rx, vx, ry, vy (l = 1..N)       bounded by the arena, |v| <= v_max and the reach
+ *                                   intervals of the double integrator from x(0);
+ *   u = u+ - u-, u+/u- in [0, a_max] (l = 0..N-1); cost gamma_u (u+ + u-) = gamma_u |u|_1;
+ *   box binaries (obstacle rectangles, the human's safety box, robot-robot separation):
+ *                                   one per side that the reach box can satisfy, with
+ *                                   "exactly one side" (sum = 1); a single possible side
+ *                                   becomes a plain row, a side always satisfied drops
+ *                                   the whole disjunction;
+ *   target binaries b(i, e, l)      only for remaining targets not collected by the
+ *                                   human's prediction, and only where the reach box meets
+ *                                   the target cell (aggregated rows: per (i, l) at most
+ *                                   one target, and 4 rows "centre in the chosen cell");
+ *   link binaries (i, j, l), (i, h, l): absent when the octagon cannot be met within the
+ *                                   bounds, the constant 1 when every bound point is in it.
+ * Every big-M is per row, computed from the column bounds (tight), so implication rows
+ * that cannot bind are not written.
+ *
+ * Connectivity, per step l = 1..N, over the graph of the robots and the human:
+ *   ARM_CONN_CUTS  (exact) every cut (S, V \ S) with S a nonempty set of robots is crossed
+ *                  by a link: sum of crossing link binaries >= 1 (2^n - 1 rows per step);
+ *                  a graph is connected iff every cut is crossed. For n_robots > 
+ *                  ARM_MILP_CUTS_MAX_ROBOTS the planner uses ARM_CONN_DEGREE instead.
+ *   ARM_CONN_DEGREE (sufficient, the paper's structure corrected): for robots i < j,
+ *                  deg_i + deg_j >= (n - 1)(1 - b_ij) (a non-adjacent pair has a common
+ *                  neighbour, so the robot graph has diameter <= 2), and at least one robot
+ *                  linked to the human. The paper asks deg_i + deg_j >= n for every pair,
+ *                  which for n >= 3 forces a complete robot graph.
+ * The objective is gamma_u |u|_1 - gamma_t (number of targets), with the human's predicted
+ * collections as the constant term.
+ */
+#ifndef ARM_MILP_H
+#define ARM_MILP_H
+
+#include "core/arm_common.h"
+#include "core/geometry.h"
+#include "core/scenario.h"
+
+#define ARM_MILP_CUTS_MAX_ROBOTS 6 /* exact cut rows up to this team size (63 rows a step) */
+
+typedef enum arm_conn_mode {
+    ARM_CONN_CUTS = 0,  /* exact: every cut crossed */
+    ARM_CONN_DEGREE = 1 /* sufficient: corrected degree condition + one robot-human link */
+} arm_conn_mode_t;
+
+/* Formulation options (the planner settings carry them). */
+typedef struct arm_milp_opts {
+    arm_conn_mode_t connectivity;
+    double margin_m;         /* avoidance boxes grown, link regions shrunk by this, m */
+    double target_margin_m;  /* target cells shrunk by this on each side, m */
+    bool exactly_one_side;   /* sum of box binaries = 1 (else >= 1) */
+    bool aggregate_targets;  /* per (robot, step) rows (else 4 rows per target binary) */
+    /* Families that a fallback model switches off. */
+    bool with_targets;
+    bool with_connectivity;
+    bool stop_at_end;        /* v(N) = 0: a braking plan */
+} arm_milp_opts_t;
+
+/* One instance to plan. */
+typedef struct arm_milp_problem {
+    const arm_scenario_t *scn;
+    int n_robots;                              /* 1..ARM_MAX_ROBOTS */
+    int horizon;                               /* N, 1..ARM_MAX_HORIZON */
+    double x0[ARM_MAX_ROBOTS][4];              /* measured states */
+    double human_xy[ARM_MAX_HORIZON + 1][2];   /* human position at plan steps 0..N */
+    uint32_t robot_targets;                    /* targets the robots may take (mask) */
+    double objective_constant;                 /* e.g. -gamma_t * human collections */
+    /* Optional guidance term (the rollout heuristic): goal_weight * |r_i(N) - goal_i|_1
+     * for robots with has_goal[i]. */
+    double goal_weight;
+    bool has_goal[ARM_MAX_ROBOTS];
+    double goal[ARM_MAX_ROBOTS][2];
+} arm_milp_problem_t;
+
+/* Solve limits and search settings. */
+typedef struct arm_milp_limits {
+    bool deterministic;      /* work limits (iterations, nodes), never wall time */
+    double deadline_s;       /* wall-clock deadline (arm_milp_now_s scale); ignored when
+                                deterministic */
+    int max_nodes;           /* deterministic: branch-and-bound nodes */
+    int max_iterations;      /* deterministic: simplex iterations, root LP included */
+    double mip_gap;          /* relative gap tolerance */
+    double abs_gap;          /* absolute gap tolerance (objective units) */
+    int br_tech, bt_tech;    /* GLPK GLP_BR_*, GLP_BT_* */
+    bool clique_cuts, mir_cuts, gomory_cuts, cover_cuts;
+    bool fp_heur;            /* GLPK's feasibility pump */
+    int verbosity;           /* 0 silent; 1 GLPK errors; 2 GLPK progress */
+} arm_milp_limits_t;
+
+typedef enum arm_milp_result {
+    ARM_MILP_OPTIMAL = 0,    /* proven within mip_gap / abs_gap */
+    ARM_MILP_FEASIBLE = 1,   /* incumbent, limit hit */
+    ARM_MILP_NO_SOLUTION = 2,/* limit hit, no incumbent */
+    ARM_MILP_INFEASIBLE = 3  /* proven infeasible (in the model or by bounds) */
+} arm_milp_result_t;
+
+/* Solution in plan form. */
+typedef struct arm_milp_solution {
+    arm_milp_result_t result;
+    int horizon;
+    double x[ARM_MAX_ROBOTS][ARM_MAX_HORIZON + 1][4];
+    double u[ARM_MAX_ROBOTS][ARM_MAX_HORIZON][2];
+    int target_robot[ARM_MAX_TARGETS]; /* robot taking e, -1 */
+    int target_step[ARM_MAX_TARGETS];  /* its step, -1 */
+    double objective, best_bound, gap;
+    int nodes, iterations;
+    bool used_incumbent;     /* the supplied incumbent was accepted */
+} arm_milp_solution_t;
+
+typedef struct arm_milp arm_milp_t; /* opaque: GLPK problem, index maps, buffers */
+
+/* Model size of the last build. */
+typedef struct arm_milp_size {
+    int rows, cols, binaries, nonzeros;
+} arm_milp_size_t;
+
+/* Allocate a workspace for n_robots robots on scenario scn, horizons up to max_horizon.
+ * All buffers are sized here (no allocation later except GLPK's own). */
+int arm_milp_create(arm_milp_t **out, const arm_scenario_t *scn, int n_robots, int max_horizon);
+void arm_milp_destroy(arm_milp_t *m);
+
+/* Build the model of pb (replacing the previous one). ARM_OK also when the bounds alone
+ * prove the instance infeasible (then arm_milp_solve answers ARM_MILP_INFEASIBLE). */
+int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_opts_t *o);
+
+void arm_milp_get_size(const arm_milp_t *m, arm_milp_size_t *sz);
+
+/* Turn a trajectory (x[i][0..N], u[i][0..N-1] of the last build's horizon, x[i][0] equal to
+ * the problem's x0) into a full MILP point: binaries from the geometry (each box: the first
+ * side that holds, else the least violated one; targets greedily in step order; links where
+ * in range). When repair is set and the point violates a row, the binaries are fixed and an
+ * LP finds the best continuous part for them. Returns true when the resulting point is
+ * feasible for every row and bound (checked, tolerance 1e-7): then it is kept as the
+ * incumbent for the next arm_milp_solve. */
+bool arm_milp_set_incumbent(arm_milp_t *m, const double (*x)[ARM_MAX_HORIZON + 1][4],
+                            const double (*u)[ARM_MAX_HORIZON][2], bool repair,
+                            const arm_milp_limits_t *lim);
+
+/* Solve the last build: root LP (dual simplex), then branch and bound with presolve off,
+ * the incumbent (if any) supplied at the first heuristic callback, the limits of lim.
+ * Fills sol. Returns ARM_OK (see sol->result), or ARM_ERR_STATE when nothing was built. */
+int arm_milp_solve(arm_milp_t *m, const arm_milp_limits_t *lim, arm_milp_solution_t *sol);
+
+/* Monotonic wall clock, seconds. */
+double arm_milp_now_s(void);
+
+#endif /* ARM_MILP_H */

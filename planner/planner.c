@@ -1,0 +1,688 @@
+/* ARMCHAIR planner: prediction, MILP, incumbents, fallbacks (see planner.h). */
+#include "planner/planner.h"
+
+#include <glpk.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "core/mdp.h"
+#include "planner/milp.h"
+#include "planner/prediction.h"
+
+#define SMALL_HORIZON 10       /* the workspace of rollout and braking MILPs */
+#define ROLLOUT_GOAL_WEIGHT 0.2 /* objective units per m of L1 distance to the goal */
+#define ROLLOUT_MAX_NODES 200
+#define BRAKE_MAX_NODES 200
+
+struct arm_planner {
+    arm_scenario_t scn;
+    arm_mdp_env_t env;
+    const arm_policy_table_t *airl;
+    int n_robots;
+    int h_cap;
+    arm_planner_settings_t set;
+    arm_milp_opts_t opts;
+    arm_milp_t *milp, *small;
+    arm_milp_problem_t pb, spb;
+    arm_milp_solution_t sol, ssol;
+    arm_prediction_t pred;
+    /* previous plan (warm start, shifted fallback) */
+    bool has_prev;
+    arm_plan_t prev;
+    /* open loop */
+    bool ol_have;
+    arm_plan_t ol;
+    bool mission_known;
+    int64_t mission_id;
+    int rejected;
+    char reject_msg[ARM_ERRMSG_LEN];
+    arm_milp_size_t last_size;
+    /* rollout scratch */
+    double rx[ARM_MAX_ROBOTS][ARM_MAX_HORIZON + 1][4];
+    double ru[ARM_MAX_ROBOTS][ARM_MAX_HORIZON][2];
+};
+
+static void set_err(char *err, size_t errlen, const char *msg) {
+    if (err && errlen) snprintf(err, errlen, "%s", msg);
+}
+
+void arm_planner_default_settings(arm_planner_settings_t *s) {
+    memset(s, 0, sizeof *s);
+    s->horizon_max = ARM_MAX_HORIZON > 30 ? 30 : ARM_MAX_HORIZON;
+    s->pred_unroll_loops = false;
+    s->time_limit_ms = 300;
+    s->mip_gap = 1e-3;
+    s->abs_gap = 0.01;
+    s->deterministic = false;
+    s->det_max_nodes = 400;
+    s->det_max_iterations = 60000;
+    s->branching = ARM_BRANCH_DTH;
+    s->backtracking = ARM_BACKTRACK_DFS;
+    s->clique_cuts = true;
+    s->warm_start = true;
+    s->rollout = true;
+    s->rollout_window = 2;
+    s->connectivity = ARM_PLANNER_CONN_CUTS;
+    s->margin_m = 0.02;
+    s->target_margin_m = 0.05;
+    s->exactly_one_side = true;
+    s->aggregate_targets = true;
+    s->brake_horizon = 3;
+    s->open_loop = false;
+    s->verbosity = 0;
+}
+
+int arm_planner_validate_settings(const arm_planner_settings_t *s, char *err, size_t errlen) {
+    char buf[160];
+    if (s == NULL) {
+        set_err(err, errlen, "settings: NULL");
+        return ARM_ERR_INVALID;
+    }
+#define BAD(...)                                   \
+    do {                                           \
+        snprintf(buf, sizeof buf, __VA_ARGS__);    \
+        set_err(err, errlen, buf);                 \
+        return ARM_ERR_RANGE;                      \
+    } while (0)
+    if (s->horizon_max < 1 || s->horizon_max > ARM_MAX_HORIZON)
+        BAD("horizon_max = %d: must be in 1..%d", s->horizon_max, ARM_MAX_HORIZON);
+    if (s->time_limit_ms < 1 || s->time_limit_ms > 60000)
+        BAD("time_limit_ms = %d: must be in 1..60000", s->time_limit_ms);
+    if (!(s->mip_gap >= 0 && s->mip_gap <= 1)) BAD("mip_gap = %g: must be in [0, 1]", s->mip_gap);
+    if (!(s->abs_gap >= 0 && s->abs_gap <= 100)) BAD("abs_gap = %g: must be in [0, 100]", s->abs_gap);
+    if (s->det_max_nodes < 1) BAD("det_max_nodes = %d: must be >= 1", s->det_max_nodes);
+    if (s->det_max_iterations < 100)
+        BAD("det_max_iterations = %d: must be >= 100", s->det_max_iterations);
+    if ((int)s->branching < 0 || s->branching > ARM_BRANCH_PCH)
+        BAD("branching = %d: must be an arm_planner_branch_t", (int)s->branching);
+    if ((int)s->backtracking < 0 || s->backtracking > ARM_BACKTRACK_BPH)
+        BAD("backtracking = %d: must be an arm_planner_backtrack_t", (int)s->backtracking);
+    if (s->rollout_window < 1 || s->rollout_window > 4)
+        BAD("rollout_window = %d: must be in 1..4", s->rollout_window);
+    if ((int)s->connectivity < 0 || s->connectivity > ARM_PLANNER_CONN_DEGREE)
+        BAD("connectivity = %d: must be an arm_planner_connectivity_t", (int)s->connectivity);
+    if (!(s->margin_m >= 0 && s->margin_m <= 0.2)) BAD("margin_m = %g: must be in [0, 0.2]", s->margin_m);
+    if (!(s->target_margin_m >= 0 && s->target_margin_m <= 0.45))
+        BAD("target_margin_m = %g: must be in [0, 0.45]", s->target_margin_m);
+    if (s->brake_horizon < 1 || s->brake_horizon > SMALL_HORIZON)
+        BAD("brake_horizon = %d: must be in 1..%d", s->brake_horizon, SMALL_HORIZON);
+    if (s->verbosity < 0 || s->verbosity > 2) BAD("verbosity = %d: must be in 0..2", s->verbosity);
+#undef BAD
+    set_err(err, errlen, "");
+    return ARM_OK;
+}
+
+const char *arm_plan_status_name(int status) {
+    static const char *names[] = { "optimal", "feasible", "fallback-shifted",
+                                   "fallback-brake", "rejected-input", "done" };
+    return status >= 0 && status <= ARM_PLAN_DONE ? names[status] : "?";
+}
+
+int arm_planner_create(arm_planner_t **out, const arm_scenario_t *scn, int n_robots,
+                       const arm_policy_table_t *airl, const arm_planner_settings_t *s,
+                       char *err, size_t errlen) {
+    char buf[ARM_ERRMSG_LEN];
+    if (out == NULL) {
+        set_err(err, errlen, "planner: out is NULL");
+        return ARM_ERR_INVALID;
+    }
+    *out = NULL;
+    if (scn == NULL || airl == NULL) {
+        set_err(err, errlen, "planner: scenario or table is NULL");
+        return ARM_ERR_INVALID;
+    }
+    if (n_robots < 1 || n_robots > ARM_MAX_ROBOTS) {
+        snprintf(buf, sizeof buf, "planner: %d robots: must be in 1..%d", n_robots, ARM_MAX_ROBOTS);
+        set_err(err, errlen, buf);
+        return ARM_ERR_INVALID;
+    }
+    arm_planner_settings_t def;
+    if (s == NULL) {
+        arm_planner_default_settings(&def);
+        s = &def;
+    }
+    int rc = arm_planner_validate_settings(s, err, errlen);
+    if (rc != ARM_OK) return rc;
+    if (airl->n_targets != scn->n_targets || airl->probs == NULL) {
+        snprintf(buf, sizeof buf, "planner: table has %d targets, scenario %s has %d",
+                 airl->n_targets, scn->name, scn->n_targets);
+        set_err(err, errlen, buf);
+        return ARM_ERR_MISMATCH;
+    }
+    if (airl->layout_hash != 0 && airl->layout_hash != arm_scenario_layout_hash(scn)) {
+        snprintf(buf, sizeof buf, "planner: table is for scenario %s (hash %016llx), not %s",
+                 airl->scenario_name, (unsigned long long)airl->layout_hash, scn->name);
+        set_err(err, errlen, buf);
+        return ARM_ERR_MISMATCH;
+    }
+    arm_planner_t *p = calloc(1, sizeof *p);
+    if (p == NULL) {
+        set_err(err, errlen, "planner: out of memory");
+        return ARM_ERR_NOMEM;
+    }
+    p->scn = *scn;
+    p->airl = airl;
+    p->n_robots = n_robots;
+    p->set = *s;
+    arm_mdp_env_from_scenario(&p->env, &p->scn);
+    p->h_cap = s->horizon_max;
+    if (scn->params.horizon_max >= 1 && scn->params.horizon_max < p->h_cap)
+        p->h_cap = scn->params.horizon_max;
+    p->opts.connectivity = s->connectivity == ARM_PLANNER_CONN_DEGREE ? ARM_CONN_DEGREE : ARM_CONN_CUTS;
+    p->opts.margin_m = s->margin_m;
+    p->opts.target_margin_m = s->target_margin_m;
+    p->opts.exactly_one_side = s->exactly_one_side;
+    p->opts.aggregate_targets = s->aggregate_targets;
+    p->opts.with_targets = true;
+    p->opts.with_connectivity = true;
+    p->opts.stop_at_end = false;
+    rc = arm_milp_create(&p->milp, &p->scn, n_robots, p->h_cap);
+    if (rc == ARM_OK) rc = arm_milp_create(&p->small, &p->scn, n_robots, SMALL_HORIZON);
+    if (rc != ARM_OK) {
+        set_err(err, errlen, "planner: cannot allocate the MILP workspace");
+        arm_planner_destroy(p);
+        return rc;
+    }
+    glp_term_out(s->verbosity >= 1 ? GLP_ON : GLP_OFF);
+    *out = p;
+    set_err(err, errlen, "");
+    return ARM_OK;
+}
+
+void arm_planner_destroy(arm_planner_t *p) {
+    if (p == NULL) return;
+    arm_milp_destroy(p->milp);
+    arm_milp_destroy(p->small);
+    free(p);
+}
+
+void arm_planner_reset(arm_planner_t *p) {
+    if (p == NULL) return;
+    p->has_prev = false;
+    p->ol_have = false;
+    p->mission_known = false;
+}
+
+int arm_planner_rejected_count(const arm_planner_t *p) { return p ? p->rejected : 0; }
+
+const char *arm_planner_last_reject(const arm_planner_t *p) { return p ? p->reject_msg : ""; }
+
+void arm_planner_last_model_size(const arm_planner_t *p, int *rows, int *cols, int *binaries) {
+    if (rows) *rows = p ? p->last_size.rows : 0;
+    if (cols) *cols = p ? p->last_size.cols : 0;
+    if (binaries) *binaries = p ? p->last_size.binaries : 0;
+}
+
+/* ---- helpers ----------------------------------------------------------------------- */
+
+static void limits_from(const arm_planner_t *p, double deadline, int max_nodes,
+                        arm_milp_limits_t *lim) {
+    static const int br[] = { GLP_BR_FFV, GLP_BR_LFV, GLP_BR_MFV, GLP_BR_DTH, GLP_BR_PCH };
+    static const int bt[] = { GLP_BT_DFS, GLP_BT_BFS, GLP_BT_BLB, GLP_BT_BPH };
+    const arm_planner_settings_t *s = &p->set;
+    memset(lim, 0, sizeof *lim);
+    lim->deterministic = s->deterministic;
+    lim->deadline_s = deadline;
+    lim->max_nodes = max_nodes;
+    lim->max_iterations = s->det_max_iterations;
+    lim->mip_gap = s->mip_gap;
+    lim->abs_gap = s->abs_gap;
+    lim->br_tech = br[s->branching];
+    lim->bt_tech = bt[s->backtracking];
+    lim->clique_cuts = s->clique_cuts;
+    lim->mir_cuts = s->mir_cuts;
+    lim->gomory_cuts = s->gomory_cuts;
+    lim->cover_cuts = s->cover_cuts;
+    lim->fp_heur = s->fp_heur;
+    lim->verbosity = s->verbosity;
+}
+
+/* One step of the double integrator. */
+static void integrate(const double x[4], const double u[2], double T, double out[4]) {
+    out[0] = x[0] + T * x[1] + T * T / 2 * u[0];
+    out[1] = x[1] + T * u[0];
+    out[2] = x[2] + T * x[3] + T * T / 2 * u[1];
+    out[3] = x[3] + T * u[1];
+}
+
+static void brake_input(const double x[4], double T, double a_max, double u[2]) {
+    for (int a = 0; a < 2; a++) {
+        double v = x[2 * a + 1];
+        double want = -v / T;
+        u[a] = want > a_max ? a_max : want < -a_max ? -a_max : want;
+    }
+}
+
+static void plan_header(const arm_planner_t *p, const arm_team_state_t *team, arm_plan_t *plan) {
+    memset(plan, 0, sizeof *plan);
+    plan->utime = team->utime;
+    plan->mission_id = team->mission_id;
+    plan->step = team->step;
+    plan->n_robots = p->n_robots;
+    plan->n_targets = p->scn.n_targets;
+    for (int e = 0; e < ARM_MAX_TARGETS; e++) {
+        plan->target_agent[e] = ARM_AGENT_NONE;
+        plan->target_step[e] = -1;
+    }
+    plan->best_bound = NAN;
+    plan->gap = NAN;
+}
+
+static void plan_set_prediction(const arm_planner_t *p, arm_plan_t *plan) {
+    const arm_prediction_t *pr = &p->pred;
+    plan->n_pred = pr->n + 1;
+    for (int l = 0; l <= pr->n; l++) {
+        plan->human_pred[l][0] = pr->xy[l][0];
+        plan->human_pred[l][1] = pr->xy[l][1];
+        plan->human_pred_cell[l] = pr->cell[l];
+    }
+    plan->pred_truncated = pr->truncated;
+}
+
+/* Cost of a plan from its inputs and allocation (PLANNER_MODEL "Cost"). */
+static double plan_objective(const arm_planner_t *p, const arm_plan_t *plan) {
+    double effort = 0.0;
+    for (int i = 0; i < plan->n_robots; i++)
+        for (int l = 0; l < plan->horizon; l++) effort += fabs(plan->u[i][l][0]) + fabs(plan->u[i][l][1]);
+    int taken = 0;
+    for (int e = 0; e < plan->n_targets; e++) taken += plan->target_agent[e] != ARM_AGENT_NONE;
+    return p->scn.params.gamma_u * effort - p->scn.params.gamma_t * taken;
+}
+
+/* Maximum-deceleration braking for h steps from the team's states. */
+static void plan_analytic_brake(const arm_planner_t *p, const double x0[][4], int h, arm_plan_t *plan) {
+    double T = p->scn.params.sample_period_s, a = p->scn.params.a_max_mps2;
+    plan->horizon = h;
+    for (int i = 0; i < p->n_robots; i++) {
+        memcpy(plan->x[i][0], x0[i], sizeof plan->x[i][0]);
+        for (int l = 0; l < h; l++) {
+            brake_input(plan->x[i][l], T, a, plan->u[i][l]);
+            integrate(plan->x[i][l], plan->u[i][l], T, plan->x[i][l + 1]);
+        }
+    }
+}
+
+/* Braking plan: a small MILP (stop at the end, clear of obstacles, robots and the human's
+ * box around its measured position), else maximum deceleration. */
+static void plan_brake(arm_planner_t *p, const arm_team_state_t *team, double deadline,
+                       arm_plan_t *plan) {
+    int h = p->set.brake_horizon;
+    arm_milp_problem_t *b = &p->spb;
+    memset(b, 0, sizeof *b);
+    b->scn = &p->scn;
+    b->n_robots = p->n_robots;
+    b->horizon = h;
+    memcpy(b->x0, team->robot_x, sizeof b->x0);
+    double hx = arm_cell_x_m(team->human_cell), hy = arm_cell_y_m(team->human_cell);
+    for (int l = 0; l <= h; l++) {
+        b->human_xy[l][0] = hx;
+        b->human_xy[l][1] = hy;
+    }
+    arm_milp_opts_t o = p->opts;
+    o.with_targets = false;
+    o.with_connectivity = false;
+    o.stop_at_end = true;
+    arm_milp_limits_t lim;
+    limits_from(p, deadline, BRAKE_MAX_NODES, &lim);
+    lim.deadline_s = fmax(deadline, arm_milp_now_s() + 0.05); /* a braking plan gets 50 ms */
+    if (arm_milp_build(p->small, b, &o) == ARM_OK) {
+        plan_analytic_brake(p, team->robot_x, h, plan);
+        arm_milp_set_incumbent(p->small, (const double(*)[ARM_MAX_HORIZON + 1][4])plan->x,
+                               (const double(*)[ARM_MAX_HORIZON][2])plan->u, false, &lim);
+        if (arm_milp_solve(p->small, &lim, &p->ssol) == ARM_OK &&
+            (p->ssol.result == ARM_MILP_OPTIMAL || p->ssol.result == ARM_MILP_FEASIBLE)) {
+            plan->horizon = h;
+            memcpy(plan->x, p->ssol.x, sizeof plan->x);
+            memcpy(plan->u, p->ssol.u, sizeof plan->u);
+            return;
+        }
+    }
+    plan_analytic_brake(p, team->robot_x, h, plan);
+}
+
+/* The previous plan shifted to step k and re-simulated from the measured states, length h. */
+static bool shifted_previous(const arm_planner_t *p, const arm_team_state_t *team, int h,
+                             double x[][ARM_MAX_HORIZON + 1][4], double u[][ARM_MAX_HORIZON][2]) {
+    if (!p->has_prev || p->prev.mission_id != team->mission_id) return false;
+    int d = team->step - p->prev.step;
+    if (d < 1 || d > p->prev.horizon) return false;
+    double T = p->scn.params.sample_period_s, a = p->scn.params.a_max_mps2;
+    for (int i = 0; i < p->n_robots; i++) {
+        memcpy(x[i][0], team->robot_x[i], sizeof x[i][0]);
+        for (int l = 0; l < h; l++) {
+            int q = l + d;
+            if (q < p->prev.horizon) {
+                u[i][l][0] = p->prev.u[i][q][0];
+                u[i][l][1] = p->prev.u[i][q][1];
+            } else {
+                brake_input(x[i][l], T, a, u[i][l]);
+            }
+            integrate(x[i][l], u[i][l], T, x[i][l + 1]);
+        }
+    }
+    return true;
+}
+
+/* Greedy goals: each robot the nearest free target (L1), distinct while targets last. */
+static void rollout_goals(const arm_planner_t *p, const double x[][ARM_MAX_HORIZON + 1][4], int l,
+                          uint32_t avail, arm_milp_problem_t *b) {
+    bool assigned[ARM_MAX_ROBOTS] = { false };
+    for (int i = 0; i < p->n_robots; i++) b->has_goal[i] = false;
+    for (;;) {
+        int bi = -1, be = -1;
+        double bd = INFINITY;
+        for (int i = 0; i < p->n_robots; i++) {
+            if (assigned[i]) continue;
+            for (int e = 0; e < p->scn.n_targets; e++) {
+                if (!((avail >> e) & 1u)) continue;
+                double d = fabs(x[i][l][0] - arm_cell_x_m(p->scn.targets[e].cell)) +
+                           fabs(x[i][l][2] - arm_cell_y_m(p->scn.targets[e].cell));
+                if (d < bd) {
+                    bd = d;
+                    bi = i;
+                    be = e;
+                }
+            }
+        }
+        if (bi < 0) break;
+        assigned[bi] = true;
+        avail &= ~(1u << be);
+        b->has_goal[bi] = true;
+        b->goal[bi][0] = arm_cell_x_m(p->scn.targets[be].cell);
+        b->goal[bi][1] = arm_cell_y_m(p->scn.targets[be].cell);
+    }
+}
+
+/* Rollout: small MILPs of rollout_window steps, first move kept, N times. */
+static bool rollout(arm_planner_t *p, double deadline) {
+    const arm_milp_problem_t *full = &p->pb;
+    int N = full->horizon, W = p->set.rollout_window;
+    uint32_t avail = full->robot_targets;
+    arm_milp_opts_t o = p->opts;
+    arm_milp_limits_t lim;
+    limits_from(p, deadline, ROLLOUT_MAX_NODES, &lim);
+    lim.abs_gap = fmax(lim.abs_gap, 0.05);
+    for (int i = 0; i < p->n_robots; i++) memcpy(p->rx[i][0], full->x0[i], sizeof p->rx[i][0]);
+    for (int l = 0; l < N; l++) {
+        if (!p->set.deterministic && arm_milp_now_s() > deadline) return false;
+        arm_milp_problem_t *b = &p->spb;
+        memset(b, 0, sizeof *b);
+        b->scn = &p->scn;
+        b->n_robots = p->n_robots;
+        b->horizon = W < N - l ? W : N - l;
+        for (int i = 0; i < p->n_robots; i++) memcpy(b->x0[i], p->rx[i][l], sizeof b->x0[i]);
+        for (int q = 0; q <= b->horizon; q++) {
+            b->human_xy[q][0] = full->human_xy[l + q][0];
+            b->human_xy[q][1] = full->human_xy[l + q][1];
+        }
+        b->robot_targets = avail;
+        b->goal_weight = ROLLOUT_GOAL_WEIGHT;
+        rollout_goals(p, p->rx, l, avail, b);
+        if (arm_milp_build(p->small, b, &o) != ARM_OK) return false;
+        if (arm_milp_solve(p->small, &lim, &p->ssol) != ARM_OK) return false;
+        if (p->ssol.result != ARM_MILP_OPTIMAL && p->ssol.result != ARM_MILP_FEASIBLE) return false;
+        double T = p->scn.params.sample_period_s;
+        for (int i = 0; i < p->n_robots; i++) {
+            p->ru[i][l][0] = p->ssol.u[i][0][0];
+            p->ru[i][l][1] = p->ssol.u[i][0][1];
+            integrate(p->rx[i][l], p->ru[i][l], T, p->rx[i][l + 1]);
+        }
+        for (int e = 0; e < p->scn.n_targets; e++)
+            if (p->ssol.target_step[e] == 1) avail &= ~(1u << e);
+    }
+    return true;
+}
+
+/* ---- validation -------------------------------------------------------------------- */
+
+static bool team_finite(const arm_planner_t *p, const arm_team_state_t *t) {
+    if (t->n_robots != p->n_robots) return false;
+    for (int i = 0; i < p->n_robots; i++)
+        for (int k = 0; k < 4; k++)
+            if (!isfinite(t->robot_x[i][k])) return false;
+    return true;
+}
+
+static bool validate_team(arm_planner_t *p, const arm_team_state_t *t) {
+    char *m = p->reject_msg;
+    size_t ml = sizeof p->reject_msg;
+    if (t->n_robots != p->n_robots) {
+        snprintf(m, ml, "team state has %d robots, the planner %d", t->n_robots, p->n_robots);
+        return false;
+    }
+    if (t->step < 0) {
+        snprintf(m, ml, "step %d < 0", t->step);
+        return false;
+    }
+    for (int i = 0; i < p->n_robots; i++) {
+        for (int k = 0; k < 4; k++)
+            if (!isfinite(t->robot_x[i][k])) {
+                snprintf(m, ml, "robot %d: state component %d is not finite", i + 1, k);
+                return false;
+            }
+        if (t->robot_x[i][0] < 0 || t->robot_x[i][0] > ARM_GRID || t->robot_x[i][2] < 0 ||
+            t->robot_x[i][2] > ARM_GRID) {
+            snprintf(m, ml, "robot %d at (%g, %g): outside the arena", i + 1, t->robot_x[i][0],
+                     t->robot_x[i][2]);
+            return false;
+        }
+        if (fabs(t->robot_x[i][1]) > 2 * p->scn.params.v_max_mps ||
+            fabs(t->robot_x[i][3]) > 2 * p->scn.params.v_max_mps) {
+            snprintf(m, ml, "robot %d: speed (%g, %g) beyond twice v_max", i + 1, t->robot_x[i][1],
+                     t->robot_x[i][3]);
+            return false;
+        }
+    }
+    if (!arm_cell_in_grid(t->human_cell) || p->scn.obstacle[t->human_cell.r][t->human_cell.c]) {
+        snprintf(m, ml, "human cell (%d, %d) is outside the grid or an obstacle", t->human_cell.c,
+                 t->human_cell.r);
+        return false;
+    }
+    uint32_t all = p->scn.n_targets > 0 ? (1u << p->scn.n_targets) - 1u : 0u;
+    if (t->remaining & ~all) {
+        snprintf(m, ml, "remaining set 0x%x names targets beyond the scenario's %d",
+                 (unsigned)t->remaining, p->scn.n_targets);
+        return false;
+    }
+    return true;
+}
+
+/* ---- the step ---------------------------------------------------------------------- */
+
+static void finish_plan(arm_planner_t *p, arm_plan_t *plan, double t0) {
+    (void)t0;
+    if (plan->status == ARM_PLAN_OPTIMAL || plan->status == ARM_PLAN_FEASIBLE ||
+        plan->status == ARM_PLAN_FALLBACK_SHIFTED) {
+        p->prev = *plan;
+        p->has_prev = true;
+    } else {
+        p->has_prev = false;
+    }
+}
+
+/* Open loop: the stored plan shifted to the current step. */
+static void open_loop_shift(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t *plan) {
+    const arm_plan_t *o = &p->ol;
+    int d = team->step - o->step;
+    plan_header(p, team, plan);
+    if (d < 0 || d >= o->horizon) {
+        plan_brake(p, team, arm_milp_now_s() + p->set.time_limit_ms * 1e-3, plan);
+        plan->status = ARM_PLAN_FALLBACK_BRAKE;
+        plan->objective = plan_objective(p, plan);
+        return;
+    }
+    plan->horizon = o->horizon - d;
+    for (int i = 0; i < p->n_robots; i++) {
+        for (int l = 0; l <= plan->horizon; l++) memcpy(plan->x[i][l], o->x[i][l + d], sizeof plan->x[i][l]);
+        for (int l = 0; l < plan->horizon; l++) memcpy(plan->u[i][l], o->u[i][l + d], sizeof plan->u[i][l]);
+    }
+    int np = o->n_pred - d;
+    if (np < 1) np = 1;
+    plan->n_pred = np;
+    for (int l = 0; l < np; l++) {
+        int q = l + d < o->n_pred ? l + d : o->n_pred - 1;
+        memcpy(plan->human_pred[l], o->human_pred[q], sizeof plan->human_pred[l]);
+        plan->human_pred_cell[l] = o->human_pred_cell[q];
+    }
+    plan->pred_truncated = o->pred_truncated;
+    for (int e = 0; e < o->n_targets; e++)
+        if (o->target_agent[e] != ARM_AGENT_NONE && o->target_step[e] - d >= 1) {
+            plan->target_agent[e] = o->target_agent[e];
+            plan->target_step[e] = o->target_step[e] - d;
+        }
+    plan->status = o->status;
+    plan->objective = plan_objective(p, plan);
+    plan->best_bound = o->best_bound;
+    plan->gap = o->gap;
+}
+
+int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t *plan) {
+    if (p == NULL || team == NULL || plan == NULL) return ARM_ERR_INVALID;
+    double t0 = arm_milp_now_s();
+    double deadline = t0 + p->set.time_limit_ms * 1e-3;
+    plan_header(p, team, plan);
+
+    if (!p->mission_known || team->mission_id != p->mission_id) {
+        arm_planner_reset(p);
+        p->mission_known = true;
+        p->mission_id = team->mission_id;
+    }
+    if (!validate_team(p, team)) {
+        p->rejected++;
+        plan->status = ARM_PLAN_REJECTED_INPUT;
+        if (team_finite(p, team)) {
+            plan_analytic_brake(p, team->robot_x, p->set.brake_horizon, plan);
+        } else {
+            plan->horizon = 0;
+            for (int i = 0; i < p->n_robots && i < team->n_robots && team->n_robots <= ARM_MAX_ROBOTS; i++)
+                memcpy(plan->x[i][0], team->robot_x[i], sizeof plan->x[i][0]);
+        }
+        plan->objective = plan_objective(p, plan);
+        p->has_prev = false;
+        return ARM_OK;
+    }
+    p->reject_msg[0] = '\0';
+
+    if (p->set.open_loop && p->ol_have) {
+        open_loop_shift(p, team, plan);
+        plan->solve_ms = (arm_milp_now_s() - t0) * 1e3;
+        return ARM_OK;
+    }
+
+    /* Prediction. */
+    int rc = arm_predict_human(&p->env, p->airl, team->human_cell, team->remaining, p->h_cap,
+                               p->set.pred_unroll_loops ? ARM_PRED_LOOP_UNROLL : ARM_PRED_LOOP_STOP,
+                               &p->pred);
+    double t1 = arm_milp_now_s();
+    plan->predict_ms = (t1 - t0) * 1e3;
+    if (rc != ARM_OK) { /* cannot happen after validation; stay safe */
+        plan_analytic_brake(p, team->robot_x, p->set.brake_horizon, plan);
+        plan->status = ARM_PLAN_FALLBACK_BRAKE;
+        plan->objective = plan_objective(p, plan);
+        return ARM_OK;
+    }
+    plan_set_prediction(p, plan);
+    if (arm_cell_eq(team->human_cell, p->scn.terminal)) {
+        plan->horizon = 0;
+        for (int i = 0; i < p->n_robots; i++) memcpy(plan->x[i][0], team->robot_x[i], sizeof plan->x[i][0]);
+        plan->status = ARM_PLAN_DONE;
+        plan->objective = 0.0;
+        p->has_prev = false;
+        return ARM_OK;
+    }
+
+    /* The MILP. */
+    int N = p->pred.n < 1 ? 1 : p->pred.n > p->h_cap ? p->h_cap : p->pred.n;
+    arm_milp_problem_t *pb = &p->pb;
+    memset(pb, 0, sizeof *pb);
+    pb->scn = &p->scn;
+    pb->n_robots = p->n_robots;
+    pb->horizon = N;
+    memcpy(pb->x0, team->robot_x, sizeof pb->x0);
+    for (int l = 0; l <= N; l++) {
+        const double *h = arm_prediction_xy(&p->pred, l);
+        pb->human_xy[l][0] = h[0];
+        pb->human_xy[l][1] = h[1];
+    }
+    uint32_t human_taken = p->pred.taken & team->remaining;
+    pb->robot_targets = team->remaining & ~human_taken;
+    int n_human = __builtin_popcount(human_taken);
+    pb->objective_constant = -p->scn.params.gamma_t * n_human;
+    arm_milp_build(p->milp, pb, &p->opts);
+    arm_milp_get_size(p->milp, &p->last_size);
+    double t2 = arm_milp_now_s();
+    plan->build_ms = (t2 - t1) * 1e3;
+
+    arm_milp_limits_t lim;
+    limits_from(p, deadline, p->set.det_max_nodes, &lim);
+    bool have_inc = false;
+    if (p->set.warm_start) {
+        double (*x)[ARM_MAX_HORIZON + 1][4] = p->rx;
+        double (*u)[ARM_MAX_HORIZON][2] = p->ru;
+        if (shifted_previous(p, team, N, x, u))
+            have_inc = arm_milp_set_incumbent(p->milp, (const double(*)[ARM_MAX_HORIZON + 1][4])x,
+                                              (const double(*)[ARM_MAX_HORIZON][2])u, true, &lim);
+        if (!have_inc && p->set.rollout && rollout(p, deadline))
+            have_inc = arm_milp_set_incumbent(p->milp, (const double(*)[ARM_MAX_HORIZON + 1][4])p->rx,
+                                              (const double(*)[ARM_MAX_HORIZON][2])p->ru, true, &lim);
+    }
+    arm_milp_solve(p->milp, &lim, &p->sol);
+    const arm_milp_solution_t *s = &p->sol;
+    plan->nodes = s->nodes;
+    if (s->result == ARM_MILP_OPTIMAL || s->result == ARM_MILP_FEASIBLE) {
+        plan->status = s->result == ARM_MILP_OPTIMAL ? ARM_PLAN_OPTIMAL : ARM_PLAN_FEASIBLE;
+        plan->horizon = N;
+        memcpy(plan->x, s->x, sizeof plan->x);
+        memcpy(plan->u, s->u, sizeof plan->u);
+        for (int e = 0; e < p->scn.n_targets; e++) {
+            if ((human_taken >> e) & 1u) {
+                plan->target_agent[e] = p->n_robots;
+                plan->target_step[e] = p->pred.take_step[e];
+            } else if (s->target_robot[e] >= 0) {
+                plan->target_agent[e] = s->target_robot[e];
+                plan->target_step[e] = s->target_step[e];
+            }
+        }
+        plan->objective = plan_objective(p, plan);
+        plan->best_bound = s->best_bound;
+        plan->gap = s->gap;
+    } else {
+        /* Fallbacks: the shifted previous plan if still clear, else braking. */
+        bool shifted = false;
+        int h = N;
+        if (p->has_prev && shifted_previous(p, team, h, p->rx, p->ru)) {
+            arm_milp_problem_t *b = &p->spb;
+            *b = *pb;
+            b->horizon = h < SMALL_HORIZON ? h : SMALL_HORIZON;
+            arm_milp_opts_t o = p->opts;
+            o.with_targets = false;
+            o.with_connectivity = false;
+            if (arm_milp_build(p->small, b, &o) == ARM_OK &&
+                arm_milp_set_incumbent(p->small, (const double(*)[ARM_MAX_HORIZON + 1][4])p->rx,
+                                       (const double(*)[ARM_MAX_HORIZON][2])p->ru, false, &lim)) {
+                shifted = true;
+                plan->horizon = b->horizon;
+                for (int i = 0; i < p->n_robots; i++) {
+                    memcpy(plan->x[i], p->rx[i], sizeof plan->x[i]);
+                    memcpy(plan->u[i], p->ru[i], sizeof plan->u[i]);
+                }
+            }
+        }
+        if (shifted) {
+            plan->status = ARM_PLAN_FALLBACK_SHIFTED;
+        } else {
+            plan_brake(p, team, deadline, plan);
+            plan->status = ARM_PLAN_FALLBACK_BRAKE;
+        }
+        plan->objective = plan_objective(p, plan);
+    }
+    plan->solve_ms = (arm_milp_now_s() - t2) * 1e3;
+    finish_plan(p, plan, t0);
+    if (p->set.open_loop && (plan->status == ARM_PLAN_OPTIMAL || plan->status == ARM_PLAN_FEASIBLE)) {
+        p->ol = *plan;
+        p->ol_have = true;
+    }
+    return ARM_OK;
+}

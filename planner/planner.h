@@ -1,0 +1,152 @@
+/*
+ * ARMCHAIR planner: the public API used by the LCM process (planner/main.c) and by the
+ * sim's in-process batch runner. One step = Algorithm 1 on pi_hat (planner/prediction.h),
+ * then the MPC-MIP of Section III-C with the robust sets of III-D (planner/milp.h, the
+ * semantics of docs/PLANNER_MODEL.md), solved with GLPK within the step's budget.
+ *
+ * Lifecycle (OSQP-like):
+ *   arm_planner_settings_t s; arm_planner_default_settings(&s);  ... edit s ...
+ *   arm_planner_validate_settings(&s, err, sizeof err);          (create validates too)
+ *   arm_planner_create(&p, scn, n_robots, airl, &s, err, sizeof err);
+ *   for every TEAM_STATE: arm_planner_step(p, &team, &plan);
+ *   arm_planner_reset(p) at a new mission (a new mission_id resets by itself);
+ *   arm_planner_destroy(p)                                       (NULL-safe)
+ *
+ * Errors and status are apart: functions return ARM_OK or a negative arm_err_t
+ * (core/arm_common.h) for misuse and resources; the outcome of a step is plan->status
+ * (arm_plan_status_t, core/team.h), and arm_planner_step always fills a safe plan:
+ *   ARM_PLAN_OPTIMAL          solved, proven within mip_gap (relative) or abs_gap;
+ *   ARM_PLAN_FEASIBLE         a feasible MILP plan, the budget ran out before the proof;
+ *   ARM_PLAN_FALLBACK_SHIFTED no MILP plan in time (or the MILP is infeasible): the previous
+ *                             plan shifted by one step, re-simulated from the measured state,
+ *                             still clear of obstacles, robots and the human's box;
+ *   ARM_PLAN_FALLBACK_BRAKE   otherwise: a braking plan to a stop within brake_horizon steps
+ *                             (a small MILP keeping the robots clear where possible, else
+ *                             maximum deceleration per axis);
+ *   ARM_PLAN_REJECTED_INPUT   the team state failed validation (wrong robot count, NaN,
+ *                             a robot outside the arena, a bad human cell or target set):
+ *                             a braking plan, or a horizon-0 hold when the state is not
+ *                             even finite; counted in arm_planner_rejected_count;
+ *   ARM_PLAN_DONE             the human is on the terminal cell: horizon 0, hold.
+ *
+ * Open-loop mode (the open-loop MIP baseline): one solve at the first step of a mission;
+ * afterwards the stored plan's remainder shifted to the current step (states, inputs,
+ * prediction and allocation), and past its end a braking plan.
+ *
+ * Memory: create allocates everything (GLPK allocates its own problem objects per step);
+ * a step allocates nothing else. Not thread-safe per planner; distinct planners may run
+ * in distinct threads (GLPK 5 keeps its environment per thread).
+ */
+#ifndef ARM_PLANNER_H
+#define ARM_PLANNER_H
+
+#include "core/arm_common.h"
+#include "core/policy_table.h"
+#include "core/scenario.h"
+#include "core/team.h"
+
+/* Branching and backtracking of the branch and bound (GLPK's br_tech, bt_tech). */
+typedef enum arm_planner_branch {
+    ARM_BRANCH_FFV = 0, /* first fractional variable */
+    ARM_BRANCH_LFV = 1, /* last fractional variable */
+    ARM_BRANCH_MFV = 2, /* most fractional variable */
+    ARM_BRANCH_DTH = 3, /* Driebeck-Tomlin heuristic (default; time checks between nodes) */
+    ARM_BRANCH_PCH = 4  /* hybrid pseudocost (its initialisation has no time check) */
+} arm_planner_branch_t;
+
+typedef enum arm_planner_backtrack {
+    ARM_BACKTRACK_DFS = 0, /* depth first (default) */
+    ARM_BACKTRACK_BFS = 1, /* breadth first */
+    ARM_BACKTRACK_BLB = 2, /* best local bound */
+    ARM_BACKTRACK_BPH = 3  /* best projection */
+} arm_planner_backtrack_t;
+
+typedef enum arm_planner_connectivity {
+    ARM_PLANNER_CONN_CUTS = 0,  /* exact: every cut of {robots, human} crossed by a link */
+    ARM_PLANNER_CONN_DEGREE = 1 /* sufficient: corrected degree condition + a human link */
+} arm_planner_connectivity_t;
+
+typedef struct arm_planner_settings {
+    /* Horizon and prediction */
+    int horizon_max;          /* cap on N (1..ARM_MAX_HORIZON; also capped by the
+                                 scenario's horizon_max). Default 30 */
+    bool pred_unroll_loops;   /* a loop of Algorithm 1: false = stop the prediction before
+                                 the repeated state (default); true = follow the cycle to
+                                 the cap */
+    /* Budget and search */
+    int time_limit_ms;        /* wall budget of a whole step (prediction, build, heuristics,
+                                 solve), 1..60000. Default 300 */
+    double mip_gap;           /* relative gap at which a plan counts as optimal. Default 1e-3 */
+    double abs_gap;           /* absolute gap, objective units (gamma_u = 0.01 per m/s^2 of
+                                 |u|_1). Default 0.01 */
+    bool deterministic;       /* limits by work (nodes, simplex iterations), not wall time:
+                                 the same input gives the same plan whatever the load.
+                                 Default false */
+    int det_max_nodes;        /* deterministic: branch-and-bound nodes per step. Default 400 */
+    int det_max_iterations;   /* deterministic: simplex iterations per step. Default 60000 */
+    arm_planner_branch_t branching;       /* default ARM_BRANCH_DTH */
+    arm_planner_backtrack_t backtracking; /* default ARM_BACKTRACK_DFS */
+    bool clique_cuts;         /* default true */
+    bool mir_cuts, gomory_cuts, cover_cuts; /* default false (slower here, measured) */
+    bool fp_heur;             /* GLPK's feasibility pump. Default false */
+    /* Incumbents */
+    bool warm_start;          /* previous plan shifted by one step, as the first incumbent
+                                 (binaries derived from its geometry, repaired by an LP with
+                                 the binaries fixed, checked before GLPK sees it). Default true */
+    bool rollout;             /* constructive heuristic when no warm start is feasible:
+                                 2-step MILPs with a pull towards the nearest free target,
+                                 first move kept. Default true */
+    int rollout_window;       /* steps of each rollout MILP, 1..4. Default 2 */
+    /* Formulation */
+    arm_planner_connectivity_t connectivity; /* default ARM_PLANNER_CONN_CUTS (DEGREE beyond
+                                 6 robots whatever this says) */
+    double margin_m;          /* safety margin added to every avoidance box and taken off
+                                 every link region, m, 0..0.2. Default 0.02 */
+    double target_margin_m;   /* a robot must be this far inside a target cell, m,
+                                 0..0.45. Default 0.05 (robust to half-open cell tests) */
+    bool exactly_one_side;    /* box disjunctions: exactly one side binary. Default true */
+    bool aggregate_targets;   /* target rows per (robot, step). Default true */
+    /* Fallbacks and modes */
+    int brake_horizon;        /* steps of a braking plan, 1..10. Default 3 */
+    bool open_loop;           /* open-loop MIP baseline. Default false */
+    int verbosity;            /* 0 silent, 1 GLPK errors, 2 GLPK progress. Default 0 */
+} arm_planner_settings_t;
+
+void arm_planner_default_settings(arm_planner_settings_t *s);
+
+/* ARM_OK, or ARM_ERR_RANGE with a message naming the first bad field in err. */
+int arm_planner_validate_settings(const arm_planner_settings_t *s, char *err, size_t errlen);
+
+typedef struct arm_planner arm_planner_t; /* opaque */
+
+/* Create a planner for scenario scn (copied) with n_robots robots (1..ARM_MAX_ROBOTS) and
+ * the AIRL table airl (borrowed: it must outlive the planner; it must match the scenario's
+ * target count and layout hash). s NULL means the defaults. Errors: ARM_ERR_INVALID (NULL,
+ * robot count), ARM_ERR_RANGE (settings), ARM_ERR_MISMATCH (table), ARM_ERR_NOMEM; err
+ * says which. *out is NULL on failure. */
+int arm_planner_create(arm_planner_t **out, const arm_scenario_t *scn, int n_robots,
+                       const arm_policy_table_t *airl, const arm_planner_settings_t *s,
+                       char *err, size_t errlen);
+
+/* Plan for one team state. Always fills *plan (see the statuses above). Returns ARM_OK, or
+ * ARM_ERR_INVALID when p, team or plan is NULL (then nothing is written). */
+int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t *plan);
+
+/* Forget the previous plan and the open-loop plan: a new mission. */
+void arm_planner_reset(arm_planner_t *p);
+
+void arm_planner_destroy(arm_planner_t *p);
+
+/* Team states rejected since create. */
+int arm_planner_rejected_count(const arm_planner_t *p);
+
+/* Reason of the last rejection ("" when none). */
+const char *arm_planner_last_reject(const arm_planner_t *p);
+
+/* Model size of the last MILP built (zeros when none). */
+void arm_planner_last_model_size(const arm_planner_t *p, int *rows, int *cols, int *binaries);
+
+/* Short name of a plan status ("optimal", "feasible", ...). */
+const char *arm_plan_status_name(int status);
+
+#endif /* ARM_PLANNER_H */
