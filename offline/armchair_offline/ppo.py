@@ -42,6 +42,11 @@ class PPOConfig:
     clip: float = 0.1
     ent_coef: float = 0.01
     ent_coef_final: float | None = None  # linear schedule from ent_coef (None: constant)
+    # Uniform-prior regulariser: + prior_coef * mean_a(-log pi(a|s)) = KL(U || pi) + const.
+    # Unlike the entropy bonus its gradient does not vanish for an action whose probability
+    # went to ~0 (see README "pi*: exploration of the collect action").
+    prior_coef: float = 0.0
+    prior_coef_final: float | None = None
     vf_coef: float = 0.5
     max_grad_norm: float = 0.5
     norm_adv: bool = False  # MORAL does not normalise advantages (see README)
@@ -191,8 +196,8 @@ class PPO:
         """PPO epochs on one rollout with the given rewards [T, B]; progress in [0, 1]
         drives the entropy schedule. Returns loss stats."""
         cfg = self.cfg
-        ent_coef = cfg.ent_coef if cfg.ent_coef_final is None else \
-            cfg.ent_coef + (cfg.ent_coef_final - cfg.ent_coef) * min(1.0, progress)
+        ent_coef = _sched(cfg.ent_coef, cfg.ent_coef_final, progress)
+        prior_coef = _sched(cfg.prior_coef, cfg.prior_coef_final, progress)
         adv, ret = self.advantages(ro, rewards)
         T, B = rewards.shape
         n = T * B
@@ -222,6 +227,8 @@ class PPO:
                 v = self.v(obs[idx], sl[idx])
                 v_loss = (v - ret[idx]).pow(2).mean()
                 loss = pi_loss + cfg.vf_coef * v_loss - ent_coef * ent
+                if prior_coef:
+                    loss = loss - prior_coef * logp_all.mean()
                 self.opt.zero_grad()
                 loss.backward()
                 nn.utils.clip_grad_norm_(params, cfg.max_grad_norm)
@@ -232,6 +239,10 @@ class PPO:
                 stats["clipfrac"] += float(((ratio.detach() - 1).abs() > cfg.clip).float().mean())
                 k += 1
         return {key: val / k for key, val in stats.items()}
+
+
+def _sched(a, b, progress):
+    return a if b is None else a + (b - a) * min(1.0, max(0.0, progress))
 
 
 def fmt_stats(d):

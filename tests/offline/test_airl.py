@@ -1,0 +1,83 @@
+"""The AIRL discriminator on numbers, and the reward plumbing."""
+import math
+
+import pytest
+
+torch = pytest.importorskip("torch")
+
+from armchair_offline import airl  # noqa: E402
+from armchair_offline.batch_env import BatchEnv  # noqa: E402
+
+
+class Const(torch.nn.Module):
+    """A state net returning a value per observation read from its pos map (cell index)."""
+
+    def __init__(self, table):
+        super().__init__()
+        self.table = torch.tensor(table, dtype=torch.float64)
+
+    def forward(self, obs):
+        return self.table[obs[:, 0].reshape(obs.shape[0], -1).argmax(1)]
+
+
+def obs_at(cells):
+    env = BatchEnv(len(cells))
+    env.set_envs([([], c) for c in cells])
+    return env.obs()
+
+
+def test_f_and_D_on_numbers():
+    gamma = 0.9
+    g = Const([0.0] * 49)
+    h = Const([0.0] * 49)
+    g.table[3] = 0.7
+    h.table[3] = 0.2
+    h.table[4] = 1.5
+    s = obs_at([3, 3])
+    s2 = obs_at([4, 4])
+    term = torch.tensor([False, True])
+    f = airl.disc_f(g, h, s, s2, term, gamma)
+    assert f.tolist() == pytest.approx([0.7 + 0.9 * 1.5 - 0.2, 0.7 - 0.2])  # masked h(s')
+    pi = torch.tensor([0.25, 0.6], dtype=torch.float64)
+    logit = airl.disc_logit(f, torch.log(pi))
+    D = torch.sigmoid(logit)
+    want = [math.exp(x) / (math.exp(x) + p) for x, p in zip(f.tolist(), pi.tolist())]
+    assert D.tolist() == pytest.approx(want, rel=1e-12)
+    # generator reward log D - log(1 - D) = f - log pi
+    r = torch.log(D) - torch.log1p(-D)
+    assert r.tolist() == pytest.approx((f - torch.log(pi)).tolist(), rel=1e-9)
+
+
+def test_loss_is_logistic_regression():
+    le = torch.tensor([2.0, -1.0], dtype=torch.float64)
+    lp = torch.tensor([0.5], dtype=torch.float64)
+    sig = lambda x: 1 / (1 + math.exp(-x))  # noqa: E731
+    want = 0.5 * (-(math.log(sig(2.0)) + math.log(sig(-1.0))) / 2 - math.log(1 - sig(0.5)))
+    assert float(airl.disc_loss(le, lp)) == pytest.approx(want, rel=1e-12)
+
+
+def test_rewards_use_current_discriminator_and_see_arrival():
+    """Rewards are recomputed from the current g, h (not stored at collection), and a
+    rollout that contains arrivals at F has those transitions with terminal=True."""
+    torch.manual_seed(0)
+    cfg = airl.AIRLConfig(n_envs=16, n_steps=40, hidden=(16, 16), g_hidden=(8,),
+                          h_hidden=(8,), disc_steps=2)
+    env = BatchEnv(16, seed=3)
+    # a fake expert: two transitions
+    ex = dict(obs=obs_at([0, 1]), act=torch.tensor([3, 3]), obs_next=obs_at([1, 2]),
+              terminal=torch.tensor([False, True]))
+    a = airl.AIRL(cfg, ex)
+    ro = a.ppo.rollout(env)
+    r1 = a.rewards(ro)
+    a.disc_update(ro)
+    r2 = a.rewards(ro)
+    assert not torch.allclose(r1, r2)
+    T, B = ro["act"].shape
+    f = a.f(ro["obs"].reshape(T * B, 5, 7, 7), ro["obs_next"].reshape(T * B, 5, 7, 7),
+            ro["terminal"].reshape(T * B)).reshape(T, B)
+    assert torch.allclose(r2, f - ro["logp"], atol=1e-6)
+    # arrival transitions: s' has the human on F
+    arr = ro["terminal"]
+    if bool(arr.any()):
+        on_f = ro["obs_next"][arr][:, 0, 6, 6]
+        assert bool((on_f == 1).all())
