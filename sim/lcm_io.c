@@ -35,9 +35,9 @@ int arm_lcm_io_validate_settings(const arm_lcm_io_settings_t *s, char *err, size
         return fail(err, errlen, ARM_ERR_INVALID, "lcm io settings: NULL");
     if (s->peer_timeout_us <= 0 || s->peer_timeout_us > 3600LL * 1000000)
         return fail(err, errlen, ARM_ERR_RANGE, "lcm io settings: peer_timeout_us must be in (0, 1 h]");
-    if (s->retry_us <= 0 || s->retry_us > s->peer_timeout_us)
+    if (s->retry_us < 0 || s->retry_us > s->peer_timeout_us)
         return fail(err, errlen, ARM_ERR_RANGE,
-                    "lcm io settings: retry_us must be in (0, peer_timeout_us]");
+                    "lcm io settings: retry_us must be in [0, peer_timeout_us]");
     return ARM_OK;
 }
 
@@ -129,8 +129,14 @@ static int pump_until(arm_lcm_io_t *io, int64_t deadline_us, arm_done_fn done) {
         if (io->stop && *io->stop)
             return ARM_ERR_STATE;
         int64_t now = arm_lcm_io_now_us();
-        if (now >= deadline_us)
-            return done ? ARM_ERR_STATE : ARM_OK;
+        if (now >= deadline_us) {
+            if (!done)
+                return ARM_OK;
+            /* what is already queued still counts */
+            while (!done(io) && lcm_handle_timeout(io->lcm, 0) > 0)
+                ;
+            return done(io) ? ARM_OK : ARM_ERR_STATE;
+        }
         int64_t left_ms = (deadline_us - now + 999) / 1000;
         if (left_ms > 200)
             left_ms = 200; /* look at the stop flag now and then */
@@ -229,7 +235,7 @@ static int io_team_state(void *ctx, const arm_team_state_t *ts, arm_world_status
     int64_t t0 = arm_lcm_io_now_us(), deadline = t0 + io->set.peer_timeout_us;
     for (;;) {
         int64_t until = deadline;
-        if (ts->step == 0 && t0 + io->set.retry_us < deadline)
+        if (ts->step == 0 && io->set.retry_us > 0 && t0 + io->set.retry_us < deadline)
             until = t0 + io->set.retry_us;
         rc = pump_until(io, until, plan_done);
         if (rc == ARM_OK)

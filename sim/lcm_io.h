@@ -7,8 +7,10 @@
  *   - lockstep: after TEAM_STATE(k) it waits for PLAN(k); after the ROBOT_STATEs of a
  *     substep it waits for the ROBOT_CMD of every robot answering them (same utime and
  *     mission id). A peer that does not answer within peer_timeout_us stops the mission
- *     with a message naming it. TEAM_STATE(0) is repeated every retry_us until PLAN(0)
- *     comes (the planner may still be starting); no other message is ever repeated.
+ *     with a message naming it. Peers must be listening before TEAM_STATE(0) (the run
+ *     script waits for their multicast memberships); with retry_us > 0, TEAM_STATE(0) is
+ *     repeated every retry_us until PLAN(0) comes (off by default: a repeated state makes
+ *     the planner plan step 0 twice). No other message is ever repeated.
  *   - real time: substep j of step k is published at wall time start + utime(k, j); the
  *     command applied over a substep is the latest one received before the substep's wall
  *     slot ends (zero before the first); late plans and commands are simply late.
@@ -33,7 +35,7 @@
 #include "sim/step_loop.h"
 
 #define ARM_LCM_IO_DEFAULT_PEER_TIMEOUT_US 60000000 /* 60 s: a slow MILP solve included */
-#define ARM_LCM_IO_DEFAULT_RETRY_US 1000000         /* TEAM_STATE(0) repeat period */
+#define ARM_LCM_IO_DEFAULT_RETRY_US 0 /* TEAM_STATE(0) repeat period; 0 = never repeat */
 #define ARM_LCM_IO_BUF_LEN 4096 /* >= encoded TEAM_STATE / ROBOT_STATE / EVENT / SUMMARY */
 #define ARM_LCM_IO_QUEUE 1024   /* subscription queue capacity, messages */
 
@@ -41,7 +43,7 @@ typedef struct arm_lcm_io_settings {
     bool realtime;            /* false: lockstep */
     bool expect_plans;        /* a planner is running (false for no-support) */
     int64_t peer_timeout_us;  /* lockstep: longest wait for one answer, us, > 0 */
-    int64_t retry_us;         /* lockstep: TEAM_STATE(0) repeat period, us, > 0 */
+    int64_t retry_us;         /* lockstep: TEAM_STATE(0) repeat period, us; 0 = never */
     bool verbose;             /* one line per step on stderr */
 } arm_lcm_io_settings_t;
 

@@ -4,6 +4,7 @@
  *   armchair-sim --scenario FILE [--table FILE] [--seed N] [--method M] [--no-robots]
  *                [--lockstep | --realtime] [--substeps S] [--max-steps N] [--lcm-url URL]
  *                [--summary FILE] [--dump FILE] [--mission-id N] [--peer-timeout-s S]
+ *                [--retry-s S]
  *                [--in-process [--airl-table FILE] [--deterministic]] [--verbose] [--help]
  *
  * Owns the clock and the world (sim/world.h); over LCM (sim/lcm_io.h) it publishes
@@ -54,6 +55,7 @@ typedef struct options {
     int max_steps;
     int64_t mission_id;
     double peer_timeout_s;
+    double retry_s;
 } options_t;
 
 static void usage(FILE *f) {
@@ -78,6 +80,8 @@ static void usage(FILE *f) {
         "  --dump FILE         write the trajectory dump (docs/SYSTEM.md)\n"
         "  --mission-id N      mission id (default: from the clock)\n"
         "  --peer-timeout-s S  lockstep: longest wait for one PLAN / ROBOT_CMD (default %g)\n"
+        "  --retry-s S         lockstep: repeat TEAM_STATE(0) every S s until PLAN(0)\n"
+        "                      (default 0 = never; peers should listen before the start)\n"
         "  --in-process        no LCM: planner and firmware by library calls\n"
         "  --airl-table FILE   in-process: pi_hat table (default data/tables/<name>.airl.tbl,\n"
         "                      else tests/data/tables/<name>.heur.airl.tbl)\n"
@@ -165,6 +169,10 @@ static int parse_options(int argc, char **argv, options_t *o) {
                 if (parse_i64(a, val, 0, LLONG_MAX, &v))
                     return -1;
                 o->mission_id = v;
+            } else if (!strcmp(a, "--retry-s")) {
+                if (parse_i64(a, val, 0, 3600, &v))
+                    return -1;
+                o->retry_s = (double)v;
             } else if (!strcmp(a, "--peer-timeout-s")) {
                 if (parse_i64(a, val, 1, 3600, &v))
                     return -1;
@@ -348,6 +356,7 @@ int main(int argc, char **argv) {
         ls.realtime = o.realtime;
         ls.expect_plans = !o.no_robots;
         ls.peer_timeout_us = (int64_t)(o.peer_timeout_s * 1e6);
+        ls.retry_us = (int64_t)(o.retry_s * 1e6);
         ls.verbose = o.verbose;
         rc = arm_lcm_io_init(&lio, lcm, &world, &ls, err, sizeof err);
         if (rc != ARM_OK) {

@@ -1,0 +1,321 @@
+/* Tests of sim/step_loop, sim/mission (in-process runner) and sim/lcm_io (the LCM host):
+ * same seed = same mission; the LCM host over memq:// with real firmware nodes and a
+ * planner peer gives the in-process mission's trajectory dump byte for byte. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include "firmware/robot_node.h"
+#include "sim/lcm_io.h"
+#include "sim/mission.h"
+
+#define SCN_PATH "scenarios/env1_sparse.scn"
+#define PI_PATH "tests/data/tables/env1_sparse.heur.human.tbl"
+#define HAT_PATH "tests/data/tables/env1_sparse.heur.airl.tbl"
+#define TEST_MAX_STEPS 6
+
+typedef struct fixture {
+    arm_scenario_t scn;
+    arm_policy_table_t pi, hat;
+} fixture_t;
+
+static int setup(void **state) {
+    fixture_t *f = calloc(1, sizeof *f);
+    char err[ARM_ERRMSG_LEN];
+    assert_non_null(f);
+    assert_int_equal(arm_scenario_load(&f->scn, SCN_PATH, err, sizeof err), ARM_OK);
+    assert_int_equal(arm_policy_table_load(&f->pi, PI_PATH, &f->scn, ARM_POLICY_HUMAN, err,
+                                           sizeof err), ARM_OK);
+    assert_int_equal(arm_policy_table_load(&f->hat, HAT_PATH, &f->scn, ARM_POLICY_AIRL, err,
+                                           sizeof err), ARM_OK);
+    *state = f;
+    return 0;
+}
+
+static int teardown(void **state) {
+    fixture_t *f = *state;
+    arm_policy_table_destroy(&f->pi);
+    arm_policy_table_destroy(&f->hat);
+    free(f);
+    return 0;
+}
+
+static void mission_settings(arm_mission_settings_t *ms, arm_method_t method) {
+    arm_mission_default_settings(ms);
+    ms->method = method;
+    ms->world.max_steps = TEST_MAX_STEPS;
+    ms->planner.deterministic = true;
+}
+
+/* Run one in-process mission; the dump goes to a malloc'd string (*text, caller frees). */
+static void run_inproc(fixture_t *f, arm_method_t method, uint64_t seed,
+                       arm_mission_result_t *res, char **text) {
+    static arm_mission_t m;
+    arm_mission_settings_t ms;
+    char err[ARM_ERRMSG_LEN];
+    size_t len = 0;
+    mission_settings(&ms, method);
+    assert_int_equal(arm_mission_init(&m, &f->scn, &f->pi, &f->hat, &ms, err, sizeof err), ARM_OK);
+    FILE *dump = open_memstream(text, &len);
+    assert_non_null(dump);
+    assert_int_equal(arm_mission_run(&m, seed, 77, dump, res, err, sizeof err), ARM_OK);
+    fclose(dump);
+    arm_mission_destroy(&m);
+}
+
+static void test_method_names(void **state) {
+    (void)state;
+    arm_method_t m;
+    assert_int_equal(arm_method_parse("open-loop", &m), ARM_OK);
+    assert_int_equal(m, ARM_METHOD_OPEN_LOOP);
+    assert_string_equal(arm_method_name(ARM_METHOD_NO_SUPPORT), "no-support");
+    assert_int_equal(arm_method_parse("closed-loop", &m), ARM_ERR_INVALID);
+}
+
+static void test_same_seed_same_mission(void **state) {
+    fixture_t *f = *state;
+    arm_mission_result_t r1, r2, r3;
+    char *d1 = NULL, *d2 = NULL, *d3 = NULL;
+    run_inproc(f, ARM_METHOD_ARMCHAIR, 5, &r1, &d1);
+    run_inproc(f, ARM_METHOD_ARMCHAIR, 5, &r2, &d2);
+    run_inproc(f, ARM_METHOD_ARMCHAIR, 6, &r3, &d3);
+    assert_string_equal(d1, d2);
+    assert_memory_equal(&r1.counts, &r2.counts, sizeof r1.counts);
+    assert_true(strcmp(d1, d3) != 0);
+    assert_true(r1.steps >= 1 && r1.steps <= TEST_MAX_STEPS);
+    assert_int_equal(r1.plans, r1.steps); /* one plan per running step */
+    assert_int_equal(r1.counts.instants, r1.steps + 1);
+    assert_non_null(strstr(d1, "\nplan 0 "));
+    assert_non_null(strstr(d1, "\nstate 0 0 0 1 "));
+    free(d1);
+    free(d2);
+    free(d3);
+}
+
+static void test_no_support(void **state) {
+    fixture_t *f = *state;
+    arm_mission_result_t r;
+    char *d = NULL;
+    run_inproc(f, ARM_METHOD_NO_SUPPORT, 5, &r, &d);
+    assert_int_equal(r.plans, 0);
+    assert_int_equal(r.counts.collisions_strict, 0);
+    assert_int_equal(r.counts.disconnections, 0);
+    assert_int_equal(r.counts.targets_by_robots, 0);
+    assert_null(strstr(d, "\nstate "));
+    /* the human's actions do not depend on the robots until a robot captures something:
+     * with the same seed its first step equals the supported mission's */
+    free(d);
+}
+
+static void test_open_loop_runs(void **state) {
+    fixture_t *f = *state;
+    arm_mission_result_t r;
+    char *d = NULL;
+    run_inproc(f, ARM_METHOD_OPEN_LOOP, 5, &r, &d);
+    assert_true(r.steps >= 1);
+    assert_int_equal(r.plans, r.steps);
+    free(d);
+}
+
+static void test_summary_json(void **state) {
+    fixture_t *f = *state;
+    arm_mission_result_t r;
+    char *d = NULL, *js = NULL;
+    size_t len = 0;
+    run_inproc(f, ARM_METHOD_ARMCHAIR, 5, &r, &d);
+    FILE *o = open_memstream(&js, &len);
+    assert_int_equal(arm_mission_write_summary(o, &r, "env1_sparse", ARM_METHOD_ARMCHAIR, 5, 77,
+                                               "in-process"), ARM_OK);
+    fclose(o);
+    assert_non_null(strstr(js, "\"method\": \"armchair\""));
+    assert_non_null(strstr(js, "\"collisions_strict_by_kind\": {\"robot_robot\": "));
+    char want[64];
+    snprintf(want, sizeof want, "\"steps\": %d,", r.steps);
+    assert_non_null(strstr(js, want));
+    free(js);
+    free(d);
+}
+
+/* ---- the LCM host over memq:// ---------------------------------------------------------- */
+
+/* A planner peer on the same lcm_t: TEAM_STATE -> arm_planner_step -> PLAN (the message
+ * conversions as armchair-planner does them: plain copies). */
+typedef struct planner_peer {
+    lcm_t *lcm;
+    arm_planner_t *p;
+    armchair_team_state_t ts_msg;
+    armchair_plan_t plan_msg;
+    arm_plan_t plan;
+    uint8_t buf[1 << 16];
+    int answered;
+} planner_peer_t;
+
+static void peer_on_team_state(const lcm_recv_buf_t *rbuf, const char *chan, void *user) {
+    (void)chan;
+    planner_peer_t *pp = user;
+    armchair_team_state_t *m = &pp->ts_msg;
+    assert_true(armchair_team_state_t_decode(rbuf->data, 0, (int)rbuf->data_size, m) >= 0);
+    if (m->status != ARMCHAIR_TEAM_STATE_T_STATUS_RUNNING)
+        return;
+    arm_team_state_t ts;
+    memset(&ts, 0, sizeof ts);
+    ts.utime = m->utime;
+    ts.mission_id = m->mission_id;
+    ts.step = m->step;
+    ts.human_cell.c = m->human_c;
+    ts.human_cell.r = m->human_r;
+    for (int e = 0; e < m->n_targets; e++)
+        if (m->target_remaining[e])
+            ts.remaining |= 1u << e;
+    ts.n_robots = m->n_robots;
+    for (int i = 0; i < m->n_robots; i++) {
+        memcpy(ts.robot_x[i], m->robot_x[i], sizeof ts.robot_x[i]);
+        ts.robot_alive[i] = m->robot_alive[i] != 0;
+    }
+    assert_int_equal(arm_planner_step(pp->p, &ts, &pp->plan), ARM_OK);
+    const arm_plan_t *p = &pp->plan;
+    armchair_plan_t *o = &pp->plan_msg;
+    memset(o, 0, sizeof *o);
+    o->utime = p->utime;
+    o->mission_id = p->mission_id;
+    o->step = p->step;
+    o->n_robots = p->n_robots;
+    o->horizon = p->horizon;
+    memcpy(o->robot_x, p->x, sizeof o->robot_x);
+    memcpy(o->robot_u, p->u, sizeof o->robot_u);
+    o->n_pred = p->n_pred;
+    memcpy(o->human_pred_xy, p->human_pred, sizeof o->human_pred_xy);
+    o->pred_truncated = p->pred_truncated;
+    o->n_targets = p->n_targets;
+    for (int e = 0; e < ARM_MAX_TARGETS; e++) {
+        o->target_agent[e] = (int8_t)(e < p->n_targets ? p->target_agent[e] : -1);
+        o->target_step[e] = (int8_t)(e < p->n_targets ? p->target_step[e] : -1);
+    }
+    o->status = p->status;
+    o->objective = p->objective;
+    o->best_bound = p->best_bound;
+    o->gap = p->gap;
+    o->nodes = p->nodes;
+    int len = armchair_plan_t_encode(pp->buf, 0, (int)sizeof pp->buf, o);
+    assert_true(len > 0);
+    assert_int_equal(lcm_publish(pp->lcm, ARM_CHAN_PLAN, pp->buf, (unsigned)len), 0);
+    pp->answered++;
+}
+
+static void test_lcm_host_equals_in_process(void **state) {
+    fixture_t *f = *state;
+    static arm_world_t w;
+    static arm_lcm_io_t lio;
+    static arm_node_t nodes[2];
+    static planner_peer_t pp;
+    char err[ARM_ERRMSG_LEN];
+    arm_mission_result_t r_in, r_lcm;
+    char *d_in = NULL, *d_lcm = NULL;
+    size_t len = 0;
+
+    run_inproc(f, ARM_METHOD_ARMCHAIR, 9, &r_in, &d_in);
+
+    lcm_t *lcm = lcm_create("memq://");
+    assert_non_null(lcm);
+    /* peers: the planner (as the in-process runner configures it) and two firmware nodes */
+    arm_mission_settings_t ms;
+    mission_settings(&ms, ARM_METHOD_ARMCHAIR);
+    memset(&pp, 0, sizeof pp);
+    pp.lcm = lcm;
+    assert_int_equal(arm_planner_create(&pp.p, &f->scn, f->scn.n_robots, &f->hat, &ms.planner,
+                                        err, sizeof err), ARM_OK);
+    lcm_subscription_t *sub = lcm_subscribe(lcm, ARM_CHAN_TEAM_STATE, peer_on_team_state, &pp);
+    assert_non_null(sub);
+    arm_ctrl_settings_t cs;
+    arm_ctrl_default_settings(&cs);
+    for (int i = 0; i < 2; i++) {
+        assert_int_equal(arm_node_init(&nodes[i], lcm, i + 1, &cs), ARM_OK);
+        nodes[i].log = NULL;
+    }
+    /* the sim's side */
+    arm_world_settings_t ws = ms.world;
+    ws.seed = 9;
+    ws.mission_id = 77;
+    assert_int_equal(arm_world_init(&w, &f->scn, &f->pi, &ws, err, sizeof err), ARM_OK);
+    arm_lcm_io_settings_t ls;
+    arm_lcm_io_default_settings(&ls);
+    ls.peer_timeout_us = 5000000;
+    assert_int_equal(arm_lcm_io_init(&lio, lcm, &w, &ls, err, sizeof err), ARM_OK);
+    arm_mission_io_t io;
+    arm_lcm_io_bind(&lio, &io);
+    FILE *dump = open_memstream(&d_lcm, &len);
+    int rc = arm_mission_drive(&w, &io, dump, &r_lcm);
+    if (rc != ARM_OK)
+        print_error("drive: %s (%s) at step %d\n", arm_strerror(rc), lio.err, w.step);
+    assert_int_equal(rc, ARM_OK);
+    fclose(dump);
+
+    assert_string_equal(d_in, d_lcm);
+    assert_memory_equal(&r_in.counts, &r_lcm.counts, sizeof r_in.counts);
+    assert_int_equal(lio.stats.retries, 0);
+    assert_int_equal(pp.answered, r_lcm.steps);
+    assert_int_equal(lio.stats.cmds, lio.stats.robot_states);
+    assert_int_equal(lio.stats.garbage, 0);
+
+    /* a silent firmware: the sim stops with a message naming the robot */
+    arm_node_cleanup(&nodes[1]);
+    assert_int_equal(arm_world_init(&w, &f->scn, &f->pi, &ws, err, sizeof err), ARM_OK);
+    ls.peer_timeout_us = 300000;
+    arm_lcm_io_cleanup(&lio);
+    assert_int_equal(arm_lcm_io_init(&lio, lcm, &w, &ls, err, sizeof err), ARM_OK);
+    arm_lcm_io_bind(&lio, &io);
+    assert_int_equal(arm_mission_drive(&w, &io, NULL, &r_lcm), ARM_ERR_STATE);
+    assert_non_null(strstr(lio.err, "robot 2 never answered ROBOT_STATE_2"));
+
+    arm_lcm_io_cleanup(&lio);
+    arm_node_cleanup(&nodes[0]);
+    lcm_unsubscribe(lcm, sub);
+    arm_planner_destroy(pp.p);
+    lcm_destroy(lcm);
+    free(d_in);
+    free(d_lcm);
+}
+
+static void test_lcm_host_no_planner(void **state) {
+    fixture_t *f = *state;
+    static arm_world_t w;
+    static arm_lcm_io_t lio;
+    char err[ARM_ERRMSG_LEN];
+    arm_mission_result_t r;
+    lcm_t *lcm = lcm_create("memq://");
+    assert_non_null(lcm);
+    arm_world_settings_t ws;
+    arm_world_default_settings(&ws);
+    ws.mission_id = 5;
+    assert_int_equal(arm_world_init(&w, &f->scn, &f->pi, &ws, err, sizeof err), ARM_OK);
+    arm_lcm_io_settings_t ls;
+    arm_lcm_io_default_settings(&ls);
+    ls.peer_timeout_us = 300000;
+    ls.retry_us = 100000;
+    assert_int_equal(arm_lcm_io_init(&lio, lcm, &w, &ls, err, sizeof err), ARM_OK);
+    arm_mission_io_t io;
+    arm_lcm_io_bind(&lio, &io);
+    assert_int_equal(arm_mission_drive(&w, &io, NULL, &r), ARM_ERR_STATE);
+    assert_non_null(strstr(lio.err, "no PLAN for step 0"));
+    assert_true(lio.stats.retries >= 1); /* TEAM_STATE(0) was repeated */
+    arm_lcm_io_cleanup(&lio);
+    lcm_destroy(lcm);
+}
+
+int main(void) {
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_method_names),
+        cmocka_unit_test(test_same_seed_same_mission),
+        cmocka_unit_test(test_no_support),
+        cmocka_unit_test(test_open_loop_runs),
+        cmocka_unit_test(test_summary_json),
+        cmocka_unit_test(test_lcm_host_equals_in_process),
+        cmocka_unit_test(test_lcm_host_no_planner),
+    };
+    return cmocka_run_group_tests(tests, setup, teardown);
+}
