@@ -1,8 +1,13 @@
 /*
  * armchair-robot: one robot's firmware process.
  *
- *   armchair-robot --id I [--lcm-url URL] [--kp K] [--kd K] [--a-max A] [--v-max V]
- *                  [--watchdog-s S] [--period-s T] [--quiet] [--help]
+ *   armchair-robot --id I [--lcm-url URL] [--scenario FILE] [--kp K] [--kd K] [--a-max A]
+ *                  [--v-max V] [--watchdog-s S] [--period-s T] [--quiet] [--help]
+ *
+ * Settings: the defaults of firmware/controller.h, then the scenario's a_max_mps2,
+ * v_max_mps and sample_period_s (command period T / 10 until measured; the sim's in-process
+ * runner derives its controllers the same way), then the explicit options, whatever their
+ * order on the command line.
  *
  * Subscribes PLAN and ROBOT_STATE_<I>, answers every robot state with one ROBOT_CMD_<I>
  * (firmware/robot_node.h, firmware/controller.h). Runs until SIGINT or SIGTERM, then prints
@@ -17,6 +22,7 @@
 #include <string.h>
 #include <sys/select.h>
 
+#include "core/scenario.h"
 #include "firmware/robot_node.h"
 
 /* The one file-scope variable: a signal handler can reach nothing else. */
@@ -37,6 +43,7 @@ static void usage(FILE *f)
             "options:\n"
             "  --id I          robot id, 1..%d (required)\n"
             "  --lcm-url URL   LCM provider (default: $LCM_DEFAULT_URL or udpm default)\n"
+            "  --scenario FILE take a_max, v_max and the period from this scenario file\n"
             "  --kp K          position gain, 1/s^2 (default %g)\n"
             "  --kd K          velocity gain, 1/s (default %g)\n"
             "  --a-max A       per-axis acceleration bound, m/s^2 (default %g)\n"
@@ -76,14 +83,54 @@ static int parse_int(const char *opt, const char *s, int *out)
     return 0;
 }
 
+/* Explicit options, applied over the defaults and the scenario. */
+typedef struct cli_opts {
+    int id;
+    const char *url;
+    const char *scenario;
+    int quiet;
+    bool has_kp, has_kd, has_a_max, has_v_max, has_watchdog, has_period;
+    double kp, kd, a_max, v_max, watchdog_s, period_s;
+} cli_opts_t;
+
+static int build_settings(const cli_opts_t *o, arm_ctrl_settings_t *set)
+{
+    arm_ctrl_default_settings(set);
+    if (o->scenario) {
+        static arm_scenario_t scn; /* ~1 KiB; static like the node */
+        char err[ARM_ERRMSG_LEN];
+        if (arm_scenario_load(&scn, o->scenario, err, sizeof(err)) != ARM_OK) {
+            fprintf(stderr, "armchair-robot: %s\n", err);
+            return -1;
+        }
+        set->a_max_mps2 = scn.params.a_max_mps2;
+        set->v_max_mps = scn.params.v_max_mps;
+        set->sample_period_s = scn.params.sample_period_s;
+        set->cmd_period_s = scn.params.sample_period_s / 10.0;
+    }
+    if (o->has_kp)
+        set->kp_per_s2 = o->kp;
+    if (o->has_kd)
+        set->kd_per_s = o->kd;
+    if (o->has_a_max)
+        set->a_max_mps2 = o->a_max;
+    if (o->has_v_max)
+        set->v_max_mps = o->v_max;
+    if (o->has_watchdog)
+        set->watchdog_us = llround(o->watchdog_s * 1e6);
+    if (o->has_period) {
+        set->sample_period_s = o->period_s;
+        set->cmd_period_s = o->period_s / 10.0;
+    }
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     static arm_node_t node; /* ~60 KiB: static storage, not the stack */
     arm_ctrl_settings_t set;
-    arm_ctrl_default_settings(&set);
-    int id = 0;
-    const char *url = NULL;
-    int quiet = 0;
+    cli_opts_t o;
+    memset(&o, 0, sizeof(o));
 
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
@@ -92,7 +139,7 @@ int main(int argc, char **argv)
             return 0;
         }
         if (!strcmp(a, "--quiet")) {
-            quiet = 1;
+            o.quiet = 1;
             continue;
         }
         if (i + 1 >= argc) {
@@ -101,30 +148,31 @@ int main(int argc, char **argv)
             return 2;
         }
         const char *v = argv[++i];
-        double d = 0.0;
         int rc = 0;
         if (!strcmp(a, "--id"))
-            rc = parse_int(a, v, &id);
+            rc = parse_int(a, v, &o.id);
         else if (!strcmp(a, "--lcm-url"))
-            url = v;
+            o.url = v;
+        else if (!strcmp(a, "--scenario"))
+            o.scenario = v;
         else if (!strcmp(a, "--kp"))
-            rc = parse_double(a, v, &set.kp_per_s2);
+            rc = parse_double(a, v, &o.kp), o.has_kp = true;
         else if (!strcmp(a, "--kd"))
-            rc = parse_double(a, v, &set.kd_per_s);
+            rc = parse_double(a, v, &o.kd), o.has_kd = true;
         else if (!strcmp(a, "--a-max"))
-            rc = parse_double(a, v, &set.a_max_mps2);
+            rc = parse_double(a, v, &o.a_max), o.has_a_max = true;
         else if (!strcmp(a, "--v-max"))
-            rc = parse_double(a, v, &set.v_max_mps);
+            rc = parse_double(a, v, &o.v_max), o.has_v_max = true;
         else if (!strcmp(a, "--watchdog-s")) {
-            rc = parse_double(a, v, &d);
-            if (rc == 0 && (d <= 0.0 || d > 3600.0)) {
+            rc = parse_double(a, v, &o.watchdog_s);
+            o.has_watchdog = true;
+            if (rc == 0 && (o.watchdog_s <= 0.0 || o.watchdog_s > 3600.0)) {
                 fprintf(stderr, "armchair-robot: --watchdog-s must be in (0, 3600]\n");
                 rc = -1;
             }
-            set.watchdog_us = llround(d * 1e6);
         } else if (!strcmp(a, "--period-s")) {
-            rc = parse_double(a, v, &set.sample_period_s);
-            set.cmd_period_s = set.sample_period_s / 10.0;
+            rc = parse_double(a, v, &o.period_s);
+            o.has_period = true;
         } else {
             fprintf(stderr, "armchair-robot: unknown option '%s'\n", a);
             usage(stderr);
@@ -133,11 +181,15 @@ int main(int argc, char **argv)
         if (rc != 0)
             return 2;
     }
+    const int id = o.id;
+    const char *url = o.url;
     if (id < 1 || id > ARM_MAX_ROBOTS) {
         fprintf(stderr, "armchair-robot: --id must be given, 1..%d\n", ARM_MAX_ROBOTS);
         usage(stderr);
         return 2;
     }
+    if (build_settings(&o, &set) != 0)
+        return 2;
     char err[ARM_ERRMSG_LEN];
     if (arm_ctrl_validate_settings(&set, err, sizeof(err)) != ARM_OK) {
         fprintf(stderr, "armchair-robot: %s\n", err);
@@ -163,7 +215,7 @@ int main(int argc, char **argv)
         lcm_destroy(lcm);
         return 1;
     }
-    if (quiet)
+    if (o.quiet)
         node.log = NULL;
     fprintf(stderr, "armchair-robot %d: listening on %s and %s, answering on %s\n", id,
             ARM_CHAN_PLAN, node.chan_state, node.chan_cmd);
