@@ -225,6 +225,8 @@ int main(int argc, char **argv) {
             set.branching = atoi(argv[++a]);
         else if (!strcmp(argv[a], "--backtracking") && a + 1 < argc)
             set.backtracking = atoi(argv[++a]);
+        else if (!strcmp(argv[a], "--stall-nodes") && a + 1 < argc)
+            set.stall_nodes = atoi(argv[++a]);
         else if (!strcmp(argv[a], "--mip-gap") && a + 1 < argc)
             set.mip_gap = atof(argv[++a]);
         else if (!strcmp(argv[a], "--verbose"))

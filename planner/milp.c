@@ -4,6 +4,7 @@
 #include <glpk.h>
 #include <limits.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -12,6 +13,7 @@
 #define H_MAX ARM_MAX_HORIZON
 #define MILP_EPS 1e-9       /* geometric slack of "always / never" decisions, m */
 #define MILP_FEAS_TOL 1e-6  /* feasibility of a supplied point, per row */
+#define MILP_REPAIR_LINK_SLACK 0.3 /* m: links a repair may close */
 #define MILP_MAX_LEXPR 4    /* terms of a geometric side (two robots, two axes) */
 #define MILP_MAX_EDGES (R_MAX * (R_MAX - 1) / 2 + R_MAX)
 
@@ -89,6 +91,7 @@ struct arm_milp {
     bool inc_given;
     double cb_bound;
     int cb_nodes;
+    int cb_last_improve;
     bool stopped_by_gap;
 };
 
@@ -753,8 +756,17 @@ static double point_violation(arm_milp_t *m, const double *pt) {
     return worst;
 }
 
-/* Binaries of pt from its continuous part (positions must be filled). */
-static void derive_binaries(arm_milp_t *m, double *pt) {
+static double point_objective(const arm_milp_t *m, const double *pt) {
+    double z = m->pb.objective_constant;
+    for (int j = 1; j <= m->n_cols; j++) z += m->col_obj[j] * pt[j];
+    return z;
+}
+
+/* Binaries of pt from its continuous part (positions must be filled). A link counts when
+ * its facet excess is at most link_slack (MILP_DERIVE_TOL for an exact point; more for a
+ * point the repair LP may move). */
+#define MILP_DERIVE_TOL 1e-7
+static void derive_binaries(arm_milp_t *m, double *pt, double link_slack) {
     for (int j = 1; j <= m->n_cols; j++)
         if (m->col_bin[j]) pt[j] = 0.0;
     for (int k = 0; k < m->n_disj; k++) {
@@ -766,7 +778,7 @@ static void derive_binaries(arm_milp_t *m, double *pt) {
             milp_lexpr_t e;
             side_expr(d, &d->side[q], &e);
             double v = lexpr_eval(m, &e, pt) - d->side[q].beta;
-            if (v <= 0) {
+            if (v <= MILP_DERIVE_TOL) {
                 best = q;
                 break;
             }
@@ -791,7 +803,7 @@ static void derive_binaries(arm_milp_t *m, double *pt) {
                     dx -= m->pb.human_xy[l - 1][0];
                     dy -= m->pb.human_xy[l - 1][1];
                 }
-                pt[m->link_col[l][g]] = arm_geom_octagon_contains(o, dx, dy, 0.0) ? 1.0 : 0.0;
+                pt[m->link_col[l][g]] = arm_geom_octagon_contains(o, dx, dy, link_slack) ? 1.0 : 0.0;
             }
     }
     /* Targets greedily in step order (tgt is built in step order). */
@@ -803,7 +815,8 @@ static void derive_binaries(arm_milp_t *m, double *pt) {
         const milp_tgt_t *q = &m->tgt[t];
         if ((taken >> q->e) & 1u || busy[q->i][q->l]) continue;
         arm_box_t b = arm_geom_box_grow(arm_geom_cell_box(m->scn->targets[q->e].cell), -gm, -gm);
-        if (arm_geom_box_contains(b, pt[m->col_r[q->i][q->l][0]], pt[m->col_r[q->i][q->l][1]], 0.0)) {
+        if (arm_geom_box_contains(b, pt[m->col_r[q->i][q->l][0]], pt[m->col_r[q->i][q->l][1]],
+                                  MILP_DERIVE_TOL)) {
             pt[q->col] = 1.0;
             taken |= 1u << q->e;
             busy[q->i][q->l] = true;
@@ -832,60 +845,60 @@ bool arm_milp_set_incumbent(arm_milp_t *m, const double (*x)[ARM_MAX_HORIZON + 1
         for (int a = 0; a < 2; a++)
             if (m->col_goal[i][a]) pt[m->col_goal[i][a]] = fabs(x[i][N][2 * a] - m->pb.goal[i][a]);
     }
-    derive_binaries(m, pt);
+    derive_binaries(m, pt, MILP_DERIVE_TOL);
     double viol = point_violation(m, pt);
-    if (viol > MILP_FEAS_TOL) {
-        if (!repair) return false;
-        /* Fix the binaries, find the best continuous part for them. */
-        for (int j = 1; j <= m->n_cols; j++)
-            if (m->col_bin[j]) glp_set_col_bnds(m->P, j, GLP_FX, pt[j], pt[j]);
-        glp_smcp sm;
-        glp_init_smcp(&sm);
-        sm.msg_lev = lim && lim->verbosity >= 2 ? GLP_MSG_ON : GLP_MSG_OFF;
-        sm.meth = GLP_DUALP;
-        if (lim && lim->deterministic)
-            sm.it_lim = lim->max_iterations > 0 ? lim->max_iterations : INT_MAX;
-        else if (lim) {
-            double left_ms = (lim->deadline_s - arm_milp_now_s()) * 1e3;
-            sm.tm_lim = left_ms < 1 ? 1 : (int)left_ms;
-        }
-        int ret = glp_simplex(m->P, &sm);
-        bool ok = ret == 0 && glp_get_status(m->P) == GLP_OPT;
-        if (ok)
-            for (int j = 1; j <= m->n_cols; j++)
-                pt[j] = m->col_bin[j] ? pt[j] : glp_get_col_prim(m->P, j);
-        for (int j = 1; j <= m->n_cols; j++)
-            if (m->col_bin[j]) glp_set_col_bnds(m->P, j, GLP_DB, 0.0, 1.0);
-        if (!ok) return false;
-        /* Clamp tiny bound excursions of the LP solution. */
-        for (int j = 1; j <= m->n_cols; j++) pt[j] = fmin(fmax(pt[j], m->col_lb[j]), m->col_ub[j]);
-        viol = point_violation(m, pt);
-        if (viol > MILP_FEAS_TOL) return false;
+    bool raw_ok = viol <= MILP_FEAS_TOL;
+    if (raw_ok) {
+        memcpy(m->inc, pt, sizeof(double) * (m->n_cols + 1));
+        m->has_inc = true;
     }
-    memcpy(m->inc, pt, sizeof(double) * (m->n_cols + 1));
-    m->has_inc = true;
-    return true;
+    if (!repair) return raw_ok;
+    /* Fix the binaries (for an infeasible point, links within reach of a small move count)
+     * and find the best continuous part for them: repairs small violations and polishes
+     * the effort of a feasible point. */
+    if (!raw_ok) derive_binaries(m, pt, MILP_REPAIR_LINK_SLACK);
+    for (int j = 1; j <= m->n_cols; j++)
+        if (m->col_bin[j]) glp_set_col_bnds(m->P, j, GLP_FX, pt[j], pt[j]);
+    glp_smcp sm;
+    glp_init_smcp(&sm);
+    sm.msg_lev = lim && lim->verbosity >= 2 ? GLP_MSG_ON : GLP_MSG_OFF;
+    sm.meth = GLP_DUALP;
+    if (lim && lim->deterministic)
+        sm.it_lim = lim->max_iterations > 0 ? lim->max_iterations : INT_MAX;
+    else if (lim) {
+        double left_ms = (lim->deadline_s - arm_milp_now_s()) * 1e3;
+        sm.tm_lim = left_ms < 1 ? 1 : (int)left_ms;
+    }
+    int ret = glp_simplex(m->P, &sm);
+    bool ok = ret == 0 && glp_get_status(m->P) == GLP_OPT;
+    if (ok)
+        for (int j = 1; j <= m->n_cols; j++)
+            if (!m->col_bin[j]) pt[j] = fmin(fmax(glp_get_col_prim(m->P, j), m->col_lb[j]), m->col_ub[j]);
+    for (int j = 1; j <= m->n_cols; j++)
+        if (m->col_bin[j]) glp_set_col_bnds(m->P, j, GLP_DB, 0.0, 1.0);
+    if (ok && point_violation(m, pt) <= MILP_FEAS_TOL &&
+        (!raw_ok || point_objective(m, pt) < point_objective(m, m->inc))) {
+        memcpy(m->inc, pt, sizeof(double) * (m->n_cols + 1));
+        m->has_inc = true;
+    }
+    return m->has_inc;
 }
 
 /* ---- solve ------------------------------------------------------------------------- */
-
-static double point_objective(const arm_milp_t *m, const double *pt) {
-    double z = m->pb.objective_constant;
-    for (int j = 1; j <= m->n_cols; j++) z += m->col_obj[j] * pt[j];
-    return z;
-}
 
 static void milp_callback(glp_tree *T, void *info) {
     arm_milp_t *m = info;
     const arm_milp_limits_t *lim = m->lim;
     int reason = glp_ios_reason(T);
-    if (reason == GLP_IHEUR && m->has_inc && !m->inc_given) {
-        m->inc_given = true;
-        glp_ios_heur_sol(T, m->inc);
-    }
     int a_cnt, n_cnt, t_cnt;
     glp_ios_tree_size(T, &a_cnt, &n_cnt, &t_cnt);
     m->cb_nodes = t_cnt;
+    if (reason == GLP_IHEUR && m->has_inc && !m->inc_given) {
+        m->inc_given = true;
+        glp_ios_heur_sol(T, m->inc);
+        m->cb_last_improve = t_cnt;
+    }
+    if (reason == GLP_IBINGO) m->cb_last_improve = t_cnt;
     int best = glp_ios_best_node(T);
     if (best != 0) {
         double b = glp_ios_node_bound(T, best);
@@ -899,6 +912,13 @@ static void milp_callback(glp_tree *T, void *info) {
         if ((st == GLP_FEAS || st == GLP_OPT) && best != 0 &&
             glp_mip_obj_val(P) - m->cb_bound <= lim->abs_gap) {
             m->stopped_by_gap = true;
+            glp_ios_terminate(T);
+            return;
+        }
+    }
+    if (lim->stall_nodes > 0 && t_cnt - m->cb_last_improve >= lim->stall_nodes) {
+        int st = glp_mip_status(glp_ios_get_prob(T));
+        if (st == GLP_FEAS || st == GLP_OPT) {
             glp_ios_terminate(T);
             return;
         }
@@ -1001,6 +1021,7 @@ int arm_milp_solve(arm_milp_t *m, const arm_milp_limits_t *lim, arm_milp_solutio
         m->inc_given = false;
         m->cb_bound = -INFINITY;
         m->cb_nodes = 0;
+        m->cb_last_improve = 0;
         m->stopped_by_gap = false;
         ret = glp_intopt(m->P, &io);
         int st = glp_mip_status(m->P);

@@ -84,6 +84,8 @@ typedef struct arm_milp_limits {
                                 deterministic */
     int max_nodes;           /* deterministic: branch-and-bound nodes */
     int max_iterations;      /* deterministic: simplex iterations, root LP included */
+    int stall_nodes;         /* stop when the incumbent has not improved for this many
+                                nodes (0 = never); deterministic in both modes */
     double mip_gap;          /* relative gap tolerance */
     double abs_gap;          /* absolute gap tolerance (objective units) */
     int br_tech, bt_tech;    /* GLPK GLP_BR_*, GLP_BT_* */

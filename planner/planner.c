@@ -56,6 +56,7 @@ void arm_planner_default_settings(arm_planner_settings_t *s) {
     s->mip_gap = 1e-3;
     s->abs_gap = 0.01;
     s->deterministic = false;
+    s->stall_nodes = 40;
     s->det_max_nodes = 400;
     s->det_max_iterations = 60000;
     s->branching = ARM_BRANCH_DTH;
@@ -92,6 +93,7 @@ int arm_planner_validate_settings(const arm_planner_settings_t *s, char *err, si
         BAD("time_limit_ms = %d: must be in 1..60000", s->time_limit_ms);
     if (!(s->mip_gap >= 0 && s->mip_gap <= 1)) BAD("mip_gap = %g: must be in [0, 1]", s->mip_gap);
     if (!(s->abs_gap >= 0 && s->abs_gap <= 100)) BAD("abs_gap = %g: must be in [0, 100]", s->abs_gap);
+    if (s->stall_nodes < 0) BAD("stall_nodes = %d: must be >= 0", s->stall_nodes);
     if (s->det_max_nodes < 1) BAD("det_max_nodes = %d: must be >= 1", s->det_max_nodes);
     if (s->det_max_iterations < 100)
         BAD("det_max_iterations = %d: must be >= 100", s->det_max_iterations);
@@ -227,6 +229,7 @@ static void limits_from(const arm_planner_t *p, double deadline, int max_nodes,
     lim->deadline_s = deadline;
     lim->max_nodes = max_nodes;
     lim->max_iterations = s->det_max_iterations;
+    lim->stall_nodes = s->stall_nodes;
     lim->mip_gap = s->mip_gap;
     lim->abs_gap = s->abs_gap;
     lim->br_tech = br[s->branching];
@@ -403,6 +406,7 @@ static bool rollout(arm_planner_t *p, double deadline) {
     arm_milp_opts_t o = p->opts;
     arm_milp_limits_t lim;
     limits_from(p, deadline, ROLLOUT_MAX_NODES, &lim);
+    lim.stall_nodes = 10;
     lim.abs_gap = fmax(lim.abs_gap, 0.05);
     for (int i = 0; i < p->n_robots; i++) memcpy(p->rx[i][0], full->x0[i], sizeof p->rx[i][0]);
     for (int l = 0; l < N; l++) {
@@ -624,9 +628,16 @@ int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t 
         if (shifted_previous(p, team, N, x, u))
             have_inc = arm_milp_set_incumbent(p->milp, (const double(*)[ARM_MAX_HORIZON + 1][4])x,
                                               (const double(*)[ARM_MAX_HORIZON][2])u, true, &lim);
-        if (!have_inc && p->set.rollout && rollout(p, deadline))
-            have_inc = arm_milp_set_incumbent(p->milp, (const double(*)[ARM_MAX_HORIZON + 1][4])p->rx,
-                                              (const double(*)[ARM_MAX_HORIZON][2])p->ru, true, &lim);
+        if (p->set.verbosity >= 2) fprintf(stderr, "planner: warm start %s\n", have_inc ? "accepted" : "none");
+        if (!have_inc && p->set.rollout) {
+            bool ok = rollout(p, deadline);
+            if (ok)
+                have_inc = arm_milp_set_incumbent(p->milp, (const double(*)[ARM_MAX_HORIZON + 1][4])p->rx,
+                                                  (const double(*)[ARM_MAX_HORIZON][2])p->ru, true, &lim);
+            if (p->set.verbosity >= 2)
+                fprintf(stderr, "planner: rollout %s, incumbent %s (%.1f ms)\n", ok ? "done" : "failed",
+                        have_inc ? "accepted" : "rejected", (arm_milp_now_s() - t2) * 1e3);
+        }
     }
     arm_milp_solve(p->milp, &lim, &p->sol);
     const arm_milp_solution_t *s = &p->sol;

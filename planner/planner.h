@@ -82,6 +82,10 @@ typedef struct arm_planner_settings {
     bool deterministic;       /* limits by work (nodes, simplex iterations), not wall time:
                                  the same input gives the same plan whatever the load.
                                  Default false */
+    int stall_nodes;          /* stop the search when the incumbent has not improved for this
+                                 many nodes (0 = never): the LP bound of the effort term is
+                                 weak, so proving it is time wasted in real time (measured).
+                                 Counted in nodes, so deterministic too. Default 40 */
     int det_max_nodes;        /* deterministic: branch-and-bound nodes per step. Default 400 */
     int det_max_iterations;   /* deterministic: simplex iterations per step. Default 60000 */
     arm_planner_branch_t branching;       /* default ARM_BRANCH_DTH */
