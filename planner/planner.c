@@ -53,7 +53,7 @@ void arm_planner_default_settings(arm_planner_settings_t *s) {
     s->horizon_max = ARM_MAX_HORIZON > 30 ? 30 : ARM_MAX_HORIZON;
     s->pred_unroll_loops = false;
     s->time_limit_ms = 300;
-    s->mip_gap = 1e-3;
+    s->mip_gap = 0.01;
     s->abs_gap = 0.01;
     s->deterministic = false;
     s->stall_nodes = 40;

@@ -76,7 +76,8 @@ typedef struct arm_planner_settings {
     /* Budget and search */
     int time_limit_ms;        /* wall budget of a whole step (prediction, build, heuristics,
                                  solve), 1..60000. Default 300 */
-    double mip_gap;           /* relative gap at which a plan counts as optimal. Default 1e-3 */
+    double mip_gap;           /* relative gap at which a plan counts as optimal (the objective
+                                 is dominated by -gamma_t per target). Default 0.01 */
     double abs_gap;           /* absolute gap, objective units (gamma_u = 0.01 per m/s^2 of
                                  |u|_1). Default 0.01 */
     bool deterministic;       /* limits by work (nodes, simplex iterations), not wall time:

@@ -1,0 +1,464 @@
+/*
+ * armchair-planner: TEAM_STATE -> Algorithm 1 on pi_hat -> MILP (GLPK) -> PLAN, over LCM;
+ * or one offline solve (--solve SCENARIO --state FILE) that prints the plan.
+ * Options and the state file format: --help, and docs/PLANNER.md.
+ */
+#include <errno.h>
+#include <lcm/lcm.h>
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "armchair_plan_t.h"
+#include "armchair_team_state_t.h"
+#include "core/policy_table.h"
+#include "core/scenario.h"
+#include "lcm_types/channels.h"
+#include "planner/planner.h"
+
+#define STATE_LINE_MAX 512
+#define PLAN_BUF_BYTES (64 * 1024) /* armchair_plan_t is about 18 kB encoded */
+
+static volatile sig_atomic_t g_stop = 0; /* set by SIGINT / SIGTERM only */
+
+static void on_signal(int sig) {
+    (void)sig;
+    g_stop = 1;
+}
+
+static void usage(FILE *f) {
+    fprintf(f,
+            "usage: armchair-planner --scenario PATH [options]          (LCM process)\n"
+            "       armchair-planner --solve PATH --state FILE [options] (one offline solve)\n"
+            "\n"
+            "Subscribes to TEAM_STATE, publishes PLAN for every message (channels of\n"
+            "lcm_types/channels.h). Every TEAM_STATE is validated (robot count, target list, NaN,\n"
+            "positions outside the arena): a bad one is logged, counted (plan.rejected_msgs) and\n"
+            "answered with a safe braking plan. A TEAM_STATE whose status is done is answered\n"
+            "with a DONE plan. SIGINT / SIGTERM stop the process cleanly.\n"
+            "\n"
+            "options:\n"
+            "  --scenario PATH      scenario file (scenarios/*.scn)\n"
+            "  --table PATH         AIRL policy table (default data/tables/<scenario name>.airl.tbl);\n"
+            "                       a missing table or one for another layout stops start-up\n"
+            "  --robots N           number of robots, 1..9 (default: the scenario's robot starts)\n"
+            "  --open-loop          open-loop MIP baseline: solve once at the first step of a\n"
+            "                       mission, then follow that plan shifted to each step\n"
+            "  --deterministic      limit the search by nodes and simplex iterations, not wall\n"
+            "                       time: the same input gives the same plan whatever the load\n"
+            "  --time-limit-ms T    wall budget of one step, 1..60000 (default 300)\n"
+            "  --horizon-max N      cap on the horizon, 1..40 (default 30)\n"
+            "  --lcm-url URL        LCM provider (default: LCM's default, udpm)\n"
+            "  --solve PATH         offline: scenario PATH, solve the state of --state, print the\n"
+            "                       plan, exit (0 when a MILP plan was found, 3 otherwise)\n"
+            "  --state FILE         offline: the team state, text (format below)\n"
+            "  --verbose            log each plan on stderr (GLPK messages with -vv)\n"
+            "  -h, --help           this text\n"
+            "\n"
+            "state file (one item a line, '#' starts a comment; only 'human' is required):\n"
+            "  step K                 sampling instant k (default 0)\n"
+            "  utime US               simulated time, us (default k * 1e6)\n"
+            "  mission ID             mission id (default 0)\n"
+            "  human C R              human cell\n"
+            "  remaining all|none|M   remaining targets: all, none, or a bit mask (decimal or 0x..)\n"
+            "  robot ID RX VX RY VY   robot ID (1-based) state, m and m/s; robots not listed start\n"
+            "                         at rest at their scenario start cell\n");
+}
+
+/* ---- state file -------------------------------------------------------------------- */
+
+static int read_state_file(const char *path, const arm_scenario_t *scn, int n_robots,
+                           arm_team_state_t *t, char *err, size_t errlen) {
+    FILE *f = fopen(path, "r");
+    if (f == NULL) {
+        snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
+        return ARM_ERR_IO;
+    }
+    memset(t, 0, sizeof *t);
+    t->n_robots = n_robots;
+    t->remaining = scn->n_targets ? (1u << scn->n_targets) - 1u : 0u;
+    bool have_robot[ARM_MAX_ROBOTS] = { false }, have_human = false, have_utime = false;
+    char line[STATE_LINE_MAX];
+    int ln = 0, rc = ARM_OK;
+    while (fgets(line, sizeof line, f)) {
+        ln++;
+        char *h = strchr(line, '#');
+        if (h) *h = '\0';
+        char key[32];
+        int used = 0;
+        if (sscanf(line, " %31s %n", key, &used) < 1) continue;
+        const char *rest = line + used;
+        if (!strcmp(key, "step")) {
+            if (sscanf(rest, "%d", &t->step) != 1) goto bad;
+        } else if (!strcmp(key, "utime")) {
+            long long u;
+            if (sscanf(rest, "%lld", &u) != 1) goto bad;
+            t->utime = u;
+            have_utime = true;
+        } else if (!strcmp(key, "mission")) {
+            long long u;
+            if (sscanf(rest, "%lld", &u) != 1) goto bad;
+            t->mission_id = u;
+        } else if (!strcmp(key, "human")) {
+            if (sscanf(rest, "%d %d", &t->human_cell.c, &t->human_cell.r) != 2) goto bad;
+            have_human = true;
+        } else if (!strcmp(key, "remaining")) {
+            char v[32];
+            if (sscanf(rest, "%31s", v) != 1) goto bad;
+            if (!strcmp(v, "all")) {
+                /* default */
+            } else if (!strcmp(v, "none")) {
+                t->remaining = 0;
+            } else {
+                char *end;
+                unsigned long m = strtoul(v, &end, 0);
+                if (*end != '\0') goto bad;
+                t->remaining = (uint32_t)m;
+            }
+        } else if (!strcmp(key, "robot")) {
+            int id;
+            double x[4];
+            if (sscanf(rest, "%d %lf %lf %lf %lf", &id, &x[0], &x[1], &x[2], &x[3]) != 5) goto bad;
+            if (id < 1 || id > n_robots) {
+                snprintf(err, errlen, "%s:%d: robot %d: must be in 1..%d", path, ln, id, n_robots);
+                rc = ARM_ERR_RANGE;
+                goto out;
+            }
+            memcpy(t->robot_x[id - 1], x, sizeof x);
+            have_robot[id - 1] = true;
+        } else {
+            snprintf(err, errlen, "%s:%d: unknown key '%s'", path, ln, key);
+            rc = ARM_ERR_PARSE;
+            goto out;
+        }
+        continue;
+    bad:
+        snprintf(err, errlen, "%s:%d: bad value for '%s'", path, ln, key);
+        rc = ARM_ERR_PARSE;
+        goto out;
+    }
+    if (!have_human) {
+        snprintf(err, errlen, "%s: no 'human C R' line", path);
+        rc = ARM_ERR_PARSE;
+        goto out;
+    }
+    for (int i = 0; i < n_robots; i++) {
+        if (have_robot[i]) continue;
+        if (i >= scn->n_robots) {
+            snprintf(err, errlen, "%s: robot %d not given and the scenario has no start for it", path,
+                     i + 1);
+            rc = ARM_ERR_PARSE;
+            goto out;
+        }
+        t->robot_x[i][0] = arm_cell_x_m(scn->robot_start[i]);
+        t->robot_x[i][2] = arm_cell_y_m(scn->robot_start[i]);
+    }
+    for (int i = 0; i < n_robots; i++) t->robot_alive[i] = true;
+    if (!have_utime) t->utime = (int64_t)t->step * 1000000;
+out:
+    fclose(f);
+    return rc;
+}
+
+static void print_plan(FILE *f, const arm_scenario_t *scn, const arm_plan_t *p, int rows, int cols,
+                       int bins) {
+    fprintf(f, "status %s\nobjective %.9g\nbest_bound %.9g\ngap %.6g\nnodes %d\n",
+            arm_plan_status_name(p->status), p->objective, p->best_bound, p->gap, p->nodes);
+    fprintf(f, "time_ms predict %.3f build %.3f solve %.3f\n", p->predict_ms, p->build_ms, p->solve_ms);
+    fprintf(f, "model rows %d cols %d binaries %d\n", rows, cols, bins);
+    fprintf(f, "step %d horizon %d\nprediction%s", p->step, p->horizon, p->pred_truncated ? " (truncated)" : "");
+    for (int l = 0; l < p->n_pred; l++) fprintf(f, " %d,%d", p->human_pred_cell[l].c, p->human_pred_cell[l].r);
+    fprintf(f, "\n");
+    for (int e = 0; e < scn->n_targets; e++) {
+        const char *who = "nobody";
+        char buf[32];
+        if (p->target_agent[e] == p->n_robots)
+            who = "human";
+        else if (p->target_agent[e] >= 0) {
+            snprintf(buf, sizeof buf, "robot %d", p->target_agent[e] + 1);
+            who = buf;
+        }
+        fprintf(f, "target %d %c (%d,%d): %s at step %d\n", e + 1,
+                scn->targets[e].type == ARM_TARGET_A ? 'A' : 'B', scn->targets[e].cell.c,
+                scn->targets[e].cell.r, who, p->target_step[e]);
+    }
+    for (int i = 0; i < p->n_robots; i++) {
+        fprintf(f, "robot %d\n#  l        rx        vx        ry        vy        ax        ay\n", i + 1);
+        for (int l = 0; l <= p->horizon; l++) {
+            fprintf(f, "%4d %9.4f %9.4f %9.4f %9.4f", l, p->x[i][l][0], p->x[i][l][1], p->x[i][l][2],
+                    p->x[i][l][3]);
+            if (l < p->horizon) fprintf(f, " %9.4f %9.4f", p->u[i][l][0], p->u[i][l][1]);
+            fprintf(f, "\n");
+        }
+    }
+}
+
+/* ---- LCM --------------------------------------------------------------------------- */
+
+typedef struct app {
+    lcm_t *lcm;
+    arm_planner_t *planner;
+    const arm_scenario_t *scn;
+    int n_robots;
+    int rejected_here; /* messages refused before the planner (counts, target list) */
+    int verbose;
+    arm_team_state_t team;
+    arm_plan_t plan;
+    armchair_plan_t msg;
+    uint8_t buf[PLAN_BUF_BYTES];
+} app_t;
+
+static void publish_plan(app_t *a) {
+    const arm_plan_t *p = &a->plan;
+    armchair_plan_t *m = &a->msg;
+    memset(m, 0, sizeof *m);
+    m->utime = p->utime;
+    m->mission_id = p->mission_id;
+    m->step = p->step;
+    m->n_robots = p->n_robots;
+    m->horizon = p->horizon;
+    memcpy(m->robot_x, p->x, sizeof m->robot_x);
+    memcpy(m->robot_u, p->u, sizeof m->robot_u);
+    m->n_pred = p->n_pred;
+    memcpy(m->human_pred_xy, p->human_pred, sizeof m->human_pred_xy);
+    m->pred_truncated = p->pred_truncated;
+    m->n_targets = p->n_targets;
+    for (int e = 0; e < ARM_MAX_TARGETS; e++) {
+        m->target_agent[e] = (int8_t)p->target_agent[e];
+        m->target_step[e] = (int8_t)p->target_step[e];
+    }
+    m->status = p->status;
+    m->objective = p->objective;
+    m->best_bound = p->best_bound;
+    m->gap = p->gap;
+    m->nodes = p->nodes;
+    m->predict_ms = p->predict_ms;
+    m->build_ms = p->build_ms;
+    m->solve_ms = p->solve_ms;
+    m->rejected_msgs = a->rejected_here + arm_planner_rejected_count(a->planner);
+    int len = armchair_plan_t_encoded_size(m);
+    if (len > PLAN_BUF_BYTES || armchair_plan_t_encode(a->buf, 0, PLAN_BUF_BYTES, m) < 0) {
+        fprintf(stderr, "armchair-planner: cannot encode PLAN\n");
+        return;
+    }
+    if (lcm_publish(a->lcm, ARM_CHAN_PLAN, a->buf, (unsigned)len) < 0)
+        fprintf(stderr, "armchair-planner: cannot publish PLAN\n");
+}
+
+/* A plan that answers a message refused before the planner: hold (horizon 0). */
+static void hold_plan(app_t *a, const armchair_team_state_t *ts, int status) {
+    arm_plan_t *p = &a->plan;
+    memset(p, 0, sizeof *p);
+    p->utime = ts->utime;
+    p->mission_id = ts->mission_id;
+    p->step = ts->step;
+    p->n_robots = a->n_robots;
+    p->n_targets = a->scn->n_targets;
+    p->status = status;
+    p->best_bound = p->gap = NAN;
+    for (int e = 0; e < ARM_MAX_TARGETS; e++) {
+        p->target_agent[e] = ARM_AGENT_NONE;
+        p->target_step[e] = -1;
+    }
+    if (ts->n_robots == a->n_robots)
+        for (int i = 0; i < a->n_robots; i++)
+            for (int k = 0; k < 4; k++) p->x[i][0][k] = isfinite(ts->robot_x[i][k]) ? ts->robot_x[i][k] : 0.0;
+}
+
+static void on_team_state(const lcm_recv_buf_t *rbuf, const char *channel,
+                          const armchair_team_state_t *ts, void *user) {
+    (void)rbuf;
+    (void)channel;
+    app_t *a = user;
+    const arm_scenario_t *s = a->scn;
+    char why[160] = "";
+    if (ts->n_robots != a->n_robots)
+        snprintf(why, sizeof why, "%d robots, expected %d", ts->n_robots, a->n_robots);
+    else if (ts->n_targets != s->n_targets)
+        snprintf(why, sizeof why, "%d targets, the scenario has %d", ts->n_targets, s->n_targets);
+    else
+        for (int e = 0; e < s->n_targets && !why[0]; e++)
+            if (ts->target_c[e] != s->targets[e].cell.c || ts->target_r[e] != s->targets[e].cell.r)
+                snprintf(why, sizeof why, "target %d at (%d,%d), the scenario has (%d,%d)", e + 1,
+                         ts->target_c[e], ts->target_r[e], s->targets[e].cell.c, s->targets[e].cell.r);
+    if (why[0]) {
+        a->rejected_here++;
+        fprintf(stderr, "armchair-planner: TEAM_STATE step %d rejected: %s\n", ts->step, why);
+        hold_plan(a, ts, ARM_PLAN_REJECTED_INPUT);
+        publish_plan(a);
+        return;
+    }
+    if (ts->status != ARMCHAIR_TEAM_STATE_T_STATUS_RUNNING) {
+        hold_plan(a, ts, ARM_PLAN_DONE);
+        publish_plan(a);
+        return;
+    }
+    arm_team_state_t *t = &a->team;
+    memset(t, 0, sizeof *t);
+    t->utime = ts->utime;
+    t->mission_id = ts->mission_id;
+    t->step = ts->step;
+    t->human_cell.c = ts->human_c;
+    t->human_cell.r = ts->human_r;
+    t->n_robots = ts->n_robots;
+    for (int e = 0; e < s->n_targets; e++)
+        if (ts->target_remaining[e]) t->remaining |= 1u << e;
+    for (int i = 0; i < a->n_robots; i++) {
+        memcpy(t->robot_x[i], ts->robot_x[i], sizeof t->robot_x[i]);
+        t->robot_alive[i] = ts->robot_alive[i] != 0;
+    }
+    int before = arm_planner_rejected_count(a->planner);
+    arm_planner_step(a->planner, t, &a->plan);
+    if (arm_planner_rejected_count(a->planner) != before)
+        fprintf(stderr, "armchair-planner: TEAM_STATE step %d rejected: %s\n", ts->step,
+                arm_planner_last_reject(a->planner));
+    if (a->verbose)
+        fprintf(stderr, "armchair-planner: step %d %s N=%d obj %.4f gap %.2e %.1f ms\n", ts->step,
+                arm_plan_status_name(a->plan.status), a->plan.horizon, a->plan.objective, a->plan.gap,
+                a->plan.predict_ms + a->plan.build_ms + a->plan.solve_ms);
+    publish_plan(a);
+}
+
+/* ---- main -------------------------------------------------------------------------- */
+
+int main(int argc, char **argv) {
+    const char *scn_path = NULL, *table_path = NULL, *lcm_url = NULL, *state_path = NULL;
+    bool solve = false;
+    int n_robots = 0, verbose = 0;
+    arm_planner_settings_t set;
+    arm_planner_default_settings(&set);
+    for (int i = 1; i < argc; i++) {
+        const char *o = argv[i];
+        bool has = i + 1 < argc;
+        if (!strcmp(o, "-h") || !strcmp(o, "--help")) {
+            usage(stdout);
+            return 0;
+        } else if (!strcmp(o, "--scenario") && has) {
+            scn_path = argv[++i];
+        } else if (!strcmp(o, "--solve") && has) {
+            scn_path = argv[++i];
+            solve = true;
+        } else if (!strcmp(o, "--state") && has) {
+            state_path = argv[++i];
+        } else if (!strcmp(o, "--table") && has) {
+            table_path = argv[++i];
+        } else if (!strcmp(o, "--robots") && has) {
+            n_robots = atoi(argv[++i]);
+        } else if (!strcmp(o, "--open-loop")) {
+            set.open_loop = true;
+        } else if (!strcmp(o, "--deterministic")) {
+            set.deterministic = true;
+        } else if (!strcmp(o, "--time-limit-ms") && has) {
+            set.time_limit_ms = atoi(argv[++i]);
+        } else if (!strcmp(o, "--horizon-max") && has) {
+            set.horizon_max = atoi(argv[++i]);
+        } else if (!strcmp(o, "--lcm-url") && has) {
+            lcm_url = argv[++i];
+        } else if (!strcmp(o, "--verbose") || !strcmp(o, "-v")) {
+            verbose = 1;
+        } else if (!strcmp(o, "-vv")) {
+            verbose = 2;
+        } else {
+            fprintf(stderr, "armchair-planner: unknown or incomplete option '%s' (try --help)\n", o);
+            return 2;
+        }
+    }
+    if (verbose >= 2) set.verbosity = 2;
+    if (scn_path == NULL) {
+        fprintf(stderr, "armchair-planner: --scenario PATH (or --solve PATH) is required (try --help)\n");
+        return 2;
+    }
+    if (solve && state_path == NULL) {
+        fprintf(stderr, "armchair-planner: --solve needs --state FILE\n");
+        return 2;
+    }
+    char err[ARM_ERRMSG_LEN];
+    if (arm_planner_validate_settings(&set, err, sizeof err) != ARM_OK) {
+        fprintf(stderr, "armchair-planner: %s\n", err);
+        return 2;
+    }
+    static arm_scenario_t scn;
+    if (arm_scenario_load(&scn, scn_path, err, sizeof err) != ARM_OK) {
+        fprintf(stderr, "armchair-planner: %s\n", err);
+        return 1;
+    }
+    if (n_robots == 0) n_robots = scn.n_robots;
+    if (n_robots < 1 || n_robots > ARM_MAX_ROBOTS) {
+        fprintf(stderr, "armchair-planner: --robots %d: must be in 1..%d\n", n_robots, ARM_MAX_ROBOTS);
+        return 2;
+    }
+    char tpath[512];
+    if (table_path == NULL) {
+        snprintf(tpath, sizeof tpath, "data/tables/%s.airl.tbl", scn.name);
+        table_path = tpath;
+    }
+    arm_policy_table_t table;
+    memset(&table, 0, sizeof table);
+    if (arm_policy_table_load(&table, table_path, &scn, ARM_POLICY_AIRL, err, sizeof err) != ARM_OK) {
+        fprintf(stderr, "armchair-planner: cannot use the AIRL table: %s\n", err);
+        return 1;
+    }
+    arm_planner_t *planner = NULL;
+    if (arm_planner_create(&planner, &scn, n_robots, &table, &set, err, sizeof err) != ARM_OK) {
+        fprintf(stderr, "armchair-planner: %s\n", err);
+        arm_policy_table_destroy(&table);
+        return 1;
+    }
+    int status = 0;
+    if (solve) {
+        static arm_team_state_t team;
+        static arm_plan_t plan;
+        if (read_state_file(state_path, &scn, n_robots, &team, err, sizeof err) != ARM_OK) {
+            fprintf(stderr, "armchair-planner: %s\n", err);
+            status = 1;
+        } else {
+            arm_planner_step(planner, &team, &plan);
+            int rows, cols, bins;
+            arm_planner_last_model_size(planner, &rows, &cols, &bins);
+            if (plan.status == ARM_PLAN_REJECTED_INPUT)
+                fprintf(stderr, "armchair-planner: state rejected: %s\n", arm_planner_last_reject(planner));
+            print_plan(stdout, &scn, &plan, rows, cols, bins);
+            status = plan.status == ARM_PLAN_OPTIMAL || plan.status == ARM_PLAN_FEASIBLE ||
+                             plan.status == ARM_PLAN_DONE
+                         ? 0
+                         : 3;
+        }
+    } else {
+        static app_t app;
+        app.planner = planner;
+        app.scn = &scn;
+        app.n_robots = n_robots;
+        app.verbose = verbose;
+        app.lcm = lcm_create(lcm_url);
+        if (app.lcm == NULL) {
+            fprintf(stderr, "armchair-planner: cannot create LCM (url %s)\n", lcm_url ? lcm_url : "default");
+            status = 1;
+        } else {
+            struct sigaction sa;
+            memset(&sa, 0, sizeof sa);
+            sa.sa_handler = on_signal;
+            sigaction(SIGINT, &sa, NULL);
+            sigaction(SIGTERM, &sa, NULL);
+            armchair_team_state_t_subscription_t *sub =
+                armchair_team_state_t_subscribe(app.lcm, ARM_CHAN_TEAM_STATE, on_team_state, &app);
+            if (verbose)
+                fprintf(stderr, "armchair-planner: %s, %d robots, table %s, listening on %s\n", scn.name,
+                        n_robots, table_path, ARM_CHAN_TEAM_STATE);
+            while (!g_stop) {
+                int r = lcm_handle_timeout(app.lcm, 100);
+                if (r < 0) {
+                    fprintf(stderr, "armchair-planner: LCM error\n");
+                    status = 1;
+                    break;
+                }
+            }
+            armchair_team_state_t_unsubscribe(app.lcm, sub);
+            lcm_destroy(app.lcm);
+        }
+    }
+    arm_planner_destroy(planner);
+    arm_policy_table_destroy(&table);
+    return status;
+}
