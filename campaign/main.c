@@ -1,0 +1,680 @@
+/*
+ * armchair-campaign: a Monte Carlo campaign of ARMCHAIR missions (docs/CAMPAIGN.md).
+ *
+ *   armchair-campaign --scenario FILE --method armchair|open-loop|no-support
+ *                     [--missions N] [--seed BASE] [--shard i/n] [--out DIR]
+ *                     [--human-table FILE] [--airl-table FILE] [--quiet] [--help]
+ *
+ * Mission i (0 <= i < N) uses seed BASE + i and mission id BASE + i; shard i/n runs the
+ * missions whose index is i modulo n. Every mission runs in this process through the
+ * sim's in-process runner (sim/mission.h: arm_mission_init / arm_mission_run, the same
+ * step loop as the LCM processes) with the planner in deterministic mode (limits by work,
+ * not wall time), so a row depends on (scenario, tables, method, seed) only.
+ *
+ * One CSV row per finished mission is appended (written in one piece and flushed) to
+ *   DIR/<scenario>.<method>.shard-<i>-of-<n>.csv
+ * whose first lines are a comment header with the configuration fingerprint (scenario,
+ * table and settings checksums). A rerun with the same fingerprint skips the missions
+ * already in the file (a torn last line is cut off); a different fingerprint is refused.
+ *
+ * Solve-time statistics: the program is linked with -Wl,--wrap=arm_planner_step
+ * (mk/campaign.mk), so every plan the runner obtains passes through __wrap_arm_planner_step
+ * below, which records its status, nodes and times and calls the real function unchanged.
+ *
+ * Exit status: 0 every requested mission of the shard is in the file; 1 a mission or a
+ * write failed; 2 bad usage or input (including a fingerprint mismatch).
+ */
+#include <errno.h>
+#include <inttypes.h>
+#include <limits.h>
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <sys/types.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "core/policy_table.h"
+#include "core/scenario.h"
+#include "planner/planner.h"
+#include "sim/mission.h"
+
+#define CAMPAIGN_FORMAT "armchair-campaign 1"
+#define CAMPAIGN_MAX_MISSIONS 10000000
+#define CAMPAIGN_MAX_PLANS 1024 /* plans per mission kept for statistics (max_steps <= 1000) */
+
+/* ---- per-plan statistics through the linker wrap -------------------------------------- */
+
+typedef struct plan_stats {
+    int n;                       /* plans seen */
+    int by_status[6];            /* ARM_PLAN_OPTIMAL .. ARM_PLAN_DONE */
+    long long nodes_total;
+    int nodes_max;
+    double solve_ms_sum, solve_ms_max;
+    double step_ms_sum, step_ms_max; /* predict + build + solve */
+} plan_stats_t;
+
+/* The statistics of the mission being run (NULL: not recording). */
+static plan_stats_t *g_plan_stats = NULL;
+
+int __real_arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t *plan);
+int __wrap_arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t *plan);
+
+int __wrap_arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t *plan) {
+    int rc = __real_arm_planner_step(p, team, plan);
+    plan_stats_t *s = g_plan_stats;
+    if (rc == ARM_OK && s) {
+        s->n++;
+        if ((int)plan->status >= 0 && (int)plan->status < 6)
+            s->by_status[plan->status]++;
+        s->nodes_total += plan->nodes;
+        if (plan->nodes > s->nodes_max)
+            s->nodes_max = plan->nodes;
+        double step_ms = plan->predict_ms + plan->build_ms + plan->solve_ms;
+        s->solve_ms_sum += plan->solve_ms;
+        s->step_ms_sum += step_ms;
+        if (plan->solve_ms > s->solve_ms_max)
+            s->solve_ms_max = plan->solve_ms;
+        if (step_ms > s->step_ms_max)
+            s->step_ms_max = step_ms;
+    }
+    return rc;
+}
+
+/* ---- options -------------------------------------------------------------------------- */
+
+typedef struct options {
+    const char *scenario;
+    const char *human_table;
+    const char *airl_table;
+    const char *out;
+    arm_method_t method;
+    bool have_method;
+    long long missions;
+    uint64_t seed;
+    int shard, n_shards;
+    bool quiet;
+} options_t;
+
+static void usage(FILE *f) {
+    fprintf(f,
+        "usage: armchair-campaign --scenario FILE --method M [options]\n"
+        "  Runs Monte Carlo missions in this process (the sim's in-process runner, planner\n"
+        "  in deterministic mode) and appends one CSV row per mission (docs/CAMPAIGN.md).\n"
+        "options:\n"
+        "  --scenario FILE     scenario file (required)\n"
+        "  --method M          armchair | open-loop | no-support (required)\n"
+        "  --missions N        missions of the whole campaign, indices 0..N-1 (default 1000)\n"
+        "  --seed BASE         mission i uses seed BASE + i (default 1)\n"
+        "  --shard i/n         run the missions with index = i mod n (default 0/1)\n"
+        "  --out DIR           output folder, created if missing (default out/campaign)\n"
+        "  --human-table FILE  pi* table (default data/tables/<name>.human.tbl when present,\n"
+        "                      else tests/data/tables/<name>.heur.human.tbl)\n"
+        "  --airl-table FILE   pi_hat table (default data/tables/<name>.airl.tbl when\n"
+        "                      present, else tests/data/tables/<name>.heur.airl.tbl)\n"
+        "  --quiet             no progress line\n"
+        "  --help              this text\n"
+        "output: DIR/<scenario>.<method>.shard-<i>-of-<n>.csv; a rerun skips the missions\n"
+        "already there (same configuration only).\n"
+        "exit status: 0 done, 1 a mission or a write failed, 2 bad usage or input\n");
+}
+
+static int parse_ll(const char *opt, const char *s, long long lo, long long hi, long long *out) {
+    char *end = NULL;
+    errno = 0;
+    long long v = strtoll(s, &end, 10);
+    if (errno != 0 || end == s || *end != '\0' || v < lo || v > hi) {
+        fprintf(stderr, "armchair-campaign: %s: expected an integer in %lld..%lld, got '%s'\n",
+                opt, lo, hi, s);
+        return -1;
+    }
+    *out = v;
+    return 0;
+}
+
+static int parse_shard(const char *s, int *i, int *n) {
+    char *end = NULL;
+    errno = 0;
+    long a = strtol(s, &end, 10);
+    if (errno || end == s || *end != '/')
+        return -1;
+    const char *t = end + 1;
+    long b = strtol(t, &end, 10);
+    if (errno || end == t || *end != '\0' || b < 1 || b > 100000 || a < 0 || a >= b)
+        return -1;
+    *i = (int)a;
+    *n = (int)b;
+    return 0;
+}
+
+static int parse_options(int argc, char **argv, options_t *o) {
+    memset(o, 0, sizeof(*o));
+    o->out = "out/campaign";
+    o->missions = 1000;
+    o->seed = 1;
+    o->shard = 0;
+    o->n_shards = 1;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        long long v = 0;
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+            usage(stdout);
+            exit(0);
+        } else if (!strcmp(a, "--quiet")) {
+            o->quiet = true;
+        } else if (i + 1 >= argc) {
+            fprintf(stderr, "armchair-campaign: unknown option or missing value: '%s'\n", a);
+            return -1;
+        } else {
+            const char *val = argv[++i];
+            if (!strcmp(a, "--scenario")) {
+                o->scenario = val;
+            } else if (!strcmp(a, "--human-table")) {
+                o->human_table = val;
+            } else if (!strcmp(a, "--airl-table")) {
+                o->airl_table = val;
+            } else if (!strcmp(a, "--out")) {
+                o->out = val;
+            } else if (!strcmp(a, "--method")) {
+                if (arm_method_parse(val, &o->method) != ARM_OK) {
+                    fprintf(stderr, "armchair-campaign: --method: expected armchair, open-loop "
+                                    "or no-support, got '%s'\n", val);
+                    return -1;
+                }
+                o->have_method = true;
+            } else if (!strcmp(a, "--missions")) {
+                if (parse_ll(a, val, 1, CAMPAIGN_MAX_MISSIONS, &v))
+                    return -1;
+                o->missions = v;
+            } else if (!strcmp(a, "--seed")) {
+                if (parse_ll(a, val, 0, LLONG_MAX - CAMPAIGN_MAX_MISSIONS, &v))
+                    return -1;
+                o->seed = (uint64_t)v;
+            } else if (!strcmp(a, "--shard")) {
+                if (parse_shard(val, &o->shard, &o->n_shards)) {
+                    fprintf(stderr, "armchair-campaign: --shard: expected i/n with 0 <= i < n, "
+                                    "got '%s'\n", val);
+                    return -1;
+                }
+            } else {
+                fprintf(stderr, "armchair-campaign: unknown option '%s'\n", a);
+                return -1;
+            }
+        }
+    }
+    if (!o->scenario) {
+        fprintf(stderr, "armchair-campaign: --scenario is required\n");
+        return -1;
+    }
+    if (!o->have_method) {
+        fprintf(stderr, "armchair-campaign: --method is required\n");
+        return -1;
+    }
+    return 0;
+}
+
+/* ---- files ------------------------------------------------------------------------------ */
+
+static bool file_exists(const char *p) {
+    struct stat st;
+    return stat(p, &st) == 0 && S_ISREG(st.st_mode);
+}
+
+/* The table given, else data/tables/<name>.<kind>.tbl, else the heuristic fixture. */
+static const char *pick_table(const char *given, const char *name, const char *kind, char *buf,
+                              size_t len) {
+    if (given)
+        return given;
+    snprintf(buf, len, "data/tables/%s.%s.tbl", name, kind);
+    if (file_exists(buf))
+        return buf;
+    snprintf(buf, len, "tests/data/tables/%s.heur.%s.tbl", name, kind);
+    return buf;
+}
+
+/* FNV-1a 64 of a whole file (ARM_OK), for the configuration fingerprint (not CRC-32: a
+ * table ends with its own CRC-32, so the CRC-32 of every table file is the same residue). */
+static int file_hash(const char *path, uint64_t *hash) {
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return ARM_ERR_IO;
+    uint8_t *buf = NULL;
+    size_t len = 0, cap = 0;
+    int rc = ARM_OK;
+    for (;;) {
+        if (len == cap) {
+            size_t ncap = cap ? 2 * cap : 65536;
+            uint8_t *nb = realloc(buf, ncap);
+            if (!nb) {
+                rc = ARM_ERR_NOMEM;
+                break;
+            }
+            buf = nb;
+            cap = ncap;
+        }
+        size_t got = fread(buf + len, 1, cap - len, f);
+        len += got;
+        if (got == 0) {
+            if (ferror(f))
+                rc = ARM_ERR_IO;
+            break;
+        }
+    }
+    fclose(f);
+    if (rc == ARM_OK)
+        *hash = arm_fnv1a64(buf, len);
+    free(buf);
+    return rc;
+}
+
+static int mkdir_p(const char *path) {
+    char tmp[1024];
+    size_t n = strlen(path);
+    if (n == 0 || n >= sizeof tmp)
+        return -1;
+    memcpy(tmp, path, n + 1);
+    for (size_t i = 1; i <= n; i++) {
+        if (tmp[i] == '/' || tmp[i] == '\0') {
+            char c = tmp[i];
+            tmp[i] = '\0';
+            if (mkdir(tmp, 0777) != 0 && errno != EEXIST)
+                return -1;
+            tmp[i] = c;
+        }
+    }
+    return 0;
+}
+
+/* ---- the row format --------------------------------------------------------------------- */
+
+/* Column names; the order of write_row. Columns ending in _ms are wall/CPU timings (they
+ * vary from run to run); every other column is a function of the configuration and seed. */
+static const char *const k_columns =
+    "index,seed,scenario,method,steps,end_status,n_targets,targets_total,targets_by_human,"
+    "targets_by_robots,collisions_sample,collisions_strict,"
+    "coll_sample_robot_robot,coll_sample_robot_human,coll_sample_robot_obstacle,"
+    "coll_sample_robot_wall,coll_strict_robot_robot,coll_strict_robot_human,"
+    "coll_strict_robot_obstacle,coll_strict_robot_wall,disconnections,redundant_visits,"
+    "instants,planner_fallbacks,plans,plans_optimal,plans_feasible,plans_fallback_shifted,"
+    "plans_fallback_brake,plans_rejected_input,plans_done,nodes_total,nodes_max,human_return,"
+    "events_lost,solve_mean_ms,solve_max_ms,plan_step_mean_ms,plan_step_max_ms,mission_wall_ms,"
+    "mission_cpu_ms";
+
+static double now_s(clockid_t clk) {
+    struct timespec ts;
+    clock_gettime(clk, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* One CSV line into buf (with the newline); returns its length, or -1 when it does not fit. */
+static int format_row(char *buf, size_t len, long long index, uint64_t seed, const char *scn,
+                      arm_method_t method, const arm_mission_result_t *r, const plan_stats_t *ps,
+                      double wall_ms, double cpu_ms) {
+    const arm_metrics_counts_t *c = &r->counts;
+    double np = ps->n > 0 ? (double)ps->n : 1.0;
+    int n = snprintf(
+        buf, len,
+        "%lld,%" PRIu64 ",%s,%s,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,"
+        "%d,%d,%d,%d,%d,%d,%lld,%d,%.17g,%d,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f\n",
+        index, seed, scn, arm_method_name(method), r->steps, (int)r->end_status, r->n_targets,
+        r->targets_total, c->targets_by_human, c->targets_by_robots, c->collisions_sample,
+        c->collisions_strict, c->collisions_sample_by_kind[ARM_COLL_ROBOT_ROBOT],
+        c->collisions_sample_by_kind[ARM_COLL_ROBOT_HUMAN],
+        c->collisions_sample_by_kind[ARM_COLL_ROBOT_OBSTACLE],
+        c->collisions_sample_by_kind[ARM_COLL_ROBOT_WALL],
+        c->collisions_strict_by_kind[ARM_COLL_ROBOT_ROBOT],
+        c->collisions_strict_by_kind[ARM_COLL_ROBOT_HUMAN],
+        c->collisions_strict_by_kind[ARM_COLL_ROBOT_OBSTACLE],
+        c->collisions_strict_by_kind[ARM_COLL_ROBOT_WALL], c->disconnections, c->redundant_visits,
+        c->instants, r->planner_fallbacks, r->plans, ps->by_status[ARM_PLAN_OPTIMAL],
+        ps->by_status[ARM_PLAN_FEASIBLE], ps->by_status[ARM_PLAN_FALLBACK_SHIFTED],
+        ps->by_status[ARM_PLAN_FALLBACK_BRAKE], ps->by_status[ARM_PLAN_REJECTED_INPUT],
+        ps->by_status[ARM_PLAN_DONE], ps->nodes_total, ps->nodes_max, r->human_return,
+        r->events_lost, ps->solve_ms_sum / np, ps->solve_ms_max, ps->step_ms_sum / np,
+        ps->step_ms_max, wall_ms, cpu_ms);
+    if (n < 0 || (size_t)n >= len)
+        return -1;
+    return n;
+}
+
+/* ---- resume ------------------------------------------------------------------------------ */
+
+/* Read an existing row file: check its header against ours, mark the finished indices in
+ * done[] (size missions; indices beyond are counted but ignored), cut a torn last line.
+ * Returns 0, or -1 with a message on stderr (a mismatch, an unreadable file). */
+static int load_existing(FILE *f, const char *path, const char *fingerprint, long long missions,
+                         uint64_t base_seed, int shard, int n_shards, uint8_t *done,
+                         long long *n_done) {
+    char line[4096];
+    long long lineno = 0;
+    long good_end = 0; /* offset after the last complete line */
+    bool saw_format = false, saw_config = false, saw_columns = false;
+    *n_done = 0;
+    rewind(f);
+    while (fgets(line, sizeof line, f)) {
+        size_t len = strlen(line);
+        lineno++;
+        if (len == 0 || line[len - 1] != '\n')
+            break; /* torn last line (or an absurdly long one): cut below */
+        line[len - 1] = '\0';
+        if (lineno == 1) {
+            if (strcmp(line, "# " CAMPAIGN_FORMAT) != 0) {
+                fprintf(stderr, "armchair-campaign: %s: not a campaign row file (first line "
+                                "'%s')\n", path, line);
+                return -1;
+            }
+            saw_format = true;
+        } else if (!strncmp(line, "# config ", 9)) {
+            if (strcmp(line + 9, fingerprint) != 0) {
+                fprintf(stderr,
+                        "armchair-campaign: %s: written with another configuration:\n"
+                        "  file: %s\n  this: %s\n"
+                        "  (use another --out, or remove the file to start over)\n",
+                        path, line + 9, fingerprint);
+                return -1;
+            }
+            saw_config = true;
+        } else if (line[0] == '#') {
+            /* informational comment */
+        } else if (!saw_columns) {
+            if (strcmp(line, k_columns) != 0) {
+                fprintf(stderr, "armchair-campaign: %s: unexpected column header\n", path);
+                return -1;
+            }
+            saw_columns = true;
+        } else {
+            char *end = NULL;
+            long long idx = strtoll(line, &end, 10);
+            unsigned long long seed = 0;
+            if (end == line || *end != ',' || sscanf(end + 1, "%llu", &seed) != 1 || idx < 0 ||
+                idx % n_shards != shard || seed != base_seed + (uint64_t)idx) {
+                fprintf(stderr, "armchair-campaign: %s:%lld: bad row (index, seed or shard)\n",
+                        path, lineno);
+                return -1;
+            }
+            if (idx < missions && !done[idx]) {
+                done[idx] = 1;
+                (*n_done)++;
+            }
+        }
+        good_end = ftell(f);
+    }
+    if (ferror(f)) {
+        fprintf(stderr, "armchair-campaign: %s: read error\n", path);
+        return -1;
+    }
+    if (!saw_format || !saw_config || !saw_columns) {
+        /* An empty or header-torn file: start it again. */
+        good_end = 0;
+    }
+    if (ftruncate(fileno(f), good_end) != 0) {
+        fprintf(stderr, "armchair-campaign: %s: cannot cut the torn tail: %s\n", path,
+                strerror(errno));
+        return -1;
+    }
+    if (good_end == 0) {
+        *n_done = 0;
+        memset(done, 0, (size_t)missions);
+    }
+    if (fseek(f, 0, SEEK_END) != 0)
+        return -1;
+    return 0;
+}
+
+/* ---- progress ---------------------------------------------------------------------------- */
+
+static void fmt_duration(char *buf, size_t len, double s) {
+    if (!(s >= 0) || s > 1e8) {
+        snprintf(buf, len, "?");
+        return;
+    }
+    long t = (long)(s + 0.5);
+    if (t >= 3600)
+        snprintf(buf, len, "%ldh%02ldm%02lds", t / 3600, (t / 60) % 60, t % 60);
+    else if (t >= 60)
+        snprintf(buf, len, "%ldm%02lds", t / 60, t % 60);
+    else
+        snprintf(buf, len, "%lds", t);
+}
+
+typedef struct progress {
+    bool tty, quiet;
+    const char *label;
+    long long todo;       /* missions to run in this invocation */
+    long long resumed;    /* already in the file */
+    long long total;      /* missions of this shard */
+    double t0, last_print;
+} progress_t;
+
+static void progress_show(progress_t *p, long long ran, bool final) {
+    if (p->quiet)
+        return;
+    double t = now_s(CLOCK_MONOTONIC);
+    if (!final && !p->tty && t - p->last_print < 10.0)
+        return;
+    p->last_print = t;
+    double el = t - p->t0;
+    double rate = el > 0 ? (double)ran / el : 0.0;
+    char eta[32], elapsed[32];
+    fmt_duration(eta, sizeof eta, rate > 0 ? (double)(p->todo - ran) / rate : -1.0);
+    fmt_duration(elapsed, sizeof elapsed, el);
+    int width = 24;
+    long long doneall = p->resumed + ran;
+    int fill = p->total > 0 ? (int)((double)width * (double)doneall / (double)p->total) : width;
+    char bar[32];
+    for (int i = 0; i < width; i++)
+        bar[i] = i < fill ? '#' : '.';
+    bar[width] = '\0';
+    fprintf(stderr, "%s%s [%s] %lld/%lld missions (%lld resumed), %.3f missions/s, "
+                    "elapsed %s, ETA %s%s",
+            p->tty ? "\r" : "", p->label, bar, doneall, p->total, p->resumed, rate, elapsed,
+            final ? "0s" : eta, p->tty && !final ? "  " : "\n");
+    fflush(stderr);
+}
+
+/* ---- main -------------------------------------------------------------------------------- */
+
+static volatile sig_atomic_t g_stop = 0;
+
+static void on_signal(int sig) {
+    (void)sig;
+    g_stop = 1;
+}
+
+int main(int argc, char **argv) {
+    static arm_scenario_t scn;
+    static arm_mission_t mission;
+    options_t o;
+    char err[ARM_ERRMSG_LEN];
+    char path_pi[512], path_hat[512], path_out[1200], fingerprint[1024], label[256];
+    arm_policy_table_t pi_star, pi_hat;
+    memset(&pi_star, 0, sizeof pi_star);
+    memset(&pi_hat, 0, sizeof pi_hat);
+    int status = 0;
+    FILE *out = NULL;
+    uint8_t *done = NULL;
+    bool mission_ready = false;
+
+    if (parse_options(argc, argv, &o) != 0) {
+        usage(stderr);
+        return 2;
+    }
+    if (arm_scenario_load(&scn, o.scenario, err, sizeof err) != ARM_OK) {
+        fprintf(stderr, "armchair-campaign: %s\n", err);
+        return 2;
+    }
+    const char *tpi = pick_table(o.human_table, scn.name, "human", path_pi, sizeof path_pi);
+    if (arm_policy_table_load(&pi_star, tpi, &scn, ARM_POLICY_HUMAN, err, sizeof err) != ARM_OK) {
+        fprintf(stderr, "armchair-campaign: %s\n", err);
+        return 2;
+    }
+    const char *that = NULL;
+    if (o.method != ARM_METHOD_NO_SUPPORT) {
+        that = pick_table(o.airl_table, scn.name, "airl", path_hat, sizeof path_hat);
+        if (arm_policy_table_load(&pi_hat, that, &scn, ARM_POLICY_AIRL, err, sizeof err) !=
+            ARM_OK) {
+            fprintf(stderr, "armchair-campaign: %s\n", err);
+            status = 2;
+            goto out;
+        }
+    }
+    uint64_t h_scn = 0, h_pi = 0, h_hat = 0;
+    if (file_hash(o.scenario, &h_scn) != ARM_OK || file_hash(tpi, &h_pi) != ARM_OK ||
+        (that && file_hash(that, &h_hat) != ARM_OK)) {
+        fprintf(stderr, "armchair-campaign: cannot read the scenario or a table again\n");
+        status = 2;
+        goto out;
+    }
+
+    arm_mission_settings_t ms;
+    arm_mission_default_settings(&ms);
+    ms.method = o.method;
+    ms.planner.deterministic = true;
+    int rc = arm_mission_init(&mission, &scn, &pi_star, that ? &pi_hat : NULL, &ms, err,
+                              sizeof err);
+    if (rc != ARM_OK) {
+        fprintf(stderr, "armchair-campaign: %s\n", err);
+        status = 2;
+        goto out;
+    }
+    mission_ready = true;
+    {
+        const arm_planner_settings_t *p = &mission.set.planner;
+        const arm_world_settings_t *w = &mission.set.world;
+        snprintf(fingerprint, sizeof fingerprint,
+                 "scenario=%s scenario_fnv=%016" PRIx64 " method=%s base_seed=%" PRIu64
+                 " shard=%d/%d human_fnv=%016" PRIx64 " airl_fnv=%016" PRIx64 " substeps=%d max_steps=%d planner=deterministic "
+                 "horizon_max=%d det_max_nodes=%d det_max_iterations=%d mip_gap=%g "
+                 "abs_gap=%g margin_m=%g",
+                 scn.name, h_scn, arm_method_name(o.method), o.seed, o.shard,
+                 o.n_shards, h_pi, h_hat,
+                 w->substeps > 0 ? w->substeps : scn.params.substeps,
+                 w->max_steps > 0 ? w->max_steps : scn.params.max_steps,
+                 p->horizon_max, p->det_max_nodes, p->det_max_iterations, p->mip_gap, p->abs_gap,
+                 p->margin_m);
+    }
+
+    if (mkdir_p(o.out) != 0) {
+        fprintf(stderr, "armchair-campaign: %s: cannot create: %s\n", o.out, strerror(errno));
+        status = 2;
+        goto out;
+    }
+    snprintf(path_out, sizeof path_out, "%s/%s.%s.shard-%d-of-%d.csv", o.out, scn.name,
+             arm_method_name(o.method), o.shard, o.n_shards);
+    out = fopen(path_out, "a+");
+    if (!out) {
+        fprintf(stderr, "armchair-campaign: %s: cannot open: %s\n", path_out, strerror(errno));
+        status = 2;
+        goto out;
+    }
+    if (flock(fileno(out), LOCK_EX | LOCK_NB) != 0) {
+        fprintf(stderr, "armchair-campaign: %s: another campaign process writes it\n", path_out);
+        status = 2;
+        goto out;
+    }
+    done = calloc((size_t)o.missions, 1);
+    if (!done) {
+        fprintf(stderr, "armchair-campaign: out of memory\n");
+        status = 1;
+        goto out;
+    }
+    long long n_done = 0;
+    if (load_existing(out, path_out, fingerprint, o.missions, o.seed, o.shard, o.n_shards, done,
+                      &n_done) != 0) {
+        status = 2;
+        goto out;
+    }
+    if (ftell(out) == 0) {
+        fprintf(out, "# " CAMPAIGN_FORMAT "\n# config %s\n", fingerprint);
+        fprintf(out, "# tables human=%s airl=%s\n", tpi, that ? that : "-");
+        fprintf(out, "%s\n", k_columns);
+        if (fflush(out) != 0) {
+            fprintf(stderr, "armchair-campaign: %s: write failed\n", path_out);
+            status = 1;
+            goto out;
+        }
+    }
+
+    long long shard_total = 0;
+    for (long long i = o.shard; i < o.missions; i += o.n_shards)
+        shard_total++;
+    snprintf(label, sizeof label, "%s %s %d/%d", scn.name, arm_method_name(o.method), o.shard,
+             o.n_shards);
+    progress_t pg = { isatty(2) != 0, o.quiet, label, shard_total - n_done, n_done, shard_total,
+                      now_s(CLOCK_MONOTONIC), 0.0 };
+    if (!o.quiet)
+        fprintf(stderr, "armchair-campaign: %s -> %s (pi* %s, pi_hat %s)\n", label, path_out,
+                tpi, that ? that : "-");
+
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+
+    long long ran = 0;
+    double cpu0 = now_s(CLOCK_PROCESS_CPUTIME_ID), wall0 = now_s(CLOCK_MONOTONIC);
+    progress_show(&pg, 0, false);
+    for (long long i = o.shard; i < o.missions && !g_stop; i += o.n_shards) {
+        if (done[i])
+            continue;
+        uint64_t seed = o.seed + (uint64_t)i;
+        arm_mission_result_t res;
+        plan_stats_t ps;
+        memset(&res, 0, sizeof res);
+        memset(&ps, 0, sizeof ps);
+        double w0 = now_s(CLOCK_MONOTONIC), c0 = now_s(CLOCK_PROCESS_CPUTIME_ID);
+        g_plan_stats = &ps;
+        rc = arm_mission_run(&mission, seed, (int64_t)seed, NULL, &res, err, sizeof err);
+        g_plan_stats = NULL;
+        double wall_ms = 1e3 * (now_s(CLOCK_MONOTONIC) - w0);
+        double cpu_ms = 1e3 * (now_s(CLOCK_PROCESS_CPUTIME_ID) - c0);
+        if (rc != ARM_OK) {
+            fprintf(stderr, "%sarmchair-campaign: mission %lld (seed %" PRIu64 "): %s (%s)\n",
+                    pg.tty ? "\n" : "", i, seed, err, arm_strerror(rc));
+            status = 1;
+            break;
+        }
+        char row[2048];
+        int n = format_row(row, sizeof row, i, seed, scn.name, o.method, &res, &ps, wall_ms,
+                           cpu_ms);
+        if (n < 0 || fwrite(row, 1, (size_t)n, out) != (size_t)n || fflush(out) != 0) {
+            fprintf(stderr, "%sarmchair-campaign: %s: write failed\n", pg.tty ? "\n" : "",
+                    path_out);
+            status = 1;
+            break;
+        }
+        ran++;
+        progress_show(&pg, ran, false);
+    }
+    double wall = now_s(CLOCK_MONOTONIC) - wall0, cpu = now_s(CLOCK_PROCESS_CPUTIME_ID) - cpu0;
+    if (!o.quiet) {
+        progress_show(&pg, ran, true);
+        fprintf(stderr,
+                "armchair-campaign: %s: %lld missions run in %.1f s wall, %.1f s CPU: %.3f "
+                "missions/s, %.3f missions per CPU-second\n",
+                label, ran, wall, cpu, wall > 0 ? (double)ran / wall : 0.0,
+                cpu > 0 ? (double)ran / cpu : 0.0);
+    }
+    if (status == 0 && g_stop) {
+        fprintf(stderr, "armchair-campaign: stopped by a signal after %lld missions; rerun to "
+                        "resume\n", ran);
+        status = 1;
+    }
+out:
+    free(done);
+    if (out && fclose(out) != 0 && status == 0) {
+        fprintf(stderr, "armchair-campaign: %s: close failed\n", path_out);
+        status = 1;
+    }
+    if (mission_ready)
+        arm_mission_destroy(&mission);
+    arm_policy_table_destroy(&pi_hat);
+    arm_policy_table_destroy(&pi_star);
+    return status;
+}
