@@ -1,0 +1,397 @@
+/* planner/planner: the public API on real GLPK solves, plans judged by planner/checker. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdlib.h>
+#include <string.h>
+#include <cmocka.h>
+
+#include "planner/checker.h"
+#include "planner/planner.h"
+#include "tests/planner/planner_fixture.h"
+
+static arm_plan_t plan, plan2;
+static float probs[1 << ARM_MAX_TARGETS][ARM_N_CELLS][ARM_N_ACTIONS];
+
+static void settings_for_tests(arm_planner_settings_t *s) {
+    arm_planner_default_settings(s);
+    s->deterministic = true; /* results independent of the sanitizer's slowness */
+}
+
+static void assert_checked(const arm_scenario_t *s, const arm_team_state_t *t, const arm_plan_t *p) {
+    arm_check_report_t rep;
+    int rc = arm_check_plan(s, t, p, &rep);
+    if (rc != ARM_OK) fail_msg("checker: %d violations, first: %s", rep.n_violations, rep.first);
+}
+
+static void assert_safe(const arm_scenario_t *s, const arm_team_state_t *t, const arm_plan_t *p) {
+    arm_check_report_t rep;
+    int rc = arm_check_plan_safety(s, t, p, &rep);
+    if (rc != ARM_OK) fail_msg("safety checker: %d violations, first: %s", rep.n_violations, rep.first);
+}
+
+static bool solved(const arm_plan_t *p) {
+    return p->status == ARM_PLAN_OPTIMAL || p->status == ARM_PLAN_FEASIBLE;
+}
+
+/* Solve the start state of a scenario with n robots and check the plan. */
+static void solve_start(const char *name, int n) {
+    arm_scenario_t s;
+    fx_load_scenario(&s, name);
+    arm_policy_table_t t;
+    assert_int_equal(fx_load_table(&t, &s), ARM_OK);
+    arm_planner_settings_t set;
+    settings_for_tests(&set);
+    arm_planner_t *p = NULL;
+    char err[ARM_ERRMSG_LEN];
+    assert_int_equal(arm_planner_create(&p, &s, n, &t, &set, err, sizeof err), ARM_OK);
+    arm_team_state_t team = fx_start_state(&s, n);
+    assert_int_equal(arm_planner_step(p, &team, &plan), ARM_OK);
+    assert_true(solved(&plan));
+    assert_true(plan.horizon >= 1);
+    assert_checked(&s, &team, &plan);
+    arm_planner_destroy(p);
+    arm_policy_table_destroy(&t);
+}
+
+static void test_default_settings_are_valid(void **st) {
+    (void)st;
+    arm_planner_settings_t s;
+    char err[ARM_ERRMSG_LEN];
+    arm_planner_default_settings(&s);
+    assert_int_equal(arm_planner_validate_settings(&s, err, sizeof err), ARM_OK);
+    assert_string_equal(err, "");
+}
+
+static void test_each_bad_setting_is_named(void **st) {
+    (void)st;
+    arm_planner_settings_t s;
+    char err[ARM_ERRMSG_LEN];
+    arm_planner_default_settings(&s);
+    s.horizon_max = 41;
+    assert_int_equal(arm_planner_validate_settings(&s, err, sizeof err), ARM_ERR_RANGE);
+    assert_non_null(strstr(err, "horizon_max"));
+    arm_planner_default_settings(&s);
+    s.time_limit_ms = 0;
+    assert_int_equal(arm_planner_validate_settings(&s, err, sizeof err), ARM_ERR_RANGE);
+    assert_non_null(strstr(err, "time_limit_ms"));
+    arm_planner_default_settings(&s);
+    s.mip_gap = NAN;
+    assert_int_equal(arm_planner_validate_settings(&s, err, sizeof err), ARM_ERR_RANGE);
+    assert_non_null(strstr(err, "mip_gap"));
+    arm_planner_default_settings(&s);
+    s.margin_m = -1;
+    assert_int_equal(arm_planner_validate_settings(&s, err, sizeof err), ARM_ERR_RANGE);
+    assert_non_null(strstr(err, "margin_m"));
+}
+
+static void test_create_rejects_table_of_another_layout(void **st) {
+    (void)st;
+    arm_scenario_t s1, s2;
+    fx_load_scenario(&s1, "env1_sparse");
+    fx_load_scenario(&s2, "env2_grouped");
+    arm_policy_table_t t;
+    assert_int_equal(fx_load_table(&t, &s2), ARM_OK);
+    arm_planner_t *p = (arm_planner_t *)&t; /* must be reset to NULL */
+    char err[ARM_ERRMSG_LEN];
+    assert_int_equal(arm_planner_create(&p, &s1, 2, &t, NULL, err, sizeof err), ARM_ERR_MISMATCH);
+    assert_null(p);
+    assert_non_null(strstr(err, "env2_grouped"));
+    assert_int_equal(arm_planner_create(&p, &s1, 0, &t, NULL, err, sizeof err), ARM_ERR_INVALID);
+    arm_policy_table_destroy(&t);
+}
+
+static void test_env1_start_two_robots_plan_passes_checker(void **st) {
+    (void)st;
+    solve_start("env1_sparse", 2);
+}
+static void test_env2_start_two_robots_plan_passes_checker(void **st) {
+    (void)st;
+    solve_start("env2_grouped", 2);
+}
+static void test_env1_start_one_robot_plan_passes_checker(void **st) {
+    (void)st;
+    solve_start("env1_sparse", 1);
+}
+static void test_env1_start_three_robots_plan_passes_checker(void **st) {
+    (void)st;
+    solve_start("env1_sparse", 3);
+}
+static void test_env2_start_three_robots_plan_passes_checker(void **st) {
+    (void)st;
+    solve_start("env2_grouped", 3);
+}
+
+/* A mission: robots follow their plans, the human its prediction; every plan checked, and
+ * a state in the middle (moving robots, a target gone) included. */
+static void test_mission_steps_all_pass_checker(void **st) {
+    (void)st;
+    arm_scenario_t s;
+    fx_load_scenario(&s, "env1_sparse");
+    arm_policy_table_t t;
+    assert_int_equal(fx_load_table(&t, &s), ARM_OK);
+    arm_planner_settings_t set;
+    settings_for_tests(&set);
+    arm_planner_t *p = NULL;
+    assert_int_equal(arm_planner_create(&p, &s, 2, &t, &set, NULL, 0), ARM_OK);
+    arm_team_state_t team = fx_start_state(&s, 2);
+    int solved_steps = 0;
+    for (int k = 0; k < 6; k++) {
+        team.step = k;
+        team.utime = (int64_t)k * 1000000;
+        assert_int_equal(arm_planner_step(p, &team, &plan), ARM_OK);
+        if (solved(&plan)) {
+            assert_checked(&s, &team, &plan);
+            solved_steps++;
+        } else {
+            assert_safe(&s, &team, &plan);
+        }
+        if (plan.horizon < 1) break;
+        for (int i = 0; i < 2; i++) memcpy(team.robot_x[i], plan.x[i][1], sizeof team.robot_x[i]);
+        team.human_cell = plan.human_pred_cell[plan.n_pred > 1 ? 1 : 0];
+        for (int e = 0; e < s.n_targets; e++)
+            if (plan.target_step[e] == 1) team.remaining &= ~(1u << e);
+    }
+    assert_true(solved_steps >= 5);
+    arm_planner_destroy(p);
+    arm_policy_table_destroy(&t);
+}
+
+static int straight_to_f(const arm_mdp_env_t *e, arm_cell_t c, uint32_t rem) {
+    (void)rem;
+    /* From (0,0): north to row 6 then east: avoids the obstacles and every target cell of
+     * env1 except none (column 0 and row 6 up to F hold B at (4,6): collected? no: we never
+     * collect). */
+    (void)e;
+    return c.c == 0 && c.r < 6 ? ARM_NORTH : ARM_EAST;
+}
+
+static void test_target_only_a_robot_can_take_is_assigned_to_a_robot(void **st) {
+    (void)st;
+    arm_scenario_t s;
+    fx_load_scenario(&s, "env1_sparse");
+    arm_policy_table_t t = fx_make_table(&s, straight_to_f, &probs[0][0][0]);
+    arm_planner_settings_t set;
+    settings_for_tests(&set);
+    arm_planner_t *p = NULL;
+    assert_int_equal(arm_planner_create(&p, &s, 2, &t, &set, NULL, 0), ARM_OK);
+    arm_team_state_t team = fx_start_state(&s, 2);
+    assert_int_equal(arm_planner_step(p, &team, &plan), ARM_OK);
+    assert_true(solved(&plan));
+    assert_checked(&s, &team, &plan);
+    int robot_taken = 0;
+    for (int e = 0; e < s.n_targets; e++) {
+        assert_true(plan.target_agent[e] != s.n_robots); /* the human takes nothing */
+        robot_taken += plan.target_agent[e] >= 0;
+    }
+    /* Target A (3,2) lies 1.5 m from robot 1: the robots take it. */
+    assert_true(robot_taken >= 1);
+    assert_true(plan.target_agent[2] >= 0 && plan.target_agent[2] < 2);
+    assert_true(plan.objective < -4.0);
+    arm_planner_destroy(p);
+}
+
+static int collect_everything(const arm_mdp_env_t *e, arm_cell_t c, uint32_t rem) {
+    if (arm_mdp_target_here(e, c, rem) >= 0) return ARM_COLLECT;
+    /* Walk to the lowest remaining target, else to F, by x then y (no obstacles on the way
+     * in env2 for these moves: see the test). */
+    arm_cell_t goal = e->terminal;
+    for (int i = 0; i < e->n_targets; i++)
+        if ((rem >> i) & 1u) {
+            goal = e->targets[i].cell;
+            break;
+        }
+    if (c.r < goal.r && !(e->obstacle[c.r + 1][c.c])) return ARM_NORTH;
+    if (c.c < goal.c && !(e->obstacle[c.r][c.c + 1])) return ARM_EAST;
+    if (c.c > goal.c && c.c > 0 && !(e->obstacle[c.r][c.c - 1])) return ARM_WEST;
+    if (c.r > goal.r && c.r > 0) return ARM_SOUTH;
+    return c.r < 6 ? ARM_NORTH : ARM_EAST;
+}
+
+static void test_prediction_taking_every_target_leaves_none_to_robots(void **st) {
+    (void)st;
+    arm_scenario_t s;
+    fx_load_scenario(&s, "env2_grouped");
+    arm_policy_table_t t = fx_make_table(&s, collect_everything, &probs[0][0][0]);
+    arm_planner_settings_t set;
+    settings_for_tests(&set);
+    arm_planner_t *p = NULL;
+    assert_int_equal(arm_planner_create(&p, &s, 2, &t, &set, NULL, 0), ARM_OK);
+    arm_team_state_t team = fx_start_state(&s, 2);
+    assert_int_equal(arm_planner_step(p, &team, &plan), ARM_OK);
+    assert_true(solved(&plan));
+    assert_checked(&s, &team, &plan);
+    for (int e = 0; e < s.n_targets; e++) assert_int_equal(plan.target_agent[e], 2);
+    assert_true(plan.objective <= -5.0 * s.n_targets + 1.0);
+    arm_planner_destroy(p);
+}
+
+static void test_infeasible_instance_falls_back_to_a_safe_braking_plan(void **st) {
+    (void)st;
+    arm_scenario_t s;
+    fx_load_scenario(&s, "env1_sparse");
+    arm_policy_table_t t;
+    assert_int_equal(fx_load_table(&t, &s), ARM_OK);
+    arm_planner_settings_t set;
+    settings_for_tests(&set);
+    arm_planner_t *p = NULL;
+    assert_int_equal(arm_planner_create(&p, &s, 1, &t, &set, NULL, 0), ARM_OK);
+    /* One robot 5 m from the human in each axis: no link to the human is reachable. */
+    arm_team_state_t team = fx_start_state(&s, 1);
+    team.human_cell.c = 5;
+    team.human_cell.r = 5;
+    team.robot_x[0][0] = 0.5;
+    team.robot_x[0][2] = 0.5;
+    team.robot_x[0][1] = 1.0;
+    assert_int_equal(arm_planner_step(p, &team, &plan), ARM_OK);
+    assert_int_equal(plan.status, ARM_PLAN_FALLBACK_BRAKE);
+    assert_true(plan.horizon >= 1);
+    assert_true(fabs(plan.x[0][plan.horizon][1]) < 1e-6 && fabs(plan.x[0][plan.horizon][3]) < 1e-6);
+    assert_safe(&s, &team, &plan);
+    arm_planner_destroy(p);
+    arm_policy_table_destroy(&t);
+}
+
+static void test_bad_team_states_are_rejected_counted_and_answered_safely(void **st) {
+    (void)st;
+    arm_scenario_t s;
+    fx_load_scenario(&s, "env1_sparse");
+    arm_policy_table_t t;
+    assert_int_equal(fx_load_table(&t, &s), ARM_OK);
+    arm_planner_settings_t set;
+    settings_for_tests(&set);
+    arm_planner_t *p = NULL;
+    assert_int_equal(arm_planner_create(&p, &s, 2, &t, &set, NULL, 0), ARM_OK);
+    arm_team_state_t team = fx_start_state(&s, 2);
+    team.robot_x[1][3] = NAN;
+    assert_int_equal(arm_planner_step(p, &team, &plan), ARM_OK);
+    assert_int_equal(plan.status, ARM_PLAN_REJECTED_INPUT);
+    assert_int_equal(plan.horizon, 0);
+    assert_int_equal(arm_planner_rejected_count(p), 1);
+    assert_non_null(strstr(arm_planner_last_reject(p), "not finite"));
+    team = fx_start_state(&s, 2);
+    team.robot_x[0][0] = 7.5;
+    team.robot_x[0][1] = 1.0;
+    assert_int_equal(arm_planner_step(p, &team, &plan), ARM_OK);
+    assert_int_equal(plan.status, ARM_PLAN_REJECTED_INPUT);
+    assert_true(plan.horizon >= 1);
+    assert_true(fabs(plan.x[0][plan.horizon][1]) < 1e-9);
+    team = fx_start_state(&s, 2);
+    team.n_robots = 3;
+    assert_int_equal(arm_planner_step(p, &team, &plan), ARM_OK);
+    assert_int_equal(plan.status, ARM_PLAN_REJECTED_INPUT);
+    team = fx_start_state(&s, 2);
+    team.human_cell.c = 2;
+    team.human_cell.r = 1; /* an obstacle */
+    assert_int_equal(arm_planner_step(p, &team, &plan), ARM_OK);
+    assert_int_equal(plan.status, ARM_PLAN_REJECTED_INPUT);
+    assert_int_equal(arm_planner_rejected_count(p), 4);
+    /* And the planner goes on. */
+    team = fx_start_state(&s, 2);
+    assert_int_equal(arm_planner_step(p, &team, &plan), ARM_OK);
+    assert_true(solved(&plan));
+    arm_planner_destroy(p);
+    arm_policy_table_destroy(&t);
+}
+
+static void test_human_on_terminal_gives_done(void **st) {
+    (void)st;
+    arm_scenario_t s;
+    fx_load_scenario(&s, "env1_sparse");
+    arm_policy_table_t t;
+    assert_int_equal(fx_load_table(&t, &s), ARM_OK);
+    arm_planner_t *p = NULL;
+    assert_int_equal(arm_planner_create(&p, &s, 2, &t, NULL, NULL, 0), ARM_OK);
+    arm_team_state_t team = fx_start_state(&s, 2);
+    team.human_cell = s.terminal;
+    assert_int_equal(arm_planner_step(p, &team, &plan), ARM_OK);
+    assert_int_equal(plan.status, ARM_PLAN_DONE);
+    assert_int_equal(plan.horizon, 0);
+    assert_safe(&s, &team, &plan);
+    arm_planner_destroy(p);
+    arm_policy_table_destroy(&t);
+}
+
+static void test_deterministic_mode_repeats_the_same_plan(void **st) {
+    (void)st;
+    arm_scenario_t s;
+    fx_load_scenario(&s, "env2_grouped");
+    arm_policy_table_t t;
+    assert_int_equal(fx_load_table(&t, &s), ARM_OK);
+    arm_planner_settings_t set;
+    settings_for_tests(&set);
+    arm_team_state_t team = fx_start_state(&s, 2);
+    arm_planner_t *p = NULL, *q = NULL;
+    assert_int_equal(arm_planner_create(&p, &s, 2, &t, &set, NULL, 0), ARM_OK);
+    assert_int_equal(arm_planner_create(&q, &s, 2, &t, &set, NULL, 0), ARM_OK);
+    assert_int_equal(arm_planner_step(p, &team, &plan), ARM_OK);
+    assert_int_equal(arm_planner_step(q, &team, &plan2), ARM_OK);
+    assert_int_equal(plan.status, plan2.status);
+    assert_int_equal(plan.horizon, plan2.horizon);
+    assert_memory_equal(plan.x, plan2.x, sizeof plan.x);
+    assert_memory_equal(plan.u, plan2.u, sizeof plan.u);
+    assert_memory_equal(plan.target_agent, plan2.target_agent, sizeof plan.target_agent);
+    arm_planner_destroy(p);
+    arm_planner_destroy(q);
+    arm_policy_table_destroy(&t);
+}
+
+static void test_open_loop_follows_the_first_plan_shifted(void **st) {
+    (void)st;
+    arm_scenario_t s;
+    fx_load_scenario(&s, "env1_sparse");
+    arm_policy_table_t t;
+    assert_int_equal(fx_load_table(&t, &s), ARM_OK);
+    arm_planner_settings_t set;
+    settings_for_tests(&set);
+    set.open_loop = true;
+    arm_planner_t *p = NULL;
+    assert_int_equal(arm_planner_create(&p, &s, 2, &t, &set, NULL, 0), ARM_OK);
+    arm_team_state_t team = fx_start_state(&s, 2);
+    assert_int_equal(arm_planner_step(p, &team, &plan), ARM_OK);
+    assert_true(solved(&plan));
+    /* Step 2, whatever the state: the stored plan from its step 2. */
+    team.step = 2;
+    team.human_cell.c = 3; /* the human went elsewhere: ignored in open loop */
+    team.human_cell.r = 0;
+    assert_int_equal(arm_planner_step(p, &team, &plan2), ARM_OK);
+    assert_int_equal(plan2.horizon, plan.horizon - 2);
+    assert_memory_equal(plan2.x[0][0], plan.x[0][2], sizeof plan.x[0][2]);
+    assert_memory_equal(plan2.u[1][0], plan.u[1][2], sizeof plan.u[1][2]);
+    /* Past its end: braking. */
+    team.step = plan.horizon + 3;
+    assert_int_equal(arm_planner_step(p, &team, &plan2), ARM_OK);
+    assert_int_equal(plan2.status, ARM_PLAN_FALLBACK_BRAKE);
+    /* A new mission solves again. */
+    team.mission_id++;
+    team.step = 0;
+    team = fx_start_state(&s, 2);
+    team.mission_id = 99;
+    assert_int_equal(arm_planner_step(p, &team, &plan2), ARM_OK);
+    assert_true(solved(&plan2));
+    arm_planner_destroy(p);
+    arm_policy_table_destroy(&t);
+}
+
+int main(void) {
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_default_settings_are_valid),
+        cmocka_unit_test(test_each_bad_setting_is_named),
+        cmocka_unit_test(test_create_rejects_table_of_another_layout),
+        cmocka_unit_test(test_env1_start_two_robots_plan_passes_checker),
+        cmocka_unit_test(test_env2_start_two_robots_plan_passes_checker),
+        cmocka_unit_test(test_env1_start_one_robot_plan_passes_checker),
+        cmocka_unit_test(test_env1_start_three_robots_plan_passes_checker),
+        cmocka_unit_test(test_env2_start_three_robots_plan_passes_checker),
+        cmocka_unit_test(test_mission_steps_all_pass_checker),
+        cmocka_unit_test(test_target_only_a_robot_can_take_is_assigned_to_a_robot),
+        cmocka_unit_test(test_prediction_taking_every_target_leaves_none_to_robots),
+        cmocka_unit_test(test_infeasible_instance_falls_back_to_a_safe_braking_plan),
+        cmocka_unit_test(test_bad_team_states_are_rejected_counted_and_answered_safely),
+        cmocka_unit_test(test_human_on_terminal_gives_done),
+        cmocka_unit_test(test_deterministic_mode_repeats_the_same_plan),
+        cmocka_unit_test(test_open_loop_follows_the_first_plan_shifted),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
