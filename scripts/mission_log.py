@@ -10,8 +10,9 @@ Library:
 
 CLI:
     python scripts/mission_log.py LOG [--scenario FILE] [--mission ID] [--json] [--check]
-prints the recomputed metrics beside the sim's MISSION_SUMMARY (exit 1 with --check when
-they differ, 2 on a bad log or usage).
+prints the recomputed metrics beside the sim's MISSION_SUMMARY. Exit status: 0; with --check
+1 when they differ on a complete log, 3 when they differ on a log that lost messages (a
+TEAM_STATE, PLAN or ROBOT_STATE missing: reported); 2 on a bad log or usage.
 
 The metrics are recomputed from the logged states only, following the rules of
 docs/SYSTEM.md "Metrics" and DESIGN.md "Metrics" (not the sim's code):
@@ -428,6 +429,14 @@ class Metrics:
     captures: List[dict] = field(default_factory=list)     # target, agent, instant
     redundant: List[dict] = field(default_factory=list)    # target, agent, instant
     checks: List[str] = field(default_factory=list)        # inconsistencies, gaps, notes
+    # what the log lacks (lost messages): the metrics near a gap are best effort
+    missing_instants: List[int] = field(default_factory=list)
+    missing_plans: List[int] = field(default_factory=list)
+    missing_substates: int = 0
+
+    @property
+    def complete(self) -> bool:
+        return not (self.missing_instants or self.missing_plans or self.missing_substates)
 
     def summary_values(self) -> Dict[str, int]:
         return {f: getattr(self, f) for f in SUMMARY_FIELDS}
@@ -469,8 +478,10 @@ def recompute_metrics(mission: Mission, world: Optional[World] = None) -> Metric
         m.checks.append("no TEAM_STATE in the mission")
         return m
     ks = [s.k for s in steps]
-    if ks != list(range(ks[0], ks[0] + len(ks))) or ks[0] != 0:
-        m.checks.append(f"team states not 0..K without gaps: {ks[:3]}..{ks[-3:]}")
+    m.missing_instants = sorted(set(range(0, ks[-1] + 1)) - set(ks))
+    if m.missing_instants:
+        m.checks.append(f"TEAM_STATE missing for instants {m.missing_instants}: collisions, "
+                        f"disconnections and captures there are unknown")
     n = mission.n_robots
     S = world.substeps
     human_agent = n
@@ -483,7 +494,7 @@ def recompute_metrics(mission: Mission, world: Optional[World] = None) -> Metric
         robots_now = [(st.team.robot_x[i][0], st.team.robot_x[i][2]) for i in range(n)]
         at_sample = set(_collisions_at(robots_now, st.human_xy, world))
         strict = set(at_sample)
-        if idx > 0 and n > 0:
+        if idx > 0 and n > 0 and steps[idx - 1].k == st.k - 1:
             prev = steps[idx - 1]
             k = prev.k
             c0 = _cell_centre(*prev.human_cell)
@@ -506,6 +517,7 @@ def recompute_metrics(mission: Mission, world: Optional[World] = None) -> Metric
                         human_agent if kind == "robot-human" else b)
                     strict.add((kind, a_i, b_i))
             if missing:
+                m.missing_substates += missing
                 m.checks.append(f"interval {k}->{st.k}: {missing} ROBOT_STATE substeps "
                                 f"missing (strict collisions may be undercounted)")
         for kind, a, b in sorted(strict, key=lambda t: (t[1], t[2], t[0])):
@@ -536,7 +548,18 @@ def recompute_metrics(mission: Mission, world: Optional[World] = None) -> Metric
     for idx, st in enumerate(steps):
         t = st.team
         # 2. the human's collect (only after a step, on a stay)
-        if idx > 0 and steps[idx - 1].human_cell == st.human_cell:
+        gap = idx > 0 and steps[idx - 1].k != st.k - 1
+        if gap:
+            # The previous instant is lost: what left the world meanwhile did so as
+            # TEAM_STATE says (noted in the checks).
+            for e in range(len(targets)):
+                if e not in captured_by and t.target_remaining[e] == 0:
+                    captured_by[e] = t.target_captured_by[e]
+                    m.captures.append({"target": e, "agent": captured_by[e], "instant": st.k})
+                    m.checks.append(f"instant {st.k}: capture of target {e} by agent "
+                                    f"{captured_by[e]} taken from TEAM_STATE (instant "
+                                    f"{st.k - 1} missing)")
+        elif idx > 0 and steps[idx - 1].human_cell == st.human_cell:
             hc, hr = st.human_cell
             for e, (_, tc, tr) in enumerate(targets):
                 if (tc, tr) != (hc, hr):
@@ -597,8 +620,9 @@ def recompute_metrics(mission: Mission, world: Optional[World] = None) -> Metric
     m.planner_fallbacks = sum(1 for s in steps if s.plan is not None and
                               s.plan.status in FALLBACK_STATUSES)
     if n > 0:
-        no_plan = [s.k for s in steps[:-1] if s.plan is None]
+        no_plan = [s.k for s in steps if s.plan is None and s.team.status == 0]
         if no_plan and len(no_plan) < len(steps) - 1:
+            m.missing_plans = no_plan
             m.checks.append(f"no PLAN logged for steps {no_plan}")
     return m
 
@@ -640,6 +664,7 @@ def report(mission: Mission, metrics: Metrics, world: World) -> dict:
         "firmware_rejected_msgs": {str(k): v for k, v in sorted(mission.max_rejected.items())},
         "skipped": dict(getattr(mission, "skipped", {})),
         "events": event_counts(mission),
+        "complete": metrics.complete,
         "comparison": compare(metrics, s),
         "recomputed": asdict(metrics),
     }
@@ -654,8 +679,8 @@ def main(argv=None) -> int:
     ap.add_argument("--mission", type=int, help="mission_id (default: the last complete one)")
     ap.add_argument("--json", action="store_true", help="print a JSON report")
     ap.add_argument("--check", action="store_true",
-                    help="exit 1 when a recomputed metric differs from the summary "
-                         "(or there is no summary)")
+                    help="exit 1 when a recomputed metric differs from the summary (or "
+                         "there is no summary), 3 when it does on a log that lost messages")
     a = ap.parse_args(argv)
     try:
         mission = load_mission(a.log, a.mission)
@@ -678,6 +703,10 @@ def main(argv=None) -> int:
         print(f"  world: {world.source}; {len(mission.steps)} team states, "
               f"{len(mission.plans)} plans, {rep['robot_state_substeps']} robot states, "
               f"skipped {rep['skipped'] or 'nothing'}")
+        if not metrics.complete:
+            print(f"  LOG INCOMPLETE (messages lost): instants {metrics.missing_instants}, "
+                  f"plans {metrics.missing_plans}, {metrics.missing_substates} robot states; "
+                  f"recomputed values near the gaps are best effort")
         print(f"  {'metric':<20} {'recomputed':>10} {'sim':>10}")
         for r in rep["comparison"]:
             sim = "-" if r["sim"] is None else str(r["sim"])
@@ -691,8 +720,8 @@ def main(argv=None) -> int:
             print(f"  disconnected at instants {metrics.disconnected_instants}")
         for c in metrics.checks:
             print(f"  check: {c}")
-    if a.check:
-        return 0 if all(r["match"] for r in rep["comparison"]) else 1
+    if a.check and not all(r["match"] for r in rep["comparison"]):
+        return 1 if metrics.complete else 3
     return 0
 
 

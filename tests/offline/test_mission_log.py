@@ -214,7 +214,8 @@ def summary(values, mission=MISSION):
     return s
 
 
-def write_synthetic_log(path, summary_values=None, drop_substeps=(), extra_events=True):
+def write_synthetic_log(path, summary_values=None, drop_substeps=(), extra_events=True,
+                        drop_instants=()):
     """Write the synthetic env1 mission (plus a short earlier mission without a summary,
     an LCM_SELF_TEST event and an undecodable event) to path."""
     K = len(HUMAN) - 1
@@ -232,7 +233,8 @@ def write_synthetic_log(path, summary_values=None, drop_substeps=(), extra_event
         put("TEAM_STATE", b"\x00garbage\x01")            # undecodable
         put("SOME_OTHER_CHANNEL", b"xyz")
     for k in range(K + 1):
-        put("TEAM_STATE", team_state(k))
+        if k not in drop_instants:
+            put("TEAM_STATE", team_state(k))
         if k == K:
             break
         put("PLAN", plan(k))
@@ -390,6 +392,31 @@ def test_missing_substeps_are_reported(tmp_path, env1_world):
     met = ml.recompute_metrics(ml.load_mission(path), env1_world)
     assert met.collisions_strict == 4  # the planted robot-robot substep is gone
     assert any("missing" in c for c in met.checks)
+
+
+def test_lost_team_state_makes_the_log_incomplete(tmp_path, env1_world):
+    path = write_synthetic_log(str(tmp_path / "lost.lcmlog"), drop_instants={6, 12})
+    met = ml.recompute_metrics(ml.load_mission(path), env1_world)
+    assert not met.complete
+    assert met.missing_instants == [6, 12]
+    # what was at 6 is unknown (the human's redundant visit, the disconnection); the
+    # human's capture at 12 is taken from TEAM_STATE(13), so robot 2's visit at 14 is
+    # still redundant
+    assert met.disconnections == 0 and met.redundant_visits == 1
+    assert met.targets_by_human == 1 and met.targets_by_robots == 2
+    assert any("missing for instants [6, 12]" in c for c in met.checks)
+    r = _run("mission_log.py", path, "--check")
+    assert r.returncode == 3, r.stdout
+    assert "LOG INCOMPLETE" in r.stdout
+
+
+def test_lost_instant_before_a_human_capture(tmp_path, env1_world):
+    """Instant 11 lost: the stay 11->12 is not seen; the capture comes from TEAM_STATE."""
+    path = write_synthetic_log(str(tmp_path / "lost11.lcmlog"), drop_instants={11})
+    met = ml.recompute_metrics(ml.load_mission(path), env1_world)
+    assert met.targets_by_human == 1
+    assert any("taken from TEAM_STATE" in c for c in met.checks)
+    assert met.collisions_strict == 5 - 0  # nothing collides in 10->11->12
 
 
 def test_inconsistent_team_state_is_flagged(env1_world):
