@@ -4,7 +4,7 @@
  *   armchair-sim --scenario FILE [--table FILE] [--seed N] [--method M] [--no-robots]
  *                [--lockstep | --realtime] [--substeps S] [--max-steps N] [--lcm-url URL]
  *                [--summary FILE] [--dump FILE] [--mission-id N] [--peer-timeout-s S]
- *                [--retry-s S]
+ *                [--retry-s S] [--describe]
  *                [--in-process [--airl-table FILE] [--deterministic]] [--verbose] [--help]
  *
  * Owns the clock and the world (sim/world.h); over LCM (sim/lcm_io.h) it publishes
@@ -51,6 +51,7 @@ typedef struct options {
     bool in_process;
     bool deterministic;
     bool verbose;
+    bool describe;
     int substeps;
     int max_steps;
     int64_t mission_id;
@@ -88,6 +89,8 @@ static void usage(FILE *f) {
         "  --deterministic     in-process: planner limited by work, as armchair-planner\n"
         "                      --deterministic\n"
         "  --verbose           one line per step on stderr\n"
+        "  --describe          print the scenario's name, robots, targets and the robots'\n"
+        "                      bounds as shell assignments, and the tables picked; exit\n"
         "  --help              this text\n"
         "exit status: 0 mission complete, 1 stopped (peer timeout, LCM, signal), 2 bad input\n",
         ARM_LCM_IO_DEFAULT_PEER_TIMEOUT_US * 1e-6);
@@ -130,6 +133,8 @@ static int parse_options(int argc, char **argv, options_t *o) {
             o->deterministic = true;
         } else if (!strcmp(a, "--verbose")) {
             o->verbose = true;
+        } else if (!strcmp(a, "--describe")) {
+            o->describe = true;
         } else if (i + 1 >= argc) {
             fprintf(stderr, "armchair-sim: unknown option or missing value: '%s'\n", a);
             return -1;
@@ -272,6 +277,16 @@ int main(int argc, char **argv) {
         return 2;
     }
     const char *tpath = pick_table(o.table, scn.name, "human", path_pi, sizeof path_pi);
+    if (o.describe) {
+        printf("name=%s\nn_robots=%d\nn_targets=%d\nsample_period_s=%.17g\nsubsteps=%d\n"
+               "max_steps=%d\na_max_mps2=%.17g\nv_max_mps=%.17g\nhuman_table=%s\n",
+               scn.name, scn.n_robots, scn.n_targets, scn.params.sample_period_s,
+               scn.params.substeps, scn.params.max_steps, scn.params.a_max_mps2,
+               scn.params.v_max_mps, tpath);
+        printf("airl_table=%s\n", pick_table(o.airl_table, scn.name, "airl", path_hat,
+                                              sizeof path_hat));
+        return 0;
+    }
     if (arm_policy_table_load(&pi_star, tpath, &scn, ARM_POLICY_HUMAN, err, sizeof err) != ARM_OK) {
         fprintf(stderr, "armchair-sim: %s\n", err);
         return 2;
