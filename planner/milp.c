@@ -724,7 +724,9 @@ int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_o
         glp_set_obj_coef(m->P, j, m->col_obj[j]);
     }
     if (m->nnz > 0) glp_load_matrix(m->P, m->nnz, m->ia, m->ja, m->ar);
+    int term = glp_term_out(GLP_OFF); /* glp_scale_prob reports whatever msg_lev says */
     glp_scale_prob(m->P, GLP_SF_AUTO);
+    glp_term_out(term);
     m->built = true;
     return ARM_OK;
 }
@@ -869,7 +871,9 @@ bool arm_milp_set_incumbent(arm_milp_t *m, const double (*x)[ARM_MAX_HORIZON + 1
         double left_ms = (lim->deadline_s - arm_milp_now_s()) * 1e3;
         sm.tm_lim = left_ms < 1 ? 1 : (int)left_ms;
     }
+    int term = glp_term_out(lim && lim->verbosity >= 2 ? GLP_ON : GLP_OFF);
     int ret = glp_simplex(m->P, &sm);
+    glp_term_out(term);
     bool ok = ret == 0 && glp_get_status(m->P) == GLP_OPT;
     if (ok)
         for (int j = 1; j <= m->n_cols; j++)
@@ -963,9 +967,20 @@ static void solution_from_point(arm_milp_t *m, const double *pt, arm_milp_soluti
     sol->objective = m->pb.objective_constant + p->gamma_u * effort - p->gamma_t * n_taken;
 }
 
+static int milp_solve(arm_milp_t *m, const arm_milp_limits_t *lim, arm_milp_solution_t *sol);
+
+/* GLPK prints some messages ("Constructing conflict graph...") whatever msg_lev says: its
+ * terminal output is switched by verbosity for the call only. */
 int arm_milp_solve(arm_milp_t *m, const arm_milp_limits_t *lim, arm_milp_solution_t *sol) {
     if (m == NULL || lim == NULL || sol == NULL) return ARM_ERR_INVALID;
     if (!m->built) return ARM_ERR_STATE;
+    int term = glp_term_out(lim->verbosity >= 2 ? GLP_ON : GLP_OFF);
+    int rc = milp_solve(m, lim, sol);
+    glp_term_out(term);
+    return rc;
+}
+
+static int milp_solve(arm_milp_t *m, const arm_milp_limits_t *lim, arm_milp_solution_t *sol) {
     memset(sol, 0, sizeof *sol);
     sol->horizon = m->pb.horizon;
     sol->best_bound = -INFINITY;

@@ -187,7 +187,6 @@ int arm_planner_create(arm_planner_t **out, const arm_scenario_t *scn, int n_rob
         arm_planner_destroy(p);
         return rc;
     }
-    glp_term_out(s->verbosity >= 1 ? GLP_ON : GLP_OFF);
     *out = p;
     set_err(err, errlen, "");
     return ARM_OK;

@@ -1,0 +1,320 @@
+/* planner/milp: each constraint family on tiny models, solved with GLPK. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <string.h>
+#include <cmocka.h>
+
+#include <glpk.h>
+
+#include "core/geometry.h"
+#include "planner/milp.h"
+#include "tests/planner/planner_fixture.h"
+
+static arm_milp_solution_t sol, sol2;
+static arm_scenario_t scn;
+
+static int setup(void **st) {
+    (void)st;
+    fx_load_scenario(&scn, "env1_sparse");
+    return scn.n_targets == 4 ? 0 : -1;
+}
+
+static arm_milp_opts_t opts(void) {
+    arm_milp_opts_t o = { ARM_CONN_CUTS, 0.02, 0.05, true, true, true, true, false };
+    return o;
+}
+
+static arm_milp_limits_t limits(void) {
+    arm_milp_limits_t l;
+    memset(&l, 0, sizeof l);
+    l.deterministic = true;
+    l.max_nodes = 5000;
+    l.max_iterations = 500000;
+    l.mip_gap = 1e-6;
+    l.abs_gap = 1e-6;
+    l.br_tech = GLP_BR_DTH;
+    l.bt_tech = GLP_BT_DFS;
+    l.clique_cuts = true;
+    return l;
+}
+
+/* Problem with the human standing on cell (hc, hr), robots at rest at the given points. */
+static arm_milp_problem_t problem(int n, const double (*xy)[2], int N, int hc, int hr, uint32_t targets) {
+    arm_milp_problem_t p;
+    memset(&p, 0, sizeof p);
+    p.scn = &scn;
+    p.n_robots = n;
+    p.horizon = N;
+    for (int i = 0; i < n; i++) {
+        p.x0[i][0] = xy[i][0];
+        p.x0[i][2] = xy[i][1];
+    }
+    for (int l = 0; l <= N; l++) {
+        p.human_xy[l][0] = hc + 0.5;
+        p.human_xy[l][1] = hr + 0.5;
+    }
+    p.robot_targets = targets;
+    return p;
+}
+
+static void solve(const arm_milp_problem_t *p, arm_milp_opts_t o, arm_milp_solution_t *s) {
+    arm_milp_t *m = NULL;
+    assert_int_equal(arm_milp_create(&m, &scn, p->n_robots, 10), ARM_OK);
+    assert_int_equal(arm_milp_build(m, p, &o), ARM_OK);
+    arm_milp_limits_t l = limits();
+    assert_int_equal(arm_milp_solve(m, &l, s), ARM_OK);
+    arm_milp_destroy(m);
+}
+
+static void test_dynamics_and_input_bounds_hold(void **st) {
+    (void)st;
+    const double xy[1][2] = { { 2.5, 0.5 } };
+    arm_milp_problem_t p = problem(1, xy, 4, 0, 0, 1u << 2); /* target A (3,2) */
+    arm_milp_opts_t o = opts();
+    o.with_connectivity = false; /* the human at (0,0) is out of link range of (3,2) */
+    solve(&p, o, &sol);
+    assert_int_equal(sol.result, ARM_MILP_OPTIMAL);
+    for (int l = 0; l < 4; l++) {
+        const double *x = sol.x[0][l], *u = sol.u[0][l], *y = sol.x[0][l + 1];
+        assert_true(fabs(y[0] - (x[0] + x[1] + u[0] / 2)) < 1e-7);
+        assert_true(fabs(y[1] - (x[1] + u[0])) < 1e-7);
+        assert_true(fabs(y[2] - (x[2] + x[3] + u[1] / 2)) < 1e-7);
+        assert_true(fabs(u[0]) <= 5 + 1e-9 && fabs(u[1]) <= 5 + 1e-9);
+    }
+}
+
+static void test_reachable_target_is_taken_and_rewarded(void **st) {
+    (void)st;
+    const double xy[1][2] = { { 2.5, 0.5 } };
+    arm_milp_problem_t p = problem(1, xy, 4, 0, 0, 1u << 2);
+    arm_milp_opts_t o = opts();
+    o.with_connectivity = false;
+    solve(&p, o, &sol);
+    assert_int_equal(sol.target_robot[2], 0);
+    int l = sol.target_step[2];
+    assert_true(l >= 1 && l <= 4);
+    arm_box_t cell = arm_geom_cell_box(scn.targets[2].cell);
+    assert_true(arm_geom_box_contains(cell, sol.x[0][l][0], sol.x[0][l][2], 1e-9));
+    assert_true(sol.objective < -4.9);
+}
+
+static void test_target_outside_the_mask_is_not_taken(void **st) {
+    (void)st;
+    const double xy[1][2] = { { 2.5, 0.5 } };
+    arm_milp_problem_t p = problem(1, xy, 4, 0, 0, 0u);
+    solve(&p, opts(), &sol);
+    assert_int_equal(sol.result, ARM_MILP_OPTIMAL);
+    for (int e = 0; e < 4; e++) assert_int_equal(sol.target_robot[e], -1);
+    assert_true(fabs(sol.objective) < 1e-9); /* staying at rest is optimal */
+}
+
+static void test_target_is_taken_at_most_once_by_two_robots(void **st) {
+    (void)st;
+    /* Both robots beside target A (6,1) (robot bodies apart). */
+    const double xy[2][2] = { { 5.5, 1.5 }, { 6.5, 2.5 } };
+    arm_milp_problem_t p = problem(2, xy, 3, 4, 3, 1u << 3);
+    solve(&p, opts(), &sol);
+    assert_int_equal(sol.result, ARM_MILP_OPTIMAL);
+    assert_true(sol.target_robot[3] == 0 || sol.target_robot[3] == 1);
+    assert_true(sol.objective > -5.0 - 1e-9 && sol.objective < -4.0);
+}
+
+static void test_velocity_stays_in_the_octagon(void **st) {
+    (void)st;
+    /* Far diagonal target: B (4,6) from (0.5, 2.5): full speed diagonally. */
+    const double xy[1][2] = { { 0.5, 2.5 } };
+    arm_milp_problem_t p = problem(1, xy, 3, 0, 0, 1u << 0);
+    solve(&p, opts(), &sol);
+    arm_octagon_t v;
+    arm_geom_octagon(2.5, &v);
+    for (int l = 1; l <= 3; l++)
+        assert_true(arm_geom_octagon_contains(&v, sol.x[0][l][1], sol.x[0][l][3], 1e-7));
+}
+
+static void test_obstacle_is_avoided_at_every_instant(void **st) {
+    (void)st;
+    /* Robot left of the bar (2,1)-(2,2), target A (3,2) right of it. */
+    const double xy[1][2] = { { 1.5, 1.5 } };
+    arm_milp_problem_t p = problem(1, xy, 4, 0, 5, 1u << 2);
+    solve(&p, opts(), &sol);
+    assert_int_equal(sol.target_robot[2], 0);
+    arm_box_t bar = { 2 - 0.25, 3 + 0.25, 1 - 0.25, 3 + 0.25 };
+    for (int l = 1; l <= 4; l++) assert_false(arm_geom_box_interior(bar, sol.x[0][l][0], sol.x[0][l][2], 1e-7));
+}
+
+static void test_robots_keep_their_separation(void **st) {
+    (void)st;
+    /* Two robots 0.6 m apart head for targets on each other's side. */
+    const double xy[2][2] = { { 3.2, 3.5 }, { 3.8, 3.5 } };
+    arm_milp_problem_t p = problem(2, xy, 3, 0, 0, 0u);
+    /* Pull them through each other with the rollout's goal term. */
+    p.goal_weight = 1.0;
+    p.has_goal[0] = p.has_goal[1] = true;
+    p.goal[0][0] = 4.5, p.goal[0][1] = 3.5;
+    p.goal[1][0] = 2.5, p.goal[1][1] = 3.5;
+    arm_milp_opts_t o = opts();
+    o.with_connectivity = false;
+    solve(&p, o, &sol);
+    assert_int_equal(sol.result, ARM_MILP_OPTIMAL);
+    for (int l = 1; l <= 3; l++)
+        assert_true(fabs(sol.x[0][l][0] - sol.x[1][l][0]) >= 0.5 - 1e-7 ||
+                    fabs(sol.x[0][l][2] - sol.x[1][l][2]) >= 0.5 - 1e-7);
+}
+
+static void test_robot_stays_out_of_the_human_safety_box(void **st) {
+    (void)st;
+    /* Robot just outside the box of a human at (3,3), target A (3,2) right below the human. */
+    const double xy[1][2] = { { 3.5, 1.5 } };
+    arm_milp_problem_t p = problem(1, xy, 3, 3, 3, 1u << 2);
+    solve(&p, opts(), &sol);
+    arm_box_t hb = arm_geom_human_safety_box(&scn.params, 3.5, 3.5);
+    for (int l = 1; l <= 3; l++) assert_false(arm_geom_box_interior(hb, sol.x[0][l][0], sol.x[0][l][2], 1e-7));
+    /* (3,2) is reachable only along its bottom strip, below the box. */
+    if (sol.target_robot[2] == 0) assert_true(sol.x[0][sol.target_step[2]][2] <= hb.ymin + 1e-7);
+}
+
+static void test_connectivity_keeps_a_robot_linked_to_the_human(void **st) {
+    (void)st;
+    /* One robot, a target far from the human: it may not go there. */
+    const double xy[1][2] = { { 2.0, 5.5 } };
+    arm_milp_problem_t p = problem(1, xy, 4, 0, 5, 1u << 3); /* A (6,1) */
+    solve(&p, opts(), &sol);
+    assert_int_equal(sol.target_robot[3], -1);
+    arm_octagon_t hl;
+    arm_geom_human_link_region(&scn.params, &hl);
+    for (int l = 1; l <= 4; l++)
+        assert_true(arm_geom_octagon_contains(&hl, sol.x[0][l][0] - 0.5, sol.x[0][l][2] - 5.5, 1e-7));
+    /* Without connectivity it goes. */
+    arm_milp_opts_t o = opts();
+    o.with_connectivity = false;
+    solve(&p, o, &sol);
+    assert_int_equal(sol.target_robot[3], 0);
+}
+
+static void test_exact_cuts_let_the_human_be_the_hub_degree_does_not(void **st) {
+    (void)st;
+    /* Robots on both sides of the human, each linked to it, 4 m apart (not linked). */
+    const double xy[2][2] = { { 1.3, 3.5 }, { 5.7, 3.5 } };
+    arm_milp_problem_t p = problem(2, xy, 1, 3, 3, 0u);
+    solve(&p, opts(), &sol);
+    assert_int_equal(sol.result, ARM_MILP_OPTIMAL);
+    assert_true(fabs(sol.objective) < 1e-9); /* nobody moves */
+    arm_milp_opts_t o = opts();
+    o.connectivity = ARM_CONN_DEGREE;
+    solve(&p, o, &sol2);
+    assert_int_equal(sol2.result, ARM_MILP_OPTIMAL);
+    assert_true(sol2.objective > 1e-3); /* the robots must close in on each other */
+}
+
+static void test_three_robot_chain_is_allowed_by_both_conditions(void **st) {
+    (void)st;
+    /* human - r1 - r2 - r3 in a line, 3 m apart: a path, connected. The paper's condition
+     * deg_i + deg_j >= n would need a triangle. */
+    const double xy[3][2] = { { 2.5, 0.5 }, { 5.5, 0.5 }, { 5.5, 3.5 } };
+    arm_milp_problem_t p = problem(3, xy, 1, 0, 0, 0u);
+    solve(&p, opts(), &sol);
+    assert_int_equal(sol.result, ARM_MILP_OPTIMAL);
+    assert_true(fabs(sol.objective) < 1e-9);
+    arm_milp_opts_t o = opts();
+    o.connectivity = ARM_CONN_DEGREE;
+    solve(&p, o, &sol);
+    assert_int_equal(sol.result, ARM_MILP_OPTIMAL);
+    assert_true(fabs(sol.objective) < 1e-9);
+}
+
+static void test_unreachable_link_is_proven_infeasible(void **st) {
+    (void)st;
+    const double xy[1][2] = { { 0.5, 0.5 } };
+    arm_milp_problem_t p = problem(1, xy, 2, 5, 5, 0u);
+    solve(&p, opts(), &sol);
+    assert_int_equal(sol.result, ARM_MILP_INFEASIBLE);
+}
+
+static void test_incumbent_is_checked_and_used(void **st) {
+    (void)st;
+    const double xy[1][2] = { { 2.5, 0.5 } };
+    arm_milp_problem_t p = problem(1, xy, 3, 0, 0, 1u << 2);
+    arm_milp_t *m = NULL;
+    assert_int_equal(arm_milp_create(&m, &scn, 1, 10), ARM_OK);
+    arm_milp_opts_t o = opts();
+    o.with_connectivity = false;
+    assert_int_equal(arm_milp_build(m, &p, &o), ARM_OK);
+    static double x[ARM_MAX_ROBOTS][ARM_MAX_HORIZON + 1][4], u[ARM_MAX_ROBOTS][ARM_MAX_HORIZON][2];
+    memset(x, 0, sizeof x);
+    memset(u, 0, sizeof u);
+    for (int l = 0; l <= 3; l++) {
+        x[0][l][0] = 2.5;
+        x[0][l][2] = 0.5;
+    }
+    arm_milp_limits_t l = limits();
+    /* Holding still is feasible: accepted. */
+    assert_true(arm_milp_set_incumbent(m, (const double(*)[ARM_MAX_HORIZON + 1][4])x,
+                                       (const double(*)[ARM_MAX_HORIZON][2])u, false, &l));
+    /* A point inside the obstacle bar is refused without repair. */
+    for (int q = 1; q <= 3; q++) x[0][q][0] = 2.5, x[0][q][2] = 1.5;
+    assert_false(arm_milp_set_incumbent(m, (const double(*)[ARM_MAX_HORIZON + 1][4])x,
+                                        (const double(*)[ARM_MAX_HORIZON][2])u, false, &l));
+    for (int q = 1; q <= 3; q++) x[0][q][0] = 2.5, x[0][q][2] = 0.5;
+    assert_true(arm_milp_set_incumbent(m, (const double(*)[ARM_MAX_HORIZON + 1][4])x,
+                                       (const double(*)[ARM_MAX_HORIZON][2])u, false, &l));
+    assert_int_equal(arm_milp_solve(m, &l, &sol), ARM_OK);
+    assert_true(sol.used_incumbent);
+    assert_int_equal(sol.target_robot[2], 0);
+    arm_milp_destroy(m);
+}
+
+static void test_stop_at_end_brakes_to_rest(void **st) {
+    (void)st;
+    const double xy[1][2] = { { 3.5, 3.5 } };
+    arm_milp_problem_t p = problem(1, xy, 2, 0, 0, 0u);
+    p.x0[0][1] = 2.0;
+    p.x0[0][3] = -1.0;
+    arm_milp_opts_t o = opts();
+    o.stop_at_end = true;
+    o.with_targets = o.with_connectivity = false;
+    solve(&p, o, &sol);
+    assert_int_equal(sol.result, ARM_MILP_OPTIMAL);
+    assert_true(fabs(sol.x[0][2][1]) < 1e-9 && fabs(sol.x[0][2][3]) < 1e-9);
+}
+
+static void test_model_size_grows_with_robots(void **st) {
+    (void)st;
+    const double xy[3][2] = { { 2.5, 0.5 }, { 0.5, 2.5 }, { 0.5, 3.5 } };
+    arm_milp_size_t s2, s3;
+    arm_milp_t *m = NULL;
+    arm_milp_opts_t o = opts();
+    assert_int_equal(arm_milp_create(&m, &scn, 2, 10), ARM_OK);
+    arm_milp_problem_t p = problem(2, xy, 8, 0, 0, 15u);
+    assert_int_equal(arm_milp_build(m, &p, &o), ARM_OK);
+    arm_milp_get_size(m, &s2);
+    arm_milp_destroy(m);
+    assert_int_equal(arm_milp_create(&m, &scn, 3, 10), ARM_OK);
+    p = problem(3, xy, 8, 0, 0, 15u);
+    assert_int_equal(arm_milp_build(m, &p, &o), ARM_OK);
+    arm_milp_get_size(m, &s3);
+    arm_milp_destroy(m);
+    assert_true(s3.rows > s2.rows && s3.binaries > s2.binaries && s2.binaries > 0);
+}
+
+int main(void) {
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_dynamics_and_input_bounds_hold),
+        cmocka_unit_test(test_reachable_target_is_taken_and_rewarded),
+        cmocka_unit_test(test_target_outside_the_mask_is_not_taken),
+        cmocka_unit_test(test_target_is_taken_at_most_once_by_two_robots),
+        cmocka_unit_test(test_velocity_stays_in_the_octagon),
+        cmocka_unit_test(test_obstacle_is_avoided_at_every_instant),
+        cmocka_unit_test(test_robots_keep_their_separation),
+        cmocka_unit_test(test_robot_stays_out_of_the_human_safety_box),
+        cmocka_unit_test(test_connectivity_keeps_a_robot_linked_to_the_human),
+        cmocka_unit_test(test_exact_cuts_let_the_human_be_the_hub_degree_does_not),
+        cmocka_unit_test(test_three_robot_chain_is_allowed_by_both_conditions),
+        cmocka_unit_test(test_unreachable_link_is_proven_infeasible),
+        cmocka_unit_test(test_incumbent_is_checked_and_used),
+        cmocka_unit_test(test_stop_at_end_brakes_to_rest),
+        cmocka_unit_test(test_model_size_grows_with_robots),
+    };
+    return cmocka_run_group_tests(tests, setup, NULL);
+}
