@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# Run libFuzzer targets for a bounded time, one after the other (one process at a time).
+#   scripts/fuzz_run.sh run SECONDS TARGET...     (make fuzz / make fuzz-one)
+# Each target starts from fuzz/corpus/<target>/ and fuzz/regress/<target>/; new inputs go to
+# build/fuzz/corpus/<target>/, a crash to build/fuzz/crash/<target>/, the log to
+# build/fuzz/logs/<target>.log. Prints one line per target (execs, crashes) and a total;
+# exit status 1 when any target crashed. A crash stops that target's run (libFuzzer's
+# default), the next target still runs. Extra libFuzzer flags: FUZZ_FLAGS.
+set -uo pipefail
+cd "$(dirname "$0")/.."
+[ "${1:-}" = run ] || { echo "usage: $0 run SECONDS TARGET..." >&2; exit 2; }
+secs=$2; shift 2
+[ $# -gt 0 ] || { echo "fuzz_run: no target" >&2; exit 2; }
+total_execs=0; total_crashes=0
+for t in "$@"; do
+  bin=build/fuzz/$t
+  if [ ! -x "$bin" ]; then echo "fuzz_run: $bin missing (make fuzz-build)" >&2; total_crashes=$((total_crashes + 1)); continue; fi
+  work=build/fuzz/corpus/$t; crash=build/fuzz/crash/$t; log=build/fuzz/logs/$t.log
+  mkdir -p "$work" "$crash" build/fuzz/logs
+  seeds=(fuzz/corpus/"$t")
+  [ -d fuzz/regress/"$t" ] && seeds+=(fuzz/regress/"$t")
+  before=$(find "$crash" -type f | wc -l)
+  start=$(date +%s)
+  # -timeout: one input may take at most 10 s; -rss_limit_mb: 2 GiB (shared machine).
+  "$bin" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+    -artifact_prefix="$crash/" ${FUZZ_FLAGS:-} "$work" "${seeds[@]}" >"$log" 2>&1
+  rc=$?
+  took=$(( $(date +%s) - start ))
+  execs=$(grep -oP 'stat::number_of_executed_units: *\K[0-9]+' "$log" | tail -1)
+  if [ -z "$execs" ]; then execs=$(grep -oP '^#\K[0-9]+(?=\s)' "$log" | tail -1); fi
+  execs=${execs:-0}
+  cov=$(grep -oP 'cov: \K[0-9]+' "$log" | tail -1)
+  crashes=$(( $(find "$crash" -type f | wc -l) - before ))
+  [ "$rc" -ne 0 ] && [ "$crashes" -eq 0 ] && crashes=1
+  total_execs=$((total_execs + execs)); total_crashes=$((total_crashes + crashes))
+  printf '%-28s %12s execs in %4s s, cov %5s, corpus %5s, crashes %s\n' "$t" "$execs" "$took" \
+    "${cov:-?}" "$(find "$work" -type f | wc -l)" "$crashes"
+  if [ "$crashes" -gt 0 ]; then
+    grep -m3 -E 'ERROR|FUZZ_CHECK|runtime error|SUMMARY' "$log" | sed 's/^/    /'
+    find "$crash" -type f -newer "$log" -o -type f -cnewer "$work" 2>/dev/null | head -3 | sed 's/^/    input: /'
+    echo "    log: $log"
+  fi
+done
+echo "fuzz: $total_execs execs, $total_crashes crashes"
+[ "$total_crashes" -eq 0 ]
