@@ -1,0 +1,121 @@
+#!/usr/bin/env bash
+# Run an ARMCHAIR campaign as shards with GNU parallel, on this machine or on SSH hosts,
+# then merge and tabulate it (docs/CAMPAIGN.md "Scale-out").
+#
+# usage: scripts/campaign_parallel.sh [--missions N] [--seed BASE] [--shards S] [--jobs J]
+#            [--out DIR] [--scenarios "env1_sparse env2_grouped"]
+#            [--methods "armchair open-loop no-support"] [--sshloginfile FILE [--transfer]]
+#            [--bin PATH] [--no-aggregate] [--resamples B] [--quiet] [-- CAMPAIGN_ARGS...]
+#
+#   One job per (method, scenario, shard): armchair-campaign --shard k/S, the slow methods
+#   first so the shards balance. Every job appends to its own row file in DIR and skips the
+#   missions already there, so rerunning the same command resumes a stopped campaign
+#   (the joblog DIR/joblog.tsv records every job). A progress line every 10 s counts the
+#   rows of DIR: missions done, rate and time left.
+#
+#   --sshloginfile FILE  run the jobs on the hosts of FILE (GNU parallel's format, ":" for
+#                        this machine). Every host needs this checkout, built, at the same
+#                        path. Without --transfer DIR must be on a shared file system;
+#                        with --transfer each row file is copied back (--return) and removed
+#                        there (--cleanup), DIR then has to be relative to the checkout.
+#   CAMPAIGN_ARGS        passed to every armchair-campaign (--human-table, --airl-table).
+# Then scripts/campaign_aggregate.py DIR --expect-missions N (tables, merged rows, figure).
+# Exit status: non-zero when a job or the aggregation failed.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+REPO=$PWD
+
+missions=1000; seed=1; shards=10; jobs=$(nproc 2>/dev/null || echo 2); out=out/campaign/full
+scenarios="env1_sparse env2_grouped"; methods="armchair open-loop no-support"
+sshlogin=""; transfer=0; bin=build/bin/armchair-campaign; aggregate=1; resamples=""; quiet=0
+extra=()
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --missions) missions=$2; shift 2 ;;
+    --seed) seed=$2; shift 2 ;;
+    --shards) shards=$2; shift 2 ;;
+    --jobs) jobs=$2; shift 2 ;;
+    --out) out=$2; shift 2 ;;
+    --scenarios) scenarios=$2; shift 2 ;;
+    --methods) methods=$2; shift 2 ;;
+    --sshloginfile) sshlogin=$2; shift 2 ;;
+    --transfer) transfer=1; shift ;;
+    --bin) bin=$2; shift 2 ;;
+    --no-aggregate) aggregate=0; shift ;;
+    --resamples) resamples=$2; shift 2 ;;
+    --quiet) quiet=1; shift ;;
+    --) shift; extra=("$@"); break ;;
+    -h|--help) sed -n '2,/^set -euo/p' "$0" | sed '$d; s/^# \{0,1\}//'; exit 0 ;;
+    *) echo "campaign_parallel: unknown option '$1' (see --help)" >&2; exit 2 ;;
+  esac
+done
+command -v parallel >/dev/null || { echo "campaign_parallel: GNU parallel not found (apt-get install parallel)" >&2; exit 2; }
+[ -x "$bin" ] || { echo "campaign_parallel: $bin not built (make $bin)" >&2; exit 2; }
+mkdir -p "$out"
+
+joblist="$out/jobs.txt"
+: > "$joblist"
+for m in $methods; do
+  for s in $scenarios; do
+    [ -f "scenarios/$s.scn" ] || { echo "campaign_parallel: no scenarios/$s.scn" >&2; exit 2; }
+    for ((k = 0; k < shards; k++)); do echo "$s $m $k" >> "$joblist"; done
+  done
+done
+n_groups=$(( $(wc -w <<<"$scenarios") * $(wc -w <<<"$methods") ))
+total=$(( n_groups * missions ))
+
+popts=(--colsep ' ' --jobs "$jobs" --joblog "$out/joblog.tsv" --halt soon,fail=1)
+if [ -n "$sshlogin" ]; then
+  popts+=(--sshloginfile "$sshlogin" --workdir "$REPO")
+  if [ $transfer -eq 1 ]; then
+    case "$out" in /*) echo "campaign_parallel: --transfer needs a relative --out" >&2; exit 2 ;; esac
+    popts+=(--return "$out/{1}.{2}.shard-{3}-of-$shards.csv" --cleanup)
+  fi
+fi
+q_extra=""
+for a in "${extra[@]+"${extra[@]}"}"; do q_extra+=" $(printf '%q' "$a")"; done
+cmd="mkdir -p $(printf '%q' "$out") && $(printf '%q' "$bin") --scenario scenarios/{1}.scn --method {2} --shard {3}/$shards --missions $missions --seed $seed --out $(printf '%q' "$out") --quiet$q_extra"
+
+count_rows() {  # data rows in the row files of $out (each file has one column header)
+  local n=0 f c
+  for f in "$out"/*.shard-*-of-"$shards".csv; do
+    [ -f "$f" ] || continue
+    c=$(grep -vc '^#' "$f" || true); n=$((n + c - 1))
+  done
+  echo $n
+}
+fmt_s() { local t=$1; if [ "$t" -ge 3600 ]; then printf '%dh%02dm' $((t/3600)) $((t/60%60));
+          elif [ "$t" -ge 60 ]; then printf '%dm%02ds' $((t/60)) $((t%60)); else printf '%ds' "$t"; fi; }
+
+start_rows=$(count_rows)
+t0=$(date +%s)
+echo "campaign_parallel: $total missions ($missions x $n_groups groups, seeds $seed..$((seed + missions - 1))), $(wc -l < "$joblist") jobs on ${sshlogin:-this machine} (-j $jobs) -> $out; $start_rows already done" >&2
+monitor() {
+  while sleep 10; do
+    local n now el rate eta
+    n=$(count_rows); now=$(date +%s); el=$((now - t0))
+    rate=$(awk -v a="$n" -v b="$start_rows" -v e="$el" 'BEGIN{ printf "%.3f", (e > 0 ? (a - b) / e : 0) }')
+    eta=$(awk -v r="$rate" -v left=$((total - n)) 'BEGIN{ print (r > 0 ? int(left / r) : -1) }')
+    printf 'campaign_parallel: %d/%d missions, %s missions/s, elapsed %s, ETA %s\n' "$n" "$total" \
+      "$rate" "$(fmt_s $el)" "$( [ "$eta" -ge 0 ] && fmt_s "$eta" || echo '?')" >&2
+  done
+}
+mon_pid=""
+if [ $quiet -eq 0 ]; then monitor & mon_pid=$!; fi
+rc=0
+parallel "${popts[@]}" "$cmd" :::: "$joblist" || rc=$?
+if [ -n "$mon_pid" ]; then kill "$mon_pid" 2>/dev/null || true; wait "$mon_pid" 2>/dev/null || true; fi
+el=$(( $(date +%s) - t0 ))
+n=$(count_rows)
+echo "campaign_parallel: $n/$total missions in the row files; this run: $((n - start_rows)) missions in $(fmt_s $el) wall" >&2
+if [ $rc -ne 0 ]; then
+  echo "campaign_parallel: a job failed (exit $rc; see $out/joblog.tsv); rerun the same command to resume" >&2
+  exit $rc
+fi
+if [ $aggregate -eq 1 ]; then
+  PY=${PY:-.venv/bin/python}; [ -x "$PY" ] || PY=python3
+  aopts=(--expect-missions "$missions")
+  [ -n "$resamples" ] && aopts+=(--resamples "$resamples")
+  [ $quiet -eq 1 ] && aopts+=(--quiet)
+  "$PY" scripts/campaign_aggregate.py "$out" "${aopts[@]}"
+fi
