@@ -269,8 +269,9 @@ static void test_infeasible_connectivity_falls_back_safely(void **state) {
 
 /* A solved step, then the human is measured three cells away from where it was predicted,
  * out of reach of every link: the MILP is infeasible and the previous plan, shifted, is
- * the fallback (or a brake); either way it must be safe. */
-static void test_infeasible_after_plan_shift_is_safe(void **state) {
+ * the fallback (or a brake; with the fixture table it is a brake); either way it must be
+ * safe. */
+static void test_infeasible_after_human_jump_is_safe(void **state) {
     (void)state;
     world_t w;
     world_open(&w, "env1_sparse");
@@ -330,7 +331,7 @@ int main(void) {
         cmocka_unit_test(test_target_only_robot_reaches),
         cmocka_unit_test(test_human_takes_every_target),
         cmocka_unit_test(test_infeasible_connectivity_falls_back_safely),
-        cmocka_unit_test(test_infeasible_after_plan_shift_is_safe),
+        cmocka_unit_test(test_infeasible_after_human_jump_is_safe),
         cmocka_unit_test(test_rejected_and_done_plans_are_safe),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
