@@ -319,7 +319,7 @@ static int format_row(char *buf, size_t len, long long index, uint64_t seed, con
     int n = snprintf(
         buf, len,
         "%lld,%" PRIu64 ",%s,%s,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,"
-        "%d,%d,%d,%d,%d,%d,%lld,%d,%.17g,%d,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f\n",
+        "%d,%d,%d,%d,%d,%d,%lld,%d,%.17g,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n",
         index, seed, scn, arm_method_name(method), r->steps, (int)r->end_status, r->n_targets,
         r->targets_total, c->targets_by_human, c->targets_by_robots, c->collisions_sample,
         c->collisions_strict, c->collisions_sample_by_kind[ARM_COLL_ROBOT_ROBOT],

@@ -378,7 +378,9 @@ def draw_figure(path: str, groups, stats) -> None:
             if j == 0:
                 ax.set_ylabel(scn, fontsize=9)
             ax.tick_params(axis="y", labelsize=7)
-            ax.set_ylim(bottom=0)
+            top = max([by[(scn, m, met)]["ci_hi"] for m in meths
+                       if not by[(scn, m, met)]["na"]] + [0.0])
+            ax.set_ylim(0, top * 1.15 if top > 0 else 1.0)
     fig.suptitle("ARMCHAIR campaign: mean per mission, 95 % bootstrap CI", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=130)
