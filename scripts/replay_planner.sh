@@ -106,7 +106,10 @@ wait_users() {
 }
 
 rm -f "$out"
-lcm-logger -q -f -v -c LCM_SELF_TEST --lcm-url="$URL" "$out" 2>"$out.logger.log" &
+# lcm-logger with an unbounded subscription queue (see scripts/run_mission.sh)
+SHIM=${ARM_LOGGER_PRELOAD-$REPO/build/lib/liblcm_queue_shim.so}
+[ -f "$SHIM" ] || SHIM=""
+LD_PRELOAD=$SHIM lcm-logger -q -f -v -c LCM_SELF_TEST --lcm-url="$URL" "$out" 2>"$out.logger.log" &
 pids+=($!)
 wait_users 1 || { echo "replay_planner: lcm-logger does not listen" >&2; exit 1; }
 per=$(group_users)

@@ -147,8 +147,18 @@ wait_users() { # wait_users N: until at least N memberships, 10 s at most
   [ "$(group_users)" -ge "$1" ]
 }
 
+# lcm-logger lets LCM queue at most 30 received messages for its main loop and drops the
+# rest; a lockstep mission sends ~45 messages per step within milliseconds. So the logger
+# runs with a preloaded shim that makes its subscription queue unbounded
+# (sim/logshim/lcm_queue_shim.c, built by `make logshim`). ARM_LOGGER_PRELOAD= disables it.
+SHIM=${ARM_LOGGER_PRELOAD-$REPO/build/lib/liblcm_queue_shim.so}
+if [ -n "$SHIM" ] && [ ! -f "$SHIM" ]; then
+  echo "run_mission: $SHIM missing (make logshim): the log may lose messages" >&2
+  SHIM=""
+fi
+NICE=${ARM_MISSION_NICE:-}
 LOGGER=$(command -v lcm-logger) || { echo "run_mission: lcm-logger not found" >&2; exit 1; }
-"$LOGGER" -q -f -v -c LCM_SELF_TEST --lcm-url="$LCM_URL" "$out/mission.lcmlog" 2>"$out/logger.log" &
+LD_PRELOAD=$SHIM "$LOGGER" -q -f -v -c LCM_SELF_TEST --lcm-url="$LCM_URL" "$out/mission.lcmlog" 2>"$out/logger.log" &
 logger_pid=$!
 per=0
 if [ "$ARM_RUN_MISSION_INNER" = netns ]; then
@@ -162,10 +172,10 @@ if [ "$method" != no-support ]; then
                 --lcm-url "$LCM_URL")
   [ "$method" = open-loop ] && planner_args+=(--open-loop)
   [ "$mode" = lockstep ] && planner_args+=(--deterministic)
-  "$BIN/armchair-planner" "${planner_args[@]}" 2>"$out/planner.log" &
+  $NICE "$BIN/armchair-planner" "${planner_args[@]}" 2>"$out/planner.log" &
   pids+=($!)
   for ((i = 1; i <= n_robots; i++)); do
-    "$BIN/armchair-robot" --id "$i" --lcm-url "$LCM_URL" --scenario "$scn_file" \
+    $NICE "$BIN/armchair-robot" --id "$i" --lcm-url "$LCM_URL" --scenario "$scn_file" \
         2>"$out/robot$i.log" &
     pids+=($!)
   done
@@ -187,7 +197,7 @@ sim_args=(--scenario "$scn_file" --table "$human_table" --seed "$seed" --method 
 [ "$keep_dump" -eq 1 ] && sim_args+=(--dump "$out/trajectory.txt")
 echo "run_mission: $name, method $method, seed $seed, $mode, $n_robots robots," \
      "LCM $LCM_URL ($ARM_RUN_MISSION_INNER), output $out"
-"$BIN/armchair-sim" "${sim_args[@]}" 2>"$out/sim.log" >"$out/sim.out" &
+$NICE "$BIN/armchair-sim" "${sim_args[@]}" 2>"$out/sim.log" >"$out/sim.out" &
 sim_pid=$!
 pids+=($sim_pid)
 t0=$SECONDS
