@@ -349,7 +349,7 @@ static int format_row(char *buf, size_t len, long long index, uint64_t seed, con
 static int load_existing(FILE *f, const char *path, const char *fingerprint, long long missions,
                          uint64_t base_seed, int shard, int n_shards, uint8_t *done,
                          long long *n_done) {
-    char line[4096];
+    char line[16384];
     long long lineno = 0;
     long good_end = 0; /* offset after the last complete line */
     bool saw_format = false, saw_config = false, saw_columns = false;
@@ -602,6 +602,25 @@ int main(int argc, char **argv) {
     long long shard_total = 0;
     for (long long i = o.shard; i < o.missions; i += o.n_shards)
         shard_total++;
+    if (shard_total > n_done) {
+        /* Which build wrote the rows that follow (the aggregation warns when the rows of
+         * one group come from several builds: the code is not in the fingerprint). */
+        uint64_t h_exe = 0;
+        char host[128] = "?", when[32] = "?";
+        (void)file_hash("/proc/self/exe", &h_exe);
+        (void)gethostname(host, sizeof host - 1);
+        time_t now = time(NULL);
+        struct tm tmv;
+        if (gmtime_r(&now, &tmv))
+            strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", &tmv);
+        fprintf(out, "# run exe_fnv=%016" PRIx64 " host=%s started=%s missions=%lld\n", h_exe,
+                host, when, o.missions);
+        if (fflush(out) != 0) {
+            fprintf(stderr, "armchair-campaign: %s: write failed\n", path_out);
+            status = 1;
+            goto out;
+        }
+    }
     snprintf(label, sizeof label, "%s %s %d/%d", scn.name, arm_method_name(o.method), o.shard,
              o.n_shards);
     progress_t pg = { isatty(2) != 0, o.quiet, label, shard_total - n_done, n_done, shard_total,

@@ -5,6 +5,8 @@
 #                          sharded over the local cores with GNU parallel, then aggregated
 #                          (out/campaign/full/: rows, table.md, table.csv, figure.png)
 #   make campaign-quick    the seeded CI campaign and its assertions (suite "campaign")
+#   make campaign-figures  representative missions of the full campaign replayed over LCM
+#                          and drawn (the paper's Figures 5 to 8), into docs/campaign/
 #
 # Knobs (make campaign CAMPAIGN_MISSIONS=200 ...): CAMPAIGN_MISSIONS, CAMPAIGN_SEED,
 # CAMPAIGN_SHARDS (shards per scenario and method), CAMPAIGN_JOBS (parallel processes),
@@ -33,6 +35,9 @@ campaign: $(CAMPAIGN_BIN)
 campaign-quick: $(CAMPAIGN_BIN)
 	scripts/test_suite_campaign.sh
 
+campaign-figures: all
+	scripts/campaign_figures.sh $(CAMPAIGN_OUT) --copy-to docs/campaign
+
 TEST_SUITES += campaign
 
-.PHONY: campaign campaign-quick
+.PHONY: campaign campaign-quick campaign-figures

@@ -112,9 +112,11 @@ def parse_config(line: str) -> "OrderedDict[str, str]":
     return out
 
 
-def read_rows(path: str) -> Tuple["OrderedDict[str, str]", List[str], List[Dict[str, str]]]:
+def read_rows(path: str, builds: Optional[set] = None
+              ) -> Tuple["OrderedDict[str, str]", List[str], List[Dict[str, str]]]:
     """(config, columns, rows) of one row file; a torn last line (a run killed while
-    writing) is ignored, as the runner itself does on resume."""
+    writing) is ignored, as the runner itself does on resume. builds (a set) receives the
+    exe_fnv of every `# run` line (the builds that wrote the rows)."""
     with open(path, newline="") as f:
         text = f.read()
     if not text.startswith(FORMAT_LINE + "\n"):
@@ -129,6 +131,9 @@ def read_rows(path: str) -> Tuple["OrderedDict[str, str]", List[str], List[Dict[
             continue
         if ln.startswith("# config "):
             config = parse_config(ln[len("# config "):])
+        elif ln.startswith("# run "):
+            if builds is not None:
+                builds.add(parse_config(ln[len("# run "):]).get("exe_fnv", "?"))
         elif ln.startswith("#"):
             continue
         else:
@@ -161,14 +166,17 @@ def merge(paths: Sequence[str]):
     columns: Optional[List[str]] = None
     groups: Dict[Tuple[str, str], dict] = {}
     for path in find_row_files(paths):
-        config, cols, rows = read_rows(path)
+        builds: set = set()
+        config, cols, rows = read_rows(path, builds)
         if columns is None:
             columns = cols
         elif cols != columns:
             raise CampaignError(f"{path}: columns differ from the other files")
         key = (config.get("scenario", "?"), config.get("method", "?"))
         fp = OrderedDict((k, v) for k, v in config.items() if k != "shard")
-        g = groups.setdefault(key, {"config": fp, "by_index": {}, "files": []})
+        g = groups.setdefault(key, {"config": fp, "by_index": {}, "files": [],
+                                    "builds": set()})
+        g["builds"] |= builds
         if g["config"] != fp:
             diff = [k for k in set(fp) | set(g["config"]) if fp.get(k) != g["config"].get(k)]
             raise CampaignError(f"{path}: configuration differs from the other shards of "
@@ -190,7 +198,8 @@ def merge(paths: Sequence[str]):
                                               else 99, k[1])):
         g = groups[key]
         rows = [g["by_index"][i] for i in sorted(g["by_index"])]
-        out[key] = {"config": g["config"], "rows": rows, "files": g["files"]}
+        out[key] = {"config": g["config"], "rows": rows, "files": g["files"],
+                    "builds": g["builds"]}
     return columns or [], out
 
 
@@ -301,6 +310,11 @@ def markdown(groups, stats, speeds, resamples, boot_seed) -> str:
             out.append(f"| {METHOD_TITLES.get(m, m)} | " +
                        " | ".join(cell(by[(scn, m, c)]) for c, _, _ in METRICS) + " |")
         out.append("")
+        mixed = [m for m in meths if len(groups[(scn, m)].get("builds", ())) > 1]
+        if mixed:
+            out.append("**Warning**: the rows of " + ", ".join(mixed) + " come from several "
+                       "builds of armchair-campaign (`# run exe_fnv` lines differ): the "
+                       "code changed during the campaign.\n")
         if scn in PAPER:
             tab = "Table 2" if scn.startswith("env1") else "Table 3"
             out.append(f"The paper ({tab}; collisions at the sampling instants):\n")
@@ -421,6 +435,10 @@ def main(argv=None) -> int:
             return 1
     out = a.out or (a.dirs[0] if os.path.isdir(a.dirs[0]) else os.path.dirname(a.dirs[0]))
     os.makedirs(out, exist_ok=True)
+    for (scn, meth), g in groups.items():
+        if len(g["builds"]) > 1:
+            print(f"campaign_aggregate: warning: {scn}/{meth}: rows from {len(g['builds'])} "
+                  f"builds ({', '.join(sorted(g['builds']))})", file=sys.stderr)
     stats = summarize(groups, a.resamples, a.boot_seed)
     speeds = speed(groups)
     md = markdown(groups, stats, speeds, a.resamples, a.boot_seed)

@@ -1,0 +1,69 @@
+#!/usr/bin/env bash
+# Figures of representative missions (the paper's Figures 5 to 8) from a finished campaign:
+# missions picked from its rows by what they show, replayed over LCM with the same seed
+# (scripts/run_mission.sh: the campaign row and the LCM run are the same mission, as the
+# quick campaign checks) and drawn by scripts/plot_mission.py.
+#
+# usage: scripts/campaign_figures.sh [DIR] [--copy-to DOCDIR]
+#   DIR        campaign folder with merged.csv (default out/campaign/full)
+#   --copy-to  also copy each mission_steps.png to DOCDIR/<fig>_<scenario>_<method>_s<seed>.png
+# Picks (first mission, by index, that fits):
+#   fig5  env1 open-loop with a redundant visit, and the same seed under ARMCHAIR
+#   fig6  env1 ARMCHAIR: two missions where the robots captured targets, no redundant visit
+#   fig7  env2 open-loop with targets left, and the same seed under ARMCHAIR
+#   fig8  env2 ARMCHAIR: two missions where the robots captured at least two targets
+# Writes DIR/figures/<fig>-<scenario>-<method>-s<seed>/ (log, summary, figures/) and
+# DIR/figures/picks.txt.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+dir=out/campaign/full; copy_to=""
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --copy-to) copy_to=$2; shift 2 ;;
+    -h|--help) sed -n '2,/^set -euo/p' "$0" | sed '$d; s/^# \{0,1\}//'; exit 0 ;;
+    *) dir=$1; shift ;;
+  esac
+done
+[ -f "$dir/merged.csv" ] || { echo "campaign_figures: no $dir/merged.csv (run the aggregation)" >&2; exit 2; }
+PY=.venv/bin/python; [ -x "$PY" ] || PY=python3
+mkdir -p "$dir/figures"
+"$PY" - "$dir/merged.csv" > "$dir/figures/picks.txt" <<'EOF'
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+def g(scn, meth):
+    return sorted((r for r in rows if r["scenario"] == scn and r["method"] == meth),
+                  key=lambda r: int(r["index"]))
+def num(r, c):
+    return float(r[c])
+picks = []
+def first(rs, pred, n=1):
+    return [r for r in rs if pred(r)][:n]
+e1o, e1a = g("env1_sparse", "open-loop"), g("env1_sparse", "armchair")
+e2o, e2a = g("env2_grouped", "open-loop"), g("env2_grouped", "armchair")
+for r in first(e1o, lambda r: num(r, "redundant_visits") > 0):
+    picks += [("fig5", "env1_sparse", "open-loop", r["seed"]), ("fig5", "env1_sparse", "armchair", r["seed"])]
+for r in first(e1a, lambda r: num(r, "targets_by_robots") > 0 and num(r, "redundant_visits") == 0, 2):
+    picks.append(("fig6", "env1_sparse", "armchair", r["seed"]))
+for r in first(e2o, lambda r: num(r, "targets_total") < num(r, "n_targets")):
+    picks += [("fig7", "env2_grouped", "open-loop", r["seed"]), ("fig7", "env2_grouped", "armchair", r["seed"])]
+for r in first(e2a, lambda r: num(r, "targets_by_robots") >= 2, 2):
+    picks.append(("fig8", "env2_grouped", "armchair", r["seed"]))
+for p in picks:
+    print(" ".join(p))
+EOF
+rc=0
+while read -r fig scn meth seed; do
+  [ -n "$fig" ] || continue
+  out="$dir/figures/$fig-$scn-$meth-s$seed"
+  echo "campaign_figures: $fig: $scn $meth seed $seed -> $out"
+  if scripts/run_mission.sh --scenario "$scn" --method "$meth" --seed "$seed" --out "$out" \
+       --no-build >"$out.log" 2>&1; then
+    if [ -n "$copy_to" ] && [ -f "$out/figures/mission_steps.png" ]; then
+      mkdir -p "$copy_to"
+      cp "$out/figures/mission_steps.png" "$copy_to/${fig}_${scn}_${meth}_s$seed.png"
+    fi
+  else
+    echo "campaign_figures: the run failed (see $out.log)" >&2; rc=1
+  fi
+done < "$dir/figures/picks.txt"
+exit $rc
