@@ -11,6 +11,13 @@
 #                         bit (tests/sim/log_vs_dump.py) and the same metrics
 #   replay-<method>       a fresh planner fed the log's TEAM_STATEs by lcm-logplayer publishes
 #                         the recorded plans (tests/sim/compare_plans.py)
+#   mission-env2          an armchair mission of env2_grouped, checked as above, and
+#   inproc-eq-env2        equal to its in-process twin
+#   mission-realtime      a real-time mission (wall clock, planner with its time budget):
+#                         runs to its end and its log check agrees
+#   interrupt-cleanup     SIGTERM to run_mission.sh in the middle of a mission (a script
+#                         started in the background ignores SIGINT; Ctrl-C at a terminal
+#                         takes the same trap): it exits non-zero, leaves no process behind
 #   silent-peer           with no firmware running, a lockstep sim stops with a clear error
 #                         naming the robot, and the test stops everything it started
 # Environment: ARM_IT_SCENARIO (default env1_sparse), ARM_IT_SEED (default 3),
@@ -48,11 +55,12 @@ max_args=(); [ -n "$MAXS" ] && max_args=(--max-steps "$MAXS")
 
 # One mission through run_mission.sh in its own session: afterwards no process of that
 # session may be left.
-run_one() { # run_one METHOD DIR
-  local method=$1 dir=$2 sidfile=$2.sid
+run_one() { # run_one METHOD DIR [SCENARIO [MORE ARGS]]
+  local method=$1 dir=$2 scn=${3:-$scn_file} sidfile=$2.sid
+  shift 3 2>/dev/null || shift $#
   setsid -w bash -c 'echo $$ >"$0"; exec "$@"' "$sidfile" \
-    scripts/run_mission.sh --scenario "$scn_file" --method "$method" --seed "$SEED" \
-      --out "$dir" --no-build --no-figures --keep-dump --timeout 600 "${max_args[@]}" \
+    scripts/run_mission.sh --scenario "$scn" --method "$method" --seed "$SEED" \
+      --out "$dir" --no-build --no-figures --keep-dump --timeout 600 "${max_args[@]}" "$@" \
       >"$dir.out" 2>&1
   local rc=$?
   local sid; sid=$(cat "$sidfile" 2>/dev/null)
@@ -64,48 +72,93 @@ run_one() { # run_one METHOD DIR
   return $rc
 }
 
-for method in armchair open-loop no-support; do
-  dir=$OUT/$SCN-$method-s$SEED
+# check_mission NAME METHOD SCENARIO: mission-NAME, inproc-eq-NAME, replay-NAME
+check_mission() {
+  local name=$1 method=$2 scn=$3 dir left rc cmp_out
+  dir=$OUT/$name
   mkdir -p "$dir"
-  left=$(run_one "$method" "$dir"); rc=$?
+  left=$(run_one "$method" "$dir" "$scn"); rc=$?
   if [ $rc -eq 0 ]; then
-    pass "mission-$method" "$(grep -o 'targets [0-9/]*.*' "$dir.out" | head -1)"
+    pass "mission-$name" "$(grep -o 'targets [0-9/]*.*' "$dir.out" | head -1)"
   elif [ $rc -eq 3 ]; then
-    fail "mission-$method" "$left"
-    continue
+    fail "mission-$name" "$left"
+    return
   else
-    fail "mission-$method" "run_mission.sh exit $rc: $(tail -n 3 "$dir.out" | tr '\n' ' ')"
-    continue
+    fail "mission-$name" "run_mission.sh exit $rc: $(tail -n 3 "$dir.out" | tr '\n' ' ')"
+    return
   fi
 
   # the same mission in-process, compared with the log
-  "$BIN/armchair-sim" --scenario "$scn_file" --seed "$SEED" --method "$method" --in-process \
+  "$BIN/armchair-sim" --scenario "$scn" --seed "$SEED" --method "$method" --in-process \
       --deterministic --dump "$dir/inproc.txt" --summary "$dir/inproc.json" "${max_args[@]}" \
       >"$dir/inproc.out" 2>&1
   rc=$?
   if [ $rc -ne 0 ]; then
-    fail "inproc-eq-$method" "in-process run failed (exit $rc): $(tail -n 2 "$dir/inproc.out")"
+    fail "inproc-eq-$name" "in-process run failed (exit $rc): $(tail -n 2 "$dir/inproc.out")"
   elif ! cmp_out=$("$PY" tests/sim/log_vs_dump.py "$dir/mission.lcmlog" "$dir/inproc.txt"); then
-    fail "inproc-eq-$method" "$cmp_out"
+    fail "inproc-eq-$name" "$cmp_out"
   elif ! diff <(grep -v '"mission_id"\|"mode"' "$dir/summary.json") \
               <(grep -v '"mission_id"\|"mode"' "$dir/inproc.json") >"$dir/summary.diff"; then
-    fail "inproc-eq-$method" "metrics differ: $(tr '\n' ' ' <"$dir/summary.diff")"
+    fail "inproc-eq-$name" "metrics differ: $(tr '\n' ' ' <"$dir/summary.diff")"
   else
-    pass "inproc-eq-$method" "${cmp_out#log_vs_dump: }"
+    pass "inproc-eq-$name" "${cmp_out#log_vs_dump: }"
   fi
 
   # replay the TEAM_STATEs to a fresh planner
-  if [ "$method" != no-support ]; then
-    if ! scripts/replay_planner.sh --log "$dir/mission.lcmlog" --out "$dir/replay.lcmlog" \
-         --scenario "$scn_file" --method "$method" >"$dir/replay.out" 2>&1; then
-      fail "replay-$method" "replay_planner.sh failed: $(tail -n 2 "$dir/replay.out" | tr '\n' ' ')"
-    elif ! cmp_out=$("$PY" tests/sim/compare_plans.py "$dir/mission.lcmlog" "$dir/replay.lcmlog"); then
-      fail "replay-$method" "$cmp_out"
-    else
-      pass "replay-$method" "${cmp_out#compare_plans: }"
-    fi
+  [ "$method" = no-support ] && return
+  [ "${4:-}" = noreplay ] && return
+  if ! scripts/replay_planner.sh --log "$dir/mission.lcmlog" --out "$dir/replay.lcmlog" \
+       --scenario "$scn" --method "$method" >"$dir/replay.out" 2>&1; then
+    fail "replay-$name" "replay_planner.sh failed: $(tail -n 2 "$dir/replay.out" | tr '\n' ' ')"
+  elif ! cmp_out=$("$PY" tests/sim/compare_plans.py "$dir/mission.lcmlog" "$dir/replay.lcmlog"); then
+    fail "replay-$name" "$cmp_out"
+  else
+    pass "replay-$name" "${cmp_out#compare_plans: }"
   fi
+}
+
+for method in armchair open-loop no-support; do
+  check_mission "$method" "$method" "$scn_file"
 done
+[ -f scenarios/env2_grouped.scn ] && [ "$SCN" != env2_grouped ] &&
+  check_mission env2 armchair scenarios/env2_grouped.scn noreplay
+
+# real time: runs, log agrees (no equality: wall-clock timing decides)
+dir=$OUT/realtime
+mkdir -p "$dir"
+left=$(run_one armchair "$dir" "$scn_file" --realtime); rc=$?
+if [ $rc -eq 0 ]; then
+  pass mission-realtime "$(grep -o 'targets [0-9/]*.*' "$dir.out" | head -1)"
+else
+  fail mission-realtime "exit $rc: $left $(tail -n 3 "$dir.out" | tr '\n' ' ')"
+fi
+
+# SIGTERM in the middle of a (real-time, so long enough) mission: nothing left behind
+dir=$OUT/interrupt
+mkdir -p "$dir"
+setsid bash -c 'echo $$ >"$0"; exec "$@"' "$dir.sid" scripts/run_mission.sh \
+  --scenario "$scn_file" --seed "$SEED" --realtime --out "$dir" --no-build --no-figures \
+  >"$dir.out" 2>&1 &
+runner=$!
+t=0
+while ! grep -q "^run_mission: .*output" "$dir.out" 2>/dev/null && [ $t -lt 100 ]; do
+  sleep 0.1; t=$((t + 1))
+done
+sleep 3
+sid=$(cat "$dir.sid" 2>/dev/null)
+kill -TERM "$runner" 2>/dev/null
+wait "$runner"; rc=$?
+sleep 0.3
+if [ -n "$sid" ] && pgrep -s "$sid" >/dev/null 2>&1; then
+  fail interrupt-cleanup "processes left behind: $(pgrep -s "$sid" | tr '\n' ' ')"
+  pkill -KILL -s "$sid" 2>/dev/null
+elif [ $rc -eq 0 ]; then
+  fail interrupt-cleanup "run_mission.sh exit 0 after SIGTERM (mission too short?)"
+elif ! grep -q "interrupted" "$dir.out"; then
+  fail interrupt-cleanup "no 'interrupted' message: $(tail -n 2 "$dir.out" | tr '\n' ' ')"
+else
+  pass interrupt-cleanup "exit $rc, no process left"
+fi
 
 # A lockstep sim with a planner but no firmware: a clear error, everything stopped.
 silent_dir=$OUT/silent-peer
