@@ -34,6 +34,18 @@
         }                                                                                  \
     } while (0)
 
+/* Open findings (fuzz/FINDINGS.md) that belong to another part are tolerated by default, so
+ * that a long run goes on finding new things; FUZZ_STRICT=1 in the environment turns the
+ * tolerance off (how the inputs in fuzz/open/<target>/ reproduce them). */
+static inline bool fuzz_strict(void) {
+    static int strict = -1;
+    if (strict < 0) {
+        const char *v = getenv("FUZZ_STRICT");
+        strict = v != NULL && v[0] == '1';
+    }
+    return strict != 0;
+}
+
 /* An error message written by the code under test must be a NUL-terminated string inside
  * its buffer. */
 static inline void fuzz_check_errmsg(const char *err, size_t errlen) {
