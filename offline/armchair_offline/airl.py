@@ -53,6 +53,7 @@ class AIRLConfig:
     prior_coef: float = 0.0
     prior_coef_final: float | None = None
     bc_epochs: int = 0  # behaviour-cloning warm start of the generator (0 = none)
+    warmup_iters: int = 0  # first iterations: discriminator and critic only, policy frozen
     g_hidden: tuple = (128, 128)
     h_hidden: tuple = (128, 128)
     ego: bool = True
@@ -173,7 +174,8 @@ def train_airl(cfg: AIRLConfig, expert: dict, log=print, env_seed: int | None = 
         ro = airl.ppo.rollout(env, stats)
         dstats = airl.disc_update(ro)
         rew = airl.rewards(ro)
-        loss = airl.ppo.update(ro, rew, progress=(u - 1) / n_updates)
+        loss = airl.ppo.update(ro, rew, progress=(u - 1) / n_updates,
+                               train_policy=u > cfg.warmup_iters)
         steps += per_update
         ep = stats.pop()
         rec = dict(update=u, steps=steps, **{k: round(v, 4) if isinstance(v, float) else v

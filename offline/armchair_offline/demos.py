@@ -195,7 +195,8 @@ def summarize(d, path=None):
         action_freq=[float(x) for x in np.bincount(d["action"], minlength=5) /
                      max(1, len(d["action"]))])
     if path is not None:
-        s["file"] = str(path)
+        import os
+        s["file"] = os.path.basename(str(path))
         s["file_sha256"] = file_sha256(path)
     return s
 

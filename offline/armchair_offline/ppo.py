@@ -192,9 +192,10 @@ class PPO:
                   self.cfg.lam)
         return adv, adv + values
 
-    def update(self, ro, rewards, progress: float = 0.0):
+    def update(self, ro, rewards, progress: float = 0.0, train_policy: bool = True):
         """PPO epochs on one rollout with the given rewards [T, B]; progress in [0, 1]
-        drives the entropy schedule. Returns loss stats."""
+        drives the entropy schedule; train_policy=False fits the critic only. Returns loss
+        stats."""
         cfg = self.cfg
         ent_coef = _sched(cfg.ent_coef, cfg.ent_coef_final, progress)
         prior_coef = _sched(cfg.prior_coef, cfg.prior_coef_final, progress)
@@ -229,6 +230,8 @@ class PPO:
                 loss = pi_loss + cfg.vf_coef * v_loss - ent_coef * ent
                 if prior_coef:
                     loss = loss - prior_coef * logp_all.mean()
+                if not train_policy:
+                    loss = cfg.vf_coef * v_loss
                 self.opt.zero_grad()
                 loss.backward()
                 nn.utils.clip_grad_norm_(params, cfg.max_grad_norm)

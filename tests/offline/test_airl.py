@@ -81,3 +81,45 @@ def test_rewards_use_current_discriminator_and_see_arrival():
     if bool(arr.any()):
         on_f = ro["obs_next"][arr][:, 0, 6, 6]
         assert bool((on_f == 1).all())
+
+
+def test_demos_round_trip_against_mdp(tmp_path):
+    """Demonstrations written by demos.generate and read by load_transitions: every
+    (s, a) -> s' equals mdp.step, episodes start at their environment's start, the last
+    transition of an episode is there with its final state (terminal = reached F)."""
+    import numpy as np
+    from armchair_offline import demos, mdp
+    from armchair_offline.nets import PolicyNet
+
+    torch.manual_seed(1)
+    pol = PolicyNet(hidden=(16, 16))
+    with torch.no_grad():
+        pol.head.bias.copy_(torch.tensor([2.0, -1.0, -1.0, 2.0, 0.0]))  # drift to F
+    path = str(tmp_path / "d.npz")
+    s = demos.generate(pol, 200, env_seed=5, act_seed=6, path=path)
+    d = demos.load(path)
+    tr = demos.load_transitions(path)
+    envs = demos.reference_envs(200, 5)
+    base = mdp.fixed_layout_env()
+    assert s["episodes"] == 200 and 0 < s["reached_F"] < 1
+    off = d["offset"]
+    n_term = 0
+    for i in range(200):
+        targets, start = envs[i]
+        env = base.with_targets([(t, c % 7, c // 7) for t, c in targets])
+        st = mdp.reset(env, (start % 7, start // 7))
+        ret = 0.0
+        for k in range(off[i], off[i + 1]):
+            assert (d["pos"][k], d["rem"][k]) == (st.pos[1] * 7 + st.pos[0], st.remaining)
+            np.testing.assert_array_equal(tr["obs"][k].numpy(), mdp.features(env, st))
+            st, r = mdp.step(env, st, int(d["action"][k]))
+            ret += r
+            np.testing.assert_array_equal(tr["obs_next"][k].numpy(), mdp.features(env, st))
+            assert bool(tr["terminal"][k]) == (st.done and st.pos == tuple(env.terminal))
+            assert bool(tr["done"][k]) == st.done
+        assert st.done
+        assert d["final_pos"][i] == st.pos[1] * 7 + st.pos[0] and d["final_rem"][i] == \
+            st.remaining
+        assert d["ret"][i] == pytest.approx(ret, abs=1e-9)
+        n_term += bool(d["terminal"][i])
+    assert n_term == int(tr["terminal"].sum()) > 0

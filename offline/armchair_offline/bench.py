@@ -1,0 +1,87 @@
+"""Benchmark of the offline pipeline (not a test): ``make bench-offline``.
+
+Prints the environment steps per second of the batched MDP (random actions, several batch
+sizes, auto-reset included), the policy-in-the-loop rollout rate of the PPO setup
+(64 envs, the default network), one PPO update's rate, and the wall time of each stage
+of the last ``make train`` (data/train_timings.json, with the load average at its end:
+the machine may be shared).
+
+    python -m armchair_offline.bench [--seconds 2] [--threads 2] [--timings FILE]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+
+import torch
+
+from .batch_env import BatchEnv
+from .ppo import PPO, PPOConfig
+from .train import PPO_FULL, ROOT
+
+
+def env_rate(n, seconds):
+    env = BatchEnv(n, seed=1)
+    g = torch.Generator().manual_seed(0)
+    steps = 0
+    t0 = time.time()
+    while time.time() - t0 < seconds:
+        env.obs()
+        env.step(torch.randint(0, 5, (n,), generator=g))
+        steps += n
+    return steps / (time.time() - t0)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--seconds", type=float, default=2.0)
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--timings", default=os.path.join(ROOT, "data", "train_timings.json"))
+    a = ap.parse_args(argv)
+    torch.set_num_threads(a.threads)
+    print(f"bench-offline: torch {torch.__version__}, {a.threads} threads, "
+          f"{os.cpu_count()} CPUs, load {os.getloadavg()}")
+    for n in (64, 256, 1024, 4096):
+        print(f"batched env, B = {n:5d}: {env_rate(n, a.seconds):12,.0f} env steps/s "
+              f"(random actions, obs + step + auto-reset)")
+    kw = dict(PPO_FULL)
+    kw.update(total_steps=0)
+    cfg = PPOConfig(**kw)
+    env = BatchEnv(cfg.n_envs, seed=2)
+    ppo = PPO(cfg)
+    t0 = time.time()
+    n_ro = 0
+    while time.time() - t0 < a.seconds:
+        ro = ppo.rollout(env)
+        n_ro += 1
+    t_ro = (time.time() - t0) / n_ro
+    t0 = time.time()
+    ppo.update(ro, ro["rew"])
+    t_up = time.time() - t0
+    per = cfg.n_envs * cfg.n_steps
+    print(f"PPO rollout (policy in the loop, {cfg.n_envs} envs): {per / t_ro:,.0f} steps/s; "
+          f"one update ({cfg.epochs} epochs x {cfg.minibatches} minibatches of "
+          f"{per // cfg.minibatches}): {t_up * 1000:.0f} ms; together {per / (t_ro + t_up):,.0f}"
+          f" steps/s")
+    if os.path.exists(a.timings):
+        with open(a.timings) as f:
+            tm = json.load(f)
+        total = 0.0
+        print(f"stage wall times of the last run ({a.timings}):")
+        for st in ("ppo", "demos", "airl", "eval", "export"):
+            if st in tm:
+                d = tm[st]
+                total += d["wall_s"]
+                print(f"  {st:7s} {d['wall_s']:8.1f} s  (at {d['when']}, {d['threads']} threads,"
+                      f" load at end {d['load_end']}{', quick' if d.get('quick') else ''})")
+        print(f"  total   {total:8.1f} s")
+    else:
+        print(f"no stage timings yet ({a.timings}): run make train")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,198 @@
+"""The offline pipeline, from scratch, by stage (seeded, resumable).
+
+    python -m armchair_offline.train [--stage ppo|demos|airl|eval|export|all]...
+                                     [--quick] [--seed S] [--out DIR] [--force]
+                                     [--threads N]
+
+Stages and their outputs (under --out, default data/):
+  ppo     models/pi_star.pt         pi* by PPO on the ground-truth rewards (1.6e6 steps)
+  demos   demos/demos.npz, demos/summary.json   8000 episodes of pi* on new environments
+  airl    models/pi_hat.pt          AIRL: pi_hat, g, h (3.5e6 steps)
+  eval    offline_eval.md, offline_eval.json    Table 5 (1000 new environments)
+  export  tables/<scenario>.{human,airl}.tbl    policy tables of every scenarios/*.scn
+A stage whose outputs exist is skipped (--force reruns it; later stages are not rerun
+automatically, name them or use --force with all). Wall time and load of every stage that
+ran are added to train_timings.json. --quick: tiny sizes (CI smoke test).
+"""
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import os
+import sys
+import time
+
+import torch
+
+from . import airl as airl_mod
+from . import demos as demos_mod
+from . import evaluate as eval_mod
+from . import export as export_mod
+from .nets import load as load_nets, save as save_nets
+from .ppo import PPOConfig, train_pi_star
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+STAGES = ("ppo", "demos", "airl", "eval", "export")
+
+# The full run (see offline/README.md for every choice).
+PPO_FULL = dict(total_steps=1_600_000, n_envs=64, n_steps=32, epochs=5, minibatches=4,
+                lr=1e-3, gamma=0.999, lam=0.95, clip=0.1, ent_coef=0.0, prior_coef=0.05,
+                prior_coef_final=0.002, vf_coef=0.5, hidden=(128, 128), ego=True,
+                time_critic=True, bootstrap_truncation=False)
+AIRL_FULL = dict(total_steps=3_500_000, n_envs=64, n_steps=32, gen_lr=4e-4, disc_lr=4e-4,
+                 disc_batch=256, disc_steps=8, gen_minibatches=8, epochs=5, clip=0.1,
+                 gamma=0.999, lam=0.95, ent_coef=0.0, prior_coef=0.0, bc_epochs=0,
+                 hidden=(128, 128), g_hidden=(128, 128), h_hidden=(128, 128), ego=True)
+DEMOS_FULL = dict(n=8000)
+EVAL_FULL = dict(n=1000, n_boot=10000)
+
+QUICK = dict(
+    ppo=dict(total_steps=4096, n_envs=16, n_steps=32, hidden=(32, 32)),
+    airl=dict(total_steps=4096, n_envs=16, n_steps=32, hidden=(32, 32), g_hidden=(16,),
+              h_hidden=(16,), disc_steps=2),
+    demos=dict(n=64), eval=dict(n=64, n_boot=200))
+
+
+def outputs(stage, out):
+    return dict(
+        ppo=[os.path.join(out, "models", "pi_star.pt")],
+        demos=[os.path.join(out, "demos", "demos.npz"),
+               os.path.join(out, "demos", "summary.json")],
+        airl=[os.path.join(out, "models", "pi_hat.pt")],
+        eval=[os.path.join(out, "offline_eval.md"), os.path.join(out, "offline_eval.json")],
+        export=[os.path.join(out, "tables", ".export_done")])[stage]
+
+
+def loadavg():
+    try:
+        return [round(x, 2) for x in os.getloadavg()]
+    except OSError:
+        return None
+
+
+def _cfg(base, quick, key):
+    d = dict(base)
+    if quick:
+        d.update(QUICK[key])
+    return d
+
+
+def stage_ppo(a, log):
+    kw = _cfg(PPO_FULL, a.quick, "ppo")
+    cfg = PPOConfig(seed=a.seed, **kw)
+    log(f"[ppo] config {dataclasses.asdict(cfg)}")
+    ppo, hist = train_pi_star(cfg, log=log, env_seed=a.seed * 1000 + 1)
+    path = outputs("ppo", a.out)[0]
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    save_nets(path, policy=ppo.policy, value=ppo.value,
+              meta=dict(stage="ppo", config=dataclasses.asdict(cfg), last=hist[-10:],
+                        torch=torch.__version__))
+    log(f"[ppo] wrote {path}")
+
+
+def stage_demos(a, log):
+    pol = load_nets(outputs("ppo", a.out)[0])["policy"]
+    kw = _cfg(DEMOS_FULL, a.quick, "demos")
+    npz, summ = outputs("demos", a.out)
+    os.makedirs(os.path.dirname(npz), exist_ok=True)
+    s = demos_mod.generate(pol, kw["n"], env_seed=100_000 + a.seed, act_seed=200_000 + a.seed,
+                           path=npz, policy_sha=export_mod.sha256_file(
+                               outputs("ppo", a.out)[0]))
+    s["command"] = _command(a, "demos")
+    demos_mod.write_summary(s, summ)
+    log(f"[demos] {s['episodes']} episodes, {s['transitions']} transitions, length "
+        f"{s['mean_length']:.2f}, A {s['mean_A']:.2f}, B {s['mean_B']:.2f}, return "
+        f"{s['mean_return']:.3f}, reached F {s['reached_F']:.3f} -> {npz}")
+
+
+def stage_airl(a, log):
+    expert = demos_mod.load_transitions(outputs("demos", a.out)[0])
+    kw = _cfg(AIRL_FULL, a.quick, "airl")
+    cfg = airl_mod.AIRLConfig(seed=a.seed + 1, **kw)
+    log(f"[airl] config {dataclasses.asdict(cfg)}; {expert['obs'].shape[0]} expert "
+        f"transitions ({int(expert['terminal'].sum())} arrivals at F)")
+    model, hist = airl_mod.train_airl(cfg, expert, log=log, env_seed=a.seed * 1000 + 2)
+    path = outputs("airl", a.out)[0]
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    save_nets(path, policy=model.ppo.policy, value=model.ppo.value, g=model.g, h=model.h,
+              meta=dict(stage="airl", config=dataclasses.asdict(cfg), last=hist[-10:],
+                        torch=torch.__version__))
+    log(f"[airl] wrote {path}")
+
+
+def stage_eval(a, log):
+    pols = {"pi_star": load_nets(outputs("ppo", a.out)[0])["policy"],
+            "pi_hat": load_nets(outputs("airl", a.out)[0])["policy"]}
+    kw = _cfg(EVAL_FULL, a.quick, "eval")
+    res = eval_mod.evaluate(pols, n=kw["n"], n_boot=kw["n_boot"], env_seed=20240501 + a.seed)
+    md, js = outputs("eval", a.out)
+    eval_mod.write(res, md, js, command=_command(a, "eval"))
+    log(eval_mod.to_markdown(res))
+
+
+def stage_export(a, log):
+    tdir = os.path.join(a.out, "tables")
+    export_mod.export_all(os.path.join(a.out, "models"), a.scenarios, tdir, log=log)
+    with open(outputs("export", a.out)[0], "w") as f:
+        f.write("tables exported from models/pi_star.pt and models/pi_hat.pt\n")
+
+
+def _command(a, stage):
+    extra = (" --quick" if a.quick else "") + (f" --seed {a.seed}" if a.seed else "")
+    return f"python -m armchair_offline.train --stage {stage}{extra}"
+
+
+FUNCS = dict(ppo=stage_ppo, demos=stage_demos, airl=stage_airl, eval=stage_eval,
+             export=stage_export)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description="ARMCHAIR offline pipeline (issue 3)")
+    ap.add_argument("--stage", action="append", choices=STAGES + ("all",))
+    ap.add_argument("--quick", action="store_true", help="tiny sizes (CI smoke test)")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--out", default=os.path.join(ROOT, "data"))
+    ap.add_argument("--scenarios", default=os.path.join(ROOT, "scenarios"))
+    ap.add_argument("--force", action="store_true", help="rerun stages whose outputs exist")
+    ap.add_argument("--threads", type=int, default=2, help="torch threads (default 2)")
+    a = ap.parse_args(argv)
+    torch.set_num_threads(max(1, a.threads))
+    stages = a.stage or ["all"]
+    if "all" in stages:
+        stages = list(STAGES)
+    os.makedirs(a.out, exist_ok=True)
+
+    def log(msg):
+        print(msg, flush=True)
+
+    tpath = os.path.join(a.out, "train_timings.json")
+    timings = {}
+    if os.path.exists(tpath):
+        with open(tpath) as f:
+            timings = json.load(f)
+    t_all = time.time()
+    for st in STAGES:
+        if st not in stages:
+            continue
+        outs = outputs(st, a.out)
+        if all(os.path.exists(p) for p in outs) and not a.force:
+            log(f"== stage {st}: outputs exist ({', '.join(outs)}), skipped (--force reruns)")
+            continue
+        log(f"== stage {st} (seed {a.seed}{', quick' if a.quick else ''}), load {loadavg()}")
+        t0 = time.time()
+        FUNCS[st](a, log)
+        dt = time.time() - t0
+        timings[st] = dict(wall_s=round(dt, 1), load_end=loadavg(), quick=a.quick,
+                           threads=a.threads, cpus=os.cpu_count(),
+                           when=time.strftime("%Y-%m-%d %H:%M:%S"))
+        with open(tpath, "w") as f:
+            json.dump(timings, f, indent=1, sort_keys=True)
+            f.write("\n")
+        log(f"== stage {st} done in {dt:.1f} s")
+    log(f"== total {time.time() - t_all:.1f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,46 @@
+"""Every stage of the pipeline end to end at a tiny size (--quick), in a temporary folder;
+then resumability: a second run skips every stage."""
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+pytest.importorskip("torch")
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+
+def run(out, *extra):
+    env = dict(os.environ, PYTHONPATH=os.path.join(ROOT, "offline"))
+    return subprocess.run([sys.executable, "-m", "armchair_offline.train", "--quick",
+                           "--threads", "1", "--out", str(out), *extra],
+                          capture_output=True, text=True, env=env, timeout=300)
+
+
+def test_pipeline_quick_end_to_end(tmp_path):
+    r = run(tmp_path, "--stage", "all")
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-3000:]
+    for rel in ("models/pi_star.pt", "models/pi_hat.pt", "demos/demos.npz",
+                "demos/summary.json", "offline_eval.md", "offline_eval.json",
+                "tables/env1_sparse.human.tbl", "tables/env1_sparse.airl.tbl",
+                "tables/env2_grouped.human.tbl", "tables/env2_grouped.airl.tbl",
+                "train_timings.json"):
+        assert (tmp_path / rel).exists(), rel
+    assert "[ppo] upd" in r.stdout and "[airl] upd" in r.stdout and "sps" in r.stdout
+    s = json.loads((tmp_path / "demos/summary.json").read_text())
+    assert s["episodes"] == 64
+    with np.load(tmp_path / "demos/demos.npz") as z:
+        assert len(z["offset"]) == 65 and z["offset"][-1] == len(z["action"])
+        assert np.all(np.diff(z["offset"]) >= 1)
+    ev = json.loads((tmp_path / "offline_eval.json").read_text())
+    assert set(ev["policies"]) == {"pi_star", "pi_hat"}
+    # resumable: everything is skipped the second time
+    r2 = run(tmp_path, "--stage", "all")
+    assert r2.returncode == 0
+    assert r2.stdout.count("skipped") == 5, r2.stdout
+    # one stage rerun on demand
+    r3 = run(tmp_path, "--stage", "eval", "--force")
+    assert r3.returncode == 0 and "== stage eval done" in r3.stdout
