@@ -324,6 +324,11 @@ static void on_team_state(const lcm_recv_buf_t *rbuf, const char *channel,
 /* ---- main -------------------------------------------------------------------------- */
 
 int main(int argc, char **argv) {
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
     const char *scn_path = NULL, *table_path = NULL, *lcm_url = NULL, *state_path = NULL;
     bool solve = false;
     int n_robots = 0, verbose = 0;
@@ -436,11 +441,6 @@ int main(int argc, char **argv) {
             fprintf(stderr, "armchair-planner: cannot create LCM (url %s)\n", lcm_url ? lcm_url : "default");
             status = 1;
         } else {
-            struct sigaction sa;
-            memset(&sa, 0, sizeof sa);
-            sa.sa_handler = on_signal;
-            sigaction(SIGINT, &sa, NULL);
-            sigaction(SIGTERM, &sa, NULL);
             armchair_team_state_t_subscription_t *sub =
                 armchair_team_state_t_subscribe(app.lcm, ARM_CHAN_TEAM_STATE, on_team_state, &app);
             if (verbose)
@@ -448,6 +448,7 @@ int main(int argc, char **argv) {
                         n_robots, table_path, ARM_CHAN_TEAM_STATE);
             while (!g_stop) {
                 int r = lcm_handle_timeout(app.lcm, 100);
+                if (r < 0 && g_stop) break; /* select() interrupted by the signal */
                 if (r < 0) {
                     fprintf(stderr, "armchair-planner: LCM error\n");
                     status = 1;
