@@ -8,6 +8,8 @@
 #   make fuzz-regress               each target once over its corpus and fuzz/regress/<target>/
 #                                   (no fuzzing; part of `make test` as the suite "fuzz")
 #   make fuzz-corpus                regenerate the seed corpora (fuzz/make_corpus.py)
+#   make fuzz-diff                  C and Python scenario parsers on every corpus file
+#                                   (fuzz/diff_scenario.py): same verdict, same message
 #   make fuzz-one FUZZ_TARGET=fuzz_scenario [FUZZ_SECONDS=600]   one target only
 #
 # Targets are found by convention: fuzz/fuzz_<name>.c -> build/fuzz/fuzz_<name>. Each links
@@ -41,7 +43,15 @@ $(FUZZ_DIR)/fuzz_%: $(FUZZ_DIR)/obj/fuzz/fuzz_%.o $(FUZZ_LIB_OBJS)
 # Keep the objects (make would delete them as intermediates of the pattern rules).
 .SECONDARY: $(FUZZ_LIB_OBJS) $(patsubst %,$(FUZZ_DIR)/obj/fuzz/%.o,$(FUZZ_NAMES))
 
-fuzz-build: $(FUZZ_BINS)
+# Helper of the differential check of the two scenario parsers (fuzz/diff_scenario.py).
+$(FUZZ_DIR)/scn_result: fuzz/scn_result.c $(CORE_SRC)
+	@mkdir -p $(@D)
+	$(FUZZ_CC) -std=c11 -D_DEFAULT_SOURCE -D_GNU_SOURCE -O1 -g -I. $(FUZZ_SAN) $^ -o $@ -lm
+
+fuzz-build: $(FUZZ_BINS) $(FUZZ_DIR)/scn_result
+
+fuzz-diff: $(FUZZ_DIR)/scn_result
+	$(PY) fuzz/diff_scenario.py
 
 fuzz: fuzz-build
 	@scripts/fuzz_run.sh run $(FUZZ_SECONDS) $(FUZZ_NAMES)
@@ -59,4 +69,4 @@ fuzz-corpus: $(GEN_STAMP)
 TEST_SUITES += fuzz
 test: fuzz-build
 
-.PHONY: fuzz fuzz-build fuzz-one fuzz-regress fuzz-corpus
+.PHONY: fuzz fuzz-build fuzz-one fuzz-regress fuzz-corpus fuzz-diff
