@@ -8,6 +8,9 @@ Sources, per target:
   fuzz_policy_table   tests/data/tables/*.tbl, data/tables/*.tbl (when present and small),
                       and small valid tables (0..2 targets) written with the offline writer
                       (armchair_offline.tables.encode_table) for the good_*.scn fixtures
+  fuzz_robot_node     frame sequences [kind u8][len u16 BE][message] of PLAN (even kind) and
+                      ROBOT_STATE_1 (odd kind) messages: the order of a real mission's log,
+                      and a synthetic sequence (a plan before its mission's first state)
   fuzz_lcm_<type>     messages taken from LCM logs of real missions (--log, every channel
                       mapped to its type; fuzz/record_logs.sh records such logs) and
                       synthetic valid messages of every type from the generated Python types
@@ -121,6 +124,45 @@ def from_logs(w: Writer, logs: list[str]) -> None:
                     w.put("fuzz_lcm_" + name, bytes(ev.data))
                     taken[name] = taken.get(name, 0) + 1
         log.close()
+
+
+def frame(kind: int, msg: bytes) -> bytes:
+    return bytes([kind]) + len(msg).to_bytes(2, "big") + msg
+
+
+def robot_node_seeds(w: Writer, logs: list[str]) -> None:
+    import lcm
+    for path in logs:
+        seq, n_plans, n_states = [], 0, 0
+        log = lcm.EventLog(path, "r")
+        for ev in log:
+            if ev.channel == "PLAN" and n_plans < 2:
+                seq.append(frame(0, bytes(ev.data)))
+                n_plans += 1
+                n_states = 0
+            elif ev.channel == "ROBOT_STATE_1" and n_states < 12 and (n_plans or not seq):
+                seq.append(frame(1, bytes(ev.data)))
+                n_states += 1
+        log.close()
+        if any(f[0] == 0 for f in seq):
+            w.put("fuzz_robot_node", b"".join(seq))
+    # synthetic: the first plan of mission 77 arrives before the mission's first state
+    p = plan_t()
+    p.utime, p.mission_id, p.step, p.n_robots, p.horizon, p.status = 0, 77, 0, 1, 3, 0
+    for l in range(4):
+        p.robot_x[0][l] = [1.5 + 0.5 * l * l, 1.0 * l, 0.5, 0.0]
+    for l in range(3):
+        p.robot_u[0][l] = [1.0, 0.0]
+    p.target_agent, p.target_step = [-1] * 8, [-1] * 8
+    seq = [frame(0, p.encode())]
+    for k in range(12):
+        st = robot_state_t()
+        st.utime, st.mission_id, st.robot_id = k * 250_000, 77, 1
+        st.step, st.substep = k // 4, k % 4
+        t = k * 0.25
+        st.x = [1.5 + 0.5 * t * t, t, 0.5, 0.0]
+        seq.append(frame(1, st.encode()))
+    w.put("fuzz_robot_node", b"".join(seq))
 
 
 ENV1_TARGETS = [(1, 1, 5), (0, 5, 2), (1, 3, 0), (0, 0, 3)]  # type, c, r
@@ -259,6 +301,7 @@ def main(argv=None) -> int:
     scenarios(w)
     tables(w)
     from_logs(w, a.log)
+    robot_node_seeds(w, a.log)
     team_states(w)
     plans(w)
     robot_states(w)
