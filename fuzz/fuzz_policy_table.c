@@ -6,7 +6,9 @@
  *   1. as it is (most mutations stop at the size, magic or CRC check);
  *   2. with its CRC-32 recomputed over the mutated bytes (when it is long enough to have
  *      one), so that the fuzzer also reaches the checks after the checksum: grid, kind,
- *      layout hash, the expected scenario and every probability row.
+ *      layout hash, the expected scenario and every probability row;
+ *   3. as 2, with the stored layout hash first recomputed from the stored layout (so that
+ *      mutated obstacles, terminal and targets get past the hash check too).
  * Pass 2 is run without an expected scenario and against scenarios/env1_sparse.scn and
  * env2_grouped.scn (read once at start), with the kind from the header.
  * Properties: never a sanitizer report or a leak (arm_policy_table_destroy after every
@@ -90,6 +92,37 @@ static void check_table(const arm_policy_table_t *t, const arm_scenario_t *expec
                "lookup with mask 0xffffffff");
 }
 
+static void put_le32(uint8_t *p, uint32_t v) {
+    for (int i = 0; i < 4; i++)
+        p[i] = (uint8_t)(v >> (8 * i));
+}
+
+static void fix_crc(uint8_t *buf, size_t size) {
+    put_le32(buf + size - 4, arm_crc32(buf, size - 4));
+}
+
+/* The FNV-1a 64 layout hash of FORMATS.md over the header's own layout fields. */
+static void fix_hash(uint8_t *buf) {
+    uint8_t lay[2 + ARM_N_CELLS + 2 + 1 + 3 * ARM_MAX_TARGETS];
+    size_t k = 0;
+    uint32_t n_t = (uint32_t)buf[28] | (uint32_t)buf[29] << 8 | (uint32_t)buf[30] << 16 |
+                   (uint32_t)buf[31] << 24;
+    if (n_t > ARM_MAX_TARGETS)
+        return;
+    lay[k++] = ARM_GRID;
+    lay[k++] = ARM_GRID;
+    memcpy(lay + k, buf + 40, ARM_N_CELLS);
+    k += ARM_N_CELLS;
+    lay[k++] = buf[89];
+    lay[k++] = buf[90];
+    lay[k++] = (uint8_t)n_t;
+    memcpy(lay + k, buf + 91, 3 * n_t);
+    k += 3 * n_t;
+    uint64_t h = arm_fnv1a64(lay, k);
+    put_le32(buf + 32, (uint32_t)h);
+    put_le32(buf + 36, (uint32_t)(h >> 32));
+}
+
 static int parse_once(const uint8_t *buf, size_t len, const arm_scenario_t *expect,
                       int expect_kind) {
     arm_policy_table_t t;
@@ -129,18 +162,18 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     parse_once(buf, size, NULL, -1);
 
     if (size >= ARM_TABLE_HEADER_BYTES + 4) {
-        uint32_t crc = arm_crc32(buf, size - 4);
-        buf[size - 4] = (uint8_t)crc;
-        buf[size - 3] = (uint8_t)(crc >> 8);
-        buf[size - 2] = (uint8_t)(crc >> 16);
-        buf[size - 1] = (uint8_t)(crc >> 24);
-        int kind = size > 12 ? (buf[12] & 1) : -1;
-        int rc = parse_once(buf, size, NULL, -1);
-        if (rc == ARM_OK || rc == ARM_ERR_MISMATCH || rc == ARM_ERR_RANGE ||
-            rc == ARM_ERR_INVALID) {
-            parse_once(buf, size, NULL, kind);
-            for (int i = 0; i < g_n_scn; i++)
-                parse_once(buf, size, &g_scn[i], kind);
+        for (int pass = 2; pass <= 3; pass++) {
+            if (pass == 3)
+                fix_hash(buf);
+            fix_crc(buf, size);
+            int kind = buf[12] & 1;
+            int rc = parse_once(buf, size, NULL, -1);
+            if (rc == ARM_OK || rc == ARM_ERR_MISMATCH || rc == ARM_ERR_RANGE ||
+                rc == ARM_ERR_INVALID) {
+                parse_once(buf, size, NULL, kind);
+                for (int i = 0; i < g_n_scn; i++)
+                    parse_once(buf, size, &g_scn[i], kind);
+            }
         }
     }
     free(buf);
