@@ -611,6 +611,13 @@ int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t 
     }
     uint32_t human_taken = p->pred.taken & team->remaining;
     pb->robot_targets = team->remaining & ~human_taken;
+    /* A truncated prediction ending in a stay may be a collect there (PLANNER_MODEL): that
+     * target is never a robot's. */
+    if (p->pred.truncated && p->pred.n >= 1 &&
+        arm_cell_eq(p->pred.cell[p->pred.n], p->pred.cell[p->pred.n - 1])) {
+        int e = arm_scenario_target_at(&p->scn, p->pred.cell[p->pred.n]);
+        if (e >= 0) pb->robot_targets &= ~(1u << e);
+    }
     int n_human = __builtin_popcount(human_taken);
     pb->objective_constant = -p->scn.params.gamma_t * n_human;
     arm_milp_build(p->milp, pb, &p->opts);
