@@ -6,6 +6,8 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "core/team.h"
+
 #define HIT_ANY 1u
 #define HIT_SAMPLE 2u
 
@@ -16,6 +18,26 @@ static void set_err(char *err, size_t errlen, const char *msg) {
 
 void arm_metrics_default_settings(arm_metrics_settings_t *s) {
     s->tol_m = ARM_METRICS_TOL_M;
+    s->redundant_rule = ARM_REDUNDANT_ALLOCATED;
+}
+
+static const char *const k_rule_names[] = { "allocated", "any-pass" };
+
+const char *arm_metrics_redundant_rule_name(arm_redundant_rule_t r) {
+    if ((int)r < 0 || (int)r > ARM_REDUNDANT_ANY_PASS)
+        return "?";
+    return k_rule_names[r];
+}
+
+int arm_metrics_redundant_rule_parse(const char *name, arm_redundant_rule_t *r) {
+    if (!name || !r)
+        return ARM_ERR_INVALID;
+    for (int i = 0; i <= ARM_REDUNDANT_ANY_PASS; i++)
+        if (strcmp(name, k_rule_names[i]) == 0) {
+            *r = (arm_redundant_rule_t)i;
+            return ARM_OK;
+        }
+    return ARM_ERR_INVALID;
 }
 
 int arm_metrics_validate_settings(const arm_metrics_settings_t *s, char *err, size_t errlen) {
@@ -25,6 +47,11 @@ int arm_metrics_validate_settings(const arm_metrics_settings_t *s, char *err, si
     }
     if (!(s->tol_m >= 0.0 && s->tol_m <= 0.01)) {
         set_err(err, errlen, "metrics settings: tol_m must be in [0, 0.01] m");
+        return ARM_ERR_RANGE;
+    }
+    if (s->redundant_rule != ARM_REDUNDANT_ALLOCATED &&
+        s->redundant_rule != ARM_REDUNDANT_ANY_PASS) {
+        set_err(err, errlen, "metrics settings: redundant_rule must be allocated or any-pass");
         return ARM_ERR_RANGE;
     }
     return ARM_OK;
@@ -90,11 +117,19 @@ int arm_metrics_init(arm_metrics_t *m, const arm_scenario_t *s, int n_robots,
     for (int e = 0; e < ARM_MAX_TARGETS; e++) {
         m->captured_by[e] = -1;
         m->captured_step[e] = -1;
+        m->alloc[e] = ARM_AGENT_NONE;
         if (e < s->n_targets)
             m->target_cell[e] = s->targets[e].cell;
     }
     m->step = 0;
     return ARM_OK;
+}
+
+void arm_metrics_set_allocation(arm_metrics_t *m, const int target_agent[], int n) {
+    if (!target_agent || n < 0)
+        n = 0;
+    for (int e = 0; e < ARM_MAX_TARGETS; e++)
+        m->alloc[e] = e < n && e < m->n_targets ? target_agent[e] : ARM_AGENT_NONE;
 }
 
 uint32_t arm_metrics_remaining(const arm_metrics_t *m) {
@@ -232,11 +267,15 @@ int arm_metrics_sample(arm_metrics_t *m, const double robot_xy[][2], const doubl
         }
     }
 
-    /* 4. redundant visits of robots */
+    /* 4. redundant visits of robots: by default only a robot that the tracked plan sends to
+     * the target (a conflict in the allocation), not one passing through its cell */
+    const bool any_pass = m->set.redundant_rule == ARM_REDUNDANT_ANY_PASS;
     for (int i = 0; i < n; i++) {
         for (int e = 0; e < m->n_targets; e++) {
             int by = m->captured_by[e];
             if (by < 0 || by == i || m->redundant_seen[i][e])
+                continue;
+            if (!any_pass && m->alloc[e] != i)
                 continue;
             if (arm_geom_box_contains(arm_geom_cell_box(m->target_cell[e]), robot_xy[i][0],
                                       robot_xy[i][1], tol)) {

@@ -65,8 +65,20 @@ typedef struct arm_event {
     bool at_sample; /* collisions: also overlapping at the sampling instant */
 } arm_event_t;
 
+/* Which robot visits of a target captured by another agent are redundant (docs/SYSTEM.md
+ * "Metrics", rule 4). The human's rule is the same under both. */
+typedef enum arm_redundant_rule {
+    /* default: only when the plan the robot is tracking allocates that target to it (a
+     * conflict in target allocation, the paper's definition) */
+    ARM_REDUNDANT_ALLOCATED = 0,
+    /* any robot centre in the target's cell, allocated or merely passing through (the
+     * rule before; kept for comparison) */
+    ARM_REDUNDANT_ANY_PASS = 1
+} arm_redundant_rule_t;
+
 typedef struct arm_metrics_settings {
     double tol_m; /* geometric tolerance, m, in [0, 0.01]; default ARM_METRICS_TOL_M */
+    arm_redundant_rule_t redundant_rule; /* default ARM_REDUNDANT_ALLOCATED */
 } arm_metrics_settings_t;
 
 typedef struct arm_metrics_counts {
@@ -96,6 +108,10 @@ typedef struct arm_metrics {
     int captured_by[ARM_MAX_TARGETS];  /* -1, a robot, or n_robots (human) */
     int captured_step[ARM_MAX_TARGETS]; /* instant of the capture, -1 */
     uint8_t redundant_seen[ARM_MAX_ROBOTS + 1][ARM_MAX_TARGETS];
+    /* Allocation of the plan the robots track (arm_metrics_set_allocation): per target the
+     * agent it goes to (ARM_AGENT_NONE = -1 nobody or no plan yet, 0..n_robots-1 a robot,
+     * n_robots the human). */
+    int alloc[ARM_MAX_TARGETS];
     /* Current interval: pairs seen overlapping; bit 0 at any instant, bit 1 at the sample. */
     uint8_t hit[ARM_MAX_ROBOTS][ARM_METRICS_N_PARTNERS];
     int step;                  /* sampling instant that closes the current interval */
@@ -105,8 +121,13 @@ typedef struct arm_metrics {
 void arm_metrics_default_settings(arm_metrics_settings_t *s);
 int arm_metrics_validate_settings(const arm_metrics_settings_t *s, char *err, size_t errlen);
 
+/* "allocated", "any-pass" ("?" outside the enum). */
+const char *arm_metrics_redundant_rule_name(arm_redundant_rule_t r);
+/* ARM_OK and *r, or ARM_ERR_INVALID for an unknown name. */
+int arm_metrics_redundant_rule_parse(const char *name, arm_redundant_rule_t *r);
+
 /* Prepare m for scenario s with n_robots robots (0..ARM_MAX_ROBOTS; 0 = no robot support).
- * Every target remaining, counts zero, the current interval is instant 0. */
+ * Every target remaining, counts zero, the current interval is instant 0, no allocation. */
 int arm_metrics_init(arm_metrics_t *m, const arm_scenario_t *s, int n_robots,
                      const arm_metrics_settings_t *set, char *err, size_t errlen);
 
@@ -122,13 +143,21 @@ void arm_metrics_substep(arm_metrics_t *m, const double robot_xy[][2], const dou
  * 3. robot captures: each remaining target whose closed cell (grown by tol) holds a robot
  *    centre goes to the lowest such robot index;
  * 4. redundant visits: a robot whose centre is in the closed cell of a target captured by
- *    another agent (at or before this instant), once per (robot, target);
+ *    another agent (at or before this instant), once per (robot, target); under the
+ *    default rule ARM_REDUNDANT_ALLOCATED only when the allocation last set
+ *    (arm_metrics_set_allocation) gives that target to that robot;
  * 5. connectivity of the graph of every agent under octagon links.
  * Events go to ev[0..cap); *n_ev gets how many. Then the next interval begins (step + 1).
  * Returns ARM_OK, or ARM_ERR_CAPACITY when cap was too small (counts are still right). */
 int arm_metrics_sample(arm_metrics_t *m, const double robot_xy[][2], const double human_xy[2],
                        arm_cell_t human_cell, bool human_collects, arm_event_t *ev, int cap,
                        int *n_ev);
+
+/* The allocation of the plan the robots track from now on: target_agent[e] for e < n (as
+ * arm_plan_t.target_agent), ARM_AGENT_NONE for the other targets; NULL or n = 0 clears it.
+ * Kept until the next call. The sim calls it with the plan of step k before the substeps
+ * of step k, so the visits scored at instant k+1 are judged against that plan. */
+void arm_metrics_set_allocation(arm_metrics_t *m, const int target_agent[], int n);
 
 /* Remaining-target mask: bit e set while target e is not captured. */
 uint32_t arm_metrics_remaining(const arm_metrics_t *m);

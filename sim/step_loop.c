@@ -123,6 +123,9 @@ int arm_mission_drive(arm_world_t *w, const arm_mission_io_t *io, FILE *dump,
             break;
         if (have_plan) {
             res->plans++;
+            /* the robots track this plan over step k: its allocation judges the visits
+             * scored at instant k+1 (redundant visits, core/metrics.h) */
+            arm_world_set_plan(w, &plan);
             if (dump)
                 dump_plan(dump, &plan);
             if (is_fallback(plan.status)) {

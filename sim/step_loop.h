@@ -52,7 +52,9 @@ typedef struct arm_mission_io {
     void *ctx;
     /* The team at instant k (final = the mission is over: no plan is expected). Write the
      * answering plan into *plan and set *have_plan when there is one (lockstep: always,
-     * unless there are no robots). */
+     * unless there are no robots). The plan must be complete as received: its allocation
+     * (n_targets, target_agent[]) goes to the metrics (arm_world_set_plan); without a plan
+     * the previous one stays the tracked one. */
     int (*team_state)(void *ctx, const arm_team_state_t *ts, arm_world_status_t status,
                       bool final, arm_plan_t *plan, bool *have_plan);
     /* The robot states of substep (step, substep) at utime; write one command per robot

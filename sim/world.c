@@ -204,6 +204,15 @@ int arm_world_substep(arm_world_t *w, const double acc[][2]) {
     return 1;
 }
 
+void arm_world_set_plan(arm_world_t *w, const arm_plan_t *plan) {
+    if (!plan) {
+        arm_metrics_set_allocation(&w->metrics, NULL, 0);
+        return;
+    }
+    int n = plan->n_targets < ARM_MAX_TARGETS ? plan->n_targets : ARM_MAX_TARGETS;
+    arm_metrics_set_allocation(&w->metrics, plan->target_agent, n);
+}
+
 int arm_world_events(const arm_world_t *w, const arm_event_t **ev) {
     *ev = w->ev;
     return w->n_ev;

@@ -6,8 +6,8 @@
  * the mission metrics (core/metrics.h); the mission's end.
  *
  * Life of a world: arm_world_init (instant 0 is scored), then per step k while running:
- *   arm_world_team_state (TEAM_STATE(k)) ... arm_world_begin_step (the human draws its
- *   action) ... for each substep j: arm_world_robot_state (ROBOT_STATE at t_k + j dt),
+ *   arm_world_team_state (TEAM_STATE(k)) ... arm_world_set_plan (PLAN(k), when one came)
+ *   ... arm_world_begin_step (the human draws its action) ... for each substep j: arm_world_robot_state (ROBOT_STATE at t_k + j dt),
  *   arm_world_substep (integrate under the commands; after the last substep the instant
  *   k+1 is scored and arm_world_events lists what happened).
  * Both hosts of the sim (the LCM process and the in-process runner) drive it this way, so
@@ -104,6 +104,11 @@ void arm_world_robot_state(const arm_world_t *w, int i, double x[4]);
 int arm_world_substep(arm_world_t *w, const double acc[][2]);
 
 static inline bool arm_world_done(const arm_world_t *w) { return w->status != ARM_WORLD_RUNNING; }
+
+/* The plan the robots track from now on (the latest one received): its allocation
+ * (plan->target_agent[0..plan->n_targets)) is what the redundant-visit rule of the
+ * metrics checks at the next scored instants (core/metrics.h). NULL clears it. */
+void arm_world_set_plan(arm_world_t *w, const arm_plan_t *plan);
 
 /* Events of the latest scored instant (valid until the next instant is scored). */
 int arm_world_events(const arm_world_t *w, const arm_event_t **ev);

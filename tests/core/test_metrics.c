@@ -8,6 +8,9 @@
 
 #include "core/metrics.h"
 
+/* ARM_AGENT_NONE of core/team.h, spelt out: the allocation entry for nobody. */
+#define ARM_AGENT_NONE_TEST (-1)
+
 /* Fixture: env1-like layout built by hand (obstacles (2,1) (2,2) (4,4) (4,5), F (6,6)),
  * two targets: 0 at (3,2), 1 at (5,1). */
 static void make_scenario(arm_scenario_t *s) {
@@ -166,6 +169,17 @@ static void test_collision_kinds(void **state) {
     assert_int_equal(count_type(ev, n_ev, ARM_EVENT_COLLISION), 0);
 }
 
+/* init_metrics with a chosen redundant-visit rule. */
+static void init_metrics_rule(arm_metrics_t *m, int n_robots, arm_redundant_rule_t rule) {
+    arm_scenario_t s;
+    arm_metrics_settings_t set;
+    char err[ARM_ERRMSG_LEN];
+    make_scenario(&s);
+    arm_metrics_default_settings(&set);
+    set.redundant_rule = rule;
+    assert_int_equal(arm_metrics_init(m, &s, n_robots, &set, err, sizeof err), ARM_OK);
+}
+
 static void test_captures_and_redundant(void **state) {
     (void)state;
     arm_metrics_t m;
@@ -183,7 +197,10 @@ static void test_captures_and_redundant(void **state) {
     assert_int_equal(m.captured_by[0], 1);
     assert_int_equal(m.counts.targets_by_robots, 1);
     assert_int_equal(arm_metrics_remaining(&m), 2u);
-    /* robot 1 stays: not redundant (its own); robot 0 comes in: redundant, once */
+    /* robot 1 stays: not redundant (its own); robot 0 comes in while the tracked plan sends
+     * it to target 0: redundant, once */
+    const int alloc[2] = { 0, ARM_AGENT_NONE_TEST };
+    arm_metrics_set_allocation(&m, alloc, 2);
     double y[2][2] = { { 3.5, 2.5 }, { 4.0, 2.5 } };
     for (int t = 0; t < 3; t++)
         assert_int_equal(arm_metrics_sample(&m, y, human, hc, false, ev,
@@ -205,31 +222,127 @@ static void test_captures_and_redundant(void **state) {
     assert_int_equal(m.counts.redundant_visits, 2);
 }
 
-static void test_human_first_and_lowest_robot(void **state) {
+/* A robot whose centre crosses the cell of a target someone else captured, while its plan
+ * sends it elsewhere, is not redundant (default rule); the same pass is under any-pass. */
+static void test_pass_through_is_not_redundant(void **state) {
+    (void)state;
+    arm_event_t ev[ARM_METRICS_MAX_EVENTS];
+    int n_ev = 0;
+    double human[2] = { 0.5, 0.5 };
+    arm_cell_t hc = { 0, 0 };
+    /* robot 1 captures target 0 at instant 0; robot 0 then crosses its cell at 1 and 2 */
+    double x0[2][2] = { { 0.5, 3.5 }, { 3.5, 2.5 } };
+    double x1[2][2] = { { 3.2, 2.5 }, { 1.5, 5.5 } };
+    double x2[2][2] = { { 3.9, 2.1 }, { 1.5, 5.5 } };
+    for (int rule = ARM_REDUNDANT_ALLOCATED; rule <= ARM_REDUNDANT_ANY_PASS; rule++) {
+        arm_metrics_t m;
+        init_metrics_rule(&m, 2, (arm_redundant_rule_t)rule);
+        assert_int_equal(arm_metrics_sample(&m, x0, human, hc, false, ev,
+                                            ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
+        assert_int_equal(m.captured_by[0], 1);
+        /* robot 0 goes to target 1, robot 1 nothing */
+        const int alloc[2] = { ARM_AGENT_NONE_TEST, 0 };
+        arm_metrics_set_allocation(&m, alloc, 2);
+        assert_int_equal(arm_metrics_sample(&m, x1, human, hc, false, ev,
+                                            ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
+        assert_int_equal(arm_metrics_sample(&m, x2, human, hc, false, ev,
+                                            ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
+        if (rule == ARM_REDUNDANT_ALLOCATED) {
+            assert_int_equal(m.counts.redundant_visits, 0);
+        } else {
+            assert_int_equal(m.counts.redundant_visits, 1); /* once per (robot, target) */
+        }
+    }
+}
+
+/* Only an allocation of that target to that robot makes the visit redundant: to the human,
+ * to another robot, to nobody, or no plan at all, it does not; the latest allocation set
+ * counts; entries beyond n are nobody. */
+static void test_allocation_decides(void **state) {
     (void)state;
     arm_metrics_t m;
     arm_event_t ev[ARM_METRICS_MAX_EVENTS];
     int n_ev = 0;
     init_metrics(&m, 3);
+    double hp[2] = { 5.5, 1.5 };
+    arm_cell_t hc = { 5, 1 };
+    /* the human collects target 1 at (5,1) at instant 0 */
+    double away[3][2] = { { 0.5, 5.5 }, { 1.5, 5.5 }, { 2.5, 5.5 } };
+    assert_int_equal(arm_metrics_sample(&m, away, hp, hc, true, ev, ARM_METRICS_MAX_EVENTS,
+                                        &n_ev), ARM_OK);
+    assert_int_equal(m.captured_by[1], 3);
+    assert_int_equal(m.alloc[1], ARM_AGENT_NONE_TEST); /* no plan yet */
+    /* robot 2 on target 1's cell: no plan, then a plan giving it to the human, to robot 0,
+     * to nobody, and one of length 1 (target 1 left out): never redundant */
+    double on[3][2] = { { 0.5, 5.5 }, { 1.5, 5.5 }, { 5.5, 1.5 } };
+    assert_int_equal(arm_metrics_sample(&m, on, hp, hc, false, ev, ARM_METRICS_MAX_EVENTS,
+                                        &n_ev), ARM_OK);
+    const int to_human[2] = { ARM_AGENT_NONE_TEST, 3 };
+    const int to_r0[2] = { ARM_AGENT_NONE_TEST, 0 };
+    const int nobody[2] = { ARM_AGENT_NONE_TEST, ARM_AGENT_NONE_TEST };
+    const int r2_short[2] = { 2, 2 };
+    const int *const seq[] = { to_human, to_r0, nobody };
+    for (int q = 0; q < 3; q++) {
+        arm_metrics_set_allocation(&m, seq[q], 2);
+        assert_int_equal(arm_metrics_sample(&m, on, hp, hc, false, ev, ARM_METRICS_MAX_EVENTS,
+                                            &n_ev), ARM_OK);
+    }
+    arm_metrics_set_allocation(&m, r2_short, 1);
+    assert_int_equal(m.alloc[0], 2);
+    assert_int_equal(m.alloc[1], ARM_AGENT_NONE_TEST);
+    assert_int_equal(arm_metrics_sample(&m, on, hp, hc, false, ev, ARM_METRICS_MAX_EVENTS,
+                                        &n_ev), ARM_OK);
+    assert_int_equal(m.counts.redundant_visits, 0);
+    /* the plan now sends robot 2 to target 1: redundant at the next instant, once */
+    arm_metrics_set_allocation(&m, r2_short, 2);
+    assert_int_equal(arm_metrics_sample(&m, on, hp, hc, false, ev, ARM_METRICS_MAX_EVENTS,
+                                        &n_ev), ARM_OK);
+    assert_int_equal(count_type(ev, n_ev, ARM_EVENT_REDUNDANT_VISIT), 1);
+    for (int q = 0; q < n_ev; q++)
+        if (ev[q].type == ARM_EVENT_REDUNDANT_VISIT) {
+            assert_int_equal(ev[q].agent_a, 2);
+            assert_int_equal(ev[q].agent_b, 3);
+            assert_int_equal(ev[q].target, 1);
+        }
+    assert_int_equal(arm_metrics_sample(&m, on, hp, hc, false, ev, ARM_METRICS_MAX_EVENTS,
+                                        &n_ev), ARM_OK);
+    assert_int_equal(m.counts.redundant_visits, 1);
+    /* clearing */
+    arm_metrics_set_allocation(&m, NULL, 0);
+    assert_int_equal(m.alloc[0], ARM_AGENT_NONE_TEST);
+}
+
+static void test_human_first_and_lowest_robot(void **state) {
+    (void)state;
+    arm_event_t ev[ARM_METRICS_MAX_EVENTS];
+    int n_ev = 0;
     /* the human collects target 1 at (5,1) while robot 2 is in that cell: human first,
-     * the robot's presence is a redundant visit; robots 0 and 1 both in target 0's cell:
-     * robot 0 captures, robot 1 visits redundantly. */
+     * the robot's presence is a redundant visit when its plan sends it there; robots 0 and
+     * 1 both in target 0's cell: robot 0 captures, robot 1 visits redundantly when its plan
+     * sends it there. Without such a plan only the captures happen. */
     double hp[2] = { 5.5, 1.5 };
     arm_cell_t hc = { 5, 1 };
     double x[3][2] = { { 3.1, 2.1 }, { 3.9, 2.9 }, { 5.9, 1.9 } };
-    assert_int_equal(arm_metrics_sample(&m, x, hp, hc, true, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
-                     ARM_OK);
-    assert_int_equal(m.captured_by[1], 3);
-    assert_int_equal(m.captured_by[0], 0);
-    assert_int_equal(m.counts.targets_by_human, 1);
-    assert_int_equal(m.counts.targets_by_robots, 1);
-    assert_int_equal(m.counts.redundant_visits, 2);
-    assert_int_equal(arm_metrics_remaining(&m), 0u);
-    /* the human collecting on an empty cell or on its own capture: nothing */
-    assert_int_equal(arm_metrics_sample(&m, x, hp, hc, true, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
-                     ARM_OK);
-    assert_int_equal(m.counts.redundant_visits, 2);
-    assert_int_equal(m.counts.targets_by_human, 1);
+    for (int planned = 0; planned < 2; planned++) {
+        arm_metrics_t m;
+        init_metrics(&m, 3);
+        const int alloc[2] = { 1, 2 };
+        if (planned)
+            arm_metrics_set_allocation(&m, alloc, 2);
+        assert_int_equal(arm_metrics_sample(&m, x, hp, hc, true, ev, ARM_METRICS_MAX_EVENTS,
+                                            &n_ev), ARM_OK);
+        assert_int_equal(m.captured_by[1], 3);
+        assert_int_equal(m.captured_by[0], 0);
+        assert_int_equal(m.counts.targets_by_human, 1);
+        assert_int_equal(m.counts.targets_by_robots, 1);
+        assert_int_equal(m.counts.redundant_visits, planned ? 2 : 0);
+        assert_int_equal(arm_metrics_remaining(&m), 0u);
+        /* the human collecting on an empty cell or on its own capture: nothing */
+        assert_int_equal(arm_metrics_sample(&m, x, hp, hc, true, ev, ARM_METRICS_MAX_EVENTS,
+                                            &n_ev), ARM_OK);
+        assert_int_equal(m.counts.redundant_visits, planned ? 2 : 0);
+        assert_int_equal(m.counts.targets_by_human, 1);
+    }
 }
 
 static void test_disconnections(void **state) {
@@ -297,6 +410,19 @@ static void test_settings(void **state) {
     assert_int_equal(arm_metrics_validate_settings(&set, err, sizeof err), ARM_ERR_RANGE);
     assert_non_null(strstr(err, "tol_m"));
     arm_metrics_default_settings(&set);
+    assert_int_equal(set.redundant_rule, ARM_REDUNDANT_ALLOCATED);
+    set.redundant_rule = (arm_redundant_rule_t)7;
+    assert_int_equal(arm_metrics_validate_settings(&set, err, sizeof err), ARM_ERR_RANGE);
+    assert_non_null(strstr(err, "redundant_rule"));
+    arm_redundant_rule_t r = ARM_REDUNDANT_ALLOCATED;
+    assert_int_equal(arm_metrics_redundant_rule_parse("any-pass", &r), ARM_OK);
+    assert_int_equal(r, ARM_REDUNDANT_ANY_PASS);
+    assert_int_equal(arm_metrics_redundant_rule_parse("allocated", &r), ARM_OK);
+    assert_int_equal(r, ARM_REDUNDANT_ALLOCATED);
+    assert_int_equal(arm_metrics_redundant_rule_parse("any", &r), ARM_ERR_INVALID);
+    assert_string_equal(arm_metrics_redundant_rule_name(ARM_REDUNDANT_ANY_PASS), "any-pass");
+    assert_string_equal(arm_metrics_redundant_rule_name((arm_redundant_rule_t)9), "?");
+    arm_metrics_default_settings(&set);
     make_scenario(&s);
     assert_int_equal(arm_metrics_init(&m, &s, 10, &set, err, sizeof err), ARM_ERR_RANGE);
     assert_int_equal(arm_metrics_init(NULL, &s, 1, &set, err, sizeof err), ARM_ERR_INVALID);
@@ -310,6 +436,8 @@ int main(void) {
         cmocka_unit_test(test_collision_once_per_interval),
         cmocka_unit_test(test_collision_kinds),
         cmocka_unit_test(test_captures_and_redundant),
+        cmocka_unit_test(test_pass_through_is_not_redundant),
+        cmocka_unit_test(test_allocation_decides),
         cmocka_unit_test(test_human_first_and_lowest_robot),
         cmocka_unit_test(test_disconnections),
         cmocka_unit_test(test_no_robots),

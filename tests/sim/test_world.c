@@ -284,6 +284,65 @@ static void test_strict_collision_between_instants(void **state) {
     arm_policy_table_destroy(&f.pi);
 }
 
+/* Redundant visits of robots follow the tracked plan (arm_world_set_plan): the human
+ * collects target 0 at (1,0) at instant 2; robot 0 is then put on that cell and scored at
+ * instant 3. Only a plan of step 2 that allocates target 0 to robot 0 makes it redundant
+ * (default rule); under any-pass the mere presence does. */
+static int redundant_after_pass(int variant) {
+    fixture_t f;
+    setup_fixture(&f, collector);
+    if (variant == 3)
+        f.set.metrics.redundant_rule = ARM_REDUNDANT_ANY_PASS;
+    start(&f);
+    arm_plan_t plan;
+    memset(&plan, 0, sizeof plan);
+    plan.n_targets = 2;
+    plan.target_agent[0] = 0; /* robot 0 takes target 0 */
+    plan.target_agent[1] = -1;
+    if (variant >= 4) /* a plan of step 0 that allocates target 0 to robot 0 */
+        arm_world_set_plan(&f.w, &plan);
+    run_step(&f.w, 0.0, 0.0);
+    run_step(&f.w, 0.0, 0.0);
+    assert_int_equal(arm_world_captured_by(&f.w, 0), 2); /* the human */
+    f.w.x[0][0] = 1.5;
+    f.w.x[0][2] = 0.5;
+    if (variant == 1) {
+        plan.target_agent[0] = 1; /* the other robot */
+        arm_world_set_plan(&f.w, &plan);
+    } else if (variant == 2) {
+        arm_world_set_plan(&f.w, &plan);
+    } else if (variant == 4) {
+        arm_world_set_plan(&f.w, NULL);
+    }
+    run_step(&f.w, 0.0, 0.0);
+    int n = f.w.metrics.counts.redundant_visits;
+    if (n > 0) {
+        const arm_event_t *ev;
+        int ne = arm_world_events(&f.w, &ev), found = 0;
+        for (int i = 0; i < ne; i++)
+            if (ev[i].type == ARM_EVENT_REDUNDANT_VISIT) {
+                assert_int_equal(ev[i].step, 3);
+                assert_int_equal(ev[i].agent_a, 0);
+                assert_int_equal(ev[i].agent_b, 2);
+                assert_int_equal(ev[i].target, 0);
+                found++;
+            }
+        assert_int_equal(found, n);
+    }
+    arm_policy_table_destroy(&f.pi);
+    return n;
+}
+
+static void test_redundant_follows_tracked_plan(void **state) {
+    (void)state;
+    assert_int_equal(redundant_after_pass(0), 0); /* no plan: passing through */
+    assert_int_equal(redundant_after_pass(1), 0); /* allocated to the other robot */
+    assert_int_equal(redundant_after_pass(2), 1); /* allocated to this robot */
+    assert_int_equal(redundant_after_pass(3), 1); /* any-pass rule, no plan */
+    assert_int_equal(redundant_after_pass(4), 0); /* allocation cleared */
+    assert_int_equal(redundant_after_pass(5), 1); /* no newer plan: step 0's still tracked */
+}
+
 static void run_mission_actions(uint64_t seed, int *actions, int *n) {
     fixture_t f;
     setup_fixture(&f, NULL);
@@ -351,6 +410,7 @@ int main(void) {
         cmocka_unit_test(test_max_steps),
         cmocka_unit_test(test_robot_capture_changes_human),
         cmocka_unit_test(test_strict_collision_between_instants),
+        cmocka_unit_test(test_redundant_follows_tracked_plan),
         cmocka_unit_test(test_same_seed_same_mission),
         cmocka_unit_test(test_settings_and_table_checks),
     };
