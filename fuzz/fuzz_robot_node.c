@@ -12,7 +12,8 @@
  * decodes as a ROBOT_CMD of robot 1 with the state's utime and mission id, a known mode, a
  * finite acceleration within +-a_max (F4 tolerated for states beyond the plan bound unless
  * FUZZ_STRICT=1), rejected_msgs never decreasing; a state for another robot or undecodable
- * bytes get no command; the counters add up.
+ * bytes get no command; the counters add up; with FUZZ_STRICT=1, an invalid state does not
+ * switch the mission (open finding F5).
  */
 #include "armchair_plan_t.h"
 #include "armchair_robot_cmd_t.h"
@@ -32,6 +33,8 @@ static void on_state(arm_node_t *n, const uint8_t *p, size_t len, int32_t *last_
     memset(&st, 0, sizeof st);
     bool decodes = armchair_robot_state_t_decode(p, 0, (int)len, &st) >= 0;
     int64_t cmds = n->stats.cmds;
+    const bool had_mission = n->ctrl.has_mission;
+    const int64_t mission = n->ctrl.mission_id;
     n->cmd_len = -7;
     int rc = arm_node_on_state_bytes(n, p, len);
     if (!decodes) {
@@ -56,9 +59,16 @@ static void on_state(arm_node_t *n, const uint8_t *p, size_t len, int32_t *last_
                c.mode <= ARMCHAIR_ROBOT_CMD_T_MODE_STOPPED, "mode %d", c.mode);
     FUZZ_CHECK(c.rejected_msgs >= *last_rejected, "rejected_msgs went down");
     *last_rejected = c.rejected_msgs;
-    if (rc == ARM_ERR_INVALID)
+    if (rc == ARM_ERR_INVALID) {
         FUZZ_CHECK(c.accel_mps2[0] == 0.0 && c.accel_mps2[1] == 0.0,
                    "invalid state not answered with zero acceleration");
+        /* Open finding F5: a rejected state must not be acted on, yet one with a new
+         * mission id restarts the controller (its plan is dropped). Checked with
+         * FUZZ_STRICT=1 only, until the firmware is changed. */
+        if (fuzz_strict() && had_mission)
+            FUZZ_CHECK(n->ctrl.mission_id == mission, "an invalid state switched the mission "
+                       "from %lld to %lld", (long long)mission, (long long)n->ctrl.mission_id);
+    }
     if (!fuzz_strict() && absurd_state(st.x))
         return; /* open finding F4 */
     for (int j = 0; j < 2; j++)
