@@ -7,6 +7,7 @@
 #                                   build/fuzz/crash/<target>/); per target: execs, crashes
 #   make fuzz-regress               each target once over its corpus and fuzz/regress/<target>/
 #                                   (no fuzzing; part of `make test` as the suite "fuzz")
+#   make fuzz-open                  the open findings' inputs (fuzz/open/) with FUZZ_STRICT=1
 #   make fuzz-corpus                regenerate the seed corpora (fuzz/make_corpus.py)
 #   make fuzz-diff                  C and Python scenario parsers on every corpus file
 #                                   (fuzz/diff_scenario.py): same verdict, same message
@@ -59,6 +60,9 @@ fuzz: fuzz-build
 fuzz-one: fuzz-build
 	@scripts/fuzz_run.sh run $(FUZZ_SECONDS) $(FUZZ_TARGET)
 
+fuzz-open: fuzz-build
+	@scripts/fuzz_run.sh open
+
 fuzz-regress: fuzz-build
 	@scripts/test_suite_fuzz.sh
 
@@ -69,4 +73,4 @@ fuzz-corpus: $(GEN_STAMP)
 TEST_SUITES += fuzz
 test: fuzz-build
 
-.PHONY: fuzz fuzz-build fuzz-one fuzz-regress fuzz-corpus fuzz-diff
+.PHONY: fuzz fuzz-build fuzz-one fuzz-regress fuzz-corpus fuzz-diff fuzz-open

@@ -6,9 +6,22 @@
 # build/fuzz/logs/<target>.log. Prints one line per target (execs, crashes) and a total;
 # exit status 1 when any target crashed. A crash stops that target's run (libFuzzer's
 # default), the next target still runs. Extra libFuzzer flags: FUZZ_FLAGS.
+#   scripts/fuzz_run.sh open                      (make fuzz-open)
+# runs every input of fuzz/open/<target>/ (open findings of other parts) with FUZZ_STRICT=1
+# and says, per input, whether it still fails; exit status 1 when any does.
 set -uo pipefail
 cd "$(dirname "$0")/.."
-[ "${1:-}" = run ] || { echo "usage: $0 run SECONDS TARGET..." >&2; exit 2; }
+if [ "${1:-}" = open ]; then
+  still=0; n=0
+  for f in $(find fuzz/open -type f 2>/dev/null | sort); do
+    t=$(basename "$(dirname "$f")"); n=$((n + 1))
+    if FUZZ_STRICT=1 build/fuzz/"$t" "$f" >/dev/null 2>&1; then echo "fixed     $f"
+    else echo "still open $f"; still=$((still + 1)); fi
+  done
+  echo "fuzz-open: $n inputs, $still still failing"
+  [ "$still" -eq 0 ]; exit
+fi
+[ "${1:-}" = run ] || { echo "usage: $0 run SECONDS TARGET... | $0 open" >&2; exit 2; }
 secs=$2; shift 2
 [ $# -gt 0 ] || { echo "fuzz_run: no target" >&2; exit 2; }
 total_execs=0; total_crashes=0
