@@ -4,7 +4,9 @@
  * Input: one encoded armchair_robot_cmd_t (fingerprint first, as on the wire).
  * armchair_robot_cmd_t_decode, then the LCM round trip of fuzz_common.h (canonical re-encoding,
  * identical second decode, short buffers rejected).
- * No validator exists: the sim's on_cmd (sim/lcm_io.c, static) checks only the robot id, mission and time, and arm_world_substep rejects a non-finite acceleration later; decode + round trip only.
+ * No validator exists: the sim's on_cmd (sim/lcm_io.c, static) checks only the robot id,
+ * mission and time, and arm_world_substep rejects a non-finite acceleration later; decode
+ * + round trip only (fuzz/FINDINGS.md N1).
  */
 #include "armchair_robot_cmd_t.h"
 #include "fuzz/fuzz_common.h"

@@ -4,7 +4,10 @@
  * Input: one encoded armchair_team_state_t (fingerprint first, as on the wire).
  * armchair_team_state_t_decode, then the LCM round trip of fuzz_common.h (canonical re-encoding,
  * identical second decode, short buffers rejected).
- * No validator of the LCM message exists yet: the planner's check (validate_team in planner/planner.c) is static and works on arm_team_state_t, and no TEAM_STATE -> arm_team_state_t conversion has been written; decode + round trip only until one is.
+ * No linkable validator of the LCM message exists yet: the planner's checks (on_team_state
+ * in planner/main.c, validate_team in planner/planner.c) are static and the conversion to
+ * arm_team_state_t lives in the program; decode + round trip only until a library entry
+ * point exists (fuzz/FINDINGS.md N1).
  */
 #include "armchair_team_state_t.h"
 #include "fuzz/fuzz_common.h"
