@@ -10,6 +10,7 @@ Library:
 
 CLI:
     python scripts/mission_log.py LOG [--scenario FILE] [--mission ID] [--json] [--check]
+                                      [--redundant-rule allocated|any-pass]
 prints the recomputed metrics beside the sim's MISSION_SUMMARY. Exit status: 0; with --check
 1 when they differ on a complete log, 3 when they differ on a log that lost messages (a
 TEAM_STATE, PLAN or ROBOT_STATE missing: reported); 2 on a bad log or usage.
@@ -23,8 +24,14 @@ docs/SYSTEM.md "Metrics" and DESIGN.md "Metrics" (not the sim's code):
     links (radius comm_radius_m) is not connected;
   - targets captured by the human (a collect: the human stays on the target's cell and the
     target leaves the world) and by robots (a robot centre in the target's closed cell at
-    a sampling instant), and redundant visits (an agent on a target that another agent
-    captured). The human's actions are not logged: a stay on a cell from which no move can
+    a sampling instant), and redundant visits: the human collecting on a target a robot
+    captured; a robot on a target that another agent captured while the plan it tracks
+    allocates that target to it (rule "allocated", the default; "any-pass" counts any
+    robot centre in the cell). The tracked plan over step k (visits scored at instant k+1)
+    is, from the log's order, the first PLAN(k) logged before the ROBOT_STATEs of step k
+    (lockstep: the sim waits for it), else the latest PLAN logged before TEAM_STATE(k)
+    (real time: the sim takes the latest plan it has when it publishes TEAM_STATE(k)).
+    The human's actions are not logged: a stay on a cell from which no move can
     be blocked is a collect; where a blocked move was possible (next to a wall or an
     obstacle) a stay on a captured target is ambiguous and settled by the sim's
     REDUNDANT_VISIT event, which is reported among the checks.
@@ -81,6 +88,10 @@ PARTNER_OBSTACLE = -1
 PARTNER_WALL = -2
 KINDS = ("robot-robot", "robot-human", "robot-obstacle", "robot-wall")
 
+# Redundant-visit rules for robots (core/metrics.h arm_redundant_rule_t).
+REDUNDANT_RULES = ("allocated", "any-pass")
+AGENT_NONE = -1
+
 # The fields of mission_summary_t that the reader recomputes, in print order.
 SUMMARY_FIELDS = ("steps", "end_status", "targets_total", "targets_by_human",
                   "targets_by_robots", "collisions_sample", "collisions_strict",
@@ -97,6 +108,7 @@ class Step:
     k: int
     team: team_state_t
     plan: Optional[plan_t] = None
+    seq: int = -1  # position of its TEAM_STATE in the log (event order)
 
     @property
     def utime(self) -> int:
@@ -122,10 +134,12 @@ class Mission:
     mission_id: int
     steps: List[Step] = field(default_factory=list)       # by k, gaps possible
     plans: List[plan_t] = field(default_factory=list)     # every PLAN, in log order
+    plan_seqs: List[int] = field(default_factory=list)    # their positions in the log
     events: List[mission_event_t] = field(default_factory=list)
     summary: Optional[mission_summary_t] = None
     # (k, j) -> {robot_id: robot_state_t}: the ROBOT_STATE substeps
     substates: Dict[Tuple[int, int], Dict[int, robot_state_t]] = field(default_factory=dict)
+    first_substate_seq: Dict[int, int] = field(default_factory=dict)  # k -> first ROBOT_STATE
     commands: Dict[int, int] = field(default_factory=dict)  # robot_id -> ROBOT_CMD count
     command_modes: Dict[int, Counter] = field(default_factory=dict)  # robot_id -> modes
     max_rejected: Dict[int, int] = field(default_factory=dict)  # robot_id -> rejected_msgs
@@ -172,6 +186,30 @@ class Mission:
             if m is not None:
                 pts.setdefault(m.utime, (m.x[0], m.x[2]))
         return [(t, x, y) for t, (x, y) in sorted(pts.items())]
+
+    def tracked_plan(self, k: int) -> Optional[plan_t]:
+        """The plan the robots track over step k, so the one whose allocation judges the
+        visits scored at instant k+1 (as the sim has it, sim/step_loop.c): the first PLAN
+        with step k logged before the first ROBOT_STATE of step k (before TEAM_STATE(k+1)
+        when step k has none); else the latest PLAN logged before TEAM_STATE(k); None when
+        neither is known (no plan yet, or TEAM_STATE(k) lost)."""
+        seqs = self.plan_seqs if len(self.plan_seqs) == len(self.plans) else \
+            list(range(len(self.plans)))
+        bound = self.first_substate_seq.get(k)
+        if bound is None:
+            nxt = self.step(k + 1)
+            bound = nxt.seq if nxt is not None and nxt.seq >= 0 else None
+        for p, q in zip(self.plans, seqs):
+            if p.step == k and (bound is None or q < bound):
+                return p
+        st = self.step(k)
+        if st is None or st.seq < 0:
+            return None
+        best = None
+        for p, q in zip(self.plans, seqs):
+            if q < st.seq:
+                best = p
+        return best
 
     def plan_for(self, k: int) -> Optional[plan_t]:
         s = self.step(k)
@@ -223,11 +261,13 @@ def read_log(path: str) -> LogContents:
                     m = _decode(team_state_t, ev.data)
                     by_k = steps.setdefault(m.mission_id, {})
                     old = by_k.get(m.step)
-                    by_k[m.step] = Step(k=m.step, team=m, plan=old.plan if old else None)
+                    by_k[m.step] = Step(k=m.step, team=m, plan=old.plan if old else None,
+                                        seq=n)
                     mission(m.mission_id)
                 elif ch == CHAN_PLAN:
                     m = _decode(plan_t, ev.data)
                     mission(m.mission_id).plans.append(m)
+                    mission(m.mission_id).plan_seqs.append(n)
                 elif ch == CHAN_EVENT:
                     m = _decode(mission_event_t, ev.data)
                     mission(m.mission_id).events.append(m)
@@ -241,6 +281,7 @@ def read_log(path: str) -> LogContents:
                         continue
                     mi = mission(m.mission_id)
                     mi.substates.setdefault((m.step, m.substep), {})[m.robot_id] = m
+                    mi.first_substate_seq.setdefault(m.step, n)
                 elif ROBOT_CMD_RE.fullmatch(ch):
                     m = _decode(robot_cmd_t, ev.data)
                     mi = mission(m.mission_id)
@@ -469,8 +510,20 @@ def _cell_centre(c: int, r: int) -> Tuple[float, float]:
     return (c + 0.5, r + 0.5)
 
 
-def recompute_metrics(mission: Mission, world: Optional[World] = None) -> Metrics:
-    """The metrics of docs/SYSTEM.md "Metrics" from the logged states (see module doc)."""
+def plan_allocation(p: Optional[plan_t]) -> List[int]:
+    """target_agent of plan p for its n_targets targets ([] without a plan)."""
+    if p is None:
+        return []
+    n = max(0, min(p.n_targets, len(p.target_agent)))
+    return [int(a) for a in p.target_agent[:n]]
+
+
+def recompute_metrics(mission: Mission, world: Optional[World] = None,
+                      redundant_rule: str = "allocated") -> Metrics:
+    """The metrics of docs/SYSTEM.md "Metrics" from the logged states (see module doc).
+    redundant_rule: "allocated" (the sim's default) or "any-pass" (the old rule)."""
+    if redundant_rule not in REDUNDANT_RULES:
+        raise ValueError(f"redundant_rule must be one of {REDUNDANT_RULES}")
     world = world or World.default()
     m = Metrics(collisions_by_kind={k: {"sample": 0, "strict": 0} for k in KINDS})
     steps = mission.steps
@@ -537,11 +590,14 @@ def recompute_metrics(mission: Mission, world: Optional[World] = None) -> Metric
     ev_redundant = {(e.agent_a, e.target) for e in mission.events
                     if e.type == EV_REDUNDANT_VISIT}
 
-    def add_redundant(agent, e, k, note=None):
+    def add_redundant(agent, e, k, note=None, plan_step=None):
         if (agent, e) in redundant_seen:
             return
         redundant_seen.add((agent, e))
-        m.redundant.append({"target": e, "agent": agent, "instant": k})
+        r = {"target": e, "agent": agent, "instant": k}
+        if plan_step is not None:
+            r["plan_step"] = plan_step
+        m.redundant.append(r)
         if note:
             m.checks.append(note)
 
@@ -586,12 +642,19 @@ def recompute_metrics(mission: Mission, world: Optional[World] = None) -> Metric
                     captured_by[e] = i
                     m.captures.append({"target": e, "agent": i, "instant": st.k})
                     break
-        # 4. redundant visits of robots
+        # 4. redundant visits of robots: on a target another agent captured, while the plan
+        # tracked over the step that ends here (that of step k-1) allocates it to the robot
+        tracked = mission.tracked_plan(st.k - 1) if st.k > 0 and n > 0 else None
+        alloc = plan_allocation(tracked)
         for i in range(n):
             for e, agent in captured_by.items():
                 _, tc, tr = targets[e]
-                if agent != i and in_cell(t.robot_x[i][0], t.robot_x[i][2], tc, tr):
+                if agent == i or not in_cell(t.robot_x[i][0], t.robot_x[i][2], tc, tr):
+                    continue
+                if redundant_rule == "any-pass":
                     add_redundant(i, e, st.k)
+                elif e < len(alloc) and alloc[e] == i:
+                    add_redundant(i, e, st.k, plan_step=tracked.step)
         # consistency with the sim's own view of the targets
         for e in range(len(targets)):
             mine = e not in captured_by
@@ -678,6 +741,10 @@ def main(argv=None) -> int:
     ap.add_argument("--scenario", help="scenario file (default: the one the summary names)")
     ap.add_argument("--mission", type=int, help="mission_id (default: the last complete one)")
     ap.add_argument("--json", action="store_true", help="print a JSON report")
+    ap.add_argument("--redundant-rule", choices=REDUNDANT_RULES, default="allocated",
+                    help="robot redundant visits: only on a target the tracked plan "
+                         "allocates to the robot (allocated, the sim's default) or any "
+                         "robot centre in the cell (any-pass, the old rule)")
     ap.add_argument("--check", action="store_true",
                     help="exit 1 when a recomputed metric differs from the summary (or "
                          "there is no summary), 3 when it does on a log that lost messages")
@@ -691,8 +758,9 @@ def main(argv=None) -> int:
     except Exception as e:  # scenario errors, bad log files
         print(f"mission_log: {a.log}: {e}", file=sys.stderr)
         return 2
-    metrics = recompute_metrics(mission, world)
+    metrics = recompute_metrics(mission, world, a.redundant_rule)
     rep = report(mission, metrics, world)
+    rep["redundant_rule"] = a.redundant_rule
     if a.json:
         print(json.dumps(rep, indent=1, sort_keys=False))
     else:

@@ -45,10 +45,15 @@ R1 = [(2.5, 0.5), (3.5, 0.5), (3.5, 1.5), (3.5, 2.5),  # captures e2 at 3
       (3.5, 2.5), (5.5, 2.5),                          # isolated at 6: disconnection
       (5.5, 4.5)] + [(5.5, 6.5)] * 7                   # parked on the human's way: 13, 14
 R2 = [(0.5, 2.5), (1.0, 3.5), (1.5, 4.5)] + [(2.5, 5.5)] * 10 + [(3.5, 6.5), (4.5, 6.5)]
-# R2 captures e1 at 2; visits e0 (captured by the human at 12) at 14: redundant.
+# R2 captures e1 at 2; visits e0 (captured by the human at 12) at 14: redundant, because
+# the plans of steps 11..13 allocate e0 to robot 2 (index 1), so the plan it tracks over
+# step 13 does (E0_ALLOC; a conflict in the allocation). Robot 1 passes through nothing
+# captured by another agent.
 # Robot 1 jumps onto robot 2 at substep (7, 5): a robot-robot collision between instants.
 OVERRIDE = {(7, 5, 1): (2.6, 5.4)}
 FALLBACK_STEP = 7
+# plan.target_agent[0] (e0) by plan step; the others: e1 robot 2, e2 robot 1, e3 nobody
+E0_ALLOC = {11: 1, 12: 1, 13: 1}
 
 SYNTH_EXPECTED = {
     "steps": 14, "end_status": 1, "targets_total": 3, "targets_by_human": 1,
@@ -128,7 +133,8 @@ def team_state(k, mission=MISSION, n_robots=2, status=None):
     return m
 
 
-def plan(k, mission=MISSION):
+def plan(k, mission=MISSION, e0_alloc=None):
+    """PLAN(k); e0_alloc: {step: agent} of target e0 (default E0_ALLOC, else the human)."""
     K = len(HUMAN) - 1
     p = plan_t()
     p.utime = k * T_US
@@ -153,7 +159,8 @@ def plan(k, mission=MISSION):
         [[0.0, 0.0] for _ in range(41 - p.n_pred)]
     p.pred_truncated = 0
     p.n_targets = 4
-    p.target_agent = [2, 1, 0, -1, 0, 0, 0, 0]
+    e0 = (E0_ALLOC if e0_alloc is None else e0_alloc).get(k, 2)
+    p.target_agent = [e0, 1, 0, -1, 0, 0, 0, 0]
     p.target_step = [3, 2, 3, -1, 0, 0, 0, 0]
     p.status = 3 if k == FALLBACK_STEP else 0
     p.objective = -10.0
@@ -215,9 +222,15 @@ def summary(values, mission=MISSION):
 
 
 def write_synthetic_log(path, summary_values=None, drop_substeps=(), extra_events=True,
-                        drop_instants=()):
+                        drop_instants=(), e0_alloc=None, plans_late=False,
+                        redundant_events=None):
     """Write the synthetic env1 mission (plus a short earlier mission without a summary,
-    an LCM_SELF_TEST event and an undecodable event) to path."""
+    an LCM_SELF_TEST event and an undecodable event) to path. e0_alloc: see plan();
+    plans_late: every PLAN(k) logged after the ROBOT_STATEs of step k, as in real time;
+    redundant_events: the (instant, agent, target) REDUNDANT_VISIT events the sim reports
+    (default the human's at 6 and robot 2's at 14)."""
+    if redundant_events is None:
+        redundant_events = [(6, 2, 1), (14, 1, 0)]
     K = len(HUMAN) - 1
     log = lcm.EventLog(path, "w", overwrite=True)
     t_wall = 1_700_000_000_000_000
@@ -237,7 +250,8 @@ def write_synthetic_log(path, summary_values=None, drop_substeps=(), extra_event
             put("TEAM_STATE", team_state(k))
         if k == K:
             break
-        put("PLAN", plan(k))
+        if not plans_late:
+            put("PLAN", plan(k, e0_alloc=e0_alloc))
         if k == FALLBACK_STEP:
             put("MISSION_EVENT", event(k, ml.EV_PLANNER_FALLBACK, -1))
         for j in range(S):
@@ -247,6 +261,8 @@ def write_synthetic_log(path, summary_values=None, drop_substeps=(), extra_event
                 st = robot_state(k, j, rid)
                 put("ROBOT_STATE_%d" % rid, st)
                 put("ROBOT_CMD_%d" % rid, robot_cmd(st))
+            if plans_late and j == 3:
+                put("PLAN", plan(k, e0_alloc=e0_alloc))
         # the sim's events for instant k+1
         m = k + 1
         if m == 2:
@@ -255,8 +271,10 @@ def write_synthetic_log(path, summary_values=None, drop_substeps=(), extra_event
             put("MISSION_EVENT", event(m, ml.EV_TARGET_CAPTURED, 0, target=2))
         if m in (4, 5):
             put("MISSION_EVENT", event(m, ml.EV_COLLISION, 0, -1, at_sample=int(m == 4)))
+        for (ri, ra, rt) in redundant_events:
+            if ri == m:
+                put("MISSION_EVENT", event(m, ml.EV_REDUNDANT_VISIT, ra, target=rt))
         if m == 6:
-            put("MISSION_EVENT", event(m, ml.EV_REDUNDANT_VISIT, 2, target=1))
             put("MISSION_EVENT", event(m, ml.EV_DISCONNECTION, -1))
         if m == 8:
             put("MISSION_EVENT", event(m, ml.EV_COLLISION, 0, 1, at_sample=0))
@@ -264,8 +282,6 @@ def write_synthetic_log(path, summary_values=None, drop_substeps=(), extra_event
             put("MISSION_EVENT", event(m, ml.EV_TARGET_CAPTURED, 2, target=0))
         if m in (13, 14):
             put("MISSION_EVENT", event(m, ml.EV_COLLISION, 0, 2, at_sample=int(m == 13)))
-        if m == 14:
-            put("MISSION_EVENT", event(m, ml.EV_REDUNDANT_VISIT, 1, target=0))
     put("MISSION_EVENT", event(K, ml.EV_END, -1))
     put("MISSION_SUMMARY", summary(summary_values or SYNTH_EXPECTED))
     log.close()
@@ -385,6 +401,62 @@ def test_metrics_do_not_trust_the_summary(tmp_path, env1_world):
     assert met.collisions_strict == 5 and met.redundant_visits == 2
     bad = [r["name"] for r in ml.compare(met, m.summary) if not r["match"]]
     assert bad == ["collisions_strict", "redundant_visits"]
+
+
+def test_pass_through_without_allocation_is_not_redundant(tmp_path, env1_world):
+    """Robot 2 on e0 at 14 (the human captured it at 12) while its plans give e0 to the
+    human: it only passes through; the human's redundant collect at 6 stays."""
+    only_human = dict(SYNTH_EXPECTED, redundant_visits=1)
+    path = write_synthetic_log(str(tmp_path / "pass.lcmlog"), e0_alloc={},
+                               summary_values=only_human, redundant_events=[(6, 2, 1)])
+    m = ml.load_mission(path)
+    met = ml.recompute_metrics(m, env1_world)
+    assert [(r["target"], r["agent"], r["instant"]) for r in met.redundant] == [(1, 2, 6)]
+    assert all(r["match"] for r in ml.compare(met, m.summary))
+    assert _run("mission_log.py", path, "--check").returncode == 0
+    # the old rule counts the pass
+    old = ml.recompute_metrics(m, env1_world, redundant_rule="any-pass")
+    assert sorted((r["target"], r["agent"], r["instant"]) for r in old.redundant) == \
+        [(0, 1, 14), (1, 2, 6)]
+    r = _run("mission_log.py", path, "--check", "--redundant-rule", "any-pass")
+    assert r.returncode == 1 and "redundant_visits" in r.stdout
+    with pytest.raises(ValueError):
+        ml.recompute_metrics(m, env1_world, redundant_rule="any")
+
+
+def test_the_plan_of_step_k_judges_instant_k_plus_1(tmp_path, env1_world):
+    """The visit at 14 is judged by PLAN(13) (lockstep order), not PLAN(12) or PLAN(14)."""
+    def redundant(e0_alloc, **kw):
+        path = write_synthetic_log(str(tmp_path / "alloc.lcmlog"), e0_alloc=e0_alloc, **kw)
+        m = ml.load_mission(path)
+        met = ml.recompute_metrics(m, env1_world)
+        return sorted((r["target"], r["agent"], r["instant"]) for r in met.redundant), m
+    got, m = redundant({13: 1})
+    assert got == [(0, 1, 14), (1, 2, 6)]
+    assert m.tracked_plan(13) is m.plans[13] and m.tracked_plan(0) is m.plans[0]
+    got, _ = redundant({12: 1})
+    assert got == [(1, 2, 6)]
+    # robot 1 (index 0) allocated e0: it is not there, nothing
+    got, _ = redundant({13: 0})
+    assert got == [(1, 2, 6)]
+
+
+def test_real_time_order_uses_the_latest_plan_before_the_team_state(tmp_path, env1_world):
+    """Real time: PLAN(k) comes while step k runs, after its first ROBOT_STATEs; the sim
+    has, when it publishes TEAM_STATE(k), the latest plan received before: PLAN(k-1). So the
+    visit at 14 is judged by PLAN(12)."""
+    def redundant(e0_alloc):
+        path = write_synthetic_log(str(tmp_path / "rt.lcmlog"), e0_alloc=e0_alloc,
+                                   plans_late=True)
+        m = ml.load_mission(path)
+        met = ml.recompute_metrics(m, env1_world)
+        return sorted((r["target"], r["agent"], r["instant"]) for r in met.redundant), m
+    got, m = redundant({12: 1})
+    assert got == [(0, 1, 14), (1, 2, 6)]
+    assert m.tracked_plan(13) is m.plans[12]
+    assert m.tracked_plan(0) is None  # no plan before TEAM_STATE(0)
+    got, _ = redundant({13: 1})
+    assert got == [(1, 2, 6)]
 
 
 def test_missing_substeps_are_reported(tmp_path, env1_world):
