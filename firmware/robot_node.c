@@ -8,6 +8,7 @@
 #include <time.h>
 
 #include "firmware/plan_msg.h"
+#include "sim/fault_check.h"
 
 static int64_t now_ms(void)
 {
@@ -95,6 +96,9 @@ int arm_node_init(arm_node_t *n, lcm_t *lcm, int robot_id, const arm_ctrl_settin
             arm_node_cleanup(n);
             return ARM_ERR_IO;
         }
+        /* deep queues: a flood on PLAN cannot push the sim's states out (LCM keeps 30) */
+        lcm_subscription_set_queue_capacity(n->sub_plan, ARM_NODE_QUEUE);
+        lcm_subscription_set_queue_capacity(n->sub_state, ARM_NODE_QUEUE);
     }
     return ARM_OK;
 }
@@ -178,14 +182,47 @@ int arm_node_on_state_bytes(arm_node_t *n, const void *data, size_t len)
         node_log(n, "rejected %s message for robot %d", n->chan_state, (int)m->robot_id);
         return chk;
     }
-    if (!n->ctrl.has_mission || m->mission_id != n->ctrl.mission_id)
-        start_mission(n, m->mission_id);
+    char why[160];
+    const bool valid = arm_check_robot_state_msg(m, n->robot_id, why, sizeof why) == ARM_OK;
+    if (valid) {
+        /* Context: only a mission's first state (utime 0) switches missions; within a
+         * mission times increase and fall in the step they name. Such a state is not
+         * answered (it answers nothing the sim waits for). */
+        const int64_t T = n->ctrl.period_us;
+        const char *bad = NULL;
+        if (n->ctrl.has_mission && m->mission_id != n->ctrl.mission_id &&
+            (m->utime != 0 || m->step != 0 || m->substep != 0))
+            bad = "a state of another mission that is not its first (utime 0)";
+        else if (n->ctrl.has_mission && m->mission_id == n->ctrl.mission_id && n->ctrl.has_time &&
+                 m->utime <= n->ctrl.last_utime)
+            bad = "utime not after the previous state's";
+        else if (m->utime < (int64_t)m->step * T || m->utime >= ((int64_t)m->step + 1) * T)
+            bad = "utime outside the step it names";
+        if (bad) {
+            n->stats.states_rejected++;
+            arm_ctrl_count_rejection(&n->ctrl, ARM_ERR_STATE);
+            node_log(n, "rejected %s message (mission %lld, step %d, utime %lld): %s; not answered",
+                     n->chan_state, (long long)m->mission_id, (int)m->step, (long long)m->utime, bad);
+            return ARM_ERR_STATE;
+        }
+        if (!n->ctrl.has_mission || m->mission_id != n->ctrl.mission_id)
+            start_mission(n, m->mission_id);
+    }
 
-    int rc = arm_ctrl_step(&n->ctrl, m->utime, m->x, &n->cmd);
+    int rc;
+    if (valid) {
+        rc = arm_ctrl_step(&n->ctrl, m->utime, m->x, &n->cmd);
+    } else {
+        /* Invalid values (non-finite, absurd, times or steps out of range): the controller
+         * answers as for a non-finite state, zero acceleration and MODE_BRAKING, counted;
+         * nothing of the state is used and the mission does not change. */
+        static const double k_nan_state[4] = { NAN, NAN, NAN, NAN };
+        rc = arm_ctrl_step(&n->ctrl, m->utime, k_nan_state, &n->cmd);
+    }
     if (rc != ARM_OK) {
         n->stats.states_rejected++;
         node_log(n, "invalid %s message (utime %lld, step %d): %s; braking", n->chan_state,
-                 (long long)m->utime, (int)m->step, arm_strerror(rc));
+                 (long long)m->utime, (int)m->step, valid ? arm_strerror(rc) : why);
     }
     /* Answer it, whatever it held: lockstep waits for exactly one command per state. */
     armchair_robot_cmd_t *c = &n->cmd_msg;

@@ -7,12 +7,18 @@
  * exactly one ROBOT_CMD_<id> with the same utime and mission id, encoded into the node's
  * fixed buffer and sent with lcm_publish (no allocation per message).
  *
- * Missions: only the sim's robot states switch missions. A state with a new mission id
- * restarts the controller (arm_ctrl_new_mission). A plan of another mission than the
+ * Missions: only the sim's robot states switch missions, and only a mission's first state
+ * (utime 0, step 0, substep 0) does: a state with a new mission id restarts the controller
+ * (arm_ctrl_new_mission); without a mission yet (a restarted process) any valid state
+ * starts one. Within a mission state times must increase and fall within the step they
+ * name; other states are rejected and not answered. A plan of another mission than the
  * current one (the first plan of a mission arrives before its first robot state) is kept
  * in a single pending slot and applied when a state of that mission arrives; a pending plan
  * that is replaced or not adopted counts as rejected.
  *
+ * States are checked by arm_ctrl_check_state_msg and arm_check_robot_state_msg
+ * (sim/fault_check.h: finite and not absurd, |x| <= 1e3, step and substep in range); an
+ * invalid one is answered with zero acceleration, MODE_BRAKING, and nothing of it is used.
  * Rejections (undecodable bytes, a state for another robot, an invalid plan or state) are
  * counted in the controller (rejected_msgs of every command) and logged to stderr at most
  * once per ARM_NODE_LOG_INTERVAL_MS with a count of the suppressed lines.
@@ -35,6 +41,7 @@
 
 #define ARM_NODE_CMD_BUF_LEN 256      /* >= armchair_robot_cmd_t_encoded_size (64 bytes) */
 #define ARM_NODE_LOG_INTERVAL_MS 1000 /* at most one rejection line per interval */
+#define ARM_NODE_QUEUE 1000           /* subscription queue capacity, messages */
 
 typedef struct arm_node_stats {
     int64_t plans;          /* PLAN messages received */

@@ -3,7 +3,10 @@
  * or one offline solve (--solve SCENARIO --state FILE) that prints the plan.
  * Options and the state file format: --help, and docs/PLANNER.md.
  */
+#include <dlfcn.h>
 #include <errno.h>
+#include <glpk.h>
+#include <inttypes.h>
 #include <lcm/lcm.h>
 #include <math.h>
 #include <signal.h>
@@ -17,11 +20,67 @@
 #include "core/scenario.h"
 #include "lcm_types/channels.h"
 #include "planner/planner.h"
+#include "sim/fault_check.h"
 
 #define STATE_LINE_MAX 512
 #define PLAN_BUF_BYTES (64 * 1024) /* armchair_plan_t is about 18 kB encoded */
 
 static volatile sig_atomic_t g_stop = 0; /* set by SIGINT / SIGTERM only */
+
+/* ---- fault injection: solver time-outs (docs/RELIABILITY.md) ----------------------------
+ * With --fault-solver-timeout A-B (or --fault-search-timeout A-B), while the planner plans a
+ * TEAM_STATE whose step is in A..B, every GLPK solve (glp_simplex and glp_intopt: the root
+ * LP, the repair LP of the warm start, the rollout and braking MILPs; or only glp_intopt,
+ * the branch and bound) returns GLP_ETMLIM at once, as when its time limit is hit before
+ * anything is found. The planner library is unchanged: these two definitions take the
+ * place of libglpk's for the whole process (the executable's symbols come first) and call
+ * the real ones through dlsym(RTLD_NEXT) when no fault is active. */
+enum { FAULT_NONE = 0, FAULT_ALL = 1, FAULT_SEARCH = 2 };
+static int g_fault_now = FAULT_NONE; /* the kind active for the step being planned */
+static long g_fault_calls = 0;       /* GLPK calls answered with GLP_ETMLIM */
+
+int glp_simplex(glp_prob *P, const glp_smcp *parm) {
+    typedef int (*fn_t)(glp_prob *, const glp_smcp *);
+    static fn_t real = NULL;
+    if (g_fault_now == FAULT_ALL) {
+        g_fault_calls++;
+        return GLP_ETMLIM;
+    }
+    if (!real)
+        *(void **)&real = dlsym(RTLD_NEXT, "glp_simplex");
+    return real(P, parm);
+}
+
+int glp_intopt(glp_prob *P, const glp_iocp *parm) {
+    typedef int (*fn_t)(glp_prob *, const glp_iocp *);
+    static fn_t real = NULL;
+    if (g_fault_now == FAULT_ALL || g_fault_now == FAULT_SEARCH) {
+        g_fault_calls++;
+        return GLP_ETMLIM;
+    }
+    if (!real)
+        *(void **)&real = dlsym(RTLD_NEXT, "glp_intopt");
+    return real(P, parm);
+}
+
+/* "A-B" (or "A"): 0 <= A <= B <= ARM_CHECK_MAX_STEP. */
+static int parse_steps(const char *s, int *a, int *b) {
+    char *end = NULL;
+    errno = 0;
+    long x = strtol(s, &end, 10), y;
+    if (errno || end == s || x < 0 || x > ARM_CHECK_MAX_STEP) return -1;
+    if (*end == '\0') {
+        y = x;
+    } else {
+        if (*end != '-') return -1;
+        const char *t = end + 1;
+        y = strtol(t, &end, 10);
+        if (errno || end == t || *end != '\0' || y < x || y > ARM_CHECK_MAX_STEP) return -1;
+    }
+    *a = (int)x;
+    *b = (int)y;
+    return 0;
+}
 
 static void on_signal(int sig) {
     (void)sig;
@@ -33,11 +92,15 @@ static void usage(FILE *f) {
             "usage: armchair-planner --scenario PATH [options]          (LCM process)\n"
             "       armchair-planner --solve PATH --state FILE [options] (one offline solve)\n"
             "\n"
-            "Subscribes to TEAM_STATE, publishes PLAN for every message (channels of\n"
-            "lcm_types/channels.h). Every TEAM_STATE is validated (robot count, target list, NaN,\n"
-            "positions outside the arena): a bad one is logged, counted (plan.rejected_msgs) and\n"
-            "answered with a safe braking plan. A TEAM_STATE whose status is done is answered\n"
-            "with a DONE plan. SIGINT / SIGTERM stop the process cleanly.\n"
+            "Subscribes to TEAM_STATE, publishes PLAN for every valid message (channels of\n"
+            "lcm_types/channels.h). Every TEAM_STATE is checked first (sim/fault_check.h: robot\n"
+            "and target counts, the scenario's target list, ids and enumerations, finite numbers,\n"
+            "utime = step * T, steps not going back within a mission, another mission only from\n"
+            "its step 0): a message that fails is counted (plan.rejected_msgs), logged at most\n"
+            "once a second, and not answered. The planner then rejects states it cannot plan\n"
+            "(a robot outside the arena, a bad human cell) with a braking plan. A TEAM_STATE\n"
+            "whose status is done is answered with a DONE plan. SIGINT / SIGTERM stop the\n"
+            "process cleanly; it prints its counters on the way out.\n"
             "\n"
             "options:\n"
             "  --scenario PATH      scenario file (scenarios/*.scn)\n"
@@ -55,6 +118,11 @@ static void usage(FILE *f) {
             "                       plan, exit (0 when a MILP plan was found, 3 otherwise)\n"
             "  --state FILE         offline: the team state, text (format below)\n"
             "  --verbose            log each plan on stderr (GLPK messages with -vv)\n"
+            "  --quiet              no rejection lines on stderr\n"
+            "  --fault-solver-timeout A-B   fault injection: for the TEAM_STATEs of steps A..B\n"
+            "                       every GLPK solve returns its time limit at once (no\n"
+            "                       solution: warm start as it is, or the fallbacks)\n"
+            "  --fault-search-timeout A-B   the same for the branch and bound only\n"
             "  -h, --help           this text\n"
             "\n"
             "state file (one item a line, '#' starts a comment; only 'human' is required):\n"
@@ -202,8 +270,19 @@ typedef struct app {
     arm_planner_t *planner;
     const arm_scenario_t *scn;
     int n_robots;
-    int rejected_here; /* messages refused before the planner (counts, target list) */
+    int rejected_here; /* messages refused before the planner (undecodable, checks) */
     int verbose;
+    int64_t period_us;   /* T of the scenario, us: TEAM_STATE(k).utime = k T */
+    /* the mission being planned: steps may not go back; another mission from its step 0 */
+    bool have_mission;
+    int64_t mission_id;
+    int last_step;
+    /* counters */
+    int64_t received, planned, garbage, rejected, missions;
+    int fault_kind, fault_a, fault_b;
+    int64_t fault_steps;
+    arm_ratelog_t log;
+    armchair_team_state_t ts_msg;
     arm_team_state_t team;
     arm_plan_t plan;
     armchair_plan_t msg;
@@ -247,7 +326,7 @@ static void publish_plan(app_t *a) {
         fprintf(stderr, "armchair-planner: cannot publish PLAN\n");
 }
 
-/* A plan that answers a message refused before the planner: hold (horizon 0). */
+/* A horizon-0 hold answering a TEAM_STATE whose status is done. */
 static void hold_plan(app_t *a, const armchair_team_state_t *ts, int status) {
     arm_plan_t *p = &a->plan;
     memset(p, 0, sizeof *p);
@@ -267,32 +346,67 @@ static void hold_plan(app_t *a, const armchair_team_state_t *ts, int status) {
             for (int k = 0; k < 4; k++) p->x[i][0][k] = isfinite(ts->robot_x[i][k]) ? ts->robot_x[i][k] : 0.0;
 }
 
-static void on_team_state(const lcm_recv_buf_t *rbuf, const char *channel,
-                          const armchair_team_state_t *ts, void *user) {
-    (void)rbuf;
+/* The checks of a decoded TEAM_STATE before the planner sees it (why: the reason). */
+static int check_team_state(app_t *a, const armchair_team_state_t *ts, char *why, size_t n) {
+    const arm_scenario_t *s = a->scn;
+    int rc = arm_check_team_state_msg(ts, a->n_robots, s->n_targets, why, n);
+    if (rc != ARM_OK) return rc;
+    for (int e = 0; e < s->n_targets; e++)
+        if (ts->target_c[e] != s->targets[e].cell.c || ts->target_r[e] != s->targets[e].cell.r ||
+            ts->target_type[e] != (int8_t)s->targets[e].type) {
+            snprintf(why, n, "target %d at (%d,%d) type %d, the scenario has (%d,%d) type %d", e + 1,
+                     ts->target_c[e], ts->target_r[e], ts->target_type[e], s->targets[e].cell.c,
+                     s->targets[e].cell.r, (int)s->targets[e].type);
+            return ARM_ERR_MISMATCH;
+        }
+    if (ts->utime != (int64_t)ts->step * a->period_us) {
+        snprintf(why, n, "utime %lld is not step %d's (%lld)", (long long)ts->utime, ts->step,
+                 (long long)((int64_t)ts->step * a->period_us));
+        return ARM_ERR_RANGE;
+    }
+    if (a->have_mission && ts->mission_id == a->mission_id && ts->step < a->last_step) {
+        snprintf(why, n, "step %d after step %d of the same mission", ts->step, a->last_step);
+        return ARM_ERR_STATE;
+    }
+    if (a->have_mission && ts->mission_id != a->mission_id && ts->step != 0) {
+        snprintf(why, n, "step %d of mission %lld while mission %lld runs (a new mission starts "
+                 "at step 0)", ts->step, (long long)ts->mission_id, (long long)a->mission_id);
+        return ARM_ERR_MISMATCH;
+    }
+    return ARM_OK;
+}
+
+static void on_team_state_raw(const lcm_recv_buf_t *rbuf, const char *channel, void *user) {
     (void)channel;
     app_t *a = user;
     const arm_scenario_t *s = a->scn;
-    char why[160] = "";
-    if (ts->n_robots != a->n_robots)
-        snprintf(why, sizeof why, "%d robots, expected %d", ts->n_robots, a->n_robots);
-    else if (ts->n_targets != s->n_targets)
-        snprintf(why, sizeof why, "%d targets, the scenario has %d", ts->n_targets, s->n_targets);
-    else
-        for (int e = 0; e < s->n_targets && !why[0]; e++)
-            if (ts->target_c[e] != s->targets[e].cell.c || ts->target_r[e] != s->targets[e].cell.r)
-                snprintf(why, sizeof why, "target %d at (%d,%d), the scenario has (%d,%d)", e + 1,
-                         ts->target_c[e], ts->target_r[e], s->targets[e].cell.c, s->targets[e].cell.r);
-    if (why[0]) {
+    a->received++;
+    armchair_team_state_t *ts = &a->ts_msg;
+    if (armchair_team_state_t_decode(rbuf->data, 0, (int)rbuf->data_size, ts) < 0) {
+        a->garbage++;
         a->rejected_here++;
-        fprintf(stderr, "armchair-planner: TEAM_STATE step %d rejected: %s\n", ts->step, why);
-        hold_plan(a, ts, ARM_PLAN_REJECTED_INPUT);
-        publish_plan(a);
+        arm_ratelog(&a->log, "undecodable TEAM_STATE (%u bytes) ignored", (unsigned)rbuf->data_size);
         return;
     }
+    char why[200] = "";
+    if (check_team_state(a, ts, why, sizeof why) != ARM_OK) {
+        a->rejected++;
+        a->rejected_here++;
+        arm_ratelog(&a->log, "TEAM_STATE rejected (mission %lld, step %d), not answered: %s",
+                    (long long)ts->mission_id, ts->step, why);
+        armchair_team_state_t_decode_cleanup(ts);
+        return;
+    }
+    if (!a->have_mission || ts->mission_id != a->mission_id) {
+        a->have_mission = true;
+        a->mission_id = ts->mission_id;
+        a->missions++;
+    }
+    a->last_step = ts->step;
     if (ts->status != ARMCHAIR_TEAM_STATE_T_STATUS_RUNNING) {
         hold_plan(a, ts, ARM_PLAN_DONE);
         publish_plan(a);
+        armchair_team_state_t_decode_cleanup(ts);
         return;
     }
     arm_team_state_t *t = &a->team;
@@ -310,15 +424,24 @@ static void on_team_state(const lcm_recv_buf_t *rbuf, const char *channel,
         t->robot_alive[i] = ts->robot_alive[i] != 0;
     }
     int before = arm_planner_rejected_count(a->planner);
+    bool fault = a->fault_kind != FAULT_NONE && ts->step >= a->fault_a && ts->step <= a->fault_b;
+    if (fault) a->fault_steps++;
+    g_fault_now = fault ? a->fault_kind : FAULT_NONE;
     arm_planner_step(a->planner, t, &a->plan);
+    g_fault_now = FAULT_NONE;
+    a->planned++;
     if (arm_planner_rejected_count(a->planner) != before)
-        fprintf(stderr, "armchair-planner: TEAM_STATE step %d rejected: %s\n", ts->step,
-                arm_planner_last_reject(a->planner));
+        arm_ratelog(&a->log, "TEAM_STATE step %d rejected by the planner (braking plan): %s",
+                    ts->step, arm_planner_last_reject(a->planner));
     if (a->verbose)
         fprintf(stderr, "armchair-planner: step %d %s N=%d obj %.4f gap %.2e %.1f ms\n", ts->step,
                 arm_plan_status_name(a->plan.status), a->plan.horizon, a->plan.objective, a->plan.gap,
                 a->plan.predict_ms + a->plan.build_ms + a->plan.solve_ms);
+    if (fault && a->verbose)
+        fprintf(stderr, "armchair-planner: step %d: solver time-out injected, plan %s\n", ts->step,
+                arm_plan_status_name(a->plan.status));
     publish_plan(a);
+    armchair_team_state_t_decode_cleanup(ts);
 }
 
 /* ---- main -------------------------------------------------------------------------- */
@@ -332,6 +455,8 @@ int main(int argc, char **argv) {
     const char *scn_path = NULL, *table_path = NULL, *lcm_url = NULL, *state_path = NULL;
     bool solve = false;
     int n_robots = 0, verbose = 0;
+    bool quiet = false;
+    int fault_kind = FAULT_NONE, fault_a = 0, fault_b = -1;
     arm_planner_settings_t set;
     arm_planner_default_settings(&set);
     for (int i = 1; i < argc; i++) {
@@ -365,6 +490,15 @@ int main(int argc, char **argv) {
             verbose = 1;
         } else if (!strcmp(o, "-vv")) {
             verbose = 2;
+        } else if (!strcmp(o, "--quiet")) {
+            quiet = true;
+        } else if ((!strcmp(o, "--fault-solver-timeout") || !strcmp(o, "--fault-search-timeout")) && has) {
+            fault_kind = !strcmp(o, "--fault-solver-timeout") ? FAULT_ALL : FAULT_SEARCH;
+            if (parse_steps(argv[++i], &fault_a, &fault_b) != 0) {
+                fprintf(stderr, "armchair-planner: %s: expected steps A-B with 0 <= A <= B <= %d, got '%s'\n",
+                        o, ARM_CHECK_MAX_STEP, argv[i]);
+                return 2;
+            }
         } else {
             fprintf(stderr, "armchair-planner: unknown or incomplete option '%s' (try --help)\n", o);
             return 2;
@@ -436,13 +570,22 @@ int main(int argc, char **argv) {
         app.scn = &scn;
         app.n_robots = n_robots;
         app.verbose = verbose;
+        app.period_us = llround(scn.params.sample_period_s * 1e6);
+        app.fault_kind = fault_kind;
+        app.fault_a = fault_a;
+        app.fault_b = fault_b;
+        app.log.f = quiet ? NULL : stderr;
+        app.log.who = "armchair-planner";
         app.lcm = lcm_create(lcm_url);
         if (app.lcm == NULL) {
             fprintf(stderr, "armchair-planner: cannot create LCM (url %s)\n", lcm_url ? lcm_url : "default");
             status = 1;
         } else {
-            armchair_team_state_t_subscription_t *sub =
-                armchair_team_state_t_subscribe(app.lcm, ARM_CHAN_TEAM_STATE, on_team_state, &app);
+            /* raw subscription: undecodable messages are counted here, not printed by the
+             * generated handler; a deep queue, so that a flood of other messages cannot push
+             * the sim's TEAM_STATE out (LCM's default keeps 30) */
+            lcm_subscription_t *sub = lcm_subscribe(app.lcm, ARM_CHAN_TEAM_STATE, on_team_state_raw, &app);
+            if (sub) lcm_subscription_set_queue_capacity(sub, 1000);
             if (verbose)
                 fprintf(stderr, "armchair-planner: %s, %d robots, table %s, listening on %s\n", scn.name,
                         n_robots, table_path, ARM_CHAN_TEAM_STATE);
@@ -455,8 +598,14 @@ int main(int argc, char **argv) {
                     break;
                 }
             }
-            armchair_team_state_t_unsubscribe(app.lcm, sub);
+            if (sub) lcm_unsubscribe(app.lcm, sub);
             lcm_destroy(app.lcm);
+            fprintf(stderr,
+                    "armchair-planner: %" PRId64 " TEAM_STATE received, %" PRId64 " planned, %" PRId64
+                    " rejected, %" PRId64 " undecodable, %d rejected by the planner, %" PRId64
+                    " missions, %" PRId64 " steps with an injected solver time-out (%ld GLPK calls)\n",
+                    app.received, app.planned, app.rejected, app.garbage,
+                    arm_planner_rejected_count(planner), app.missions, app.fault_steps, g_fault_calls);
         }
     }
     arm_planner_destroy(planner);

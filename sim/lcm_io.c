@@ -4,6 +4,7 @@
 #include "sim/lcm_io.h"
 
 #include <errno.h>
+#include <math.h>
 #include <inttypes.h>
 #include <stdio.h>
 #include <string.h>
@@ -38,6 +39,12 @@ int arm_lcm_io_validate_settings(const arm_lcm_io_settings_t *s, char *err, size
     if (s->retry_us < 0 || s->retry_us > s->peer_timeout_us)
         return fail(err, errlen, ARM_ERR_RANGE,
                     "lcm io settings: retry_us must be in [0, peer_timeout_us]");
+    if (s->cmd_timeout_us < 0 || s->cmd_timeout_us > s->peer_timeout_us)
+        return fail(err, errlen, ARM_ERR_RANGE,
+                    "lcm io settings: cmd_timeout_us must be in [0, peer_timeout_us]");
+    if (s->plan_timeout_us < 0 || s->plan_timeout_us > s->peer_timeout_us)
+        return fail(err, errlen, ARM_ERR_RANGE,
+                    "lcm io settings: plan_timeout_us must be in [0, peer_timeout_us]");
     return ARM_OK;
 }
 
@@ -48,12 +55,31 @@ static void on_plan(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
     arm_lcm_io_t *io = user;
     if (armchair_plan_t_decode(rbuf->data, 0, (int)rbuf->data_size, &io->plan_msg) < 0) {
         io->stats.garbage++;
+        arm_ratelog(&io->log, "undecodable PLAN (%u bytes) ignored", (unsigned)rbuf->data_size);
         return;
     }
     const armchair_plan_t *m = &io->plan_msg;
+    char why[160];
+    int chk = arm_check_plan_msg(m, io->n_robots, why, sizeof why);
+    if (chk == ARM_OK && m->mission_id == io->mission_id) {
+        /* times: a plan answers a TEAM_STATE already sent, and starts at its utime */
+        if (m->step > io->world->step)
+            chk = ARM_ERR_STATE, snprintf(why, sizeof why, "step %d: the mission is at step %d",
+                                          (int)m->step, io->world->step);
+        else if (m->utime != arm_world_utime(io->world, m->step, 0))
+            chk = ARM_ERR_RANGE, snprintf(why, sizeof why, "utime %lld is not step %d's",
+                                          (long long)m->utime, (int)m->step);
+    }
+    if (chk != ARM_OK) {
+        io->stats.rejected_plans++;
+        arm_ratelog(&io->log, "PLAN rejected (mission %lld, step %d): %s", (long long)m->mission_id,
+                    (int)m->step, why);
+        armchair_plan_t_decode_cleanup(&io->plan_msg);
+        return;
+    }
     bool take;
     if (io->set.realtime)
-        take = m->mission_id == io->mission_id;
+        take = m->mission_id == io->mission_id && m->step > io->last_plan_step;
     else
         take = m->mission_id == io->mission_id && io->want_plan_step >= 0 &&
                m->step == io->want_plan_step && !io->got_plan;
@@ -77,6 +103,7 @@ static void on_plan(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
         p->solve_ms = m->solve_ms;
         io->got_plan = true;
         io->plan_fresh = true;
+        io->last_plan_step = m->step;
         io->stats.plans++;
     } else {
         io->stats.ignored++;
@@ -85,17 +112,36 @@ static void on_plan(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
 }
 
 static void on_cmd(const lcm_recv_buf_t *rbuf, const char *channel, void *user) {
-    (void)channel;
     arm_lcm_io_t *io = user;
     if (armchair_robot_cmd_t_decode(rbuf->data, 0, (int)rbuf->data_size, &io->cmd_msg) < 0) {
         io->stats.garbage++;
+        arm_ratelog(&io->log, "undecodable %s (%u bytes) ignored", channel,
+                    (unsigned)rbuf->data_size);
         return;
     }
     const armchair_robot_cmd_t *m = &io->cmd_msg;
+    char why[160];
+    int chk = arm_check_robot_cmd_msg(m, io->n_robots, why, sizeof why);
+    char chan[ARM_CHAN_LEN];
+    if (chk == ARM_OK && strcmp(channel, arm_chan_robot_cmd(chan, m->robot_id)) != 0)
+        chk = ARM_ERR_MISMATCH, snprintf(why, sizeof why, "robot %d's command on %s",
+                                         (int)m->robot_id, channel);
+    if (chk == ARM_OK && m->mission_id == io->mission_id && m->utime > io->sent_utime)
+        chk = ARM_ERR_STATE, snprintf(why, sizeof why, "utime %lld answers no state sent",
+                                      (long long)m->utime);
+    if (chk != ARM_OK) {
+        io->stats.rejected_cmds++;
+        arm_ratelog(&io->log, "%s rejected (mission %lld, utime %lld): %s", channel,
+                    (long long)m->mission_id, (long long)m->utime, why);
+        armchair_robot_cmd_t_decode_cleanup(&io->cmd_msg);
+        return;
+    }
     int i = m->robot_id - 1;
-    bool ok = i >= 0 && i < io->n_robots && m->mission_id == io->mission_id;
+    bool ok = m->mission_id == io->mission_id;
     if (ok && !io->set.realtime)
         ok = io->want_cmd_utime >= 0 && m->utime == io->want_cmd_utime && !io->got_cmd[i];
+    if (ok && io->set.realtime)
+        ok = !io->has_cmd[i] || m->utime > io->cmd[i].utime; /* times increasing */
     if (ok) {
         arm_ctrl_cmd_t *c = &io->cmd[i];
         memset(c, 0, sizeof(*c));
@@ -110,13 +156,34 @@ static void on_cmd(const lcm_recv_buf_t *rbuf, const char *channel, void *user) 
         c->rejected_msgs = m->rejected_msgs;
         io->got_cmd[i] = true;
         io->has_cmd[i] = true;
-        if (io->set.realtime && m->utime >= io->want_cmd_utime)
-            io->fresh_cmd[i] = true;
+        if (m->utime >= io->step_utime)
+            io->fresh_cmd[i] = true; /* answered a state of the current step */
         io->stats.cmds++;
     } else {
         io->stats.ignored++;
     }
     armchair_robot_cmd_t_decode_cleanup(&io->cmd_msg);
+}
+
+/* The sim's own brake for a robot without a usable command: the firmware's law
+ * (firmware/controller.c): u = -s v with s = min(1/dt, a_max / max(|vx|, |vy|)), a
+ * straight-line stop at most a_max per axis that never reverses within one substep. */
+static void brake_cmd(const arm_lcm_io_t *io, int i, int64_t utime, const double x[4],
+                      arm_ctrl_cmd_t *c) {
+    const double a_max = io->world->scn.params.a_max_mps2, dt = io->world->dt_s;
+    memset(c, 0, sizeof(*c));
+    c->utime = utime;
+    c->mission_id = io->mission_id;
+    c->robot_id = i + 1;
+    c->plan_utime = -1;
+    c->plan_step = -1;
+    const double m = fmax(fabs(x[1]), fabs(x[3]));
+    double s = dt > 0 ? 1.0 / dt : 0.0;
+    if (m > 0.0 && a_max / m < s)
+        s = a_max / m;
+    c->accel_mps2[0] = fmin(fmax(-s * x[1], -a_max), a_max);
+    c->accel_mps2[1] = fmin(fmax(-s * x[3], -a_max), a_max);
+    c->mode = m <= 1e-3 ? ARM_CTRL_MODE_STOPPED : ARM_CTRL_MODE_BRAKING;
 }
 
 /* Handle messages until the wall clock reaches deadline_us (monotonic) or done() holds. */
@@ -195,7 +262,7 @@ static void fill_team_state(arm_lcm_io_t *io, const arm_team_state_t *ts,
     m->n_robots = ts->n_robots;
     for (int i = 0; i < ts->n_robots; i++) {
         memcpy(m->robot_x[i], ts->robot_x[i], sizeof(m->robot_x[i]));
-        m->robot_alive[i] = io->set.realtime ? (io->alive[i] ? 1 : 0) : (ts->robot_alive[i] ? 1 : 0);
+        m->robot_alive[i] = io->alive[i] && ts->robot_alive[i] ? 1 : 0;
     }
 }
 
@@ -205,13 +272,14 @@ static int io_team_state(void *ctx, const arm_team_state_t *ts, arm_world_status
     *have_plan = false;
     if (io->set.realtime && ts->step == 0 && io->wall_start_us == 0)
         io->wall_start_us = arm_lcm_io_now_us();
-    if (io->set.realtime) {
-        /* alive: a command answered a state of the step that just ended */
-        for (int i = 0; i < io->n_robots; i++) {
-            io->alive[i] = ts->step == 0 ? true : io->fresh_cmd[i];
-            io->fresh_cmd[i] = false;
-        }
+    /* alive: a command answered a state of the step that just ended */
+    for (int i = 0; i < io->n_robots; i++) {
+        io->alive[i] = ts->step == 0 ? true : io->fresh_cmd[i];
+        io->fresh_cmd[i] = false;
+        if (!io->alive[i])
+            io->stats.dead_steps++;
     }
+    io->step_utime = ts->utime;
     fill_team_state(io, ts, status);
     int rc = publish_team_state(io);
     if (rc != ARM_OK)
@@ -232,7 +300,9 @@ static int io_team_state(void *ctx, const arm_team_state_t *ts, arm_world_status
     }
     io->want_plan_step = ts->step;
     io->got_plan = false;
-    int64_t t0 = arm_lcm_io_now_us(), deadline = t0 + io->set.peer_timeout_us;
+    const bool soft = io->set.plan_timeout_us > 0;
+    const int64_t wait_us = soft ? io->set.plan_timeout_us : io->set.peer_timeout_us;
+    int64_t t0 = arm_lcm_io_now_us(), deadline = t0 + wait_us;
     for (;;) {
         int64_t until = deadline;
         if (ts->step == 0 && io->set.retry_us > 0 && t0 + io->set.retry_us < deadline)
@@ -244,10 +314,17 @@ static int io_team_state(void *ctx, const arm_team_state_t *ts, arm_world_status
             io->want_plan_step = -1;
             if (io->stop && *io->stop)
                 return fail(io->err, sizeof io->err, ARM_ERR_STATE, "interrupted");
+            if (soft && rc != ARM_ERR_IO) {
+                /* the firmware keeps its last plan; its watchdog brakes a stale one */
+                io->stats.missed_plans++;
+                arm_ratelog(&io->log, "no PLAN for step %d within %.3f s: the step goes on "
+                            "without one", ts->step, wait_us * 1e-6);
+                return ARM_OK;
+            }
             snprintf(io->err, sizeof io->err,
                      "no PLAN for step %d within %.1f s: is armchair-planner running on the "
                      "same LCM URL (and for mission %" PRId64 ")?",
-                     ts->step, io->set.peer_timeout_us * 1e-6, io->mission_id);
+                     ts->step, wait_us * 1e-6, io->mission_id);
             return rc == ARM_ERR_IO ? ARM_ERR_IO : ARM_ERR_STATE;
         }
         /* step 0: the planner may still be starting; say it again */
@@ -279,8 +356,16 @@ static int publish_robot_state(arm_lcm_io_t *io, int step, int substep, int64_t 
     char chan[ARM_CHAN_LEN];
     if (lcm_publish(io->lcm, arm_chan_robot_state(chan, id), io->buf, (unsigned)len) < 0)
         return ARM_ERR_IO;
+    io->sent_utime = utime;
     io->stats.robot_states++;
     return ARM_OK;
+}
+
+static void count_missed(arm_lcm_io_t *io, int i, int64_t utime, const char *why) {
+    io->stats.missed_cmds++;
+    io->stats.missed_by_robot[i]++;
+    arm_ratelog(&io->log, "robot %d: %s for utime %" PRId64 ": the sim brakes it", i + 1, why,
+                utime);
 }
 
 static int io_robot_states(void *ctx, int step, int substep, int64_t utime, int n,
@@ -293,36 +378,37 @@ static int io_robot_states(void *ctx, int step, int substep, int64_t utime, int 
         rc = pump_until(io, slot_start, NULL);
         if (rc != ARM_OK)
             return fail(io->err, sizeof io->err, rc, rc == ARM_ERR_IO ? "lcm_handle failed" : "interrupted");
-        io->want_cmd_utime = utime;
         for (int i = 0; i < n; i++) {
             io->got_cmd[i] = false;
             rc = publish_robot_state(io, step, substep, utime, i + 1, x[i]);
             if (rc != ARM_OK)
                 return fail(io->err, sizeof io->err, rc, "cannot publish ROBOT_STATE");
         }
+        io->want_cmd_utime = utime;
         int64_t dt_us = arm_world_utime(io->world, step, substep + 1) - utime;
         rc = pump_until(io, slot_start + dt_us, NULL);
         if (rc != ARM_OK)
             return fail(io->err, sizeof io->err, rc, rc == ARM_ERR_IO ? "lcm_handle failed" : "interrupted");
+        /* a command older than the stale limit is not applied: the robot brakes */
+        int64_t stale_us = io->set.cmd_timeout_us > 0 ? io->set.cmd_timeout_us : 3 * dt_us;
         for (int i = 0; i < n; i++) {
-            if (io->has_cmd[i]) {
-                cmd[i] = io->cmd[i];
-            } else {
-                memset(&cmd[i], 0, sizeof cmd[i]);
-                cmd[i].robot_id = i + 1;
-                cmd[i].mode = ARM_CTRL_MODE_HOLDING;
-                cmd[i].plan_utime = -1;
-                cmd[i].plan_step = -1;
-            }
             if (!io->got_cmd[i])
                 io->stats.late_cmds++;
+            if (io->has_cmd[i] && utime - io->cmd[i].utime <= stale_us) {
+                cmd[i] = io->cmd[i];
+            } else {
+                brake_cmd(io, i, utime, x[i], &cmd[i]);
+                if (io->has_cmd[i])
+                    count_missed(io, i, utime, "no fresh ROBOT_CMD");
+                else
+                    cmd[i].mode = ARM_CTRL_MODE_HOLDING; /* before the first command */
+            }
             cmd[i].utime = utime; /* applied over this substep */
         }
         return ARM_OK;
     }
     if (n == 0)
         return ARM_OK;
-    io->want_cmd_utime = utime;
     for (int i = 0; i < n; i++)
         io->got_cmd[i] = false;
     for (int i = 0; i < n; i++) {
@@ -330,25 +416,38 @@ static int io_robot_states(void *ctx, int step, int substep, int64_t utime, int 
         if (rc != ARM_OK)
             return fail(io->err, sizeof io->err, rc, "cannot publish ROBOT_STATE");
     }
-    rc = pump_until(io, arm_lcm_io_now_us() + io->set.peer_timeout_us, cmds_done);
+    io->want_cmd_utime = utime;
+    const bool soft = io->set.cmd_timeout_us > 0;
+    const int64_t wait_us = soft ? io->set.cmd_timeout_us : io->set.peer_timeout_us;
+    rc = pump_until(io, arm_lcm_io_now_us() + wait_us, cmds_done);
     io->want_cmd_utime = -1;
     if (rc != ARM_OK) {
         if (io->stop && *io->stop)
             return fail(io->err, sizeof io->err, ARM_ERR_STATE, "interrupted");
-        int missing = 0;
-        for (int i = 0; i < n; i++)
-            if (!io->got_cmd[i]) {
-                missing = i + 1;
-                break;
-            }
-        snprintf(io->err, sizeof io->err,
-                 "robot %d never answered ROBOT_STATE_%d (step %d substep %d utime %" PRId64
-                 ") within %.1f s: is 'armchair-robot --id %d' running on the same LCM URL?",
-                 missing, missing, step, substep, utime, io->set.peer_timeout_us * 1e-6, missing);
-        return rc == ARM_ERR_IO ? ARM_ERR_IO : ARM_ERR_STATE;
+        if (soft && rc != ARM_ERR_IO) {
+            for (int i = 0; i < n; i++)
+                if (!io->got_cmd[i])
+                    count_missed(io, i, utime, "no ROBOT_CMD within the command timeout");
+        } else {
+            int missing = 0;
+            for (int i = 0; i < n; i++)
+                if (!io->got_cmd[i]) {
+                    missing = i + 1;
+                    break;
+                }
+            snprintf(io->err, sizeof io->err,
+                     "robot %d never answered ROBOT_STATE_%d (step %d substep %d utime %" PRId64
+                     ") within %.1f s: is 'armchair-robot --id %d' running on the same LCM URL?",
+                     missing, missing, step, substep, utime, wait_us * 1e-6, missing);
+            return rc == ARM_ERR_IO ? ARM_ERR_IO : ARM_ERR_STATE;
+        }
     }
-    for (int i = 0; i < n; i++)
-        cmd[i] = io->cmd[i];
+    for (int i = 0; i < n; i++) {
+        if (io->got_cmd[i])
+            cmd[i] = io->cmd[i];
+        else
+            brake_cmd(io, i, utime, x[i], &cmd[i]);
+    }
     return ARM_OK;
 }
 
@@ -403,6 +502,30 @@ int arm_lcm_io_publish_summary(arm_lcm_io_t *io, const arm_mission_result_t *r,
     return ARM_OK;
 }
 
+/* Per-mission state (the subscriptions and the settings stay). */
+static void reset_mission(arm_lcm_io_t *io, const arm_world_t *w) {
+    io->world = w;
+    io->mission_id = w->set.mission_id;
+    io->n_robots = w->n_robots;
+    io->want_plan_step = -1;
+    io->got_plan = false;
+    io->want_cmd_utime = -1;
+    io->sent_utime = -1;
+    io->last_plan_step = -1;
+    io->step_utime = 0;
+    io->plan_fresh = false;
+    memset(&io->plan, 0, sizeof io->plan);
+    memset(io->got_cmd, 0, sizeof io->got_cmd);
+    memset(io->cmd, 0, sizeof io->cmd);
+    memset(io->has_cmd, 0, sizeof io->has_cmd);
+    memset(io->fresh_cmd, 0, sizeof io->fresh_cmd);
+    for (int i = 0; i < ARM_MAX_ROBOTS; i++)
+        io->alive[i] = true;
+    io->wall_start_us = 0;
+    memset(&io->stats, 0, sizeof io->stats);
+    io->err[0] = '\0';
+}
+
 int arm_lcm_io_init(arm_lcm_io_t *io, lcm_t *lcm, const arm_world_t *w,
                     const arm_lcm_io_settings_t *set, char *err, size_t errlen) {
     if (!io || !lcm || !w || !set)
@@ -413,11 +536,9 @@ int arm_lcm_io_init(arm_lcm_io_t *io, lcm_t *lcm, const arm_world_t *w,
     memset(io, 0, sizeof(*io));
     io->lcm = lcm;
     io->set = *set;
-    io->world = w;
-    io->mission_id = w->set.mission_id;
-    io->n_robots = w->n_robots;
-    io->want_plan_step = -1;
-    io->want_cmd_utime = -1;
+    io->log.f = set->quiet ? NULL : stderr;
+    io->log.who = "armchair-sim";
+    reset_mission(io, w);
     io->sub_plan = lcm_subscribe(lcm, ARM_CHAN_PLAN, on_plan, io);
     io->sub_cmd = lcm_subscribe(lcm, ARM_CHAN_ROBOT_CMD_RE, on_cmd, io);
     if (!io->sub_plan || !io->sub_cmd) {
@@ -427,6 +548,11 @@ int arm_lcm_io_init(arm_lcm_io_t *io, lcm_t *lcm, const arm_world_t *w,
     lcm_subscription_set_queue_capacity(io->sub_plan, ARM_LCM_IO_QUEUE);
     lcm_subscription_set_queue_capacity(io->sub_cmd, ARM_LCM_IO_QUEUE);
     return ARM_OK;
+}
+
+void arm_lcm_io_new_mission(arm_lcm_io_t *io, const arm_world_t *w) {
+    if (io && w)
+        reset_mission(io, w);
 }
 
 void arm_lcm_io_bind(arm_lcm_io_t *io, arm_mission_io_t *out) {

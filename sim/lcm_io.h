@@ -13,7 +13,18 @@
  *     the planner plan step 0 twice). No other message is ever repeated.
  *   - real time: substep j of step k is published at wall time start + utime(k, j); the
  *     command applied over a substep is the latest one received before the substep's wall
- *     slot ends (zero before the first); late plans and commands are simply late.
+ *     slot ends, unless it is older than the stale limit (then the robot brakes, below);
+ *     late plans and commands are simply late.
+ * Faults (docs/RELIABILITY.md): with cmd_timeout_us > 0 a lockstep robot that does not
+ * answer within it is braked by the sim (u = -s v, at most a_max per axis, no reversal
+ * within a substep: the firmware's brake law) and counted (missed_cmds), instead of
+ * stopping the mission; with plan_timeout_us > 0 a missing PLAN(k) is counted
+ * (missed_plans) and the step goes on without one (the firmware keeps its last plan and
+ * its watchdog brakes). TEAM_STATE.robot_alive[i] says whether robot i answered at least
+ * one state of the step that just ended (both modes).
+ * Validation: every PLAN and ROBOT_CMD is checked (sim/fault_check.h) before it is used;
+ * undecodable, invalid (rejected) and not-ours (ignored: another mission, not awaited,
+ * late, duplicate) messages are counted, rejections logged at most once a second.
  *
  * Every message is encoded into the host's own fixed buffers and sent with lcm_publish;
  * received messages are decoded into the host's structs (no allocation, no pointer into an
@@ -32,6 +43,7 @@
 #include "armchair_robot_state_t.h"
 #include "armchair_team_state_t.h"
 #include "lcm_types/channels.h"
+#include "sim/fault_check.h"
 #include "sim/step_loop.h"
 
 #define ARM_LCM_IO_DEFAULT_PEER_TIMEOUT_US 60000000 /* 60 s: a slow MILP solve included */
@@ -42,9 +54,14 @@
 typedef struct arm_lcm_io_settings {
     bool realtime;            /* false: lockstep */
     bool expect_plans;        /* a planner is running (false for no-support) */
-    int64_t peer_timeout_us;  /* lockstep: longest wait for one answer, us, > 0 */
+    int64_t peer_timeout_us;  /* lockstep: longest wait for one answer, us, > 0 (fatal) */
     int64_t retry_us;         /* lockstep: TEAM_STATE(0) repeat period, us; 0 = never */
+    int64_t cmd_timeout_us;   /* lockstep: brake a robot silent this long; 0 = off (the
+                                 peer timeout stops the mission). Real time: the stale
+                                 limit of a command (0 = 3 substeps) */
+    int64_t plan_timeout_us;  /* lockstep: go on without PLAN(k) after this; 0 = off */
     bool verbose;             /* one line per step on stderr */
+    bool quiet;               /* no rejection / fault lines on stderr */
 } arm_lcm_io_settings_t;
 
 typedef struct arm_lcm_io_stats {
@@ -52,8 +69,13 @@ typedef struct arm_lcm_io_stats {
     int64_t plans, cmds;                        /* received and used */
     int64_t ignored;                            /* received: other mission, step, late, dup */
     int64_t garbage;                            /* undecodable */
+    int64_t rejected_plans, rejected_cmds;      /* decoded but invalid (never used) */
     int64_t retries;                            /* TEAM_STATE(0) repeats */
     int64_t late_cmds;                          /* real time: substeps without a fresh cmd */
+    int64_t missed_plans;                       /* lockstep: steps run without PLAN(k) */
+    int64_t missed_cmds;                        /* commands the sim replaced by braking */
+    int64_t missed_by_robot[ARM_MAX_ROBOTS];
+    int64_t dead_steps;                         /* robot-steps with robot_alive = 0 */
 } arm_lcm_io_stats_t;
 
 typedef struct arm_lcm_io {
@@ -67,9 +89,12 @@ typedef struct arm_lcm_io {
     /* lockstep waits */
     int want_plan_step;           /* -1: not waiting */
     bool got_plan;
-    int64_t want_cmd_utime;       /* -1: not waiting */
+    int64_t want_cmd_utime;       /* -1: not waiting (real time: latest state published) */
     int n_robots;
     bool got_cmd[ARM_MAX_ROBOTS];
+    int last_plan_step;           /* step of the latest plan taken, -1 none */
+    int64_t sent_utime;           /* utime of the latest ROBOT_STATE published, -1 none */
+    int64_t step_utime;           /* utime of the current step's TEAM_STATE */
     /* received values */
     armchair_plan_t plan_msg;     /* decode target */
     arm_plan_t plan;              /* summary of the latest accepted plan */
@@ -77,8 +102,8 @@ typedef struct arm_lcm_io {
     armchair_robot_cmd_t cmd_msg; /* decode target */
     arm_ctrl_cmd_t cmd[ARM_MAX_ROBOTS];
     bool has_cmd[ARM_MAX_ROBOTS]; /* real time: any command yet */
-    bool fresh_cmd[ARM_MAX_ROBOTS]; /* real time: a command answered a state in this step */
-    bool alive[ARM_MAX_ROBOTS];
+    bool fresh_cmd[ARM_MAX_ROBOTS]; /* a command answered a state of the current step */
+    bool alive[ARM_MAX_ROBOTS];   /* robot_alive of the latest TEAM_STATE */
     /* real time clock */
     int64_t wall_start_us;
     /* outgoing */
@@ -86,6 +111,7 @@ typedef struct arm_lcm_io {
     uint8_t buf[ARM_LCM_IO_BUF_LEN];
     arm_lcm_io_stats_t stats;
     char err[ARM_ERRMSG_LEN];     /* why the last callback failed */
+    arm_ratelog_t log;            /* rejections and faults, rate-limited */
 } arm_lcm_io_t;
 
 void arm_lcm_io_default_settings(arm_lcm_io_settings_t *s);
@@ -94,6 +120,10 @@ int arm_lcm_io_validate_settings(const arm_lcm_io_settings_t *s, char *err, size
 /* Subscribe PLAN and ROBOT_CMD_[1-9] on lcm for the mission of world w (initialised). */
 int arm_lcm_io_init(arm_lcm_io_t *io, lcm_t *lcm, const arm_world_t *w,
                     const arm_lcm_io_settings_t *set, char *err, size_t errlen);
+
+/* Start the next mission on the same subscriptions (armchair-sim --missions): world w
+ * (initialised, its own mission id); per-mission state and the counters are reset. */
+void arm_lcm_io_new_mission(arm_lcm_io_t *io, const arm_world_t *w);
 
 /* The step loop's interface bound to io. */
 void arm_lcm_io_bind(arm_lcm_io_t *io, arm_mission_io_t *out);

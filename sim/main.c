@@ -4,7 +4,8 @@
  *   armchair-sim --scenario FILE [--table FILE] [--seed N] [--method M] [--no-robots]
  *                [--lockstep | --realtime] [--substeps S] [--max-steps N] [--lcm-url URL]
  *                [--summary FILE] [--dump FILE] [--mission-id N] [--peer-timeout-s S]
- *                [--retry-s S] [--describe]
+ *                [--retry-s S] [--cmd-timeout-ms T] [--plan-timeout-ms T] [--missions N]
+ *                [--quiet] [--describe]
  *                [--in-process [--airl-table FILE] [--deterministic]] [--verbose] [--help]
  *
  * Owns the clock and the world (sim/world.h); over LCM (sim/lcm_io.h) it publishes
@@ -57,6 +58,10 @@ typedef struct options {
     int64_t mission_id;
     double peer_timeout_s;
     double retry_s;
+    int cmd_timeout_ms;
+    int plan_timeout_ms;
+    int missions;
+    bool quiet;
 } options_t;
 
 static void usage(FILE *f) {
@@ -83,6 +88,17 @@ static void usage(FILE *f) {
         "  --peer-timeout-s S  lockstep: longest wait for one PLAN / ROBOT_CMD (default %g)\n"
         "  --retry-s S         lockstep: repeat TEAM_STATE(0) every S s until PLAN(0)\n"
         "                      (default 0 = never; peers should listen before the start)\n"
+        "  --cmd-timeout-ms T  lockstep: a robot that has not answered a state within T ms\n"
+        "                      is braked by the sim and counted, and the mission goes on\n"
+        "                      (default 0 = off: the peer timeout stops the mission); real\n"
+        "                      time: a command older than T ms is not applied (default 3\n"
+        "                      substeps)\n"
+        "  --plan-timeout-ms T lockstep: no PLAN(k) within T ms: counted, the step goes on\n"
+        "                      without it (default 0 = off: the peer timeout stops it)\n"
+        "  --missions N        run N missions back to back on the same LCM subscriptions,\n"
+        "                      mission i (0-based) with seed + i and mission id + i\n"
+        "                      (default 1); a line per mission on stdout\n"
+        "  --quiet             no rejection / fault lines on stderr\n"
         "  --in-process        no LCM: planner and firmware by library calls\n"
         "  --airl-table FILE   in-process: pi_hat table (default data/tables/<name>.airl.tbl,\n"
         "                      else tests/data/tables/<name>.heur.airl.tbl)\n"
@@ -115,6 +131,7 @@ static int parse_options(int argc, char **argv, options_t *o) {
     o->method = ARM_METHOD_ARMCHAIR;
     o->mission_id = -1;
     o->peer_timeout_s = ARM_LCM_IO_DEFAULT_PEER_TIMEOUT_US * 1e-6;
+    o->missions = 1;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         long long v = 0;
@@ -135,6 +152,8 @@ static int parse_options(int argc, char **argv, options_t *o) {
             o->verbose = true;
         } else if (!strcmp(a, "--describe")) {
             o->describe = true;
+        } else if (!strcmp(a, "--quiet")) {
+            o->quiet = true;
         } else if (i + 1 >= argc) {
             fprintf(stderr, "armchair-sim: unknown option or missing value: '%s'\n", a);
             return -1;
@@ -178,6 +197,18 @@ static int parse_options(int argc, char **argv, options_t *o) {
                 if (parse_i64(a, val, 0, 3600, &v))
                     return -1;
                 o->retry_s = (double)v;
+            } else if (!strcmp(a, "--cmd-timeout-ms")) {
+                if (parse_i64(a, val, 0, 3600000, &v))
+                    return -1;
+                o->cmd_timeout_ms = (int)v;
+            } else if (!strcmp(a, "--plan-timeout-ms")) {
+                if (parse_i64(a, val, 0, 3600000, &v))
+                    return -1;
+                o->plan_timeout_ms = (int)v;
+            } else if (!strcmp(a, "--missions")) {
+                if (parse_i64(a, val, 1, 1000000, &v))
+                    return -1;
+                o->missions = (int)v;
             } else if (!strcmp(a, "--peer-timeout-s")) {
                 if (parse_i64(a, val, 1, 3600, &v))
                     return -1;
@@ -190,6 +221,10 @@ static int parse_options(int argc, char **argv, options_t *o) {
     }
     if (!o->scenario) {
         fprintf(stderr, "armchair-sim: --scenario is required\n");
+        return -1;
+    }
+    if (o->missions > 1 && o->in_process) {
+        fprintf(stderr, "armchair-sim: --missions is for the LCM host, not --in-process\n");
         return -1;
     }
     if (o->method == ARM_METHOD_NO_SUPPORT)
@@ -238,7 +273,7 @@ static void print_result(FILE *f, const arm_mission_result_t *r, const char *scn
 }
 
 static int write_summary(const options_t *o, const arm_mission_result_t *r, const char *scn,
-                         int64_t mission_id) {
+                         uint64_t seed, int64_t mission_id) {
     if (!o->summary)
         return 0;
     FILE *f = fopen(o->summary, "w");
@@ -247,7 +282,7 @@ static int write_summary(const options_t *o, const arm_mission_result_t *r, cons
         return -1;
     }
     const char *mode = o->in_process ? "in-process" : (o->realtime ? "realtime" : "lockstep");
-    int rc = arm_mission_write_summary(f, r, scn, o->method, o->seed, mission_id, mode);
+    int rc = arm_mission_write_summary(f, r, scn, o->method, seed, mission_id, mode);
     if (fclose(f) != 0 || rc != ARM_OK) {
         fprintf(stderr, "armchair-sim: %s: write failed\n", o->summary);
         return -1;
@@ -345,19 +380,6 @@ int main(int argc, char **argv) {
             status = 1;
         }
     } else {
-        arm_world_settings_t ws;
-        arm_world_default_settings(&ws);
-        ws.seed = o.seed;
-        ws.mission_id = o.mission_id;
-        ws.substeps = o.substeps;
-        ws.max_steps = o.max_steps;
-        ws.no_robots = o.no_robots;
-        rc = arm_world_init(&world, &scn, &pi_star, &ws, err, sizeof err);
-        if (rc != ARM_OK) {
-            fprintf(stderr, "armchair-sim: %s\n", err);
-            status = 2;
-            goto out;
-        }
         lcm_t *lcm = lcm_create(o.lcm_url);
         if (!lcm) {
             fprintf(stderr, "armchair-sim: cannot create LCM (url '%s'); on loopback run "
@@ -372,39 +394,80 @@ int main(int argc, char **argv) {
         ls.expect_plans = !o.no_robots;
         ls.peer_timeout_us = (int64_t)(o.peer_timeout_s * 1e6);
         ls.retry_us = (int64_t)(o.retry_s * 1e6);
+        ls.cmd_timeout_us = (int64_t)o.cmd_timeout_ms * 1000;
+        ls.plan_timeout_us = (int64_t)o.plan_timeout_ms * 1000;
         ls.verbose = o.verbose;
-        rc = arm_lcm_io_init(&lio, lcm, &world, &ls, err, sizeof err);
-        if (rc != ARM_OK) {
-            fprintf(stderr, "armchair-sim: %s\n", err);
-            lcm_destroy(lcm);
-            status = 1;
-            goto out;
+        ls.quiet = o.quiet;
+        for (int mi = 0; mi < o.missions && status == 0; mi++) {
+            arm_world_settings_t ws;
+            arm_world_default_settings(&ws);
+            ws.seed = o.seed + (uint64_t)mi;
+            ws.mission_id = o.mission_id + mi;
+            ws.substeps = o.substeps;
+            ws.max_steps = o.max_steps;
+            ws.no_robots = o.no_robots;
+            rc = arm_world_init(&world, &scn, &pi_star, &ws, err, sizeof err);
+            if (rc != ARM_OK) {
+                fprintf(stderr, "armchair-sim: %s\n", err);
+                status = 2;
+                break;
+            }
+            if (mi == 0) {
+                rc = arm_lcm_io_init(&lio, lcm, &world, &ls, err, sizeof err);
+                if (rc != ARM_OK) {
+                    fprintf(stderr, "armchair-sim: %s\n", err);
+                    status = 1;
+                    break;
+                }
+                lio.stop = &g_stop;
+            } else {
+                arm_lcm_io_new_mission(&lio, &world);
+            }
+            arm_mission_io_t io;
+            arm_lcm_io_bind(&lio, &io);
+            rc = arm_mission_drive(&world, &io, dump, &res);
+            if (rc != ARM_OK) {
+                fprintf(stderr, "armchair-sim: mission stopped at step %d: %s\n", world.step,
+                        lio.err[0] ? lio.err : arm_strerror(rc));
+                status = 1;
+            } else if (arm_lcm_io_publish_summary(&lio, &res, scn.name, o.method, ws.seed) != ARM_OK) {
+                fprintf(stderr, "armchair-sim: cannot publish MISSION_SUMMARY\n");
+                status = 1;
+            }
+            const arm_lcm_io_stats_t *st = &lio.stats;
+            fprintf(stderr,
+                    "armchair-sim: published %" PRId64 " TEAM_STATE, %" PRId64 " ROBOT_STATE, %" PRId64
+                    " events; received %" PRId64 " plans, %" PRId64 " commands; ignored %" PRId64
+                    ", undecodable %" PRId64 ", rejected %" PRId64 " plans / %" PRId64
+                    " commands, TEAM_STATE(0) repeats %" PRId64 ", late %" PRId64
+                    ", missed %" PRId64 " plans / %" PRId64 " commands, robot-steps not alive %" PRId64
+                    "\n",
+                    st->team_states, st->robot_states, st->events, st->plans, st->cmds, st->ignored,
+                    st->garbage, st->rejected_plans, st->rejected_cmds, st->retries, st->late_cmds,
+                    st->missed_plans, st->missed_cmds, st->dead_steps);
+            if (st->missed_cmds > 0) {
+                fprintf(stderr, "armchair-sim: commands replaced by braking per robot:");
+                for (int i = 0; i < world.n_robots; i++)
+                    fprintf(stderr, " %d:%" PRId64, i + 1, st->missed_by_robot[i]);
+                fputc('\n', stderr);
+            }
+            if (status == 0 && o.missions > 1) {
+                print_result(stdout, &res, scn.name, o.method, ws.seed);
+                fflush(stdout);
+            }
         }
-        lio.stop = &g_stop;
-        arm_mission_io_t io;
-        arm_lcm_io_bind(&lio, &io);
-        rc = arm_mission_drive(&world, &io, dump, &res);
-        if (rc != ARM_OK) {
-            fprintf(stderr, "armchair-sim: mission stopped at step %d: %s\n", world.step,
-                    lio.err[0] ? lio.err : arm_strerror(rc));
-            status = 1;
-        } else if (arm_lcm_io_publish_summary(&lio, &res, scn.name, o.method, o.seed) != ARM_OK) {
-            fprintf(stderr, "armchair-sim: cannot publish MISSION_SUMMARY\n");
-            status = 1;
-        }
-        fprintf(stderr,
-                "armchair-sim: published %" PRId64 " TEAM_STATE, %" PRId64 " ROBOT_STATE, %" PRId64
-                " events; received %" PRId64 " plans, %" PRId64 " commands; ignored %" PRId64
-                ", undecodable %" PRId64 ", TEAM_STATE(0) repeats %" PRId64 ", late %" PRId64 "\n",
-                lio.stats.team_states, lio.stats.robot_states, lio.stats.events, lio.stats.plans,
-                lio.stats.cmds, lio.stats.ignored, lio.stats.garbage, lio.stats.retries,
-                lio.stats.late_cmds);
         arm_lcm_io_cleanup(&lio);
         lcm_destroy(lcm);
+        if (o.missions > 1) {
+            if (status == 0 && write_summary(&o, &res, scn.name, o.seed + (uint64_t)(o.missions - 1),
+                                             o.mission_id + o.missions - 1) != 0)
+                status = 1;
+            goto out;
+        }
     }
     if (status == 0) {
         print_result(stdout, &res, scn.name, o.method, o.seed);
-        if (write_summary(&o, &res, scn.name, o.mission_id) != 0)
+        if (write_summary(&o, &res, scn.name, o.seed, o.mission_id) != 0)
             status = 1;
     }
 out:

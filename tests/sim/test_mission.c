@@ -262,8 +262,10 @@ static void test_lcm_host_equals_in_process(void **state) {
     assert_int_equal(lio.stats.cmds, lio.stats.robot_states);
     assert_int_equal(lio.stats.garbage, 0);
 
-    /* a silent firmware: the sim stops with a message naming the robot */
+    /* a silent firmware: the sim stops with a message naming the robot (a new mission id:
+     * the firmware does not take a mission's states twice) */
     arm_node_cleanup(&nodes[1]);
+    ws.mission_id = 78;
     assert_int_equal(arm_world_init(&w, &f->scn, &f->pi, &ws, err, sizeof err), ARM_OK);
     ls.peer_timeout_us = 300000;
     arm_lcm_io_cleanup(&lio);
