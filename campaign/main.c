@@ -549,13 +549,14 @@ int main(int argc, char **argv) {
                  "scenario=%s scenario_fnv=%016" PRIx64 " method=%s base_seed=%" PRIu64
                  " shard=%d/%d human_fnv=%016" PRIx64 " airl_fnv=%016" PRIx64 " substeps=%d max_steps=%d planner=deterministic "
                  "horizon_max=%d det_max_nodes=%d det_max_iterations=%d mip_gap=%g "
-                 "abs_gap=%g margin_m=%g",
+                 "abs_gap=%g margin_m=%g redundant_rule=%s tol_m=%g",
                  scn.name, h_scn, arm_method_name(o.method), o.seed, o.shard,
                  o.n_shards, h_pi, h_hat,
                  w->substeps > 0 ? w->substeps : scn.params.substeps,
                  w->max_steps > 0 ? w->max_steps : scn.params.max_steps,
                  p->horizon_max, p->det_max_nodes, p->det_max_iterations, p->mip_gap, p->abs_gap,
-                 p->margin_m);
+                 p->margin_m, arm_metrics_redundant_rule_name(w->metrics.redundant_rule),
+                 w->metrics.tol_m);
     }
 
     if (mkdir_p(o.out) != 0) {

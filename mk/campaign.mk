@@ -32,7 +32,8 @@ campaign: $(CAMPAIGN_BIN)
 	scripts/campaign_parallel.sh --missions $(CAMPAIGN_MISSIONS) --seed $(CAMPAIGN_SEED) \
 	    --shards $(CAMPAIGN_SHARDS) --jobs $(CAMPAIGN_JOBS) --out $(CAMPAIGN_OUT)
 
-campaign-quick: $(CAMPAIGN_BIN)
+# all: the mission-log checks replay missions with armchair-sim, -planner and -robot.
+campaign-quick: all
 	scripts/test_suite_campaign.sh
 
 campaign-figures: all

@@ -5,7 +5,8 @@
 # usage: scripts/campaign_parallel.sh [--missions N] [--seed BASE] [--shards S] [--jobs J]
 #            [--out DIR] [--scenarios "env1_sparse env2_grouped"]
 #            [--methods "armchair open-loop no-support"] [--sshloginfile FILE [--transfer]]
-#            [--bin PATH] [--no-aggregate] [--resamples B] [--quiet] [-- CAMPAIGN_ARGS...]
+#            [--bin PATH] [--new-build] [--no-aggregate] [--resamples B] [--quiet]
+#            [-- CAMPAIGN_ARGS...]
 #
 #   One job per (method, scenario, shard): armchair-campaign --shard k/S, the slow methods
 #   first so the shards balance. Every job appends to its own row file in DIR and skips the
@@ -13,11 +14,18 @@
 #   (the joblog DIR/joblog.tsv records every job). A progress line every 10 s counts the
 #   rows of DIR: missions done, rate and time left.
 #
+#   The jobs run a snapshot of the program, DIR/bin/armchair-campaign, copied from --bin
+#   (default build/bin/armchair-campaign) when the campaign starts: a rebuild in the
+#   checkout during the campaign does not reach it, so every row of a campaign comes from
+#   one build. Resuming after the build changed is refused unless --new-build (the
+#   snapshot is replaced; the aggregation then warns that the rows mix builds).
+#
 #   --sshloginfile FILE  run the jobs on the hosts of FILE (GNU parallel's format, ":" for
 #                        this machine). Every host needs this checkout, built, at the same
 #                        path. Without --transfer DIR must be on a shared file system;
 #                        with --transfer each row file is copied back (--return) and removed
-#                        there (--cleanup), DIR then has to be relative to the checkout.
+#                        there (--cleanup), DIR then has to be relative to the checkout;
+#                        the snapshot is sent to every host (--basefile).
 #   CAMPAIGN_ARGS        passed to every armchair-campaign (--human-table, --airl-table).
 # Then scripts/campaign_aggregate.py DIR --expect-missions N (tables, merged rows, figure).
 # Exit status: non-zero when a job or the aggregation failed.
@@ -28,6 +36,7 @@ REPO=$PWD
 missions=1000; seed=1; shards=10; jobs=$(nproc 2>/dev/null || echo 2); out=out/campaign/full
 scenarios="env1_sparse env2_grouped"; methods="armchair open-loop no-support"
 sshlogin=""; transfer=0; bin=build/bin/armchair-campaign; aggregate=1; resamples=""; quiet=0
+new_build=0
 extra=()
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -41,6 +50,7 @@ while [ $# -gt 0 ]; do
     --sshloginfile) sshlogin=$2; shift 2 ;;
     --transfer) transfer=1; shift ;;
     --bin) bin=$2; shift 2 ;;
+    --new-build) new_build=1; shift ;;
     --no-aggregate) aggregate=0; shift ;;
     --resamples) resamples=$2; shift 2 ;;
     --quiet) quiet=1; shift ;;
@@ -51,7 +61,18 @@ while [ $# -gt 0 ]; do
 done
 command -v parallel >/dev/null || { echo "campaign_parallel: GNU parallel not found (apt-get install parallel)" >&2; exit 2; }
 [ -x "$bin" ] || { echo "campaign_parallel: $bin not built (make $bin)" >&2; exit 2; }
-mkdir -p "$out"
+mkdir -p "$out/bin"
+snap="$out/bin/armchair-campaign"
+if [ -f "$snap" ] && ! cmp -s "$bin" "$snap"; then
+  if [ $new_build -eq 0 ]; then
+    echo "campaign_parallel: $bin differs from the build this campaign started with ($snap)." >&2
+    echo "  Resume with the old build: --bin $snap; continue with the new one (rows of two" >&2
+    echo "  builds): --new-build; or start a new campaign in another --out." >&2
+    exit 2
+  fi
+  echo "campaign_parallel: warning: --new-build: the rows of $out will mix builds" >&2
+fi
+if [ "$bin" != "$snap" ]; then cp "$bin" "$snap.tmp" && mv "$snap.tmp" "$snap"; fi
 
 joblist="$out/jobs.txt"
 : > "$joblist"
@@ -69,12 +90,12 @@ if [ -n "$sshlogin" ]; then
   popts+=(--sshloginfile "$sshlogin" --workdir "$REPO")
   if [ $transfer -eq 1 ]; then
     case "$out" in /*) echo "campaign_parallel: --transfer needs a relative --out" >&2; exit 2 ;; esac
-    popts+=(--return "$out/{1}.{2}.shard-{3}-of-$shards.csv" --cleanup)
+    popts+=(--basefile "$snap" --return "$out/{1}.{2}.shard-{3}-of-$shards.csv" --cleanup)
   fi
 fi
 q_extra=""
 for a in "${extra[@]+"${extra[@]}"}"; do q_extra+=" $(printf '%q' "$a")"; done
-cmd="mkdir -p $(printf '%q' "$out") && $(printf '%q' "$bin") --scenario scenarios/{1}.scn --method {2} --shard {3}/$shards --missions $missions --seed $seed --out $(printf '%q' "$out") --quiet$q_extra"
+cmd="mkdir -p $(printf '%q' "$out") && $(printf '%q' "$snap") --scenario scenarios/{1}.scn --method {2} --shard {3}/$shards --missions $missions --seed $seed --out $(printf '%q' "$out") --quiet$q_extra"
 
 count_rows() {  # data rows in the row files of $out (each file has one column header)
   local n=0 f c

@@ -21,7 +21,10 @@
 #   (t / S) mod n_scenarios, shard = t mod S. The checkout (built: make) and DIR must be
 #   on a file system every node sees. A failed or cancelled task is rerun by submitting
 #   again: tasks skip the missions already in their row files.
-#   Parameters travel to the tasks in CAMPAIGN_* environment variables (--export).
+#   Parameters travel to the tasks in CAMPAIGN_* environment variables (--export). The
+#   tasks run a snapshot of the program, DIR/bin/armchair-campaign, copied at submission
+#   (a rebuild of the checkout meanwhile does not reach them); a resubmission with another
+#   build is refused unless --new-build.
 set -euo pipefail
 
 # Inside a job sbatch runs a spooled copy of this file: use the checkout it was submitted
@@ -43,7 +46,7 @@ CAMPAIGN_BIN=${CAMPAIGN_BIN:-build/bin/armchair-campaign}
 
 mode=${1:-}
 if [ -n "$mode" ]; then shift; fi
-max_running=50; partition=""; timelimit=""
+max_running=50; partition=""; timelimit=""; new_build=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --missions) CAMPAIGN_MISSIONS=$2; shift 2 ;;
@@ -55,6 +58,7 @@ while [ $# -gt 0 ]; do
     --max-running) max_running=$2; shift 2 ;;
     --partition) partition=$2; shift 2 ;;
     --time) timelimit=$2; shift 2 ;;
+    --new-build) new_build=1; shift ;;
     --) shift; CAMPAIGN_EXTRA="$*"; break ;;
     *) echo "campaign_slurm: unknown option '$1'" >&2; exit 2 ;;
   esac
@@ -78,6 +82,21 @@ run_task() {
     $CAMPAIGN_EXTRA
 }
 
+snapshot() {  # copy the program into the campaign folder; tasks run the copy
+  local snap="$CAMPAIGN_OUT/bin/armchair-campaign"
+  mkdir -p "$CAMPAIGN_OUT/bin"
+  if [ -f "$snap" ] && ! cmp -s "$CAMPAIGN_BIN" "$snap"; then
+    if [ "$new_build" -eq 0 ]; then
+      echo "campaign_slurm: $CAMPAIGN_BIN differs from this campaign's build ($snap);" \
+           "--new-build to continue with it (rows of two builds), or another --out" >&2
+      exit 2
+    fi
+    echo "campaign_slurm: warning: --new-build: the rows of $CAMPAIGN_OUT will mix builds" >&2
+  fi
+  if [ "$CAMPAIGN_BIN" != "$snap" ]; then cp "$CAMPAIGN_BIN" "$snap.tmp" && mv "$snap.tmp" "$snap"; fi
+  CAMPAIGN_BIN=$snap
+}
+
 merge() {
   local py=.venv/bin/python
   [ -x "$py" ] || py=python3
@@ -92,6 +111,8 @@ case "$mode" in
     command -v sbatch >/dev/null || { echo "campaign_slurm: sbatch not found" >&2; exit 2; }
     [ -x "$CAMPAIGN_BIN" ] || { echo "campaign_slurm: $CAMPAIGN_BIN not built (make)" >&2; exit 2; }
     mkdir -p "$CAMPAIGN_OUT/slurm-logs"
+    snapshot
+    export CAMPAIGN_BIN
     extra=()
     [ -n "$partition" ] && extra+=(--partition "$partition")
     [ -n "$timelimit" ] && extra+=(--time "$timelimit")
@@ -111,6 +132,7 @@ case "$mode" in
     merge
     ;;
   local)
+    snapshot
     CAMPAIGN_EXTRA="$CAMPAIGN_EXTRA --quiet"
     for ((t = 0; t < T; t++)); do
       SLURM_ARRAY_TASK_ID=$t run_task "$t"

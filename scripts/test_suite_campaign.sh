@@ -41,7 +41,10 @@ check() {  # check NAME CMD...: passes when CMD exits 0 (its output is shown on 
 finish() { echo "suite-campaign: $passed passed, $failed failed"; [ "$failed" -eq 0 ]; exit $?; }
 
 if [ ! -x "$BIN" ]; then fail "build: $BIN missing (make $BIN)"; finish; fi
-rm -rf "$OUT"; mkdir -p "$OUT"
+rm -rf "$OUT"; mkdir -p "$OUT/bin"
+# Every step runs one snapshot of the program (a rebuild of the checkout meanwhile, by
+# someone else's make, must not change the rows half-way).
+cp "$BIN" "$OUT/bin/armchair-campaign"; BIN=$OUT/bin/armchair-campaign
 run_single() {  # run_single DIR MISSIONS: every scenario and method, one process each
   local dir=$1 n=$2 s m
   for s in $SCENARIOS; do for m in $METHODS; do
@@ -86,7 +89,7 @@ check "a different configuration is refused in the same folder" refuse
 # ---- 3. shards: GNU parallel and the Slurm array script -----------------------------------
 check "GNU parallel: 2 shards per group, 2 jobs (scripts/campaign_parallel.sh)" \
   scripts/campaign_parallel.sh --missions "$N" --seed "$SEED" --shards 2 --jobs 2 \
-    --out "$OUT/parallel" --resamples 2000 --quiet
+    --out "$OUT/parallel" --resamples 2000 --quiet --bin "$BIN"
 check "merged shards equal the single run (rows)" "$PY" scripts/campaign_checks.py same-rows "$OUT/parallel/merged.csv" "$OUT/single"
 check "aggregate the single run" "$PY" scripts/campaign_aggregate.py "$OUT/single" --resamples 2000 --expect-missions "$N" --quiet
 check "merged shards equal the single run (table.csv)" "$PY" scripts/campaign_checks.py same-table "$OUT/parallel/table.csv" "$OUT/single/table.csv"
@@ -94,7 +97,7 @@ check "the aggregation wrote table.md, table.csv, merged.csv, figure.png" \
   test -s "$OUT/single/table.md" -a -s "$OUT/single/table.csv" -a -s "$OUT/single/merged.csv" -a -s "$OUT/single/figure.png"
 slurm_n=$(( N < 6 ? N : 6 ))
 check "Slurm array tasks run here (scripts/campaign_slurm.sh local, 3 shards, $slurm_n missions)" \
-  scripts/campaign_slurm.sh local --missions "$slurm_n" --seed "$SEED" --shards 3 --out "$OUT/slurm"
+  env CAMPAIGN_BIN="$BIN" scripts/campaign_slurm.sh local --missions "$slurm_n" --seed "$SEED" --shards 3 --out "$OUT/slurm"
 check "the Slurm tasks' merged rows equal the single run" "$PY" scripts/campaign_checks.py same-rows "$OUT/slurm/merged.csv" "$OUT/single" --first "$slurm_n"
 
 # ---- 4. mission logs: the same missions over LCM, metrics recomputed from the logs --------
