@@ -310,10 +310,55 @@ def animate(mission: ml.Mission, world: ml.World, path: str, frames_per_step: in
     return len(times)
 
 
+def record_live(path: str, url: Optional[str], timeout_s: float) -> int:
+    """Subscribe to every channel and write what arrives to the event log at path until a
+    MISSION_SUMMARY has arrived (and 0.5 s more, for stragglers) or timeout_s pass without
+    one. Returns the number of events written; raises on a time-out."""
+    import time
+    import lcm
+    lc = lcm.LCM(url) if url else lcm.LCM()
+    out = lcm.EventLog(path, "w", overwrite=True)
+    count = [0]
+    done_at = [None]
+
+    def handler(channel, data):
+        if channel == "LCM_SELF_TEST":
+            return
+        out.write_event(int(time.time() * 1e6), channel, data)
+        count[0] += 1
+        if channel == "MISSION_SUMMARY" and done_at[0] is None:
+            done_at[0] = time.monotonic()
+
+    sub = lc.subscribe(".*", handler)
+    sub.set_queue_capacity(1 << 20)
+    print("plot_mission: --live: listening", file=sys.stderr, flush=True)
+    start = time.monotonic()
+    try:
+        while True:
+            now = time.monotonic()
+            if done_at[0] is not None and now - done_at[0] > 0.5:
+                break
+            if done_at[0] is None and now - start > timeout_s:
+                raise TimeoutError(f"no MISSION_SUMMARY within {timeout_s:g} s "
+                                   f"({count[0]} events seen)")
+            lc.handle_timeout(100)
+    finally:
+        lc.unsubscribe(sub)
+        out.close()
+    return count[0]
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description="Draw an ARMCHAIR mission log as the paper's "
                                              "Figures 5-8, and animate it.")
-    ap.add_argument("log", help="LCM event log of the mission")
+    ap.add_argument("log", nargs="?", help="LCM event log of the mission (omit with --live)")
+    ap.add_argument("--live", action="store_true",
+                    help="record the mission from LCM (e.g. played by lcm-logplayer) until its "
+                         "MISSION_SUMMARY, then draw it; the recording is kept as "
+                         "OUT/live.lcmlog")
+    ap.add_argument("--lcm-url", default=None, help="--live: LCM provider (default: LCM's)")
+    ap.add_argument("--live-timeout", type=float, default=120.0,
+                    help="--live: give up after this many seconds without a summary (120)")
     ap.add_argument("--scenario", help="scenario file (default: the one the summary names)")
     ap.add_argument("--out", required=True, help="output folder for the PNG figures")
     ap.add_argument("--steps", help="comma-separated sampling steps, one panel each "
@@ -331,6 +376,18 @@ def main(argv=None) -> int:
         print("plot_mission: --frames-per-step, --fps >= 1, --dpi, --gif-dpi >= 10",
               file=sys.stderr)
         return 2
+    if a.live == (a.log is not None):
+        print("plot_mission: give a LOG file or --live (not both)", file=sys.stderr)
+        return 2
+    if a.live:
+        os.makedirs(a.out, exist_ok=True)
+        a.log = os.path.join(a.out, "live.lcmlog")
+        try:
+            n = record_live(a.log, a.lcm_url, a.live_timeout)
+        except Exception as e:
+            print(f"plot_mission: --live: {e}", file=sys.stderr)
+            return 1
+        print(f"plot_mission: recorded {n} events from LCM into {a.log}")
     try:
         mission = ml.load_mission(a.log, a.mission)
         world = ml.World.for_mission(mission, a.scenario)

@@ -18,6 +18,8 @@
 #   interrupt-cleanup     SIGTERM to run_mission.sh in the middle of a mission (a script
 #                         started in the background ignores SIGINT; Ctrl-C at a terminal
 #                         takes the same trap): it exits non-zero, leaves no process behind
+#   replay-figure         lcm-logplayer plays the armchair log; plot_mission.py --live records
+#                         every event from LCM and draws the figure
 #   silent-peer           with no firmware running, a lockstep sim stops with a clear error
 #                         naming the robot, and the test stops everything it started
 # Environment: ARM_IT_SCENARIO (default env1_sparse), ARM_IT_SEED (default 3),
@@ -178,5 +180,37 @@ if grep -q "sim exit 1" "$silent_dir/out.txt" &&
   pass silent-peer "$(grep -o 'robot 1 never answered[^:]*' "$silent_dir/sim.log" | head -1)"
 else
   fail silent-peer "expected exit 1 and 'robot 1 never answered': $(cat "$silent_dir/out.txt") $(tail -n 2 "$silent_dir/sim.log")"
+fi
+# lcm-logplayer drives the figure tool: plot_mission.py --live records the played mission
+# from LCM and draws it; every logged event must arrive and the figure must be written.
+fig_dir=$OUT/replay-figure
+log=$OUT/armchair/mission.lcmlog
+mkdir -p "$fig_dir"
+if [ ! -f "$log" ]; then
+  fail replay-figure "no armchair mission log ($log)"
+else
+  unshare -rn bash -c '
+    set -u
+    ip link set lo up; ip link set lo multicast on; ip route add 224.0.0.0/4 dev lo
+    "$0" scripts/plot_mission.py --live --out "$1" --live-timeout 90 >"$1/plot.out" 2>&1 &
+    plot=$!
+    trap "kill -TERM $plot 2>/dev/null" EXIT
+    for _ in $(seq 300); do grep -q "live: listening" "$1/plot.out" 2>/dev/null && break; sleep 0.1; done
+    sleep 0.5
+    lcm-logplayer -s 1 "$2" >/dev/null 2>&1
+    wait $plot; echo "plot exit $?"
+    trap - EXIT
+  ' "$PY" "$fig_dir" "$log" >"$fig_dir/out.txt" 2>&1
+  want=$("$PY" -c 'import lcm,sys; print(sum(e.channel != "LCM_SELF_TEST" for e in lcm.EventLog(sys.argv[1])))' "$log")
+  got=$(grep -oP 'recorded \K[0-9]+' "$fig_dir/plot.out" 2>/dev/null)
+  if ! grep -q "plot exit 0" "$fig_dir/out.txt"; then
+    fail replay-figure "plot_mission.py --live failed: $(tail -n 2 "$fig_dir/plot.out" | tr '\n' ' ')"
+  elif [ "${got:-0}" != "$want" ]; then
+    fail replay-figure "recorded ${got:-0} of the log's $want events"
+  elif [ ! -s "$fig_dir/mission_steps.png" ]; then
+    fail replay-figure "no figure written"
+  else
+    pass replay-figure "$got events played by lcm-logplayer, figure drawn"
+  fi
 fi
 finish
