@@ -42,11 +42,15 @@ e1o, e1a = g("env1_sparse", "open-loop"), g("env1_sparse", "armchair")
 e2o, e2a = g("env2_grouped", "open-loop"), g("env2_grouped", "armchair")
 for r in first(e1o, lambda r: num(r, "redundant_visits") > 0):
     picks += [("fig5", "env1_sparse", "open-loop", r["seed"]), ("fig5", "env1_sparse", "armchair", r["seed"])]
-for r in first(e1a, lambda r: num(r, "targets_by_robots") > 0 and num(r, "redundant_visits") == 0, 2):
+used = {(p[1], p[2], p[3]) for p in picks}
+for r in first(e1a, lambda r: num(r, "targets_by_robots") > 0 and num(r, "redundant_visits") == 0
+               and ("env1_sparse", "armchair", r["seed"]) not in used, 2):
     picks.append(("fig6", "env1_sparse", "armchair", r["seed"]))
 for r in first(e2o, lambda r: num(r, "targets_total") < num(r, "n_targets")):
     picks += [("fig7", "env2_grouped", "open-loop", r["seed"]), ("fig7", "env2_grouped", "armchair", r["seed"])]
-for r in first(e2a, lambda r: num(r, "targets_by_robots") >= 2, 2):
+used = {(p[1], p[2], p[3]) for p in picks}
+for r in first(e2a, lambda r: num(r, "targets_by_robots") >= 2
+               and ("env2_grouped", "armchair", r["seed"]) not in used, 2):
     picks.append(("fig8", "env2_grouped", "armchair", r["seed"]))
 for p in picks:
     print(" ".join(p))
@@ -56,14 +60,19 @@ while read -r fig scn meth seed; do
   [ -n "$fig" ] || continue
   out="$dir/figures/$fig-$scn-$meth-s$seed"
   echo "campaign_figures: $fig: $scn $meth seed $seed -> $out"
-  if scripts/run_mission.sh --scenario "$scn" --method "$meth" --seed "$seed" --out "$out" \
-       --no-build >"$out.log" 2>&1; then
-    if [ -n "$copy_to" ] && [ -f "$out/figures/mission_steps.png" ]; then
-      mkdir -p "$copy_to"
-      cp "$out/figures/mission_steps.png" "$copy_to/${fig}_${scn}_${meth}_s$seed.png"
-    fi
-  else
-    echo "campaign_figures: the run failed (see $out.log)" >&2; rc=1
+  # exit 1 with a log: the mission ran but its log check disagreed (drawn all the same)
+  scripts/run_mission.sh --scenario "$scn" --method "$meth" --seed "$seed" --out "$out" \
+    --no-build --no-figures >"$out.log" 2>&1 || \
+    echo "campaign_figures: run_mission reported a failure (see $out.log)" >&2
+  if [ ! -f "$out/mission.lcmlog" ] ||
+     ! MPLBACKEND=Agg "$PY" scripts/plot_mission.py "$out/mission.lcmlog" \
+         --scenario "scenarios/$scn.scn" --out "$out/figures" >>"$out.log" 2>&1; then
+    echo "campaign_figures: no figure for $fig $scn $meth seed $seed (see $out.log)" >&2
+    rc=1; continue
+  fi
+  if [ -n "$copy_to" ]; then
+    mkdir -p "$copy_to"
+    cp "$out/figures/mission_steps.png" "$copy_to/${fig}_${scn}_${meth}_s$seed.png"
   fi
 done < "$dir/figures/picks.txt"
 exit $rc
