@@ -54,6 +54,20 @@ class AIRLConfig:
     prior_coef_final: float | None = None
     bc_epochs: int = 0  # behaviour-cloning warm start of the generator (0 = none)
     warmup_iters: int = 0  # first iterations: discriminator and critic only, policy frozen
+    # Discriminator initialisation after the BC warm start: regress f(s, s'_a) on
+    # log pi_BC(a|s) for all five actions at expert states (AIRL's optimum for pi = pi_BC
+    # is f = log pi, i.e. D = 1/2); 0 = none. Targets clamped below at f_min.
+    disc_pretrain_steps: int = 0
+    f_min: float = -8.0
+    # Entropy weight alpha of the generator's max-ent objective: D = exp(f) / (exp(f) +
+    # pi^alpha), reward f - alpha log pi. alpha = 1 is the paper's AIRL; the fixed point
+    # (pi = pi_E, D = 1/2, f = alpha log pi_E) is the same for any alpha > 0. See README.
+    ent_weight: float = 1.0
+    # Behaviour-cloning anchor: + bc_coef * NLL of an expert minibatch (bc_batch) added to
+    # every generator minibatch loss (0 = pure AIRL). See README.
+    bc_coef: float = 0.0
+    bc_batch: int = 256
+    checkpoint: str | None = None  # write the policy there every 100 updates
     g_hidden: tuple = (128, 128)
     h_hidden: tuple = (128, 128)
     ego: bool = True
@@ -117,6 +131,52 @@ class AIRL:
                 tot += float(loss.detach()) * len(idx)
             log(f"[airl] bc epoch {ep + 1}/{epochs} nll {tot / n:.4f}")
 
+    def bc_loss(self):
+        ei = torch.randint(0, self.n_expert, (self.cfg.bc_batch,), generator=self.gen)
+        lp = self.ppo.policy.log_probs(self.expert["obs"][ei])
+        return -self.cfg.bc_coef * lp.gather(1, self.expert["act"][ei, None]).mean()
+
+    def successors(self, obs):
+        """Maps after each of the 5 actions from obs [n,5,7,7] (deterministic dynamics of
+        batch_env, with collect removing the target under the human): [n,5,5,7,7] and
+        terminal flags [n,5]."""
+        n = obs.shape[0]
+        flat = obs.reshape(n, 5, 49)
+        pos = flat[:, 0].argmax(dim=1)
+        if not hasattr(self, "_nxt"):
+            from .batch_env import Layout, _next_cell_table
+            self._layout = Layout()
+            self._nxt, _ = _next_cell_table(self._layout)
+        out = flat[:, None].repeat(1, 5, 1, 1)  # [n, 5 actions, 5 ch, 49]
+        ar = torch.arange(n)
+        for a in range(4):
+            p2 = self._nxt[pos, a]
+            out[ar, a, 0, pos] = 0.0
+            out[ar, a, 0, p2] = 1.0
+        out[ar, 4, 1, pos] = 0.0  # collect: the target under the human is gone
+        out[ar, 4, 2, pos] = 0.0
+        term = out[:, :, 0, self._layout.terminal] > 0
+        return out.reshape(n, 5, 5, 7, 7), term
+
+    def disc_pretrain(self, steps, batch=512, log=print):
+        E = self.expert
+        policy = self.ppo.policy
+        for k in range(steps):
+            ei = torch.randint(0, self.n_expert, (batch,), generator=self.gen)
+            obs = E["obs"][ei]
+            with torch.no_grad():
+                tgt = self.cfg.ent_weight * policy.log_probs(obs).clamp(min=self.cfg.f_min)
+                nxt, term = self.successors(obs)
+            gs = self.g(obs) - self.h(obs)
+            hn = self.h(nxt.reshape(batch * 5, 5, 7, 7)).reshape(batch, 5)
+            f = gs[:, None] + self.cfg.gamma * (1.0 - term.float()) * hn
+            loss = (f - tgt).pow(2).mean()
+            self.dopt.zero_grad()
+            loss.backward()
+            self.dopt.step()
+            if (k + 1) % 200 == 0 or k + 1 == steps:
+                log(f"[airl] disc pretrain {k + 1}/{steps} mse {float(loss.detach()):.4f}")
+
     def disc_update(self, ro):
         """disc_steps steps, each disc_batch/2 expert + disc_batch/2 rollout transitions."""
         cfg = self.cfg
@@ -137,8 +197,10 @@ class AIRL:
             with torch.no_grad():
                 lpe = policy.log_probs(E["obs"][ei]).gather(1, E["act"][ei, None]).squeeze(1)
                 lpp = policy.log_probs(obs[pi]).gather(1, act[pi, None]).squeeze(1)
-            le = disc_logit(self.f(E["obs"][ei], E["obs_next"][ei], E["terminal"][ei]), lpe)
-            lp = disc_logit(self.f(obs[pi], obs_next[pi], term[pi]), lpp)
+            a = cfg.ent_weight
+            le = disc_logit(self.f(E["obs"][ei], E["obs_next"][ei], E["terminal"][ei]),
+                            a * lpe)
+            lp = disc_logit(self.f(obs[pi], obs_next[pi], term[pi]), a * lpp)
             loss = disc_loss(le, lp)
             self.dopt.zero_grad()
             loss.backward()
@@ -150,19 +212,21 @@ class AIRL:
 
     @torch.no_grad()
     def rewards(self, ro):
-        """r = f(s, s') - log pi(a|s) for every rollout transition, with the current
+        """r = f(s, s') - alpha log pi(a|s) for every rollout transition, with the current
         discriminator; log pi is the behaviour log-probability of the rollout."""
         T, B = ro["act"].shape
         n = T * B
         f = self.f(ro["obs"].reshape(n, 5, 7, 7), ro["obs_next"].reshape(n, 5, 7, 7),
                    ro["terminal"].reshape(n))
-        return (f - ro["logp"].reshape(n)).reshape(T, B)
+        return (f - self.cfg.ent_weight * ro["logp"].reshape(n)).reshape(T, B)
 
 
 def train_airl(cfg: AIRLConfig, expert: dict, log=print, env_seed: int | None = None):
     airl = AIRL(cfg, expert)
     if cfg.bc_epochs:
         airl.behaviour_cloning(cfg.bc_epochs, log=log)
+    if cfg.disc_pretrain_steps:
+        airl.disc_pretrain(cfg.disc_pretrain_steps, log=log)
     env = BatchEnv(cfg.n_envs, seed=cfg.seed * 1000 + 2 if env_seed is None else env_seed)
     stats = EpisodeStats(cfg.n_envs)
     per_update = cfg.n_envs * cfg.n_steps
@@ -175,7 +239,12 @@ def train_airl(cfg: AIRLConfig, expert: dict, log=print, env_seed: int | None = 
         dstats = airl.disc_update(ro)
         rew = airl.rewards(ro)
         loss = airl.ppo.update(ro, rew, progress=(u - 1) / n_updates,
-                               train_policy=u > cfg.warmup_iters)
+                               train_policy=u > cfg.warmup_iters,
+                               aux_loss=airl.bc_loss if cfg.bc_coef else None)
+        if cfg.checkpoint and u % 100 == 0:
+            from .nets import save as save_nets
+            save_nets(cfg.checkpoint, policy=airl.ppo.policy, g=airl.g, h=airl.h,
+                      meta=dict(update=u, steps=steps + per_update))
         steps += per_update
         ep = stats.pop()
         rec = dict(update=u, steps=steps, **{k: round(v, 4) if isinstance(v, float) else v

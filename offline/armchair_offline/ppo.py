@@ -192,10 +192,12 @@ class PPO:
                   self.cfg.lam)
         return adv, adv + values
 
-    def update(self, ro, rewards, progress: float = 0.0, train_policy: bool = True):
+    def update(self, ro, rewards, progress: float = 0.0, train_policy: bool = True,
+               aux_loss=None):
         """PPO epochs on one rollout with the given rewards [T, B]; progress in [0, 1]
-        drives the entropy schedule; train_policy=False fits the critic only. Returns loss
-        stats."""
+        drives the entropy schedule; train_policy=False fits the critic only; aux_loss() is
+        added to every minibatch loss of the policy (AIRL's behaviour-cloning anchor).
+        Returns loss stats."""
         cfg = self.cfg
         ent_coef = _sched(cfg.ent_coef, cfg.ent_coef_final, progress)
         prior_coef = _sched(cfg.prior_coef, cfg.prior_coef_final, progress)
@@ -230,6 +232,10 @@ class PPO:
                 loss = pi_loss + cfg.vf_coef * v_loss - ent_coef * ent
                 if prior_coef:
                     loss = loss - prior_coef * logp_all.mean()
+                if aux_loss is not None and train_policy:
+                    aux = aux_loss()
+                    loss = loss + aux
+                    stats["aux"] = stats.get("aux", 0.0) + float(aux.detach())
                 if not train_policy:
                     loss = cfg.vf_coef * v_loss
                 self.opt.zero_grad()

@@ -41,8 +41,9 @@ PPO_FULL = dict(total_steps=1_600_000, n_envs=64, n_steps=32, epochs=5, minibatc
                 prior_coef_final=0.002, vf_coef=0.5, hidden=(128, 128), ego=True,
                 time_critic=True, bootstrap_truncation=False)
 AIRL_FULL = dict(total_steps=3_500_000, n_envs=64, n_steps=32, gen_lr=4e-4, disc_lr=4e-4,
-                 disc_batch=256, disc_steps=8, gen_minibatches=8, epochs=5, clip=0.1,
-                 gamma=0.999, lam=0.95, ent_coef=0.0, prior_coef=0.0, bc_epochs=0,
+                 disc_batch=256, disc_steps=16, gen_minibatches=8, epochs=5, clip=0.1,
+                 gamma=0.999, lam=0.95, ent_coef=0.0, prior_coef=0.0, bc_epochs=10,
+                 disc_pretrain_steps=600, warmup_iters=10, ent_weight=0.1, bc_coef=1.0,
                  hidden=(128, 128), g_hidden=(128, 128), h_hidden=(128, 128), ego=True)
 DEMOS_FULL = dict(n=8000)
 EVAL_FULL = dict(n=1000, n_boot=10000)
@@ -50,7 +51,8 @@ EVAL_FULL = dict(n=1000, n_boot=10000)
 QUICK = dict(
     ppo=dict(total_steps=4096, n_envs=16, n_steps=32, hidden=(32, 32)),
     airl=dict(total_steps=4096, n_envs=16, n_steps=32, hidden=(32, 32), g_hidden=(16,),
-              h_hidden=(16,), disc_steps=2),
+              h_hidden=(16,), disc_steps=2, bc_epochs=1, disc_pretrain_steps=5,
+              warmup_iters=2),
     demos=dict(n=64), eval=dict(n=64, n_boot=200))
 
 
@@ -109,6 +111,7 @@ def stage_demos(a, log):
 def stage_airl(a, log):
     expert = demos_mod.load_transitions(outputs("demos", a.out)[0])
     kw = _cfg(AIRL_FULL, a.quick, "airl")
+    kw["checkpoint"] = outputs("airl", a.out)[0] + ".partial"
     cfg = airl_mod.AIRLConfig(seed=a.seed + 1, **kw)
     log(f"[airl] config {dataclasses.asdict(cfg)}; {expert['obs'].shape[0]} expert "
         f"transitions ({int(expert['terminal'].sum())} arrivals at F)")
@@ -155,7 +158,9 @@ def main(argv=None):
     ap.add_argument("--out", default=os.path.join(ROOT, "data"))
     ap.add_argument("--scenarios", default=os.path.join(ROOT, "scenarios"))
     ap.add_argument("--force", action="store_true", help="rerun stages whose outputs exist")
-    ap.add_argument("--threads", type=int, default=2, help="torch threads (default 2)")
+    ap.add_argument("--threads", type=int, default=1,
+                    help="torch threads (default 1: these small nets gain little from a "
+                         "second thread and lose a lot when the cores are shared)")
     a = ap.parse_args(argv)
     torch.set_num_threads(max(1, a.threads))
     stages = a.stage or ["all"]

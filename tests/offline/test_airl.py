@@ -123,3 +123,23 @@ def test_demos_round_trip_against_mdp(tmp_path):
         assert d["ret"][i] == pytest.approx(ret, abs=1e-9)
         n_term += bool(d["terminal"][i])
     assert n_term == int(tr["terminal"].sum()) > 0
+
+
+def test_successors_match_batch_env():
+    """AIRL.successors (all five actions' next maps, used to initialise f) equals stepping
+    the batched MDP with each action."""
+    torch.manual_seed(2)
+    cfg = airl.AIRLConfig(n_envs=4, n_steps=4, hidden=(8,), g_hidden=(8,), h_hidden=(8,))
+    env = BatchEnv(300, seed=9)
+    has = env.n_t > 0
+    env.pos = torch.where(has & (torch.rand(300) < 0.5), env.tgt_cell[:, 0], env.pos)
+    obs = env.obs()
+    ex = dict(obs=obs[:2], act=torch.tensor([0, 0]), obs_next=obs[:2],
+              terminal=torch.tensor([False, False]))
+    a = airl.AIRL(cfg, ex)
+    nxt, term = a.successors(obs)
+    for act in range(5):
+        p2, r2, _, _, terminal, _, _, _ = env.transition(env.pos, env.rem, env.t,
+                                                         torch.full((300,), act))
+        assert torch.equal(nxt[:, act], env.obs_of(p2, r2)), act
+        assert torch.equal(term[:, act], terminal)
