@@ -11,11 +11,17 @@
  * or max_steps. Tables: data/tables/<scn>.{airl,human}.tbl, else the fixtures
  * tests/data/tables/<scn>.heur.{airl,human}.tbl.
  *
+ * Times: the wall clock of the planner's stages (what the 1 s step sees) and the thread's
+ * CPU time around arm_planner_step (the planner's own work: on a shared machine the wall
+ * clock also counts the other processes; compare CPU figures between runs, and use
+ * --deterministic so that the load does not change the searches either).
+ *
  * Usage: bench-planner [--missions M] [--seed S] [--robots LIST] [--time-limit-ms T]
- *                      [--deterministic] [--scenario PATH]... [--verbose]
+ *                      [--deterministic] [--no-continuous] [--scenario PATH]... [--verbose]
  */
 #include <math.h>
 #include <stdio.h>
+#include <time.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -31,13 +37,20 @@
 #define BENCH_MAX_SCN 4
 
 typedef struct sample {
-    double ms;
+    double ms, cpu_ms;
     double gap;
     int status, rows, cols, bins, horizon;
 } sample_t;
 
 static sample_t samples[BENCH_MAX_STEPS];
 static int bench_max_steps = 1000;
+
+/* CPU time of this thread, ms: the planner's own work, whatever else loads the machine. */
+static double cpu_now_ms(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
 
 static int cmp_double(const void *a, const void *b) {
     double x = *(const double *)a, y = *(const double *)b;
@@ -83,7 +96,7 @@ static void robot_starts(const arm_scenario_t *s, int n, double x[][4]) {
 }
 
 typedef struct family_stats {
-    int n, n_opt, n_within1, n_fallback;
+    int n, n_opt, n_within1, n_fallback, n_shifted;
     double gap_sum;
     int gap_n;
     double rows, cols, bins, hor;
@@ -122,9 +135,12 @@ static void run_family(const arm_scenario_t *s, const arm_policy_table_t *airl,
             team.utime = (int64_t)k * 1000000;
             team.human_cell = hs.pos;
             team.remaining = hs.remaining;
+            double c0 = cpu_now_ms();
             arm_planner_step(p, &team, &plan);
+            double c1 = cpu_now_ms();
             sample_t *q = &samples[ns++];
             q->ms = plan.predict_ms + plan.build_ms + plan.solve_ms;
+            q->cpu_ms = c1 - c0;
             q->status = plan.status;
             q->gap = plan.gap;
             arm_planner_last_model_size(p, &q->rows, &q->cols, &q->bins);
@@ -160,10 +176,11 @@ static void run_family(const arm_scenario_t *s, const arm_policy_table_t *airl,
         fs.targets_total += s->n_targets;
     }
     /* Statistics. */
-    static double ms[BENCH_MAX_STEPS];
+    static double ms[BENCH_MAX_STEPS], cms[BENCH_MAX_STEPS];
     for (int i = 0; i < ns; i++) {
         const sample_t *q = &samples[i];
         ms[i] = q->ms;
+        cms[i] = q->cpu_ms;
         fs.n++;
         fs.n_opt += q->status == ARM_PLAN_OPTIMAL;
         bool solved = q->status == ARM_PLAN_OPTIMAL || q->status == ARM_PLAN_FEASIBLE;
@@ -173,6 +190,7 @@ static void run_family(const arm_scenario_t *s, const arm_policy_table_t *airl,
             fs.gap_n++;
         }
         fs.n_fallback += q->status == ARM_PLAN_FALLBACK_SHIFTED || q->status == ARM_PLAN_FALLBACK_BRAKE;
+        fs.n_shifted += q->status == ARM_PLAN_FALLBACK_SHIFTED;
         fs.rows += q->rows;
         fs.cols += q->cols;
         fs.bins += q->bins;
@@ -183,15 +201,19 @@ static void run_family(const arm_scenario_t *s, const arm_policy_table_t *airl,
         if (q->horizon > fs.hor_max) fs.hor_max = q->horizon;
     }
     qsort(ms, ns, sizeof ms[0], cmp_double);
+    qsort(cms, ns, sizeof cms[0], cmp_double);
     double med = ns ? ms[ns / 2] : 0, p95 = ns ? ms[(int)ceil(0.95 * ns) - 1] : 0,
            mx = ns ? ms[ns - 1] : 0;
+    double cmed = ns ? cms[ns / 2] : 0, cp95 = ns ? cms[(int)ceil(0.95 * ns) - 1] : 0,
+           cmx = ns ? cms[ns - 1] : 0;
     printf("%-13s %d robots: %4d steps | N mean %4.1f max %2d | rows %5.0f (max %5d) cols %5.0f "
-           "(max %5d) bins %4.0f (max %4d) | ms median %6.1f p95 %6.1f max %6.1f | optimal %5.1f%% "
-           "within-1%% %5.1f%% mean gap %.2e | fallbacks %d | targets robots %d human %d of %d\n",
+           "(max %5d) bins %4.0f (max %4d) | ms median %6.1f p95 %6.1f max %6.1f | cpu ms median "
+           "%6.1f p95 %6.1f max %6.1f | optimal %5.1f%% within-1%% %5.1f%% mean gap %.2e | "
+           "fallbacks %d (shifted %d) | targets robots %d human %d of %d\n",
            s->name, n_robots, fs.n, fs.hor / fs.n, fs.hor_max, fs.rows / fs.n, fs.rows_max,
-           fs.cols / fs.n, fs.cols_max, fs.bins / fs.n, fs.bins_max, med, p95, mx,
-           100.0 * fs.n_opt / fs.n, 100.0 * fs.n_within1 / fs.n,
-           fs.gap_n ? fs.gap_sum / fs.gap_n : 0.0, fs.n_fallback, fs.targets_robot,
+           fs.cols / fs.n, fs.cols_max, fs.bins / fs.n, fs.bins_max, med, p95, mx, cmed, cp95,
+           cmx, 100.0 * fs.n_opt / fs.n, 100.0 * fs.n_within1 / fs.n,
+           fs.gap_n ? fs.gap_sum / fs.gap_n : 0.0, fs.n_fallback, fs.n_shifted, fs.targets_robot,
            fs.targets_human, fs.targets_total);
     fflush(stdout);
     arm_planner_destroy(p);
@@ -219,6 +241,8 @@ int main(int argc, char **argv) {
             set.warm_start = false;
         else if (!strcmp(argv[a], "--no-rollout"))
             set.rollout = false;
+        else if (!strcmp(argv[a], "--no-continuous"))
+            set.continuous = false;
         else if (!strcmp(argv[a], "--degree"))
             set.connectivity = ARM_PLANNER_CONN_DEGREE;
         else if (!strcmp(argv[a], "--branching") && a + 1 < argc)
@@ -247,6 +271,7 @@ int main(int argc, char **argv) {
             fprintf(stderr,
                     "usage: bench-planner [--missions M] [--seed S] [--robots 2,3] "
                     "[--time-limit-ms T] [--deterministic] [--no-warm-start] [--no-rollout] "
+                    "[--no-continuous] "
                     "[--degree] [--branching 0..4] [--backtracking 0..3] [--mip-gap G] "
                     "[--scenario PATH]... [--verbose]\n");
             return 2;

@@ -232,8 +232,36 @@ static void check_bounds(const arm_params_t *p, const arm_plan_t *plan,
 
 /* ---- collision freedom ------------------------------------------------------------- */
 
+/* Between the sampling instants (PLANNER_MODEL "Between sampling instants"): over step l
+ * (t in [0, T]) the centre of robot i is x(l) + v(l) t + u(l) t^2 / 2 per axis. Paths are
+ * judged at CONT_SAMPLES - 1 interior instants per step (the samples themselves are the
+ * sampled families' business), the arena exactly (the extreme of each axis' parabola). */
+#define CONT_SAMPLES 64
+
+static double path_at(const arm_plan_t *plan, int i, int l, int axis, double t) {
+    const double *x = plan->x[i][l];
+    return x[2 * axis] + x[2 * axis + 1] * t + 0.5 * plan->u[i][l][axis] * t * t;
+}
+
+/* Control points P0 and P1 = P0 + v T/2 of robot i's step 0 (the measured state). */
+static void step0_points(const arm_plan_t *plan, int i, double t_s, double p0[2], double p1[2]) {
+    for (int a = 0; a < 2; a++) {
+        p0[a] = plan->x[i][0][2 * a];
+        p1[a] = p0[a] + plan->x[i][0][2 * a + 1] * t_s / 2;
+    }
+}
+
+/* Some side of the box [xmin, xmax] x [ymin, ymax] (a point on it is outside the open box)
+ * holds, within the tolerance, for both points a and b. */
+static bool common_side(const double a[2], const double b[2], double xmin, double xmax,
+                        double ymin, double ymax) {
+    const double t = ARM_CHECK_TOL;
+    return (a[0] <= xmin + t && b[0] <= xmin + t) || (a[0] >= xmax - t && b[0] >= xmax - t) ||
+           (a[1] <= ymin + t && b[1] <= ymin + t) || (a[1] >= ymax - t && b[1] >= ymax - t);
+}
+
 static void check_arena_obstacles(const arm_scenario_t *scn, const arm_plan_t *plan,
-                                  arm_check_report_t *rep) {
+                                  bool continuous, arm_check_report_t *rep) {
     const double hs = scn->params.robot_size_m / 2;
     for (int i = 0; i < plan->n_robots; i++)
         for (int l = 1; l <= plan->horizon; l++) {
@@ -257,36 +285,132 @@ static void check_arena_obstacles(const arm_scenario_t *scn, const arm_plan_t *p
                                 "(%d, %d) (by %.3g)", i + 1, l, rx, ry, c, r, d);
                 }
         }
+    if (!continuous) return;
+    const double ts = scn->params.sample_period_s;
+    for (int i = 0; i < plan->n_robots; i++) {
+        double p0[2], p1[2];
+        step0_points(plan, i, ts, p0, p1);
+        /* Step 0 starts from the measured state: waived along an axis where P0 or P1 is
+         * outside the arena, and for the obstacles when some cell has no side that holds
+         * for both P0 and P1. */
+        bool waive_axis[2], waive_obst = false;
+        for (int a = 0; a < 2; a++)
+            waive_axis[a] = p0[a] < hs - ARM_CHECK_TOL || p0[a] > ARENA_M - hs + ARM_CHECK_TOL ||
+                            p1[a] < hs - ARM_CHECK_TOL || p1[a] > ARENA_M - hs + ARM_CHECK_TOL;
+        for (int r = 0; r < ARM_GRID; r++)
+            for (int c = 0; c < ARM_GRID; c++)
+                if (scn->obstacle[r][c] &&
+                    !common_side(p0, p1, c - hs, c + 1 + hs, r - hs, r + 1 + hs))
+                    waive_obst = true;
+        for (int l = 0; l < plan->horizon; l++) {
+            for (int a = 0; a < 2; a++) {
+                if (l == 0 && waive_axis[a]) continue;
+                double v = plan->x[i][l][2 * a + 1], u = plan->u[i][l][a];
+                if (u == 0.0) continue; /* linear: its extremes are the samples */
+                double t = -v / u;
+                if (!(t > 0 && t < ts)) continue;
+                double q = path_at(plan, i, l, a, t);
+                double e = q < hs ? hs - q : q - (ARENA_M - hs);
+                if (e > ARM_CHECK_TOL)
+                    violate(rep, ARM_CHECK_ARENA, e,
+                            "robot %d between steps %d and %d: centre %c = %.6g at t = %.3g s "
+                            "outside [%g, %g] (by %.3g)", i + 1, l, l + 1, a ? 'y' : 'x', q,
+                            t, hs, ARENA_M - hs, e);
+            }
+            if (l == 0 && waive_obst) continue;
+            for (int r = 0; r < ARM_GRID; r++)
+                for (int c = 0; c < ARM_GRID; c++) {
+                    if (!scn->obstacle[r][c]) continue;
+                    double worst = 0, worst_t = 0;
+                    for (int k = 1; k < CONT_SAMPLES; k++) {
+                        double t = ts * k / CONT_SAMPLES;
+                        double d = box_depth(path_at(plan, i, l, 0, t), path_at(plan, i, l, 1, t),
+                                             c + 0.5, r + 0.5, 0.5 + hs, 0.5 + hs);
+                        if (d > worst) {
+                            worst = d;
+                            worst_t = t;
+                        }
+                    }
+                    if (worst > ARM_CHECK_TOL)
+                        violate(rep, ARM_CHECK_OBSTACLE, worst,
+                                "robot %d between steps %d and %d: body overlaps obstacle "
+                                "(%d, %d) at t = %.3g s (by %.3g)", i + 1, l, l + 1, c, r,
+                                worst_t, worst);
+                }
+        }
+    }
 }
 
+/* Robot pairs: |dx| >= s or |dy| >= s. not_worse (fallback plans): a pair already closer
+ * than s in the plan's initial state (L-inf distance d0 < s) is held to d0 instead of s
+ * (its overlap may not deepen). */
 static void check_robot_robot(const arm_scenario_t *scn, const arm_plan_t *plan,
-                              arm_check_report_t *rep) {
-    const double s = scn->params.robot_size_m;
-    for (int l = 1; l <= plan->horizon; l++)
-        for (int i = 0; i < plan->n_robots; i++)
-            for (int j = i + 1; j < plan->n_robots; j++) {
+                              bool continuous, bool not_worse, arm_check_report_t *rep) {
+    const double ts = scn->params.sample_period_s;
+    for (int i = 0; i < plan->n_robots; i++)
+        for (int j = i + 1; j < plan->n_robots; j++) {
+            double s = scn->params.robot_size_m;
+            double d0 = fmax(fabs(plan->x[i][0][0] - plan->x[j][0][0]),
+                             fabs(plan->x[i][0][2] - plan->x[j][0][2]));
+            bool relaxed = not_worse && d0 < s;
+            if (relaxed) s = d0;
+            for (int l = 1; l <= plan->horizon; l++) {
                 double d = box_depth(plan->x[i][l][0], plan->x[i][l][2], plan->x[j][l][0],
                                      plan->x[j][l][2], s, s);
                 if (d > ARM_CHECK_TOL)
                     violate(rep, ARM_CHECK_ROBOT_ROBOT, d,
-                            "robots %d and %d step %d: bodies overlap (by %.3g)", i + 1,
-                            j + 1, l, d);
+                            "robots %d and %d step %d: bodies overlap (by %.3g)%s", i + 1,
+                            j + 1, l, d, relaxed ? " beyond their overlap at step 0" : "");
             }
+            if (!continuous) continue;
+            /* Step 0: waived when no side of the pair's box holds for both P0 and P1 of the
+             * relative motion. */
+            double a0[2], a1[2], b0[2], b1[2], p0[2], p1[2];
+            step0_points(plan, i, ts, a0, a1);
+            step0_points(plan, j, ts, b0, b1);
+            for (int a = 0; a < 2; a++) {
+                p0[a] = a0[a] - b0[a];
+                p1[a] = a1[a] - b1[a];
+            }
+            bool waive0 = !common_side(p0, p1, -s, s, -s, s);
+            for (int l = waive0 ? 1 : 0; l < plan->horizon; l++) {
+                double worst = 0, worst_t = 0;
+                for (int k = 1; k < CONT_SAMPLES; k++) {
+                    double t = ts * k / CONT_SAMPLES;
+                    double d = box_depth(path_at(plan, i, l, 0, t), path_at(plan, i, l, 1, t),
+                                         path_at(plan, j, l, 0, t), path_at(plan, j, l, 1, t), s, s);
+                    if (d > worst) {
+                        worst = d;
+                        worst_t = t;
+                    }
+                }
+                if (worst > ARM_CHECK_TOL)
+                    violate(rep, ARM_CHECK_ROBOT_ROBOT, worst,
+                            "robots %d and %d between steps %d and %d: bodies overlap at t = "
+                            "%.3g s (by %.3g)%s", i + 1, j + 1, l, l + 1, worst_t, worst,
+                            relaxed ? " beyond their overlap at step 0" : "");
+            }
+        }
 }
 
 /* Robot centre at step l against the safety box around the human position (hx, hy) of
- * step l-1. */
+ * step l-1. not_worse (fallback plans): a robot already inside that box at step 0 (depth
+ * d0) may stay in it up to d0. */
 static void check_human_safety_step(const arm_params_t *p, const arm_plan_t *plan, int l,
-                                    double hx, double hy, arm_check_report_t *rep) {
+                                    double hx, double hy, bool not_worse,
+                                    arm_check_report_t *rep) {
     const double wx = p->human_size_x_m / 2 + 1 + p->robot_size_m / 2;
     const double wy = p->human_size_y_m / 2 + 1 + p->robot_size_m / 2;
     for (int i = 0; i < plan->n_robots; i++) {
         double rx = plan->x[i][l][0], ry = plan->x[i][l][2];
         double d = box_depth(rx, ry, hx, hy, wx, wy);
-        if (d > ARM_CHECK_TOL)
-            violate(rep, ARM_CHECK_HUMAN_SAFETY, d,
+        double d0 = not_worse ? box_depth(plan->x[i][0][0], plan->x[i][0][2], hx, hy, wx, wy) : 0;
+        if (d0 < 0) d0 = 0;
+        if (d - d0 > ARM_CHECK_TOL)
+            violate(rep, ARM_CHECK_HUMAN_SAFETY, d - d0,
                     "robot %d step %d: centre (%.6g, %.6g) inside the safety box of the "
-                    "human at (%.6g, %.6g) (by %.3g)", i + 1, l, rx, ry, hx, hy, d);
+                    "human at (%.6g, %.6g) (by %.3g)%s", i + 1, l, rx, ry, hx, hy, d - d0,
+                    d0 > 0 ? " beyond its depth at step 0" : "");
     }
 }
 
@@ -487,9 +611,29 @@ static void check_objective(const arm_params_t *p, const arm_plan_t *plan,
 
 /* ---- entry points ------------------------------------------------------------------ */
 
+void arm_check_default_opts(arm_check_opts_t *o, bool fallback) {
+    memset(o, 0, sizeof *o);
+    o->continuous = !fallback;
+}
+
 int arm_check_plan(const arm_scenario_t *scn, const arm_team_state_t *team,
                    const arm_plan_t *plan, arm_check_report_t *rep) {
-    if (!scn || !team || !plan || !rep) return ARM_ERR_INVALID;
+    arm_check_opts_t o;
+    arm_check_default_opts(&o, false);
+    return arm_check_plan_opts(scn, team, plan, &o, rep);
+}
+
+int arm_check_plan_safety(const arm_scenario_t *scn, const arm_team_state_t *team,
+                          const arm_plan_t *plan, arm_check_report_t *rep) {
+    arm_check_opts_t o;
+    arm_check_default_opts(&o, true);
+    return arm_check_plan_safety_opts(scn, team, plan, &o, rep);
+}
+
+int arm_check_plan_opts(const arm_scenario_t *scn, const arm_team_state_t *team,
+                        const arm_plan_t *plan, const arm_check_opts_t *o,
+                        arm_check_report_t *rep) {
+    if (!scn || !team || !plan || !o || !rep) return ARM_ERR_INVALID;
     report_init(rep);
     const arm_params_t *p = &scn->params;
     int max_h = p->horizon_max < ARM_MAX_HORIZON ? p->horizon_max : ARM_MAX_HORIZON;
@@ -502,12 +646,12 @@ int arm_check_plan(const arm_scenario_t *scn, const arm_team_state_t *team,
     check_initial(team, plan, false, rep);
     check_dynamics(p, plan, rep);
     check_bounds(p, plan, rep);
-    check_arena_obstacles(scn, plan, rep);
-    check_robot_robot(scn, plan, rep);
+    check_arena_obstacles(scn, plan, o->continuous, rep);
+    check_robot_robot(scn, plan, o->continuous, false, rep);
     for (int l = 1; l <= plan->horizon; l++) {
         double hx, hy;
         human_at(plan, l - 1, &hx, &hy);
-        check_human_safety_step(p, plan, l, hx, hy, rep);
+        check_human_safety_step(p, plan, l, hx, hy, false, rep);
     }
     check_targets(scn, team, plan, rep);
     check_connectivity(p, plan, rep);
@@ -515,9 +659,10 @@ int arm_check_plan(const arm_scenario_t *scn, const arm_team_state_t *team,
     return rep->n_violations ? ARM_ERR_INVALID : ARM_OK;
 }
 
-int arm_check_plan_safety(const arm_scenario_t *scn, const arm_team_state_t *team,
-                          const arm_plan_t *plan, arm_check_report_t *rep) {
-    if (!scn || !team || !plan || !rep) return ARM_ERR_INVALID;
+int arm_check_plan_safety_opts(const arm_scenario_t *scn, const arm_team_state_t *team,
+                               const arm_plan_t *plan, const arm_check_opts_t *o,
+                               arm_check_report_t *rep) {
+    if (!scn || !team || !plan || !o || !rep) return ARM_ERR_INVALID;
     report_init(rep);
     const arm_params_t *p = &scn->params;
     check_structure(scn, team, plan, 0, ARM_MAX_HORIZON, false, rep);
@@ -528,11 +673,11 @@ int arm_check_plan_safety(const arm_scenario_t *scn, const arm_team_state_t *tea
     check_initial(team, plan, true, rep);
     check_dynamics(p, plan, rep);
     check_bounds(p, plan, rep);
-    check_arena_obstacles(scn, plan, rep);
-    check_robot_robot(scn, plan, rep);
+    check_arena_obstacles(scn, plan, o->continuous, rep);
+    check_robot_robot(scn, plan, o->continuous, true, rep);
     if (plan->horizon >= 1)
         check_human_safety_step(p, plan, 1, arm_cell_x_m(team->human_cell),
-                                arm_cell_y_m(team->human_cell), rep);
+                                arm_cell_y_m(team->human_cell), true, rep);
     rep->objective_recomputed = input_cost(p, plan);
     return rep->n_violations ? ARM_ERR_INVALID : ARM_OK;
 }

@@ -17,7 +17,8 @@
  *
  * Conventions (PLANNER_MODEL.md): plan steps l = 0..N with N = plan->horizon; states
  * x[i][0..N], inputs u[i][0..N-1]; geometric constraints hold at the sampling instants
- * l = 1..N only. The human position at step l is plan->human_pred[l] for l < n_pred, and the
+ * l = 1..N, and ARENA, OBSTACLE and ROBOT_ROBOT also between them (option continuous,
+ * "Between sampling instants" below). The human position at step l is plan->human_pred[l] for l < n_pred, and the
  * last predicted position beyond. Every inequality and equality is checked with the absolute
  * tolerance ARM_CHECK_TOL (m, m/s, m/s^2); the objective with ARM_CHECK_OBJ_TOL, relative
  * ARM_CHECK_OBJ_RTOL, whichever is larger.
@@ -48,6 +49,18 @@
  *   OBSTACLE    the robot body is clear of every obstacle cell [c,c+1]x[r,r+1] (one of the
  *               four separating inequalities holds), l = 1..N.
  *   ROBOT_ROBOT |dx| >= s or |dy| >= s for every pair, l = 1..N.
+ *               Between sampling instants (continuous): over step l (l = 0..N-1, t in
+ *               [0, T]) robot i's centre is r(l) + v(l) t + u(l) t^2/2 (the plan's own
+ *               x and u), and the three families above hold along it: ARENA exactly (the
+ *               interior extreme of each axis' parabola), OBSTACLE and ROBOT_ROBOT at
+ *               63 interior instants per step (an independent, numerical check of the
+ *               path; the planner's linear condition is PLANNER_MODEL's control points).
+ *               Step 0 starts from the measured state and is waived (PLANNER_MODEL): along
+ *               an axis for ARENA when P0 = r(0) or P1 = r(0) + v(0) T/2 is outside
+ *               [s/2, 7 - s/2] on it; for OBSTACLE (that robot, every cell) when some
+ *               obstacle cell has no separating inequality that holds for both P0 and P1;
+ *               for ROBOT_ROBOT (that pair) when none of |d| >= s holds for both
+ *               P0_i - P0_j and P1_i - P1_j (each within ARM_CHECK_TOL).
  *   HUMAN_SAFETY at step l the robot centre is outside the open box centred at the human's
  *               position at step l-1 with half-widths hx/2 + 1 + s/2, hy/2 + 1 + s/2
  *               (hx, hy = human_size_x_m, human_size_y_m); touching is allowed, l = 1..N.
@@ -87,7 +100,7 @@
  *
  * Not checked (outside PLANNER_MODEL.md): robot_alive (every robot of the plan is
  * checked), the solver fields (best_bound, gap, nodes, times), pred_truncated beyond the
- * rules above, and anything between sampling instants.
+ * rules above, and the human safety box between sampling instants.
  *
  * Nothing is allocated; the functions are reentrant (no globals).
  */
@@ -124,6 +137,15 @@ typedef enum arm_check_family {
     ARM_CHECK_N_FAMILIES
 } arm_check_family_t;
 
+/* What to check beyond the families that always apply. */
+typedef struct arm_check_opts {
+    bool continuous; /* ARENA, OBSTACLE, ROBOT_ROBOT between the sampling instants too */
+} arm_check_opts_t;
+
+/* Defaults: continuous for a MILP plan (fallback false), sampled only for a fallback plan
+ * (fallback true: the maximum-deceleration brake of last resort does not promise it). */
+void arm_check_default_opts(arm_check_opts_t *o, bool fallback);
+
 typedef struct arm_check_report {
     int n_violations;                       /* all families together */
     int count[ARM_CHECK_N_FAMILIES];        /* violations per family */
@@ -141,11 +163,18 @@ typedef struct arm_check_report {
 } arm_check_report_t;
 
 /* Check plan, a MILP solution, against every family above, for scenario scn and the team
- * state it answers. rep (required) is filled whatever the outcome.
- * Returns ARM_OK when no violation was found, ARM_ERR_INVALID when at least one was (see
- * rep), ARM_ERR_INVALID as well with no report change when an argument is NULL. */
+ * state it answers, continuous included (the planner's default; a plan made with its
+ * continuous setting off needs arm_check_plan_opts). rep (required) is filled whatever
+ * the outcome. Returns ARM_OK when no violation was found, ARM_ERR_INVALID when at least
+ * one was (see rep), ARM_ERR_INVALID as well with no report change when an argument is
+ * NULL. */
 int arm_check_plan(const arm_scenario_t *scn, const arm_team_state_t *team,
                    const arm_plan_t *plan, arm_check_report_t *rep);
+
+/* The same with explicit options o (required). */
+int arm_check_plan_opts(const arm_scenario_t *scn, const arm_team_state_t *team,
+                        const arm_plan_t *plan, const arm_check_opts_t *o,
+                        arm_check_report_t *rep);
 
 /* Check a fallback plan for safety only: STRUCTURE (horizon 0..ARM_MAX_HORIZON, n_robots,
  * n_targets in 0..ARM_MAX_TARGETS, step/utime/mission_id; n_pred is not used), FINITE (x, u), INITIAL (only the
@@ -153,11 +182,21 @@ int arm_check_plan(const arm_scenario_t *scn, const arm_team_state_t *team,
  * NaN), DYNAMICS, INPUT, VELOCITY, and collision freedom at l = 1..N: ARENA, OBSTACLE,
  * ROBOT_ROBOT, and HUMAN_SAFETY at step 1 only, against the box around the team's measured
  * human cell (the human is where it was measured at step 0; later steps depend on a
- * prediction that a fallback plan does not follow). Targets, connectivity and the objective
- * are not checked; objective_recomputed is the input cost alone. Horizon 0 (a DONE hold)
- * checks only the structure and the initial state. Returns as arm_check_plan. */
+ * prediction that a fallback plan does not follow). "Not worse" where the measured state
+ * already violates (PLANNER_MODEL "Fallback plans"): a pair that overlaps in the plan's
+ * step 0 (L-inf distance d0 < s) is held to d0 instead of s in ROBOT_ROBOT, a robot inside
+ * that safety box at step 0 (depth d0) may be at most d0 deep at step 1 in HUMAN_SAFETY. Between the sampling instants only with
+ * arm_check_plan_safety_opts and continuous set (same rules as above, d0 for s for such a
+ * pair). Targets, connectivity and the objective are not checked; objective_recomputed is
+ * the input cost alone. Horizon 0 (a DONE hold) checks only the structure and the initial
+ * state. Returns as arm_check_plan. */
 int arm_check_plan_safety(const arm_scenario_t *scn, const arm_team_state_t *team,
                           const arm_plan_t *plan, arm_check_report_t *rep);
+
+/* The same with explicit options o (required). */
+int arm_check_plan_safety_opts(const arm_scenario_t *scn, const arm_team_state_t *team,
+                               const arm_plan_t *plan, const arm_check_opts_t *o,
+                               arm_check_report_t *rep);
 
 /* Short lower-case name of a family ("dynamics", "human safety", ...); "?" outside. */
 const char *arm_check_family_name(arm_check_family_t f);

@@ -14,7 +14,10 @@
 #define MILP_EPS 1e-9       /* geometric slack of "always / never" decisions, m */
 #define MILP_FEAS_TOL 1e-6  /* feasibility of a supplied point, per row */
 #define MILP_REPAIR_LINK_SLACK 0.3 /* m: links a repair may close */
-#define MILP_MAX_LEXPR 4    /* terms of a geometric side (two robots, two axes) */
+#define MILP_MAX_LEXPR 4    /* terms of a geometric side (two robots, position and velocity) */
+#define MILP_HULL_TOL 1e-6  /* segment 0 on the nominal box: the checker's tolerance, m */
+#define MILP_SOFT_SLACK 5e-7 /* soft overlap: sigma may reach the x0 depth plus this, m */
+#define MILP_SOFT_WEIGHT 1.0 /* objective units per m of remaining overlap, per step */
 #define MILP_MAX_EDGES (R_MAX * (R_MAX - 1) / 2 + R_MAX)
 
 enum { LINK_ABSENT = 0, LINK_ALWAYS = 1, LINK_BINARY = 2 };
@@ -29,16 +32,20 @@ typedef struct milp_side {
 typedef struct milp_disj {
     int i, j, l, n;
     milp_side_t side[4];
+    bool hull;        /* rows for P0, P1 of segment l-1 -> l as well (l >= 2) */
+    int soft_col;     /* soft overlap column sigma (0: none), in [0, soft_max] */
+    double soft_max;
 } milp_disj_t;
 
 typedef struct milp_tgt {
     int i, e, l, col;
 } milp_tgt_t;
 
-/* A linear expression of positions at one step: sum coef * p_rob[axis] + cst. */
+/* A linear expression of states at one step: sum coef * (p or v)_rob[axis] + cst
+ * (var 0: position, 1: velocity). */
 typedef struct milp_lexpr {
     int n, l;
-    int rob[MILP_MAX_LEXPR], axis[MILP_MAX_LEXPR];
+    int rob[MILP_MAX_LEXPR], axis[MILP_MAX_LEXPR], var[MILP_MAX_LEXPR];
     double coef[MILP_MAX_LEXPR];
     double cst;
 } milp_lexpr_t;
@@ -107,13 +114,14 @@ static void milp_capacity(arm_milp_t *m) {
     int n = m->n_robots, H = m->max_h, nt = m->scn->n_targets, nr = m->n_rects;
     int pairs = n * (n - 1) / 2;
     int cuts = n <= ARM_MILP_CUTS_MAX_ROBOTS ? (1 << n) - 1 : pairs + 1;
-    int rows_step = n * (4 + 8 + 5 * nr + 5 + 5 + 4 * nt + 2) + pairs * (5 + 8) + n * 8 + cuts;
-    int cols_step = n * (8 + 4 * nr + 4 + nt + 1) + pairs * 5 + 2 * n;
+    /* per box side: the sample and the two control points of the segment (continuous) */
+    int rows_step = n * (4 + 8 + 13 * nr + 5 + 5 + 4 * nt + 2 + 2) + pairs * (13 + 8) + n * 8 + cuts;
+    int cols_step = n * (8 + 4 * nr + 4 + nt + 1) + pairs * 6 + 2 * n;
     int edges = pairs + n;
     m->cap_rows = H * rows_step + nt + 4 * n + 16;
     m->cap_cols = H * cols_step + 4 * n + 16;
-    m->cap_nnz = H * (n * (4 * 5 + 8 * 2 + 5 * nr * 3 + 5 * 3 + 4 * (2 + nt) + 5 * nt + 2 * 2) +
-                      pairs * (5 * 4 + 8 * 5) + n * 8 * 3 + cuts * edges) +
+    m->cap_nnz = H * (n * (4 * 5 + 8 * 2 + 13 * nr * 3 + 5 * 3 + 4 * (2 + nt) + 5 * nt + 2 * 2 + 2 * 2) +
+                      pairs * (13 * 6 + 8 * 5) + n * 8 * 3 + cuts * edges) +
                  nt * n * H + 4 * n * 2 + 16;
     m->cap_disj = H * (n * (nr + 1) + pairs) + 4;
     m->cap_tgt = H * n * nt + 4;
@@ -269,7 +277,9 @@ static void row_end(arm_milp_t *m, double lb, double ub) {
 static void lexpr_range(const arm_milp_t *m, const milp_lexpr_t *e, double *mn, double *mx) {
     double lo = e->cst, hi = e->cst;
     for (int k = 0; k < e->n; k++) {
-        double a = m->plo[e->rob[k]][e->l][e->axis[k]], b = m->phi[e->rob[k]][e->l][e->axis[k]];
+        int r = e->rob[k], l = e->l, a_ = e->axis[k];
+        double a = e->var[k] ? m->vlo[r][l][a_] : m->plo[r][l][a_];
+        double b = e->var[k] ? m->vhi[r][l][a_] : m->phi[r][l][a_];
         double c = e->coef[k];
         lo += c > 0 ? c * a : c * b;
         hi += c > 0 ? c * b : c * a;
@@ -278,11 +288,19 @@ static void lexpr_range(const arm_milp_t *m, const milp_lexpr_t *e, double *mn, 
     *mx = hi;
 }
 
-/* Emit "expr + M b <= beta + M" (b = col, 0 for a plain row "expr <= beta"). */
-static void emit_le(arm_milp_t *m, const milp_lexpr_t *e, double beta, int bcol, double M) {
+/* Emit "expr - sigma + M b <= beta + M" (b = col, 0 for a plain row "expr - sigma <= beta";
+ * sigma = the column scol, none when 0). */
+static void emit_le_soft(arm_milp_t *m, const milp_lexpr_t *e, double beta, int bcol, double M,
+                         int scol) {
     row_begin(m);
-    for (int k = 0; k < e->n; k++) row_add_pos(m, e->rob[k], e->l, e->axis[k], e->coef[k]);
+    for (int k = 0; k < e->n; k++) {
+        if (e->var[k])
+            row_add_vel(m, e->rob[k], e->l, e->axis[k], e->coef[k]);
+        else
+            row_add_pos(m, e->rob[k], e->l, e->axis[k], e->coef[k]);
+    }
     m->row_cst += e->cst;
+    if (scol > 0) row_add(m, scol, -1.0);
     if (bcol > 0) {
         row_add(m, bcol, M);
         row_end(m, -INFINITY, beta + M);
@@ -291,10 +309,22 @@ static void emit_le(arm_milp_t *m, const milp_lexpr_t *e, double beta, int bcol,
     }
 }
 
+static void emit_le(arm_milp_t *m, const milp_lexpr_t *e, double beta, int bcol, double M) {
+    emit_le_soft(m, e, beta, bcol, M, 0);
+}
+
+/* Value of e at the point pt (terms at step 0 are the problem's x0). */
 static double lexpr_eval(const arm_milp_t *m, const milp_lexpr_t *e, const double *pt) {
-    (void)m;
     double v = e->cst;
-    for (int k = 0; k < e->n; k++) v += e->coef[k] * pt[m->col_r[e->rob[k]][e->l][e->axis[k]]];
+    for (int k = 0; k < e->n; k++) {
+        int r = e->rob[k], a = e->axis[k];
+        double x;
+        if (e->l == 0)
+            x = m->pb.x0[r][2 * a + e->var[k]];
+        else
+            x = pt[e->var[k] ? m->col_v[r][e->l][a] : m->col_r[r][e->l][a]];
+        v += e->coef[k] * x;
+    }
     return v;
 }
 
@@ -304,18 +334,47 @@ static void side_expr(const milp_disj_t *d, const milp_side_t *s, milp_lexpr_t *
     e->cst = 0.0;
     e->rob[0] = d->i;
     e->axis[0] = s->axis;
+    e->var[0] = 0;
     e->coef[0] = s->sign;
     if (d->j >= 0) {
         e->n = 2;
         e->rob[1] = d->j;
         e->axis[1] = s->axis;
+        e->var[1] = 0;
         e->coef[1] = -s->sign;
     }
 }
 
+/* A control point of the side's expression: w = 0 the sample at step l (P2 of segment
+ * l-1 -> l), w = 1 P0 = the position at l-1, w = 2 P1 = position + T/2 velocity at l-1. */
+static void point_expr(const arm_milp_t *m, const milp_disj_t *d, const milp_side_t *s, int w,
+                       milp_lexpr_t *e) {
+    side_expr(d, s, e);
+    if (w == 0) return;
+    e->l = d->l - 1;
+    if (w == 2) {
+        double h = m->scn->params.sample_period_s / 2;
+        int n0 = e->n;
+        for (int k = 0; k < n0; k++) {
+            e->rob[e->n] = e->rob[k];
+            e->axis[e->n] = e->axis[k];
+            e->var[e->n] = 1;
+            e->coef[e->n++] = h * e->coef[k];
+        }
+    }
+}
+
 /* Robot i (minus robot j when j >= 0) outside the open box b at step l (b in the
- * coordinates of p_i - p_j). */
-static void add_box_disjunction(arm_milp_t *m, int i, int j, int l, arm_box_t b) {
+ * coordinates of p_i - p_j), one side binary per side that can hold. hull: the control
+ * points P0, P1 of segment l-1 -> l on the same side (milp.h "continuous"); at l = 1 they
+ * are data: the sides they violate are dropped, then (none left) the box without its
+ * margin g_nom is tried, then the hull is waived for this box. soft_max > 0: the soft
+ * overlap column sigma in [0, soft_max] relaxes every row of the box (milp.h), and before
+ * the waiver at l = 1 the side of P0 alone is kept (an overlapping pair does not pass
+ * through itself). */
+enum { PASS_HULL, PASS_HULL_NOMINAL, PASS_P0, PASS_NONE };
+static void add_box_disjunction(arm_milp_t *m, int i, int j, int l, arm_box_t b, bool hull,
+                                double g_nom, double soft_max) {
     milp_side_t cand[4] = {
         { 0, 0, 1.0, b.xmin }, { 0, 0, -1.0, -b.xmax }, { 0, 1, 1.0, b.ymin }, { 0, 1, -1.0, -b.ymax }
     };
@@ -324,32 +383,70 @@ static void add_box_disjunction(arm_milp_t *m, int i, int j, int l, arm_box_t b)
     d.i = i;
     d.j = j;
     d.l = l;
-    double Ms[4];
-    for (int k = 0; k < 4; k++) {
-        milp_lexpr_t e;
-        double mn, mx;
-        side_expr(&d, &cand[k], &e);
-        lexpr_range(m, &e, &mn, &mx);
-        if (mx <= cand[k].beta + MILP_EPS) return; /* always holds: nothing to enforce */
-        if (mn > cand[k].beta - MILP_EPS) continue; /* cannot hold */
-        Ms[d.n] = mx - cand[k].beta;
-        d.side[d.n++] = cand[k];
+    double sig = soft_max > 0 ? soft_max : 0.0;
+    double Ms[4][3];
+    bool need[4][3];
+    int passes[4], n_pass = 0;
+    if (hull) passes[n_pass++] = PASS_HULL;
+    if (l == 1) {
+        if (hull) passes[n_pass++] = PASS_HULL_NOMINAL;
+        if (sig > 0) passes[n_pass++] = PASS_P0;
+        passes[n_pass++] = PASS_NONE;
+    } else if (!hull) {
+        passes[n_pass++] = PASS_NONE;
+    }
+    for (int q = 0; q < n_pass; q++) {
+        int pass = passes[q];
+        int w_max = pass == PASS_NONE ? 0 : pass == PASS_P0 ? 1 : 2;
+        double relax = pass == PASS_HULL_NOMINAL ? g_nom + MILP_HULL_TOL : 0.0;
+        d.n = 0;
+        for (int k = 0; k < 4; k++) {
+            bool always = true, cannot = false;
+            double Mk[3] = { 0, 0, 0 };
+            bool nk[3] = { false, false, false };
+            for (int w = 0; w <= w_max; w++) {
+                milp_lexpr_t e;
+                double mn, mx;
+                point_expr(m, &d, &cand[k], w, &e);
+                lexpr_range(m, &e, &mn, &mx);
+                double beta = cand[k].beta + (w > 0 ? relax : 0.0);
+                if (mx > beta + MILP_EPS) always = false;
+                if (mn - sig > beta - MILP_EPS) cannot = true;
+                Mk[w] = mx - beta;
+                nk[w] = mx > beta + MILP_EPS;
+            }
+            if (always) return; /* always holds: nothing to enforce */
+            if (cannot) continue;
+            for (int w = 0; w < 3; w++) {
+                Ms[d.n][w] = Mk[w];
+                need[d.n][w] = nk[w];
+            }
+            d.side[d.n++] = cand[k];
+        }
+        if (d.n > 0) {
+            d.hull = pass == PASS_HULL && l >= 2;
+            break;
+        }
     }
     if (d.n == 0) {
         m->infeasible = true;
         return;
     }
-    if (d.n == 1) {
-        milp_lexpr_t e;
-        side_expr(&d, &d.side[0], &e);
-        emit_le(m, &e, d.side[0].beta, 0, 0.0);
-    } else {
+    if (sig > 0) {
+        d.soft_col = add_col(m, 0, sig, MILP_SOFT_WEIGHT, false);
+        d.soft_max = sig;
+    }
+    if (d.n >= 2)
         for (int k = 0; k < d.n; k++) d.side[k].col = add_col(m, 0, 1, 0, true);
-        for (int k = 0; k < d.n; k++) {
+    for (int k = 0; k < d.n; k++)
+        for (int w = 0; w <= (d.hull ? 2 : 0); w++) {
+            if (w > 0 && !need[k][w]) continue; /* this control point always holds */
             milp_lexpr_t e;
-            side_expr(&d, &d.side[k], &e);
-            emit_le(m, &e, d.side[k].beta, d.side[k].col, Ms[k]);
+            point_expr(m, &d, &d.side[k], w, &e);
+            emit_le_soft(m, &e, d.side[k].beta, d.n >= 2 ? d.side[k].col : 0,
+                         d.n >= 2 ? Ms[k][w] : 0.0, d.soft_col);
         }
+    if (d.n >= 2) {
         row_begin(m);
         for (int k = 0; k < d.n; k++) row_add(m, d.side[k].col, 1.0);
         row_end(m, 1.0, m->opts.exactly_one_side ? 1.0 : INFINITY);
@@ -374,10 +471,12 @@ static void add_link(arm_milp_t *m, int edge, int l) {
             double c = a == 0 ? o->nx[k] : o->ny[k];
             x->rob[x->n] = i;
             x->axis[x->n] = a;
+            x->var[x->n] = 0;
             x->coef[x->n++] = c;
             if (j >= 0) {
                 x->rob[x->n] = j;
                 x->axis[x->n] = a;
+                x->var[x->n] = 0;
                 x->coef[x->n++] = -c;
             } else {
                 x->cst -= c * m->pb.human_xy[l - 1][a];
@@ -653,19 +752,51 @@ int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_o
                 row_end(m, -INFINITY, v->d[k]);
             }
 
-    /* Avoidance: obstacles, the human's safety box, robot pairs. */
+    /* Avoidance: obstacles, the human's safety box, robot pairs; with o->continuous the
+     * segments between the samples too (milp.h). */
     double g = o->margin_m, s = p->robot_size_m;
+    bool hull = o->continuous;
+    double soft[R_MAX][R_MAX];
+    for (int i = 0; i < n; i++)
+        for (int j = i + 1; j < n; j++) {
+            double d0 = fmax(fabs(pb->x0[i][0] - pb->x0[j][0]), fabs(pb->x0[i][2] - pb->x0[j][2]));
+            soft[i][j] = o->soft_overlap && d0 < s + g ? s + g - d0 + MILP_SOFT_SLACK : 0.0;
+        }
     for (int l = 1; l <= N; l++)
         for (int i = 0; i < n; i++) {
             for (int k = 0; k < m->n_rects; k++)
-                add_box_disjunction(m, i, -1, l, arm_geom_box_grow(m->rects[k], s / 2 + g, s / 2 + g));
-            arm_box_t hb = arm_geom_human_safety_box(p, pb->human_xy[l - 1][0], pb->human_xy[l - 1][1]);
-            add_box_disjunction(m, i, -1, l, arm_geom_box_grow(hb, g, g));
+                add_box_disjunction(m, i, -1, l, arm_geom_box_grow(m->rects[k], s / 2 + g, s / 2 + g),
+                                    hull, g, 0.0);
+            if (!o->human_box_first_step_only || l == 1) {
+                arm_box_t hb = arm_geom_human_safety_box(p, pb->human_xy[l - 1][0], pb->human_xy[l - 1][1]);
+                hb = arm_geom_box_grow(hb, g, g);
+                double dx = fmin(pb->x0[i][0] - hb.xmin, hb.xmax - pb->x0[i][0]);
+                double dy = fmin(pb->x0[i][2] - hb.ymin, hb.ymax - pb->x0[i][2]);
+                double depth = fmin(dx, dy); /* > 0: x0 inside this box */
+                add_box_disjunction(m, i, -1, l, hb, false, g,
+                                    o->soft_overlap && depth > 0 ? depth + MILP_SOFT_SLACK : 0.0);
+            }
             for (int j = i + 1; j < n; j++) {
                 arm_box_t rb = arm_geom_box_centred(0, 0, s + g, s + g);
-                add_box_disjunction(m, i, j, l, rb);
+                add_box_disjunction(m, i, j, l, rb, hull, g, soft[i][j]);
             }
         }
+    /* The arena between the samples: P1 = r(l) + T/2 v(l) inside it (l >= 1; at l = 0 P1 is
+     * data: inside, or the segment is waived). P0 and P2 are inside by the bounds. */
+    if (hull)
+        for (int i = 0; i < n; i++)
+            for (int l = 1; l < N; l++)
+                for (int a = 0; a < 2; a++) {
+                    double amin = a == 0 ? arena.xmin : arena.ymin, amax = a == 0 ? arena.xmax : arena.ymax;
+                    double lo = m->plo[i][l][a] + T / 2 * m->vlo[i][l][a];
+                    double hi = m->phi[i][l][a] + T / 2 * m->vhi[i][l][a];
+                    bool nlo = lo < amin - MILP_EPS, nhi = hi > amax + MILP_EPS;
+                    if (!nlo && !nhi) continue;
+                    row_begin(m);
+                    row_add(m, m->col_r[i][l][a], 1.0);
+                    row_add(m, m->col_v[i][l][a], T / 2);
+                    row_end(m, nlo ? amin : -INFINITY, nhi ? amax : INFINITY);
+                }
 
     /* Targets, at most once over the horizon. */
     if (o->with_targets) {
@@ -773,15 +904,19 @@ static void derive_binaries(arm_milp_t *m, double *pt, double link_slack) {
         if (m->col_bin[j]) pt[j] = 0.0;
     for (int k = 0; k < m->n_disj; k++) {
         const milp_disj_t *d = &m->disj[k];
-        if (d->n < 2) continue;
+        if (d->n < 2 && d->soft_col == 0) continue;
         int best = 0;
         double best_v = INFINITY;
         for (int q = 0; q < d->n; q++) {
-            milp_lexpr_t e;
-            side_expr(d, &d->side[q], &e);
-            double v = lexpr_eval(m, &e, pt) - d->side[q].beta;
+            double v = -INFINITY;
+            for (int w = 0; w <= (d->hull ? 2 : 0); w++) {
+                milp_lexpr_t e;
+                point_expr(m, d, &d->side[q], w, &e);
+                v = fmax(v, lexpr_eval(m, &e, pt) - d->side[q].beta);
+            }
             if (v <= MILP_DERIVE_TOL) {
                 best = q;
+                best_v = v;
                 break;
             }
             if (v < best_v) {
@@ -789,7 +924,8 @@ static void derive_binaries(arm_milp_t *m, double *pt, double link_slack) {
                 best = q;
             }
         }
-        pt[d->side[best].col] = 1.0;
+        if (d->n >= 2) pt[d->side[best].col] = 1.0;
+        if (d->soft_col) pt[d->soft_col] = fmin(fmax(best_v, 0.0), d->soft_max);
     }
     if (m->opts.with_connectivity) {
         for (int l = 1; l <= m->pb.horizon; l++)

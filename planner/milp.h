@@ -59,6 +59,22 @@ typedef struct arm_milp_opts {
     bool with_targets;
     bool with_connectivity;
     bool stop_at_end;        /* v(N) = 0: a braking plan */
+    /* Between sampling instants (PLANNER_MODEL "Between sampling instants"): over [l, l+1]
+     * the path is the quadratic Bezier curve P0 = r(l), P1 = r(l) + v(l) T/2, P2 = r(l+1);
+     * P0 and P1 are held on the side of every obstacle rectangle and robot-pair box that
+     * the sample r(l+1) takes (same binary), and P1 in the arena. Segment 0 (P0, P1 are
+     * data): the sides that P0, P1 do not satisfy are dropped; when none is left, the
+     * nominal box (without margin_m) is tried, then the segment is waived for that box. */
+    bool continuous;
+    /* Fallback models: the human's safety box at step 1 only (the fallback contract). */
+    bool human_box_first_step_only;
+    /* Fallback models: a robot pair already closer than the separation in x0 (L-inf
+     * distance d0 < s + margin), or a robot already inside the human's (grown) safety box
+     * in x0 by depth d, gets that box shrunk by a penalised sigma(l) in [0, s + margin - d0]
+     * (resp. [0, d]): separated where possible, never deeper than in x0 (PLANNER_MODEL
+     * "Fallback plans"); at l = 1 the side of x0 is kept when no side holds for P0 and P1
+     * (no passing through). */
+    bool soft_overlap;
 } arm_milp_opts_t;
 
 /* One instance to plan. */

@@ -14,6 +14,8 @@
 #define SMALL_HORIZON 10       /* the workspace of rollout and braking MILPs */
 #define ROLLOUT_GOAL_WEIGHT 0.2 /* objective units per m of L1 distance to the goal */
 #define ROLLOUT_MAX_NODES 200
+#define ROLLOUT_BACKTRACKS 4    /* dead ends: retries from an earlier step, longer window */
+#define ROLLOUT_MAX_WINDOW 6
 #define BRAKE_MAX_NODES 200
 
 struct arm_planner {
@@ -38,6 +40,9 @@ struct arm_planner {
     int64_t mission_id;
     int rejected;
     char reject_msg[ARM_ERRMSG_LEN];
+    /* last accepted team state of this mission (the hold plan of a non-finite one) */
+    bool has_last;
+    double last_x[ARM_MAX_ROBOTS][4];
     arm_milp_size_t last_size;
     /* rollout scratch */
     double rx[ARM_MAX_ROBOTS][ARM_MAX_HORIZON + 1][4];
@@ -68,6 +73,7 @@ void arm_planner_default_settings(arm_planner_settings_t *s) {
     s->connectivity = ARM_PLANNER_CONN_CUTS;
     s->margin_m = 0.02;
     s->target_margin_m = 0.05;
+    s->continuous = true;
     s->exactly_one_side = true;
     s->aggregate_targets = true;
     s->brake_horizon = 3;
@@ -176,6 +182,9 @@ int arm_planner_create(arm_planner_t **out, const arm_scenario_t *scn, int n_rob
     p->opts.margin_m = s->margin_m;
     p->opts.target_margin_m = s->target_margin_m;
     p->opts.exactly_one_side = s->exactly_one_side;
+    p->opts.continuous = s->continuous;
+    p->opts.human_box_first_step_only = false;
+    p->opts.soft_overlap = false;
     p->opts.aggregate_targets = s->aggregate_targets;
     p->opts.with_targets = true;
     p->opts.with_connectivity = true;
@@ -204,6 +213,7 @@ void arm_planner_reset(arm_planner_t *p) {
     p->has_prev = false;
     p->ol_have = false;
     p->mission_known = false;
+    p->has_last = false;
 }
 
 int arm_planner_rejected_count(const arm_planner_t *p) { return p ? p->rejected : 0; }
@@ -249,10 +259,20 @@ static void integrate(const double x[4], const double u[2], double T, double out
     out[3] = x[3] + T * u[1];
 }
 
-static void brake_input(const double x[4], double T, double a_max, double u[2]) {
+/* Braking input of one step, per axis: to rest at the end of the step (u = -v/T), harder
+ * when the robot would otherwise cross the arena's wall on the way (the path's extreme
+ * r - v^2 / 2u kept inside the arena centre box), at most a_max. */
+static void brake_input(const arm_planner_t *p, const double x[4], double u[2]) {
+    double T = p->scn.params.sample_period_s, a_max = p->scn.params.a_max_mps2;
+    arm_box_t arena = arm_geom_arena_centre_box(&p->scn.params);
     for (int a = 0; a < 2; a++) {
-        double v = x[2 * a + 1];
+        double r = x[2 * a], v = x[2 * a + 1];
         double want = -v / T;
+        double room = v > 0 ? (a == 0 ? arena.xmax : arena.ymax) - r : r - (a == 0 ? arena.xmin : arena.ymin);
+        if (v != 0.0 && fabs(v) * T / 2 > room) {
+            double need = room > 0 ? v * v / (2 * room) : INFINITY; /* |u| keeping it inside */
+            if (need > fabs(want)) want = v > 0 ? -need : need;
+        }
         u[a] = want > a_max ? a_max : want < -a_max ? -a_max : want;
     }
 }
@@ -295,19 +315,22 @@ static double plan_objective(const arm_planner_t *p, const arm_plan_t *plan) {
 
 /* Maximum-deceleration braking for h steps from the team's states. */
 static void plan_analytic_brake(const arm_planner_t *p, const double x0[][4], int h, arm_plan_t *plan) {
-    double T = p->scn.params.sample_period_s, a = p->scn.params.a_max_mps2;
+    double T = p->scn.params.sample_period_s;
     plan->horizon = h;
     for (int i = 0; i < p->n_robots; i++) {
         memcpy(plan->x[i][0], x0[i], sizeof plan->x[i][0]);
         for (int l = 0; l < h; l++) {
-            brake_input(plan->x[i][l], T, a, plan->u[i][l]);
+            brake_input(p, plan->x[i][l], plan->u[i][l]);
             integrate(plan->x[i][l], plan->u[i][l], T, plan->x[i][l + 1]);
         }
     }
 }
 
 /* Braking plan: a small MILP (stop at the end, clear of obstacles, robots and the human's
- * box around its measured position), else maximum deceleration. */
+ * box around its measured position, between the samples too when continuous is set; a
+ * robot pair or a robot and the human's box already overlapping in the team state are
+ * separated where possible and never brought deeper, milp.h soft_overlap), else maximum
+ * deceleration. */
 static void plan_brake(arm_planner_t *p, const arm_team_state_t *team, double deadline,
                        arm_plan_t *plan) {
     int h = p->set.brake_horizon;
@@ -326,6 +349,7 @@ static void plan_brake(arm_planner_t *p, const arm_team_state_t *team, double de
     o.with_targets = false;
     o.with_connectivity = false;
     o.stop_at_end = true;
+    o.soft_overlap = true;
     arm_milp_limits_t lim;
     limits_from(p, deadline, BRAKE_MAX_NODES, &lim);
     lim.deadline_s = fmax(deadline, arm_milp_now_s() + 0.05); /* a braking plan gets 50 ms */
@@ -350,7 +374,7 @@ static bool shifted_previous(const arm_planner_t *p, const arm_team_state_t *tea
     if (!p->has_prev || p->prev.mission_id != team->mission_id) return false;
     int d = team->step - p->prev.step;
     if (d < 1 || d > p->prev.horizon) return false;
-    double T = p->scn.params.sample_period_s, a = p->scn.params.a_max_mps2;
+    double T = p->scn.params.sample_period_s;
     for (int i = 0; i < p->n_robots; i++) {
         memcpy(x[i][0], team->robot_x[i], sizeof x[i][0]);
         for (int l = 0; l < h; l++) {
@@ -359,7 +383,7 @@ static bool shifted_previous(const arm_planner_t *p, const arm_team_state_t *tea
                 u[i][l][0] = p->prev.u[i][q][0];
                 u[i][l][1] = p->prev.u[i][q][1];
             } else {
-                brake_input(x[i][l], T, a, u[i][l]);
+                brake_input(p, x[i][l], u[i][l]);
             }
             integrate(x[i][l], u[i][l], T, x[i][l + 1]);
         }
@@ -397,24 +421,30 @@ static void rollout_goals(const arm_planner_t *p, const double x[][ARM_MAX_HORIZ
     }
 }
 
-/* Rollout: small MILPs of rollout_window steps, first move kept, N times. */
+/* Rollout: small MILPs of rollout_window steps, first move kept, N times. A window that is
+ * infeasible (a dead end of the myopic windows: a robot too fast near a wall, an obstacle
+ * or the human's box, the more so with the continuous constraints) sends the rollout one
+ * step back with a window 2 steps longer (up to ROLLOUT_MAX_WINDOW, ROLLOUT_BACKTRACKS
+ * times per rollout); past the dead end the window is the normal one again. */
 static bool rollout(arm_planner_t *p, double deadline) {
     const arm_milp_problem_t *full = &p->pb;
     int N = full->horizon, W = p->set.rollout_window;
-    uint32_t avail = full->robot_targets;
+    uint32_t avail = full->robot_targets, avail_at[ARM_MAX_HORIZON + 1];
+    int wl = W, fail_l = -1, backtracks = 0;
     arm_milp_opts_t o = p->opts;
     arm_milp_limits_t lim;
     limits_from(p, deadline, ROLLOUT_MAX_NODES, &lim);
     lim.stall_nodes = 10;
     lim.abs_gap = fmax(lim.abs_gap, 0.05);
     for (int i = 0; i < p->n_robots; i++) memcpy(p->rx[i][0], full->x0[i], sizeof p->rx[i][0]);
-    for (int l = 0; l < N; l++) {
+    for (int l = 0; l < N;) {
         if (!p->set.deterministic && arm_milp_now_s() > deadline) return false;
+        avail_at[l] = avail;
         arm_milp_problem_t *b = &p->spb;
         memset(b, 0, sizeof *b);
         b->scn = &p->scn;
         b->n_robots = p->n_robots;
-        b->horizon = W < N - l ? W : N - l;
+        b->horizon = wl < N - l ? wl : N - l;
         for (int i = 0; i < p->n_robots; i++) memcpy(b->x0[i], p->rx[i][l], sizeof b->x0[i]);
         for (int q = 0; q <= b->horizon; q++) {
             b->human_xy[q][0] = full->human_xy[l + q][0];
@@ -425,7 +455,15 @@ static bool rollout(arm_planner_t *p, double deadline) {
         rollout_goals(p, p->rx, l, avail, b);
         if (arm_milp_build(p->small, b, &o) != ARM_OK) return false;
         if (arm_milp_solve(p->small, &lim, &p->ssol) != ARM_OK) return false;
-        if (p->ssol.result != ARM_MILP_OPTIMAL && p->ssol.result != ARM_MILP_FEASIBLE) return false;
+        if (p->ssol.result != ARM_MILP_OPTIMAL && p->ssol.result != ARM_MILP_FEASIBLE) {
+            if (backtracks >= ROLLOUT_BACKTRACKS || (l == 0 && wl >= ROLLOUT_MAX_WINDOW)) return false;
+            backtracks++;
+            if (l > fail_l) fail_l = l;
+            if (l > 0) l--;
+            wl = wl + 2 < ROLLOUT_MAX_WINDOW ? wl + 2 : ROLLOUT_MAX_WINDOW;
+            avail = avail_at[l];
+            continue;
+        }
         double T = p->scn.params.sample_period_s;
         for (int i = 0; i < p->n_robots; i++) {
             p->ru[i][l][0] = p->ssol.u[i][0][0];
@@ -434,6 +472,8 @@ static bool rollout(arm_planner_t *p, double deadline) {
         }
         for (int e = 0; e < p->scn.n_targets; e++)
             if (p->ssol.target_step[e] == 1) avail &= ~(1u << e);
+        l++;
+        if (l > fail_l) wl = W;
     }
     return true;
 }
@@ -494,15 +534,29 @@ static bool validate_team(arm_planner_t *p, const arm_team_state_t *t) {
 
 /* ---- the step ---------------------------------------------------------------------- */
 
+/* The previous plan (warm start, shifted fallback) is the last MILP or shifted plan of the
+ * mission; a braking step keeps it (shifted further, re-simulated from the braked state,
+ * it is checked like any other before use), a rejection or the end of a mission drops it. */
 static void finish_plan(arm_planner_t *p, arm_plan_t *plan, double t0) {
     (void)t0;
     if (plan->status == ARM_PLAN_OPTIMAL || plan->status == ARM_PLAN_FEASIBLE ||
         plan->status == ARM_PLAN_FALLBACK_SHIFTED) {
         p->prev = *plan;
         p->has_prev = true;
-    } else {
-        p->has_prev = false;
     }
+}
+
+/* Hold plan for a team state that is not even finite (or has the wrong robot count):
+ * horizon 0 (every firmware brakes on its own), x(0) finite: per component the team
+ * state's value where finite, else the robot's last accepted state, else 0. */
+static void plan_hold(const arm_planner_t *p, const arm_team_state_t *team, arm_plan_t *plan) {
+    plan->horizon = 0;
+    for (int i = 0; i < p->n_robots; i++)
+        for (int k = 0; k < 4; k++) {
+            double v = team->robot_x[i][k];
+            if (!isfinite(v) || i >= team->n_robots) v = p->has_last ? p->last_x[i][k] : 0.0;
+            plan->x[i][0][k] = isfinite(v) ? v : 0.0;
+        }
 }
 
 /* Open loop: the stored plan shifted to the current step. */
@@ -555,18 +609,17 @@ int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t 
     if (!validate_team(p, team)) {
         p->rejected++;
         plan->status = ARM_PLAN_REJECTED_INPUT;
-        if (team_finite(p, team)) {
+        if (team_finite(p, team))
             plan_analytic_brake(p, team->robot_x, p->set.brake_horizon, plan);
-        } else {
-            plan->horizon = 0;
-            for (int i = 0; i < p->n_robots && i < team->n_robots && team->n_robots <= ARM_MAX_ROBOTS; i++)
-                memcpy(plan->x[i][0], team->robot_x[i], sizeof plan->x[i][0]);
-        }
+        else
+            plan_hold(p, team, plan);
         plan->objective = plan_objective(p, plan);
         p->has_prev = false;
         return ARM_OK;
     }
     p->reject_msg[0] = '\0';
+    memcpy(p->last_x, team->robot_x, sizeof p->last_x);
+    p->has_last = true;
 
     if (p->set.open_loop && p->ol_have) {
         open_loop_shift(p, team, plan);
@@ -666,7 +719,13 @@ int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t 
         plan->best_bound = s->best_bound;
         plan->gap = s->gap;
     } else {
-        /* Fallbacks: the shifted previous plan if still clear, else braking. */
+        /* Fallbacks: the shifted previous plan if it is still safe for the measured state
+         * (the fallback contract of PLANNER_MODEL: dynamics, bounds, arena, obstacles and
+         * robots at every step (and between them with continuous) on the nominal boxes,
+         * the human's box at step 1 around the measured cell), else braking. The margins
+         * are the MILP's room for tracking errors, which the re-simulation from the
+         * measured state now contains; the new prediction's later boxes are the MILP's
+         * business (it failed). */
         bool shifted = false;
         int h = N;
         if (p->has_prev && shifted_previous(p, team, h, p->rx, p->ru)) {
@@ -676,6 +735,9 @@ int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t 
             arm_milp_opts_t o = p->opts;
             o.with_targets = false;
             o.with_connectivity = false;
+            o.human_box_first_step_only = true;
+            o.margin_m = 0.0;
+            o.soft_overlap = true;
             if (arm_milp_build(p->small, b, &o) == ARM_OK &&
                 arm_milp_set_incumbent(p->small, (const double(*)[ARM_MAX_HORIZON + 1][4])p->rx,
                                        (const double(*)[ARM_MAX_HORIZON][2])p->ru, false, &lim)) {

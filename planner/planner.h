@@ -109,6 +109,12 @@ typedef struct arm_planner_settings {
                                  every link region, m, 0..0.2. Default 0.02 */
     double target_margin_m;   /* a robot must be this far inside a target cell, m,
                                  0..0.45. Default 0.05 (robust to half-open cell tests) */
+    bool continuous;          /* keep the robots clear between the sampling instants too:
+                                 over each step the path is a quadratic Bezier curve whose
+                                 control points are held on the side of every obstacle and
+                                 robot-pair box that the next sample takes, and inside the
+                                 arena (PLANNER_MODEL "Between sampling instants"; beyond the
+                                 paper). false = the paper's sampled constraints. Default true */
     bool exactly_one_side;    /* box disjunctions: exactly one side binary. Default true */
     bool aggregate_targets;   /* target rows per (robot, step). Default true */
     /* Fallbacks and modes */

@@ -317,8 +317,13 @@ static void test_obstacle_overlap(void **state) {
     fixture_t *f = *state;
     f->scn.obstacle[2][2] = 1; /* cell [2,3]x[2,3]: robot 1's body at (2, 2.5) overlaps it */
     check_only(f, ARM_CHECK_OBSTACLE);
-    assert_int_equal(f->rep.count[ARM_CHECK_OBSTACLE], 4);
+    /* at steps 1..4, and between them over steps 1..3 (step 0 starts inside: waived) */
+    assert_int_equal(f->rep.count[ARM_CHECK_OBSTACLE], 4 + 3);
     assert_near(f->rep.worst[ARM_CHECK_OBSTACLE], 0.25, 1e-12);
+    arm_check_opts_t o = { .continuous = false };
+    int rc = arm_check_plan_opts(&f->scn, &f->team, &f->plan, &o, &f->rep);
+    assert_only(&f->rep, rc, ARM_CHECK_OBSTACLE);
+    assert_int_equal(f->rep.count[ARM_CHECK_OBSTACLE], 4);
 }
 
 /* Touching an obstacle is allowed: robot 1 held at (2.25, 2.5) has its body's left edge
@@ -341,8 +346,85 @@ static void test_robot_robot_overlap(void **state) {
     f->plan.target_agent[1] = ARM_AGENT_NONE;
     f->plan.objective = -5.0;
     check_only(f, ARM_CHECK_ROBOT_ROBOT);
-    assert_int_equal(f->rep.count[ARM_CHECK_ROBOT_ROBOT], 4);
+    /* at steps 1..4 and between them over steps 1..3 (step 0 overlaps: waived) */
+    assert_int_equal(f->rep.count[ARM_CHECK_ROBOT_ROBOT], 4 + 3);
     assert_near(f->rep.worst[ARM_CHECK_ROBOT_ROBOT], 0.5, 1e-12);
+}
+
+/* ---- between sampling instants ----------------------------------------------------- */
+
+/* Judged by the safety check with continuous set, which has no target, link or objective
+ * rules: only robot 1's path changes here. */
+static int check_continuous(fixture_t *f, bool continuous) {
+    arm_check_opts_t o = { .continuous = continuous };
+    return arm_check_plan_safety_opts(&f->scn, &f->team, &f->plan, &o, &f->rep);
+}
+
+/* Robot 1 from (2.5, 2.5) at v = (1.5, 0) to (2.5, 3.25) (u = (-3, 1.5)), then to rest at
+ * (1.75, 4): every sample is clear of obstacle (3, 3) (grown by the body: [2.75, 4.25]^2),
+ * the curve between steps 0 and 1 cuts its corner (by 8.3 cm at t = 2/3 s; the check's
+ * instants, every T/64, see 8.07 cm). */
+static void test_continuous_obstacle_corner_cut(void **state) {
+    fixture_t *f = *state;
+    f->scn.obstacle[3][3] = 1;
+    const double x1[4] = { 2.5, 1.5, 2.5, 0 };
+    const double u[4][2] = { { -3, 1.5 }, { 1.5, -1.5 }, { 0, 0 }, { 0, 0 } };
+    set_robot(f, 0, x1, u);
+    assert_clean(f, check_continuous(f, false));
+    int rc = check_continuous(f, true);
+    assert_only(&f->rep, rc, ARM_CHECK_OBSTACLE);
+    assert_int_equal(f->rep.count[ARM_CHECK_OBSTACLE], 1);
+    assert_true(f->rep.worst[ARM_CHECK_OBSTACLE] > 0.08 && f->rep.worst[ARM_CHECK_OBSTACLE] < 0.0834);
+    assert_non_null(strstr(f->rep.first, "between steps 0 and 1"));
+}
+
+/* Robot 1 reaches y = 6.5 at 1.5 m/s and turns back (u_y = -3): the samples are inside the
+ * arena, the apex y = 6.875 at t = 0.5 s is 12.5 cm beyond 7 - s/2 (exact). */
+static void test_continuous_arena_apex(void **state) {
+    fixture_t *f = *state;
+    const double x1[4] = { 2.0, 0, 5.75, 0 };
+    const double u[4][2] = { { 0, 1.5 }, { 0, -3 }, { 0, 1.5 }, { 0, 0 } };
+    set_robot(f, 0, x1, u);
+    assert_clean(f, check_continuous(f, false));
+    int rc = check_continuous(f, true);
+    assert_only(&f->rep, rc, ARM_CHECK_ARENA);
+    assert_int_equal(f->rep.count[ARM_CHECK_ARENA], 1);
+    assert_near(f->rep.worst[ARM_CHECK_ARENA], 0.125, 1e-12);
+    assert_non_null(strstr(f->rep.first, "between steps 1 and 2"));
+}
+
+/* Robot 2 overtakes robot 1 (held at (2, 3)) along y = 3 between steps 1 and 2: clear at
+ * every sample, through robot 1 at t = 0.5 s. */
+static void test_continuous_robots_pass_through(void **state) {
+    fixture_t *f = *state;
+    const double x1[4] = { 2.0, 0, 3.0, 0 }, x2[4] = { 4.25, -1.5, 3.0, 0 };
+    const double u2[4][2] = { { 0, 0 }, { 0, 0 }, { 1.5, 0 }, { 0, 0 } };
+    set_robot(f, 0, x1, ZERO_U);
+    set_robot(f, 1, x2, u2);
+    assert_clean(f, check_continuous(f, false));
+    int rc = check_continuous(f, true);
+    assert_only(&f->rep, rc, ARM_CHECK_ROBOT_ROBOT);
+    assert_int_equal(f->rep.count[ARM_CHECK_ROBOT_ROBOT], 1);
+    assert_near(f->rep.worst[ARM_CHECK_ROBOT_ROBOT], 0.5, 1e-12);
+    assert_non_null(strstr(f->rep.first, "between steps 1 and 2"));
+}
+
+/* Step 0 starts from the measured state, which may already be in the wrong place: robot 1
+ * measured inside obstacle (3, 3)'s body region (by 15 cm) and leaving it; then measured
+ * outside with P1 = P0 + v T/2 inside (no side holds for both: its path enters by 11.7 cm
+ * whatever it does). Both are waived for step 0 only; the corner-cut case above is not
+ * (P0 and P1 share a side). */
+static void test_continuous_step_zero_waived_when_measured_inside(void **state) {
+    fixture_t *f = *state;
+    f->scn.obstacle[3][3] = 1;
+    const double x1[4] = { 3.0, 0, 2.9, -1.5 };
+    const double u[4][2] = { { 0, 0 }, { 0, 1.5 }, { 0, 0 }, { 0, 0 } };
+    set_robot(f, 0, x1, u);
+    assert_clean(f, check_continuous(f, true));
+    const double x1b[4] = { 3.0, 0, 2.7, 1.0 };
+    const double ub[4][2] = { { 0, -3 }, { 0, 2 }, { 0, 0 }, { 0, 0 } };
+    set_robot(f, 0, x1b, ub);
+    assert_clean(f, check_continuous(f, true));
 }
 
 static void test_human_safety_violated(void **state) {
@@ -498,21 +580,69 @@ static void test_safety_catches_dynamics_and_collisions(void **state) {
     rc = arm_check_plan_safety(&f->scn, &f->team, &f->plan, &f->rep);
     assert_only(&f->rep, rc, ARM_CHECK_OBSTACLE);
     fixture_make(f);
-    const double x1[4] = { 2.0, 0, 2.5, 0 };
-    set_robot(f, 1, x1, ZERO_U);
+    /* robot 2 from (2, 1.5) onto robot 1 at (2, 2.5) at step 1, then 1 m above it */
+    const double x2[4] = { 2.0, 0, 1.5, 0 };
+    const double u2[4][2] = { { 0, 2 }, { 0, -2 }, { 0, 0 }, { 0, 0 } };
+    set_robot(f, 1, x2, u2);
     rc = arm_check_plan_safety(&f->scn, &f->team, &f->plan, &f->rep);
     assert_only(&f->rep, rc, ARM_CHECK_ROBOT_ROBOT);
+    assert_int_equal(f->rep.count[ARM_CHECK_ROBOT_ROBOT], 1);
+}
+
+/* A pair that already overlaps in the measured state: a fallback plan need not separate
+ * it, but may not deepen the overlap (held to the step-0 distance instead of s). */
+static void test_safety_overlapping_pair_not_worse(void **state) {
+    fixture_t *f = *state;
+    const double x1[4] = { 2.0, 0, 2.5, 0 };
+    set_robot(f, 0, x1, ZERO_U);
+    const double x2[4] = { 2.2, 0, 2.5, 0 }; /* 0.2 m apart: 0.3 m overlap */
+    set_robot(f, 1, x2, ZERO_U);             /* holding: not worse */
+    assert_clean(f, arm_check_plan_safety(&f->scn, &f->team, &f->plan, &f->rep));
+    const double apart[4][2] = { { 0.4, 0 }, { -0.4, 0 }, { 0, 0 }, { 0, 0 } };
+    set_robot(f, 1, x2, apart); /* moving apart to 0.6 m */
+    assert_clean(f, check_continuous(f, true));
+    const double closer[4][2] = { { -0.2, 0 }, { 0.2, 0 }, { 0, 0 }, { 0, 0 } };
+    set_robot(f, 1, x2, closer); /* 0.1 m apart at step 1, 0 at steps 2..4: deeper */
+    int rc = arm_check_plan_safety(&f->scn, &f->team, &f->plan, &f->rep);
+    assert_only(&f->rep, rc, ARM_CHECK_ROBOT_ROBOT);
+    assert_int_equal(f->rep.count[ARM_CHECK_ROBOT_ROBOT], 4);
+    assert_near(f->rep.worst[ARM_CHECK_ROBOT_ROBOT], 0.2, 1e-9);
+    assert_non_null(strstr(f->rep.first, "beyond their overlap"));
+    /* a MILP plan must separate them */
+    set_robot(f, 1, x2, ZERO_U);
+    f->plan.target_agent[1] = ARM_AGENT_NONE;
+    f->plan.objective = -5.0;
+    check_only(f, ARM_CHECK_ROBOT_ROBOT);
 }
 
 /* Human safety in a fallback plan: step 1 only, against the measured human cell. */
 static void test_safety_human_region_step_one_only(void **state) {
     fixture_t *f = *state;
     f->plan.n_pred = 0; /* a fallback plan need not carry a prediction */
-    const double x1[4] = { 1.9, 0, 2.5, 0 }; /* 1.4 m from the human at (0.5, 1.5) */
-    set_robot(f, 0, x1, ZERO_U);
+    /* from 1.5 m to 1.4 m (step 1) and 1.3 m (steps 2..4) from the human at (0.5, 1.5) */
+    const double x1[4] = { 2.0, 0, 2.5, 0 };
+    const double u[4][2] = { { -0.2, 0 }, { 0, 0 }, { 0.2, 0 }, { 0, 0 } };
+    set_robot(f, 0, x1, u);
     int rc = arm_check_plan_safety(&f->scn, &f->team, &f->plan, &f->rep);
     assert_only(&f->rep, rc, ARM_CHECK_HUMAN_SAFETY);
     assert_int_equal(f->rep.count[ARM_CHECK_HUMAN_SAFETY], 1);
+    assert_near(f->rep.worst[ARM_CHECK_HUMAN_SAFETY], 0.055, 1e-9);
+}
+
+/* A robot already inside the box in the measured state (the human came to it): a fallback
+ * plan may keep it there, not bring it deeper. */
+static void test_safety_human_region_not_worse(void **state) {
+    fixture_t *f = *state;
+    f->plan.n_pred = 0;
+    const double x1[4] = { 1.9, 0, 2.5, 0 }; /* 1.4 m from the human: 0.055 m inside */
+    set_robot(f, 0, x1, ZERO_U);
+    assert_clean(f, arm_check_plan_safety(&f->scn, &f->team, &f->plan, &f->rep));
+    const double u[4][2] = { { -0.2, 0 }, { 0.2, 0 }, { 0, 0 }, { 0, 0 } };
+    set_robot(f, 0, x1, u); /* 1.3 m at step 1: 0.1 m deeper */
+    int rc = arm_check_plan_safety(&f->scn, &f->team, &f->plan, &f->rep);
+    assert_only(&f->rep, rc, ARM_CHECK_HUMAN_SAFETY);
+    assert_near(f->rep.worst[ARM_CHECK_HUMAN_SAFETY], 0.1, 1e-9);
+    assert_non_null(strstr(f->rep.first, "beyond its depth at step 0"));
 }
 
 static void test_safety_hold_horizon_zero(void **state) {
@@ -569,6 +699,10 @@ int main(void) {
         T(test_obstacle_overlap),
         T(test_obstacle_touching_passes),
         T(test_robot_robot_overlap),
+        T(test_continuous_obstacle_corner_cut),
+        T(test_continuous_arena_apex),
+        T(test_continuous_robots_pass_through),
+        T(test_continuous_step_zero_waived_when_measured_inside),
         T(test_human_safety_violated),
         T(test_human_safety_uses_previous_step),
         T(test_target_robot_not_in_cell),
@@ -584,7 +718,9 @@ int main(void) {
         T(test_objective_mismatch),
         T(test_safety_ignores_milp_only_families),
         T(test_safety_catches_dynamics_and_collisions),
+        T(test_safety_overlapping_pair_not_worse),
         T(test_safety_human_region_step_one_only),
+        T(test_safety_human_region_not_worse),
         T(test_safety_hold_horizon_zero),
         T(test_safety_skips_nonfinite_team_components),
         T(test_family_names),

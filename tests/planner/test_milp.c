@@ -22,7 +22,7 @@ static int setup(void **st) {
 }
 
 static arm_milp_opts_t opts(void) {
-    arm_milp_opts_t o = { ARM_CONN_CUTS, 0.02, 0.05, true, true, true, true, false };
+    arm_milp_opts_t o = { ARM_CONN_CUTS, 0.02, 0.05, true, true, true, true, false, true, false, false };
     return o;
 }
 
@@ -279,6 +279,162 @@ static void test_stop_at_end_brakes_to_rest(void **st) {
     assert_true(fabs(sol.x[0][2][1]) < 1e-9 && fabs(sol.x[0][2][3]) < 1e-9);
 }
 
+/* ---- between sampling instants (opts.continuous) ------------------------------------ */
+
+/* Deepest overlap, over dense instants of every step, of robot i's body with the obstacle
+ * rectangles (j < 0) or with robot j's body. */
+static double path_overlap(const arm_milp_solution_t *s, int i, int j) {
+    arm_box_t rects[ARM_MAX_OBST_RECTS];
+    int nr = arm_geom_obstacle_rects(&scn, rects);
+    double worst = 0.0, hs = scn.params.robot_size_m / 2;
+    for (int l = 0; l < s->horizon; l++)
+        for (int k = 1; k < 200; k++) {
+            double t = k / 200.0, p[2][2];
+            for (int r = 0; r < 2; r++) {
+                int q = r == 0 ? i : j;
+                if (q < 0) continue;
+                for (int a = 0; a < 2; a++)
+                    p[r][a] = s->x[q][l][2 * a] + s->x[q][l][2 * a + 1] * t + 0.5 * s->u[q][l][a] * t * t;
+            }
+            if (j < 0) {
+                for (int q = 0; q < nr; q++) {
+                    arm_box_t b = arm_geom_box_grow(rects[q], hs, hs);
+                    worst = fmax(worst, fmin(fmin(p[0][0] - b.xmin, b.xmax - p[0][0]),
+                                             fmin(p[0][1] - b.ymin, b.ymax - p[0][1])));
+                }
+            } else {
+                double dx = 2 * hs - fabs(p[0][0] - p[1][0]), dy = 2 * hs - fabs(p[0][1] - p[1][1]);
+                worst = fmax(worst, fmin(dx, dy));
+            }
+        }
+    return worst;
+}
+
+/* Target A (3,2) behind the bar (2,1)-(2,2): sampled only, the plan jumps through the bar
+ * between two instants (its body 0.75 m deep in it); with the control points held on one
+ * side it goes round and still takes the target. */
+static void test_continuous_path_goes_round_the_bar_not_through_it(void **st) {
+    (void)st;
+    const double xy[1][2] = { { 1.5, 1.5 } };
+    arm_milp_problem_t p = problem(1, xy, 4, 0, 5, 1u << 2);
+    arm_milp_opts_t o = opts();
+    o.with_connectivity = false;
+    o.continuous = false;
+    solve(&p, o, &sol);
+    assert_int_equal(sol.target_robot[2], 0);
+    assert_true(path_overlap(&sol, 0, -1) > 0.5);
+    o.continuous = true;
+    solve(&p, o, &sol);
+    assert_int_equal(sol.result, ARM_MILP_OPTIMAL);
+    assert_int_equal(sol.target_robot[2], 0);
+    assert_true(path_overlap(&sol, 0, -1) <= 1e-7);
+}
+
+/* The two robots pulled through each other: sampled only they swap places through each
+ * other's bodies; continuous, they go round. */
+static void test_continuous_robots_do_not_pass_through_each_other(void **st) {
+    (void)st;
+    const double xy[2][2] = { { 3.2, 3.5 }, { 3.8, 3.5 } };
+    arm_milp_problem_t p = problem(2, xy, 3, 0, 0, 0u);
+    p.goal_weight = 1.0;
+    p.has_goal[0] = p.has_goal[1] = true;
+    p.goal[0][0] = 4.5, p.goal[0][1] = 3.5;
+    p.goal[1][0] = 2.5, p.goal[1][1] = 3.5;
+    arm_milp_opts_t o = opts();
+    o.with_connectivity = false;
+    o.continuous = false;
+    solve(&p, o, &sol);
+    assert_true(path_overlap(&sol, 0, 1) > 0.4);
+    o.continuous = true;
+    solve(&p, o, &sol);
+    assert_int_equal(sol.result, ARM_MILP_OPTIMAL);
+    assert_true(path_overlap(&sol, 0, 1) <= 1e-7);
+    assert_true(sol.x[0][3][0] > sol.x[1][3][0]); /* they did swap */
+}
+
+/* P1 = r + v T/2 stays in the arena at every step after the first, whatever the pull. */
+static void test_continuous_keeps_the_midpoint_control_point_in_the_arena(void **st) {
+    (void)st;
+    const double xy[1][2] = { { 1.5, 3.5 } };
+    arm_milp_problem_t p = problem(1, xy, 4, 0, 0, 0u);
+    p.goal_weight = 1.0;
+    p.has_goal[0] = true;
+    p.goal[0][0] = -3.0, p.goal[0][1] = 3.5; /* beyond the west wall */
+    arm_milp_opts_t o = opts();
+    o.with_connectivity = false;
+    solve(&p, o, &sol);
+    assert_int_equal(sol.result, ARM_MILP_OPTIMAL);
+    for (int l = 0; l < 4; l++) {
+        double p1 = sol.x[0][l][0] + sol.x[0][l][1] / 2;
+        assert_true(p1 >= 0.25 - 1e-7);
+        for (int k = 0; k <= 100; k++) {
+            double t = k / 100.0;
+            assert_true(sol.x[0][l][0] + sol.x[0][l][1] * t + 0.5 * sol.u[0][l][0] * t * t >= 0.25 - 1e-7);
+        }
+    }
+    assert_true(fabs(sol.x[0][4][0] - 0.25) < 1e-6); /* at the wall in the end */
+}
+
+/* Step 0 starts from the measured state: a robot measured with its body in the bar and
+ * moving out of it is feasible (step 0 waived for the bar), and its later steps are clear. */
+static void test_continuous_measured_state_inside_an_obstacle_is_waived_for_step_zero(void **st) {
+    (void)st;
+    const double xy[1][2] = { { 1.9, 1.5 } }; /* body 0.15 m into the bar (x >= 1.75) */
+    arm_milp_problem_t p = problem(1, xy, 3, 0, 5, 0u);
+    p.x0[0][1] = -1.0;
+    arm_milp_opts_t o = opts();
+    o.with_connectivity = false;
+    solve(&p, o, &sol);
+    assert_int_equal(sol.result, ARM_MILP_OPTIMAL);
+    for (int l = 1; l <= 3; l++) assert_true(sol.x[0][l][0] <= 1.75 - 0.02 + 1e-7);
+}
+
+/* ---- soft overlap (fallback models) ------------------------------------------------- */
+
+/* Two robots overlapping (0.2 m apart) against the west wall, at rest. A 1-step brake
+ * (v(1) = 0, so u = 0) cannot separate them: infeasible, unless soft: then feasible and
+ * not deeper. With 3 steps the soft model separates them at once. */
+static void test_soft_overlap_never_deepens_and_separates_where_possible(void **st) {
+    (void)st;
+    const double xy[2][2] = { { 0.25, 3.5 }, { 0.45, 3.5 } };
+    arm_milp_problem_t p = problem(2, xy, 1, 6, 0, 0u);
+    arm_milp_opts_t o = opts();
+    o.with_targets = o.with_connectivity = false;
+    o.stop_at_end = true;
+    solve(&p, o, &sol);
+    assert_int_equal(sol.result, ARM_MILP_INFEASIBLE);
+    o.soft_overlap = true;
+    solve(&p, o, &sol);
+    assert_int_equal(sol.result, ARM_MILP_OPTIMAL);
+    assert_true(fabs(sol.x[0][1][0] - sol.x[1][1][0]) >= 0.2 - 1e-6);
+    p = problem(2, xy, 3, 6, 0, 0u);
+    solve(&p, o, &sol);
+    assert_int_equal(sol.result, ARM_MILP_OPTIMAL);
+    for (int l = 1; l <= 3; l++)
+        assert_true(fabs(sol.x[0][l][0] - sol.x[1][l][0]) >= 0.5 + 0.02 - 1e-6 ||
+                    fabs(sol.x[0][l][2] - sol.x[1][l][2]) >= 0.5 + 0.02 - 1e-6);
+}
+
+/* A robot inside the human's safety box (the human came to it) next to the wall: soft, the
+ * brake gets it out where it can and never deeper. */
+static void test_soft_overlap_with_the_human_box(void **st) {
+    (void)st;
+    const double xy[1][2] = { { 1.5, 0.5 } }; /* human at (0,0): box x < 1.455 + 0.02 */
+    arm_milp_problem_t p = problem(1, xy, 1, 0, 0, 0u);
+    p.x0[0][0] = 1.4;
+    p.x0[0][1] = -1.0; /* moving towards the human */
+    arm_milp_opts_t o = opts();
+    o.with_targets = o.with_connectivity = false;
+    o.stop_at_end = true; /* u = 1: r(1) = 0.9, deeper: infeasible hard */
+    solve(&p, o, &sol);
+    assert_int_equal(sol.result, ARM_MILP_INFEASIBLE);
+    o.soft_overlap = true;
+    p.horizon = 2; /* 2 steps: it can stop and go back out */
+    solve(&p, o, &sol);
+    assert_int_equal(sol.result, ARM_MILP_OPTIMAL);
+    assert_true(sol.x[0][2][0] >= 0.5 + 1.455 + 0.02 - 1e-6 || sol.x[0][2][2] >= 0.5 + 1.395 + 0.02 - 1e-6);
+}
+
 static void test_model_size_grows_with_robots(void **st) {
     (void)st;
     const double xy[3][2] = { { 2.5, 0.5 }, { 0.5, 2.5 }, { 0.5, 3.5 } };
@@ -314,6 +470,12 @@ int main(void) {
         cmocka_unit_test(test_unreachable_link_is_proven_infeasible),
         cmocka_unit_test(test_incumbent_is_checked_and_used),
         cmocka_unit_test(test_stop_at_end_brakes_to_rest),
+        cmocka_unit_test(test_continuous_path_goes_round_the_bar_not_through_it),
+        cmocka_unit_test(test_continuous_robots_do_not_pass_through_each_other),
+        cmocka_unit_test(test_continuous_keeps_the_midpoint_control_point_in_the_arena),
+        cmocka_unit_test(test_continuous_measured_state_inside_an_obstacle_is_waived_for_step_zero),
+        cmocka_unit_test(test_soft_overlap_never_deepens_and_separates_where_possible),
+        cmocka_unit_test(test_soft_overlap_with_the_human_box),
         cmocka_unit_test(test_model_size_grows_with_robots),
     };
     return cmocka_run_group_tests(tests, setup, NULL);

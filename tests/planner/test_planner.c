@@ -31,6 +31,27 @@ static void assert_safe(const arm_scenario_t *s, const arm_team_state_t *t, cons
     if (rc != ARM_OK) fail_msg("safety checker: %d violations, first: %s", rep.n_violations, rep.first);
 }
 
+/* The safety check between the sampling instants too (the MILP-made fallbacks: shifted,
+ * braking MILP). */
+static void assert_safe_continuous(const arm_scenario_t *s, const arm_team_state_t *t,
+                                   const arm_plan_t *p) {
+    arm_check_report_t rep;
+    arm_check_opts_t o = { .continuous = true };
+    int rc = arm_check_plan_safety_opts(s, t, p, &o, &rep);
+    if (rc != ARM_OK) fail_msg("safety checker (continuous): %d violations, first: %s", rep.n_violations, rep.first);
+}
+
+static bool all_finite(const arm_plan_t *p) {
+    for (int i = 0; i < p->n_robots; i++) {
+        for (int l = 0; l <= p->horizon; l++)
+            for (int k = 0; k < 4; k++)
+                if (!isfinite(p->x[i][l][k])) return false;
+        for (int l = 0; l < p->horizon; l++)
+            if (!isfinite(p->u[i][l][0]) || !isfinite(p->u[i][l][1])) return false;
+    }
+    return true;
+}
+
 static bool solved(const arm_plan_t *p) {
     return p->status == ARM_PLAN_OPTIMAL || p->status == ARM_PLAN_FEASIBLE;
 }
@@ -268,8 +289,11 @@ static void test_bad_team_states_are_rejected_counted_and_answered_safely(void *
     assert_int_equal(arm_planner_step(p, &team, &plan), ARM_OK);
     assert_int_equal(plan.status, ARM_PLAN_REJECTED_INPUT);
     assert_int_equal(plan.horizon, 0);
+    assert_true(all_finite(&plan)); /* the firmware rejects a plan with NaN */
+    assert_true(plan.x[1][0][3] == 0.0); /* no state accepted yet: 0 */
     assert_int_equal(arm_planner_rejected_count(p), 1);
     assert_non_null(strstr(arm_planner_last_reject(p), "not finite"));
+    assert_safe(&s, &team, &plan);
     team = fx_start_state(&s, 2);
     team.robot_x[0][0] = 7.5;
     team.robot_x[0][1] = 1.0;
@@ -291,6 +315,172 @@ static void test_bad_team_states_are_rejected_counted_and_answered_safely(void *
     team = fx_start_state(&s, 2);
     assert_int_equal(arm_planner_step(p, &team, &plan), ARM_OK);
     assert_true(solved(&plan));
+    arm_planner_destroy(p);
+    arm_policy_table_destroy(&t);
+}
+
+/* A non-finite state after a good one: the hold plan takes the robot's last accepted value
+ * for the missing component, the measured value for the others. */
+static void test_nan_state_hold_uses_the_last_valid_state(void **st) {
+    (void)st;
+    arm_scenario_t s;
+    fx_load_scenario(&s, "env1_sparse");
+    arm_policy_table_t t;
+    assert_int_equal(fx_load_table(&t, &s), ARM_OK);
+    arm_planner_settings_t set;
+    settings_for_tests(&set);
+    arm_planner_t *p = NULL;
+    assert_int_equal(arm_planner_create(&p, &s, 2, &t, &set, NULL, 0), ARM_OK);
+    arm_team_state_t team = fx_start_state(&s, 2);
+    team.robot_x[0][1] = 0.3;
+    assert_int_equal(arm_planner_step(p, &team, &plan), ARM_OK);
+    assert_true(solved(&plan));
+    team.step = 1;
+    team.robot_x[0][0] = 2.7;
+    team.robot_x[0][1] = NAN;
+    team.robot_x[1][2] = INFINITY;
+    assert_int_equal(arm_planner_step(p, &team, &plan), ARM_OK);
+    assert_int_equal(plan.status, ARM_PLAN_REJECTED_INPUT);
+    assert_int_equal(plan.horizon, 0);
+    assert_true(all_finite(&plan));
+    assert_true(plan.x[0][0][0] == 2.7);        /* measured */
+    assert_true(plan.x[0][0][1] == 0.3);        /* last valid */
+    assert_true(plan.x[1][0][2] == 2.5);        /* last valid: robot 2 starts on (0, 2) */
+    assert_safe(&s, &team, &plan);
+    /* a wrong robot count: a finite hold as well */
+    team = fx_start_state(&s, 2);
+    team.n_robots = 1;
+    team.robot_x[1][0] = NAN;
+    assert_int_equal(arm_planner_step(p, &team, &plan), ARM_OK);
+    assert_int_equal(plan.status, ARM_PLAN_REJECTED_INPUT);
+    assert_true(all_finite(&plan));
+    arm_planner_destroy(p);
+    arm_policy_table_destroy(&t);
+}
+
+/* The MILP fails (the human reappears where no link can reach: infeasible) while the
+ * previous plan, shifted by one step and re-simulated from the measured state, is still
+ * safe: FALLBACK_SHIFTED, also after a small tracking error. */
+static void test_infeasible_step_falls_back_to_the_shifted_previous_plan(void **st) {
+    (void)st;
+    arm_scenario_t s;
+    fx_load_scenario(&s, "env1_sparse");
+    arm_policy_table_t t;
+    assert_int_equal(fx_load_table(&t, &s), ARM_OK);
+    arm_planner_settings_t set;
+    settings_for_tests(&set);
+    arm_planner_t *p = NULL;
+    assert_int_equal(arm_planner_create(&p, &s, 2, &t, &set, NULL, 0), ARM_OK);
+    arm_team_state_t team = fx_start_state(&s, 2);
+    assert_int_equal(arm_planner_step(p, &team, &plan), ARM_OK);
+    assert_true(solved(&plan));
+    arm_plan_t first = plan;
+    team.step = 1;
+    team.utime = 1000000;
+    for (int i = 0; i < 2; i++) memcpy(team.robot_x[i], first.x[i][1], sizeof team.robot_x[i]);
+    team.robot_x[0][0] += 2e-3; /* tracking error */
+    team.robot_x[1][2] -= 1e-3;
+    team.human_cell = (arm_cell_t){ 6, 5 };
+    assert_int_equal(arm_planner_step(p, &team, &plan), ARM_OK);
+    assert_int_equal(plan.status, ARM_PLAN_FALLBACK_SHIFTED);
+    assert_safe_continuous(&s, &team, &plan);
+    /* its inputs are the first plan's, one step on */
+    assert_memory_equal(plan.u[0][0], first.u[0][1], sizeof plan.u[0][0]);
+    assert_memory_equal(plan.u[1][1], first.u[1][2], sizeof plan.u[1][1]);
+    /* and it stays the previous plan: the next failure shifts it again */
+    team.step = 2;
+    team.utime = 2000000;
+    for (int i = 0; i < 2; i++) memcpy(team.robot_x[i], plan.x[i][1], sizeof team.robot_x[i]);
+    assert_int_equal(arm_planner_step(p, &team, &plan2), ARM_OK);
+    assert_int_equal(plan2.status, ARM_PLAN_FALLBACK_SHIFTED);
+    assert_memory_equal(plan2.u[0][0], first.u[0][2], sizeof plan2.u[0][0]);
+    arm_planner_destroy(p);
+    arm_policy_table_destroy(&t);
+}
+
+/* Two robots overlapping in the measured state while the MILP is infeasible (the human out
+ * of reach): the braking plan separates them, and from a state where they close in on each
+ * other it does not make the overlap deeper. */
+static void test_brake_from_overlapping_robots_does_not_deepen_the_overlap(void **st) {
+    (void)st;
+    arm_scenario_t s;
+    fx_load_scenario(&s, "env1_sparse");
+    arm_policy_table_t t;
+    assert_int_equal(fx_load_table(&t, &s), ARM_OK);
+    arm_planner_settings_t set;
+    settings_for_tests(&set);
+    arm_planner_t *p = NULL;
+    assert_int_equal(arm_planner_create(&p, &s, 2, &t, &set, NULL, 0), ARM_OK);
+    arm_team_state_t team = fx_start_state(&s, 2);
+    team.human_cell = (arm_cell_t){ 6, 5 };
+    const double a[4] = { 0.5, 0, 0.5, 0 }, b[4] = { 0.7, 0, 0.6, 0 };
+    memcpy(team.robot_x[0], a, sizeof a);
+    memcpy(team.robot_x[1], b, sizeof b);
+    assert_int_equal(arm_planner_step(p, &team, &plan), ARM_OK);
+    assert_int_equal(plan.status, ARM_PLAN_FALLBACK_BRAKE);
+    assert_safe_continuous(&s, &team, &plan);
+    for (int l = 1; l <= plan.horizon; l++) /* separated at once */
+        assert_true(fabs(plan.x[0][l][0] - plan.x[1][l][0]) >= 0.5 - 1e-6 ||
+                    fabs(plan.x[0][l][2] - plan.x[1][l][2]) >= 0.5 - 1e-6);
+    assert_true(fabs(plan.x[0][plan.horizon][1]) < 1e-6 && fabs(plan.x[1][plan.horizon][3]) < 1e-6);
+    /* closing in at 1 m/s each, 0.2 m apart, in the corner: not deeper at any step */
+    team.step = 1;
+    team.mission_id++;
+    const double c[4] = { 0.3, 1.0, 0.5, 0 }, d[4] = { 0.5, -1.0, 0.5, 0 };
+    memcpy(team.robot_x[0], c, sizeof c);
+    memcpy(team.robot_x[1], d, sizeof d);
+    assert_int_equal(arm_planner_step(p, &team, &plan), ARM_OK);
+    assert_int_equal(plan.status, ARM_PLAN_FALLBACK_BRAKE);
+    assert_safe(&s, &team, &plan);
+    for (int l = 1; l <= plan.horizon; l++)
+        assert_true(fmax(fabs(plan.x[0][l][0] - plan.x[1][l][0]), fabs(plan.x[0][l][2] - plan.x[1][l][2])) >= 0.2 - 1e-6);
+    arm_planner_destroy(p);
+    arm_policy_table_destroy(&t);
+}
+
+/* The analytic brake of last resort stops a robot moving out through a wall before it: a
+ * rejected state (speed beyond twice v_max) beside the north wall. */
+static void test_analytic_brake_stays_inside_the_arena(void **st) {
+    (void)st;
+    arm_scenario_t s;
+    fx_load_scenario(&s, "env1_sparse");
+    arm_policy_table_t t;
+    assert_int_equal(fx_load_table(&t, &s), ARM_OK);
+    arm_planner_t *p = NULL;
+    assert_int_equal(arm_planner_create(&p, &s, 2, &t, NULL, NULL, 0), ARM_OK);
+    arm_team_state_t team = fx_start_state(&s, 2);
+    const double x[4] = { 3.5, 5.5, 6.5, 0.9 }; /* vx beyond 2 v_max: rejected */
+    memcpy(team.robot_x[0], x, sizeof x);
+    assert_int_equal(arm_planner_step(p, &team, &plan), ARM_OK);
+    assert_int_equal(plan.status, ARM_PLAN_REJECTED_INPUT);
+    for (int l = 0; l < plan.horizon; l++)
+        for (int k = 0; k <= 100; k++) {
+            double tt = k / 100.0;
+            assert_true(plan.x[0][l][2] + plan.x[0][l][3] * tt + 0.5 * plan.u[0][l][1] * tt * tt <= 6.75 + 1e-9);
+        }
+    arm_planner_destroy(p);
+    arm_policy_table_destroy(&t);
+}
+
+/* continuous off: the paper's sampled model; its plans pass the sampled checker. */
+static void test_sampled_only_setting_passes_the_sampled_checker(void **st) {
+    (void)st;
+    arm_scenario_t s;
+    fx_load_scenario(&s, "env2_grouped");
+    arm_policy_table_t t;
+    assert_int_equal(fx_load_table(&t, &s), ARM_OK);
+    arm_planner_settings_t set;
+    settings_for_tests(&set);
+    set.continuous = false;
+    arm_planner_t *p = NULL;
+    assert_int_equal(arm_planner_create(&p, &s, 2, &t, &set, NULL, 0), ARM_OK);
+    arm_team_state_t team = fx_start_state(&s, 2);
+    assert_int_equal(arm_planner_step(p, &team, &plan), ARM_OK);
+    assert_true(solved(&plan));
+    arm_check_report_t rep;
+    arm_check_opts_t o = { .continuous = false };
+    int rc = arm_check_plan_opts(&s, &team, &plan, &o, &rep);
+    if (rc != ARM_OK) fail_msg("checker: %s", rep.first);
     arm_planner_destroy(p);
     arm_policy_table_destroy(&t);
 }
@@ -389,6 +579,11 @@ int main(void) {
         cmocka_unit_test(test_prediction_taking_every_target_leaves_none_to_robots),
         cmocka_unit_test(test_infeasible_instance_falls_back_to_a_safe_braking_plan),
         cmocka_unit_test(test_bad_team_states_are_rejected_counted_and_answered_safely),
+        cmocka_unit_test(test_nan_state_hold_uses_the_last_valid_state),
+        cmocka_unit_test(test_infeasible_step_falls_back_to_the_shifted_previous_plan),
+        cmocka_unit_test(test_brake_from_overlapping_robots_does_not_deepen_the_overlap),
+        cmocka_unit_test(test_analytic_brake_stays_inside_the_arena),
+        cmocka_unit_test(test_sampled_only_setting_passes_the_sampled_checker),
         cmocka_unit_test(test_human_on_terminal_gives_done),
         cmocka_unit_test(test_deterministic_mode_repeats_the_same_plan),
         cmocka_unit_test(test_open_loop_follows_the_first_plan_shifted),
