@@ -272,6 +272,13 @@ static int io_team_state(void *ctx, const arm_team_state_t *ts, arm_world_status
     *have_plan = false;
     if (io->set.realtime && ts->step == 0 && io->wall_start_us == 0)
         io->wall_start_us = arm_lcm_io_now_us();
+    /* lockstep pacing: a step lasts at least pace_us of wall time (fault tests) */
+    if (!io->set.realtime && io->set.pace_us > 0 && io->last_team_wall_us > 0) {
+        int rc0 = pump_until(io, io->last_team_wall_us + io->set.pace_us, NULL);
+        if (rc0 != ARM_OK)
+            return fail(io->err, sizeof io->err, rc0, rc0 == ARM_ERR_IO ? "lcm_handle failed" : "interrupted");
+    }
+    io->last_team_wall_us = arm_lcm_io_now_us();
     /* alive: a command answered a state of the step that just ended */
     for (int i = 0; i < io->n_robots; i++) {
         io->alive[i] = ts->step == 0 ? true : io->fresh_cmd[i];
@@ -361,9 +368,34 @@ static int publish_robot_state(arm_lcm_io_t *io, int step, int substep, int64_t 
     return ARM_OK;
 }
 
-static void count_missed(arm_lcm_io_t *io, int i, int64_t utime, const char *why) {
+/* Robot i has no command answering the state at utime: the last safe command. A tracking
+ * command of the firmware at most hold_us old (default half a period) and of the same
+ * sampling period is held (a zero-order hold, as a drive keeps its last set point until its
+ * own watchdog; within a period the firmware's command is the plan's constant input of
+ * that step plus a small feedback, so holding it keeps the robot on its plan, where braking
+ * would leave it; across a sampling instant the plan's input changes, and a held command
+ * could drive the robot where the plan turns away: measured, a robot held past the instant
+ * left the arena); otherwise, or when that command was a brake (holding a brake that
+ * stops the robot within one substep would reverse it), the sim brakes the robot itself. */
+static void fallback_cmd(arm_lcm_io_t *io, int i, int64_t utime, const double x[4],
+                         arm_ctrl_cmd_t *c, const char *why) {
+    const int64_t dt_us = io->world->period_us / io->world->substeps;
+    const int64_t hold_us = io->set.cmd_hold_us > 0 ? io->set.cmd_hold_us
+                                                    : (int64_t)io->world->substeps / 2 * dt_us;
     io->stats.missed_cmds++;
     io->stats.missed_by_robot[i]++;
+    const int64_t T = io->world->period_us;
+    if (io->has_cmd[i] && io->cmd[i].mode == ARM_CTRL_MODE_TRACKING &&
+        utime - io->cmd[i].utime <= hold_us && utime / T == io->cmd[i].utime / T) {
+        *c = io->cmd[i];
+        c->utime = utime;
+        io->stats.held_cmds++;
+        arm_ratelog(&io->log, "robot %d: %s for utime %" PRId64 ": its last command (utime %"
+                    PRId64 ") is held", i + 1, why, utime, io->cmd[i].utime);
+        return;
+    }
+    brake_cmd(io, i, utime, x, c);
+    io->stats.braked_cmds++;
     arm_ratelog(&io->log, "robot %d: %s for utime %" PRId64 ": the sim brakes it", i + 1, why,
                 utime);
 }
@@ -389,19 +421,18 @@ static int io_robot_states(void *ctx, int step, int substep, int64_t utime, int 
         rc = pump_until(io, slot_start + dt_us, NULL);
         if (rc != ARM_OK)
             return fail(io->err, sizeof io->err, rc, rc == ARM_ERR_IO ? "lcm_handle failed" : "interrupted");
-        /* a command older than the stale limit is not applied: the robot brakes */
-        int64_t stale_us = io->set.cmd_timeout_us > 0 ? io->set.cmd_timeout_us : 3 * dt_us;
+        /* the command answering this substep's state, else the last safe command */
         for (int i = 0; i < n; i++) {
-            if (!io->got_cmd[i])
-                io->stats.late_cmds++;
-            if (io->has_cmd[i] && utime - io->cmd[i].utime <= stale_us) {
+            if (io->got_cmd[i]) {
                 cmd[i] = io->cmd[i];
             } else {
-                brake_cmd(io, i, utime, x[i], &cmd[i]);
-                if (io->has_cmd[i])
-                    count_missed(io, i, utime, "no fresh ROBOT_CMD");
-                else
-                    cmd[i].mode = ARM_CTRL_MODE_HOLDING; /* before the first command */
+                io->stats.late_cmds++;
+                if (io->has_cmd[i]) {
+                    fallback_cmd(io, i, utime, x[i], &cmd[i], "no ROBOT_CMD in its slot");
+                } else { /* before the first command */
+                    brake_cmd(io, i, utime, x[i], &cmd[i]);
+                    cmd[i].mode = ARM_CTRL_MODE_HOLDING;
+                }
             }
             cmd[i].utime = utime; /* applied over this substep */
         }
@@ -424,11 +455,7 @@ static int io_robot_states(void *ctx, int step, int substep, int64_t utime, int 
     if (rc != ARM_OK) {
         if (io->stop && *io->stop)
             return fail(io->err, sizeof io->err, ARM_ERR_STATE, "interrupted");
-        if (soft && rc != ARM_ERR_IO) {
-            for (int i = 0; i < n; i++)
-                if (!io->got_cmd[i])
-                    count_missed(io, i, utime, "no ROBOT_CMD within the command timeout");
-        } else {
+        if (!(soft && rc != ARM_ERR_IO)) {
             int missing = 0;
             for (int i = 0; i < n; i++)
                 if (!io->got_cmd[i]) {
@@ -446,7 +473,7 @@ static int io_robot_states(void *ctx, int step, int substep, int64_t utime, int 
         if (io->got_cmd[i])
             cmd[i] = io->cmd[i];
         else
-            brake_cmd(io, i, utime, x[i], &cmd[i]);
+            fallback_cmd(io, i, utime, x[i], &cmd[i], "no ROBOT_CMD within the command timeout");
     }
     return ARM_OK;
 }
@@ -522,6 +549,7 @@ static void reset_mission(arm_lcm_io_t *io, const arm_world_t *w) {
     for (int i = 0; i < ARM_MAX_ROBOTS; i++)
         io->alive[i] = true;
     io->wall_start_us = 0;
+    io->last_team_wall_us = 0;
     memset(&io->stats, 0, sizeof io->stats);
     io->err[0] = '\0';
 }

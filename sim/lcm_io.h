@@ -12,13 +12,15 @@
  *     repeated every retry_us until PLAN(0) comes (off by default: a repeated state makes
  *     the planner plan step 0 twice). No other message is ever repeated.
  *   - real time: substep j of step k is published at wall time start + utime(k, j); the
- *     command applied over a substep is the latest one received before the substep's wall
- *     slot ends, unless it is older than the stale limit (then the robot brakes, below);
- *     late plans and commands are simply late.
+ *     command applied over a substep is the one answering its state received before the
+ *     substep's wall slot ends, else the last safe command (below); late plans and
+ *     commands are simply late.
  * Faults (docs/RELIABILITY.md): with cmd_timeout_us > 0 a lockstep robot that does not
- * answer within it is braked by the sim (u = -s v, at most a_max per axis, no reversal
- * within a substep: the firmware's brake law) and counted (missed_cmds), instead of
- * stopping the mission; with plan_timeout_us > 0 a missing PLAN(k) is counted
+ * answer within it gets the last safe command, counted (missed_cmds), instead of the
+ * mission stopping: its last tracking command when at most cmd_hold_us old (half a period by
+ * default) and of the same sampling period, else the sim's brake (u = -s v, at most a_max per axis, no reversal within a
+ * substep: the firmware's brake law); real time does the same for a substep whose slot
+ * ends without a command; with plan_timeout_us > 0 a missing PLAN(k) is counted
  * (missed_plans) and the step goes on without one (the firmware keeps its last plan and
  * its watchdog brakes). TEAM_STATE.robot_alive[i] says whether robot i answered at least
  * one state of the step that just ended (both modes).
@@ -56,10 +58,13 @@ typedef struct arm_lcm_io_settings {
     bool expect_plans;        /* a planner is running (false for no-support) */
     int64_t peer_timeout_us;  /* lockstep: longest wait for one answer, us, > 0 (fatal) */
     int64_t retry_us;         /* lockstep: TEAM_STATE(0) repeat period, us; 0 = never */
-    int64_t cmd_timeout_us;   /* lockstep: brake a robot silent this long; 0 = off (the
-                                 peer timeout stops the mission). Real time: the stale
-                                 limit of a command (0 = 3 substeps) */
+    int64_t cmd_timeout_us;   /* lockstep: a robot silent this long gets the last safe
+                                 command; 0 = off (the peer timeout stops the mission) */
     int64_t plan_timeout_us;  /* lockstep: go on without PLAN(k) after this; 0 = off */
+    int64_t cmd_hold_us;      /* a missing command: the last tracking command at most this
+                                 old is held, else the sim brakes; 0 = half a period */
+    int64_t pace_us;          /* lockstep: each step lasts at least this wall time (lets a
+                                 test act at a given step); 0 = as fast as the peers */
     bool verbose;             /* one line per step on stderr */
     bool quiet;               /* no rejection / fault lines on stderr */
 } arm_lcm_io_settings_t;
@@ -73,7 +78,9 @@ typedef struct arm_lcm_io_stats {
     int64_t retries;                            /* TEAM_STATE(0) repeats */
     int64_t late_cmds;                          /* real time: substeps without a fresh cmd */
     int64_t missed_plans;                       /* lockstep: steps run without PLAN(k) */
-    int64_t missed_cmds;                        /* commands the sim replaced by braking */
+    int64_t missed_cmds;                        /* commands the sim replaced (lockstep:
+                                                   lost or late; real time: not in the slot) */
+    int64_t held_cmds, braked_cmds;             /* of those: last command held / braking */
     int64_t missed_by_robot[ARM_MAX_ROBOTS];
     int64_t dead_steps;                         /* robot-steps with robot_alive = 0 */
 } arm_lcm_io_stats_t;
@@ -106,6 +113,7 @@ typedef struct arm_lcm_io {
     bool alive[ARM_MAX_ROBOTS];   /* robot_alive of the latest TEAM_STATE */
     /* real time clock */
     int64_t wall_start_us;
+    int64_t last_team_wall_us;    /* lockstep pacing: wall time of the latest TEAM_STATE */
     /* outgoing */
     armchair_team_state_t ts_msg;
     uint8_t buf[ARM_LCM_IO_BUF_LEN];

@@ -59,7 +59,9 @@ typedef struct options {
     double peer_timeout_s;
     double retry_s;
     int cmd_timeout_ms;
+    int cmd_hold_ms;
     int plan_timeout_ms;
+    int pace_ms;
     int missions;
     bool quiet;
 } options_t;
@@ -90,11 +92,13 @@ static void usage(FILE *f) {
         "                      (default 0 = never; peers should listen before the start)\n"
         "  --cmd-timeout-ms T  lockstep: a robot that has not answered a state within T ms\n"
         "                      is braked by the sim and counted, and the mission goes on\n"
-        "                      (default 0 = off: the peer timeout stops the mission); real\n"
-        "                      time: a command older than T ms is not applied (default 3\n"
-        "                      substeps)\n"
+        "                      (default 0 = off: the peer timeout stops the mission)\n"
+        "  --cmd-hold-ms T     a missing command: the robot's last tracking command at most\n"
+        "                      T ms old is held, else the sim brakes it (default T/2)\n"
         "  --plan-timeout-ms T lockstep: no PLAN(k) within T ms: counted, the step goes on\n"
         "                      without it (default 0 = off: the peer timeout stops it)\n"
+        "  --pace-ms P         lockstep: each step lasts at least P ms of wall time, so that\n"
+        "                      a test can act at a given step (default 0: no pacing)\n"
         "  --missions N        run N missions back to back on the same LCM subscriptions,\n"
         "                      mission i (0-based) with seed + i and mission id + i\n"
         "                      (default 1); a line per mission on stdout\n"
@@ -201,10 +205,18 @@ static int parse_options(int argc, char **argv, options_t *o) {
                 if (parse_i64(a, val, 0, 3600000, &v))
                     return -1;
                 o->cmd_timeout_ms = (int)v;
+            } else if (!strcmp(a, "--cmd-hold-ms")) {
+                if (parse_i64(a, val, 0, 3600000, &v))
+                    return -1;
+                o->cmd_hold_ms = (int)v;
             } else if (!strcmp(a, "--plan-timeout-ms")) {
                 if (parse_i64(a, val, 0, 3600000, &v))
                     return -1;
                 o->plan_timeout_ms = (int)v;
+            } else if (!strcmp(a, "--pace-ms")) {
+                if (parse_i64(a, val, 0, 60000, &v))
+                    return -1;
+                o->pace_ms = (int)v;
             } else if (!strcmp(a, "--missions")) {
                 if (parse_i64(a, val, 1, 1000000, &v))
                     return -1;
@@ -396,6 +408,8 @@ int main(int argc, char **argv) {
         ls.retry_us = (int64_t)(o.retry_s * 1e6);
         ls.cmd_timeout_us = (int64_t)o.cmd_timeout_ms * 1000;
         ls.plan_timeout_us = (int64_t)o.plan_timeout_ms * 1000;
+        ls.cmd_hold_us = (int64_t)o.cmd_hold_ms * 1000;
+        ls.pace_us = (int64_t)o.pace_ms * 1000;
         ls.verbose = o.verbose;
         ls.quiet = o.quiet;
         for (int mi = 0; mi < o.missions && status == 0; mi++) {
@@ -440,13 +454,14 @@ int main(int argc, char **argv) {
                     " events; received %" PRId64 " plans, %" PRId64 " commands; ignored %" PRId64
                     ", undecodable %" PRId64 ", rejected %" PRId64 " plans / %" PRId64
                     " commands, TEAM_STATE(0) repeats %" PRId64 ", late %" PRId64
-                    ", missed %" PRId64 " plans / %" PRId64 " commands, robot-steps not alive %" PRId64
-                    "\n",
+                    ", missed %" PRId64 " plans / %" PRId64 " commands (held %" PRId64 ", braked %"
+                    PRId64 "), robot-steps not alive %" PRId64 "\n",
                     st->team_states, st->robot_states, st->events, st->plans, st->cmds, st->ignored,
                     st->garbage, st->rejected_plans, st->rejected_cmds, st->retries, st->late_cmds,
-                    st->missed_plans, st->missed_cmds, st->dead_steps);
+                    st->missed_plans, st->missed_cmds, st->held_cmds, st->braked_cmds,
+                    st->dead_steps);
             if (st->missed_cmds > 0) {
-                fprintf(stderr, "armchair-sim: commands replaced by braking per robot:");
+                fprintf(stderr, "armchair-sim: commands replaced per robot:");
                 for (int i = 0; i < world.n_robots; i++)
                     fprintf(stderr, " %d:%" PRId64, i + 1, st->missed_by_robot[i]);
                 fputc('\n', stderr);

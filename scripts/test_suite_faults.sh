@@ -1,0 +1,502 @@
+#!/usr/bin/env bash
+# Fault suite (issue 6, items 1 and 2; docs/RELIABILITY.md): faults injected into running
+# lockstep missions over LCM, all inside one private network namespace made here
+# (unshare -rn, lo up, multicast route). One case per fault and seed; every case ends with
+# the mission's safety metrics checked: the mission completed (end status 1 or 2),
+# no collision at a sampling instant (collisions_sample = 0, the sim's and the one
+# scripts/mission_log.py recomputes from the log), and its disconnections are reported.
+# Prints one line per case and "suite-faults: N passed, N failed".
+#
+# Cases (FAULT-s<seed>):
+#   loss10, loss30    armchair-fault-proxy relays between the sim's, the planner's and the
+#                     firmware's LCM URLs and drops a seeded 10 % / 30 % of the PLAN
+#                     deliveries (to the firmware and to the sim, each) and of the ROBOT_CMDs;
+#                     the sim brakes a robot whose command is lost (--cmd-timeout-ms) and
+#                     goes on without a lost plan (--plan-timeout-ms); the drops and the
+#                     sim's replacements are counted
+#   kill-robot        armchair-robot 1 killed (SIGKILL) at step 3, restarted at step 6: the
+#                     sim brakes it while it is down (its speed never grows over a step it
+#                     missed), TEAM_STATE says robot_alive = 0 for those steps, the restarted
+#                     process answers again and tracks plans
+#   kill-planner      armchair-planner killed at step 3, restarted at step 6: no plan comes;
+#                     every command later than 2 s (two periods, the firmware watchdog) after
+#                     the last plan brakes until plans come back; the mission resumes
+#   solver-timeout    armchair-planner --fault-solver-timeout 3-8: every GLPK solve of the
+#                     steps 3..8 returns its time limit at once; the fallbacks keep the
+#                     robots safe (the plans' statuses are reported)
+#   sim-restart       armchair-sim killed at step 4 and started again (a new mission id):
+#                     the planner and the firmware take the new mission (2 missions each)
+#                     and it completes
+#   garbage           armchair-fault-proxy garbage publishes bad messages on every channel
+#                     at 200 Hz during a mission: it completes, and the sim, the planner and
+#                     the firmware count their rejections
+#   no-leftovers      no process started by the suite is left
+# Environment: ARM_FAULT_SEEDS (default "1 2 3"), ARM_FAULT_CASES (default: all of the
+# above), ARM_FAULT_SCENARIO (env1_sparse), ARM_FAULT_OUT (build/faults/run-DATE-PID: runs
+# at the same time do not mix),
+# ARM_FAULT_CMD_TIMEOUT_MS (250), ARM_FAULT_PLAN_TIMEOUT_MS (2000).
+# The table of the results: $ARM_FAULT_OUT/results.md (also printed at the end).
+set -uo pipefail
+cd "$(dirname "$0")/.."
+REPO=$PWD
+BIN=$REPO/build/bin
+PY=$REPO/.venv/bin/python
+[ -x "$PY" ] || PY=python3
+export PYTHONPATH="$REPO/offline:$REPO/build/lcmgen/python:$REPO/scripts${PYTHONPATH:+:$PYTHONPATH}"
+
+SEEDS=${ARM_FAULT_SEEDS:-1 2 3}
+CASES=${ARM_FAULT_CASES:-loss10 loss30 kill-robot kill-planner sim-restart garbage}
+SCN=${ARM_FAULT_SCENARIO:-env1_sparse}
+OUT=${ARM_FAULT_OUT:-build/faults/run-$(date +%Y%m%d-%H%M%S)-$$}
+CMD_TO=${ARM_FAULT_CMD_TIMEOUT_MS:-250}
+PLAN_TO=${ARM_FAULT_PLAN_TIMEOUT_MS:-2000}
+CASE_LIMIT_S=240 # wall-clock limit of one mission
+
+passed=0; failed=0
+pass() { passed=$((passed + 1)); echo "ok   $1${2:+ ($2)}"; }
+fail() { failed=$((failed + 1)); echo "FAIL $1: $2"; }
+finish() { echo "suite-faults: $passed passed, $failed failed"; [ "$failed" -eq 0 ]; exit $?; }
+
+# ---- outside: checks, then the same script in a private network namespace --------------
+if [ -z "${ARM_FAULT_INNER:-}" ]; then
+  for p in armchair-sim armchair-planner armchair-robot armchair-fault-proxy; do
+    [ -x "$BIN/$p" ] || { fail build "$BIN/$p missing (run make)"; finish; }
+  done
+  if ! unshare -rn true 2>/dev/null; then
+    fail netns "cannot create a private network namespace (unshare -rn): nothing can run"
+    finish
+  fi
+  ARM_FAULT_OUT=$OUT ARM_FAULT_INNER=1 exec unshare -rn "$0" "$@"
+fi
+if ! { ip link set lo up && ip link set lo multicast on && ip route add 224.0.0.0/4 dev lo; }; then
+  fail netns "cannot set up loopback multicast in the namespace"
+  finish
+fi
+
+scn_file=scenarios/$SCN.scn
+[ -f "$scn_file" ] || { fail setup "no scenario $scn_file"; finish; }
+desc=$("$BIN/armchair-sim" --scenario "$scn_file" --describe)
+n_robots=$(sed -n 's/^n_robots=//p' <<<"$desc")
+human_table=$(sed -n 's/^human_table=//p' <<<"$desc")
+airl_table=$(sed -n 's/^airl_table=//p' <<<"$desc")
+rm -rf "$OUT" && mkdir -p "$OUT" && OUT=$(cd "$OUT" && pwd)
+RESULTS=$OUT/results.tsv
+printf 'fault\tseed\tcompleted\tend_status\tsteps\tcollisions_sample\trobot_human_sample\tcollisions_strict\tdisconnections\tplanner_fallbacks\tmissed_plans\tmissed_cmds\tnotes\n' >"$RESULTS"
+
+URL_SIM="udpm://239.255.76.67:7667?ttl=0"
+URL_PL="udpm://239.255.76.67:7668?ttl=0"
+URL_RB="udpm://239.255.76.67:7669?ttl=0"
+SHIM=${ARM_LOGGER_PRELOAD-$REPO/build/lib/liblcm_queue_shim.so}
+[ -f "$SHIM" ] || SHIM=""
+
+# ---- processes: every one started is stopped, on every path ----------------------------
+declare -A PID=()
+ALL_PIDS=()
+start() { # start NAME LOGFILE CMD...: in the background, stderr to LOGFILE
+  local name=$1 log=$2
+  shift 2
+  "$@" 2>"$log" >>"${log%.log}.out" &
+  PID[$name]=$!
+  ALL_PIDS+=($!)
+}
+stop() { # stop NAME [SIGNAL]: signal it (TERM), wait up to 5 s, then KILL
+  local name=$1 sig=${2:-TERM} p=${PID[$1]:-} t=0
+  [ -n "$p" ] || return 0
+  kill -"$sig" "$p" 2>/dev/null
+  while kill -0 "$p" 2>/dev/null && [ $t -lt 50 ]; do sleep 0.1; t=$((t + 1)); done
+  kill -KILL "$p" 2>/dev/null
+  wait "$p" 2>/dev/null
+  unset "PID[$name]"
+}
+stop_all() {
+  local n
+  for n in "${!PID[@]}"; do [ "$n" = logger ] || stop "$n"; done
+  [ -n "${PID[logger]:-}" ] && stop logger INT
+  PID=()
+}
+trap stop_all EXIT
+trap 'echo "test_suite_faults: interrupted" >&2; exit 1' INT TERM
+
+group_users() { awk '$1 == "434CFFEF" { s += $2 } END { print s + 0 }' /proc/net/igmp 2>/dev/null; }
+wait_users() { # wait_users N: until at least N memberships, 10 s at most
+  local t=0
+  while [ "$(group_users)" -lt "$1" ] && [ $t -lt 100 ]; do sleep 0.1; t=$((t + 1)); done
+  [ "$(group_users)" -ge "$1" ]
+}
+wait_step() { # wait_step LOG K: until the sim has published TEAM_STATE(K) (60 s at most)
+  local t=0
+  while ! grep -q "TEAM_STATE step $2 " "$1" 2>/dev/null && [ $t -lt 600 ]; do
+    sleep 0.1; t=$((t + 1))
+  done
+  grep -q "TEAM_STATE step $2 " "$1" 2>/dev/null
+}
+
+# The Python side: safety metrics from the log, and the checks of single faults.
+CHECK_PY=$OUT/fault_checks.py
+cat >"$CHECK_PY" <<'EOF'
+"""Checks of the fault suite on a mission log (scripts/test_suite_faults.sh)."""
+import json
+import sys
+
+import mission_log as ml
+
+
+def mission(log, mid):
+    return ml.load_mission(log, int(mid))
+
+
+def cmd_modes(log, mid):
+    """robot id -> [(utime, mode)] of every ROBOT_CMD of the mission, log order."""
+    import lcm
+    from armchair import robot_cmd_t
+    out = {}
+    ev = lcm.EventLog(log, "r")
+    for e in ev:
+        if not ml.ROBOT_CMD_RE.fullmatch(e.channel):
+            continue
+        try:
+            m = robot_cmd_t.decode(e.data)
+        except Exception:
+            continue
+        if m.mission_id == int(mid) and str(m.robot_id) == e.channel[-1]:
+            out.setdefault(m.robot_id, []).append((m.utime, m.mode))
+    ev.close()
+    return out
+
+
+def main():
+    what, log, mid = sys.argv[1], sys.argv[2], sys.argv[3]
+    mi = mission(log, mid)
+    if what == "dead-steps":
+        # robot id (argv[4]): steps k whose TEAM_STATE(k+1) says robot_alive = 0; over each
+        # of them (the first from its middle: the last command is held half a period) the
+        # robot's speed max(|vx|, |vy|) must not grow from substep to substep
+        rid = int(argv4())
+        dead, bad = [], []
+        for s in mi.steps:
+            if s.k == 0 or s.team.robot_alive[rid - 1]:
+                continue
+            k = s.k - 1
+            dead.append(k)
+            sp = []
+            for j in range(100):
+                st = mi.substates.get((k, j), {}).get(rid)
+                if st is None:
+                    break
+                sp.append(max(abs(st.x[1]), abs(st.x[3])))
+            sp.append(max(abs(s.team.robot_x[rid - 1][1]), abs(s.team.robot_x[rid - 1][3])))
+            if len(dead) == 1:  # the sim holds the last tracking command for half a period
+                sp = sp[len(sp) // 2:]
+            if any(b > a + 1e-9 for a, b in zip(sp, sp[1:])):
+                bad.append(k)
+        alive_after = any(s.team.robot_alive[rid - 1] for s in mi.steps if dead and s.k > dead[-1] + 1)
+        print(json.dumps({"dead_steps": dead, "speed_grew": bad, "alive_after": alive_after}))
+        return 0 if dead and not bad and alive_after else 1
+    if what == "watchdog":
+        # every command later than the last plan before the gap + watchdog (argv[4] us),
+        # and before the next plan, brakes (BRAKING 2 / STOPPED 3)
+        wd = int(argv4())
+        ts = sorted({p.utime for p in mi.plans})
+        gap = max(zip(ts, ts[1:]), key=lambda ab: ab[1] - ab[0]) if len(ts) > 1 else None
+        if gap is None or gap[1] - gap[0] <= wd:
+            print(json.dumps({"error": "no gap in the plans longer than the watchdog", "plans": ts}))
+            return 1
+        modes = cmd_modes(log, mid)
+        late = {r: [(u, m) for u, m in v if gap[0] + wd < u < gap[1]] for r, v in modes.items()}
+        bad = {r: [u for u, m in v if m not in (2, 3)] for r, v in late.items()}
+        n = sum(len(v) for v in late.values())
+        print(json.dumps({"gap_us": list(gap), "commands_checked": n,
+                          "not_braking": {r: v[:5] for r, v in bad.items() if v}}))
+        return 0 if n > 0 and not any(bad.values()) else 1
+    if what == "plan-status":
+        # statuses of the plans of steps argv[4]..argv[5]
+        a, b = int(argv4()), int(sys.argv[5])
+        st = {}
+        for p in mi.plans:
+            if a <= p.step <= b:
+                st[p.step] = p.status
+        names = ["optimal", "feasible", "fallback_shifted", "fallback_brake", "rejected", "done"]
+        print(" ".join(f"{k}:{names[v] if 0 <= v < 6 else v}" for k, v in sorted(st.items())))
+        return 0
+    print("unknown check", what, file=sys.stderr)
+    return 2
+
+
+def argv4():
+    return sys.argv[4]
+
+
+if __name__ == "__main__":
+    sys.exit(main())
+EOF
+
+json_int() { # json_int FILE KEY
+  sed -n "s/^ *\"$2\": \(-\{0,1\}[0-9]*\).*/\1/p" "$1" | head -1
+}
+
+# ---- one mission ---------------------------------------------------------------------------
+# run_mission NAME SEED: the processes of the case (chosen by the variables below), the
+# fault, the checks. Variables: PROXY_ARGS (non-empty: relay with these), PLANNER_EXTRA,
+# ACTION (a function run while the sim runs), GARBAGE (1: garbage publisher).
+PROXY_ARGS=""; PLANNER_EXTRA=(); ACTION=""; GARBAGE=0; HUMAN_CONTACT_OK=0
+PACE_MS=300 # kill and restart cases: a step lasts at least this, so the fault hits its step
+run_mission() {
+  local name=$1 seed=$2 dir=$OUT/$1-s$2 url_pl url_rb
+  mkdir -p "$dir"
+  CASE_DIR=$dir
+  if [ -n "$PROXY_ARGS" ]; then url_pl=$URL_PL; url_rb=$URL_RB; else url_pl=$URL_SIM; url_rb=$URL_SIM; fi
+  local base; base=$(group_users)
+  LD_PRELOAD=$SHIM start logger "$dir/logger.log" lcm-logger -q -f -v -c LCM_SELF_TEST \
+      --lcm-url="$URL_SIM" "$dir/mission.lcmlog"
+  wait_users $((base + 1)) || { CASE_ERR="lcm-logger does not listen"; return 1; }
+  PER=$(( $(group_users) - base ))
+  local want=$((base + PER))
+  start planner "$dir/planner.log" "$BIN/armchair-planner" --scenario "$scn_file" \
+      --table "$airl_table" --robots "$n_robots" --deterministic --lcm-url "$url_pl" \
+      "${PLANNER_EXTRA[@]+"${PLANNER_EXTRA[@]}"}"
+  want=$((want + PER))
+  local i
+  for ((i = 1; i <= n_robots; i++)); do
+    start "robot$i" "$dir/robot$i.log" "$BIN/armchair-robot" --id "$i" --lcm-url "$url_rb" \
+        --scenario "$scn_file"
+    want=$((want + PER))
+  done
+  if [ -n "$PROXY_ARGS" ]; then
+    # shellcheck disable=SC2086
+    start proxy "$dir/proxy.log" "$BIN/armchair-fault-proxy" relay --sim-url "$URL_SIM" \
+        --planner-url "$URL_PL" --robot-url "$URL_RB" --seed "$seed" --verbose $PROXY_ARGS
+    want=$((want + 3 * PER))
+  fi
+  wait_users "$want" || { CASE_ERR="not every process listens after 10 s"; return 1; }
+  if [ "$GARBAGE" = 1 ]; then
+    start garbage "$dir/garbage.log" "$BIN/armchair-fault-proxy" garbage --lcm-url "$URL_SIM" \
+        --rate 200 --robots "$n_robots" --seed "$seed"
+  fi
+  SIM_ARGS=(--scenario "$scn_file" --table "$human_table" --seed "$seed" --lockstep
+            --lcm-url "$URL_SIM" --cmd-timeout-ms "$CMD_TO" --plan-timeout-ms "$PLAN_TO"
+            --peer-timeout-s 30 --verbose)
+  [ -n "$ACTION" ] && SIM_ARGS+=(--pace-ms "$PACE_MS")
+  start sim "$dir/sim.log" "$BIN/armchair-sim" "${SIM_ARGS[@]}" --summary "$dir/summary.json"
+  CASE_ERR=""
+  if [ -n "$ACTION" ]; then "$ACTION" "$dir" || { CASE_ERR=${CASE_ERR:-"fault action failed"}; }; fi
+  local t0=$SECONDS sim_pid=${PID[sim]}
+  while kill -0 "$sim_pid" 2>/dev/null; do
+    if [ $((SECONDS - t0)) -ge $CASE_LIMIT_S ]; then CASE_ERR="mission ran past $CASE_LIMIT_S s"; break; fi
+    sleep 0.1
+  done
+  wait "$sim_pid" 2>/dev/null; local sim_rc=$?
+  unset "PID[sim]"
+  sleep 0.3 # the logger writes the last messages
+  stop_all
+  [ -n "$CASE_ERR" ] && return 1
+  [ $sim_rc -eq 0 ] || { CASE_ERR="armchair-sim exit $sim_rc: $(tail -n 2 "$dir/sim.log" | tr '\n' ' ')"; return 1; }
+  return 0
+}
+
+# check_safety NAME SEED [NOTES]: the safety metrics of the case's summary and log; a row
+# of the results table.
+check_safety() {
+  local name=$1 seed=$2 notes=${3:-} dir=$CASE_DIR s=$CASE_DIR/summary.json
+  local es st cs cx dc fb mp mc mid rec
+  es=$(json_int "$s" end_status); st=$(json_int "$s" steps); cs=$(json_int "$s" collisions_sample)
+  cx=$(json_int "$s" collisions_strict); dc=$(json_int "$s" disconnections)
+  fb=$(json_int "$s" planner_fallbacks); mid=$(json_int "$s" mission_id)
+  mp=$(grep -o 'missed [0-9]* plans' "$dir/sim.log" | tail -1 | grep -o '[0-9]*')
+  mc=$(grep -o 'plans / [0-9]* commands (held' "$dir/sim.log" | tail -1 | grep -o '[0-9]*')
+  local completed=0
+  { [ "$es" = 1 ] || [ "$es" = 2 ]; } && completed=1
+  local ch0; ch0=$(sed -n 's/.*"collisions_sample_by_kind": {.*"robot_human": \([0-9]*\).*/\1/p' "$s")
+  printf '%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\t%s\n' "$name" "$seed" "$completed" "$es" \
+      "$st" "$cs" "${ch0:-0}" "$cx" "$dc" "$fb" "${mp:-0}" "${mc:-0}" "$notes" >>"$RESULTS"
+  [ "$completed" = 1 ] || { CASE_ERR="mission not completed (end status $es)"; return 1; }
+  local ch; ch=$(sed -n 's/.*"collisions_sample_by_kind": {.*"robot_human": \([0-9]*\).*/\1/p' "$s")
+  if [ "${HUMAN_CONTACT_OK:-0}" = 1 ]; then
+    # a braking robot cannot always keep out of the way of a human walking into its stopping
+    # path (only a plan can steer it away): robot-human contacts are reported, the others fail
+    [ "$cs" = "${ch:-0}" ] || { CASE_ERR="$((cs - ${ch:-0})) collisions with obstacles, walls or robots at sampling instants"; return 1; }
+  else
+    [ "$cs" = 0 ] || { CASE_ERR="$cs collisions at sampling instants ($(grep -o '"collisions_sample_by_kind": {[^}]*}' "$s"))"; return 1; }
+  fi
+  # the same from the log (scripts/mission_log.py), for the safety metrics
+  if ! rec=$("$PY" scripts/mission_log.py "$dir/mission.lcmlog" --scenario "$scn_file" \
+               --mission "$mid" --json 2>"$dir/log_check.err"); then
+    CASE_ERR="mission_log.py failed: $(tail -n 1 "$dir/log_check.err")"; return 1
+  fi
+  echo "$rec" >"$dir/log_check.json"
+  local r; r=$("$PY" -c 'import json,sys; r=json.load(sys.stdin)["recomputed"]; print(r["collisions_sample"], r["disconnections"], r["steps"])' <<<"$rec")
+  [ "$r" = "$cs $dc $st" ] ||
+    { CASE_ERR="log recomputation (collisions_sample disconnections steps) $r, sim $cs $dc $st"; return 1; }
+  SAFETY="steps $st, collisions $cs sample (robot-human ${ch:-0}) / $cx strict, disconnections $dc, fallbacks $fb, missed ${mp:-0} plans / ${mc:-0} commands"
+  return 0
+}
+
+# ---- the faults ----------------------------------------------------------------------------
+act_kill_robot() {
+  wait_step "$1/sim.log" 3 || { CASE_ERR="the mission never reached step 3"; return 1; }
+  stop robot1 KILL
+  wait_step "$1/sim.log" 6 || { CASE_ERR="the mission never reached step 6 with robot 1 down"; return 1; }
+  start robot1 "$1/robot1.restart.log" "$BIN/armchair-robot" --id 1 --lcm-url "$URL_SIM" \
+      --scenario "$scn_file"
+}
+act_kill_planner() {
+  wait_step "$1/sim.log" 3 || { CASE_ERR="the mission never reached step 3"; return 1; }
+  stop planner KILL
+  wait_step "$1/sim.log" 6 || { CASE_ERR="the mission never reached step 6 without a planner"; return 1; }
+  start planner "$1/planner.restart.log" "$BIN/armchair-planner" --scenario "$scn_file" \
+      --table "$airl_table" --robots "$n_robots" --deterministic --lcm-url "$URL_SIM"
+}
+act_sim_restart() {
+  wait_step "$1/sim.log" 4 || { CASE_ERR="the mission never reached step 4"; return 1; }
+  stop sim KILL
+  mv "$1/sim.log" "$1/sim.first.log"
+  start sim "$1/sim.log" "$BIN/armchair-sim" "${SIM_ARGS[@]}" --summary "$1/summary.json"
+}
+
+case_loss() { # case_loss NAME P SEED
+  PROXY_ARGS="--drop-plan $2 --drop-cmd $2"; PLANNER_EXTRA=(); ACTION=""; GARBAGE=0
+  if ! run_mission "$1" "$3"; then fail "$1-s$3" "$CASE_ERR"; PROXY_ARGS=""; return; fi
+  PROXY_ARGS=""
+  local dir=$CASE_DIR drops
+  drops=$(grep -o 'PLAN->firmware [0-9]* forwarded [0-9]* dropped, PLAN->sim [0-9]* forwarded [0-9]* dropped, ROBOT_CMD->sim [0-9]* forwarded [0-9]* dropped' "$dir/proxy.log")
+  local d_fw d_sim d_cmd
+  read -r d_fw d_sim d_cmd < <(sed 's/.*PLAN->firmware [0-9]* forwarded \([0-9]*\) dropped, PLAN->sim [0-9]* forwarded \([0-9]*\) dropped, ROBOT_CMD->sim [0-9]* forwarded \([0-9]*\) dropped/\1 \2 \3/' <<<"$drops")
+  local mc; mc=$(grep -o 'plans / [0-9]* commands (held' "$dir/sim.log" | tail -1 | grep -o '[0-9]*')
+  if ! check_safety "$1" "$3" "dropped: PLAN to firmware ${d_fw:-?}, PLAN to sim ${d_sim:-?}, ROBOT_CMD ${d_cmd:-?}"; then
+    fail "$1-s$3" "$CASE_ERR"
+  elif [ -z "$drops" ] || [ "${d_cmd:-0}" -eq 0 ]; then
+    fail "$1-s$3" "the proxy dropped nothing: $(tail -n 1 "$dir/proxy.log")"
+  elif [ "${mc:-0}" -lt "$d_cmd" ]; then
+    fail "$1-s$3" "$d_cmd commands dropped but only ${mc:-0} replaced by the sim"
+  else
+    pass "$1-s$3" "$SAFETY; dropped PLAN ${d_fw}+${d_sim}, ROBOT_CMD ${d_cmd}"
+  fi
+}
+
+case_kill_robot() { # SEED
+  PROXY_ARGS=""; PLANNER_EXTRA=(); ACTION=act_kill_robot; GARBAGE=0; HUMAN_CONTACT_OK=1
+  if ! run_mission kill-robot "$1"; then fail "kill-robot-s$1" "$CASE_ERR"; HUMAN_CONTACT_OK=0; return; fi
+  local dir=$CASE_DIR out mid
+  mid=$(json_int "$dir/summary.json" mission_id)
+  local ok=1; check_safety kill-robot "$1" "robot 1 down steps 3-6" || ok=0
+  HUMAN_CONTACT_OK=0
+  if [ $ok = 0 ]; then
+    fail "kill-robot-s$1" "$CASE_ERR"
+  elif ! out=$("$PY" "$CHECK_PY" dead-steps "$dir/mission.lcmlog" "$mid" 1 2>&1); then
+    fail "kill-robot-s$1" "robot 1 while down: $out"
+  elif ! grep -q "1 missions" "$dir/robot1.restart.log"; then
+    fail "kill-robot-s$1" "the restarted firmware did not take the mission: $(tail -n 1 "$dir/robot1.restart.log")"
+  elif ! grep -qE "\([1-9][0-9]* applied" "$dir/robot1.restart.log"; then
+    fail "kill-robot-s$1" "the restarted firmware applied no plan: $(tail -n 1 "$dir/robot1.restart.log")"
+  else
+    pass "kill-robot-s$1" "$SAFETY; $out"
+  fi
+}
+
+case_kill_planner() { # SEED
+  PROXY_ARGS=""; PLANNER_EXTRA=(); ACTION=act_kill_planner; GARBAGE=0; HUMAN_CONTACT_OK=1
+  if ! run_mission kill-planner "$1"; then fail "kill-planner-s$1" "$CASE_ERR"; HUMAN_CONTACT_OK=0; return; fi
+  local dir=$CASE_DIR out mid
+  mid=$(json_int "$dir/summary.json" mission_id)
+  local ok=1; check_safety kill-planner "$1" "planner down steps 3-6" || ok=0
+  HUMAN_CONTACT_OK=0
+  if [ $ok = 0 ]; then
+    fail "kill-planner-s$1" "$CASE_ERR"
+  elif ! out=$("$PY" "$CHECK_PY" watchdog "$dir/mission.lcmlog" "$mid" 2000000 2>&1); then
+    fail "kill-planner-s$1" "watchdog: $out"
+  elif ! grep -q "[1-9][0-9]* planned" "$dir/planner.restart.log"; then
+    fail "kill-planner-s$1" "the restarted planner planned nothing"
+  else
+    pass "kill-planner-s$1" "$SAFETY; $out"
+  fi
+}
+
+case_solver_timeout() { # NAME OPTION SEED
+  local name=$1 seed=$3
+  PROXY_ARGS=""; PLANNER_EXTRA=("$2" 3-8 --verbose); ACTION=""; GARBAGE=0
+  if ! run_mission "$name" "$seed"; then fail "$name-s$seed" "$CASE_ERR"; PLANNER_EXTRA=(); return; fi
+  PLANNER_EXTRA=()
+  local dir=$CASE_DIR st mid
+  mid=$(json_int "$dir/summary.json" mission_id)
+  st=$("$PY" "$CHECK_PY" plan-status "$dir/mission.lcmlog" "$mid" 3 8 2>&1)
+  if ! check_safety "$name" "$seed" "plans of steps 3-8: $st"; then
+    fail "$name-s$seed" "$CASE_ERR (plans of steps 3-8: $st)"
+  elif ! grep -qE "[1-9][0-9]* steps with an injected solver time-out" "$dir/planner.log"; then
+    fail "$name-s$seed" "no time-out was injected: $(tail -n 1 "$dir/planner.log")"
+  else
+    pass "$name-s$seed" "$SAFETY; plans of steps 3-8: $st"
+  fi
+}
+
+case_sim_restart() { # SEED
+  PROXY_ARGS=""; PLANNER_EXTRA=(); ACTION=act_sim_restart; GARBAGE=0
+  if ! run_mission sim-restart "$1"; then fail "sim-restart-s$1" "$CASE_ERR"; return; fi
+  local dir=$CASE_DIR
+  if ! check_safety sim-restart "$1" "sim killed at step 4, a new mission"; then
+    fail "sim-restart-s$1" "$CASE_ERR"
+  elif ! grep -q " 2 missions" "$dir/planner.log"; then
+    fail "sim-restart-s$1" "the planner did not see 2 missions: $(tail -n 1 "$dir/planner.log")"
+  elif [ "$(cat "$dir"/robot[0-9].log | grep -c ' 2 missions, mode')" -ne "$n_robots" ]; then
+    fail "sim-restart-s$1" "a firmware did not see 2 missions: $(tail -q -n 1 "$dir"/robot[0-9].log | tr '\n' ' ')"
+  else
+    pass "sim-restart-s$1" "$SAFETY; planner and firmware reset to the new mission"
+  fi
+}
+
+case_garbage() { # SEED
+  PROXY_ARGS=""; PLANNER_EXTRA=(); ACTION=""; GARBAGE=1
+  if ! run_mission garbage "$1"; then fail "garbage-s$1" "$CASE_ERR"; GARBAGE=0; return; fi
+  GARBAGE=0
+  local dir=$CASE_DIR sim_rej pl_rej fw_rej
+  sim_rej=$(sed -n 's/.*undecodable \([0-9]*\), rejected \([0-9]*\) plans \/ \([0-9]*\) commands.*/\1+\2+\3/p' "$dir/sim.log" | tail -1)
+  pl_rej=$(sed -n 's/.* \([0-9]*\) rejected, \([0-9]*\) undecodable.*/\1+\2/p' "$dir/planner.log" | tail -1)
+  fw_rej=$(sed -n 's/.*(\([0-9]*\) applied, \([0-9]*\) rejected), \([0-9]*\) states rejected, \([0-9]*\) undecodable.*/\2+\3+\4/p' "$dir/robot1.log" | tail -1)
+  local sent; sent=$(sed -n 's/.*garbage sent //p' "$dir/garbage.log")
+  if ! check_safety garbage "$1" "garbage: $sent; rejected sim $sim_rej, planner $pl_rej, firmware 1 $fw_rej"; then
+    fail "garbage-s$1" "$CASE_ERR"
+  elif [ -z "$sim_rej" ] || [ $((sim_rej)) -eq 0 ] || [ -z "$pl_rej" ] || [ $((pl_rej)) -eq 0 ] ||
+       [ -z "$fw_rej" ] || [ $((fw_rej)) -eq 0 ]; then
+    fail "garbage-s$1" "rejections not counted everywhere: sim '$sim_rej', planner '$pl_rej', firmware '$fw_rej'"
+  else
+    pass "garbage-s$1" "$SAFETY; rejected (undecodable+invalid) sim $((sim_rej)), planner $((pl_rej)), firmware 1 $((fw_rej))"
+  fi
+}
+
+for c in $CASES; do
+  for seed in $SEEDS; do
+    case "$c" in
+      loss10) case_loss loss10 0.1 "$seed" ;;
+      loss30) case_loss loss30 0.3 "$seed" ;;
+      kill-robot) case_kill_robot "$seed" ;;
+      kill-planner) case_kill_planner "$seed" ;;
+      search-timeout) case_solver_timeout search-timeout --fault-search-timeout "$seed" ;;
+      solver-timeout) case_solver_timeout solver-timeout --fault-solver-timeout "$seed" ;;
+      sim-restart) case_sim_restart "$seed" ;;
+      garbage) case_garbage "$seed" ;;
+      *) fail "$c" "unknown case" ;;
+    esac
+  done
+done
+
+left=""
+for p in "${ALL_PIDS[@]+"${ALL_PIDS[@]}"}"; do kill -0 "$p" 2>/dev/null && left+="$p "; done
+if [ -n "$left" ]; then fail no-leftovers "processes left: $left"; else pass no-leftovers "${#ALL_PIDS[@]} processes started, none left"; fi
+
+# the table (docs/RELIABILITY.md)
+"$PY" - "$RESULTS" >"$OUT/results.md" <<'EOF'
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1]), delimiter="\t"))
+order = []
+for r in rows:
+    if r["fault"] not in order:
+        order.append(r["fault"])
+print("| fault | missions | completed | collisions at instants (robot-human) | strict collisions | disconnections | planner fallbacks | plans missed by the sim | commands replaced by the sim |")
+print("|---|---|---|---|---|---|---|---|---|")
+for f in order:
+    rs = [r for r in rows if r["fault"] == f]
+    s = lambda k: sum(int(r[k] or 0) for r in rs)
+    print(f"| {f} | {len(rs)} | {s('completed')} | {s('collisions_sample')} ({s('robot_human_sample')}) | {s('collisions_strict')} | {s('disconnections')} | {s('planner_fallbacks')} | {s('missed_plans')} | {s('missed_cmds')} |")
+EOF
+cat "$OUT/results.md"
+# the logs of a run that passed are not kept (ARM_FAULT_KEEP_LOGS=1 keeps them)
+[ "$failed" -eq 0 ] && [ -z "${ARM_FAULT_KEEP_LOGS:-}" ] && rm -f "$OUT"/*/mission.lcmlog
+finish

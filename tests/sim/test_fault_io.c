@@ -1,0 +1,525 @@
+/* Faults and bad messages at the sim's LCM host and the firmware node (docs/RELIABILITY.md),
+ * over memq:// with a planner peer and real firmware nodes, as tests/sim/test_mission.c:
+ *   - the message checks of sim/fault_check.h, good and bad messages of each type;
+ *   - lost commands: with a command timeout the mission completes, every lost command is
+ *     counted and replaced (held within the period, else braked);
+ *   - a silent robot: braked by the sim from the start, robot_alive = 0 in TEAM_STATE;
+ *   - no planner: with a plan timeout the mission completes without plans;
+ *   - bad commands and plans from a spoiler on the same channels: rejected and counted, and
+ *     the mission is the in-process one byte for byte;
+ *   - the firmware node: a state of another mission switches only at its start, times must
+ *     increase, absurd states are answered with a zero brake and change nothing. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include "firmware/robot_node.h"
+#include "sim/fault_check.h"
+#include "sim/lcm_io.h"
+#include "sim/mission.h"
+
+#define SCN_PATH "scenarios/env1_sparse.scn"
+#define PI_PATH "tests/data/tables/env1_sparse.heur.human.tbl"
+#define HAT_PATH "tests/data/tables/env1_sparse.heur.airl.tbl"
+#define TEST_MAX_STEPS 5
+
+typedef struct fixture {
+    arm_scenario_t scn;
+    arm_policy_table_t pi, hat;
+} fixture_t;
+
+static int setup(void **state) {
+    fixture_t *f = calloc(1, sizeof *f);
+    char err[ARM_ERRMSG_LEN];
+    assert_non_null(f);
+    assert_int_equal(arm_scenario_load(&f->scn, SCN_PATH, err, sizeof err), ARM_OK);
+    assert_int_equal(arm_policy_table_load(&f->pi, PI_PATH, &f->scn, ARM_POLICY_HUMAN, err,
+                                           sizeof err), ARM_OK);
+    assert_int_equal(arm_policy_table_load(&f->hat, HAT_PATH, &f->scn, ARM_POLICY_AIRL, err,
+                                           sizeof err), ARM_OK);
+    *state = f;
+    return 0;
+}
+
+static int teardown(void **state) {
+    fixture_t *f = *state;
+    arm_policy_table_destroy(&f->pi);
+    arm_policy_table_destroy(&f->hat);
+    free(f);
+    return 0;
+}
+
+/* ---- the checks ------------------------------------------------------------------------ */
+
+static void test_checks(void **state) {
+    (void)state;
+    char why[160];
+    armchair_robot_cmd_t c;
+    memset(&c, 0, sizeof c);
+    c.robot_id = 2;
+    c.utime = 100000;
+    c.plan_utime = -1;
+    c.plan_step = -1;
+    assert_int_equal(arm_check_robot_cmd_msg(&c, 2, why, sizeof why), ARM_OK);
+    c.robot_id = 3;
+    assert_int_equal(arm_check_robot_cmd_msg(&c, 2, why, sizeof why), ARM_ERR_RANGE);
+    assert_non_null(strstr(why, "robot id 3"));
+    c.robot_id = 1;
+    c.accel_mps2[1] = NAN;
+    assert_int_equal(arm_check_robot_cmd_msg(&c, 2, why, sizeof why), ARM_ERR_INVALID);
+    c.accel_mps2[1] = 2e3;
+    assert_int_equal(arm_check_robot_cmd_msg(&c, 2, why, sizeof why), ARM_ERR_INVALID);
+    c.accel_mps2[1] = 0;
+    c.mode = 4;
+    assert_int_equal(arm_check_robot_cmd_msg(&c, 2, why, sizeof why), ARM_ERR_RANGE);
+    c.mode = 0;
+    c.utime = -5;
+    assert_int_equal(arm_check_robot_cmd_msg(&c, 2, why, sizeof why), ARM_ERR_RANGE);
+
+    static armchair_plan_t p;
+    memset(&p, 0, sizeof p);
+    p.n_robots = 2;
+    p.horizon = 2;
+    p.n_targets = 1;
+    p.target_agent[0] = -1;
+    p.target_step[0] = -1;
+    assert_int_equal(arm_check_plan_msg(&p, 2, why, sizeof why), ARM_OK);
+    assert_int_equal(arm_check_plan_msg(&p, 3, why, sizeof why), ARM_ERR_CAPACITY);
+    p.robot_u[1][1][0] = INFINITY;
+    assert_int_equal(arm_check_plan_msg(&p, 2, why, sizeof why), ARM_ERR_INVALID);
+    p.robot_u[1][1][0] = 0;
+    p.robot_u[1][2][0] = NAN; /* beyond the horizon: not read */
+    assert_int_equal(arm_check_plan_msg(&p, 2, why, sizeof why), ARM_OK);
+    p.horizon = 41;
+    assert_int_equal(arm_check_plan_msg(&p, 2, why, sizeof why), ARM_ERR_CAPACITY);
+    p.horizon = 2;
+    p.target_agent[0] = 3;
+    assert_int_equal(arm_check_plan_msg(&p, 2, why, sizeof why), ARM_ERR_RANGE);
+    p.target_agent[0] = 2; /* the human */
+    p.status = 6;
+    assert_int_equal(arm_check_plan_msg(&p, 2, why, sizeof why), ARM_ERR_RANGE);
+
+    armchair_team_state_t t;
+    memset(&t, 0, sizeof t);
+    t.n_robots = 2;
+    t.n_targets = 1;
+    t.human_c = 3;
+    t.human_x_m = 3.5;
+    t.target_captured_by[0] = -1;
+    t.target_remaining[0] = 1;
+    t.robot_alive[0] = t.robot_alive[1] = 1;
+    assert_int_equal(arm_check_team_state_msg(&t, 2, 1, why, sizeof why), ARM_OK);
+    assert_int_equal(arm_check_team_state_msg(&t, 3, 1, why, sizeof why), ARM_ERR_CAPACITY);
+    assert_int_equal(arm_check_team_state_msg(&t, 2, 2, why, sizeof why), ARM_ERR_CAPACITY);
+    t.human_r = 7;
+    assert_int_equal(arm_check_team_state_msg(&t, 2, 1, why, sizeof why), ARM_ERR_RANGE);
+    t.human_r = 0;
+    t.robot_x[1][3] = -1e300;
+    assert_int_equal(arm_check_team_state_msg(&t, 2, 1, why, sizeof why), ARM_ERR_INVALID);
+    t.robot_x[1][3] = 0;
+    t.robot_alive[1] = 2;
+    assert_int_equal(arm_check_team_state_msg(&t, 2, 1, why, sizeof why), ARM_ERR_RANGE);
+    t.robot_alive[1] = 0;
+    t.status = 3;
+    assert_int_equal(arm_check_team_state_msg(&t, 2, 1, why, sizeof why), ARM_ERR_RANGE);
+
+    armchair_robot_state_t s;
+    memset(&s, 0, sizeof s);
+    s.robot_id = 1;
+    s.x[0] = 1.5;
+    assert_int_equal(arm_check_robot_state_msg(&s, 1, why, sizeof why), ARM_OK);
+    assert_int_equal(arm_check_robot_state_msg(&s, 2, why, sizeof why), ARM_ERR_MISMATCH);
+    s.x[2] = -1e308; /* fuzz finding F4: finite but absurd */
+    assert_int_equal(arm_check_robot_state_msg(&s, 1, why, sizeof why), ARM_ERR_INVALID);
+    s.x[2] = 0;
+    s.substep = 100;
+    assert_int_equal(arm_check_robot_state_msg(&s, 1, why, sizeof why), ARM_ERR_INVALID);
+
+    /* the rate-limited log: one line, then the rest counted */
+    char *text = NULL;
+    size_t len = 0;
+    FILE *mem = open_memstream(&text, &len);
+    arm_ratelog_t log = { mem, "t", 0, 0 };
+    for (int i = 0; i < 5; i++)
+        arm_ratelog(&log, "line %d", i);
+    fflush(mem);
+    assert_string_equal(text, "t: line 0\n");
+    assert_int_equal(log.suppressed, 4);
+    fclose(mem);
+    free(text);
+}
+
+/* ---- a small LCM system over memq -------------------------------------------------------- */
+
+typedef struct planner_peer {
+    lcm_t *lcm;
+    arm_planner_t *p;
+    bool silent;
+    armchair_team_state_t ts_msg;
+    armchair_plan_t plan_msg;
+    arm_plan_t plan;
+    uint8_t buf[1 << 16];
+    int answered;
+    int alive_zero[ARM_MAX_ROBOTS]; /* TEAM_STATEs (step >= 1) with robot_alive = 0 */
+} planner_peer_t;
+
+static void peer_on_team_state(const lcm_recv_buf_t *rbuf, const char *chan, void *user) {
+    (void)chan;
+    planner_peer_t *pp = user;
+    armchair_team_state_t *m = &pp->ts_msg;
+    assert_true(armchair_team_state_t_decode(rbuf->data, 0, (int)rbuf->data_size, m) >= 0);
+    for (int i = 0; i < m->n_robots; i++)
+        if (m->step >= 1 && !m->robot_alive[i])
+            pp->alive_zero[i]++;
+    if (m->status != ARMCHAIR_TEAM_STATE_T_STATUS_RUNNING || pp->silent)
+        return;
+    arm_team_state_t ts;
+    memset(&ts, 0, sizeof ts);
+    ts.utime = m->utime;
+    ts.mission_id = m->mission_id;
+    ts.step = m->step;
+    ts.human_cell.c = m->human_c;
+    ts.human_cell.r = m->human_r;
+    for (int e = 0; e < m->n_targets; e++)
+        if (m->target_remaining[e])
+            ts.remaining |= 1u << e;
+    ts.n_robots = m->n_robots;
+    for (int i = 0; i < m->n_robots; i++) {
+        memcpy(ts.robot_x[i], m->robot_x[i], sizeof ts.robot_x[i]);
+        ts.robot_alive[i] = m->robot_alive[i] != 0;
+    }
+    assert_int_equal(arm_planner_step(pp->p, &ts, &pp->plan), ARM_OK);
+    const arm_plan_t *p = &pp->plan;
+    armchair_plan_t *o = &pp->plan_msg;
+    memset(o, 0, sizeof *o);
+    o->utime = p->utime;
+    o->mission_id = p->mission_id;
+    o->step = p->step;
+    o->n_robots = p->n_robots;
+    o->horizon = p->horizon;
+    memcpy(o->robot_x, p->x, sizeof o->robot_x);
+    memcpy(o->robot_u, p->u, sizeof o->robot_u);
+    o->n_pred = p->n_pred;
+    memcpy(o->human_pred_xy, p->human_pred, sizeof o->human_pred_xy);
+    o->pred_truncated = p->pred_truncated;
+    o->n_targets = p->n_targets;
+    for (int e = 0; e < ARM_MAX_TARGETS; e++) {
+        o->target_agent[e] = (int8_t)(e < p->n_targets ? p->target_agent[e] : -1);
+        o->target_step[e] = (int8_t)(e < p->n_targets ? p->target_step[e] : -1);
+    }
+    o->status = p->status;
+    o->objective = p->objective;
+    o->best_bound = p->best_bound;
+    o->gap = p->gap;
+    o->nodes = p->nodes;
+    int len = armchair_plan_t_encode(pp->buf, 0, (int)sizeof pp->buf, o);
+    assert_true(len > 0);
+    assert_int_equal(lcm_publish(pp->lcm, ARM_CHAN_PLAN, pp->buf, (unsigned)len), 0);
+    pp->answered++;
+}
+
+/* A firmware node of robot 2 behind a lossy link: states reach it, its commands are
+ * dropped every `drop_every`-th time (0: never; -1: all, a silent robot). */
+typedef struct lossy_node {
+    lcm_t *lcm;
+    arm_node_t node; /* without LCM: the test publishes its commands */
+    int drop_every;
+    int n, dropped;
+} lossy_node_t;
+
+static void lossy_on_state(const lcm_recv_buf_t *rbuf, const char *chan, void *user) {
+    (void)chan;
+    lossy_node_t *l = user;
+    if (arm_node_on_state_bytes(&l->node, rbuf->data, rbuf->data_size) != ARM_OK)
+        return;
+    l->n++;
+    if (l->drop_every < 0 || (l->drop_every > 0 && l->n % l->drop_every == 0)) {
+        l->dropped++;
+        return;
+    }
+    assert_int_equal(lcm_publish(l->lcm, "ROBOT_CMD_2", l->node.cmd_buf, (unsigned)l->node.cmd_len), 0);
+}
+
+/* A spoiler: for every ROBOT_STATE_1 it publishes, before the firmware answers, a bad
+ * ROBOT_CMD_1 for the same mission and utime (NaN acceleration) and a bad PLAN (NaN). */
+typedef struct spoiler {
+    lcm_t *lcm;
+    int sent;
+    uint8_t buf[1 << 16];
+    armchair_plan_t plan;
+} spoiler_t;
+
+static void spoiler_on_state(const lcm_recv_buf_t *rbuf, const char *chan, void *user) {
+    (void)chan;
+    spoiler_t *sp = user;
+    armchair_robot_state_t s;
+    assert_true(armchair_robot_state_t_decode(rbuf->data, 0, (int)rbuf->data_size, &s) >= 0);
+    armchair_robot_cmd_t c;
+    memset(&c, 0, sizeof c);
+    c.utime = s.utime;
+    c.mission_id = s.mission_id;
+    c.robot_id = 1;
+    c.plan_utime = -1;
+    c.plan_step = -1;
+    c.accel_mps2[0] = NAN;
+    int len = armchair_robot_cmd_t_encode(sp->buf, 0, (int)sizeof sp->buf, &c);
+    assert_int_equal(lcm_publish(sp->lcm, "ROBOT_CMD_1", sp->buf, (unsigned)len), 0);
+    /* another robot's command on robot 1's channel */
+    c.robot_id = 2;
+    c.accel_mps2[0] = 1.0;
+    len = armchair_robot_cmd_t_encode(sp->buf, 0, (int)sizeof sp->buf, &c);
+    assert_int_equal(lcm_publish(sp->lcm, "ROBOT_CMD_1", sp->buf, (unsigned)len), 0);
+    if (s.substep == 0) {
+        memset(&sp->plan, 0, sizeof sp->plan);
+        sp->plan.mission_id = s.mission_id;
+        sp->plan.step = s.step;
+        sp->plan.utime = (int64_t)s.step * 1000000;
+        sp->plan.n_robots = 2;
+        sp->plan.horizon = 1;
+        sp->plan.robot_x[0][1][0] = NAN;
+        len = armchair_plan_t_encode(sp->buf, 0, (int)sizeof sp->buf, &sp->plan);
+        assert_int_equal(lcm_publish(sp->lcm, ARM_CHAN_PLAN, sp->buf, (unsigned)len), 0);
+    }
+    sp->sent++;
+}
+
+typedef struct sys {
+    lcm_t *lcm;
+    planner_peer_t pp;
+    arm_node_t node1;
+    lossy_node_t l2;
+    spoiler_t sp;
+    arm_world_t w;
+    arm_lcm_io_t lio;
+    lcm_subscription_t *subs[4];
+} sys_t;
+
+/* Robot 2's node takes the plans through its own handler (it has no LCM). */
+static void plan_to_node2(const lcm_recv_buf_t *rbuf, const char *chan, void *user) {
+    (void)chan;
+    arm_node_on_plan_bytes((arm_node_t *)user, rbuf->data, rbuf->data_size);
+}
+
+static sys_t g_sys;
+
+/* Run one lockstep mission: robot 1 a plain node, robot 2 behind the lossy link. */
+static int run_sys(fixture_t *f, int drop_every, bool planner, bool spoil,
+                   const arm_lcm_io_settings_t *ls, arm_mission_result_t *res, char **dump_text) {
+    sys_t *s = &g_sys;
+    char err[ARM_ERRMSG_LEN];
+    memset(s, 0, sizeof *s);
+    s->lcm = lcm_create("memq://");
+    assert_non_null(s->lcm);
+    arm_mission_settings_t ms;
+    arm_mission_default_settings(&ms);
+    ms.world.max_steps = TEST_MAX_STEPS;
+    ms.planner.deterministic = true;
+    s->pp.lcm = s->lcm;
+    s->pp.silent = !planner;
+    assert_int_equal(arm_planner_create(&s->pp.p, &f->scn, f->scn.n_robots, &f->hat, &ms.planner,
+                                        err, sizeof err), ARM_OK);
+    if (spoil) { /* before the firmware: its messages come first */
+        s->sp.lcm = s->lcm;
+        s->subs[2] = lcm_subscribe(s->lcm, "ROBOT_STATE_1", spoiler_on_state, &s->sp);
+    }
+    s->subs[0] = lcm_subscribe(s->lcm, ARM_CHAN_TEAM_STATE, peer_on_team_state, &s->pp);
+    arm_ctrl_settings_t cs;
+    arm_ctrl_default_settings(&cs);
+    assert_int_equal(arm_node_init(&s->node1, s->lcm, 1, &cs), ARM_OK);
+    s->node1.log = NULL;
+    assert_int_equal(arm_node_init(&s->l2.node, NULL, 2, &cs), ARM_OK);
+    s->l2.node.log = NULL;
+    s->l2.lcm = s->lcm;
+    s->l2.drop_every = drop_every;
+    s->subs[1] = lcm_subscribe(s->lcm, "ROBOT_STATE_2", lossy_on_state, &s->l2);
+    s->subs[3] = lcm_subscribe(s->lcm, ARM_CHAN_PLAN, plan_to_node2, &s->l2.node);
+
+    arm_world_settings_t ws = ms.world;
+    ws.seed = 9;
+    ws.mission_id = 77;
+    assert_int_equal(arm_world_init(&s->w, &f->scn, &f->pi, &ws, err, sizeof err), ARM_OK);
+    assert_int_equal(arm_lcm_io_init(&s->lio, s->lcm, &s->w, ls, err, sizeof err), ARM_OK);
+    arm_mission_io_t io;
+    arm_lcm_io_bind(&s->lio, &io);
+    size_t len = 0;
+    FILE *dump = dump_text ? open_memstream(dump_text, &len) : NULL;
+    int rc = arm_mission_drive(&s->w, &io, dump, res);
+    if (dump)
+        fclose(dump);
+    arm_lcm_io_cleanup(&s->lio);
+    arm_node_cleanup(&s->node1);
+    arm_node_cleanup(&s->l2.node);
+    for (int i = 0; i < 4; i++)
+        if (s->subs[i])
+            lcm_unsubscribe(s->lcm, s->subs[i]);
+    arm_planner_destroy(s->pp.p);
+    lcm_destroy(s->lcm);
+    return rc;
+}
+
+static void settings(arm_lcm_io_settings_t *ls) {
+    arm_lcm_io_default_settings(ls);
+    ls->peer_timeout_us = 5000000;
+    ls->quiet = true;
+}
+
+static void test_lost_commands(void **state) {
+    fixture_t *f = *state;
+    arm_lcm_io_settings_t ls;
+    settings(&ls);
+    ls.cmd_timeout_us = 20000;
+    arm_mission_result_t r;
+    /* every 3rd command of robot 2 lost */
+    assert_int_equal(run_sys(f, 3, true, false, &ls, &r, NULL), ARM_OK);
+    assert_true(r.end_status == ARM_WORLD_DONE_TERMINAL || r.end_status == ARM_WORLD_DONE_MAX_STEPS);
+    assert_true(g_sys.l2.dropped > 0);
+    assert_int_equal(g_sys.lio.stats.missed_cmds, g_sys.l2.dropped);
+    assert_int_equal(g_sys.lio.stats.missed_by_robot[1], g_sys.l2.dropped);
+    assert_int_equal(g_sys.lio.stats.held_cmds + g_sys.lio.stats.braked_cmds, g_sys.l2.dropped);
+    assert_int_equal(g_sys.lio.stats.missed_plans, 0);
+    assert_int_equal(g_sys.lio.stats.dead_steps, 0); /* robot 2 answered in every step */
+}
+
+static void test_silent_robot_braked(void **state) {
+    fixture_t *f = *state;
+    arm_lcm_io_settings_t ls;
+    settings(&ls);
+    ls.cmd_timeout_us = 10000;
+    arm_mission_result_t r;
+    char *d = NULL;
+    assert_int_equal(run_sys(f, -1, true, false, &ls, &r, &d), ARM_OK);
+    assert_int_equal(g_sys.lio.stats.held_cmds, 0); /* it never sent one to hold */
+    assert_int_equal(g_sys.lio.stats.braked_cmds, g_sys.l2.dropped);
+    /* robot 2 never alive after instant 0 (the final TEAM_STATE is not handled here: the
+     * sim publishes it last, and memq delivers only within lcm_handle) */
+    assert_int_equal(g_sys.pp.alive_zero[1], r.steps - 1);
+    assert_int_equal(g_sys.pp.alive_zero[0], 0);
+    /* robot 2 never moves: every state of it is its start, at rest */
+    const double x0 = arm_cell_x_m(f->scn.robot_start[1]), y0 = arm_cell_y_m(f->scn.robot_start[1]);
+    int n = 0;
+    for (char *line = strtok(d, "\n"); line; line = strtok(NULL, "\n")) {
+        int k, j, id;
+        long long u;
+        double x[4];
+        if (sscanf(line, "state %d %d %lld %d %lf %lf %lf %lf", &k, &j, &u, &id, &x[0], &x[1],
+                   &x[2], &x[3]) == 8 && id == 2) {
+            assert_true(x[0] == x0 && x[2] == y0 && x[1] == 0.0 && x[3] == 0.0);
+            n++;
+        }
+    }
+    assert_true(n > 0);
+    free(d);
+}
+
+static void test_no_planner_goes_on(void **state) {
+    fixture_t *f = *state;
+    arm_lcm_io_settings_t ls;
+    settings(&ls);
+    ls.plan_timeout_us = 10000;
+    arm_mission_result_t r;
+    assert_int_equal(run_sys(f, 0, false, false, &ls, &r, NULL), ARM_OK);
+    assert_int_equal(g_sys.lio.stats.missed_plans, r.steps);
+    assert_int_equal(r.plans, 0);
+    /* without the timeout the sim stops, naming the missing plan */
+    ls.plan_timeout_us = 0;
+    ls.peer_timeout_us = 100000;
+    assert_int_equal(run_sys(f, 0, false, false, &ls, &r, NULL), ARM_ERR_STATE);
+    assert_non_null(strstr(g_sys.lio.err, "no PLAN for step 0"));
+}
+
+static void test_spoiled_mission_is_unchanged(void **state) {
+    fixture_t *f = *state;
+    arm_lcm_io_settings_t ls;
+    settings(&ls);
+    arm_mission_result_t r_clean, r_spoiled;
+    char *d_clean = NULL, *d_spoiled = NULL;
+    assert_int_equal(run_sys(f, 0, true, false, &ls, &r_clean, &d_clean), ARM_OK);
+    assert_int_equal(run_sys(f, 0, true, true, &ls, &r_spoiled, &d_spoiled), ARM_OK);
+    assert_true(g_sys.sp.sent > 0);
+    /* every bad command and every bad plan rejected, none used */
+    assert_int_equal(g_sys.lio.stats.rejected_cmds, 2 * g_sys.sp.sent);
+    assert_int_equal(g_sys.lio.stats.rejected_plans, r_spoiled.steps);
+    assert_string_equal(d_clean, d_spoiled);
+    assert_memory_equal(&r_clean.counts, &r_spoiled.counts, sizeof r_clean.counts);
+    /* the firmware rejected the bad plans too */
+    assert_true(g_sys.node1.stats.plans_rejected >= r_spoiled.steps);
+    free(d_clean);
+    free(d_spoiled);
+}
+
+/* ---- the firmware node's context rules ------------------------------------------------- */
+
+static arm_node_t g_node;
+static uint8_t g_buf[1 << 16];
+
+static int state_bytes(int64_t mission, int64_t utime, double x0) {
+    armchair_robot_state_t m;
+    memset(&m, 0, sizeof m);
+    m.utime = utime;
+    m.mission_id = mission;
+    m.robot_id = 1;
+    m.step = (int32_t)(utime / 1000000);
+    m.substep = (int32_t)((utime % 1000000) / 100000);
+    m.x[0] = x0;
+    m.x[2] = 1.5;
+    return armchair_robot_state_t_encode(g_buf, 0, sizeof g_buf, &m);
+}
+
+static void test_node_context_rules(void **state) {
+    (void)state;
+    assert_int_equal(arm_node_init(&g_node, NULL, 1, NULL), ARM_OK);
+    g_node.log = NULL;
+    /* no mission yet: a mid-mission state starts one (a restarted firmware) */
+    int n = state_bytes(5, 3200000, 1.5);
+    assert_int_equal(arm_node_on_state_bytes(&g_node, g_buf, (size_t)n), ARM_OK);
+    assert_true(g_node.ctrl.mission_id == 5);
+    /* times must increase: the same state again, or an older one, is not answered */
+    int64_t cmds = g_node.stats.cmds;
+    assert_int_equal(arm_node_on_state_bytes(&g_node, g_buf, (size_t)n), ARM_ERR_STATE);
+    n = state_bytes(5, 3100000, 1.5);
+    assert_int_equal(arm_node_on_state_bytes(&g_node, g_buf, (size_t)n), ARM_ERR_STATE);
+    assert_true(g_node.stats.cmds == cmds);
+    /* another mission mid-way (a spoofed or stale state) does not switch */
+    n = state_bytes(6, 3300000, 1.5);
+    assert_int_equal(arm_node_on_state_bytes(&g_node, g_buf, (size_t)n), ARM_ERR_STATE);
+    assert_true(g_node.ctrl.mission_id == 5 && g_node.stats.missions == 1);
+    /* an absurd state: answered with a zero brake, the mission unchanged */
+    n = state_bytes(6, 0, -1e308);
+    assert_int_equal(arm_node_on_state_bytes(&g_node, g_buf, (size_t)n), ARM_ERR_INVALID);
+    assert_true(g_node.ctrl.mission_id == 5);
+    assert_int_equal(g_node.cmd.mode, ARM_CTRL_MODE_BRAKING);
+    assert_true(g_node.cmd.accel_mps2[0] == 0.0 && g_node.cmd.accel_mps2[1] == 0.0);
+    /* a state outside the step it names */
+    armchair_robot_state_t m;
+    memset(&m, 0, sizeof m);
+    m.utime = 4500000;
+    m.mission_id = 5;
+    m.robot_id = 1;
+    m.step = 3;
+    n = armchair_robot_state_t_encode(g_buf, 0, sizeof g_buf, &m);
+    assert_int_equal(arm_node_on_state_bytes(&g_node, g_buf, (size_t)n), ARM_ERR_STATE);
+    /* the next mission's first state switches */
+    n = state_bytes(6, 0, 1.5);
+    assert_int_equal(arm_node_on_state_bytes(&g_node, g_buf, (size_t)n), ARM_OK);
+    assert_true(g_node.ctrl.mission_id == 6 && g_node.stats.missions == 2);
+    assert_true(g_node.cmd.rejected_msgs == 5);
+    arm_node_cleanup(&g_node);
+}
+
+int main(void) {
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_checks),
+        cmocka_unit_test(test_lost_commands),
+        cmocka_unit_test(test_silent_robot_braked),
+        cmocka_unit_test(test_no_planner_goes_on),
+        cmocka_unit_test(test_spoiled_mission_is_unchanged),
+        cmocka_unit_test(test_node_context_rules),
+    };
+    return cmocka_run_group_tests(tests, setup, teardown);
+}
