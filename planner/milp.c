@@ -388,7 +388,7 @@ static void add_box_disjunction(arm_milp_t *m, int i, int j, int l, arm_box_t b,
     bool need[4][3];
     int passes[4], n_pass = 0;
     if (hull) passes[n_pass++] = PASS_HULL;
-    if (l == 1) {
+    if (l == 1 && !(hull && m->opts.strict_first_segment)) {
         if (hull) passes[n_pass++] = PASS_HULL_NOMINAL;
         if (sig > 0) passes[n_pass++] = PASS_P0;
         passes[n_pass++] = PASS_NONE;
@@ -411,7 +411,10 @@ static void add_box_disjunction(arm_milp_t *m, int i, int j, int l, arm_box_t b,
                 lexpr_range(m, &e, &mn, &mx);
                 double beta = cand[k].beta + (w > 0 ? relax : 0.0);
                 if (mx > beta + MILP_EPS) always = false;
-                if (mn - sig > beta - MILP_EPS) cannot = true;
+                /* P0, P1 of segment 0 are data, often on the boundary (the previous
+                 * solution's active row): they may miss it by the tolerance */
+                double tol = w > 0 && l == 1 ? -MILP_HULL_TOL : MILP_EPS;
+                if (mn - sig > beta - tol) cannot = true;
                 Mk[w] = mx - beta;
                 nk[w] = mx > beta + MILP_EPS;
             }
@@ -783,6 +786,13 @@ int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_o
         }
     /* The arena between the samples: P1 = r(l) + T/2 v(l) inside it (l >= 1; at l = 0 P1 is
      * data: inside, or the segment is waived). P0 and P2 are inside by the bounds. */
+    if (hull && o->strict_first_segment)
+        for (int i = 0; i < n; i++)
+            for (int a = 0; a < 2; a++) {
+                double amin = a == 0 ? arena.xmin : arena.ymin, amax = a == 0 ? arena.xmax : arena.ymax;
+                double p1 = pb->x0[i][2 * a] + T / 2 * pb->x0[i][2 * a + 1];
+                if (p1 < amin - MILP_EPS || p1 > amax + MILP_EPS) m->infeasible = true;
+            }
     if (hull)
         for (int i = 0; i < n; i++)
             for (int l = 1; l < N; l++)

@@ -66,6 +66,10 @@ typedef struct arm_milp_opts {
      * data): the sides that P0, P1 do not satisfy are dropped; when none is left, the
      * nominal box (without margin_m) is tried, then the segment is waived for that box. */
     bool continuous;
+    /* continuous, segment 0 held like any other (the box with its margin, P1 in the arena,
+     * no nominal box, no waiver): the rollout's windows after its first, whose segment 0
+     * is an inner segment of the full plan. */
+    bool strict_first_segment;
     /* Fallback models: the human's safety box at step 1 only (the fallback contract). */
     bool human_box_first_step_only;
     /* Fallback models: a robot pair already closer than the separation in x0 (L-inf

@@ -183,6 +183,7 @@ int arm_planner_create(arm_planner_t **out, const arm_scenario_t *scn, int n_rob
     p->opts.target_margin_m = s->target_margin_m;
     p->opts.exactly_one_side = s->exactly_one_side;
     p->opts.continuous = s->continuous;
+    p->opts.strict_first_segment = false;
     p->opts.human_box_first_step_only = false;
     p->opts.soft_overlap = false;
     p->opts.aggregate_targets = s->aggregate_targets;
@@ -453,6 +454,7 @@ static bool rollout(arm_planner_t *p, double deadline) {
         b->robot_targets = avail;
         b->goal_weight = ROLLOUT_GOAL_WEIGHT;
         rollout_goals(p, p->rx, l, avail, b);
+        o.strict_first_segment = l > 0; /* an inner segment of the full plan */
         if (arm_milp_build(p->small, b, &o) != ARM_OK) return false;
         if (arm_milp_solve(p->small, &lim, &p->ssol) != ARM_OK) return false;
         if (p->ssol.result != ARM_MILP_OPTIMAL && p->ssol.result != ARM_MILP_FEASIBLE) {
