@@ -167,6 +167,16 @@ int arm_node_on_state_bytes(arm_node_t *n, const void *data, size_t len)
     if (!n || (!data && len > 0))
         return ARM_ERR_INVALID;
     n->stats.states++;
+    if (len > 0 && len == n->last_state_len && n->cmd_len > 0 &&
+        memcmp(data, n->last_state, len) == 0) {
+        n->stats.repeats++;
+        if (n->lcm && lcm_publish(n->lcm, n->chan_cmd, n->cmd_buf, (unsigned int)n->cmd_len) != 0) {
+            n->stats.publish_errors++;
+            return ARM_ERR_IO;
+        }
+        n->stats.cmds++;
+        return ARM_OK;
+    }
     armchair_robot_state_t *m = &n->state_msg;
     if (len > INT32_MAX || armchair_robot_state_t_decode(data, 0, (int)len, m) < 0) {
         n->stats.garbage++;
@@ -247,6 +257,11 @@ int arm_node_on_state_bytes(arm_node_t *n, const void *data, size_t len)
         return ARM_ERR_IO;
     }
     n->stats.cmds++;
+    n->last_state_len = 0;
+    if (len <= sizeof n->last_state) {
+        memcpy(n->last_state, data, len);
+        n->last_state_len = len;
+    }
     return rc;
 }
 
@@ -257,10 +272,10 @@ void arm_node_print_stats(const arm_node_t *n, FILE *f)
     fprintf(f,
             "armchair-robot %d: %lld states, %lld commands, %lld plans (%lld applied, "
             "%lld rejected), %lld states rejected, %lld undecodable, %lld publish errors, "
-            "%lld missions, mode %s\n",
+            "%lld repeats answered again, %lld missions, mode %s\n",
             n->robot_id, (long long)n->stats.states, (long long)n->stats.cmds,
             (long long)n->stats.plans, (long long)n->stats.plans_applied,
             (long long)n->stats.plans_rejected, (long long)n->stats.states_rejected,
             (long long)n->stats.garbage, (long long)n->stats.publish_errors,
-            (long long)n->stats.missions, arm_ctrl_mode_name(n->ctrl.mode));
+            (long long)n->stats.repeats, (long long)n->stats.missions, arm_ctrl_mode_name(n->ctrl.mode));
 }

@@ -16,6 +16,8 @@
  * in a single pending slot and applied when a state of that mission arrives; a pending plan
  * that is replaced or not adopted counts as rejected.
  *
+ * A state equal byte for byte to the last one answered (the sim asking again after a lost
+ * command) is answered with the same command bytes again, not recomputed (stats.repeats).
  * States are checked by arm_ctrl_check_state_msg and arm_check_robot_state_msg
  * (sim/fault_check.h: finite and not absurd, |x| <= 1e3, step and substep in range); an
  * invalid one is answered with zero acceleration, MODE_BRAKING, and nothing of it is used.
@@ -42,6 +44,7 @@
 #define ARM_NODE_CMD_BUF_LEN 256      /* >= armchair_robot_cmd_t_encoded_size (64 bytes) */
 #define ARM_NODE_LOG_INTERVAL_MS 1000 /* at most one rejection line per interval */
 #define ARM_NODE_QUEUE 1000           /* subscription queue capacity, messages */
+#define ARM_NODE_STATE_BUF_LEN 128    /* >= armchair_robot_state_t_encoded_size (68 bytes) */
 
 typedef struct arm_node_stats {
     int64_t plans;          /* PLAN messages received */
@@ -53,6 +56,7 @@ typedef struct arm_node_stats {
     int64_t plans_rejected; /* invalid or of no adopted mission */
     int64_t states_rejected;/* for another robot or with invalid values */
     int64_t publish_errors; /* encode or lcm_publish failures */
+    int64_t repeats;        /* states equal to the last one answered: answered again */
 } arm_node_stats_t;
 
 typedef struct arm_node {
@@ -70,6 +74,8 @@ typedef struct arm_node {
     armchair_robot_cmd_t cmd_msg;     /* its wire form */
     uint8_t cmd_buf[ARM_NODE_CMD_BUF_LEN];
     int cmd_len;                      /* bytes of the latest encoded command */
+    uint8_t last_state[ARM_NODE_STATE_BUF_LEN]; /* the last state answered, as received */
+    size_t last_state_len;            /* 0: none */
     lcm_subscription_t *sub_plan;
     lcm_subscription_t *sub_state;
     arm_node_stats_t stats;

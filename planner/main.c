@@ -24,6 +24,7 @@
 
 #define STATE_LINE_MAX 512
 #define PLAN_BUF_BYTES (64 * 1024) /* armchair_plan_t is about 18 kB encoded */
+#define TS_BUF_BYTES 1024          /* armchair_team_state_t is about 450 bytes encoded */
 
 static volatile sig_atomic_t g_stop = 0; /* set by SIGINT / SIGTERM only */
 
@@ -97,7 +98,8 @@ static void usage(FILE *f) {
             "and target counts, the scenario's target list, ids and enumerations, finite numbers,\n"
             "utime = step * T, steps not going back within a mission, another mission only from\n"
             "its step 0): a message that fails is counted (plan.rejected_msgs), logged at most\n"
-            "once a second, and not answered. The planner then rejects states it cannot plan\n"
+            "once a second, and not answered. A TEAM_STATE equal byte for byte to the last one\n"
+            "answered (the sim asking again after a lost PLAN) gets the same PLAN again. The planner then rejects states it cannot plan\n"
             "(a robot outside the arena, a bad human cell) with a braking plan. A TEAM_STATE\n"
             "whose status is done is answered with a DONE plan. SIGINT / SIGTERM stop the\n"
             "process cleanly; it prints its counters on the way out.\n"
@@ -281,6 +283,12 @@ typedef struct app {
     int64_t received, planned, garbage, rejected, missions;
     int fault_kind, fault_a, fault_b;
     int64_t fault_steps;
+    /* the last TEAM_STATE answered, as received, and the length of its PLAN in buf: a repeat
+     * of the same bytes (the sim asking again after a lost PLAN) gets the same PLAN again */
+    uint8_t last_ts[TS_BUF_BYTES];
+    unsigned last_ts_len;
+    int plan_len;
+    int64_t repeats;
     arm_ratelog_t log;
     armchair_team_state_t ts_msg;
     arm_team_state_t team;
@@ -322,8 +330,11 @@ static void publish_plan(app_t *a) {
         fprintf(stderr, "armchair-planner: cannot encode PLAN\n");
         return;
     }
+    a->plan_len = 0;
     if (lcm_publish(a->lcm, ARM_CHAN_PLAN, a->buf, (unsigned)len) < 0)
         fprintf(stderr, "armchair-planner: cannot publish PLAN\n");
+    else
+        a->plan_len = len;
 }
 
 /* A horizon-0 hold answering a TEAM_STATE whose status is done. */
@@ -381,6 +392,13 @@ static void on_team_state_raw(const lcm_recv_buf_t *rbuf, const char *channel, v
     app_t *a = user;
     const arm_scenario_t *s = a->scn;
     a->received++;
+    if (a->plan_len > 0 && rbuf->data_size == a->last_ts_len &&
+        memcmp(rbuf->data, a->last_ts, a->last_ts_len) == 0) {
+        a->repeats++; /* the same state again: its plan again, not a new solve */
+        if (lcm_publish(a->lcm, ARM_CHAN_PLAN, a->buf, (unsigned)a->plan_len) < 0)
+            fprintf(stderr, "armchair-planner: cannot publish PLAN\n");
+        return;
+    }
     armchair_team_state_t *ts = &a->ts_msg;
     if (armchair_team_state_t_decode(rbuf->data, 0, (int)rbuf->data_size, ts) < 0) {
         a->garbage++;
@@ -396,6 +414,13 @@ static void on_team_state_raw(const lcm_recv_buf_t *rbuf, const char *channel, v
                     (long long)ts->mission_id, ts->step, why);
         armchair_team_state_t_decode_cleanup(ts);
         return;
+    }
+    /* answered below: the bytes to recognise a repeat (publish_plan sets plan_len) */
+    a->plan_len = 0;
+    a->last_ts_len = 0;
+    if (rbuf->data_size <= TS_BUF_BYTES) {
+        memcpy(a->last_ts, rbuf->data, rbuf->data_size);
+        a->last_ts_len = rbuf->data_size;
     }
     if (!a->have_mission || ts->mission_id != a->mission_id) {
         a->have_mission = true;
@@ -602,9 +627,10 @@ int main(int argc, char **argv) {
             lcm_destroy(app.lcm);
             fprintf(stderr,
                     "armchair-planner: %" PRId64 " TEAM_STATE received, %" PRId64 " planned, %" PRId64
+                    " repeats answered again, %" PRId64
                     " rejected, %" PRId64 " undecodable, %d rejected by the planner, %" PRId64
                     " missions, %" PRId64 " steps with an injected solver time-out (%ld GLPK calls)\n",
-                    app.received, app.planned, app.rejected, app.garbage,
+                    app.received, app.planned, app.repeats, app.rejected, app.garbage,
                     arm_planner_rejected_count(planner), app.missions, app.fault_steps, g_fault_calls);
         }
     }

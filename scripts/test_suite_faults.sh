@@ -11,9 +11,11 @@
 #   loss10, loss30    armchair-fault-proxy relays between the sim's, the planner's and the
 #                     firmware's LCM URLs and drops a seeded 10 % / 30 % of the PLAN
 #                     deliveries (to the firmware and to the sim, each) and of the ROBOT_CMDs;
-#                     the sim brakes a robot whose command is lost (--cmd-timeout-ms) and
-#                     goes on without a lost plan (--plan-timeout-ms); the drops and the
-#                     sim's replacements are counted
+#                     the sim asks again for a lost command or plan (--cmd-retry-ms,
+#                     --plan-retry-ms; the firmware and the planner answer a repeat with the
+#                     same bytes), then holds or brakes a robot whose command is still
+#                     missing (--cmd-timeout-ms) and goes on without a missing plan
+#                     (--plan-timeout-ms); the drops, repeats and replacements are counted
 #   kill-robot        armchair-robot 1 killed (SIGKILL) at step 3, restarted at step 6: the
 #                     sim brakes it while it is down (its speed never grows over a step it
 #                     missed), TEAM_STATE says robot_alive = 0 for those steps, the restarted
@@ -34,7 +36,9 @@
 # Environment: ARM_FAULT_SEEDS (default "1 2 3"), ARM_FAULT_CASES (default: all of the
 # above), ARM_FAULT_SCENARIO (env1_sparse), ARM_FAULT_OUT (build/faults/run-DATE-PID: runs
 # at the same time do not mix),
-# ARM_FAULT_CMD_TIMEOUT_MS (250), ARM_FAULT_PLAN_TIMEOUT_MS (2000).
+# ARM_FAULT_CMD_TIMEOUT_MS (250), ARM_FAULT_PLAN_TIMEOUT_MS (2000), ARM_FAULT_CMD_RETRY_MS
+# (80) and ARM_FAULT_PLAN_RETRY_MS (500): the sim asks again (the same ROBOT_STATE, the same
+# TEAM_STATE) after these, before its timeouts; 0 turns the repeats off.
 # The table of the results: $ARM_FAULT_OUT/results.md (also printed at the end).
 set -uo pipefail
 cd "$(dirname "$0")/.."
@@ -50,6 +54,8 @@ SCN=${ARM_FAULT_SCENARIO:-env1_sparse}
 OUT=${ARM_FAULT_OUT:-build/faults/run-$(date +%Y%m%d-%H%M%S)-$$}
 CMD_TO=${ARM_FAULT_CMD_TIMEOUT_MS:-250}
 PLAN_TO=${ARM_FAULT_PLAN_TIMEOUT_MS:-2000}
+CMD_RETRY=${ARM_FAULT_CMD_RETRY_MS:-80}   # 0: no repeats (the fallbacks alone)
+PLAN_RETRY=${ARM_FAULT_PLAN_RETRY_MS:-500}
 CASE_LIMIT_S=240 # wall-clock limit of one mission
 
 passed=0; failed=0
@@ -274,6 +280,7 @@ run_mission() {
   fi
   SIM_ARGS=(--scenario "$scn_file" --table "$human_table" --seed "$seed" --lockstep
             --lcm-url "$URL_SIM" --cmd-timeout-ms "$CMD_TO" --plan-timeout-ms "$PLAN_TO"
+            --cmd-retry-ms "$CMD_RETRY" --plan-retry-ms "$PLAN_RETRY"
             --peer-timeout-s 30 --verbose)
   [ -n "$ACTION" ] && SIM_ARGS+=(--pace-ms "$PACE_MS")
   start sim "$dir/sim.log" "$BIN/armchair-sim" "${SIM_ARGS[@]}" --summary "$dir/summary.json"
@@ -361,14 +368,15 @@ case_loss() { # case_loss NAME P SEED
   local d_fw d_sim d_cmd
   read -r d_fw d_sim d_cmd < <(sed 's/.*PLAN->firmware [0-9]* forwarded \([0-9]*\) dropped, PLAN->sim [0-9]* forwarded \([0-9]*\) dropped, ROBOT_CMD->sim [0-9]* forwarded \([0-9]*\) dropped/\1 \2 \3/' <<<"$drops")
   local mc; mc=$(grep -o 'plans / [0-9]* commands (held' "$dir/sim.log" | tail -1 | grep -o '[0-9]*')
-  if ! check_safety "$1" "$3" "dropped: PLAN to firmware ${d_fw:-?}, PLAN to sim ${d_sim:-?}, ROBOT_CMD ${d_cmd:-?}"; then
+  local rep; rep=$(sed -n 's/.*TEAM_STATE repeats \([0-9]*\), ROBOT_STATE repeats \([0-9]*\).*/\1 TEAM_STATE, \2 ROBOT_STATE/p' "$dir/sim.log" | tail -1)
+  if ! check_safety "$1" "$3" "dropped: PLAN to firmware ${d_fw:-?}, PLAN to sim ${d_sim:-?}, ROBOT_CMD ${d_cmd:-?}; repeats: $rep"; then
     fail "$1-s$3" "$CASE_ERR"
   elif [ -z "$drops" ] || [ "${d_cmd:-0}" -eq 0 ]; then
     fail "$1-s$3" "the proxy dropped nothing: $(tail -n 1 "$dir/proxy.log")"
-  elif [ "${mc:-0}" -lt "$d_cmd" ]; then
+  elif [ "$CMD_RETRY" = 0 ] && [ "${mc:-0}" -lt "$d_cmd" ]; then
     fail "$1-s$3" "$d_cmd commands dropped but only ${mc:-0} replaced by the sim"
   else
-    pass "$1-s$3" "$SAFETY; dropped PLAN ${d_fw}+${d_sim}, ROBOT_CMD ${d_cmd}"
+    pass "$1-s$3" "$SAFETY; dropped PLAN ${d_fw}+${d_sim}, ROBOT_CMD ${d_cmd}; repeats $rep"
   fi
 }
 

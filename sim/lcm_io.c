@@ -310,10 +310,13 @@ static int io_team_state(void *ctx, const arm_team_state_t *ts, arm_world_status
     const bool soft = io->set.plan_timeout_us > 0;
     const int64_t wait_us = soft ? io->set.plan_timeout_us : io->set.peer_timeout_us;
     int64_t t0 = arm_lcm_io_now_us(), deadline = t0 + wait_us;
+    /* TEAM_STATE(k) is said again every retry_us (step 0) or plan_retry_us (any step) */
+    const int64_t retry_us = ts->step == 0 && io->set.retry_us > 0 ? io->set.retry_us
+                                                                   : io->set.plan_retry_us;
     for (;;) {
         int64_t until = deadline;
-        if (ts->step == 0 && io->set.retry_us > 0 && t0 + io->set.retry_us < deadline)
-            until = t0 + io->set.retry_us;
+        if (retry_us > 0 && t0 + retry_us < deadline)
+            until = t0 + retry_us;
         rc = pump_until(io, until, plan_done);
         if (rc == ARM_OK)
             break;
@@ -334,7 +337,8 @@ static int io_team_state(void *ctx, const arm_team_state_t *ts, arm_world_status
                      ts->step, wait_us * 1e-6, io->mission_id);
             return rc == ARM_ERR_IO ? ARM_ERR_IO : ARM_ERR_STATE;
         }
-        /* step 0: the planner may still be starting; say it again */
+        /* the planner may still be starting, or its PLAN was lost; say it again (it
+         * answers a repeated state with the same plan) */
         t0 = arm_lcm_io_now_us();
         io->stats.retries++;
         rc = publish_team_state(io);
@@ -450,7 +454,25 @@ static int io_robot_states(void *ctx, int step, int substep, int64_t utime, int 
     io->want_cmd_utime = utime;
     const bool soft = io->set.cmd_timeout_us > 0;
     const int64_t wait_us = soft ? io->set.cmd_timeout_us : io->set.peer_timeout_us;
-    rc = pump_until(io, arm_lcm_io_now_us() + wait_us, cmds_done);
+    const int64_t deadline = arm_lcm_io_now_us() + wait_us;
+    for (;;) {
+        int64_t until = deadline, now = arm_lcm_io_now_us();
+        if (io->set.cmd_retry_us > 0 && now + io->set.cmd_retry_us < deadline)
+            until = now + io->set.cmd_retry_us;
+        rc = pump_until(io, until, cmds_done);
+        if (rc == ARM_OK || rc == ARM_ERR_IO || (io->stop && *io->stop) ||
+            arm_lcm_io_now_us() >= deadline)
+            break;
+        /* ask again: the same state to every robot that has not answered (the firmware
+         * answers a repeated state with the same command) */
+        for (int i = 0; i < n; i++)
+            if (!io->got_cmd[i]) {
+                rc = publish_robot_state(io, step, substep, utime, i + 1, x[i]);
+                if (rc != ARM_OK)
+                    return fail(io->err, sizeof io->err, rc, "cannot publish ROBOT_STATE");
+                io->stats.state_repeats++;
+            }
+    }
     io->want_cmd_utime = -1;
     if (rc != ARM_OK) {
         if (io->stop && *io->stop)

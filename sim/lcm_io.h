@@ -15,7 +15,10 @@
  *     command applied over a substep is the one answering its state received before the
  *     substep's wall slot ends, else the last safe command (below); late plans and
  *     commands are simply late.
- * Faults (docs/RELIABILITY.md): with cmd_timeout_us > 0 a lockstep robot that does not
+ * Faults (docs/RELIABILITY.md): with cmd_retry_us / plan_retry_us > 0 a lockstep sim asks
+ * again (the same ROBOT_STATE to the robots that have not answered, the same TEAM_STATE)
+ * before its timeouts; the firmware and the planner answer a repeat with the same command
+ * or plan. With cmd_timeout_us > 0 a lockstep robot that does not
  * answer within it gets the last safe command, counted (missed_cmds), instead of the
  * mission stopping: its last tracking command when at most cmd_hold_us old (half a period by
  * default) and of the same sampling period, else the sim's brake (u = -s v, at most a_max per axis, no reversal within a
@@ -61,6 +64,10 @@ typedef struct arm_lcm_io_settings {
     int64_t cmd_timeout_us;   /* lockstep: a robot silent this long gets the last safe
                                  command; 0 = off (the peer timeout stops the mission) */
     int64_t plan_timeout_us;  /* lockstep: go on without PLAN(k) after this; 0 = off */
+    int64_t cmd_retry_us;     /* lockstep: publish the state again to a robot that has not
+                                 answered after this, until cmd_timeout_us; 0 = never */
+    int64_t plan_retry_us;    /* lockstep: publish TEAM_STATE(k) again after this while no
+                                 PLAN(k), until the plan or peer timeout; 0 = never */
     int64_t cmd_hold_us;      /* a missing command: the last tracking command at most this
                                  old is held, else the sim brakes; 0 = half a period */
     int64_t pace_us;          /* lockstep: each step lasts at least this wall time (lets a
@@ -75,7 +82,8 @@ typedef struct arm_lcm_io_stats {
     int64_t ignored;                            /* received: other mission, step, late, dup */
     int64_t garbage;                            /* undecodable */
     int64_t rejected_plans, rejected_cmds;      /* decoded but invalid (never used) */
-    int64_t retries;                            /* TEAM_STATE(0) repeats */
+    int64_t retries;                            /* TEAM_STATE repeats */
+    int64_t state_repeats;                      /* ROBOT_STATE repeats */
     int64_t late_cmds;                          /* real time: substeps without a fresh cmd */
     int64_t missed_plans;                       /* lockstep: steps run without PLAN(k) */
     int64_t missed_cmds;                        /* commands the sim replaced (lockstep:

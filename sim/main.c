@@ -60,6 +60,8 @@ typedef struct options {
     double retry_s;
     int cmd_timeout_ms;
     int cmd_hold_ms;
+    int cmd_retry_ms;
+    int plan_retry_ms;
     int plan_timeout_ms;
     int pace_ms;
     int missions;
@@ -93,6 +95,10 @@ static void usage(FILE *f) {
         "  --cmd-timeout-ms T  lockstep: a robot that has not answered a state within T ms\n"
         "                      is braked by the sim and counted, and the mission goes on\n"
         "                      (default 0 = off: the peer timeout stops the mission)\n"
+        "  --cmd-retry-ms R    lockstep: publish the state again to a robot that has not\n"
+        "                      answered within R ms, until the command timeout (default 0)\n"
+        "  --plan-retry-ms R   lockstep: publish TEAM_STATE(k) again every R ms until PLAN(k)\n"
+        "                      or the plan timeout (default 0)\n"
         "  --cmd-hold-ms T     a missing command: the robot's last tracking command at most\n"
         "                      T ms old is held, else the sim brakes it (default T/2)\n"
         "  --plan-timeout-ms T lockstep: no PLAN(k) within T ms: counted, the step goes on\n"
@@ -205,6 +211,13 @@ static int parse_options(int argc, char **argv, options_t *o) {
                 if (parse_i64(a, val, 0, 3600000, &v))
                     return -1;
                 o->cmd_timeout_ms = (int)v;
+            } else if (!strcmp(a, "--cmd-retry-ms") || !strcmp(a, "--plan-retry-ms")) {
+                if (parse_i64(a, val, 0, 3600000, &v))
+                    return -1;
+                if (!strcmp(a, "--cmd-retry-ms"))
+                    o->cmd_retry_ms = (int)v;
+                else
+                    o->plan_retry_ms = (int)v;
             } else if (!strcmp(a, "--cmd-hold-ms")) {
                 if (parse_i64(a, val, 0, 3600000, &v))
                     return -1;
@@ -409,6 +422,8 @@ int main(int argc, char **argv) {
         ls.cmd_timeout_us = (int64_t)o.cmd_timeout_ms * 1000;
         ls.plan_timeout_us = (int64_t)o.plan_timeout_ms * 1000;
         ls.cmd_hold_us = (int64_t)o.cmd_hold_ms * 1000;
+        ls.cmd_retry_us = (int64_t)o.cmd_retry_ms * 1000;
+        ls.plan_retry_us = (int64_t)o.plan_retry_ms * 1000;
         ls.pace_us = (int64_t)o.pace_ms * 1000;
         ls.verbose = o.verbose;
         ls.quiet = o.quiet;
@@ -453,11 +468,13 @@ int main(int argc, char **argv) {
                     "armchair-sim: published %" PRId64 " TEAM_STATE, %" PRId64 " ROBOT_STATE, %" PRId64
                     " events; received %" PRId64 " plans, %" PRId64 " commands; ignored %" PRId64
                     ", undecodable %" PRId64 ", rejected %" PRId64 " plans / %" PRId64
-                    " commands, TEAM_STATE(0) repeats %" PRId64 ", late %" PRId64
+                    " commands, TEAM_STATE repeats %" PRId64 ", ROBOT_STATE repeats %" PRId64
+                    ", late %" PRId64
                     ", missed %" PRId64 " plans / %" PRId64 " commands (held %" PRId64 ", braked %"
                     PRId64 "), robot-steps not alive %" PRId64 "\n",
                     st->team_states, st->robot_states, st->events, st->plans, st->cmds, st->ignored,
-                    st->garbage, st->rejected_plans, st->rejected_cmds, st->retries, st->late_cmds,
+                    st->garbage, st->rejected_plans, st->rejected_cmds, st->retries,
+                    st->state_repeats, st->late_cmds,
                     st->missed_plans, st->missed_cmds, st->held_cmds, st->braked_cmds,
                     st->dead_steps);
             if (st->missed_cmds > 0) {
