@@ -7,8 +7,9 @@
  *   - no planner: with a plan timeout the mission completes without plans;
  *   - bad commands and plans from a spoiler on the same channels: rejected and counted, and
  *     the mission is the in-process one byte for byte;
- *   - the firmware node: a state of another mission switches only at its start, times must
- *     increase, absurd states are answered with a zero brake and change nothing. */
+ *   - the firmware node: a repeated state gets the same command, a state of another mission
+ *     switches only at its start, times must increase, absurd states are answered with a
+ *     zero brake and change nothing. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -479,9 +480,14 @@ static void test_node_context_rules(void **state) {
     int n = state_bytes(5, 3200000, 1.5);
     assert_int_equal(arm_node_on_state_bytes(&g_node, g_buf, (size_t)n), ARM_OK);
     assert_true(g_node.ctrl.mission_id == 5);
-    /* times must increase: the same state again, or an older one, is not answered */
+    /* the same state again (the sim asking again): the same command bytes again */
+    uint8_t first[ARM_NODE_CMD_BUF_LEN];
+    memcpy(first, g_node.cmd_buf, sizeof first);
+    assert_int_equal(arm_node_on_state_bytes(&g_node, g_buf, (size_t)n), ARM_OK);
+    assert_memory_equal(first, g_node.cmd_buf, (size_t)g_node.cmd_len);
+    assert_true(g_node.stats.repeats == 1);
+    /* times must increase: an older state is not answered */
     int64_t cmds = g_node.stats.cmds;
-    assert_int_equal(arm_node_on_state_bytes(&g_node, g_buf, (size_t)n), ARM_ERR_STATE);
     n = state_bytes(5, 3100000, 1.5);
     assert_int_equal(arm_node_on_state_bytes(&g_node, g_buf, (size_t)n), ARM_ERR_STATE);
     assert_true(g_node.stats.cmds == cmds);
@@ -508,7 +514,7 @@ static void test_node_context_rules(void **state) {
     n = state_bytes(6, 0, 1.5);
     assert_int_equal(arm_node_on_state_bytes(&g_node, g_buf, (size_t)n), ARM_OK);
     assert_true(g_node.ctrl.mission_id == 6 && g_node.stats.missions == 2);
-    assert_true(g_node.cmd.rejected_msgs == 5);
+    assert_true(g_node.cmd.rejected_msgs == 4);
     arm_node_cleanup(&g_node);
 }
 
