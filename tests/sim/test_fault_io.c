@@ -2,7 +2,8 @@
  * over memq:// with a planner peer and real firmware nodes, as tests/sim/test_mission.c:
  *   - the message checks of sim/fault_check.h, good and bad messages of each type;
  *   - lost commands: with a command timeout the mission completes, every lost command is
- *     counted and replaced (held within the period, else braked);
+ *     counted and replaced (held within the period, else braked); with repeats each lost
+ *     command is recovered by asking again;
  *   - a silent robot: braked by the sim from the start, robot_alive = 0 in TEAM_STATE;
  *   - no planner: with a plan timeout the mission completes without plans;
  *   - bad commands and plans from a spoiler on the same channels: rejected and counted, and
@@ -387,6 +388,21 @@ static void test_lost_commands(void **state) {
     assert_int_equal(g_sys.lio.stats.dead_steps, 0); /* robot 2 answered in every step */
 }
 
+static void test_lost_commands_asked_again(void **state) {
+    fixture_t *f = *state;
+    arm_lcm_io_settings_t ls;
+    settings(&ls);
+    ls.cmd_timeout_us = 200000;
+    ls.cmd_retry_us = 5000;
+    arm_mission_result_t r;
+    assert_int_equal(run_sys(f, 3, true, false, &ls, &r, NULL), ARM_OK);
+    assert_true(g_sys.l2.dropped > 0);
+    /* every lost command is recovered by one repeat of the state; nothing replaced */
+    assert_int_equal(g_sys.lio.stats.state_repeats, g_sys.l2.dropped);
+    assert_int_equal(g_sys.lio.stats.missed_cmds, 0);
+    assert_true(g_sys.l2.node.stats.repeats == g_sys.l2.dropped);
+}
+
 static void test_silent_robot_braked(void **state) {
     fixture_t *f = *state;
     arm_lcm_io_settings_t ls;
@@ -522,6 +538,7 @@ int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_checks),
         cmocka_unit_test(test_lost_commands),
+        cmocka_unit_test(test_lost_commands_asked_again),
         cmocka_unit_test(test_silent_robot_braked),
         cmocka_unit_test(test_no_planner_goes_on),
         cmocka_unit_test(test_spoiled_mission_is_unchanged),
