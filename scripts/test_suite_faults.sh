@@ -23,9 +23,12 @@
 #   kill-planner      armchair-planner killed at step 3, restarted at step 6: no plan comes;
 #                     every command later than 2 s (two periods, the firmware watchdog) after
 #                     the last plan brakes until plans come back; the mission resumes
+#   search-timeout    armchair-planner --fault-search-timeout 3-8: the branch and bound of
+#                     the steps 3..8 returns its time limit at once (the warm start, if any,
+#                     is the plan); the plans' statuses are reported
 #   solver-timeout    armchair-planner --fault-solver-timeout 3-8: every GLPK solve of the
-#                     steps 3..8 returns its time limit at once; the fallbacks keep the
-#                     robots safe (the plans' statuses are reported)
+#                     steps 3..8 (root LP, repair LP, rollout and braking MILPs too) returns
+#                     its time limit at once: the fallbacks keep the robots safe
 #   sim-restart       armchair-sim killed at step 4 and started again (a new mission id):
 #                     the planner and the firmware take the new mission (2 missions each)
 #                     and it completes
@@ -49,7 +52,7 @@ PY=$REPO/.venv/bin/python
 export PYTHONPATH="$REPO/offline:$REPO/build/lcmgen/python:$REPO/scripts${PYTHONPATH:+:$PYTHONPATH}"
 
 SEEDS=${ARM_FAULT_SEEDS:-1 2 3}
-CASES=${ARM_FAULT_CASES:-loss10 loss30 kill-robot kill-planner sim-restart garbage}
+CASES=${ARM_FAULT_CASES:-loss10 loss30 kill-robot kill-planner search-timeout solver-timeout sim-restart garbage}
 SCN=${ARM_FAULT_SCENARIO:-env1_sparse}
 OUT=${ARM_FAULT_OUT:-build/faults/run-$(date +%Y%m%d-%H%M%S)-$$}
 CMD_TO=${ARM_FAULT_CMD_TIMEOUT_MS:-250}

@@ -9,24 +9,25 @@
  *     mission id). A peer that does not answer within peer_timeout_us stops the mission
  *     with a message naming it. Peers must be listening before TEAM_STATE(0) (the run
  *     script waits for their multicast memberships); with retry_us > 0, TEAM_STATE(0) is
- *     repeated every retry_us until PLAN(0) comes (off by default: a repeated state makes
- *     the planner plan step 0 twice). No other message is ever repeated.
+ *     repeated every retry_us until PLAN(0) comes (off by default); other repeats only
+ *     with the fault settings below.
  *   - real time: substep j of step k is published at wall time start + utime(k, j); the
  *     command applied over a substep is the one answering its state received before the
  *     substep's wall slot ends, else the last safe command (below); late plans and
  *     commands are simply late.
  * Faults (docs/RELIABILITY.md): with cmd_retry_us / plan_retry_us > 0 a lockstep sim asks
- * again (the same ROBOT_STATE to the robots that have not answered, the same TEAM_STATE)
- * before its timeouts; the firmware and the planner answer a repeat with the same command
- * or plan. With cmd_timeout_us > 0 a lockstep robot that does not
- * answer within it gets the last safe command, counted (missed_cmds), instead of the
- * mission stopping: its last tracking command when at most cmd_hold_us old (half a period by
- * default) and of the same sampling period, else the sim's brake (u = -s v, at most a_max per axis, no reversal within a
- * substep: the firmware's brake law); real time does the same for a substep whose slot
- * ends without a command; with plan_timeout_us > 0 a missing PLAN(k) is counted
- * (missed_plans) and the step goes on without one (the firmware keeps its last plan and
- * its watchdog brakes). TEAM_STATE.robot_alive[i] says whether robot i answered at least
- * one state of the step that just ended (both modes).
+ * again before its timeouts (the same ROBOT_STATE to the robots that have not answered, the
+ * same TEAM_STATE); the firmware and the planner answer a repeat with the same command or
+ * plan bytes. With cmd_timeout_us > 0 a robot still silent then gets the last safe command,
+ * counted (missed_cmds), instead of the mission stopping: its last tracking command when at
+ * most cmd_hold_us old (half a period by default) and of the same sampling period, else the
+ * sim's brake (u = -s v, at most a_max per axis, no reversal within a substep: the
+ * firmware's brake law); real time does the same for a substep whose slot ends without a
+ * command. With plan_timeout_us > 0 a missing PLAN(k) is counted (missed_plans) and the
+ * step goes on without one (the firmware keeps its last plan; its watchdog brakes a stale
+ * one). pace_us > 0 makes each lockstep step last at least that wall time (tests that act
+ * at a given step). TEAM_STATE.robot_alive[i] says whether robot i answered at least one
+ * state of the step that just ended (both modes).
  * Validation: every PLAN and ROBOT_CMD is checked (sim/fault_check.h) before it is used;
  * undecodable, invalid (rejected) and not-ours (ignored: another mission, not awaited,
  * late, duplicate) messages are counted, rejections logged at most once a second.
