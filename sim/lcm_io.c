@@ -101,6 +101,12 @@ static void on_plan(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
         p->predict_ms = m->predict_ms;
         p->build_ms = m->build_ms;
         p->solve_ms = m->solve_ms;
+        /* the allocation: the metrics judge robot redundant visits by it */
+        for (int e = 0; e < ARM_MAX_TARGETS; e++) {
+            bool in = e < m->n_targets;
+            p->target_agent[e] = in ? m->target_agent[e] : ARM_AGENT_NONE;
+            p->target_step[e] = in ? m->target_step[e] : -1;
+        }
         io->got_plan = true;
         io->plan_fresh = true;
         io->last_plan_step = m->step;
