@@ -115,6 +115,9 @@ static void usage(FILE *f) {
             "                       time: the same input gives the same plan whatever the load\n"
             "  --time-limit-ms T    wall budget of one step, 1..60000 (default 300)\n"
             "  --horizon-max N      cap on the horizon, 1..40 (default 30)\n"
+            "  --no-continuous      constraints at the sampling instants only (the paper's model):\n"
+            "                       by default the paths between them are kept clear of\n"
+            "                       obstacles, other robots and the walls too\n"
             "  --lcm-url URL        LCM provider (default: LCM's default, udpm)\n"
             "  --solve PATH         offline: scenario PATH, solve the state of --state, print the\n"
             "                       plan, exit (0 when a MILP plan was found, 3 otherwise)\n"
@@ -509,6 +512,8 @@ int main(int argc, char **argv) {
             set.time_limit_ms = atoi(argv[++i]);
         } else if (!strcmp(o, "--horizon-max") && has) {
             set.horizon_max = atoi(argv[++i]);
+        } else if (!strcmp(o, "--no-continuous")) {
+            set.continuous = false;
         } else if (!strcmp(o, "--lcm-url") && has) {
             lcm_url = argv[++i];
         } else if (!strcmp(o, "--verbose") || !strcmp(o, "-v")) {

@@ -21,6 +21,13 @@
  * Every big-M is per row, computed from the column bounds (tight), so implication rows
  * that cannot bind are not written.
  *
+ * Between sampling instants (opts.continuous): each side row of an obstacle rectangle or a
+ * robot pair's box at step l has two companions with the same binary, for the control
+ * points P0 = r(l-1) and P1 = r(l-1) + v(l-1) T/2 of the step's Bezier curve (P2 = r(l)),
+ * and P1 = r(l) + v(l) T/2 is held in the arena (l >= 1). At l = 1 (P0, P1 are data) the
+ * sides they violate are dropped instead, with the fallbacks described at opts.continuous.
+ * The human's safety box stays sampled.
+ *
  * Connectivity, per step l = 1..N, over the graph of the robots and the human:
  *   ARM_CONN_CUTS  (exact) every cut (S, V \ S) with S a nonempty set of robots is crossed
  *                  by a link: sum of crossing link binaries >= 1 (2^n - 1 rows per step);

@@ -18,15 +18,20 @@
  *   ARM_PLAN_OPTIMAL          solved, proven within mip_gap (relative) or abs_gap;
  *   ARM_PLAN_FEASIBLE         a feasible MILP plan, the budget ran out before the proof;
  *   ARM_PLAN_FALLBACK_SHIFTED no MILP plan in time (or the MILP is infeasible): the previous
- *                             plan shifted by one step, re-simulated from the measured state,
- *                             still clear of obstacles, robots and the human's box;
+ *                             plan (the mission's last MILP or shifted plan) shifted to this
+ *                             step, re-simulated from the measured state, still safe by the
+ *                             fallback contract of PLANNER_MODEL (nominal boxes, between the
+ *                             instants too with continuous, the human's box at step 1);
  *   ARM_PLAN_FALLBACK_BRAKE   otherwise: a braking plan to a stop within brake_horizon steps
- *                             (a small MILP keeping the robots clear where possible, else
- *                             maximum deceleration per axis);
+ *                             (a small MILP keeping the robots clear where possible, never
+ *                             deeper into an overlap the measured state already has, else
+ *                             maximum deceleration per axis, kept inside the arena);
  *   ARM_PLAN_REJECTED_INPUT   the team state failed validation (wrong robot count, NaN,
  *                             a robot outside the arena, a bad human cell or target set):
  *                             a braking plan, or a horizon-0 hold when the state is not
- *                             even finite; counted in arm_planner_rejected_count;
+ *                             even finite (x(0) finite: the robot's last accepted value, or
+ *                             0, for a non-finite component); counted in
+ *                             arm_planner_rejected_count;
  *   ARM_PLAN_DONE             the human is on the terminal cell: horizon 0, hold.
  *
  * Open-loop mode (the open-loop MIP baseline): one solve at the first step of a mission;
