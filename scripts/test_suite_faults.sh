@@ -33,8 +33,9 @@
 #                     the planner and the firmware take the new mission (2 missions each)
 #                     and it completes
 #   garbage           armchair-fault-proxy garbage publishes bad messages on every channel
-#                     at 200 Hz during a mission: it completes, and the sim, the planner and
-#                     the firmware count their rejections
+#                     at 200 Hz during a mission: it completes, the sim, the planner and the
+#                     firmware count their rejections, and its trajectory dump equals the
+#                     same mission run in-process byte for byte (nothing bad was acted on)
 #   no-leftovers      no process started by the suite is left
 # Environment: ARM_FAULT_SEEDS (default "1 2 3"), ARM_FAULT_CASES (default: all of the
 # above), ARM_FAULT_SCENARIO (env1_sparse), ARM_FAULT_OUT (build/faults/run-DATE-PID: runs
@@ -248,7 +249,8 @@ json_int() { # json_int FILE KEY
 # fault, the checks. Variables: PROXY_ARGS (non-empty: relay with these), PLANNER_EXTRA,
 # ACTION (a function run while the sim runs), GARBAGE (1: garbage publisher).
 PROXY_ARGS=""; PLANNER_EXTRA=(); ACTION=""; GARBAGE=0; HUMAN_CONTACT_OK=0
-PACE_MS=300 # kill and restart cases: a step lasts at least this, so the fault hits its step
+PACE_MS=300 # kill, restart and garbage cases: a step lasts at least this, so the fault
+            # hits its step (and the garbage lasts the mission's 15-20 steps)
 run_mission() {
   local name=$1 seed=$2 dir=$OUT/$1-s$2 url_pl url_rb
   mkdir -p "$dir"
@@ -285,8 +287,9 @@ run_mission() {
             --lcm-url "$URL_SIM" --cmd-timeout-ms "$CMD_TO" --plan-timeout-ms "$PLAN_TO"
             --cmd-retry-ms "$CMD_RETRY" --plan-retry-ms "$PLAN_RETRY"
             --peer-timeout-s 30 --verbose)
-  [ -n "$ACTION" ] && SIM_ARGS+=(--pace-ms "$PACE_MS")
-  start sim "$dir/sim.log" "$BIN/armchair-sim" "${SIM_ARGS[@]}" --summary "$dir/summary.json"
+  { [ -n "$ACTION" ] || [ "$GARBAGE" = 1 ]; } && SIM_ARGS+=(--pace-ms "$PACE_MS")
+  start sim "$dir/sim.log" "$BIN/armchair-sim" "${SIM_ARGS[@]}" --summary "$dir/summary.json" \
+      --dump "$dir/trajectory.txt"
   CASE_ERR=""
   if [ -n "$ACTION" ]; then "$ACTION" "$dir" || { CASE_ERR=${CASE_ERR:-"fault action failed"}; }; fi
   local t0=$SECONDS sim_pid=${PID[sim]}
@@ -467,8 +470,13 @@ case_garbage() { # SEED
   elif [ -z "$sim_rej" ] || [ $((sim_rej)) -eq 0 ] || [ -z "$pl_rej" ] || [ $((pl_rej)) -eq 0 ] ||
        [ -z "$fw_rej" ] || [ $((fw_rej)) -eq 0 ]; then
     fail "garbage-s$1" "rejections not counted everywhere: sim '$sim_rej', planner '$pl_rej', firmware '$fw_rej'"
+  elif ! "$BIN/armchair-sim" --scenario "$scn_file" --table "$human_table" --airl-table "$airl_table" \
+         --seed "$1" --in-process --deterministic --dump "$dir/inproc.txt" >/dev/null 2>"$dir/inproc.log"; then
+    fail "garbage-s$1" "the in-process twin failed: $(tail -n 1 "$dir/inproc.log")"
+  elif ! cmp -s "$dir/trajectory.txt" "$dir/inproc.txt"; then
+    fail "garbage-s$1" "the mission under garbage differs from its in-process twin: $(diff "$dir/trajectory.txt" "$dir/inproc.txt" | head -n 2 | tr '\n' ' ')"
   else
-    pass "garbage-s$1" "$SAFETY; rejected (undecodable+invalid) sim $((sim_rej)), planner $((pl_rej)), firmware 1 $((fw_rej))"
+    pass "garbage-s$1" "$SAFETY; rejected (undecodable+invalid) sim $((sim_rej)), planner $((pl_rej)), firmware 1 $((fw_rej)); trajectory = in-process twin"
   fi
 }
 
