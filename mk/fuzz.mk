@@ -14,9 +14,11 @@
 #   make fuzz-one FUZZ_TARGET=fuzz_scenario [FUZZ_SECONDS=600]   one target only
 #
 # Targets are found by convention: fuzz/fuzz_<name>.c -> build/fuzz/fuzz_<name>. Each links
-# the core, the generated LCM C types and the firmware's message checks and controller
-# (and liblcm, which the generated publish/subscribe helpers reference; it is never called).
-# One fuzzer process at a time (-jobs=1 -workers=1): the machine is shared.
+# the core, the generated LCM C types and the firmware's message checks, controller and
+# robot node (and liblcm, which the generated publish/subscribe helpers reference; it is
+# never called). One fuzzer process at a time: the machine is shared.
+# Open findings of other parts are tolerated by the targets unless FUZZ_STRICT=1 (see
+# fuzz/FINDINGS.md).
 
 FUZZ_CC ?= clang
 FUZZ_DIR := $(BUILD)/fuzz
