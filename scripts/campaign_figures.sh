@@ -8,7 +8,8 @@
 #   DIR        campaign folder with merged.csv (default out/campaign/full)
 #   --copy-to  also copy each mission_steps.png to DOCDIR/<fig>_<scenario>_<method>_s<seed>.png
 # Picks (first mission, by index, that fits):
-#   fig5  env1 open-loop with a redundant visit, and the same seed under ARMCHAIR
+#   fig5  env1 open-loop with a redundant visit where ARMCHAIR (same seed) has none, and
+#         that ARMCHAIR mission
 #   fig6  env1 ARMCHAIR: two missions where the robots captured targets, no redundant visit
 #   fig7  env2 open-loop with targets left, and the same seed under ARMCHAIR
 #   fig8  env2 ARMCHAIR: two missions where the robots captured at least two targets
@@ -40,7 +41,9 @@ def first(rs, pred, n=1):
     return [r for r in rs if pred(r)][:n]
 e1o, e1a = g("env1_sparse", "open-loop"), g("env1_sparse", "armchair")
 e2o, e2a = g("env2_grouped", "open-loop"), g("env2_grouped", "armchair")
-for r in first(e1o, lambda r: num(r, "redundant_visits") > 0):
+arm1 = {r["seed"]: r for r in e1a}
+for r in first(e1o, lambda r: num(r, "redundant_visits") > 0 and r["seed"] in arm1
+               and num(arm1[r["seed"]], "redundant_visits") == 0):
     picks += [("fig5", "env1_sparse", "open-loop", r["seed"]), ("fig5", "env1_sparse", "armchair", r["seed"])]
 used = {(p[1], p[2], p[3]) for p in picks}
 for r in first(e1a, lambda r: num(r, "targets_by_robots") > 0 and num(r, "redundant_visits") == 0
