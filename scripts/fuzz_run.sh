@@ -32,7 +32,11 @@ for t in "$@"; do
   mkdir -p "$work" "$crash" build/fuzz/logs
   seeds=(fuzz/corpus/"$t")
   [ -d fuzz/regress/"$t" ] && seeds+=(fuzz/regress/"$t")
-  before=$(find "$crash" -type f | wc -l)
+  # crash-, leak-, timeout-, oom- files are failures; slow-unit- files are not (a unit over
+  # 10 s, also what a process stopped by a signal leaves)
+  count() { find "$crash" -type f \( -name 'crash-*' -o -name 'leak-*' -o -name 'timeout-*' \
+              -o -name 'oom-*' \) | wc -l; }
+  before=$(count)
   start=$(date +%s)
   # -timeout: one input may take at most 10 s; -rss_limit_mb: 2 GiB (shared machine).
   "$bin" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
@@ -43,7 +47,7 @@ for t in "$@"; do
   if [ -z "$execs" ]; then execs=$(grep -oP '^#\K[0-9]+(?=\s)' "$log" | tail -1); fi
   execs=${execs:-0}
   cov=$(grep -oP 'cov: \K[0-9]+' "$log" | tail -1)
-  crashes=$(( $(find "$crash" -type f | wc -l) - before ))
+  crashes=$(( $(count) - before ))
   [ "$rc" -ne 0 ] && [ "$crashes" -eq 0 ] && crashes=1
   total_execs=$((total_execs + execs)); total_crashes=$((total_crashes + crashes))
   printf '%-28s %12s execs in %4s s, cov %5s, corpus %5s, crashes %s\n' "$t" "$execs" "$took" \
