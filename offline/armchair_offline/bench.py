@@ -6,7 +6,7 @@ sizes, auto-reset included), the policy-in-the-loop rollout rate of the PPO setu
 of the last ``make train`` (data/train_timings.json, with the load average at its end:
 the machine may be shared).
 
-    python -m armchair_offline.bench [--seconds 2] [--threads 2] [--timings FILE]
+    python -m armchair_offline.bench [--seconds 2] [--threads 1] [--timings FILE]
 """
 from __future__ import annotations
 
@@ -38,7 +38,7 @@ def env_rate(n, seconds):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--seconds", type=float, default=2.0)
-    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--timings", default=os.path.join(ROOT, "data", "train_timings.json"))
     a = ap.parse_args(argv)
     torch.set_num_threads(a.threads)

@@ -121,6 +121,8 @@ def stage_airl(a, log):
     save_nets(path, policy=model.ppo.policy, value=model.ppo.value, g=model.g, h=model.h,
               meta=dict(stage="airl", config=dataclasses.asdict(cfg), last=hist[-10:],
                         torch=torch.__version__))
+    if os.path.exists(kw["checkpoint"]):
+        os.remove(kw["checkpoint"])  # the periodic checkpoint is only for an interrupted run
     log(f"[airl] wrote {path}")
 
 

@@ -103,6 +103,8 @@ def net_probs(policy, scn):
         return policy.probs(export.scenario_obs(scn)).double().numpy().reshape(-1, 49, 5)
 
 
+# Float tolerance: the table holds float32 softmax outputs; recomputing them with another
+# thread count or batch size changes the last bits (observed up to 2e-6).
 def check_tables_equal_network(policy, kind, tbl_dir, cprog=None):
     for name, sp in SCN.items():
         scn = scenario.load(sp)
@@ -110,14 +112,14 @@ def check_tables_equal_network(policy, kind, tbl_dir, cprog=None):
         _, probs = tables.read_table(path, scn=scn, kind=kind)
         ref = net_probs(policy, scn)
         assert probs.shape == ref.shape == (1 << len(scn.targets), 49, 5)
-        np.testing.assert_allclose(probs, ref, atol=2e-6, rtol=0)
+        np.testing.assert_allclose(probs, ref, atol=1e-5, rtol=0)
         # argmax: the same, except where the network's top two are within float noise
         gap = np.sort(ref, axis=2)[..., -1] - np.sort(ref, axis=2)[..., -2]
         sure = gap > 1e-5
         assert np.array_equal(probs.argmax(2)[sure], ref.argmax(2)[sure])
         if cprog is not None:
             cp, cam = c_dump(cprog, sp, path, tables.kind_code(kind))
-            np.testing.assert_allclose(cp, ref, atol=2e-6, rtol=0)
+            np.testing.assert_allclose(cp, ref, atol=1e-5, rtol=0)
             # %.9g round-trips a float32: the C values are the stored float32 bits
             np.testing.assert_array_equal(cp.astype(np.float32), probs.astype(np.float32))
             assert np.array_equal(cam[sure], ref.argmax(2)[sure])
