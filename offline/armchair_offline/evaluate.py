@@ -36,8 +36,66 @@ def bootstrap_ci(x, n_boot: int, rng, level: float = 0.95):
     return float(x.mean()), float(lo), float(hi)
 
 
+def argmax_dead_ends(probs, scn, limit: int = 60):
+    """States (mask, cell) of scn, not obstacle / F, from which following the argmax of
+    probs [2^n, 49, 5] with the deterministic dynamics never reaches F (a self-loop such
+    as collect on an empty cell or a wall hit, or a cycle). Algorithm 1 of the planner
+    follows exactly this path."""
+    from . import mdp
+    env = mdp.Env.from_scenario(scn)
+    out = []
+    for m in range(probs.shape[0]):
+        for i in range(probs.shape[1]):
+            c, r = i % 7, i // 7
+            if scn.obstacle[r][c] or (c, r) == tuple(scn.terminal):
+                continue
+            st, seen, ok = mdp.State((c, r), m), set(), False
+            for _ in range(limit):
+                if st.pos == tuple(scn.terminal):
+                    ok = True
+                    break
+                key = (st.pos, st.remaining)
+                if key in seen:
+                    break
+                seen.add(key)
+                a = int(probs[st.remaining, st.pos[1] * 7 + st.pos[0]].argmax())
+                st, _ = mdp.step(env, mdp.State(st.pos, st.remaining, 0), a)
+            if not ok:
+                out.append((m, i))
+    return out
+
+
+def scenario_checks(policies: dict, scenario_paths):
+    """Per scenario and policy: argmax dead-end states, and the argmax path from the
+    scenario's human start (what Algorithm 1 predicts at k = 0)."""
+    from . import export, mdp, scenario as scenario_mod
+    res = {}
+    for sp in scenario_paths:
+        scn = scenario_mod.load(sp)
+        env = mdp.Env.from_scenario(scn)
+        res[scn.name] = {}
+        for name, pol in policies.items():
+            probs = export.policy_table(pol, scn)
+            dead = argmax_dead_ends(probs, scn)
+            st, ret, steps = mdp.reset(env, scn.human_start), 0.0, 0
+            while not st.done:
+                a = int(probs[st.remaining, st.pos[1] * 7 + st.pos[0]].argmax())
+                st, rw = mdp.step(env, st, a)
+                ret += rw
+                steps += 1
+            n_states = sum(1 for r in range(7) for c in range(7) if not scn.obstacle[r][c]
+                           and (c, r) != tuple(scn.terminal)) * probs.shape[0]
+            res[scn.name][name] = dict(
+                dead_end_states=len(dead), states=n_states, dead_end_examples=dead[:8],
+                start_argmax_reaches_F=bool(st.pos == tuple(scn.terminal)),
+                start_argmax_steps=steps, start_argmax_return=round(ret, 4),
+                start_argmax_collected=bin(((1 << len(scn.targets)) - 1) &
+                                           ~st.remaining).count("1"))
+    return res
+
+
 def evaluate(policies: dict, n: int = 1000, env_seed: int = 20240501, act_seed: int = 7,
-             n_boot: int = 10000, boot_seed: int = 12345):
+             n_boot: int = 10000, boot_seed: int = 12345, scenario_paths=()):
     envs = reference_envs(n, env_seed)
     out = dict(n_envs=n, env_seed=env_seed, act_seed=act_seed, n_boot=n_boot,
                boot_seed=boot_seed, ci="95% percentile bootstrap over episodes",
@@ -50,6 +108,12 @@ def evaluate(policies: dict, n: int = 1000, env_seed: int = 20240501, act_seed: 
         r = run_episodes(pol, envs, act_seed)
         rng = np.random.default_rng(boot_seed)
         out["policies"][name] = {k: bootstrap_ci(r[k], n_boot, rng) for k, _ in METRICS}
+    # The argmax policy (what the planner's Algorithm 1 follows), same environments.
+    out["argmax"] = {}
+    for name, pol in policies.items():
+        r = run_episodes(pol, envs, act_seed, greedy=True)
+        out["argmax"][name] = {k: float(np.mean(r[k])) for k, _ in METRICS}
+    out["scenarios"] = scenario_checks(policies, scenario_paths) if scenario_paths else {}
     return out
 
 
@@ -73,6 +137,27 @@ def to_markdown(res, labels=None, command=""):
             ptxt = (f"{p[0]:.2f}", f"({p[1]:.2f}, {p[2]:.2f})") if p else ("", "")
             lines.append(f"| {labels.get(name, name)} | {label} | {m:.2f} | "
                          f"({lo:.2f}, {hi:.2f}) | {ptxt[0]} | {ptxt[1]} |")
+    if res.get("argmax"):
+        lines += ["", "The same environments with the argmax of each policy (the path the "
+                  "planner's Algorithm 1 predicts; 30-step limit), means:", "",
+                  "| policy | length | A | B | collisions | return | reached F |",
+                  "|---|---|---|---|---|---|---|"]
+        for name, met in res["argmax"].items():
+            lines.append(f"| {labels.get(name, name)} | " + " | ".join(
+                f"{met[k]:.2f}" for k, _ in METRICS) + " |")
+    if res.get("scenarios"):
+        lines += ["", "Scenarios: states (cell, remaining set; not obstacle or F) from which "
+                  "the argmax path never reaches F, and the argmax path from the human "
+                  "start:", "",
+                  "| scenario | policy | dead-end states | from the start |", "|---|---|---|---|"]
+        for sc, d in res["scenarios"].items():
+            for name, m in d.items():
+                start = (f"F in {m['start_argmax_steps']} steps, {m['start_argmax_collected']} "
+                         f"targets, return {m['start_argmax_return']:.2f}"
+                         if m["start_argmax_reaches_F"] else
+                         f"does not reach F ({m['start_argmax_steps']} steps)")
+                lines.append(f"| {sc} | {labels.get(name, name)} | {m['dead_end_states']} / "
+                             f"{m['states']} | {start} |")
     return "\n".join(lines) + "\n"
 
 

@@ -130,7 +130,10 @@ def stage_eval(a, log):
     pols = {"pi_star": load_nets(outputs("ppo", a.out)[0])["policy"],
             "pi_hat": load_nets(outputs("airl", a.out)[0])["policy"]}
     kw = _cfg(EVAL_FULL, a.quick, "eval")
-    res = eval_mod.evaluate(pols, n=kw["n"], n_boot=kw["n_boot"], env_seed=20240501 + a.seed)
+    import glob
+    res = eval_mod.evaluate(pols, n=kw["n"], n_boot=kw["n_boot"], env_seed=20240501 + a.seed,
+                            scenario_paths=sorted(glob.glob(os.path.join(a.scenarios,
+                                                                         "*.scn"))))
     md, js = outputs("eval", a.out)
     eval_mod.write(res, md, js, command=_command(a, "eval"))
     log(eval_mod.to_markdown(res))
