@@ -53,6 +53,10 @@ typedef struct arm_plan {
     int target_agent[ARM_MAX_TARGETS];
     int target_step[ARM_MAX_TARGETS];
     arm_plan_status_t status;
+    /* An OPTIMAL / FEASIBLE plan of the sampled model only (the paper's: avoidance at the
+     * sampling instants): the continuous-time model had no solution within the budget and
+     * the planner's sampled retry found one (planner setting sampled_retry). */
+    bool sampled_only;
     double objective, best_bound, gap;
     int nodes;
     double predict_ms, build_ms, solve_ms;

@@ -620,6 +620,8 @@ int arm_check_plan(const arm_scenario_t *scn, const arm_team_state_t *team,
                    const arm_plan_t *plan, arm_check_report_t *rep) {
     arm_check_opts_t o;
     arm_check_default_opts(&o, false);
+    if (plan != NULL && plan->sampled_only)
+        o.continuous = false; /* the plan declares the sampled model (core/team.h) */
     return arm_check_plan_opts(scn, team, plan, &o, rep);
 }
 

@@ -74,6 +74,7 @@ void arm_planner_default_settings(arm_planner_settings_t *s) {
     s->margin_m = 0.02;
     s->target_margin_m = 0.05;
     s->continuous = true;
+    s->sampled_retry = true;
     s->exactly_one_side = true;
     s->aggregate_targets = true;
     s->brake_horizon = 3;
@@ -703,7 +704,28 @@ int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t 
     arm_milp_solve(p->milp, &lim, &p->sol);
     const arm_milp_solution_t *s = &p->sol;
     plan->nodes = s->nodes;
-    if (s->result == ARM_MILP_OPTIMAL || s->result == ARM_MILP_FEASIBLE) {
+    bool solved = s->result == ARM_MILP_OPTIMAL || s->result == ARM_MILP_FEASIBLE;
+    if (!solved && p->opts.continuous && p->set.sampled_retry) {
+        /* The continuous-time model has no plan (often a robot skimming an obstacle or the
+         * human's box that the between-sample rows cannot clear in one step): the paper's
+         * sampled model keeps the team connected where a fallback would not. Fresh budget
+         * (deterministic mode) or what is left of the step's. */
+        arm_milp_opts_t keep = p->opts;
+        p->opts.continuous = false; /* the rollout and the incumbent use p->opts */
+        arm_milp_build(p->milp, pb, &p->opts);
+        limits_from(p, deadline, p->set.det_max_nodes, &lim);
+        if (p->set.rollout && rollout(p, deadline))
+            arm_milp_set_incumbent(p->milp, (const double(*)[ARM_MAX_HORIZON + 1][4])p->rx,
+                                   (const double(*)[ARM_MAX_HORIZON][2])p->ru, true, &lim);
+        arm_milp_solve(p->milp, &lim, &p->sol);
+        p->opts = keep;
+        plan->nodes += s->nodes;
+        solved = s->result == ARM_MILP_OPTIMAL || s->result == ARM_MILP_FEASIBLE;
+        plan->sampled_only = solved;
+        if (p->set.verbosity >= 2)
+            fprintf(stderr, "planner: sampled retry %s\n", solved ? "found a plan" : "failed");
+    }
+    if (solved) {
         plan->status = s->result == ARM_MILP_OPTIMAL ? ARM_PLAN_OPTIMAL : ARM_PLAN_FEASIBLE;
         plan->horizon = N;
         memcpy(plan->x, s->x, sizeof plan->x);

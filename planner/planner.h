@@ -120,6 +120,9 @@ typedef struct arm_planner_settings {
                                  robot-pair box that the next sample takes, and inside the
                                  arena (PLANNER_MODEL "Between sampling instants"; beyond the
                                  paper). false = the paper's sampled constraints. Default true */
+    bool sampled_retry;       /* when the continuous model finds no plan, solve the
+                                 sampled model (the paper's) before falling back; such a plan
+                                 has plan->sampled_only set. Default true */
     bool exactly_one_side;    /* box disjunctions: exactly one side binary. Default true */
     bool aggregate_targets;   /* target rows per (robot, step). Default true */
     /* Fallbacks and modes */
