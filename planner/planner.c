@@ -75,6 +75,7 @@ void arm_planner_default_settings(arm_planner_settings_t *s) {
     s->target_margin_m = 0.05;
     s->continuous = true;
     s->sampled_retry = true;
+    s->pred_skip_stays = true;
     s->exactly_one_side = true;
     s->aggregate_targets = true;
     s->brake_horizon = 3;
@@ -632,7 +633,9 @@ int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t 
 
     /* Prediction. */
     int rc = arm_predict_human(&p->env, p->airl, team->human_cell, team->remaining, p->h_cap,
-                               p->set.pred_unroll_loops ? ARM_PRED_LOOP_UNROLL : ARM_PRED_LOOP_STOP,
+                               p->set.pred_unroll_loops ? ARM_PRED_LOOP_UNROLL
+                               : p->set.pred_skip_stays ? ARM_PRED_LOOP_SKIP_STAYS
+                                                        : ARM_PRED_LOOP_STOP,
                                &p->pred);
     double t1 = arm_milp_now_s();
     plan->predict_ms = (t1 - t0) * 1e3;

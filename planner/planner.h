@@ -120,6 +120,9 @@ typedef struct arm_planner_settings {
                                  robot-pair box that the next sample takes, and inside the
                                  arena (PLANNER_MODEL "Between sampling instants"; beyond the
                                  paper). false = the paper's sampled constraints. Default true */
+    bool pred_skip_stays;     /* Algorithm 1: at a self-loop of pi_hat's argmax (a stay
+                                 that changes nothing), take the most likely action that
+                                 changes the state (ARM_PRED_LOOP_SKIP_STAYS). Default true */
     bool sampled_retry;       /* when the continuous model finds no plan, solve the
                                  sampled model (the paper's) before falling back; such a plan
                                  has plan->sampled_only set. Default true */

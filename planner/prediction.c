@@ -44,6 +44,26 @@ int arm_predict_human(const arm_mdp_env_t *env, const arm_policy_table_t *pi, ar
             e = arm_mdp_target_here(env, cell, rem);
             if (e >= 0) next_rem &= ~(1u << e);
         }
+        if (loop_mode == ARM_PRED_LOOP_SKIP_STAYS && arm_cell_eq(next, cell) && next_rem == rem) {
+            const float *pr = arm_policy_table_lookup(pi, cell, rem);
+            int best = -1;
+            for (int b = 0; pr != NULL && b < ARM_N_ACTIONS; b++) {
+                arm_cell_t nb = arm_mdp_next_cell(env, cell, b);
+                bool changes = !arm_cell_eq(nb, cell) ||
+                               (b == ARM_COLLECT && arm_mdp_target_here(env, cell, rem) >= 0);
+                if (changes && (best < 0 || pr[b] > pr[best])) best = b;
+            }
+            if (best >= 0) {
+                a = best;
+                next = arm_mdp_next_cell(env, cell, a);
+                next_rem = rem;
+                e = -1;
+                if (a == ARM_COLLECT) {
+                    e = arm_mdp_target_here(env, cell, rem);
+                    if (e >= 0) next_rem &= ~(1u << e);
+                }
+            }
+        }
         if (pred_test_and_set(visited, next, next_rem)) {
             if (!out->loop) {
                 out->loop = true;

@@ -28,7 +28,13 @@
 
 typedef enum arm_pred_loop {
     ARM_PRED_LOOP_STOP = 0,  /* end the prediction at the last state before the repeat */
-    ARM_PRED_LOOP_UNROLL = 1 /* keep following the cycle up to n_max (Algorithm 1 capped) */
+    ARM_PRED_LOOP_UNROLL = 1, /* keep following the cycle up to n_max (Algorithm 1 capped) */
+    /* As STOP, and a self-loop (the argmax action leaves (cell, remaining) unchanged: a
+     * collect on an empty cell, a move into a wall) takes instead the most likely action
+     * that changes the state (ties to the lowest index). The learned pi_hat has such dead
+     * ends (28 of 704 states in env1, the start among them) where the human, who reaches F
+     * in 99.7 % of episodes, plainly does not stay for ever. */
+    ARM_PRED_LOOP_SKIP_STAYS = 2
 } arm_pred_loop_t;
 
 typedef struct arm_prediction {

@@ -225,7 +225,7 @@ static uint32_t human_takes_all_set(const world_t *w) {
     for (int it = 0; it < 2 * ARM_MAX_TARGETS; it++) {
         arm_prediction_t pr;
         assert_int_equal(arm_predict_human(&env, &w->airl, w->team.human_cell, r,
-                                           w->scn.params.horizon_max, ARM_PRED_LOOP_STOP, &pr),
+                                           w->scn.params.horizon_max, ARM_PRED_LOOP_SKIP_STAYS, &pr),
                          ARM_OK);
         if (pr.taken == r) return r;
         r = pr.taken;

@@ -211,8 +211,64 @@ static void test_rejects_obstacle_start_and_mismatched_table(void **st) {
     assert_int_equal(arm_predict_human(&e, &t, ok, 0u, 30, 0, &p), ARM_ERR_INVALID);
 }
 
+/* A self-loop of the argmax (collect on an empty cell): SKIP_STAYS takes the most likely
+ * action that changes the state instead, and the path goes on to F. */
+static int collect_except_on_row_6(const arm_mdp_env_t *e, arm_cell_t c, uint32_t rem) {
+    (void)e, (void)rem;
+    return c.r == 6 ? ARM_EAST : ARM_COLLECT;
+}
+static void test_skip_stays_leaves_a_self_loop_by_the_most_likely_move(void **st) {
+    (void)st;
+    arm_mdp_env_t e;
+    layout(&e);
+    e.n_targets = 0;
+    arm_policy_table_t t = make_table(&e, collect_except_on_row_6);
+    /* in every cell but row 6: collect 0.6, then north 0.2, others 0.1/3 */
+    for (uint32_t m = 0; m < (1u << N_T); m++)
+        for (int i = 0; i < ARM_N_CELLS; i++)
+            if (arm_cell_from_index(i).r != 6) {
+                probs[m][i][ARM_COLLECT] = 0.6f;
+                probs[m][i][ARM_NORTH] = 0.2f;
+                probs[m][i][ARM_SOUTH] = probs[m][i][ARM_WEST] = probs[m][i][ARM_EAST] = 0.2f / 3;
+            }
+    t.n_targets = 0;
+    arm_prediction_t p;
+    arm_cell_t s = { 6, 0 };
+    assert_int_equal(arm_predict_human(&e, &t, s, 0u, 30, ARM_PRED_LOOP_STOP, &p), ARM_OK);
+    assert_true(p.loop); /* plain Algorithm 1: stuck at the start */
+    assert_int_equal(p.n, 0);
+    assert_int_equal(arm_predict_human(&e, &t, s, 0u, 30, ARM_PRED_LOOP_SKIP_STAYS, &p), ARM_OK);
+    assert_false(p.loop);
+    assert_true(p.reached_terminal);
+    assert_int_equal(p.n, 6); /* north x6 from (6,0) to F (6,6) */
+    for (int l = 0; l < p.n; l++) assert_int_equal(p.action[l], ARM_NORTH);
+}
+
+/* SKIP_STAYS keeps a real collect (it changes the remaining set) and still stops a longer
+ * cycle. */
+static void test_skip_stays_keeps_collects_and_stops_cycles(void **st) {
+    (void)st;
+    arm_mdp_env_t e;
+    layout(&e);
+    arm_policy_table_t t = make_table(&e, east_then_north);
+    arm_prediction_t p, q;
+    arm_cell_t s = { 0, 0 };
+    assert_int_equal(arm_predict_human(&e, &t, s, 3u, 30, ARM_PRED_LOOP_STOP, &p), ARM_OK);
+    assert_int_equal(arm_predict_human(&e, &t, s, 3u, 30, ARM_PRED_LOOP_SKIP_STAYS, &q), ARM_OK);
+    assert_int_equal(q.n, p.n);
+    assert_int_equal(q.taken, p.taken);
+    assert_true(q.taken != 0);
+    arm_policy_table_t t2 = make_table(&e, east_west);
+    arm_cell_t s2 = { 0, 3 };
+    assert_int_equal(arm_predict_human(&e, &t2, s2, 0u, 30, ARM_PRED_LOOP_SKIP_STAYS, &q), ARM_OK);
+    assert_true(q.loop);
+    assert_true(q.truncated);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_skip_stays_leaves_a_self_loop_by_the_most_likely_move),
+        cmocka_unit_test(test_skip_stays_keeps_collects_and_stops_cycles),
         cmocka_unit_test(test_follows_argmax_to_terminal_and_collects_on_the_way),
         cmocka_unit_test(test_waypoints_are_cell_centres_and_clamp_beyond_the_end),
         cmocka_unit_test(test_ties_go_to_the_lowest_action),
