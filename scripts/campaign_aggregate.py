@@ -16,6 +16,7 @@ first DIR):
     table.md     per environment, the paper's table (Tables 2 and 3): mean and 95 %
                  bootstrap CI per metric and method, both collision views, then the
                  speed of each method and the paper's own values for comparison
+    table_vs_paper.md  the same, compact: each cell ours over the paper's (for a README)
     figure.png   methods compared per environment and metric (means, CI error bars)
 
 and prints table.md on stdout.
@@ -340,6 +341,40 @@ def markdown(groups, stats, speeds, resamples, boot_seed) -> str:
     return "\n".join(out)
 
 
+def markdown_vs_paper(groups, stats) -> str:
+    """Per environment one table, each cell "ours<br>paper" (the paper's collisions are
+    the sampled view; its strict view does not exist)."""
+    by = {(s["scenario"], s["method"], s["metric"]): s for s in stats}
+    cols = (("collisions_sample", "collisions", "Collisions (sample)"),
+            ("collisions_strict", None, "Collisions (strict)"),
+            ("disconnections", "disconnections", "Disconnections"),
+            ("targets_total", "targets_total", "Targets"),
+            ("redundant_visits", "redundant_visits", "Redundant visits"))
+    out = []
+    for scn in OrderedDict.fromkeys(k[0] for k in groups):
+        meths = [m for (s, m) in groups if s == scn]
+        tab = ("Table 2" if scn.startswith("env1") else "Table 3") if scn in PAPER else None
+        n = len(groups[(scn, meths[0])]["rows"]) if meths else 0
+        out.append(f"**{SCENARIO_TITLES.get(scn, scn)}**, {n} missions per method: ours "
+                   f"(mean, 95 % bootstrap CI)" + (f" over the paper's {tab}" if tab else "")
+                   + "\n")
+        out.append("| Method | " + " | ".join(c[2] for c in cols) + " |")
+        out.append("|" + "---|" * (len(cols) + 1))
+        for m in meths:
+            cells = []
+            for c, pk, _ in cols:
+                ours = cell(by[(scn, m, c)])
+                if tab and pk is not None:
+                    cells.append(f"{ours}<br>*{paper_cell(PAPER[scn][m][pk])}*")
+                elif tab:
+                    cells.append(f"{ours}<br>*-*")
+                else:
+                    cells.append(ours)
+            out.append(f"| {METHOD_TITLES.get(m, m)} | " + " | ".join(cells) + " |")
+        out.append("")
+    return "\n".join(out)
+
+
 def write_merged(path: str, columns: Sequence[str], groups) -> None:
     with open(path, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(columns), lineterminator="\n")
@@ -446,6 +481,8 @@ def main(argv=None) -> int:
     write_table_csv(os.path.join(out, "table.csv"), stats)
     with open(os.path.join(out, "table.md"), "w") as f:
         f.write(md)
+    with open(os.path.join(out, "table_vs_paper.md"), "w") as f:
+        f.write(markdown_vs_paper(groups, stats))
     if not a.no_figure:
         draw_figure(os.path.join(out, "figure.png"), groups, stats)
     if not a.quiet:
