@@ -6,6 +6,8 @@
  *   2. the validator: arm_ctrl_plan_from_lcm (firmware/plan_msg.c); an accepted plan obeys
  *      the core's capacities (counts in range, allocation entries in range, every copied
  *      number finite, the rest of arm_plan_t zero / none);
+ *   2b. the shared check of sim/fault_check.h (arm_check_plan_msg, as the sim runs it): a
+ *      plan it accepts is accepted by the firmware's conversion too;
  *   3. the receiver: an accepted plan goes to the trajectory tracker of robot 1 and of the
  *      last robot (arm_ctrl_set_plan, firmware/controller.c), which is stepped at the plan's
  *      sampling instants, in between, and past its end, from the plan's own states: every
@@ -15,6 +17,7 @@
 #include "firmware/controller.h"
 #include "firmware/plan_msg.h"
 #include "fuzz/fuzz_common.h"
+#include "sim/fault_check.h"
 
 static void check_cmd(const arm_ctrl_t *c, const arm_ctrl_cmd_t *cmd, int64_t utime) {
     FUZZ_CHECK(cmd->robot_id == c->robot_id, "command for robot %d, expected %d", cmd->robot_id,
@@ -74,8 +77,16 @@ static void validate(const armchair_plan_t *m, const uint8_t *data, size_t size)
     (void)data;
     (void)size;
     static arm_plan_t p;
+    char why[128];
+    memset(why, 0x5A, sizeof why);
+    int shared = arm_check_plan_msg(m, 0, why, sizeof why);
+    FUZZ_CHECK(shared == ARM_OK || (shared < 0 && shared > ARM_ERR_LAST), "check gave %d", shared);
+    if (shared != ARM_OK)
+        fuzz_check_errmsg(why, sizeof why);
     memset(&p, 0x5A, sizeof p);
     int rc = arm_ctrl_plan_from_lcm(m, &p);
+    FUZZ_CHECK(shared != ARM_OK || rc == ARM_OK,
+               "arm_check_plan_msg accepts a plan that arm_ctrl_plan_from_lcm rejects (%d)", rc);
     FUZZ_CHECK(rc == ARM_OK || rc == ARM_ERR_INVALID || rc == ARM_ERR_CAPACITY ||
                rc == ARM_ERR_RANGE, "plan_from_lcm returned %d", rc);
     if (rc != ARM_OK)

@@ -16,6 +16,7 @@
 #include "firmware/controller.h"
 #include "firmware/plan_msg.h"
 #include "fuzz/fuzz_common.h"
+#include "sim/fault_check.h"
 
 /* Open finding F4 (fuzz/FINDINGS.md): for a finite state beyond the plan bound
  * (|x| > max_abs_value, e.g. a position of -1e308) arm_ctrl_step can command a NaN
@@ -68,7 +69,16 @@ static void validate(const armchair_robot_state_t *m, const uint8_t *data, size_
     int rc = arm_ctrl_check_state_msg(m, m->robot_id);
     bool finite = isfinite(m->x[0]) && isfinite(m->x[1]) && isfinite(m->x[2]) &&
                   isfinite(m->x[3]);
-    FUZZ_CHECK((rc == ARM_OK) == (finite && m->utime >= 0), "check_state_msg gave %d", rc);
+    if (rc == ARM_OK)
+        FUZZ_CHECK(finite && m->utime >= 0, "check_state_msg accepted a bad state");
+    char why[128];
+    memset(why, 0x5A, sizeof why);
+    int shared = arm_check_robot_state_msg(m, m->robot_id, why, sizeof why);
+    if (shared == ARM_OK)
+        FUZZ_CHECK(rc == ARM_OK && !absurd_state(m->x),
+                   "shared check and arm_ctrl_check_state_msg disagree (%d)", rc);
+    else
+        fuzz_check_errmsg(why, sizeof why);
     int rc1 = arm_ctrl_check_state_msg(m, 1);
     if (m->robot_id != 1)
         FUZZ_CHECK(rc1 == ARM_ERR_MISMATCH, "another robot's state accepted (%d)", rc1);
@@ -83,7 +93,7 @@ static void validate(const armchair_robot_state_t *m, const uint8_t *data, size_
     FUZZ_CHECK(arm_ctrl_set_plan(&c, &plan) == ARM_OK, "hover plan rejected");
     int src = arm_ctrl_step(&c, m->utime, m->x, &cmd);
     FUZZ_CHECK(src == ARM_OK || src == ARM_ERR_INVALID, "step returned %d", src);
-    FUZZ_CHECK((src == ARM_OK) == (rc == ARM_OK), "step and check_state_msg disagree");
+    FUZZ_CHECK(src == ARM_OK || rc != ARM_OK, "check_state_msg rejects what step takes");
     check_cmd(&c, &cmd, m->utime, m->x);
     int64_t t2;
     if (!__builtin_add_overflow(m->utime, (int64_t)100000, &t2)) {

@@ -10,23 +10,16 @@
  * Properties, per message: the documented return codes only; every state that decodes and
  * names robot 1 is answered by exactly one command (cmd_len > 0, the counter moves) that
  * decodes as a ROBOT_CMD of robot 1 with the state's utime and mission id, a known mode, a
- * finite acceleration within +-a_max (F4 tolerated for states beyond the plan bound unless
- * FUZZ_STRICT=1), rejected_msgs never decreasing; a state for another robot or undecodable
- * bytes get no command; the counters add up; with FUZZ_STRICT=1, an invalid state does not
- * switch the mission (open finding F5).
+ * finite acceleration within +-a_max whatever the state (F4), rejected_msgs never
+ * decreasing; a state for another robot or undecodable
+ * bytes get no command, nor does a state out of context (ARM_ERR_STATE: another mission not
+ * at its start, a time not after the previous one); the counters add up; an invalid state does not switch the mission (F5).
  */
 #include "armchair_plan_t.h"
 #include "armchair_robot_cmd_t.h"
 #include "armchair_robot_state_t.h"
 #include "firmware/robot_node.h"
 #include "fuzz/fuzz_common.h"
-
-static bool absurd_state(const double x[4]) {
-    for (int j = 0; j < 4; j++)
-        if (!(fabs(x[j]) <= ARM_CTRL_DEFAULT_MAX_ABS_VALUE))
-            return true;
-    return false;
-}
 
 static void on_state(arm_node_t *n, const uint8_t *p, size_t len, int32_t *last_rejected) {
     armchair_robot_state_t st;
@@ -47,6 +40,12 @@ static void on_state(arm_node_t *n, const uint8_t *p, size_t len, int32_t *last_
         FUZZ_CHECK(n->stats.cmds == cmds && n->cmd_len == -7, "other robot's state answered");
         return;
     }
+    if (rc == ARM_ERR_STATE) {
+        /* out of context (another mission not at its start, time not increasing, utime
+         * outside its step): not answered */
+        FUZZ_CHECK(n->stats.cmds == cmds && n->cmd_len == -7, "out-of-context state answered");
+        return;
+    }
     FUZZ_CHECK(rc == ARM_OK || rc == ARM_ERR_INVALID, "state gave %d", rc);
     FUZZ_CHECK(n->stats.cmds == cmds + 1 && n->cmd_len > 0, "state not answered once");
     armchair_robot_cmd_t c;
@@ -62,15 +61,13 @@ static void on_state(arm_node_t *n, const uint8_t *p, size_t len, int32_t *last_
     if (rc == ARM_ERR_INVALID) {
         FUZZ_CHECK(c.accel_mps2[0] == 0.0 && c.accel_mps2[1] == 0.0,
                    "invalid state not answered with zero acceleration");
-        /* Open finding F5: a rejected state must not be acted on, yet one with a new
-         * mission id restarts the controller (its plan is dropped). Checked with
-         * FUZZ_STRICT=1 only, until the firmware is changed. */
-        if (fuzz_strict() && had_mission)
+        /* F5 (fixed in b6ff95a): a rejected state is never acted on, so it cannot switch
+         * the mission (the controller's plan would be dropped). */
+        if (had_mission)
             FUZZ_CHECK(n->ctrl.mission_id == mission, "an invalid state switched the mission "
                        "from %lld to %lld", (long long)mission, (long long)n->ctrl.mission_id);
     }
-    if (!fuzz_strict() && absurd_state(st.x))
-        return; /* open finding F4 */
+    /* F4 (fixed in the node by b6ff95a: absurd states are rejected before the controller) */
     for (int j = 0; j < 2; j++)
         FUZZ_CHECK(isfinite(c.accel_mps2[j]) && fabs(c.accel_mps2[j]) <= n->ctrl.set.a_max_mps2,
                    "acceleration %g", c.accel_mps2[j]);
