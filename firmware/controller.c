@@ -194,6 +194,8 @@ int arm_ctrl_eval(const arm_ctrl_t *c, int64_t utime, double x_ref[4], double u_
 
 static double clamp(double v, double lim)
 {
+    if (!isfinite(v))
+        return 0.0; /* never command a non-finite acceleration (callers brake first) */
     if (v > lim)
         return lim;
     if (v < -lim)
@@ -287,8 +289,12 @@ int arm_ctrl_step(arm_ctrl_t *c, int64_t utime, const double x[4], arm_ctrl_cmd_
             }
         }
         const double a[2] = { uff[0] + fb[0], uff[1] + fb[1] };
-        cmd->accel_mps2[0] = clamp(a[0], c->set.a_max_mps2);
-        cmd->accel_mps2[1] = clamp(a[1], c->set.a_max_mps2);
+        if (isfinite(a[0]) && isfinite(a[1])) {
+            cmd->accel_mps2[0] = clamp(a[0], c->set.a_max_mps2);
+            cmd->accel_mps2[1] = clamp(a[1], c->set.a_max_mps2);
+        } else { /* an absurd (finite but huge) state overflowed the feedback: brake */
+            (void)brake(c, x, cmd->accel_mps2);
+        }
         for (int j = 0; j < 4; j++)
             cmd->ref_x[j] = xr[j];
         cmd->plan_step = l;

@@ -570,6 +570,24 @@ static void test_rejects_bad_state(void **st)
     assert_int_equal(arm_ctrl_step(&c, 0, x, &cmd), ARM_OK);
 }
 
+/* Fuzz finding F4: a finite but absurd state overflowed the feedback into a NaN command. */
+static void test_absurd_state_gives_a_finite_bounded_command(void **st)
+{
+    (void)st;
+    const double x0[1][4] = { { 3.0, 0.0, 3.0, 0.0 } };
+    make_plan(&g_plan, 1, 2, 0, MISSION, x0, zero_input);
+    arm_ctrl_t c;
+    new_ctrl(&c, 1);
+    assert_int_equal(arm_ctrl_set_plan(&c, &g_plan), ARM_OK);
+    arm_ctrl_cmd_t cmd;
+    double x[4] = { -1e308, 1.0, 0.5, -1e27 };
+    assert_int_equal(arm_ctrl_step(&c, DT_US, x, &cmd), ARM_OK);
+    for (int j = 0; j < 2; j++) {
+        assert_true(isfinite(cmd.accel_mps2[j]));
+        assert_true(fabs(cmd.accel_mps2[j]) <= 5.0);
+    }
+}
+
 static void test_names(void **st)
 {
     (void)st;
@@ -594,6 +612,7 @@ int main(void)
         cmocka_unit_test(test_plan_end_passed_brakes),
         cmocka_unit_test(test_rejects_bad_trajectories),
         cmocka_unit_test(test_rejects_bad_state),
+        cmocka_unit_test(test_absurd_state_gives_a_finite_bounded_command),
         cmocka_unit_test(test_names),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
