@@ -3,7 +3,8 @@
  *
  *   armchair-campaign --scenario FILE --method armchair|open-loop|no-support
  *                     [--missions N] [--seed BASE] [--shard i/n] [--out DIR]
- *                     [--human-table FILE] [--airl-table FILE] [--quiet] [--help]
+ *                     [--human-table FILE] [--airl-table FILE]
+ *                     [--redundant-rule allocated|any-pass] [--quiet] [--help]
  *
  * Mission i (0 <= i < N) uses seed BASE + i and mission id BASE + i; shard i/n runs the
  * missions whose index is i modulo n. Every mission runs in this process through the
@@ -97,6 +98,7 @@ typedef struct options {
     long long missions;
     uint64_t seed;
     int shard, n_shards;
+    arm_redundant_rule_t redundant_rule;
     bool quiet;
 } options_t;
 
@@ -116,6 +118,9 @@ static void usage(FILE *f) {
         "                      else tests/data/tables/<name>.heur.human.tbl)\n"
         "  --airl-table FILE   pi_hat table (default data/tables/<name>.airl.tbl when\n"
         "                      present, else tests/data/tables/<name>.heur.airl.tbl)\n"
+        "  --redundant-rule R  allocated (default: a robot's visit counts when its plan\n"
+        "                      allocates the target to it) | any-pass (any robot centre\n"
+        "                      on a target captured by another agent)\n"
         "  --quiet             no progress line\n"
         "  --help              this text\n"
         "output: DIR/<scenario>.<method>.shard-<i>-of-<n>.csv; a rerun skips the missions\n"
@@ -154,6 +159,9 @@ static int parse_shard(const char *s, int *i, int *n) {
 static int parse_options(int argc, char **argv, options_t *o) {
     memset(o, 0, sizeof(*o));
     o->out = "out/campaign";
+    arm_metrics_settings_t mdef;
+    arm_metrics_default_settings(&mdef);
+    o->redundant_rule = mdef.redundant_rule;
     o->missions = 1000;
     o->seed = 1;
     o->shard = 0;
@@ -186,6 +194,12 @@ static int parse_options(int argc, char **argv, options_t *o) {
                     return -1;
                 }
                 o->have_method = true;
+            } else if (!strcmp(a, "--redundant-rule")) {
+                if (arm_metrics_redundant_rule_parse(val, &o->redundant_rule) != ARM_OK) {
+                    fprintf(stderr, "armchair-campaign: --redundant-rule: expected allocated "
+                                    "or any-pass, got '%s'\n", val);
+                    return -1;
+                }
             } else if (!strcmp(a, "--missions")) {
                 if (parse_ll(a, val, 1, CAMPAIGN_MAX_MISSIONS, &v))
                     return -1;
@@ -534,6 +548,7 @@ int main(int argc, char **argv) {
     arm_mission_default_settings(&ms);
     ms.method = o.method;
     ms.planner.deterministic = true;
+    ms.world.metrics.redundant_rule = o.redundant_rule;
     int rc = arm_mission_init(&mission, &scn, &pi_star, that ? &pi_hat : NULL, &ms, err,
                               sizeof err);
     if (rc != ARM_OK) {
