@@ -18,10 +18,8 @@
 #include "fuzz/fuzz_common.h"
 #include "sim/fault_check.h"
 
-/* Open finding F4 (fuzz/FINDINGS.md): for a finite state beyond the plan bound
- * (|x| > max_abs_value, e.g. a position of -1e308) arm_ctrl_step can command a NaN
- * acceleration (inf - inf in the speed guard; clamp passes NaN). Tolerated unless
- * FUZZ_STRICT=1, until the firmware rejects such states. */
+/* A state beyond the plan bound (|x| > max_abs_value). F4 (fuzz/FINDINGS.md): such a state
+ * once gave a NaN command; fixed in df0b001, checked on every input since. */
 static bool absurd_state(const double x[4]) {
     for (int j = 0; j < 4; j++)
         if (fabs(x[j]) > ARM_CTRL_DEFAULT_MAX_ABS_VALUE)
@@ -31,12 +29,11 @@ static bool absurd_state(const double x[4]) {
 
 static void check_cmd(const arm_ctrl_t *c, const arm_ctrl_cmd_t *cmd, int64_t utime,
                       const double x[4]) {
+    (void)x;
     FUZZ_CHECK(cmd->robot_id == c->robot_id, "command for robot %d", cmd->robot_id);
     FUZZ_CHECK(cmd->utime == utime, "command answers another time");
     FUZZ_CHECK(cmd->mode >= ARM_CTRL_MODE_TRACKING && cmd->mode <= ARM_CTRL_MODE_STOPPED,
                "mode %d", (int)cmd->mode);
-    if (!fuzz_strict() && absurd_state(x))
-        return;
     for (int j = 0; j < 2; j++) {
         FUZZ_CHECK(isfinite(cmd->accel_mps2[j]), "acceleration %d not finite", j);
         FUZZ_CHECK(fabs(cmd->accel_mps2[j]) <= c->set.a_max_mps2 * (1 + 1e-12),
