@@ -126,6 +126,7 @@ static void run_family(const arm_scenario_t *s, const arm_policy_table_t *airl,
         memset(&team, 0, sizeof team);
         team.mission_id = (int64_t)(seed * 1000 + mi);
         team.n_robots = n_robots;
+        for (int i = 0; i < n_robots; i++) team.robot_alive[i] = true;
         robot_starts(s, n_robots, team.robot_x);
         arm_mdp_state_t hs;
         arm_mdp_reset(&env, s->human_start, &hs);

@@ -209,8 +209,13 @@ static void check_dynamics(const arm_params_t *p, const arm_plan_t *plan,
         }
 }
 
-static void check_bounds(const arm_params_t *p, const arm_plan_t *plan,
-                         arm_check_report_t *rep) {
+/* A robot that the team state reports not alive is not planned (PLANNER_MODEL "Robots
+ * that are not alive"): it brakes, and only the rules that concern the live robots and
+ * it together apply (dynamics, inputs, the live robots' separation from it). */
+static bool live(const arm_team_state_t *team, int i) { return team->robot_alive[i]; }
+
+static void check_bounds(const arm_params_t *p, const arm_team_state_t *team,
+                         const arm_plan_t *plan, arm_check_report_t *rep) {
     for (int i = 0; i < plan->n_robots; i++) {
         for (int l = 0; l < plan->horizon; l++)
             for (int c = 0; c < 2; c++) {
@@ -220,7 +225,7 @@ static void check_bounds(const arm_params_t *p, const arm_plan_t *plan,
                             "robot %d step %d: |u_%c| = %.9g > a_max %.9g (by %.3g)", i + 1,
                             l, c ? 'y' : 'x', fabs(plan->u[i][l][c]), p->a_max_mps2, e);
             }
-        for (int l = 1; l <= plan->horizon; l++) {
+        for (int l = 1; l <= plan->horizon && live(team, i); l++) {
             double e = octagon_excess(plan->x[i][l][1], plan->x[i][l][3], p->v_max_mps, 0, 0);
             if (e > ARM_CHECK_TOL)
                 violate(rep, ARM_CHECK_VELOCITY, e,
@@ -260,11 +265,12 @@ static bool common_side(const double a[2], const double b[2], double xmin, doubl
            (a[1] <= ymin + t && b[1] <= ymin + t) || (a[1] >= ymax - t && b[1] >= ymax - t);
 }
 
-static void check_arena_obstacles(const arm_scenario_t *scn, const arm_plan_t *plan,
-                                  bool continuous, arm_check_report_t *rep) {
+static void check_arena_obstacles(const arm_scenario_t *scn, const arm_team_state_t *team,
+                                  const arm_plan_t *plan, bool continuous,
+                                  arm_check_report_t *rep) {
     const double hs = scn->params.robot_size_m / 2;
     for (int i = 0; i < plan->n_robots; i++)
-        for (int l = 1; l <= plan->horizon; l++) {
+        for (int l = 1; l <= plan->horizon && live(team, i); l++) {
             double rx = plan->x[i][l][0], ry = plan->x[i][l][2];
             double e = hs - rx;
             if (hs - ry > e) e = hs - ry;
@@ -288,6 +294,7 @@ static void check_arena_obstacles(const arm_scenario_t *scn, const arm_plan_t *p
     if (!continuous) return;
     const double ts = scn->params.sample_period_s;
     for (int i = 0; i < plan->n_robots; i++) {
+        if (!live(team, i)) continue;
         double p0[2], p1[2];
         step0_points(plan, i, ts, p0, p1);
         /* Step 0 starts from the measured state: waived along an axis where P0 or P1 is
@@ -344,11 +351,13 @@ static void check_arena_obstacles(const arm_scenario_t *scn, const arm_plan_t *p
 /* Robot pairs: |dx| >= s or |dy| >= s. not_worse (fallback plans): a pair already closer
  * than s in the plan's initial state (L-inf distance d0 < s) is held to d0 instead of s
  * (its overlap may not deepen). */
-static void check_robot_robot(const arm_scenario_t *scn, const arm_plan_t *plan,
-                              bool continuous, bool not_worse, arm_check_report_t *rep) {
+static void check_robot_robot(const arm_scenario_t *scn, const arm_team_state_t *team,
+                              const arm_plan_t *plan, bool continuous, bool not_worse,
+                              arm_check_report_t *rep) {
     const double ts = scn->params.sample_period_s;
     for (int i = 0; i < plan->n_robots; i++)
         for (int j = i + 1; j < plan->n_robots; j++) {
+            if (!live(team, i) && !live(team, j)) continue; /* nobody plans that pair */
             double s = scn->params.robot_size_m;
             double d0 = fmax(fabs(plan->x[i][0][0] - plan->x[j][0][0]),
                              fabs(plan->x[i][0][2] - plan->x[j][0][2]));
@@ -396,12 +405,13 @@ static void check_robot_robot(const arm_scenario_t *scn, const arm_plan_t *plan,
 /* Robot centre at step l against the safety box around the human position (hx, hy) of
  * step l-1. not_worse (fallback plans): a robot already inside that box at step 0 (depth
  * d0) may stay in it up to d0. */
-static void check_human_safety_step(const arm_params_t *p, const arm_plan_t *plan, int l,
-                                    double hx, double hy, bool not_worse,
-                                    arm_check_report_t *rep) {
+static void check_human_safety_step(const arm_params_t *p, const arm_team_state_t *team,
+                                    const arm_plan_t *plan, int l, double hx, double hy,
+                                    bool not_worse, arm_check_report_t *rep) {
     const double wx = p->human_size_x_m / 2 + 1 + p->robot_size_m / 2;
     const double wy = p->human_size_y_m / 2 + 1 + p->robot_size_m / 2;
     for (int i = 0; i < plan->n_robots; i++) {
+        if (!live(team, i)) continue;
         double rx = plan->x[i][l][0], ry = plan->x[i][l][2];
         double d = box_depth(rx, ry, hx, hy, wx, wy);
         double d0 = not_worse ? box_depth(plan->x[i][0][0], plan->x[i][0][2], hx, hy, wx, wy) : 0;
@@ -515,6 +525,10 @@ static void check_targets(const arm_scenario_t *scn, const arm_team_state_t *tea
                                                        : "does not collect it");
             continue;
         }
+        if (!live(team, a))
+            violate(rep, ARM_CHECK_TARGET, 1,
+                    "target %d: assigned to robot %d, which the team state reports not alive",
+                    e, a + 1);
         if (rep->human_collect_step[e] > 0)
             violate(rep, ARM_CHECK_ONCE, 1,
                     "target %d: assigned to robot %d, but the human's prediction %s it at "
@@ -548,15 +562,18 @@ static double link_excess(const arm_params_t *p, const arm_plan_t *plan, int l, 
                           plan->x[u][l][2] - plan->x[v][l][2], p->comm_radius_m, 0, 0);
 }
 
-static void check_connectivity(const arm_params_t *p, const arm_plan_t *plan,
-                               arm_check_report_t *rep) {
+static void check_connectivity(const arm_params_t *p, const arm_team_state_t *team,
+                               const arm_plan_t *plan, arm_check_report_t *rep) {
     const int nv = plan->n_robots + 1; /* robots, then the human */
+    int n_dead = 0;
+    for (int i = 0; i < plan->n_robots; i++) n_dead += !live(team, i);
     for (int l = 1; l <= plan->horizon; l++) {
         double ex[ARM_MAX_ROBOTS + 1][ARM_MAX_ROBOTS + 1];
         for (int u = 0; u < nv; u++)
             for (int v = u + 1; v < nv; v++) ex[u][v] = ex[v][u] = link_excess(p, plan, l, u, v);
         bool seen[ARM_MAX_ROBOTS + 1] = { false };
-        int queue[ARM_MAX_ROBOTS + 1], head = 0, tail = 0, n_seen = 1;
+        int queue[ARM_MAX_ROBOTS + 1], head = 0, tail = 0, n_seen = 1 + n_dead;
+        for (int i = 0; i < plan->n_robots; i++) seen[i] = !live(team, i); /* no nodes */
         seen[nv - 1] = true;
         queue[tail++] = nv - 1;
         while (head < tail) {
@@ -573,13 +590,13 @@ static void check_connectivity(const arm_params_t *p, const arm_plan_t *plan,
         int cut = -1;
         for (int u = 0; u < nv; u++)
             for (int v = 0; v < nv; v++)
-                if (seen[u] && !seen[v] && ex[u][v] < best) {
+                if (seen[u] && !seen[v] && (u == nv - 1 || live(team, u)) && ex[u][v] < best) {
                     best = ex[u][v];
                     cut = v;
                 }
         violate(rep, ARM_CHECK_CONNECTIVITY, best,
-                "step %d: %d of %d agents reached from the human; robot %d cut off (nearest "
-                "link short by %.3g)", l, n_seen, nv, cut + 1, best);
+                "step %d: %d of %d live agents reached from the human; robot %d cut off "
+                "(nearest link short by %.3g)", l, n_seen - n_dead, nv - n_dead, cut + 1, best);
     }
 }
 
@@ -647,16 +664,16 @@ int arm_check_plan_opts(const arm_scenario_t *scn, const arm_team_state_t *team,
     check_prediction(scn, team, plan, rep);
     check_initial(team, plan, false, rep);
     check_dynamics(p, plan, rep);
-    check_bounds(p, plan, rep);
-    check_arena_obstacles(scn, plan, o->continuous, rep);
-    check_robot_robot(scn, plan, o->continuous, false, rep);
+    check_bounds(p, team, plan, rep);
+    check_arena_obstacles(scn, team, plan, o->continuous, rep);
+    check_robot_robot(scn, team, plan, o->continuous, false, rep);
     for (int l = 1; l <= plan->horizon; l++) {
         double hx, hy;
         human_at(plan, l - 1, &hx, &hy);
-        check_human_safety_step(p, plan, l, hx, hy, false, rep);
+        check_human_safety_step(p, team, plan, l, hx, hy, false, rep);
     }
     check_targets(scn, team, plan, rep);
-    check_connectivity(p, plan, rep);
+    check_connectivity(p, team, plan, rep);
     check_objective(p, plan, rep);
     return rep->n_violations ? ARM_ERR_INVALID : ARM_OK;
 }
@@ -674,11 +691,11 @@ int arm_check_plan_safety_opts(const arm_scenario_t *scn, const arm_team_state_t
 
     check_initial(team, plan, true, rep);
     check_dynamics(p, plan, rep);
-    check_bounds(p, plan, rep);
-    check_arena_obstacles(scn, plan, o->continuous, rep);
-    check_robot_robot(scn, plan, o->continuous, true, rep);
+    check_bounds(p, team, plan, rep);
+    check_arena_obstacles(scn, team, plan, o->continuous, rep);
+    check_robot_robot(scn, team, plan, o->continuous, true, rep);
     if (plan->horizon >= 1)
-        check_human_safety_step(p, plan, 1, arm_cell_x_m(team->human_cell),
+        check_human_safety_step(p, team, plan, 1, arm_cell_x_m(team->human_cell),
                                 arm_cell_y_m(team->human_cell), true, rep);
     rep->objective_recomputed = input_cost(p, plan);
     return rep->n_violations ? ARM_ERR_INVALID : ARM_OK;

@@ -137,7 +137,10 @@ static void usage(FILE *f) {
             "  human C R              human cell\n"
             "  remaining all|none|M   remaining targets: all, none, or a bit mask (decimal or 0x..)\n"
             "  robot ID RX VX RY VY   robot ID (1-based) state, m and m/s; robots not listed start\n"
-            "                         at rest at their scenario start cell\n");
+            "                         at rest at their scenario start cell\n"
+            "  dead ID                robot ID is not alive (TEAM_STATE robot_alive = 0): it\n"
+            "                         brakes, takes no target, relays nothing; the others plan\n"
+            "                         around it\n");
 }
 
 /* ---- state file -------------------------------------------------------------------- */
@@ -153,6 +156,7 @@ static int read_state_file(const char *path, const arm_scenario_t *scn, int n_ro
     t->n_robots = n_robots;
     t->remaining = scn->n_targets ? (1u << scn->n_targets) - 1u : 0u;
     bool have_robot[ARM_MAX_ROBOTS] = { false }, have_human = false, have_utime = false;
+    bool dead[ARM_MAX_ROBOTS] = { false };
     char line[STATE_LINE_MAX];
     int ln = 0, rc = ARM_OK;
     while (fgets(line, sizeof line, f)) {
@@ -201,6 +205,15 @@ static int read_state_file(const char *path, const arm_scenario_t *scn, int n_ro
             }
             memcpy(t->robot_x[id - 1], x, sizeof x);
             have_robot[id - 1] = true;
+        } else if (!strcmp(key, "dead")) {
+            int id;
+            if (sscanf(rest, "%d", &id) != 1) goto bad;
+            if (id < 1 || id > n_robots) {
+                snprintf(err, errlen, "%s:%d: dead robot %d: must be in 1..%d", path, ln, id, n_robots);
+                rc = ARM_ERR_RANGE;
+                goto out;
+            }
+            dead[id - 1] = true;
         } else {
             snprintf(err, errlen, "%s:%d: unknown key '%s'", path, ln, key);
             rc = ARM_ERR_PARSE;
@@ -228,7 +241,7 @@ static int read_state_file(const char *path, const arm_scenario_t *scn, int n_ro
         t->robot_x[i][0] = arm_cell_x_m(scn->robot_start[i]);
         t->robot_x[i][2] = arm_cell_y_m(scn->robot_start[i]);
     }
-    for (int i = 0; i < n_robots; i++) t->robot_alive[i] = true;
+    for (int i = 0; i < n_robots; i++) t->robot_alive[i] = !dead[i];
     if (!have_utime) t->utime = (int64_t)t->step * 1000000;
 out:
     fclose(f);

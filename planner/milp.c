@@ -460,6 +460,10 @@ static void add_box_disjunction(arm_milp_t *m, int i, int j, int l, arm_box_t b,
 /* Link between robot i and robot j (j >= 0) or the human (j < 0) at step l. */
 static void add_link(arm_milp_t *m, int edge, int l) {
     int i = m->edge_i[edge], j = m->edge_j[edge];
+    if (m->pb.frozen[i] || (j >= 0 && m->pb.frozen[j])) { /* not a node of the network */
+        m->link_state[l][edge] = LINK_ABSENT;
+        return;
+    }
     const arm_octagon_t *o = j >= 0 ? &m->link_oct : &m->human_oct;
     milp_lexpr_t e[ARM_OCT_N];
     double M[ARM_OCT_N];
@@ -509,8 +513,13 @@ static void add_link(arm_milp_t *m, int edge, int l) {
 static void add_connectivity(arm_milp_t *m, int l) {
     int n = m->n_robots;
     bool cuts = m->opts.connectivity == ARM_CONN_CUTS && n <= ARM_MILP_CUTS_MAX_ROBOTS;
+    unsigned frozen = 0;
+    for (int i = 0; i < n; i++)
+        if (m->pb.frozen[i]) frozen |= 1u << i;
+    if (frozen == (1u << n) - 1u) return; /* nobody to connect */
     if (cuts) {
         for (unsigned S = 1; S < (1u << n); S++) {
+            if (S & frozen) continue; /* cuts of the live robots and the human only */
             bool sat = false;
             int n_bin = 0;
             row_begin(m);
@@ -544,14 +553,17 @@ static void add_connectivity(arm_milp_t *m, int l) {
             pair_edge[m->edge_i[g]][m->edge_j[g]] = g;
             pair_edge[m->edge_j[g]][m->edge_i[g]] = g;
         }
+    int n_live = n - __builtin_popcount(frozen); /* the degree rule over the live robots */
     for (int i = 0; i < n; i++)
         for (int j = i + 1; j < n; j++) {
+            if ((frozen >> i) & 1u || (frozen >> j) & 1u) continue;
             double coef[MILP_MAX_EDGES] = { 0 };
             for (int k = 0; k < n; k++) {
+                if ((frozen >> k) & 1u) continue;
                 if (k != i) coef[pair_edge[i][k]] += 1.0;
                 if (k != j) coef[pair_edge[j][k]] += 1.0;
             }
-            coef[pair_edge[i][j]] += n - 1;
+            coef[pair_edge[i][j]] += n_live - 1;
             row_begin(m);
             double cst = 0.0;
             for (int g = 0; g < m->n_edges; g++) {
@@ -560,7 +572,7 @@ static void add_connectivity(arm_milp_t *m, int l) {
                 if (m->link_state[l][g] == LINK_BINARY) row_add(m, m->link_col[l][g], coef[g]);
             }
             m->row_cst = cst;
-            if (cst >= n - 1) {
+            if (cst >= n_live - 1) {
                 m->nnz = m->row_start;
                 continue;
             }
@@ -568,7 +580,7 @@ static void add_connectivity(arm_milp_t *m, int l) {
                 m->infeasible = true;
                 return;
             }
-            row_end(m, n - 1, INFINITY);
+            row_end(m, n_live - 1, INFINITY);
         }
     row_begin(m);
     for (int g = 0; g < m->n_edges; g++) {
@@ -684,9 +696,17 @@ int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_o
     arm_geom_octagon_shrink_box(&hc, o->margin_m, o->margin_m, &m->human_oct);
     arm_box_t arena = arm_geom_arena_centre_box(p);
 
-    /* Bounds: reach intervals within the arena and the speed cap. */
+    /* Bounds: reach intervals within the arena and the speed cap; a frozen robot's
+     * trajectory is data (fixed columns). */
     for (int i = 0; i < n; i++)
         for (int a = 0; a < 2; a++) {
+            if (pb->frozen[i]) {
+                for (int l = 0; l <= N; l++) {
+                    m->plo[i][l][a] = m->phi[i][l][a] = l == 0 ? pb->x0[i][2 * a] : pb->frozen_x[i][l][2 * a];
+                    m->vlo[i][l][a] = m->vhi[i][l][a] = l == 0 ? pb->x0[i][2 * a + 1] : pb->frozen_x[i][l][2 * a + 1];
+                }
+                continue;
+            }
             double lo[H_MAX + 1], hi[H_MAX + 1], vl[H_MAX + 1], vh[H_MAX + 1];
             arm_geom_reach_axis(pb->x0[i][2 * a], pb->x0[i][2 * a + 1], T, p->a_max_mps2,
                                 p->v_max_mps, N, lo, hi, vl, vh);
@@ -719,14 +739,20 @@ int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_o
             }
         for (int l = 0; l < N; l++)
             for (int a = 0; a < 2; a++) {
+                if (pb->frozen[i]) {
+                    double up = fmax(pb->frozen_u[i][l][a], 0.0), um = fmax(-pb->frozen_u[i][l][a], 0.0);
+                    m->col_up[i][l][a] = add_col(m, up, up, p->gamma_u, false);
+                    m->col_um[i][l][a] = add_col(m, um, um, p->gamma_u, false);
+                    continue;
+                }
                 m->col_up[i][l][a] = add_col(m, 0, p->a_max_mps2, p->gamma_u, false);
                 m->col_um[i][l][a] = add_col(m, 0, p->a_max_mps2, p->gamma_u, false);
             }
     }
 
-    /* Dynamics and the velocity octagon. */
+    /* Dynamics and the velocity octagon (not for a frozen robot: its columns are data). */
     for (int i = 0; i < n; i++)
-        for (int l = 0; l < N; l++)
+        for (int l = 0; l < N && !pb->frozen[i]; l++)
             for (int a = 0; a < 2; a++) {
                 row_begin(m);
                 row_add_vel(m, i, l + 1, a, 1.0);
@@ -743,7 +769,7 @@ int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_o
                 row_end(m, 0.0, 0.0);
             }
     for (int i = 0; i < n; i++)
-        for (int l = 1; l <= N; l++)
+        for (int l = 1; l <= N && !pb->frozen[i]; l++)
             for (int k = 0; k < ARM_OCT_N; k++) {
                 const arm_octagon_t *v = &m->vel_oct;
                 double mx = (v->nx[k] > 0 ? v->nx[k] * m->vhi[i][l][0] : v->nx[k] * m->vlo[i][l][0]) +
@@ -767,6 +793,15 @@ int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_o
         }
     for (int l = 1; l <= N; l++)
         for (int i = 0; i < n; i++) {
+            if (pb->frozen[i]) {
+                /* only the pairs with a live robot (the live one keeps clear) */
+                for (int j = i + 1; j < n; j++) {
+                    if (pb->frozen[j]) continue;
+                    arm_box_t rb = arm_geom_box_centred(0, 0, s + g, s + g);
+                    add_box_disjunction(m, i, j, l, rb, hull, g, soft[i][j]);
+                }
+                continue;
+            }
             for (int k = 0; k < m->n_rects; k++)
                 add_box_disjunction(m, i, -1, l, arm_geom_box_grow(m->rects[k], s / 2 + g, s / 2 + g),
                                     hull, g, 0.0);
@@ -788,14 +823,14 @@ int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_o
      * data: inside, or the segment is waived). P0 and P2 are inside by the bounds. */
     if (hull && o->strict_first_segment)
         for (int i = 0; i < n; i++)
-            for (int a = 0; a < 2; a++) {
+            for (int a = 0; a < 2 && !pb->frozen[i]; a++) {
                 double amin = a == 0 ? arena.xmin : arena.ymin, amax = a == 0 ? arena.xmax : arena.ymax;
                 double p1 = pb->x0[i][2 * a] + T / 2 * pb->x0[i][2 * a + 1];
                 if (p1 < amin - MILP_EPS || p1 > amax + MILP_EPS) m->infeasible = true;
             }
     if (hull)
         for (int i = 0; i < n; i++)
-            for (int l = 1; l < N; l++)
+            for (int l = 1; l < N && !pb->frozen[i]; l++)
                 for (int a = 0; a < 2; a++) {
                     double amin = a == 0 ? arena.xmin : arena.ymin, amax = a == 0 ? arena.xmax : arena.ymax;
                     double lo = m->plo[i][l][a] + T / 2 * m->vlo[i][l][a];
@@ -811,7 +846,8 @@ int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_o
     /* Targets, at most once over the horizon. */
     if (o->with_targets) {
         for (int l = 1; l <= N; l++)
-            for (int i = 0; i < n; i++) add_targets(m, i, l, NULL);
+            for (int i = 0; i < n; i++)
+                if (!pb->frozen[i]) add_targets(m, i, l, NULL);
         for (int e = 0; e < m->scn->n_targets; e++) {
             int cnt = 0;
             for (int t = 0; t < m->n_tgt; t++) cnt += m->tgt[t].e == e;
@@ -834,7 +870,7 @@ int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_o
     /* Guidance term of the rollout. */
     if (pb->goal_weight > 0) {
         for (int i = 0; i < n; i++) {
-            if (!pb->has_goal[i]) continue;
+            if (!pb->has_goal[i] || pb->frozen[i]) continue;
             for (int a = 0; a < 2; a++) {
                 int d = add_col(m, 0, 2 * ARM_GRID, pb->goal_weight, false);
                 m->col_goal[i][a] = d;
@@ -980,15 +1016,18 @@ bool arm_milp_set_incumbent(arm_milp_t *m, const double (*x)[ARM_MAX_HORIZON + 1
     double *pt = m->pt;
     for (int j = 1; j <= m->n_cols; j++) pt[j] = 0.0;
     for (int i = 0; i < n; i++) {
+        /* a frozen robot's trajectory is the problem's, whatever the caller passed */
+        const double (*xi)[4] = m->pb.frozen[i] ? m->pb.frozen_x[i] : x[i];
+        const double (*ui)[2] = m->pb.frozen[i] ? m->pb.frozen_u[i] : u[i];
         for (int l = 1; l <= N; l++)
             for (int a = 0; a < 2; a++) {
-                pt[m->col_r[i][l][a]] = x[i][l][2 * a];
-                pt[m->col_v[i][l][a]] = x[i][l][2 * a + 1];
+                pt[m->col_r[i][l][a]] = xi[l][2 * a];
+                pt[m->col_v[i][l][a]] = xi[l][2 * a + 1];
             }
         for (int l = 0; l < N; l++)
             for (int a = 0; a < 2; a++) {
-                pt[m->col_up[i][l][a]] = fmax(u[i][l][a], 0.0);
-                pt[m->col_um[i][l][a]] = fmax(-u[i][l][a], 0.0);
+                pt[m->col_up[i][l][a]] = fmax(ui[l][a], 0.0);
+                pt[m->col_um[i][l][a]] = fmax(-ui[l][a], 0.0);
             }
         for (int a = 0; a < 2; a++)
             if (m->col_goal[i][a]) pt[m->col_goal[i][a]] = fabs(x[i][N][2 * a] - m->pb.goal[i][a]);

@@ -102,6 +102,16 @@ typedef struct arm_milp_problem {
     double goal_weight;
     bool has_goal[ARM_MAX_ROBOTS];
     double goal[ARM_MAX_ROBOTS][2];
+    /* Robots that are not planned (TEAM_STATE robot_alive = 0: the firmware is silent and
+     * the sim brakes the robot): robot i with frozen[i] keeps the trajectory frozen_x[i],
+     * frozen_u[i] (steps 0..N, 0..N-1; frozen_x[i][0] must equal x0[i]) as data. It takes
+     * no target, is no node of the network (its links do not exist, the cuts run over the
+     * live robots and the human), and has no rows of its own (arena, obstacles, the
+     * human's box, speed); the live robots keep clear of it (robot-pair rows, between the
+     * samples too with continuous). */
+    bool frozen[ARM_MAX_ROBOTS];
+    double frozen_x[ARM_MAX_ROBOTS][ARM_MAX_HORIZON + 1][4];
+    double frozen_u[ARM_MAX_ROBOTS][ARM_MAX_HORIZON][2];
 } arm_milp_problem_t;
 
 /* Solve limits and search settings. */

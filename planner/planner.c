@@ -44,6 +44,8 @@ struct arm_planner {
     bool has_last;
     double last_x[ARM_MAX_ROBOTS][4];
     arm_milp_size_t last_size;
+    /* robots planned at this step (TEAM_STATE robot_alive); the others are frozen */
+    bool alive[ARM_MAX_ROBOTS];
     /* rollout scratch */
     double rx[ARM_MAX_ROBOTS][ARM_MAX_HORIZON + 1][4];
     double ru[ARM_MAX_ROBOTS][ARM_MAX_HORIZON][2];
@@ -280,6 +282,22 @@ static void brake_input(const arm_planner_t *p, const double x[4], double u[2]) 
     }
 }
 
+/* A robot that is not alive (its firmware silent: the sim brakes it) is not planned: its
+ * trajectory in every MILP of the step is the braking one from b->x0, as data (milp.h
+ * frozen), and the live robots plan around it. */
+static void freeze_dead(const arm_planner_t *p, arm_milp_problem_t *b) {
+    double T = p->scn.params.sample_period_s;
+    for (int i = 0; i < p->n_robots; i++) {
+        b->frozen[i] = !p->alive[i];
+        if (p->alive[i]) continue;
+        memcpy(b->frozen_x[i][0], b->x0[i], sizeof b->frozen_x[i][0]);
+        for (int l = 0; l < b->horizon; l++) {
+            brake_input(p, b->frozen_x[i][l], b->frozen_u[i][l]);
+            integrate(b->frozen_x[i][l], b->frozen_u[i][l], T, b->frozen_x[i][l + 1]);
+        }
+    }
+}
+
 static void plan_header(const arm_planner_t *p, const arm_team_state_t *team, arm_plan_t *plan) {
     memset(plan, 0, sizeof *plan);
     plan->utime = team->utime;
@@ -348,6 +366,7 @@ static void plan_brake(arm_planner_t *p, const arm_team_state_t *team, double de
         b->human_xy[l][0] = hx;
         b->human_xy[l][1] = hy;
     }
+    freeze_dead(p, b);
     arm_milp_opts_t o = p->opts;
     o.with_targets = false;
     o.with_connectivity = false;
@@ -382,7 +401,7 @@ static bool shifted_previous(const arm_planner_t *p, const arm_team_state_t *tea
         memcpy(x[i][0], team->robot_x[i], sizeof x[i][0]);
         for (int l = 0; l < h; l++) {
             int q = l + d;
-            if (q < p->prev.horizon) {
+            if (q < p->prev.horizon && p->alive[i]) {
                 u[i][l][0] = p->prev.u[i][q][0];
                 u[i][l][1] = p->prev.u[i][q][1];
             } else {
@@ -403,7 +422,7 @@ static void rollout_goals(const arm_planner_t *p, const double x[][ARM_MAX_HORIZ
         int bi = -1, be = -1;
         double bd = INFINITY;
         for (int i = 0; i < p->n_robots; i++) {
-            if (assigned[i]) continue;
+            if (assigned[i] || !p->alive[i]) continue;
             for (int e = 0; e < p->scn.n_targets; e++) {
                 if (!((avail >> e) & 1u)) continue;
                 double d = fabs(x[i][l][0] - arm_cell_x_m(p->scn.targets[e].cell)) +
@@ -456,6 +475,7 @@ static bool rollout(arm_planner_t *p, double deadline) {
         b->robot_targets = avail;
         b->goal_weight = ROLLOUT_GOAL_WEIGHT;
         rollout_goals(p, p->rx, l, avail, b);
+        freeze_dead(p, b);
         o.strict_first_segment = l > 0; /* an inner segment of the full plan */
         if (arm_milp_build(p->small, b, &o) != ARM_OK) return false;
         if (arm_milp_solve(p->small, &lim, &p->ssol) != ARM_OK) return false;
@@ -622,6 +642,7 @@ int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t 
         return ARM_OK;
     }
     p->reject_msg[0] = '\0';
+    for (int i = 0; i < p->n_robots; i++) p->alive[i] = team->robot_alive[i];
     memcpy(p->last_x, team->robot_x, sizeof p->last_x);
     p->has_last = true;
 
@@ -679,6 +700,7 @@ int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t 
     }
     int n_human = __builtin_popcount(human_taken);
     pb->objective_constant = -p->scn.params.gamma_t * n_human;
+    freeze_dead(p, pb);
     arm_milp_build(p->milp, pb, &p->opts);
     arm_milp_get_size(p->milp, &p->last_size);
     double t2 = arm_milp_now_s();

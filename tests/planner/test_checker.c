@@ -103,7 +103,7 @@ static void fixture_make(fixture_t *f) {
     f->team.step = 7;
     f->team.remaining = 0x7; /* target 3 captured */
     f->team.n_robots = 2;
-    f->team.robot_alive[0] = f->team.robot_alive[1] = true;
+    for (int i = 0; i < ARM_MAX_ROBOTS; i++) f->team.robot_alive[i] = true;
 
     arm_plan_t *pl = &f->plan;
     pl->utime = f->team.utime;
@@ -676,6 +676,50 @@ static void test_family_names(void **state) {
 
 #define T(f) cmocka_unit_test_setup(f, setup)
 
+/* ---- robots that are not alive ----------------------------------------------------- */
+
+static void test_target_of_a_dead_robot_is_caught(void **state) {
+    fixture_t *f = *state;
+    assert_clean(f, arm_check_plan(&f->scn, &f->team, &f->plan, &f->rep));
+    f->team.robot_alive[1] = false; /* robot 2 holds target 1 */
+    check_only(f, ARM_CHECK_TARGET);
+    assert_non_null(strstr(f->rep.first, "not alive"));
+}
+
+static void test_dead_robot_relays_nothing(void **state) {
+    fixture_t *f = *state;
+    const double x2[4] = { 5.0, 0, 2.5, 0 }, x3[4] = { 5.5, 0, 5.5, 0 };
+    f->team.n_robots = f->plan.n_robots = 3;
+    set_robot(f, 1, x2, ZERO_U);
+    set_robot(f, 2, x3, ZERO_U);
+    f->plan.target_agent[0] = 3;
+    f->plan.target_agent[1] = ARM_AGENT_NONE;
+    f->plan.objective = -5.0;
+    f->team.robot_alive[2] = false; /* the chain's far end: nobody needs it */
+    assert_clean(f, arm_check_plan(&f->scn, &f->team, &f->plan, &f->rep));
+    f->team.robot_alive[2] = true;
+    f->team.robot_alive[1] = false; /* the relay of robot 3 */
+    check_only(f, ARM_CHECK_CONNECTIVITY);
+    assert_non_null(strstr(f->rep.first, "robot 3 cut off"));
+}
+
+static void test_dead_robot_exempt_from_obstacles_not_from_pairs(void **state) {
+    fixture_t *f = *state;
+    f->plan.target_agent[1] = ARM_AGENT_NONE;
+    f->plan.objective = 0.01 * 7 - 5.0;
+    f->scn.obstacle[0][2] = 1; /* robot 2 starts at (2.1, 0.5): inside it */
+    check_only(f, ARM_CHECK_OBSTACLE);
+    f->team.robot_alive[1] = false; /* the planner does not move it: not its business */
+    assert_clean(f, arm_check_plan(&f->scn, &f->team, &f->plan, &f->rep));
+    f->scn.obstacle[0][2] = 0;
+    const double x1[4] = { 2.0, 0, 2.5, 0 };
+    set_robot(f, 1, x1, ZERO_U); /* the dead robot on robot 1's spot */
+    f->plan.objective = -5.0;
+    check_only(f, ARM_CHECK_ROBOT_ROBOT);
+    f->team.robot_alive[0] = false; /* both dead: nobody plans that pair */
+    assert_clean(f, arm_check_plan(&f->scn, &f->team, &f->plan, &f->rep));
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         T(test_valid_plan_passes),
@@ -715,6 +759,9 @@ int main(void) {
         T(test_once_ambiguous_tail_stay),
         T(test_connectivity_lost),
         T(test_connectivity_chain_passes),
+        T(test_target_of_a_dead_robot_is_caught),
+        T(test_dead_robot_relays_nothing),
+        T(test_dead_robot_exempt_from_obstacles_not_from_pairs),
         T(test_objective_mismatch),
         T(test_safety_ignores_milp_only_families),
         T(test_safety_catches_dynamics_and_collisions),

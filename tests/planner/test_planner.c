@@ -564,6 +564,117 @@ static void test_open_loop_follows_the_first_plan_shifted(void **st) {
     arm_policy_table_destroy(&t);
 }
 
+/* ---- robots that are not alive (TEAM_STATE robot_alive = 0) ----------------------- */
+
+static int targets_of(const arm_plan_t *p, int robot) {
+    int n = 0;
+    for (int e = 0; e < p->n_targets; e++) n += p->target_agent[e] == robot;
+    return n;
+}
+
+/* Plan the env1 start with robot `dead` (0-based, -1 none) not alive; the plan is checked. */
+static void plan_env1_with_dead(int dead, const double x_dead[4], arm_plan_t *out,
+                                arm_team_state_t *team, arm_scenario_t *s) {
+    fx_load_scenario(s, "env1_sparse");
+    arm_policy_table_t t;
+    assert_int_equal(fx_load_table(&t, s), ARM_OK);
+    arm_planner_settings_t set;
+    settings_for_tests(&set);
+    set.stall_nodes = 0; /* search to the node limit: the allocation is the point here */
+    set.det_max_nodes = 3000;
+    arm_planner_t *p = NULL;
+    char err[ARM_ERRMSG_LEN];
+    assert_int_equal(arm_planner_create(&p, s, 2, &t, &set, err, sizeof err), ARM_OK);
+    *team = fx_start_state(s, 2);
+    if (dead >= 0) {
+        team->robot_alive[dead] = false;
+        if (x_dead) memcpy(team->robot_x[dead], x_dead, sizeof team->robot_x[dead]);
+    }
+    assert_int_equal(arm_planner_step(p, team, out), ARM_OK);
+    assert_true(solved(out));
+    assert_checked(s, team, out);
+    arm_planner_destroy(p);
+    arm_policy_table_destroy(&t);
+}
+
+static void test_dead_robot_takes_no_target_and_stays_braked(void **st) {
+    (void)st;
+    arm_scenario_t s;
+    arm_team_state_t team;
+    plan_env1_with_dead(-1, NULL, &plan, &team, &s);
+    assert_true(targets_of(&plan, 0) >= 1); /* alive, robot 1 takes a target */
+    plan_env1_with_dead(0, NULL, &plan2, &team, &s);
+    assert_int_equal(targets_of(&plan2, 0), 0);
+    /* one robot fewer cannot do better (the checker has held robot 2 linked to the human
+     * on its own: the dead robot relays nothing) */
+    assert_true(plan2.objective >= plan.objective - 1e-6);
+    for (int l = 0; l <= plan2.horizon; l++) { /* at rest on its cell throughout */
+        assert_float_equal(plan2.x[0][l][0], team.robot_x[0][0], 1e-9);
+        assert_float_equal(plan2.x[0][l][2], team.robot_x[0][2], 1e-9);
+        assert_float_equal(plan2.x[0][l][1], 0.0, 1e-9);
+        assert_float_equal(plan2.x[0][l][3], 0.0, 1e-9);
+    }
+}
+
+static void test_dead_robot_moving_is_braked_to_rest_in_one_step(void **st) {
+    (void)st;
+    arm_scenario_t s;
+    arm_team_state_t team;
+    const double x[4] = { 2.5, 1.0, 0.5, 0.4 }; /* robot 1 coasting east-north */
+    plan_env1_with_dead(0, x, &plan, &team, &s);
+    assert_float_equal(plan.u[0][0][0], -1.0, 1e-9); /* u = -v / T */
+    assert_float_equal(plan.u[0][0][1], -0.4, 1e-9);
+    assert_float_equal(plan.x[0][1][0], 3.0, 1e-9);
+    assert_float_equal(plan.x[0][1][2], 0.7, 1e-9);
+    for (int l = 1; l <= plan.horizon; l++) {
+        assert_float_equal(plan.x[0][l][1], 0.0, 1e-9);
+        assert_float_equal(plan.x[0][l][3], 0.0, 1e-9);
+    }
+    assert_int_equal(targets_of(&plan, 0), 0);
+}
+
+/* A live robot whose straight way to its target passes a dead robot keeps clear of it
+ * (the checker's robot-robot family, between the samples too). */
+static void test_live_robot_keeps_clear_of_a_dead_one(void **st) {
+    (void)st;
+    arm_scenario_t s;
+    arm_team_state_t team;
+    /* robot 2 starts at (0.5, 2.5); park dead robot 1 at (1.5, 2.5), east of it */
+    const double x[4] = { 1.5, 0.0, 2.5, 0.0 };
+    plan_env1_with_dead(0, x, &plan, &team, &s);
+    double sz = s.params.robot_size_m;
+    for (int l = 1; l <= plan.horizon; l++) {
+        double d = fmax(fabs(plan.x[1][l][0] - 1.5), fabs(plan.x[1][l][2] - 2.5));
+        assert_true(d >= sz - 1e-6);
+    }
+}
+
+static void test_all_robots_dead_gives_a_braking_plan(void **st) {
+    (void)st;
+    arm_scenario_t s;
+    fx_load_scenario(&s, "env1_sparse");
+    arm_policy_table_t t;
+    assert_int_equal(fx_load_table(&t, &s), ARM_OK);
+    arm_planner_settings_t set;
+    settings_for_tests(&set);
+    arm_planner_t *p = NULL;
+    char err[ARM_ERRMSG_LEN];
+    assert_int_equal(arm_planner_create(&p, &s, 2, &t, &set, err, sizeof err), ARM_OK);
+    arm_team_state_t team = fx_start_state(&s, 2);
+    team.robot_alive[0] = team.robot_alive[1] = false;
+    assert_int_equal(arm_planner_step(p, &team, &plan), ARM_OK);
+    assert_true(solved(&plan));
+    assert_checked(&s, &team, &plan);
+    assert_int_equal(targets_of(&plan, 0) + targets_of(&plan, 1), 0);
+    for (int i = 0; i < 2; i++)
+        for (int l = 0; l < plan.horizon; l++) {
+            assert_float_equal(plan.u[i][l][0], 0.0, 1e-12);
+            assert_float_equal(plan.u[i][l][1], 0.0, 1e-12);
+        }
+    arm_planner_destroy(p);
+    arm_policy_table_destroy(&t);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_default_settings_are_valid),
@@ -587,6 +698,10 @@ int main(void) {
         cmocka_unit_test(test_human_on_terminal_gives_done),
         cmocka_unit_test(test_deterministic_mode_repeats_the_same_plan),
         cmocka_unit_test(test_open_loop_follows_the_first_plan_shifted),
+        cmocka_unit_test(test_dead_robot_takes_no_target_and_stays_braked),
+        cmocka_unit_test(test_dead_robot_moving_is_braked_to_rest_in_one_step),
+        cmocka_unit_test(test_live_robot_keeps_clear_of_a_dead_one),
+        cmocka_unit_test(test_all_robots_dead_gives_a_braking_plan),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
