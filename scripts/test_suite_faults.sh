@@ -18,8 +18,9 @@
 #                     (--plan-timeout-ms); the drops, repeats and replacements are counted
 #   kill-robot        armchair-robot 1 killed (SIGKILL) at step 3, restarted at step 6: the
 #                     sim brakes it while it is down (its speed never grows over a step it
-#                     missed), TEAM_STATE says robot_alive = 0 for those steps, the restarted
-#                     process answers again and tracks plans
+#                     missed), TEAM_STATE says robot_alive = 0 for those steps, the planner
+#                     plans around it (its plans give robot 1 no target and keep it at rest),
+#                     the restarted process answers again and tracks plans
 #   kill-planner      armchair-planner killed at step 3, restarted at step 6: no plan comes;
 #                     every command later than 2 s (two periods, the firmware watchdog) after
 #                     the last plan brakes until plans come back; the mission resumes
@@ -200,8 +201,24 @@ def main():
             if any(b > a + 1e-9 for a, b in zip(sp, sp[1:])):
                 bad.append(k)
         alive_after = any(s.team.robot_alive[rid - 1] for s in mi.steps if dead and s.k > dead[-1] + 1)
-        print(json.dumps({"dead_steps": dead, "speed_grew": bad, "alive_after": alive_after}))
-        return 0 if dead and not bad and alive_after else 1
+        # the planner plans around it: each plan answering a TEAM_STATE with robot_alive = 0
+        # gives the robot no target and a trajectory at rest after step 1 (braked)
+        planned_dead, misplanned = 0, []
+        for s in mi.steps:
+            if s.team.robot_alive[rid - 1]:
+                continue
+            p = mi.plan_for(s.k)
+            if p is None or p.horizon < 1:
+                continue
+            planned_dead += 1
+            took = any(p.target_agent[e] == rid - 1 for e in range(p.n_targets))
+            moving = any(max(abs(p.robot_x[rid - 1][l][1]), abs(p.robot_x[rid - 1][l][3])) > 1e-9
+                         for l in range(1, p.horizon + 1))
+            if took or moving:
+                misplanned.append(s.k)
+        print(json.dumps({"dead_steps": dead, "speed_grew": bad, "alive_after": alive_after,
+                          "plans_while_dead": planned_dead, "dead_robot_planned": misplanned}))
+        return 0 if dead and not bad and alive_after and planned_dead and not misplanned else 1
     if what == "watchdog":
         # every command later than the last plan before the gap + watchdog (argv[4] us),
         # and before the next plan, brakes (BRAKING 2 / STOPPED 3)
