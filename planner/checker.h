@@ -98,9 +98,16 @@
  * units; 1 for discrete facts). Messages name the family, the robot (1-based, as the
  * user-facing numbering of FORMATS.md), the step and the amount.
  *
- * Not checked (outside PLANNER_MODEL.md): robot_alive (every robot of the plan is
- * checked), the solver fields (best_bound, gap, nodes, times), pred_truncated beyond the
- * rules above, and the human safety box between sampling instants.
+ * Robots that are not alive (team->robot_alive[i] false; PLANNER_MODEL "Robots that are
+ * not alive"): the planner does not steer them, so ARENA, OBSTACLE, VELOCITY and
+ * HUMAN_SAFETY are checked for live robots only, ROBOT_ROBOT for pairs with at least one
+ * live robot, CONNECTIVITY over the graph of the live robots and the human (a dead robot
+ * relays nothing), and TARGET also fails when a target is allocated to a dead robot.
+ * DYNAMICS, INPUT and INITIAL apply to every robot. A caller must fill robot_alive.
+ *
+ * Not checked (outside PLANNER_MODEL.md): the solver fields (best_bound, gap, nodes,
+ * times), pred_truncated beyond the rules above, and the human safety box between sampling
+ * instants.
  *
  * Nothing is allocated; the functions are reentrant (no globals).
  */

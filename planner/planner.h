@@ -34,6 +34,11 @@
  *                             arm_planner_rejected_count;
  *   ARM_PLAN_DONE             the human is on the terminal cell: horizon 0, hold.
  *
+ * Robots that are not alive (team->robot_alive[i] false: the firmware is silent and the
+ * sim brakes the robot) are not planned: their trajectory is the brake from the measured
+ * state, they take no target and relay nothing, and the live robots plan around them
+ * (docs/PLANNER_MODEL.md "Robots that are not alive"). A caller must fill robot_alive.
+ *
  * Open-loop mode (the open-loop MIP baseline): one solve at the first step of a mission;
  * afterwards the stored plan's remainder shifted to the current step (states, inputs,
  * prediction and allocation), and past its end a braking plan.
