@@ -34,9 +34,9 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/file.h>
-#include <sys/stat.h>
 #include <sys/types.h>
 #include <time.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "core/policy_table.h"
@@ -233,22 +233,6 @@ static int parse_options(int argc, char **argv, options_t *o) {
 
 /* ---- files ------------------------------------------------------------------------------ */
 
-static bool file_exists(const char *p) {
-    struct stat st;
-    return stat(p, &st) == 0 && S_ISREG(st.st_mode);
-}
-
-/* The table given, else data/tables/<name>.<kind>.tbl, else the heuristic fixture. */
-static const char *pick_table(const char *given, const char *name, const char *kind, char *buf,
-                              size_t len) {
-    if (given)
-        return given;
-    snprintf(buf, len, "data/tables/%s.%s.tbl", name, kind);
-    if (file_exists(buf))
-        return buf;
-    snprintf(buf, len, "tests/data/tables/%s.heur.%s.tbl", name, kind);
-    return buf;
-}
 
 /* FNV-1a 64 of a whole file (ARM_OK), for the configuration fingerprint (not CRC-32: a
  * table ends with its own CRC-32, so the CRC-32 of every table file is the same residue). */
@@ -521,14 +505,16 @@ int main(int argc, char **argv) {
         fprintf(stderr, "armchair-campaign: %s\n", err);
         return 2;
     }
-    const char *tpi = pick_table(o.human_table, scn.name, "human", path_pi, sizeof path_pi);
+    const char *tpi = arm_policy_table_default_path(o.human_table, scn.name, ARM_POLICY_HUMAN, true,
+                                                    path_pi, sizeof path_pi);
     if (arm_policy_table_load(&pi_star, tpi, &scn, ARM_POLICY_HUMAN, err, sizeof err) != ARM_OK) {
         fprintf(stderr, "armchair-campaign: %s\n", err);
         return 2;
     }
     const char *that = NULL;
     if (o.method != ARM_METHOD_NO_SUPPORT) {
-        that = pick_table(o.airl_table, scn.name, "airl", path_hat, sizeof path_hat);
+        that = arm_policy_table_default_path(o.airl_table, scn.name, ARM_POLICY_AIRL, true, path_hat,
+                                             sizeof path_hat);
         if (arm_policy_table_load(&pi_hat, that, &scn, ARM_POLICY_AIRL, err, sizeof err) !=
             ARM_OK) {
             fprintf(stderr, "armchair-campaign: %s\n", err);

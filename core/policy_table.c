@@ -10,6 +10,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #define TBL_OFF_MAGIC     0
 #define TBL_OFF_VERSION   8
@@ -343,4 +344,16 @@ void arm_policy_table_destroy(arm_policy_table_t *t)
         return;
     free(t->probs);
     t->probs = NULL;
+}
+
+const char *arm_policy_table_default_path(const char *given, const char *name,
+                                          arm_policy_kind_t kind, bool with_fixture, char *buf,
+                                          size_t len) {
+    if (given) return given;
+    const char *k = kind == ARM_POLICY_HUMAN ? "human" : "airl";
+    snprintf(buf, len, "data/tables/%s.%s.tbl", name, k);
+    struct stat st;
+    if (!with_fixture || (stat(buf, &st) == 0 && S_ISREG(st.st_mode))) return buf;
+    snprintf(buf, len, "tests/data/tables/%s.heur.%s.tbl", name, k);
+    return buf;
 }

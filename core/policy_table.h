@@ -44,6 +44,15 @@ int arm_policy_table_argmax(const arm_policy_table_t *t, arm_cell_t cell, uint32
 
 void arm_policy_table_destroy(arm_policy_table_t *t);
 
+/* Path of the table to use for scenario `name`, relative to the repository root: `given`
+ * when not NULL (returned as is), else data/tables/<name>.<human|airl>.tbl, and when that is
+ * not a regular file and with_fixture is set, the heuristic test fixture
+ * tests/data/tables/<name>.heur.<human|airl>.tbl (which may not exist either: the loader
+ * names what is missing). buf (len bytes) holds a built path. */
+const char *arm_policy_table_default_path(const char *given, const char *name,
+                                          arm_policy_kind_t kind, bool with_fixture, char *buf,
+                                          size_t len);
+
 /* CRC-32 (IEEE, zlib-compatible) and FNV-1a 64 used by the formats. */
 uint32_t arm_crc32(const uint8_t *buf, size_t len);
 uint64_t arm_fnv1a64(const uint8_t *buf, size_t len);

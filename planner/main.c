@@ -572,10 +572,9 @@ int main(int argc, char **argv) {
         return 2;
     }
     char tpath[512];
-    if (table_path == NULL) {
-        snprintf(tpath, sizeof tpath, "data/tables/%s.airl.tbl", scn.name);
-        table_path = tpath;
-    }
+    /* no fallback to the test fixture: a missing table stops start-up */
+    table_path = arm_policy_table_default_path(table_path, scn.name, ARM_POLICY_AIRL, false, tpath,
+                                               sizeof tpath);
     arm_policy_table_t table;
     memset(&table, 0, sizeof table);
     if (arm_policy_table_load(&table, table_path, &scn, ARM_POLICY_AIRL, err, sizeof err) != ARM_OK) {

@@ -21,7 +21,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -259,23 +258,6 @@ static int parse_options(int argc, char **argv, options_t *o) {
     return 0;
 }
 
-static bool file_exists(const char *p) {
-    struct stat st;
-    return stat(p, &st) == 0 && S_ISREG(st.st_mode);
-}
-
-/* The table given, else data/tables/<name>.<kind>.tbl, else the heuristic fixture. */
-static const char *pick_table(const char *given, const char *name, const char *kind, char *buf,
-                              size_t len) {
-    if (given)
-        return given;
-    snprintf(buf, len, "data/tables/%s.%s.tbl", name, kind);
-    if (file_exists(buf))
-        return buf;
-    snprintf(buf, len, "tests/data/tables/%s.heur.%s.tbl", name, kind);
-    return buf;
-}
-
 static int64_t clock_mission_id(void) {
     struct timespec ts;
     clock_gettime(CLOCK_REALTIME, &ts);
@@ -336,15 +318,16 @@ int main(int argc, char **argv) {
         fprintf(stderr, "armchair-sim: %s\n", err);
         return 2;
     }
-    const char *tpath = pick_table(o.table, scn.name, "human", path_pi, sizeof path_pi);
+    const char *tpath = arm_policy_table_default_path(o.table, scn.name, ARM_POLICY_HUMAN, true, path_pi,
+                                                      sizeof path_pi);
     if (o.describe) {
         printf("name=%s\nn_robots=%d\nn_targets=%d\nsample_period_s=%.17g\nsubsteps=%d\n"
                "max_steps=%d\na_max_mps2=%.17g\nv_max_mps=%.17g\nhuman_table=%s\n",
                scn.name, scn.n_robots, scn.n_targets, scn.params.sample_period_s,
                scn.params.substeps, scn.params.max_steps, scn.params.a_max_mps2,
                scn.params.v_max_mps, tpath);
-        printf("airl_table=%s\n", pick_table(o.airl_table, scn.name, "airl", path_hat,
-                                              sizeof path_hat));
+        printf("airl_table=%s\n", arm_policy_table_default_path(o.airl_table, scn.name, ARM_POLICY_AIRL,
+                                                                 true, path_hat, sizeof path_hat));
         return 0;
     }
     if (arm_policy_table_load(&pi_star, tpath, &scn, ARM_POLICY_HUMAN, err, sizeof err) != ARM_OK) {
@@ -383,7 +366,8 @@ int main(int argc, char **argv) {
         ms.planner.deterministic = o.deterministic;
         const arm_policy_table_t *hat = NULL;
         if (o.method != ARM_METHOD_NO_SUPPORT) {
-            const char *hpath = pick_table(o.airl_table, scn.name, "airl", path_hat, sizeof path_hat);
+            const char *hpath = arm_policy_table_default_path(o.airl_table, scn.name, ARM_POLICY_AIRL,
+                                                                true, path_hat, sizeof path_hat);
             if (arm_policy_table_load(&pi_hat, hpath, &scn, ARM_POLICY_AIRL, err, sizeof err) != ARM_OK) {
                 fprintf(stderr, "armchair-sim: %s\n", err);
                 status = 2;

@@ -524,6 +524,25 @@ static void test_corrupted_tables_never_crash(void **state)
     free(b);
 }
 
+static void test_default_path_prefers_given_then_data_then_fixture(void **state) {
+    (void)state;
+    char buf[256];
+    assert_string_equal(arm_policy_table_default_path("x.tbl", "env1_sparse", ARM_POLICY_AIRL,
+                                                      true, buf, sizeof buf), "x.tbl");
+    /* no such trained table: the fixture with the fallback, the data path without */
+    assert_string_equal(arm_policy_table_default_path(NULL, "no_such_scn", ARM_POLICY_HUMAN, true,
+                                                      buf, sizeof buf),
+                        "tests/data/tables/no_such_scn.heur.human.tbl");
+    assert_string_equal(arm_policy_table_default_path(NULL, "no_such_scn", ARM_POLICY_AIRL, false,
+                                                      buf, sizeof buf),
+                        "data/tables/no_such_scn.airl.tbl");
+    /* the committed trained table exists (tests run from the repository root) */
+    if (access("data/tables/env1_sparse.airl.tbl", R_OK) == 0)
+        assert_string_equal(arm_policy_table_default_path(NULL, "env1_sparse", ARM_POLICY_AIRL,
+                                                          true, buf, sizeof buf),
+                            "data/tables/env1_sparse.airl.tbl");
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -556,6 +575,7 @@ int main(void)
         cmocka_unit_test_setup_teardown(test_probability_outside_0_1_is_rejected, setup, teardown),
         cmocka_unit_test_setup_teardown(test_row_not_summing_to_1_is_rejected, setup, teardown),
         cmocka_unit_test_setup_teardown(test_corrupted_tables_never_crash, setup, teardown),
+        cmocka_unit_test(test_default_path_prefers_given_then_data_then_fixture),
     };
 
     return cmocka_run_group_tests(tests, NULL, NULL);
