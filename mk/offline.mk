@@ -5,6 +5,8 @@
 #   make tables           export only: data/tables/<scenario>.{human,airl}.tbl from data/models
 #   make bench-offline    env steps/s of the batched MDP, policy throughput, stage wall times
 #   make offline-smoke    every stage at a tiny size in a temporary folder
+#   make train-check      the whole make train in a temporary folder, compared with data/
+#                         (weights, demos, Table 5, tables: python -m armchair_offline.compare)
 TRAIN_ARGS ?=
 
 train:
@@ -20,4 +22,9 @@ offline-smoke:
 	@d=$$(mktemp -d) && $(PY) -m armchair_offline.train --stage all --quick --out $$d && \
 	    rm -rf $$d
 
-.PHONY: train tables bench-offline offline-smoke
+train-check:
+	@d=$$(mktemp -d) && echo "train-check: make train into $$d" && \
+	    $(PY) -m armchair_offline.train --stage all --out $$d $(TRAIN_ARGS) && \
+	    $(PY) -m armchair_offline.compare $$d && rm -rf $$d
+
+.PHONY: train tables bench-offline offline-smoke train-check

@@ -22,7 +22,7 @@ File format (``np.savez_compressed``, all arrays; N episodes, S = sum of lengths
 | terminal | [N] u1 | 1 = reached F, 0 = time limit |
 | ret | [N] f8 | ground-truth return (undiscounted sum) |
 | n_a, n_b, collisions | [N] i2 | targets collected by type, wall/obstacle hits |
-| seed, policy_sha256 | scalars | environment seed; hash of the weights file used |
+| seed, policy_sha256 | scalars | environment seed; SHA-256 of the policy's weights (nets.weights_sha256) |
 
 The five maps of any state are rebuilt from (environment, pos, rem) with
 ``batch_env.BatchEnv.obs_of``; ``load_transitions`` returns (s, a, s', terminal) tensors
@@ -166,10 +166,26 @@ def generate(policy, n: int, env_seed: int, act_seed: int, path: str, policy_sha
         collisions=r["collisions"].astype(np.int16), seed=np.int64(env_seed),
         act_seed=np.int64(act_seed), policy_sha256=np.str_(policy_sha))
     tmp = path + ".tmp.npz"
-    np.savez_compressed(tmp, **arrays)
+    save_npz(tmp, arrays)
     import os
     os.replace(tmp, path)
     return summarize(arrays, path)
+
+
+def save_npz(path, arrays):
+    """np.savez_compressed, byte for byte reproducible: the same arrays give the same file
+    (numpy stamps every member with the current time; here the members carry a fixed
+    date). np.load reads it as any .npz."""
+    import io
+    import zipfile
+    with zipfile.ZipFile(path, "w", compression=zipfile.ZIP_DEFLATED) as zf:
+        for name, v in arrays.items():
+            buf = io.BytesIO()
+            np.lib.format.write_array(buf, np.asanyarray(v), allow_pickle=False)
+            zi = zipfile.ZipInfo(name + ".npy", date_time=(1980, 1, 1, 0, 0, 0))
+            zi.compress_type = zipfile.ZIP_DEFLATED
+            zi.external_attr = 0o644 << 16
+            zf.writestr(zi, buf.getvalue())
 
 
 def file_sha256(path):

@@ -5,7 +5,8 @@ For every scenario file, the network is evaluated on the five maps of every stat
 softmax probabilities are written with ``tables.write_table``: kind ``human`` from pi*
 (data/models/pi_star.pt), kind ``airl`` from pi_hat (data/models/pi_hat.pt). Rows of
 obstacle cells and of F hold the network's output there (never used). The source note
-names the weights file and the first 12 hex digits of its SHA-256.
+names the weights file and the first 12 hex digits of the SHA-256 of its weights
+(nets.weights_sha256: the same weights give the same table, byte for byte).
 
     python -m armchair_offline.export [--models data/models] [--scenarios scenarios]
                                       [--out data/tables]
@@ -14,7 +15,6 @@ from __future__ import annotations
 
 import argparse
 import glob
-import hashlib
 import os
 import sys
 
@@ -24,7 +24,7 @@ import torch
 from . import scenario as scenario_mod
 from . import tables
 from .batch_env import GRID, N_CELLS, Layout, all_states_obs
-from .nets import load as load_nets
+from .nets import load as load_nets, weights_sha256
 
 KIND_FILES = (("human", "pi_star.pt"), ("airl", "pi_hat.pt"))
 
@@ -44,13 +44,6 @@ def policy_table(policy, scn) -> np.ndarray:
     return probs.float().numpy().reshape(1 << len(scn.targets), N_CELLS, 5)
 
 
-def sha256_file(path):
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        h.update(f.read())
-    return h.hexdigest()
-
-
 def uses_fixed_layout(scn) -> bool:
     lay = Layout()
     obs = np.asarray(scn.obstacle).astype(bool).reshape(-1)
@@ -68,7 +61,7 @@ def export_all(models_dir, scenarios_dir, out_dir, log=print):
         if not os.path.exists(wpath):
             raise SystemExit(f"export: {wpath} missing (run the ppo/airl stages first)")
         policy = load_nets(wpath)["policy"]
-        source = f"{fname} sha256 {sha256_file(wpath)[:12]}"
+        source = f"{fname} weights sha256 {weights_sha256(policy)[:12]}"
         for sp in scns:
             scn = scenario_mod.load(sp)
             if not uses_fixed_layout(scn):

@@ -158,6 +158,20 @@ class ScalarStateNet(nn.Module):
         return self.fc(x).squeeze(-1)
 
 
+def weights_sha256(module: nn.Module) -> str:
+    """SHA-256 of a module's parameters and buffers (name, dtype, shape and bytes of every
+    state_dict entry, in order): the identity of trained weights. Unlike the hash of a
+    checkpoint file it does not change with torch.save's container bytes, which differ
+    from one save of the same tensors to the next."""
+    import hashlib
+    h = hashlib.sha256()
+    for name, t in module.state_dict().items():
+        t = t.detach().cpu().contiguous()
+        h.update(f"{name}|{t.dtype}|{tuple(t.shape)}|".encode())
+        h.update(t.numpy().tobytes())
+    return h.hexdigest()
+
+
 def save(path, **modules_and_meta):
     """Save modules (their arch and state_dict) and plain metadata into one file."""
     blob = {}

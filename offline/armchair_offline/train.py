@@ -29,7 +29,7 @@ from . import airl as airl_mod
 from . import demos as demos_mod
 from . import evaluate as eval_mod
 from . import export as export_mod
-from .nets import load as load_nets, save as save_nets
+from .nets import load as load_nets, save as save_nets, weights_sha256
 from .ppo import PPOConfig, train_pi_star
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -80,6 +80,20 @@ def _cfg(base, quick, key):
     return d
 
 
+def _no_clock(records):
+    """Training records without the wall-clock rate: what is saved with the weights is a
+    function of the seed only (the rates are in the log and in train_timings.json)."""
+    return [{k: v for k, v in r.items() if k != "sps"} for r in records]
+
+
+def _portable(config):
+    """The configuration saved with the weights, without the output folder (the periodic
+    checkpoint's path keeps its file name only)."""
+    if config.get("checkpoint"):
+        config = dict(config, checkpoint=os.path.basename(config["checkpoint"]))
+    return config
+
+
 def stage_ppo(a, log):
     kw = _cfg(PPO_FULL, a.quick, "ppo")
     cfg = PPOConfig(seed=a.seed, **kw)
@@ -88,7 +102,7 @@ def stage_ppo(a, log):
     path = outputs("ppo", a.out)[0]
     os.makedirs(os.path.dirname(path), exist_ok=True)
     save_nets(path, policy=ppo.policy, value=ppo.value,
-              meta=dict(stage="ppo", config=dataclasses.asdict(cfg), last=hist[-10:],
+              meta=dict(stage="ppo", config=dataclasses.asdict(cfg), last=_no_clock(hist[-10:]),
                         torch=torch.__version__))
     log(f"[ppo] wrote {path}")
 
@@ -99,8 +113,7 @@ def stage_demos(a, log):
     npz, summ = outputs("demos", a.out)
     os.makedirs(os.path.dirname(npz), exist_ok=True)
     s = demos_mod.generate(pol, kw["n"], env_seed=100_000 + a.seed, act_seed=200_000 + a.seed,
-                           path=npz, policy_sha=export_mod.sha256_file(
-                               outputs("ppo", a.out)[0]))
+                           path=npz, policy_sha=weights_sha256(pol))
     s["command"] = _command(a, "demos")
     demos_mod.write_summary(s, summ)
     log(f"[demos] {s['episodes']} episodes, {s['transitions']} transitions, length "
@@ -119,7 +132,8 @@ def stage_airl(a, log):
     path = outputs("airl", a.out)[0]
     os.makedirs(os.path.dirname(path), exist_ok=True)
     save_nets(path, policy=model.ppo.policy, value=model.ppo.value, g=model.g, h=model.h,
-              meta=dict(stage="airl", config=dataclasses.asdict(cfg), last=hist[-10:],
+              meta=dict(stage="airl", config=_portable(dataclasses.asdict(cfg)),
+                        last=_no_clock(hist[-10:]),
                         torch=torch.__version__))
     if os.path.exists(kw["checkpoint"]):
         os.remove(kw["checkpoint"])  # the periodic checkpoint is only for an interrupted run

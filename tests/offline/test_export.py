@@ -188,3 +188,31 @@ def test_committed_tables_equal_committed_weights(cprog):
     for kind, fname in export.KIND_FILES:
         pol = load_nets(os.path.join(COMMITTED, fname))["policy"]
         check_tables_equal_network(pol, kind, os.path.join(ROOT, "data", "tables"), cprog)
+
+
+def test_weights_hash_follows_the_tensors_not_the_file(tmp_path):
+    import torch
+    from armchair_offline.nets import PolicyNet, load, save, weights_sha256
+    torch.manual_seed(3)
+    p = PolicyNet(hidden=(8,))
+    save(tmp_path / "a.pt", policy=p)
+    save(tmp_path / "b.pt", policy=p)
+    h = weights_sha256(p)
+    assert weights_sha256(load(tmp_path / "a.pt")["policy"]) == h
+    assert weights_sha256(load(tmp_path / "b.pt")["policy"]) == h
+    with torch.no_grad():
+        p.head.bias[0] += 1e-6
+    assert weights_sha256(p) != h
+
+
+def test_demo_npz_is_byte_reproducible(tmp_path):
+    import numpy as np
+    from armchair_offline.demos import save_npz
+    arrays = dict(x=np.arange(10, dtype=np.int16), y=np.float32([1.5, 2.5]), s=np.str_("abc"))
+    save_npz(tmp_path / "a.npz", arrays)
+    import time
+    time.sleep(2.1)  # zip timestamps have 2 s resolution
+    save_npz(tmp_path / "b.npz", arrays)
+    assert (tmp_path / "a.npz").read_bytes() == (tmp_path / "b.npz").read_bytes()
+    with np.load(tmp_path / "a.npz", allow_pickle=False) as z:
+        assert np.array_equal(z["x"], arrays["x"]) and str(z["s"]) == "abc"

@@ -44,3 +44,31 @@ def test_pipeline_quick_end_to_end(tmp_path):
     # one stage rerun on demand
     r3 = run(tmp_path, "--stage", "eval", "--force")
     assert r3.returncode == 0 and "== stage eval done" in r3.stdout
+
+
+def compare(a, b):
+    env = dict(os.environ, PYTHONPATH=os.path.join(ROOT, "offline"))
+    return subprocess.run([sys.executable, "-m", "armchair_offline.compare", str(a), "--ref",
+                           str(b)], capture_output=True, text=True, env=env, timeout=120)
+
+
+def test_same_seed_reproduces_every_artifact_and_compare_sees_a_flipped_byte(tmp_path):
+    a, b = tmp_path / "a", tmp_path / "b"
+    for d in (a, b):
+        r = run(d, "--stage", "all")
+        assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
+    r = compare(a, b)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "0 differ" in r.stdout
+    # demos and tables are byte-identical files, not only equal arrays
+    for rel in ("demos/demos.npz", "tables/env1_sparse.airl.tbl"):
+        assert (a / rel).read_bytes() == (b / rel).read_bytes(), rel
+    t = b / "tables/env2_grouped.human.tbl"
+    data = bytearray(t.read_bytes())
+    data[-10] ^= 0x01
+    t.write_bytes(bytes(data))
+    r = compare(a, b)
+    assert r.returncode == 1
+    assert "DIFFER tables/env2_grouped.human.tbl" in r.stdout
+    (b / "demos/demos.npz").unlink()
+    assert compare(a, b).returncode == 2
