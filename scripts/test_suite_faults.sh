@@ -316,7 +316,13 @@ run_mission() {
   done
   wait "$sim_pid" 2>/dev/null; local sim_rc=$?
   unset "PID[sim]"
-  sleep 0.3 # the logger writes the last messages
+  # the logger writes the last messages: wait for the sim's last one (MISSION_SUMMARY) in
+  # the file, at most 10 s (under load the logger's writer can be seconds behind)
+  local tw=0
+  while [ $sim_rc -eq 0 ] && [ $tw -lt 100 ] && ! grep -aq MISSION_SUMMARY "$dir/mission.lcmlog" 2>/dev/null; do
+    sleep 0.1; tw=$((tw + 1))
+  done
+  sleep 0.3
   stop_all
   [ -n "$CASE_ERR" ] && return 1
   [ $sim_rc -eq 0 ] || { CASE_ERR="armchair-sim exit $sim_rc: $(tail -n 2 "$dir/sim.log" | tr '\n' ' ')"; return 1; }
