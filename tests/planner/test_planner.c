@@ -572,8 +572,9 @@ static int targets_of(const arm_plan_t *p, int robot) {
     return n;
 }
 
-/* Plan the env1 start with robot `dead` (0-based, -1 none) not alive; the plan is checked. */
-static void plan_env1_with_dead(int dead, const double x_dead[4], arm_plan_t *out,
+/* Plan the env1 start with the robots of dead_mask (bit i = robot i, 0-based) not alive,
+ * the first of them at x_dead when given; the plan is checked. */
+static void plan_env1_with_dead(unsigned dead_mask, const double x_dead[4], arm_plan_t *out,
                                 arm_team_state_t *team, arm_scenario_t *s) {
     fx_load_scenario(s, "env1_sparse");
     arm_policy_table_t t;
@@ -586,9 +587,11 @@ static void plan_env1_with_dead(int dead, const double x_dead[4], arm_plan_t *ou
     char err[ARM_ERRMSG_LEN];
     assert_int_equal(arm_planner_create(&p, s, 2, &t, &set, err, sizeof err), ARM_OK);
     *team = fx_start_state(s, 2);
-    if (dead >= 0) {
-        team->robot_alive[dead] = false;
-        if (x_dead) memcpy(team->robot_x[dead], x_dead, sizeof team->robot_x[dead]);
+    for (int i = 0, first = 1; i < 2; i++) {
+        if (!((dead_mask >> i) & 1u)) continue;
+        team->robot_alive[i] = false;
+        if (x_dead && first) memcpy(team->robot_x[i], x_dead, sizeof team->robot_x[i]);
+        first = 0;
     }
     assert_int_equal(arm_planner_step(p, team, out), ARM_OK);
     assert_true(solved(out));
@@ -601,9 +604,9 @@ static void test_dead_robot_takes_no_target_and_stays_braked(void **st) {
     (void)st;
     arm_scenario_t s;
     arm_team_state_t team;
-    plan_env1_with_dead(-1, NULL, &plan, &team, &s);
+    plan_env1_with_dead(0u, NULL, &plan, &team, &s);
     assert_true(targets_of(&plan, 0) >= 1); /* alive, robot 1 takes a target */
-    plan_env1_with_dead(0, NULL, &plan2, &team, &s);
+    plan_env1_with_dead(1u, NULL, &plan2, &team, &s);
     assert_int_equal(targets_of(&plan2, 0), 0);
     /* one robot fewer cannot do better (the checker has held robot 2 linked to the human
      * on its own: the dead robot relays nothing) */
@@ -621,7 +624,7 @@ static void test_dead_robot_moving_is_braked_to_rest_in_one_step(void **st) {
     arm_scenario_t s;
     arm_team_state_t team;
     const double x[4] = { 2.5, 1.0, 0.5, 0.4 }; /* robot 1 coasting east-north */
-    plan_env1_with_dead(0, x, &plan, &team, &s);
+    plan_env1_with_dead(1u, x, &plan, &team, &s);
     assert_float_equal(plan.u[0][0][0], -1.0, 1e-9); /* u = -v / T */
     assert_float_equal(plan.u[0][0][1], -0.4, 1e-9);
     assert_float_equal(plan.x[0][1][0], 3.0, 1e-9);
@@ -641,7 +644,7 @@ static void test_live_robot_keeps_clear_of_a_dead_one(void **st) {
     arm_team_state_t team;
     /* robot 2 starts at (0.5, 2.5); park dead robot 1 at (1.5, 2.5), east of it */
     const double x[4] = { 1.5, 0.0, 2.5, 0.0 };
-    plan_env1_with_dead(0, x, &plan, &team, &s);
+    plan_env1_with_dead(1u, x, &plan, &team, &s);
     double sz = s.params.robot_size_m;
     for (int l = 1; l <= plan.horizon; l++) {
         double d = fmax(fabs(plan.x[1][l][0] - 1.5), fabs(plan.x[1][l][2] - 2.5));
@@ -652,27 +655,14 @@ static void test_live_robot_keeps_clear_of_a_dead_one(void **st) {
 static void test_all_robots_dead_gives_a_braking_plan(void **st) {
     (void)st;
     arm_scenario_t s;
-    fx_load_scenario(&s, "env1_sparse");
-    arm_policy_table_t t;
-    assert_int_equal(fx_load_table(&t, &s), ARM_OK);
-    arm_planner_settings_t set;
-    settings_for_tests(&set);
-    arm_planner_t *p = NULL;
-    char err[ARM_ERRMSG_LEN];
-    assert_int_equal(arm_planner_create(&p, &s, 2, &t, &set, err, sizeof err), ARM_OK);
-    arm_team_state_t team = fx_start_state(&s, 2);
-    team.robot_alive[0] = team.robot_alive[1] = false;
-    assert_int_equal(arm_planner_step(p, &team, &plan), ARM_OK);
-    assert_true(solved(&plan));
-    assert_checked(&s, &team, &plan);
+    arm_team_state_t team;
+    plan_env1_with_dead(3u, NULL, &plan, &team, &s);
     assert_int_equal(targets_of(&plan, 0) + targets_of(&plan, 1), 0);
     for (int i = 0; i < 2; i++)
         for (int l = 0; l < plan.horizon; l++) {
             assert_float_equal(plan.u[i][l][0], 0.0, 1e-12);
             assert_float_equal(plan.u[i][l][1], 0.0, 1e-12);
         }
-    arm_planner_destroy(p);
-    arm_policy_table_destroy(&t);
 }
 
 int main(void) {
