@@ -19,6 +19,7 @@
 #include "core/policy_table.h"
 #include "core/scenario.h"
 #include "lcm_types/channels.h"
+#include "planner/plan_lcm.h"
 #include "planner/planner.h"
 #include "sim/fault_check.h"
 
@@ -314,32 +315,8 @@ typedef struct app {
 } app_t;
 
 static void publish_plan(app_t *a) {
-    const arm_plan_t *p = &a->plan;
     armchair_plan_t *m = &a->msg;
-    memset(m, 0, sizeof *m);
-    m->utime = p->utime;
-    m->mission_id = p->mission_id;
-    m->step = p->step;
-    m->n_robots = p->n_robots;
-    m->horizon = p->horizon;
-    memcpy(m->robot_x, p->x, sizeof m->robot_x);
-    memcpy(m->robot_u, p->u, sizeof m->robot_u);
-    m->n_pred = p->n_pred;
-    memcpy(m->human_pred_xy, p->human_pred, sizeof m->human_pred_xy);
-    m->pred_truncated = p->pred_truncated;
-    m->n_targets = p->n_targets;
-    for (int e = 0; e < ARM_MAX_TARGETS; e++) {
-        m->target_agent[e] = (int8_t)p->target_agent[e];
-        m->target_step[e] = (int8_t)p->target_step[e];
-    }
-    m->status = p->status;
-    m->objective = p->objective;
-    m->best_bound = p->best_bound;
-    m->gap = p->gap;
-    m->nodes = p->nodes;
-    m->predict_ms = p->predict_ms;
-    m->build_ms = p->build_ms;
-    m->solve_ms = p->solve_ms;
+    arm_plan_to_lcm(&a->plan, m);
     m->rejected_msgs = a->rejected_here + arm_planner_rejected_count(a->planner);
     int len = armchair_plan_t_encoded_size(m);
     if (len > PLAN_BUF_BYTES || armchair_plan_t_encode(a->buf, 0, PLAN_BUF_BYTES, m) < 0) {
@@ -406,7 +383,6 @@ static int check_team_state(app_t *a, const armchair_team_state_t *ts, char *why
 static void on_team_state_raw(const lcm_recv_buf_t *rbuf, const char *channel, void *user) {
     (void)channel;
     app_t *a = user;
-    const arm_scenario_t *s = a->scn;
     a->received++;
     if (a->plan_len > 0 && rbuf->data_size == a->last_ts_len &&
         memcmp(rbuf->data, a->last_ts, a->last_ts_len) == 0) {
@@ -451,19 +427,7 @@ static void on_team_state_raw(const lcm_recv_buf_t *rbuf, const char *channel, v
         return;
     }
     arm_team_state_t *t = &a->team;
-    memset(t, 0, sizeof *t);
-    t->utime = ts->utime;
-    t->mission_id = ts->mission_id;
-    t->step = ts->step;
-    t->human_cell.c = ts->human_c;
-    t->human_cell.r = ts->human_r;
-    t->n_robots = ts->n_robots;
-    for (int e = 0; e < s->n_targets; e++)
-        if (ts->target_remaining[e]) t->remaining |= 1u << e;
-    for (int i = 0; i < a->n_robots; i++) {
-        memcpy(t->robot_x[i], ts->robot_x[i], sizeof t->robot_x[i]);
-        t->robot_alive[i] = ts->robot_alive[i] != 0;
-    }
+    arm_team_state_from_lcm(ts, t); /* counts = the planner's (check_team_state) */
     int before = arm_planner_rejected_count(a->planner);
     bool fault = a->fault_kind != FAULT_NONE && ts->step >= a->fault_a && ts->step <= a->fault_b;
     if (fault) a->fault_steps++;

@@ -13,6 +13,7 @@
 #include "firmware/robot_node.h"
 #include "sim/lcm_io.h"
 #include "sim/mission.h"
+#include "planner/plan_lcm.h"
 
 #define SCN_PATH "scenarios/env1_sparse.scn"
 #define PI_PATH "tests/data/tables/env1_sparse.heur.human.tbl"
@@ -163,44 +164,10 @@ static void peer_on_team_state(const lcm_recv_buf_t *rbuf, const char *chan, voi
     if (m->status != ARMCHAIR_TEAM_STATE_T_STATUS_RUNNING)
         return;
     arm_team_state_t ts;
-    memset(&ts, 0, sizeof ts);
-    ts.utime = m->utime;
-    ts.mission_id = m->mission_id;
-    ts.step = m->step;
-    ts.human_cell.c = m->human_c;
-    ts.human_cell.r = m->human_r;
-    for (int e = 0; e < m->n_targets; e++)
-        if (m->target_remaining[e])
-            ts.remaining |= 1u << e;
-    ts.n_robots = m->n_robots;
-    for (int i = 0; i < m->n_robots; i++) {
-        memcpy(ts.robot_x[i], m->robot_x[i], sizeof ts.robot_x[i]);
-        ts.robot_alive[i] = m->robot_alive[i] != 0;
-    }
+    arm_team_state_from_lcm(m, &ts);
     assert_int_equal(arm_planner_step(pp->p, &ts, &pp->plan), ARM_OK);
-    const arm_plan_t *p = &pp->plan;
     armchair_plan_t *o = &pp->plan_msg;
-    memset(o, 0, sizeof *o);
-    o->utime = p->utime;
-    o->mission_id = p->mission_id;
-    o->step = p->step;
-    o->n_robots = p->n_robots;
-    o->horizon = p->horizon;
-    memcpy(o->robot_x, p->x, sizeof o->robot_x);
-    memcpy(o->robot_u, p->u, sizeof o->robot_u);
-    o->n_pred = p->n_pred;
-    memcpy(o->human_pred_xy, p->human_pred, sizeof o->human_pred_xy);
-    o->pred_truncated = p->pred_truncated;
-    o->n_targets = p->n_targets;
-    for (int e = 0; e < ARM_MAX_TARGETS; e++) {
-        o->target_agent[e] = (int8_t)(e < p->n_targets ? p->target_agent[e] : -1);
-        o->target_step[e] = (int8_t)(e < p->n_targets ? p->target_step[e] : -1);
-    }
-    o->status = p->status;
-    o->objective = p->objective;
-    o->best_bound = p->best_bound;
-    o->gap = p->gap;
-    o->nodes = p->nodes;
+    arm_plan_to_lcm(&pp->plan, o);
     int len = armchair_plan_t_encode(pp->buf, 0, (int)sizeof pp->buf, o);
     assert_true(len > 0);
     assert_int_equal(lcm_publish(pp->lcm, ARM_CHAN_PLAN, pp->buf, (unsigned)len), 0);
