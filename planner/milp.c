@@ -82,6 +82,7 @@ struct arm_milp {
     double plo[R_MAX][H_MAX + 1][2], phi[R_MAX][H_MAX + 1][2];
     double vlo[R_MAX][H_MAX + 1][2], vhi[R_MAX][H_MAX + 1][2];
     int link_state[H_MAX + 1][MILP_MAX_EDGES], link_col[H_MAX + 1][MILP_MAX_EDGES];
+    unsigned frozen_mask; /* bit i: pb.frozen[i] (set by build) */
     int n_edges, edge_i[MILP_MAX_EDGES], edge_j[MILP_MAX_EDGES]; /* j = -1: the human */
     milp_disj_t *disj;
     int n_disj;
@@ -460,7 +461,7 @@ static void add_box_disjunction(arm_milp_t *m, int i, int j, int l, arm_box_t b,
 /* Link between robot i and robot j (j >= 0) or the human (j < 0) at step l. */
 static void add_link(arm_milp_t *m, int edge, int l) {
     int i = m->edge_i[edge], j = m->edge_j[edge];
-    if (m->pb.frozen[i] || (j >= 0 && m->pb.frozen[j])) { /* not a node of the network */
+    if ((m->frozen_mask >> i) & 1u || (j >= 0 && (m->frozen_mask >> j) & 1u)) { /* no node */
         m->link_state[l][edge] = LINK_ABSENT;
         return;
     }
@@ -513,9 +514,7 @@ static void add_link(arm_milp_t *m, int edge, int l) {
 static void add_connectivity(arm_milp_t *m, int l) {
     int n = m->n_robots;
     bool cuts = m->opts.connectivity == ARM_CONN_CUTS && n <= ARM_MILP_CUTS_MAX_ROBOTS;
-    unsigned frozen = 0;
-    for (int i = 0; i < n; i++)
-        if (m->pb.frozen[i]) frozen |= 1u << i;
+    const unsigned frozen = m->frozen_mask;
     if (frozen == (1u << n) - 1u) return; /* nobody to connect */
     if (cuts) {
         for (unsigned S = 1; S < (1u << n); S++) {
@@ -677,6 +676,9 @@ int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_o
     double T = p->sample_period_s;
     m->pb = *pb;
     m->opts = *o;
+    m->frozen_mask = 0;
+    for (int i = 0; i < n; i++)
+        if (pb->frozen[i]) m->frozen_mask |= 1u << i;
     m->n_rows = m->n_cols = m->nnz = m->n_bin = 0;
     m->n_disj = m->n_tgt = 0;
     m->infeasible = false;
@@ -793,19 +795,11 @@ int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_o
         }
     for (int l = 1; l <= N; l++)
         for (int i = 0; i < n; i++) {
-            if (pb->frozen[i]) {
-                /* only the pairs with a live robot (the live one keeps clear) */
-                for (int j = i + 1; j < n; j++) {
-                    if (pb->frozen[j]) continue;
-                    arm_box_t rb = arm_geom_box_centred(0, 0, s + g, s + g);
-                    add_box_disjunction(m, i, j, l, rb, hull, g, soft[i][j]);
-                }
-                continue;
-            }
-            for (int k = 0; k < m->n_rects; k++)
+            /* a frozen robot has no rows of its own, only its pairs with live robots */
+            for (int k = 0; k < m->n_rects && !pb->frozen[i]; k++)
                 add_box_disjunction(m, i, -1, l, arm_geom_box_grow(m->rects[k], s / 2 + g, s / 2 + g),
                                     hull, g, 0.0);
-            if (!o->human_box_first_step_only || l == 1) {
+            if (!pb->frozen[i] && (!o->human_box_first_step_only || l == 1)) {
                 arm_box_t hb = arm_geom_human_safety_box(p, pb->human_xy[l - 1][0], pb->human_xy[l - 1][1]);
                 hb = arm_geom_box_grow(hb, g, g);
                 double dx = fmin(pb->x0[i][0] - hb.xmin, hb.xmax - pb->x0[i][0]);
@@ -815,6 +809,7 @@ int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_o
                                     o->soft_overlap && depth > 0 ? depth + MILP_SOFT_SLACK : 0.0);
             }
             for (int j = i + 1; j < n; j++) {
+                if (pb->frozen[i] && pb->frozen[j]) continue; /* nobody plans that pair */
                 arm_box_t rb = arm_geom_box_centred(0, 0, s + g, s + g);
                 add_box_disjunction(m, i, j, l, rb, hull, g, soft[i][j]);
             }

@@ -27,6 +27,7 @@
 set -uo pipefail
 cd "$(dirname "$0")/.."
 REPO=$PWD
+. "$REPO/scripts/lcm_log_wait.sh"
 
 usage() { sed -n '2,/^# Exit status/p' "$0" | sed 's/^# \{0,1\}//'; }
 die() { echo "run_mission: $*" >&2; exit 2; }
@@ -215,15 +216,8 @@ if [ $sim_rc -ne 0 ]; then
   tail -n 5 "$out/sim.log" >&2
   exit 1
 fi
-# let the logger write the last messages, then stop everything: the sim's last message is
-# MISSION_SUMMARY, and the logger flushes every 100 ms; under load its writer thread can be
-# seconds behind (seen: a log without its last two steps after a fixed 0.5 s), so wait for
-# the summary in the file (at most 10 s), then a last flush interval
-t=0
-while [ $t -lt 100 ] && ! grep -aq MISSION_SUMMARY "$out/mission.lcmlog" 2>/dev/null; do
-  sleep 0.1; t=$((t + 1))
-done
-sleep 0.3
+# let the logger write the last messages, then stop everything
+wait_log_summary "$out/mission.lcmlog"
 cleanup
 
 PY=$REPO/.venv/bin/python

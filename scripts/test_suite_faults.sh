@@ -48,6 +48,7 @@
 set -uo pipefail
 cd "$(dirname "$0")/.."
 REPO=$PWD
+. "$REPO/scripts/lcm_log_wait.sh"
 BIN=$REPO/build/bin
 PY=$REPO/.venv/bin/python
 [ -x "$PY" ] || PY=python3
@@ -316,13 +317,8 @@ run_mission() {
   done
   wait "$sim_pid" 2>/dev/null; local sim_rc=$?
   unset "PID[sim]"
-  # the logger writes the last messages: wait for the sim's last one (MISSION_SUMMARY) in
-  # the file, at most 10 s (under load the logger's writer can be seconds behind)
-  local tw=0
-  while [ $sim_rc -eq 0 ] && [ $tw -lt 100 ] && ! grep -aq MISSION_SUMMARY "$dir/mission.lcmlog" 2>/dev/null; do
-    sleep 0.1; tw=$((tw + 1))
-  done
-  sleep 0.3
+  # the logger writes the last messages (a sim that failed sends no summary)
+  if [ $sim_rc -eq 0 ]; then wait_log_summary "$dir/mission.lcmlog"; else sleep 0.3; fi
   stop_all
   [ -n "$CASE_ERR" ] && return 1
   [ $sim_rc -eq 0 ] || { CASE_ERR="armchair-sim exit $sim_rc: $(tail -n 2 "$dir/sim.log" | tr '\n' ' ')"; return 1; }
