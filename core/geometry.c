@@ -1,6 +1,8 @@
 /* Planar geometry of the ARMCHAIR world (see geometry.h). */
 #include "core/geometry.h"
 
+#include "core/dynamics.h"
+
 #include <math.h>
 
 arm_box_t arm_geom_cell_box(arm_cell_t a) {
@@ -130,14 +132,5 @@ int arm_geom_obstacle_rects(const arm_scenario_t *s, arm_box_t out[ARM_MAX_OBST_
 
 void arm_geom_reach_axis(double r0, double v0, double T, double a_max, double v_max, int n,
                          double *lo, double *hi, double *vlo, double *vhi) {
-    lo[0] = hi[0] = r0;
-    vlo[0] = vhi[0] = v0;
-    for (int l = 0; l < n; l++) {
-        double vh = fmin(v_max, vhi[l] + T * a_max);
-        double vl = fmax(-v_max, vlo[l] - T * a_max);
-        hi[l + 1] = hi[l] + T * (vhi[l] + vh) / 2.0;
-        lo[l + 1] = lo[l] + T * (vlo[l] + vl) / 2.0;
-        vhi[l + 1] = vh;
-        vlo[l + 1] = vl;
-    }
+    arm_dyn_reach_axis(r0, v0, T, a_max, v_max, n, lo, hi, vlo, vhi);
 }

@@ -83,10 +83,8 @@ arm_box_t arm_geom_arena_centre_box(const arm_params_t *p);
  * instead of one per cell. Returns the number written to out (<= ARM_MAX_OBST_RECTS). */
 int arm_geom_obstacle_rects(const arm_scenario_t *s, arm_box_t out[ARM_MAX_OBST_RECTS]);
 
-/* Reachability of one axis of the double integrator r' = r + T v + T^2/2 u, v' = v + T u,
- * |u| <= a_max, |v(l)| <= v_max for l >= 1, from (r0, v0): lo[l], hi[l] for l = 0..n bound
- * the position r(l) (exact for the per-axis relaxation: greedy full acceleration with the
- * speed cap), vlo/vhi the velocity. No clamping to the arena. */
+/* Reachability of one axis of the double integrator: arm_dyn_reach_axis (core/dynamics.h),
+ * where it is defined and documented; kept here under its old name for its callers. */
 void arm_geom_reach_axis(double r0, double v0, double T, double a_max, double v_max, int n,
                          double *lo, double *hi, double *vlo, double *vhi);
 

@@ -3,6 +3,8 @@
  */
 #include "firmware/controller.h"
 
+#include "core/dynamics.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -181,10 +183,7 @@ int arm_ctrl_eval(const arm_ctrl_t *c, int64_t utime, double x_ref[4], double u_
     const double *xl = t->x[l];
     const double *ul = t->u[l];
     /* Exact double integrator solution under the constant input of step l. */
-    x_ref[0] = xl[0] + xl[1] * tau + 0.5 * ul[0] * tau * tau;
-    x_ref[1] = xl[1] + ul[0] * tau;
-    x_ref[2] = xl[2] + xl[3] * tau + 0.5 * ul[1] * tau * tau;
-    x_ref[3] = xl[3] + ul[1] * tau;
+    arm_dyn_step(xl, ul, tau, x_ref);
     u_ff[0] = ul[0];
     u_ff[1] = ul[1];
     if (step)

@@ -4,6 +4,8 @@
  */
 #include "planner/checker.h"
 
+#include "core/dynamics.h"
+
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -193,12 +195,8 @@ static void check_dynamics(const arm_params_t *p, const arm_plan_t *plan,
     for (int i = 0; i < plan->n_robots; i++)
         for (int l = 0; l < plan->horizon; l++) {
             const double *x = plan->x[i][l], *u = plan->u[i][l], *y = plan->x[i][l + 1];
-            double want[4] = {
-                x[0] + t * x[1] + 0.5 * t * t * u[0],
-                x[1] + t * u[0],
-                x[2] + t * x[3] + 0.5 * t * t * u[1],
-                x[3] + t * u[1],
-            };
+            double want[4];
+            arm_dyn_step(x, u, t, want);
             for (int c = 0; c < 4; c++) {
                 double d = fabs(y[c] - want[c]);
                 if (!(d <= ARM_CHECK_TOL))
@@ -245,7 +243,7 @@ static void check_bounds(const arm_params_t *p, const arm_team_state_t *team,
 
 static double path_at(const arm_plan_t *plan, int i, int l, int axis, double t) {
     const double *x = plan->x[i][l];
-    return x[2 * axis] + x[2 * axis + 1] * t + 0.5 * plan->u[i][l][axis] * t * t;
+    return arm_dyn_axis_pos(x[ARM_DYN_POS(axis)], x[ARM_DYN_VEL(axis)], plan->u[i][l][axis], t);
 }
 
 /* Control points P0 and P1 = P0 + v T/2 of robot i's step 0 (the measured state). */

@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/dynamics.h"
 #include "core/mdp.h"
 #include "planner/milp.h"
 #include "planner/prediction.h"
@@ -256,12 +257,9 @@ static void limits_from(const arm_planner_t *p, double deadline, int max_nodes,
     lim->verbosity = s->verbosity;
 }
 
-/* One step of the double integrator. */
+/* One step of the double integrator (core/dynamics.h). */
 static void integrate(const double x[4], const double u[2], double T, double out[4]) {
-    out[0] = x[0] + T * x[1] + T * T / 2 * u[0];
-    out[1] = x[1] + T * u[0];
-    out[2] = x[2] + T * x[3] + T * T / 2 * u[1];
-    out[3] = x[3] + T * u[1];
+    arm_dyn_step(x, u, T, out);
 }
 
 /* Braking input of one step, per axis: to rest at the end of the step (u = -v/T), harder

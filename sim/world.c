@@ -3,6 +3,8 @@
  */
 #include "sim/world.h"
 
+#include "core/dynamics.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -163,11 +165,9 @@ int arm_world_substep(arm_world_t *w, const double acc[][2]) {
     for (int i = 0; i < w->n_robots; i++) {
         for (int ax = 0; ax < 2; ax++) {
             double a = clamp(acc[i][ax], amax);
-            double *p = &w->x[i][2 * ax], *v = &w->x[i][2 * ax + 1];
-            *p = *p + *v * dt + 0.5 * a * dt * dt;
-            *v = *v + a * dt;
             w->last_acc[i][ax] = a;
         }
+        arm_dyn_step(w->x[i], w->last_acc[i], dt, w->x[i]);
     }
     w->substep++;
     if (w->substep < w->substeps) {
