@@ -124,8 +124,20 @@ test-bins: $(TEST_BINS)
 
 # Every suite; the script prints one closing "N passed, N failed" line and fails on any
 # failure. Parts add suites through TEST_SUITES (see mk/*.mk).
+# `make test` sets itself up first, as `make demo` does: the idempotent set-up (Debian
+# packages, .venv; about a second when everything is there), then the build and every
+# suite in a sub-make, so it works as the first command on a fresh machine. Parts add
+# build prerequisites of their suites to test-run (not to test: they need the set-up).
 TEST_SUITES := c python
-test: all test-bins
+NPROC := $(shell nproc 2>/dev/null || echo 2)
+test:
+	@scripts/setup.sh
+	@$(MAKE) --no-print-directory -j$(NPROC) test-build
+	@$(MAKE) --no-print-directory test-run
+
+test-build: all test-bins
+
+test-run: test-build
 	@scripts/run_tests.sh $(TEST_SUITES)
 
 test-c: test-bins
@@ -143,7 +155,7 @@ setup-train:
 clean:
 	rm -rf $(BUILD)
 
-.PHONY: all test test-bins test-c test-python setup setup-train clean lcmgen
+.PHONY: all test test-build test-run test-bins test-c test-python setup setup-train clean lcmgen
 
 -include $(wildcard mk/*.mk)
 -include $(shell find $(BUILD) -name '*.d' 2>/dev/null)

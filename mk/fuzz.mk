@@ -73,6 +73,6 @@ fuzz-corpus: $(GEN_STAMP)
 
 # `make test` runs the suite "fuzz" (scripts/test_suite_fuzz.sh): the binaries first.
 TEST_SUITES += fuzz
-test: fuzz-build
+test-build: fuzz-build
 
 .PHONY: fuzz fuzz-build fuzz-one fuzz-regress fuzz-corpus fuzz-diff fuzz-open

@@ -29,7 +29,7 @@ run_c() {
 run_python() {
   if [ ! -x .venv/bin/python ]; then broken+=("python: no .venv (run make setup)"); return; fi
   local out rc p f
-  out=$(.venv/bin/python -m pytest -q -p no:cacheprovider tests/offline 2>&1); rc=$?
+  out=$(.venv/bin/python -m pytest -q -rs -p no:cacheprovider tests/offline 2>&1); rc=$?
   echo "$out" | tail -n 25
   p=$(grep -oP '[0-9]+(?= passed)' <<<"$out" | tail -1); p=${p:-0}
   f=$(grep -oP '[0-9]+(?= failed)' <<<"$out" | tail -1); f=${f:-0}

@@ -3,7 +3,7 @@ import math
 
 import pytest
 
-torch = pytest.importorskip("torch")
+torch = pytest.importorskip("torch", reason="PyTorch is for training only (make setup-train installs it)")
 
 from armchair_offline import airl  # noqa: E402
 from armchair_offline.batch_env import BatchEnv  # noqa: E402

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-torch = pytest.importorskip("torch")
+torch = pytest.importorskip("torch", reason="PyTorch is for training only (make setup-train installs it)")
 
 from armchair_offline import mdp  # noqa: E402
 from armchair_offline.batch_env import BatchEnv, Layout, all_states_obs  # noqa: E402

@@ -14,7 +14,7 @@ import subprocess
 import numpy as np
 import pytest
 
-torch = pytest.importorskip("torch")
+torch = pytest.importorskip("torch", reason="PyTorch is for training only (make setup-train installs it)")
 
 from armchair_offline import export, scenario, tables  # noqa: E402
 from armchair_offline.nets import PolicyNet, load as load_nets, save as save_nets  # noqa: E402

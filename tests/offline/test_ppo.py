@@ -1,7 +1,7 @@
 """GAE and discounted returns against hand computations; PPO plumbing."""
 import pytest
 
-torch = pytest.importorskip("torch")
+torch = pytest.importorskip("torch", reason="PyTorch is for training only (make setup-train installs it)")
 
 from armchair_offline.ppo import PPO, PPOConfig, discounted_returns, gae  # noqa: E402
 from armchair_offline.batch_env import BatchEnv  # noqa: E402
