@@ -6,7 +6,6 @@
 #include "core/dynamics.h"
 
 #include <math.h>
-#include <stdio.h>
 #include <string.h>
 
 void arm_ctrl_default_settings(arm_ctrl_settings_t *s)
@@ -25,10 +24,24 @@ void arm_ctrl_default_settings(arm_ctrl_settings_t *s)
     s->max_abs_value = ARM_CTRL_DEFAULT_MAX_ABS_VALUE;
 }
 
+/* dst += src within n bytes (always terminated); no stdio: the target build has none. */
+static void append(char *dst, size_t n, const char *src)
+{
+    size_t k = strlen(dst);
+    while (*src && k + 1 < n)
+        dst[k++] = *src++;
+    dst[k] = '\0';
+}
+
 static int setting_error(char *err, size_t n, const char *field, const char *rule)
 {
-    if (err && n > 0)
-        snprintf(err, n, "controller settings: %s must be %s", field, rule);
+    if (err && n > 0) {
+        err[0] = '\0';
+        append(err, n, "controller settings: ");
+        append(err, n, field);
+        append(err, n, " must be ");
+        append(err, n, rule);
+    }
     return ARM_ERR_RANGE;
 }
 
@@ -124,49 +137,73 @@ static int reject_plan(arm_ctrl_t *c, int err)
 
 static bool sane(double v, double bound) { return isfinite(v) && fabs(v) <= bound; }
 
+/* The checks of arm_ctrl_set_plan on one robot's row; n_robots is the plan's. */
+int arm_ctrl_set_row(arm_ctrl_t *c, const arm_ctrl_traj_t *row, int n_robots)
+{
+    if (!c)
+        return ARM_ERR_INVALID;
+    if (!row)
+        return reject_plan(c, ARM_ERR_INVALID);
+    if (!c->has_mission)
+        return reject_plan(c, ARM_ERR_STATE);
+    if (row->mission_id != c->mission_id)
+        return reject_plan(c, ARM_ERR_MISMATCH);
+    if (n_robots < 1 || n_robots > ARM_MAX_ROBOTS || c->robot_id > n_robots)
+        return reject_plan(c, ARM_ERR_RANGE);
+    if (row->horizon < 0 || row->horizon > ARM_MAX_HORIZON)
+        return reject_plan(c, ARM_ERR_CAPACITY);
+    if (row->t0_us < 0)
+        return reject_plan(c, ARM_ERR_RANGE);
+    if (c->has_plan && row->t0_us < c->plan.t0_us)
+        return reject_plan(c, ARM_ERR_STATE);
+
+    const int n = row->horizon;
+    const double bound = c->set.max_abs_value;
+    for (int l = 0; l <= n; l++)
+        for (int j = 0; j < 4; j++)
+            if (!sane(row->x[l][j], bound))
+                return reject_plan(c, ARM_ERR_INVALID);
+    for (int l = 0; l < n; l++)
+        for (int j = 0; j < 2; j++)
+            if (!sane(row->u[l][j], bound))
+                return reject_plan(c, ARM_ERR_INVALID);
+
+    arm_ctrl_traj_t *t = &c->plan;
+    if (t != row) {
+        t->t0_us = row->t0_us;
+        t->mission_id = row->mission_id;
+        t->step = row->step;
+        t->horizon = n;
+        t->status = row->status;
+        memcpy(t->x, row->x, sizeof(double) * 4 * (size_t)(n + 1));
+        memcpy(t->u, row->u, sizeof(double) * 2 * (size_t)n);
+    }
+    c->has_plan = true;
+    if (c->plans_accepted < INT32_MAX)
+        c->plans_accepted++;
+    return ARM_OK;
+}
+
 int arm_ctrl_set_plan(arm_ctrl_t *c, const arm_plan_t *plan)
 {
     if (!c)
         return ARM_ERR_INVALID;
     if (!plan)
         return reject_plan(c, ARM_ERR_INVALID);
-    if (!c->has_mission)
-        return reject_plan(c, ARM_ERR_STATE);
-    if (plan->mission_id != c->mission_id)
-        return reject_plan(c, ARM_ERR_MISMATCH);
-    if (plan->n_robots < 1 || plan->n_robots > ARM_MAX_ROBOTS || c->robot_id > plan->n_robots)
-        return reject_plan(c, ARM_ERR_RANGE);
-    if (plan->horizon < 0 || plan->horizon > ARM_MAX_HORIZON)
-        return reject_plan(c, ARM_ERR_CAPACITY);
-    if (plan->utime < 0)
-        return reject_plan(c, ARM_ERR_RANGE);
-    if (c->has_plan && plan->utime < c->plan.t0_us)
-        return reject_plan(c, ARM_ERR_STATE);
-
+    arm_ctrl_traj_t row;
+    row.t0_us = plan->utime;
+    row.mission_id = plan->mission_id;
+    row.step = plan->step;
+    row.horizon = plan->horizon;
+    row.status = (int)plan->status;
+    /* the row is read only when set_row's range checks pass */
     const int i = c->robot_id - 1;
-    const int n = plan->horizon;
-    const double bound = c->set.max_abs_value;
-    for (int l = 0; l <= n; l++)
-        for (int j = 0; j < 4; j++)
-            if (!sane(plan->x[i][l][j], bound))
-                return reject_plan(c, ARM_ERR_INVALID);
-    for (int l = 0; l < n; l++)
-        for (int j = 0; j < 2; j++)
-            if (!sane(plan->u[i][l][j], bound))
-                return reject_plan(c, ARM_ERR_INVALID);
-
-    arm_ctrl_traj_t *t = &c->plan;
-    t->t0_us = plan->utime;
-    t->mission_id = plan->mission_id;
-    t->step = plan->step;
-    t->horizon = n;
-    t->status = (int)plan->status;
-    memcpy(t->x, plan->x[i], sizeof(double) * 4 * (size_t)(n + 1));
-    memcpy(t->u, plan->u[i], sizeof(double) * 2 * (size_t)n);
-    c->has_plan = true;
-    if (c->plans_accepted < INT32_MAX)
-        c->plans_accepted++;
-    return ARM_OK;
+    if (plan->n_robots >= 1 && plan->n_robots <= ARM_MAX_ROBOTS && c->robot_id <= plan->n_robots &&
+        plan->horizon >= 0 && plan->horizon <= ARM_MAX_HORIZON) {
+        memcpy(row.x, plan->x[i], sizeof(double) * 4 * (size_t)(plan->horizon + 1));
+        memcpy(row.u, plan->u[i], sizeof(double) * 2 * (size_t)plan->horizon);
+    }
+    return arm_ctrl_set_row(c, &row, plan->n_robots);
 }
 
 int arm_ctrl_eval(const arm_ctrl_t *c, int64_t utime, double x_ref[4], double u_ff[2],

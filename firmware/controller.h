@@ -154,6 +154,12 @@ int arm_ctrl_step(arm_ctrl_t *c, int64_t utime, const double x[4], arm_ctrl_cmd_
 /* Count a rejection made outside the controller (e.g. an undecodable message). */
 void arm_ctrl_count_rejection(arm_ctrl_t *c, int err);
 
+/* arm_ctrl_set_plan for one robot's row alone (what the target firmware keeps,
+ * firmware/plan_rx.h): row is this robot's trajectory with the plan's header (t0_us =
+ * utime, mission, step, horizon, status), n_robots the plan's team size. The same checks,
+ * codes and counting as arm_ctrl_set_plan (which calls it). */
+int arm_ctrl_set_row(arm_ctrl_t *c, const arm_ctrl_traj_t *row, int n_robots);
+
 /* Reference state and input of the current plan at utime: ARM_OK and x_ref, u_ff, *step
  * filled, or ARM_ERR_STATE when no plan covers utime (no watchdog check). */
 int arm_ctrl_eval(const arm_ctrl_t *c, int64_t utime, double x_ref[4], double u_ff[2],

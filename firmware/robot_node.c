@@ -7,7 +7,6 @@
 #include <string.h>
 #include <time.h>
 
-#include "firmware/plan_msg.h"
 #include "sim/fault_check.h"
 
 static int64_t now_ms(void)
@@ -43,11 +42,62 @@ static void node_log(arm_node_t *n, const char *fmt, ...)
     n->log_suppressed = 0;
 }
 
-static void plan_rejected(arm_node_t *n, int err, const arm_plan_t *p, const char *what)
+static const char *context_text(arm_fw_context_t c)
 {
-    n->stats.plans_rejected++;
-    node_log(n, "rejected %s plan (mission %lld, step %d, utime %lld): %s", what,
-             (long long)p->mission_id, p->step, (long long)p->utime, arm_strerror(err));
+    switch (c) {
+    case ARM_FW_CTX_NOT_FIRST: return "a state of another mission that is not its first (utime 0)";
+    case ARM_FW_CTX_NOT_AFTER: return "utime not after the previous state's";
+    case ARM_FW_CTX_OUTSIDE_STEP: return "utime outside the step it names";
+    }
+    return "out of context";
+}
+
+/* The core's events as the log lines armchair-robot has always printed. */
+static void on_event(void *user, const arm_fw_event_t *ev)
+{
+    arm_node_t *n = user;
+    const char *what = NULL;
+    switch (ev->kind) {
+    case ARM_FW_EV_PLAN_UNDECODABLE:
+        node_log(n, "undecodable %s message (%zu bytes)", ARM_CHAN_PLAN, ev->len);
+        return;
+    case ARM_FW_EV_PLAN_INVALID:
+        node_log(n, "rejected %s message (mission %lld, step %d): %s", ARM_CHAN_PLAN,
+                 (long long)ev->mission_id, ev->step, arm_strerror(ev->err));
+        return;
+    case ARM_FW_EV_PLAN_SUPERSEDED: what = "superseded pending"; break;
+    case ARM_FW_EV_PLAN_OTHER_MISSION: what = "another mission's"; break;
+    case ARM_FW_EV_PLAN_REJECTED: what = "an invalid"; break;
+    case ARM_FW_EV_PLAN_PENDING_REJECTED: what = "an invalid pending"; break;
+    case ARM_FW_EV_STATE_UNDECODABLE:
+        node_log(n, "undecodable %s message (%zu bytes)", n->chan_state, ev->len);
+        return;
+    case ARM_FW_EV_STATE_OTHER_ROBOT:
+        node_log(n, "rejected %s message for robot %d", n->chan_state, ev->robot_id);
+        return;
+    case ARM_FW_EV_STATE_OUT_OF_CONTEXT:
+        node_log(n, "rejected %s message (mission %lld, step %d, utime %lld): %s; not answered",
+                 n->chan_state, (long long)ev->mission_id, ev->step, (long long)ev->utime,
+                 context_text(ev->context));
+        return;
+    case ARM_FW_EV_STATE_INVALID: {
+        char why[160] = "";
+        if (ev->state_valid)
+            snprintf(why, sizeof why, "%s", arm_strerror(ev->err));
+        else
+            (void)arm_check_robot_state_msg(&n->core.state_msg, n->robot_id, why, sizeof why);
+        node_log(n, "invalid %s message (utime %lld, step %d): %s; braking", n->chan_state,
+                 (long long)ev->utime, ev->step, why);
+        return;
+    }
+    case ARM_FW_EV_CMD_ENCODE:
+        node_log(n, "cannot encode %s", n->chan_cmd);
+        return;
+    }
+    if (what)
+        node_log(n, "rejected %s plan (mission %lld, step %d, utime %lld): %s", what,
+                 (long long)ev->mission_id, ev->step, (long long)ev->utime,
+                 arm_strerror(ev->err));
 }
 
 static void on_plan_lcm(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
@@ -79,16 +129,16 @@ int arm_node_init(arm_node_t *n, lcm_t *lcm, int robot_id, const arm_ctrl_settin
     if (!n)
         return ARM_ERR_INVALID;
     memset(n, 0, sizeof(*n));
-    int rc = arm_ctrl_init(&n->ctrl, robot_id, s);
+    int rc = arm_fw_init(&n->core, robot_id, s);
     if (rc != ARM_OK)
         return rc;
+    n->core.on_event = on_event;
+    n->core.event_user = n;
     n->lcm = lcm;
     n->robot_id = robot_id;
     n->log = stderr;
     arm_chan_robot_state(n->chan_state, robot_id);
     arm_chan_robot_cmd(n->chan_cmd, robot_id);
-    if (armchair_robot_cmd_t_encoded_size(&n->cmd_msg) > ARM_NODE_CMD_BUF_LEN)
-        return ARM_ERR_CAPACITY;
     if (lcm) {
         n->sub_plan = lcm_subscribe(lcm, ARM_CHAN_PLAN, on_plan_lcm, n);
         n->sub_state = lcm_subscribe(lcm, n->chan_state, on_state_lcm, n);
@@ -105,163 +155,25 @@ int arm_node_init(arm_node_t *n, lcm_t *lcm, int robot_id, const arm_ctrl_settin
 
 int arm_node_on_plan_bytes(arm_node_t *n, const void *data, size_t len)
 {
-    if (!n || (!data && len > 0))
+    if (!n)
         return ARM_ERR_INVALID;
-    n->stats.plans++;
-    if (len > INT32_MAX ||
-        armchair_plan_t_decode(data, 0, (int)len, &n->plan_msg) < 0) {
-        n->stats.garbage++;
-        arm_ctrl_count_rejection(&n->ctrl, ARM_ERR_FORMAT);
-        node_log(n, "undecodable %s message (%zu bytes)", ARM_CHAN_PLAN, len);
-        return ARM_ERR_FORMAT;
-    }
-    int rc = arm_ctrl_plan_from_lcm(&n->plan_msg, &n->plan);
-    armchair_plan_t_decode_cleanup(&n->plan_msg); /* fixed arrays: nothing to free */
-    if (rc != ARM_OK) {
-        n->stats.plans_rejected++;
-        arm_ctrl_count_rejection(&n->ctrl, rc);
-        node_log(n, "rejected %s message (mission %lld, step %d): %s", ARM_CHAN_PLAN,
-                 (long long)n->plan_msg.mission_id, n->plan_msg.step, arm_strerror(rc));
-        return rc;
-    }
-    if (!n->ctrl.has_mission || n->plan.mission_id != n->ctrl.mission_id) {
-        /* Possibly the first plan of the next mission: keep it until a state says so. */
-        if (n->has_pending) {
-            arm_ctrl_count_rejection(&n->ctrl, ARM_ERR_MISMATCH);
-            plan_rejected(n, ARM_ERR_MISMATCH, &n->pending, "superseded pending");
-        }
-        n->pending = n->plan;
-        n->has_pending = true;
-        return ARM_OK;
-    }
-    rc = arm_ctrl_set_plan(&n->ctrl, &n->plan);
-    if (rc != ARM_OK) {
-        plan_rejected(n, rc, &n->plan, "an invalid");
-        return rc;
-    }
-    n->stats.plans_applied++;
-    return ARM_OK;
-}
-
-static void start_mission(arm_node_t *n, int64_t mission_id)
-{
-    arm_ctrl_new_mission(&n->ctrl, mission_id);
-    n->stats.missions++;
-    if (!n->has_pending)
-        return;
-    n->has_pending = false;
-    if (n->pending.mission_id != mission_id) {
-        arm_ctrl_count_rejection(&n->ctrl, ARM_ERR_MISMATCH);
-        plan_rejected(n, ARM_ERR_MISMATCH, &n->pending, "another mission's");
-        return;
-    }
-    int rc = arm_ctrl_set_plan(&n->ctrl, &n->pending);
-    if (rc != ARM_OK)
-        plan_rejected(n, rc, &n->pending, "an invalid pending");
-    else
-        n->stats.plans_applied++;
+    return arm_fw_on_plan_bytes(&n->core, data, len);
 }
 
 int arm_node_on_state_bytes(arm_node_t *n, const void *data, size_t len)
 {
-    if (!n || (!data && len > 0))
+    if (!n)
         return ARM_ERR_INVALID;
-    n->stats.states++;
-    if (len > 0 && len == n->last_state_len && n->cmd_len > 0 &&
-        memcmp(data, n->last_state, len) == 0) {
-        n->stats.repeats++;
-        if (n->lcm && lcm_publish(n->lcm, n->chan_cmd, n->cmd_buf, (unsigned int)n->cmd_len) != 0) {
-            n->stats.publish_errors++;
-            return ARM_ERR_IO;
-        }
-        n->stats.cmds++;
-        return ARM_OK;
-    }
-    armchair_robot_state_t *m = &n->state_msg;
-    if (len > INT32_MAX || armchair_robot_state_t_decode(data, 0, (int)len, m) < 0) {
-        n->stats.garbage++;
-        arm_ctrl_count_rejection(&n->ctrl, ARM_ERR_FORMAT);
-        node_log(n, "undecodable %s message (%zu bytes)", n->chan_state, len);
-        return ARM_ERR_FORMAT;
-    }
-    armchair_robot_state_t_decode_cleanup(m);
-    int chk = arm_ctrl_check_state_msg(m, n->robot_id);
-    if (chk == ARM_ERR_MISMATCH) {
-        n->stats.states_rejected++;
-        arm_ctrl_count_rejection(&n->ctrl, chk);
-        node_log(n, "rejected %s message for robot %d", n->chan_state, (int)m->robot_id);
-        return chk;
-    }
-    char why[160];
-    const bool valid = arm_check_robot_state_msg(m, n->robot_id, why, sizeof why) == ARM_OK;
-    if (valid) {
-        /* Context: only a mission's first state (utime 0) switches missions; within a
-         * mission times increase and fall in the step they name. Such a state is not
-         * answered (it answers nothing the sim waits for). */
-        const int64_t T = n->ctrl.period_us;
-        const char *bad = NULL;
-        if (n->ctrl.has_mission && m->mission_id != n->ctrl.mission_id &&
-            (m->utime != 0 || m->step != 0 || m->substep != 0))
-            bad = "a state of another mission that is not its first (utime 0)";
-        else if (n->ctrl.has_mission && m->mission_id == n->ctrl.mission_id && n->ctrl.has_time &&
-                 m->utime <= n->ctrl.last_utime)
-            bad = "utime not after the previous state's";
-        else if (m->utime < (int64_t)m->step * T || m->utime >= ((int64_t)m->step + 1) * T)
-            bad = "utime outside the step it names";
-        if (bad) {
-            n->stats.states_rejected++;
-            arm_ctrl_count_rejection(&n->ctrl, ARM_ERR_STATE);
-            node_log(n, "rejected %s message (mission %lld, step %d, utime %lld): %s; not answered",
-                     n->chan_state, (long long)m->mission_id, (int)m->step, (long long)m->utime, bad);
-            return ARM_ERR_STATE;
-        }
-        if (!n->ctrl.has_mission || m->mission_id != n->ctrl.mission_id)
-            start_mission(n, m->mission_id);
-    }
-
-    int rc;
-    if (valid) {
-        rc = arm_ctrl_step(&n->ctrl, m->utime, m->x, &n->cmd);
-    } else {
-        /* Invalid values (non-finite, absurd, times or steps out of range): the controller
-         * answers as for a non-finite state, zero acceleration and MODE_BRAKING, counted;
-         * nothing of the state is used and the mission does not change. */
-        static const double k_nan_state[4] = { NAN, NAN, NAN, NAN };
-        rc = arm_ctrl_step(&n->ctrl, m->utime, k_nan_state, &n->cmd);
-    }
-    if (rc != ARM_OK) {
-        n->stats.states_rejected++;
-        node_log(n, "invalid %s message (utime %lld, step %d): %s; braking", n->chan_state,
-                 (long long)m->utime, (int)m->step, valid ? arm_strerror(rc) : why);
-    }
-    /* Answer it, whatever it held: lockstep waits for exactly one command per state. */
-    armchair_robot_cmd_t *c = &n->cmd_msg;
-    c->utime = m->utime;
-    c->mission_id = m->mission_id;
-    c->robot_id = n->robot_id;
-    c->plan_utime = n->cmd.plan_utime;
-    c->plan_step = n->cmd.plan_step;
-    c->mode = (int32_t)n->cmd.mode;
-    c->accel_mps2[0] = n->cmd.accel_mps2[0];
-    c->accel_mps2[1] = n->cmd.accel_mps2[1];
-    c->rejected_msgs = n->cmd.rejected_msgs;
-    n->cmd_len = armchair_robot_cmd_t_encode(n->cmd_buf, 0, ARM_NODE_CMD_BUF_LEN, c);
-    if (n->cmd_len < 0) {
-        n->stats.publish_errors++;
-        node_log(n, "cannot encode %s", n->chan_cmd);
-        return ARM_ERR_IO;
-    }
-    if (n->lcm && lcm_publish(n->lcm, n->chan_cmd, n->cmd_buf, (unsigned int)n->cmd_len) != 0) {
-        n->stats.publish_errors++;
+    int rc = arm_fw_on_state_bytes(&n->core, data, len);
+    if (rc != ARM_OK && rc != ARM_ERR_INVALID)
+        return rc; /* no answer (undecodable, another robot, out of context, encode) */
+    if (n->lcm && lcm_publish(n->lcm, n->chan_cmd, n->core.cmd_buf,
+                              (unsigned int)n->core.cmd_len) != 0) {
+        n->core.stats.publish_errors++;
         node_log(n, "lcm_publish on %s failed", n->chan_cmd);
         return ARM_ERR_IO;
     }
-    n->stats.cmds++;
-    n->last_state_len = 0;
-    if (len <= sizeof n->last_state) {
-        memcpy(n->last_state, data, len);
-        n->last_state_len = len;
-    }
+    n->core.stats.cmds++;
     return rc;
 }
 
@@ -269,13 +181,13 @@ void arm_node_print_stats(const arm_node_t *n, FILE *f)
 {
     if (!n || !f)
         return;
+    const arm_fw_stats_t *s = &n->core.stats;
     fprintf(f,
             "armchair-robot %d: %lld states, %lld commands, %lld plans (%lld applied, "
             "%lld rejected), %lld states rejected, %lld undecodable, %lld publish errors, "
             "%lld repeats answered again, %lld missions, mode %s\n",
-            n->robot_id, (long long)n->stats.states, (long long)n->stats.cmds,
-            (long long)n->stats.plans, (long long)n->stats.plans_applied,
-            (long long)n->stats.plans_rejected, (long long)n->stats.states_rejected,
-            (long long)n->stats.garbage, (long long)n->stats.publish_errors,
-            (long long)n->stats.repeats, (long long)n->stats.missions, arm_ctrl_mode_name(n->ctrl.mode));
+            n->robot_id, (long long)s->states, (long long)s->cmds, (long long)s->plans,
+            (long long)s->plans_applied, (long long)s->plans_rejected,
+            (long long)s->states_rejected, (long long)s->garbage, (long long)s->publish_errors,
+            (long long)s->repeats, (long long)s->missions, arm_ctrl_mode_name(n->core.ctrl.mode));
 }

@@ -25,32 +25,32 @@ static void on_state(arm_node_t *n, const uint8_t *p, size_t len, int32_t *last_
     armchair_robot_state_t st;
     memset(&st, 0, sizeof st);
     bool decodes = armchair_robot_state_t_decode(p, 0, (int)len, &st) >= 0;
-    int64_t cmds = n->stats.cmds;
-    const bool had_mission = n->ctrl.has_mission;
-    const int64_t mission = n->ctrl.mission_id;
-    n->cmd_len = -7;
+    int64_t cmds = n->core.stats.cmds;
+    const bool had_mission = n->core.ctrl.has_mission;
+    const int64_t mission = n->core.ctrl.mission_id;
+    n->core.cmd_len = -7;
     int rc = arm_node_on_state_bytes(n, p, len);
     if (!decodes) {
         FUZZ_CHECK(rc == ARM_ERR_FORMAT, "undecodable state gave %d", rc);
-        FUZZ_CHECK(n->stats.cmds == cmds && n->cmd_len == -7, "undecodable state answered");
+        FUZZ_CHECK(n->core.stats.cmds == cmds && n->core.cmd_len == -7, "undecodable state answered");
         return;
     }
     if (st.robot_id != 1) {
         FUZZ_CHECK(rc == ARM_ERR_MISMATCH, "state of robot %d gave %d", st.robot_id, rc);
-        FUZZ_CHECK(n->stats.cmds == cmds && n->cmd_len == -7, "other robot's state answered");
+        FUZZ_CHECK(n->core.stats.cmds == cmds && n->core.cmd_len == -7, "other robot's state answered");
         return;
     }
     if (rc == ARM_ERR_STATE) {
         /* out of context (another mission not at its start, time not increasing, utime
          * outside its step): not answered */
-        FUZZ_CHECK(n->stats.cmds == cmds && n->cmd_len == -7, "out-of-context state answered");
+        FUZZ_CHECK(n->core.stats.cmds == cmds && n->core.cmd_len == -7, "out-of-context state answered");
         return;
     }
     FUZZ_CHECK(rc == ARM_OK || rc == ARM_ERR_INVALID, "state gave %d", rc);
-    FUZZ_CHECK(n->stats.cmds == cmds + 1 && n->cmd_len > 0, "state not answered once");
+    FUZZ_CHECK(n->core.stats.cmds == cmds + 1 && n->core.cmd_len > 0, "state not answered once");
     armchair_robot_cmd_t c;
     memset(&c, 0, sizeof c);
-    FUZZ_CHECK(armchair_robot_cmd_t_decode(n->cmd_buf, 0, n->cmd_len, &c) == n->cmd_len,
+    FUZZ_CHECK(armchair_robot_cmd_t_decode(n->core.cmd_buf, 0, n->core.cmd_len, &c) == n->core.cmd_len,
                "command does not decode");
     FUZZ_CHECK(c.robot_id == 1 && c.utime == st.utime && c.mission_id == st.mission_id,
                "command answers another state");
@@ -64,12 +64,12 @@ static void on_state(arm_node_t *n, const uint8_t *p, size_t len, int32_t *last_
         /* F5 (fixed in b6ff95a): a rejected state is never acted on, so it cannot switch
          * the mission (the controller's plan would be dropped). */
         if (had_mission)
-            FUZZ_CHECK(n->ctrl.mission_id == mission, "an invalid state switched the mission "
-                       "from %lld to %lld", (long long)mission, (long long)n->ctrl.mission_id);
+            FUZZ_CHECK(n->core.ctrl.mission_id == mission, "an invalid state switched the mission "
+                       "from %lld to %lld", (long long)mission, (long long)n->core.ctrl.mission_id);
     }
     /* F4 (fixed in the node by b6ff95a: absurd states are rejected before the controller) */
     for (int j = 0; j < 2; j++)
-        FUZZ_CHECK(isfinite(c.accel_mps2[j]) && fabs(c.accel_mps2[j]) <= n->ctrl.set.a_max_mps2,
+        FUZZ_CHECK(isfinite(c.accel_mps2[j]) && fabs(c.accel_mps2[j]) <= n->core.ctrl.set.a_max_mps2,
                    "acceleration %g", c.accel_mps2[j]);
 }
 
@@ -93,15 +93,15 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
         pos += len;
         frames++;
         if (kind % 2 == 0) {
-            int64_t plans = n.stats.plans;
+            int64_t plans = n.core.stats.plans;
             int rc = arm_node_on_plan_bytes(&n, msg, len);
             FUZZ_CHECK(rc == ARM_OK || (rc < 0 && rc > ARM_ERR_LAST), "plan gave %d", rc);
-            FUZZ_CHECK(n.stats.plans == plans + 1, "plan not counted");
+            FUZZ_CHECK(n.core.stats.plans == plans + 1, "plan not counted");
         } else {
             on_state(&n, msg, len, &last_rejected);
         }
         free(msg);
-        const arm_node_stats_t *s = &n.stats;
+        const arm_node_stats_t *s = &n.core.stats;
         FUZZ_CHECK(s->plans_applied + s->plans_rejected <= s->plans + 1 && s->cmds <= s->states &&
                    s->garbage <= s->plans + s->states, "counters do not add up");
     }

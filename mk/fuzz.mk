@@ -31,7 +31,7 @@ FUZZ_SRC := $(wildcard fuzz/fuzz_*.c)
 FUZZ_NAMES := $(patsubst fuzz/%.c,%,$(FUZZ_SRC))
 FUZZ_BINS := $(addprefix $(FUZZ_DIR)/,$(FUZZ_NAMES))
 # Library code under test: the core, the generated types and the firmware's receivers.
-FUZZ_LIB_SRC := $(CORE_SRC) firmware/plan_msg.c firmware/controller.c firmware/robot_node.c
+FUZZ_LIB_SRC := $(CORE_SRC) $(FIRMWARE_SRC)
 FUZZ_LIB_OBJS := $(patsubst %.c,$(FUZZ_DIR)/obj/%.o,$(FUZZ_LIB_SRC)) \
                  $(patsubst $(GEN)/c/%.c,$(FUZZ_DIR)/obj/gen/%.o,$(GEN_C))
 

@@ -55,7 +55,7 @@ static int encode_state(int64_t mission, int robot_id, int64_t utime, const doub
 
 static void decode_cmd(armchair_robot_cmd_t *c)
 {
-    assert_true(armchair_robot_cmd_t_decode(g_node.cmd_buf, 0, g_node.cmd_len, c) > 0);
+    assert_true(armchair_robot_cmd_t_decode(g_node.core.cmd_buf, 0, g_node.core.cmd_len, c) > 0);
 }
 
 static void test_init_and_channels(void **st)
@@ -78,16 +78,16 @@ static void test_one_command_per_state_and_pending_first_plan(void **st)
     g_node.log = NULL;
     int n = encode_plan(MISSION_A, 0, 3.5);
     assert_int_equal(arm_node_on_plan_bytes(&g_node, g_buf, (size_t)n), ARM_OK);
-    assert_true(g_node.has_pending);
-    assert_false(g_node.ctrl.has_plan);
+    assert_true(g_node.core.has_pending);
+    assert_false(g_node.core.ctrl.has_plan);
 
     const double x[4] = { 3.5, 0.0, 2.5, 0.0 };
     for (int s = 0; s < 10; s++) {
         const int64_t t = s * 100000;
         n = encode_state(MISSION_A, 2, t, x);
-        const int64_t before = g_node.stats.cmds;
+        const int64_t before = g_node.core.stats.cmds;
         assert_int_equal(arm_node_on_state_bytes(&g_node, g_buf, (size_t)n), ARM_OK);
-        assert_true(g_node.stats.cmds == before + 1);
+        assert_true(g_node.core.stats.cmds == before + 1);
         armchair_robot_cmd_t c;
         decode_cmd(&c);
         assert_true(c.utime == t);
@@ -99,9 +99,9 @@ static void test_one_command_per_state_and_pending_first_plan(void **st)
         assert_true(c.accel_mps2[0] == 0.0 && c.accel_mps2[1] == 0.0);
         assert_int_equal(c.rejected_msgs, 0);
     }
-    assert_false(g_node.has_pending);
-    assert_true(g_node.stats.missions == 1);
-    assert_true(g_node.stats.plans_applied == 1);
+    assert_false(g_node.core.has_pending);
+    assert_true(g_node.core.stats.missions == 1);
+    assert_true(g_node.core.stats.plans_applied == 1);
     arm_node_cleanup(&g_node);
 }
 
@@ -120,13 +120,13 @@ static void test_garbage_and_foreign_messages_are_counted(void **st)
     assert_int_equal(arm_node_on_plan_bytes(&g_node, g_buf, (size_t)n), ARM_ERR_FORMAT);
     n = encode_plan(MISSION_A, 0, 3.5);
     assert_int_equal(arm_node_on_plan_bytes(&g_node, g_buf, (size_t)n - 8), ARM_ERR_FORMAT);
-    assert_true(g_node.stats.cmds == 0);
-    assert_true(g_node.stats.garbage == 5);
+    assert_true(g_node.core.stats.cmds == 0);
+    assert_true(g_node.core.stats.garbage == 5);
 
     /* A state on our channel for robot 2: no answer, counted. */
     n = encode_state(MISSION_A, 2, 0, x);
     assert_int_equal(arm_node_on_state_bytes(&g_node, g_buf, (size_t)n), ARM_ERR_MISMATCH);
-    assert_true(g_node.stats.cmds == 0);
+    assert_true(g_node.core.stats.cmds == 0);
 
     /* A plan that decodes but is invalid (NaN in robot 1's row). */
     n = encode_plan(MISSION_A, 0, 3.5);
@@ -152,7 +152,7 @@ static void test_garbage_and_foreign_messages_are_counted(void **st)
     assert_int_equal(c.mode, ARMCHAIR_ROBOT_CMD_T_MODE_BRAKING);
     assert_true(c.accel_mps2[0] == 0.0 && c.accel_mps2[1] == 0.0);
     assert_int_equal(c.rejected_msgs, 8);
-    assert_true(g_node.stats.cmds == 2);
+    assert_true(g_node.core.stats.cmds == 2);
     arm_node_cleanup(&g_node);
 }
 
@@ -166,35 +166,35 @@ static void test_new_mission_resets(void **st)
     assert_int_equal(arm_node_on_state_bytes(&g_node, g_buf, (size_t)n), ARM_OK);
     n = encode_plan(MISSION_A, 0, 3.5);
     assert_int_equal(arm_node_on_plan_bytes(&g_node, g_buf, (size_t)n), ARM_OK);
-    assert_true(g_node.ctrl.has_plan);
+    assert_true(g_node.core.ctrl.has_plan);
     n = encode_state(MISSION_A, 1, 100000, x);
     assert_int_equal(arm_node_on_state_bytes(&g_node, g_buf, (size_t)n), ARM_OK);
-    assert_int_equal(g_node.cmd.mode, ARM_CTRL_MODE_TRACKING);
+    assert_int_equal(g_node.core.cmd.mode, ARM_CTRL_MODE_TRACKING);
 
     /* Mission B starts with a state: plan of A dropped, holding; utime starts over. */
     n = encode_state(MISSION_B, 1, 0, x);
     assert_int_equal(arm_node_on_state_bytes(&g_node, g_buf, (size_t)n), ARM_OK);
-    assert_false(g_node.ctrl.has_plan);
-    assert_int_equal(g_node.cmd.mode, ARM_CTRL_MODE_HOLDING);
+    assert_false(g_node.core.ctrl.has_plan);
+    assert_int_equal(g_node.core.cmd.mode, ARM_CTRL_MODE_HOLDING);
     armchair_robot_cmd_t c;
     decode_cmd(&c);
     assert_true(c.mission_id == MISSION_B);
     /* A late plan of A: parked, then dropped (counted) when B's plan replaces it. */
     n = encode_plan(MISSION_A, 1000000, 3.5);
     assert_int_equal(arm_node_on_plan_bytes(&g_node, g_buf, (size_t)n), ARM_OK);
-    assert_true(g_node.has_pending);
+    assert_true(g_node.core.has_pending);
     n = encode_plan(MISSION_B, 0, 3.5);
     assert_int_equal(arm_node_on_plan_bytes(&g_node, g_buf, (size_t)n), ARM_OK);
-    assert_true(g_node.ctrl.has_plan);
-    assert_true(g_node.has_pending); /* A's plan still parked */
+    assert_true(g_node.core.ctrl.has_plan);
+    assert_true(g_node.core.has_pending); /* A's plan still parked */
     /* A third mission C adopts nothing from A. */
     n = encode_state(3003, 1, 0, x);
     assert_int_equal(arm_node_on_state_bytes(&g_node, g_buf, (size_t)n), ARM_OK);
-    assert_false(g_node.has_pending);
-    assert_false(g_node.ctrl.has_plan);
+    assert_false(g_node.core.has_pending);
+    assert_false(g_node.core.ctrl.has_plan);
     decode_cmd(&c);
     assert_int_equal(c.rejected_msgs, 1);
-    assert_true(g_node.stats.missions == 3);
+    assert_true(g_node.core.stats.missions == 3);
     arm_node_cleanup(&g_node);
 }
 

@@ -212,7 +212,7 @@ static void lossy_on_state(const lcm_recv_buf_t *rbuf, const char *chan, void *u
         l->dropped++;
         return;
     }
-    assert_int_equal(lcm_publish(l->lcm, "ROBOT_CMD_2", l->node.cmd_buf, (unsigned)l->node.cmd_len), 0);
+    assert_int_equal(lcm_publish(l->lcm, "ROBOT_CMD_2", l->node.core.cmd_buf, (unsigned)l->node.core.cmd_len), 0);
 }
 
 /* A spoiler: for every ROBOT_STATE_1 it publishes, before the firmware answers, a bad
@@ -367,7 +367,7 @@ static void test_lost_commands_asked_again(void **state) {
     /* every lost command is recovered by one repeat of the state; nothing replaced */
     assert_int_equal(g_sys.lio.stats.state_repeats, g_sys.l2.dropped);
     assert_int_equal(g_sys.lio.stats.missed_cmds, 0);
-    assert_true(g_sys.l2.node.stats.repeats == g_sys.l2.dropped);
+    assert_true(g_sys.l2.node.core.stats.repeats == g_sys.l2.dropped);
 }
 
 static void test_silent_robot_braked(void **state) {
@@ -432,7 +432,7 @@ static void test_spoiled_mission_is_unchanged(void **state) {
     assert_string_equal(d_clean, d_spoiled);
     assert_memory_equal(&r_clean.counts, &r_spoiled.counts, sizeof r_clean.counts);
     /* the firmware rejected the bad plans too */
-    assert_true(g_sys.node1.stats.plans_rejected >= r_spoiled.steps);
+    assert_true(g_sys.node1.core.stats.plans_rejected >= r_spoiled.steps);
     free(d_clean);
     free(d_spoiled);
 }
@@ -462,28 +462,28 @@ static void test_node_context_rules(void **state) {
     /* no mission yet: a mid-mission state starts one (a restarted firmware) */
     int n = state_bytes(5, 3200000, 1.5);
     assert_int_equal(arm_node_on_state_bytes(&g_node, g_buf, (size_t)n), ARM_OK);
-    assert_true(g_node.ctrl.mission_id == 5);
+    assert_true(g_node.core.ctrl.mission_id == 5);
     /* the same state again (the sim asking again): the same command bytes again */
-    uint8_t first[ARM_NODE_CMD_BUF_LEN];
-    memcpy(first, g_node.cmd_buf, sizeof first);
+    uint8_t first[ARM_FW_CMD_BUF_LEN];
+    memcpy(first, g_node.core.cmd_buf, sizeof first);
     assert_int_equal(arm_node_on_state_bytes(&g_node, g_buf, (size_t)n), ARM_OK);
-    assert_memory_equal(first, g_node.cmd_buf, (size_t)g_node.cmd_len);
-    assert_true(g_node.stats.repeats == 1);
+    assert_memory_equal(first, g_node.core.cmd_buf, (size_t)g_node.core.cmd_len);
+    assert_true(g_node.core.stats.repeats == 1);
     /* times must increase: an older state is not answered */
-    int64_t cmds = g_node.stats.cmds;
+    int64_t cmds = g_node.core.stats.cmds;
     n = state_bytes(5, 3100000, 1.5);
     assert_int_equal(arm_node_on_state_bytes(&g_node, g_buf, (size_t)n), ARM_ERR_STATE);
-    assert_true(g_node.stats.cmds == cmds);
+    assert_true(g_node.core.stats.cmds == cmds);
     /* another mission mid-way (a spoofed or stale state) does not switch */
     n = state_bytes(6, 3300000, 1.5);
     assert_int_equal(arm_node_on_state_bytes(&g_node, g_buf, (size_t)n), ARM_ERR_STATE);
-    assert_true(g_node.ctrl.mission_id == 5 && g_node.stats.missions == 1);
+    assert_true(g_node.core.ctrl.mission_id == 5 && g_node.core.stats.missions == 1);
     /* an absurd state: answered with a zero brake, the mission unchanged */
     n = state_bytes(6, 0, -1e308);
     assert_int_equal(arm_node_on_state_bytes(&g_node, g_buf, (size_t)n), ARM_ERR_INVALID);
-    assert_true(g_node.ctrl.mission_id == 5);
-    assert_int_equal(g_node.cmd.mode, ARM_CTRL_MODE_BRAKING);
-    assert_true(g_node.cmd.accel_mps2[0] == 0.0 && g_node.cmd.accel_mps2[1] == 0.0);
+    assert_true(g_node.core.ctrl.mission_id == 5);
+    assert_int_equal(g_node.core.cmd.mode, ARM_CTRL_MODE_BRAKING);
+    assert_true(g_node.core.cmd.accel_mps2[0] == 0.0 && g_node.core.cmd.accel_mps2[1] == 0.0);
     /* a state outside the step it names */
     armchair_robot_state_t m;
     memset(&m, 0, sizeof m);
@@ -496,8 +496,8 @@ static void test_node_context_rules(void **state) {
     /* the next mission's first state switches */
     n = state_bytes(6, 0, 1.5);
     assert_int_equal(arm_node_on_state_bytes(&g_node, g_buf, (size_t)n), ARM_OK);
-    assert_true(g_node.ctrl.mission_id == 6 && g_node.stats.missions == 2);
-    assert_true(g_node.cmd.rejected_msgs == 4);
+    assert_true(g_node.core.ctrl.mission_id == 6 && g_node.core.stats.missions == 2);
+    assert_true(g_node.core.cmd.rejected_msgs == 4);
     arm_node_cleanup(&g_node);
 }
 
