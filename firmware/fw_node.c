@@ -7,7 +7,7 @@
 #include <string.h>
 
 #include "firmware/plan_msg.h"
-#include "sim/fault_check.h" /* ARM_CHECK_* bounds (the checks themselves format text) */
+#include "core/msg_limits.h"
 
 static void emit(arm_fw_node_t *n, arm_fw_event_t *ev)
 {

@@ -16,6 +16,10 @@
 #   --no-build         do not run make first
 #   --no-figures       do not draw the figures
 #   --keep-dump        keep the sim's trajectory dump (trajectory.txt) in the output folder
+#   --pil N            robot N's firmware runs on an emulated Cortex-M4 (QEMU mps2-an386,
+#                      build/m4/armchair-robot-m4.elf) behind armchair-pil-bridge; its
+#                      counters and timings go to pil_stats.json (docs/FIRMWARE.md);
+#                      extra bridge options from $ARM_PIL_BRIDGE_ARGS (e.g. faults)
 #   -h, --help         this text
 #
 # Starts lcm-logger, armchair-planner (not for no-support), one armchair-robot per robot,
@@ -33,7 +37,7 @@ usage() { sed -n '2,/^# Exit status/p' "$0" | sed 's/^# \{0,1\}//'; }
 die() { echo "run_mission: $*" >&2; exit 2; }
 
 scenario=env1; method=armchair; seed=1; mode=lockstep; out=""; host_lcm=0; max_steps=""
-timeout_s=900; build=1; figures=1; keep_dump=0
+timeout_s=900; build=1; figures=1; keep_dump=0; pil=0
 orig_args=("$@")
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -49,6 +53,7 @@ while [ $# -gt 0 ]; do
     --no-build) build=0; shift ;;
     --no-figures) figures=0; shift ;;
     --keep-dump) keep_dump=1; shift ;;
+    --pil) pil=${2:?}; shift 2 ;;
     -h|--help) usage; exit 0 ;;
     *) echo "run_mission: unknown option '$1' (try --help)" >&2; exit 2 ;;
   esac
@@ -57,6 +62,7 @@ case "$method" in armchair|open-loop|no-support) ;; *) die "--method: armchair, 
 [[ "$seed" =~ ^[0-9]+$ ]] || die "--seed: not a non-negative integer: '$seed'"
 [[ "$timeout_s" =~ ^[0-9]+$ ]] || die "--timeout: not an integer: '$timeout_s'"
 [ -z "$max_steps" ] || [[ "$max_steps" =~ ^[0-9]+$ ]] || die "--max-steps: not an integer"
+[[ "$pil" =~ ^[0-9]$ ]] || die "--pil: a robot id 1..9, not '$pil'"
 
 # Scenario: a file, or a name under scenarios/ (a prefix is enough: env1 -> env1_sparse.scn).
 scn_file=""
@@ -74,6 +80,9 @@ if [ -z "${ARM_RUN_MISSION_INNER:-}" ]; then
   if [ "$build" -eq 1 ]; then
     echo "run_mission: building (make -j2 all)"
     make -s -j2 all >&2 || { echo "run_mission: build failed" >&2; exit 1; }
+    if [ "$pil" -gt 0 ]; then
+      make -s firmware-m4 >/dev/null || { echo "run_mission: make firmware-m4 failed" >&2; exit 1; }
+    fi
   fi
   progs=(armchair-sim)
   [ "$method" != no-support ] && progs+=(armchair-planner armchair-robot)
@@ -114,7 +123,7 @@ else
 fi
 [ -n "$out" ] || out=out/$name-$method-s$seed
 mkdir -p "$out" || exit 1
-rm -f "$out"/mission.lcmlog "$out"/summary.json "$out"/log_check.json "$out"/*.log \
+rm -f "$out"/mission.lcmlog "$out"/summary.json "$out"/log_check.json "$out"/*.log "$out"/pil_stats.json \
       "$out"/trajectory.txt
 
 # ---- processes: every one started is stopped on the way out ---------------------------
@@ -176,8 +185,15 @@ if [ "$method" != no-support ]; then
   $NICE "$BIN/armchair-planner" "${planner_args[@]}" 2>"$out/planner.log" &
   pids+=($!)
   for ((i = 1; i <= n_robots; i++)); do
-    $NICE "$BIN/armchair-robot" --id "$i" --lcm-url "$LCM_URL" --scenario "$scn_file" \
-        2>"$out/robot$i.log" &
+    if [ "$i" -eq "$pil" ]; then  # processor-in-the-loop: this robot on the emulated MCU
+      # shellcheck disable=SC2086
+      $NICE "$BIN/armchair-pil-bridge" --id "$i" --qemu "$REPO/build/m4/armchair-robot-m4.elf" \
+          --lcm-url "$LCM_URL" --scenario "$scn_file" --stats-out "$out/pil_stats.json" \
+          ${ARM_PIL_BRIDGE_ARGS:-} 2>"$out/robot$i.log" &
+    else
+      $NICE "$BIN/armchair-robot" --id "$i" --lcm-url "$LCM_URL" --scenario "$scn_file" \
+          2>"$out/robot$i.log" &
+    fi
     pids+=($!)
   done
 fi

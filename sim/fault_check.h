@@ -30,11 +30,8 @@
 #include "armchair_robot_state_t.h"
 #include "armchair_team_state_t.h"
 #include "core/arm_common.h"
+#include "core/msg_limits.h" /* ARM_CHECK_MAX_* */
 
-#define ARM_CHECK_MAX_ABS 1e3         /* |m|, |m/s|, |m/s^2| beyond this: absurd */
-#define ARM_CHECK_MAX_STEP 1000       /* the sim's --max-steps cap */
-#define ARM_CHECK_MAX_SUBSTEPS 100    /* ARM_WORLD_MAX_SUBSTEPS */
-#define ARM_CHECK_MAX_UTIME 10000000000000LL /* 1e13 us (115 days) */
 
 __attribute__((format(printf, 3, 4)))
 static int arm_check_fail(char *why, size_t n, const char *fmt, ...) {
