@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "firmware/plan_msg.h"
+#include "armchair_plan_t.h"
 #include "core/msg_limits.h"
 
 static void emit(arm_fw_node_t *n, arm_fw_event_t *ev)
@@ -36,6 +37,10 @@ int arm_fw_init(arm_fw_node_t *n, int robot_id, const arm_ctrl_settings_t *s)
     n->robot_id = robot_id;
     if (armchair_robot_cmd_t_encoded_size(&n->cmd_msg) > ARM_FW_CMD_BUF_LEN)
         return ARM_ERR_CAPACITY;
+    /* lcm-gen computes each type's fingerprint on first use: do it now, not in a step */
+    (void)__armchair_plan_t_get_hash();
+    (void)__armchair_robot_state_t_get_hash();
+    (void)__armchair_robot_cmd_t_get_hash();
     return arm_plan_rx_begin(&n->rx, robot_id);
 }
 

@@ -54,3 +54,14 @@ firmware-m4: $(M4_ELF)
 	@$(M4_SIZE) $(M4_ELF)
 
 .PHONY: firmware-m4
+
+# The link check's probe (scripts/test_suite_pil.sh): the image's objects plus M4_PROBE,
+# linked as the image is; expected to fail.
+M4_PROBE ?=
+m4-probe: $(M4_OBJS)
+	@mkdir -p $(M4_DIR)/probe
+	$(M4_CC) $(M4_CFLAGS) -c $(M4_PROBE) -o $(M4_DIR)/probe/probe.o
+	$(M4_CC) $(M4_CFLAGS) $(M4_LDFLAGS) -Wl,--undefined=probe $(M4_OBJS) $(M4_DIR)/probe/probe.o \
+	    -o $(M4_DIR)/probe/probe.elf -lm -lc -lgcc
+
+.PHONY: m4-probe

@@ -19,7 +19,8 @@
 #   --pil N            robot N's firmware runs on an emulated Cortex-M4 (QEMU mps2-an386,
 #                      build/m4/armchair-robot-m4.elf) behind armchair-pil-bridge; its
 #                      counters and timings go to pil_stats.json (docs/FIRMWARE.md);
-#                      extra bridge options from $ARM_PIL_BRIDGE_ARGS (e.g. faults)
+#                      extra bridge options from $ARM_PIL_BRIDGE_ARGS (e.g. faults), the
+#                      bridge command from $ARM_PIL_BRIDGE; extra sim options: $ARM_SIM_ARGS
 #   -h, --help         this text
 #
 # Starts lcm-logger, armchair-planner (not for no-support), one armchair-robot per robot,
@@ -187,7 +188,7 @@ if [ "$method" != no-support ]; then
   for ((i = 1; i <= n_robots; i++)); do
     if [ "$i" -eq "$pil" ]; then  # processor-in-the-loop: this robot on the emulated MCU
       # shellcheck disable=SC2086
-      $NICE "$BIN/armchair-pil-bridge" --id "$i" --qemu "$REPO/build/m4/armchair-robot-m4.elf" \
+      $NICE ${ARM_PIL_BRIDGE:-$BIN/armchair-pil-bridge} --id "$i" --qemu "$REPO/build/m4/armchair-robot-m4.elf" \
           --lcm-url "$LCM_URL" --scenario "$scn_file" --stats-out "$out/pil_stats.json" \
           ${ARM_PIL_BRIDGE_ARGS:-} 2>"$out/robot$i.log" &
     else
@@ -211,6 +212,8 @@ done
 sim_args=(--scenario "$scn_file" --table "$human_table" --seed "$seed" --method "$method"
           "--$mode" --lcm-url "$LCM_URL" --summary "$out/summary.json")
 [ -n "$max_steps" ] && sim_args+=(--max-steps "$max_steps")
+# shellcheck disable=SC2206
+[ -n "${ARM_SIM_ARGS:-}" ] && sim_args+=($ARM_SIM_ARGS) # extra sim options (the PIL fault tests)
 [ "$keep_dump" -eq 1 ] && sim_args+=(--dump "$out/trajectory.txt")
 echo "run_mission: $name, method $method, seed $seed, $mode, $n_robots robots," \
      "LCM $LCM_URL ($ARM_RUN_MISSION_INNER), output $out"
