@@ -7,7 +7,8 @@
 #   build/bin/                the programs: armchair-sim, armchair-planner, armchair-robot, ...
 #
 # Sources are found by convention, so adding a module needs no edit here:
-#   core/*.c -> libarmcore; planner/*.c -> libarmplanner; firmware/*.c -> libarmfirmware;
+#   core/*.c -> libarmcore; msg/*.c -> libarmmsg (LCM message checks and conversions, below
+#   planner, firmware and sim); planner/*.c -> libarmplanner; firmware/*.c -> libarmfirmware;
 #   sim/*.c -> libarmsim (each without its main.c); <part>/main.c -> the part's program;
 #   bench/bench_*.c -> build/bin/bench-*; tests/<part>/test_*.c -> one cmocka binary each.
 # Extra targets of a part live in mk/<part>.mk.
@@ -24,7 +25,7 @@ export PYTHONPATH := $(CURDIR)/offline:$(CURDIR)/$(GEN)/python:$(CURDIR)/scripts
 
 CC := gcc
 BASE_CFLAGS := -std=c11 -D_DEFAULT_SOURCE -D_GNU_SOURCE -Wall -Wextra -Werror -Wshadow \
-               -Wno-unused-function -I. -I$(GEN)/c -MMD -MP
+               -I. -I$(GEN)/c -MMD -MP
 REL_FLAGS := -O2 -g
 SAN_FLAGS := -O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer \
              -fno-sanitize-recover=all
@@ -34,6 +35,7 @@ LIBS_MATH := -lm
 
 # ---- sources --------------------------------------------------------------------------
 CORE_SRC := $(wildcard core/*.c)
+MSG_SRC := $(wildcard msg/*.c)
 PLANNER_SRC := $(filter-out planner/main.c,$(wildcard planner/*.c))
 FIRMWARE_SRC := $(filter-out firmware/main.c,$(wildcard firmware/*.c))
 SIM_SRC := $(filter-out sim/main.c,$(wildcard sim/*.c))
@@ -62,6 +64,7 @@ $(BUILD)/$(1)/obj/gen/%.o: $(GEN)/c/%.c $(GEN_STAMP)
 	@mkdir -p $$(@D)
 	$$(CC) -std=c11 -I$(GEN)/c $(2) -w -c $$< -o $$@
 $(BUILD)/$(1)/lib/libarmcore.a: $(call objs,$(1),$(CORE_SRC))
+$(BUILD)/$(1)/lib/libarmmsg.a: $(call objs,$(1),$(MSG_SRC))
 $(BUILD)/$(1)/lib/libarmplanner.a: $(call objs,$(1),$(PLANNER_SRC))
 $(BUILD)/$(1)/lib/libarmfirmware.a: $(call objs,$(1),$(FIRMWARE_SRC))
 $(BUILD)/$(1)/lib/libarmsim.a: $(call objs,$(1),$(SIM_SRC))
@@ -77,16 +80,19 @@ $(BUILD)/%.a:
 
 # Link lines per part (order matters for static libraries).
 LIBS_core = -larmcore $(LIBS_MATH)
-LIBS_planner = -larmplanner -larmlcmtypes -larmcore $(LIBS_GLPK) $(LIBS_LCM) $(LIBS_MATH)
-LIBS_firmware = -larmfirmware -larmlcmtypes -larmcore $(LIBS_LCM) $(LIBS_MATH)
-LIBS_sim = -larmsim -larmplanner -larmfirmware -larmlcmtypes -larmcore $(LIBS_GLPK) \
+LIBS_msg = -larmmsg -larmlcmtypes -larmcore $(LIBS_LCM) $(LIBS_MATH)
+LIBS_planner = -larmplanner -larmmsg -larmlcmtypes -larmcore $(LIBS_GLPK) $(LIBS_LCM) \
+               $(LIBS_MATH)
+LIBS_firmware = -larmfirmware -larmmsg -larmlcmtypes -larmcore $(LIBS_LCM) $(LIBS_MATH)
+LIBS_sim = -larmsim -larmplanner -larmfirmware -larmmsg -larmlcmtypes -larmcore $(LIBS_GLPK) \
            $(LIBS_LCM) $(LIBS_MATH)
 LIBS_bench = $(LIBS_sim)
 LIBS_offline = $(LIBS_sim)
 DEPS_core = core
-DEPS_planner = planner lcmtypes core
-DEPS_firmware = firmware lcmtypes core
-DEPS_sim = sim planner firmware lcmtypes core
+DEPS_msg = msg lcmtypes core
+DEPS_planner = planner msg lcmtypes core
+DEPS_firmware = firmware msg lcmtypes core
+DEPS_sim = sim planner firmware msg lcmtypes core
 DEPS_bench = $(DEPS_sim)
 DEPS_offline = $(DEPS_sim)
 libfiles = $(foreach d,$(DEPS_$(2)),$(BUILD)/$(1)/lib/libarm$(d).a)

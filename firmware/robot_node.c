@@ -3,12 +3,20 @@
  */
 #include "firmware/robot_node.h"
 
+#include <math.h>
 #include <stdarg.h>
 #include <string.h>
 #include <time.h>
 
-#include "firmware/plan_msg.h"
-#include "sim/fault_check.h"
+#include "armchair_robot_cmd_t.h"
+#include "msg/msg_check.h"
+#include "msg/msg_convert.h"
+
+/* The firmware's modes are the wire's modes. */
+_Static_assert(ARM_CTRL_MODE_TRACKING == ARMCHAIR_ROBOT_CMD_T_MODE_TRACKING, "mode values");
+_Static_assert(ARM_CTRL_MODE_HOLDING == ARMCHAIR_ROBOT_CMD_T_MODE_HOLDING, "mode values");
+_Static_assert(ARM_CTRL_MODE_BRAKING == ARMCHAIR_ROBOT_CMD_T_MODE_BRAKING, "mode values");
+_Static_assert(ARM_CTRL_MODE_STOPPED == ARMCHAIR_ROBOT_CMD_T_MODE_STOPPED, "mode values");
 
 static int64_t now_ms(void)
 {
@@ -115,13 +123,14 @@ int arm_node_on_plan_bytes(arm_node_t *n, const void *data, size_t len)
         node_log(n, "undecodable %s message (%zu bytes)", ARM_CHAN_PLAN, len);
         return ARM_ERR_FORMAT;
     }
-    int rc = arm_ctrl_plan_from_lcm(&n->plan_msg, &n->plan);
+    char why[160];
+    int rc = arm_plan_from_lcm(&n->plan_msg, 0, &n->plan, why, sizeof why);
     armchair_plan_t_decode_cleanup(&n->plan_msg); /* fixed arrays: nothing to free */
     if (rc != ARM_OK) {
         n->stats.plans_rejected++;
         arm_ctrl_count_rejection(&n->ctrl, rc);
-        node_log(n, "rejected %s message (mission %lld, step %d): %s", ARM_CHAN_PLAN,
-                 (long long)n->plan_msg.mission_id, n->plan_msg.step, arm_strerror(rc));
+        node_log(n, "rejected %s message (mission %lld, step %d): %s: %s", ARM_CHAN_PLAN,
+                 (long long)n->plan_msg.mission_id, n->plan_msg.step, arm_strerror(rc), why);
         return rc;
     }
     if (!n->ctrl.has_mission || n->plan.mission_id != n->ctrl.mission_id) {
@@ -185,15 +194,15 @@ int arm_node_on_state_bytes(arm_node_t *n, const void *data, size_t len)
         return ARM_ERR_FORMAT;
     }
     armchair_robot_state_t_decode_cleanup(m);
-    int chk = arm_ctrl_check_state_msg(m, n->robot_id);
+    char why[160];
+    int chk = arm_check_robot_state_msg(m, n->robot_id, why, sizeof why);
     if (chk == ARM_ERR_MISMATCH) {
         n->stats.states_rejected++;
         arm_ctrl_count_rejection(&n->ctrl, chk);
         node_log(n, "rejected %s message for robot %d", n->chan_state, (int)m->robot_id);
         return chk;
     }
-    char why[160];
-    const bool valid = arm_check_robot_state_msg(m, n->robot_id, why, sizeof why) == ARM_OK;
+    const bool valid = chk == ARM_OK;
     if (valid) {
         /* Context: only a mission's first state (utime 0) switches missions; within a
          * mission times increase and fall in the step they name. Such a state is not

@@ -18,8 +18,9 @@
  *
  * A state equal byte for byte to the last one answered (the sim asking again after a lost
  * command) is answered with the same command bytes again, not recomputed (stats.repeats).
- * States are checked by arm_ctrl_check_state_msg and arm_check_robot_state_msg
- * (sim/fault_check.h: finite and not absurd, |x| <= 1e3, step and substep in range); an
+ * Plans are checked and converted by arm_plan_from_lcm (msg/msg_convert.h), states checked
+ * by arm_check_robot_state_msg (msg/msg_check.h: finite and not absurd, |x| <= 1e3, step and
+ * substep in range); an
  * invalid one is answered with zero acceleration, MODE_BRAKING, and nothing of it is used.
  * Rejections (undecodable bytes, a state for another robot, an invalid plan or state) are
  * counted in the controller (rejected_msgs of every command) and logged to stderr at most

@@ -3,7 +3,8 @@
  *
  * Input: one encoded armchair_mission_summary_t (fingerprint first, as on the wire).
  * The type has two strings, so the fixed-size round trip of fuzz_common.h does not apply.
- *   0. summary_wire_ok: the strings' wire form is checked BEFORE the generated decoder runs.
+ *   0. arm_check_summary_wire (msg/msg_check.h): the strings' wire form is checked BEFORE
+ *      the generated decoder runs.
  *      LCM 1.3.1's __string_decode_array (lcm_coretypes.h) mallocs the announced length
  *      before checking it against the buffer and never checks the terminating NUL: a
  *      negative length is malloc(huge) = NULL then memcpy(NULL, .., (size_t)negative), a
@@ -19,6 +20,7 @@
  */
 #include "armchair_mission_summary_t.h"
 #include "fuzz/fuzz_common.h"
+#include "msg/msg_check.h"
 
 typedef armchair_mission_summary_t msg_t;
 
@@ -36,39 +38,14 @@ static void same_fields(const msg_t *a, const msg_t *b) {
     FUZZ_CHECK(memcmp(ia, ib, sizeof ia) == 0, "32-bit fields differ");
 }
 
-/* One LCM string at *pos: int32 length L (NUL included), then L bytes whose only NUL is the
- * last. Advances *pos. */
-static bool string_ok(const uint8_t *data, size_t size, size_t *pos) {
-    if (size - *pos < 4)
-        return false;
-    int32_t len = fuzz_be32(data + *pos);
-    *pos += 4;
-    if (len < 1 || (size_t)len > size - *pos)
-        return false;
-    const uint8_t *s = data + *pos;
-    if (s[len - 1] != 0 || memchr(s, 0, (size_t)len - 1) != NULL)
-        return false;
-    *pos += (size_t)len;
-    return true;
-}
-
-/* Wire layout of mission_summary_t: fingerprint, utime, mission_id, seed (8 bytes each),
- * scenario, method (strings), then 10 int32. */
-static bool summary_wire_ok(const uint8_t *data, size_t size) {
-    size_t pos = 4 * 8;
-    if (size < pos)
-        return false;
-    return string_ok(data, size, &pos) && string_ok(data, size, &pos) && size - pos >= 10 * 4;
-}
-
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     msg_t m1, m2;
-    if (!summary_wire_ok(data, size))
+    if (!arm_check_summary_wire(data, size))
         return 0;
     memset(&m1, 0, sizeof m1);
     int maxlen = size > (size_t)INT32_MAX ? INT32_MAX : (int)size;
     int n = armchair_mission_summary_t_decode(data, 0, maxlen, &m1);
-    /* after summary_wire_ok, only a wrong fingerprint can make the decoder fail */
+    /* after arm_check_summary_wire, only a wrong fingerprint can make the decoder fail */
     uint64_t fp = 0;
     for (int i = 0; i < 8; i++)
         fp = fp << 8 | data[i];

@@ -3,11 +3,10 @@
  *
  * Input: one encoded armchair_plan_t (fingerprint first, as on the wire).
  *   1. armchair_plan_t_decode, then the LCM round trip of fuzz_common.h;
- *   2. the validator: arm_ctrl_plan_from_lcm (firmware/plan_msg.c); an accepted plan obeys
- *      the core's capacities (counts in range, allocation entries in range, every copied
- *      number finite, the rest of arm_plan_t zero / none);
- *   2b. the shared check of sim/fault_check.h (arm_check_plan_msg, as the sim runs it): a
- *      plan it accepts is accepted by the firmware's conversion too;
+ *   2. the check and the conversion of msg/ (arm_check_plan_msg, as the sim runs it, and
+ *      arm_plan_from_lcm, as the firmware and the sim convert): the same verdict; an
+ *      accepted plan obeys the core's capacities (counts in range, allocation entries in
+ *      range, every copied number finite, the rest of arm_plan_t zero / none);
  *   3. the receiver: an accepted plan goes to the trajectory tracker of robot 1 and of the
  *      last robot (arm_ctrl_set_plan, firmware/controller.c), which is stepped at the plan's
  *      sampling instants, in between, and past its end, from the plan's own states: every
@@ -15,9 +14,9 @@
  */
 #include "armchair_plan_t.h"
 #include "firmware/controller.h"
-#include "firmware/plan_msg.h"
 #include "fuzz/fuzz_common.h"
-#include "sim/fault_check.h"
+#include "msg/msg_check.h"
+#include "msg/msg_convert.h"
 
 static void check_cmd(const arm_ctrl_t *c, const arm_ctrl_cmd_t *cmd, int64_t utime) {
     FUZZ_CHECK(cmd->robot_id == c->robot_id, "command for robot %d, expected %d", cmd->robot_id,
@@ -84,11 +83,10 @@ static void validate(const armchair_plan_t *m, const uint8_t *data, size_t size)
     if (shared != ARM_OK)
         fuzz_check_errmsg(why, sizeof why);
     memset(&p, 0x5A, sizeof p);
-    int rc = arm_ctrl_plan_from_lcm(m, &p);
-    FUZZ_CHECK(shared != ARM_OK || rc == ARM_OK,
-               "arm_check_plan_msg accepts a plan that arm_ctrl_plan_from_lcm rejects (%d)", rc);
+    int rc = arm_plan_from_lcm(m, 0, &p, NULL, 0);
+    FUZZ_CHECK(shared == rc, "arm_check_plan_msg gives %d, arm_plan_from_lcm %d", shared, rc);
     FUZZ_CHECK(rc == ARM_OK || rc == ARM_ERR_INVALID || rc == ARM_ERR_CAPACITY ||
-               rc == ARM_ERR_RANGE, "plan_from_lcm returned %d", rc);
+               rc == ARM_ERR_RANGE, "arm_plan_from_lcm returned %d", rc);
     if (rc != ARM_OK)
         return;
     FUZZ_CHECK(p.n_robots >= 0 && p.n_robots <= ARM_MAX_ROBOTS, "n_robots %d", p.n_robots);

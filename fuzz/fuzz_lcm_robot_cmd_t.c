@@ -4,13 +4,13 @@
  * Input: one encoded armchair_robot_cmd_t (fingerprint first, as on the wire).
  * armchair_robot_cmd_t_decode, then the LCM round trip of fuzz_common.h (canonical re-encoding,
  * identical second decode, short buffers rejected).
- * Then the validator the sim runs on it, arm_check_robot_cmd_msg (sim/fault_check.h), for a
+ * Then the validator the sim runs on it, arm_check_robot_cmd_msg (msg/msg_check.h), for a
  * team of 9 and of 2: ARM_OK only for a robot id in the team, a known mode, a finite
  * acceleration within 1e3 (checked here independently), a NUL-terminated reason otherwise.
  */
 #include "armchair_robot_cmd_t.h"
 #include "fuzz/fuzz_common.h"
-#include "sim/fault_check.h"
+#include "msg/msg_check.h"
 
 static void validate(const armchair_robot_cmd_t *m, const uint8_t *data, size_t size) {
     (void)data;

@@ -3,9 +3,9 @@
  *
  * Input: one encoded armchair_robot_state_t.
  *   1. armchair_robot_state_t_decode, then the LCM round trip of fuzz_common.h;
- *   2. the validator: arm_ctrl_check_state_msg (firmware/plan_msg.c) for the message's own
- *      robot id and for robot 1: ARM_OK only for a finite state with utime >= 0 and the
- *      right id;
+ *   2. the validator: arm_check_robot_state_msg (msg/msg_check.h) for the message's own
+ *      robot id and for robot 1: ARM_OK only for a finite state within 1e3 (F4), utime >= 0
+ *      and the right id, ARM_ERR_MISMATCH for another robot's, a NUL-terminated reason;
  *   3. the receiver: the state is fed to a tracker of that robot (id 1 when the message's id
  *      is out of range) that holds a valid hover plan of the same mission starting at
  *      utime 0, twice (the second time 0.1 s later, measuring the command period), and
@@ -14,9 +14,8 @@
  */
 #include "armchair_robot_state_t.h"
 #include "firmware/controller.h"
-#include "firmware/plan_msg.h"
 #include "fuzz/fuzz_common.h"
-#include "sim/fault_check.h"
+#include "msg/msg_check.h"
 
 /* A state beyond the plan bound (|x| > max_abs_value). F4 (fuzz/FINDINGS.md): such a state
  * once gave a NaN command; fixed in df0b001, checked on every input since. */
@@ -63,20 +62,17 @@ static void hover_plan(arm_plan_t *p, int64_t mission_id, int n_robots) {
 static void validate(const armchair_robot_state_t *m, const uint8_t *data, size_t size) {
     (void)data;
     (void)size;
-    int rc = arm_ctrl_check_state_msg(m, m->robot_id);
+    char why[128];
+    memset(why, 0x5A, sizeof why);
+    int rc = arm_check_robot_state_msg(m, m->robot_id, why, sizeof why);
     bool finite = isfinite(m->x[0]) && isfinite(m->x[1]) && isfinite(m->x[2]) &&
                   isfinite(m->x[3]);
     if (rc == ARM_OK)
-        FUZZ_CHECK(finite && m->utime >= 0, "check_state_msg accepted a bad state");
-    char why[128];
-    memset(why, 0x5A, sizeof why);
-    int shared = arm_check_robot_state_msg(m, m->robot_id, why, sizeof why);
-    if (shared == ARM_OK)
-        FUZZ_CHECK(rc == ARM_OK && !absurd_state(m->x),
-                   "shared check and arm_ctrl_check_state_msg disagree (%d)", rc);
+        FUZZ_CHECK(finite && m->utime >= 0 && !absurd_state(m->x),
+                   "arm_check_robot_state_msg accepted a bad state");
     else
         fuzz_check_errmsg(why, sizeof why);
-    int rc1 = arm_ctrl_check_state_msg(m, 1);
+    int rc1 = arm_check_robot_state_msg(m, 1, NULL, 0);
     if (m->robot_id != 1)
         FUZZ_CHECK(rc1 == ARM_ERR_MISMATCH, "another robot's state accepted (%d)", rc1);
 
@@ -90,7 +86,7 @@ static void validate(const armchair_robot_state_t *m, const uint8_t *data, size_
     FUZZ_CHECK(arm_ctrl_set_plan(&c, &plan) == ARM_OK, "hover plan rejected");
     int src = arm_ctrl_step(&c, m->utime, m->x, &cmd);
     FUZZ_CHECK(src == ARM_OK || src == ARM_ERR_INVALID, "step returned %d", src);
-    FUZZ_CHECK(src == ARM_OK || rc != ARM_OK, "check_state_msg rejects what step takes");
+    FUZZ_CHECK(src == ARM_OK || rc != ARM_OK, "arm_check_robot_state_msg rejects what step takes");
     check_cmd(&c, &cmd, m->utime, m->x);
     int64_t t2;
     if (!__builtin_add_overflow(m->utime, (int64_t)100000, &t2)) {

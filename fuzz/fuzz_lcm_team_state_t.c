@@ -4,14 +4,14 @@
  * Input: one encoded armchair_team_state_t (fingerprint first, as on the wire).
  * armchair_team_state_t_decode, then the LCM round trip of fuzz_common.h (canonical re-encoding,
  * identical second decode, short buffers rejected).
- * Then the validator armchair-planner runs on it, arm_check_team_state_msg (sim/fault_check.h),
+ * Then the validator armchair-planner runs on it, arm_check_team_state_msg (msg/msg_check.h),
  * for the message's own counts and for env2's (2 robots, 4 targets): ARM_OK only when every
  * field the planner reads is in range and finite (checked here independently), a
  * NUL-terminated reason otherwise.
  */
 #include "armchair_team_state_t.h"
 #include "fuzz/fuzz_common.h"
-#include "sim/fault_check.h"
+#include "msg/msg_check.h"
 
 static void check_ok(const armchair_team_state_t *m) {
     FUZZ_CHECK(m->n_robots >= 0 && m->n_robots <= ARM_MAX_ROBOTS, "n_robots %d", m->n_robots);

@@ -14,8 +14,8 @@
 #   make fuzz-one FUZZ_TARGET=fuzz_scenario [FUZZ_SECONDS=600]   one target only
 #
 # Targets are found by convention: fuzz/fuzz_<name>.c -> build/fuzz/fuzz_<name>. Each links
-# the core, the generated LCM C types and the firmware's message checks, controller and
-# robot node (and liblcm, which the generated publish/subscribe helpers reference; it is
+# the core, the message module (msg/), the generated LCM C types and the firmware's
+# controller and robot node (and liblcm, which the generated publish/subscribe helpers reference; it is
 # never called). One fuzzer process at a time: the machine is shared.
 # Open findings of other parts are tolerated by the targets unless FUZZ_STRICT=1 (see
 # fuzz/FINDINGS.md).
@@ -25,13 +25,14 @@ FUZZ_DIR := $(BUILD)/fuzz
 FUZZ_SECONDS ?= 60
 FUZZ_SAN := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
 FUZZ_CFLAGS := -std=c11 -D_DEFAULT_SOURCE -D_GNU_SOURCE -O1 -g -I. -I$(GEN)/c \
-               -Wall -Wextra -Wno-unused-function -Wno-unused-parameter -MMD -MP $(FUZZ_SAN) \
+               -Wall -Wextra -Wno-unused-parameter -MMD -MP $(FUZZ_SAN) \
                -DFUZZ_REPO_ROOT='"$(CURDIR)"'
 FUZZ_SRC := $(wildcard fuzz/fuzz_*.c)
 FUZZ_NAMES := $(patsubst fuzz/%.c,%,$(FUZZ_SRC))
 FUZZ_BINS := $(addprefix $(FUZZ_DIR)/,$(FUZZ_NAMES))
-# Library code under test: the core, the generated types and the firmware's receivers.
-FUZZ_LIB_SRC := $(CORE_SRC) firmware/plan_msg.c firmware/controller.c firmware/robot_node.c
+# Library code under test: the core, the message checks and conversions (msg/), the
+# generated types and the firmware's receivers.
+FUZZ_LIB_SRC := $(CORE_SRC) $(MSG_SRC) firmware/controller.c firmware/robot_node.c
 FUZZ_LIB_OBJS := $(patsubst %.c,$(FUZZ_DIR)/obj/%.o,$(FUZZ_LIB_SRC)) \
                  $(patsubst $(GEN)/c/%.c,$(FUZZ_DIR)/obj/gen/%.o,$(GEN_C))
 

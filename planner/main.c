@@ -19,9 +19,10 @@
 #include "core/policy_table.h"
 #include "core/scenario.h"
 #include "lcm_types/channels.h"
-#include "planner/plan_lcm.h"
+#include "core/ratelog.h"
+#include "msg/msg_check.h"
+#include "msg/msg_convert.h"
 #include "planner/planner.h"
-#include "sim/fault_check.h"
 
 #define STATE_LINE_MAX 512
 #define PLAN_BUF_BYTES (64 * 1024) /* armchair_plan_t is about 18 kB encoded */
@@ -95,7 +96,7 @@ static void usage(FILE *f) {
             "       armchair-planner --solve PATH --state FILE [options] (one offline solve)\n"
             "\n"
             "Subscribes to TEAM_STATE, publishes PLAN for every valid message (channels of\n"
-            "lcm_types/channels.h). Every TEAM_STATE is checked first (sim/fault_check.h: robot\n"
+            "lcm_types/channels.h). Every TEAM_STATE is checked first (msg/msg_check.h: robot\n"
             "and target counts, the scenario's target list, ids and enumerations, finite numbers,\n"
             "utime = step * T, steps not going back within a mission, another mission only from\n"
             "its step 0): a message that fails is counted (plan.rejected_msgs), logged at most\n"

@@ -84,28 +84,11 @@ static void on_plan(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
         take = m->mission_id == io->mission_id && io->want_plan_step >= 0 &&
                m->step == io->want_plan_step && !io->got_plan;
     if (take) {
-        arm_plan_t *p = &io->plan;
-        memset(p, 0, sizeof(*p));
-        p->utime = m->utime;
-        p->mission_id = m->mission_id;
-        p->step = m->step;
-        p->n_robots = m->n_robots;
-        p->horizon = m->horizon;
-        p->n_pred = m->n_pred;
-        p->n_targets = m->n_targets;
-        p->status = (arm_plan_status_t)m->status;
-        p->objective = m->objective;
-        p->best_bound = m->best_bound;
-        p->gap = m->gap;
-        p->nodes = m->nodes;
-        p->predict_ms = m->predict_ms;
-        p->build_ms = m->build_ms;
-        p->solve_ms = m->solve_ms;
-        /* the allocation: the metrics judge robot redundant visits by it */
-        for (int e = 0; e < ARM_MAX_TARGETS; e++) {
-            bool in = e < m->n_targets;
-            p->target_agent[e] = in ? m->target_agent[e] : ARM_AGENT_NONE;
-            p->target_step[e] = in ? m->target_step[e] : -1;
+        /* checked above: the conversion cannot fail; the allocation judges the visits */
+        if (arm_plan_from_lcm(m, io->n_robots, &io->plan, NULL, 0) != ARM_OK) {
+            io->stats.rejected_plans++;
+            armchair_plan_t_decode_cleanup(&io->plan_msg);
+            return;
         }
         io->got_plan = true;
         io->plan_fresh = true;

@@ -28,7 +28,7 @@
  * one). pace_us > 0 makes each lockstep step last at least that wall time (tests that act
  * at a given step). TEAM_STATE.robot_alive[i] says whether robot i answered at least one
  * state of the step that just ended (both modes).
- * Validation: every PLAN and ROBOT_CMD is checked (sim/fault_check.h) before it is used;
+ * Validation: every PLAN and ROBOT_CMD is checked (msg/msg_check.h) before it is used;
  * undecodable, invalid (rejected) and not-ours (ignored: another mission, not awaited,
  * late, duplicate) messages are counted, rejections logged at most once a second.
  *
@@ -49,7 +49,9 @@
 #include "armchair_robot_state_t.h"
 #include "armchair_team_state_t.h"
 #include "lcm_types/channels.h"
-#include "sim/fault_check.h"
+#include "core/ratelog.h"
+#include "msg/msg_check.h"
+#include "msg/msg_convert.h"
 #include "sim/step_loop.h"
 
 #define ARM_LCM_IO_DEFAULT_PEER_TIMEOUT_US 60000000 /* 60 s: a slow MILP solve included */

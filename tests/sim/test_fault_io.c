@@ -1,6 +1,5 @@
 /* Faults and bad messages at the sim's LCM host and the firmware node (docs/RELIABILITY.md),
  * over memq:// with a planner peer and real firmware nodes, as tests/sim/test_mission.c:
- *   - the message checks of sim/fault_check.h, good and bad messages of each type;
  *   - lost commands: with a command timeout the mission completes, every lost command is
  *     counted and replaced (held within the period, else braked); with repeats each lost
  *     command is recovered by asking again;
@@ -22,10 +21,9 @@
 #include <cmocka.h>
 
 #include "firmware/robot_node.h"
-#include "sim/fault_check.h"
 #include "sim/lcm_io.h"
 #include "sim/mission.h"
-#include "planner/plan_lcm.h"
+#include "msg/msg_convert.h"
 
 #define SCN_PATH "scenarios/env1_sparse.scn"
 #define PI_PATH "tests/data/tables/env1_sparse.heur.human.tbl"
@@ -56,106 +54,6 @@ static int teardown(void **state) {
     arm_policy_table_destroy(&f->hat);
     free(f);
     return 0;
-}
-
-/* ---- the checks ------------------------------------------------------------------------ */
-
-static void test_checks(void **state) {
-    (void)state;
-    char why[160];
-    armchair_robot_cmd_t c;
-    memset(&c, 0, sizeof c);
-    c.robot_id = 2;
-    c.utime = 100000;
-    c.plan_utime = -1;
-    c.plan_step = -1;
-    assert_int_equal(arm_check_robot_cmd_msg(&c, 2, why, sizeof why), ARM_OK);
-    c.robot_id = 3;
-    assert_int_equal(arm_check_robot_cmd_msg(&c, 2, why, sizeof why), ARM_ERR_RANGE);
-    assert_non_null(strstr(why, "robot id 3"));
-    c.robot_id = 1;
-    c.accel_mps2[1] = NAN;
-    assert_int_equal(arm_check_robot_cmd_msg(&c, 2, why, sizeof why), ARM_ERR_INVALID);
-    c.accel_mps2[1] = 2e3;
-    assert_int_equal(arm_check_robot_cmd_msg(&c, 2, why, sizeof why), ARM_ERR_INVALID);
-    c.accel_mps2[1] = 0;
-    c.mode = 4;
-    assert_int_equal(arm_check_robot_cmd_msg(&c, 2, why, sizeof why), ARM_ERR_RANGE);
-    c.mode = 0;
-    c.utime = -5;
-    assert_int_equal(arm_check_robot_cmd_msg(&c, 2, why, sizeof why), ARM_ERR_RANGE);
-
-    static armchair_plan_t p;
-    memset(&p, 0, sizeof p);
-    p.n_robots = 2;
-    p.horizon = 2;
-    p.n_targets = 1;
-    p.target_agent[0] = -1;
-    p.target_step[0] = -1;
-    assert_int_equal(arm_check_plan_msg(&p, 2, why, sizeof why), ARM_OK);
-    assert_int_equal(arm_check_plan_msg(&p, 3, why, sizeof why), ARM_ERR_CAPACITY);
-    p.robot_u[1][1][0] = INFINITY;
-    assert_int_equal(arm_check_plan_msg(&p, 2, why, sizeof why), ARM_ERR_INVALID);
-    p.robot_u[1][1][0] = 0;
-    p.robot_u[1][2][0] = NAN; /* beyond the horizon: not read */
-    assert_int_equal(arm_check_plan_msg(&p, 2, why, sizeof why), ARM_OK);
-    p.horizon = 41;
-    assert_int_equal(arm_check_plan_msg(&p, 2, why, sizeof why), ARM_ERR_CAPACITY);
-    p.horizon = 2;
-    p.target_agent[0] = 3;
-    assert_int_equal(arm_check_plan_msg(&p, 2, why, sizeof why), ARM_ERR_RANGE);
-    p.target_agent[0] = 2; /* the human */
-    p.status = 6;
-    assert_int_equal(arm_check_plan_msg(&p, 2, why, sizeof why), ARM_ERR_RANGE);
-
-    armchair_team_state_t t;
-    memset(&t, 0, sizeof t);
-    t.n_robots = 2;
-    t.n_targets = 1;
-    t.human_c = 3;
-    t.human_x_m = 3.5;
-    t.target_captured_by[0] = -1;
-    t.target_remaining[0] = 1;
-    t.robot_alive[0] = t.robot_alive[1] = 1;
-    assert_int_equal(arm_check_team_state_msg(&t, 2, 1, why, sizeof why), ARM_OK);
-    assert_int_equal(arm_check_team_state_msg(&t, 3, 1, why, sizeof why), ARM_ERR_CAPACITY);
-    assert_int_equal(arm_check_team_state_msg(&t, 2, 2, why, sizeof why), ARM_ERR_CAPACITY);
-    t.human_r = 7;
-    assert_int_equal(arm_check_team_state_msg(&t, 2, 1, why, sizeof why), ARM_ERR_RANGE);
-    t.human_r = 0;
-    t.robot_x[1][3] = -1e300;
-    assert_int_equal(arm_check_team_state_msg(&t, 2, 1, why, sizeof why), ARM_ERR_INVALID);
-    t.robot_x[1][3] = 0;
-    t.robot_alive[1] = 2;
-    assert_int_equal(arm_check_team_state_msg(&t, 2, 1, why, sizeof why), ARM_ERR_RANGE);
-    t.robot_alive[1] = 0;
-    t.status = 3;
-    assert_int_equal(arm_check_team_state_msg(&t, 2, 1, why, sizeof why), ARM_ERR_RANGE);
-
-    armchair_robot_state_t s;
-    memset(&s, 0, sizeof s);
-    s.robot_id = 1;
-    s.x[0] = 1.5;
-    assert_int_equal(arm_check_robot_state_msg(&s, 1, why, sizeof why), ARM_OK);
-    assert_int_equal(arm_check_robot_state_msg(&s, 2, why, sizeof why), ARM_ERR_MISMATCH);
-    s.x[2] = -1e308; /* fuzz finding F4: finite but absurd */
-    assert_int_equal(arm_check_robot_state_msg(&s, 1, why, sizeof why), ARM_ERR_INVALID);
-    s.x[2] = 0;
-    s.substep = 100;
-    assert_int_equal(arm_check_robot_state_msg(&s, 1, why, sizeof why), ARM_ERR_INVALID);
-
-    /* the rate-limited log: one line, then the rest counted */
-    char *text = NULL;
-    size_t len = 0;
-    FILE *mem = open_memstream(&text, &len);
-    arm_ratelog_t log = { mem, "t", 0, 0 };
-    for (int i = 0; i < 5; i++)
-        arm_ratelog(&log, "line %d", i);
-    fflush(mem);
-    assert_string_equal(text, "t: line 0\n");
-    assert_int_equal(log.suppressed, 4);
-    fclose(mem);
-    free(text);
 }
 
 /* ---- a small LCM system over memq -------------------------------------------------------- */
@@ -503,7 +401,6 @@ static void test_node_context_rules(void **state) {
 
 int main(void) {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_checks),
         cmocka_unit_test(test_lost_commands),
         cmocka_unit_test(test_lost_commands_asked_again),
         cmocka_unit_test(test_silent_robot_braked),

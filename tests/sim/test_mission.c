@@ -13,7 +13,7 @@
 #include "firmware/robot_node.h"
 #include "sim/lcm_io.h"
 #include "sim/mission.h"
-#include "planner/plan_lcm.h"
+#include "msg/msg_convert.h"
 
 #define SCN_PATH "scenarios/env1_sparse.scn"
 #define PI_PATH "tests/data/tables/env1_sparse.heur.human.tbl"
