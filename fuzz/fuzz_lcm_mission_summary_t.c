@@ -31,10 +31,16 @@ static void same_fields(const msg_t *a, const msg_t *b) {
                "strings differ");
     const int32_t ia[] = { a->steps, a->end_status, a->targets_total, a->targets_by_human,
                            a->targets_by_robots, a->collisions_sample, a->collisions_strict,
-                           a->disconnections, a->redundant_visits, a->planner_fallbacks };
+                           a->disconnections, a->redundant_visits, a->planner_fallbacks,
+                           a->plans_missing, a->plans_late, a->plans_rejected,
+                           a->cmds_substituted, a->cmds_rejected, a->peer_rejections,
+                           a->peers_lost, a->duplicate_ids, a->degraded_reasons };
     const int32_t ib[] = { b->steps, b->end_status, b->targets_total, b->targets_by_human,
                            b->targets_by_robots, b->collisions_sample, b->collisions_strict,
-                           b->disconnections, b->redundant_visits, b->planner_fallbacks };
+                           b->disconnections, b->redundant_visits, b->planner_fallbacks,
+                           b->plans_missing, b->plans_late, b->plans_rejected,
+                           b->cmds_substituted, b->cmds_rejected, b->peer_rejections,
+                           b->peers_lost, b->duplicate_ids, b->degraded_reasons };
     FUZZ_CHECK(memcmp(ia, ib, sizeof ia) == 0, "32-bit fields differ");
 }
 

@@ -5,6 +5,9 @@
 #                                    (sim/fault_proxy/main.c; built by `make all`)
 #   make test-faults                 only the fault suite (scripts/test_suite_faults.sh;
 #                                    part of `make test` as the suite "faults")
+#   make test-supervision            the run script as a supervisor, degraded missions,
+#                                    atomic outputs (scripts/test_suite_supervision.sh;
+#                                    part of `make test` as the suite "supervision")
 #   make soak [SOAK_MISSIONS=200]    N lockstep missions through the same processes, RSS and
 #                                    file descriptors sampled (scripts/soak.sh; not in CI)
 
@@ -22,9 +25,12 @@ all: $(FAULT_PROXY)
 test-faults: all
 	@scripts/run_tests.sh faults
 
+test-supervision: all
+	@scripts/run_tests.sh supervision
+
 soak: all
 	scripts/soak.sh --missions $(SOAK_MISSIONS)
 
-TEST_SUITES += faults
+TEST_SUITES += faults supervision
 
-.PHONY: test-faults soak
+.PHONY: test-faults test-supervision soak

@@ -193,10 +193,10 @@ static bool string_ok(const uint8_t *data, size_t size, size_t *pos) {
 }
 
 /* Wire layout of mission_summary_t: fingerprint, utime, mission_id, seed (8 bytes each),
- * scenario, method (strings), then 10 int32. */
+ * scenario, method (strings), then ARM_SUMMARY_WIRE_INTS int32. */
 bool arm_check_summary_wire(const uint8_t *data, size_t size) {
     size_t pos = 4 * 8;
     if (!data || size < pos)
         return false;
-    return string_ok(data, size, &pos) && string_ok(data, size, &pos) && size - pos >= 10 * 4;
+    return string_ok(data, size, &pos) && string_ok(data, size, &pos) && size - pos >= ARM_SUMMARY_WIRE_INTS * 4;
 }

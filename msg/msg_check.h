@@ -63,8 +63,10 @@ int arm_check_robot_state_msg(const armchair_robot_state_t *m, int robot_id, cha
 /* MISSION_SUMMARY on the wire, BEFORE armchair_mission_summary_t_decode runs: LCM 1.3.1's
  * string decoder mallocs the announced length before checking it against the buffer and
  * never checks the terminating NUL (fuzz/FINDINGS.md F1-F3). True when both strings have a
- * length >= 1 within the buffer, their only NUL last, and the ten int32 fields follow.
+ * length >= 1 within the buffer, their only NUL last, and the ARM_SUMMARY_WIRE_INTS int32
+ * fields follow.
  * Every C receiver of a type with strings runs this first. */
+#define ARM_SUMMARY_WIRE_INTS 19 /* int32 fields after the strings (mission_summary_t.lcm) */
 bool arm_check_summary_wire(const uint8_t *data, size_t size);
 
 #endif /* ARM_MSG_CHECK_H */

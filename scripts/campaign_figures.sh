@@ -16,12 +16,13 @@
 # Writes DIR/figures/<fig>-<scenario>-<method>-s<seed>/ (log, summary, figures/) and
 # DIR/figures/picks.txt.
 set -euo pipefail
-cd "$(dirname "$0")/.."
+SELF=$(readlink -f "$0")
+cd "$(dirname "$SELF")/.."
 dir=out/campaign/full; copy_to=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --copy-to) copy_to=$2; shift 2 ;;
-    -h|--help) sed -n '2,/^set -euo/p' "$0" | sed '$d; s/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,/^set -euo/p' "$SELF" | sed '$d; s/^# \{0,1\}//'; exit 0 ;;
     *) dir=$1; shift ;;
   esac
 done

@@ -10,7 +10,8 @@
 # runs every input of fuzz/open/<target>/ (open findings of other parts) with FUZZ_STRICT=1
 # and says, per input, whether it still fails; exit status 1 when any does.
 set -uo pipefail
-cd "$(dirname "$0")/.."
+SELF=$(readlink -f "$0")
+cd "$(dirname "$SELF")/.."
 if [ "${1:-}" = open ]; then
   still=0; n=0
   for f in $(find fuzz/open -type f 2>/dev/null | sort); do

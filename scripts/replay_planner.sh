@@ -17,11 +17,12 @@
 # quiet, everything is stopped. Compare with tests/sim/compare_plans.py LOG OUT_LOG.
 # Exit status: 0 done, 1 failure, 2 bad usage.
 set -uo pipefail
-cd "$(dirname "$0")/.."
+SELF=$(readlink -f "$0")
+cd "$(dirname "$SELF")/.."
 REPO=$PWD
 BIN=$REPO/build/bin
 
-usage() { sed -n '2,/^# Exit status/p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,/^# Exit status/p' "$SELF" | sed 's/^# \{0,1\}//'; }
 die() { echo "replay_planner: $*" >&2; exit 2; }
 
 log=""; out=""; scn_file=""; method=""; table=""; speed=1; det=1
@@ -48,7 +49,7 @@ export PYTHONPATH="$REPO/offline:$REPO/build/lcmgen/python:$REPO/scripts${PYTHON
 
 if [ -z "${ARM_REPLAY_INNER:-}" ]; then
   unshare -rn true 2>/dev/null || { echo "replay_planner: cannot create a network namespace" >&2; exit 1; }
-  ARM_REPLAY_INNER=1 exec unshare -rn "$0" "${orig_args[@]}"
+  ARM_REPLAY_INNER=1 exec unshare -rn "$SELF" "${orig_args[@]}"
 fi
 ip link set lo up && ip link set lo multicast on && ip route add 224.0.0.0/4 dev lo ||
   { echo "replay_planner: cannot set up loopback multicast" >&2; exit 1; }

@@ -5,13 +5,14 @@
 #   --train also installs requirements-train.txt (PyTorch) for offline/ training.
 # Quick when everything is present: it checks with dpkg and a stamp per requirements file.
 set -euo pipefail
-cd "$(dirname "$0")/.."
+SELF=$(readlink -f "$0")
+cd "$(dirname "$SELF")/.."
 
 train=0
 for a in "$@"; do
   case "$a" in
     --train) train=1 ;;
-    -h|--help) sed -n '2,6p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,6p' "$SELF"; exit 0 ;;
     *) echo "setup.sh: unknown option '$a' (try --help)" >&2; exit 2 ;;
   esac
 done

@@ -20,7 +20,8 @@
 # and no RSS grew by more than 1 MiB + 2 % from the reference sample to the end; 1
 # otherwise; 2 bad usage.
 set -uo pipefail
-cd "$(dirname "$0")/.."
+SELF=$(readlink -f "$0")
+cd "$(dirname "$SELF")/.."
 REPO=$PWD
 BIN=$REPO/build/bin
 
@@ -34,7 +35,7 @@ while [ $# -gt 0 ]; do
     --out) out=${2:?}; shift 2 ;;
     --interval) interval=${2:?}; shift 2 ;;
     --warmup) warmup=${2:?}; shift 2 ;;
-    -h|--help) sed -n '2,/^set -uo/p' "$0" | sed '$d' | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,/^set -uo/p' "$SELF" | sed '$d' | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "soak: unknown option '$1' (try --help)" >&2; exit 2 ;;
   esac
 done
@@ -50,7 +51,7 @@ if [ -z "${ARM_SOAK_INNER:-}" ]; then
     [ -x "$BIN/$p" ] || { echo "soak: $BIN/$p missing (run make)" >&2; exit 1; }
   done
   unshare -rn true 2>/dev/null || { echo "soak: cannot create a private network namespace" >&2; exit 1; }
-  ARM_SOAK_INNER=1 exec unshare -rn "$0" "${orig_args[@]}"
+  ARM_SOAK_INNER=1 exec unshare -rn "$SELF" "${orig_args[@]}"
 fi
 ip link set lo up && ip link set lo multicast on && ip route add 224.0.0.0/4 dev lo ||
   { echo "soak: cannot set up loopback multicast" >&2; exit 1; }

@@ -17,7 +17,8 @@
 # (default out/campaign/quick), QUICK_LCM=0 skips step 4 (no LCM on this machine).
 # Prints "suite-campaign: N passed, N failed"; exit status non-zero on a failure.
 set -uo pipefail
-cd "$(dirname "$0")/.."
+SELF=$(readlink -f "$0")
+cd "$(dirname "$SELF")/.."
 export PYTHONPATH="$PWD/offline:$PWD/build/lcmgen/python:$PWD/scripts${PYTHONPATH:+:$PYTHONPATH}"
 export MPLBACKEND=Agg
 

@@ -46,7 +46,8 @@
 # TEAM_STATE) after these, before its timeouts; 0 turns the repeats off.
 # The table of the results: $ARM_FAULT_OUT/results.md (also printed at the end).
 set -uo pipefail
-cd "$(dirname "$0")/.."
+SELF=$(readlink -f "$0")
+cd "$(dirname "$SELF")/.."
 REPO=$PWD
 . "$REPO/scripts/lcm_log_wait.sh"
 BIN=$REPO/build/bin
@@ -78,7 +79,7 @@ if [ -z "${ARM_FAULT_INNER:-}" ]; then
     fail netns "cannot create a private network namespace (unshare -rn): nothing can run"
     finish
   fi
-  ARM_FAULT_OUT=$OUT ARM_FAULT_INNER=1 exec unshare -rn "$0" "$@"
+  ARM_FAULT_OUT=$OUT ARM_FAULT_INNER=1 exec unshare -rn "$SELF" "$@"
 fi
 if ! { ip link set lo up && ip link set lo multicast on && ip route add 224.0.0.0/4 dev lo; }; then
   fail netns "cannot set up loopback multicast in the namespace"
@@ -275,8 +276,8 @@ run_mission() {
   CASE_DIR=$dir
   if [ -n "$PROXY_ARGS" ]; then url_pl=$URL_PL; url_rb=$URL_RB; else url_pl=$URL_SIM; url_rb=$URL_SIM; fi
   local base; base=$(group_users)
-  LD_PRELOAD=$SHIM start logger "$dir/logger.log" lcm-logger -q -f -v -c LCM_SELF_TEST \
-      --lcm-url="$URL_SIM" "$dir/mission.lcmlog"
+  LD_PRELOAD=$SHIM start logger "$dir/logger.log" lcm-logger -q -f --lcm-url="$URL_SIM" \
+      "$dir/mission.lcmlog"
   wait_users $((base + 1)) || { CASE_ERR="lcm-logger does not listen"; return 1; }
   PER=$(( $(group_users) - base ))
   local want=$((base + PER))
@@ -318,7 +319,12 @@ run_mission() {
   wait "$sim_pid" 2>/dev/null; local sim_rc=$?
   unset "PID[sim]"
   # the logger writes the last messages (a sim that failed sends no summary)
-  if [ $sim_rc -eq 0 ]; then wait_log_summary "$dir/mission.lcmlog"; else sleep 0.3; fi
+  if [ $sim_rc -eq 0 ]; then
+    wait_log_summary "$dir/mission.lcmlog" "${PID[logger]}" 30 "$URL_SIM" ||
+      CASE_ERR="log incomplete: $LOG_WAIT_WHY"
+  else
+    sleep 0.3
+  fi
   stop_all
   [ -n "$CASE_ERR" ] && return 1
   [ $sim_rc -eq 0 ] || { CASE_ERR="armchair-sim exit $sim_rc: $(tail -n 2 "$dir/sim.log" | tr '\n' ' ')"; return 1; }

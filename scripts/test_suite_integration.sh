@@ -14,7 +14,8 @@
 #   mission-env2          an armchair mission of env2_grouped, checked as above, and
 #   inproc-eq-env2        equal to its in-process twin
 #   mission-realtime      a real-time mission (wall clock, planner with its time budget):
-#                         runs to its end and its log check agrees
+#                         runs to its end and its log check agrees (--allow-degraded: a
+#                         late plan under load is reported, not failed)
 #   interrupt-cleanup     SIGTERM to run_mission.sh in the middle of a mission (a script
 #                         started in the background ignores SIGINT; Ctrl-C at a terminal
 #                         takes the same trap): it exits non-zero, leaves no process behind
@@ -25,7 +26,8 @@
 # Environment: ARM_IT_SCENARIO (default env1_sparse), ARM_IT_SEED (default 3),
 # ARM_IT_OUT (default build/it), ARM_IT_MAX_STEPS (default: the scenario's).
 set -uo pipefail
-cd "$(dirname "$0")/.."
+SELF=$(readlink -f "$0")
+cd "$(dirname "$SELF")/.."
 REPO=$PWD
 BIN=$REPO/build/bin
 PY=$REPO/.venv/bin/python
@@ -128,9 +130,9 @@ done
 # real time: runs, log agrees (no equality: wall-clock timing decides)
 dir=$OUT/realtime
 mkdir -p "$dir"
-left=$(run_one armchair "$dir" "$scn_file" --realtime); rc=$?
+left=$(run_one armchair "$dir" "$scn_file" --realtime --allow-degraded); rc=$?
 if [ $rc -eq 0 ]; then
-  pass mission-realtime "$(grep -o 'targets [0-9/]*.*' "$dir.out" | head -1)"
+  pass mission-realtime "$(grep -o 'targets [0-9/]*.*' "$dir.out" | head -1)$(grep -q 'DEGRADED' "$dir.out" && echo ', degraded (timing)')"
 else
   fail mission-realtime "exit $rc: $left $(tail -n 3 "$dir.out" | tr '\n' ' ')"
 fi

@@ -77,6 +77,16 @@ static void on_plan(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
         armchair_plan_t_decode_cleanup(&io->plan_msg);
         return;
     }
+    if (m->mission_id == io->mission_id) {
+        if (!io->planner_rej_seen)
+            io->planner_rej_first = m->rejected_msgs;
+        io->planner_rej_seen = true;
+        io->planner_rej_last = m->rejected_msgs;
+        /* late: its step's successor is over (real time: it is still used; lockstep: its
+         * wait timed out); a repeat of a plan already taken is not late */
+        if (m->step > io->last_plan_step && m->step + 1 < io->world->step)
+            io->stats.late_plans++;
+    }
     bool take;
     if (io->set.realtime)
         take = m->mission_id == io->mission_id && m->step > io->last_plan_step;
@@ -126,6 +136,19 @@ static void on_cmd(const lcm_recv_buf_t *rbuf, const char *channel, void *user) 
         return;
     }
     int i = m->robot_id - 1;
+    if (m->mission_id == io->mission_id) {
+        if (!io->robot_rej_seen[i])
+            io->robot_rej_first[i] = m->rejected_msgs;
+        io->robot_rej_seen[i] = true;
+        io->robot_rej_last[i] = m->rejected_msgs;
+        /* more answers to a state than it was sent: two processes with this robot's id */
+        if (m->utime == io->count_utime[i] && ++io->answer_count[i] > io->sent_count[i]) {
+            if (io->stats.duplicate_answers[i]++ == 0)
+                arm_ratelog(&io->log, "robot %d: more answers to ROBOT_STATE_%d (utime %lld) "
+                            "than it was sent: two 'armchair-robot --id %d' on this LCM URL?",
+                            i + 1, i + 1, (long long)m->utime, i + 1);
+        }
+    }
     bool ok = m->mission_id == io->mission_id;
     if (ok && !io->set.realtime)
         ok = io->want_cmd_utime >= 0 && m->utime == io->want_cmd_utime && !io->got_cmd[i];
@@ -272,8 +295,10 @@ static int io_team_state(void *ctx, const arm_team_state_t *ts, arm_world_status
     for (int i = 0; i < io->n_robots; i++) {
         io->alive[i] = ts->step == 0 ? true : io->fresh_cmd[i];
         io->fresh_cmd[i] = false;
-        if (!io->alive[i])
+        if (!io->alive[i]) {
             io->stats.dead_steps++;
+            io->stats.dead_by_robot[i]++;
+        }
     }
     io->step_utime = ts->utime;
     fill_team_state(io, ts, status);
@@ -291,6 +316,8 @@ static int io_team_state(void *ctx, const arm_team_state_t *ts, arm_world_status
             *plan = io->plan;
             *have_plan = true;
             io->plan_fresh = false;
+        } else if (ts->step > 0) {
+            io->stats.missed_plans++; /* the robots go on with an older plan, or brake */
         }
         return ARM_OK;
     }
@@ -357,6 +384,13 @@ static int publish_robot_state(arm_lcm_io_t *io, int step, int substep, int64_t 
     if (lcm_publish(io->lcm, arm_chan_robot_state(chan, id), io->buf, (unsigned)len) < 0)
         return ARM_ERR_IO;
     io->sent_utime = utime;
+    const int i = id - 1;
+    if (io->count_utime[i] != utime) {
+        io->count_utime[i] = utime;
+        io->sent_count[i] = 0;
+        io->answer_count[i] = 0;
+    }
+    io->sent_count[i]++;
     io->stats.robot_states++;
     return ARM_OK;
 }
@@ -420,6 +454,7 @@ static int io_robot_states(void *ctx, int step, int substep, int64_t utime, int 
                 cmd[i] = io->cmd[i];
             } else {
                 io->stats.late_cmds++;
+                io->stats.late_by_robot[i]++;
                 if (io->has_cmd[i]) {
                     fallback_cmd(io, i, utime, x[i], &cmd[i], "no ROBOT_CMD in its slot");
                 } else { /* before the first command */
@@ -531,6 +566,16 @@ int arm_lcm_io_publish_summary(arm_lcm_io_t *io, const arm_mission_result_t *r,
     m.disconnections = r->counts.disconnections;
     m.redundant_visits = r->counts.redundant_visits;
     m.planner_fallbacks = r->planner_fallbacks;
+    const arm_mission_health_t *h = &r->health;
+    m.plans_missing = h->plans_missing;
+    m.plans_late = h->plans_late;
+    m.plans_rejected = h->plans_rejected;
+    m.cmds_substituted = h->cmds_substituted;
+    m.cmds_rejected = h->cmds_rejected;
+    m.peer_rejections = h->peer_rejections;
+    m.peers_lost = h->peers_lost;
+    m.duplicate_ids = h->duplicate_ids;
+    m.degraded_reasons = (int32_t)h->reasons;
     int len = armchair_mission_summary_t_encoded_size(&m);
     if (len > ARM_LCM_IO_BUF_LEN ||
         armchair_mission_summary_t_encode(io->buf, 0, ARM_LCM_IO_BUF_LEN, &m) < 0)
@@ -538,6 +583,34 @@ int arm_lcm_io_publish_summary(arm_lcm_io_t *io, const arm_mission_result_t *r,
     if (lcm_publish(io->lcm, ARM_CHAN_MISSION_SUMMARY, io->buf, (unsigned)len) < 0)
         return ARM_ERR_IO;
     return ARM_OK;
+}
+
+static int clamp_int(int64_t v) { return v < 0 ? 0 : v > INT32_MAX ? INT32_MAX : (int)v; }
+
+void arm_lcm_io_health(const arm_lcm_io_t *io, arm_mission_health_t *h) {
+    const arm_lcm_io_stats_t *st = &io->stats;
+    memset(h, 0, sizeof *h);
+    h->plans_missing = clamp_int(st->missed_plans);
+    h->plans_late = clamp_int(st->late_plans);
+    h->plans_rejected = clamp_int(st->rejected_plans);
+    h->cmds_substituted = clamp_int(io->set.realtime ? st->late_cmds : st->missed_cmds);
+    h->cmds_rejected = clamp_int(st->rejected_cmds);
+    if (io->planner_rej_seen)
+        h->planner_rejections = clamp_int((int64_t)io->planner_rej_last - io->planner_rej_first);
+    h->peer_rejections = h->planner_rejections;
+    for (int i = 0; i < io->n_robots && i < ARM_MAX_ROBOTS; i++) {
+        h->cmds_substituted_by_robot[i] = clamp_int(io->set.realtime ? st->late_by_robot[i]
+                                                                 : st->missed_by_robot[i]);
+        if (io->robot_rej_seen[i])
+            h->rejections_by_robot[i] = clamp_int((int64_t)io->robot_rej_last[i] -
+                                                  io->robot_rej_first[i]);
+        h->peer_rejections = clamp_int((int64_t)h->peer_rejections + h->rejections_by_robot[i]);
+        h->robot_lost[i] = st->dead_by_robot[i] > 0;
+        h->robot_duplicate[i] = st->duplicate_answers[i] > 0;
+        h->peers_lost += h->robot_lost[i];
+        h->duplicate_ids += h->robot_duplicate[i];
+    }
+    arm_mission_health_finish(h);
 }
 
 /* Per-mission state (the subscriptions and the settings stay). */
@@ -557,8 +630,13 @@ static void reset_mission(arm_lcm_io_t *io, const arm_world_t *w) {
     memset(io->cmd, 0, sizeof io->cmd);
     memset(io->has_cmd, 0, sizeof io->has_cmd);
     memset(io->fresh_cmd, 0, sizeof io->fresh_cmd);
-    for (int i = 0; i < ARM_MAX_ROBOTS; i++)
+    for (int i = 0; i < ARM_MAX_ROBOTS; i++) {
         io->alive[i] = true;
+        io->count_utime[i] = -1;
+        io->sent_count[i] = io->answer_count[i] = 0;
+        io->robot_rej_seen[i] = false;
+    }
+    io->planner_rej_seen = false;
     io->wall_start_us = 0;
     io->last_team_wall_us = 0;
     memset(&io->stats, 0, sizeof io->stats);

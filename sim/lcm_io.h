@@ -88,12 +88,19 @@ typedef struct arm_lcm_io_stats {
     int64_t retries;                            /* TEAM_STATE repeats */
     int64_t state_repeats;                      /* ROBOT_STATE repeats */
     int64_t late_cmds;                          /* real time: substeps without a fresh cmd */
-    int64_t missed_plans;                       /* lockstep: steps run without PLAN(k) */
+    int64_t missed_plans;                       /* lockstep: steps run without PLAN(k);
+                                                   real time: steps k >= 1 without a fresh
+                                                   plan */
+    int64_t late_plans;                         /* plans after the sim left step k + 1 */
     int64_t missed_cmds;                        /* commands the sim replaced (lockstep:
                                                    lost or late; real time: not in the slot) */
     int64_t held_cmds, braked_cmds;             /* of those: last command held / braking */
     int64_t missed_by_robot[ARM_MAX_ROBOTS];
     int64_t dead_steps;                         /* robot-steps with robot_alive = 0 */
+    int64_t late_by_robot[ARM_MAX_ROBOTS];      /* real time: late_cmds per robot */
+    int64_t dead_by_robot[ARM_MAX_ROBOTS];
+    int64_t duplicate_answers[ARM_MAX_ROBOTS];  /* answers beyond the states sent for a utime:
+                                                   a second process with the same --id */
 } arm_lcm_io_stats_t;
 
 typedef struct arm_lcm_io {
@@ -122,6 +129,13 @@ typedef struct arm_lcm_io {
     bool has_cmd[ARM_MAX_ROBOTS]; /* real time: any command yet */
     bool fresh_cmd[ARM_MAX_ROBOTS]; /* a command answered a state of the current step */
     bool alive[ARM_MAX_ROBOTS];   /* robot_alive of the latest TEAM_STATE */
+    /* duplicate ids: answers to the latest state of robot i vs times it was sent */
+    int sent_count[ARM_MAX_ROBOTS], answer_count[ARM_MAX_ROBOTS];
+    int64_t count_utime[ARM_MAX_ROBOTS];
+    /* the peers' rejected_msgs counters: first and latest value seen in this mission */
+    bool planner_rej_seen, robot_rej_seen[ARM_MAX_ROBOTS];
+    int32_t planner_rej_first, planner_rej_last;
+    int32_t robot_rej_first[ARM_MAX_ROBOTS], robot_rej_last[ARM_MAX_ROBOTS];
     /* real time clock */
     int64_t wall_start_us;
     int64_t last_team_wall_us;    /* lockstep pacing: wall time of the latest TEAM_STATE */
@@ -147,7 +161,10 @@ void arm_lcm_io_new_mission(arm_lcm_io_t *io, const arm_world_t *w);
 /* The step loop's interface bound to io. */
 void arm_lcm_io_bind(arm_lcm_io_t *io, arm_mission_io_t *out);
 
-/* Publish MISSION_SUMMARY for res. */
+/* The mission's health (sim/step_loop.h) from the counters, reasons set. */
+void arm_lcm_io_health(const arm_lcm_io_t *io, arm_mission_health_t *h);
+
+/* Publish MISSION_SUMMARY for res (res->health included). */
 int arm_lcm_io_publish_summary(arm_lcm_io_t *io, const arm_mission_result_t *res,
                                const char *scenario, arm_method_t method, uint64_t seed);
 

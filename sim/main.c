@@ -24,6 +24,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "core/atomic_file.h"
 #include "core/policy_table.h"
 #include "core/scenario.h"
 #include "sim/lcm_io.h"
@@ -279,19 +280,35 @@ static void print_result(FILE *f, const arm_mission_result_t *r, const char *scn
             r->planner_fallbacks);
 }
 
-static int write_summary(const options_t *o, const arm_mission_result_t *r, const char *scn,
-                         uint64_t seed, int64_t mission_id) {
+/* A degraded mission (docs/RELIABILITY.md "Degraded missions"): one line with the reasons,
+ * one per process at fault, on stderr ("armchair-sim: DEGRADED" is what run_mission.sh
+ * looks for). */
+static void report_degraded(const arm_mission_health_t *h, uint64_t seed) {
+    if (!h->reasons)
+        return;
+    fprintf(stderr, "armchair-sim: DEGRADED mission (seed %" PRIu64 "):", seed);
+    for (int k = 0; k < ARM_DEGRADED_N_REASONS; k++)
+        if (h->reasons & (1u << k))
+            fprintf(stderr, " %s", arm_degraded_reason_name(k));
+    fputc('\n', stderr);
+    static char lines[ARM_MAX_FAULT_LINES][ARM_FAULT_LINE_LEN];
+    const int n = arm_mission_health_faults(h, lines, ARM_MAX_FAULT_LINES);
+    for (int k = 0; k < n; k++)
+        fprintf(stderr, "armchair-sim: at fault: %s\n", lines[k]);
+}
+
+/* summary.json atomically (core/atomic_file.h): complete or absent, never partial. The
+ * temporary file was created before the mission (af, so that a bad --summary path fails
+ * at once); this writes, syncs and renames it. */
+static int write_summary(const options_t *o, arm_afile_t *af, const arm_mission_result_t *r,
+                         const char *scn, uint64_t seed, int64_t mission_id) {
     if (!o->summary)
         return 0;
-    FILE *f = fopen(o->summary, "w");
-    if (!f) {
-        fprintf(stderr, "armchair-sim: %s: cannot open: %s\n", o->summary, strerror(errno));
-        return -1;
-    }
+    char err[ARM_ERRMSG_LEN];
     const char *mode = o->in_process ? "in-process" : (o->realtime ? "realtime" : "lockstep");
-    int rc = arm_mission_write_summary(f, r, scn, o->method, seed, mission_id, mode);
-    if (fclose(f) != 0 || rc != ARM_OK) {
-        fprintf(stderr, "armchair-sim: %s: write failed\n", o->summary);
+    (void)arm_mission_write_summary(af->f, r, scn, o->method, seed, mission_id, mode);
+    if (arm_afile_commit(af, err, sizeof err) != ARM_OK) { /* ferror included */
+        fprintf(stderr, "armchair-sim: --summary %s (no summary written)\n", err);
         return -1;
     }
     return 0;
@@ -347,6 +364,14 @@ int main(int argc, char **argv) {
     FILE *dump = NULL;
     if (o.dump && !(dump = fopen(o.dump, "w"))) {
         fprintf(stderr, "armchair-sim: %s: cannot open: %s\n", o.dump, strerror(errno));
+        arm_policy_table_destroy(&pi_star);
+        return 2;
+    }
+    static arm_afile_t summary_file;
+    if (o.summary && arm_afile_open(&summary_file, o.summary, err, sizeof err) != ARM_OK) {
+        fprintf(stderr, "armchair-sim: --summary %s\n", err);
+        if (dump)
+            fclose(dump);
         arm_policy_table_destroy(&pi_star);
         return 2;
     }
@@ -439,6 +464,7 @@ int main(int argc, char **argv) {
             arm_mission_io_t io;
             arm_lcm_io_bind(&lio, &io);
             rc = arm_mission_drive(&world, &io, dump, &res);
+            arm_lcm_io_health(&lio, &res.health);
             if (rc != ARM_OK) {
                 fprintf(stderr, "armchair-sim: mission stopped at step %d: %s\n", world.step,
                         lio.err[0] ? lio.err : arm_strerror(rc));
@@ -467,6 +493,8 @@ int main(int argc, char **argv) {
                     fprintf(stderr, " %d:%" PRId64, i + 1, st->missed_by_robot[i]);
                 fputc('\n', stderr);
             }
+            if (status == 0)
+                report_degraded(&res.health, ws.seed);
             if (status == 0 && o.missions > 1) {
                 print_result(stdout, &res, scn.name, o.method, ws.seed);
                 fflush(stdout);
@@ -475,7 +503,8 @@ int main(int argc, char **argv) {
         arm_lcm_io_cleanup(&lio);
         lcm_destroy(lcm);
         if (o.missions > 1) {
-            if (status == 0 && write_summary(&o, &res, scn.name, o.seed + (uint64_t)(o.missions - 1),
+            if (status == 0 && write_summary(&o, &summary_file, &res, scn.name,
+                                             o.seed + (uint64_t)(o.missions - 1),
                                              o.mission_id + o.missions - 1) != 0)
                 status = 1;
             goto out;
@@ -483,10 +512,11 @@ int main(int argc, char **argv) {
     }
     if (status == 0) {
         print_result(stdout, &res, scn.name, o.method, o.seed);
-        if (write_summary(&o, &res, scn.name, o.seed, o.mission_id) != 0)
+        if (write_summary(&o, &summary_file, &res, scn.name, o.seed, o.mission_id) != 0)
             status = 1;
     }
 out:
+    arm_afile_abort(&summary_file); /* not committed: no summary (the temporary file goes) */
     if (dump && fclose(dump) != 0 && status == 0)
         status = 1;
     arm_policy_table_destroy(&pi_hat);

@@ -172,6 +172,47 @@ int arm_mission_drive(arm_world_t *w, const arm_mission_io_t *io, FILE *dump,
     return rc;
 }
 
+const char *arm_degraded_reason_name(int k) {
+    static const char *const names[ARM_DEGRADED_N_REASONS] = {
+        "plans-missing", "plans-late", "plans-rejected", "commands-substituted",
+        "commands-rejected", "peer-rejections", "peers-lost", "duplicate-robot-ids" };
+    return k >= 0 && k < ARM_DEGRADED_N_REASONS ? names[k] : "?";
+}
+
+void arm_mission_health_finish(arm_mission_health_t *h) {
+    const int counts[ARM_DEGRADED_N_REASONS] = {
+        h->plans_missing, h->plans_late, h->plans_rejected, h->cmds_substituted,
+        h->cmds_rejected, h->peer_rejections, h->peers_lost, h->duplicate_ids };
+    h->reasons = 0;
+    for (int k = 0; k < ARM_DEGRADED_N_REASONS; k++)
+        if (counts[k] > 0)
+            h->reasons |= 1u << k;
+}
+
+int arm_mission_health_faults(const arm_mission_health_t *h,
+                              char out[][ARM_FAULT_LINE_LEN], int max) {
+    int n = 0;
+    if (n < max && (h->plans_missing || h->plans_late || h->plans_rejected ||
+                    h->planner_rejections))
+        snprintf(out[n++], ARM_FAULT_LINE_LEN,
+                 "armchair-planner: %d steps without a plan, %d late, %d rejected by the sim, "
+                 "%d states it rejected", h->plans_missing, h->plans_late, h->plans_rejected,
+                 h->planner_rejections);
+    for (int i = 0; i < ARM_MAX_ROBOTS && n < max; i++)
+        if (h->cmds_substituted_by_robot[i] > 0 || h->rejections_by_robot[i] > 0 ||
+            h->robot_lost[i] || h->robot_duplicate[i])
+            snprintf(out[n++], ARM_FAULT_LINE_LEN,
+                     "armchair-robot --id %d: %d commands substituted, %d messages it "
+                     "rejected%s%s", i + 1, h->cmds_substituted_by_robot[i],
+                     h->rejections_by_robot[i], h->robot_lost[i] ? ", lost" : "",
+                     h->robot_duplicate[i] ? ", answered by two processes" : "");
+    if (n < max && h->cmds_rejected > 0)
+        snprintf(out[n++], ARM_FAULT_LINE_LEN,
+                 "an unknown publisher: %d ROBOT_CMD messages rejected by the sim",
+                 h->cmds_rejected);
+    return n;
+}
+
 int arm_mission_write_summary(FILE *f, const arm_mission_result_t *r, const char *scenario,
                               arm_method_t method, uint64_t seed, int64_t mission_id,
                               const char *mode) {
@@ -204,7 +245,31 @@ int arm_mission_write_summary(FILE *f, const arm_mission_result_t *r, const char
     fprintf(f, "  \"planner_fallbacks\": %d,\n", r->planner_fallbacks);
     fprintf(f, "  \"plans\": %d,\n", r->plans);
     fprintf(f, "  \"human_return\": %.17g,\n", r->human_return);
-    fprintf(f, "  \"events_lost\": %d\n", r->events_lost);
+    fprintf(f, "  \"events_lost\": %d,\n", r->events_lost);
+    const arm_mission_health_t *h = &r->health;
+    fprintf(f, "  \"plans_missing\": %d,\n", h->plans_missing);
+    fprintf(f, "  \"plans_late\": %d,\n", h->plans_late);
+    fprintf(f, "  \"plans_rejected\": %d,\n", h->plans_rejected);
+    fprintf(f, "  \"cmds_substituted\": %d,\n", h->cmds_substituted);
+    fprintf(f, "  \"cmds_rejected\": %d,\n", h->cmds_rejected);
+    fprintf(f, "  \"peer_rejections\": %d,\n", h->peer_rejections);
+    fprintf(f, "  \"peers_lost\": %d,\n", h->peers_lost);
+    fprintf(f, "  \"duplicate_ids\": %d,\n", h->duplicate_ids);
+    fprintf(f, "  \"degraded\": %s,\n", h->reasons ? "true" : "false");
+    fprintf(f, "  \"degraded_reasons\": [");
+    for (int k = 0, first = 1; k < ARM_DEGRADED_N_REASONS; k++)
+        if (h->reasons & (1u << k)) {
+            fprintf(f, "%s\"%s\"", first ? "" : ", ", arm_degraded_reason_name(k));
+            first = 0;
+        }
+    fprintf(f, "],\n");
+    /* who is at fault, one line per process */
+    static char lines[ARM_MAX_FAULT_LINES][ARM_FAULT_LINE_LEN];
+    const int n_lines = arm_mission_health_faults(h, lines, ARM_MAX_FAULT_LINES);
+    fprintf(f, "  \"at_fault\": [");
+    for (int k = 0; k < n_lines; k++)
+        fprintf(f, "%s\"%s\"", k ? ", " : "", lines[k]);
+    fprintf(f, "]\n");
     fprintf(f, "}\n");
     return ferror(f) ? ARM_ERR_IO : ARM_OK;
 }

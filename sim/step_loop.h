@@ -33,6 +33,58 @@ const char *arm_method_name(arm_method_t m);
 /* ARM_OK and *m, or ARM_ERR_INVALID for an unknown name. */
 int arm_method_parse(const char *name, arm_method_t *m);
 
+/* Why a mission is degraded (docs/RELIABILITY.md "Degraded missions"): bits of
+ * arm_mission_health_t.reasons, one per count below that is > 0. */
+typedef enum arm_degraded_reason {
+    ARM_DEGRADED_PLANS_MISSING = 1 << 0,   /* steps that went on without their plan */
+    ARM_DEGRADED_PLANS_LATE = 1 << 1,      /* plans that came after their step was over */
+    ARM_DEGRADED_PLANS_REJECTED = 1 << 2,  /* PLAN messages the sim rejected */
+    ARM_DEGRADED_CMDS_SUBSTITUTED = 1 << 3,/* robot commands the sim replaced (hold / brake) */
+    ARM_DEGRADED_CMDS_REJECTED = 1 << 4,   /* ROBOT_CMD messages the sim rejected */
+    ARM_DEGRADED_PEER_REJECTIONS = 1 << 5, /* messages the planner / firmware rejected */
+    ARM_DEGRADED_PEERS_LOST = 1 << 6,      /* robots not alive for a step after step 0 */
+    ARM_DEGRADED_DUPLICATE_IDS = 1 << 7,   /* robot ids answered by more than one process */
+    ARM_DEGRADED_N_REASONS = 8
+} arm_degraded_reason_t;
+
+/* "plans-missing", "plans-late", ... for bit k of arm_degraded_reason_t ("?" outside). */
+const char *arm_degraded_reason_name(int k);
+
+/* How well the peers supported a mission: what the LCM host counted (all zero in process,
+ * where nothing can be lost). A mission is degraded when reasons != 0. */
+typedef struct arm_mission_health {
+    int plans_missing;       /* lockstep: plan timeouts; real time: steps k >= 1 without a
+                                fresh plan */
+    int plans_late;          /* a plan for step k arriving after the sim left step k + 1
+                                (real time: still used; lockstep: too late to use) */
+    int plans_rejected;
+    int cmds_substituted;    /* lockstep: lost or late commands replaced; real time: robot-
+                                substeps without a command in their slot */
+    int cmds_rejected;
+    int peer_rejections;     /* growth over the mission of the rejected_msgs counters the
+                                planner (PLAN) and the firmware (ROBOT_CMD) report */
+    int peers_lost;          /* robots with at least one step not alive */
+    int duplicate_ids;       /* robots with more answers to a state than states sent */
+    int planner_rejections;  /* of peer_rejections: the planner's */
+    int cmds_substituted_by_robot[ARM_MAX_ROBOTS];
+    int rejections_by_robot[ARM_MAX_ROBOTS]; /* of peer_rejections: firmware i's */
+    bool robot_lost[ARM_MAX_ROBOTS];
+    bool robot_duplicate[ARM_MAX_ROBOTS];
+    unsigned reasons;        /* arm_degraded_reason_t bits */
+} arm_mission_health_t;
+
+/* Set h->reasons from the counts. */
+void arm_mission_health_finish(arm_mission_health_t *h);
+
+#define ARM_FAULT_LINE_LEN 160
+#define ARM_MAX_FAULT_LINES (1 + 3 * ARM_MAX_ROBOTS + 1)
+
+/* The processes at fault, one line each ("armchair-planner: 13 steps without a plan",
+ * "armchair-robot --id 2: 40 commands substituted, lost", ...) into out[0..max); returns
+ * the number of lines (0 for a healthy mission). */
+int arm_mission_health_faults(const arm_mission_health_t *h,
+                              char out[][ARM_FAULT_LINE_LEN], int max);
+
 /* What a mission scores (the MISSION_SUMMARY / summary.json values). */
 typedef struct arm_mission_result {
     arm_metrics_counts_t counts;
@@ -44,6 +96,7 @@ typedef struct arm_mission_result {
     int plans;               /* plans received */
     double human_return;     /* the human's MDP return */
     int events_lost;         /* events beyond a capacity (0 expected) */
+    arm_mission_health_t health; /* filled by the LCM host after the loop; zero in process */
 } arm_mission_result_t;
 
 /* The host side of the loop. Every callback returns ARM_OK or a negative arm_err_t that

@@ -118,8 +118,8 @@ static void test_robot_state(void **state) {
     assert_int_equal(arm_check_robot_state_msg(&s, 1, NULL, 0), ARM_ERR_MISMATCH);
 }
 
-/* A summary on the wire: 32 bytes (fingerprint, utime, mission, seed), two strings, ten
- * int32. */
+/* A summary on the wire: 32 bytes (fingerprint, utime, mission, seed), two strings, the
+ * int32 fields. */
 static size_t put_summary(uint8_t *b, int32_t len1, const char *s1, size_t n1) {
     size_t pos = 32;
     memset(b, 0, 32);
@@ -132,13 +132,13 @@ static size_t put_summary(uint8_t *b, int32_t len1, const char *s1, size_t n1) {
     const uint8_t two[] = { 0, 0, 0, 2, 'm', 0 };
     memcpy(b + pos, two, sizeof two);
     pos += sizeof two;
-    memset(b + pos, 0, 40);
-    return pos + 40;
+    memset(b + pos, 0, 4 * ARM_SUMMARY_WIRE_INTS);
+    return pos + 4 * ARM_SUMMARY_WIRE_INTS;
 }
 
 static void test_summary_wire(void **state) {
     (void)state;
-    uint8_t b[256];
+    uint8_t b[512];
     size_t n = put_summary(b, 4, "env", 4);
     assert_true(arm_check_summary_wire(b, n));
     assert_false(arm_check_summary_wire(b, n - 1));   /* an int32 short */

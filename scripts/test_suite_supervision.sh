@@ -1,0 +1,241 @@
+#!/usr/bin/env bash
+# Supervision suite (issue 14; docs/RELIABILITY.md "Degraded missions", "The run script"):
+# scripts/run_mission.sh as a supervisor, degraded missions, atomic outputs, complete logs.
+# Prints one line per case and "suite-supervision: N passed, N failed".
+#
+# Cases:
+#   usage-before-start  a flag without its value, --seed beyond int64, --max-steps 0: exit 2
+#                       with the reason, before anything starts (no output folder made)
+#   any-cwd             run_mission.sh run as ./run_mission.sh from scripts/ with a relative
+#                       --out: the mission runs, the folder is the caller's
+#   foreign-files       --out holding notes.log: untouched by a run; holding a sim.log the
+#                       script did not write: exit 2, the file unchanged
+#   dead-robot          armchair-robot 1 killed (SIGKILL) during a real-time mission: the
+#                       run ends within 2 s, exit 1, naming the robot and its last lines
+#   kill9-script        run_mission.sh killed with SIGKILL: within 1 s no process it started
+#                       is alive (parent death signal)
+#   degraded-exit       robot 2 stopped (SIGSTOP) 2 s in a real-time mission: summary.json
+#                       "degraded" with commands-substituted, robot 2 at fault, exit 3;
+#                       with --allow-degraded exit 0
+#   degraded-planner    a real-time mission whose planner has --robots 1 against 2 robots
+#                       (it rejects every state): degraded, plans-missing, peer-rejections,
+#                       the planner at fault (before: a success)
+#   duplicate-id        two armchair-robot --id 1 in a lockstep mission: duplicate_ids = 1,
+#                       duplicate-robot-ids
+#   full-disk           --summary on a full tmpfs (mounted in a user namespace): exit 1,
+#                       "No space left on device", no summary.json and no temporary file
+#   log-wait            wait_log_summary (scripts/lcm_log_wait.sh) on a log that gets its
+#                       MISSION_SUMMARY after 12 s of slow growth: it waits (no 10 s cut-off)
+#                       and returns 0; on a dead logger it returns 1 with the reason
+# Environment: ARM_SUP_OUT (default build/supervision).
+set -uo pipefail
+SELF=$(readlink -f "$0")
+cd "$(dirname "$SELF")/.."
+REPO=$PWD
+BIN=$REPO/build/bin
+OUT=${ARM_SUP_OUT:-build/supervision}
+passed=0; failed=0
+pass() { passed=$((passed + 1)); echo "ok   $1${2:+ ($2)}"; }
+fail() { failed=$((failed + 1)); echo "FAIL $1: $2"; }
+finish() { echo "suite-supervision: $passed passed, $failed failed"; [ "$failed" -eq 0 ]; exit $?; }
+for p in armchair-sim armchair-planner armchair-robot; do
+  [ -x "$BIN/$p" ] || { fail build "$BIN/$p missing (run make)"; finish; }
+done
+unshare -rn true 2>/dev/null || { fail netns "cannot create a private network namespace"; finish; }
+rm -rf "$OUT" && mkdir -p "$OUT" && OUT=$(cd "$OUT" && pwd)
+RUN=(scripts/run_mission.sh --no-build --no-figures)
+
+# live_in_session SID: pids of the session that are not zombies
+live_in_session() { ps -e -o sid=,stat=,pid= | awk -v s="$1" '$1 == s && $2 !~ /^Z/ { print $3 }'; }
+# start_bg NAME ARGS...: run_mission.sh in its own session in the background; sets BG_PID,
+# BG_SID and waits (30 s at most) until it has started the sim
+start_bg() {
+  local name=$1; shift
+  setsid bash -c 'echo $$ >"$0"; exec "$@"' "$OUT/$name.sid" "${RUN[@]}" "$@" \
+    >"$OUT/$name.out" 2>&1 &
+  BG_PID=$!
+  local t=0
+  while ! grep -q "^run_mission: .*output" "$OUT/$name.out" 2>/dev/null && [ $t -lt 300 ]; do
+    sleep 0.1; t=$((t + 1))
+  done
+  BG_SID=$(cat "$OUT/$name.sid" 2>/dev/null)
+}
+# pid_of SID PATTERN: the process of session SID whose command line matches PATTERN
+pid_of() {
+  local p
+  for p in $(live_in_session "$1"); do
+    tr '\0' ' ' <"/proc/$p/cmdline" 2>/dev/null | grep -qE "$2" && { echo "$p"; return 0; }
+  done
+  return 1
+}
+cleanup_session() { [ -n "${1:-}" ] && for p in $(live_in_session "$1"); do kill -KILL "$p" 2>/dev/null; done; }
+
+# ---- usage-before-start -------------------------------------------------------------------
+msgs=""; ok=1
+for args in "--seed" "--seed 99999999999999999999" "--max-steps 0" "--timeout" "--seed 2x"; do
+  d=$OUT/usage-$RANDOM
+  # shellcheck disable=SC2086
+  out=$("${RUN[@]}" --out "$d" $args 2>&1); rc=$?
+  if [ $rc -ne 2 ] || [ -e "$d" ] || ! grep -q "^run_mission: --" <<<"$out"; then
+    ok=0; msgs+="'$args': exit $rc, $(head -n 1 <<<"$out"); "
+  fi
+done
+if [ $ok -eq 1 ]; then pass usage-before-start "5 bad command lines: exit 2, nothing started"
+else fail usage-before-start "$msgs"; fi
+
+# ---- any-cwd ------------------------------------------------------------------------------
+mkdir -p "$OUT/cwd"
+out=$(cd scripts && ./run_mission.sh --no-build --no-figures --out ../build/supervision-cwd-tmp 2>&1); rc=$?
+if [ $rc -eq 0 ] && [ -s build/supervision-cwd-tmp/summary.json ]; then
+  pass any-cwd "./run_mission.sh from scripts/, relative --out: exit 0"
+else
+  fail any-cwd "exit $rc: $(tail -n 2 <<<"$out" | tr '\n' ' ')"
+fi
+rm -rf build/supervision-cwd-tmp
+
+# ---- foreign-files ------------------------------------------------------------------------
+d=$OUT/foreign; mkdir -p "$d"; echo "mine" >"$d/notes.log"
+"${RUN[@]}" --out "$d" >"$OUT/foreign.out" 2>&1; rc1=$?
+"${RUN[@]}" --out "$d" >>"$OUT/foreign.out" 2>&1; rc2=$? # a second run: its own files go
+d2=$OUT/foreign2; mkdir -p "$d2"; echo "mine" >"$d2/sim.log"
+out=$("${RUN[@]}" --out "$d2" 2>&1); rc3=$?
+if [ $rc1 -eq 0 ] && [ $rc2 -eq 0 ] && [ "$(cat "$d/notes.log")" = mine ] && [ $rc3 -eq 2 ] &&
+   [ "$(cat "$d2/sim.log")" = mine ] && [ ! -e "$d2/mission.lcmlog" ]; then
+  pass foreign-files "notes.log kept over two runs; a foreign sim.log: exit 2, kept"
+else
+  fail foreign-files "runs $rc1 $rc2, notes.log '$(cat "$d/notes.log" 2>&1)', foreign sim.log run $rc3: $(head -n 1 <<<"$out")"
+fi
+
+# ---- dead-robot ---------------------------------------------------------------------------
+start_bg dead --realtime --out "$OUT/dead"
+sleep 3
+rp=$(pid_of "$BG_SID" 'armchair-robot --id 1 ')
+if [ -z "$rp" ]; then
+  fail dead-robot "no robot 1 in session $BG_SID"
+else
+  t_kill=$(date +%s%N); kill -KILL "$rp"
+  wait "$BG_PID"; rc=$?; t_end=$(date +%s%N)
+  ms=$(( (t_end - t_kill) / 1000000 ))
+  if [ $rc -eq 1 ] && [ $ms -le 2000 ] && grep -q "armchair-robot --id 1 (pid $rp) died" "$OUT/dead.out"; then
+    pass dead-robot "ended ${ms} ms after the kill, robot named"
+  else
+    fail dead-robot "exit $rc after $ms ms: $(grep run_mission "$OUT/dead.out" | tail -n 2 | tr '\n' ' ')"
+  fi
+fi
+cleanup_session "$BG_SID"
+
+# ---- kill9-script -------------------------------------------------------------------------
+start_bg kill9 --realtime --out "$OUT/kill9"
+sleep 3
+before=$(live_in_session "$BG_SID" | wc -l)
+kill -KILL "$BG_SID"
+sleep 1
+left=$(live_in_session "$BG_SID" | tr '\n' ' ')
+wait "$BG_PID" 2>/dev/null
+if [ "$before" -ge 5 ] && [ -z "$left" ]; then
+  pass kill9-script "$before processes before, none alive 1 s after kill -9 of the script"
+else
+  fail kill9-script "$before processes before; alive after: '$left'"
+fi
+cleanup_session "$BG_SID"
+
+# ---- degraded-exit ------------------------------------------------------------------------
+for allow in 0 1; do
+  name=degraded$allow; extra=(); [ $allow -eq 1 ] && extra=(--allow-degraded)
+  start_bg "$name" --realtime --out "$OUT/$name" "${extra[@]}"
+  sleep 3
+  rp=$(pid_of "$BG_SID" 'armchair-robot --id 2 ')
+  [ -n "$rp" ] && kill -STOP "$rp" && sleep 2 && kill -CONT "$rp"
+  [ -n "$rp" ] || echo "no robot 2 to stop" >>"$OUT/$name.out"
+  wait "$BG_PID"; rc=$?
+  eval "rc_$allow=$rc"
+  cleanup_session "$BG_SID"
+done
+s=$OUT/degraded0/summary.json
+if [ "$rc_0" -eq 3 ] && [ "$rc_1" -eq 0 ] && grep -q '"degraded": true' "$s" &&
+   grep -q 'commands-substituted' "$s" && grep -q 'armchair-robot --id 2' "$s" &&
+   grep -q 'DEGRADED' "$OUT/degraded0.out"; then
+  pass degraded-exit "exit 3, 0 with --allow-degraded; $(sed -n 's/^  "cmds_substituted": \(.*\),/\1/p' "$s") commands substituted"
+else
+  fail degraded-exit "exits $rc_0 / $rc_1: $(grep -E 'degraded|at_fault' "$s" 2>&1 | tr '\n' ' ')"
+fi
+
+# ---- degraded-planner and duplicate-id: processes by hand in a private namespace ----------
+desc=$("$BIN/armchair-sim" --scenario scenarios/env1_sparse.scn --describe)
+human_table=$(sed -n 's/^human_table=//p' <<<"$desc")
+airl_table=$(sed -n 's/^airl_table=//p' <<<"$desc")
+by_hand() { # by_hand DIR MODE PLANNER_ROBOTS ROBOT_IDS...
+  local dir=$1 mode=$2 pr=$3; shift 3
+  mkdir -p "$dir"
+  unshare -rn bash -c '
+    ip link set lo up; ip link set lo multicast on; ip route add 224.0.0.0/4 dev lo
+    bin=$1 dir=$2 mode=$3 pr=$4 ht=$5 at=$6; shift 6
+    pids=()
+    setpriv --pdeathsig KILL "$bin/armchair-planner" --scenario scenarios/env1_sparse.scn \
+        --table "$at" --robots "$pr" --deterministic 2>"$dir/planner.log" & pids+=($!)
+    for id in "$@"; do
+      setpriv --pdeathsig KILL "$bin/armchair-robot" --id "$id" --scenario scenarios/env1_sparse.scn \
+          2>>"$dir/robots.log" & pids+=($!)
+    done
+    sleep 1.5
+    timeout 60 "$bin/armchair-sim" --scenario scenarios/env1_sparse.scn --table "$ht" --seed 1 \
+        "--$mode" --peer-timeout-s 20 --summary "$dir/summary.json" 2>"$dir/sim.log" >/dev/null
+    echo "sim exit $?" >"$dir/sim.rc"
+    kill -TERM "${pids[@]}" 2>/dev/null; wait
+  ' _ "$BIN" "$dir" "$mode" "$pr" "$human_table" "$airl_table" "$@"
+}
+d=$OUT/degraded-planner
+by_hand "$d" realtime 1 1 2
+s=$d/summary.json
+if grep -q '"degraded": true' "$s" 2>/dev/null && grep -q 'plans-missing' "$s" &&
+   grep -q '"at_fault": \["armchair-planner' "$s" && grep -q 'DEGRADED' "$d/sim.log"; then
+  pass degraded-planner "$(sed -n 's/^  "plans_missing": \(.*\),/\1/p' "$s") steps without a plan, planner at fault"
+else
+  fail degraded-planner "$(cat "$d/sim.rc" 2>&1); $(grep -E 'degraded|at_fault|plans_missing' "$s" 2>&1 | tr '\n' ' ')"
+fi
+d=$OUT/duplicate-id
+by_hand "$d" lockstep 2 1 1 2
+s=$d/summary.json
+if grep -q '"duplicate_ids": 1,' "$s" 2>/dev/null && grep -q 'duplicate-robot-ids' "$s" &&
+   grep -q 'armchair-robot --id 1: .*answered by two processes' "$s"; then
+  pass duplicate-id "two --id 1: duplicate_ids 1, robot 1 at fault"
+else
+  fail duplicate-id "$(cat "$d/sim.rc" 2>&1); $(grep -E 'duplicate|at_fault' "$s" 2>&1 | tr '\n' ' ')"
+fi
+
+# ---- full-disk ----------------------------------------------------------------------------
+d=$OUT/fulldisk; mkdir -p "$d/fs"
+unshare -rm bash -c '
+  mount -t tmpfs -o size=16k tmpfs "$1/fs" || exit 9
+  head -c 16384 /dev/zero >"$1/fs/fill" 2>/dev/null
+  "$2/armchair-sim" --scenario scenarios/env1_sparse.scn --in-process --deterministic \
+      --max-steps 3 --summary "$1/fs/summary.json" >/dev/null 2>"$1/sim.log"
+  echo $? >"$1/rc"; ls -A "$1/fs" >"$1/ls"
+' _ "$d" "$BIN"
+if [ "$(cat "$d/rc")" = 1 ] && grep -q "No space left on device" "$d/sim.log" &&
+   [ "$(cat "$d/ls")" = fill ]; then
+  pass full-disk "exit 1, $(grep -o 'summary.json: .*' "$d/sim.log"), only the filler file there"
+else
+  fail full-disk "exit $(cat "$d/rc" 2>&1), files '$(tr '\n' ' ' <"$d/ls" 2>&1)': $(tail -n 1 "$d/sim.log")"
+fi
+
+# ---- log-wait -----------------------------------------------------------------------------
+. scripts/lcm_log_wait.sh
+log=$OUT/slow.lcmlog; : >"$log"
+( for i in $(seq 1 24); do echo "event $i" >>"$log"; sleep 0.5; done; echo MISSION_SUMMARY >>"$log"; sleep 30 ) &
+writer=$!
+t0=$SECONDS
+wait_log_summary "$log" "$writer" 5; r1=$?
+dt=$((SECONDS - t0))
+kill "$writer" 2>/dev/null; wait "$writer" 2>/dev/null
+log2=$OUT/dead.lcmlog; : >"$log2"
+( sleep 0.5 ) & dead=$!
+wait_log_summary "$log2" "$dead" 5; r2=$?; why=$LOG_WAIT_WHY
+if [ $r1 -eq 0 ] && grep -q MISSION_SUMMARY "$log" && [ $dt -ge 11 ] && [ $r2 -eq 1 ] &&
+   grep -q "exited before" <<<"$why"; then
+  pass log-wait "waited ${dt} s for a slow log; a dead logger: '$why'"
+else
+  fail log-wait "slow log: return $r1 after $dt s; dead logger: return $r2 '$why'"
+fi
+
+finish
