@@ -6,9 +6,8 @@
 #include <math.h>
 #include <string.h>
 
-#include "firmware/plan_msg.h"
 #include "armchair_plan_t.h"
-#include "core/msg_limits.h"
+#include "msg/msg_check.h" /* ARM_CHECK_* (its functions format text: not called here) */
 
 static void emit(arm_fw_node_t *n, arm_fw_event_t *ev)
 {
@@ -129,7 +128,14 @@ static void start_mission(arm_fw_node_t *n, int64_t mission_id)
     }
 }
 
-/* The values rule of arm_check_robot_state_msg (sim/fault_check.h), without its text. */
+/* The firmware's modes are the wire's modes. */
+_Static_assert(ARM_CTRL_MODE_TRACKING == ARMCHAIR_ROBOT_CMD_T_MODE_TRACKING, "mode values");
+_Static_assert(ARM_CTRL_MODE_HOLDING == ARMCHAIR_ROBOT_CMD_T_MODE_HOLDING, "mode values");
+_Static_assert(ARM_CTRL_MODE_BRAKING == ARMCHAIR_ROBOT_CMD_T_MODE_BRAKING, "mode values");
+_Static_assert(ARM_CTRL_MODE_STOPPED == ARMCHAIR_ROBOT_CMD_T_MODE_STOPPED, "mode values");
+
+/* The values rule of arm_check_robot_state_msg (msg/msg_check.h), without its text (the
+ * target has no stdio); tests/firmware/test_fw_node.c holds the two to the same verdicts. */
 static bool state_values_valid(const armchair_robot_state_t *m)
 {
     if (m->utime < 0 || m->utime > ARM_CHECK_MAX_UTIME)
@@ -179,7 +185,7 @@ int arm_fw_on_state_bytes(arm_fw_node_t *n, const void *data, size_t len)
         return ARM_ERR_FORMAT;
     }
     armchair_robot_state_t_decode_cleanup(m);
-    if (arm_ctrl_check_state_msg(m, n->robot_id) == ARM_ERR_MISMATCH) {
+    if (m->robot_id != n->robot_id) {
         n->stats.states_rejected++;
         arm_ctrl_count_rejection(&n->ctrl, ARM_ERR_MISMATCH);
         arm_fw_event_t ev = { .kind = ARM_FW_EV_STATE_OTHER_ROBOT, .err = ARM_ERR_MISMATCH };

@@ -9,6 +9,7 @@
 #include <lcm/lcm_coretypes.h>
 
 #include "armchair_plan_t.h"
+#include "msg/msg_check.h" /* ARM_CHECK_* (its functions format text: not called here) */
 
 enum { K_I8, K_I32, K_I64, K_F64 };
 
@@ -33,6 +34,9 @@ static const struct { uint8_t kind; uint16_t count; } k_fields[F_END] = {
 };
 
 static const uint8_t k_size[] = { [K_I8] = 1, [K_I32] = 4, [K_I64] = 8, [K_F64] = 8 };
+
+/* arm_check_real's rule */
+static bool real_ok(double v) { return isfinite(v) && fabs(v) <= ARM_CHECK_MAX_ABS; }
 
 static void enter(arm_plan_rx_t *d, int field)
 {
@@ -73,30 +77,31 @@ static void take(arm_plan_rx_t *d)
     case F_HASH: d->bad_hash = i64 != __armchair_plan_t_get_hash(); break;
     case F_UTIME: d->utime = t->t0_us = i64; break;
     case F_MISSION: t->mission_id = i64; break;
-    case F_STEP: t->step = i32; break;
+    case F_STEP: d->step = t->step = i32; break;
     case F_NROBOTS: d->n_robots = d->row.n_robots = i32; break;
     case F_HORIZON: d->horizon = t->horizon = i32; break;
     case F_X: {
         const int i = e / ((ARM_MAX_HORIZON + 1) * 4), l = e / 4 % (ARM_MAX_HORIZON + 1);
         if (i == me)
             t->x[l][e % 4] = f64;
-        if (i < d->n_robots && l <= d->horizon && !isfinite(f64))
-            d->nonfinite_robot = true;
+        if (i < d->n_robots && l <= d->horizon && !real_ok(f64))
+            d->bad_value = true;
         break;
     }
     case F_U: {
         const int i = e / (ARM_MAX_HORIZON * 2), l = e / 2 % ARM_MAX_HORIZON;
         if (i == me)
             t->u[l][e % 2] = f64;
-        if (i < d->n_robots && l < d->horizon && !isfinite(f64))
-            d->nonfinite_robot = true;
+        if (i < d->n_robots && l < d->horizon && !real_ok(f64))
+            d->bad_value = true;
         break;
     }
     case F_NPRED: d->n_pred = i32; break;
     case F_PRED:
-        if (e / 2 < d->n_pred && !isfinite(f64))
-            d->nonfinite_pred = true;
+        if (e / 2 < d->n_pred && !real_ok(f64))
+            d->bad_value = true;
         break;
+    case F_TRUNC: d->truncated = i8; break;
     case F_NTARGETS: d->n_targets = i32; break;
     case F_AGENT:
         if (e < d->n_targets && (i8 < ARM_AGENT_NONE || i8 > d->n_robots))
@@ -107,6 +112,7 @@ static void take(arm_plan_rx_t *d)
             d->bad_target = true;
         break;
     case F_STATUS: d->status = t->status = i32; break;
+    case F_REJECTED: d->rejected = i32; break;
     default: break; /* diagnostics: not used by the firmware */
     }
 }
@@ -136,15 +142,17 @@ int arm_plan_rx_end(arm_plan_rx_t *d)
         return ARM_ERR_INVALID;
     if (d->field < F_END || d->bad_hash)
         return ARM_ERR_FORMAT;
-    if (d->n_robots < 0 || d->n_robots > ARM_MAX_ROBOTS || d->horizon < 0 ||
+    if (d->n_robots < 1 || d->n_robots > ARM_MAX_ROBOTS || d->horizon < 0 ||
         d->horizon > ARM_MAX_HORIZON || d->n_pred < 0 || d->n_pred > ARM_MAX_HORIZON + 1 ||
         d->n_targets < 0 || d->n_targets > ARM_MAX_TARGETS)
         return ARM_ERR_CAPACITY;
-    if (d->utime < 0 || d->status < ARM_PLAN_OPTIMAL || d->status > ARM_PLAN_DONE)
+    if (d->step < 0 || d->step > ARM_CHECK_MAX_STEP || d->utime < 0 ||
+        d->utime > ARM_CHECK_MAX_UTIME || d->status < ARM_PLAN_OPTIMAL ||
+        d->status > ARM_PLAN_DONE || (d->truncated != 0 && d->truncated != 1))
         return ARM_ERR_RANGE;
-    if (d->nonfinite_robot || d->nonfinite_pred)
+    if (d->bad_value)
         return ARM_ERR_INVALID;
-    if (d->bad_target)
+    if (d->bad_target || d->rejected < 0)
         return ARM_ERR_RANGE;
     return ARM_OK;
 }

@@ -9,14 +9,18 @@
  * fingerprint is lcm-gen's (__armchair_plan_t_get_hash). Of the arrays only row
  * robot_id - 1 of robot_x / robot_u is stored; every other value is checked on the fly and
  * dropped. arm_plan_rx_end then answers exactly as armchair_plan_t_decode followed by
- * arm_ctrl_plan_from_lcm (firmware/plan_msg.h) would, with the same codes in the same
- * precedence (tests/firmware/test_plan_rx.c compares them on valid and corrupted plans):
+ * arm_plan_from_lcm(msg, 0, ...) (msg/msg_convert.h, i.e. arm_check_plan_msg) would, with the
+ * same codes in the same precedence (tests/firmware/test_plan_rx.c compares them on valid
+ * and corrupted plans):
  *   ARM_ERR_FORMAT    fewer bytes than the encoding, or a wrong fingerprint (undecodable)
- *   ARM_ERR_CAPACITY  n_robots, horizon, n_pred or n_targets outside the capacities
- *   ARM_ERR_RANGE     utime < 0 or status outside 0..5 (then, after the finite checks,
- *                     a target_agent / target_step out of range)
- *   ARM_ERR_INVALID   a non-finite robot state / input (rows < n_robots, states 0..N,
- *                     inputs 0..N-1) or human prediction (l < n_pred)
+ *   ARM_ERR_CAPACITY  n_robots outside 1..9, horizon, n_pred or n_targets outside the
+ *                     capacities
+ *   ARM_ERR_RANGE     step, utime, status or pred_truncated out of range (then, after the
+ *                     value checks, a target_agent / target_step out of range, or
+ *                     rejected_msgs < 0)
+ *   ARM_ERR_INVALID   a robot state / input (rows < n_robots, states 0..N, inputs 0..N-1)
+ *                     or human prediction (l < n_pred) not finite or beyond
+ *                     ARM_CHECK_MAX_ABS
  * Bytes beyond the encoding are ignored (as lcm's decoder ignores them).
  *
  * Memory: the struct is ~2.1 KiB, caller-owned; nothing is allocated; no stdio.
@@ -47,9 +51,10 @@ typedef struct arm_plan_rx {
     uint8_t elem[8];        /* bytes of the element being assembled */
     int field, index, elem_len, elem_have;
     /* header fields as decoded (validity is judged at the end) */
-    int32_t n_robots, horizon, n_pred, n_targets, status;
+    int32_t n_robots, horizon, n_pred, n_targets, status, step, rejected;
+    int8_t truncated;
     int64_t utime;
-    bool bad_hash, nonfinite_robot, nonfinite_pred, bad_target;
+    bool bad_hash, bad_value, bad_target;
     arm_plan_row_t row;     /* this robot's row, valid after arm_plan_rx_end == ARM_OK */
 } arm_plan_rx_t;
 

@@ -7,7 +7,7 @@
 #include <string.h>
 #include <time.h>
 
-#include "sim/fault_check.h"
+#include "msg/msg_check.h"
 
 static int64_t now_ms(void)
 {

@@ -19,7 +19,7 @@ M4_ARCH := -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard
 M4_CFLAGS := -std=c11 -D_DEFAULT_SOURCE -D_GNU_SOURCE $(M4_ARCH) -O2 -g -ffunction-sections -fdata-sections -ffp-contract=off \
              -Wall -Wextra -Werror -Wshadow -Wno-unused-function --specs=nano.specs \
              -I. -I$(M4_GEN) -I$(M4_DIR)/include -MMD -MP
-M4_SRC := firmware/controller.c firmware/plan_rx.c firmware/fw_node.c firmware/plan_msg.c \
+M4_SRC := firmware/controller.c firmware/plan_rx.c firmware/fw_node.c \
           firmware/frame.c firmware/pil_wire.c core/dynamics.c core/arm_common.c \
           firmware/m4/startup.c firmware/m4/uart.c firmware/m4/main.c
 M4_GEN_TYPES := plan_t robot_state_t robot_cmd_t

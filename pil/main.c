@@ -24,6 +24,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/prctl.h>
 #include <sys/select.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
@@ -358,6 +359,7 @@ static int start_qemu(bridge_t *b)
     if (pid < 0)
         return -1;
     if (pid == 0) {
+        prctl(PR_SET_PDEATHSIG, SIGTERM); /* QEMU goes when the bridge goes, however */
         execlp("qemu-system-arm", "qemu-system-arm", "-M", "mps2-an386", "-cpu", "cortex-m4",
                "-display", "none", "-monitor", "none", "-chardev", chardev, "-serial",
                "chardev:pil", "-kernel", b->qemu_elf, icount_opt, icount, (char *)NULL);

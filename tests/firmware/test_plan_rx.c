@@ -1,5 +1,5 @@
 /* firmware/plan_rx: the streaming PLAN row decoder against lcm-gen's decoder followed by
- * arm_ctrl_plan_from_lcm, on valid plans and on seeded corruptions, fed in pieces. */
+ * arm_plan_from_lcm (msg/msg_convert.h), on valid plans and on seeded corruptions, fed in pieces. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -8,7 +8,7 @@
 #include <cmocka.h>
 
 #include "core/rng.h"
-#include "firmware/plan_msg.h"
+#include "msg/msg_convert.h"
 #include "firmware/plan_rx.h"
 
 static armchair_plan_t g_msg, g_dec;
@@ -53,7 +53,7 @@ static void compare(arm_rng_t *g, const uint8_t *buf, int len, int robot_id, int
     if (armchair_plan_t_decode(buf, 0, len, &g_dec) < 0)
         want = ARM_ERR_FORMAT;
     else
-        want = arm_ctrl_plan_from_lcm(&g_dec, &g_ref);
+        want = arm_plan_from_lcm(&g_dec, 0, &g_ref, NULL, 0);
     assert_int_equal(arm_plan_rx_begin(&g_rx, robot_id), ARM_OK);
     for (int k = 0; k < len;) {
         int piece = 1 + (int)arm_rng_uniform_int(g, 700);
