@@ -20,11 +20,13 @@
  *                      [--deterministic] [--no-continuous] [--scenario PATH]... [--verbose]
  */
 #include <math.h>
+#include <limits.h>
 #include <stdio.h>
 #include <time.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/cli.h"
 #include "core/geometry.h"
 #include "core/mdp.h"
 #include "core/policy_table.h"
@@ -220,6 +222,15 @@ static void run_family(const arm_scenario_t *s, const arm_policy_table_t *airl,
     arm_planner_destroy(p);
 }
 
+/* A command-line integer through the shared strict parser (core/cli.h). */
+static int bench_int(const char *opt, const char *v, long long lo, long long hi, int *out) {
+    long long x;
+    if (arm_cli_int("bench-planner", opt, v, lo, hi, &x) != 0)
+        return -1;
+    *out = (int)x;
+    return 0;
+}
+
 int main(int argc, char **argv) {
     int missions = 4;
     uint64_t seed = 1;
@@ -231,11 +242,11 @@ int main(int argc, char **argv) {
     arm_planner_default_settings(&set);
     for (int a = 1; a < argc; a++) {
         if (!strcmp(argv[a], "--missions") && a + 1 < argc)
-            missions = atoi(argv[++a]);
+            { if (bench_int("--missions", argv[++a], 1, 1000000, &missions)) return 2; }
         else if (!strcmp(argv[a], "--seed") && a + 1 < argc)
-            seed = strtoull(argv[++a], NULL, 10);
+            { long long v; if (arm_cli_int("bench-planner", "--seed", argv[++a], 0, LLONG_MAX, &v)) return 2; seed = (uint64_t)v; }
         else if (!strcmp(argv[a], "--time-limit-ms") && a + 1 < argc)
-            set.time_limit_ms = atoi(argv[++a]);
+            { if (bench_int("--time-limit-ms", argv[++a], 1, 60000, &set.time_limit_ms)) return 2; }
         else if (!strcmp(argv[a], "--deterministic"))
             set.deterministic = true;
         else if (!strcmp(argv[a], "--no-warm-start"))
@@ -247,19 +258,19 @@ int main(int argc, char **argv) {
         else if (!strcmp(argv[a], "--degree"))
             set.connectivity = ARM_PLANNER_CONN_DEGREE;
         else if (!strcmp(argv[a], "--branching") && a + 1 < argc)
-            set.branching = atoi(argv[++a]);
+            { int v; if (bench_int("--branching", argv[++a], 0, 4, &v)) return 2; set.branching = (arm_planner_branch_t)v; }
         else if (!strcmp(argv[a], "--backtracking") && a + 1 < argc)
-            set.backtracking = atoi(argv[++a]);
+            { int v; if (bench_int("--backtracking", argv[++a], 0, 3, &v)) return 2; set.backtracking = (arm_planner_backtrack_t)v; }
         else if (!strcmp(argv[a], "--stall-nodes") && a + 1 < argc)
-            set.stall_nodes = atoi(argv[++a]);
+            { if (bench_int("--stall-nodes", argv[++a], 0, 1000000, &set.stall_nodes)) return 2; }
         else if (!strcmp(argv[a], "--mip-gap") && a + 1 < argc)
-            set.mip_gap = atof(argv[++a]);
+            { if (arm_cli_real("bench-planner", "--mip-gap", argv[++a], 0.0, 1.0, &set.mip_gap)) return 2; }
         else if (!strcmp(argv[a], "--verbose"))
             verbose = true;
         else if (!strcmp(argv[a], "--glpk-verbose"))
             set.verbosity = 2;
         else if (!strcmp(argv[a], "--max-steps") && a + 1 < argc)
-            bench_max_steps = atoi(argv[++a]);
+            { if (bench_int("--max-steps", argv[++a], 1, 1000, &bench_max_steps)) return 2; }
         else if (!strcmp(argv[a], "--scenario") && a + 1 < argc) {
             if (!user_scn) n_scn = 0;
             user_scn = 1;
@@ -267,7 +278,7 @@ int main(int argc, char **argv) {
         } else if (!strcmp(argv[a], "--robots") && a + 1 < argc) {
             n_rob = 0;
             for (char *t = strtok(argv[++a], ","); t && n_rob < 8; t = strtok(NULL, ","))
-                robots[n_rob++] = atoi(t);
+                if (bench_int("--robots", t, 1, ARM_MAX_ROBOTS, &robots[n_rob++])) return 2;
         } else {
             fprintf(stderr,
                     "usage: bench-planner [--missions M] [--seed S] [--robots 2,3] "

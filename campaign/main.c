@@ -39,6 +39,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "core/cli.h"
 #include "core/policy_table.h"
 #include "core/scenario.h"
 #include "planner/planner.h"
@@ -129,16 +130,7 @@ static void usage(FILE *f) {
 }
 
 static int parse_ll(const char *opt, const char *s, long long lo, long long hi, long long *out) {
-    char *end = NULL;
-    errno = 0;
-    long long v = strtoll(s, &end, 10);
-    if (errno != 0 || end == s || *end != '\0' || v < lo || v > hi) {
-        fprintf(stderr, "armchair-campaign: %s: expected an integer in %lld..%lld, got '%s'\n",
-                opt, lo, hi, s);
-        return -1;
-    }
-    *out = v;
-    return 0;
+    return arm_cli_int("armchair-campaign", opt, s, lo, hi, out);
 }
 
 static int parse_shard(const char *s, int *i, int *n) {
@@ -478,8 +470,21 @@ static void progress_show(progress_t *p, long long ran, bool final) {
 
 static volatile sig_atomic_t g_stop = 0;
 
+/* A mission in progress stops at its next step and its solve at its next callback
+ * (mission settings' stop); the backstop exits if the process still runs 1 s later. A row
+ * is written and flushed whole after its mission: an interrupted mission
+ * has none, and a torn row (a full disk) is cut when the campaign resumes. */
+static void on_alarm(int sig) {
+    (void)sig;
+    static const char msg[] = "armchair-campaign: still running 1 s after the signal: exit\n";
+    if (write(2, msg, sizeof msg - 1) < 0) { /* nothing to do */ }
+    _exit(1);
+}
+
 static void on_signal(int sig) {
     (void)sig;
+    if (!g_stop)
+        alarm(1);
     g_stop = 1;
 }
 
@@ -535,6 +540,7 @@ int main(int argc, char **argv) {
     ms.method = o.method;
     ms.planner.deterministic = true;
     ms.world.metrics.redundant_rule = o.redundant_rule;
+    ms.stop = &g_stop;
     int rc = arm_mission_init(&mission, &scn, &pi_star, that ? &pi_hat : NULL, &ms, err,
                               sizeof err);
     if (rc != ARM_OK) {
@@ -637,6 +643,8 @@ int main(int argc, char **argv) {
     sigemptyset(&sa.sa_mask);
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
+    sa.sa_handler = on_alarm;
+    sigaction(SIGALRM, &sa, NULL);
 
     long long ran = 0;
     double cpu0 = now_s(CLOCK_PROCESS_CPUTIME_ID), wall0 = now_s(CLOCK_MONOTONIC);
@@ -655,6 +663,8 @@ int main(int argc, char **argv) {
         g_plan_stats = NULL;
         double wall_ms = 1e3 * (now_s(CLOCK_MONOTONIC) - w0);
         double cpu_ms = 1e3 * (now_s(CLOCK_PROCESS_CPUTIME_ID) - c0);
+        if (rc != ARM_OK && g_stop)
+            break; /* interrupted: no row; "stopped by a signal" below */
         if (rc != ARM_OK) {
             fprintf(stderr, "%sarmchair-campaign: mission %lld (seed %" PRIu64 "): %s (%s)\n",
                     pg.tty ? "\n" : "", i, seed, err, arm_strerror(rc));

@@ -14,6 +14,7 @@
  * its counters to stderr and exits 0. Exit status 2: bad usage; 1: LCM cannot start.
  */
 #include <errno.h>
+#include <float.h>
 #include <limits.h>
 #include <math.h>
 #include <signal.h>
@@ -22,6 +23,7 @@
 #include <string.h>
 #include <sys/select.h>
 
+#include "core/cli.h"
 #include "core/scenario.h"
 #include "firmware/robot_node.h"
 
@@ -59,26 +61,14 @@ static void usage(FILE *f)
 
 static int parse_double(const char *opt, const char *s, double *out)
 {
-    char *end = NULL;
-    errno = 0;
-    double v = strtod(s, &end);
-    if (errno != 0 || end == s || *end != '\0' || !isfinite(v)) {
-        fprintf(stderr, "armchair-robot: %s: not a number: '%s'\n", opt, s);
-        return -1;
-    }
-    *out = v;
-    return 0;
+    return arm_cli_real("armchair-robot", opt, s, -DBL_MAX, DBL_MAX, out);
 }
 
 static int parse_int(const char *opt, const char *s, int *out)
 {
-    char *end = NULL;
-    errno = 0;
-    long v = strtol(s, &end, 10);
-    if (errno != 0 || end == s || *end != '\0' || v < INT_MIN || v > INT_MAX) {
-        fprintf(stderr, "armchair-robot: %s: not an integer: '%s'\n", opt, s);
+    long long v;
+    if (arm_cli_int("armchair-robot", opt, s, INT_MIN, INT_MAX, &v) != 0)
         return -1;
-    }
     *out = (int)v;
     return 0;
 }

@@ -13,9 +13,11 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "armchair_plan_t.h"
 #include "armchair_team_state_t.h"
+#include "core/cli.h"
 #include "core/policy_table.h"
 #include "core/scenario.h"
 #include "lcm_types/channels.h"
@@ -24,7 +26,6 @@
 #include "msg/msg_convert.h"
 #include "planner/planner.h"
 
-#define STATE_LINE_MAX 512
 #define PLAN_BUF_BYTES (64 * 1024) /* armchair_plan_t is about 18 kB encoded */
 #define TS_BUF_BYTES 1024          /* armchair_team_state_t is about 450 bytes encoded */
 
@@ -85,8 +86,19 @@ static int parse_steps(const char *s, int *a, int *b) {
     return 0;
 }
 
+/* A solve ends at its next callback after a signal (settings.stop); the backstop exits
+ * if the process still runs 1 s later (an LP that no callback interrupts). */
+static void on_alarm(int sig) {
+    (void)sig;
+    static const char msg[] = "armchair-planner: still running 1 s after the signal: exit\n";
+    if (write(2, msg, sizeof msg - 1) < 0) { /* nothing to do */ }
+    _exit(1);
+}
+
 static void on_signal(int sig) {
     (void)sig;
+    if (!g_stop)
+        alarm(1);
     g_stop = 1;
 }
 
@@ -131,8 +143,12 @@ static void usage(FILE *f) {
             "                       solution: warm start as it is, or the fallbacks)\n"
             "  --fault-search-timeout A-B   the same for the branch and bound only\n"
             "  -h, --help           this text\n"
+            "exit status: 0 (a MILP plan with --solve), 1 LCM or run-time failure, 2 bad usage or\n"
+            "input (options, scenario, table, state file), 3 --solve found no MILP plan\n"
             "\n"
-            "state file (one item a line, '#' starts a comment; only 'human' is required):\n"
+            "state file (one item a line, '#' starts a comment; only 'human' is required; each\n"
+            "key once, robot and dead once per robot; every value whole and in range; utime =\n"
+            "step * T; a robot inside the arena, not in an obstacle cell; any line length):\n"
             "  step K                 sampling instant k (default 0)\n"
             "  utime US               simulated time, us (default k * 1e6)\n"
             "  mission ID             mission id (default 0)\n"
@@ -147,6 +163,21 @@ static void usage(FILE *f) {
 
 /* ---- state file -------------------------------------------------------------------- */
 
+/* Split rest into at most max blank-separated words (in place); the number found, or
+ * max + 1 when there are more. */
+static int split_words(char *rest, char **w, int max) {
+    int n = 0;
+    for (char *t = strtok(rest, " \t\r\n"); t; t = strtok(NULL, " \t\r\n")) {
+        if (n == max)
+            return max + 1;
+        w[n++] = t;
+    }
+    return n;
+}
+
+/* Strict (issue 14): any line length, every value the whole word and in range, no trailing
+ * words, each key once (robot and dead once per robot), utime = step * T, a robot inside
+ * the arena and not inside an obstacle cell; the error names the file, the line, the key. */
 static int read_state_file(const char *path, const arm_scenario_t *scn, int n_robots,
                            arm_team_state_t *t, char *err, size_t errlen) {
     FILE *f = fopen(path, "r");
@@ -156,66 +187,116 @@ static int read_state_file(const char *path, const arm_scenario_t *scn, int n_ro
     }
     memset(t, 0, sizeof *t);
     t->n_robots = n_robots;
-    t->remaining = scn->n_targets ? (1u << scn->n_targets) - 1u : 0u;
-    bool have_robot[ARM_MAX_ROBOTS] = { false }, have_human = false, have_utime = false;
-    bool dead[ARM_MAX_ROBOTS] = { false };
-    char line[STATE_LINE_MAX];
+    const uint32_t all = scn->n_targets ? (1u << scn->n_targets) - 1u : 0u;
+    t->remaining = all;
+    enum { K_STEP, K_UTIME, K_MISSION, K_HUMAN, K_REMAINING, K_N };
+    static const char *const keys[K_N] = { "step", "utime", "mission", "human", "remaining" };
+    int first_line[K_N] = { 0 }, robot_line[ARM_MAX_ROBOTS] = { 0 }, dead_line[ARM_MAX_ROBOTS] = { 0 };
+    const int64_t period_us = (int64_t)llround(scn->params.sample_period_s * 1e6);
+    char *line = NULL;
+    size_t cap = 0;
+    char msg[ARM_ERRMSG_LEN];
     int ln = 0, rc = ARM_OK;
-    while (fgets(line, sizeof line, f)) {
+    msg[0] = '\0';
+    ssize_t len;
+    while ((len = getline(&line, &cap, f)) >= 0) {
         ln++;
+        if ((size_t)len != strlen(line)) {
+            snprintf(msg, sizeof msg, "a NUL byte in the line");
+            goto bad;
+        }
         char *h = strchr(line, '#');
         if (h) *h = '\0';
-        char key[32];
-        int used = 0;
-        if (sscanf(line, " %31s %n", key, &used) < 1) continue;
-        const char *rest = line + used;
-        if (!strcmp(key, "step")) {
-            if (sscanf(rest, "%d", &t->step) != 1) goto bad;
-        } else if (!strcmp(key, "utime")) {
-            long long u;
-            if (sscanf(rest, "%lld", &u) != 1) goto bad;
-            t->utime = u;
-            have_utime = true;
-        } else if (!strcmp(key, "mission")) {
-            long long u;
-            if (sscanf(rest, "%lld", &u) != 1) goto bad;
-            t->mission_id = u;
-        } else if (!strcmp(key, "human")) {
-            if (sscanf(rest, "%d %d", &t->human_cell.c, &t->human_cell.r) != 2) goto bad;
-            have_human = true;
-        } else if (!strcmp(key, "remaining")) {
-            char v[32];
-            if (sscanf(rest, "%31s", v) != 1) goto bad;
-            if (!strcmp(v, "all")) {
-                /* default */
-            } else if (!strcmp(v, "none")) {
+        char *w[8];
+        int nw = split_words(line, w, 7);
+        if (nw == 0) continue;
+        const char *key = w[0];
+        int k = -1;
+        for (int q = 0; q < K_N; q++)
+            if (!strcmp(key, keys[q])) k = q;
+        if (k >= 0) {
+            if (first_line[k]) {
+                snprintf(msg, sizeof msg, "duplicate '%s' (first on line %d)", key, first_line[k]);
+                goto bad;
+            }
+            first_line[k] = ln;
+        }
+        long long v;
+        if (k == K_STEP || k == K_UTIME || k == K_MISSION) {
+            if (nw != 2) {
+                snprintf(msg, sizeof msg, "'%s' takes one value", key);
+                goto bad;
+            }
+            long long hi = k == K_STEP ? ARM_CHECK_MAX_STEP : k == K_UTIME ? ARM_CHECK_MAX_UTIME
+                                                                         : INT64_MAX;
+            if (arm_cli_int_msg(key, w[1], 0, hi, &v, msg, sizeof msg) != 0) goto bad;
+            if (k == K_STEP) t->step = (int)v;
+            else if (k == K_UTIME) t->utime = v;
+            else t->mission_id = v;
+        } else if (k == K_HUMAN) {
+            long long c, r;
+            if (nw != 3) {
+                snprintf(msg, sizeof msg, "'human' takes two values, C R");
+                goto bad;
+            }
+            if (arm_cli_int_msg("human C", w[1], 0, ARM_GRID - 1, &c, msg, sizeof msg) != 0 ||
+                arm_cli_int_msg("human R", w[2], 0, ARM_GRID - 1, &r, msg, sizeof msg) != 0)
+                goto bad;
+            t->human_cell.c = (int)c;
+            t->human_cell.r = (int)r;
+        } else if (k == K_REMAINING) {
+            if (nw != 2) {
+                snprintf(msg, sizeof msg, "'remaining' takes one value");
+                goto bad;
+            }
+            if (!strcmp(w[1], "all")) {
+                t->remaining = all;
+            } else if (!strcmp(w[1], "none")) {
                 t->remaining = 0;
             } else {
-                char *end;
-                unsigned long m = strtoul(v, &end, 0);
-                if (*end != '\0') goto bad;
+                char *end = NULL;
+                errno = 0;
+                unsigned long long m = strtoull(w[1], &end, 0);
+                if (w[1][0] == '-' || errno || end == w[1] || *end != '\0' || m > all) {
+                    snprintf(msg, sizeof msg, "remaining: expected all, none or a mask in 0..0x%x "
+                             "(%d targets), got '%s'", (unsigned)all, scn->n_targets, w[1]);
+                    goto bad;
+                }
                 t->remaining = (uint32_t)m;
             }
-        } else if (!strcmp(key, "robot")) {
-            int id;
-            double x[4];
-            if (sscanf(rest, "%d %lf %lf %lf %lf", &id, &x[0], &x[1], &x[2], &x[3]) != 5) goto bad;
-            if (id < 1 || id > n_robots) {
-                snprintf(err, errlen, "%s:%d: robot %d: must be in 1..%d", path, ln, id, n_robots);
-                rc = ARM_ERR_RANGE;
-                goto out;
+        } else if (!strcmp(key, "robot") || !strcmp(key, "dead")) {
+            const bool is_robot = key[0] == 'r';
+            if (nw != (is_robot ? 6 : 2)) {
+                snprintf(msg, sizeof msg, is_robot ? "'robot' takes five values, ID RX VX RY VY"
+                                                   : "'dead' takes one value, ID");
+                goto bad;
             }
-            memcpy(t->robot_x[id - 1], x, sizeof x);
-            have_robot[id - 1] = true;
-        } else if (!strcmp(key, "dead")) {
-            int id;
-            if (sscanf(rest, "%d", &id) != 1) goto bad;
-            if (id < 1 || id > n_robots) {
-                snprintf(err, errlen, "%s:%d: dead robot %d: must be in 1..%d", path, ln, id, n_robots);
-                rc = ARM_ERR_RANGE;
-                goto out;
+            if (arm_cli_int_msg(key, w[1], 1, n_robots, &v, msg, sizeof msg) != 0) goto bad;
+            const int i = (int)v - 1;
+            int *seen = is_robot ? &robot_line[i] : &dead_line[i];
+            if (*seen) {
+                snprintf(msg, sizeof msg, "duplicate '%s %d' (first on line %d)", key, i + 1, *seen);
+                goto bad;
             }
-            dead[id - 1] = true;
+            *seen = ln;
+            if (!is_robot) continue;
+            static const char *const comp[4] = { "RX", "VX", "RY", "VY" };
+            for (int q = 0; q < 4; q++) {
+                char what[32];
+                snprintf(what, sizeof what, "robot %d %s", i + 1, comp[q]);
+                const double lim = q % 2 ? 2 * scn->params.v_max_mps : ARM_GRID;
+                if (arm_cli_real_msg(what, w[2 + q], q % 2 ? -lim : 0.0, lim, &t->robot_x[i][q],
+                                     msg, sizeof msg) != 0)
+                    goto bad;
+            }
+            arm_cell_t cell = { (int)floor(t->robot_x[i][0]), (int)floor(t->robot_x[i][2]) };
+            if (cell.c == ARM_GRID) cell.c--; /* on the far wall */
+            if (cell.r == ARM_GRID) cell.r--;
+            if (arm_scenario_is_obstacle(scn, cell)) {
+                snprintf(msg, sizeof msg, "robot %d at (%g, %g) is inside the obstacle cell (%d, %d)",
+                         i + 1, t->robot_x[i][0], t->robot_x[i][2], cell.c, cell.r);
+                goto bad;
+            }
         } else {
             snprintf(err, errlen, "%s:%d: unknown key '%s'", path, ln, key);
             rc = ARM_ERR_PARSE;
@@ -223,17 +304,35 @@ static int read_state_file(const char *path, const arm_scenario_t *scn, int n_ro
         }
         continue;
     bad:
-        snprintf(err, errlen, "%s:%d: bad value for '%s'", path, ln, key);
+        snprintf(err, errlen, "%s:%d: %s", path, ln, msg);
         rc = ARM_ERR_PARSE;
         goto out;
     }
-    if (!have_human) {
+    if (ferror(f)) {
+        snprintf(err, errlen, "%s: read failed", path);
+        rc = ARM_ERR_IO;
+        goto out;
+    }
+    if (!first_line[K_HUMAN]) {
         snprintf(err, errlen, "%s: no 'human C R' line", path);
         rc = ARM_ERR_PARSE;
         goto out;
     }
+    if (scn->obstacle[t->human_cell.r][t->human_cell.c]) {
+        snprintf(err, errlen, "%s:%d: human cell (%d, %d) is an obstacle", path, first_line[K_HUMAN],
+                 t->human_cell.c, t->human_cell.r);
+        rc = ARM_ERR_PARSE;
+        goto out;
+    }
+    if (first_line[K_UTIME] && t->utime != (int64_t)t->step * period_us) {
+        snprintf(err, errlen, "%s:%d: utime %lld is not step %d's (%lld = step * %lld us)", path,
+                 first_line[K_UTIME], (long long)t->utime, t->step,
+                 (long long)((int64_t)t->step * period_us), (long long)period_us);
+        rc = ARM_ERR_PARSE;
+        goto out;
+    }
     for (int i = 0; i < n_robots; i++) {
-        if (have_robot[i]) continue;
+        if (robot_line[i]) continue;
         if (i >= scn->n_robots) {
             snprintf(err, errlen, "%s: robot %d not given and the scenario has no start for it", path,
                      i + 1);
@@ -243,9 +342,10 @@ static int read_state_file(const char *path, const arm_scenario_t *scn, int n_ro
         t->robot_x[i][0] = arm_cell_x_m(scn->robot_start[i]);
         t->robot_x[i][2] = arm_cell_y_m(scn->robot_start[i]);
     }
-    for (int i = 0; i < n_robots; i++) t->robot_alive[i] = !dead[i];
-    if (!have_utime) t->utime = (int64_t)t->step * 1000000;
+    for (int i = 0; i < n_robots; i++) t->robot_alive[i] = !dead_line[i];
+    if (!first_line[K_UTIME]) t->utime = (int64_t)t->step * period_us;
 out:
+    free(line);
     fclose(f);
     return rc;
 }
@@ -458,6 +558,8 @@ int main(int argc, char **argv) {
     sa.sa_handler = on_signal;
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
+    sa.sa_handler = on_alarm;
+    sigaction(SIGALRM, &sa, NULL);
     const char *scn_path = NULL, *table_path = NULL, *lcm_url = NULL, *state_path = NULL;
     bool solve = false;
     int n_robots = 0, verbose = 0;
@@ -481,15 +583,24 @@ int main(int argc, char **argv) {
         } else if (!strcmp(o, "--table") && has) {
             table_path = argv[++i];
         } else if (!strcmp(o, "--robots") && has) {
-            n_robots = atoi(argv[++i]);
+            long long v;
+            if (arm_cli_int("armchair-planner", o, argv[++i], 1, ARM_MAX_ROBOTS, &v) != 0)
+                return 2;
+            n_robots = (int)v;
         } else if (!strcmp(o, "--open-loop")) {
             set.open_loop = true;
         } else if (!strcmp(o, "--deterministic")) {
             set.deterministic = true;
         } else if (!strcmp(o, "--time-limit-ms") && has) {
-            set.time_limit_ms = atoi(argv[++i]);
+            long long v;
+            if (arm_cli_int("armchair-planner", o, argv[++i], 1, 60000, &v) != 0)
+                return 2;
+            set.time_limit_ms = (int)v;
         } else if (!strcmp(o, "--horizon-max") && has) {
-            set.horizon_max = atoi(argv[++i]);
+            long long v;
+            if (arm_cli_int("armchair-planner", o, argv[++i], 1, ARM_MAX_HORIZON, &v) != 0)
+                return 2;
+            set.horizon_max = (int)v;
         } else if (!strcmp(o, "--no-continuous")) {
             set.continuous = false;
         } else if (!strcmp(o, "--lcm-url") && has) {
@@ -529,7 +640,7 @@ int main(int argc, char **argv) {
     static arm_scenario_t scn;
     if (arm_scenario_load(&scn, scn_path, err, sizeof err) != ARM_OK) {
         fprintf(stderr, "armchair-planner: %s\n", err);
-        return 1;
+        return 2; /* bad input, as the sim, the campaign and the firmware */
     }
     if (n_robots == 0) n_robots = scn.n_robots;
     if (n_robots < 1 || n_robots > ARM_MAX_ROBOTS) {
@@ -544,9 +655,10 @@ int main(int argc, char **argv) {
     memset(&table, 0, sizeof table);
     if (arm_policy_table_load(&table, table_path, &scn, ARM_POLICY_AIRL, err, sizeof err) != ARM_OK) {
         fprintf(stderr, "armchair-planner: cannot use the AIRL table: %s\n", err);
-        return 1;
+        return 2;
     }
     arm_planner_t *planner = NULL;
+    set.stop = &g_stop;
     if (arm_planner_create(&planner, &scn, n_robots, &table, &set, err, sizeof err) != ARM_OK) {
         fprintf(stderr, "armchair-planner: %s\n", err);
         arm_policy_table_destroy(&table);
@@ -558,7 +670,7 @@ int main(int argc, char **argv) {
         static arm_plan_t plan;
         if (read_state_file(state_path, &scn, n_robots, &team, err, sizeof err) != ARM_OK) {
             fprintf(stderr, "armchair-planner: %s\n", err);
-            status = 1;
+            status = 2;
         } else {
             arm_planner_step(planner, &team, &plan);
             int rows, cols, bins;

@@ -1051,6 +1051,8 @@ bool arm_milp_set_incumbent(arm_milp_t *m, const double (*x)[ARM_MAX_HORIZON + 1
         double left_ms = (lim->deadline_s - arm_milp_now_s()) * 1e3;
         sm.tm_lim = left_ms < 1 ? 1 : (int)left_ms;
     }
+    if (lim && lim->stop && *lim->stop)
+        sm.tm_lim = 1;
     int term = glp_term_out(lim && lim->verbosity >= 2 ? GLP_ON : GLP_OFF);
     int ret = glp_simplex(m->P, &sm);
     glp_term_out(term);
@@ -1087,6 +1089,10 @@ static void milp_callback(glp_tree *T, void *info) {
     if (best != 0) {
         double b = glp_ios_node_bound(T, best);
         if (b > m->cb_bound) m->cb_bound = b;
+    }
+    if (lim->stop && *lim->stop) { /* a signal: stop now, with what the search has */
+        glp_ios_terminate(T);
+        return;
     }
     /* Do not stop before the incumbent has been handed over (the root's IHEUR). */
     if (m->has_inc && !m->inc_given) return;
@@ -1180,6 +1186,8 @@ static int milp_solve(arm_milp_t *m, const arm_milp_limits_t *lim, arm_milp_solu
         double left_ms = (lim->deadline_s - arm_milp_now_s()) * 1e3;
         sm.tm_lim = left_ms < 1 ? 1 : (int)left_ms;
     }
+    if (lim->stop && *lim->stop)
+        sm.tm_lim = 1;
     int ret = glp_simplex(m->P, &sm);
     int lp = glp_get_status(m->P);
     if (ret != 0 && (ret == GLP_EBADB || ret == GLP_ESING || ret == GLP_ECOND)) {

@@ -44,6 +44,9 @@
 #ifndef ARM_MILP_H
 #define ARM_MILP_H
 
+#include <signal.h>
+#include <stdbool.h>
+
 #include "core/arm_common.h"
 #include "core/geometry.h"
 #include "core/scenario.h"
@@ -129,6 +132,9 @@ typedef struct arm_milp_limits {
     bool clique_cuts, mir_cuts, gomory_cuts, cover_cuts;
     bool fp_heur;            /* GLPK's feasibility pump */
     int verbosity;           /* 0 silent; 1 GLPK errors; 2 GLPK progress */
+    const volatile sig_atomic_t *stop; /* non-zero (a signal handler's flag): the branch
+                                and bound ends at its next callback (glp_ios_terminate), an
+                                LP not started yet gets 1 ms; NULL = never */
 } arm_milp_limits_t;
 
 typedef enum arm_milp_result {

@@ -254,6 +254,11 @@ static void limits_from(const arm_planner_t *p, double deadline, int max_nodes,
     lim->cover_cuts = s->cover_cuts;
     lim->fp_heur = s->fp_heur;
     lim->verbosity = s->verbosity;
+    lim->stop = s->stop;
+    if (s->stop && *s->stop) { /* interrupted: every later solve of the step gets no time */
+        lim->deterministic = false;
+        lim->deadline_s = arm_milp_now_s();
+    }
 }
 
 /* One step of the double integrator. */

@@ -50,6 +50,8 @@
 #ifndef ARM_PLANNER_H
 #define ARM_PLANNER_H
 
+#include <signal.h>
+
 #include "core/arm_common.h"
 #include "core/policy_table.h"
 #include "core/scenario.h"
@@ -137,6 +139,12 @@ typedef struct arm_planner_settings {
     int brake_horizon;        /* steps of a braking plan, 1..10. Default 3 */
     bool open_loop;           /* open-loop MIP baseline. Default false */
     int verbosity;            /* 0 silent, 1 GLPK errors, 2 GLPK progress. Default 0 */
+    /* Interruption */
+    const volatile sig_atomic_t *stop; /* when *stop != 0 (a signal handler's flag) every
+                                 GLPK solve of the step ends at its next branch-and-bound
+                                 callback and an LP not yet started gets 1 ms: the step
+                                 returns soon with what it has (a fallback, most often).
+                                 Borrowed; NULL (default) = never */
 } arm_planner_settings_t;
 
 void arm_planner_default_settings(arm_planner_settings_t *s);

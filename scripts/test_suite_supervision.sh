@@ -24,6 +24,14 @@
 #                       duplicate-robot-ids
 #   full-disk           --summary on a full tmpfs (mounted in a user namespace): exit 1,
 #                       "No space left on device", no summary.json and no temporary file
+#   strict-cli          armchair-planner --robots abc / 0 / 2x, --time-limit-ms 99999999999999,
+#                       a missing scenario: exit 2 with the option named (before: atoi took
+#                       them, and a bad scenario gave exit 1)
+#   strict-state        --solve state files with a 5000-character comment, trailing junk, a
+#                       second 'human', step 99999999999999999999, a robot inside an obstacle,
+#                       a utime that contradicts the step: each rejected with its line
+#   signal-inprocess    armchair-sim --in-process of a 5-robot mission and armchair-campaign:
+#                       SIGINT / SIGTERM end them within 1 s, exit 1, no summary / no torn row
 #   log-wait            wait_log_summary (scripts/lcm_log_wait.sh) on a log that gets its
 #                       MISSION_SUMMARY after 12 s of slow growth: it waits (no 10 s cut-off)
 #                       and returns 0; on a dead logger it returns 1 with the reason
@@ -218,6 +226,81 @@ if [ "$(cat "$d/rc")" = 1 ] && grep -q "No space left on device" "$d/sim.log" &&
 else
   fail full-disk "exit $(cat "$d/rc" 2>&1), files '$(tr '\n' ' ' <"$d/ls" 2>&1)': $(tail -n 1 "$d/sim.log")"
 fi
+
+# ---- strict-cli ---------------------------------------------------------------------------
+SCN=scenarios/env1_sparse.scn
+good=$OUT/good.state; printf 'human 0 0\n' >"$good"
+msgs=""; ok=1
+for bad in "--robots abc" "--robots 0" "--robots 2x" "--time-limit-ms 99999999999999"; do
+  # shellcheck disable=SC2086
+  out=$("$BIN/armchair-planner" --solve "$SCN" --state "$good" $bad 2>&1 >/dev/null); rc=$?
+  opt=${bad%% *}
+  if [ $rc -ne 2 ] || ! grep -q "armchair-planner: $opt: expected an integer" <<<"$out"; then
+    ok=0; msgs+="'$bad': exit $rc '$out'; "
+  fi
+done
+out=$("$BIN/armchair-planner" --solve "$OUT/no-such.scn" --state "$good" 2>&1 >/dev/null); rc=$?
+[ $rc -eq 2 ] || { ok=0; msgs+="missing scenario: exit $rc; "; }
+if [ $ok -eq 1 ]; then pass strict-cli "4 bad values and a missing scenario: exit 2, option named"
+else fail strict-cli "$msgs"; fi
+
+# ---- strict-state -------------------------------------------------------------------------
+msgs=""; ok=1
+long=$(head -c 5000 /dev/zero | tr '\0' x)
+check_state() { # check_state NAME EXPECTED-REGEX CONTENT
+  local f=$OUT/$1.state out rc
+  printf '%b' "$3" >"$f"
+  out=$("$BIN/armchair-planner" --solve "$SCN" --state "$f" 2>&1 >/dev/null); rc=$?
+  if [ $rc -ne 2 ] || ! grep -qE "$2" <<<"$out"; then ok=0; msgs+="$1: exit $rc '$out'; "; fi
+}
+printf '# %s\nhuman 0 0\n' "$long" >"$OUT/longline.state"
+out=$("$BIN/armchair-planner" --solve "$SCN" --state "$OUT/longline.state" --deterministic 2>&1 >/dev/null); rc=$?
+[ $rc -eq 0 ] || [ $rc -eq 3 ] || { ok=0; msgs+="long comment: exit $rc '$(tail -n 1 <<<"$out")'; "; }
+check_state junk ':1: .human. takes two values' 'human 0 0 junk\n'
+check_state duphuman ":2: duplicate 'human' \(first on line 1\)" 'human 0 0\nhuman 1 0\n'
+check_state overflow ':2: step: expected an integer in 0..1000' 'human 0 0\nstep 99999999999999999999\n'
+check_state obstacle ':2: robot 1 at \(2.5, 1.5\) is inside the obstacle cell \(2, 1\)' 'human 0 0\nrobot 1 2.5 0 1.5 0\n'
+check_state outside ':2: robot 2 RY: expected a real in \[0, 7\]' 'human 0 0\nrobot 2 1.5 0 -0.5 0\n'
+check_state utime ':3: utime 5 is not step 2' 'human 0 0\nstep 2\nutime 5\n'
+check_state duprobot ":3: duplicate 'robot 1' \(first on line 2\)" 'human 0 0\nrobot 1 2.5 0 0.5 0\nrobot 1 2.5 0 0.5 0\n'
+if [ $ok -eq 1 ]; then pass strict-state "a 5000-character comment read; 7 bad files rejected at their line"
+else fail strict-state "$msgs"; fi
+
+# ---- signal-inprocess ---------------------------------------------------------------------
+# a mission long enough to be inside the planner when the signal comes: 5 robots of a
+# scenario made here from env1 (robots on free cells of the bottom rows)
+scn5=$OUT/env5.scn
+sed 's/^H \. 1 \. \. \. \.$/H . 1 3 4 5 ./' "$SCN" >"$scn5"
+msgs=""; ok=1
+for sig in INT TERM; do
+  rm -f "$OUT/sig.json"
+  "$BIN/armchair-sim" --scenario "$scn5" --table "$human_table" --airl-table "$airl_table" \
+      --in-process --deterministic --summary "$OUT/sig.json" >/dev/null 2>"$OUT/sig-$sig.log" &
+  sp=$!
+  sleep 2
+  if ! kill -0 "$sp" 2>/dev/null; then ok=0; msgs+="SIG$sig: the mission ended before the signal ($(tail -n 1 "$OUT/sig-$sig.log")); "; continue; fi
+  t0=$(date +%s%N); kill -"$sig" "$sp"; wait "$sp"; rc=$?; ms=$(( ($(date +%s%N) - t0) / 1000000 ))
+  if [ $rc -ne 1 ] || [ $ms -gt 1000 ] || [ -e "$OUT/sig.json" ] || ls "$OUT"/sig.json.tmp.* >/dev/null 2>&1; then
+    ok=0; msgs+="SIG$sig: exit $rc after $ms ms, summary $(ls "$OUT"/sig.json* 2>/dev/null | tr '\n' ' '); "
+  else
+    msgs+="SIG$sig ${ms} ms; "
+  fi
+done
+if [ -x "$BIN/armchair-campaign" ]; then
+  cd_out=$OUT/campaign; rm -rf "$cd_out"; mkdir -p "$cd_out"
+  "$BIN/armchair-campaign" --scenario "$scn5" --human-table "$human_table" --airl-table "$airl_table" \
+      --method armchair --missions 4 --out "$cd_out" --quiet >/dev/null 2>"$OUT/camp.log" &
+  cp_=$!
+  sleep 2
+  t0=$(date +%s%N); kill -INT "$cp_"; wait "$cp_"; rc=$?; ms=$(( ($(date +%s%N) - t0) / 1000000 ))
+  torn=$(cat "$cd_out"/*.csv 2>/dev/null | grep -v '^#' | awk -F, 'NR > 1 && NF != n { t++ } NR == 1 { n = NF } END { print t + 0 }')
+  if [ $rc -ne 1 ] || [ $ms -gt 1000 ] || [ "$torn" != 0 ]; then
+    ok=0; msgs+="campaign: exit $rc after $ms ms, torn rows $torn ($(tail -n 1 "$OUT/camp.log")); "
+  else
+    msgs+="campaign ${ms} ms"
+  fi
+fi
+if [ $ok -eq 1 ]; then pass signal-inprocess "$msgs"; else fail signal-inprocess "$msgs"; fi
 
 # ---- log-wait -----------------------------------------------------------------------------
 . scripts/lcm_log_wait.sh

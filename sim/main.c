@@ -25,16 +25,34 @@
 #include <unistd.h>
 
 #include "core/atomic_file.h"
+#include "core/cli.h"
 #include "core/policy_table.h"
 #include "core/scenario.h"
 #include "sim/lcm_io.h"
 #include "sim/mission.h"
 
-/* The one file-scope variable: a signal handler can reach nothing else. */
+/* File scope, for the signal handlers only: the stop flag, and the summary's temporary
+ * file, which the backstop removes. */
 static volatile sig_atomic_t g_stop = 0;
+static arm_afile_t g_summary_file;
+
+/* The backstop: still running ARM_STOP_BACKSTOP_S after a signal (a long LP no callback
+ * interrupts): remove the temporary summary (unlink is async-signal-safe) and exit 1, so
+ * that what the sim writes is complete or absent either way. */
+#define ARM_STOP_BACKSTOP_S 1
+static void on_alarm(int sig) {
+    (void)sig;
+    if (g_summary_file.f)
+        unlink(g_summary_file.tmp);
+    static const char msg[] = "armchair-sim: still running 1 s after the signal: exit\n";
+    if (write(2, msg, sizeof msg - 1) < 0) { /* nothing to do */ }
+    _exit(1);
+}
 
 static void on_signal(int sig) {
     (void)sig;
+    if (!g_stop)
+        alarm(ARM_STOP_BACKSTOP_S);
     g_stop = 1;
 }
 
@@ -123,16 +141,7 @@ static void usage(FILE *f) {
 }
 
 static int parse_i64(const char *opt, const char *s, long long lo, long long hi, long long *out) {
-    char *end = NULL;
-    errno = 0;
-    long long v = strtoll(s, &end, 10);
-    if (errno != 0 || end == s || *end != '\0' || v < lo || v > hi) {
-        fprintf(stderr, "armchair-sim: %s: expected an integer in %lld..%lld, got '%s'\n", opt,
-                lo, hi, s);
-        return -1;
-    }
-    *out = v;
-    return 0;
+    return arm_cli_int("armchair-sim", opt, s, lo, hi, out);
 }
 
 static int parse_options(int argc, char **argv, options_t *o) {
@@ -360,6 +369,8 @@ int main(int argc, char **argv) {
     sigemptyset(&sa.sa_mask);
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
+    sa.sa_handler = on_alarm;
+    sigaction(SIGALRM, &sa, NULL);
 
     FILE *dump = NULL;
     if (o.dump && !(dump = fopen(o.dump, "w"))) {
@@ -367,8 +378,8 @@ int main(int argc, char **argv) {
         arm_policy_table_destroy(&pi_star);
         return 2;
     }
-    static arm_afile_t summary_file;
-    if (o.summary && arm_afile_open(&summary_file, o.summary, err, sizeof err) != ARM_OK) {
+    arm_afile_t *const summary_file = &g_summary_file;
+    if (o.summary && arm_afile_open(summary_file, o.summary, err, sizeof err) != ARM_OK) {
         fprintf(stderr, "armchair-sim: --summary %s\n", err);
         if (dump)
             fclose(dump);
@@ -389,6 +400,7 @@ int main(int argc, char **argv) {
         ms.world.substeps = o.substeps;
         ms.world.max_steps = o.max_steps;
         ms.planner.deterministic = o.deterministic;
+        ms.stop = &g_stop; /* also the planner's: a solve in progress ends at once */
         const arm_policy_table_t *hat = NULL;
         if (o.method != ARM_METHOD_NO_SUPPORT) {
             const char *hpath = arm_policy_table_default_path(o.airl_table, scn.name, ARM_POLICY_AIRL,
@@ -409,7 +421,11 @@ int main(int argc, char **argv) {
         }
         rc = arm_mission_run(&mission, o.seed, o.mission_id, dump, &res, err, sizeof err);
         arm_mission_destroy(&mission);
-        if (rc != ARM_OK) {
+        if (rc != ARM_OK && g_stop) {
+            fprintf(stderr, "armchair-sim: stopped by a signal at step %d (no summary)\n",
+                    mission.world.step);
+            status = 1;
+        } else if (rc != ARM_OK) {
             fprintf(stderr, "armchair-sim: %s (%s)\n", err, arm_strerror(rc));
             status = 1;
         }
@@ -503,7 +519,7 @@ int main(int argc, char **argv) {
         arm_lcm_io_cleanup(&lio);
         lcm_destroy(lcm);
         if (o.missions > 1) {
-            if (status == 0 && write_summary(&o, &summary_file, &res, scn.name,
+            if (status == 0 && write_summary(&o, summary_file, &res, scn.name,
                                              o.seed + (uint64_t)(o.missions - 1),
                                              o.mission_id + o.missions - 1) != 0)
                 status = 1;
@@ -512,11 +528,11 @@ int main(int argc, char **argv) {
     }
     if (status == 0) {
         print_result(stdout, &res, scn.name, o.method, o.seed);
-        if (write_summary(&o, &summary_file, &res, scn.name, o.seed, o.mission_id) != 0)
+        if (write_summary(&o, summary_file, &res, scn.name, o.seed, o.mission_id) != 0)
             status = 1;
     }
 out:
-    arm_afile_abort(&summary_file); /* not committed: no summary (the temporary file goes) */
+    arm_afile_abort(summary_file); /* not committed: no summary (the temporary file goes) */
     if (dump && fclose(dump) != 0 && status == 0)
         status = 1;
     arm_policy_table_destroy(&pi_hat);

@@ -52,6 +52,8 @@ int arm_mission_init(arm_mission_t *m, const arm_scenario_t *scn,
     m->set = *set;
     m->set.world.no_robots = set->method == ARM_METHOD_NO_SUPPORT;
     m->set.planner.open_loop = set->method == ARM_METHOD_OPEN_LOOP;
+    if (set->stop && !m->set.planner.stop)
+        m->set.planner.stop = set->stop;
     ctrl_settings_for(scn, &set->ctrl, &m->set.ctrl);
     int rc = arm_mission_validate_settings(&m->set, err, errlen);
     if (rc != ARM_OK)
@@ -85,6 +87,8 @@ static int inproc_team_state(void *ctx, const arm_team_state_t *ts, arm_world_st
     (void)status;
     arm_mission_t *m = ctx;
     *have_plan = false;
+    if (m->set.stop && *m->set.stop)
+        return ARM_ERR_STATE; /* interrupted */
     if (final || m->n_robots == 0)
         return ARM_OK;
     int rc = arm_planner_step(m->planner, ts, &m->plan);
@@ -123,6 +127,8 @@ int arm_mission_run(arm_mission_t *m, uint64_t seed, int64_t mission_id, FILE *d
         arm_ctrl_new_mission(&m->ctrl[i], mission_id);
     arm_mission_io_t io = { m, inproc_team_state, inproc_robot_states, NULL };
     rc = arm_mission_drive(&m->world, &io, dump, res);
+    if (rc != ARM_OK && m->set.stop && *m->set.stop)
+        return fail(err, errlen, rc, "mission: interrupted (a signal)");
     if (rc != ARM_OK)
         return fail(err, errlen, rc, "mission: stopped by an error in the step loop");
     return ARM_OK;

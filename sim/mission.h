@@ -14,6 +14,8 @@
 #ifndef ARM_SIM_MISSION_H
 #define ARM_SIM_MISSION_H
 
+#include <signal.h>
+
 #include "core/policy_table.h"
 #include "core/scenario.h"
 #include "planner/planner.h"
@@ -26,6 +28,11 @@ typedef struct arm_mission_settings {
     arm_world_settings_t world;     /* no_robots is set from the method */
     arm_planner_settings_t planner; /* open_loop is set from the method */
     arm_ctrl_settings_t ctrl;       /* sample_period_s, a_max, v_max from the scenario */
+    const volatile sig_atomic_t *stop; /* when *stop != 0 (a signal handler's flag) the
+                                       mission stops at its next step (arm_mission_run:
+                                       ARM_ERR_STATE, "interrupted") and the planner's solve
+                                       in progress ends at its next callback (the planner's
+                                       stop is set to it); borrowed, NULL = never */
 } arm_mission_settings_t;
 
 typedef struct arm_mission {

@@ -24,6 +24,7 @@
  */
 #include <errno.h>
 #include <inttypes.h>
+#include <limits.h>
 #include <math.h>
 #include <signal.h>
 #include <stdio.h>
@@ -40,6 +41,7 @@
 #include "armchair_robot_cmd_t.h"
 #include "armchair_robot_state_t.h"
 #include "armchair_team_state_t.h"
+#include "core/cli.h"
 #include "core/rng.h"
 #include "lcm_types/channels.h"
 
@@ -64,28 +66,16 @@ static void usage(FILE *f) {
 }
 
 static int parse_prob(const char *opt, const char *s, double *p) {
-    char *end = NULL;
-    errno = 0;
-    double v = strtod(s, &end);
-    if (errno || end == s || *end || !(v >= 0.0 && v <= 1.0)) {
-        fprintf(stderr, "armchair-fault-proxy: %s: a probability in [0, 1], not '%s'\n", opt, s);
-        return -1;
-    }
-    *p = v;
-    return 0;
+    return arm_cli_real("armchair-fault-proxy", opt, s, 0.0, 1.0, p);
 }
 
 static int parse_u64(const char *opt, const char *s, unsigned long long lo, unsigned long long hi,
                      unsigned long long *out) {
-    char *end = NULL;
-    errno = 0;
-    unsigned long long v = strtoull(s, &end, 10);
-    if (errno || end == s || *end || v < lo || v > hi || s[0] == '-') {
-        fprintf(stderr, "armchair-fault-proxy: %s: an integer in %llu..%llu, not '%s'\n", opt, lo,
-                hi, s);
+    long long v;
+    if (arm_cli_int("armchair-fault-proxy", opt, s, (long long)lo,
+                    hi > (unsigned long long)LLONG_MAX ? LLONG_MAX : (long long)hi, &v) != 0)
         return -1;
-    }
-    *out = v;
+    *out = (unsigned long long)v;
     return 0;
 }
 
