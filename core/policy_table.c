@@ -357,3 +357,80 @@ const char *arm_policy_table_default_path(const char *given, const char *name,
     snprintf(buf, len, "tests/data/tables/%s.heur.%s.tbl", name, k);
     return buf;
 }
+
+size_t arm_policy_table_file_bytes(int n_targets)
+{
+    if (n_targets < 0 || n_targets > ARM_MAX_TARGETS)
+        return 0;
+    return TBL_MIN_BYTES + ((size_t)1 << n_targets) * TBL_MASK_FLOATS * 4u;
+}
+
+static void wr_u32(uint8_t *p, uint32_t v)
+{
+    p[0] = (uint8_t)v;
+    p[1] = (uint8_t)(v >> 8);
+    p[2] = (uint8_t)(v >> 16);
+    p[3] = (uint8_t)(v >> 24);
+}
+
+static void wr_text(uint8_t *dst, const char *s)
+{
+    size_t n = s != NULL ? strlen(s) : 0;
+
+    memset(dst, 0, TBL_TEXT_LEN);
+    memcpy(dst, s, n < TBL_TEXT_LEN - 1 ? n : TBL_TEXT_LEN - 1);
+}
+
+int arm_policy_table_encode(const arm_scenario_t *s, arm_policy_kind_t kind, const float *probs,
+                            const char *source, uint8_t *buf, size_t len, char *err,
+                            size_t errlen)
+{
+    size_t total = arm_policy_table_file_bytes(s->n_targets), k, n_floats;
+    uint64_t h;
+    arm_policy_table_t check = { 0 };
+    int i, rc;
+
+    if (total == 0)
+        return tbl_fail(err, errlen, ARM_ERR_CAPACITY, s->name, "bad n_targets %d (at most %d)",
+                        s->n_targets, ARM_MAX_TARGETS);
+    if (len < total)
+        return tbl_fail(err, errlen, ARM_ERR_CAPACITY, s->name,
+                        "buffer of %zu bytes, the table needs %zu", len, total);
+    memset(buf, 0, ARM_TABLE_HEADER_BYTES);
+    memcpy(buf + TBL_OFF_MAGIC, tbl_magic, sizeof tbl_magic);
+    wr_u32(buf + TBL_OFF_VERSION, ARM_TABLE_VERSION);
+    wr_u32(buf + TBL_OFF_KIND, (uint32_t)kind);
+    wr_u32(buf + TBL_OFF_COLS, ARM_GRID);
+    wr_u32(buf + TBL_OFF_ROWS, ARM_GRID);
+    wr_u32(buf + TBL_OFF_ACTIONS, ARM_N_ACTIONS);
+    wr_u32(buf + TBL_OFF_NTARGETS, (uint32_t)s->n_targets);
+    h = arm_scenario_layout_hash(s);
+    wr_u32(buf + TBL_OFF_HASH, (uint32_t)h);
+    wr_u32(buf + TBL_OFF_HASH + 4, (uint32_t)(h >> 32));
+    for (i = 0; i < ARM_N_CELLS; i++) {
+        arm_cell_t a = arm_cell_from_index(i);
+
+        buf[TBL_OFF_OBSTACLE + i] = s->obstacle[a.r][a.c] ? 1 : 0;
+    }
+    buf[TBL_OFF_TERMINAL] = (uint8_t)s->terminal.c;
+    buf[TBL_OFF_TERMINAL + 1] = (uint8_t)s->terminal.r;
+    memset(buf + TBL_OFF_TARGETS, TBL_UNUSED, 3 * ARM_MAX_TARGETS);
+    for (i = 0; i < s->n_targets; i++) {
+        buf[TBL_OFF_TARGETS + 3 * i] = (uint8_t)s->targets[i].type;
+        buf[TBL_OFF_TARGETS + 3 * i + 1] = (uint8_t)s->targets[i].cell.c;
+        buf[TBL_OFF_TARGETS + 3 * i + 2] = (uint8_t)s->targets[i].cell.r;
+    }
+    wr_text(buf + TBL_OFF_NAME, s->name);
+    wr_text(buf + TBL_OFF_SOURCE, source);
+    n_floats = ((size_t)1 << s->n_targets) * TBL_MASK_FLOATS;
+    for (k = 0; k < n_floats; k++) {
+        uint32_t u;
+
+        memcpy(&u, &probs[k], sizeof u);
+        wr_u32(buf + ARM_TABLE_HEADER_BYTES + 4u * k, u);
+    }
+    wr_u32(buf + total - TBL_CRC_BYTES, arm_crc32(buf, total - TBL_CRC_BYTES));
+    rc = arm_policy_table_parse(&check, buf, total, s->name, s, (int)kind, err, errlen);
+    arm_policy_table_destroy(&check);
+    return rc;
+}

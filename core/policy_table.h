@@ -44,6 +44,17 @@ int arm_policy_table_argmax(const arm_policy_table_t *t, arm_cell_t cell, uint32
 
 void arm_policy_table_destroy(arm_policy_table_t *t);
 
+/* Bytes of a table file with n_targets targets: 244 + 2^n * 49 * 5 * 4 + 4. */
+size_t arm_policy_table_file_bytes(int n_targets);
+
+/* Encode the table file of scenario s (FORMATS.md): header, probs [2^n][49][5] as given,
+ * CRC-32; the name and the source note are cut to 63 bytes. len must be at least
+ * arm_policy_table_file_bytes(s->n_targets). The encoded bytes are then parsed back with
+ * arm_policy_table_parse (same checks as every reader), so a bad row is an error here. */
+int arm_policy_table_encode(const arm_scenario_t *s, arm_policy_kind_t kind, const float *probs,
+                            const char *source, uint8_t *buf, size_t len, char *err,
+                            size_t errlen);
+
 /* Path of the table to use for scenario `name`, relative to the repository root: `given`
  * when not NULL (returned as is), else data/tables/<name>.<human|airl>.tbl, and when that is
  * not a regular file and with_fixture is set, the heuristic test fixture

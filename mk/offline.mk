@@ -2,18 +2,18 @@
 # policy tables. Needs the training venv (make setup-train: torch). See offline/README.md.
 #   make train            every stage from scratch into data/ (skips stages already done;
 #                         TRAIN_ARGS=--force reruns them)
-#   make tables           export only: data/tables/<scenario>.{human,airl}.tbl from data/models
+#   make tables           the tables from data/models/*.net, without torch: see mk/tables.mk
 #   make bench-offline    env steps/s of the batched MDP, policy throughput, stage wall times
 #   make offline-smoke    every stage at a tiny size in a temporary folder
 #   make train-check      the whole make train in a temporary folder, compared with data/
 #                         (weights, demos, Table 5, tables: python -m armchair_offline.compare)
 TRAIN_ARGS ?=
 
-train:
+# The export stage writes data/models/*.net; the committed tables are then compiled from
+# them by armchair-tablegen (byte-identical on any machine; mk/tables.mk).
+train: $(BIN)/armchair-tablegen
 	$(PY) -m armchair_offline.train --stage all $(TRAIN_ARGS)
-
-tables:
-	$(PY) -m armchair_offline.train --stage export --force $(TRAIN_ARGS)
+	$(BIN)/armchair-tablegen --models data/models --out data/tables $(SCENARIO_FILES)
 
 bench-offline:
 	$(PY) -m armchair_offline.bench
@@ -22,9 +22,10 @@ offline-smoke:
 	@d=$$(mktemp -d) && $(PY) -m armchair_offline.train --stage all --quick --out $$d && \
 	    rm -rf $$d
 
-train-check:
+train-check: $(BIN)/armchair-tablegen
 	@d=$$(mktemp -d) && echo "train-check: make train into $$d" && \
 	    $(PY) -m armchair_offline.train --stage all --out $$d $(TRAIN_ARGS) && \
+	    $(BIN)/armchair-tablegen --quiet --models $$d/models --out $$d/tables $(SCENARIO_FILES) && \
 	    $(PY) -m armchair_offline.compare $$d && rm -rf $$d
 
-.PHONY: train tables bench-offline offline-smoke train-check
+.PHONY: train bench-offline offline-smoke train-check

@@ -10,6 +10,7 @@ Stages and their outputs (under --out, default data/):
   airl    models/pi_hat.pt          AIRL: pi_hat, g, h (3.5e6 steps)
   eval    offline_eval.md, offline_eval.json    Table 5 (1000 new environments)
   export  tables/<scenario>.{human,airl}.tbl    policy tables of every scenarios/*.scn
+          models/{pi_star,pi_hat}.net       the policies for armchair-tablegen (C, no torch)
 A stage whose outputs exist is skipped (--force reruns it; later stages are not rerun
 automatically, name them or use --force with all). Wall time and load of every stage that
 ran are added to train_timings.json. --quick: tiny sizes (CI smoke test).
@@ -156,6 +157,8 @@ def stage_eval(a, log):
 def stage_export(a, log):
     tdir = os.path.join(a.out, "tables")
     export_mod.export_all(os.path.join(a.out, "models"), a.scenarios, tdir, log=log)
+    from .netfile import write_nets  # models/*.net: armchair-tablegen compiles tables from them
+    write_nets(os.path.join(a.out, "models"), log=log)
     with open(outputs("export", a.out)[0], "w") as f:
         f.write("tables exported from models/pi_star.pt and models/pi_hat.pt\n")
 
