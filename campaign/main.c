@@ -507,7 +507,10 @@ int main(int argc, char **argv) {
     }
     const char *tpi = arm_policy_table_default_path(o.human_table, scn.name, ARM_POLICY_HUMAN, true,
                                                     path_pi, sizeof path_pi);
-    if (arm_policy_table_load(&pi_star, tpi, &scn, ARM_POLICY_HUMAN, err, sizeof err) != ARM_OK) {
+    int trc = arm_policy_table_load(&pi_star, tpi, &scn, ARM_POLICY_HUMAN, err, sizeof err);
+    if (trc != ARM_OK) {
+        arm_policy_table_missing_hint(trc, o.human_table, scn.name, ARM_POLICY_HUMAN, o.scenario,
+                                      err, sizeof err);
         fprintf(stderr, "armchair-campaign: %s\n", err);
         return 2;
     }
@@ -515,8 +518,10 @@ int main(int argc, char **argv) {
     if (o.method != ARM_METHOD_NO_SUPPORT) {
         that = arm_policy_table_default_path(o.airl_table, scn.name, ARM_POLICY_AIRL, true, path_hat,
                                              sizeof path_hat);
-        if (arm_policy_table_load(&pi_hat, that, &scn, ARM_POLICY_AIRL, err, sizeof err) !=
-            ARM_OK) {
+        trc = arm_policy_table_load(&pi_hat, that, &scn, ARM_POLICY_AIRL, err, sizeof err);
+        if (trc != ARM_OK) {
+            arm_policy_table_missing_hint(trc, o.airl_table, scn.name, ARM_POLICY_AIRL,
+                                          o.scenario, err, sizeof err);
             fprintf(stderr, "armchair-campaign: %s\n", err);
             status = 2;
             goto out;

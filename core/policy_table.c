@@ -434,3 +434,17 @@ int arm_policy_table_encode(const arm_scenario_t *s, arm_policy_kind_t kind, con
     arm_policy_table_destroy(&check);
     return rc;
 }
+
+void arm_policy_table_missing_hint(int rc, const char *given, const char *name,
+                                   arm_policy_kind_t kind, const char *scenario_path, char *err,
+                                   size_t errlen)
+{
+    const char *k = kind == ARM_POLICY_HUMAN ? "human" : "airl";
+
+    if (rc != ARM_ERR_IO || given != NULL || err == NULL || errlen == 0)
+        return;
+    snprintf(err, errlen,
+             "no %s table for scenario %s: data/tables/%s.%s.tbl is missing; make it with: "
+             "build/bin/armchair-tablegen %s",
+             k, name, name, k, scenario_path != NULL ? scenario_path : "SCENARIO.scn");
+}

@@ -64,6 +64,14 @@ const char *arm_policy_table_default_path(const char *given, const char *name,
                                           arm_policy_kind_t kind, bool with_fixture, char *buf,
                                           size_t len);
 
+/* For a table that could not be opened at its default path (rc ARM_ERR_IO and given NULL):
+ * replaces err with "no <kind> table for scenario NAME: data/tables/NAME.<kind>.tbl is
+ * missing; make it with: build/bin/armchair-tablegen SCENARIO_PATH" (the command that
+ * compiles it, docs/FORMATS.md "Policy networks"). Otherwise leaves err as it is. */
+void arm_policy_table_missing_hint(int rc, const char *given, const char *name,
+                                   arm_policy_kind_t kind, const char *scenario_path, char *err,
+                                   size_t errlen);
+
 /* CRC-32 (IEEE, zlib-compatible) and FNV-1a 64 used by the formats. */
 uint32_t arm_crc32(const uint8_t *buf, size_t len);
 uint64_t arm_fnv1a64(const uint8_t *buf, size_t len);

@@ -32,3 +32,7 @@ tables-torch:
 	$(PY) -m armchair_offline.export --out $(TABLES_TORCH_OUT)
 
 .PHONY: tables tables-check tables-torch
+
+# Suite "tools" of make test: make tables writes nothing, a scenario of one's own end to end
+# (README "Your own scenario"), campaign-random, the lcm-spy types jar (scripts/test_suite_tools.sh).
+TEST_SUITES += tools

@@ -537,11 +537,15 @@ int main(int argc, char **argv) {
     }
     char tpath[512];
     /* no fallback to the test fixture: a missing table stops start-up */
+    const char *given_table = table_path;
     table_path = arm_policy_table_default_path(table_path, scn.name, ARM_POLICY_AIRL, false, tpath,
                                                sizeof tpath);
     arm_policy_table_t table;
     memset(&table, 0, sizeof table);
-    if (arm_policy_table_load(&table, table_path, &scn, ARM_POLICY_AIRL, err, sizeof err) != ARM_OK) {
+    int trc = arm_policy_table_load(&table, table_path, &scn, ARM_POLICY_AIRL, err, sizeof err);
+    if (trc != ARM_OK) {
+        arm_policy_table_missing_hint(trc, given_table, scn.name, ARM_POLICY_AIRL, scn_path,
+                                      err, sizeof err);
         fprintf(stderr, "armchair-planner: cannot use the AIRL table: %s\n", err);
         return 1;
     }

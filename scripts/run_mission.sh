@@ -106,9 +106,14 @@ name=$(sed -n 's/^name=//p' <<<"$desc")
 n_robots=$(sed -n 's/^n_robots=//p' <<<"$desc")
 human_table=$(sed -n 's/^human_table=//p' <<<"$desc")
 airl_table=$(sed -n 's/^airl_table=//p' <<<"$desc")
-[ -f "$human_table" ] || { echo "run_mission: no pi* table $human_table" >&2; exit 1; }
+no_table() {  # no_table KIND: the path it should have and the command that makes it
+  echo "run_mission: no $1 table for scenario $name: data/tables/$name.$1.tbl is" \
+       "missing; make it with: build/bin/armchair-tablegen $scn_file" >&2
+  exit 1
+}
+[ -f "$human_table" ] || no_table human
 if [ "$method" != no-support ]; then
-  [ -f "$airl_table" ] || { echo "run_mission: no pi_hat table $airl_table" >&2; exit 1; }
+  [ -f "$airl_table" ] || no_table airl
 else
   n_robots=0
 fi

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Install what ARMCHAIR needs on Debian bookworm, idempotently:
-#   the Debian packages of the C build, the tests and the run scripts, and the Python
+#   the Debian packages of the C build, the tests and the run scripts (and lcm-spy's: the
+#   LCM Java library, a headless JDK for make types-jar, jchart2d), and the Python
 #   virtual environment .venv from requirements.txt (tools: numpy, matplotlib, lcm, pytest).
 #   --train also installs requirements-train.txt (PyTorch) for offline/ training.
 # Quick when everything is present: it checks with dpkg and a stamp per requirements file.
@@ -17,7 +18,8 @@ for a in "$@"; do
 done
 
 PKGS=(build-essential pkg-config liblcm-dev liblcm-bin libglpk-dev glpk-utils libcmocka-dev
-      clang libclang-rt-14-dev iproute2 util-linux parallel procps python3 python3-venv)
+      clang libclang-rt-14-dev iproute2 util-linux parallel procps python3 python3-venv
+      liblcm-java default-jre-headless default-jdk-headless libjchart2d-java)
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

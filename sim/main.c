@@ -330,7 +330,10 @@ int main(int argc, char **argv) {
                                                                  true, path_hat, sizeof path_hat));
         return 0;
     }
-    if (arm_policy_table_load(&pi_star, tpath, &scn, ARM_POLICY_HUMAN, err, sizeof err) != ARM_OK) {
+    int trc = arm_policy_table_load(&pi_star, tpath, &scn, ARM_POLICY_HUMAN, err, sizeof err);
+    if (trc != ARM_OK) {
+        arm_policy_table_missing_hint(trc, o.table, scn.name, ARM_POLICY_HUMAN, o.scenario, err,
+                                      sizeof err);
         fprintf(stderr, "armchair-sim: %s\n", err);
         return 2;
     }
@@ -368,7 +371,10 @@ int main(int argc, char **argv) {
         if (o.method != ARM_METHOD_NO_SUPPORT) {
             const char *hpath = arm_policy_table_default_path(o.airl_table, scn.name, ARM_POLICY_AIRL,
                                                                 true, path_hat, sizeof path_hat);
-            if (arm_policy_table_load(&pi_hat, hpath, &scn, ARM_POLICY_AIRL, err, sizeof err) != ARM_OK) {
+            if ((rc = arm_policy_table_load(&pi_hat, hpath, &scn, ARM_POLICY_AIRL, err,
+                                            sizeof err)) != ARM_OK) {
+                arm_policy_table_missing_hint(rc, o.airl_table, scn.name, ARM_POLICY_AIRL,
+                                              o.scenario, err, sizeof err);
                 fprintf(stderr, "armchair-sim: %s\n", err);
                 status = 2;
                 goto out;
