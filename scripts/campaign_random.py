@@ -259,8 +259,11 @@ def aggregate(a) -> int:
             cells.append("N/A" if s["na"] else
                          f"{agg.fmt(s['mean'])} ({agg.fmt(s['ci_lo'])}, {agg.fmt(s['ci_hi'])})")
         out.append(f"| {title} | " + " | ".join(cells) + " |")
-    out.append(f"| missions | " + " | ".join(str(len(pooled[("random", m)]["rows"]))
-                                             for m in METHODS) + " |")
+    out.append("| Targets in the layout | " + " | ".join(
+        agg.fmt(sum(int(r["n_targets"]) for r in pooled[("random", m)]["rows"]) /
+                len(pooled[("random", m)]["rows"])) for m in METHODS) + " |")
+    out.append("| missions | " + " | ".join(str(len(pooled[("random", m)]["rows"]))
+                                           for m in METHODS) + " |")
     worst = worst_rows(groups, a.worst)
     out += ["", f"Worst layouts by strict collisions, then disconnections ({len(worst)} with "
             f"any, at most {a.worst} listed):", "",
