@@ -509,6 +509,11 @@ int arm_policy_net_compile(const arm_policy_net_t *n, const arm_scenario_t *s,
             arm_mdp_features(&env, &st, maps);
             arm_policy_net_probs(n, maps, scratch, p);
             for (a = 0; a < ARM_N_ACTIONS; a++)
+                if (!isfinite(p[a]))
+                    return net_fail(err, errlen, ARM_ERR_INVALID, n->name,
+                                    "the network's output is not finite at (mask %u, cell %d) "
+                                    "of %s (weights too large?)", m, i, s->name);
+            for (a = 0; a < ARM_N_ACTIONS; a++)
                 out[((size_t)m * ARM_N_CELLS + (size_t)i) * ARM_N_ACTIONS + (size_t)a] =
                     (float)p[a];
         }
