@@ -20,3 +20,6 @@ $(TYPES_JAR): $(LCM_FILES) tools/java/LogDecode.java
 types-jar: $(TYPES_JAR)
 
 .PHONY: types-jar
+
+# The suite "tools" decodes a mission log through the jar.
+test-run: $(TYPES_JAR)

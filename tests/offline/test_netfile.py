@@ -90,7 +90,8 @@ def test_tablegen_names_a_bad_network_and_a_bad_scenario(tablegen, tmp_path):
 # ---- with torch ------------------------------------------------------------------------
 
 def _torch():
-    return pytest.importorskip("torch")
+    return pytest.importorskip(
+        "torch", reason="PyTorch is for training only (make setup-train installs it)")
 
 
 def _net_probs(policy, scn):
