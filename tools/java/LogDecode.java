@@ -1,7 +1,8 @@
 /*
  * Decode every event of an LCM log with the message classes on the class path, looked up
  * by fingerprint as lcm-spy does (lcm.spy.LCMTypeDatabase), headless. Prints one line per
- * channel "CHANNEL EVENTS TYPE", then "events N decoded N unknown N failed N".
+ * channel "CHANNEL EVENTS TYPE", then "events N decoded N unknown N failed N" (LCM's own
+ * LCM_SELF_TEST probes, which every udpm start publishes untyped, are counted apart).
  * Exit status: 0 every event decoded, 1 an event had no known type or failed to decode,
  * 2 usage or unreadable log.
  *   java -cp /usr/share/java/lcm.jar:build/armchair_types.jar:build/java/tools LogDecode LOG
@@ -33,7 +34,7 @@ public class LogDecode {
         LCMTypeDatabase db = new LCMTypeDatabase();
         Map<String, Integer> count = new TreeMap<>();
         Map<String, String> type = new TreeMap<>();
-        int total = 0, unknown = 0, failed = 0;
+        int total = 0, unknown = 0, failed = 0, selfTest = 0;
         while (true) {
             Log.Event e;
             try {
@@ -44,6 +45,10 @@ public class LogDecode {
                 System.err.println("LogDecode: " + args[0] + ": " + x.getMessage());
                 System.exit(2);
                 return;
+            }
+            if (e.channel.equals("LCM_SELF_TEST")) {
+                selfTest++; /* LCM's own untyped probe at every udpm start, not a message */
+                continue;
             }
             total++;
             long fp;
@@ -72,6 +77,8 @@ public class LogDecode {
         }
         for (Map.Entry<String, Integer> m : count.entrySet())
             System.out.println(m.getKey() + " " + m.getValue() + " " + type.get(m.getKey()));
+        if (selfTest > 0)
+            System.out.println("LCM_SELF_TEST " + selfTest + " (LCM's start-up probe, untyped)");
         System.out.println("events " + total + " decoded " + (total - unknown - failed) +
                            " unknown " + unknown + " failed " + failed);
         System.exit(unknown + failed > 0 ? 1 : 0);
