@@ -17,7 +17,8 @@ for a in "$@"; do
 done
 
 PKGS=(build-essential pkg-config liblcm-dev liblcm-bin libglpk-dev glpk-utils libcmocka-dev
-      clang libclang-rt-14-dev iproute2 util-linux parallel procps python3 python3-venv)
+      clang libclang-rt-14-dev iproute2 util-linux parallel procps python3 python3-venv
+      slurm-wlm munge openssh-server openssh-client rsync)
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
