@@ -25,18 +25,27 @@
 #                        path. Without --transfer DIR must be on a shared file system;
 #                        with --transfer each row file is copied back (--return) and removed
 #                        there (--cleanup), DIR then has to be relative to the checkout;
-#                        the snapshot is sent to every host (--basefile).
+#                        the snapshot is sent to every host (--basefile); --transfer needs
+#                        rsync here and on every host. Before the first job every host is
+#                        checked (parallel --nonall): the checkout at the same path, the
+#                        scenarios, and rsync with --transfer; a failing host is named.
 #   CAMPAIGN_ARGS        passed to every armchair-campaign (--human-table, --airl-table).
 # Then scripts/campaign_aggregate.py DIR --expect-missions N (tables, merged rows, figure).
-# Exit status: non-zero when a job or the aggregation failed.
+#   Relative paths (--out, --bin, --sshloginfile) are taken from the directory the script
+#   is started in; the script works from any directory.
+# Exit status: non-zero when a job or the aggregation failed; 2 on bad usage or a host
+# that cannot run the jobs.
 set -euo pipefail
-cd "$(dirname "$0")/.."
-REPO=$PWD
+SCRIPT=$(readlink -f "$0")
+CALLER_PWD=$PWD
+cd "$(dirname "$SCRIPT")/.."
+REPO=$(pwd -P)
+abspath() { case "$1" in /*) realpath -m -- "$1" ;; *) realpath -m -- "$CALLER_PWD/$1" ;; esac; }
 
 missions=1000; seed=1; shards=10; jobs=$(nproc 2>/dev/null || echo 2); out=out/campaign/full
 scenarios="env1_sparse env2_grouped"; methods="armchair open-loop no-support"
 sshlogin=""; transfer=0; bin=build/bin/armchair-campaign; aggregate=1; resamples=""; quiet=0
-new_build=0
+new_build=0; out_given=0; bin_given=0
 extra=()
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -44,21 +53,33 @@ while [ $# -gt 0 ]; do
     --seed) seed=$2; shift 2 ;;
     --shards) shards=$2; shift 2 ;;
     --jobs) jobs=$2; shift 2 ;;
-    --out) out=$2; shift 2 ;;
+    --out) out=$2; out_given=1; shift 2 ;;
     --scenarios) scenarios=$2; shift 2 ;;
     --methods) methods=$2; shift 2 ;;
     --sshloginfile) sshlogin=$2; shift 2 ;;
     --transfer) transfer=1; shift ;;
-    --bin) bin=$2; shift 2 ;;
+    --bin) bin=$2; bin_given=1; shift 2 ;;
     --new-build) new_build=1; shift ;;
     --no-aggregate) aggregate=0; shift ;;
     --resamples) resamples=$2; shift 2 ;;
     --quiet) quiet=1; shift ;;
     --) shift; extra=("$@"); break ;;
-    -h|--help) sed -n '2,/^set -euo/p' "$0" | sed '$d; s/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,/^set -euo/p' "$SCRIPT" | sed '$d; s/^# \{0,1\}//'; exit 0 ;;
     *) echo "campaign_parallel: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
+# Paths given on the command line are the caller's; the defaults are the checkout's.
+if [ $out_given -eq 1 ]; then out=$(abspath "$out"); else out=$REPO/$out; fi
+if [ $bin_given -eq 1 ]; then bin=$(abspath "$bin"); else bin=$REPO/$bin; fi
+[ -z "$sshlogin" ] || sshlogin=$(abspath "$sshlogin")
+[ -z "$sshlogin" ] || [ -f "$sshlogin" ] || { echo "campaign_parallel: --sshloginfile $sshlogin: no such file" >&2; exit 2; }
+if [ $transfer -eq 1 ]; then
+  [ -n "$sshlogin" ] || { echo "campaign_parallel: --transfer needs --sshloginfile" >&2; exit 2; }
+  r=$(command -v rsync) && [ -f "$r" ] && [ -x "$r" ] || { echo "campaign_parallel: --transfer needs rsync on this machine and on every host (apt-get install rsync)" >&2; exit 2; }
+  # the hosts see the checkout at the same path, so the rows go to the same path relative to it
+  case "$out/" in "$REPO"/*) out=${out#"$REPO"/} ;;
+    *) echo "campaign_parallel: --transfer: --out must be inside the checkout ($REPO), got $out" >&2; exit 2 ;; esac
+fi
 command -v parallel >/dev/null || { echo "campaign_parallel: GNU parallel not found (apt-get install parallel)" >&2; exit 2; }
 [ -x "$bin" ] || { echo "campaign_parallel: $bin not built (make $bin)" >&2; exit 2; }
 mkdir -p "$out/bin"
@@ -87,9 +108,18 @@ total=$(( n_groups * missions ))
 
 popts=(--colsep ' ' --jobs "$jobs" --joblog "$out/joblog.tsv" --halt soon,fail=1)
 if [ -n "$sshlogin" ]; then
+  # Every host: the checkout at this path, its scenarios, rsync for --transfer.
+  probe="cd $(printf '%q' "$REPO") || { echo 'no checkout at $REPO'; exit 1; }"
+  for s in $scenarios; do probe+=" && { [ -f scenarios/$s.scn ] || { echo 'no scenarios/$s.scn in $REPO'; exit 1; }; }"; done
+  [ $transfer -eq 1 ] && probe+=" && { command -v rsync >/dev/null || { echo 'no rsync (apt-get install rsync)'; exit 1; }; }"
+  [ $transfer -eq 1 ] || probe+=" && { [ -x $(printf '%q' "$snap") ] || { echo 'no $snap (not a shared file system? then --transfer)'; exit 1; }; }"
+  if ! pout=$(parallel --nonall --tag --sshloginfile "$sshlogin" "$probe" 2>&1); then
+    echo "campaign_parallel: a host cannot run the jobs:" >&2
+    sed 's/^/  /' <<<"$pout" >&2
+    exit 2
+  fi
   popts+=(--sshloginfile "$sshlogin" --workdir "$REPO")
   if [ $transfer -eq 1 ]; then
-    case "$out" in /*) echo "campaign_parallel: --transfer needs a relative --out" >&2; exit 2 ;; esac
     popts+=(--basefile "$snap" --return "$out/{1}.{2}.shard-{3}-of-$shards.csv" --cleanup)
   fi
 fi

@@ -48,8 +48,8 @@ if { [ "$mode" = task ] || [ "$mode" = merge ]; } && [ -n "${SLURM_JOB_ID:-}" ];
 else
   cd "$(dirname "$SCRIPT")/.."
 fi
-CAMPAIGN_REPO=$PWD
-abspath() { case "$1" in /*) echo "$1" ;; *) echo "$CALLER_PWD/$1" ;; esac; }
+CAMPAIGN_REPO=$(pwd -P)
+abspath() { case "$1" in /*) realpath -m -- "$1" ;; *) realpath -m -- "$CALLER_PWD/$1" ;; esac; }
 
 CAMPAIGN_MISSIONS=${CAMPAIGN_MISSIONS:-1000}
 CAMPAIGN_SEED=${CAMPAIGN_SEED:-1}
@@ -206,7 +206,9 @@ wait_campaign() {  # wait for the last submission of CAMPAIGN_OUT; 0 when the ta
     [ "$n" -eq 0 ] && continue
     n_bad=$((n_bad + 1))
     line=$(grep -E "(^| )ArrayTaskId=$t( |$)" <<<"$info" | head -n 1 || true)
-    state=""; [ -n "$line" ] && state=" ($(job_field "$line" JobState), exit $(job_field "$line" ExitCode))"
+    state=" (no job record: cancelled before it started, or the record expired)"
+    [ -n "$line" ] && state=" ($(job_field "$line" JobState), exit $(job_field "$line" ExitCode))"
+    [ "$jid" = - ] && state=""
     echo "campaign_slurm: task $t ($(task_args "$t")): $n missions missing$state; log $CAMPAIGN_OUT/slurm-logs/${jid}_$t.out" >&2
   done
   line=$(scontrol -o show job "$mid" 2>/dev/null | head -n 1 || true)

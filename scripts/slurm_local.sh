@@ -151,6 +151,11 @@ if [ -f "$dir/pids" ]; then
 fi
 sock=$dir/munge/munge.socket
 [ ${#sock} -lt 100 ] || die "'$dir' is too long a path for the munge socket (${#sock} >= 100 characters)"
+d=$dir  # munged wants every folder above its socket searchable by all
+while [ "$d" != / ]; do
+  d=$(dirname "$d")
+  [ "$(( 0$(stat -c %a "$d") & 1 ))" -eq 1 ] || die "'$d' is not searchable by all (munged refuses its socket below it): chmod o+x it or choose another DIR"
+done
 case $maxtime in *[!0-9:-]*|"") die "--max-time '$maxtime': expected [D-]HH:MM:SS" ;; esac
 case $port in *[!0-9]*|"") die "--port '$port': expected a number" ;; esac
 
