@@ -111,7 +111,7 @@ if [ -n "$sshlogin" ]; then
   # Every host: the checkout at this path, its scenarios, rsync for --transfer.
   probe="cd $(printf '%q' "$REPO") || { echo 'no checkout at $REPO'; exit 1; }"
   for s in $scenarios; do probe+=" && { [ -f scenarios/$s.scn ] || { echo 'no scenarios/$s.scn in $REPO'; exit 1; }; }"; done
-  [ $transfer -eq 1 ] && probe+=" && { command -v rsync >/dev/null || { echo 'no rsync (apt-get install rsync)'; exit 1; }; }"
+  [ $transfer -eq 1 ] && probe+=" && { [ -x \"\$(command -v rsync)\" ] || { echo 'no rsync (apt-get install rsync)'; exit 1; }; }"
   [ $transfer -eq 1 ] || probe+=" && { [ -x $(printf '%q' "$snap") ] || { echo 'no $snap (not a shared file system? then --transfer)'; exit 1; }; }"
   if ! pout=$(parallel --nonall --tag --sshloginfile "$sshlogin" "$probe" 2>&1); then
     echo "campaign_parallel: a host cannot run the jobs:" >&2

@@ -8,7 +8,7 @@
 # usage: scripts/campaign_slurm.sh submit [--missions N] [--seed BASE] [--shards S]
 #            [--out DIR] [--scenarios "..."] [--methods "..."] [--max-running K]
 #            [--partition P] [--time HH:MM:SS] [--sbatch "ARGS"] [--all-tasks]
-#            [--wait [--timeout S]] [-- CAMPAIGN_ARGS...]
+#            [--wait [--timeout S]] [-- CAMPAIGN_ARGS...]     (--timeout: seconds, 0 = none)
 #        scripts/campaign_slurm.sh wait [--out DIR] [--timeout S]   (waits for the last
 #            submission of DIR, reports failed or cancelled tasks; exit 0 when the
 #            tables are written)
