@@ -8,8 +8,8 @@
 #        scripts/slurm_local.sh env DIR       (prints: export SLURM_CONF=DIR/slurm.conf)
 #        scripts/slurm_local.sh status DIR
 #
-#   up: generates DIR/slurm.conf (one node "armchair-node" with this machine's cores and
-#   memory as slurmd -C reports them, or --cpus N; one partition, default "armchair",
+#   up: generates DIR/slurm.conf (one node "armchair-node" with this machine's cores
+#   (nproc; the topology and memory as slurmd -C reports them), or --cpus N; one partition, default "armchair",
 #   MaxTime --max-time, default 01:00:00), a munge key, and starts munged, slurmctld and
 #   slurmd as root with every socket, pid, log, state and spool file under DIR; the
 #   daemons listen on 127.0.0.1 only (slurmctld on port P, default the first free port
@@ -169,13 +169,10 @@ chmod 600 "$dir/munge/munge.key"
 hw=$(slurmd -C | head -n 1 | sed 's/^NodeName=[^ ]* //')
 real_cpus=$(sed -n 's/.*CPUs=\([0-9]*\).*/\1/p' <<<"$hw")
 mem=$(sed -n 's/.*RealMemory=\([0-9]*\).*/\1/p' <<<"$hw")
-if [ -n "$cpus" ]; then
-  case $cpus in *[!0-9]*|0) die "--cpus '$cpus': expected a positive number" ;; esac
-  [ "$cpus" -le "$real_cpus" ] || die "--cpus $cpus: this machine has $real_cpus"
-  node_hw="CPUs=$cpus RealMemory=$mem"
-else
-  cpus=$real_cpus; node_hw=$hw
-fi
+[ -n "$cpus" ] || cpus=$(nproc)  # the cores this process may use (a container's share)
+case $cpus in *[!0-9]*|0) die "--cpus '$cpus': expected a positive number" ;; esac
+[ "$cpus" -le "$real_cpus" ] || die "--cpus $cpus: this machine has $real_cpus"
+node_hw=$hw; [ "$cpus" -eq "$real_cpus" ] || node_hw="CPUs=$cpus RealMemory=$mem"
 while ! port_free "$port"; do port=$((port + 1)); done
 ctld_port=$port; port=$((port + 1))
 while ! port_free "$port"; do port=$((port + 1)); done

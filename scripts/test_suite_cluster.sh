@@ -57,6 +57,7 @@ if miss=$(have sshd ssh ssh-keygen rsync parallel); then :; else
 if ! unshare -m --propagation private true 2>/dev/null; then
   ns_ok=0; skip "ssh --transfer part: no mount namespaces here (unshare -m) for hosts with their own file system"; fi
 
+if [ $slurm_ok -eq 0 ] && [ $ssh_ok -eq 0 ]; then finish; fi
 rm -rf "$OUT"; mkdir -p "$OUT/bin"
 cp "$BIN" "$OUT/bin/armchair-campaign"; BIN=$OUT/bin/armchair-campaign  # one build throughout
 SCRATCH=$(mktemp -d "${TMPDIR:-/tmp}/armchair-cluster.XXXXXX")  # short paths (sockets)
