@@ -21,7 +21,8 @@ done
 PKGS=(build-essential pkg-config liblcm-dev liblcm-bin libglpk-dev glpk-utils libcmocka-dev
       clang libclang-rt-14-dev iproute2 util-linux parallel procps python3 python3-venv
       gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm
-      liblcm-java default-jre-headless default-jdk-headless libjchart2d-java)
+      liblcm-java default-jre-headless default-jdk-headless libjchart2d-java
+      slurm-wlm munge openssh-server openssh-client rsync)
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
