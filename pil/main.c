@@ -45,7 +45,7 @@
 #define BRIDGE_QUEUE 1000          /* LCM subscription queue, messages */
 #define BRIDGE_CONFIG_PERIOD_MS 1000
 #define BRIDGE_CONNECT_TIMEOUT_MS 10000
-#define BRIDGE_STATS_WAIT_MS 2000
+#define BRIDGE_STATS_WAIT_MS 1000 /* run_mission.sh allows 1.5 s for a clean exit */
 
 static volatile sig_atomic_t g_stop = 0; /* the one file-scope variable: for the handler */
 
@@ -249,6 +249,7 @@ static int send_frame(bridge_t *b, uint8_t type, const uint8_t *p, size_t n)
     b->frames_out++;
     if (b->cut_after > 0 && b->frames_out > b->cut_after) {
         (void)write_all(b->fd, b->out, w / 2);
+        usleep(300000); /* let QEMU take the half frame before the connection drops */
         fprintf(stderr, "armchair-pil-bridge %d: --fault-cut-after %d: cut frame %lld, exiting\n",
                 b->id, b->cut_after, (long long)b->frames_out);
         _exit(3); /* as a crash: QEMU, if ours, is left to the caller */
@@ -291,6 +292,8 @@ static void on_data(void *user, uint8_t byte)
         b->in[b->in_len++] = byte;
 }
 
+static void write_stats_file(const bridge_t *b);
+
 static void on_end(void *user, bool ok)
 {
     bridge_t *b = user;
@@ -304,6 +307,8 @@ static void on_end(void *user, bool ok)
     } else if (b->type == ARM_FRAME_STATS &&
                arm_pil_stats_decode(b->in, b->in_len, b->stats) == ARM_PIL_STATS_BYTES) {
         b->have_stats = true;
+        write_stats_file(b); /* every second (the CONFIG's answer): a killed bridge leaves
+                              * counters at most a second old */
     }
 }
 
@@ -418,20 +423,16 @@ static int connect_serial(bridge_t *b)
     return -1;
 }
 
-static void write_stats(bridge_t *b)
+/* --stats-out as JSON, written to FILE.tmp and renamed (a reader never sees half). */
+static void write_stats_file(const bridge_t *b)
 {
-    if (!b->quiet || !b->have_stats)
-        fprintf(stderr,
-                "armchair-pil-bridge %d: %lld frames out (%lld corrupted, %lld cut), %lld plans, "
-                "%lld states, %lld commands published; firmware: %s\n",
-                b->id, (long long)b->frames_out, (long long)b->corrupted, (long long)b->dropped,
-                (long long)b->plans, (long long)b->states, (long long)b->cmds,
-                b->have_stats ? "stats received" : "no stats");
     if (!b->stats_out)
         return;
-    FILE *f = fopen(b->stats_out, "w");
+    char tmp[4096];
+    snprintf(tmp, sizeof tmp, "%s.tmp", b->stats_out);
+    FILE *f = fopen(tmp, "w");
     if (!f) {
-        fprintf(stderr, "armchair-pil-bridge: --stats-out: cannot write '%s'\n", b->stats_out);
+        fprintf(stderr, "armchair-pil-bridge: --stats-out: cannot write '%s'\n", tmp);
         return;
     }
     fprintf(f, "{\"bridge\": {\"frames_out\": %lld, \"corrupted\": %lld, \"cut\": %lld, "
@@ -448,7 +449,20 @@ static void write_stats(bridge_t *b)
         fprintf(f, "}");
     }
     fprintf(f, "}\n");
-    fclose(f);
+    if (fclose(f) != 0 || rename(tmp, b->stats_out) != 0)
+        fprintf(stderr, "armchair-pil-bridge: --stats-out: cannot write '%s'\n", b->stats_out);
+}
+
+static void write_stats(bridge_t *b, bool final_stats)
+{
+    if (!b->quiet || !final_stats)
+        fprintf(stderr,
+                "armchair-pil-bridge %d: %lld frames out (%lld corrupted, %lld cut), %lld plans, "
+                "%lld states, %lld commands published; firmware: %s\n",
+                b->id, (long long)b->frames_out, (long long)b->corrupted, (long long)b->dropped,
+                (long long)b->plans, (long long)b->states, (long long)b->cmds,
+                final_stats ? "final stats received" : b->have_stats ? "stats of the last second" : "no stats");
+    write_stats_file(b);
 }
 
 int main(int argc, char **argv)
@@ -521,6 +535,7 @@ int main(int argc, char **argv)
     /* the firmware's counters: ask, wait for the answer (no faults on this frame) */
     b->corrupt_every = b->drop_every = b->cut_after = 0;
     b->plans_after = -1;
+    const bool had = b->have_stats;
     b->have_stats = false;
     if (rc == 0 && send_frame(b, ARM_FRAME_STATS_REQ, NULL, 0) == 0) {
         const int64_t t0 = now_ms();
@@ -533,7 +548,9 @@ int main(int argc, char **argv)
                 break;
         }
     }
-    write_stats(b);
+    const bool final_stats = b->have_stats;
+    b->have_stats = b->have_stats || had;
+    write_stats(b, final_stats);
 out:
     if (b->fd > 0)
         close(b->fd);

@@ -16,7 +16,7 @@ done
 [ -n "$elf" ] || { echo "pil_restart_bridge: no --qemu ELF in the options" >&2; exit 2; }
 dir=$(mktemp -d /tmp/armchair-pil-restart-XXXXXX)
 sock=$dir/uart.sock
-qemu-system-arm -M mps2-an386 -cpu cortex-m4 -display none -monitor none \
+setpriv --pdeathsig KILL qemu-system-arm -M mps2-an386 -cpu cortex-m4 -display none -monitor none \
   -chardev "socket,id=pil,path=$sock,server=on,wait=off" -serial chardev:pil -kernel "$elf" &
 qemu=$!
 bridge=""
@@ -25,12 +25,13 @@ on_term() { stop=1; [ -n "$bridge" ] && kill -TERM "$bridge" 2>/dev/null; }
 trap on_term TERM INT
 finish() { kill -TERM "$qemu" 2>/dev/null; wait "$qemu" 2>/dev/null; rm -rf "$dir"; }
 trap finish EXIT
-"$REPO/build/bin/armchair-pil-bridge" --socket "$sock" "${args[@]}" --fault-cut-after "$cut" &
+setpriv --pdeathsig KILL "$REPO/build/bin/armchair-pil-bridge" --socket "$sock" "${args[@]}" \
+  --fault-cut-after "$cut" &
 bridge=$!
 wait "$bridge"; rc=$?
 echo "pil_restart_bridge: the bridge exited with $rc; starting it again" >&2
 [ "$stop" -eq 1 ] && exit 0
-"$REPO/build/bin/armchair-pil-bridge" --socket "$sock" "${args[@]}" &
+setpriv --pdeathsig KILL "$REPO/build/bin/armchair-pil-bridge" --socket "$sock" "${args[@]}" &
 bridge=$!
 while kill -0 "$bridge" 2>/dev/null; do wait "$bridge"; done
 exit 0

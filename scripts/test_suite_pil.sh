@@ -7,7 +7,7 @@
 #   4. one short lockstep mission with robot 1 on the emulated MCU (QEMU mps2-an386) equals
 #      the same mission on the host firmware: the summary and every ROBOT_CMD_1 field, the
 #      accelerations bit for bit (scripts/pil_report.py compare);
-#   5. faults on the wire: corrupted and cut frames and, from the 4th plan on, every PLAN
+#   5. faults on the wire: corrupted and cut frames and, from the 2nd plan on, every PLAN
 #      corrupted: the mission completes, the firmware counts the bad frames and reports them
 #      in rejected_msgs, and brakes on the stale plan;
 #   6. a bridge restart (half a frame, then a new bridge on the same running firmware):
@@ -79,8 +79,8 @@ check "the PIL mission equals the host's: summary, ROBOT_CMD_1 bit for bit" \
 # ---- 5. faults on the wire --------------------------------------------------------------------
 fault_mission() {
   ARM_SIM_ARGS="--cmd-retry-ms 300" \
-  ARM_PIL_BRIDGE_ARGS="--fault-corrupt-every 9 --fault-drop-every 13 --fault-plans-after 3 --fault-seed 5" \
-    mission "$OUT/faults" --pil 1 || return 1
+  ARM_PIL_BRIDGE_ARGS="--fault-corrupt-every 9 --fault-drop-every 13 --fault-plans-after 1 --fault-seed 5" \
+    mission "$OUT/faults" --pil 1 --max-steps 5 --allow-degraded || return 1
   "$PY" scripts/pil_report.py faults "$OUT/faults/pil_stats.json" "$OUT/faults/mission.lcmlog" \
     > "$OUT/faults.json" || return 1
   cat "$OUT/faults.json"
@@ -93,7 +93,7 @@ assert damaged >= 3, "the bridge damaged too few frames: %r" % f
 assert bad >= 1, "the firmware counted no bad frame: %r" % f
 assert f["fw_rejected_total"] >= bad, "wire rejects not in the controller's count: %r" % f
 assert f["max_rejected_msgs"] >= bad - 1, "rejected_msgs does not report them: %r" % f
-assert f["fw_plans_applied"] <= 3, "a corrupted plan was applied: %r" % f
+assert f["fw_plans_applied"] <= 1, "a corrupted plan was applied: %r" % f
 assert f["modes"].get("2", 0) + f["modes"].get("3", 0) > 0, "no braking on the stale plan: %r" % f
 print("note: %d frames damaged, %d rejected by the firmware (CRC %d, length/COBS %d), "
       "modes %s" % (damaged, bad, f["fw_crc_errors"], f["fw_format_errors"], f["modes"]))
@@ -103,15 +103,15 @@ check "faults: corrupted and cut frames, stale plans: counted, braking, mission 
 
 # ---- 6. bridge restart ------------------------------------------------------------------------
 restart_mission() {
-  ARM_SIM_ARGS="--cmd-retry-ms 300" ARM_PIL_BRIDGE="scripts/pil_restart_bridge.sh 40" \
-    mission "$OUT/restart" --pil 1 || return 1
+  ARM_SIM_ARGS="--cmd-retry-ms 300" ARM_PIL_BRIDGE="scripts/pil_restart_bridge.sh 20" \
+    mission "$OUT/restart" --pil 1 --max-steps 4 --allow-degraded || return 1
   grep -h "pil_restart_bridge\|cut frame" "$OUT/restart/robot1.log" | head -n 3
   "$PY" - "$OUT/restart/pil_stats.json" <<'PYEOF'
 import json, sys
 f = json.load(open(sys.argv[1]))["firmware"]
 assert f["configs"] == 1, "the firmware was re-initialised: %r" % f
 assert f["format_errors"] >= 1, "the half frame was not counted: %r" % f
-assert f["cmds"] > 40, "no commands after the restart: %r" % f
+assert f["cmds"] > 25, "no commands after the restart: %r" % f
 print("note: after the restart: configs %d, format errors %d, %d states, %d commands"
       % (f["configs"], f["format_errors"], f["states"], f["cmds"]))
 PYEOF

@@ -179,13 +179,9 @@ static void on_data(void *user, uint8_t b)
 static void on_end(void *user, bool ok)
 {
     m4_app_t *a = user;
-    if (!ok) {
-        /* a frame lost on the wire: counted as a rejected message (its PLAN is never
-         * applied: the next begin starts the decoder afresh) */
-        if (a->configured)
-            arm_ctrl_count_rejection(&a->node.ctrl, ARM_ERR_CHECKSUM);
-        return;
-    }
+    if (!ok)
+        return; /* a frame lost on the wire (counted in main): its PLAN is never applied,
+                 * the next begin starts the decoder afresh */
     switch (a->type) {
     case ARM_FRAME_PLAN: {
         if (!a->configured)
@@ -235,9 +231,16 @@ int main(void)
     timer_init(a);
     const arm_frame_sink_t sink = { on_begin, on_data, on_end, a };
     arm_frame_rx_init(&a->rx, &sink);
+    uint32_t wire_errors = 0; /* frames lost on the wire, already counted */
     for (;;) {
         const int c = arm_m4_uart_getc();
-        if (c >= 0)
-            arm_frame_rx_push(&a->rx, (uint8_t)c);
+        if (c < 0)
+            continue;
+        arm_frame_rx_push(&a->rx, (uint8_t)c);
+        /* every frame the receiver rejects is a rejected message (rejected_msgs) */
+        while (a->configured && wire_errors < a->rx.stats.crc_errors + a->rx.stats.format_errors) {
+            arm_ctrl_count_rejection(&a->node.ctrl, ARM_ERR_CHECKSUM);
+            wire_errors++;
+        }
     }
 }
