@@ -8,6 +8,7 @@ LIBS_pil = -larmfirmware -larmmsg -larmlcmtypes -larmcore $(LIBS_LCM) $(LIBS_MAT
 DEPS_pil = firmware msg lcmtypes core
 
 all: $(BIN)/armchair-pil-bridge
+test-build: firmware-m4
 
 pil-check: all firmware-m4
 	scripts/test_suite_pil.sh
