@@ -10,10 +10,14 @@
  *   3. the receiver: an accepted plan goes to the trajectory tracker of robot 1 and of the
  *      last robot (arm_ctrl_set_plan, firmware/controller.c), which is stepped at the plan's
  *      sampling instants, in between, and past its end, from the plan's own states: every
- *      command is finite, within +-a_max per axis, in a known mode, for the right robot.
+ *      command is finite, within +-a_max per axis, in a known mode, for the right robot;
+ *   4. the M4 firmware's streaming row decoder (firmware/plan_rx.c) on the same bytes, fed
+ *      in two pieces, for robot 1 and robot 9: the verdict of arm_plan_from_lcm, code for
+ *      code, and on acceptance that robot's row and header exactly.
  */
 #include "armchair_plan_t.h"
 #include "firmware/controller.h"
+#include "firmware/plan_rx.h"
 #include "fuzz/fuzz_common.h"
 #include "msg/msg_check.h"
 #include "msg/msg_convert.h"
@@ -87,6 +91,24 @@ static void validate(const armchair_plan_t *m, const uint8_t *data, size_t size)
     FUZZ_CHECK(shared == rc, "arm_check_plan_msg gives %d, arm_plan_from_lcm %d", shared, rc);
     FUZZ_CHECK(rc == ARM_OK || rc == ARM_ERR_INVALID || rc == ARM_ERR_CAPACITY ||
                rc == ARM_ERR_RANGE, "arm_plan_from_lcm returned %d", rc);
+    static arm_plan_rx_t rx;
+    for (int id = 1; id <= ARM_MAX_ROBOTS; id += ARM_MAX_ROBOTS - 1) {
+        FUZZ_CHECK(arm_plan_rx_begin(&rx, id) == ARM_OK, "rx begin");
+        const size_t half = size / 3;
+        arm_plan_rx_feed(&rx, data, half);
+        arm_plan_rx_feed(&rx, data + half, size - half);
+        const int rrc = arm_plan_rx_end(&rx);
+        FUZZ_CHECK(rrc == rc, "plan_rx gives %d, arm_plan_from_lcm %d", rrc, rc);
+        if (rc != ARM_OK || id > p.n_robots)
+            continue;
+        const arm_ctrl_traj_t *t = &rx.row.traj;
+        FUZZ_CHECK(t->t0_us == p.utime && t->mission_id == p.mission_id && t->step == p.step &&
+                   t->horizon == p.horizon && t->status == (int)p.status &&
+                   rx.row.n_robots == p.n_robots, "plan_rx header differs");
+        FUZZ_CHECK(memcmp(t->x, p.x[id - 1], sizeof(double) * 4 * (size_t)(p.horizon + 1)) == 0 &&
+                   memcmp(t->u, p.u[id - 1], sizeof(double) * 2 * (size_t)p.horizon) == 0,
+                   "plan_rx row of robot %d differs", id);
+    }
     if (rc != ARM_OK)
         return;
     FUZZ_CHECK(p.n_robots >= 0 && p.n_robots <= ARM_MAX_ROBOTS, "n_robots %d", p.n_robots);
