@@ -70,7 +70,11 @@ static void take(arm_plan_rx_t *d)
     case K_I8: __int8_t_decode_array(d->elem, 0, 1, &i8, 1); break;
     case K_I32: __int32_t_decode_array(d->elem, 0, 4, &i32, 1); break;
     case K_I64: __int64_t_decode_array(d->elem, 0, 8, &i64, 1); break;
-    default: __double_decode_array(d->elem, 0, 8, &f64, 1); break;
+    default: /* through the bits: lcm_coretypes' double decoder stores through an int64_t
+              * pointer, which at -O2 does not alias a double local (strict aliasing) */
+        __int64_t_decode_array(d->elem, 0, 8, &i64, 1);
+        memcpy(&f64, &i64, sizeof f64);
+        break;
     }
     arm_ctrl_traj_t *t = &d->row.traj;
     switch (f) {
