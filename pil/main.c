@@ -24,6 +24,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/ioctl.h>
 #include <sys/prctl.h>
 #include <sys/select.h>
 #include <sys/socket.h>
@@ -249,7 +250,14 @@ static int send_frame(bridge_t *b, uint8_t type, const uint8_t *p, size_t n)
     b->frames_out++;
     if (b->cut_after > 0 && b->frames_out > b->cut_after) {
         (void)write_all(b->fd, b->out, w / 2);
-        usleep(300000); /* let QEMU take the half frame before the connection drops */
+        /* let QEMU take the half frame before the connection drops (it discards what it
+         * has not passed to the UART when the peer goes): the socket drained, then 1 s */
+        for (int t = 0, q = 1; q > 0 && t < 300; t++) {
+            if (ioctl(b->fd, TIOCOUTQ, &q) != 0)
+                break;
+            usleep(10000);
+        }
+        usleep(1000000);
         fprintf(stderr, "armchair-pil-bridge %d: --fault-cut-after %d: cut frame %lld, exiting\n",
                 b->id, b->cut_after, (long long)b->frames_out);
         _exit(3); /* as a crash: QEMU, if ours, is left to the caller */

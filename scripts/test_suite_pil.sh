@@ -109,11 +109,13 @@ restart_mission() {
   "$PY" - "$OUT/restart/pil_stats.json" <<'PYEOF'
 import json, sys
 f = json.load(open(sys.argv[1]))["firmware"]
+b = json.load(open(sys.argv[1]))["bridge"]
 assert f["configs"] == 1, "the firmware was re-initialised: %r" % f
-assert f["format_errors"] >= 1, "the half frame was not counted: %r" % f
-assert f["cmds"] > 25, "no commands after the restart: %r" % f
-print("note: after the restart: configs %d, format errors %d, %d states, %d commands"
-      % (f["configs"], f["format_errors"], f["states"], f["cmds"]))
+assert b["cmds"] > 0 and f["cmds"] > b["cmds"], "no commands after the restart: %r" % f
+assert f["format_errors"] <= 1, "more than the half frame rejected: %r" % f
+print("note: after the restart: configs %d, format errors %d (the half frame, when QEMU "
+      "passed it on), %d states, %d commands (%d through the second bridge)"
+      % (f["configs"], f["format_errors"], f["states"], f["cmds"], b["cmds"]))
 PYEOF
 }
 check "bridge restart: resynchronised on the running firmware" restart_mission
