@@ -107,6 +107,30 @@ static void test_each_bad_setting_is_named(void **st) {
     assert_non_null(strstr(err, "margin_m"));
 }
 
+/* Issue 14: with the stop flag set (a signal), the step does no search: the branch and
+ * bound ends at its first callback, and the plan is still a safe one (checked). */
+static void test_stop_flag_ends_the_search(void **st) {
+    (void)st;
+    arm_scenario_t s;
+    fx_load_scenario(&s, "env1_sparse");
+    arm_policy_table_t t;
+    assert_int_equal(fx_load_table(&t, &s), ARM_OK);
+    static volatile sig_atomic_t stop = 1;
+    arm_planner_settings_t set;
+    settings_for_tests(&set);
+    set.stop = &stop;
+    arm_planner_t *p = NULL;
+    char err[ARM_ERRMSG_LEN];
+    assert_int_equal(arm_planner_create(&p, &s, 3, &t, &set, err, sizeof err), ARM_OK);
+    arm_team_state_t team = fx_start_state(&s, 3);
+    assert_int_equal(arm_planner_step(p, &team, &plan), ARM_OK);
+    assert_true(plan.nodes <= 1);
+    if (!solved(&plan))
+        assert_safe(&s, &team, &plan);
+    arm_planner_destroy(p);
+    arm_policy_table_destroy(&t);
+}
+
 static void test_create_rejects_table_of_another_layout(void **st) {
     (void)st;
     arm_scenario_t s1, s2;
@@ -670,6 +694,7 @@ int main(void) {
         cmocka_unit_test(test_default_settings_are_valid),
         cmocka_unit_test(test_each_bad_setting_is_named),
         cmocka_unit_test(test_create_rejects_table_of_another_layout),
+        cmocka_unit_test(test_stop_flag_ends_the_search),
         cmocka_unit_test(test_env1_start_two_robots_plan_passes_checker),
         cmocka_unit_test(test_env2_start_two_robots_plan_passes_checker),
         cmocka_unit_test(test_env1_start_one_robot_plan_passes_checker),

@@ -142,6 +142,66 @@ static void test_summary_json(void **state) {
     free(d);
 }
 
+/* Issue 14: an in-process mission is never degraded; a health with counts is, with its
+ * reasons and the processes at fault in the summary. */
+static void test_summary_degraded(void **state) {
+    fixture_t *f = *state;
+    arm_mission_result_t r;
+    char *d = NULL, *js = NULL;
+    size_t len = 0;
+    run_inproc(f, ARM_METHOD_ARMCHAIR, 5, &r, &d);
+    assert_int_equal(r.health.reasons, 0u);
+    FILE *o = open_memstream(&js, &len);
+    assert_int_equal(arm_mission_write_summary(o, &r, "env1_sparse", ARM_METHOD_ARMCHAIR, 5, 77,
+                                               "in-process"), ARM_OK);
+    fclose(o);
+    assert_non_null(strstr(js, "\"degraded\": false,"));
+    assert_non_null(strstr(js, "\"degraded_reasons\": [],"));
+    free(js);
+    js = NULL;
+    r.health.plans_missing = 13;
+    r.health.planner_rejections = 14;
+    r.health.peer_rejections = 14;
+    r.health.cmds_substituted = 20;
+    r.health.cmds_substituted_by_robot[1] = 20;
+    r.health.duplicate_ids = 1;
+    r.health.robot_duplicate[0] = true;
+    arm_mission_health_finish(&r.health);
+    assert_int_equal(r.health.reasons, ARM_DEGRADED_PLANS_MISSING | ARM_DEGRADED_CMDS_SUBSTITUTED |
+                                       ARM_DEGRADED_PEER_REJECTIONS | ARM_DEGRADED_DUPLICATE_IDS);
+    o = open_memstream(&js, &len);
+    assert_int_equal(arm_mission_write_summary(o, &r, "env1_sparse", ARM_METHOD_ARMCHAIR, 5, 77,
+                                               "realtime"), ARM_OK);
+    fclose(o);
+    assert_non_null(strstr(js, "\"degraded\": true,"));
+    assert_non_null(strstr(js, "\"degraded_reasons\": [\"plans-missing\", \"commands-substituted\", "
+                               "\"peer-rejections\", \"duplicate-robot-ids\"],"));
+    assert_non_null(strstr(js, "\"at_fault\": [\"armchair-planner: 13 steps without a plan"));
+    assert_non_null(strstr(js, "\"armchair-robot --id 1: 0 commands substituted, 0 messages it "
+                               "rejected, answered by two processes\""));
+    assert_non_null(strstr(js, "\"armchair-robot --id 2: 20 commands substituted"));
+    assert_string_equal(arm_degraded_reason_name(ARM_DEGRADED_N_REASONS), "?");
+    free(js);
+    free(d);
+}
+
+/* Issue 14: a set stop flag ends an in-process mission at its next step, with an error. */
+static void test_stop_flag_interrupts(void **state) {
+    fixture_t *f = *state;
+    static arm_mission_t m;
+    static volatile sig_atomic_t stop = 1;
+    arm_mission_settings_t ms;
+    arm_mission_result_t r;
+    char err[ARM_ERRMSG_LEN];
+    mission_settings(&ms, ARM_METHOD_ARMCHAIR);
+    ms.stop = &stop;
+    assert_int_equal(arm_mission_init(&m, &f->scn, &f->pi, &f->hat, &ms, err, sizeof err), ARM_OK);
+    assert_int_equal(arm_mission_run(&m, 5, 77, NULL, &r, err, sizeof err), ARM_ERR_STATE);
+    assert_non_null(strstr(err, "interrupted"));
+    assert_int_equal(r.steps, 0);
+    arm_mission_destroy(&m);
+}
+
 /* ---- the LCM host over memq:// ---------------------------------------------------------- */
 
 /* A planner peer on the same lcm_t: TEAM_STATE -> arm_planner_step -> PLAN (the message
@@ -283,6 +343,8 @@ int main(void) {
         cmocka_unit_test(test_no_support),
         cmocka_unit_test(test_open_loop_runs),
         cmocka_unit_test(test_summary_json),
+        cmocka_unit_test(test_summary_degraded),
+        cmocka_unit_test(test_stop_flag_interrupts),
         cmocka_unit_test(test_lcm_host_equals_in_process),
         cmocka_unit_test(test_lcm_host_no_planner),
     };
