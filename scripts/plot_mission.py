@@ -44,6 +44,23 @@ TARGET_STYLE = {0: dict(marker="^", color="#e6b800", label="target A"),
 LETTERS = "abcdefghijklmnopqrstuvwxyz"
 
 
+
+def save_atomic(path: str, write) -> None:
+    """write(tmp) into a temporary file next to path (same extension, so that matplotlib
+    picks the format), then rename it onto path: a figure is complete or absent, also on a
+    full disk (issue 14). The temporary file is removed on failure."""
+    root, ext = os.path.splitext(path)
+    tmp = f"{root}.tmp{os.getpid()}{ext}"
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+
 def parse_steps(text: Optional[str], last: int) -> List[int]:
     """'0,5,10' -> [0, 5, 10] clamped to 0..last (duplicates dropped); None -> four steps
     evenly spread over the mission. ValueError on anything but integers."""
@@ -305,7 +322,7 @@ def animate(mission: ml.Mission, world: ml.World, path: str, frames_per_step: in
         return []
 
     anim = FuncAnimation(fig, frame, frames=len(times), blit=False)
-    anim.save(path, writer=PillowWriter(fps=fps), dpi=dpi)
+    save_atomic(path, lambda tmp: anim.save(tmp, writer=PillowWriter(fps=fps), dpi=dpi))
     plt.close(fig)
     return len(times)
 
@@ -399,13 +416,13 @@ def main(argv=None) -> int:
     links = not a.no_links
     fig = figure_steps(mission, world, steps, links)
     main_png = os.path.join(a.out, "mission_steps.png")
-    fig.savefig(main_png, dpi=a.dpi)
+    save_atomic(main_png, lambda tmp: fig.savefig(tmp, dpi=a.dpi))
     plt.close(fig)
     written = [main_png]
     for k in steps:
         fig = figure_one(mission, world, k, links)
         p = os.path.join(a.out, f"step_{k:02d}.png")
-        fig.savefig(p, dpi=a.dpi)
+        save_atomic(p, lambda tmp, fig=fig: fig.savefig(tmp, dpi=a.dpi))
         plt.close(fig)
         written.append(p)
     if a.animate:
