@@ -31,6 +31,7 @@ SAN_FLAGS := -O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer \
 LIBS_GLPK := -lglpk
 LIBS_LCM := -llcm
 LIBS_MATH := -lm
+LIBS_SODIUM := -lsodium # core/auth.c: HMAC-SHA-512-256 (docs/SECURITY.md)
 
 # ---- sources --------------------------------------------------------------------------
 CORE_SRC := $(wildcard core/*.c)
@@ -76,11 +77,12 @@ $(BUILD)/%.a:
 	ar rcs $@ $^
 
 # Link lines per part (order matters for static libraries).
-LIBS_core = -larmcore $(LIBS_MATH)
-LIBS_planner = -larmplanner -larmlcmtypes -larmcore $(LIBS_GLPK) $(LIBS_LCM) $(LIBS_MATH)
-LIBS_firmware = -larmfirmware -larmlcmtypes -larmcore $(LIBS_LCM) $(LIBS_MATH)
-LIBS_sim = -larmsim -larmplanner -larmfirmware -larmlcmtypes -larmcore $(LIBS_GLPK) \
-           $(LIBS_LCM) $(LIBS_MATH)
+LIBS_core = -larmcore $(LIBS_SODIUM) $(LIBS_MATH)
+LIBS_planner = -larmplanner -larmlcmtypes -larmcore $(LIBS_SODIUM) $(LIBS_GLPK) $(LIBS_LCM) \
+               $(LIBS_MATH)
+LIBS_firmware = -larmfirmware -larmlcmtypes -larmcore $(LIBS_SODIUM) $(LIBS_LCM) $(LIBS_MATH)
+LIBS_sim = -larmsim -larmplanner -larmfirmware -larmlcmtypes -larmcore $(LIBS_SODIUM) \
+           $(LIBS_GLPK) $(LIBS_LCM) $(LIBS_MATH)
 LIBS_bench = $(LIBS_sim)
 LIBS_offline = $(LIBS_sim)
 DEPS_core = core

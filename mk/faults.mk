@@ -15,7 +15,7 @@ $(FAULT_PROXY): sim/fault_proxy/main.c $(BUILD)/rel/lib/libarmlcmtypes.a \
                 $(BUILD)/rel/lib/libarmcore.a | $(GEN_STAMP)
 	@mkdir -p $(@D)
 	$(CC) $(BASE_CFLAGS) $(REL_FLAGS) $< -o $@ -L$(BUILD)/rel/lib -larmlcmtypes -larmcore \
-	    $(LIBS_LCM) $(LIBS_MATH)
+	    $(LIBS_SODIUM) $(LIBS_LCM) $(LIBS_MATH)
 
 all: $(FAULT_PROXY)
 

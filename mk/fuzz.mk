@@ -42,14 +42,14 @@ $(FUZZ_DIR)/obj/%.o: %.c | $(GEN_STAMP)
 	@mkdir -p $(@D)
 	$(FUZZ_CC) $(FUZZ_CFLAGS) -fsanitize=fuzzer-no-link -c $< -o $@
 $(FUZZ_DIR)/fuzz_%: $(FUZZ_DIR)/obj/fuzz/fuzz_%.o $(FUZZ_LIB_OBJS)
-	$(FUZZ_CC) -fsanitize=fuzzer $(FUZZ_SAN) $^ -o $@ $(LIBS_LCM) -lm
+	$(FUZZ_CC) -fsanitize=fuzzer $(FUZZ_SAN) $^ -o $@ $(LIBS_SODIUM) $(LIBS_LCM) -lm
 # Keep the objects (make would delete them as intermediates of the pattern rules).
 .SECONDARY: $(FUZZ_LIB_OBJS) $(patsubst %,$(FUZZ_DIR)/obj/fuzz/%.o,$(FUZZ_NAMES))
 
 # Helper of the differential check of the two scenario parsers (fuzz/diff_scenario.py).
 $(FUZZ_DIR)/scn_result: fuzz/scn_result.c $(CORE_SRC)
 	@mkdir -p $(@D)
-	$(FUZZ_CC) -std=c11 -D_DEFAULT_SOURCE -D_GNU_SOURCE -O1 -g -I. $(FUZZ_SAN) $^ -o $@ -lm
+	$(FUZZ_CC) -std=c11 -D_DEFAULT_SOURCE -D_GNU_SOURCE -O1 -g -I. $(FUZZ_SAN) $^ -o $@ $(LIBS_SODIUM) -lm
 
 fuzz-build: $(FUZZ_BINS) $(FUZZ_DIR)/scn_result
 

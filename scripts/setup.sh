@@ -17,7 +17,7 @@ for a in "$@"; do
 done
 
 PKGS=(build-essential pkg-config liblcm-dev liblcm-bin libglpk-dev glpk-utils libcmocka-dev
-      clang libclang-rt-14-dev iproute2 util-linux parallel procps python3 python3-venv)
+      libsodium-dev clang libclang-rt-14-dev iproute2 util-linux parallel procps python3 python3-venv)
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
