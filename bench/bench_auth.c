@@ -1,0 +1,287 @@
+/*
+ * bench-auth: the cost of message authentication (core/auth.h, docs/SECURITY.md).
+ *
+ * For each message of the system, encoded at its real size (TEAM_STATE, PLAN,
+ * ROBOT_STATE_<i>, ROBOT_CMD_<i>, MISSION_EVENT), the thread CPU time of signing (append
+ * the HMAC-SHA-512-256 trailer) and of verifying (tag, constant-time compare, window), and
+ * for reference of the LCM encode and decode of the same message: median and p95 over
+ * --iters repetitions, in microseconds. Then the cost per step of a lockstep mission with
+ * --robots n and --substeps s (one TEAM_STATE, one PLAN, n*s ROBOT_STATEs and n*s
+ * ROBOT_CMDs; each message signed once and verified by each of its receivers: TEAM_STATE
+ * by the planner, PLAN by the sim and n firmwares, ROBOT_STATE_<i> by firmware i,
+ * ROBOT_CMD_<i> by the sim), per process and in all, against the 1 s sampling period; and
+ * the firmware's share (verify 1 PLAN and s states, sign s commands per step).
+ *
+ * Usage: bench-auth [--iters N] [--robots N] [--substeps S]
+ * Prints a table on stdout. Times are CPU time of this thread (CLOCK_THREAD_CPUTIME_ID),
+ * so a loaded machine changes them little; state nproc and the load with any figure.
+ */
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "armchair_mission_event_t.h"
+#include "armchair_plan_t.h"
+#include "armchair_robot_cmd_t.h"
+#include "armchair_robot_state_t.h"
+#include "armchair_team_state_t.h"
+#include <sodium.h>
+
+#include "core/auth.h"
+#include "lcm_types/channels.h"
+
+#define BENCH_MAX_ITERS 200000
+#define BENCH_BUF_BYTES (64 * 1024)
+#define BENCH_BATCH 16 /* operations per timed sample (the clock's own cost is ~0.1 us) */
+
+enum { M_TEAM, M_PLAN, M_STATE, M_CMD, M_EVENT, M_N };
+static const char *k_name[M_N] = { "TEAM_STATE", "PLAN", "ROBOT_STATE_1", "ROBOT_CMD_1",
+                                   "MISSION_EVENT" };
+
+typedef struct figures {
+    int bytes;
+    double sign_med, sign_p95, verify_med, verify_p95, enc_med, dec_med;
+} figures_t;
+
+static double samples[BENCH_MAX_ITERS];
+static uint8_t g_buf[BENCH_BUF_BYTES];
+static uint8_t g_signed[BENCH_BATCH][BENCH_BUF_BYTES];
+static armchair_team_state_t g_ts;
+static armchair_plan_t g_plan;
+static armchair_robot_state_t g_rs;
+static armchair_robot_cmd_t g_rc;
+static armchair_mission_event_t g_ev;
+
+static double cpu_us(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return ts.tv_sec * 1e6 + ts.tv_nsec * 1e-3;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+static void quantiles(int n, double *med, double *p95)
+{
+    qsort(samples, (size_t)n, sizeof samples[0], cmp_double);
+    *med = samples[n / 2];
+    *p95 = samples[(int)(0.95 * (n - 1))];
+}
+
+static void fill_messages(void)
+{
+    memset(&g_ts, 0, sizeof g_ts);
+    g_ts.utime = 5000000;
+    g_ts.mission_id = 1234;
+    g_ts.step = 5;
+    g_ts.n_targets = 6;
+    g_ts.n_robots = 2;
+    for (int i = 0; i < 9; i++)
+        for (int k = 0; k < 4; k++)
+            g_ts.robot_x[i][k] = 0.25 * i + k;
+    memset(&g_plan, 0, sizeof g_plan);
+    g_plan.utime = 5000000;
+    g_plan.mission_id = 1234;
+    g_plan.step = 5;
+    g_plan.n_robots = 2;
+    g_plan.horizon = 30;
+    g_plan.n_pred = 31;
+    for (int i = 0; i < 9; i++)
+        for (int l = 0; l < 41; l++)
+            for (int k = 0; k < 4; k++)
+                g_plan.robot_x[i][l][k] = 0.01 * (i + l + k);
+    memset(&g_rs, 0, sizeof g_rs);
+    g_rs.utime = 5100000;
+    g_rs.mission_id = 1234;
+    g_rs.robot_id = 1;
+    g_rs.step = 5;
+    g_rs.substep = 1;
+    memset(&g_rc, 0, sizeof g_rc);
+    g_rc.utime = 5100000;
+    g_rc.mission_id = 1234;
+    g_rc.robot_id = 1;
+    g_rc.plan_utime = 5000000;
+    memset(&g_ev, 0, sizeof g_ev);
+    g_ev.utime = 5000000;
+    g_ev.mission_id = 1234;
+}
+
+static int encode(int m, uint8_t *buf)
+{
+    switch (m) {
+    case M_TEAM: return armchair_team_state_t_encode(buf, 0, BENCH_BUF_BYTES, &g_ts);
+    case M_PLAN: return armchair_plan_t_encode(buf, 0, BENCH_BUF_BYTES, &g_plan);
+    case M_STATE: return armchair_robot_state_t_encode(buf, 0, BENCH_BUF_BYTES, &g_rs);
+    case M_CMD: return armchair_robot_cmd_t_encode(buf, 0, BENCH_BUF_BYTES, &g_rc);
+    default: return armchair_mission_event_t_encode(buf, 0, BENCH_BUF_BYTES, &g_ev);
+    }
+}
+
+static int decode(int m, const uint8_t *buf, int len)
+{
+    static armchair_team_state_t ts;
+    static armchair_plan_t pl;
+    static armchair_robot_state_t rs;
+    static armchair_robot_cmd_t rc;
+    static armchair_mission_event_t ev;
+    switch (m) {
+    case M_TEAM: return armchair_team_state_t_decode(buf, 0, len, &ts);
+    case M_PLAN: return armchair_plan_t_decode(buf, 0, len, &pl);
+    case M_STATE: return armchair_robot_state_t_decode(buf, 0, len, &rs);
+    case M_CMD: return armchair_robot_cmd_t_decode(buf, 0, len, &rc);
+    default: return armchair_mission_event_t_decode(buf, 0, len, &ev);
+    }
+}
+
+static int measure(int m, int iters, const arm_auth_key_t *key, figures_t *f)
+{
+    arm_auth_signer_t s;
+    static arm_auth_verifier_t v;
+    const char *chan = k_name[m];
+    int len = encode(m, g_buf);
+    if (len < 0)
+        return -1;
+    f->bytes = len;
+    arm_auth_signer_init(&s, key, ARM_AUTH_SENDER_SIM);
+    arm_auth_verifier_init(&v, key, 0);
+    uint64_t now = arm_auth_wall_us();
+    int n = iters / BENCH_BATCH;
+    int slen = 0;
+    /* sign: BENCH_BATCH messages per sample, each into its own buffer (kept for verify) */
+    for (int it = 0; it < n; it++) {
+        double t0 = cpu_us();
+        for (int b = 0; b < BENCH_BATCH; b++) {
+            memcpy(g_signed[b], g_buf, (size_t)len);
+            slen = arm_auth_sign(&s, chan, g_signed[b], (size_t)len, BENCH_BUF_BYTES, now);
+        }
+        samples[it] = (cpu_us() - t0) / BENCH_BATCH;
+        if (slen < 0)
+            return -1;
+    }
+    quantiles(n, &f->sign_med, &f->sign_p95);
+    /* verify: fresh signatures each sample (a replay would stop at the window) */
+    uint32_t all = 0xffffffffu;
+    for (int it = 0; it < n; it++) {
+        for (int b = 0; b < BENCH_BATCH; b++) {
+            memcpy(g_signed[b], g_buf, (size_t)len);
+            arm_auth_sign(&s, chan, g_signed[b], (size_t)len, BENCH_BUF_BYTES, now);
+        }
+        int bad = 0;
+        double t0 = cpu_us();
+        for (int b = 0; b < BENCH_BATCH; b++)
+            bad += arm_auth_verify(&v, chan, g_signed[b], (size_t)slen, all, now, NULL, NULL) !=
+                   ARM_AUTH_OK;
+        samples[it] = (cpu_us() - t0) / BENCH_BATCH;
+        if (bad)
+            return -1;
+    }
+    quantiles(n, &f->verify_med, &f->verify_p95);
+    double p95;
+    for (int it = 0; it < n; it++) {
+        double t0 = cpu_us();
+        for (int b = 0; b < BENCH_BATCH; b++)
+            encode(m, g_signed[b]);
+        samples[it] = (cpu_us() - t0) / BENCH_BATCH;
+    }
+    quantiles(n, &f->enc_med, &p95);
+    for (int it = 0; it < n; it++) {
+        double t0 = cpu_us();
+        for (int b = 0; b < BENCH_BATCH; b++)
+            decode(m, g_buf, len);
+        samples[it] = (cpu_us() - t0) / BENCH_BATCH;
+    }
+    quantiles(n, &f->dec_med, &p95);
+    return 0;
+}
+
+static int parse_int(const char *opt, const char *s, int lo, int hi, int *out)
+{
+    char *end = NULL;
+    errno = 0;
+    long v = strtol(s, &end, 10);
+    if (errno || end == s || *end || v < lo || v > hi) {
+        fprintf(stderr, "bench-auth: %s: an integer in %d..%d, not '%s'\n", opt, lo, hi, s);
+        return -1;
+    }
+    *out = (int)v;
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    int iters = 20000, robots = 2, substeps = 10;
+    for (int i = 1; i < argc; i++) {
+        const char *o = argv[i];
+        if (!strcmp(o, "-h") || !strcmp(o, "--help")) {
+            printf("usage: bench-auth [--iters N (%d..%d)] [--robots N (1..9)] "
+                   "[--substeps S (1..100)]\n", BENCH_BATCH * 10, BENCH_MAX_ITERS);
+            return 0;
+        }
+        if (i + 1 >= argc) {
+            fprintf(stderr, "bench-auth: unknown or incomplete option '%s' (try --help)\n", o);
+            return 2;
+        }
+        const char *v = argv[++i];
+        int rc;
+        if (!strcmp(o, "--iters"))
+            rc = parse_int(o, v, BENCH_BATCH * 10, BENCH_MAX_ITERS, &iters);
+        else if (!strcmp(o, "--robots"))
+            rc = parse_int(o, v, 1, 9, &robots);
+        else if (!strcmp(o, "--substeps"))
+            rc = parse_int(o, v, 1, 100, &substeps);
+        else {
+            fprintf(stderr, "bench-auth: unknown option '%s' (try --help)\n", o);
+            return 2;
+        }
+        if (rc != 0)
+            return 2;
+    }
+    if (arm_auth_init() != ARM_OK) {
+        fprintf(stderr, "bench-auth: libsodium cannot start\n");
+        return 1;
+    }
+    arm_auth_key_t key;
+    for (int i = 0; i < ARM_AUTH_KEY_BYTES; i++)
+        key.bytes[i] = (uint8_t)(37 * i + 11);
+    fill_messages();
+    figures_t f[M_N];
+    printf("bench-auth: HMAC-SHA-512-256 (libsodium %s), trailer %d bytes, %d iterations, "
+           "thread CPU time, us\n\n", sodium_version_string(), ARM_AUTH_TRAILER_BYTES,
+           iters);
+    printf("| message | bytes | sign median | sign p95 | verify median | verify p95 | "
+           "LCM encode median | LCM decode median |\n|---|---|---|---|---|---|---|---|\n");
+    for (int m = 0; m < M_N; m++) {
+        if (measure(m, iters, &key, &f[m]) != 0) {
+            fprintf(stderr, "bench-auth: %s: encode, sign or verify failed\n", k_name[m]);
+            return 1;
+        }
+        printf("| %s | %d | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f |\n", k_name[m], f[m].bytes,
+               f[m].sign_med, f[m].sign_p95, f[m].verify_med, f[m].verify_p95, f[m].enc_med,
+               f[m].dec_med);
+    }
+    const int ns = robots * substeps;
+    const double sim = f[M_TEAM].sign_med + ns * f[M_STATE].sign_med + f[M_PLAN].verify_med +
+                       ns * f[M_CMD].verify_med;
+    const double planner = f[M_TEAM].verify_med + f[M_PLAN].sign_med;
+    const double fw = f[M_PLAN].verify_med + substeps * (f[M_STATE].verify_med +
+                                                         f[M_CMD].sign_med);
+    const double total = sim + planner + robots * fw;
+    printf("\nper step (%d robots, %d substeps: 1 TEAM_STATE, 1 PLAN, %d ROBOT_STATE, %d "
+           "ROBOT_CMD), medians:\n", robots, substeps, ns, ns);
+    printf("| process | authentication per step, us | share of the 1 s period |\n|---|---|---|\n");
+    printf("| armchair-sim | %.1f | %.5f %% |\n", sim, sim * 1e-4);
+    printf("| armchair-planner | %.1f | %.5f %% |\n", planner, planner * 1e-4);
+    printf("| armchair-robot (each) | %.1f | %.5f %% |\n", fw, fw * 1e-4);
+    printf("| all processes | %.1f | %.5f %% |\n", total, total * 1e-4);
+    printf("\nfirmware: verify one PLAN %.2f us, one ROBOT_STATE %.2f us, sign one ROBOT_CMD "
+           "%.2f us; per command period (T/%d) %.2f us\n", f[M_PLAN].verify_med,
+           f[M_STATE].verify_med, f[M_CMD].sign_med, substeps,
+           f[M_STATE].verify_med + f[M_CMD].sign_med);
+    return 0;
+}
