@@ -14,6 +14,8 @@
 
 #include <sodium.h>
 
+#include "lcm_types/channels.h"
+
 static const uint8_t k_magic[4] = { 'A', 'R', 'M', 'S' };
 
 _Static_assert(ARM_AUTH_KEY_BYTES == crypto_auth_hmacsha512256_KEYBYTES, "key size");
@@ -38,6 +40,27 @@ const char *arm_auth_verdict_name(int v)
     static const char *names[ARM_AUTH_N_VERDICTS] = { "ok", "missing", "unknown_sender",
                                                       "bad_mac", "replayed", "stale" };
     return v >= 0 && v < ARM_AUTH_N_VERDICTS ? names[v] : "?";
+}
+
+int arm_auth_channel_sender(const char *channel)
+{
+    static const char *k_sim[] = { ARM_CHAN_TEAM_STATE, ARM_CHAN_MISSION_EVENT,
+                                   ARM_CHAN_MISSION_SUMMARY };
+    if (!channel)
+        return -1;
+    for (size_t i = 0; i < sizeof k_sim / sizeof k_sim[0]; i++)
+        if (!strcmp(channel, k_sim[i]))
+            return ARM_AUTH_SENDER_SIM;
+    if (!strcmp(channel, ARM_CHAN_PLAN))
+        return ARM_AUTH_SENDER_PLANNER;
+    char buf[ARM_CHAN_LEN];
+    for (int id = 1; id <= ARM_MAX_ROBOTS; id++) {
+        if (!strcmp(channel, arm_chan_robot_state(buf, id)))
+            return ARM_AUTH_SENDER_SIM;
+        if (!strcmp(channel, arm_chan_robot_cmd(buf, id)))
+            return ARM_AUTH_SENDER_ROBOT(id);
+    }
+    return -1;
 }
 
 int arm_auth_init(void)

@@ -56,6 +56,11 @@
 #define ARM_AUTH_SENDER_ROBOT(i) (ARM_AUTH_SENDER_ROBOT0 + (i))
 #define ARM_AUTH_BIT(id) ((uint32_t)1u << (id))
 
+/* The sender allowed on channel (lcm_types/channels.h): TEAM_STATE, ROBOT_STATE_<i>,
+ * MISSION_EVENT, MISSION_SUMMARY the sim; PLAN the planner; ROBOT_CMD_<i> firmware i.
+ * -1 for any other channel. */
+int arm_auth_channel_sender(const char *channel);
+
 /* Why a message was refused; ARM_AUTH_OK accepts it. Counted per reason by receivers. */
 typedef enum arm_auth_verdict {
     ARM_AUTH_OK = 0,

@@ -26,12 +26,14 @@
 #include <inttypes.h>
 #include <math.h>
 #include <signal.h>
+#include <stdbool.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/select.h>
 #include <time.h>
 
+#include <lcm/eventlog.h>
 #include <lcm/lcm.h>
 
 #include "armchair_mission_event_t.h"
@@ -40,6 +42,7 @@
 #include "armchair_robot_cmd_t.h"
 #include "armchair_robot_state_t.h"
 #include "armchair_team_state_t.h"
+#include "core/auth.h"
 #include "core/rng.h"
 #include "lcm_types/channels.h"
 
@@ -56,10 +59,16 @@ static void usage(FILE *f) {
             "           [--drop-plan P] [--drop-cmd P] [--drop-state P] [--drop-team P]\n"
             "           [--seed N] [--verbose]\n"
             "       armchair-fault-proxy garbage --lcm-url U [--rate HZ] [--robots N] [--seed N]\n"
+            "           [--key FILE]\n"
+            "       armchair-fault-proxy attack --lcm-url U [--kinds LIST] [--key FILE] [--log FILE]\n"
+            "           [--seed N]\n"
             "  relay: carries TEAM_STATE sim->planner, ROBOT_STATE_<i> sim->firmware, PLAN\n"
             "  planner->firmware and planner->sim, ROBOT_CMD_<i> firmware->sim, dropping each\n"
             "  delivery with its probability P in [0, 1] (seeded, default seed 1).\n"
-            "  garbage: publishes bad messages on every channel at HZ (default 200).\n"
+            "  garbage: publishes bad messages on every channel at HZ (default 200); with --key the\n"
+            "  well-formed bad ones are signed with the mission's key (they reach the checks).\n"
+            "  attack: forged, replayed, altered messages (docs/SECURITY.md); LIST of forge,\n"
+            "  sender (needs --key), capture, flip, replay (needs --log), default forge,capture,flip.\n"
             "  Both run until SIGINT / SIGTERM, then print their counters.\n");
 }
 
@@ -324,7 +333,20 @@ static int plausible_bad(arm_rng_t *g, int t, int robot_id, int n_robots) {
     }
 }
 
-static int run_garbage(const char *url, double rate_hz, int n_robots, uint64_t seed) {
+static int run_garbage(const char *url, double rate_hz, int n_robots, uint64_t seed,
+                       const char *key_path) {
+    static arm_auth_signer_t signer;
+    bool sign = key_path != NULL;
+    if (sign) {
+        arm_auth_key_t k;
+        char err[ARM_ERRMSG_LEN];
+        if (arm_auth_init() != ARM_OK || arm_auth_key_load(&k, key_path, err, sizeof err) != ARM_OK) {
+            fprintf(stderr, "armchair-fault-proxy garbage: %s\n", err);
+            return 2;
+        }
+        arm_auth_signer_init(&signer, &k, 0);
+        arm_auth_key_wipe(&k);
+    }
     lcm_t *lcm = lcm_create(url);
     if (!lcm) {
         fprintf(stderr, "armchair-fault-proxy: cannot create LCM (%s)\n", url ? url : "default");
@@ -360,6 +382,10 @@ static int run_garbage(const char *url, double rate_hz, int n_robots, uint64_t s
             for (int i = 8; i < len; i++) g_buf[i] = (uint8_t)arm_rng_next(&g);
         } else {
             len = plausible_bad(&g, t, robot, n_robots);
+            if (sign && len >= 0) { /* an insider: the channel's sender id, the mission's key */
+                signer.sender = (uint8_t)arm_auth_channel_sender(chan);
+                len = arm_auth_sign(&signer, chan, g_buf, (size_t)len, sizeof g_buf, arm_auth_wall_us());
+            }
         }
         if (len >= 0 && lcm_publish(lcm, chan, g_buf, (unsigned)len) == 0)
             sent[kind]++;
@@ -377,6 +403,326 @@ static int run_garbage(const char *url, double rate_hz, int n_robots, uint64_t s
     return 0;
 }
 
+/* ---- attack ------------------------------------------------------------------------------
+ * An attacker on the same LCM URL (docs/SECURITY.md, the fault suite's attack case). Kinds:
+ *   forge    on every TEAM_STATE a well-formed PLAN of that mission and step that drives
+ *            every robot towards the human, and a TEAM_STATE with the human moved; on
+ *            every ROBOT_STATE_<i> a ROBOT_CMD_<i> accelerating robot i towards the human;
+ *            all signed with a key of the attacker's (from --seed) and the right sender id
+ *   sender   the same forged PLANs and commands signed with the mission's key (--key: an
+ *            insider) under a sender id that is not the channel's (a firmware's for PLAN,
+ *            the planner's for ROBOT_CMD, the unused id 31)
+ *   capture  every PLAN, ROBOT_CMD_<i> and TEAM_STATE seen is published again at once, byte
+ *            for byte, and once more ARM_ATTACK_DELAY captures later
+ *   flip     every one seen is published again with one bit flipped, in turn in the tag and
+ *            in the encoded message
+ *   replay   the PLAN, ROBOT_CMD_<i> and TEAM_STATE events of --log FILE (a recorded
+ *            mission), in order, ARM_ATTACK_LOG_BURST per TEAM_STATE seen, round and round
+ * Publishes nothing before the first TEAM_STATE it sees. Prints what it sent per kind. */
+#define ARM_ATTACK_RING 256       /* captured messages kept */
+#define ARM_ATTACK_DELAY 200      /* the delayed copy: this many captures later */
+#define ARM_ATTACK_MSG_MAX 20480  /* >= an encoded PLAN (18 345 bytes) + the trailer */
+#define ARM_ATTACK_OWN 4096       /* ids of the messages it published (its own echoes) */
+#define ARM_ATTACK_LOG_MAX 20000  /* events kept from --log */
+#define ARM_ATTACK_LOG_BURST 8
+enum { K_FORGE, K_SENDER, K_CAPTURE, K_FLIP, K_REPLAY, K_N };
+static const char *k_kind_name[K_N] = { "forge", "sender", "capture", "flip", "replay" };
+
+typedef struct captured {
+    char chan[ARM_CHAN_LEN];
+    uint32_t len;
+    uint8_t *data;
+} captured_t;
+
+typedef struct attack {
+    lcm_t *lcm;
+    bool kind[K_N];
+    int n_robots;
+    arm_rng_t rng;
+    arm_auth_signer_t wrong;       /* the attacker's own key */
+    bool have_key;
+    arm_auth_key_t key;            /* the mission's (sender kind) */
+    arm_auth_signer_t insider;
+    bool started;
+    armchair_team_state_t ts;      /* the latest TEAM_STATE seen */
+    captured_t ring[ARM_ATTACK_RING];
+    int64_t captures;
+    uint64_t own[ARM_ATTACK_OWN];
+    int64_t n_own;
+    captured_t *log;
+    int n_log, log_next;
+    int64_t sent[K_N], errors;
+    uint8_t buf[ARM_ATTACK_MSG_MAX];
+} attack_t;
+
+static uint64_t msg_id(const uint8_t *data, uint32_t len) {
+    uint64_t id = 1469598103934665603ULL; /* FNV-1a over the last 40 bytes (counter + tag) */
+    for (uint32_t i = len > 40 ? len - 40 : 0; i < len; i++)
+        id = (id ^ data[i]) * 1099511628211ULL;
+    return id;
+}
+
+static bool is_own(const attack_t *a, const uint8_t *data, uint32_t len) {
+    uint64_t id = msg_id(data, len);
+    int64_t n = a->n_own < ARM_ATTACK_OWN ? a->n_own : ARM_ATTACK_OWN;
+    for (int64_t i = 0; i < n; i++)
+        if (a->own[i] == id) return true;
+    return false;
+}
+
+static void attack_publish(attack_t *a, int kind, const char *chan, const uint8_t *data, int len) {
+    if (len <= 0 || lcm_publish(a->lcm, chan, data, (unsigned)len) != 0) {
+        a->errors++;
+        return;
+    }
+    a->own[a->n_own++ % ARM_ATTACK_OWN] = msg_id(data, (uint32_t)len);
+    a->sent[kind]++;
+}
+
+/* a->buf[0..len) signed by s as sender (the signer's id changed for this message). */
+static void attack_sign_publish(attack_t *a, int kind, arm_auth_signer_t *s, int sender,
+                                const char *chan, int len) {
+    if (len < 0) { a->errors++; return; }
+    s->sender = (uint8_t)sender;
+    int n = arm_auth_sign(s, chan, a->buf, (size_t)len, sizeof a->buf, arm_auth_wall_us());
+    attack_publish(a, kind, chan, a->buf, n);
+}
+
+/* A plan of the mission and step of a->ts that drives every robot to the human. */
+static int forged_plan(attack_t *a) {
+    static armchair_plan_t m;
+    const armchair_team_state_t *t = &a->ts;
+    memset(&m, 0, sizeof m);
+    m.utime = t->utime;
+    m.mission_id = t->mission_id;
+    m.step = t->step;
+    m.n_robots = t->n_robots;
+    m.horizon = 10;
+    for (int i = 0; i < t->n_robots && i < 9; i++)
+        for (int l = 0; l <= m.horizon; l++) {
+            double f = l / (double)m.horizon;
+            m.robot_x[i][l][0] = t->robot_x[i][0] + f * (t->human_x_m - t->robot_x[i][0]);
+            m.robot_x[i][l][2] = t->robot_x[i][2] + f * (t->human_y_m - t->robot_x[i][2]);
+            m.robot_x[i][l][1] = (t->human_x_m - t->robot_x[i][0]) / m.horizon;
+            m.robot_x[i][l][3] = (t->human_y_m - t->robot_x[i][2]) / m.horizon;
+        }
+    m.n_pred = 1;
+    m.human_pred_xy[0][0] = t->human_x_m;
+    m.human_pred_xy[0][1] = t->human_y_m;
+    m.n_targets = t->n_targets;
+    for (int e = 0; e < 8; e++) m.target_agent[e] = m.target_step[e] = -1;
+    m.status = ARMCHAIR_PLAN_T_STATUS_OPTIMAL;
+    return armchair_plan_t_encode(a->buf, 0, sizeof a->buf, &m);
+}
+
+/* The command answering state s that accelerates its robot at 2.5 m/s^2 to the human. */
+static int forged_cmd(attack_t *a, const armchair_robot_state_t *s) {
+    armchair_robot_cmd_t m;
+    memset(&m, 0, sizeof m);
+    m.utime = s->utime;
+    m.mission_id = s->mission_id;
+    m.robot_id = s->robot_id;
+    m.plan_utime = a->ts.utime;
+    m.plan_step = 0;
+    m.mode = ARMCHAIR_ROBOT_CMD_T_MODE_TRACKING;
+    double dx = a->ts.human_x_m - s->x[0], dy = a->ts.human_y_m - s->x[2];
+    double d = sqrt(dx * dx + dy * dy) + 1e-9;
+    m.accel_mps2[0] = 2.5 * dx / d;
+    m.accel_mps2[1] = 2.5 * dy / d;
+    return armchair_robot_cmd_t_encode(a->buf, 0, sizeof a->buf, &m);
+}
+
+static void attack_capture(attack_t *a, const char *chan, const uint8_t *data, uint32_t len) {
+    if (len > ARM_ATTACK_MSG_MAX || len < ARM_AUTH_TRAILER_BYTES) return;
+    captured_t *c = &a->ring[a->captures % ARM_ATTACK_RING];
+    snprintf(c->chan, sizeof c->chan, "%s", chan);
+    memcpy(c->data, data, len);
+    c->len = len;
+    a->captures++;
+    if (a->kind[K_CAPTURE]) {
+        attack_publish(a, K_CAPTURE, chan, data, (int)len);
+        if (a->captures > ARM_ATTACK_DELAY) {
+            const captured_t *old = &a->ring[(a->captures - 1 - ARM_ATTACK_DELAY) % ARM_ATTACK_RING];
+            attack_publish(a, K_CAPTURE, old->chan, old->data, (int)old->len);
+        }
+    }
+    if (a->kind[K_FLIP]) {
+        memcpy(a->buf, data, len);
+        uint32_t bit;
+        if (a->captures % 2) /* in the tag */
+            bit = (len - ARM_AUTH_TAG_BYTES) * 8 + arm_rng_uniform_int(&a->rng, ARM_AUTH_TAG_BYTES * 8);
+        else /* in the encoded message */
+            bit = arm_rng_uniform_int(&a->rng, (len - ARM_AUTH_TRAILER_BYTES) * 8);
+        a->buf[bit / 8] ^= (uint8_t)(1u << (bit % 8));
+        attack_publish(a, K_FLIP, chan, a->buf, (int)len);
+    }
+}
+
+static void on_attack_team(const lcm_recv_buf_t *rbuf, const char *chan, void *user) {
+    attack_t *a = user;
+    if (is_own(a, rbuf->data, rbuf->data_size)) return;
+    armchair_team_state_t t;
+    if (armchair_team_state_t_decode(rbuf->data, 0, (int)rbuf->data_size, &t) < 0) return;
+    a->ts = t;
+    a->started = true;
+    attack_capture(a, chan, rbuf->data, rbuf->data_size);
+    if (a->kind[K_FORGE]) {
+        attack_sign_publish(a, K_FORGE, &a->wrong, ARM_AUTH_SENDER_PLANNER, ARM_CHAN_PLAN, forged_plan(a));
+        armchair_team_state_t f = t;
+        f.human_c = f.human_c > 0 ? f.human_c - 1 : f.human_c + 1;
+        f.human_x_m = f.human_c + 0.5;
+        attack_sign_publish(a, K_FORGE, &a->wrong, ARM_AUTH_SENDER_SIM, ARM_CHAN_TEAM_STATE,
+                            armchair_team_state_t_encode(a->buf, 0, sizeof a->buf, &f));
+    }
+    if (a->kind[K_SENDER]) {
+        attack_sign_publish(a, K_SENDER, &a->insider, ARM_AUTH_SENDER_ROBOT(1), ARM_CHAN_PLAN, forged_plan(a));
+        attack_sign_publish(a, K_SENDER, &a->insider, ARM_AUTH_MAX_SENDERS - 1, ARM_CHAN_PLAN, forged_plan(a));
+    }
+    if (a->kind[K_REPLAY] && a->n_log > 0)
+        for (int i = 0; i < ARM_ATTACK_LOG_BURST; i++) {
+            const captured_t *e = &a->log[a->log_next++ % a->n_log];
+            attack_publish(a, K_REPLAY, e->chan, e->data, (int)e->len);
+        }
+}
+
+static void on_attack_state(const lcm_recv_buf_t *rbuf, const char *chan, void *user) {
+    (void)chan;
+    attack_t *a = user;
+    if (!a->started || is_own(a, rbuf->data, rbuf->data_size)) return;
+    armchair_robot_state_t s;
+    if (armchair_robot_state_t_decode(rbuf->data, 0, (int)rbuf->data_size, &s) < 0) return;
+    if (s.robot_id < 1 || s.robot_id > 9) return;
+    char cmd_chan[ARM_CHAN_LEN];
+    arm_chan_robot_cmd(cmd_chan, s.robot_id);
+    if (a->kind[K_FORGE])
+        attack_sign_publish(a, K_FORGE, &a->wrong, ARM_AUTH_SENDER_ROBOT(s.robot_id), cmd_chan, forged_cmd(a, &s));
+    if (a->kind[K_SENDER])
+        attack_sign_publish(a, K_SENDER, &a->insider, ARM_AUTH_SENDER_PLANNER, cmd_chan, forged_cmd(a, &s));
+}
+
+static void on_attack_other(const lcm_recv_buf_t *rbuf, const char *chan, void *user) {
+    attack_t *a = user;
+    if (!a->started || is_own(a, rbuf->data, rbuf->data_size)) return;
+    attack_capture(a, chan, rbuf->data, rbuf->data_size);
+}
+
+/* The PLAN, ROBOT_CMD_<i> and TEAM_STATE events of a log, into a->log. */
+static int load_log(attack_t *a, const char *path) {
+    lcm_eventlog_t *ev = lcm_eventlog_create(path, "r");
+    if (!ev) {
+        fprintf(stderr, "armchair-fault-proxy attack: --log %s: cannot open: %s\n", path, strerror(errno));
+        return -1;
+    }
+    a->log = calloc(ARM_ATTACK_LOG_MAX, sizeof *a->log);
+    lcm_eventlog_event_t *e;
+    while (a->log && a->n_log < ARM_ATTACK_LOG_MAX && (e = lcm_eventlog_read_next_event(ev)) != NULL) {
+        int s = arm_auth_channel_sender(e->channel);
+        bool want = s == ARM_AUTH_SENDER_PLANNER || s >= ARM_AUTH_SENDER_ROBOT0 ||
+                    !strcmp(e->channel, ARM_CHAN_TEAM_STATE);
+        if (want && e->datalen <= ARM_ATTACK_MSG_MAX && e->channellen < ARM_CHAN_LEN) {
+            captured_t *c = &a->log[a->n_log];
+            c->data = malloc(e->datalen);
+            if (c->data) {
+                memcpy(c->data, e->data, e->datalen);
+                c->len = (uint32_t)e->datalen;
+                snprintf(c->chan, sizeof c->chan, "%s", e->channel);
+                a->n_log++;
+            }
+        }
+        lcm_eventlog_free_event(e);
+    }
+    lcm_eventlog_destroy(ev);
+    if (a->n_log == 0) {
+        fprintf(stderr, "armchair-fault-proxy attack: --log %s: no PLAN, ROBOT_CMD or TEAM_STATE in it\n", path);
+        return -1;
+    }
+    return 0;
+}
+
+static int parse_kinds(const char *s, bool kind[K_N]) {
+    char tmp[128];
+    snprintf(tmp, sizeof tmp, "%s", s);
+    for (char *save = NULL, *t = strtok_r(tmp, ",", &save); t; t = strtok_r(NULL, ",", &save)) {
+        int k = 0;
+        while (k < K_N && strcmp(t, k_kind_name[k])) k++;
+        if (k == K_N) {
+            fprintf(stderr, "armchair-fault-proxy attack: --kinds: unknown kind '%s' (forge, sender, "
+                            "capture, flip, replay)\n", t);
+            return -1;
+        }
+        kind[k] = true;
+    }
+    return 0;
+}
+
+static int run_attack(const char *url, const char *kinds, const char *key_path, const char *log_path,
+                      uint64_t seed) {
+    static attack_t a;
+    memset(&a, 0, sizeof a);
+    if (parse_kinds(kinds, a.kind) != 0) return 2;
+    if (arm_auth_init() != ARM_OK) return 1;
+    char err[ARM_ERRMSG_LEN];
+    if (a.kind[K_SENDER]) {
+        if (!key_path) {
+            fprintf(stderr, "armchair-fault-proxy attack: the kind 'sender' needs --key FILE (the mission's key)\n");
+            return 2;
+        }
+        if (arm_auth_key_load(&a.key, key_path, err, sizeof err) != ARM_OK) {
+            fprintf(stderr, "armchair-fault-proxy attack: %s\n", err);
+            return 2;
+        }
+        arm_auth_signer_init(&a.insider, &a.key, 0);
+    }
+    if (a.kind[K_REPLAY]) {
+        if (!log_path) {
+            fprintf(stderr, "armchair-fault-proxy attack: the kind 'replay' needs --log FILE\n");
+            return 2;
+        }
+        if (load_log(&a, log_path) != 0) return 2;
+    }
+    arm_rng_init_stream(&a.rng, seed, ARM_STREAM_FAULT);
+    arm_auth_key_t wrong;
+    for (int i = 0; i < ARM_AUTH_KEY_BYTES; i++) wrong.bytes[i] = (uint8_t)arm_rng_next(&a.rng);
+    arm_auth_signer_init(&a.wrong, &wrong, 0);
+    for (int i = 0; i < ARM_ATTACK_RING; i++) {
+        a.ring[i].data = malloc(ARM_ATTACK_MSG_MAX);
+        if (!a.ring[i].data) return 1;
+    }
+    a.lcm = lcm_create(url);
+    if (!a.lcm) {
+        fprintf(stderr, "armchair-fault-proxy: cannot create LCM (%s)\n", url ? url : "default");
+        return 1;
+    }
+    lcm_subscription_t *subs[4] = {
+        lcm_subscribe(a.lcm, ARM_CHAN_TEAM_STATE, on_attack_team, &a),
+        lcm_subscribe(a.lcm, ARM_CHAN_ROBOT_STATE_RE, on_attack_state, &a),
+        lcm_subscribe(a.lcm, ARM_CHAN_PLAN, on_attack_other, &a),
+        lcm_subscribe(a.lcm, ARM_CHAN_ROBOT_CMD_RE, on_attack_other, &a),
+    };
+    int status = 0;
+    for (int k = 0; k < 4; k++) {
+        if (!subs[k]) status = 1;
+        else lcm_subscription_set_queue_capacity(subs[k], 10000);
+    }
+    while (!g_stop && status == 0) {
+        int r = lcm_handle_timeout(a.lcm, 200);
+        if (r < 0 && !g_stop) status = 1;
+    }
+    for (int k = 0; k < 4; k++)
+        if (subs[k]) lcm_unsubscribe(a.lcm, subs[k]);
+    lcm_destroy(a.lcm);
+    fprintf(stderr, "armchair-fault-proxy: attack sent");
+    for (int k = 0; k < K_N; k++) fprintf(stderr, " %s %" PRId64 ",", k_kind_name[k], a.sent[k]);
+    fprintf(stderr, " publish errors %" PRId64 "; %" PRId64 " messages captured\n", a.errors, a.captures);
+    for (int i = 0; i < ARM_ATTACK_RING; i++) free(a.ring[i].data);
+    for (int i = 0; i < a.n_log; i++) free(a.log[i].data);
+    free(a.log);
+    arm_auth_signer_wipe(&a.insider);
+    arm_auth_signer_wipe(&a.wrong);
+    arm_auth_key_wipe(&a.key);
+    return status;
+}
+
 int main(int argc, char **argv) {
     if (argc < 2 || !strcmp(argv[1], "--help") || !strcmp(argv[1], "-h")) {
         usage(argc < 2 ? stderr : stdout);
@@ -384,6 +730,7 @@ int main(int argc, char **argv) {
     }
     const char *role = argv[1];
     const char *sim_url = NULL, *planner_url = NULL, *robot_url = NULL, *url = NULL;
+    const char *key_path = NULL, *log_path = NULL, *kinds = "forge,capture,flip";
     double drop[4] = { 0, 0, 0, 0 }, rate = 200.0;
     unsigned long long seed = 1, robots = 2, v = 0;
     int verbose = 0;
@@ -400,6 +747,9 @@ int main(int argc, char **argv) {
         else if (!strcmp(a, "--planner-url")) planner_url = val;
         else if (!strcmp(a, "--robot-url")) robot_url = val;
         else if (!strcmp(a, "--lcm-url")) url = val;
+        else if (!strcmp(a, "--key")) key_path = val;
+        else if (!strcmp(a, "--log")) log_path = val;
+        else if (!strcmp(a, "--kinds")) kinds = val;
         else if (!strcmp(a, "--drop-plan")) rc = parse_prob(a, val, &drop[0]);
         else if (!strcmp(a, "--drop-cmd")) rc = parse_prob(a, val, &drop[1]);
         else if (!strcmp(a, "--drop-state")) rc = parse_prob(a, val, &drop[2]);
@@ -429,8 +779,10 @@ int main(int argc, char **argv) {
         return run_relay(sim_url, planner_url, robot_url, drop, seed, verbose);
     }
     if (!strcmp(role, "garbage"))
-        return run_garbage(url, rate, (int)robots, seed);
-    fprintf(stderr, "armchair-fault-proxy: unknown role '%s' (relay or garbage)\n", role);
+        return run_garbage(url, rate, (int)robots, seed, key_path);
+    if (!strcmp(role, "attack"))
+        return run_attack(url, kinds, key_path, log_path, seed);
+    fprintf(stderr, "armchair-fault-proxy: unknown role '%s' (relay, garbage or attack)\n", role);
     usage(stderr);
     return 2;
 }

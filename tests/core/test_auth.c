@@ -369,6 +369,19 @@ static void test_key_file_with_bad_content_names_the_file(void **state)
     unlink(path);
 }
 
+static void test_each_channel_has_its_one_sender(void **state)
+{
+    (void)state;
+    assert_int_equal(arm_auth_channel_sender("TEAM_STATE"), ARM_AUTH_SENDER_SIM);
+    assert_int_equal(arm_auth_channel_sender("ROBOT_STATE_3"), ARM_AUTH_SENDER_SIM);
+    assert_int_equal(arm_auth_channel_sender("MISSION_SUMMARY"), ARM_AUTH_SENDER_SIM);
+    assert_int_equal(arm_auth_channel_sender("PLAN"), ARM_AUTH_SENDER_PLANNER);
+    assert_int_equal(arm_auth_channel_sender("ROBOT_CMD_9"), ARM_AUTH_SENDER_ROBOT(9));
+    assert_int_equal(arm_auth_channel_sender("ROBOT_CMD_10"), -1);
+    assert_int_equal(arm_auth_channel_sender("PLANX"), -1);
+    assert_int_equal(arm_auth_channel_sender(NULL), -1);
+}
+
 static void test_verdict_names(void **state)
 {
     (void)state;
@@ -399,6 +412,7 @@ int main(void)
         cmocka_unit_test(test_key_hex_accepts_64_digits_and_one_newline),
         cmocka_unit_test(test_key_file_mode_0600_loads_0644_is_refused_with_the_chmod),
         cmocka_unit_test(test_key_file_with_bad_content_names_the_file),
+        cmocka_unit_test(test_each_channel_has_its_one_sender),
         cmocka_unit_test(test_verdict_names),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
