@@ -51,6 +51,11 @@ static void usage(FILE *f)
             "  --watchdog-s S  brake when the latest plan is older than S s (default %g)\n"
             "  --period-s T    sampling period of the plans, s (default %g)\n"
             "  --quiet         no rejection log on stderr\n"
+            "  --key FILE      the mission's key (64 hex digits, mode 0600; docs/SECURITY.md):\n"
+            "                  PLAN and ROBOT_STATE_<I> must carry a valid MAC of the planner / the\n"
+            "                  sim and a fresh counter (else refused, counted, never used);\n"
+            "                  ROBOT_CMD_<I> is signed. One of --key and --insecure is required.\n"
+            "  --insecure      no signing, no verification (anyone on the network is obeyed)\n"
             "  --help          this text\n",
             ARM_MAX_ROBOTS, ARM_MAX_ROBOTS, ARM_CTRL_DEFAULT_KP_PER_S2,
             ARM_CTRL_DEFAULT_KD_PER_S, ARM_CTRL_DEFAULT_A_MAX_MPS2, ARM_CTRL_DEFAULT_V_MAX_MPS,
@@ -89,6 +94,7 @@ typedef struct cli_opts {
     const char *url;
     const char *scenario;
     int quiet;
+    arm_msg_auth_settings_t auth;
     bool has_kp, has_kd, has_a_max, has_v_max, has_watchdog, has_period;
     double kp, kd, a_max, v_max, watchdog_s, period_s;
 } cli_opts_t;
@@ -131,6 +137,7 @@ int main(int argc, char **argv)
     arm_ctrl_settings_t set;
     cli_opts_t o;
     memset(&o, 0, sizeof(o));
+    arm_msg_auth_default_settings(&o.auth);
 
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
@@ -140,6 +147,10 @@ int main(int argc, char **argv)
         }
         if (!strcmp(a, "--quiet")) {
             o.quiet = 1;
+            continue;
+        }
+        if (strcmp(a, "--replay") && arm_msg_auth_parse_arg(&o.auth, argc, argv, &i)) {
+            i--; /* the loop's i++ */
             continue;
         }
         if (i + 1 >= argc) {
@@ -195,6 +206,14 @@ int main(int argc, char **argv)
         fprintf(stderr, "armchair-robot: %s\n", err);
         return 2;
     }
+    static arm_msg_auth_t auth;
+    if (arm_msg_auth_init(&auth, &o.auth, ARM_AUTH_SENDER_ROBOT(id), err, sizeof err) != ARM_OK) {
+        fprintf(stderr, "armchair-robot %d: %s\n", id, err);
+        return 2;
+    }
+    if (auth.mode == ARM_MSG_AUTH_INSECURE)
+        fprintf(stderr, "armchair-robot %d: --insecure: PLAN and ROBOT_STATE_%d are not verified; "
+                "anyone on the LCM network can steer this robot\n", id, id);
 
     struct sigaction sa;
     memset(&sa, 0, sizeof(sa));
@@ -217,6 +236,7 @@ int main(int argc, char **argv)
     }
     if (o.quiet)
         node.log = NULL;
+    node.auth = &auth;
     fprintf(stderr, "armchair-robot %d: listening on %s and %s, answering on %s\n", id,
             ARM_CHAN_PLAN, node.chan_state, node.chan_cmd);
 
@@ -244,5 +264,6 @@ int main(int argc, char **argv)
     arm_node_print_stats(&node, stderr);
     arm_node_cleanup(&node);
     lcm_destroy(lcm);
+    arm_msg_auth_destroy(&auth);
     return status;
 }

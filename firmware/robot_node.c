@@ -111,11 +111,47 @@ int arm_node_init(arm_node_t *n, lcm_t *lcm, int robot_id, const arm_ctrl_settin
     return ARM_OK;
 }
 
+/* Authentication first (msg/msg_auth.h): false when the message is refused (counted, logged,
+ * nothing of it used); *len becomes the encoded message's length. */
+static bool node_auth(arm_node_t *n, const char *channel, const void *data, size_t *len)
+{
+    if (!n->auth)
+        return true;
+    size_t plen = 0;
+    int sender = -1;
+    arm_auth_verdict_t v = arm_msg_auth_recv(n->auth, channel, data, *len, &plen, &sender);
+    if (v != ARM_AUTH_OK) {
+        n->stats.auth_refused++;
+        arm_ctrl_count_rejection(&n->ctrl, ARM_ERR_CHECKSUM);
+        node_log(n, "refused %s message (%s, sender %d, %zu bytes)", channel,
+                 arm_auth_verdict_name(v), sender, *len);
+        return false;
+    }
+    *len = plen;
+    return true;
+}
+
+/* Publish the command of cmd_buf[0..cmd_len), sealed (signed) for this robot. */
+static int node_publish_cmd(arm_node_t *n)
+{
+    if (!n->lcm)
+        return ARM_OK;
+    int len = n->cmd_len;
+    if (n->auth)
+        len = arm_msg_auth_seal(n->auth, n->chan_cmd, n->cmd_buf, (size_t)n->cmd_len,
+                                ARM_NODE_CMD_BUF_LEN);
+    if (len < 0 || lcm_publish(n->lcm, n->chan_cmd, n->cmd_buf, (unsigned int)len) != 0)
+        return ARM_ERR_IO;
+    return ARM_OK;
+}
+
 int arm_node_on_plan_bytes(arm_node_t *n, const void *data, size_t len)
 {
     if (!n || (!data && len > 0))
         return ARM_ERR_INVALID;
     n->stats.plans++;
+    if (!node_auth(n, ARM_CHAN_PLAN, data, &len))
+        return ARM_ERR_CHECKSUM;
     if (len > INT32_MAX ||
         armchair_plan_t_decode(data, 0, (int)len, &n->plan_msg) < 0) {
         n->stats.garbage++;
@@ -176,10 +212,12 @@ int arm_node_on_state_bytes(arm_node_t *n, const void *data, size_t len)
     if (!n || (!data && len > 0))
         return ARM_ERR_INVALID;
     n->stats.states++;
+    if (!node_auth(n, n->chan_state, data, &len))
+        return ARM_ERR_CHECKSUM;
     if (len > 0 && len == n->last_state_len && n->cmd_len > 0 &&
         memcmp(data, n->last_state, len) == 0) {
         n->stats.repeats++;
-        if (n->lcm && lcm_publish(n->lcm, n->chan_cmd, n->cmd_buf, (unsigned int)n->cmd_len) != 0) {
+        if (node_publish_cmd(n) != ARM_OK) {
             n->stats.publish_errors++;
             return ARM_ERR_IO;
         }
@@ -260,7 +298,7 @@ int arm_node_on_state_bytes(arm_node_t *n, const void *data, size_t len)
         node_log(n, "cannot encode %s", n->chan_cmd);
         return ARM_ERR_IO;
     }
-    if (n->lcm && lcm_publish(n->lcm, n->chan_cmd, n->cmd_buf, (unsigned int)n->cmd_len) != 0) {
+    if (node_publish_cmd(n) != ARM_OK) {
         n->stats.publish_errors++;
         node_log(n, "lcm_publish on %s failed", n->chan_cmd);
         return ARM_ERR_IO;
@@ -281,10 +319,16 @@ void arm_node_print_stats(const arm_node_t *n, FILE *f)
     fprintf(f,
             "armchair-robot %d: %lld states, %lld commands, %lld plans (%lld applied, "
             "%lld rejected), %lld states rejected, %lld undecodable, %lld publish errors, "
-            "%lld repeats answered again, %lld missions, mode %s\n",
+            "%lld repeats answered again, %lld missions, %lld refused by auth, mode %s\n",
             n->robot_id, (long long)n->stats.states, (long long)n->stats.cmds,
             (long long)n->stats.plans, (long long)n->stats.plans_applied,
             (long long)n->stats.plans_rejected, (long long)n->stats.states_rejected,
             (long long)n->stats.garbage, (long long)n->stats.publish_errors,
-            (long long)n->stats.repeats, (long long)n->stats.missions, arm_ctrl_mode_name(n->ctrl.mode));
+            (long long)n->stats.repeats, (long long)n->stats.missions,
+            (long long)n->stats.auth_refused, arm_ctrl_mode_name(n->ctrl.mode));
+    if (n->auth) {
+        char line[ARM_ERRMSG_LEN];
+        arm_msg_auth_format(n->auth, line, sizeof line);
+        fprintf(f, "armchair-robot %d: %s\n", n->robot_id, line);
+    }
 }

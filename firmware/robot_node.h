@@ -22,8 +22,13 @@
  * by arm_check_robot_state_msg (msg/msg_check.h: finite and not absurd, |x| <= 1e3, step and
  * substep in range); an
  * invalid one is answered with zero acceleration, MODE_BRAKING, and nothing of it is used.
- * Rejections (undecodable bytes, a state for another robot, an invalid plan or state) are
- * counted in the controller (rejected_msgs of every command) and logged to stderr at most
+ * With an auth endpoint (n->auth, msg/msg_auth.h; armchair-robot --key) every PLAN and
+ * ROBOT_STATE_<id> is verified before anything else: a missing or bad MAC, a sender that is
+ * not the channel's, a replayed or stale counter refuses it (stats.auth_refused, never
+ * answered, nothing used), and every ROBOT_CMD_<id> (a repeat too) is signed; the state
+ * compared for a repeat is the encoded message without its trailer.
+ * Rejections (refused, undecodable bytes, a state for another robot, an invalid plan or
+ * state) are counted in the controller (rejected_msgs of every command) and logged to stderr at most
  * once per ARM_NODE_LOG_INTERVAL_MS with a count of the suppressed lines.
  *
  * Footprint: sizeof(arm_node_t) ~ 60 KiB (a decoded plan, two converted plans); keep it in
@@ -41,6 +46,7 @@
 #include "core/team.h"
 #include "firmware/controller.h"
 #include "lcm_types/channels.h"
+#include "msg/msg_auth.h"
 
 #define ARM_NODE_CMD_BUF_LEN 256      /* >= armchair_robot_cmd_t_encoded_size (64 bytes) */
 #define ARM_NODE_LOG_INTERVAL_MS 1000 /* at most one rejection line per interval */
@@ -58,6 +64,7 @@ typedef struct arm_node_stats {
     int64_t states_rejected;/* for another robot or with invalid values */
     int64_t publish_errors; /* encode or lcm_publish failures */
     int64_t repeats;        /* states equal to the last one answered: answered again */
+    int64_t auth_refused;   /* refused by authentication (msg/msg_auth.h), never used */
 } arm_node_stats_t;
 
 typedef struct arm_node {
@@ -81,6 +88,8 @@ typedef struct arm_node {
     lcm_subscription_t *sub_state;
     arm_node_stats_t stats;
     FILE *log;                        /* rejection log (stderr); NULL: silent */
+    arm_msg_auth_t *auth;             /* borrowed: verifies PLAN / ROBOT_STATE_<id> first and
+                                         signs ROBOT_CMD_<id>; NULL: neither (tests) */
     int64_t log_last_ms;
     int64_t log_suppressed;
 } arm_node_t;
@@ -94,7 +103,8 @@ int arm_node_init(arm_node_t *n, lcm_t *lcm, int robot_id, const arm_ctrl_settin
 void arm_node_cleanup(arm_node_t *n);
 
 /* The handlers' bodies, callable without LCM: data[0..len) is one encoded message.
- * on_plan: ARM_OK (applied or kept pending) or the rejection's code.
+ * on_plan: ARM_OK (applied or kept pending) or the rejection's code (ARM_ERR_CHECKSUM:
+ * refused by authentication, for both).
  * on_state: ARM_OK when a command was published (n->cmd, n->cmd_msg, n->cmd_buf hold it),
  * ARM_ERR_FORMAT (undecodable) / ARM_ERR_MISMATCH (other robot) when there is no answer,
  * ARM_ERR_INVALID when the state was invalid (answered with a zero braking command),

@@ -20,6 +20,7 @@
 #include "core/scenario.h"
 #include "lcm_types/channels.h"
 #include "core/ratelog.h"
+#include "msg/msg_auth.h"
 #include "msg/msg_check.h"
 #include "msg/msg_convert.h"
 #include "planner/planner.h"
@@ -121,6 +122,13 @@ static void usage(FILE *f) {
             "                       by default the paths between them are kept clear of\n"
             "                       obstacles, other robots and the walls too\n"
             "  --lcm-url URL        LCM provider (default: LCM's default, udpm)\n"
+            "  --key FILE           the mission's key (64 hex digits, mode 0600; docs/SECURITY.md):\n"
+            "                       every TEAM_STATE must carry the sim's valid MAC and a fresh\n"
+            "                       counter (else refused, counted per reason, not answered), every\n"
+            "                       PLAN is signed. One of --key and --insecure is required.\n"
+            "  --insecure           no signing, no verification (anyone on the network is obeyed)\n"
+            "  --replay             with --key, for a recorded log (scripts/replay_planner.sh):\n"
+            "                       TEAM_STATEs verified at any age, PLANs published unsigned\n"
             "  --solve PATH         offline: scenario PATH, solve the state of --state, print the\n"
             "                       plan, exit (0 when a MILP plan was found, 3 otherwise)\n"
             "  --state FILE         offline: the team state, text (format below)\n"
@@ -290,7 +298,8 @@ typedef struct app {
     arm_planner_t *planner;
     const arm_scenario_t *scn;
     int n_robots;
-    int rejected_here; /* messages refused before the planner (undecodable, checks) */
+    int rejected_here; /* messages refused before the planner (auth, undecodable, checks) */
+    arm_msg_auth_t *auth; /* verifies every TEAM_STATE, signs every PLAN (msg/msg_auth.h) */
     int verbose;
     int64_t period_us;   /* T of the scenario, us: TEAM_STATE(k).utime = k T */
     /* the mission being planned: steps may not go back; another mission from its step 0 */
@@ -325,10 +334,11 @@ static void publish_plan(app_t *a) {
         return;
     }
     a->plan_len = 0;
-    if (lcm_publish(a->lcm, ARM_CHAN_PLAN, a->buf, (unsigned)len) < 0)
+    int n = arm_msg_auth_seal(a->auth, ARM_CHAN_PLAN, a->buf, (size_t)len, PLAN_BUF_BYTES);
+    if (n < 0 || lcm_publish(a->lcm, ARM_CHAN_PLAN, a->buf, (unsigned)n) < 0)
         fprintf(stderr, "armchair-planner: cannot publish PLAN\n");
     else
-        a->plan_len = len;
+        a->plan_len = len; /* the encoded plan; a repeat is sealed again */
 }
 
 /* A horizon-0 hold answering a TEAM_STATE whose status is done. */
@@ -382,21 +392,32 @@ static int check_team_state(app_t *a, const armchair_team_state_t *ts, char *why
 }
 
 static void on_team_state_raw(const lcm_recv_buf_t *rbuf, const char *channel, void *user) {
-    (void)channel;
     app_t *a = user;
     a->received++;
-    if (a->plan_len > 0 && rbuf->data_size == a->last_ts_len &&
-        memcmp(rbuf->data, a->last_ts, a->last_ts_len) == 0) {
+    /* authentication first: a refused message is counted and nothing of it is used */
+    size_t plen = 0;
+    int sender = -1;
+    arm_auth_verdict_t av = arm_msg_auth_recv(a->auth, channel, rbuf->data, rbuf->data_size,
+                                              &plen, &sender);
+    if (av != ARM_AUTH_OK) {
+        a->rejected_here++;
+        arm_ratelog(&a->log, "TEAM_STATE refused (%s, sender %d, %u bytes), not answered",
+                    arm_auth_verdict_name(av), sender, (unsigned)rbuf->data_size);
+        return;
+    }
+    if (a->plan_len > 0 && plen == a->last_ts_len && memcmp(rbuf->data, a->last_ts, plen) == 0) {
         a->repeats++; /* the same state again: its plan again, not a new solve */
-        if (lcm_publish(a->lcm, ARM_CHAN_PLAN, a->buf, (unsigned)a->plan_len) < 0)
+        int n = arm_msg_auth_seal(a->auth, ARM_CHAN_PLAN, a->buf, (size_t)a->plan_len,
+                                  PLAN_BUF_BYTES);
+        if (n < 0 || lcm_publish(a->lcm, ARM_CHAN_PLAN, a->buf, (unsigned)n) < 0)
             fprintf(stderr, "armchair-planner: cannot publish PLAN\n");
         return;
     }
     armchair_team_state_t *ts = &a->ts_msg;
-    if (armchair_team_state_t_decode(rbuf->data, 0, (int)rbuf->data_size, ts) < 0) {
+    if (armchair_team_state_t_decode(rbuf->data, 0, (int)plen, ts) < 0) {
         a->garbage++;
         a->rejected_here++;
-        arm_ratelog(&a->log, "undecodable TEAM_STATE (%u bytes) ignored", (unsigned)rbuf->data_size);
+        arm_ratelog(&a->log, "undecodable TEAM_STATE (%u bytes) ignored", (unsigned)plen);
         return;
     }
     char why[200] = "";
@@ -411,9 +432,9 @@ static void on_team_state_raw(const lcm_recv_buf_t *rbuf, const char *channel, v
     /* answered below: the bytes to recognise a repeat (publish_plan sets plan_len) */
     a->plan_len = 0;
     a->last_ts_len = 0;
-    if (rbuf->data_size <= TS_BUF_BYTES) {
-        memcpy(a->last_ts, rbuf->data, rbuf->data_size);
-        a->last_ts_len = rbuf->data_size;
+    if (plen <= TS_BUF_BYTES) {
+        memcpy(a->last_ts, rbuf->data, plen);
+        a->last_ts_len = (unsigned)plen;
     }
     if (!a->have_mission || ts->mission_id != a->mission_id) {
         a->have_mission = true;
@@ -462,6 +483,8 @@ int main(int argc, char **argv) {
     bool solve = false;
     int n_robots = 0, verbose = 0;
     bool quiet = false;
+    arm_msg_auth_settings_t auth_set;
+    arm_msg_auth_default_settings(&auth_set);
     int fault_kind = FAULT_NONE, fault_a = 0, fault_b = -1;
     arm_planner_settings_t set;
     arm_planner_default_settings(&set);
@@ -500,6 +523,8 @@ int main(int argc, char **argv) {
             verbose = 2;
         } else if (!strcmp(o, "--quiet")) {
             quiet = true;
+        } else if (arm_msg_auth_parse_arg(&auth_set, argc, argv, &i)) {
+            i--; /* the loop's i++ */
         } else if ((!strcmp(o, "--fault-solver-timeout") || !strcmp(o, "--fault-search-timeout")) && has) {
             fault_kind = !strcmp(o, "--fault-solver-timeout") ? FAULT_ALL : FAULT_SEARCH;
             if (parse_steps(argv[++i], &fault_a, &fault_b) != 0) {
@@ -525,6 +550,20 @@ int main(int argc, char **argv) {
     if (arm_planner_validate_settings(&set, err, sizeof err) != ARM_OK) {
         fprintf(stderr, "armchair-planner: %s\n", err);
         return 2;
+    }
+    static arm_msg_auth_t auth; /* the LCM process only (--solve reads no message) */
+    if (!solve) {
+        int arc = arm_msg_auth_init(&auth, &auth_set, ARM_AUTH_SENDER_PLANNER, err, sizeof err);
+        if (arc != ARM_OK) {
+            fprintf(stderr, "armchair-planner: %s\n", err);
+            return 2;
+        }
+        if (auth.mode == ARM_MSG_AUTH_INSECURE)
+            fprintf(stderr, "armchair-planner: --insecure: TEAM_STATEs are not verified and PLANs "
+                    "not signed; anyone on the LCM network can steer the robots\n");
+        else if (auth.mode == ARM_MSG_AUTH_REPLAY)
+            fprintf(stderr, "armchair-planner: --replay: TEAM_STATEs verified at any age, PLANs "
+                    "not signed (no robot acts on them)\n");
     }
     static arm_scenario_t scn;
     if (arm_scenario_load(&scn, scn_path, err, sizeof err) != ARM_OK) {
@@ -583,6 +622,7 @@ int main(int argc, char **argv) {
         app.fault_b = fault_b;
         app.log.f = quiet ? NULL : stderr;
         app.log.who = "armchair-planner";
+        app.auth = &auth;
         app.lcm = lcm_create(lcm_url);
         if (app.lcm == NULL) {
             fprintf(stderr, "armchair-planner: cannot create LCM (url %s)\n", lcm_url ? lcm_url : "default");
@@ -614,9 +654,13 @@ int main(int argc, char **argv) {
                     " missions, %" PRId64 " steps with an injected solver time-out (%ld GLPK calls)\n",
                     app.received, app.planned, app.repeats, app.rejected, app.garbage,
                     arm_planner_rejected_count(planner), app.missions, app.fault_steps, g_fault_calls);
+            char line[ARM_ERRMSG_LEN];
+            arm_msg_auth_format(&auth, line, sizeof line);
+            fprintf(stderr, "armchair-planner: %s\n", line);
         }
     }
     arm_planner_destroy(planner);
     arm_policy_table_destroy(&table);
+    arm_msg_auth_destroy(&auth);
     return status;
 }

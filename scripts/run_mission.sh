@@ -16,13 +16,17 @@
 #   --no-build         do not run make first
 #   --no-figures       do not draw the figures
 #   --keep-dump        keep the sim's trajectory dump (trajectory.txt) in the output folder
+#   --key FILE         use this key (64 hex digits, mode 0600) instead of a fresh one
+#   --insecure         no message signing (docs/SECURITY.md); the summary records it
 #   -h, --help         this text
 #
 # Starts lcm-logger, armchair-planner (not for no-support), one armchair-robot per robot,
 # waits until they listen, then armchair-sim; waits for the sim's end; stops every process it
 # started (also on failure or Ctrl-C); prints the metrics and checks them against the ones
 # scripts/mission_log.py recomputes from the log; draws the figures. The output folder holds
-# mission.lcmlog, summary.json, log_check.json, *.log (each process's stderr), figures/.
+# mission.lcmlog, summary.json, log_check.json, *.log (each process's stderr), figures/ and
+# mission.key: every message of the mission is signed with this fresh key, made here per
+# mission (mode 0600; docs/SECURITY.md); the log tools and replay_planner.sh read it.
 # Exit status: 0 mission complete (and the log check agrees), 1 failure, 2 bad usage.
 set -uo pipefail
 cd "$(dirname "$0")/.."
@@ -33,7 +37,7 @@ usage() { sed -n '2,/^# Exit status/p' "$0" | sed 's/^# \{0,1\}//'; }
 die() { echo "run_mission: $*" >&2; exit 2; }
 
 scenario=env1; method=armchair; seed=1; mode=lockstep; out=""; host_lcm=0; max_steps=""
-timeout_s=900; build=1; figures=1; keep_dump=0
+timeout_s=900; build=1; figures=1; keep_dump=0; key_file=""; insecure=0
 orig_args=("$@")
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -49,6 +53,8 @@ while [ $# -gt 0 ]; do
     --no-build) build=0; shift ;;
     --no-figures) figures=0; shift ;;
     --keep-dump) keep_dump=1; shift ;;
+    --key) key_file=${2:?}; shift 2 ;;
+    --insecure) insecure=1; shift ;;
     -h|--help) usage; exit 0 ;;
     *) echo "run_mission: unknown option '$1' (try --help)" >&2; exit 2 ;;
   esac
@@ -117,6 +123,23 @@ mkdir -p "$out" || exit 1
 rm -f "$out"/mission.lcmlog "$out"/summary.json "$out"/log_check.json "$out"/*.log \
       "$out"/trajectory.txt
 
+# The mission's key: fresh for every mission (32 random bytes as hex, mode 0600), unless
+# --key names one or --insecure runs unsigned.
+auth_args=()
+if [ "$insecure" -eq 1 ]; then
+  [ -z "$key_file" ] || die "--key and --insecure exclude each other"
+  auth_args=(--insecure)
+  rm -f "$out/mission.key"
+else
+  if [ -z "$key_file" ]; then
+    key_file=$out/mission.key
+    rm -f "$key_file"
+    (umask 077 && od -An -v -N32 -tx1 /dev/urandom | tr -d ' \n' >"$key_file" && echo >>"$key_file") ||
+      { echo "run_mission: cannot write the key $key_file" >&2; exit 1; }
+  fi
+  auth_args=(--key "$key_file")
+fi
+
 # ---- processes: every one started is stopped on the way out ---------------------------
 pids=()
 logger_pid=""
@@ -170,14 +193,14 @@ fi
 planner_args=()
 if [ "$method" != no-support ]; then
   planner_args=(--scenario "$scn_file" --table "$airl_table" --robots "$n_robots"
-                --lcm-url "$LCM_URL")
+                --lcm-url "$LCM_URL" "${auth_args[@]}")
   [ "$method" = open-loop ] && planner_args+=(--open-loop)
   [ "$mode" = lockstep ] && planner_args+=(--deterministic)
   $NICE "$BIN/armchair-planner" "${planner_args[@]}" 2>"$out/planner.log" &
   pids+=($!)
   for ((i = 1; i <= n_robots; i++)); do
     $NICE "$BIN/armchair-robot" --id "$i" --lcm-url "$LCM_URL" --scenario "$scn_file" \
-        2>"$out/robot$i.log" &
+        "${auth_args[@]}" 2>"$out/robot$i.log" &
     pids+=($!)
   done
 fi
@@ -193,7 +216,7 @@ for p in "${pids[@]+"${pids[@]}"}"; do
 done
 
 sim_args=(--scenario "$scn_file" --table "$human_table" --seed "$seed" --method "$method"
-          "--$mode" --lcm-url "$LCM_URL" --summary "$out/summary.json")
+          "--$mode" --lcm-url "$LCM_URL" --summary "$out/summary.json" "${auth_args[@]}")
 [ -n "$max_steps" ] && sim_args+=(--max-steps "$max_steps")
 [ "$keep_dump" -eq 1 ] && sim_args+=(--dump "$out/trajectory.txt")
 echo "run_mission: $name, method $method, seed $seed, $mode, $n_robots robots," \

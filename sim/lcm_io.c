@@ -50,12 +50,41 @@ int arm_lcm_io_validate_settings(const arm_lcm_io_settings_t *s, char *err, size
 
 /* ---- receiving --------------------------------------------------------------------------- */
 
+/* Authentication first (msg/msg_auth.h): false when refused (counted, logged, not used);
+ * *len becomes the encoded message's length. */
+static bool io_auth(arm_lcm_io_t *io, const char *channel, const lcm_recv_buf_t *rbuf,
+                    size_t *len) {
+    *len = rbuf->data_size;
+    if (!io->set.auth)
+        return true;
+    int sender = -1;
+    arm_auth_verdict_t v = arm_msg_auth_recv(io->set.auth, channel, rbuf->data, rbuf->data_size,
+                                             len, &sender);
+    if (v == ARM_AUTH_OK)
+        return true;
+    io->stats.auth_refused++;
+    arm_ratelog(&io->log, "%s refused (%s, sender %d, %u bytes)", channel,
+                arm_auth_verdict_name(v), sender, (unsigned)rbuf->data_size);
+    return false;
+}
+
+/* Seal (sign) io->buf[0..len) for channel and publish it. */
+static int io_publish(arm_lcm_io_t *io, const char *channel, int len) {
+    if (io->set.auth)
+        len = arm_msg_auth_seal(io->set.auth, channel, io->buf, (size_t)len, ARM_LCM_IO_BUF_LEN);
+    if (len < 0)
+        return ARM_ERR_CAPACITY;
+    return lcm_publish(io->lcm, channel, io->buf, (unsigned)len) < 0 ? ARM_ERR_IO : ARM_OK;
+}
+
 static void on_plan(const lcm_recv_buf_t *rbuf, const char *channel, void *user) {
-    (void)channel;
     arm_lcm_io_t *io = user;
-    if (armchair_plan_t_decode(rbuf->data, 0, (int)rbuf->data_size, &io->plan_msg) < 0) {
+    size_t len;
+    if (!io_auth(io, channel, rbuf, &len))
+        return;
+    if (armchair_plan_t_decode(rbuf->data, 0, (int)len, &io->plan_msg) < 0) {
         io->stats.garbage++;
-        arm_ratelog(&io->log, "undecodable PLAN (%u bytes) ignored", (unsigned)rbuf->data_size);
+        arm_ratelog(&io->log, "undecodable PLAN (%u bytes) ignored", (unsigned)len);
         return;
     }
     const armchair_plan_t *m = &io->plan_msg;
@@ -102,10 +131,12 @@ static void on_plan(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
 
 static void on_cmd(const lcm_recv_buf_t *rbuf, const char *channel, void *user) {
     arm_lcm_io_t *io = user;
-    if (armchair_robot_cmd_t_decode(rbuf->data, 0, (int)rbuf->data_size, &io->cmd_msg) < 0) {
+    size_t len;
+    if (!io_auth(io, channel, rbuf, &len))
+        return;
+    if (armchair_robot_cmd_t_decode(rbuf->data, 0, (int)len, &io->cmd_msg) < 0) {
         io->stats.garbage++;
-        arm_ratelog(&io->log, "undecodable %s (%u bytes) ignored", channel,
-                    (unsigned)rbuf->data_size);
+        arm_ratelog(&io->log, "undecodable %s (%u bytes) ignored", channel, (unsigned)len);
         return;
     }
     const armchair_robot_cmd_t *m = &io->cmd_msg;
@@ -221,8 +252,9 @@ static int publish_team_state(arm_lcm_io_t *io) {
     if (len > ARM_LCM_IO_BUF_LEN ||
         armchair_team_state_t_encode(io->buf, 0, ARM_LCM_IO_BUF_LEN, &io->ts_msg) < 0)
         return ARM_ERR_CAPACITY;
-    if (lcm_publish(io->lcm, ARM_CHAN_TEAM_STATE, io->buf, (unsigned)len) < 0)
-        return ARM_ERR_IO;
+    int rc = io_publish(io, ARM_CHAN_TEAM_STATE, len);
+    if (rc != ARM_OK)
+        return rc;
     io->stats.team_states++;
     return ARM_OK;
 }
@@ -354,8 +386,9 @@ static int publish_robot_state(arm_lcm_io_t *io, int step, int substep, int64_t 
     if (len > ARM_LCM_IO_BUF_LEN || armchair_robot_state_t_encode(io->buf, 0, ARM_LCM_IO_BUF_LEN, &m) < 0)
         return ARM_ERR_CAPACITY;
     char chan[ARM_CHAN_LEN];
-    if (lcm_publish(io->lcm, arm_chan_robot_state(chan, id), io->buf, (unsigned)len) < 0)
-        return ARM_ERR_IO;
+    int rc = io_publish(io, arm_chan_robot_state(chan, id), len);
+    if (rc != ARM_OK)
+        return rc;
     io->sent_utime = utime;
     io->stats.robot_states++;
     return ARM_OK;
@@ -505,7 +538,7 @@ static void io_event(void *ctx, int64_t utime, const arm_event_t *e) {
     if (len > ARM_LCM_IO_BUF_LEN ||
         armchair_mission_event_t_encode(io->buf, 0, ARM_LCM_IO_BUF_LEN, &m) < 0)
         return;
-    if (lcm_publish(io->lcm, ARM_CHAN_MISSION_EVENT, io->buf, (unsigned)len) == 0)
+    if (io_publish(io, ARM_CHAN_MISSION_EVENT, len) == ARM_OK)
         io->stats.events++;
 }
 
@@ -535,9 +568,7 @@ int arm_lcm_io_publish_summary(arm_lcm_io_t *io, const arm_mission_result_t *r,
     if (len > ARM_LCM_IO_BUF_LEN ||
         armchair_mission_summary_t_encode(io->buf, 0, ARM_LCM_IO_BUF_LEN, &m) < 0)
         return ARM_ERR_CAPACITY;
-    if (lcm_publish(io->lcm, ARM_CHAN_MISSION_SUMMARY, io->buf, (unsigned)len) < 0)
-        return ARM_ERR_IO;
-    return ARM_OK;
+    return io_publish(io, ARM_CHAN_MISSION_SUMMARY, len);
 }
 
 /* Per-mission state (the subscriptions and the settings stay). */

@@ -28,6 +28,9 @@
  * one). pace_us > 0 makes each lockstep step last at least that wall time (tests that act
  * at a given step). TEAM_STATE.robot_alive[i] says whether robot i answered at least one
  * state of the step that just ended (both modes).
+ * Authentication (set.auth, docs/SECURITY.md): before anything else every PLAN and
+ * ROBOT_CMD is verified (MAC, sender, counter); a refused one is counted (auth_refused) and
+ * never used; every message published is signed.
  * Validation: every PLAN and ROBOT_CMD is checked (msg/msg_check.h) before it is used;
  * undecodable, invalid (rejected) and not-ours (ignored: another mission, not awaited,
  * late, duplicate) messages are counted, rejections logged at most once a second.
@@ -49,6 +52,7 @@
 #include "armchair_robot_state_t.h"
 #include "armchair_team_state_t.h"
 #include "lcm_types/channels.h"
+#include "msg/msg_auth.h"
 #include "core/ratelog.h"
 #include "msg/msg_check.h"
 #include "msg/msg_convert.h"
@@ -77,6 +81,8 @@ typedef struct arm_lcm_io_settings {
                                  test act at a given step); 0 = as fast as the peers */
     bool verbose;             /* one line per step on stderr */
     bool quiet;               /* no rejection / fault lines on stderr */
+    arm_msg_auth_t *auth;     /* borrowed (msg/msg_auth.h): every PLAN and ROBOT_CMD verified
+                                 first, every message published signed; NULL: neither */
 } arm_lcm_io_settings_t;
 
 typedef struct arm_lcm_io_stats {
@@ -94,6 +100,8 @@ typedef struct arm_lcm_io_stats {
     int64_t held_cmds, braked_cmds;             /* of those: last command held / braking */
     int64_t missed_by_robot[ARM_MAX_ROBOTS];
     int64_t dead_steps;                         /* robot-steps with robot_alive = 0 */
+    int64_t auth_refused;                       /* refused by authentication, never used
+                                                   (per reason: set.auth's counts) */
 } arm_lcm_io_stats_t;
 
 typedef struct arm_lcm_io {

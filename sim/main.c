@@ -5,7 +5,7 @@
  *                [--lockstep | --realtime] [--substeps S] [--max-steps N] [--lcm-url URL]
  *                [--summary FILE] [--dump FILE] [--mission-id N] [--peer-timeout-s S]
  *                [--retry-s S] [--cmd-timeout-ms T] [--plan-timeout-ms T] [--missions N]
- *                [--quiet] [--describe]
+ *                [--key FILE | --insecure] [--quiet] [--describe]
  *                [--in-process [--airl-table FILE] [--deterministic]] [--verbose] [--help]
  *
  * Owns the clock and the world (sim/world.h); over LCM (sim/lcm_io.h) it publishes
@@ -65,6 +65,7 @@ typedef struct options {
     int pace_ms;
     int missions;
     bool quiet;
+    arm_msg_auth_settings_t auth; /* --key FILE / --insecure (over LCM only) */
 } options_t;
 
 static void usage(FILE *f) {
@@ -108,6 +109,13 @@ static void usage(FILE *f) {
         "                      mission i (0-based) with seed + i and mission id + i\n"
         "                      (default 1); a line per mission on stdout\n"
         "  --quiet             no rejection / fault lines on stderr\n"
+        "  --key FILE          over LCM: the mission's key (64 hex digits, mode 0600;\n"
+        "                      docs/SECURITY.md): every message published is signed, every\n"
+        "                      PLAN and ROBOT_CMD must carry a valid MAC of its one sender and\n"
+        "                      a fresh counter (else refused, counted per reason in the\n"
+        "                      summary's \"auth\", never used). One of --key and --insecure is\n"
+        "                      required over LCM.\n"
+        "  --insecure          over LCM: no signing, no verification (the summary says so)\n"
         "  --in-process        no LCM: planner and firmware by library calls\n"
         "  --airl-table FILE   in-process: pi_hat table (default data/tables/<name>.airl.tbl,\n"
         "                      else tests/data/tables/<name>.heur.airl.tbl)\n"
@@ -141,9 +149,14 @@ static int parse_options(int argc, char **argv, options_t *o) {
     o->mission_id = -1;
     o->peer_timeout_s = ARM_LCM_IO_DEFAULT_PEER_TIMEOUT_US * 1e-6;
     o->missions = 1;
+    arm_msg_auth_default_settings(&o->auth);
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         long long v = 0;
+        if (strcmp(a, "--replay") && arm_msg_auth_parse_arg(&o->auth, argc, argv, &i)) {
+            i--; /* the loop's i++ */
+            continue;
+        }
         if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
             usage(stdout);
             exit(0);
@@ -280,7 +293,7 @@ static void print_result(FILE *f, const arm_mission_result_t *r, const char *scn
 }
 
 static int write_summary(const options_t *o, const arm_mission_result_t *r, const char *scn,
-                         uint64_t seed, int64_t mission_id) {
+                         uint64_t seed, int64_t mission_id, const arm_msg_auth_t *auth) {
     if (!o->summary)
         return 0;
     FILE *f = fopen(o->summary, "w");
@@ -289,7 +302,11 @@ static int write_summary(const options_t *o, const arm_mission_result_t *r, cons
         return -1;
     }
     const char *mode = o->in_process ? "in-process" : (o->realtime ? "realtime" : "lockstep");
-    int rc = arm_mission_write_summary(f, r, scn, o->method, seed, mission_id, mode);
+    char auth_json[ARM_ERRMSG_LEN];
+    if (auth)
+        arm_msg_auth_json(auth, auth_json, sizeof auth_json);
+    int rc = arm_mission_write_summary_auth(f, r, scn, o->method, seed, mission_id, mode,
+                                            auth ? auth_json : NULL);
     if (fclose(f) != 0 || rc != ARM_OK) {
         fprintf(stderr, "armchair-sim: %s: write failed\n", o->summary);
         return -1;
@@ -303,6 +320,7 @@ int main(int argc, char **argv) {
     static arm_world_t world;
     static arm_lcm_io_t lio;
     static arm_mission_t mission;
+    static arm_msg_auth_t auth;
     options_t o;
     char err[ARM_ERRMSG_LEN];
     char path_pi[512], path_hat[512];
@@ -336,6 +354,16 @@ int main(int argc, char **argv) {
     }
     if (o.mission_id < 0)
         o.mission_id = clock_mission_id() & INT64_MAX;
+    if (!o.in_process) {
+        if (arm_msg_auth_init(&auth, &o.auth, ARM_AUTH_SENDER_SIM, err, sizeof err) != ARM_OK) {
+            fprintf(stderr, "armchair-sim: %s\n", err);
+            arm_policy_table_destroy(&pi_star);
+            return 2;
+        }
+        if (auth.mode == ARM_MSG_AUTH_INSECURE)
+            fprintf(stderr, "armchair-sim: --insecure: PLAN and ROBOT_CMD are not verified and "
+                    "nothing is signed; the summary records it\n");
+    }
 
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
@@ -411,6 +439,7 @@ int main(int argc, char **argv) {
         ls.pace_us = (int64_t)o.pace_ms * 1000;
         ls.verbose = o.verbose;
         ls.quiet = o.quiet;
+        ls.auth = &auth;
         for (int mi = 0; mi < o.missions && status == 0; mi++) {
             arm_world_settings_t ws;
             arm_world_default_settings(&ws);
@@ -461,6 +490,9 @@ int main(int argc, char **argv) {
                     st->state_repeats, st->late_cmds,
                     st->missed_plans, st->missed_cmds, st->held_cmds, st->braked_cmds,
                     st->dead_steps);
+            char aline[ARM_ERRMSG_LEN];
+            arm_msg_auth_format(&auth, aline, sizeof aline);
+            fprintf(stderr, "armchair-sim: %s\n", aline);
             if (st->missed_cmds > 0) {
                 fprintf(stderr, "armchair-sim: commands replaced per robot:");
                 for (int i = 0; i < world.n_robots; i++)
@@ -476,14 +508,15 @@ int main(int argc, char **argv) {
         lcm_destroy(lcm);
         if (o.missions > 1) {
             if (status == 0 && write_summary(&o, &res, scn.name, o.seed + (uint64_t)(o.missions - 1),
-                                             o.mission_id + o.missions - 1) != 0)
+                                             o.mission_id + o.missions - 1, &auth) != 0)
                 status = 1;
             goto out;
         }
     }
     if (status == 0) {
         print_result(stdout, &res, scn.name, o.method, o.seed);
-        if (write_summary(&o, &res, scn.name, o.seed, o.mission_id) != 0)
+        if (write_summary(&o, &res, scn.name, o.seed, o.mission_id,
+                          o.in_process ? NULL : &auth) != 0)
             status = 1;
     }
 out:
@@ -491,5 +524,6 @@ out:
         status = 1;
     arm_policy_table_destroy(&pi_hat);
     arm_policy_table_destroy(&pi_star);
+    arm_msg_auth_destroy(&auth);
     return status;
 }

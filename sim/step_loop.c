@@ -175,6 +175,12 @@ int arm_mission_drive(arm_world_t *w, const arm_mission_io_t *io, FILE *dump,
 int arm_mission_write_summary(FILE *f, const arm_mission_result_t *r, const char *scenario,
                               arm_method_t method, uint64_t seed, int64_t mission_id,
                               const char *mode) {
+    return arm_mission_write_summary_auth(f, r, scenario, method, seed, mission_id, mode, NULL);
+}
+
+int arm_mission_write_summary_auth(FILE *f, const arm_mission_result_t *r, const char *scenario,
+                                   arm_method_t method, uint64_t seed, int64_t mission_id,
+                                   const char *mode, const char *auth_json) {
     const arm_metrics_counts_t *c = &r->counts;
     static const char *const kinds[ARM_COLL_N_KINDS] = { "robot_robot", "robot_human",
                                                          "robot_obstacle", "robot_wall" };
@@ -204,7 +210,9 @@ int arm_mission_write_summary(FILE *f, const arm_mission_result_t *r, const char
     fprintf(f, "  \"planner_fallbacks\": %d,\n", r->planner_fallbacks);
     fprintf(f, "  \"plans\": %d,\n", r->plans);
     fprintf(f, "  \"human_return\": %.17g,\n", r->human_return);
-    fprintf(f, "  \"events_lost\": %d\n", r->events_lost);
+    fprintf(f, "  \"events_lost\": %d%s\n", r->events_lost, auth_json ? "," : "");
+    if (auth_json)
+        fprintf(f, "  \"auth\": %s\n", auth_json);
     fprintf(f, "}\n");
     return ferror(f) ? ARM_ERR_IO : ARM_OK;
 }

@@ -79,4 +79,11 @@ int arm_mission_write_summary(FILE *f, const arm_mission_result_t *res, const ch
                               arm_method_t method, uint64_t seed, int64_t mission_id,
                               const char *mode);
 
+/* The same with an "auth" member (auth_json: a JSON object, msg/msg_auth.h
+ * arm_msg_auth_json; NULL: none, as above): how the messages of the mission were
+ * authenticated and how many were refused, per reason. */
+int arm_mission_write_summary_auth(FILE *f, const arm_mission_result_t *res,
+                                   const char *scenario, arm_method_t method, uint64_t seed,
+                                   int64_t mission_id, const char *mode, const char *auth_json);
+
 #endif /* ARM_SIM_STEP_LOOP_H */
