@@ -7,6 +7,7 @@
 #    been built, and lcm-logger, inside a private network namespace (unshare -n) whose only
 #    interface is loopback with the multicast route on it: nothing leaves the machine.
 #    Lockstep when a planner runs, else real time (no PLAN then; the robots hold).
+# All unsigned (--insecure): the corpora hold the plain encoded messages (docs/SECURITY.md).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-build/fuzz/logs}
@@ -16,7 +17,7 @@ bin=build/bin
 rm -f "$out"/*.log
 
 "$bin"/armchair-sim --scenario scenarios/env1_sparse.scn --no-robots --seed 3 --mission-id 77 \
-  --lcm-url "file://$out/no_support.log?mode=w" >/dev/null 2>&1 || echo "record_logs: no-support mission failed" >&2
+  --insecure --lcm-url "file://$out/no_support.log?mode=w" >/dev/null 2>&1 || echo "record_logs: no-support mission failed" >&2
 
 if ! command -v unshare >/dev/null || ! command -v lcm-logger >/dev/null; then
   echo "record_logs: no unshare or lcm-logger: only the no-support log" >&2; exit 0
@@ -28,18 +29,18 @@ timeout 120 unshare -n bash -c '
   export LCM_DEFAULT_URL="udpm://239.255.76.67:7667?ttl=0"
   lcm-logger -q "$out/robots.log" & logger=$!
   pids=()
-  "$bin"/armchair-robot --id 1 --scenario scenarios/env2_grouped.scn >/dev/null 2>&1 & pids+=($!)
-  "$bin"/armchair-robot --id 2 --scenario scenarios/env2_grouped.scn >/dev/null 2>&1 & pids+=($!)
+  "$bin"/armchair-robot --id 1 --scenario scenarios/env2_grouped.scn --insecure >/dev/null 2>&1 & pids+=($!)
+  "$bin"/armchair-robot --id 2 --scenario scenarios/env2_grouped.scn --insecure >/dev/null 2>&1 & pids+=($!)
   mode=(--realtime --max-steps 3)
   if [ -x "$bin"/armchair-planner ]; then
     tbl=data/tables/env2_grouped.airl.tbl
     [ -f "$tbl" ] || tbl=tests/data/tables/env2_grouped.heur.airl.tbl
     "$bin"/armchair-planner --scenario scenarios/env2_grouped.scn --table "$tbl" \
-      --deterministic >"$out/planner.txt" 2>&1 & pids+=($!)
+      --deterministic --insecure >"$out/planner.txt" 2>&1 & pids+=($!)
     mode=(--lockstep --max-steps 6 --peer-timeout-s 20 --retry-s 1)
   fi
   sleep 1
-  "$bin"/armchair-sim --scenario scenarios/env2_grouped.scn "${mode[@]}" --seed 5 --mission-id 78 \
+  "$bin"/armchair-sim --scenario scenarios/env2_grouped.scn "${mode[@]}" --seed 5 --mission-id 78 --insecure \
     >"$out/sim.txt" 2>&1 || { echo "record_logs: robot mission failed:" >&2; tail -3 "$out/sim.txt" >&2; }
   sleep 0.3
   for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done

@@ -10,6 +10,12 @@
 #   --speed X          lcm-logplayer speed (default 1: the recorded pacing)
 #   --realtime         run the planner with wall-clock limits (default: --deterministic, as
 #                      run_mission.sh does in lockstep)
+#   --key FILE         the recorded mission's key (default: mission.key beside the log): the
+#                      planner verifies every replayed TEAM_STATE with it (armchair-planner
+#                      --key FILE --replay: any age, and it signs nothing, so no robot obeys
+#                      its plans; docs/SECURITY.md)
+#   --insecure         no key: the planner takes the TEAM_STATEs unverified (an unsigned log,
+#                      or a log whose key is gone); its plans are unsigned too
 #   -h, --help         this text
 #
 # In a private network namespace: lcm-logger, armchair-planner, then
@@ -24,7 +30,7 @@ BIN=$REPO/build/bin
 usage() { sed -n '2,/^# Exit status/p' "$0" | sed 's/^# \{0,1\}//'; }
 die() { echo "replay_planner: $*" >&2; exit 2; }
 
-log=""; out=""; scn_file=""; method=""; table=""; speed=1; det=1
+log=""; out=""; scn_file=""; method=""; table=""; speed=1; det=1; key=""; insecure=0
 orig_args=("$@")
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -35,12 +41,19 @@ while [ $# -gt 0 ]; do
     --table) table=${2:?}; shift 2 ;;
     --speed) speed=${2:?}; shift 2 ;;
     --realtime) det=0; shift ;;
+    --key) key=${2:?}; shift 2 ;;
+    --insecure) insecure=1; shift ;;
     -h|--help) usage; exit 0 ;;
     *) die "unknown option '$1' (try --help)" ;;
   esac
 done
 [ -f "$log" ] || die "--log: no file '$log'"
 [ -n "$out" ] || die "--out is required"
+if [ "$insecure" -eq 0 ] && [ -z "$key" ]; then
+  key=$(dirname "$log")/mission.key
+  [ -f "$key" ] || die "no key: $key does not exist (give --key FILE, or --insecure for an unsigned log)"
+fi
+[ "$insecure" -eq 1 ] && [ -n "$key" ] && die "--key and --insecure exclude each other"
 
 PY=$REPO/.venv/bin/python
 [ -x "$PY" ] || PY=python3
@@ -114,6 +127,7 @@ pids+=($!)
 wait_users 1 || { echo "replay_planner: lcm-logger does not listen" >&2; exit 1; }
 per=$(group_users)
 pargs=(--scenario "$scn_file" --table "$table" --robots "$n_robots" --lcm-url "$URL")
+if [ "$insecure" -eq 1 ]; then pargs+=(--insecure); else pargs+=(--key "$key" --replay); fi
 [ "$method" = open-loop ] && pargs+=(--open-loop)
 [ "$det" -eq 1 ] && pargs+=(--deterministic)
 "$BIN/armchair-planner" "${pargs[@]}" 2>"$out.planner.log" &

@@ -79,11 +79,14 @@ trap 'echo "soak: interrupted" >&2; exit 1' INT TERM
 
 group_users() { awk '$1 == "434CFFEF" { s += $2 } END { print s + 0 }' /proc/net/igmp 2>/dev/null; }
 
+# the soak's key (docs/SECURITY.md): fresh, mode 0600, every message signed
+(umask 077 && od -An -v -N32 -tx1 /dev/urandom | tr -d ' \n' >"$out/mission.key")
 "$BIN/armchair-planner" --scenario "$scn_file" --table "$airl_table" --robots "$n_robots" \
-    --deterministic --lcm-url "$URL" 2>"$out/planner.log" &
+    --deterministic --lcm-url "$URL" --key "$out/mission.key" 2>"$out/planner.log" &
 PID[planner]=$!
 for ((i = 1; i <= n_robots; i++)); do
-  "$BIN/armchair-robot" --id "$i" --lcm-url "$URL" --scenario "$scn_file" 2>"$out/robot$i.log" &
+  "$BIN/armchair-robot" --id "$i" --lcm-url "$URL" --scenario "$scn_file" \
+      --key "$out/mission.key" 2>"$out/robot$i.log" &
   PID[robot$i]=$!
 done
 t=0
@@ -92,6 +95,7 @@ while [ "$(group_users)" -lt $((1 + n_robots)) ] && [ $t -lt 100 ]; do sleep 0.1
 
 "$BIN/armchair-sim" --scenario "$scn_file" --table "$human_table" --seed "$seed" --lockstep \
     --missions "$missions" --lcm-url "$URL" --summary "$out/last_summary.json" \
+    --key "$out/mission.key" \
     >"$out/missions.txt" 2>"$out/sim.log" &
 PID[sim]=$!
 sim_pid=${PID[sim]}

@@ -37,6 +37,19 @@
 #                     at 200 Hz during a mission: it completes, the sim, the planner and the
 #                     firmware count their rejections, and its trajectory dump equals the
 #                     same mission run in-process byte for byte (nothing bad was acted on)
+#   attack            (docs/SECURITY.md) per seed a clean signed mission (its log recorded),
+#                     then the same mission under armchair-fault-proxy attack with a fresh
+#                     key: forged PLANs, TEAM_STATEs and ROBOT_CMDs (well formed, the
+#                     attacker's key), the same signed with the mission's key under a wrong
+#                     sender id, every message seen published again at once and later
+#                     (replays), with a bit flipped (in the MAC or the message), and the clean
+#                     mission's recorded PLANs, ROBOT_CMDs and TEAM_STATEs replayed: the
+#                     trajectory dump and the metrics equal the clean mission's, and the sim,
+#                     the planner and every firmware refused exactly the messages the
+#                     attacker sent on their channels, each reason counted
+#   attack-insecure   (first seed only) the forging attacker against the same mission run
+#                     --insecure: its trajectory must differ from the clean one (the forged
+#                     messages are obeyed without signing: the attack case tests something)
 #   no-leftovers      no process started by the suite is left
 # Environment: ARM_FAULT_SEEDS (default "1 2 3"), ARM_FAULT_CASES (default: all of the
 # above), ARM_FAULT_SCENARIO (env1_sparse), ARM_FAULT_OUT (build/faults/run-DATE-PID: runs
@@ -55,7 +68,7 @@ PY=$REPO/.venv/bin/python
 export PYTHONPATH="$REPO/offline:$REPO/build/lcmgen/python:$REPO/scripts${PYTHONPATH:+:$PYTHONPATH}"
 
 SEEDS=${ARM_FAULT_SEEDS:-1 2 3}
-CASES=${ARM_FAULT_CASES:-loss10 loss30 kill-robot kill-planner search-timeout solver-timeout sim-restart garbage}
+CASES=${ARM_FAULT_CASES:-loss10 loss30 kill-robot kill-planner search-timeout solver-timeout sim-restart garbage attack attack-insecure}
 SCN=${ARM_FAULT_SCENARIO:-env1_sparse}
 OUT=${ARM_FAULT_OUT:-build/faults/run-$(date +%Y%m%d-%H%M%S)-$$}
 CMD_TO=${ARM_FAULT_CMD_TIMEOUT_MS:-250}
@@ -267,12 +280,24 @@ json_int() { # json_int FILE KEY
 # fault, the checks. Variables: PROXY_ARGS (non-empty: relay with these), PLANNER_EXTRA,
 # ACTION (a function run while the sim runs), GARBAGE (1: garbage publisher).
 PROXY_ARGS=""; PLANNER_EXTRA=(); ACTION=""; GARBAGE=0; HUMAN_CONTACT_OK=0
+ATTACK_ARGS=""  # non-empty: armchair-fault-proxy attack with these (the case's key added)
+INSECURE=0      # 1: every process --insecure (no key)
+PACED=0    # 1: pace a mission without a fault (the clean twin of an attacked one)
 PACE_MS=300 # kill, restart and garbage cases: a step lasts at least this, so the fault
             # hits its step (and the garbage lasts the mission's 15-20 steps)
 run_mission() {
   local name=$1 seed=$2 dir=$OUT/$1-s$2 url_pl url_rb
   mkdir -p "$dir"
   CASE_DIR=$dir
+  # a fresh key per mission, as scripts/run_mission.sh makes (docs/SECURITY.md)
+  KEY=$dir/mission.key
+  rm -f "$KEY"
+  if [ "$INSECURE" = 1 ]; then
+    AUTH=(--insecure)
+  else
+    (umask 077 && od -An -v -N32 -tx1 /dev/urandom | tr -d ' \n' >"$KEY")
+    AUTH=(--key "$KEY")
+  fi
   if [ -n "$PROXY_ARGS" ]; then url_pl=$URL_PL; url_rb=$URL_RB; else url_pl=$URL_SIM; url_rb=$URL_SIM; fi
   local base; base=$(group_users)
   LD_PRELOAD=$SHIM start logger "$dir/logger.log" lcm-logger -q -f -v -c LCM_SELF_TEST \
@@ -282,12 +307,12 @@ run_mission() {
   local want=$((base + PER))
   start planner "$dir/planner.log" "$BIN/armchair-planner" --scenario "$scn_file" \
       --table "$airl_table" --robots "$n_robots" --deterministic --lcm-url "$url_pl" \
-      "${PLANNER_EXTRA[@]+"${PLANNER_EXTRA[@]}"}"
+      "${AUTH[@]}" "${PLANNER_EXTRA[@]+"${PLANNER_EXTRA[@]}"}"
   want=$((want + PER))
   local i
   for ((i = 1; i <= n_robots; i++)); do
     start "robot$i" "$dir/robot$i.log" "$BIN/armchair-robot" --id "$i" --lcm-url "$url_rb" \
-        --scenario "$scn_file"
+        --scenario "$scn_file" "${AUTH[@]}"
     want=$((want + PER))
   done
   if [ -n "$PROXY_ARGS" ]; then
@@ -298,14 +323,26 @@ run_mission() {
   fi
   wait_users "$want" || { CASE_ERR="not every process listens after 10 s"; return 1; }
   if [ "$GARBAGE" = 1 ]; then
+    # the well-formed bad messages signed with the mission's key (an insider): they reach
+    # the content checks; the others are refused as unsigned
+    local gkey=(); [ "$INSECURE" = 1 ] || gkey=(--key "$KEY")
     start garbage "$dir/garbage.log" "$BIN/armchair-fault-proxy" garbage --lcm-url "$URL_SIM" \
-        --rate 200 --robots "$n_robots" --seed "$seed"
+        --rate 200 --robots "$n_robots" --seed "$seed" "${gkey[@]+"${gkey[@]}"}"
+  fi
+  if [ -n "$ATTACK_ARGS" ]; then
+    local akey=(); [ "$INSECURE" = 1 ] || akey=(--key "$KEY")
+    # shellcheck disable=SC2086
+    start attacker "$dir/attacker.log" "$BIN/armchair-fault-proxy" attack --lcm-url "$URL_SIM" \
+        --seed "$seed" "${akey[@]+"${akey[@]}"}" $ATTACK_ARGS
+    want=$((want + PER))
+    wait_users "$want" || { CASE_ERR="the attacker does not listen after 10 s"; return 1; }
   fi
   SIM_ARGS=(--scenario "$scn_file" --table "$human_table" --seed "$seed" --lockstep
             --lcm-url "$URL_SIM" --cmd-timeout-ms "$CMD_TO" --plan-timeout-ms "$PLAN_TO"
             --cmd-retry-ms "$CMD_RETRY" --plan-retry-ms "$PLAN_RETRY"
-            --peer-timeout-s 30 --verbose)
-  { [ -n "$ACTION" ] || [ "$GARBAGE" = 1 ]; } && SIM_ARGS+=(--pace-ms "$PACE_MS")
+            --peer-timeout-s 30 --verbose "${AUTH[@]}")
+  { [ -n "$ACTION" ] || [ "$GARBAGE" = 1 ] || [ -n "$ATTACK_ARGS" ] || [ "$PACED" = 1 ]; } &&
+    SIM_ARGS+=(--pace-ms "$PACE_MS")
   start sim "$dir/sim.log" "$BIN/armchair-sim" "${SIM_ARGS[@]}" --summary "$dir/summary.json" \
       --dump "$dir/trajectory.txt"
   CASE_ERR=""
@@ -368,14 +405,14 @@ act_kill_robot() {
   stop robot1 KILL
   wait_step "$1/sim.log" 6 || { CASE_ERR="the mission never reached step 6 with robot 1 down"; return 1; }
   start robot1 "$1/robot1.restart.log" "$BIN/armchair-robot" --id 1 --lcm-url "$URL_SIM" \
-      --scenario "$scn_file"
+      --scenario "$scn_file" "${AUTH[@]}"
 }
 act_kill_planner() {
   wait_step "$1/sim.log" 3 || { CASE_ERR="the mission never reached step 3"; return 1; }
   stop planner KILL
   wait_step "$1/sim.log" 6 || { CASE_ERR="the mission never reached step 6 without a planner"; return 1; }
   start planner "$1/planner.restart.log" "$BIN/armchair-planner" --scenario "$scn_file" \
-      --table "$airl_table" --robots "$n_robots" --deterministic --lcm-url "$URL_SIM"
+      --table "$airl_table" --robots "$n_robots" --deterministic --lcm-url "$URL_SIM" "${AUTH[@]}"
 }
 act_sim_restart() {
   wait_step "$1/sim.log" 4 || { CASE_ERR="the mission never reached step 4"; return 1; }
@@ -499,8 +536,97 @@ case_garbage() { # SEED
   fi
 }
 
+# auth_count LOG PROCESS REASON: the count of REASON in the process's closing "auth" line
+auth_count() {
+  sed -n "s/.*auth signed: .*[ ,]$2 \([0-9]*\).*/\1/p" "$1" | tail -1
+}
+# attack_sent LOG CHANNEL: messages the attacker published on CHANNEL (TEAM_STATE, PLAN,
+# ROBOT_STATE, ROBOT_CMD)
+attack_sent() { sed -n "s/.*attack channels.* $2 \([0-9]*\).*/\1/p" "$1" | tail -1; }
+auth_refused() { # auth_refused LOG: every refused message of the process's auth line
+  local r n=0
+  for r in missing unknown_sender bad_mac replayed stale; do n=$((n + $(auth_count "$1" "$r"))); done
+  echo "$n"
+}
+
+case_attack() { # SEED: a clean signed mission, then the same attacked with a fresh key
+  local seed=$1 clean attacked
+  PROXY_ARGS=""; PLANNER_EXTRA=(); ACTION=""; GARBAGE=0; ATTACK_ARGS=""; PACED=1
+  if ! run_mission attack-clean "$seed"; then fail "attack-s$seed" "clean mission: $CASE_ERR"; PACED=0; return; fi
+  PACED=0
+  clean=$CASE_DIR
+  if ! check_safety attack-clean "$seed" "the clean twin of the attacked mission"; then
+    fail "attack-s$seed" "clean mission: $CASE_ERR"; return
+  fi
+  ATTACK_ARGS="--kinds forge,sender,capture,flip,replay --log $clean/mission.lcmlog"
+  if ! run_mission attack "$seed"; then fail "attack-s$seed" "$CASE_ERR"; ATTACK_ARGS=""; return; fi
+  ATTACK_ARGS=""
+  attacked=$CASE_DIR
+  local al=$attacked/attacker.log
+  local sent; sent=$(sed -n 's/.*attack sent //p' "$al" | tail -1)
+  if ! check_safety attack "$seed" "attack sent $sent"; then
+    fail "attack-s$seed" "$CASE_ERR"; return
+  fi
+  local s_team s_plan s_cmd sim_ref pl_ref fw_ref i why=""
+  s_team=$(attack_sent "$al" TEAM_STATE); s_plan=$(attack_sent "$al" PLAN); s_cmd=$(attack_sent "$al" ROBOT_CMD)
+  sim_ref=$(auth_refused "$attacked/sim.log"); pl_ref=$(auth_refused "$attacked/planner.log")
+  [ -n "$s_plan" ] && [ "$s_plan" -gt 0 ] && [ "${s_cmd:-0}" -gt 0 ] && [ "${s_team:-0}" -gt 0 ] ||
+    why="the attacker sent nothing on some channel: $(tail -n 2 "$al" | tr '\n' ' ')"
+  [ -z "$why" ] && [ "$sim_ref" != $((s_plan + s_cmd)) ] &&
+    why="the sim refused $sim_ref messages, the attacker sent $((s_plan + s_cmd)) PLAN + ROBOT_CMD"
+  [ -z "$why" ] && [ "$pl_ref" != "$s_team" ] &&
+    why="the planner refused $pl_ref messages, the attacker sent $s_team TEAM_STATE"
+  local detail="sim $(grep -o 'auth signed: .*' "$attacked/sim.log" | tail -1)"
+  for ((i = 1; i <= n_robots; i++)); do
+    fw_ref=$(auth_refused "$attacked/robot$i.log")
+    [ -z "$why" ] && [ "$fw_ref" != "$s_plan" ] &&
+      why="firmware $i refused $fw_ref messages, the attacker sent $s_plan PLAN"
+  done
+  # each reason seen where the attack makes it
+  local p r
+  for p in sim planner robot1; do
+    for r in bad_mac replayed; do
+      [ -z "$why" ] && [ "$(auth_count "$attacked/$p.log" "$r")" -gt 0 ] 2>/dev/null ||
+        { [ -z "$why" ] && why="$p counted no $r: $(grep -o 'auth signed: .*' "$attacked/$p.log" | tail -1)"; }
+    done
+  done
+  for p in sim robot1; do
+    [ -z "$why" ] && [ "$(auth_count "$attacked/$p.log" unknown_sender)" -gt 0 ] 2>/dev/null ||
+      { [ -z "$why" ] && why="$p counted no unknown_sender"; }
+  done
+  if [ -n "$why" ]; then
+    fail "attack-s$seed" "$why"
+  elif ! cmp -s "$clean/trajectory.txt" "$attacked/trajectory.txt"; then
+    fail "attack-s$seed" "the attacked mission differs from the clean one: $(diff "$clean/trajectory.txt" "$attacked/trajectory.txt" | head -n 2 | tr '\n' ' ')"
+  elif ! diff <(grep -v '"mission_id"\|"auth"' "$clean/summary.json") \
+              <(grep -v '"mission_id"\|"auth"' "$attacked/summary.json") >"$attacked/summary.diff"; then
+    fail "attack-s$seed" "metrics differ from the clean mission's: $(tr '\n' ' ' <"$attacked/summary.diff")"
+  else
+    pass "attack-s$seed" "$SAFETY; attack sent $sent; refused: sim $sim_ref = PLAN $s_plan + ROBOT_CMD $s_cmd, planner $pl_ref = TEAM_STATE $s_team, each firmware PLAN $s_plan; trajectory and metrics = the clean mission's; $detail"
+  fi
+}
+
+case_attack_insecure() { # SEED: the forger against an unsigned mission changes it
+  local seed=$1 clean=$OUT/attack-clean-s$1
+  [ -f "$clean/trajectory.txt" ] || { fail "attack-insecure-s$seed" "no clean mission (run the attack case first)"; return; }
+  PROXY_ARGS=""; PLANNER_EXTRA=(); ACTION=""; GARBAGE=0; INSECURE=1; ATTACK_ARGS="--kinds forge"
+  run_mission attack-insecure "$seed"; local rc=$?
+  INSECURE=0; ATTACK_ARGS=""
+  [ $rc -eq 0 ] || { fail "attack-insecure-s$seed" "$CASE_ERR"; return; }
+  if cmp -s "$clean/trajectory.txt" "$CASE_DIR/trajectory.txt"; then
+    fail "attack-insecure-s$seed" "forged messages changed nothing in an unsigned mission: the attack tests nothing"
+  else
+    pass "attack-insecure-s$seed" "unsigned, the forged messages were obeyed: the trajectory differs from the clean one at line $(cmp "$clean/trajectory.txt" "$CASE_DIR/trajectory.txt" | grep -o 'line [0-9]*') ($(grep -o '"collisions_sample": [0-9]*' "$CASE_DIR/summary.json"))"
+  fi
+}
+
+first_seed=${SEEDS%% *}
 for c in $CASES; do
   for seed in $SEEDS; do
+    if [ "$c" = attack-insecure ]; then
+      [ "$seed" = "$first_seed" ] && case_attack_insecure "$seed"
+      continue
+    fi
     case "$c" in
       loss10) case_loss loss10 0.1 "$seed" ;;
       loss30) case_loss loss30 0.3 "$seed" ;;
@@ -510,6 +636,7 @@ for c in $CASES; do
       solver-timeout) case_solver_timeout solver-timeout --fault-solver-timeout "$seed" ;;
       sim-restart) case_sim_restart "$seed" ;;
       garbage) case_garbage "$seed" ;;
+      attack) case_attack "$seed" ;;
       *) fail "$c" "unknown case" ;;
     esac
   done

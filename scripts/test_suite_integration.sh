@@ -99,8 +99,8 @@ check_mission() {
     fail "inproc-eq-$name" "in-process run failed (exit $rc): $(tail -n 2 "$dir/inproc.out")"
   elif ! cmp_out=$("$PY" tests/sim/log_vs_dump.py "$dir/mission.lcmlog" "$dir/inproc.txt"); then
     fail "inproc-eq-$name" "$cmp_out"
-  elif ! diff <(grep -v '"mission_id"\|"mode"' "$dir/summary.json") \
-              <(grep -v '"mission_id"\|"mode"' "$dir/inproc.json") >"$dir/summary.diff"; then
+  elif ! diff <(grep -v '"mission_id"\|"mode"\|"auth"' "$dir/summary.json") \
+              <(grep -v '"mission_id"\|"mode"\|"auth"' "$dir/inproc.json") >"$dir/summary.diff"; then
     fail "inproc-eq-$name" "metrics differ: $(tr '\n' ' ' <"$dir/summary.diff")"
   else
     pass "inproc-eq-$name" "${cmp_out#log_vs_dump: }"
@@ -168,11 +168,11 @@ mkdir -p "$silent_dir"
 unshare -rn bash -c '
   set -u
   ip link set lo up; ip link set lo multicast on; ip route add 224.0.0.0/4 dev lo
-  "$0"/armchair-planner --scenario "$1" --table "$3" --deterministic 2>"$2/planner.log" &
+  "$0"/armchair-planner --scenario "$1" --table "$3" --deterministic --insecure 2>"$2/planner.log" &
   planner=$!
   trap "kill -TERM $planner 2>/dev/null; wait" EXIT
   sleep 1
-  "$0"/armchair-sim --scenario "$1" --seed 1 --peer-timeout-s 2 2>"$2/sim.log" >/dev/null
+  "$0"/armchair-sim --scenario "$1" --seed 1 --peer-timeout-s 2 --insecure 2>"$2/sim.log" >/dev/null
   echo "sim exit $?"
 ' "$BIN" "$scn_file" "$silent_dir" "$airl_table" >"$silent_dir/out.txt" 2>&1
 if grep -q "sim exit 1" "$silent_dir/out.txt" &&

@@ -236,6 +236,13 @@ static int pump_until(arm_lcm_io_t *io, int64_t deadline_us, arm_done_fn done) {
     }
 }
 
+int arm_lcm_io_drain(arm_lcm_io_t *io, int64_t us) {
+    io->want_plan_step = -1;
+    io->want_cmd_utime = -1;
+    io->mission_id = -1; /* nothing is awaited or taken: every message is ignored or refused */
+    return pump_until(io, arm_lcm_io_now_us() + us, NULL);
+}
+
 static bool plan_done(const arm_lcm_io_t *io) { return io->got_plan; }
 
 static bool cmds_done(const arm_lcm_io_t *io) {

@@ -159,6 +159,12 @@ void arm_lcm_io_bind(arm_lcm_io_t *io, arm_mission_io_t *out);
 int arm_lcm_io_publish_summary(arm_lcm_io_t *io, const arm_mission_result_t *res,
                                const char *scenario, arm_method_t method, uint64_t seed);
 
+/* After the last mission: handle for us what is queued or in flight (nothing is used; a
+ * refused message is still counted), so the closing counters include what peers and
+ * attackers sent up to the end. ARM_OK or ARM_ERR_IO / ARM_ERR_STATE (stopped). */
+#define ARM_LCM_IO_DRAIN_US 200000
+int arm_lcm_io_drain(arm_lcm_io_t *io, int64_t us);
+
 /* Unsubscribe (NULL-safe, idempotent); the lcm_t stays the caller's. */
 void arm_lcm_io_cleanup(arm_lcm_io_t *io);
 

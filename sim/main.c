@@ -490,9 +490,6 @@ int main(int argc, char **argv) {
                     st->state_repeats, st->late_cmds,
                     st->missed_plans, st->missed_cmds, st->held_cmds, st->braked_cmds,
                     st->dead_steps);
-            char aline[ARM_ERRMSG_LEN];
-            arm_msg_auth_format(&auth, aline, sizeof aline);
-            fprintf(stderr, "armchair-sim: %s\n", aline);
             if (st->missed_cmds > 0) {
                 fprintf(stderr, "armchair-sim: commands replaced per robot:");
                 for (int i = 0; i < world.n_robots; i++)
@@ -504,6 +501,11 @@ int main(int argc, char **argv) {
                 fflush(stdout);
             }
         }
+        if (lio.lcm)
+            arm_lcm_io_drain(&lio, ARM_LCM_IO_DRAIN_US);
+        char aline[ARM_ERRMSG_LEN];
+        arm_msg_auth_format(&auth, aline, sizeof aline);
+        fprintf(stderr, "armchair-sim: %s\n", aline);
         arm_lcm_io_cleanup(&lio);
         lcm_destroy(lcm);
         if (o.missions > 1) {

@@ -190,6 +190,8 @@ int arm_mission_write_summary_auth(FILE *f, const arm_mission_result_t *r, const
     fprintf(f, "  \"seed\": %" PRIu64 ",\n", seed);
     fprintf(f, "  \"mission_id\": %" PRId64 ",\n", mission_id);
     fprintf(f, "  \"mode\": \"%s\",\n", mode);
+    if (auth_json)
+        fprintf(f, "  \"auth\": %s,\n", auth_json);
     fprintf(f, "  \"steps\": %d,\n", r->steps);
     fprintf(f, "  \"end_status\": %d,\n", (int)r->end_status);
     fprintf(f, "  \"n_targets\": %d,\n", r->n_targets);
@@ -210,9 +212,7 @@ int arm_mission_write_summary_auth(FILE *f, const arm_mission_result_t *r, const
     fprintf(f, "  \"planner_fallbacks\": %d,\n", r->planner_fallbacks);
     fprintf(f, "  \"plans\": %d,\n", r->plans);
     fprintf(f, "  \"human_return\": %.17g,\n", r->human_return);
-    fprintf(f, "  \"events_lost\": %d%s\n", r->events_lost, auth_json ? "," : "");
-    if (auth_json)
-        fprintf(f, "  \"auth\": %s\n", auth_json);
+    fprintf(f, "  \"events_lost\": %d\n", r->events_lost);
     fprintf(f, "}\n");
     return ferror(f) ? ARM_ERR_IO : ARM_OK;
 }

@@ -452,6 +452,7 @@ typedef struct attack {
     captured_t *log;
     int n_log, log_next;
     int64_t sent[K_N], errors;
+    int64_t sent_chan[4];          /* TEAM_STATE, PLAN, ROBOT_STATE_<i>, ROBOT_CMD_<i> */
     uint8_t buf[ARM_ATTACK_MSG_MAX];
 } attack_t;
 
@@ -477,6 +478,9 @@ static void attack_publish(attack_t *a, int kind, const char *chan, const uint8_
     }
     a->own[a->n_own++ % ARM_ATTACK_OWN] = msg_id(data, (uint32_t)len);
     a->sent[kind]++;
+    int c = !strcmp(chan, ARM_CHAN_TEAM_STATE) ? 0 : !strcmp(chan, ARM_CHAN_PLAN) ? 1
+          : !strncmp(chan, "ROBOT_STATE_", 12) ? 2 : 3;
+    a->sent_chan[c]++;
 }
 
 /* a->buf[0..len) signed by s as sender (the signer's id changed for this message). */
@@ -714,6 +718,9 @@ static int run_attack(const char *url, const char *kinds, const char *key_path, 
     fprintf(stderr, "armchair-fault-proxy: attack sent");
     for (int k = 0; k < K_N; k++) fprintf(stderr, " %s %" PRId64 ",", k_kind_name[k], a.sent[k]);
     fprintf(stderr, " publish errors %" PRId64 "; %" PRId64 " messages captured\n", a.errors, a.captures);
+    fprintf(stderr, "armchair-fault-proxy: attack channels TEAM_STATE %" PRId64 ", PLAN %" PRId64
+                    ", ROBOT_STATE %" PRId64 ", ROBOT_CMD %" PRId64 "\n",
+            a.sent_chan[0], a.sent_chan[1], a.sent_chan[2], a.sent_chan[3]);
     for (int i = 0; i < ARM_ATTACK_RING; i++) free(a.ring[i].data);
     for (int i = 0; i < a.n_log; i++) free(a.log[i].data);
     free(a.log);
