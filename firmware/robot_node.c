@@ -319,13 +319,13 @@ void arm_node_print_stats(const arm_node_t *n, FILE *f)
     fprintf(f,
             "armchair-robot %d: %lld states, %lld commands, %lld plans (%lld applied, "
             "%lld rejected), %lld states rejected, %lld undecodable, %lld publish errors, "
-            "%lld repeats answered again, %lld missions, %lld refused by auth, mode %s\n",
+            "%lld refused by auth, %lld repeats answered again, %lld missions, mode %s\n",
             n->robot_id, (long long)n->stats.states, (long long)n->stats.cmds,
             (long long)n->stats.plans, (long long)n->stats.plans_applied,
             (long long)n->stats.plans_rejected, (long long)n->stats.states_rejected,
             (long long)n->stats.garbage, (long long)n->stats.publish_errors,
-            (long long)n->stats.repeats, (long long)n->stats.missions,
-            (long long)n->stats.auth_refused, arm_ctrl_mode_name(n->ctrl.mode));
+            (long long)n->stats.auth_refused, (long long)n->stats.repeats,
+            (long long)n->stats.missions, arm_ctrl_mode_name(n->ctrl.mode));
     if (n->auth) {
         char line[ARM_ERRMSG_LEN];
         arm_msg_auth_format(n->auth, line, sizeof line);

@@ -11,6 +11,10 @@ Sources, per target:
   fuzz_robot_node     frame sequences [kind u8][len u16 BE][message] of PLAN (even kind) and
                       ROBOT_STATE_1 (odd kind) messages: the order of a real mission's log,
                       and a synthetic sequence (a plan before its mission's first state)
+  fuzz_auth_verify    [channel u8][message + trailer]: synthetic PLAN, ROBOT_CMD_1, TEAM_STATE
+                      and ROBOT_STATE_2 signed with the target's key (bytes 0..31,
+                      HMAC-SHA-512-256 = HMAC-SHA-512 truncated to 32 bytes, core/auth.h),
+                      by the right sender, a wrong sender, unsigned, and with a flipped bit
   fuzz_lcm_<type>     messages taken from LCM logs of real missions (--log, every channel
                       mapped to its type; fuzz/record_logs.sh records such logs) and
                       synthetic valid messages of every type from the generated Python types
@@ -292,6 +296,41 @@ def summaries(w: Writer) -> None:
         w.put("fuzz_lcm_mission_summary_t", m.encode())
 
 
+AUTH_KEY = bytes(range(32))
+AUTH_NOW_US = 1_800_000_000_000_000   # the fuzz target's clock
+
+
+def auth_sign(channel: str, msg: bytes, sender: int, counter: int) -> bytes:
+    """The trailer of core/auth.h appended to msg."""
+    import hmac
+    import struct
+    header = b"ARMS" + bytes([1, sender, 0, 0]) + struct.pack(">Q", counter)
+    tag = hmac.new(AUTH_KEY, channel.encode() + b"\0" + msg + header, "sha512").digest()[:32]
+    return msg + header + tag
+
+
+def auth_seeds(w: Writer) -> None:
+    ps = plan_t()
+    ps.n_robots, ps.horizon = 2, 1
+    c = robot_cmd_t()
+    c.robot_id = 1
+    t = team_state_t()
+    t.n_robots = 2
+    r = robot_state_t()
+    r.robot_id = 2
+    msgs = [(0, "PLAN", ps.encode(), 2), (1, "ROBOT_CMD_1", c.encode(), 17),
+            (2, "TEAM_STATE", t.encode(), 1), (3, "ROBOT_STATE_2", r.encode(), 1)]
+    for k, chan, msg, sender in msgs:
+        good = auth_sign(chan, msg, sender, AUTH_NOW_US - 1_000_000)
+        w.put("fuzz_auth_verify", bytes([k]) + good)
+        w.put("fuzz_auth_verify", bytes([k]) + msg)                                   # unsigned
+        w.put("fuzz_auth_verify", bytes([k]) + auth_sign(chan, msg, 31, AUTH_NOW_US))  # sender
+        w.put("fuzz_auth_verify", bytes([k]) + auth_sign(chan, msg, sender, 1))        # stale
+        flipped = bytearray(good)
+        flipped[-1] ^= 1
+        w.put("fuzz_auth_verify", bytes([k]) + bytes(flipped))
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--log", action="append", default=[], help="LCM log of a mission")
@@ -308,6 +347,7 @@ def main(argv=None) -> int:
     robot_cmds(w)
     events(w)
     summaries(w)
+    auth_seeds(w)
     for t in sorted(w.counts):
         print(f"make_corpus: {t}: {w.counts[t]} new")
     return 0
