@@ -98,14 +98,14 @@ int arm_auth_key_from_hex(arm_auth_key_t *k, const char *text, size_t len, char 
         n--;
     if (n != 2 * ARM_AUTH_KEY_BYTES) {
         return fail(err, errlen, ARM_ERR_PARSE,
-                    "key: expected 64 hex digits (32 bytes) and at most a newline, got %zu "
+                    "expected 64 hex digits (32 bytes) and at most a newline, got %zu "
                     "characters", n);
     }
     for (size_t i = 0; i < ARM_AUTH_KEY_BYTES; i++) {
         int hi = hexval(text[2 * i]), lo = hexval(text[2 * i + 1]);
         if (hi < 0 || lo < 0) {
             sodium_memzero(k, sizeof *k);
-            return fail(err, errlen, ARM_ERR_PARSE, "key: character %zu is not a hex digit",
+            return fail(err, errlen, ARM_ERR_PARSE, "character %zu is not a hex digit",
                         2 * i + (hi < 0 ? 1 : 2));
         }
         k->bytes[i] = (uint8_t)(hi << 4 | lo);

@@ -3,7 +3,10 @@
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
+#include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 #include <cmocka.h>
 
 #include "firmware/robot_node.h"
@@ -255,6 +258,117 @@ static void test_round_trip_over_memq(void **st)
     lcm_destroy(lcm);
 }
 
+/* ---------------------------------------------------------------- signed (msg/msg_auth.h) */
+
+typedef struct signed_log {
+    arm_msg_auth_t *sim; /* verifies the node's commands as the sim does */
+    int n, refused;
+    armchair_robot_cmd_t last;
+} signed_log_t;
+
+static void on_signed_cmd(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
+{
+    signed_log_t *log = user;
+    size_t plen = 0;
+    if (arm_msg_auth_recv(log->sim, channel, rbuf->data, rbuf->data_size, &plen, NULL) != ARM_AUTH_OK) {
+        log->refused++;
+        return;
+    }
+    assert_true(armchair_robot_cmd_t_decode(rbuf->data, 0, (int)plen, &log->last) > 0);
+    log->n++;
+}
+
+static void endpoint(arm_msg_auth_t *a, const char *key_path, int sender)
+{
+    arm_msg_auth_settings_t s;
+    arm_msg_auth_default_settings(&s);
+    s.key_path = key_path;
+    char err[ARM_ERRMSG_LEN];
+    assert_int_equal(arm_msg_auth_init(a, &s, sender, err, sizeof err), ARM_OK);
+}
+
+static void test_signed_node_obeys_only_signed_fresh_messages(void **st)
+{
+    (void)st;
+    static arm_msg_auth_t sim, planner, robot;
+    static uint8_t sent[65536 + ARM_AUTH_TRAILER_BYTES];
+    char path[] = "/tmp/arm_test_node_keyXXXXXX";
+    int fd = mkstemp(path);
+    assert_true(fd >= 0);
+    const char *hex = "0f0e0d0c0b0a09080706050403020100f0e0d0c0b0a090807060504030201000\n";
+    assert_int_equal(write(fd, hex, strlen(hex)), (ssize_t)strlen(hex));
+    close(fd);
+    assert_int_equal(chmod(path, 0600), 0);
+    endpoint(&sim, path, ARM_AUTH_SENDER_SIM);
+    endpoint(&planner, path, ARM_AUTH_SENDER_PLANNER);
+    endpoint(&robot, path, ARM_AUTH_SENDER_ROBOT(1));
+    unlink(path);
+
+    lcm_t *lcm = lcm_create("memq://");
+    assert_non_null(lcm);
+    assert_int_equal(arm_node_init(&g_node, lcm, 1, NULL), ARM_OK);
+    g_node.log = NULL;
+    g_node.auth = &robot;
+    signed_log_t log;
+    memset(&log, 0, sizeof(log));
+    log.sim = &sim;
+    lcm_subscription_t *sub = lcm_subscribe(lcm, "ROBOT_CMD_1", on_signed_cmd, &log);
+    assert_non_null(sub);
+    const double x[4] = { 1.0, 0.0, 2.5, 0.0 };
+
+    /* an unsigned plan and a plan signed with another key: refused, nothing applied */
+    int n = encode_plan(MISSION_A, 0, 3.5);
+    assert_int_equal(lcm_publish(lcm, ARM_CHAN_PLAN, g_buf, (unsigned)n), 0);
+    arm_auth_key_t other;
+    memset(&other, 7, sizeof other);
+    arm_auth_signer_t forger;
+    arm_auth_signer_init(&forger, &other, ARM_AUTH_SENDER_PLANNER);
+    int m = arm_auth_sign(&forger, ARM_CHAN_PLAN, g_buf, (size_t)n, sizeof g_buf, arm_auth_wall_us());
+    assert_int_equal(lcm_publish(lcm, ARM_CHAN_PLAN, g_buf, (unsigned)m), 0);
+    drain(lcm);
+    assert_int_equal(g_node.stats.auth_refused, 2);
+    assert_int_equal(robot.verifier.counts[ARM_AUTH_MISSING], 1);
+    assert_int_equal(robot.verifier.counts[ARM_AUTH_BAD_MAC], 1);
+    assert_int_equal(g_node.stats.plans_applied + g_node.has_pending, 0);
+
+    /* the planner's signed plan, then signed states: answered by signed commands */
+    n = encode_plan(MISSION_A, 0, 3.5);
+    m = arm_msg_auth_seal(&planner, ARM_CHAN_PLAN, g_buf, (size_t)n, sizeof g_buf);
+    assert_int_equal(lcm_publish(lcm, ARM_CHAN_PLAN, g_buf, (unsigned)m), 0);
+    n = encode_state(MISSION_A, 1, 0, x);
+    m = arm_msg_auth_seal(&sim, "ROBOT_STATE_1", g_buf, (size_t)n, sizeof g_buf);
+    memcpy(sent, g_buf, (size_t)m);
+    assert_int_equal(lcm_publish(lcm, "ROBOT_STATE_1", g_buf, (unsigned)m), 0);
+    drain(lcm);
+    assert_int_equal(log.n, 1);
+    assert_int_equal(log.refused, 0);
+    assert_int_equal(g_node.stats.plans_applied, 1);
+    assert_int_equal(log.last.mode, ARMCHAIR_ROBOT_CMD_T_MODE_TRACKING);
+
+    /* the same signed bytes again (a replay): refused, not answered */
+    assert_int_equal(lcm_publish(lcm, "ROBOT_STATE_1", sent, (unsigned)m), 0);
+    drain(lcm);
+    assert_int_equal(log.n, 1);
+    assert_int_equal(robot.verifier.counts[ARM_AUTH_REPLAYED], 1);
+
+    /* the sim asking again (the same state, a new counter): a repeat, answered again */
+    n = encode_state(MISSION_A, 1, 0, x);
+    m = arm_msg_auth_seal(&sim, "ROBOT_STATE_1", g_buf, (size_t)n, sizeof g_buf);
+    assert_int_equal(lcm_publish(lcm, "ROBOT_STATE_1", g_buf, (unsigned)m), 0);
+    drain(lcm);
+    assert_int_equal(g_node.stats.repeats, 1);
+    assert_int_equal(log.n, 2);
+    assert_int_equal(log.refused, 0); /* the repeated command is sealed again */
+    assert_int_equal(log.last.rejected_msgs, 2); /* the first answer's bytes: missing, bad_mac */
+
+    lcm_unsubscribe(lcm, sub);
+    arm_node_cleanup(&g_node);
+    lcm_destroy(lcm);
+    arm_msg_auth_destroy(&sim);
+    arm_msg_auth_destroy(&planner);
+    arm_msg_auth_destroy(&robot);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -263,6 +377,7 @@ int main(void)
         cmocka_unit_test(test_garbage_and_foreign_messages_are_counted),
         cmocka_unit_test(test_new_mission_resets),
         cmocka_unit_test(test_round_trip_over_memq),
+        cmocka_unit_test(test_signed_node_obeys_only_signed_fresh_messages),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
