@@ -10,7 +10,7 @@ Library:
 
 CLI:
     python scripts/mission_log.py LOG [--scenario FILE] [--mission ID] [--json] [--check]
-                                      [--redundant-rule allocated|any-pass]
+                                      [--redundant-rule allocated|any-pass] [--key FILE]
 prints the recomputed metrics beside the sim's MISSION_SUMMARY. Exit status: 0; with --check
 1 when they differ on a complete log, 3 when they differ on a log that lost messages (a
 TEAM_STATE, PLAN or ROBOT_STATE missing: reported); 2 on a bad log or usage.
@@ -35,6 +35,12 @@ docs/SYSTEM.md "Metrics" and DESIGN.md "Metrics" (not the sim's code):
     be blocked is a collect; where a blocked move was possible (next to a wall or an
     obstacle) a stay on a captured target is ambiguous and settled by the sim's
     REDUNDANT_VISIT event, which is reported among the checks.
+With --key FILE (the mission's key, docs/SECURITY.md; run_mission.sh passes mission.key) every
+event is verified as the receivers verify it: the trailer's HMAC-SHA-512-256 (Python's hmac,
+HMAC-SHA-512 truncated to 32 bytes), the channel's one sender, and a counter not seen before
+from that sender; an event that fails is skipped and counted (skipped "auth_<reason>"), so
+forged or replayed messages recorded in the log do not enter the metrics. Without a key the
+trailer is ignored (LCM decoders stop at the end of their type): signed logs read as before.
 Needs numpy, lcm and the generated Python types (build/lcmgen/python, `make lcmgen`); the
 map comes from armchair_offline.scenario (torch-free). No PyTorch.
 """
@@ -233,10 +239,78 @@ def _decode(cls, data):
     return cls.decode(data)
 
 
-def read_log(path: str) -> LogContents:
+# ------------------------------------------------------------------------ authentication
+# core/auth.h's trailer: "ARMS", version 1, sender, 0, 0, counter (u64 BE), tag (32 bytes)
+
+AUTH_TRAILER_BYTES = 48
+AUTH_HEADER_BYTES = 16
+AUTH_SENDER_SIM, AUTH_SENDER_PLANNER, AUTH_SENDER_ROBOT0 = 1, 2, 16
+
+
+def load_key(path: str) -> bytes:
+    """The 32-byte key of a key file (64 hex digits, at most a newline; mode 0600 or 0400,
+    as the C programs demand). ValueError naming the file and the problem."""
+    st = os.stat(path)
+    if st.st_mode & 0o077:
+        raise ValueError(f"key file {path}: mode {st.st_mode & 0o7777:04o} lets group or "
+                         f"others use it; it must be 0600 (chmod 600 {path})")
+    with open(path, "rb") as f:
+        text = f.read(256).decode("ascii", "replace").rstrip("\r\n")
+    if len(text) != 64:
+        raise ValueError(f"key file {path}: expected 64 hex digits (32 bytes) and at most a "
+                         f"newline, got {len(text)} characters")
+    try:
+        return bytes.fromhex(text)
+    except ValueError:
+        raise ValueError(f"key file {path}: not hex digits") from None
+
+
+def channel_sender(ch: str) -> int:
+    """The one sender allowed on ch (core/auth.c arm_auth_channel_sender), -1 for none."""
+    if ch in (CHAN_TEAM_STATE, CHAN_EVENT, CHAN_SUMMARY) or ROBOT_STATE_RE.fullmatch(ch):
+        return AUTH_SENDER_SIM
+    if ch == CHAN_PLAN:
+        return AUTH_SENDER_PLANNER
+    if ROBOT_CMD_RE.fullmatch(ch):
+        return AUTH_SENDER_ROBOT0 + int(ch[-1])
+    return -1
+
+
+class LogVerifier:
+    """Verifies the events of a log in order: MAC, sender, counters never seen before."""
+
+    def __init__(self, key: bytes):
+        self.key = key
+        self.seen: Dict[int, set] = {}
+
+    def verify(self, ch: str, data: bytes) -> Tuple[str, bytes]:
+        """("ok", the encoded message) or (reason, b"")."""
+        import hmac
+        if len(data) < AUTH_TRAILER_BYTES:
+            return "missing", b""
+        body, tr = data[:-AUTH_TRAILER_BYTES], data[-AUTH_TRAILER_BYTES:]
+        if tr[:4] != b"ARMS" or tr[4] != 1 or tr[6] or tr[7]:
+            return "missing", b""
+        sender = tr[5]
+        if sender != channel_sender(ch):
+            return "unknown_sender", b""
+        tag = hmac.new(self.key, ch.encode() + b"\0" + body + tr[:AUTH_HEADER_BYTES],
+                       "sha512").digest()[:32]
+        if not hmac.compare_digest(tag, tr[AUTH_HEADER_BYTES:]):
+            return "bad_mac", b""
+        counter = int.from_bytes(tr[8:16], "big")
+        seen = self.seen.setdefault(sender, set())
+        if counter in seen:
+            return "replayed", b""
+        seen.add(counter)
+        return "ok", body
+
+
+def read_log(path: str, key: Optional[bytes] = None) -> LogContents:
     """Decode every event of the log at path, grouped by mission_id (first appearance
     order). LCM_SELF_TEST events, events on unknown channels and events that do not decode
-    are skipped and counted."""
+    are skipped and counted; with key, so are events that do not verify (auth_<reason>)."""
+    verifier = LogVerifier(key) if key is not None else None
     missions: "OrderedDict[int, Mission]" = OrderedDict()
     skipped: Counter = Counter()
     bad_channels: Counter = Counter()
@@ -256,6 +330,12 @@ def read_log(path: str) -> LogContents:
             if ch == CHAN_SELF_TEST:
                 skipped["LCM_SELF_TEST"] += 1
                 continue
+            if verifier is not None and channel_sender(ch) >= 0:
+                verdict, body = verifier.verify(ch, ev.data)
+                if verdict != "ok":
+                    skipped["auth_" + verdict] += 1
+                    continue
+                ev = lcm.Event(ev.eventnum, ev.timestamp, ev.channel, body)
             try:
                 if ch == CHAN_TEAM_STATE:
                     m = _decode(team_state_t, ev.data)
@@ -307,10 +387,12 @@ def read_log(path: str) -> LogContents:
                        n_events=n)
 
 
-def load_mission(path: str, mission_id: Optional[int] = None) -> Mission:
+def load_mission(path: str, mission_id: Optional[int] = None,
+                 key: Optional[bytes] = None) -> Mission:
     """One mission of the log: mission_id, else the last one with a summary, else the last
-    one with team states. ValueError when there is none."""
-    contents = read_log(path)
+    one with team states (with key: from the events that verify). ValueError when there is
+    none."""
+    contents = read_log(path, key)
     ms = contents.missions
     if mission_id is not None:
         if mission_id not in ms:
@@ -745,12 +827,15 @@ def main(argv=None) -> int:
                     help="robot redundant visits: only on a target the tracked plan "
                          "allocates to the robot (allocated, the sim's default) or any "
                          "robot centre in the cell (any-pass, the old rule)")
+    ap.add_argument("--key", help="the mission's key file (mission.key): verify every event, "
+                                  "skip and count those that do not verify")
     ap.add_argument("--check", action="store_true",
                     help="exit 1 when a recomputed metric differs from the summary (or "
                          "there is no summary), 3 when it does on a log that lost messages")
     a = ap.parse_args(argv)
     try:
-        mission = load_mission(a.log, a.mission)
+        key = load_key(a.key) if a.key else None
+        mission = load_mission(a.log, a.mission, key)
         world = World.for_mission(mission, a.scenario)
     except (OSError, ValueError) as e:
         print(f"mission_log: {e}", file=sys.stderr)

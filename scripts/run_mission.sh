@@ -357,8 +357,10 @@ PY=$REPO/.venv/bin/python
 [ -x "$PY" ] || PY=python3
 export PYTHONPATH="$REPO/offline:$REPO/build/lcmgen/python:$REPO/scripts${PYTHONPATH:+:$PYTHONPATH}"
 check_rc=0
+log_key=() # the log check verifies every event with the mission's key (docs/SECURITY.md)
+[ "$insecure" -eq 0 ] && log_key=(--key "$key_file")
 if setpriv --pdeathsig KILL "$PY" scripts/mission_log.py "$out/mission.lcmlog" --scenario "$scn_file" \
-     --json --check >"$out/log_check.json" 2>"$out/log_check.err"; then
+     --json --check "${log_key[@]+"${log_key[@]}"}" >"$out/log_check.json" 2>"$out/log_check.err"; then
   echo "run_mission: metrics recomputed from the log agree with the sim's"
 else
   check_rc=1

@@ -393,8 +393,9 @@ check_safety() {
     [ "$cs" = 0 ] || { CASE_ERR="$cs collisions at sampling instants ($(grep -o '"collisions_sample_by_kind": {[^}]*}' "$s"))"; return 1; }
   fi
   # the same from the log (scripts/mission_log.py), for the safety metrics
+  local lkey=(); [ "$INSECURE" = 1 ] || lkey=(--key "$KEY") # only what verifies
   if ! rec=$("$PY" scripts/mission_log.py "$dir/mission.lcmlog" --scenario "$scn_file" \
-               --mission "$mid" --json 2>"$dir/log_check.err"); then
+               --mission "$mid" --json "${lkey[@]+"${lkey[@]}"}" 2>"$dir/log_check.err"); then
     CASE_ERR="mission_log.py failed: $(tail -n 1 "$dir/log_check.err")"; return 1
   fi
   echo "$rec" >"$dir/log_check.json"

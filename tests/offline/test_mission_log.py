@@ -575,6 +575,81 @@ def test_cli_check_fails_on_a_mismatch(tmp_path):
     assert r.returncode == 2
 
 
+
+# ------------------------------------------------------------------------------ signed logs
+
+AUTH_KEY = bytes(range(32))
+
+
+def _sign(ch, body, sender, counter, key=AUTH_KEY):
+    """core/auth.h's trailer (HMAC-SHA-512 truncated to 32 bytes), written independently."""
+    import hmac
+    import struct
+    header = b"ARMS" + bytes([1, sender, 0, 0]) + struct.pack(">Q", counter)
+    return body + header + hmac.new(key, ch.encode() + b"\0" + body + header,
+                                    "sha512").digest()[:32]
+
+
+def _signed_copy(src, dst):
+    """Every event of src signed by its channel's sender, and after each TEAM_STATE the same
+    signed bytes again (a replay) and a forged one (the human one column over, another
+    key)."""
+    out = lcm.EventLog(dst, "w", overwrite=True)
+    counter = 1_700_000_000_000_000
+    n_team = 0
+    for ev in lcm.EventLog(src, "r"):
+        sender = ml.channel_sender(ev.channel)
+        if sender < 0 or ev.data == b"\x00garbage\x01":
+            out.write_event(ev.timestamp, ev.channel, ev.data)
+            continue
+        counter += 1
+        signed = _sign(ev.channel, ev.data, sender, counter)
+        out.write_event(ev.timestamp, ev.channel, signed)
+        if ev.channel == "TEAM_STATE":
+            m = team_state_t.decode(ev.data)
+            if m.mission_id == MISSION:
+                n_team += 1
+                m.human_c = (m.human_c + 1) % 7
+                counter += 1
+                out.write_event(ev.timestamp, ev.channel, signed)
+                out.write_event(ev.timestamp, ev.channel,
+                                _sign(ev.channel, m.encode(), sender, counter, key=b"\x07" * 32))
+    out.close()
+    return n_team
+
+
+def test_signed_log_reads_as_before_and_verifies_with_the_key(synth_log, tmp_path, env1_world):
+    path = str(tmp_path / "signed.lcmlog")
+    n_team = _signed_copy(synth_log, path)
+    # without the key: the trailer is ignored, and the forged states are taken (the last
+    # TEAM_STATE of a step wins): the human is where the forger put it
+    plain = ml.load_mission(path)
+    assert len(plain.steps) == n_team
+    real = ml.load_mission(synth_log)
+    assert [s.team.human_c for s in plain.steps] != [s.team.human_c for s in real.steps]
+    # with the key: forged and replayed events are skipped and counted; the metrics are the
+    # unsigned log's
+    mi = ml.load_mission(path, key=AUTH_KEY)
+    assert [s.team.human_c for s in mi.steps] == [s.team.human_c for s in real.steps]
+    assert mi.skipped["auth_bad_mac"] == n_team
+    assert mi.skipped["auth_replayed"] == n_team
+    m = ml.recompute_metrics(mi, env1_world)
+    assert m.summary_values() == SYNTH_EXPECTED
+
+
+def test_cli_key_file_must_be_private(synth_log, tmp_path):
+    path = str(tmp_path / "signed.lcmlog")
+    _signed_copy(synth_log, path)
+    key = tmp_path / "mission.key"
+    key.write_text(AUTH_KEY.hex() + "\n")
+    key.chmod(0o644)
+    r = _run("mission_log.py", path, "--key", str(key))
+    assert r.returncode == 2 and "chmod 600" in r.stderr
+    key.chmod(0o600)
+    r = _run("mission_log.py", path, "--key", str(key), "--check", "--json")
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout)["skipped"]["auth_bad_mac"] > 0
+
 # ------------------------------------------------------------------------------ figures
 
 
