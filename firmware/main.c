@@ -2,7 +2,8 @@
  * armchair-robot: one robot's firmware process.
  *
  *   armchair-robot --id I [--lcm-url URL] [--scenario FILE] [--kp K] [--kd K] [--a-max A]
- *                  [--v-max V] [--watchdog-s S] [--period-s T] [--quiet] [--help]
+ *                  [--v-max V] [--watchdog-s S] [--period-s T] [--quiet]
+ *                  (--key FILE | --insecure) [--help]
  *
  * Settings: the defaults of firmware/controller.h, then the scenario's a_max_mps2,
  * v_max_mps and sample_period_s (command period T / 10 until measured; the sim's in-process
@@ -11,7 +12,9 @@
  *
  * Subscribes PLAN and ROBOT_STATE_<I>, answers every robot state with one ROBOT_CMD_<I>
  * (firmware/robot_node.h, firmware/controller.h). Runs until SIGINT or SIGTERM, then prints
- * its counters to stderr and exits 0. Exit status 2: bad usage; 1: LCM cannot start.
+ * its counters to stderr and exits 0. Messages are verified and signed with the mission's
+ * key (msg/msg_auth.h, docs/SECURITY.md) unless --insecure. Exit status 2: bad usage (a key
+ * file others can read included); 1: LCM cannot start.
  */
 #include <errno.h>
 #include <limits.h>

@@ -556,6 +556,10 @@ auth_refused() { # auth_refused LOG: every refused message of the process's auth
   echo "$n"
 }
 
+# summary lines that are not the mission's metrics: ids, authentication counts, and the
+# health report (an attacked mission is reported degraded: its peers rejected messages)
+NOT_METRICS='"mission_id"\|"auth"\|"peer_rejections"\|"degraded\|"at_fault"'
+
 case_attack() { # SEED: a clean signed mission, then the same attacked with a fresh key
   local seed=$1 clean attacked
   PROXY_ARGS=""; PLANNER_EXTRA=(); ACTION=""; GARBAGE=0; ATTACK_ARGS=""; PACED=1
@@ -605,11 +609,14 @@ case_attack() { # SEED: a clean signed mission, then the same attacked with a fr
     fail "attack-s$seed" "$why"
   elif ! cmp -s "$clean/trajectory.txt" "$attacked/trajectory.txt"; then
     fail "attack-s$seed" "the attacked mission differs from the clean one: $(diff "$clean/trajectory.txt" "$attacked/trajectory.txt" | head -n 2 | tr '\n' ' ')"
-  elif ! diff <(grep -v '"mission_id"\|"auth"' "$clean/summary.json") \
-              <(grep -v '"mission_id"\|"auth"' "$attacked/summary.json") >"$attacked/summary.diff"; then
+  elif ! diff <(grep -v "$NOT_METRICS" "$clean/summary.json") \
+              <(grep -v "$NOT_METRICS" "$attacked/summary.json") >"$attacked/summary.diff"; then
     fail "attack-s$seed" "metrics differ from the clean mission's: $(tr '\n' ' ' <"$attacked/summary.diff")"
+  elif ! grep -q '"degraded": false' "$clean/summary.json" ||
+       ! grep -q '"degraded_reasons": \[[^]]*"peer-rejections"' "$attacked/summary.json"; then
+    fail "attack-s$seed" "the clean mission must not be degraded and the attacked one must be (peer-rejections): $(grep -h '"degraded' "$clean/summary.json" "$attacked/summary.json" | tr '\n' ' ')"
   else
-    pass "attack-s$seed" "$SAFETY; attack sent $sent; refused: sim $sim_ref = PLAN $s_plan + ROBOT_CMD $s_cmd, planner $pl_ref = TEAM_STATE $s_team, each firmware PLAN $s_plan; trajectory and metrics = the clean mission's; $detail"
+    pass "attack-s$seed" "$SAFETY; attack sent $sent; refused: sim $sim_ref = PLAN $s_plan + ROBOT_CMD $s_cmd, planner $pl_ref = TEAM_STATE $s_team, each firmware PLAN $s_plan; trajectory and metrics = the clean mission's, reported degraded (peer-rejections); $detail"
   fi
 }
 
@@ -623,7 +630,7 @@ case_attack_insecure() { # SEED: the forger against an unsigned mission changes 
   if cmp -s "$clean/trajectory.txt" "$CASE_DIR/trajectory.txt"; then
     fail "attack-insecure-s$seed" "forged messages changed nothing in an unsigned mission: the attack tests nothing"
   else
-    pass "attack-insecure-s$seed" "unsigned, the forged messages were obeyed: the trajectory differs from the clean one at line $(cmp "$clean/trajectory.txt" "$CASE_DIR/trajectory.txt" | grep -o 'line [0-9]*') ($(grep -o '"collisions_sample": [0-9]*' "$CASE_DIR/summary.json"))"
+    pass "attack-insecure-s$seed" "unsigned, the forged messages were obeyed: the trajectory differs from the clean one at $(cmp "$clean/trajectory.txt" "$CASE_DIR/trajectory.txt" | grep -o 'line [0-9]*') ($(grep -o '"collisions_sample": [0-9]*' "$CASE_DIR/summary.json"))"
   fi
 }
 
