@@ -32,7 +32,7 @@ FUZZ_NAMES := $(patsubst fuzz/%.c,%,$(FUZZ_SRC))
 FUZZ_BINS := $(addprefix $(FUZZ_DIR)/,$(FUZZ_NAMES))
 # Library code under test: the core, the message checks and conversions (msg/), the
 # generated types and the firmware's receivers.
-FUZZ_LIB_SRC := $(CORE_SRC) $(MSG_SRC) firmware/controller.c firmware/robot_node.c
+FUZZ_LIB_SRC := $(CORE_SRC) $(MSG_SRC) $(FIRMWARE_SRC)
 FUZZ_LIB_OBJS := $(patsubst %.c,$(FUZZ_DIR)/obj/%.o,$(FUZZ_LIB_SRC)) \
                  $(patsubst $(GEN)/c/%.c,$(FUZZ_DIR)/obj/gen/%.o,$(GEN_C))
 

@@ -19,6 +19,11 @@
 #   --allow-degraded   exit 0 for a degraded mission (still reported)
 #   --key FILE         sign with this key (64 hex digits, mode 0600) instead of a fresh one
 #   --insecure         no message signing (docs/SECURITY.md); the summary records it
+#   --pil N            robot N's firmware runs on an emulated Cortex-M4 (QEMU mps2-an386,
+#                      build/m4/armchair-robot-m4.elf) behind armchair-pil-bridge; its
+#                      counters and timings go to pil_stats.json (docs/FIRMWARE.md);
+#                      extra bridge options from $ARM_PIL_BRIDGE_ARGS (e.g. faults), the
+#                      bridge command from $ARM_PIL_BRIDGE; extra sim options: $ARM_SIM_ARGS
 #   -h, --help         this text
 #
 # Starts lcm-logger, armchair-planner (not for no-support), one armchair-robot per robot,
@@ -62,7 +67,7 @@ in_range() {
 }
 
 scenario=env1; method=armchair; seed=1; mode=lockstep; out=""; host_lcm=0; max_steps=""
-timeout_s=900; build=1; figures=1; keep_dump=0; allow_degraded=0; key_file=""; insecure=0
+timeout_s=900; build=1; figures=1; keep_dump=0; allow_degraded=0; key_file=""; insecure=0; pil=0
 orig_args=("$@")
 need() { [ $# -ge 2 ] && [ -n "$2" ] || die "$1: needs a value"; }
 while [ $# -gt 0 ]; do
@@ -82,6 +87,7 @@ while [ $# -gt 0 ]; do
     --allow-degraded) allow_degraded=1; shift ;;
     --key) need "$@"; key_file=$2; shift 2 ;;
     --insecure) insecure=1; shift ;;
+    --pil) need "$@"; pil=$2; shift 2 ;;
     -h|--help) usage; exit 0 ;;
     *) die "unknown option '$1'" ;;
   esac
@@ -90,6 +96,7 @@ case "$method" in armchair|open-loop|no-support) ;; *) die "--method: armchair, 
 in_range --seed "$seed" 0 9223372036854775807          # the sim's range
 in_range --timeout "$timeout_s" 1 604800
 [ -z "$max_steps" ] || in_range --max-steps "$max_steps" 1 1000
+in_range --pil "$pil" 0 9
 
 # Scenario: a file (relative to the caller's directory), or a name under the repository's
 # scenarios/ (a prefix is enough: env1 -> env1_sparse.scn).
@@ -115,6 +122,9 @@ if [ -z "${ARM_RUN_MISSION_INNER:-}" ]; then
   if [ "$build" -eq 1 ]; then
     echo "run_mission: building (make -j2 all)"
     make -s -C "$REPO" -j2 all >&2 || { echo "run_mission: build failed" >&2; exit 1; }
+    if [ "$pil" -gt 0 ]; then
+      make -s -C "$REPO" firmware-m4 >/dev/null || { echo "run_mission: make firmware-m4 failed" >&2; exit 1; }
+    fi
   fi
   progs=(armchair-sim)
   [ "$method" != no-support ] && progs+=(armchair-planner armchair-robot)
@@ -161,7 +171,7 @@ fi
 # ---- the output folder: only what this script writes is removed or overwritten ---------
 MANIFEST=.run_mission_files
 files=(mission.lcmlog summary.json log_check.json log_check.err sim.log sim.out logger.log
-       planner.log figures.log trajectory.txt mission.key)
+       planner.log figures.log trajectory.txt mission.key pil_stats.json)
 for ((i = 1; i <= 9; i++)); do files+=("robot$i.log"); done
 files+=(figures)
 mkdir -p "$out" || exit 1
@@ -190,6 +200,7 @@ printf '%s\n' "${files[@]}" >"$out/$MANIFEST.tmp" && mv -f "$out/$MANIFEST.tmp" 
 
 # ---- the mission's key: fresh for every mission (32 random bytes as hex, mode 0600) -----
 auth_args=(--insecure)
+bridge_auth=(--insecure) # armchair-pil-bridge verifies and signs for the MCU (docs/SECURITY.md)
 if [ "$insecure" -eq 0 ]; then
   if [ -z "$key_file" ]; then
     key_file=$out/mission.key
@@ -197,6 +208,7 @@ if [ "$insecure" -eq 0 ]; then
       { echo "run_mission: cannot write the key $key_file" >&2; exit 1; }
   fi
   auth_args=(--key "$key_file")
+  bridge_auth=(--key "$key_file")
 fi
 
 # ---- processes: each dies with this script (parent death signal); on the way out every
@@ -292,8 +304,16 @@ if [ "$method" != no-support ]; then
   [ "$mode" = lockstep ] && planner_args+=(--deterministic)
   spawn armchair-planner "$out/planner.log" $NICE "$BIN/armchair-planner" "${planner_args[@]}"
   for ((i = 1; i <= n_robots; i++)); do
-    spawn "armchair-robot --id $i" "$out/robot$i.log" $NICE "$BIN/armchair-robot" --id "$i" \
-        --lcm-url "$LCM_URL" --scenario "$scn_file" "${auth_args[@]}"
+    if [ "$i" -eq "$pil" ]; then  # processor-in-the-loop: this robot on the emulated MCU
+      # shellcheck disable=SC2086
+      spawn "armchair-pil-bridge --id $i" "$out/robot$i.log" $NICE \
+          ${ARM_PIL_BRIDGE:-$BIN/armchair-pil-bridge} --id "$i" --qemu "$REPO/build/m4/armchair-robot-m4.elf" \
+          --lcm-url "$LCM_URL" --scenario "$scn_file" --stats-out "$out/pil_stats.json" \
+          "${bridge_auth[@]}" ${ARM_PIL_BRIDGE_ARGS:-}
+    else
+      spawn "armchair-robot --id $i" "$out/robot$i.log" $NICE "$BIN/armchair-robot" --id "$i" \
+          --lcm-url "$LCM_URL" --scenario "$scn_file" "${auth_args[@]}"
+    fi
   done
 fi
 n_listen=${#pids[@]}
@@ -311,6 +331,8 @@ if k=$(dead_peer); then report_dead "$k" "at start"; exit 1; fi
 sim_args=(--scenario "$scn_file" --table "$human_table" --seed "$seed" --method "$method"
           "--$mode" --lcm-url "$LCM_URL" --summary "$out/summary.json" "${auth_args[@]}")
 [ -n "$max_steps" ] && sim_args+=(--max-steps "$max_steps")
+# shellcheck disable=SC2206
+[ -n "${ARM_SIM_ARGS:-}" ] && sim_args+=($ARM_SIM_ARGS) # extra sim options (the PIL fault tests)
 [ "$keep_dump" -eq 1 ] && sim_args+=(--dump "$out/trajectory.txt")
 echo "run_mission: $name, method $method, seed $seed, $mode, $n_robots robots," \
      "LCM $LCM_URL ($ARM_RUN_MISSION_INNER), output $out"
