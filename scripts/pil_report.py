@@ -3,7 +3,8 @@
 
   pil_report.py compare HOST_DIR PIL_DIR [--robot I]
       The two run_mission.sh outputs of one mission (robot I on the host firmware, then on
-      the emulated MCU): the summaries must be equal (but for mission_id, from the clock)
+      the emulated MCU): the summaries must be equal (but for mission_id, from the clock,
+      and the message counts of "auth")
       and every ROBOT_CMD_<I> of the logs equal field for field, the accelerations bit for
       bit. Prints the counts; exit 1 on any difference (the first ones are printed).
   pil_report.py timing STATS_JSON [--mhz 168] [--markdown]
@@ -50,7 +51,10 @@ def cmd_compare(args) -> int:
     except (OSError, ValueError) as e:
         print(f"pil_report: {e}", file=sys.stderr)
         return 2
-    diffs = [k for k in sorted(set(host) | set(pil)) if k != "mission_id" and host.get(k) != pil.get(k)]
+    # mission_id comes from the clock; "auth" counts messages of the transport (signed or
+    # not, repeats), not the mission (docs/SECURITY.md)
+    diffs = [k for k in sorted(set(host) | set(pil))
+             if k not in ("mission_id", "auth") and host.get(k) != pil.get(k)]
     for k in diffs[:10]:
         print(f"summary {k}: host {host.get(k)!r}, pil {pil.get(k)!r}")
     a = commands(f"{args.host}/mission.lcmlog", args.robot)

@@ -179,15 +179,17 @@ by_hand() { # by_hand DIR MODE PLANNER_ROBOTS ROBOT_IDS...
     ip link set lo up; ip link set lo multicast on; ip route add 224.0.0.0/4 dev lo
     bin=$1 dir=$2 mode=$3 pr=$4 ht=$5 at=$6; shift 6
     pids=()
+    key=$dir/mission.key # the mission key (docs/SECURITY.md), as run_mission.sh makes it
+    (umask 077 && od -An -v -N32 -tx1 /dev/urandom | tr -d " \n" >"$key")
     setpriv --pdeathsig KILL "$bin/armchair-planner" --scenario scenarios/env1_sparse.scn \
-        --table "$at" --robots "$pr" --deterministic 2>"$dir/planner.log" & pids+=($!)
+        --table "$at" --robots "$pr" --deterministic --key "$key" 2>"$dir/planner.log" & pids+=($!)
     for id in "$@"; do
       setpriv --pdeathsig KILL "$bin/armchair-robot" --id "$id" --scenario scenarios/env1_sparse.scn \
-          2>>"$dir/robots.log" & pids+=($!)
+          --key "$key" 2>>"$dir/robots.log" & pids+=($!)
     done
     sleep 1.5
     timeout 60 "$bin/armchair-sim" --scenario scenarios/env1_sparse.scn --table "$ht" --seed 1 \
-        "--$mode" --peer-timeout-s 20 --summary "$dir/summary.json" 2>"$dir/sim.log" >/dev/null
+        "--$mode" --peer-timeout-s 20 --summary "$dir/summary.json" --key "$key" 2>"$dir/sim.log" >/dev/null
     echo "sim exit $?" >"$dir/sim.rc"
     kill -TERM "${pids[@]}" 2>/dev/null; wait
   ' _ "$BIN" "$dir" "$mode" "$pr" "$human_table" "$airl_table" "$@"
