@@ -326,10 +326,10 @@ static void test_signed_node_obeys_only_signed_fresh_messages(void **st)
     int m = arm_auth_sign(&forger, ARM_CHAN_PLAN, g_buf, (size_t)n, sizeof g_buf, arm_auth_wall_us());
     assert_int_equal(lcm_publish(lcm, ARM_CHAN_PLAN, g_buf, (unsigned)m), 0);
     drain(lcm);
-    assert_int_equal(g_node.stats.auth_refused, 2);
+    assert_int_equal(g_node.auth_refused, 2);
     assert_int_equal(robot.verifier.counts[ARM_AUTH_MISSING], 1);
     assert_int_equal(robot.verifier.counts[ARM_AUTH_BAD_MAC], 1);
-    assert_int_equal(g_node.stats.plans_applied + g_node.has_pending, 0);
+    assert_int_equal(g_node.core.stats.plans_applied + g_node.core.has_pending, 0);
 
     /* the planner's signed plan, then signed states: answered by signed commands */
     n = encode_plan(MISSION_A, 0, 3.5);
@@ -342,7 +342,7 @@ static void test_signed_node_obeys_only_signed_fresh_messages(void **st)
     drain(lcm);
     assert_int_equal(log.n, 1);
     assert_int_equal(log.refused, 0);
-    assert_int_equal(g_node.stats.plans_applied, 1);
+    assert_int_equal(g_node.core.stats.plans_applied, 1);
     assert_int_equal(log.last.mode, ARMCHAIR_ROBOT_CMD_T_MODE_TRACKING);
 
     /* the same signed bytes again (a replay): refused, not answered */
@@ -356,7 +356,7 @@ static void test_signed_node_obeys_only_signed_fresh_messages(void **st)
     m = arm_msg_auth_seal(&sim, "ROBOT_STATE_1", g_buf, (size_t)n, sizeof g_buf);
     assert_int_equal(lcm_publish(lcm, "ROBOT_STATE_1", g_buf, (unsigned)m), 0);
     drain(lcm);
-    assert_int_equal(g_node.stats.repeats, 1);
+    assert_int_equal(g_node.core.stats.repeats, 1);
     assert_int_equal(log.n, 2);
     assert_int_equal(log.refused, 0); /* the repeated command is sealed again */
     assert_int_equal(log.last.rejected_msgs, 2); /* the first answer's bytes: missing, bad_mac */
