@@ -70,7 +70,13 @@ static void take(arm_plan_rx_t *d)
     case K_I8: __int8_t_decode_array(d->elem, 0, 1, &i8, 1); break;
     case K_I32: __int32_t_decode_array(d->elem, 0, 4, &i32, 1); break;
     case K_I64: __int64_t_decode_array(d->elem, 0, 8, &i64, 1); break;
-    default: __double_decode_array(d->elem, 0, 8, &f64, 1); break;
+    default:
+        /* not __double_decode_array: LCM 1.3.1's reads the double through an int64_t
+         * pointer (a strict-aliasing violation); on a local, gcc -O2 then keeps f64 at 0.0
+         * and every decoded row was zero over LCM. The bits go through an int64 instead. */
+        __int64_t_decode_array(d->elem, 0, 8, &i64, 1);
+        memcpy(&f64, &i64, sizeof f64);
+        break;
     }
     arm_ctrl_traj_t *t = &d->row.traj;
     switch (f) {
