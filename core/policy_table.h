@@ -44,6 +44,17 @@ int arm_policy_table_argmax(const arm_policy_table_t *t, arm_cell_t cell, uint32
 
 void arm_policy_table_destroy(arm_policy_table_t *t);
 
+/* Bytes of a table file with n_targets targets: 244 + 2^n * 49 * 5 * 4 + 4. */
+size_t arm_policy_table_file_bytes(int n_targets);
+
+/* Encode the table file of scenario s (FORMATS.md): header, probs [2^n][49][5] as given,
+ * CRC-32; the name and the source note are cut to 63 bytes. len must be at least
+ * arm_policy_table_file_bytes(s->n_targets). The encoded bytes are then parsed back with
+ * arm_policy_table_parse (same checks as every reader), so a bad row is an error here. */
+int arm_policy_table_encode(const arm_scenario_t *s, arm_policy_kind_t kind, const float *probs,
+                            const char *source, uint8_t *buf, size_t len, char *err,
+                            size_t errlen);
+
 /* Path of the table to use for scenario `name`, relative to the repository root: `given`
  * when not NULL (returned as is), else data/tables/<name>.<human|airl>.tbl, and when that is
  * not a regular file and with_fixture is set, the heuristic test fixture
@@ -52,6 +63,14 @@ void arm_policy_table_destroy(arm_policy_table_t *t);
 const char *arm_policy_table_default_path(const char *given, const char *name,
                                           arm_policy_kind_t kind, bool with_fixture, char *buf,
                                           size_t len);
+
+/* For a table that could not be opened at its default path (rc ARM_ERR_IO and given NULL):
+ * replaces err with "no <kind> table for scenario NAME: data/tables/NAME.<kind>.tbl is
+ * missing; make it with: build/bin/armchair-tablegen SCENARIO_PATH" (the command that
+ * compiles it, docs/FORMATS.md "Policy networks"). Otherwise leaves err as it is. */
+void arm_policy_table_missing_hint(int rc, const char *given, const char *name,
+                                   arm_policy_kind_t kind, const char *scenario_path, char *err,
+                                   size_t errlen);
 
 /* CRC-32 (IEEE, zlib-compatible) and FNV-1a 64 used by the formats. */
 uint32_t arm_crc32(const uint8_t *buf, size_t len);
