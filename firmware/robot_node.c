@@ -153,10 +153,34 @@ int arm_node_init(arm_node_t *n, lcm_t *lcm, int robot_id, const arm_ctrl_settin
     return ARM_OK;
 }
 
+/* Authentication first (msg/msg_auth.h): false when the message is refused (counted, logged,
+ * nothing of it used); *len becomes the encoded message's length. */
+static bool node_auth(arm_node_t *n, const char *channel, const void *data, size_t *len)
+{
+    if (!n->auth)
+        return true;
+    size_t plen = 0;
+    int sender = -1;
+    arm_auth_verdict_t v = arm_msg_auth_recv(n->auth, channel, data, *len, &plen, &sender);
+    if (v != ARM_AUTH_OK) {
+        n->auth_refused++;
+        arm_ctrl_count_rejection(&n->core.ctrl, ARM_ERR_CHECKSUM);
+        node_log(n, "refused %s message (%s, sender %d, %zu bytes)", channel,
+                 arm_auth_verdict_name(v), sender, *len);
+        return false;
+    }
+    *len = plen;
+    return true;
+}
+
 int arm_node_on_plan_bytes(arm_node_t *n, const void *data, size_t len)
 {
     if (!n)
         return ARM_ERR_INVALID;
+    if (data && !node_auth(n, ARM_CHAN_PLAN, data, &len)) {
+        n->core.stats.plans++;
+        return ARM_ERR_CHECKSUM;
+    }
     return arm_fw_on_plan_bytes(&n->core, data, len);
 }
 
@@ -164,11 +188,22 @@ int arm_node_on_state_bytes(arm_node_t *n, const void *data, size_t len)
 {
     if (!n)
         return ARM_ERR_INVALID;
+    if (data && !node_auth(n, n->chan_state, data, &len)) {
+        n->core.stats.states++;
+        return ARM_ERR_CHECKSUM;
+    }
     int rc = arm_fw_on_state_bytes(&n->core, data, len);
     if (rc != ARM_OK && rc != ARM_ERR_INVALID)
         return rc; /* no answer (undecodable, another robot, out of context, encode) */
-    if (n->lcm && lcm_publish(n->lcm, n->chan_cmd, n->core.cmd_buf,
-                              (unsigned int)n->core.cmd_len) != 0) {
+    /* the core's command, signed in the wrapper's buffer (a repeat is signed again) */
+    int out = n->core.cmd_len;
+    if (out >= 0 && (size_t)out <= sizeof n->out_buf)
+        memcpy(n->out_buf, n->core.cmd_buf, (size_t)out);
+    else
+        out = ARM_ERR_CAPACITY;
+    if (out >= 0 && n->auth)
+        out = arm_msg_auth_seal(n->auth, n->chan_cmd, n->out_buf, (size_t)out, sizeof n->out_buf);
+    if (out < 0 || (n->lcm && lcm_publish(n->lcm, n->chan_cmd, n->out_buf, (unsigned int)out) != 0)) {
         n->core.stats.publish_errors++;
         node_log(n, "lcm_publish on %s failed", n->chan_cmd);
         return ARM_ERR_IO;
@@ -185,9 +220,15 @@ void arm_node_print_stats(const arm_node_t *n, FILE *f)
     fprintf(f,
             "armchair-robot %d: %lld states, %lld commands, %lld plans (%lld applied, "
             "%lld rejected), %lld states rejected, %lld undecodable, %lld publish errors, "
-            "%lld repeats answered again, %lld missions, mode %s\n",
+            "%lld refused by auth, %lld repeats answered again, %lld missions, mode %s\n",
             n->robot_id, (long long)s->states, (long long)s->cmds, (long long)s->plans,
             (long long)s->plans_applied, (long long)s->plans_rejected,
             (long long)s->states_rejected, (long long)s->garbage, (long long)s->publish_errors,
-            (long long)s->repeats, (long long)s->missions, arm_ctrl_mode_name(n->core.ctrl.mode));
+            (long long)n->auth_refused, (long long)s->repeats, (long long)s->missions,
+            arm_ctrl_mode_name(n->core.ctrl.mode));
+    if (n->auth) {
+        char line[ARM_ERRMSG_LEN];
+        arm_msg_auth_format(n->auth, line, sizeof line);
+        fprintf(f, "armchair-robot %d: %s\n", n->robot_id, line);
+    }
 }

@@ -13,6 +13,15 @@
  * repeats answered with the same bytes; states out of context not answered; invalid states
  * answered braking) are fw_node.h's and docs/FIRMWARE.md's.
  *
+ * Authentication (n->auth, msg/msg_auth.h; armchair-robot --key; docs/SECURITY.md) is this
+ * wrapper's, not the core's: every PLAN and ROBOT_STATE_<id> is verified before the core
+ * sees it (a missing or bad MAC, a sender that is not the channel's, a replayed or stale
+ * counter: refused, counted in auth_refused and in the controller's rejections, logged,
+ * never used, never answered), the core gets the message without its trailer (so the sim's
+ * repeat, which carries a new counter, is still a repeat), and every command published (a
+ * repeat too) is signed. The MCU image runs the core alone: there the bridge is the trusted
+ * boundary (docs/SECURITY.md "The microcontroller").
+ *
  * Footprint: sizeof(arm_node_t) ~ 7 KiB (the core keeps only this robot's plan row).
  * Not thread-safe: one thread runs lcm_handle for the node.
  */
@@ -25,9 +34,11 @@
 #include "armchair_plan_t.h"
 #include "firmware/fw_node.h"
 #include "lcm_types/channels.h"
+#include "msg/msg_auth.h"
 
 #define ARM_NODE_LOG_INTERVAL_MS 1000 /* at most one rejection line per interval */
 #define ARM_NODE_QUEUE 1000           /* subscription queue capacity, messages */
+#define ARM_NODE_OUT_BUF_LEN (ARM_FW_CMD_BUF_LEN + ARM_AUTH_TRAILER_BYTES) /* a signed command */
 
 typedef arm_fw_stats_t arm_node_stats_t;
 
@@ -40,6 +51,9 @@ typedef struct arm_node {
     lcm_subscription_t *sub_plan;
     lcm_subscription_t *sub_state;
     FILE *log;                        /* rejection log (stderr); NULL: silent */
+    arm_msg_auth_t *auth;             /* borrowed: verify first, sign commands; NULL: neither */
+    int64_t auth_refused;             /* messages refused by authentication, never used */
+    uint8_t out_buf[ARM_NODE_OUT_BUF_LEN]; /* the command as published (signed) */
     int64_t log_last_ms;
     int64_t log_suppressed;
 } arm_node_t;
@@ -53,7 +67,8 @@ int arm_node_init(arm_node_t *n, lcm_t *lcm, int robot_id, const arm_ctrl_settin
 void arm_node_cleanup(arm_node_t *n);
 
 /* The handlers' bodies, callable without LCM: data[0..len) is one encoded message.
- * on_plan: ARM_OK (applied or kept pending) or the rejection's code.
+ * on_plan: ARM_OK (applied or kept pending) or the rejection's code; both give
+ * ARM_ERR_CHECKSUM for a message refused by authentication (n->auth).
  * on_state: ARM_OK when a command was published (n->core.cmd, .cmd_msg, .cmd_buf hold it),
  * ARM_ERR_FORMAT (undecodable) / ARM_ERR_MISMATCH (other robot) when there is no answer,
  * ARM_ERR_INVALID when the state was invalid (answered with a zero braking command),

@@ -4,7 +4,7 @@
 # build, its footprint and forbidden symbols, one short PIL mission equal to the host run,
 # and faults on the wire (scripts/test_suite_pil.sh).
 PROG_PART_armchair-pil-bridge := pil
-LIBS_pil = -larmfirmware -larmmsg -larmlcmtypes -larmcore $(LIBS_LCM) $(LIBS_MATH)
+LIBS_pil = -larmfirmware -larmmsg -larmlcmtypes -larmcore $(LIBS_SODIUM) $(LIBS_LCM) $(LIBS_MATH)
 DEPS_pil = firmware msg lcmtypes core
 
 all: $(BIN)/armchair-pil-bridge

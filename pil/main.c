@@ -15,6 +15,11 @@
  *
  * At SIGINT/SIGTERM it asks the firmware for its counters and timings (a STATS frame),
  * writes them to --stats-out as JSON, prints one line to stderr and exits 0.
+ * Authentication (docs/SECURITY.md "The microcontroller"): the bridge is the trusted
+ * boundary. With --key FILE it verifies every PLAN and ROBOT_STATE_<I> (msg/msg_auth.h)
+ * before it frames it (a refused message never reaches the UART), sends the MCU the message
+ * without its trailer, and signs every command it publishes as firmware I; --insecure does
+ * neither. One of the two is required.
  * Exit status: 2 bad usage, 1 LCM, socket or QEMU failure.
  */
 #include <errno.h>
@@ -42,6 +47,7 @@
 #include "firmware/frame.h"
 #include "firmware/pil_wire.h"
 #include "lcm_types/channels.h"
+#include "msg/msg_auth.h"
 
 #define BRIDGE_QUEUE 1000          /* LCM subscription queue, messages */
 #define BRIDGE_CONFIG_PERIOD_MS 1000
@@ -81,6 +87,10 @@ typedef struct bridge {
     int64_t frames_out, corrupted, dropped, cmds, publish_errors, plans, states;
     bool have_stats;
     int64_t stats[ARM_PIL_STATS_N];
+    arm_msg_auth_settings_t auth_set;
+    arm_msg_auth_t auth;           /* verifies PLAN / ROBOT_STATE, signs ROBOT_CMD */
+    int64_t auth_refused, auth_log_ms;
+    uint8_t signed_cmd[ARM_FRAME_MAX_PAYLOAD + ARM_AUTH_TRAILER_BYTES];
 } bridge_t;
 
 static int64_t now_ms(void)
@@ -111,6 +121,9 @@ static void usage(FILE *f)
             "  --fault-plans-after N corrupt every PLAN frame after the first N (a stale plan)\n"
             "  --fault-cut-after N   after N frames send half of the next and exit 3 (a crash)\n"
             "  --fault-seed S        seed of the fault positions (default 1)\n"
+            "  --key FILE            the mission's key (mode 0600): verify PLAN and the states\n"
+            "                        before the UART, sign the commands (docs/SECURITY.md)\n"
+            "  --insecure            neither (one of --key and --insecure is required)\n"
             "  --quiet               no log lines\n"
             "  --help                this text\n",
             ARM_MAX_ROBOTS);
@@ -135,8 +148,13 @@ static int parse_args(bridge_t *b, int argc, char **argv)
     b->icount_shift = -1;
     b->fault_seed = 1;
     b->plans_after = -1;
+    arm_msg_auth_default_settings(&b->auth_set);
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
+        if (strcmp(a, "--replay") && arm_msg_auth_parse_arg(&b->auth_set, argc, argv, &i)) {
+            i--; /* the loop's i++ */
+            continue;
+        }
         if (!strcmp(a, "--help")) {
             usage(stdout);
             exit(0);
@@ -308,7 +326,10 @@ static void on_end(void *user, bool ok)
     if (!ok)
         return;
     if (b->type == ARM_FRAME_CMD) {
-        if (lcm_publish(b->lcm, b->chan_cmd, b->in, (unsigned)b->in_len) != 0)
+        memcpy(b->signed_cmd, b->in, b->in_len);
+        int n = arm_msg_auth_seal(&b->auth, b->chan_cmd, b->signed_cmd, b->in_len,
+                                  sizeof b->signed_cmd);
+        if (n < 0 || lcm_publish(b->lcm, b->chan_cmd, b->signed_cmd, (unsigned)n) != 0)
             b->publish_errors++;
         else
             b->cmds++;
@@ -335,21 +356,41 @@ static int serial_read(bridge_t *b)
 
 /* ---- LCM side ---------------------------------------------------------------------- */
 
+/* Authentication first: false when refused (counted, logged once a second at most). */
+static bool bridge_auth(bridge_t *b, const char *ch, const lcm_recv_buf_t *rb, size_t *len)
+{
+    int sender = -1;
+    arm_auth_verdict_t v = arm_msg_auth_recv(&b->auth, ch, rb->data, rb->data_size, len, &sender);
+    if (v == ARM_AUTH_OK)
+        return true;
+    b->auth_refused++;
+    if (!b->quiet && now_ms() - b->auth_log_ms >= 1000) {
+        b->auth_log_ms = now_ms();
+        fprintf(stderr, "armchair-pil-bridge %d: %s refused (%s, sender %d), not sent to the MCU\n",
+                b->id, ch, arm_auth_verdict_name(v), sender);
+    }
+    return false;
+}
+
 static void on_plan(const lcm_recv_buf_t *rb, const char *ch, void *user)
 {
-    (void)ch;
     bridge_t *b = user;
     b->plans++;
-    if (send_frame(b, ARM_FRAME_PLAN, rb->data, rb->data_size) != 0 && !b->quiet)
+    size_t len;
+    if (!bridge_auth(b, ch, rb, &len))
+        return;
+    if (send_frame(b, ARM_FRAME_PLAN, rb->data, len) != 0 && !b->quiet)
         fprintf(stderr, "armchair-pil-bridge %d: PLAN of %u bytes not sent\n", b->id, rb->data_size);
 }
 
 static void on_state(const lcm_recv_buf_t *rb, const char *ch, void *user)
 {
-    (void)ch;
     bridge_t *b = user;
     b->states++;
-    if (send_frame(b, ARM_FRAME_STATE, rb->data, rb->data_size) != 0 && !b->quiet)
+    size_t len;
+    if (!bridge_auth(b, ch, rb, &len))
+        return;
+    if (send_frame(b, ARM_FRAME_STATE, rb->data, len) != 0 && !b->quiet)
         fprintf(stderr, "armchair-pil-bridge %d: state of %u bytes not sent\n", b->id, rb->data_size);
 }
 
@@ -479,6 +520,12 @@ int main(int argc, char **argv)
     bridge_t *b = &br;
     if (parse_args(b, argc, argv) != 0 || build_settings(b) != 0)
         return 2;
+    char aerr[ARM_ERRMSG_LEN];
+    if (arm_msg_auth_init(&b->auth, &b->auth_set, ARM_AUTH_SENDER_ROBOT(b->id), aerr,
+                          sizeof aerr) != ARM_OK) {
+        fprintf(stderr, "armchair-pil-bridge %d: %s\n", b->id, aerr);
+        return 2;
+    }
     arm_rng_init_stream(&b->rng, b->fault_seed, ARM_STREAM_FAULT);
     arm_chan_robot_state(b->chan_state, b->id);
     arm_chan_robot_cmd(b->chan_cmd, b->id);
@@ -559,6 +606,11 @@ int main(int argc, char **argv)
     const bool final_stats = b->have_stats;
     b->have_stats = b->have_stats || had;
     write_stats(b, final_stats);
+    {
+        char line[ARM_ERRMSG_LEN];
+        arm_msg_auth_format(&b->auth, line, sizeof line);
+        fprintf(stderr, "armchair-pil-bridge %d: %s\n", b->id, line);
+    }
 out:
     if (b->fd > 0)
         close(b->fd);

@@ -17,6 +17,8 @@
 #   --no-figures       do not draw the figures
 #   --keep-dump        keep the sim's trajectory dump (trajectory.txt) in the output folder
 #   --allow-degraded   exit 0 for a degraded mission (still reported)
+#   --key FILE         sign with this key (64 hex digits, mode 0600) instead of a fresh one
+#   --insecure         no message signing (docs/SECURITY.md); the summary records it
 #   --pil N            robot N's firmware runs on an emulated Cortex-M4 (QEMU mps2-an386,
 #                      build/m4/armchair-robot-m4.elf) behind armchair-pil-bridge; its
 #                      counters and timings go to pil_stats.json (docs/FIRMWARE.md);
@@ -39,6 +41,9 @@
 # stderr (*.log), figures/, and .run_mission_files, the list of what the previous run wrote
 # there: only those files are deleted or overwritten, anything else in the folder is left
 # alone (a file of the same name that the script did not write stops it, exit 2).
+# Every message of the mission is signed (docs/SECURITY.md) with a fresh key made here per
+# mission, mission.key in the output folder (mode 0600), which the log tools and
+# scripts/replay_planner.sh read; --key FILE uses another, --insecure none.
 # A degraded mission (summary.json "degraded": plans missing, late or rejected, commands
 # substituted, peers lost, duplicate robot ids) is reported with the processes at fault.
 # Exit status: 0 mission complete (and the log check agrees), 1 failure, 2 bad usage,
@@ -62,7 +67,7 @@ in_range() {
 }
 
 scenario=env1; method=armchair; seed=1; mode=lockstep; out=""; host_lcm=0; max_steps=""
-timeout_s=900; build=1; figures=1; keep_dump=0; allow_degraded=0; pil=0
+timeout_s=900; build=1; figures=1; keep_dump=0; allow_degraded=0; key_file=""; insecure=0; pil=0
 orig_args=("$@")
 need() { [ $# -ge 2 ] && [ -n "$2" ] || die "$1: needs a value"; }
 while [ $# -gt 0 ]; do
@@ -80,6 +85,8 @@ while [ $# -gt 0 ]; do
     --no-figures) figures=0; shift ;;
     --keep-dump) keep_dump=1; shift ;;
     --allow-degraded) allow_degraded=1; shift ;;
+    --key) need "$@"; key_file=$2; shift 2 ;;
+    --insecure) insecure=1; shift ;;
     --pil) need "$@"; pil=$2; shift 2 ;;
     -h|--help) usage; exit 0 ;;
     *) die "unknown option '$1'" ;;
@@ -102,6 +109,11 @@ else
 fi
 [ -n "$scn_file" ] || die "no scenario '$scenario' (a file, or a name in scenarios/)"
 [ -z "$out" ] || out=$(abspath "$out")
+if [ -n "$key_file" ]; then
+  [ "$insecure" -eq 0 ] || die "--key and --insecure exclude each other"
+  [ -f "$key_file" ] || die "--key: no file '$key_file'"
+  key_file=$(abspath "$key_file")
+fi
 
 BIN=$REPO/build/bin
 command -v setpriv >/dev/null || { echo "run_mission: setpriv (util-linux) not found" >&2; exit 1; }
@@ -164,7 +176,7 @@ fi
 # ---- the output folder: only what this script writes is removed or overwritten ---------
 MANIFEST=.run_mission_files
 files=(mission.lcmlog summary.json log_check.json log_check.err sim.log sim.out logger.log
-       planner.log figures.log trajectory.txt pil_stats.json)
+       planner.log figures.log trajectory.txt mission.key pil_stats.json)
 for ((i = 1; i <= 9; i++)); do files+=("robot$i.log"); done
 files+=(figures)
 mkdir -p "$out" || exit 1
@@ -190,6 +202,19 @@ for f in "${!ours[@]}"; do
 done
 printf '%s\n' "${files[@]}" >"$out/$MANIFEST.tmp" && mv -f "$out/$MANIFEST.tmp" "$out/$MANIFEST" ||
   { echo "run_mission: cannot write $out/$MANIFEST" >&2; exit 1; }
+
+# ---- the mission's key: fresh for every mission (32 random bytes as hex, mode 0600) -----
+auth_args=(--insecure)
+bridge_auth=(--insecure) # armchair-pil-bridge verifies and signs for the MCU (docs/SECURITY.md)
+if [ "$insecure" -eq 0 ]; then
+  if [ -z "$key_file" ]; then
+    key_file=$out/mission.key
+    (umask 077 && od -An -v -N32 -tx1 /dev/urandom | tr -d ' \n' >"$key_file" && echo >>"$key_file") ||
+      { echo "run_mission: cannot write the key $key_file" >&2; exit 1; }
+  fi
+  auth_args=(--key "$key_file")
+  bridge_auth=(--key "$key_file")
+fi
 
 # ---- processes: each dies with this script (parent death signal); on the way out every
 # one is stopped (TERM, then KILL after 1.5 s) --------------------------------------------
@@ -279,7 +304,7 @@ fi
 
 if [ "$method" != no-support ]; then
   planner_args=(--scenario "$scn_file" --table "$airl_table" --robots "$n_robots"
-                --lcm-url "$LCM_URL")
+                --lcm-url "$LCM_URL" "${auth_args[@]}")
   [ "$method" = open-loop ] && planner_args+=(--open-loop)
   [ "$mode" = lockstep ] && planner_args+=(--deterministic)
   spawn armchair-planner "$out/planner.log" $NICE "$BIN/armchair-planner" "${planner_args[@]}"
@@ -289,10 +314,10 @@ if [ "$method" != no-support ]; then
       spawn "armchair-pil-bridge --id $i" "$out/robot$i.log" $NICE \
           ${ARM_PIL_BRIDGE:-$BIN/armchair-pil-bridge} --id "$i" --qemu "$REPO/build/m4/armchair-robot-m4.elf" \
           --lcm-url "$LCM_URL" --scenario "$scn_file" --stats-out "$out/pil_stats.json" \
-          ${ARM_PIL_BRIDGE_ARGS:-}
+          "${bridge_auth[@]}" ${ARM_PIL_BRIDGE_ARGS:-}
     else
       spawn "armchair-robot --id $i" "$out/robot$i.log" $NICE "$BIN/armchair-robot" --id "$i" \
-          --lcm-url "$LCM_URL" --scenario "$scn_file"
+          --lcm-url "$LCM_URL" --scenario "$scn_file" "${auth_args[@]}"
     fi
   done
 fi
@@ -309,7 +334,7 @@ fi
 if k=$(dead_peer); then report_dead "$k" "at start"; exit 1; fi
 
 sim_args=(--scenario "$scn_file" --table "$human_table" --seed "$seed" --method "$method"
-          "--$mode" --lcm-url "$LCM_URL" --summary "$out/summary.json")
+          "--$mode" --lcm-url "$LCM_URL" --summary "$out/summary.json" "${auth_args[@]}")
 [ -n "$max_steps" ] && sim_args+=(--max-steps "$max_steps")
 # shellcheck disable=SC2206
 [ -n "${ARM_SIM_ARGS:-}" ] && sim_args+=($ARM_SIM_ARGS) # extra sim options (the PIL fault tests)
@@ -359,8 +384,10 @@ PY=$REPO/.venv/bin/python
 [ -x "$PY" ] || PY=python3
 export PYTHONPATH="$REPO/offline:$REPO/build/lcmgen/python:$REPO/scripts${PYTHONPATH:+:$PYTHONPATH}"
 check_rc=0
+log_key=() # the log check verifies every event with the mission's key (docs/SECURITY.md)
+[ "$insecure" -eq 0 ] && log_key=(--key "$key_file")
 if setpriv --pdeathsig KILL "$PY" scripts/mission_log.py "$out/mission.lcmlog" --scenario "$scn_file" \
-     --json --check >"$out/log_check.json" 2>"$out/log_check.err"; then
+     --json --check "${log_key[@]+"${log_key[@]}"}" >"$out/log_check.json" 2>"$out/log_check.err"; then
   echo "run_mission: metrics recomputed from the log agree with the sim's"
 else
   check_rc=1

@@ -216,6 +216,12 @@ int arm_mission_health_faults(const arm_mission_health_t *h,
 int arm_mission_write_summary(FILE *f, const arm_mission_result_t *r, const char *scenario,
                               arm_method_t method, uint64_t seed, int64_t mission_id,
                               const char *mode) {
+    return arm_mission_write_summary_auth(f, r, scenario, method, seed, mission_id, mode, NULL);
+}
+
+int arm_mission_write_summary_auth(FILE *f, const arm_mission_result_t *r, const char *scenario,
+                                   arm_method_t method, uint64_t seed, int64_t mission_id,
+                                   const char *mode, const char *auth_json) {
     const arm_metrics_counts_t *c = &r->counts;
     static const char *const kinds[ARM_COLL_N_KINDS] = { "robot_robot", "robot_human",
                                                          "robot_obstacle", "robot_wall" };
@@ -225,6 +231,8 @@ int arm_mission_write_summary(FILE *f, const arm_mission_result_t *r, const char
     fprintf(f, "  \"seed\": %" PRIu64 ",\n", seed);
     fprintf(f, "  \"mission_id\": %" PRId64 ",\n", mission_id);
     fprintf(f, "  \"mode\": \"%s\",\n", mode);
+    if (auth_json)
+        fprintf(f, "  \"auth\": %s,\n", auth_json);
     fprintf(f, "  \"steps\": %d,\n", r->steps);
     fprintf(f, "  \"end_status\": %d,\n", (int)r->end_status);
     fprintf(f, "  \"n_targets\": %d,\n", r->n_targets);
