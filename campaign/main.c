@@ -4,7 +4,9 @@
  *   armchair-campaign --scenario FILE --method armchair|open-loop|no-support
  *                     [--missions N] [--seed BASE] [--shard i/n] [--out DIR]
  *                     [--human-table FILE] [--airl-table FILE]
- *                     [--redundant-rule allocated|any-pass] [--quiet] [--help]
+ *                     [--redundant-rule allocated|any-pass] [--capture-rule allocated|any-pass]
+ *                     [--model ours|paper] [--without SWITCH]... [--human-epsilon E]
+ *                     [--quiet] [--help]
  *
  * Mission i (0 <= i < N) uses seed BASE + i and mission id BASE + i; shard i/n runs the
  * missions whose index is i modulo n. Every mission runs in this process through the
@@ -44,7 +46,8 @@
 #include "planner/planner.h"
 #include "sim/mission.h"
 
-#define CAMPAIGN_FORMAT "armchair-campaign 1"
+#define CAMPAIGN_FORMAT "armchair-campaign 2"
+#define CAMPAIGN_MAX_WITHOUT 8
 #define CAMPAIGN_MAX_MISSIONS 10000000
 #define CAMPAIGN_MAX_PLANS 1024 /* plans per mission kept for statistics (max_steps <= 1000) */
 
@@ -99,6 +102,11 @@ typedef struct options {
     uint64_t seed;
     int shard, n_shards;
     arm_redundant_rule_t redundant_rule;
+    arm_capture_rule_t capture_rule;
+    arm_planner_model_t model;
+    const char *without[CAMPAIGN_MAX_WITHOUT];
+    int n_without;
+    double human_epsilon;
     bool quiet;
 } options_t;
 
@@ -121,6 +129,14 @@ static void usage(FILE *f) {
         "  --redundant-rule R  allocated (default: a robot's visit counts when its plan\n"
         "                      allocates the target to it) | any-pass (any robot centre\n"
         "                      on a target captured by another agent)\n"
+        "  --capture-rule R    allocated (default: a robot captures a target only when its\n"
+        "                      plan allocates it) | any-pass (any robot centre in the cell)\n"
+        "  --model M           ours (default) | paper (the paper's model as printed)\n"
+        "  --without SWITCH    the model minus one switch (repeatable, after --model):\n"
+        "                      continuous, sampled-retry, shifted-fallback,\n"
+        "                      cut-connectivity, self-loop-guard, human-link-prev\n"
+        "  --human-epsilon E   the simulated human takes a uniformly random action with\n"
+        "                      probability E in [0, 1] at every step (seeded; default 0)\n"
         "  --quiet             no progress line\n"
         "  --help              this text\n"
         "output: DIR/<scenario>.<method>.shard-<i>-of-<n>.csv; a rerun skips the missions\n"
@@ -162,6 +178,8 @@ static int parse_options(int argc, char **argv, options_t *o) {
     arm_metrics_settings_t mdef;
     arm_metrics_default_settings(&mdef);
     o->redundant_rule = mdef.redundant_rule;
+    o->capture_rule = mdef.capture_rule;
+    o->model = ARM_PLANNER_MODEL_OURS;
     o->missions = 1000;
     o->seed = 1;
     o->shard = 0;
@@ -200,6 +218,43 @@ static int parse_options(int argc, char **argv, options_t *o) {
                                     "or any-pass, got '%s'\n", val);
                     return -1;
                 }
+            } else if (!strcmp(a, "--capture-rule")) {
+                if (arm_metrics_capture_rule_parse(val, &o->capture_rule) != ARM_OK) {
+                    fprintf(stderr, "armchair-campaign: --capture-rule: expected allocated "
+                                    "or any-pass, got '%s'\n", val);
+                    return -1;
+                }
+            } else if (!strcmp(a, "--model")) {
+                if (arm_planner_model_parse(val, &o->model) != ARM_OK) {
+                    fprintf(stderr, "armchair-campaign: --model: expected ours or paper, got "
+                                    "'%s'\n", val);
+                    return -1;
+                }
+            } else if (!strcmp(a, "--without")) {
+                arm_planner_settings_t probe;
+                arm_planner_default_settings(&probe);
+                if (arm_planner_switch_set(&probe, val, false) != ARM_OK) {
+                    fprintf(stderr, "armchair-campaign: --without: unknown switch '%s' "
+                                    "(continuous, sampled-retry, shifted-fallback, "
+                                    "cut-connectivity, self-loop-guard, human-link-prev)\n", val);
+                    return -1;
+                }
+                if (o->n_without >= CAMPAIGN_MAX_WITHOUT) {
+                    fprintf(stderr, "armchair-campaign: --without: at most %d\n",
+                            CAMPAIGN_MAX_WITHOUT);
+                    return -1;
+                }
+                o->without[o->n_without++] = val;
+            } else if (!strcmp(a, "--human-epsilon")) {
+                char *end = NULL;
+                errno = 0;
+                double e = strtod(val, &end);
+                if (errno || end == val || *end != '\0' || !(e >= 0.0 && e <= 1.0)) {
+                    fprintf(stderr, "armchair-campaign: --human-epsilon: expected a number in "
+                                    "[0, 1], got '%s'\n", val);
+                    return -1;
+                }
+                o->human_epsilon = e;
             } else if (!strcmp(a, "--missions")) {
                 if (parse_ll(a, val, 1, CAMPAIGN_MAX_MISSIONS, &v))
                     return -1;
@@ -297,7 +352,7 @@ static const char *const k_columns =
     "coll_sample_robot_robot,coll_sample_robot_human,coll_sample_robot_obstacle,"
     "coll_sample_robot_wall,coll_strict_robot_robot,coll_strict_robot_human,"
     "coll_strict_robot_obstacle,coll_strict_robot_wall,disconnections,redundant_visits,"
-    "instants,planner_fallbacks,plans,plans_optimal,plans_feasible,plans_fallback_shifted,"
+    "redundant_allocated,redundant_any_pass,human_deviations,instants,planner_fallbacks,plans,plans_optimal,plans_feasible,plans_fallback_shifted,"
     "plans_fallback_brake,plans_rejected_input,plans_done,nodes_total,nodes_max,human_return,"
     "events_lost,solve_mean_ms,solve_max_ms,plan_step_mean_ms,plan_step_max_ms,mission_wall_ms,"
     "mission_cpu_ms";
@@ -316,7 +371,7 @@ static int format_row(char *buf, size_t len, long long index, uint64_t seed, con
     double np = ps->n > 0 ? (double)ps->n : 1.0;
     int n = snprintf(
         buf, len,
-        "%lld,%" PRIu64 ",%s,%s,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,"
+        "%lld,%" PRIu64 ",%s,%s,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,"
         "%d,%d,%d,%d,%d,%d,%lld,%d,%.17g,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n",
         index, seed, scn, arm_method_name(method), r->steps, (int)r->end_status, r->n_targets,
         r->targets_total, c->targets_by_human, c->targets_by_robots, c->collisions_sample,
@@ -328,7 +383,7 @@ static int format_row(char *buf, size_t len, long long index, uint64_t seed, con
         c->collisions_strict_by_kind[ARM_COLL_ROBOT_HUMAN],
         c->collisions_strict_by_kind[ARM_COLL_ROBOT_OBSTACLE],
         c->collisions_strict_by_kind[ARM_COLL_ROBOT_WALL], c->disconnections, c->redundant_visits,
-        c->instants, r->planner_fallbacks, r->plans, ps->by_status[ARM_PLAN_OPTIMAL],
+        c->redundant_allocated, c->redundant_any_pass, r->human_deviations, c->instants, r->planner_fallbacks, r->plans, ps->by_status[ARM_PLAN_OPTIMAL],
         ps->by_status[ARM_PLAN_FEASIBLE], ps->by_status[ARM_PLAN_FALLBACK_SHIFTED],
         ps->by_status[ARM_PLAN_FALLBACK_BRAKE], ps->by_status[ARM_PLAN_REJECTED_INPUT],
         ps->by_status[ARM_PLAN_DONE], ps->nodes_total, ps->nodes_max, r->human_return,
@@ -535,6 +590,11 @@ int main(int argc, char **argv) {
     ms.method = o.method;
     ms.planner.deterministic = true;
     ms.world.metrics.redundant_rule = o.redundant_rule;
+    ms.world.metrics.capture_rule = o.capture_rule;
+    ms.world.human_epsilon = o.human_epsilon;
+    arm_planner_apply_model(&ms.planner, o.model);
+    for (int k = 0; k < o.n_without; k++)
+        arm_planner_switch_set(&ms.planner, o.without[k], false);
     int rc = arm_mission_init(&mission, &scn, &pi_star, that ? &pi_hat : NULL, &ms, err,
                               sizeof err);
     if (rc != ARM_OK) {
@@ -546,18 +606,34 @@ int main(int argc, char **argv) {
     {
         const arm_planner_settings_t *p = &mission.set.planner;
         const arm_world_settings_t *w = &mission.set.world;
+        /* the model: its preset name (or "custom") and every switch, e.g.
+         * continuous:1,sampled-retry:1,... (no-support has no planner: "-") */
+        char switches[256] = "-";
+        const char *model_label = "-";
+        arm_planner_model_t mm;
+        if (o.method != ARM_METHOD_NO_SUPPORT) {
+            size_t at = 0;
+            for (int k = 0; arm_planner_switch_name(k) && at < sizeof switches; k++)
+                at += (size_t)snprintf(switches + at, sizeof switches - at, "%s%s:%d",
+                                       k ? "," : "", arm_planner_switch_name(k),
+                                       arm_planner_switch_get(p, arm_planner_switch_name(k)));
+            model_label = arm_planner_settings_model(p, &mm) == ARM_OK ? arm_planner_model_name(mm)
+                                                                      : "custom";
+        }
         snprintf(fingerprint, sizeof fingerprint,
                  "scenario=%s scenario_fnv=%016" PRIx64 " method=%s base_seed=%" PRIu64
                  " shard=%d/%d human_fnv=%016" PRIx64 " airl_fnv=%016" PRIx64 " substeps=%d max_steps=%d planner=deterministic "
                  "horizon_max=%d det_max_nodes=%d det_max_iterations=%d mip_gap=%g "
-                 "abs_gap=%g margin_m=%g redundant_rule=%s tol_m=%g",
+                 "abs_gap=%g margin_m=%g redundant_rule=%s tol_m=%g capture_rule=%s "
+                 "model=%s switches=%s human_epsilon=%g",
                  scn.name, h_scn, arm_method_name(o.method), o.seed, o.shard,
                  o.n_shards, h_pi, h_hat,
                  w->substeps > 0 ? w->substeps : scn.params.substeps,
                  w->max_steps > 0 ? w->max_steps : scn.params.max_steps,
                  p->horizon_max, p->det_max_nodes, p->det_max_iterations, p->mip_gap, p->abs_gap,
                  p->margin_m, arm_metrics_redundant_rule_name(w->metrics.redundant_rule),
-                 w->metrics.tol_m);
+                 w->metrics.tol_m, arm_metrics_capture_rule_name(w->metrics.capture_rule),
+                 model_label, switches, w->human_epsilon);
     }
 
     if (mkdir_p(o.out) != 0) {

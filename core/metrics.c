@@ -19,6 +19,7 @@ static void set_err(char *err, size_t errlen, const char *msg) {
 void arm_metrics_default_settings(arm_metrics_settings_t *s) {
     s->tol_m = ARM_METRICS_TOL_M;
     s->redundant_rule = ARM_REDUNDANT_ALLOCATED;
+    s->capture_rule = ARM_CAPTURE_ALLOCATED;
 }
 
 static const char *const k_rule_names[] = { "allocated", "any-pass" };
@@ -40,6 +41,20 @@ int arm_metrics_redundant_rule_parse(const char *name, arm_redundant_rule_t *r) 
     return ARM_ERR_INVALID;
 }
 
+const char *arm_metrics_capture_rule_name(arm_capture_rule_t r) {
+    if ((int)r < 0 || (int)r > ARM_CAPTURE_ANY_PASS)
+        return "?";
+    return k_rule_names[r];
+}
+
+int arm_metrics_capture_rule_parse(const char *name, arm_capture_rule_t *r) {
+    arm_redundant_rule_t q;
+    if (!r || arm_metrics_redundant_rule_parse(name, &q) != ARM_OK)
+        return ARM_ERR_INVALID;
+    *r = q == ARM_REDUNDANT_ANY_PASS ? ARM_CAPTURE_ANY_PASS : ARM_CAPTURE_ALLOCATED;
+    return ARM_OK;
+}
+
 int arm_metrics_validate_settings(const arm_metrics_settings_t *s, char *err, size_t errlen) {
     if (!s) {
         set_err(err, errlen, "metrics settings: NULL");
@@ -52,6 +67,10 @@ int arm_metrics_validate_settings(const arm_metrics_settings_t *s, char *err, si
     if (s->redundant_rule != ARM_REDUNDANT_ALLOCATED &&
         s->redundant_rule != ARM_REDUNDANT_ANY_PASS) {
         set_err(err, errlen, "metrics settings: redundant_rule must be allocated or any-pass");
+        return ARM_ERR_RANGE;
+    }
+    if (s->capture_rule != ARM_CAPTURE_ALLOCATED && s->capture_rule != ARM_CAPTURE_ANY_PASS) {
+        set_err(err, errlen, "metrics settings: capture_rule must be allocated or any-pass");
         return ARM_ERR_RANGE;
     }
     return ARM_OK;
@@ -242,8 +261,10 @@ int arm_metrics_sample(arm_metrics_t *m, const double robot_xy[][2], const doubl
                 push(ev, cap, &count, &lost,
                      mk_event(ARM_EVENT_TARGET_CAPTURED, k, human, -1, e, true));
             } else if (m->captured_by[e] != human && !m->redundant_seen[human][e]) {
-                m->redundant_seen[human][e] = 1;
+                m->redundant_seen[human][e] = 3; /* both rules */
                 c->redundant_visits++;
+                c->redundant_allocated++;
+                c->redundant_any_pass++;
                 push(ev, cap, &count, &lost,
                      mk_event(ARM_EVENT_REDUNDANT_VISIT, k, human, m->captured_by[e], e, true));
             }
@@ -251,11 +272,14 @@ int arm_metrics_sample(arm_metrics_t *m, const double robot_xy[][2], const doubl
         }
     }
 
-    /* 3. robot captures */
+    /* 3. robot captures: by default only the robot the tracked plan sends there */
+    const bool capture_any = m->set.capture_rule == ARM_CAPTURE_ANY_PASS;
     for (int e = 0; e < m->n_targets; e++) {
         if (m->captured_by[e] >= 0)
             continue;
         for (int i = 0; i < n; i++) {
+            if (!capture_any && m->alloc[e] != i)
+                continue;
             if (arm_geom_box_contains(arm_geom_cell_box(m->target_cell[e]), robot_xy[i][0],
                                       robot_xy[i][1], tol)) {
                 m->captured_by[e] = i;
@@ -269,17 +293,22 @@ int arm_metrics_sample(arm_metrics_t *m, const double robot_xy[][2], const doubl
 
     /* 4. redundant visits of robots: by default only a robot that the tracked plan sends to
      * the target (a conflict in the allocation), not one passing through its cell */
-    const bool any_pass = m->set.redundant_rule == ARM_REDUNDANT_ANY_PASS;
+    const uint8_t main_bit = m->set.redundant_rule == ARM_REDUNDANT_ANY_PASS ? 2u : 1u;
     for (int i = 0; i < n; i++) {
         for (int e = 0; e < m->n_targets; e++) {
             int by = m->captured_by[e];
-            if (by < 0 || by == i || m->redundant_seen[i][e])
+            if (by < 0 || by == i || m->redundant_seen[i][e] == 3u)
                 continue;
-            if (!any_pass && m->alloc[e] != i)
+            if (!arm_geom_box_contains(arm_geom_cell_box(m->target_cell[e]), robot_xy[i][0],
+                                       robot_xy[i][1], tol))
                 continue;
-            if (arm_geom_box_contains(arm_geom_cell_box(m->target_cell[e]), robot_xy[i][0],
-                                      robot_xy[i][1], tol)) {
-                m->redundant_seen[i][e] = 1;
+            /* bit 1: the allocated rule, bit 2: any-pass */
+            uint8_t now = (uint8_t)(2u | (m->alloc[e] == i ? 1u : 0u));
+            uint8_t fresh = (uint8_t)(now & ~m->redundant_seen[i][e]);
+            m->redundant_seen[i][e] |= now;
+            c->redundant_allocated += (fresh & 1u) != 0;
+            c->redundant_any_pass += (fresh & 2u) != 0;
+            if (fresh & main_bit) {
                 c->redundant_visits++;
                 push(ev, cap, &count, &lost, mk_event(ARM_EVENT_REDUNDANT_VISIT, k, i, by, e, true));
             }

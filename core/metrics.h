@@ -76,9 +76,22 @@ typedef enum arm_redundant_rule {
     ARM_REDUNDANT_ANY_PASS = 1
 } arm_redundant_rule_t;
 
+/* When a robot captures a target (docs/SYSTEM.md "Metrics", rule 3; "Why a capture is an
+ * allocated visit"). The world's remaining set follows the metrics, so this is also what
+ * the human sees. */
+typedef enum arm_capture_rule {
+    /* default: a robot centre in the target's closed cell while the plan it tracks
+     * allocates that target to it (the paper's target binaries, eq. 19-20): passing
+     * through a cell the plan leaves to the human or to another robot captures nothing */
+    ARM_CAPTURE_ALLOCATED = 0,
+    /* any robot centre in the cell of a remaining target captures it (the rule before) */
+    ARM_CAPTURE_ANY_PASS = 1
+} arm_capture_rule_t;
+
 typedef struct arm_metrics_settings {
     double tol_m; /* geometric tolerance, m, in [0, 0.01]; default ARM_METRICS_TOL_M */
     arm_redundant_rule_t redundant_rule; /* default ARM_REDUNDANT_ALLOCATED */
+    arm_capture_rule_t capture_rule;     /* default ARM_CAPTURE_ALLOCATED */
 } arm_metrics_settings_t;
 
 typedef struct arm_metrics_counts {
@@ -90,7 +103,9 @@ typedef struct arm_metrics_counts {
     int disconnections;      /* sampling instants with the agent graph not connected */
     int targets_by_human;
     int targets_by_robots;
-    int redundant_visits;
+    int redundant_visits;    /* under the settings' redundant_rule (the events) */
+    int redundant_allocated; /* the same visits counted under each rule (both reported) */
+    int redundant_any_pass;
 } arm_metrics_counts_t;
 
 typedef struct arm_metrics {
@@ -107,7 +122,7 @@ typedef struct arm_metrics {
     arm_cell_t target_cell[ARM_MAX_TARGETS];
     int captured_by[ARM_MAX_TARGETS];  /* -1, a robot, or n_robots (human) */
     int captured_step[ARM_MAX_TARGETS]; /* instant of the capture, -1 */
-    uint8_t redundant_seen[ARM_MAX_ROBOTS + 1][ARM_MAX_TARGETS];
+    uint8_t redundant_seen[ARM_MAX_ROBOTS + 1][ARM_MAX_TARGETS]; /* bit per rule */
     /* Allocation of the plan the robots track (arm_metrics_set_allocation): per target the
      * agent it goes to (ARM_AGENT_NONE = -1 nobody or no plan yet, 0..n_robots-1 a robot,
      * n_robots the human). */
@@ -125,6 +140,9 @@ int arm_metrics_validate_settings(const arm_metrics_settings_t *s, char *err, si
 const char *arm_metrics_redundant_rule_name(arm_redundant_rule_t r);
 /* ARM_OK and *r, or ARM_ERR_INVALID for an unknown name. */
 int arm_metrics_redundant_rule_parse(const char *name, arm_redundant_rule_t *r);
+/* The same names for the capture rule. */
+const char *arm_metrics_capture_rule_name(arm_capture_rule_t r);
+int arm_metrics_capture_rule_parse(const char *name, arm_capture_rule_t *r);
 
 /* Prepare m for scenario s with n_robots robots (0..ARM_MAX_ROBOTS; 0 = no robot support).
  * Every target remaining, counts zero, the current interval is instant 0, no allocation. */
@@ -141,11 +159,14 @@ void arm_metrics_substep(arm_metrics_t *m, const double robot_xy[][2], const dou
  *    instant 0 pass false): a remaining target on human_cell is captured by the human; a
  *    target there already captured by a robot is a redundant visit of the human;
  * 3. robot captures: each remaining target whose closed cell (grown by tol) holds a robot
- *    centre goes to the lowest such robot index;
+ *    centre goes to the lowest such robot index; under the default capture rule
+ *    ARM_CAPTURE_ALLOCATED only a robot to which the allocation last set
+ *    (arm_metrics_set_allocation) gives that target;
  * 4. redundant visits: a robot whose centre is in the closed cell of a target captured by
  *    another agent (at or before this instant), once per (robot, target); under the
- *    default rule ARM_REDUNDANT_ALLOCATED only when the allocation last set
- *    (arm_metrics_set_allocation) gives that target to that robot;
+ *    default rule ARM_REDUNDANT_ALLOCATED only when the allocation last set gives that
+ *    target to that robot (counts.redundant_allocated and redundant_any_pass hold both
+ *    rules' counts; redundant_visits and the events follow the settings' rule);
  * 5. connectivity of the graph of every agent under octagon links.
  * Events go to ev[0..cap); *n_ev gets how many. Then the next interval begins (step + 1).
  * Returns ARM_OK, or ARM_ERR_CAPACITY when cap was too small (counts are still right). */

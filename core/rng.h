@@ -11,7 +11,12 @@ typedef struct arm_rng {
     uint64_t s;
 } arm_rng_t;
 
-enum arm_rng_stream { ARM_STREAM_HUMAN = 1, ARM_STREAM_ENV = 2, ARM_STREAM_FAULT = 3 };
+enum arm_rng_stream {
+    ARM_STREAM_HUMAN = 1,
+    ARM_STREAM_ENV = 2,
+    ARM_STREAM_FAULT = 3,
+    ARM_STREAM_DEVIATION = 4 /* the simulated human's epsilon-random actions (sim/world.h) */
+};
 
 void arm_rng_init(arm_rng_t *g, uint64_t seed);
 /* Generator for an independent stream of one seed: seeded with mix(seed, stream). */

@@ -119,6 +119,11 @@ static void usage(FILE *f) {
             "  --no-continuous      constraints at the sampling instants only (the paper's model):\n"
             "                       by default the paths between them are kept clear of\n"
             "                       obstacles, other robots and the walls too\n"
+            "  --model M            ours (default) | paper: the paper's model as printed\n"
+            "                       (docs/PLANNER_MODEL.md \"The paper configuration\")\n"
+            "  --without SWITCH     turn one model switch off (after --model; repeatable):\n"
+            "                       continuous, sampled-retry, shifted-fallback,\n"
+            "                       cut-connectivity, self-loop-guard, human-link-prev\n"
             "  --lcm-url URL        LCM provider (default: LCM's default, udpm)\n"
             "  --solve PATH         offline: scenario PATH, solve the state of --state, print the\n"
             "                       plan, exit (0 when a MILP plan was found, 3 otherwise)\n"
@@ -464,6 +469,10 @@ int main(int argc, char **argv) {
     int fault_kind = FAULT_NONE, fault_a = 0, fault_b = -1;
     arm_planner_settings_t set;
     arm_planner_default_settings(&set);
+    arm_planner_model_t model = ARM_PLANNER_MODEL_OURS;
+    bool no_continuous = false;
+    const char *without[16];
+    int n_without = 0;
     for (int i = 1; i < argc; i++) {
         const char *o = argv[i];
         bool has = i + 1 < argc;
@@ -490,7 +499,21 @@ int main(int argc, char **argv) {
         } else if (!strcmp(o, "--horizon-max") && has) {
             set.horizon_max = atoi(argv[++i]);
         } else if (!strcmp(o, "--no-continuous")) {
-            set.continuous = false;
+            no_continuous = true;
+        } else if (!strcmp(o, "--model") && has) {
+            if (arm_planner_model_parse(argv[++i], &model) != ARM_OK) {
+                fprintf(stderr, "armchair-planner: --model: expected ours or paper, got '%s'\n", argv[i]);
+                return 2;
+            }
+        } else if (!strcmp(o, "--without") && has) {
+            arm_planner_settings_t probe = set;
+            if (arm_planner_switch_set(&probe, argv[++i], false) != ARM_OK || n_without >= 16) {
+                fprintf(stderr, "armchair-planner: --without: unknown switch '%s' (continuous, "
+                        "sampled-retry, shifted-fallback, cut-connectivity, self-loop-guard, "
+                        "human-link-prev)\n", argv[i]);
+                return 2;
+            }
+            without[n_without++] = argv[i];
         } else if (!strcmp(o, "--lcm-url") && has) {
             lcm_url = argv[++i];
         } else if (!strcmp(o, "--verbose") || !strcmp(o, "-v")) {
@@ -512,6 +535,9 @@ int main(int argc, char **argv) {
         }
     }
     if (verbose >= 2) set.verbosity = 2;
+    arm_planner_apply_model(&set, model);
+    if (no_continuous) arm_planner_switch_set(&set, "continuous", false);
+    for (int w = 0; w < n_without; w++) arm_planner_switch_set(&set, without[w], false);
     if (scn_path == NULL) {
         fprintf(stderr, "armchair-planner: --scenario PATH (or --solve PATH) is required (try --help)\n");
         return 2;

@@ -487,7 +487,7 @@ static void add_link(arm_milp_t *m, int edge, int l) {
                 x->var[x->n] = 0;
                 x->coef[x->n++] = -c;
             } else {
-                x->cst -= c * m->pb.human_xy[l - 1][a];
+                x->cst -= c * m->pb.human_xy[m->opts.human_link_same_step ? l : l - 1][a];
             }
         }
         double mn, mx;
@@ -562,7 +562,10 @@ static void add_connectivity(arm_milp_t *m, int l) {
                 if (k != i) coef[pair_edge[i][k]] += 1.0;
                 if (k != j) coef[pair_edge[j][k]] += 1.0;
             }
-            coef[pair_edge[i][j]] += n_live - 1;
+            /* printed: deg_i + deg_j >= n; corrected: + (n - 1) b_ij >= n - 1 */
+            const bool printed = m->opts.connectivity == ARM_CONN_DEGREE_PRINTED;
+            const double rhs = printed ? n_live : n_live - 1;
+            if (!printed) coef[pair_edge[i][j]] += n_live - 1;
             row_begin(m);
             double cst = 0.0;
             for (int g = 0; g < m->n_edges; g++) {
@@ -571,7 +574,7 @@ static void add_connectivity(arm_milp_t *m, int l) {
                 if (m->link_state[l][g] == LINK_BINARY) row_add(m, m->link_col[l][g], coef[g]);
             }
             m->row_cst = cst;
-            if (cst >= n_live - 1) {
+            if (cst >= rhs) {
                 m->nnz = m->row_start;
                 continue;
             }
@@ -579,7 +582,7 @@ static void add_connectivity(arm_milp_t *m, int l) {
                 m->infeasible = true;
                 return;
             }
-            row_end(m, n_live - 1, INFINITY);
+            row_end(m, rhs, INFINITY);
         }
     row_begin(m);
     for (int g = 0; g < m->n_edges; g++) {
@@ -979,8 +982,9 @@ static void derive_binaries(arm_milp_t *m, double *pt, double link_slack) {
                     dx -= pt[m->col_r[j][l][0]];
                     dy -= pt[m->col_r[j][l][1]];
                 } else {
-                    dx -= m->pb.human_xy[l - 1][0];
-                    dy -= m->pb.human_xy[l - 1][1];
+                    int lh = m->opts.human_link_same_step ? l : l - 1;
+                    dx -= m->pb.human_xy[lh][0];
+                    dy -= m->pb.human_xy[lh][1];
                 }
                 pt[m->link_col[l][g]] = arm_geom_octagon_contains(o, dx, dy, link_slack) ? 1.0 : 0.0;
             }

@@ -51,8 +51,10 @@
 #define ARM_MILP_CUTS_MAX_ROBOTS 6 /* exact cut rows up to this team size (63 rows a step) */
 
 typedef enum arm_conn_mode {
-    ARM_CONN_CUTS = 0,  /* exact: every cut crossed */
-    ARM_CONN_DEGREE = 1 /* sufficient: corrected degree condition + one robot-human link */
+    ARM_CONN_CUTS = 0,   /* exact: every cut crossed */
+    ARM_CONN_DEGREE = 1, /* sufficient: corrected degree condition + one robot-human link */
+    ARM_CONN_DEGREE_PRINTED = 2 /* the paper's (22)-(24) as printed: deg_i + deg_j >= n
+                                   for every robot pair + one robot-human link */
 } arm_conn_mode_t;
 
 /* Formulation options (the planner settings carry them). */
@@ -86,6 +88,9 @@ typedef struct arm_milp_opts {
      * "Fallback plans"); at l = 1 the side of x0 is kept when no side holds for P0 and P1
      * (no passing through). */
     bool soft_overlap;
+    /* Robot-human link of step l: false (ours) robot at l, human at l - 1 (the index of
+     * the safety region P_i(k+1)); true the paper's printed index, both at l. */
+    bool human_link_same_step;
 } arm_milp_opts_t;
 
 /* One instance to plan. */

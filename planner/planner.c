@@ -80,7 +80,9 @@ void arm_planner_default_settings(arm_planner_settings_t *s) {
     s->pred_skip_stays = true;
     s->exactly_one_side = true;
     s->aggregate_targets = true;
+    s->human_link_prev_step = true;
     s->brake_horizon = 3;
+    s->shifted_fallback = true;
     s->open_loop = false;
     s->verbosity = 0;
 }
@@ -113,7 +115,7 @@ int arm_planner_validate_settings(const arm_planner_settings_t *s, char *err, si
         BAD("backtracking = %d: must be an arm_planner_backtrack_t", (int)s->backtracking);
     if (s->rollout_window < 1 || s->rollout_window > 4)
         BAD("rollout_window = %d: must be in 1..4", s->rollout_window);
-    if ((int)s->connectivity < 0 || s->connectivity > ARM_PLANNER_CONN_DEGREE)
+    if ((int)s->connectivity < 0 || s->connectivity > ARM_PLANNER_CONN_DEGREE_PRINTED)
         BAD("connectivity = %d: must be an arm_planner_connectivity_t", (int)s->connectivity);
     if (!(s->margin_m >= 0 && s->margin_m <= 0.2)) BAD("margin_m = %g: must be in [0, 0.2]", s->margin_m);
     if (!(s->target_margin_m >= 0 && s->target_margin_m <= 0.45))
@@ -121,9 +123,100 @@ int arm_planner_validate_settings(const arm_planner_settings_t *s, char *err, si
     if (s->brake_horizon < 1 || s->brake_horizon > SMALL_HORIZON)
         BAD("brake_horizon = %d: must be in 1..%d", s->brake_horizon, SMALL_HORIZON);
     if (s->verbosity < 0 || s->verbosity > 2) BAD("verbosity = %d: must be in 0..2", s->verbosity);
+    if (s->pred_unroll_loops && s->pred_skip_stays)
+        BAD("pred_unroll_loops and pred_skip_stays: at most one loop rule of Algorithm 1");
 #undef BAD
     set_err(err, errlen, "");
     return ARM_OK;
+}
+
+/* ---- model presets and named switches ------------------------------------------------ */
+
+int arm_planner_apply_model(arm_planner_settings_t *s, arm_planner_model_t model) {
+    if (s == NULL) return ARM_ERR_INVALID;
+    bool ours = model == ARM_PLANNER_MODEL_OURS;
+    if (!ours && model != ARM_PLANNER_MODEL_PAPER) return ARM_ERR_RANGE;
+    s->connectivity = ours ? ARM_PLANNER_CONN_CUTS : ARM_PLANNER_CONN_DEGREE_PRINTED;
+    s->continuous = ours;
+    s->sampled_retry = ours;
+    s->shifted_fallback = ours;
+    s->pred_skip_stays = ours;
+    s->human_link_prev_step = ours;
+    if (!ours) s->pred_unroll_loops = false;
+    return ARM_OK;
+}
+
+static const char *const k_model_names[] = { "ours", "paper" };
+
+const char *arm_planner_model_name(arm_planner_model_t m) {
+    return (int)m >= 0 && m <= ARM_PLANNER_MODEL_PAPER ? k_model_names[m] : "?";
+}
+
+int arm_planner_model_parse(const char *name, arm_planner_model_t *m) {
+    if (name == NULL || m == NULL) return ARM_ERR_INVALID;
+    for (int i = 0; i <= ARM_PLANNER_MODEL_PAPER; i++)
+        if (strcmp(name, k_model_names[i]) == 0) {
+            *m = (arm_planner_model_t)i;
+            return ARM_OK;
+        }
+    return ARM_ERR_INVALID;
+}
+
+static const char *const k_switch_names[] = { "continuous",        "sampled-retry",
+                                              "shifted-fallback",  "cut-connectivity",
+                                              "self-loop-guard",   "human-link-prev" };
+#define N_SWITCHES ((int)(sizeof k_switch_names / sizeof k_switch_names[0]))
+
+const char *arm_planner_switch_name(int i) { return i >= 0 && i < N_SWITCHES ? k_switch_names[i] : NULL; }
+
+static int switch_index(const char *name) {
+    for (int i = 0; name != NULL && i < N_SWITCHES; i++)
+        if (strcmp(name, k_switch_names[i]) == 0) return i;
+    return -1;
+}
+
+int arm_planner_switch_set(arm_planner_settings_t *s, const char *name, bool on) {
+    int i = switch_index(name);
+    if (s == NULL || i < 0) return ARM_ERR_INVALID;
+    switch (i) {
+    case 0: s->continuous = on; if (!on) s->sampled_retry = false; break;
+    case 1: s->sampled_retry = on; break;
+    case 2: s->shifted_fallback = on; break;
+    case 3: s->connectivity = on ? ARM_PLANNER_CONN_CUTS : ARM_PLANNER_CONN_DEGREE; break;
+    case 4: s->pred_skip_stays = on; break;
+    default: s->human_link_prev_step = on; break;
+    }
+    return ARM_OK;
+}
+
+int arm_planner_switch_get(const arm_planner_settings_t *s, const char *name) {
+    int i = switch_index(name);
+    if (s == NULL || i < 0) return -1;
+    switch (i) {
+    case 0: return s->continuous;
+    case 1: return s->sampled_retry;
+    case 2: return s->shifted_fallback;
+    case 3: return s->connectivity == ARM_PLANNER_CONN_CUTS;
+    case 4: return s->pred_skip_stays;
+    default: return s->human_link_prev_step;
+    }
+}
+
+int arm_planner_settings_model(const arm_planner_settings_t *s, arm_planner_model_t *m) {
+    if (s == NULL || m == NULL) return ARM_ERR_INVALID;
+    for (int k = 0; k <= ARM_PLANNER_MODEL_PAPER; k++) {
+        arm_planner_settings_t t = *s;
+        arm_planner_apply_model(&t, (arm_planner_model_t)k);
+        if (t.connectivity == s->connectivity && t.continuous == s->continuous &&
+            t.sampled_retry == s->sampled_retry && t.shifted_fallback == s->shifted_fallback &&
+            t.pred_skip_stays == s->pred_skip_stays &&
+            t.human_link_prev_step == s->human_link_prev_step &&
+            t.pred_unroll_loops == s->pred_unroll_loops) {
+            *m = (arm_planner_model_t)k;
+            return ARM_OK;
+        }
+    }
+    return ARM_ERR_INVALID;
 }
 
 const char *arm_plan_status_name(int status) {
@@ -182,7 +275,10 @@ int arm_planner_create(arm_planner_t **out, const arm_scenario_t *scn, int n_rob
     p->h_cap = s->horizon_max;
     if (scn->params.horizon_max >= 1 && scn->params.horizon_max < p->h_cap)
         p->h_cap = scn->params.horizon_max;
-    p->opts.connectivity = s->connectivity == ARM_PLANNER_CONN_DEGREE ? ARM_CONN_DEGREE : ARM_CONN_CUTS;
+    p->opts.connectivity = s->connectivity == ARM_PLANNER_CONN_DEGREE           ? ARM_CONN_DEGREE
+                           : s->connectivity == ARM_PLANNER_CONN_DEGREE_PRINTED ? ARM_CONN_DEGREE_PRINTED
+                                                                                 : ARM_CONN_CUTS;
+    p->opts.human_link_same_step = !s->human_link_prev_step;
     p->opts.margin_m = s->margin_m;
     p->opts.target_margin_m = s->target_margin_m;
     p->opts.exactly_one_side = s->exactly_one_side;
@@ -777,7 +873,7 @@ int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t 
          * business (it failed). */
         bool shifted = false;
         int h = N;
-        if (p->has_prev && shifted_previous(p, team, h, p->rx, p->ru)) {
+        if (p->set.shifted_fallback && p->has_prev && shifted_previous(p, team, h, p->rx, p->ru)) {
             arm_milp_problem_t *b = &p->spb;
             *b = *pb;
             b->horizon = h < SMALL_HORIZON ? h : SMALL_HORIZON;

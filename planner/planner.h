@@ -72,9 +72,23 @@ typedef enum arm_planner_backtrack {
 } arm_planner_backtrack_t;
 
 typedef enum arm_planner_connectivity {
-    ARM_PLANNER_CONN_CUTS = 0,  /* exact: every cut of {robots, human} crossed by a link */
-    ARM_PLANNER_CONN_DEGREE = 1 /* sufficient: corrected degree condition + a human link */
+    ARM_PLANNER_CONN_CUTS = 0,   /* exact: every cut of {robots, human} crossed by a link */
+    ARM_PLANNER_CONN_DEGREE = 1, /* sufficient: corrected degree condition + a human link */
+    /* the paper's (22)-(24) as printed: deg_i + deg_j >= n_a for every robot pair (robot-
+     * robot links only) + at least one robot-human link. Equals DEGREE for 2 robots
+     * (both force b_12 = 1); for n_a >= 3 it forces a complete robot graph. */
+    ARM_PLANNER_CONN_DEGREE_PRINTED = 2
 } arm_planner_connectivity_t;
+
+/* Model presets (arm_planner_apply_model): the same switches set two ways. */
+typedef enum arm_planner_model {
+    /* ours (the default settings): the paper plus each addition below switched on */
+    ARM_PLANNER_MODEL_OURS = 0,
+    /* the paper as printed (docs/PLANNER_MODEL.md "The paper configuration"):
+     * connectivity DEGREE_PRINTED, continuous off, sampled_retry off, shifted_fallback
+     * off (no MILP plan: the braking plan), pred_skip_stays off, human_link_prev_step off */
+    ARM_PLANNER_MODEL_PAPER = 1
+} arm_planner_model_t;
 
 typedef struct arm_planner_settings {
     /* Horizon and prediction */
@@ -131,15 +145,50 @@ typedef struct arm_planner_settings {
     bool sampled_retry;       /* when the continuous model finds no plan, solve the
                                  sampled model (the paper's) before falling back; such a plan
                                  has plan->sampled_only set. Default true */
+    bool human_link_prev_step; /* robot-human link of plan step l: robot at l, human at
+                                 l - 1 (as the safety region P_i(k+1) uses the human at k;
+                                 ours, default true). false = the paper's printed index:
+                                 robot and human both at l (PLANNER_MODEL "Connectivity") */
     bool exactly_one_side;    /* box disjunctions: exactly one side binary. Default true */
     bool aggregate_targets;   /* target rows per (robot, step). Default true */
     /* Fallbacks and modes */
     int brake_horizon;        /* steps of a braking plan, 1..10. Default 3 */
+    bool shifted_fallback;    /* no MILP plan: first try the previous plan shifted (checked
+                                 by the fallback contract) before braking. Default true;
+                                 false = brake at once (the paper: "stop moving") */
     bool open_loop;           /* open-loop MIP baseline. Default false */
     int verbosity;            /* 0 silent, 1 GLPK errors, 2 GLPK progress. Default 0 */
 } arm_planner_settings_t;
 
 void arm_planner_default_settings(arm_planner_settings_t *s);
+
+/* Set the model switches of s to a preset (connectivity, continuous, sampled_retry,
+ * shifted_fallback, pred_skip_stays, human_link_prev_step); every other field is kept.
+ * ARM_OK, or ARM_ERR_RANGE for an unknown model. */
+int arm_planner_apply_model(arm_planner_settings_t *s, arm_planner_model_t model);
+
+/* "ours", "paper" ("?" outside the enum) / ARM_OK and *m, or ARM_ERR_INVALID. */
+const char *arm_planner_model_name(arm_planner_model_t m);
+int arm_planner_model_parse(const char *name, arm_planner_model_t *m);
+
+/* The model switches by name, for ablations ("ours minus X", campaign --without X):
+ *   continuous        the rows between the sampling instants (continuous; off also
+ *                     turns sampled_retry off, which needs it)
+ *   sampled-retry     the sampled-model retry (sampled_retry)
+ *   shifted-fallback  the shifted previous plan as a fallback (shifted_fallback)
+ *   cut-connectivity  on: CUTS; off: DEGREE (the corrected degree condition)
+ *   self-loop-guard   Algorithm 1's self-loop guard (pred_skip_stays)
+ *   human-link-prev   the human at l - 1 in the robot-human link (human_link_prev_step)
+ * arm_planner_switch_set: ARM_OK, or ARM_ERR_INVALID for an unknown name.
+ * arm_planner_switch_get: 1 on, 0 off, -1 unknown name. arm_planner_switch_name(i) for
+ * i = 0.. lists them (NULL past the last). */
+int arm_planner_switch_set(arm_planner_settings_t *s, const char *name, bool on);
+int arm_planner_switch_get(const arm_planner_settings_t *s, const char *name);
+const char *arm_planner_switch_name(int i);
+
+/* The preset whose switches s has (ARM_OK and *m), or ARM_ERR_INVALID when it matches
+ * neither (a custom mix, e.g. an ablation). */
+int arm_planner_settings_model(const arm_planner_settings_t *s, arm_planner_model_t *m);
 
 /* ARM_OK, or ARM_ERR_RANGE with a message naming the first bad field in err. */
 int arm_planner_validate_settings(const arm_planner_settings_t *s, char *err, size_t errlen);

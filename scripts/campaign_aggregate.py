@@ -45,7 +45,8 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-FORMAT_LINE = "# armchair-campaign 1"
+FORMAT_LINES = ("# armchair-campaign 2",)
+FORMAT_LINE = FORMAT_LINES[0]
 METHODS = ("armchair", "open-loop", "no-support")
 METHOD_TITLES = {"armchair": "ARMCHAIR", "open-loop": "Open-loop MIP",
                  "no-support": "No robot support"}

@@ -7,6 +7,8 @@
  *                [--retry-s S] [--cmd-timeout-ms T] [--plan-timeout-ms T] [--missions N]
  *                [--quiet] [--describe]
  *                [--in-process [--airl-table FILE] [--deterministic]] [--verbose] [--help]
+ *                [--capture-rule allocated|any-pass] [--human-epsilon E]
+ *                [--model ours|paper] [--without SWITCH]...  (the last two: in-process)
  *
  * Owns the clock and the world (sim/world.h); over LCM (sim/lcm_io.h) it publishes
  * TEAM_STATE, ROBOT_STATE_<i>, MISSION_EVENT and MISSION_SUMMARY and listens to PLAN and
@@ -65,6 +67,12 @@ typedef struct options {
     int pace_ms;
     int missions;
     bool quiet;
+    /* the paper configuration and the deviating human (docs/SYSTEM.md, CAMPAIGN.md) */
+    arm_capture_rule_t capture_rule;
+    double human_epsilon;
+    arm_planner_model_t model;
+    const char *without[8];
+    int n_without;
 } options_t;
 
 static void usage(FILE *f) {
@@ -114,6 +122,13 @@ static void usage(FILE *f) {
         "  --deterministic     in-process: planner limited by work, as armchair-planner\n"
         "                      --deterministic\n"
         "  --verbose           one line per step on stderr\n"
+        "  --capture-rule R    allocated (default: a robot captures a target only when the\n"
+        "                      plan it tracks allocates it) | any-pass (any robot centre)\n"
+        "  --human-epsilon E   the human takes a uniformly random action with probability\n"
+        "                      E in [0, 1] at every step (seeded by --seed; default 0)\n"
+        "  --model M           in-process: ours (default) | paper (the paper's model as\n"
+        "                      printed; over LCM give armchair-planner --model)\n"
+        "  --without SWITCH    in-process: the model minus one switch (repeatable)\n"
         "  --describe          print the scenario's name, robots, targets and the robots'\n"
         "                      bounds as shell assignments, and the tables picked; exit\n"
         "  --help              this text\n"
@@ -233,6 +248,37 @@ static int parse_options(int argc, char **argv, options_t *o) {
                 if (parse_i64(a, val, 1, 1000000, &v))
                     return -1;
                 o->missions = (int)v;
+            } else if (!strcmp(a, "--capture-rule")) {
+                if (arm_metrics_capture_rule_parse(val, &o->capture_rule) != ARM_OK) {
+                    fprintf(stderr, "armchair-sim: --capture-rule: expected allocated or "
+                                    "any-pass, got '%s'\n", val);
+                    return -1;
+                }
+            } else if (!strcmp(a, "--human-epsilon")) {
+                char *end = NULL;
+                errno = 0;
+                double e = strtod(val, &end);
+                if (errno || end == val || *end != '\0' || !(e >= 0.0 && e <= 1.0)) {
+                    fprintf(stderr, "armchair-sim: --human-epsilon: expected a number in [0, 1], "
+                                    "got '%s'\n", val);
+                    return -1;
+                }
+                o->human_epsilon = e;
+            } else if (!strcmp(a, "--model")) {
+                if (arm_planner_model_parse(val, &o->model) != ARM_OK) {
+                    fprintf(stderr, "armchair-sim: --model: expected ours or paper, got '%s'\n",
+                            val);
+                    return -1;
+                }
+            } else if (!strcmp(a, "--without")) {
+                arm_planner_settings_t probe;
+                arm_planner_default_settings(&probe);
+                if (arm_planner_switch_set(&probe, val, false) != ARM_OK || o->n_without >= 8) {
+                    fprintf(stderr, "armchair-sim: --without: unknown switch '%s' (or more than "
+                                    "8)\n", val);
+                    return -1;
+                }
+                o->without[o->n_without++] = val;
             } else if (!strcmp(a, "--peer-timeout-s")) {
                 if (parse_i64(a, val, 1, 3600, &v))
                     return -1;
@@ -245,6 +291,11 @@ static int parse_options(int argc, char **argv, options_t *o) {
     }
     if (!o->scenario) {
         fprintf(stderr, "armchair-sim: --scenario is required\n");
+        return -1;
+    }
+    if ((o->model != ARM_PLANNER_MODEL_OURS || o->n_without > 0) && !o->in_process) {
+        fprintf(stderr, "armchair-sim: --model and --without choose the in-process planner; "
+                        "over LCM give them to armchair-planner\n");
         return -1;
     }
     if (o->missions > 1 && o->in_process) {
@@ -364,6 +415,11 @@ int main(int argc, char **argv) {
         ms.world.substeps = o.substeps;
         ms.world.max_steps = o.max_steps;
         ms.planner.deterministic = o.deterministic;
+        ms.world.metrics.capture_rule = o.capture_rule;
+        ms.world.human_epsilon = o.human_epsilon;
+        arm_planner_apply_model(&ms.planner, o.model);
+        for (int k = 0; k < o.n_without; k++)
+            arm_planner_switch_set(&ms.planner, o.without[k], false);
         const arm_policy_table_t *hat = NULL;
         if (o.method != ARM_METHOD_NO_SUPPORT) {
             const char *hpath = arm_policy_table_default_path(o.airl_table, scn.name, ARM_POLICY_AIRL,
@@ -419,6 +475,8 @@ int main(int argc, char **argv) {
             ws.substeps = o.substeps;
             ws.max_steps = o.max_steps;
             ws.no_robots = o.no_robots;
+            ws.metrics.capture_rule = o.capture_rule;
+            ws.human_epsilon = o.human_epsilon;
             rc = arm_world_init(&world, &scn, &pi_star, &ws, err, sizeof err);
             if (rc != ARM_OK) {
                 fprintf(stderr, "armchair-sim: %s\n", err);

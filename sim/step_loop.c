@@ -37,6 +37,7 @@ void arm_mission_result_from_world(const arm_world_t *w, arm_mission_result_t *r
     res->plans = plans;
     res->planner_fallbacks = fallbacks;
     res->events_lost = lost + w->events_lost;
+    res->human_deviations = w->human_deviations;
 }
 
 /* ---- trajectory dump (docs/SYSTEM.md "Trajectory dump") -------------------------------- */

@@ -44,6 +44,7 @@ typedef struct arm_mission_result {
     int plans;               /* plans received */
     double human_return;     /* the human's MDP return */
     int events_lost;         /* events beyond a capacity (0 expected) */
+    int human_deviations;    /* steps the human took an epsilon-random action */
 } arm_mission_result_t;
 
 /* The host side of the loop. Every callback returns ARM_OK or a negative arm_err_t that

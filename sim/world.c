@@ -34,6 +34,8 @@ int arm_world_validate_settings(const arm_world_settings_t *s, char *err, size_t
                     "world settings: max_steps must be 0 (scenario) or 1..1000");
     if (s->mission_id < 0)
         return fail(err, errlen, ARM_ERR_RANGE, "world settings: mission_id must be >= 0");
+    if (!(s->human_epsilon >= 0.0 && s->human_epsilon <= 1.0))
+        return fail(err, errlen, ARM_ERR_RANGE, "world settings: human_epsilon must be in [0, 1]");
     return arm_metrics_validate_settings(&s->metrics, err, errlen);
 }
 
@@ -96,6 +98,7 @@ int arm_world_init(arm_world_t *w, const arm_scenario_t *scn, const arm_policy_t
     w->period_us = T_us;
     w->dt_s = T / w->substeps;
     arm_rng_init_stream(&w->rng, set->seed, ARM_STREAM_HUMAN);
+    arm_rng_init_stream(&w->dev_rng, set->seed, ARM_STREAM_DEVIATION);
     rc = arm_metrics_init(&w->metrics, scn, w->n_robots, &set->metrics, err, errlen);
     if (rc != ARM_OK)
         return rc;
@@ -140,6 +143,10 @@ int arm_world_begin_step(arm_world_t *w) {
     int a = arm_rng_sample(&w->rng, row, ARM_N_ACTIONS);
     if (a < 0)
         return ARM_ERR_INVALID;
+    if (w->set.human_epsilon > 0.0 && arm_rng_uniform01(&w->dev_rng) < w->set.human_epsilon) {
+        a = (int)arm_rng_uniform_int(&w->dev_rng, ARM_N_ACTIONS);
+        w->human_deviations++;
+    }
     w->human_action = a;
     w->human_next = arm_mdp_next_cell(&w->env, w->human.pos, a);
     w->in_step = true;

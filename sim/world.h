@@ -42,6 +42,12 @@ typedef struct arm_world_settings {
     int substeps;        /* physics substeps per step, 1..ARM_WORLD_MAX_SUBSTEPS; 0 = scenario */
     int max_steps;       /* episode limit, 1..1000; 0 = scenario's max_steps */
     bool no_robots;      /* no robot support: the scenario's robots are left out */
+    /* A human who deviates from pi*: at every step, after the pi* draw (always made, so
+     * the HUMAN stream is the same for every epsilon), with probability human_epsilon the
+     * action is replaced by one drawn uniformly from the ARM_N_ACTIONS actions. Both draws
+     * come from the seed's ARM_STREAM_DEVIATION generator (one uniform, and one integer when
+     * it deviates). In [0, 1]; default 0 (pi* as trained, no draw). */
+    double human_epsilon;
     arm_metrics_settings_t metrics;
 } arm_world_settings_t;
 
@@ -51,6 +57,8 @@ typedef struct arm_world {
     const arm_policy_table_t *pi_star;
     arm_world_settings_t set;
     arm_rng_t rng;
+    arm_rng_t dev_rng;            /* ARM_STREAM_DEVIATION (human_epsilon) */
+    int human_deviations;         /* steps whose action was the random one */
     arm_metrics_t metrics;
     int n_robots;
     int substeps;
@@ -88,7 +96,8 @@ int64_t arm_world_utime(const arm_world_t *w, int step, int substep);
 /* The team at the current sampling instant (valid between steps). */
 void arm_world_team_state(const arm_world_t *w, arm_team_state_t *ts);
 
-/* Start step k: the human draws its action from pi*(cell, remaining) (one draw per step).
+/* Start step k: the human draws its action from pi*(cell, remaining) (one draw per step;
+ * then, with human_epsilon > 0, the deviation draw of arm_world_settings_t).
  * ARM_ERR_STATE when the mission is over or a step is in progress; ARM_ERR_INVALID when the
  * table has no row for the state. */
 int arm_world_begin_step(arm_world_t *w);

@@ -31,12 +31,16 @@ static void make_scenario(arm_scenario_t *s) {
     s->n_robots = 2;
 }
 
+/* The geometric tests below score captures under the any-pass capture rule (a robot centre
+ * in the cell is enough); the default allocated rule has tests of its own
+ * (test_capture_needs_allocation and after). */
 static void init_metrics(arm_metrics_t *m, int n_robots) {
     arm_scenario_t s;
     arm_metrics_settings_t set;
     char err[ARM_ERRMSG_LEN];
     make_scenario(&s);
     arm_metrics_default_settings(&set);
+    set.capture_rule = ARM_CAPTURE_ANY_PASS;
     assert_int_equal(arm_metrics_init(m, &s, n_robots, &set, err, sizeof err), ARM_OK);
 }
 
@@ -177,6 +181,7 @@ static void init_metrics_rule(arm_metrics_t *m, int n_robots, arm_redundant_rule
     make_scenario(&s);
     arm_metrics_default_settings(&set);
     set.redundant_rule = rule;
+    set.capture_rule = ARM_CAPTURE_ANY_PASS;
     assert_int_equal(arm_metrics_init(m, &s, n_robots, &set, err, sizeof err), ARM_OK);
 }
 
@@ -428,6 +433,132 @@ static void test_settings(void **state) {
     assert_int_equal(arm_metrics_init(NULL, &s, 1, &set, err, sizeof err), ARM_ERR_INVALID);
 }
 
+/* init_metrics with the default settings (allocated capture and redundant rules). */
+static void init_metrics_default(arm_metrics_t *m, int n_robots) {
+    arm_scenario_t s;
+    arm_metrics_settings_t set;
+    char err[ARM_ERRMSG_LEN];
+    make_scenario(&s);
+    arm_metrics_default_settings(&set);
+    assert_int_equal(set.capture_rule, ARM_CAPTURE_ALLOCATED);
+    assert_int_equal(arm_metrics_init(m, &s, n_robots, &set, err, sizeof err), ARM_OK);
+}
+
+/* Default rule: a robot centre in a remaining target's cell captures it only while the
+ * tracked plan allocates that target to that robot: no plan, the human, another robot or
+ * nobody leave the target remaining (for the world too: the remaining mask). */
+static void test_capture_needs_allocation(void **state) {
+    (void)state;
+    arm_metrics_t m;
+    arm_event_t ev[ARM_METRICS_MAX_EVENTS];
+    int n_ev = 0;
+    init_metrics_default(&m, 2);
+    double human[2] = { 0.5, 0.5 };
+    arm_cell_t hc = { 0, 0 };
+    double x[2][2] = { { 0.5, 5.5 }, { 3.5, 2.5 } }; /* robot 1 in target 0's cell */
+    assert_int_equal(arm_metrics_sample(&m, x, human, hc, false, ev, ARM_METRICS_MAX_EVENTS,
+                                        &n_ev), ARM_OK);
+    assert_int_equal(m.counts.targets_by_robots, 0); /* no plan yet */
+    const int to_human[2] = { 2, ARM_AGENT_NONE_TEST };
+    const int to_r0[2] = { 0, ARM_AGENT_NONE_TEST };
+    const int nobody[2] = { ARM_AGENT_NONE_TEST, ARM_AGENT_NONE_TEST };
+    const int *const seq[] = { to_human, to_r0, nobody };
+    for (int q = 0; q < 3; q++) {
+        arm_metrics_set_allocation(&m, seq[q], 2);
+        assert_int_equal(arm_metrics_sample(&m, x, human, hc, false, ev,
+                                            ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
+        assert_int_equal(count_type(ev, n_ev, ARM_EVENT_TARGET_CAPTURED), 0);
+    }
+    assert_int_equal(m.counts.targets_by_robots, 0);
+    assert_int_equal(arm_metrics_remaining(&m), 3u);
+    const int to_r1[2] = { 1, ARM_AGENT_NONE_TEST };
+    arm_metrics_set_allocation(&m, to_r1, 2);
+    assert_int_equal(arm_metrics_sample(&m, x, human, hc, false, ev, ARM_METRICS_MAX_EVENTS,
+                                        &n_ev), ARM_OK);
+    assert_int_equal(count_type(ev, n_ev, ARM_EVENT_TARGET_CAPTURED), 1);
+    assert_int_equal(m.captured_by[0], 1);
+    assert_int_equal(arm_metrics_remaining(&m), 2u);
+}
+
+/* A target the plan leaves to the human stays hers when a robot crosses its cell: she
+ * collects it, and nothing is redundant under either rule. */
+static void test_pass_leaves_human_target(void **state) {
+    (void)state;
+    arm_metrics_t m;
+    arm_event_t ev[ARM_METRICS_MAX_EVENTS];
+    int n_ev = 0;
+    init_metrics_default(&m, 1);
+    const int to_human[2] = { 1, ARM_AGENT_NONE_TEST };
+    arm_metrics_set_allocation(&m, to_human, 2);
+    double human[2] = { 0.5, 0.5 };
+    double x[1][2] = { { 3.5, 2.5 } };
+    arm_cell_t hc = { 0, 0 };
+    assert_int_equal(arm_metrics_sample(&m, x, human, hc, false, ev, ARM_METRICS_MAX_EVENTS,
+                                        &n_ev), ARM_OK);
+    double hp[2] = { 3.5, 2.5 };
+    arm_cell_t tc = { 3, 2 };
+    double y[1][2] = { { 0.5, 4.5 } };
+    assert_int_equal(arm_metrics_sample(&m, y, hp, tc, true, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
+                     ARM_OK);
+    assert_int_equal(m.captured_by[0], 1); /* the human (agent n_robots = 1) */
+    assert_int_equal(m.counts.targets_by_human, 1);
+    assert_int_equal(m.counts.targets_by_robots, 0);
+    assert_int_equal(m.counts.redundant_allocated + m.counts.redundant_any_pass, 0);
+}
+
+/* Both redundant-visit rules are counted whatever the settings' rule: a robot crossing a
+ * target another agent captured, its plan sending it elsewhere, is one any-pass visit and
+ * no allocated one; redundant_visits and the events follow the settings' rule. */
+static void test_both_redundant_rules_counted(void **state) {
+    (void)state;
+    arm_event_t ev[ARM_METRICS_MAX_EVENTS];
+    int n_ev = 0;
+    double human[2] = { 0.5, 0.5 };
+    arm_cell_t hc = { 0, 0 };
+    double x0[2][2] = { { 0.5, 3.5 }, { 3.5, 2.5 } };
+    double x1[2][2] = { { 3.2, 2.5 }, { 1.5, 5.5 } };
+    for (int rule = ARM_REDUNDANT_ALLOCATED; rule <= ARM_REDUNDANT_ANY_PASS; rule++) {
+        arm_metrics_t m;
+        init_metrics_rule(&m, 2, (arm_redundant_rule_t)rule);
+        assert_int_equal(arm_metrics_sample(&m, x0, human, hc, false, ev,
+                                            ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
+        const int alloc[2] = { ARM_AGENT_NONE_TEST, 0 };
+        arm_metrics_set_allocation(&m, alloc, 2);
+        for (int t = 0; t < 2; t++)
+            assert_int_equal(arm_metrics_sample(&m, x1, human, hc, false, ev,
+                                                ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
+        assert_int_equal(m.counts.redundant_allocated, 0);
+        assert_int_equal(m.counts.redundant_any_pass, 1);
+        /* now the plan sends robot 0 to target 0: the allocated rule counts it too, once */
+        const int alloc2[2] = { 0, 0 };
+        arm_metrics_set_allocation(&m, alloc2, 2);
+        for (int t = 0; t < 2; t++)
+            assert_int_equal(arm_metrics_sample(&m, x1, human, hc, false, ev,
+                                                ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
+        assert_int_equal(m.counts.redundant_allocated, 1);
+        assert_int_equal(m.counts.redundant_any_pass, 1);
+        assert_int_equal(m.counts.redundant_visits, 1);
+    }
+}
+
+static void test_capture_rule_settings(void **state) {
+    (void)state;
+    arm_metrics_settings_t set;
+    char err[ARM_ERRMSG_LEN];
+    arm_metrics_default_settings(&set);
+    set.capture_rule = (arm_capture_rule_t)5;
+    assert_int_equal(arm_metrics_validate_settings(&set, err, sizeof err), ARM_ERR_RANGE);
+    assert_non_null(strstr(err, "capture_rule"));
+    arm_capture_rule_t r = ARM_CAPTURE_ALLOCATED;
+    assert_int_equal(arm_metrics_capture_rule_parse("any-pass", &r), ARM_OK);
+    assert_int_equal(r, ARM_CAPTURE_ANY_PASS);
+    assert_int_equal(arm_metrics_capture_rule_parse("allocated", &r), ARM_OK);
+    assert_int_equal(r, ARM_CAPTURE_ALLOCATED);
+    assert_int_equal(arm_metrics_capture_rule_parse("pass", &r), ARM_ERR_INVALID);
+    assert_string_equal(arm_metrics_capture_rule_name(ARM_CAPTURE_ANY_PASS), "any-pass");
+    assert_string_equal(arm_metrics_capture_rule_name((arm_capture_rule_t)3), "?");
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_touching_is_no_collision),
@@ -443,6 +574,10 @@ int main(void) {
         cmocka_unit_test(test_no_robots),
         cmocka_unit_test(test_capacity),
         cmocka_unit_test(test_settings),
+        cmocka_unit_test(test_capture_needs_allocation),
+        cmocka_unit_test(test_pass_leaves_human_target),
+        cmocka_unit_test(test_both_redundant_rules_counted),
+        cmocka_unit_test(test_capture_rule_settings),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

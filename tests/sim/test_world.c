@@ -238,6 +238,12 @@ static void test_robot_capture_changes_human(void **state) {
     fixture_t f;
     setup_fixture(&f, collector);
     start(&f);
+    arm_plan_t plan; /* the tracked plan sends robot 1 to target 1 (capture rule) */
+    memset(&plan, 0, sizeof plan);
+    plan.n_targets = 2;
+    plan.target_agent[0] = -1;
+    plan.target_agent[1] = 1;
+    arm_world_set_plan(&f.w, &plan);
     /* 3 m in 2 s from rest to rest: a = -3 m/s^2 for 1 s, then +3 m/s^2 for 1 s */
     double acc[ARM_MAX_ROBOTS][2] = { { 0, 0 }, { -3.0, 0 } };
     for (int k = 0; k < 2; k++) {
@@ -375,6 +381,101 @@ static void test_same_seed_same_mission(void **state) {
     assert_int_equal(a[0], arm_rng_sample(&g, p, 5));
 }
 
+/* The same drive as test_robot_capture_changes_human, but the tracked plan leaves target 1
+ * to the human (allocated capture rule, the default): the robot's pass captures nothing,
+ * the world keeps the target, and the human collects it. Under any-pass it is the robot's. */
+static int captured_by_after_pass(bool any_pass) {
+    fixture_t f;
+    setup_fixture(&f, collector);
+    if (any_pass)
+        f.set.metrics.capture_rule = ARM_CAPTURE_ANY_PASS;
+    start(&f);
+    arm_plan_t plan;
+    memset(&plan, 0, sizeof plan);
+    plan.n_targets = 2;
+    plan.target_agent[0] = 2; /* the human */
+    plan.target_agent[1] = 2;
+    arm_world_set_plan(&f.w, &plan);
+    double acc[ARM_MAX_ROBOTS][2] = { { 0, 0 }, { -3.0, 0 } };
+    for (int k = 0; k < 2; k++) {
+        acc[1][0] = k == 0 ? -3.0 : 3.0;
+        assert_int_equal(arm_world_begin_step(&f.w), ARM_OK);
+        for (int j = 0; j < f.w.substeps; j++)
+            assert_true(arm_world_substep(&f.w, acc) >= 0);
+    }
+    assert_near(f.w.x[1][0], 3.5, 1e-12);
+    if (!any_pass)
+        assert_int_equal(f.w.human.remaining, 2u); /* target 1 still in the world */
+    acc[1][0] = 0.0;
+    acc[1][1] = 2.0;
+    while (!arm_world_done(&f.w)) {
+        assert_int_equal(arm_world_begin_step(&f.w), ARM_OK);
+        for (int j = 0; j < f.w.substeps; j++)
+            assert_true(arm_world_substep(&f.w, acc) >= 0);
+        acc[1][1] = 0.0;
+    }
+    int by = arm_world_captured_by(&f.w, 1);
+    arm_policy_table_destroy(&f.pi);
+    return by;
+}
+
+static void test_pass_through_captures_only_if_allocated(void **state) {
+    (void)state;
+    assert_int_equal(captured_by_after_pass(false), 2); /* the human */
+    assert_int_equal(captured_by_after_pass(true), 1);  /* robot 1, passing */
+}
+
+/* Human deviation: epsilon 0 deviates never (pi*'s actions); epsilon 1 replaces every
+ * action by the DEVIATION stream's uniform draw (one uniform, then one integer per step);
+ * same seed, same deviations; 0.4 deviates on some steps only; out of [0, 1] is refused. */
+static void run_eps_actions(uint64_t seed, double eps, int *actions, int *n, int *dev) {
+    fixture_t f;
+    setup_fixture(&f, go_east);
+    f.set.seed = seed;
+    f.set.no_robots = true;
+    f.set.human_epsilon = eps;
+    f.set.max_steps = 12;
+    start(&f);
+    *n = 0;
+    while (!arm_world_done(&f.w)) {
+        assert_int_equal(arm_world_begin_step(&f.w), ARM_OK);
+        actions[(*n)++] = f.w.human_action;
+        for (int j = 0; j < f.w.substeps; j++)
+            assert_true(arm_world_substep(&f.w, NULL) >= 0);
+    }
+    *dev = f.w.human_deviations;
+    arm_policy_table_destroy(&f.pi);
+}
+
+static void test_human_epsilon(void **state) {
+    (void)state;
+    int a[64], b[64], c[64], na, nb, nc, da, db, dc;
+    run_eps_actions(5, 0.0, a, &na, &da);
+    assert_int_equal(da, 0);
+    for (int i = 0; i < na; i++)
+        assert_int_equal(a[i], 3); /* go_east: east every step */
+    run_eps_actions(5, 1.0, b, &nb, &db);
+    assert_int_equal(db, nb);
+    arm_rng_t g;
+    arm_rng_init_stream(&g, 5, ARM_STREAM_DEVIATION);
+    for (int i = 0; i < nb; i++) {
+        (void)arm_rng_uniform01(&g);
+        assert_int_equal(b[i], (int)arm_rng_uniform_int(&g, ARM_N_ACTIONS));
+    }
+    run_eps_actions(5, 1.0, c, &nc, &dc);
+    assert_int_equal(nc, nb);
+    assert_memory_equal(b, c, sizeof(int) * (size_t)nb);
+    run_eps_actions(5, 0.4, c, &nc, &dc);
+    assert_true(dc > 0 && dc < nc);
+    fixture_t f;
+    char err[ARM_ERRMSG_LEN];
+    setup_fixture(&f, go_east);
+    f.set.human_epsilon = 1.5;
+    assert_int_equal(arm_world_init(&f.w, &f.scn, &f.pi, &f.set, err, sizeof err), ARM_ERR_RANGE);
+    assert_non_null(strstr(err, "human_epsilon"));
+    arm_policy_table_destroy(&f.pi);
+}
+
 static void test_settings_and_table_checks(void **state) {
     (void)state;
     fixture_t f;
@@ -413,6 +514,8 @@ int main(void) {
         cmocka_unit_test(test_redundant_follows_tracked_plan),
         cmocka_unit_test(test_same_seed_same_mission),
         cmocka_unit_test(test_settings_and_table_checks),
+        cmocka_unit_test(test_pass_through_captures_only_if_allocated),
+        cmocka_unit_test(test_human_epsilon),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
