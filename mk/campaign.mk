@@ -1,14 +1,23 @@
 # Monte Carlo campaigns (docs/CAMPAIGN.md): the armchair-campaign program, the full
 # campaign of the paper's Section IV and its quick, seeded CI version.
 #
-#   make campaign          1000 missions x {env1, env2} x {armchair, open-loop, no-support},
-#                          sharded over the local cores with GNU parallel, then aggregated
-#                          (out/campaign/full/: rows, table.md, table.csv, figure.png)
+#   make campaign          scripts/campaign_suite.sh all: the paper configuration and ours,
+#                          1000 missions x {env1, env2} x {armchair, open-loop, no-support};
+#                          the ablation (ours minus each addition, ARMCHAIR, 200 missions);
+#                          the human-deviation sweep (200 missions per point); sharded with
+#                          GNU parallel, then out/campaign/full/suite.md (the README tables),
+#                          per configuration table.md/table.csv/figure.png, and
+#                          deviation/*.png
+#   make campaign-main     only the paper configuration and ours
+#   make campaign-ablation only the ablation
+#   make campaign-deviation only the deviation sweep and its plots
+#   make campaign-tables   re-aggregate what is there (suite.md, deviation plots)
 #   make campaign-quick    the seeded CI campaign and its assertions (suite "campaign")
-#   make campaign-figures  representative missions of the full campaign replayed over LCM
-#                          and drawn (the paper's Figures 5 to 8), into docs/campaign/
+#   make campaign-figures  representative missions of ours replayed over LCM and drawn (the
+#                          paper's Figures 5 to 8), into docs/campaign/
 #
-# Knobs (make campaign CAMPAIGN_MISSIONS=200 ...): CAMPAIGN_MISSIONS, CAMPAIGN_SEED,
+# Knobs (make campaign CAMPAIGN_MISSIONS=200 ...): CAMPAIGN_MISSIONS (main rows),
+# CAMPAIGN_ABLATION_MISSIONS, CAMPAIGN_DEVIATION_MISSIONS, CAMPAIGN_EPSILONS, CAMPAIGN_SEED,
 # CAMPAIGN_SHARDS (shards per scenario and method), CAMPAIGN_JOBS (parallel processes),
 # CAMPAIGN_OUT. A rerun resumes: finished missions are skipped.
 
@@ -18,6 +27,14 @@ CAMPAIGN_SEED ?= 1
 CAMPAIGN_SHARDS ?= 10
 CAMPAIGN_JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 CAMPAIGN_OUT ?= out/campaign/full
+CAMPAIGN_ABLATION_MISSIONS ?= 200
+CAMPAIGN_DEVIATION_MISSIONS ?= 200
+CAMPAIGN_EPSILONS ?= 0.1 0.2 0.4
+CAMPAIGN_SUITE = scripts/campaign_suite.sh $(1) --missions $(CAMPAIGN_MISSIONS) \
+    --ablation-missions $(CAMPAIGN_ABLATION_MISSIONS) \
+    --deviation-missions $(CAMPAIGN_DEVIATION_MISSIONS) --epsilons "$(CAMPAIGN_EPSILONS)" \
+    --seed $(CAMPAIGN_SEED) --shards $(CAMPAIGN_SHARDS) --jobs $(CAMPAIGN_JOBS) \
+    --out $(CAMPAIGN_OUT)
 
 # Linked like the sim; arm_planner_step is wrapped (campaign/main.c records every plan's
 # status, nodes and times on its way from the planner library to the runner).
@@ -29,16 +46,30 @@ $(CAMPAIGN_BIN): campaign/main.c $(call libfiles,rel,sim) | $(GEN_STAMP)
 all: $(CAMPAIGN_BIN)
 
 campaign: $(CAMPAIGN_BIN)
-	scripts/campaign_parallel.sh --missions $(CAMPAIGN_MISSIONS) --seed $(CAMPAIGN_SEED) \
-	    --shards $(CAMPAIGN_SHARDS) --jobs $(CAMPAIGN_JOBS) --out $(CAMPAIGN_OUT)
+	$(call CAMPAIGN_SUITE,all)
+
+campaign-main: $(CAMPAIGN_BIN)
+	$(call CAMPAIGN_SUITE,main)
+
+campaign-ablation: $(CAMPAIGN_BIN)
+	$(call CAMPAIGN_SUITE,ablation)
+
+campaign-deviation: $(CAMPAIGN_BIN)
+	$(call CAMPAIGN_SUITE,deviation)
+
+campaign-tables:
+	.venv/bin/python scripts/campaign_aggregate.py --suite $(CAMPAIGN_OUT) --quiet
+	.venv/bin/python scripts/campaign_deviation.py $(CAMPAIGN_OUT) \
+	    --missions $(CAMPAIGN_DEVIATION_MISSIONS) > /dev/null
 
 # all: the mission-log checks replay missions with armchair-sim, -planner and -robot.
 campaign-quick: all
 	scripts/test_suite_campaign.sh
 
 campaign-figures: all
-	scripts/campaign_figures.sh $(CAMPAIGN_OUT) --copy-to docs/campaign
+	scripts/campaign_figures.sh $(CAMPAIGN_OUT)/ours --copy-to docs/campaign
 
 TEST_SUITES += campaign
 
-.PHONY: campaign campaign-quick campaign-figures
+.PHONY: campaign campaign-main campaign-ablation campaign-deviation campaign-tables \
+        campaign-quick campaign-figures

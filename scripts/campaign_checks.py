@@ -5,14 +5,20 @@
         the deterministic columns of every mission of A equal B's (A, B: campaign folders
         or merged.csv files; --first: only missions 0..N-1; --methods: only those)
     campaign_checks.py same-table A/table.csv B/table.csv
-    campaign_checks.py invariants DIR
-        ARMCHAIR has no disconnection on a mission without a planner fallback; robots add
-        targets over no support; row sanity (targets_total = human + robots, sample <=
-        strict collisions, no-support has no robot metric)
-    campaign_checks.py pick DIR
+    campaign_checks.py differ A B [--methods M,M]
+        at least one mission of A differs from B's in a deterministic column
+    campaign_checks.py invariants DIR [--model ours|paper]
+        ARMCHAIR has no disconnection on a mission without a planner fallback (ours only:
+        with the paper's printed human-link index, robot and predicted human at the same
+        step, a human who leaves the prediction by two cells in one step is not covered,
+        so under --model paper it is reported as a note); robots add targets over no
+        support; row sanity (targets_total = human + robots, sample <= strict collisions,
+        allocated <= any-pass redundant visits, no-support has no robot metric)
+    campaign_checks.py pick DIR [--worst-only]
         prints "scenario method seed" for the missions to replay over LCM: per scenario
         and method the first mission, and for the robot methods also the mission with the
-        most redundant visits + disconnections + fallbacks (when it differs)
+        most redundant visits + disconnections + fallbacks (when it differs); with
+        --worst-only only that mission of the robot methods
     campaign_checks.py against-run DIR SCENARIO METHOD SEED RUN_DIR
         the campaign row of that mission equals run_mission.sh's summary.json and the
         metrics scripts/mission_log.py recomputed from its LCM log (log_check.json)
@@ -100,7 +106,25 @@ def same_table(a: str, b: str) -> List[str]:
     return out
 
 
-def invariants(path: str) -> Tuple[List[str], List[str]]:
+def differ(a: str, b: str, methods=None) -> List[str]:
+    """Empty when some mission of A differs from B in a deterministic column."""
+    cols_a, ga = load(a)
+    _, gb = load(b)
+    det = [c for c in ca.deterministic_columns(cols_a) if c != "index"]
+    n = 0
+    for key, rows in ga.items():
+        if methods and key[1] not in methods:
+            continue
+        other = {r["index"]: r for r in gb.get(key, [])}
+        for r in rows:
+            o = other.get(r["index"])
+            n += 1
+            if o is not None and any(r[c] != o[c] for c in det):
+                return []
+    return [f"all {n} compared missions of {a} equal {b}'s"]
+
+
+def invariants(path: str, model: str = "ours") -> Tuple[List[str], List[str]]:
     """(failures, notes)."""
     _, groups = load(path)
     bad, notes = [], []
@@ -112,11 +136,14 @@ def invariants(path: str) -> Tuple[List[str], List[str]]:
                                           "targets_by_robots", "collisions_sample",
                                           "collisions_strict", "disconnections",
                                           "planner_fallbacks", "plans", "redundant_visits",
-                                          "events_lost")}
+                                          "events_lost", "redundant_allocated",
+                                          "redundant_any_pass")}
             if v["targets_total"] != v["targets_by_human"] + v["targets_by_robots"]:
                 bad.append(f"{tag}: targets_total != by human + by robots")
             if v["collisions_sample"] > v["collisions_strict"]:
                 bad.append(f"{tag}: collisions_sample > collisions_strict")
+            if v["redundant_allocated"] > v["redundant_any_pass"]:
+                bad.append(f"{tag}: more allocated redundant visits than any-pass ones")
             if v["events_lost"] != 0:
                 bad.append(f"{tag}: {int(v['events_lost'])} events lost")
             if meth == "no-support" and any(v[c] for c in (
@@ -124,8 +151,9 @@ def invariants(path: str) -> Tuple[List[str], List[str]]:
                     "planner_fallbacks")):
                 bad.append(f"{tag}: no-support has a robot metric")
             if meth == "armchair" and v["planner_fallbacks"] == 0 and v["disconnections"] > 0:
-                bad.append(f"{tag}: ARMCHAIR disconnected {int(v['disconnections'])} times "
-                           f"with no planner fallback")
+                msg = (f"{tag}: ARMCHAIR disconnected {int(v['disconnections'])} times "
+                       f"with no planner fallback")
+                (notes if model == "paper" else bad).append(msg)
         if meth == "armchair":
             nf = sum(1 for r in rows if float(r["planner_fallbacks"]) == 0)
             notes.append(f"{scn}/armchair: {nf}/{len(rows)} missions without a fallback, "
@@ -151,7 +179,7 @@ def invariants(path: str) -> Tuple[List[str], List[str]]:
     return bad, notes
 
 
-def pick(path: str) -> List[Tuple[str, str, str]]:
+def pick(path: str, worst_only: bool = False) -> List[Tuple[str, str, str]]:
     _, groups = load(path)
     out = []
     for (scn, meth), rows in groups.items():
@@ -163,8 +191,12 @@ def pick(path: str) -> List[Tuple[str, str, str]]:
                 return (float(r["redundant_visits"]) + float(r["disconnections"]) +
                         float(r["planner_fallbacks"]) + 0.1 * float(r["collisions_sample"]))
             best = max(rows, key=lambda r: (score(r), -int(r["index"])))
-            if best is not rows[0] and score(best) > 0:
+            if worst_only:
+                chosen = [best]
+            elif best is not rows[0] and score(best) > 0:
                 chosen.append(best)
+        elif worst_only:
+            continue
         for r in chosen:
             out.append((scn, meth, r["seed"]))
     return out
@@ -231,12 +263,19 @@ def main(argv: List[str]) -> int:
             bad = same_rows(pos[0], pos[1], first, methods)
         elif cmd == "same-table":
             bad = same_table(args[0], args[1])
+        elif cmd == "differ":
+            methods = set(args[args.index("--methods") + 1].split(",")) \
+                if "--methods" in args else None
+            bad = differ(args[0], args[1], methods)
         elif cmd == "invariants":
-            bad, notes = invariants(args[0])
+            model = args[args.index("--model") + 1] if "--model" in args else "ours"
+            if model not in ("ours", "paper"):
+                raise ValueError(f"--model: ours or paper, not {model}")
+            bad, notes = invariants(args[0], model)
             for n in notes:
                 print(f"note: {n}")
         elif cmd == "pick":
-            for t in pick(args[0]):
+            for t in pick(args[0], "--worst-only" in args):
                 print(" ".join(t))
             return 0
         elif cmd == "against-run":

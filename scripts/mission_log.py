@@ -11,6 +11,7 @@ Library:
 CLI:
     python scripts/mission_log.py LOG [--scenario FILE] [--mission ID] [--json] [--check]
                                       [--redundant-rule allocated|any-pass]
+                                      [--capture-rule allocated|any-pass]
 prints the recomputed metrics beside the sim's MISSION_SUMMARY. Exit status: 0; with --check
 1 when they differ on a complete log, 3 when they differ on a log that lost messages (a
 TEAM_STATE, PLAN or ROBOT_STATE missing: reported); 2 on a bad log or usage.
@@ -27,7 +28,10 @@ docs/SYSTEM.md "Metrics" and DESIGN.md "Metrics" (not the sim's code):
     a sampling instant), and redundant visits: the human collecting on a target a robot
     captured; a robot on a target that another agent captured while the plan it tracks
     allocates that target to it (rule "allocated", the default; "any-pass" counts any
-    robot centre in the cell). The tracked plan over step k (visits scored at instant k+1)
+    robot centre in the cell). A robot captures only a target that the plan it tracks
+    allocates to it (capture rule "allocated", the sim's default; "any-pass": any robot
+    centre in the cell, as armchair-sim --capture-rule any-pass). The tracked plan over
+    step k (captures and visits scored at instant k+1)
     is, from the log's order, the first PLAN(k) logged before the ROBOT_STATEs of step k
     (lockstep: the sim waits for it), else the latest PLAN logged before TEAM_STATE(k)
     (real time: the sim takes the latest plan it has when it publishes TEAM_STATE(k)).
@@ -519,11 +523,15 @@ def plan_allocation(p: Optional[plan_t]) -> List[int]:
 
 
 def recompute_metrics(mission: Mission, world: Optional[World] = None,
-                      redundant_rule: str = "allocated") -> Metrics:
+                      redundant_rule: str = "allocated",
+                      capture_rule: str = "allocated") -> Metrics:
     """The metrics of docs/SYSTEM.md "Metrics" from the logged states (see module doc).
-    redundant_rule: "allocated" (the sim's default) or "any-pass" (the old rule)."""
+    redundant_rule: "allocated" (the sim's default) or "any-pass" (the old rule);
+    capture_rule the same for robot captures (core/metrics.h arm_capture_rule_t)."""
     if redundant_rule not in REDUNDANT_RULES:
         raise ValueError(f"redundant_rule must be one of {REDUNDANT_RULES}")
+    if capture_rule not in REDUNDANT_RULES:
+        raise ValueError(f"capture_rule must be one of {REDUNDANT_RULES}")
     world = world or World.default()
     m = Metrics(collisions_by_kind={k: {"sample": 0, "strict": 0} for k in KINDS})
     steps = mission.steps
@@ -633,19 +641,23 @@ def recompute_metrics(mission: Mission, world: Optional[World] = None,
                                       f"instant {st.k}: human stayed on captured target {e} "
                                       f"next to a wall/obstacle (collect or blocked move): "
                                       f"taken as collect from the sim's event")
-        # 3. robot captures (lowest robot index)
+        # the plan tracked over the step that ends here (that of step k-1): it judges
+        # captures (capture rule "allocated") and redundant visits
+        tracked = mission.tracked_plan(st.k - 1) if st.k > 0 and n > 0 else None
+        alloc = plan_allocation(tracked)
+        # 3. robot captures (lowest robot index; by default only the allocated robot)
         for e, (_, tc, tr) in enumerate(targets):
             if e in captured_by:
                 continue
             for i in range(n):
+                if capture_rule == "allocated" and not (e < len(alloc) and alloc[e] == i):
+                    continue
                 if in_cell(t.robot_x[i][0], t.robot_x[i][2], tc, tr):
                     captured_by[e] = i
                     m.captures.append({"target": e, "agent": i, "instant": st.k})
                     break
         # 4. redundant visits of robots: on a target another agent captured, while the plan
         # tracked over the step that ends here (that of step k-1) allocates it to the robot
-        tracked = mission.tracked_plan(st.k - 1) if st.k > 0 and n > 0 else None
-        alloc = plan_allocation(tracked)
         for i in range(n):
             for e, agent in captured_by.items():
                 _, tc, tr = targets[e]
@@ -745,6 +757,10 @@ def main(argv=None) -> int:
                     help="robot redundant visits: only on a target the tracked plan "
                          "allocates to the robot (allocated, the sim's default) or any "
                          "robot centre in the cell (any-pass, the old rule)")
+    ap.add_argument("--capture-rule", choices=REDUNDANT_RULES, default="allocated",
+                    help="robot captures: only of a target the tracked plan allocates to "
+                         "the robot (allocated, the sim's default) or any robot centre in "
+                         "the cell (any-pass, armchair-sim --capture-rule any-pass)")
     ap.add_argument("--check", action="store_true",
                     help="exit 1 when a recomputed metric differs from the summary (or "
                          "there is no summary), 3 when it does on a log that lost messages")
@@ -758,9 +774,10 @@ def main(argv=None) -> int:
     except Exception as e:  # scenario errors, bad log files
         print(f"mission_log: {a.log}: {e}", file=sys.stderr)
         return 2
-    metrics = recompute_metrics(mission, world, a.redundant_rule)
+    metrics = recompute_metrics(mission, world, a.redundant_rule, a.capture_rule)
     rep = report(mission, metrics, world)
     rep["redundant_rule"] = a.redundant_rule
+    rep["capture_rule"] = a.capture_rule
     if a.json:
         print(json.dumps(rep, indent=1, sort_keys=False))
     else:

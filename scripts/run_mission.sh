@@ -16,6 +16,10 @@
 #   --no-build         do not run make first
 #   --no-figures       do not draw the figures
 #   --keep-dump        keep the sim's trajectory dump (trajectory.txt) in the output folder
+#   --model M          the planner's model: ours (default) | paper (armchair-planner --model)
+#   --without SWITCH   the model minus one switch (armchair-planner --without; repeatable)
+#   --human-epsilon E  the human's epsilon-random actions (armchair-sim --human-epsilon)
+#   --capture-rule R   allocated (default) | any-pass (armchair-sim and the log check)
 #   -h, --help         this text
 #
 # Starts lcm-logger, armchair-planner (not for no-support), one armchair-robot per robot,
@@ -34,6 +38,7 @@ die() { echo "run_mission: $*" >&2; exit 2; }
 
 scenario=env1; method=armchair; seed=1; mode=lockstep; out=""; host_lcm=0; max_steps=""
 timeout_s=900; build=1; figures=1; keep_dump=0
+model=ours; without=(); human_eps=""; capture_rule=allocated
 orig_args=("$@")
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -49,6 +54,10 @@ while [ $# -gt 0 ]; do
     --no-build) build=0; shift ;;
     --no-figures) figures=0; shift ;;
     --keep-dump) keep_dump=1; shift ;;
+    --model) model=${2:?}; shift 2 ;;
+    --without) without+=("${2:?}"); shift 2 ;;
+    --human-epsilon) human_eps=${2:?}; shift 2 ;;
+    --capture-rule) capture_rule=${2:?}; shift 2 ;;
     -h|--help) usage; exit 0 ;;
     *) echo "run_mission: unknown option '$1' (try --help)" >&2; exit 2 ;;
   esac
@@ -173,6 +182,8 @@ if [ "$method" != no-support ]; then
                 --lcm-url "$LCM_URL")
   [ "$method" = open-loop ] && planner_args+=(--open-loop)
   [ "$mode" = lockstep ] && planner_args+=(--deterministic)
+  planner_args+=(--model "$model")
+  for w in "${without[@]+"${without[@]}"}"; do planner_args+=(--without "$w"); done
   $NICE "$BIN/armchair-planner" "${planner_args[@]}" 2>"$out/planner.log" &
   pids+=($!)
   for ((i = 1; i <= n_robots; i++)); do
@@ -195,6 +206,8 @@ done
 sim_args=(--scenario "$scn_file" --table "$human_table" --seed "$seed" --method "$method"
           "--$mode" --lcm-url "$LCM_URL" --summary "$out/summary.json")
 [ -n "$max_steps" ] && sim_args+=(--max-steps "$max_steps")
+[ -n "$human_eps" ] && sim_args+=(--human-epsilon "$human_eps")
+sim_args+=(--capture-rule "$capture_rule")
 [ "$keep_dump" -eq 1 ] && sim_args+=(--dump "$out/trajectory.txt")
 echo "run_mission: $name, method $method, seed $seed, $mode, $n_robots robots," \
      "LCM $LCM_URL ($ARM_RUN_MISSION_INNER), output $out"
@@ -225,6 +238,7 @@ PY=$REPO/.venv/bin/python
 export PYTHONPATH="$REPO/offline:$REPO/build/lcmgen/python:$REPO/scripts${PYTHONPATH:+:$PYTHONPATH}"
 check_rc=0
 if "$PY" scripts/mission_log.py "$out/mission.lcmlog" --scenario "$scn_file" --json --check \
+     --capture-rule "$capture_rule" \
      >"$out/log_check.json" 2>"$out/log_check.err"; then
   echo "run_mission: metrics recomputed from the log agree with the sim's"
 else

@@ -13,6 +13,11 @@
 #      equal the campaign row;
 #   5. ARMCHAIR has no disconnection on any mission where no plan fell back; robots add
 #      targets over no support (and row sanity).
+#   6. the paper configuration (--model paper, docs/PLANNER_MODEL.md): the same campaign,
+#      its no-support rows equal ours (the model is the planner's only), its worst robot
+#      missions replayed over LCM (armchair-planner --model paper) equal their rows, and
+#      the invariants of 5 adapted (the no-disconnection one is reported, not asserted:
+#      the paper's printed human-link index gives no guarantee, docs/CAMPAIGN.md).
 # Knobs: QUICK_MISSIONS (default 30), QUICK_SEED (default 1000), QUICK_OUT
 # (default out/campaign/quick), QUICK_LCM=0 skips step 4 (no LCM on this machine).
 # Prints "suite-campaign: N passed, N failed"; exit status non-zero on a failure.
@@ -45,11 +50,11 @@ rm -rf "$OUT"; mkdir -p "$OUT/bin"
 # Every step runs one snapshot of the program (a rebuild of the checkout meanwhile, by
 # someone else's make, must not change the rows half-way).
 cp "$BIN" "$OUT/bin/armchair-campaign"; BIN=$OUT/bin/armchair-campaign
-run_single() {  # run_single DIR MISSIONS: every scenario and method, one process each
-  local dir=$1 n=$2 s m
+run_single() {  # run_single DIR MISSIONS [ARGS]: every scenario and method, one process each
+  local dir=$1 n=$2 s m; shift 2
   for s in $SCENARIOS; do for m in $METHODS; do
     "$BIN" --scenario "scenarios/$s.scn" --method "$m" --missions "$n" --seed "$SEED" \
-      --out "$dir" --quiet || return 1
+      --out "$dir" --quiet "$@" || return 1
   done; done
 }
 t0=$SECONDS
@@ -121,6 +126,28 @@ fi
 # ---- 5. what must hold whatever the human does --------------------------------------------
 check "ARMCHAIR: no disconnection without a fallback; robots add targets; row sanity" \
   "$PY" scripts/campaign_checks.py invariants "$OUT/single"
+
+# ---- 6. the paper configuration --------------------------------------------------------------
+check "paper configuration: $N missions x 2 environments x 3 methods (--model paper)" \
+  run_single "$OUT/paper" "$N" --model paper
+check "paper: no-support rows equal ours (the model changes the planner only)" \
+  "$PY" scripts/campaign_checks.py same-rows "$OUT/paper" "$OUT/single" --methods no-support
+check "paper: the rows differ from ours for ARMCHAIR (the switches reach the planner)" \
+  "$PY" scripts/campaign_checks.py differ "$OUT/paper" "$OUT/single" --methods armchair
+if [ "$LCM_CHECK" = 1 ]; then
+  picks=$("$PY" scripts/campaign_checks.py pick "$OUT/paper" --worst-only)
+  while read -r s m seed; do
+    [ -n "$s" ] || continue
+    d="$OUT/lcm-paper/$s-$m-s$seed"
+    check "paper: LCM run of $s/$m seed $seed (armchair-planner --model paper): log check agrees" \
+      scripts/run_mission.sh --scenario "$s" --method "$m" --seed "$seed" --out "$d" --model paper \
+        --no-build --no-figures --timeout 300 "${lcm_opts[@]+"${lcm_opts[@]}"}"
+    check "paper: campaign row of $s/$m seed $seed = LCM summary = metrics recomputed from the log" \
+      "$PY" scripts/campaign_checks.py against-run "$OUT/paper" "$s" "$m" "$seed" "$d"
+  done <<<"$picks"
+fi
+check "paper: robots add targets; row sanity (disconnections without a fallback reported)" \
+  "$PY" scripts/campaign_checks.py invariants "$OUT/paper" --model paper
 
 echo "quick campaign: $N missions per method and environment, seed $SEED, $((SECONDS - t0)) s; table in $OUT/single/table.md"
 finish

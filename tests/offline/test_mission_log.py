@@ -522,12 +522,35 @@ def test_ambiguous_human_stay_settled_by_event(env1_world):
             m.events.append(event(2, ml.EV_REDUNDANT_VISIT, 2, target=2, mission=5))
         return m
     w = env1_world
-    a = ml.recompute_metrics(mission(False), w)
-    b = ml.recompute_metrics(mission(True), w)
+    # no plan in this log: robot 1's capture at instant 0 is one of the any-pass rule
+    a = ml.recompute_metrics(mission(False), w, capture_rule="any-pass")
+    b = ml.recompute_metrics(mission(True), w, capture_rule="any-pass")
     # robot 1 sits on e2 from instant 0 (its own capture); the human's stay is the question
     assert a.redundant_visits == 0
     assert b.redundant_visits == 1
     assert any("taken as collect" in c for c in b.checks)
+
+
+def test_capture_needs_the_tracked_allocation(env1_world):
+    """Default capture rule: robot 1 sitting on e2 with no plan captures nothing (the
+    recomputation then disagrees with a TEAM_STATE that says it did, in the checks); under
+    any-pass it is robot 1's."""
+    m = ml.Mission(mission_id=6)
+    for k in range(2):
+        ts = team_state(0, mission=6)
+        ts.step, ts.utime = k, k * T_US
+        ts.human_c, ts.human_r = (0, 0)
+        ts.human_x_m, ts.human_y_m = _centre((0, 0))
+        ts.target_remaining = [1, 1, 0, 1, 0, 0, 0, 0]
+        ts.target_captured_by = [-1, -1, 0, -1, -1, -1, -1, -1]
+        ts.robot_x = [[3.5, 0, 2.5, 0], [0.5, 0, 6.5, 0]] + [[0.0] * 4] * 7
+        m.steps.append(ml.Step(k=k, team=ts))
+    new = ml.recompute_metrics(m, env1_world)
+    old = ml.recompute_metrics(m, env1_world, capture_rule="any-pass")
+    assert new.targets_by_robots == 0 and old.targets_by_robots == 1
+    assert any("target 2" in c and "captured in TEAM_STATE" in c for c in new.checks)
+    with pytest.raises(ValueError):
+        ml.recompute_metrics(m, env1_world, capture_rule="any")
 
 
 def test_no_support_mission_has_no_robot_metrics(env1_world):
