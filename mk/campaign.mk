@@ -11,7 +11,9 @@
 #   make campaign-main     only the paper configuration and ours
 #   make campaign-ablation only the ablation
 #   make campaign-deviation only the deviation sweep and its plots
-#   make campaign-tables   re-aggregate what is there (suite.md, deviation plots)
+#   make campaign-tables   re-aggregate what is there (suite.md, deviation plots) and put
+#                          the tables into README.md (between its campaign-suite and
+#                          campaign-deviation markers)
 #   make campaign-quick    the seeded CI campaign and its assertions (suite "campaign")
 #   make campaign-figures  representative missions of ours replayed over LCM and drawn (the
 #                          paper's Figures 5 to 8), into docs/campaign/
@@ -57,10 +59,11 @@ campaign-ablation: $(CAMPAIGN_BIN)
 campaign-deviation: $(CAMPAIGN_BIN)
 	$(call CAMPAIGN_SUITE,deviation)
 
+# The README's campaign tables: suite.md and deviation.md between the README's markers.
 campaign-tables:
-	.venv/bin/python scripts/campaign_aggregate.py --suite $(CAMPAIGN_OUT) --quiet
+	.venv/bin/python scripts/campaign_aggregate.py --suite $(CAMPAIGN_OUT) --readme README.md --quiet
 	.venv/bin/python scripts/campaign_deviation.py $(CAMPAIGN_OUT) \
-	    --missions $(CAMPAIGN_DEVIATION_MISSIONS) > /dev/null
+	    --missions $(CAMPAIGN_DEVIATION_MISSIONS) --readme README.md --quiet
 
 # all: the mission-log checks replay missions with armchair-sim, -planner and -robot.
 campaign-quick: all

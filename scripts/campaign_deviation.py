@@ -3,6 +3,7 @@
 scripts/campaign_suite.sh deviation, as one plot per metric (docs/CAMPAIGN.md "Deviation").
 
     python scripts/campaign_deviation.py OUT [--missions N] [--resamples B] [--boot-seed S]
+                                         [--readme README.md]
 
 Reads OUT/deviation/eps-<E>/{paper,ours}/ (armchair-campaign --human-epsilon E) and, for
 epsilon 0, OUT/paper and OUT/ours (the main rows: the same seeds; only missions 0..N-1 are
@@ -13,7 +14,9 @@ ARMCHAIR with ours, open-loop MIP (ours) and no robot support. Writes into OUT/d
                      epsilon, 95 % bootstrap CI as error bars (campaign_aggregate's
                      bootstrap, B resamples, seed S)
     deviation.csv    scenario, series, epsilon, metric, n, mean, ci_lo, ci_hi
-    deviation.md     the same as Markdown tables (one per environment)
+    deviation.md     the same as Markdown tables (one per environment); with --readme FILE
+                     also put between FILE's "<!-- campaign-deviation:begin -->" and
+                     "<!-- campaign-deviation:end -->" lines
 """
 
 from __future__ import annotations
@@ -88,6 +91,9 @@ def main(argv=None) -> int:
                     help="missions per point (indices 0..N-1; default 200)")
     ap.add_argument("--resamples", type=int, default=ca.DEFAULT_RESAMPLES)
     ap.add_argument("--boot-seed", type=int, default=ca.DEFAULT_BOOT_SEED)
+    ap.add_argument("--readme", metavar="FILE",
+                    help="also put deviation.md between FILE's campaign-deviation markers")
+    ap.add_argument("--quiet", action="store_true", help="do not print the tables")
     a = ap.parse_args(argv)
     try:
         data = load(a.out, a.missions)
@@ -131,6 +137,13 @@ def main(argv=None) -> int:
         md.append("")
     with open(os.path.join(dev, "deviation.md"), "w") as f:
         f.write("\n".join(md))
+    if a.readme:
+        try:
+            ca.replace_between_markers(a.readme, "\n".join(md), "<!-- campaign-deviation:begin -->",
+                                       "<!-- campaign-deviation:end -->")
+        except (ca.CampaignError, OSError) as e:
+            print(f"campaign_deviation: {e}", file=sys.stderr)
+            return 2
 
     os.environ.setdefault("MPLBACKEND", "Agg")
     import matplotlib
@@ -168,7 +181,8 @@ def main(argv=None) -> int:
         fig.tight_layout()
         fig.savefig(os.path.join(dev, f"{c}.png"), dpi=120)
         plt.close(fig)
-    print("\n".join(md))
+    if not a.quiet:
+        print("\n".join(md))
     return 0
 
 

@@ -4,23 +4,28 @@
 # (scripts/run_mission.sh: the campaign row and the LCM run are the same mission, as the
 # quick campaign checks) and drawn by scripts/plot_mission.py.
 #
-# usage: scripts/campaign_figures.sh [DIR] [--copy-to DOCDIR]
-#   DIR        campaign folder with merged.csv (default out/campaign/full)
+# usage: scripts/campaign_figures.sh [DIR] [--copy-to DOCDIR] [--model ours|paper]
+#   DIR        campaign folder with merged.csv (default out/campaign/full/ours)
 #   --copy-to  also copy each mission_steps.png to DOCDIR/<fig>_<scenario>_<method>_s<seed>.png
+#              (<method>_paper with --model paper)
+#   --model    the planner model the rows were run with (run_mission.sh --model)
 # Picks (first mission, by index, that fits):
 #   fig5  env1 open-loop with a redundant visit where ARMCHAIR (same seed) has none, and
 #         that ARMCHAIR mission
 #   fig6  env1 ARMCHAIR: two missions where the robots captured targets, no redundant visit
 #   fig7  env2 open-loop with targets left, and the same seed under ARMCHAIR
 #   fig8  env2 ARMCHAIR: two missions where the robots captured at least two targets
+#   figD  per environment, the first open-loop mission with a disconnection and the first
+#         ARMCHAIR one (where the disconnections of the tables come from)
 # Writes DIR/figures/<fig>-<scenario>-<method>-s<seed>/ (log, summary, figures/) and
 # DIR/figures/picks.txt.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-dir=out/campaign/full; copy_to=""
+dir=out/campaign/full/ours; copy_to=""; model=ours
 while [ $# -gt 0 ]; do
   case "$1" in
     --copy-to) copy_to=$2; shift 2 ;;
+    --model) model=$2; shift 2 ;;
     -h|--help) sed -n '2,/^set -euo/p' "$0" | sed '$d; s/^# \{0,1\}//'; exit 0 ;;
     *) dir=$1; shift ;;
   esac
@@ -55,6 +60,12 @@ used = {(p[1], p[2], p[3]) for p in picks}
 for r in first(e2a, lambda r: num(r, "targets_by_robots") >= 2
                and ("env2_grouped", "armchair", r["seed"]) not in used, 2):
     picks.append(("fig8", "env2_grouped", "armchair", r["seed"]))
+used = {(p[1], p[2], p[3]) for p in picks}
+for scn, rs in (("env1_sparse", e1o), ("env1_sparse", e1a), ("env2_grouped", e2o),
+                ("env2_grouped", e2a)):
+    for r in first(rs, lambda r: num(r, "disconnections") > 0
+                   and (scn, r["method"], r["seed"]) not in used):
+        picks.append(("figD", scn, r["method"], r["seed"]))
 for p in picks:
     print(" ".join(p))
 EOF
@@ -65,7 +76,7 @@ while read -r fig scn meth seed; do
   echo "campaign_figures: $fig: $scn $meth seed $seed -> $out"
   # exit 1 with a log: the mission ran but its log check disagreed (drawn all the same)
   scripts/run_mission.sh --scenario "$scn" --method "$meth" --seed "$seed" --out "$out" \
-    --no-build --no-figures >"$out.log" 2>&1 || \
+    --model "$model" --no-build --no-figures >"$out.log" 2>&1 || \
     echo "campaign_figures: run_mission reported a failure (see $out.log)" >&2
   if [ ! -f "$out/mission.lcmlog" ] ||
      ! MPLBACKEND=Agg "$PY" scripts/plot_mission.py "$out/mission.lcmlog" \
@@ -75,7 +86,8 @@ while read -r fig scn meth seed; do
   fi
   if [ -n "$copy_to" ]; then
     mkdir -p "$copy_to"
-    cp "$out/figures/mission_steps.png" "$copy_to/${fig}_${scn}_${meth}_s$seed.png"
+    tag=$meth; [ "$model" = ours ] || tag=${meth}_$model
+    cp "$out/figures/mission_steps.png" "$copy_to/${fig}_${scn}_${tag}_s$seed.png"
   fi
 done < "$dir/figures/picks.txt"
 exit $rc
