@@ -540,11 +540,15 @@ def suite(out_dir: str, resamples: int, boot_seed: int) -> str:
             lines += _config_table("Our configuration (default)", scn, *configs["ours"])
         if abl and "ours" in configs:
             groups_o = configs["ours"][0]
-            n_abl = min(len(configs[a][0][(scn, "armchair")]["rows"]) for a in abl
-                        if (scn, "armchair") in configs[a][0])
+            have = {a: len(configs[a][0][(scn, "armchair")]["rows"]) for a in abl
+                    if (scn, "armchair") in configs[a][0]}
+            if not have:
+                continue
+            n_abl = max(have.values())
+            short = [a for a, n in have.items() if n < n_abl]  # a run still going
             rows = [("ours", "Ours (all additions)", groups_o.get((scn, "armchair")))]
             rows += [(a, "ours minus " + SWITCH_TITLES.get(a[len("ours-without-"):], a),
-                      configs[a][0].get((scn, "armchair"))) for a in abl]
+                      configs[a][0].get((scn, "armchair"))) for a in abl if a not in short]
             if "paper" in configs:
                 rows.append(("paper", "Paper configuration (all off)",
                              configs["paper"][0].get((scn, "armchair"))))
@@ -566,6 +570,9 @@ def suite(out_dir: str, resamples: int, boot_seed: int) -> str:
                     f"{fmt(by[(key, c)]['mean'])} ({fmt(by[(key, c)]['ci_lo'])}, "
                     f"{fmt(by[(key, c)]['ci_hi'])})" for c in ABL_COLS) + " |")
             lines.append("")
+            if short:
+                lines.append("Left out (fewer missions than the others): " + ", ".join(
+                    f"{a} ({have[a]})" for a in short) + "\n")
     return "\n".join(lines)
 
 
