@@ -4,7 +4,8 @@
 #   a suite "x" runs scripts/test_suite_x.sh, which prints "suite-x: N passed, N failed").
 # Exit status: non-zero when any test failed or a suite could not run.
 set -uo pipefail
-cd "$(dirname "$0")/.."
+SELF=$(readlink -f "$0")
+cd "$(dirname "$SELF")/.."
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0:halt_on_error=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 export PYTHONPATH="$PWD/offline:$PWD/build/lcmgen/python:$PWD/scripts${PYTHONPATH:+:$PYTHONPATH}"
@@ -29,7 +30,7 @@ run_c() {
 run_python() {
   if [ ! -x .venv/bin/python ]; then broken+=("python: no .venv (run make setup)"); return; fi
   local out rc p f
-  out=$(.venv/bin/python -m pytest -q -p no:cacheprovider tests/offline 2>&1); rc=$?
+  out=$(.venv/bin/python -m pytest -q -rs -p no:cacheprovider tests/offline 2>&1); rc=$?
   echo "$out" | tail -n 25
   p=$(grep -oP '[0-9]+(?= passed)' <<<"$out" | tail -1); p=${p:-0}
   f=$(grep -oP '[0-9]+(?= failed)' <<<"$out" | tail -1); f=${f:-0}

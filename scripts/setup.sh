@@ -1,23 +1,28 @@
 #!/usr/bin/env bash
 # Install what ARMCHAIR needs on Debian bookworm, idempotently:
-#   the Debian packages of the C build, the tests and the run scripts, and the Python
+#   the Debian packages of the C build, the tests and the run scripts (and lcm-spy's: the
+#   LCM Java library, a headless JDK for make types-jar, jchart2d), and the Python
 #   virtual environment .venv from requirements.txt (tools: numpy, matplotlib, lcm, pytest).
 #   --train also installs requirements-train.txt (PyTorch) for offline/ training.
 # Quick when everything is present: it checks with dpkg and a stamp per requirements file.
 set -euo pipefail
-cd "$(dirname "$0")/.."
+SELF=$(readlink -f "$0")
+cd "$(dirname "$SELF")/.."
 
 train=0
 for a in "$@"; do
   case "$a" in
     --train) train=1 ;;
-    -h|--help) sed -n '2,6p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,6p' "$SELF"; exit 0 ;;
     *) echo "setup.sh: unknown option '$a' (try --help)" >&2; exit 2 ;;
   esac
 done
 
 PKGS=(build-essential pkg-config liblcm-dev liblcm-bin libglpk-dev glpk-utils libcmocka-dev
-      clang libclang-rt-14-dev iproute2 util-linux parallel procps python3 python3-venv)
+      clang libclang-rt-14-dev iproute2 util-linux parallel procps python3 python3-venv
+      gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm
+      liblcm-java default-jre-headless default-jdk-headless libjchart2d-java
+      slurm-wlm munge openssh-server openssh-client rsync)
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

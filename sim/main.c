@@ -26,16 +26,35 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "core/atomic_file.h"
+#include "core/cli.h"
 #include "core/policy_table.h"
 #include "core/scenario.h"
 #include "sim/lcm_io.h"
 #include "sim/mission.h"
 
-/* The one file-scope variable: a signal handler can reach nothing else. */
+/* File scope, for the signal handlers only: the stop flag, and the summary's temporary
+ * file, which the backstop removes. */
 static volatile sig_atomic_t g_stop = 0;
+static arm_afile_t g_summary_file;
+
+/* The backstop: still running ARM_STOP_BACKSTOP_S after a signal (a long LP no callback
+ * interrupts): remove the temporary summary (unlink is async-signal-safe) and exit 1, so
+ * that what the sim writes is complete or absent either way. */
+#define ARM_STOP_BACKSTOP_S 1
+static void on_alarm(int sig) {
+    (void)sig;
+    if (g_summary_file.f)
+        unlink(g_summary_file.tmp);
+    static const char msg[] = "armchair-sim: still running 1 s after the signal: exit\n";
+    if (write(2, msg, sizeof msg - 1) < 0) { /* nothing to do */ }
+    _exit(1);
+}
 
 static void on_signal(int sig) {
     (void)sig;
+    if (!g_stop)
+        alarm(ARM_STOP_BACKSTOP_S);
     g_stop = 1;
 }
 
@@ -137,16 +156,7 @@ static void usage(FILE *f) {
 }
 
 static int parse_i64(const char *opt, const char *s, long long lo, long long hi, long long *out) {
-    char *end = NULL;
-    errno = 0;
-    long long v = strtoll(s, &end, 10);
-    if (errno != 0 || end == s || *end != '\0' || v < lo || v > hi) {
-        fprintf(stderr, "armchair-sim: %s: expected an integer in %lld..%lld, got '%s'\n", opt,
-                lo, hi, s);
-        return -1;
-    }
-    *out = v;
-    return 0;
+    return arm_cli_int("armchair-sim", opt, s, lo, hi, out);
 }
 
 static int parse_options(int argc, char **argv, options_t *o) {
@@ -330,19 +340,35 @@ static void print_result(FILE *f, const arm_mission_result_t *r, const char *scn
             r->planner_fallbacks);
 }
 
-static int write_summary(const options_t *o, const arm_mission_result_t *r, const char *scn,
-                         uint64_t seed, int64_t mission_id) {
+/* A degraded mission (docs/RELIABILITY.md "Degraded missions"): one line with the reasons,
+ * one per process at fault, on stderr ("armchair-sim: DEGRADED" is what run_mission.sh
+ * looks for). */
+static void report_degraded(const arm_mission_health_t *h, uint64_t seed) {
+    if (!h->reasons)
+        return;
+    fprintf(stderr, "armchair-sim: DEGRADED mission (seed %" PRIu64 "):", seed);
+    for (int k = 0; k < ARM_DEGRADED_N_REASONS; k++)
+        if (h->reasons & (1u << k))
+            fprintf(stderr, " %s", arm_degraded_reason_name(k));
+    fputc('\n', stderr);
+    static char lines[ARM_MAX_FAULT_LINES][ARM_FAULT_LINE_LEN];
+    const int n = arm_mission_health_faults(h, lines, ARM_MAX_FAULT_LINES);
+    for (int k = 0; k < n; k++)
+        fprintf(stderr, "armchair-sim: at fault: %s\n", lines[k]);
+}
+
+/* summary.json atomically (core/atomic_file.h): complete or absent, never partial. The
+ * temporary file was created before the mission (af, so that a bad --summary path fails
+ * at once); this writes, syncs and renames it. */
+static int write_summary(const options_t *o, arm_afile_t *af, const arm_mission_result_t *r,
+                         const char *scn, uint64_t seed, int64_t mission_id) {
     if (!o->summary)
         return 0;
-    FILE *f = fopen(o->summary, "w");
-    if (!f) {
-        fprintf(stderr, "armchair-sim: %s: cannot open: %s\n", o->summary, strerror(errno));
-        return -1;
-    }
+    char err[ARM_ERRMSG_LEN];
     const char *mode = o->in_process ? "in-process" : (o->realtime ? "realtime" : "lockstep");
-    int rc = arm_mission_write_summary(f, r, scn, o->method, seed, mission_id, mode);
-    if (fclose(f) != 0 || rc != ARM_OK) {
-        fprintf(stderr, "armchair-sim: %s: write failed\n", o->summary);
+    (void)arm_mission_write_summary(af->f, r, scn, o->method, seed, mission_id, mode);
+    if (arm_afile_commit(af, err, sizeof err) != ARM_OK) { /* ferror included */
+        fprintf(stderr, "armchair-sim: --summary %s (no summary written)\n", err);
         return -1;
     }
     return 0;
@@ -381,7 +407,10 @@ int main(int argc, char **argv) {
                                                                  true, path_hat, sizeof path_hat));
         return 0;
     }
-    if (arm_policy_table_load(&pi_star, tpath, &scn, ARM_POLICY_HUMAN, err, sizeof err) != ARM_OK) {
+    int trc = arm_policy_table_load(&pi_star, tpath, &scn, ARM_POLICY_HUMAN, err, sizeof err);
+    if (trc != ARM_OK) {
+        arm_policy_table_missing_hint(trc, o.table, scn.name, ARM_POLICY_HUMAN, o.scenario, err,
+                                      sizeof err);
         fprintf(stderr, "armchair-sim: %s\n", err);
         return 2;
     }
@@ -394,10 +423,20 @@ int main(int argc, char **argv) {
     sigemptyset(&sa.sa_mask);
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
+    sa.sa_handler = on_alarm;
+    sigaction(SIGALRM, &sa, NULL);
 
     FILE *dump = NULL;
     if (o.dump && !(dump = fopen(o.dump, "w"))) {
         fprintf(stderr, "armchair-sim: %s: cannot open: %s\n", o.dump, strerror(errno));
+        arm_policy_table_destroy(&pi_star);
+        return 2;
+    }
+    arm_afile_t *const summary_file = &g_summary_file;
+    if (o.summary && arm_afile_open(summary_file, o.summary, err, sizeof err) != ARM_OK) {
+        fprintf(stderr, "armchair-sim: --summary %s\n", err);
+        if (dump)
+            fclose(dump);
         arm_policy_table_destroy(&pi_star);
         return 2;
     }
@@ -420,11 +459,15 @@ int main(int argc, char **argv) {
         arm_planner_apply_model(&ms.planner, o.model);
         for (int k = 0; k < o.n_without; k++)
             arm_planner_switch_set(&ms.planner, o.without[k], false);
+        ms.stop = &g_stop; /* also the planner's: a solve in progress ends at once */
         const arm_policy_table_t *hat = NULL;
         if (o.method != ARM_METHOD_NO_SUPPORT) {
             const char *hpath = arm_policy_table_default_path(o.airl_table, scn.name, ARM_POLICY_AIRL,
                                                                 true, path_hat, sizeof path_hat);
-            if (arm_policy_table_load(&pi_hat, hpath, &scn, ARM_POLICY_AIRL, err, sizeof err) != ARM_OK) {
+            if ((rc = arm_policy_table_load(&pi_hat, hpath, &scn, ARM_POLICY_AIRL, err,
+                                            sizeof err)) != ARM_OK) {
+                arm_policy_table_missing_hint(rc, o.airl_table, scn.name, ARM_POLICY_AIRL,
+                                              o.scenario, err, sizeof err);
                 fprintf(stderr, "armchair-sim: %s\n", err);
                 status = 2;
                 goto out;
@@ -440,7 +483,11 @@ int main(int argc, char **argv) {
         }
         rc = arm_mission_run(&mission, o.seed, o.mission_id, dump, &res, err, sizeof err);
         arm_mission_destroy(&mission);
-        if (rc != ARM_OK) {
+        if (rc != ARM_OK && g_stop) {
+            fprintf(stderr, "armchair-sim: stopped by a signal at step %d (no summary)\n",
+                    mission.world.step);
+            status = 1;
+        } else if (rc != ARM_OK) {
             fprintf(stderr, "armchair-sim: %s (%s)\n", err, arm_strerror(rc));
             status = 1;
         }
@@ -497,6 +544,7 @@ int main(int argc, char **argv) {
             arm_mission_io_t io;
             arm_lcm_io_bind(&lio, &io);
             rc = arm_mission_drive(&world, &io, dump, &res);
+            arm_lcm_io_health(&lio, &res.health);
             if (rc != ARM_OK) {
                 fprintf(stderr, "armchair-sim: mission stopped at step %d: %s\n", world.step,
                         lio.err[0] ? lio.err : arm_strerror(rc));
@@ -525,6 +573,8 @@ int main(int argc, char **argv) {
                     fprintf(stderr, " %d:%" PRId64, i + 1, st->missed_by_robot[i]);
                 fputc('\n', stderr);
             }
+            if (status == 0)
+                report_degraded(&res.health, ws.seed);
             if (status == 0 && o.missions > 1) {
                 print_result(stdout, &res, scn.name, o.method, ws.seed);
                 fflush(stdout);
@@ -533,7 +583,8 @@ int main(int argc, char **argv) {
         arm_lcm_io_cleanup(&lio);
         lcm_destroy(lcm);
         if (o.missions > 1) {
-            if (status == 0 && write_summary(&o, &res, scn.name, o.seed + (uint64_t)(o.missions - 1),
+            if (status == 0 && write_summary(&o, summary_file, &res, scn.name,
+                                             o.seed + (uint64_t)(o.missions - 1),
                                              o.mission_id + o.missions - 1) != 0)
                 status = 1;
             goto out;
@@ -541,10 +592,11 @@ int main(int argc, char **argv) {
     }
     if (status == 0) {
         print_result(stdout, &res, scn.name, o.method, o.seed);
-        if (write_summary(&o, &res, scn.name, o.seed, o.mission_id) != 0)
+        if (write_summary(&o, summary_file, &res, scn.name, o.seed, o.mission_id) != 0)
             status = 1;
     }
 out:
+    arm_afile_abort(summary_file); /* not committed: no summary (the temporary file goes) */
     if (dump && fclose(dump) != 0 && status == 0)
         status = 1;
     arm_policy_table_destroy(&pi_hat);

@@ -1,6 +1,5 @@
 /* Faults and bad messages at the sim's LCM host and the firmware node (docs/RELIABILITY.md),
  * over memq:// with a planner peer and real firmware nodes, as tests/sim/test_mission.c:
- *   - the message checks of sim/fault_check.h, good and bad messages of each type;
  *   - lost commands: with a command timeout the mission completes, every lost command is
  *     counted and replaced (held within the period, else braked); with repeats each lost
  *     command is recovered by asking again;
@@ -22,10 +21,9 @@
 #include <cmocka.h>
 
 #include "firmware/robot_node.h"
-#include "sim/fault_check.h"
 #include "sim/lcm_io.h"
 #include "sim/mission.h"
-#include "planner/plan_lcm.h"
+#include "msg/msg_convert.h"
 
 #define SCN_PATH "scenarios/env1_sparse.scn"
 #define PI_PATH "tests/data/tables/env1_sparse.heur.human.tbl"
@@ -56,106 +54,6 @@ static int teardown(void **state) {
     arm_policy_table_destroy(&f->hat);
     free(f);
     return 0;
-}
-
-/* ---- the checks ------------------------------------------------------------------------ */
-
-static void test_checks(void **state) {
-    (void)state;
-    char why[160];
-    armchair_robot_cmd_t c;
-    memset(&c, 0, sizeof c);
-    c.robot_id = 2;
-    c.utime = 100000;
-    c.plan_utime = -1;
-    c.plan_step = -1;
-    assert_int_equal(arm_check_robot_cmd_msg(&c, 2, why, sizeof why), ARM_OK);
-    c.robot_id = 3;
-    assert_int_equal(arm_check_robot_cmd_msg(&c, 2, why, sizeof why), ARM_ERR_RANGE);
-    assert_non_null(strstr(why, "robot id 3"));
-    c.robot_id = 1;
-    c.accel_mps2[1] = NAN;
-    assert_int_equal(arm_check_robot_cmd_msg(&c, 2, why, sizeof why), ARM_ERR_INVALID);
-    c.accel_mps2[1] = 2e3;
-    assert_int_equal(arm_check_robot_cmd_msg(&c, 2, why, sizeof why), ARM_ERR_INVALID);
-    c.accel_mps2[1] = 0;
-    c.mode = 4;
-    assert_int_equal(arm_check_robot_cmd_msg(&c, 2, why, sizeof why), ARM_ERR_RANGE);
-    c.mode = 0;
-    c.utime = -5;
-    assert_int_equal(arm_check_robot_cmd_msg(&c, 2, why, sizeof why), ARM_ERR_RANGE);
-
-    static armchair_plan_t p;
-    memset(&p, 0, sizeof p);
-    p.n_robots = 2;
-    p.horizon = 2;
-    p.n_targets = 1;
-    p.target_agent[0] = -1;
-    p.target_step[0] = -1;
-    assert_int_equal(arm_check_plan_msg(&p, 2, why, sizeof why), ARM_OK);
-    assert_int_equal(arm_check_plan_msg(&p, 3, why, sizeof why), ARM_ERR_CAPACITY);
-    p.robot_u[1][1][0] = INFINITY;
-    assert_int_equal(arm_check_plan_msg(&p, 2, why, sizeof why), ARM_ERR_INVALID);
-    p.robot_u[1][1][0] = 0;
-    p.robot_u[1][2][0] = NAN; /* beyond the horizon: not read */
-    assert_int_equal(arm_check_plan_msg(&p, 2, why, sizeof why), ARM_OK);
-    p.horizon = 41;
-    assert_int_equal(arm_check_plan_msg(&p, 2, why, sizeof why), ARM_ERR_CAPACITY);
-    p.horizon = 2;
-    p.target_agent[0] = 3;
-    assert_int_equal(arm_check_plan_msg(&p, 2, why, sizeof why), ARM_ERR_RANGE);
-    p.target_agent[0] = 2; /* the human */
-    p.status = 6;
-    assert_int_equal(arm_check_plan_msg(&p, 2, why, sizeof why), ARM_ERR_RANGE);
-
-    armchair_team_state_t t;
-    memset(&t, 0, sizeof t);
-    t.n_robots = 2;
-    t.n_targets = 1;
-    t.human_c = 3;
-    t.human_x_m = 3.5;
-    t.target_captured_by[0] = -1;
-    t.target_remaining[0] = 1;
-    t.robot_alive[0] = t.robot_alive[1] = 1;
-    assert_int_equal(arm_check_team_state_msg(&t, 2, 1, why, sizeof why), ARM_OK);
-    assert_int_equal(arm_check_team_state_msg(&t, 3, 1, why, sizeof why), ARM_ERR_CAPACITY);
-    assert_int_equal(arm_check_team_state_msg(&t, 2, 2, why, sizeof why), ARM_ERR_CAPACITY);
-    t.human_r = 7;
-    assert_int_equal(arm_check_team_state_msg(&t, 2, 1, why, sizeof why), ARM_ERR_RANGE);
-    t.human_r = 0;
-    t.robot_x[1][3] = -1e300;
-    assert_int_equal(arm_check_team_state_msg(&t, 2, 1, why, sizeof why), ARM_ERR_INVALID);
-    t.robot_x[1][3] = 0;
-    t.robot_alive[1] = 2;
-    assert_int_equal(arm_check_team_state_msg(&t, 2, 1, why, sizeof why), ARM_ERR_RANGE);
-    t.robot_alive[1] = 0;
-    t.status = 3;
-    assert_int_equal(arm_check_team_state_msg(&t, 2, 1, why, sizeof why), ARM_ERR_RANGE);
-
-    armchair_robot_state_t s;
-    memset(&s, 0, sizeof s);
-    s.robot_id = 1;
-    s.x[0] = 1.5;
-    assert_int_equal(arm_check_robot_state_msg(&s, 1, why, sizeof why), ARM_OK);
-    assert_int_equal(arm_check_robot_state_msg(&s, 2, why, sizeof why), ARM_ERR_MISMATCH);
-    s.x[2] = -1e308; /* fuzz finding F4: finite but absurd */
-    assert_int_equal(arm_check_robot_state_msg(&s, 1, why, sizeof why), ARM_ERR_INVALID);
-    s.x[2] = 0;
-    s.substep = 100;
-    assert_int_equal(arm_check_robot_state_msg(&s, 1, why, sizeof why), ARM_ERR_INVALID);
-
-    /* the rate-limited log: one line, then the rest counted */
-    char *text = NULL;
-    size_t len = 0;
-    FILE *mem = open_memstream(&text, &len);
-    arm_ratelog_t log = { mem, "t", 0, 0 };
-    for (int i = 0; i < 5; i++)
-        arm_ratelog(&log, "line %d", i);
-    fflush(mem);
-    assert_string_equal(text, "t: line 0\n");
-    assert_int_equal(log.suppressed, 4);
-    fclose(mem);
-    free(text);
 }
 
 /* ---- a small LCM system over memq -------------------------------------------------------- */
@@ -212,7 +110,7 @@ static void lossy_on_state(const lcm_recv_buf_t *rbuf, const char *chan, void *u
         l->dropped++;
         return;
     }
-    assert_int_equal(lcm_publish(l->lcm, "ROBOT_CMD_2", l->node.cmd_buf, (unsigned)l->node.cmd_len), 0);
+    assert_int_equal(lcm_publish(l->lcm, "ROBOT_CMD_2", l->node.core.cmd_buf, (unsigned)l->node.core.cmd_len), 0);
 }
 
 /* A spoiler: for every ROBOT_STATE_1 it publishes, before the firmware answers, a bad
@@ -367,7 +265,7 @@ static void test_lost_commands_asked_again(void **state) {
     /* every lost command is recovered by one repeat of the state; nothing replaced */
     assert_int_equal(g_sys.lio.stats.state_repeats, g_sys.l2.dropped);
     assert_int_equal(g_sys.lio.stats.missed_cmds, 0);
-    assert_true(g_sys.l2.node.stats.repeats == g_sys.l2.dropped);
+    assert_true(g_sys.l2.node.core.stats.repeats == g_sys.l2.dropped);
 }
 
 static void test_silent_robot_braked(void **state) {
@@ -432,7 +330,7 @@ static void test_spoiled_mission_is_unchanged(void **state) {
     assert_string_equal(d_clean, d_spoiled);
     assert_memory_equal(&r_clean.counts, &r_spoiled.counts, sizeof r_clean.counts);
     /* the firmware rejected the bad plans too */
-    assert_true(g_sys.node1.stats.plans_rejected >= r_spoiled.steps);
+    assert_true(g_sys.node1.core.stats.plans_rejected >= r_spoiled.steps);
     free(d_clean);
     free(d_spoiled);
 }
@@ -462,28 +360,28 @@ static void test_node_context_rules(void **state) {
     /* no mission yet: a mid-mission state starts one (a restarted firmware) */
     int n = state_bytes(5, 3200000, 1.5);
     assert_int_equal(arm_node_on_state_bytes(&g_node, g_buf, (size_t)n), ARM_OK);
-    assert_true(g_node.ctrl.mission_id == 5);
+    assert_true(g_node.core.ctrl.mission_id == 5);
     /* the same state again (the sim asking again): the same command bytes again */
-    uint8_t first[ARM_NODE_CMD_BUF_LEN];
-    memcpy(first, g_node.cmd_buf, sizeof first);
+    uint8_t first[ARM_FW_CMD_BUF_LEN];
+    memcpy(first, g_node.core.cmd_buf, sizeof first);
     assert_int_equal(arm_node_on_state_bytes(&g_node, g_buf, (size_t)n), ARM_OK);
-    assert_memory_equal(first, g_node.cmd_buf, (size_t)g_node.cmd_len);
-    assert_true(g_node.stats.repeats == 1);
+    assert_memory_equal(first, g_node.core.cmd_buf, (size_t)g_node.core.cmd_len);
+    assert_true(g_node.core.stats.repeats == 1);
     /* times must increase: an older state is not answered */
-    int64_t cmds = g_node.stats.cmds;
+    int64_t cmds = g_node.core.stats.cmds;
     n = state_bytes(5, 3100000, 1.5);
     assert_int_equal(arm_node_on_state_bytes(&g_node, g_buf, (size_t)n), ARM_ERR_STATE);
-    assert_true(g_node.stats.cmds == cmds);
+    assert_true(g_node.core.stats.cmds == cmds);
     /* another mission mid-way (a spoofed or stale state) does not switch */
     n = state_bytes(6, 3300000, 1.5);
     assert_int_equal(arm_node_on_state_bytes(&g_node, g_buf, (size_t)n), ARM_ERR_STATE);
-    assert_true(g_node.ctrl.mission_id == 5 && g_node.stats.missions == 1);
+    assert_true(g_node.core.ctrl.mission_id == 5 && g_node.core.stats.missions == 1);
     /* an absurd state: answered with a zero brake, the mission unchanged */
     n = state_bytes(6, 0, -1e308);
     assert_int_equal(arm_node_on_state_bytes(&g_node, g_buf, (size_t)n), ARM_ERR_INVALID);
-    assert_true(g_node.ctrl.mission_id == 5);
-    assert_int_equal(g_node.cmd.mode, ARM_CTRL_MODE_BRAKING);
-    assert_true(g_node.cmd.accel_mps2[0] == 0.0 && g_node.cmd.accel_mps2[1] == 0.0);
+    assert_true(g_node.core.ctrl.mission_id == 5);
+    assert_int_equal(g_node.core.cmd.mode, ARM_CTRL_MODE_BRAKING);
+    assert_true(g_node.core.cmd.accel_mps2[0] == 0.0 && g_node.core.cmd.accel_mps2[1] == 0.0);
     /* a state outside the step it names */
     armchair_robot_state_t m;
     memset(&m, 0, sizeof m);
@@ -496,14 +394,13 @@ static void test_node_context_rules(void **state) {
     /* the next mission's first state switches */
     n = state_bytes(6, 0, 1.5);
     assert_int_equal(arm_node_on_state_bytes(&g_node, g_buf, (size_t)n), ARM_OK);
-    assert_true(g_node.ctrl.mission_id == 6 && g_node.stats.missions == 2);
-    assert_true(g_node.cmd.rejected_msgs == 4);
+    assert_true(g_node.core.ctrl.mission_id == 6 && g_node.core.stats.missions == 2);
+    assert_true(g_node.core.cmd.rejected_msgs == 4);
     arm_node_cleanup(&g_node);
 }
 
 int main(void) {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_checks),
         cmocka_unit_test(test_lost_commands),
         cmocka_unit_test(test_lost_commands_asked_again),
         cmocka_unit_test(test_silent_robot_braked),
