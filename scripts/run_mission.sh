@@ -16,6 +16,10 @@
 #   --no-build         do not run make first
 #   --no-figures       do not draw the figures
 #   --keep-dump        keep the sim's trajectory dump (trajectory.txt) in the output folder
+#   --model M          the planner's model: ours (default) | paper (armchair-planner --model)
+#   --without SWITCH   the model minus one switch (armchair-planner --without; repeatable)
+#   --human-epsilon E  the human's epsilon-random actions (armchair-sim --human-epsilon)
+#   --capture-rule R   allocated (default) | any-pass (armchair-sim and the log check)
 #   --allow-degraded   exit 0 for a degraded mission (still reported)
 #   --key FILE         sign with this key (64 hex digits, mode 0600) instead of a fresh one
 #   --insecure         no message signing (docs/SECURITY.md); the summary records it
@@ -68,6 +72,7 @@ in_range() {
 
 scenario=env1; method=armchair; seed=1; mode=lockstep; out=""; host_lcm=0; max_steps=""
 timeout_s=900; build=1; figures=1; keep_dump=0; allow_degraded=0; key_file=""; insecure=0; pil=0
+model=ours; without=(); human_eps=""; capture_rule=allocated
 orig_args=("$@")
 need() { [ $# -ge 2 ] && [ -n "$2" ] || die "$1: needs a value"; }
 while [ $# -gt 0 ]; do
@@ -84,6 +89,10 @@ while [ $# -gt 0 ]; do
     --no-build) build=0; shift ;;
     --no-figures) figures=0; shift ;;
     --keep-dump) keep_dump=1; shift ;;
+    --model) model=${2:?}; shift 2 ;;
+    --without) without+=("${2:?}"); shift 2 ;;
+    --human-epsilon) human_eps=${2:?}; shift 2 ;;
+    --capture-rule) capture_rule=${2:?}; shift 2 ;;
     --allow-degraded) allow_degraded=1; shift ;;
     --key) need "$@"; key_file=$2; shift 2 ;;
     --insecure) insecure=1; shift ;;
@@ -307,6 +316,8 @@ if [ "$method" != no-support ]; then
                 --lcm-url "$LCM_URL" "${auth_args[@]}")
   [ "$method" = open-loop ] && planner_args+=(--open-loop)
   [ "$mode" = lockstep ] && planner_args+=(--deterministic)
+  planner_args+=(--model "$model")
+  for w in "${without[@]+"${without[@]}"}"; do planner_args+=(--without "$w"); done
   spawn armchair-planner "$out/planner.log" $NICE "$BIN/armchair-planner" "${planner_args[@]}"
   for ((i = 1; i <= n_robots; i++)); do
     if [ "$i" -eq "$pil" ]; then  # processor-in-the-loop: this robot on the emulated MCU
@@ -336,6 +347,8 @@ if k=$(dead_peer); then report_dead "$k" "at start"; exit 1; fi
 sim_args=(--scenario "$scn_file" --table "$human_table" --seed "$seed" --method "$method"
           "--$mode" --lcm-url "$LCM_URL" --summary "$out/summary.json" "${auth_args[@]}")
 [ -n "$max_steps" ] && sim_args+=(--max-steps "$max_steps")
+[ -n "$human_eps" ] && sim_args+=(--human-epsilon "$human_eps")
+sim_args+=(--capture-rule "$capture_rule")
 # shellcheck disable=SC2206
 [ -n "${ARM_SIM_ARGS:-}" ] && sim_args+=($ARM_SIM_ARGS) # extra sim options (the PIL fault tests)
 [ "$keep_dump" -eq 1 ] && sim_args+=(--dump "$out/trajectory.txt")
@@ -387,7 +400,7 @@ check_rc=0
 log_key=() # the log check verifies every event with the mission's key (docs/SECURITY.md)
 [ "$insecure" -eq 0 ] && log_key=(--key "$key_file")
 if setpriv --pdeathsig KILL "$PY" scripts/mission_log.py "$out/mission.lcmlog" --scenario "$scn_file" \
-     --json --check "${log_key[@]+"${log_key[@]}"}" >"$out/log_check.json" 2>"$out/log_check.err"; then
+     --json --check --capture-rule "$capture_rule" "${log_key[@]+"${log_key[@]}"}" >"$out/log_check.json" 2>"$out/log_check.err"; then
   echo "run_mission: metrics recomputed from the log agree with the sim's"
 else
   check_rc=1

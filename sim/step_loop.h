@@ -96,6 +96,7 @@ typedef struct arm_mission_result {
     int plans;               /* plans received */
     double human_return;     /* the human's MDP return */
     int events_lost;         /* events beyond a capacity (0 expected) */
+    int human_deviations;    /* steps the human took an epsilon-random action */
     arm_mission_health_t health; /* filled by the LCM host after the loop; zero in process */
 } arm_mission_result_t;
 
