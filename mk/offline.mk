@@ -3,10 +3,14 @@
 #   make train            every stage from scratch into data/ (skips stages already done;
 #                         TRAIN_ARGS=--force reruns them)
 #   make tables           export only: data/tables/<scenario>.{human,airl}.tbl from data/models
-#   make bench-offline    env steps/s of the batched MDP, policy throughput, stage wall times
+#   make bench-offline    this host's env steps/s (MDP, PPO, AIRL), the projected make train
+#                         time, and the stage wall times of the last run
+#   make offline-figures  the AIRL evidence figures in docs/figures/offline (from data/models)
+#   make offline-runs     the table of tuning runs (data/runs/*.json) as markdown
 #   make offline-smoke    every stage at a tiny size in a temporary folder
-#   make train-check      the whole make train in a temporary folder, compared with data/
-#                         (weights, demos, Table 5, tables: python -m armchair_offline.compare)
+#   make train-check      the whole make train in a temporary folder, compared with data/:
+#                         bit for bit when the host matches the one recorded in the weights,
+#                         statistically otherwise (it says which); exit 0 equivalent, 1 not
 TRAIN_ARGS ?=
 
 train:
@@ -25,6 +29,12 @@ offline-smoke:
 train-check:
 	@d=$$(mktemp -d) && echo "train-check: make train into $$d" && \
 	    $(PY) -m armchair_offline.train --stage all --out $$d $(TRAIN_ARGS) && \
-	    $(PY) -m armchair_offline.compare $$d && rm -rf $$d
+	    { $(PY) -m armchair_offline.compare $$d; rc=$$?; rm -rf $$d; exit $$rc; }
 
-.PHONY: train tables bench-offline offline-smoke train-check
+offline-figures:
+	$(PY) -m armchair_offline.figures
+
+offline-runs:
+	$(PY) -m armchair_offline.runs table
+
+.PHONY: train tables bench-offline offline-smoke train-check offline-figures offline-runs

@@ -31,7 +31,7 @@ import torch
 import torch.nn.functional as F
 
 from .batch_env import BatchEnv
-from .nets import PolicyNet, ScalarStateNet
+from .nets import PolicyNet, ScalarStateNet, cat_obs, maybe_encode
 from .ppo import PPO, PPOConfig, EpisodeStats, fmt_stats
 
 
@@ -67,6 +67,15 @@ class AIRLConfig:
     # every generator minibatch loss (0 = pure AIRL). See README.
     bc_coef: float = 0.0
     bc_batch: int = 256
+    # Techniques that keep the formulation (issue 11; offline/README.md "AIRL"):
+    # absorbing state at F (Kostrikov et al. 2019, DAC): after arriving at F an episode sits
+    # in one absorbing state until the 30-step horizon; g and h of that state are learned
+    # scalars, the discriminator sees its transitions (pi = 1 there) with the weight of the
+    # padded steps, and the generator's value after F is r_abs (1 - gamma^k) / (1 - gamma)
+    # for the k steps left, instead of 0.
+    absorbing: bool = False
+    spectral_norm: bool = False  # on every Linear layer of g and h (Miyato et al. 2018)
+    norm_adv: bool = False  # generator advantages normalised per rollout
     checkpoint: str | None = None  # write the policy there every 100 updates
     g_hidden: tuple = (128, 128)
     h_hidden: tuple = (128, 128)
@@ -75,9 +84,33 @@ class AIRLConfig:
     seed: int = 1
 
 
-def disc_f(g, h, obs, obs_next, terminal, gamma):
-    """f(s, s') = g(s) + gamma (1 - terminal) h(s') - h(s)."""
-    return g(obs) + gamma * (1.0 - terminal.float()) * h(obs_next) - h(obs)
+def disc_f(g, h, obs, obs_next, terminal, gamma, h_abs=None):
+    """f(s, s') = g(s) + gamma h(s') - h(s); at a terminal (s' = F) h(s') is 0, or h_abs
+    (the absorbing state's potential) when given."""
+    term = terminal.float()
+    n = obs.shape[0]
+    hh = h(cat_obs([obs, obs_next]))  # one pass of h over s and s'
+    hs, hn = hh[:n], hh[n:]
+    nxt = (1.0 - term) * hn + (term * h_abs if h_abs is not None else 0.0)
+    return g(obs) + gamma * nxt - hs
+
+
+class Absorbing(torch.nn.Module):
+    """g and h of the absorbing state (two learned scalars). Its transition abs -> abs has
+    f_abs = g_abs + gamma h_abs - h_abs and pi(abs) = 1, so its logit is f_abs."""
+
+    def __init__(self):
+        super().__init__()
+        self.g = torch.nn.Parameter(torch.zeros(()))
+        self.h = torch.nn.Parameter(torch.zeros(()))
+
+    def f(self, gamma):
+        return self.g + (gamma - 1.0) * self.h
+
+
+def absorbing_steps(terminal, t_next, horizon):
+    """Absorbing steps that follow each transition: horizon - t_next at an arrival at F."""
+    return torch.where(terminal, (horizon - t_next).clamp(min=0), torch.zeros_like(t_next))
 
 
 def disc_logit(f, logp):
@@ -101,18 +134,35 @@ class AIRL:
                          lam=cfg.lam, clip=cfg.clip, ent_coef=cfg.ent_coef,
                          prior_coef=cfg.prior_coef, prior_coef_final=cfg.prior_coef_final,
                          time_critic=False, bootstrap_truncation=True, hidden=cfg.hidden,
-                         ego=cfg.ego, seed=cfg.seed)
+                         ego=cfg.ego, seed=cfg.seed, norm_adv=cfg.norm_adv)
         self.ppo = PPO(pcfg)
-        self.g = ScalarStateNet(hidden=cfg.g_hidden, ego=cfg.ego)
-        self.h = ScalarStateNet(hidden=cfg.h_hidden, ego=cfg.ego)
-        self.dopt = torch.optim.Adam(list(self.g.parameters()) + list(self.h.parameters()),
-                                     lr=cfg.disc_lr)
+        self.g = ScalarStateNet(hidden=cfg.g_hidden, ego=cfg.ego,
+                                spectral_norm=cfg.spectral_norm)
+        self.h = ScalarStateNet(hidden=cfg.h_hidden, ego=cfg.ego,
+                                spectral_norm=cfg.spectral_norm)
+        self.abs = Absorbing() if cfg.absorbing else None
+        dparams = list(self.g.parameters()) + list(self.h.parameters())
+        if self.abs is not None:
+            dparams += list(self.abs.parameters())
+        self.dopt = torch.optim.Adam(dparams, lr=cfg.disc_lr, fused=True)
+        self.horizon = 30  # the MDP's step limit (batch_env max_steps)
+        if self.abs is not None:
+            # expert absorbing steps: horizon - length after every arrival at F
+            ep = expert["ep"]
+            first = torch.ones_like(ep, dtype=torch.bool)
+            first[1:] = ep[1:] != ep[:-1]
+            idx = torch.arange(len(ep))
+            start = torch.cummax(torch.where(first, idx, torch.zeros_like(idx)), 0).values
+            t_in = idx - start + 1  # steps after this transition
+            n_abs = absorbing_steps(expert["terminal"], t_in, self.horizon)
+            self.q_expert = float(n_abs.sum()) / float(n_abs.sum() + len(ep))
         self.expert = expert
         self.n_expert = expert["obs"].shape[0]
         self.gen = torch.Generator().manual_seed(cfg.seed * 104729 + 3)
 
     def f(self, obs, obs_next, terminal):
-        return disc_f(self.g, self.h, obs, obs_next, terminal, self.cfg.gamma)
+        return disc_f(self.g, self.h, obs, obs_next, terminal, self.cfg.gamma,
+                      self.abs.h if self.abs is not None else None)
 
     def behaviour_cloning(self, epochs, batch=512, log=print):
         """Warm start: maximise log pi(a_E|s_E) over the expert transitions."""
@@ -182,11 +232,20 @@ class AIRL:
         cfg = self.cfg
         T, B = ro["act"].shape
         n = T * B
-        obs = ro["obs"].reshape(n, 5, 7, 7)
-        obs_next = ro["obs_next"].reshape(n, 5, 7, 7)
+        nets = (self.g, self.h, self.ppo.policy)
+        obs = maybe_encode(ro["obs"].reshape(n, 5, 7, 7), *nets)
+        obs_next = maybe_encode(ro["obs_next"].reshape(n, 5, 7, 7), *nets)
+        if not hasattr(self, "_ecode"):  # the expert data, encoded once
+            eo = maybe_encode(self.expert["obs"], *nets)
+            en = maybe_encode(self.expert["obs_next"], *nets)
+            self._ecode = (eo, en) if type(eo) is type(obs) and type(en) is type(obs) \
+                else (self.expert["obs"], self.expert["obs_next"])
         act = ro["act"].reshape(n)
         term = ro["terminal"].reshape(n)
         half = cfg.disc_batch // 2
+        if self.abs is not None:
+            n_abs = absorbing_steps(term, ro["t_next"].reshape(n), self.horizon)
+            self.q_policy = float(n_abs.sum()) / float(n_abs.sum() + n)
         perm = torch.randperm(n, generator=self.gen)
         stats = dict(d_loss=0.0, d_exp=0.0, d_pol=0.0)
         policy = self.ppo.policy
@@ -194,14 +253,27 @@ class AIRL:
             pi = perm[(k * half) % n:(k * half) % n + half]
             ei = torch.randint(0, self.n_expert, (half,), generator=self.gen)
             E = self.expert
+            # expert and generator halves in one pass of each net
+            o = cat_obs([self._ecode[0][ei], obs[pi]])
+            on = cat_obs([self._ecode[1][ei], obs_next[pi]])
+            tm = torch.cat([E["terminal"][ei], term[pi]])
+            ac = torch.cat([E["act"][ei], act[pi]])
             with torch.no_grad():
-                lpe = policy.log_probs(E["obs"][ei]).gather(1, E["act"][ei, None]).squeeze(1)
-                lpp = policy.log_probs(obs[pi]).gather(1, act[pi, None]).squeeze(1)
-            a = cfg.ent_weight
-            le = disc_logit(self.f(E["obs"][ei], E["obs_next"][ei], E["terminal"][ei]),
-                            a * lpe)
-            lp = disc_logit(self.f(obs[pi], obs_next[pi], term[pi]), a * lpp)
-            loss = disc_loss(le, lp)
+                lpa = policy.log_probs(o).gather(1, ac[:, None]).squeeze(1)
+            logit = disc_logit(self.f(o, on, tm), cfg.ent_weight * lpa)
+            le, lp = logit[:half], logit[half:]
+            if self.abs is not None:
+                # the absorbing transitions, weighted by their share of each data set
+                # (pi = 1 there, so the logit is f_abs for both)
+                fa = self.abs.f(cfg.gamma)[None]
+                qe, qp = self.q_expert, self.q_policy
+                bce = F.binary_cross_entropy_with_logits
+                loss = 0.5 * ((1 - qe) * bce(le, torch.ones_like(le)) +
+                              qe * bce(fa, torch.ones_like(fa)) +
+                              (1 - qp) * bce(lp, torch.zeros_like(lp)) +
+                              qp * bce(fa, torch.zeros_like(fa)))
+            else:
+                loss = disc_loss(le, lp)
             self.dopt.zero_grad()
             loss.backward()
             self.dopt.step()
@@ -219,6 +291,17 @@ class AIRL:
         f = self.f(ro["obs"].reshape(n, 5, 7, 7), ro["obs_next"].reshape(n, 5, 7, 7),
                    ro["terminal"].reshape(n))
         return (f - self.cfg.ent_weight * ro["logp"].reshape(n)).reshape(T, B)
+
+    @torch.no_grad()
+    def terminal_values(self, ro):
+        """Value of the absorbing state after each arrival at F: r_abs (1 - gamma^k) /
+        (1 - gamma), k = steps left to the horizon (None without absorbing state)."""
+        if self.abs is None:
+            return None
+        k = (self.horizon - ro["t_next"]).clamp(min=0).double()
+        g = self.cfg.gamma
+        v = float(self.abs.f(g)) * (1.0 - g ** k) / (1.0 - g)
+        return v.float()
 
 
 def train_airl(cfg: AIRLConfig, expert: dict, log=print, env_seed: int | None = None):
@@ -240,16 +323,23 @@ def train_airl(cfg: AIRLConfig, expert: dict, log=print, env_seed: int | None = 
         rew = airl.rewards(ro)
         loss = airl.ppo.update(ro, rew, progress=(u - 1) / n_updates,
                                train_policy=u > cfg.warmup_iters,
-                               aux_loss=airl.bc_loss if cfg.bc_coef else None)
+                               aux_loss=airl.bc_loss if cfg.bc_coef else None,
+                               terminal_values=airl.terminal_values(ro))
+        with torch.no_grad():  # does the learned f track the true step reward?
+            fr = rew + cfg.ent_weight * ro["logp"]
+            corr = float(torch.corrcoef(torch.stack([fr.flatten(), ro["rew"].flatten()]))[0, 1])
+        if airl.abs is not None:
+            dstats["f_abs"] = float(airl.abs.f(cfg.gamma))
         if cfg.checkpoint and u % 100 == 0:
             from .nets import save as save_nets
             save_nets(cfg.checkpoint, policy=airl.ppo.policy, g=airl.g, h=airl.h,
+                      absorbing=airl.abs.state_dict() if airl.abs is not None else None,
                       meta=dict(update=u, steps=steps + per_update))
         steps += per_update
         ep = stats.pop()
         rec = dict(update=u, steps=steps, **{k: round(v, 4) if isinstance(v, float) else v
                                              for k, v in ep.items()},
-                   airl_r=round(float(rew.mean()), 4),
+                   airl_r=round(float(rew.mean()), 4), corr_f_r=round(corr, 4),
                    **{k: round(v, 4) for k, v in dstats.items()},
                    **{k: round(v, 4) for k, v in loss.items()},
                    sps=round(steps / (time.time() - t0), 1))
@@ -258,3 +348,46 @@ def train_airl(cfg: AIRLConfig, expert: dict, log=print, env_seed: int | None = 
             log(f"[airl] upd {u}/{n_updates} steps {steps} " + fmt_stats(
                 {k: v for k, v in rec.items() if k not in ("update", "steps")}))
     return airl, history
+
+
+def train_bc(expert: dict, hidden=(128, 128), ego=True, epochs: int = 30, batch: int = 512,
+             lr: float = 1e-3, val_frac: float = 0.1, seed: int = 3, log=print):
+    """Behaviour cloning alone (the ablation of Table 5): the same policy network fitted by
+    maximum likelihood to the demonstrations. The last ``val_frac`` of the episodes are held
+    out; the weights of the epoch with the lowest held-out NLL are kept (early stopping:
+    without it BC fits the sampled actions, NLL below pi*'s own entropy). Returns the policy
+    and per-epoch records."""
+    torch.manual_seed(seed)
+    gen = torch.Generator().manual_seed(seed * 7 + 1)
+    pol = PolicyNet((), hidden, ego)
+    opt = torch.optim.Adam(pol.parameters(), lr=lr)
+    ep = expert["ep"]
+    n_ep = int(ep.max()) + 1
+    val = ep >= int(round(n_ep * (1.0 - val_frac)))
+    tr_idx = (~val).nonzero().flatten()
+    va_idx = val.nonzero().flatten()
+    obs, act = expert["obs"], expert["act"]
+
+    def nll(idx):
+        with torch.no_grad():
+            return float(-pol.log_probs(obs[idx]).gather(1, act[idx, None]).mean())
+
+    best, best_state, hist = float("inf"), None, []
+    for e in range(epochs):
+        perm = tr_idx[torch.randperm(len(tr_idx), generator=gen)]
+        for j in range(0, len(perm), batch):
+            idx = perm[j:j + batch]
+            loss = -pol.log_probs(obs[idx]).gather(1, act[idx, None]).mean()
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+        v = nll(va_idx)
+        hist.append(dict(epoch=e + 1, train_nll=round(nll(tr_idx), 5), val_nll=round(v, 5)))
+        log(f"[bc] epoch {e + 1}/{epochs} train nll {hist[-1]['train_nll']:.4f} held-out nll "
+            f"{v:.4f}")
+        if v < best:
+            best = v
+            best_state = {k: t.clone() for k, t in pol.state_dict().items()}
+    pol.load_state_dict(best_state)
+    pol.eval()
+    return pol, hist

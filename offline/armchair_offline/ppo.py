@@ -26,7 +26,7 @@ import torch
 from torch import nn
 
 from .batch_env import BatchEnv
-from .nets import PolicyNet, ValueNet
+from .nets import PolicyNet, ValueNet, maybe_encode
 
 
 @dataclasses.dataclass
@@ -37,6 +37,7 @@ class PPOConfig:
     epochs: int = 5
     minibatches: int = 8
     lr: float = 3e-4
+    lr_final: float | None = None  # linear schedule from lr over the run (None: constant)
     gamma: float = 0.999
     lam: float = 0.95
     clip: float = 0.1
@@ -139,7 +140,7 @@ class PPO:
         self.policy = policy or PolicyNet(cfg.conv, cfg.hidden, cfg.ego)
         self.value = ValueNet(cfg.conv, cfg.hidden, time_input=cfg.time_critic, ego=cfg.ego)
         self.opt = torch.optim.Adam(list(self.policy.parameters()) +
-                                    list(self.value.parameters()), lr=cfg.lr, eps=1e-5)
+                                    list(self.value.parameters()), lr=cfg.lr, eps=1e-5, fused=True)
         self.gen = torch.Generator().manual_seed(cfg.seed * 7919 + 17)
 
     def v(self, obs, steps_left):
@@ -157,7 +158,7 @@ class PPO:
         """n_steps steps of every environment. Returns a dict of [T, B, ...] tensors."""
         T = self.cfg.n_steps
         keys = ("obs", "sl", "act", "logp", "rew", "terminal", "truncated", "done",
-                "obs_next", "sl_next")
+                "obs_next", "sl_next", "t_next")
         buf = {k: [] for k in keys}
         for _ in range(T):
             obs = env.obs()
@@ -176,10 +177,14 @@ class PPO:
             buf["done"].append(out["done"])
             buf["obs_next"].append(out["obs_next"])
             buf["sl_next"].append((env.max_steps - out["t_next"]).float() / env.max_steps)
+            buf["t_next"].append(out["t_next"])
         return {k: torch.stack(v) for k, v in buf.items()}
 
     @torch.no_grad()
-    def advantages(self, ro, rewards):
+    def advantages(self, ro, rewards, terminal_values=None):
+        """GAE advantages and value targets. terminal_values [T, B], when given, is the
+        value of the successor at an arrival at F (an absorbing state's value, AIRL with
+        absorbing state) instead of 0."""
         T, B = rewards.shape
         flat = lambda x: x.reshape(T * B, *x.shape[2:])  # noqa: E731
         values = self.v(flat(ro["obs"]), flat(ro["sl"])).reshape(T, B)
@@ -188,12 +193,15 @@ class PPO:
             no_boot = ro["terminal"]
         else:
             no_boot = ro["done"]
+        if terminal_values is not None:
+            next_values = torch.where(ro["terminal"], terminal_values, next_values)
+            no_boot = no_boot & ~ro["terminal"]
         adv = gae(rewards, values, next_values, no_boot, ro["done"], self.cfg.gamma,
                   self.cfg.lam)
         return adv, adv + values
 
     def update(self, ro, rewards, progress: float = 0.0, train_policy: bool = True,
-               aux_loss=None):
+               aux_loss=None, terminal_values=None):
         """PPO epochs on one rollout with the given rewards [T, B]; progress in [0, 1]
         drives the entropy schedule; train_policy=False fits the critic only; aux_loss() is
         added to every minibatch loss of the policy (AIRL's behaviour-cloning anchor).
@@ -201,10 +209,13 @@ class PPO:
         cfg = self.cfg
         ent_coef = _sched(cfg.ent_coef, cfg.ent_coef_final, progress)
         prior_coef = _sched(cfg.prior_coef, cfg.prior_coef_final, progress)
-        adv, ret = self.advantages(ro, rewards)
+        if cfg.lr_final is not None:
+            for grp in self.opt.param_groups:
+                grp["lr"] = _sched(cfg.lr, cfg.lr_final, progress)
+        adv, ret = self.advantages(ro, rewards, terminal_values)
         T, B = rewards.shape
         n = T * B
-        obs = ro["obs"].reshape(n, *ro["obs"].shape[2:])
+        obs = maybe_encode(ro["obs"].reshape(n, *ro["obs"].shape[2:]), self.policy, self.value)
         sl = ro["sl"].reshape(n)
         act = ro["act"].reshape(n)
         logp_old = ro["logp"].reshape(n)

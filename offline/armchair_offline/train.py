@@ -29,22 +29,29 @@ from . import airl as airl_mod
 from . import demos as demos_mod
 from . import evaluate as eval_mod
 from . import export as export_mod
+from .host import host_record
 from .nets import load as load_nets, save as save_nets, weights_sha256
 from .ppo import PPOConfig, train_pi_star
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-STAGES = ("ppo", "demos", "airl", "eval", "export")
+STAGES = ("ppo", "demos", "bc", "airl", "eval", "export")
 
 # The full run (see offline/README.md for every choice).
-PPO_FULL = dict(total_steps=1_600_000, n_envs=64, n_steps=32, epochs=5, minibatches=4,
-                lr=1e-3, gamma=0.999, lam=0.95, clip=0.1, ent_coef=0.0, prior_coef=0.05,
-                prior_coef_final=0.002, vf_coef=0.5, hidden=(128, 128), ego=True,
-                time_critic=True, bootstrap_truncation=False)
+PPO_FULL = dict(total_steps=2_000_000, n_envs=64, n_steps=32, epochs=5, minibatches=4,
+                lr=1e-3, lr_final=2e-4, gamma=0.999, lam=0.95, clip=0.1, ent_coef=0.0,
+                prior_coef=0.05, prior_coef_final=0.0005, vf_coef=0.5, hidden=(128, 128),
+                ego=True, time_critic=True, bootstrap_truncation=False)
+# AIRL of the paper's formulation (D = exp f / (exp f + pi), f = g(s) + gamma h(s') - h(s),
+# generator reward f - log pi), no behaviour-cloning term anywhere (bc_coef 0, bc_epochs 0:
+# tests/offline/test_airl.py asserts it), plus the techniques of the table of runs
+# (offline/README.md "AIRL").
 AIRL_FULL = dict(total_steps=3_500_000, n_envs=64, n_steps=32, gen_lr=4e-4, disc_lr=4e-4,
                  disc_batch=256, disc_steps=16, gen_minibatches=8, epochs=5, clip=0.1,
-                 gamma=0.999, lam=0.95, ent_coef=0.0, prior_coef=0.0, bc_epochs=10,
-                 disc_pretrain_steps=600, warmup_iters=10, ent_weight=0.1, bc_coef=1.0,
+                 gamma=0.999, lam=0.95, ent_coef=0.0, prior_coef=0.0, bc_epochs=0,
+                 disc_pretrain_steps=0, warmup_iters=0, ent_weight=1.0, bc_coef=0.0,
+                 absorbing=True, spectral_norm=False, norm_adv=True,
                  hidden=(128, 128), g_hidden=(128, 128), h_hidden=(128, 128), ego=True)
+BC_FULL = dict(epochs=30, batch=512, lr=1e-3, val_frac=0.1, hidden=(128, 128))
 DEMOS_FULL = dict(n=8000)
 EVAL_FULL = dict(n=1000, n_boot=10000)
 
@@ -53,7 +60,7 @@ QUICK = dict(
     airl=dict(total_steps=4096, n_envs=16, n_steps=32, hidden=(32, 32), g_hidden=(16,),
               h_hidden=(16,), disc_steps=2, bc_epochs=1, disc_pretrain_steps=5,
               warmup_iters=2),
-    demos=dict(n=64), eval=dict(n=64, n_boot=200))
+    demos=dict(n=64), eval=dict(n=64, n_boot=200), bc=dict(epochs=2, hidden=(32, 32)))
 
 
 def outputs(stage, out):
@@ -61,6 +68,7 @@ def outputs(stage, out):
         ppo=[os.path.join(out, "models", "pi_star.pt")],
         demos=[os.path.join(out, "demos", "demos.npz"),
                os.path.join(out, "demos", "summary.json")],
+        bc=[os.path.join(out, "models", "pi_bc.pt")],
         airl=[os.path.join(out, "models", "pi_hat.pt")],
         eval=[os.path.join(out, "offline_eval.md"), os.path.join(out, "offline_eval.json")],
         export=[os.path.join(out, "tables", ".export_done")])[stage]
@@ -103,7 +111,8 @@ def stage_ppo(a, log):
     os.makedirs(os.path.dirname(path), exist_ok=True)
     save_nets(path, policy=ppo.policy, value=ppo.value,
               meta=dict(stage="ppo", config=dataclasses.asdict(cfg), last=_no_clock(hist[-10:]),
-                        torch=torch.__version__))
+                        history=_no_clock(hist), torch=torch.__version__, host=host_record()))
+    return cfg.total_steps
     log(f"[ppo] wrote {path}")
 
 
@@ -121,9 +130,22 @@ def stage_demos(a, log):
         f"{s['mean_return']:.3f}, reached F {s['reached_F']:.3f} -> {npz}")
 
 
+def stage_bc(a, log):
+    expert = demos_mod.load_transitions(outputs("demos", a.out)[0])
+    kw = _cfg(BC_FULL, a.quick, "bc")
+    pol, hist = airl_mod.train_bc(expert, seed=a.seed + 3, log=log, **kw)
+    path = outputs("bc", a.out)[0]
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    save_nets(path, policy=pol, meta=dict(stage="bc", config=kw, history=hist,
+                                          torch=torch.__version__, host=host_record()))
+    log(f"[bc] wrote {path}")
+
+
 def stage_airl(a, log):
     expert = demos_mod.load_transitions(outputs("demos", a.out)[0])
     kw = _cfg(AIRL_FULL, a.quick, "airl")
+    if a.airl_steps:
+        kw["total_steps"] = a.airl_steps
     kw["checkpoint"] = outputs("airl", a.out)[0] + ".partial"
     cfg = airl_mod.AIRLConfig(seed=a.seed + 1, **kw)
     log(f"[airl] config {dataclasses.asdict(cfg)}; {expert['obs'].shape[0]} expert "
@@ -132,17 +154,20 @@ def stage_airl(a, log):
     path = outputs("airl", a.out)[0]
     os.makedirs(os.path.dirname(path), exist_ok=True)
     save_nets(path, policy=model.ppo.policy, value=model.ppo.value, g=model.g, h=model.h,
+              absorbing=model.abs.state_dict() if model.abs is not None else None,
               meta=dict(stage="airl", config=_portable(dataclasses.asdict(cfg)),
-                        last=_no_clock(hist[-10:]),
-                        torch=torch.__version__))
+                        last=_no_clock(hist[-10:]), history=_no_clock(hist),
+                        torch=torch.__version__, host=host_record()))
     if os.path.exists(kw["checkpoint"]):
         os.remove(kw["checkpoint"])  # the periodic checkpoint is only for an interrupted run
     log(f"[airl] wrote {path}")
+    return cfg.total_steps
 
 
 def stage_eval(a, log):
     pols = {"pi_star": load_nets(outputs("ppo", a.out)[0])["policy"],
-            "pi_hat": load_nets(outputs("airl", a.out)[0])["policy"]}
+            "pi_hat": load_nets(outputs("airl", a.out)[0])["policy"],
+            "pi_bc": load_nets(outputs("bc", a.out)[0])["policy"]}
     kw = _cfg(EVAL_FULL, a.quick, "eval")
     import glob
     res = eval_mod.evaluate(pols, n=kw["n"], n_boot=kw["n_boot"], env_seed=20240501 + a.seed,
@@ -161,11 +186,12 @@ def stage_export(a, log):
 
 
 def _command(a, stage):
-    extra = (" --quick" if a.quick else "") + (f" --seed {a.seed}" if a.seed else "")
+    extra = (" --quick" if a.quick else "") + (f" --seed {a.seed}" if a.seed else "") + \
+        (f" --airl-steps {a.airl_steps}" if a.airl_steps else "")
     return f"python -m armchair_offline.train --stage {stage}{extra}"
 
 
-FUNCS = dict(ppo=stage_ppo, demos=stage_demos, airl=stage_airl, eval=stage_eval,
+FUNCS = dict(ppo=stage_ppo, demos=stage_demos, bc=stage_bc, airl=stage_airl, eval=stage_eval,
              export=stage_export)
 
 
@@ -177,6 +203,9 @@ def main(argv=None):
     ap.add_argument("--out", default=os.path.join(ROOT, "data"))
     ap.add_argument("--scenarios", default=os.path.join(ROOT, "scenarios"))
     ap.add_argument("--force", action="store_true", help="rerun stages whose outputs exist")
+    ap.add_argument("--airl-steps", type=int, default=0,
+                    help="AIRL generator env steps (default: Table 4's 3.5e6); a smaller run "
+                         "is a budget-limited one and is recorded as such in pi_hat.pt")
     ap.add_argument("--threads", type=int, default=1,
                     help="torch threads (default 1: these small nets gain little from a "
                          "second thread and lose a lot when the cores are shared)")
@@ -205,11 +234,15 @@ def main(argv=None):
             continue
         log(f"== stage {st} (seed {a.seed}{', quick' if a.quick else ''}), load {loadavg()}")
         t0 = time.time()
-        FUNCS[st](a, log)
+        load_start = loadavg()
+        env_steps = FUNCS[st](a, log)
         dt = time.time() - t0
-        timings[st] = dict(wall_s=round(dt, 1), load_end=loadavg(), quick=a.quick,
-                           threads=a.threads, cpus=os.cpu_count(),
-                           when=time.strftime("%Y-%m-%d %H:%M:%S"))
+        timings[st] = dict(wall_s=round(dt, 1), load_start=load_start, load_end=loadavg(),
+                           quick=a.quick, threads=a.threads, cpus=os.cpu_count(),
+                           when=time.strftime("%Y-%m-%d %H:%M:%S"), host=host_record(a.threads))
+        if env_steps:
+            timings[st]["env_steps"] = int(env_steps)
+            timings[st]["env_steps_per_s"] = round(env_steps / dt, 1)
         with open(tpath, "w") as f:
             json.dump(timings, f, indent=1, sort_keys=True)
             f.write("\n")

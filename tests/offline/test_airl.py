@@ -143,3 +143,62 @@ def test_successors_match_batch_env():
                                                          torch.full((300,), act))
         assert torch.equal(nxt[:, act], env.obs_of(p2, r2)), act
         assert torch.equal(term[:, act], terminal)
+
+
+def test_default_airl_config_has_no_behaviour_cloning_term():
+    """The pipeline's AIRL (train.AIRL_FULL) is the paper's formulation: no BC anchor in the
+    generator's loss, no BC warm start, no regression of f on a BC policy, entropy weight 1
+    (D = exp f / (exp f + pi)); and the generator update gets no auxiliary loss."""
+    from armchair_offline import train
+    cfg = airl.AIRLConfig(**train.AIRL_FULL)
+    assert cfg.bc_coef == 0.0 and cfg.bc_epochs == 0 and cfg.disc_pretrain_steps == 0
+    assert cfg.ent_weight == 1.0
+    assert cfg.total_steps == 3_500_000 and cfg.gen_lr == 4e-4 and cfg.disc_lr == 4e-4
+    assert cfg.disc_batch == 256 and cfg.epochs == 5 and cfg.clip == 0.1
+    assert cfg.gamma == 0.999
+
+
+def test_generator_update_gets_no_aux_loss_without_bc(monkeypatch):
+    """train_airl with the default (bc_coef 0) calls PPO.update with aux_loss=None."""
+    from armchair_offline import ppo
+    seen = []
+    orig = ppo.PPO.update
+
+    def spy(self, ro, rewards, **kw):
+        seen.append(kw.get("aux_loss"))
+        return orig(self, ro, rewards, **kw)
+
+    monkeypatch.setattr(ppo.PPO, "update", spy)
+    ex = dict(obs=obs_at([0, 1, 2]), act=torch.tensor([3, 3, 3]), obs_next=obs_at([1, 2, 3]),
+              terminal=torch.tensor([False, False, True]), ep=torch.tensor([0, 0, 0]))
+    cfg = airl.AIRLConfig(total_steps=256, n_envs=8, n_steps=16, hidden=(8,), g_hidden=(8,),
+                          h_hidden=(8,), disc_steps=1, absorbing=True, norm_adv=True)
+    airl.train_airl(cfg, ex, log=lambda m: None, env_seed=5)
+    assert seen and all(a is None for a in seen)
+
+
+def test_absorbing_state_weights_and_terminal_value():
+    """Absorbing state (DAC): an expert episode of length L that reaches F adds 30 - L
+    absorbing steps; the generator's value after an arrival at step t is
+    f_abs (1 - gamma^(30 - t)) / (1 - gamma)."""
+    ex = dict(obs=obs_at([0, 1, 2, 5]), act=torch.tensor([3, 3, 3, 3]),
+              obs_next=obs_at([1, 2, 3, 6]), terminal=torch.tensor([False, False, True, False]),
+              ep=torch.tensor([0, 0, 0, 1]))
+    cfg = airl.AIRLConfig(n_envs=2, n_steps=2, hidden=(8,), g_hidden=(8,), h_hidden=(8,),
+                          absorbing=True, gamma=0.9)
+    a = airl.AIRL(cfg, ex)
+    assert a.q_expert == pytest.approx(27 / (27 + 4))  # episode 0: 3 steps then F
+    with torch.no_grad():
+        a.abs.g.fill_(0.5)
+        a.abs.h.fill_(2.0)
+    fa = 0.5 + (0.9 - 1.0) * 2.0
+    ro = dict(t_next=torch.tensor([[4, 30]]))
+    v = a.terminal_values(ro)
+    assert v[0, 0].item() == pytest.approx(fa * (1 - 0.9 ** 26) / (1 - 0.9), rel=1e-5)
+    assert v[0, 1].item() == pytest.approx(0.0, abs=1e-6)
+    # f at an arrival uses h_abs for s'
+    f = airl.disc_f(a.g, a.h, ex["obs"][2:3], ex["obs_next"][2:3], ex["terminal"][2:3], 0.9,
+                    a.abs.h)
+    with torch.no_grad():
+        want = a.g(ex["obs"][2:3]) + 0.9 * 2.0 - a.h(ex["obs"][2:3])
+    assert torch.allclose(f, want, atol=1e-6)
