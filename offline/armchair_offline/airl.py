@@ -350,7 +350,7 @@ def train_airl(cfg: AIRLConfig, expert: dict, log=print, env_seed: int | None = 
     return airl, history
 
 
-def train_bc(expert: dict, hidden=(128, 128), ego=True, epochs: int = 30, batch: int = 512,
+def train_bc(expert: dict, hidden=(128, 128), ego=True, epochs: int = 15, batch: int = 512,
              lr: float = 1e-3, val_frac: float = 0.1, seed: int = 3, log=print):
     """Behaviour cloning alone (the ablation of Table 5): the same policy network fitted by
     maximum likelihood to the demonstrations. The last ``val_frac`` of the episodes are held

@@ -94,6 +94,38 @@ def scenario_checks(policies: dict, scenario_paths):
     return res
 
 
+def optimum_episodes(envs, gamma: float = 0.999):
+    """The exact optimum of every environment (value iteration on the ground-truth rewards,
+    heuristic.q_values, no step limit in the values), played greedily from the start with
+    the MDP's 30-step limit: per-episode arrays like demos.run_episodes."""
+    from . import heuristic, mdp
+    base = mdp.fixed_layout_env()
+    res = {k: [] for k, _ in METRICS}
+    for targets, start in envs:
+        env = base.with_targets([(t, c % 7, c // 7) for t, c in targets])
+        q = heuristic.q_values(env, gamma)
+        st = mdp.reset(env, (start % 7, start // 7))
+        ln = na = nb = coll = 0
+        ret = 0.0
+        while not st.done:
+            a = int(q[st.remaining, st.pos[1] * 7 + st.pos[0]].argmax())
+            rem = st.remaining
+            pos = st.pos
+            st, r = mdp.step(env, st, a)
+            ret += r
+            ln += 1
+            if st.remaining != rem:
+                e = (rem & ~st.remaining).bit_length() - 1
+                na += env.targets[e][0] == 0
+                nb += env.targets[e][0] == 1
+            elif a < 4 and st.pos == pos:
+                coll += 1
+        for k, v in (("length", ln), ("n_a", na), ("n_b", nb), ("collisions", coll),
+                     ("ret", ret), ("terminal", float(st.pos == tuple(env.terminal)))):
+            res[k].append(v)
+    return {k: np.asarray(v, dtype=np.float64) for k, v in res.items()}
+
+
 def evaluate(policies: dict, n: int = 1000, env_seed: int = 20240501, act_seed: int = 7,
              n_boot: int = 10000, boot_seed: int = 12345, scenario_paths=()):
     envs = reference_envs(n, env_seed)
@@ -104,6 +136,9 @@ def evaluate(policies: dict, n: int = 1000, env_seed: int = 20240501, act_seed: 
                               B=float(np.mean([sum(1 for t, _ in tg if t == 1)
                                                for tg, _ in envs]))),
                policies={})
+    r = optimum_episodes(envs)
+    rng = np.random.default_rng(boot_seed)
+    out["optimum"] = {k: bootstrap_ci(r[k], n_boot, rng) for k, _ in METRICS}
     for name, pol in policies.items():
         r = run_episodes(pol, envs, act_seed)
         rng = np.random.default_rng(boot_seed)
@@ -119,7 +154,9 @@ def evaluate(policies: dict, n: int = 1000, env_seed: int = 20240501, act_seed: 
 
 def to_markdown(res, labels=None, command=""):
     labels = labels or {"pi_star": "Synthetic human agent (pi*)",
-                        "pi_hat": "AIRL recovered (pi_hat)"}
+                        "pi_hat": "AIRL recovered (pi_hat)",
+                        "pi_bc": "Behaviour cloning alone (ablation)",
+                        "optimum": "Exact optimum (value iteration, greedy)"}
     lines = [f"Table 5: {res['n_envs']} new random environments (Appendix A, "
              f"Rng({res['env_seed']})), both policies in the same environments, actions "
              f"sampled (seed {res['act_seed']}); mean and {res['ci']} "
@@ -130,7 +167,9 @@ def to_markdown(res, labels=None, command=""):
         lines += [f"Command: `{command}`", ""]
     lines += ["| policy | metric | mean | 95 % CI | paper mean | paper CI |",
               "|---|---|---|---|---|---|"]
-    for name, met in res["policies"].items():
+    rows = ([("optimum", res["optimum"])] if res.get("optimum") else []) + \
+        list(res["policies"].items())
+    for name, met in rows:
         for k, label in METRICS:
             m, lo, hi = met[k]
             p = PAPER.get(name, {}).get(k)

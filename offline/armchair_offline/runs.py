@@ -143,6 +143,12 @@ def run(kind, name, steps, sets, out_dir, demos_path, n_eval, log=print):
     return rec
 
 
+def _last(r, key):
+    """Mean of key over the run's last 5 training records ('' for PPO runs)."""
+    v = [h[key] for h in r.get("last", []) if key in h]
+    return f"{sum(v) / len(v):.3f}" if v else ""
+
+
 def table(run_dir):
     rows = []
     for p in sorted(glob.glob(os.path.join(run_dir, "*.json"))):
@@ -156,10 +162,11 @@ def table(run_dir):
             f"{s['ret']:.2f} | {s['length']:.1f} | {s['n_a']:.2f} | {s['n_b']:.2f} | "
             f"{s['collisions']:.2f} | {e['argmax']['ret']:.2f} | {e['entropy']:.2f} | "
             f"{' / '.join(str(v) for v in e.get('dead_ends', {}).values())} | "
+            f"{_last(r, 'd_loss')} | {_last(r, 'corr_f_r')} | "
             f"{r['env_steps_per_s']:.0f} |")
     head = ("| run | stage | steps | settings | return | length | A | B | coll. | argmax return "
-            "| entropy | dead ends env1 / env2 | env steps/s |\n"
-            "|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+            "| entropy | dead ends env1 / env2 | D loss | corr(f, r) | env steps/s |\n"
+            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     return head + "\n" + "\n".join(rows) + "\n"
 
 

@@ -49,9 +49,9 @@ AIRL_FULL = dict(total_steps=3_500_000, n_envs=64, n_steps=32, gen_lr=4e-4, disc
                  disc_batch=256, disc_steps=16, gen_minibatches=8, epochs=5, clip=0.1,
                  gamma=0.999, lam=0.95, ent_coef=0.0, prior_coef=0.0, bc_epochs=0,
                  disc_pretrain_steps=0, warmup_iters=0, ent_weight=1.0, bc_coef=0.0,
-                 absorbing=True, spectral_norm=False, norm_adv=True,
+                 absorbing=False, spectral_norm=False, norm_adv=True,
                  hidden=(128, 128), g_hidden=(128, 128), h_hidden=(128, 128), ego=True)
-BC_FULL = dict(epochs=30, batch=512, lr=1e-3, val_frac=0.1, hidden=(128, 128))
+BC_FULL = dict(epochs=15, batch=512, lr=1e-3, val_frac=0.1, hidden=(128, 128))
 DEMOS_FULL = dict(n=8000)
 EVAL_FULL = dict(n=1000, n_boot=10000)
 
@@ -243,6 +243,11 @@ def main(argv=None):
         if env_steps:
             timings[st]["env_steps"] = int(env_steps)
             timings[st]["env_steps_per_s"] = round(env_steps / dt, 1)
+        rec = timings[st]
+        if os.path.exists(tpath):  # another stage may have run meanwhile: merge
+            with open(tpath) as f:
+                timings = json.load(f)
+        timings[st] = rec
         with open(tpath, "w") as f:
             json.dump(timings, f, indent=1, sort_keys=True)
             f.write("\n")
