@@ -85,12 +85,18 @@ def main(argv=None):
     m = load_nets(os.path.join(a.models, "pi_hat.pt"))
     meta = m["meta"]
     gamma = float(meta["config"]["gamma"])
-    hist = meta.get("history") or meta.get("last")
+    hist = meta.get("history") or meta.get("last") or []
     os.makedirs(a.out, exist_ok=True)
+    from .host import host_record
     ev = dict(models=os.path.relpath(a.models, ROOT), seed=a.seed, n_envs=a.n_envs,
-              config=meta["config"])
+              config=meta["config"], command="python -m armchair_offline.figures"
+              + (f" --seed {a.seed}" if a.seed != 31337 else ""), host=host_record(1),
+              load=[round(x, 2) for x in os.getloadavg()])
 
     # 1. training curves
+    hist = [h for h in hist if "d_loss" in h]
+    if not hist:
+        hist = [dict(steps=0, d_loss=np.nan, d_exp=np.nan, d_pol=np.nan)]
     steps = np.array([h["steps"] for h in hist]) / 1e6
     fig, ax = plt.subplots(1, 2, figsize=(10, 3.6))
     ax[0].plot(steps, [h["d_loss"] for h in hist], lw=0.8, label="D loss")
