@@ -83,6 +83,9 @@ def main(argv=None):
                   obs_next=fake["obs_next"].reshape(T * B, 5, 7, 7),
                   terminal=fake["terminal"].reshape(T * B), ep=ep)
     am = airl_mod.AIRL(acfg, expert)
+    ro2 = am.ppo.rollout(env2)  # warm-up iteration (first-call allocations), not timed
+    am.disc_update(ro2)
+    am.ppo.update(ro2, am.rewards(ro2))
     t0, n_it = time.time(), 0
     while n_it < 2 or time.time() - t0 < a.seconds:
         ro2 = am.ppo.rollout(env2)

@@ -62,6 +62,13 @@ def main(argv=None):
     kw = dict(AIRL_FULL, total_steps=steps)
     cfg = airl_mod.AIRLConfig(seed=1, **kw)
     hist = parse_log(a.log, u)
+    planned = None
+    with open(a.log) as f:
+        for line in f:
+            mm = re.match(r"^\[airl\] upd \d+/(\d+) ", line)
+            if mm:
+                planned = int(mm.group(1)) * 2048
+                break
     t_ck = os.path.getmtime(ck)
     t0 = time.mktime(time.strptime(a.started, "%Y-%m-%d %H:%M:%S"))
     wall = t_ck - t0
@@ -70,8 +77,8 @@ def main(argv=None):
               meta=dict(stage="airl", config=dataclasses.asdict(cfg), last=hist[-5:],
                         history=hist, torch=torch.__version__, host=host_record(1),
                         budget_limited=(f"checkpoint after update {u} ({steps} generator env "
-                                        f"steps) of a run started for 1.4e6 steps, stopped for "
-                                        f"the session's deadline; Table 4 asks 3.5e6")))
+                                        f"steps) of a run started for {planned} steps, stopped "
+                                        f"for the session's deadline; Table 4 asks 3.5e6")))
     tpath = os.path.join(a.out, "train_timings.json")
     with open(tpath) as f:
         tm = json.load(f)
