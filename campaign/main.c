@@ -300,7 +300,7 @@ static const char *const k_columns =
     "instants,planner_fallbacks,plans,plans_optimal,plans_feasible,plans_fallback_shifted,"
     "plans_fallback_brake,plans_rejected_input,plans_done,nodes_total,nodes_max,human_return,"
     "events_lost,solve_mean_ms,solve_max_ms,plan_step_mean_ms,plan_step_max_ms,mission_wall_ms,"
-    "mission_cpu_ms";
+    "mission_cpu_ms,plans_samples_only,plans_unguaranteed";
 
 static double now_s(clockid_t clk) {
     struct timespec ts;
@@ -317,7 +317,7 @@ static int format_row(char *buf, size_t len, long long index, uint64_t seed, con
     int n = snprintf(
         buf, len,
         "%lld,%" PRIu64 ",%s,%s,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,"
-        "%d,%d,%d,%d,%d,%d,%lld,%d,%.17g,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n",
+        "%d,%d,%d,%d,%d,%d,%lld,%d,%.17g,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%d,%d\n",
         index, seed, scn, arm_method_name(method), r->steps, (int)r->end_status, r->n_targets,
         r->targets_total, c->targets_by_human, c->targets_by_robots, c->collisions_sample,
         c->collisions_strict, c->collisions_sample_by_kind[ARM_COLL_ROBOT_ROBOT],
@@ -333,7 +333,7 @@ static int format_row(char *buf, size_t len, long long index, uint64_t seed, con
         ps->by_status[ARM_PLAN_FALLBACK_BRAKE], ps->by_status[ARM_PLAN_REJECTED_INPUT],
         ps->by_status[ARM_PLAN_DONE], ps->nodes_total, ps->nodes_max, r->human_return,
         r->events_lost, ps->solve_ms_sum / np, ps->solve_ms_max, ps->step_ms_sum / np,
-        ps->step_ms_max, wall_ms, cpu_ms);
+        ps->step_ms_max, wall_ms, cpu_ms, r->plans_samples_only, r->plans_unguaranteed);
     if (n < 0 || (size_t)n >= len)
         return -1;
     return n;

@@ -20,6 +20,12 @@ _Static_assert(sizeof(((armchair_plan_t *)0)->robot_x) ==
 _Static_assert(sizeof(((armchair_plan_t *)0)->robot_u) ==
                    sizeof(double) * ARM_MAX_ROBOTS * ARM_MAX_HORIZON * 2, "plan u");
 _Static_assert(sizeof(((armchair_plan_t *)0)->target_agent) == ARM_MAX_TARGETS, "targets");
+_Static_assert(ARMCHAIR_PLAN_T_GUARANTEE_NONE == ARM_GUARANTEE_NONE &&
+                   ARMCHAIR_PLAN_T_GUARANTEE_SAMPLES == ARM_GUARANTEE_SAMPLES &&
+                   ARMCHAIR_PLAN_T_GUARANTEE_FIRST_STEP == ARM_GUARANTEE_FIRST_STEP &&
+                   ARMCHAIR_PLAN_T_GUARANTEE_PATHS == ARM_GUARANTEE_PATHS &&
+                   ARMCHAIR_PLAN_T_GUARANTEE_CONTINUOUS == ARM_GUARANTEE_CONTINUOUS,
+               "plan guarantee values");
 _Static_assert(ARMCHAIR_PLAN_T_STATUS_OPTIMAL == ARM_PLAN_OPTIMAL &&
                    ARMCHAIR_PLAN_T_STATUS_DONE == ARM_PLAN_DONE, "plan status values");
 
@@ -48,6 +54,8 @@ int arm_ctrl_plan_from_lcm(const armchair_plan_t *msg, arm_plan_t *out)
     if (msg->utime < 0)
         return ARM_ERR_RANGE;
     if (msg->status < ARM_PLAN_OPTIMAL || msg->status > ARM_PLAN_DONE)
+        return ARM_ERR_RANGE;
+    if (msg->guarantee < ARM_GUARANTEE_NONE || msg->guarantee > ARM_GUARANTEE_CONTINUOUS)
         return ARM_ERR_RANGE;
 
     const int nr = msg->n_robots, n = msg->horizon;
@@ -102,6 +110,9 @@ int arm_ctrl_plan_from_lcm(const armchair_plan_t *msg, arm_plan_t *out)
     out->predict_ms = msg->predict_ms;
     out->build_ms = msg->build_ms;
     out->solve_ms = msg->solve_ms;
+    out->guarantee = (arm_plan_guarantee_t)msg->guarantee;
+    out->sampled_only = out->guarantee == ARM_GUARANTEE_SAMPLES &&
+                        (out->status == ARM_PLAN_OPTIMAL || out->status == ARM_PLAN_FEASIBLE);
     return ARM_OK;
 }
 

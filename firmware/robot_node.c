@@ -50,6 +50,16 @@ static void plan_rejected(arm_node_t *n, int err, const arm_plan_t *p, const cha
              (long long)p->mission_id, p->step, (long long)p->utime, arm_strerror(err));
 }
 
+/* A plan the controller took: counted, by what it promises between the instants. */
+static void applied(arm_node_t *n, const arm_plan_t *p)
+{
+    n->stats.plans_applied++;
+    if (p->guarantee == ARM_GUARANTEE_SAMPLES)
+        n->stats.plans_samples_only++;
+    else if (p->guarantee == ARM_GUARANTEE_NONE && p->status != ARM_PLAN_DONE)
+        n->stats.plans_unguaranteed++;
+}
+
 static void on_plan_lcm(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
 {
     (void)channel;
@@ -139,7 +149,7 @@ int arm_node_on_plan_bytes(arm_node_t *n, const void *data, size_t len)
         plan_rejected(n, rc, &n->plan, "an invalid");
         return rc;
     }
-    n->stats.plans_applied++;
+    applied(n, &n->plan);
     return ARM_OK;
 }
 
@@ -159,7 +169,7 @@ static void start_mission(arm_node_t *n, int64_t mission_id)
     if (rc != ARM_OK)
         plan_rejected(n, rc, &n->pending, "an invalid pending");
     else
-        n->stats.plans_applied++;
+        applied(n, &n->pending);
 }
 
 int arm_node_on_state_bytes(arm_node_t *n, const void *data, size_t len)
@@ -272,10 +282,12 @@ void arm_node_print_stats(const arm_node_t *n, FILE *f)
     fprintf(f,
             "armchair-robot %d: %lld states, %lld commands, %lld plans (%lld applied, "
             "%lld rejected), %lld states rejected, %lld undecodable, %lld publish errors, "
-            "%lld repeats answered again, %lld missions, mode %s\n",
+            "%lld repeats answered again, %lld missions, mode %s; plans applied safe at the "
+            "instants only %lld, with no collision promise %lld\n",
             n->robot_id, (long long)n->stats.states, (long long)n->stats.cmds,
             (long long)n->stats.plans, (long long)n->stats.plans_applied,
             (long long)n->stats.plans_rejected, (long long)n->stats.states_rejected,
             (long long)n->stats.garbage, (long long)n->stats.publish_errors,
-            (long long)n->stats.repeats, (long long)n->stats.missions, arm_ctrl_mode_name(n->ctrl.mode));
+            (long long)n->stats.repeats, (long long)n->stats.missions, arm_ctrl_mode_name(n->ctrl.mode),
+            (long long)n->stats.plans_samples_only, (long long)n->stats.plans_unguaranteed);
 }

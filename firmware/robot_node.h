@@ -49,6 +49,8 @@
 typedef struct arm_node_stats {
     int64_t plans;          /* PLAN messages received */
     int64_t plans_applied;  /* accepted by the controller */
+    int64_t plans_samples_only; /* of them, guarantee SAMPLES (safe at the instants only) */
+    int64_t plans_unguaranteed; /* of them, guarantee NONE and not DONE (no promise) */
     int64_t states;         /* ROBOT_STATE_<id> messages received */
     int64_t cmds;           /* ROBOT_CMD_<id> published (or encoded, without LCM) */
     int64_t missions;       /* mission switches */

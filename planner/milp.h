@@ -26,7 +26,8 @@
  * points P0 = r(l-1) and P1 = r(l-1) + v(l-1) T/2 of the step's Bezier curve (P2 = r(l)),
  * and P1 = r(l) + v(l) T/2 is held in the arena (l >= 1). At l = 1 (P0, P1 are data) the
  * sides they violate are dropped instead, with the fallbacks described at opts.continuous.
- * The human's safety box stays sampled.
+ * With opts.human_continuous the same for the box the human's body sweeps over the step
+ * (inside her sampled safety box, whose side binary it shares).
  *
  * Connectivity, per step l = 1..N, over the graph of the robots and the human:
  *   ARM_CONN_CUTS  (exact) every cut (S, V \ S) with S a nonempty set of robots is crossed
@@ -86,6 +87,14 @@ typedef struct arm_milp_opts {
      * "Fallback plans"); at l = 1 the side of x0 is kept when no side holds for P0 and P1
      * (no passing through). */
     bool soft_overlap;
+    /* continuous: the path of each step also clear of the box swept by the predicted
+     * human's body over it (h(l-1) -> h(l), grown by the robot's half size and margin_m):
+     * P0, P1 on the side of it that the sample takes of her safety box (same binary; the
+     * swept box lies inside the safety box). Not for the fallback models' step-1 box. */
+    bool human_continuous;
+    /* continuous on the first continuous_steps steps only (segments 0..k-1), the samples
+     * alone after them; 0 = every step. The first-step retry's model (planner.h). */
+    int continuous_steps;
 } arm_milp_opts_t;
 
 /* One instance to plan. */

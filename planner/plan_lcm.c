@@ -46,4 +46,5 @@ void arm_plan_to_lcm(const arm_plan_t *p, armchair_plan_t *m) {
     m->predict_ms = p->predict_ms;
     m->build_ms = p->build_ms;
     m->solve_ms = p->solve_ms;
+    m->guarantee = (int8_t)p->guarantee;
 }

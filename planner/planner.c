@@ -83,6 +83,9 @@ void arm_planner_default_settings(arm_planner_settings_t *s) {
     s->brake_horizon = 3;
     s->open_loop = false;
     s->verbosity = 0;
+    s->human_continuous = true;
+    s->paths_retry = true;
+    s->first_step_retry = true;
 }
 
 int arm_planner_validate_settings(const arm_planner_settings_t *s, char *err, size_t errlen) {
@@ -189,6 +192,8 @@ int arm_planner_create(arm_planner_t **out, const arm_scenario_t *scn, int n_rob
     p->opts.continuous = s->continuous;
     p->opts.strict_first_segment = false;
     p->opts.human_box_first_step_only = false;
+    p->opts.human_continuous = s->continuous && s->human_continuous;
+    p->opts.continuous_steps = 0;
     p->opts.soft_overlap = false;
     p->opts.aggregate_targets = s->aggregate_targets;
     p->opts.with_targets = true;
@@ -352,6 +357,13 @@ static void plan_analytic_brake(const arm_planner_t *p, const double x0[][4], in
  * robot pair or a robot and the human's box already overlapping in the team state are
  * separated where possible and never brought deeper, milp.h soft_overlap), else maximum
  * deceleration. */
+/* What the MILP models of the planner's current options promise between the instants;
+ * fallback: the fallback models (the human's box at step 1 only). */
+static arm_plan_guarantee_t model_guarantee(const arm_planner_t *p, bool fallback) {
+    if (!p->opts.continuous) return ARM_GUARANTEE_SAMPLES;
+    return p->opts.human_continuous && !fallback ? ARM_GUARANTEE_CONTINUOUS : ARM_GUARANTEE_PATHS;
+}
+
 static void plan_brake(arm_planner_t *p, const arm_team_state_t *team, double deadline,
                        arm_plan_t *plan) {
     int h = p->set.brake_horizon;
@@ -384,10 +396,12 @@ static void plan_brake(arm_planner_t *p, const arm_team_state_t *team, double de
             plan->horizon = h;
             memcpy(plan->x, p->ssol.x, sizeof plan->x);
             memcpy(plan->u, p->ssol.u, sizeof plan->u);
+            plan->guarantee = model_guarantee(p, true);
             return;
         }
     }
     plan_analytic_brake(p, team->robot_x, h, plan);
+    plan->guarantee = ARM_GUARANTEE_NONE; /* no collision promise */
 }
 
 /* The previous plan shifted to step k and re-simulated from the measured states, length h. */
@@ -614,6 +628,7 @@ static void open_loop_shift(arm_planner_t *p, const arm_team_state_t *team, arm_
             plan->target_step[e] = o->target_step[e] - d;
         }
     plan->status = o->status;
+    plan->guarantee = o->guarantee;
     plan->objective = plan_objective(p, plan);
     plan->best_bound = o->best_bound;
     plan->gap = o->gap;
@@ -730,6 +745,50 @@ int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t 
     const arm_milp_solution_t *s = &p->sol;
     plan->nodes = s->nodes;
     bool solved = s->result == ARM_MILP_OPTIMAL || s->result == ARM_MILP_FEASIBLE;
+    bool paths_only = false;
+    if (!solved && p->opts.continuous && p->opts.human_continuous && p->set.paths_retry) {
+        /* No plan clear of the human's swept boxes (she walks into a robot's way, or it is
+         * in a pocket beside her path): the same model with her safety box at the instants
+         * only keeps the obstacles and robot pairs clear along the paths. Incumbents as for
+         * the main model; fresh budget (deterministic mode) or what is left of the step's. */
+        arm_milp_opts_t keep = p->opts;
+        p->opts.human_continuous = false;
+        arm_milp_build(p->milp, pb, &p->opts);
+        limits_from(p, deadline, p->set.det_max_nodes, &lim);
+        bool inc = false;
+        if (p->set.warm_start && shifted_previous(p, team, N, p->rx, p->ru))
+            inc = arm_milp_set_incumbent(p->milp, (const double(*)[ARM_MAX_HORIZON + 1][4])p->rx,
+                                         (const double(*)[ARM_MAX_HORIZON][2])p->ru, true, &lim);
+        if (!inc && p->set.rollout && rollout(p, deadline))
+            arm_milp_set_incumbent(p->milp, (const double(*)[ARM_MAX_HORIZON + 1][4])p->rx,
+                                   (const double(*)[ARM_MAX_HORIZON][2])p->ru, true, &lim);
+        arm_milp_solve(p->milp, &lim, &p->sol);
+        p->opts = keep;
+        plan->nodes += s->nodes;
+        solved = paths_only = s->result == ARM_MILP_OPTIMAL || s->result == ARM_MILP_FEASIBLE;
+        if (p->set.verbosity >= 2)
+            fprintf(stderr, "planner: paths retry %s\n", solved ? "found a plan" : "failed");
+    }
+    bool first_only = false;
+    if (!solved && p->opts.continuous && p->set.first_step_retry) {
+        /* Still none: the between-instant rows for the arena, the obstacles and the robot
+         * pairs on the first step only, what the robots track before the next plan; the
+         * samples after it (the human's box at the instants). */
+        arm_milp_opts_t keep = p->opts;
+        p->opts.continuous_steps = 1;
+        p->opts.human_continuous = false;
+        arm_milp_build(p->milp, pb, &p->opts);
+        limits_from(p, deadline, p->set.det_max_nodes, &lim);
+        if (p->set.rollout && rollout(p, deadline))
+            arm_milp_set_incumbent(p->milp, (const double(*)[ARM_MAX_HORIZON + 1][4])p->rx,
+                                   (const double(*)[ARM_MAX_HORIZON][2])p->ru, true, &lim);
+        arm_milp_solve(p->milp, &lim, &p->sol);
+        p->opts = keep;
+        plan->nodes += s->nodes;
+        solved = first_only = s->result == ARM_MILP_OPTIMAL || s->result == ARM_MILP_FEASIBLE;
+        if (p->set.verbosity >= 2)
+            fprintf(stderr, "planner: first-step retry %s\n", solved ? "found a plan" : "failed");
+    }
     if (!solved && p->opts.continuous && p->set.sampled_retry) {
         /* The continuous-time model has no plan (often a robot skimming an obstacle or the
          * human's box that the between-sample rows cannot clear in one step): the paper's
@@ -752,6 +811,10 @@ int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t 
     }
     if (solved) {
         plan->status = s->result == ARM_MILP_OPTIMAL ? ARM_PLAN_OPTIMAL : ARM_PLAN_FEASIBLE;
+        plan->guarantee = plan->sampled_only ? ARM_GUARANTEE_SAMPLES
+                          : first_only          ? ARM_GUARANTEE_FIRST_STEP
+                          : paths_only          ? ARM_GUARANTEE_PATHS
+                                                : model_guarantee(p, false);
         plan->horizon = N;
         memcpy(plan->x, s->x, sizeof plan->x);
         memcpy(plan->u, s->u, sizeof plan->u);
@@ -800,6 +863,7 @@ int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t 
         }
         if (shifted) {
             plan->status = ARM_PLAN_FALLBACK_SHIFTED;
+            plan->guarantee = model_guarantee(p, true); /* the fallback contract, checked above */
         } else {
             plan_brake(p, team, deadline, plan);
             plan->status = ARM_PLAN_FALLBACK_BRAKE;

@@ -137,6 +137,18 @@ typedef struct arm_planner_settings {
     int brake_horizon;        /* steps of a braking plan, 1..10. Default 3 */
     bool open_loop;           /* open-loop MIP baseline. Default false */
     int verbosity;            /* 0 silent, 1 GLPK errors, 2 GLPK progress. Default 0 */
+    /* Between the instants and the human (issue 13; plan->guarantee says what a plan got) */
+    bool human_continuous;    /* with continuous: each step's path also clear of the box the
+                                 predicted human's body sweeps over it (PLANNER_MODEL);
+                                 plans ARM_GUARANTEE_CONTINUOUS. Default true */
+    bool paths_retry;         /* when that model finds no plan, solve it without the human's
+                                 swept boxes (her safety box at the instants only) before the
+                                 next retry; such a plan is ARM_GUARANTEE_PATHS. Default
+                                 true */
+    bool first_step_retry;    /* then the model with the between-instant rows (arena,
+                                 obstacles, robot pairs) on the first step only, the one the
+                                 robots track until the next plan, before the sampled retry;
+                                 such a plan is ARM_GUARANTEE_FIRST_STEP. Default true */
 } arm_planner_settings_t;
 
 void arm_planner_default_settings(arm_planner_settings_t *s);

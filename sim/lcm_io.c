@@ -94,6 +94,9 @@ static void on_plan(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
         p->n_pred = m->n_pred;
         p->n_targets = m->n_targets;
         p->status = (arm_plan_status_t)m->status;
+        p->guarantee = (arm_plan_guarantee_t)m->guarantee;
+        p->sampled_only = p->guarantee == ARM_GUARANTEE_SAMPLES &&
+                          (p->status == ARM_PLAN_OPTIMAL || p->status == ARM_PLAN_FEASIBLE);
         p->objective = m->objective;
         p->best_bound = m->best_bound;
         p->gap = m->gap;
@@ -548,6 +551,8 @@ int arm_lcm_io_publish_summary(arm_lcm_io_t *io, const arm_mission_result_t *r,
     m.disconnections = r->counts.disconnections;
     m.redundant_visits = r->counts.redundant_visits;
     m.planner_fallbacks = r->planner_fallbacks;
+    m.plans_samples_only = r->plans_samples_only;
+    m.plans_unguaranteed = r->plans_unguaranteed;
     int len = armchair_mission_summary_t_encoded_size(&m);
     if (len > ARM_LCM_IO_BUF_LEN ||
         armchair_mission_summary_t_encode(io->buf, 0, ARM_LCM_IO_BUF_LEN, &m) < 0)

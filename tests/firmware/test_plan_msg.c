@@ -42,6 +42,7 @@ static void fill_msg(armchair_plan_t *m)
     m->target_agent[1] = -1;
     m->target_step[1] = -1;
     m->status = ARMCHAIR_PLAN_T_STATUS_FEASIBLE;
+    m->guarantee = ARMCHAIR_PLAN_T_GUARANTEE_SAMPLES;
     m->objective = -4.5;
     m->gap = 0.01;
     m->solve_ms = 12.5;
@@ -71,6 +72,9 @@ static void test_converts_a_valid_plan(void **st)
     assert_int_equal(g_out.status, ARM_PLAN_FEASIBLE);
     assert_true(g_out.objective == -4.5);
     assert_true(g_out.solve_ms == 12.5);
+    /* what the plan promises between the instants survives: sampled only */
+    assert_int_equal(g_out.guarantee, ARM_GUARANTEE_SAMPLES);
+    assert_true(g_out.sampled_only);
 }
 
 static void test_rejects_counts_beyond_capacity(void **st)
@@ -127,6 +131,11 @@ static void test_rejects_out_of_range_fields(void **st)
     assert_int_equal(arm_ctrl_plan_from_lcm(&g_msg, &g_out), ARM_ERR_RANGE);
     fill_msg(&g_msg);
     g_msg.status = 6;
+    assert_int_equal(arm_ctrl_plan_from_lcm(&g_msg, &g_out), ARM_ERR_RANGE);
+    fill_msg(&g_msg);
+    g_msg.guarantee = ARMCHAIR_PLAN_T_GUARANTEE_CONTINUOUS + 1;
+    assert_int_equal(arm_ctrl_plan_from_lcm(&g_msg, &g_out), ARM_ERR_RANGE);
+    g_msg.guarantee = -1;
     assert_int_equal(arm_ctrl_plan_from_lcm(&g_msg, &g_out), ARM_ERR_RANGE);
     fill_msg(&g_msg);
     g_msg.target_agent[1] = 3; /* n_robots = 2: 0, 1 robots, 2 human */

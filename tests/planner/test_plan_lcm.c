@@ -78,6 +78,7 @@ static void test_plan_round_trips_through_lcm(void **st) {
     plan.gap = 0.02;
     plan.nodes = 12;
     plan.solve_ms = 42.0;
+    plan.guarantee = ARM_GUARANTEE_FIRST_STEP;
     arm_plan_to_lcm(&plan, &pm);
     int len = armchair_plan_t_encode(buf, 0, (int)sizeof buf, &pm);
     assert_true(len > 0);
@@ -94,6 +95,7 @@ static void test_plan_round_trips_through_lcm(void **st) {
     assert_true(back.objective == -4.9 && back.gap == 0.02 && back.nodes == 12);
     assert_true(back.solve_ms == 42.0);
     assert_int_equal(back.rejected_msgs, 0);
+    assert_int_equal(back.guarantee, ARMCHAIR_PLAN_T_GUARANTEE_FIRST_STEP);
     armchair_plan_t_decode_cleanup(&back);
 }
 
