@@ -50,6 +50,8 @@ static void plan_rejected(arm_node_t *n, int err, const arm_plan_t *p, const cha
              (long long)p->mission_id, p->step, (long long)p->utime, arm_strerror(err));
 }
 
+static int publish_cmd(arm_node_t *n, int64_t utime, int64_t mission_id);
+
 /* A plan the controller took: counted, by what it promises between the instants. */
 static void applied(arm_node_t *n, const arm_plan_t *p)
 {
@@ -150,6 +152,15 @@ int arm_node_on_plan_bytes(arm_node_t *n, const void *data, size_t len)
         return rc;
     }
     applied(n, &n->plan);
+    /* Act at once: a plan for the step of the latest state answered (it came late). */
+    if (n->has_last && n->last_mission == n->plan.mission_id && n->last_step == n->plan.step &&
+        n->last_utime >= n->plan.utime) {
+        arm_ctrl_step(&n->ctrl, n->last_utime, n->last_x, &n->cmd);
+        rc = publish_cmd(n, n->last_utime, n->last_mission);
+        if (rc == ARM_OK)
+            n->stats.plan_cmds++;
+        return rc;
+    }
     return ARM_OK;
 }
 
@@ -245,9 +256,30 @@ int arm_node_on_state_bytes(arm_node_t *n, const void *data, size_t len)
                  (long long)m->utime, (int)m->step, valid ? arm_strerror(rc) : why);
     }
     /* Answer it, whatever it held: lockstep waits for exactly one command per state. */
+    n->has_last = valid && rc == ARM_OK;
+    if (n->has_last) {
+        n->last_utime = m->utime;
+        n->last_mission = m->mission_id;
+        n->last_step = m->step;
+        memcpy(n->last_x, m->x, sizeof n->last_x);
+    }
+    int prc = publish_cmd(n, m->utime, m->mission_id);
+    if (prc != ARM_OK)
+        return prc;
+    n->last_state_len = 0;
+    if (len <= sizeof n->last_state) {
+        memcpy(n->last_state, data, len);
+        n->last_state_len = len;
+    }
+    return rc;
+}
+
+/* n->cmd as ROBOT_CMD_<id> for the state at utime of mission mission_id. */
+static int publish_cmd(arm_node_t *n, int64_t utime, int64_t mission_id)
+{
     armchair_robot_cmd_t *c = &n->cmd_msg;
-    c->utime = m->utime;
-    c->mission_id = m->mission_id;
+    c->utime = utime;
+    c->mission_id = mission_id;
     c->robot_id = n->robot_id;
     c->plan_utime = n->cmd.plan_utime;
     c->plan_step = n->cmd.plan_step;
@@ -267,12 +299,7 @@ int arm_node_on_state_bytes(arm_node_t *n, const void *data, size_t len)
         return ARM_ERR_IO;
     }
     n->stats.cmds++;
-    n->last_state_len = 0;
-    if (len <= sizeof n->last_state) {
-        memcpy(n->last_state, data, len);
-        n->last_state_len = len;
-    }
-    return rc;
+    return ARM_OK;
 }
 
 void arm_node_print_stats(const arm_node_t *n, FILE *f)

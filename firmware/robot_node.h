@@ -59,6 +59,8 @@ typedef struct arm_node_stats {
     int64_t states_rejected;/* for another robot or with invalid values */
     int64_t publish_errors; /* encode or lcm_publish failures */
     int64_t repeats;        /* states equal to the last one answered: answered again */
+    int64_t plan_cmds;      /* commands sent on a plan's arrival (the latest state of its
+                               step answered again on the new plan; see arm_node_on_plan_bytes) */
 } arm_node_stats_t;
 
 typedef struct arm_node {
@@ -78,6 +80,10 @@ typedef struct arm_node {
     int cmd_len;                      /* bytes of the latest encoded command */
     uint8_t last_state[ARM_NODE_STATE_BUF_LEN]; /* the last state answered, as received */
     size_t last_state_len;            /* 0: none */
+    bool has_last;                    /* the last valid state answered: */
+    int64_t last_utime, last_mission; /*   its time, mission, step and state */
+    int last_step;
+    double last_x[4];
     lcm_subscription_t *sub_plan;
     lcm_subscription_t *sub_state;
     arm_node_stats_t stats;
@@ -95,7 +101,12 @@ int arm_node_init(arm_node_t *n, lcm_t *lcm, int robot_id, const arm_ctrl_settin
 void arm_node_cleanup(arm_node_t *n);
 
 /* The handlers' bodies, callable without LCM: data[0..len) is one encoded message.
- * on_plan: ARM_OK (applied or kept pending) or the rejection's code.
+ * on_plan: ARM_OK (applied or kept pending) or the rejection's code. A plan applied after
+ * a state of its own step was answered (real time: the sim does not wait for the plan, so
+ * the substep-0 state goes out first) acts at once: the latest state is answered again on
+ * the new plan, one more ROBOT_CMD with that state's utime (stats.plan_cmds); the sim
+ * takes it in that substep's slot (a command for the same utime on a newer plan). In
+ * lockstep the plan precedes its step's states: nothing extra is sent.
  * on_state: ARM_OK when a command was published (n->cmd, n->cmd_msg, n->cmd_buf hold it),
  * ARM_ERR_FORMAT (undecodable) / ARM_ERR_MISMATCH (other robot) when there is no answer,
  * ARM_ERR_INVALID when the state was invalid (answered with a zero braking command),

@@ -149,8 +149,9 @@ static void on_cmd(const lcm_recv_buf_t *rbuf, const char *channel, void *user) 
     bool ok = m->mission_id == io->mission_id;
     if (ok && !io->set.realtime)
         ok = io->want_cmd_utime >= 0 && m->utime == io->want_cmd_utime && !io->got_cmd[i];
-    if (ok && io->set.realtime)
-        ok = !io->has_cmd[i] || m->utime > io->cmd[i].utime; /* times increasing */
+    if (ok && io->set.realtime) /* times increasing, or the same state on a newer plan */
+        ok = !io->has_cmd[i] || m->utime > io->cmd[i].utime ||
+             (m->utime == io->cmd[i].utime && m->plan_utime > io->cmd[i].plan_utime);
     if (ok) {
         arm_ctrl_cmd_t *c = &io->cmd[i];
         memset(c, 0, sizeof(*c));
