@@ -100,6 +100,7 @@ typedef struct options {
     int shard, n_shards;
     arm_redundant_rule_t redundant_rule;
     bool quiet;
+    bool human_continuous, first_step_retry, no_sampled_retry; /* planner switches */
 } options_t;
 
 static void usage(FILE *f) {
@@ -121,6 +122,9 @@ static void usage(FILE *f) {
         "  --redundant-rule R  allocated (default: a robot's visit counts when its plan\n"
         "                      allocates the target to it) | any-pass (any robot centre\n"
         "                      on a target captured by another agent)\n"
+        "  --human-continuous  planner: paths clear of the predicted human's swept body too\n"
+        "  --first-step-retry  planner: the first-step retry before the sampled one\n"
+        "  --no-sampled-retry  planner: no sampled retry (fallbacks instead)\n"
         "  --quiet             no progress line\n"
         "  --help              this text\n"
         "output: DIR/<scenario>.<method>.shard-<i>-of-<n>.csv; a rerun skips the missions\n"
@@ -174,6 +178,12 @@ static int parse_options(int argc, char **argv, options_t *o) {
             exit(0);
         } else if (!strcmp(a, "--quiet")) {
             o->quiet = true;
+        } else if (!strcmp(a, "--human-continuous")) {
+            o->human_continuous = true;
+        } else if (!strcmp(a, "--first-step-retry")) {
+            o->first_step_retry = true;
+        } else if (!strcmp(a, "--no-sampled-retry")) {
+            o->no_sampled_retry = true;
         } else if (i + 1 >= argc) {
             fprintf(stderr, "armchair-campaign: unknown option or missing value: '%s'\n", a);
             return -1;
@@ -534,6 +544,9 @@ int main(int argc, char **argv) {
     arm_mission_default_settings(&ms);
     ms.method = o.method;
     ms.planner.deterministic = true;
+    if (o.human_continuous) ms.planner.human_continuous = true;
+    if (o.first_step_retry) ms.planner.first_step_retry = true;
+    if (o.no_sampled_retry) ms.planner.sampled_retry = false;
     ms.world.metrics.redundant_rule = o.redundant_rule;
     int rc = arm_mission_init(&mission, &scn, &pi_star, that ? &pi_hat : NULL, &ms, err,
                               sizeof err);
@@ -550,14 +563,16 @@ int main(int argc, char **argv) {
                  "scenario=%s scenario_fnv=%016" PRIx64 " method=%s base_seed=%" PRIu64
                  " shard=%d/%d human_fnv=%016" PRIx64 " airl_fnv=%016" PRIx64 " substeps=%d max_steps=%d planner=deterministic "
                  "horizon_max=%d det_max_nodes=%d det_max_iterations=%d mip_gap=%g "
-                 "abs_gap=%g margin_m=%g redundant_rule=%s tol_m=%g",
+                 "abs_gap=%g margin_m=%g redundant_rule=%s tol_m=%g human_continuous=%d "
+                 "first_step_retry=%d sampled_retry=%d det_max_work=%g",
                  scn.name, h_scn, arm_method_name(o.method), o.seed, o.shard,
                  o.n_shards, h_pi, h_hat,
                  w->substeps > 0 ? w->substeps : scn.params.substeps,
                  w->max_steps > 0 ? w->max_steps : scn.params.max_steps,
                  p->horizon_max, p->det_max_nodes, p->det_max_iterations, p->mip_gap, p->abs_gap,
                  p->margin_m, arm_metrics_redundant_rule_name(w->metrics.redundant_rule),
-                 w->metrics.tol_m);
+                 w->metrics.tol_m, p->human_continuous, p->first_step_retry, p->sampled_retry,
+                 p->det_max_work);
     }
 
     if (mkdir_p(o.out) != 0) {

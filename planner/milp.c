@@ -94,6 +94,7 @@ struct arm_milp {
     arm_milp_opts_t opts;
     glp_prob *P;
     bool built, infeasible;
+    bool overflow; /* a build buffer was too small (ARM_MILP_CAPACITY), never infeasible */
 
     /* search state (callback) */
     const arm_milp_limits_t *lim;
@@ -205,7 +206,7 @@ void arm_milp_destroy(arm_milp_t *m) {
 
 static int add_col(arm_milp_t *m, double lb, double ub, double obj, bool bin) {
     if (m->n_cols >= m->cap_cols) {
-        m->infeasible = true; /* capacity bug: never in practice; refuse to solve */
+        m->overflow = true; /* a capacity error, not an infeasible model: refuse to solve */
         return m->n_cols;
     }
     int j = ++m->n_cols;
@@ -226,7 +227,7 @@ static void row_begin(arm_milp_t *m) {
 static void row_add(arm_milp_t *m, int col, double coef) {
     if (coef == 0.0) return;
     if (m->nnz >= m->cap_nnz) {
-        m->infeasible = true;
+        m->overflow = true;
         return;
     }
     int k = ++m->nnz;
@@ -253,7 +254,7 @@ static void row_add_vel(arm_milp_t *m, int i, int l, int axis, double coef) {
 /* Close the row: lb <= expr + cst <= ub; GLP_FR/LO/UP/DB/FX by the infinities. */
 static void row_end(arm_milp_t *m, double lb, double ub) {
     if (m->n_rows >= m->cap_rows) {
-        m->infeasible = true;
+        m->overflow = true;
         m->nnz = m->row_start;
         return;
     }
@@ -466,7 +467,10 @@ static void add_box_disjunction_hb(arm_milp_t *m, int i, int j, int l, arm_box_t
         for (int k = 0; k < d.n; k++) row_add(m, d.side[k].col, 1.0);
         row_end(m, 1.0, m->opts.exactly_one_side ? 1.0 : INFINITY);
     }
-    if (m->n_disj < m->cap_disj) m->disj[m->n_disj++] = d;
+    if (m->n_disj < m->cap_disj)
+        m->disj[m->n_disj++] = d;
+    else
+        m->overflow = true;
 }
 
 static void add_box_disjunction(arm_milp_t *m, int i, int j, int l, arm_box_t b, bool hull,
@@ -632,6 +636,8 @@ static void add_targets(arm_milp_t *m, int i, int l, int *n_per_target_cols) {
         if (m->n_tgt < m->cap_tgt) {
             milp_tgt_t t = { i, e, l, cols[n] };
             m->tgt[m->n_tgt++] = t;
+        } else {
+            m->overflow = true;
         }
         n++;
     }
@@ -707,6 +713,7 @@ int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_o
     m->n_rows = m->n_cols = m->nnz = m->n_bin = 0;
     m->n_disj = m->n_tgt = 0;
     m->infeasible = false;
+    m->overflow = false;
     m->has_inc = false;
     m->built = false;
     memset(m->col_r, 0, sizeof m->col_r);
@@ -932,7 +939,14 @@ int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_o
     glp_scale_prob(m->P, GLP_SF_AUTO);
     glp_term_out(term);
     m->built = true;
-    return ARM_OK;
+    return m->overflow ? ARM_ERR_CAPACITY : ARM_OK;
+}
+
+void arm_milp_get_capacity(const arm_milp_t *m, arm_milp_size_t *sz) {
+    sz->rows = m->cap_rows;
+    sz->cols = m->cap_cols;
+    sz->binaries = m->cap_cols;
+    sz->nonzeros = m->cap_nnz;
 }
 
 void arm_milp_get_size(const arm_milp_t *m, arm_milp_size_t *sz) {
@@ -1038,7 +1052,7 @@ static void derive_binaries(arm_milp_t *m, double *pt, double link_slack) {
 bool arm_milp_set_incumbent(arm_milp_t *m, const double (*x)[ARM_MAX_HORIZON + 1][4],
                             const double (*u)[ARM_MAX_HORIZON][2], bool repair,
                             const arm_milp_limits_t *lim) {
-    if (m == NULL || !m->built || m->infeasible || x == NULL || u == NULL) return false;
+    if (m == NULL || !m->built || m->infeasible || m->overflow || x == NULL || u == NULL) return false;
     int n = m->n_robots, N = m->pb.horizon;
     double *pt = m->pt;
     for (int j = 1; j <= m->n_cols; j++) pt[j] = 0.0;
@@ -1197,6 +1211,10 @@ static int milp_solve(arm_milp_t *m, const arm_milp_limits_t *lim, arm_milp_solu
     sol->horizon = m->pb.horizon;
     sol->best_bound = -INFINITY;
     sol->gap = INFINITY;
+    if (m->overflow) {
+        sol->result = ARM_MILP_CAPACITY;
+        return ARM_OK;
+    }
     if (m->infeasible) {
         sol->result = ARM_MILP_INFEASIBLE;
         return ARM_OK;

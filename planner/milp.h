@@ -144,7 +144,9 @@ typedef enum arm_milp_result {
     ARM_MILP_OPTIMAL = 0,    /* proven within mip_gap / abs_gap */
     ARM_MILP_FEASIBLE = 1,   /* incumbent, limit hit */
     ARM_MILP_NO_SOLUTION = 2,/* limit hit, no incumbent */
-    ARM_MILP_INFEASIBLE = 3  /* proven infeasible (in the model or by bounds) */
+    ARM_MILP_INFEASIBLE = 3, /* proven infeasible (in the model or by bounds) */
+    ARM_MILP_CAPACITY = 4    /* the model did not fit the workspace (a bug of the capacity
+                                formula, never a property of the instance): not solved */
 } arm_milp_result_t;
 
 /* Solution in plan form. */
@@ -167,13 +169,18 @@ typedef struct arm_milp_size {
     int rows, cols, binaries, nonzeros;
 } arm_milp_size_t;
 
+/* The workspace's capacities (rows, cols, nonzeros; binaries = cols). */
+void arm_milp_get_capacity(const arm_milp_t *m, arm_milp_size_t *sz);
+
 /* Allocate a workspace for n_robots robots on scenario scn, horizons up to max_horizon.
  * All buffers are sized here (no allocation later except GLPK's own). */
 int arm_milp_create(arm_milp_t **out, const arm_scenario_t *scn, int n_robots, int max_horizon);
 void arm_milp_destroy(arm_milp_t *m);
 
 /* Build the model of pb (replacing the previous one). ARM_OK also when the bounds alone
- * prove the instance infeasible (then arm_milp_solve answers ARM_MILP_INFEASIBLE). */
+ * prove the instance infeasible (then arm_milp_solve answers ARM_MILP_INFEASIBLE);
+ * ARM_ERR_CAPACITY when a row, column, nonzero, disjunction or target buffer overflowed
+ * (then arm_milp_solve answers ARM_MILP_CAPACITY: a capacity error, not infeasibility). */
 int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_opts_t *o);
 
 void arm_milp_get_size(const arm_milp_t *m, arm_milp_size_t *sz);

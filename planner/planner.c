@@ -25,6 +25,7 @@ struct arm_planner {
     int n_robots;
     int h_cap;
     arm_planner_settings_t set;
+    double work_left; /* deterministic: row-iterations left in this step (det_max_work) */
     arm_milp_opts_t opts;
     arm_milp_t *milp, *small;
     arm_milp_problem_t pb, spb;
@@ -83,9 +84,10 @@ void arm_planner_default_settings(arm_planner_settings_t *s) {
     s->brake_horizon = 3;
     s->open_loop = false;
     s->verbosity = 0;
-    s->human_continuous = true;
+    s->human_continuous = false;
     s->paths_retry = true;
-    s->first_step_retry = true;
+    s->first_step_retry = false;
+    s->det_max_work = 5e6;
 }
 
 int arm_planner_validate_settings(const arm_planner_settings_t *s, char *err, size_t errlen) {
@@ -110,6 +112,8 @@ int arm_planner_validate_settings(const arm_planner_settings_t *s, char *err, si
     if (s->det_max_nodes < 1) BAD("det_max_nodes = %d: must be >= 1", s->det_max_nodes);
     if (s->det_max_iterations < 100)
         BAD("det_max_iterations = %d: must be >= 100", s->det_max_iterations);
+    if (!(s->det_max_work >= 0 && s->det_max_work <= 1e12))
+        BAD("det_max_work = %g: must be in [0, 1e12] (0 = off)", s->det_max_work);
     if ((int)s->branching < 0 || s->branching > ARM_BRANCH_PCH)
         BAD("branching = %d: must be an arm_planner_branch_t", (int)s->branching);
     if ((int)s->backtracking < 0 || s->backtracking > ARM_BACKTRACK_BPH)
@@ -237,6 +241,24 @@ void arm_planner_last_model_size(const arm_planner_t *p, int *rows, int *cols, i
 }
 
 /* ---- helpers ----------------------------------------------------------------------- */
+
+/* Deterministic work bound: the iteration cap of the next solve of m from what is left of
+ * the step's det_max_work, and the work a solve spent. */
+static void work_cap(const arm_planner_t *p, const arm_milp_t *m, arm_milp_limits_t *lim) {
+    if (!p->set.deterministic || p->set.det_max_work <= 0) return;
+    arm_milp_size_t sz;
+    arm_milp_get_size(m, &sz);
+    double it = p->work_left / (sz.rows > 0 ? sz.rows : 1);
+    if (it < 100) it = 100;
+    if (it < lim->max_iterations) lim->max_iterations = (int)it;
+}
+
+static void work_spend(arm_planner_t *p, const arm_milp_t *m, const arm_milp_solution_t *s) {
+    arm_milp_size_t sz;
+    arm_milp_get_size(m, &sz);
+    p->work_left -= (double)s->iterations * (sz.rows > 0 ? sz.rows : 1);
+    if (p->work_left < 0) p->work_left = 0;
+}
 
 static void limits_from(const arm_planner_t *p, double deadline, int max_nodes,
                         arm_milp_limits_t *lim) {
@@ -639,6 +661,7 @@ int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t 
     double t0 = arm_milp_now_s();
     double deadline = t0 + p->set.time_limit_ms * 1e-3;
     plan_header(p, team, plan);
+    p->work_left = p->set.det_max_work;
 
     if (!p->mission_known || team->mission_id != p->mission_id) {
         arm_planner_reset(p);
@@ -716,13 +739,16 @@ int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t 
     int n_human = __builtin_popcount(human_taken);
     pb->objective_constant = -p->scn.params.gamma_t * n_human;
     freeze_dead(p, pb);
-    arm_milp_build(p->milp, pb, &p->opts);
+    if (arm_milp_build(p->milp, pb, &p->opts) == ARM_ERR_CAPACITY)
+        fprintf(stderr, "planner: step %d: the MILP does not fit its workspace (a capacity "
+                        "error, not infeasibility): fallback plan\n", team->step);
     arm_milp_get_size(p->milp, &p->last_size);
     double t2 = arm_milp_now_s();
     plan->build_ms = (t2 - t1) * 1e3;
 
     arm_milp_limits_t lim;
     limits_from(p, deadline, p->set.det_max_nodes, &lim);
+    work_cap(p, p->milp, &lim);
     bool have_inc = false;
     if (p->set.warm_start) {
         double (*x)[ARM_MAX_HORIZON + 1][4] = p->rx;
@@ -742,6 +768,7 @@ int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t 
         }
     }
     arm_milp_solve(p->milp, &lim, &p->sol);
+    work_spend(p, p->milp, &p->sol);
     const arm_milp_solution_t *s = &p->sol;
     plan->nodes = s->nodes;
     bool solved = s->result == ARM_MILP_OPTIMAL || s->result == ARM_MILP_FEASIBLE;
@@ -755,6 +782,7 @@ int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t 
         p->opts.human_continuous = false;
         arm_milp_build(p->milp, pb, &p->opts);
         limits_from(p, deadline, p->set.det_max_nodes, &lim);
+        work_cap(p, p->milp, &lim);
         bool inc = false;
         if (p->set.warm_start && shifted_previous(p, team, N, p->rx, p->ru))
             inc = arm_milp_set_incumbent(p->milp, (const double(*)[ARM_MAX_HORIZON + 1][4])p->rx,
@@ -763,6 +791,7 @@ int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t 
             arm_milp_set_incumbent(p->milp, (const double(*)[ARM_MAX_HORIZON + 1][4])p->rx,
                                    (const double(*)[ARM_MAX_HORIZON][2])p->ru, true, &lim);
         arm_milp_solve(p->milp, &lim, &p->sol);
+        work_spend(p, p->milp, &p->sol);
         p->opts = keep;
         plan->nodes += s->nodes;
         solved = paths_only = s->result == ARM_MILP_OPTIMAL || s->result == ARM_MILP_FEASIBLE;
@@ -779,10 +808,12 @@ int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t 
         p->opts.human_continuous = false;
         arm_milp_build(p->milp, pb, &p->opts);
         limits_from(p, deadline, p->set.det_max_nodes, &lim);
+        work_cap(p, p->milp, &lim);
         if (p->set.rollout && rollout(p, deadline))
             arm_milp_set_incumbent(p->milp, (const double(*)[ARM_MAX_HORIZON + 1][4])p->rx,
                                    (const double(*)[ARM_MAX_HORIZON][2])p->ru, true, &lim);
         arm_milp_solve(p->milp, &lim, &p->sol);
+        work_spend(p, p->milp, &p->sol);
         p->opts = keep;
         plan->nodes += s->nodes;
         solved = first_only = s->result == ARM_MILP_OPTIMAL || s->result == ARM_MILP_FEASIBLE;
@@ -798,10 +829,12 @@ int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t 
         p->opts.continuous = false; /* the rollout and the incumbent use p->opts */
         arm_milp_build(p->milp, pb, &p->opts);
         limits_from(p, deadline, p->set.det_max_nodes, &lim);
+        work_cap(p, p->milp, &lim);
         if (p->set.rollout && rollout(p, deadline))
             arm_milp_set_incumbent(p->milp, (const double(*)[ARM_MAX_HORIZON + 1][4])p->rx,
                                    (const double(*)[ARM_MAX_HORIZON][2])p->ru, true, &lim);
         arm_milp_solve(p->milp, &lim, &p->sol);
+        work_spend(p, p->milp, &p->sol);
         p->opts = keep;
         plan->nodes += s->nodes;
         solved = s->result == ARM_MILP_OPTIMAL || s->result == ARM_MILP_FEASIBLE;

@@ -4,11 +4,12 @@
 # armchair-campaign, then one line of sums (strict collisions by kind, plans that are
 # guaranteed at the sampling instants only, fallbacks).
 #   scripts/random_layout_campaign.sh [--count 20] [--missions 10] [--seed 1] [--out DIR]
-#                                     [--bin build/bin/armchair-campaign]
+#                                     [--bin build/bin/armchair-campaign] [-- CAMPAIGN OPTIONS]
 # Needs the .venv with PyTorch for the tables (python -m armchair_offline.export).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 count=20 missions=10 seed=1 out=out/random_layout_campaign bin=build/bin/armchair-campaign
+extra=()
 while [[ $# -gt 0 ]]; do
     case "$1" in
         --count) count=$2; shift 2 ;;
@@ -17,6 +18,7 @@ while [[ $# -gt 0 ]]; do
         --out) out=$2; shift 2 ;;
         --bin) bin=$2; shift 2 ;;
         --help) sed -n '2,8p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+        --) shift; extra=("$@"); break ;;
         *) echo "random_layout_campaign.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
     esac
 done
@@ -32,7 +34,7 @@ for scn in "$lay"/*.scn; do
     n=$(basename "$scn" .scn)
     "$bin" --scenario "$scn" --method armchair --missions "$missions" --seed 1 \
         --human-table "$lay/$n.human.tbl" --airl-table "$lay/$n.airl.tbl" \
-        --out "$out/csv" --quiet
+        --out "$out/csv" --quiet "${extra[@]}"
 done
 .venv/bin/python - "$out/csv" <<'PY'
 import csv, glob, sys

@@ -480,6 +480,32 @@ static void test_soft_overlap_with_the_human_box(void **st) {
     assert_true(sol.x[0][2][0] >= 0.5 + 1.455 + 0.02 - 1e-6 || sol.x[0][2][2] >= 0.5 + 1.395 + 0.02 - 1e-6);
 }
 
+/* The workspace of the largest instance (9 robots, horizon 40, every target, the human
+ * in reach, continuous rows with the human's swept boxes) holds its model: no capacity
+ * error, and the size stays below every capacity. */
+static void test_capacity_holds_nine_robots_at_horizon_forty(void **st) {
+    (void)st;
+    double xy[9][2];
+    for (int i = 0; i < 9; i++) {
+        xy[i][0] = 0.5 + (i % 3) * 1.0 + 3.0;
+        xy[i][1] = 0.5 + (i / 3) * 1.0;
+    }
+    arm_milp_problem_t p = problem(9, xy, 40, 0, 3, 0xFu);
+    arm_milp_t *m = NULL;
+    assert_int_equal(arm_milp_create(&m, &scn, 9, 40), ARM_OK);
+    arm_milp_opts_t o = opts();
+    o.connectivity = ARM_CONN_DEGREE; /* what the planner uses beyond 6 robots */
+    assert_int_equal(arm_milp_build(m, &p, &o), ARM_OK);
+    arm_milp_size_t sz, cap;
+    arm_milp_get_size(m, &sz);
+    arm_milp_get_capacity(m, &cap);
+    print_message("9 robots, N = 40: rows %d of %d, cols %d of %d, nonzeros %d of %d\n", sz.rows,
+                  cap.rows, sz.cols, cap.cols, sz.nonzeros, cap.nonzeros);
+    assert_true(sz.rows > 1000 && sz.rows < cap.rows);
+    assert_true(sz.cols < cap.cols && sz.nonzeros < cap.nonzeros);
+    arm_milp_destroy(m);
+}
+
 static void test_model_size_grows_with_robots(void **st) {
     (void)st;
     const double xy[3][2] = { { 2.5, 0.5 }, { 0.5, 2.5 }, { 0.5, 3.5 } };
@@ -523,6 +549,7 @@ int main(void) {
         cmocka_unit_test(test_soft_overlap_never_deepens_and_separates_where_possible),
         cmocka_unit_test(test_soft_overlap_with_the_human_box),
         cmocka_unit_test(test_model_size_grows_with_robots),
+        cmocka_unit_test(test_capacity_holds_nine_robots_at_horizon_forty),
     };
     return cmocka_run_group_tests(tests, setup, NULL);
 }
