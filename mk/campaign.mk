@@ -15,13 +15,21 @@
 #                          the tables into README.md (between its campaign-suite and
 #                          campaign-deviation markers)
 #   make campaign-quick    the seeded CI campaign and its assertions (suite "campaign")
-#   make campaign-figures  representative missions of ours replayed over LCM and drawn (the
-#                          paper's Figures 5 to 8), into docs/campaign/
+#   make campaign-mechanisms  the mechanisms behind each difference with the paper
+#                          (scripts/campaign_mechanisms.py: the rows, and missions
+#                          0..CAMPAIGN_REPLAY-1 of each group replayed in-process with a
+#                          trajectory dump) into CAMPAIGN_MECH_OUT (default
+#                          $(CAMPAIGN_OUT)/mechanisms), and the tables into docs/CAMPAIGN.md
+#                          (between its campaign-mechanisms markers); nothing else is written
+#   make campaign-figures  representative missions of ours and of the paper configuration
+#                          replayed over LCM and drawn (the paper's Figures 5 to 8 and the
+#                          missions behind the differences), into docs/campaign/
 #
 # Knobs (make campaign CAMPAIGN_MISSIONS=200 ...): CAMPAIGN_MISSIONS (main rows),
 # CAMPAIGN_ABLATION_MISSIONS, CAMPAIGN_DEVIATION_MISSIONS, CAMPAIGN_EPSILONS, CAMPAIGN_SEED,
 # CAMPAIGN_SHARDS (shards per scenario and method), CAMPAIGN_JOBS (parallel processes),
-# CAMPAIGN_OUT. A rerun resumes: finished missions are skipped.
+# CAMPAIGN_OUT, CAMPAIGN_REPLAY (missions replayed per group by campaign-mechanisms, 200),
+# CAMPAIGN_MECH_OUT. A rerun resumes: finished missions are skipped.
 
 CAMPAIGN_BIN := $(BIN)/armchair-campaign
 CAMPAIGN_MISSIONS ?= 1000
@@ -32,6 +40,8 @@ CAMPAIGN_OUT ?= out/campaign/full
 CAMPAIGN_ABLATION_MISSIONS ?= 200
 CAMPAIGN_DEVIATION_MISSIONS ?= 200
 CAMPAIGN_EPSILONS ?= 0.1 0.2 0.4
+CAMPAIGN_REPLAY ?= 200
+CAMPAIGN_MECH_OUT ?= $(CAMPAIGN_OUT)/mechanisms
 CAMPAIGN_SUITE = scripts/campaign_suite.sh $(1) --missions $(CAMPAIGN_MISSIONS) \
     --ablation-missions $(CAMPAIGN_ABLATION_MISSIONS) \
     --deviation-missions $(CAMPAIGN_DEVIATION_MISSIONS) --epsilons "$(CAMPAIGN_EPSILONS)" \
@@ -69,10 +79,16 @@ campaign-tables:
 campaign-quick: all
 	scripts/test_suite_campaign.sh
 
+# The replays run armchair-sim (all); the tables also go into docs/CAMPAIGN.md.
+campaign-mechanisms: all
+	.venv/bin/python scripts/campaign_mechanisms.py $(CAMPAIGN_OUT) --out $(CAMPAIGN_MECH_OUT) \
+	    --replay $(CAMPAIGN_REPLAY) --jobs $(CAMPAIGN_JOBS) --doc docs/CAMPAIGN.md --quiet
+
 campaign-figures: all
 	scripts/campaign_figures.sh $(CAMPAIGN_OUT)/ours --copy-to docs/campaign
+	scripts/campaign_figures.sh $(CAMPAIGN_OUT)/paper --model paper --copy-to docs/campaign
 
 TEST_SUITES += campaign
 
 .PHONY: campaign campaign-main campaign-ablation campaign-deviation campaign-tables \
-        campaign-quick campaign-figures
+        campaign-quick campaign-figures campaign-mechanisms

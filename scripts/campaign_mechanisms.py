@@ -2,7 +2,7 @@
 """The mechanisms behind each difference with the paper, measured from a campaign.
 
     python scripts/campaign_mechanisms.py OUT [--out DIR] [--config NAME=FOLDER]...
-            [--replay N] [--jobs J] [--resamples B] [--boot-seed S] [--quiet]
+            [--replay N] [--jobs J] [--resamples B] [--boot-seed S] [--doc FILE] [--quiet]
 
 OUT is a folder of scripts/campaign_suite.sh (OUT/paper, OUT/ours; `--config NAME=FOLDER`
 names the configuration folders instead, e.g. the quick campaign's). Nothing is written
@@ -10,6 +10,9 @@ into OUT unless --out points there: the output goes to DIR (default OUT/mechanis
 
     mechanisms.md    the tables (README "What holds, what differs, and why" cites them)
     mechanisms.json  every figure of the tables, with its mission count and CI
+
+and with --doc FILE the tables also replace the lines between FILE's
+"<!-- campaign-mechanisms:begin -->" and "<!-- campaign-mechanisms:end -->" (docs/CAMPAIGN.md).
 
 Two sources, each table says which:
 
@@ -36,7 +39,8 @@ Two sources, each table says which:
 Statistics: mean and 95 % percentile bootstrap CI (campaign_aggregate.bootstrap_ci,
 10000 resamples by default, seeded by SeedSequence([boot_seed, crc32(scenario),
 crc32(label)])); a share is the mean of a 0/1 indicator with the same interval. Exit 0,
-2 on bad input (a missing folder, an unbuilt sim), 1 when a replay disagrees with its row.
+2 on bad input (a missing folder, an unbuilt sim), 1 when a replay disagrees with its row or
+a plan's n_pred with the prediction recomputed here.
 """
 
 from __future__ import annotations
@@ -70,6 +74,8 @@ KIND_TITLES = {"robot_robot": "robot-robot", "robot_human": "robot-human",
 CONFIG_TITLES = {"paper": "paper", "ours": "ours"}
 LOOP_STOP, LOOP_UNROLL, LOOP_SKIP_STAYS = 0, 1, 2
 DEFAULT_REPLAY = 200
+DOC_BEGIN = "<!-- campaign-mechanisms:begin -->"
+DOC_END = "<!-- campaign-mechanisms:end -->"
 
 
 class MechError(Exception):
@@ -244,7 +250,7 @@ def mission_facts(dump: dict, env, probs, n_max: int, loop_mode: int,
     dist = max([abs(cells[k][0] - pred0["cells"][min(k, n)][0])
                 + abs(cells[k][1] - pred0["cells"][min(k, n)][1]) for k in range(K + 1)])
     plans = {p[0]: p for p in dump["plans"]}
-    pred_checked = pred_bad = 0
+    pred_checked = pred_bad = pred_short = 0
     one_step_miss = one_step_n = 0
     for s, status, _, n_pred in dump["plans"]:
         # a plan of a new prediction: every MILP plan of ARMCHAIR, the first of open loop
@@ -253,6 +259,7 @@ def mission_facts(dump: dict, env, probs, n_max: int, loop_mode: int,
         pr = pred0 if s == 0 else predict(env, probs, cells[s], rem[s], n_max, loop_mode)
         pred_checked += 1
         pred_bad += pr["n"] + 1 != n_pred
+        pred_short += not pr["terminal"]  # stopped at a loop or the cap before F
         if method == "armchair" and s + 1 in cells and pr["n"] >= 1:
             one_step_n += 1
             one_step_miss += cells[s + 1] != pr["cells"][1]
@@ -263,6 +270,7 @@ def mission_facts(dump: dict, env, probs, n_max: int, loop_mode: int,
     caps = [(e[0], e[2], e[4]) for e in ev if e[1] == EV_CAPTURE]
     colls = [(e[0], collision_kind(e[3], nr), e[5]) for e in ev if e[1] == EV_COLLISION]
     human_caps = {t for _, a, t in caps if a == nr}
+    robbed = [t for _, a, t in caps if 0 <= a < nr and pred0["taken"] >> t & 1]
     return {
         "steps": K, "end_status": 1 if cells[K] == tuple(env.terminal) else 2,
         "pred_n": n, "pred_taken": pred0["taken"], "pred_terminal": pred0["terminal"],
@@ -273,7 +281,8 @@ def mission_facts(dump: dict, env, probs, n_max: int, loop_mode: int,
         "disc_steps": disc, "disc_after_pred_end": [m for m in disc if m > n],
         "disc_tracking_fallback": disc_tracking_fb,
         "fallback_steps": fb_steps, "captures": caps, "collisions": colls,
-        "pred_checked": pred_checked, "pred_mismatch": pred_bad,
+        "pred_checked": pred_checked, "pred_mismatch": pred_bad, "pred_short": pred_short,
+        "robots_took_predicted_human": robbed,
         "one_step_n": one_step_n, "one_step_miss": one_step_miss,
         "counts": {
             "steps": K,
@@ -427,6 +436,9 @@ def replay_stats(facts: List[dict], scn: str, label: str, env, resamples: int,
           "fallback_steps": histogram([s for f in facts for s in f["fallback_steps"]]),
           "pred_checked": sum(f["pred_checked"] for f in facts),
           "pred_mismatch": sum(f["pred_mismatch"] for f in facts),
+          "pred_short": sum(f["pred_short"] for f in facts),
+          "robbed": sum(len(f["robots_took_predicted_human"]) for f in facts),
+          "robbed_missions": sum(bool(f["robots_took_predicted_human"]) for f in facts),
           "one_step_n": sum(f["one_step_n"] for f in facts),
           "one_step_miss": sum(f["one_step_miss"] for f in facts)}
     coll = {}
@@ -561,6 +573,7 @@ def run(out: str, configs: "OrderedDict[str, str]", n_replay: int, jobs: int,
                 res["replay_mismatches"].append(f"{name} {scn} {meth} seed {row['seed']}: "
                                                 + "; ".join(mis))
             facts.setdefault((name, scn, meth), []).append(f)
+    bad += sum(f["pred_mismatch"] > 0 for fs in facts.values() for f in fs)
     for (name, scn, meth), fs in facts.items():
         st = replay_stats(fs, scn, f"{name}:{meth}", envs[scn], resamples, boot)
         st["targets"] = target_table(fs, envs[scn], fs[0]["n_robots"])
@@ -684,8 +697,10 @@ def markdown(res: dict, merged, scenarios) -> str:
                   "over the missions)", "",
                   "| Group | missions with one | instants | after the predicted arrival | "
                   "tracking a fallback plan | steps of disconnections (instants) | steps of "
-                  "fallbacks (plans) | one-step prediction misses |",
-                  "|---|---|---|---|---|---|---|---|"]
+                  "fallbacks (plans) | one-step prediction misses | predictions short of F "
+                  "(loop or cap) | robot captures of targets the first prediction gives the "
+                  "human |",
+                  "|---|---|---|---|---|---|---|---|---|---|"]
             for name, meth in rkeys:
                 if meth == "no-support":
                     continue
@@ -695,7 +710,9 @@ def markdown(res: dict, merged, scenarios) -> str:
                 L.append(f"| {_t(name, meth)} | {s['disc_missions']} of {s['n']} | "
                          f"{s['disc_instants']} | {s['disc_after_pred_end']} | "
                          f"{s['disc_tracking_fallback']} | {s['disc_steps']} | "
-                         f"{s['fallback_steps']} | {osm} |")
+                         f"{s['fallback_steps']} | {osm} | {s['pred_short']} of "
+                         f"{s['pred_checked']} | {s['robbed']} in {s['robbed_missions']} "
+                         f"missions |")
             L.append("")
             L += ["**Collision steps per kind** (replays: pair-intervals; at the instant, and "
                   "between instants only; `step: count`, missions with one)", "",
@@ -765,6 +782,8 @@ def main(argv=None) -> int:
                     help="replays at a time (default: the CPUs)")
     ap.add_argument("--resamples", type=int, default=ca.DEFAULT_RESAMPLES)
     ap.add_argument("--boot-seed", type=int, default=ca.DEFAULT_BOOT_SEED)
+    ap.add_argument("--doc", metavar="FILE",
+                    help="also put the tables between FILE's campaign-mechanisms markers")
     ap.add_argument("--quiet", action="store_true", help="do not print the tables")
     a = ap.parse_args(argv)
     if a.replay < 0 or a.jobs < 1 or a.resamples < 1:
@@ -787,11 +806,17 @@ def main(argv=None) -> int:
         with open(tmp, "w") as f:
             f.write(text)
         os.replace(tmp, os.path.join(dest, name))
+    if a.doc:
+        try:
+            ca.replace_between_markers(a.doc, md, DOC_BEGIN, DOC_END)
+        except (ca.CampaignError, OSError) as e:
+            print(f"campaign_mechanisms: {e}", file=sys.stderr)
+            return 2
     if not a.quiet:
         print(md)
     if bad:
-        print(f"campaign_mechanisms: {bad} replays disagree with their rows (see "
-              f"{dest}/mechanisms.md)", file=sys.stderr)
+        print(f"campaign_mechanisms: {bad} replays disagree with their rows or with the "
+              f"recomputed prediction (see {dest}/mechanisms.md)", file=sys.stderr)
         return 1
     return 0
 

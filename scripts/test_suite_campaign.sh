@@ -18,6 +18,9 @@
 #      missions replayed over LCM (armchair-planner --model paper) equal their rows, and
 #      the invariants of 5 adapted (the no-disconnection one is reported, not asserted:
 #      the paper's printed human-link index gives no guarantee, docs/CAMPAIGN.md).
+#   7. scripts/campaign_mechanisms.py on both configurations: 5 missions of every group
+#      replayed with a trajectory dump equal their rows, and pi_hat's prediction recomputed
+#      from the table equals every plan's n_pred.
 # Knobs: QUICK_MISSIONS (default 30), QUICK_SEED (default 1000), QUICK_OUT
 # (default out/campaign/quick), QUICK_LCM=0 skips step 4 (no LCM on this machine).
 # Prints "suite-campaign: N passed, N failed"; exit status non-zero on a failure.
@@ -149,6 +152,11 @@ if [ "$LCM_CHECK" = 1 ]; then
 fi
 check "paper: robots add targets; row sanity (disconnections without a fallback reported)" \
   "$PY" scripts/campaign_checks.py invariants "$OUT/paper" --model paper
+
+# ---- 7. the mechanisms script on both configurations ---------------------------------------
+check "mechanisms: replays of both configurations equal their rows, Algorithm 1 recomputed equals every plan's n_pred (scripts/campaign_mechanisms.py)" \
+  "$PY" scripts/campaign_mechanisms.py "$OUT" --config ours="$OUT/single" --config paper="$OUT/paper" \
+    --out "$OUT/mechanisms" --replay 5 --jobs 2 --resamples 500 --quiet
 
 echo "quick campaign: $N missions per method and environment, seed $SEED, $((SECONDS - t0)) s; table in $OUT/single/table.md"
 finish

@@ -138,6 +138,7 @@ def test_mission_facts_on_the_predicted_path():
     assert f["depart_step"] is None and f["off_steps"] == [] and f["arrival_offset"] == 0
     assert f["max_distance"] == 0
     assert f["pred_checked"] == 12 and f["pred_mismatch"] == 0  # every ARMCHAIR plan
+    assert f["pred_short"] == 0 and f["robots_took_predicted_human"] == []
     assert f["one_step_n"] == 12 and f["one_step_miss"] == 0
 
 
@@ -229,3 +230,29 @@ def test_the_script_on_a_tiny_campaign(tmp_path):
                                                        "campaign_mechanisms.py"),
                           str(tmp_path / "nothing")], cwd=REPO, capture_output=True, text=True)
     assert bad.returncode == 2 and "nothing" in bad.stderr
+
+
+def test_robot_capture_of_a_target_predicted_for_the_human_and_short_predictions():
+    env = open_env(((1, 0, 3),))  # a B target on the predicted route, at (0, 3)
+    p = table(env, NORTH, [((0, 3), 1, COLLECT, NORTH)])
+    for rem in (0, 1):
+        for c in range(7):
+            p[rem, 6 * 7 + c, :] = 0.1
+            p[rem, 6 * 7 + c, EAST] = 0.6
+    pr = cm.predict(env, p, (0, 0), 1, 30, cm.LOOP_SKIP_STAYS)
+    assert pr["taken"] == 1 and pr["take_step"] == {0: 4}
+    # the human walks the route; a robot (0) takes the target at step 3, so she walks on
+    actual = [(0, r) for r in range(7)] + [(c, 6) for c in range(1, 7)]
+    rem = [1, 1, 1, 0] + [0] * (len(actual) - 4)
+    plans = [(k, 0, 1, 1) for k in range(len(actual) - 1)]
+    plans[0] = (0, 0, 13, 14)
+    ev = [(3, cm.EV_CAPTURE, 0, -1, 0, 1)]
+    f = cm.mission_facts(cm.parse_dump(dump_text(actual, rem, plans, ev)), env, p, 30,
+                         cm.LOOP_SKIP_STAYS, "armchair")
+    assert f["robots_took_predicted_human"] == [0]
+    assert f["counts"]["targets_by_robots"] == 1 and f["counts"]["targets_by_human"] == 0
+    assert not f["human_took_predicted"] and f["arrival_offset"] == -1
+    # with a cap of 5 steps every prediction of this route stops short of F until (2, 6)
+    f5 = cm.mission_facts(cm.parse_dump(dump_text(actual, rem, [(0, 0, 5, 6)], [])), env, p,
+                          5, cm.LOOP_SKIP_STAYS, "armchair")
+    assert f5["pred_checked"] == 1 and f5["pred_short"] == 1 and f5["pred_mismatch"] == 0
