@@ -279,14 +279,21 @@ int main(int argc, char **argv) {
             n_rob = 0;
             for (char *t = strtok(argv[++a], ","); t && n_rob < 8; t = strtok(NULL, ","))
                 if (bench_int("--robots", t, 1, ARM_MAX_ROBOTS, &robots[n_rob++])) return 2;
+        } else if (!strcmp(argv[a], "--human-continuous")) {
+            set.human_continuous = true;
+        } else if (!strcmp(argv[a], "--det-max-work") && a + 1 < argc) {
+            if (arm_cli_real("bench-planner", "--det-max-work", argv[++a], 0.0, 1e12, &set.det_max_work)) return 2;
         } else {
-            fprintf(stderr,
+            bool help = !strcmp(argv[a], "--help") || !strcmp(argv[a], "-h");
+            if (!help) fprintf(stderr, "bench-planner: unknown option or missing value: '%s'\n", argv[a]);
+            fprintf(help ? stdout : stderr,
                     "usage: bench-planner [--missions M] [--seed S] [--robots 2,3] "
                     "[--time-limit-ms T] [--deterministic] [--no-warm-start] [--no-rollout] "
-                    "[--no-continuous] "
+                    "[--no-continuous] [--human-continuous] [--det-max-work W] "
                     "[--degree] [--branching 0..4] [--backtracking 0..3] [--mip-gap G] "
-                    "[--scenario PATH]... [--verbose]\n");
-            return 2;
+                    "[--stall-nodes N] [--max-steps K] [--scenario PATH]... [--verbose] "
+                    "[--glpk-verbose] [--help]\n");
+            return help ? 0 : 2;
         }
     }
     char err[ARM_ERRMSG_LEN];

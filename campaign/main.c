@@ -109,6 +109,7 @@ typedef struct options {
     int n_without;
     double human_epsilon;
     bool quiet;
+    bool human_continuous, first_step_retry, no_sampled_retry; /* planner switches */
 } options_t;
 
 static void usage(FILE *f) {
@@ -138,6 +139,9 @@ static void usage(FILE *f) {
         "                      cut-connectivity, self-loop-guard, human-link-prev\n"
         "  --human-epsilon E   the simulated human takes a uniformly random action with\n"
         "                      probability E in [0, 1] at every step (seeded; default 0)\n"
+        "  --human-continuous  planner: paths clear of the predicted human's swept body too\n"
+        "  --first-step-retry  planner: the first-step retry before the sampled one\n"
+        "  --no-sampled-retry  planner: no sampled retry (fallbacks instead)\n"
         "  --quiet             no progress line\n"
         "  --help              this text\n"
         "output: DIR/<scenario>.<method>.shard-<i>-of-<n>.csv; a rerun skips the missions\n"
@@ -184,6 +188,12 @@ static int parse_options(int argc, char **argv, options_t *o) {
             exit(0);
         } else if (!strcmp(a, "--quiet")) {
             o->quiet = true;
+        } else if (!strcmp(a, "--human-continuous")) {
+            o->human_continuous = true;
+        } else if (!strcmp(a, "--first-step-retry")) {
+            o->first_step_retry = true;
+        } else if (!strcmp(a, "--no-sampled-retry")) {
+            o->no_sampled_retry = true;
         } else if (i + 1 >= argc) {
             fprintf(stderr, "armchair-campaign: unknown option or missing value: '%s'\n", a);
             return -1;
@@ -347,7 +357,7 @@ static const char *const k_columns =
     "redundant_allocated,redundant_any_pass,human_deviations,instants,planner_fallbacks,plans,plans_optimal,plans_feasible,plans_fallback_shifted,"
     "plans_fallback_brake,plans_rejected_input,plans_done,nodes_total,nodes_max,human_return,"
     "events_lost,solve_mean_ms,solve_max_ms,plan_step_mean_ms,plan_step_max_ms,mission_wall_ms,"
-    "mission_cpu_ms";
+    "mission_cpu_ms,plans_samples_only,plans_unguaranteed";
 
 static double now_s(clockid_t clk) {
     struct timespec ts;
@@ -364,7 +374,7 @@ static int format_row(char *buf, size_t len, long long index, uint64_t seed, con
     int n = snprintf(
         buf, len,
         "%lld,%" PRIu64 ",%s,%s,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,"
-        "%d,%d,%d,%d,%d,%d,%lld,%d,%.17g,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f\n",
+        "%d,%d,%d,%d,%d,%d,%lld,%d,%.17g,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%d,%d\n",
         index, seed, scn, arm_method_name(method), r->steps, (int)r->end_status, r->n_targets,
         r->targets_total, c->targets_by_human, c->targets_by_robots, c->collisions_sample,
         c->collisions_strict, c->collisions_sample_by_kind[ARM_COLL_ROBOT_ROBOT],
@@ -380,7 +390,7 @@ static int format_row(char *buf, size_t len, long long index, uint64_t seed, con
         ps->by_status[ARM_PLAN_FALLBACK_BRAKE], ps->by_status[ARM_PLAN_REJECTED_INPUT],
         ps->by_status[ARM_PLAN_DONE], ps->nodes_total, ps->nodes_max, r->human_return,
         r->events_lost, ps->solve_ms_sum / np, ps->solve_ms_max, ps->step_ms_sum / np,
-        ps->step_ms_max, wall_ms, cpu_ms);
+        ps->step_ms_max, wall_ms, cpu_ms, r->plans_samples_only, r->plans_unguaranteed);
     if (n < 0 || (size_t)n >= len)
         return -1;
     return n;
@@ -599,6 +609,9 @@ int main(int argc, char **argv) {
     arm_mission_default_settings(&ms);
     ms.method = o.method;
     ms.planner.deterministic = true;
+    if (o.human_continuous) ms.planner.human_continuous = true;
+    if (o.first_step_retry) ms.planner.first_step_retry = true;
+    if (o.no_sampled_retry) ms.planner.sampled_retry = false;
     ms.world.metrics.redundant_rule = o.redundant_rule;
     ms.world.metrics.capture_rule = o.capture_rule;
     ms.world.human_epsilon = o.human_epsilon;
@@ -636,7 +649,8 @@ int main(int argc, char **argv) {
                  " shard=%d/%d human_fnv=%016" PRIx64 " airl_fnv=%016" PRIx64 " substeps=%d max_steps=%d planner=deterministic "
                  "horizon_max=%d det_max_nodes=%d det_max_iterations=%d mip_gap=%g "
                  "abs_gap=%g margin_m=%g redundant_rule=%s tol_m=%g capture_rule=%s "
-                 "model=%s switches=%s human_epsilon=%g",
+                 "model=%s switches=%s human_epsilon=%g human_continuous=%d "
+                 "first_step_retry=%d sampled_retry=%d det_max_work=%g",
                  scn.name, h_scn, arm_method_name(o.method), o.seed, o.shard,
                  o.n_shards, h_pi, h_hat,
                  w->substeps > 0 ? w->substeps : scn.params.substeps,
@@ -644,7 +658,8 @@ int main(int argc, char **argv) {
                  p->horizon_max, p->det_max_nodes, p->det_max_iterations, p->mip_gap, p->abs_gap,
                  p->margin_m, arm_metrics_redundant_rule_name(w->metrics.redundant_rule),
                  w->metrics.tol_m, arm_metrics_capture_rule_name(w->metrics.capture_rule),
-                 model_label, switches, w->human_epsilon);
+                 model_label, switches, w->human_epsilon, p->human_continuous,
+                 p->first_step_retry, p->sampled_retry, p->det_max_work);
     }
 
     if (mkdir_p(o.out) != 0) {

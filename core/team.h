@@ -32,6 +32,27 @@ typedef enum arm_plan_status {
     ARM_PLAN_DONE = 5              /* mission over (human at F): hold */
 } arm_plan_status_t;
 
+/* What a plan promises between the sampling instants (plan_t.guarantee; PLANNER_MODEL
+ * "Between sampling instants"), in increasing order. Orthogonal to the status: a MILP
+ * plan's model, or a fallback's contract, holds
+ *   SAMPLES     at the sampling instants only (the paper's sampled model);
+ *   FIRST_STEP  and along the paths of the first step (the one the robots track until the
+ *               next plan) for the arena, the obstacles and the robot pairs; at the
+ *               instants only after it (the human's box at the instants);
+ *   PATHS       and along the paths for the arena, the obstacles and the robot pairs (the
+ *               human's box at the instants only);
+ *   CONTINUOUS  and along the paths clear of the predicted human's body too (the box she
+ *               sweeps over each step), for a MILP plan.
+ * NONE: no collision promise (the maximum-deceleration brake, a hold, DONE, a plan of
+ * unknown origin: 0 is what a zeroed message carries). */
+typedef enum arm_plan_guarantee {
+    ARM_GUARANTEE_NONE = 0,
+    ARM_GUARANTEE_SAMPLES = 1,
+    ARM_GUARANTEE_FIRST_STEP = 2,
+    ARM_GUARANTEE_PATHS = 3,
+    ARM_GUARANTEE_CONTINUOUS = 4
+} arm_plan_guarantee_t;
+
 #define ARM_AGENT_NONE (-1)
 
 typedef struct arm_plan {
@@ -57,6 +78,7 @@ typedef struct arm_plan {
      * sampling instants): the continuous-time model had no solution within the budget and
      * the planner's sampled retry found one (planner setting sampled_retry). */
     bool sampled_only;
+    arm_plan_guarantee_t guarantee; /* set by the planner for every plan */
     double objective, best_bound, gap;
     int nodes;
     double predict_ms, build_ms, solve_ms;

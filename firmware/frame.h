@@ -25,7 +25,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#define ARM_FRAME_MAX_PAYLOAD 20000 /* bytes: a PLAN (18345) with room */
+#define ARM_FRAME_MAX_PAYLOAD 20000 /* bytes: a PLAN (18346) with room */
 #define ARM_FRAME_OVERHEAD 7        /* type, length, CRC */
 /* Bytes arm_frame_encode may write for a payload of n bytes (two zeros, COBS codes). */
 #define ARM_FRAME_ENCODED_MAX(n) ((n) + ARM_FRAME_OVERHEAD + ((n) + ARM_FRAME_OVERHEAD) / 254 + 3)

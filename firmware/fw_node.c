@@ -25,6 +25,18 @@ static void emit_plan(arm_fw_node_t *n, arm_fw_event_kind_t kind, int err,
     emit(n, &ev);
 }
 
+/* A plan the controller took: counted, by what it promises between the instants. */
+static void applied(arm_fw_node_t *n, const arm_plan_row_t *row)
+{
+    n->stats.plans_applied++;
+    if (row->guarantee == ARM_GUARANTEE_SAMPLES)
+        n->stats.plans_samples_only++;
+    else if (row->guarantee == ARM_GUARANTEE_NONE && row->traj.status != ARM_PLAN_DONE)
+        n->stats.plans_unguaranteed++;
+}
+
+static int encode_cmd(arm_fw_node_t *n, int64_t utime, int64_t mission_id);
+
 int arm_fw_init(arm_fw_node_t *n, int robot_id, const arm_ctrl_settings_t *s)
 {
     if (!n)
@@ -60,6 +72,7 @@ int arm_fw_plan_end(arm_fw_node_t *n)
     if (!n)
         return ARM_ERR_INVALID;
     n->stats.plans++;
+    n->plan_cmd = false;
     int rc = arm_plan_rx_end(&n->rx);
     const arm_plan_row_t *row = &n->rx.row;
     if (rc == ARM_ERR_FORMAT) {
@@ -93,7 +106,15 @@ int arm_fw_plan_end(arm_fw_node_t *n)
         emit_plan(n, ARM_FW_EV_PLAN_REJECTED, rc, &row->traj);
         return rc;
     }
-    n->stats.plans_applied++;
+    applied(n, row);
+    /* Act at once: a plan for the step of the latest state answered (it came late). */
+    if (n->has_last && n->last_mission == row->traj.mission_id &&
+        n->last_step == row->traj.step && n->last_utime >= row->traj.t0_us) {
+        (void)arm_ctrl_step(&n->ctrl, n->last_utime, n->last_x, &n->cmd);
+        rc = encode_cmd(n, n->last_utime, n->last_mission);
+        n->plan_cmd = rc == ARM_OK;
+        return rc;
+    }
     return ARM_OK;
 }
 
@@ -124,7 +145,7 @@ static void start_mission(arm_fw_node_t *n, int64_t mission_id)
         n->stats.plans_rejected++;
         emit_plan(n, ARM_FW_EV_PLAN_PENDING_REJECTED, rc, &n->pending.traj);
     } else {
-        n->stats.plans_applied++;
+        applied(n, &n->pending);
     }
 }
 
@@ -230,9 +251,30 @@ int arm_fw_on_state_bytes(arm_fw_node_t *n, const void *data, size_t len)
         emit(n, &ev);
     }
     /* Answer it, whatever it held: lockstep waits for exactly one command per state. */
+    n->has_last = valid && rc == ARM_OK;
+    if (n->has_last) {
+        n->last_utime = m->utime;
+        n->last_mission = m->mission_id;
+        n->last_step = m->step;
+        memcpy(n->last_x, m->x, sizeof n->last_x);
+    }
+    int erc = encode_cmd(n, m->utime, m->mission_id);
+    if (erc != ARM_OK)
+        return erc;
+    n->last_state_len = 0;
+    if (len <= sizeof n->last_state) {
+        memcpy(n->last_state, data, len);
+        n->last_state_len = len;
+    }
+    return rc;
+}
+
+/* n->cmd as ROBOT_CMD_<id> for the state at utime of mission mission_id, in n->cmd_buf. */
+static int encode_cmd(arm_fw_node_t *n, int64_t utime, int64_t mission_id)
+{
     armchair_robot_cmd_t *c = &n->cmd_msg;
-    c->utime = m->utime;
-    c->mission_id = m->mission_id;
+    c->utime = utime;
+    c->mission_id = mission_id;
     c->robot_id = n->robot_id;
     c->plan_utime = n->cmd.plan_utime;
     c->plan_step = n->cmd.plan_step;
@@ -248,10 +290,5 @@ int arm_fw_on_state_bytes(arm_fw_node_t *n, const void *data, size_t len)
         emit(n, &ev);
         return ARM_ERR_IO;
     }
-    n->last_state_len = 0;
-    if (len <= sizeof n->last_state) {
-        memcpy(n->last_state, data, len);
-        n->last_state_len = len;
-    }
-    return rc;
+    return ARM_OK;
 }

@@ -35,6 +35,8 @@
 typedef struct arm_fw_stats {
     int64_t plans;          /* PLAN messages received */
     int64_t plans_applied;  /* accepted by the controller */
+    int64_t plans_samples_only; /* of them, guarantee SAMPLES (safe at the instants only) */
+    int64_t plans_unguaranteed; /* of them, guarantee NONE and not DONE (no promise) */
     int64_t states;         /* ROBOT_STATE_<id> messages received */
     int64_t cmds;           /* ROBOT_CMD_<id> sent: counted by the transport */
     int64_t missions;       /* mission switches */
@@ -43,6 +45,9 @@ typedef struct arm_fw_stats {
     int64_t states_rejected;/* for another robot or with invalid values */
     int64_t publish_errors; /* encode or transport failures */
     int64_t repeats;        /* states equal to the last one answered: answered again */
+    int64_t plan_cmds;      /* of cmds, those sent on a plan's arrival (the latest state of
+                               its step answered again on the new plan; see
+                               arm_fw_plan_end): counted by the transport */
 } arm_fw_stats_t;
 
 /* What an event reports (the host turns each into one rate-limited log line). */
@@ -93,6 +98,11 @@ typedef struct arm_fw_node {
     int cmd_len;                      /* bytes of the latest encoded command, 0: none */
     uint8_t last_state[ARM_FW_STATE_BUF_LEN]; /* the last state answered, as received */
     size_t last_state_len;            /* 0: none */
+    bool has_last;                    /* the last valid state answered: */
+    int64_t last_utime, last_mission; /*   its time, mission, step and state */
+    int last_step;
+    double last_x[4];
+    bool plan_cmd;                    /* arm_fw_plan_end encoded a command to send */
     arm_fw_stats_t stats;
     arm_fw_event_fn on_event;         /* NULL: no events */
     void *event_user;
@@ -104,7 +114,14 @@ int arm_fw_init(arm_fw_node_t *n, int robot_id, const arm_ctrl_settings_t *s);
 
 /* A PLAN message in pieces: begin, feed any number of times, then end (or begin again to
  * drop a message that did not arrive whole: nothing of it is used). end returns ARM_OK when
- * the plan was applied or kept pending, else the rejection's code. */
+ * the plan was applied or kept pending, else the rejection's code.
+ * Act at once: a plan applied after a state of its own step was answered (real time: the
+ * sim does not wait for the plan, so the substep-0 state goes out first) answers the latest
+ * state again on the new plan: end encodes one more ROBOT_CMD with that state's utime in
+ * n->cmd_buf and sets n->plan_cmd (false otherwise); the transport sends it and counts it
+ * in stats.cmds and stats.plan_cmds. The sim takes it in that substep's slot (a command
+ * for the same utime on a newer plan). In lockstep the plan precedes its step's states:
+ * nothing extra is encoded. */
 void arm_fw_plan_begin(arm_fw_node_t *n);
 void arm_fw_plan_feed(arm_fw_node_t *n, const uint8_t *data, size_t len);
 int arm_fw_plan_end(arm_fw_node_t *n);

@@ -17,7 +17,7 @@ enum { K_I8, K_I32, K_I64, K_F64 };
 enum {
     F_HASH, F_UTIME, F_MISSION, F_STEP, F_NROBOTS, F_HORIZON, F_X, F_U, F_NPRED, F_PRED,
     F_TRUNC, F_NTARGETS, F_AGENT, F_TSTEP, F_STATUS, F_OBJ, F_BOUND, F_GAP, F_NODES,
-    F_PREDICT_MS, F_BUILD_MS, F_SOLVE_MS, F_REJECTED, F_END
+    F_PREDICT_MS, F_BUILD_MS, F_SOLVE_MS, F_REJECTED, F_GUARANTEE, F_END
 };
 
 static const struct { uint8_t kind; uint16_t count; } k_fields[F_END] = {
@@ -31,6 +31,7 @@ static const struct { uint8_t kind; uint16_t count; } k_fields[F_END] = {
     [F_STATUS] = { K_I32, 1 },    [F_OBJ] = { K_F64, 1 },      [F_BOUND] = { K_F64, 1 },
     [F_GAP] = { K_F64, 1 },       [F_NODES] = { K_I32, 1 },    [F_PREDICT_MS] = { K_F64, 1 },
     [F_BUILD_MS] = { K_F64, 1 },  [F_SOLVE_MS] = { K_F64, 1 }, [F_REJECTED] = { K_I32, 1 },
+    [F_GUARANTEE] = { K_I8, 1 },
 };
 
 static const uint8_t k_size[] = { [K_I8] = 1, [K_I32] = 4, [K_I64] = 8, [K_F64] = 8 };
@@ -119,6 +120,7 @@ static void take(arm_plan_rx_t *d)
         break;
     case F_STATUS: d->status = t->status = i32; break;
     case F_REJECTED: d->rejected = i32; break;
+    case F_GUARANTEE: d->guarantee = i8; d->row.guarantee = i8; break;
     default: break; /* diagnostics: not used by the firmware */
     }
 }
@@ -154,7 +156,8 @@ int arm_plan_rx_end(arm_plan_rx_t *d)
         return ARM_ERR_CAPACITY;
     if (d->step < 0 || d->step > ARM_CHECK_MAX_STEP || d->utime < 0 ||
         d->utime > ARM_CHECK_MAX_UTIME || d->status < ARM_PLAN_OPTIMAL ||
-        d->status > ARM_PLAN_DONE || (d->truncated != 0 && d->truncated != 1))
+        d->status > ARM_PLAN_DONE || d->guarantee < ARM_GUARANTEE_NONE ||
+        d->guarantee > ARM_GUARANTEE_CONTINUOUS || (d->truncated != 0 && d->truncated != 1))
         return ARM_ERR_RANGE;
     if (d->bad_value)
         return ARM_ERR_INVALID;

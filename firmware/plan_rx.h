@@ -15,7 +15,7 @@
  *   ARM_ERR_FORMAT    fewer bytes than the encoding, or a wrong fingerprint (undecodable)
  *   ARM_ERR_CAPACITY  n_robots outside 1..9, horizon, n_pred or n_targets outside the
  *                     capacities
- *   ARM_ERR_RANGE     step, utime, status or pred_truncated out of range (then, after the
+ *   ARM_ERR_RANGE     step, utime, status, guarantee or pred_truncated out of range (then, after the
  *                     value checks, a target_agent / target_step out of range, or
  *                     rejected_msgs < 0)
  *   ARM_ERR_INVALID   a robot state / input (rows < n_robots, states 0..N, inputs 0..N-1)
@@ -36,12 +36,13 @@
 #include "firmware/controller.h"
 
 /* Bytes of an encoded armchair_plan_t (every array is fixed: the size is constant). */
-#define ARM_PLAN_WIRE_BYTES 18345
+#define ARM_PLAN_WIRE_BYTES 18346
 
 /* One robot's row of a plan and the header fields the firmware uses. */
 typedef struct arm_plan_row {
     arm_ctrl_traj_t traj; /* t0_us, mission_id, step, horizon, status, x, u of the row */
     int n_robots;         /* of the plan (the row exists only if robot_id <= n_robots) */
+    int guarantee;        /* arm_plan_guarantee_t of the plan (core/team.h) */
 } arm_plan_row_t;
 
 typedef struct arm_plan_rx {
@@ -52,7 +53,7 @@ typedef struct arm_plan_rx {
     int field, index, elem_len, elem_have;
     /* header fields as decoded (validity is judged at the end) */
     int32_t n_robots, horizon, n_pred, n_targets, status, step, rejected;
-    int8_t truncated;
+    int8_t truncated, guarantee;
     int64_t utime;
     bool bad_hash, bad_value, bad_target;
     arm_plan_row_t row;     /* this robot's row, valid after arm_plan_rx_end == ARM_OK */

@@ -173,29 +173,10 @@ static bool node_auth(arm_node_t *n, const char *channel, const void *data, size
     return true;
 }
 
-int arm_node_on_plan_bytes(arm_node_t *n, const void *data, size_t len)
+/* The core's latest command (n->core.cmd_buf), signed in the wrapper's buffer and published
+ * on ROBOT_CMD_<id>: ARM_OK or ARM_ERR_IO (counted in publish_errors, logged). */
+static int publish_cmd(arm_node_t *n)
 {
-    if (!n)
-        return ARM_ERR_INVALID;
-    if (data && !node_auth(n, ARM_CHAN_PLAN, data, &len)) {
-        n->core.stats.plans++;
-        return ARM_ERR_CHECKSUM;
-    }
-    return arm_fw_on_plan_bytes(&n->core, data, len);
-}
-
-int arm_node_on_state_bytes(arm_node_t *n, const void *data, size_t len)
-{
-    if (!n)
-        return ARM_ERR_INVALID;
-    if (data && !node_auth(n, n->chan_state, data, &len)) {
-        n->core.stats.states++;
-        return ARM_ERR_CHECKSUM;
-    }
-    int rc = arm_fw_on_state_bytes(&n->core, data, len);
-    if (rc != ARM_OK && rc != ARM_ERR_INVALID)
-        return rc; /* no answer (undecodable, another robot, out of context, encode) */
-    /* the core's command, signed in the wrapper's buffer (a repeat is signed again) */
     int out = n->core.cmd_len;
     if (out >= 0 && (size_t)out <= sizeof n->out_buf)
         memcpy(n->out_buf, n->core.cmd_buf, (size_t)out);
@@ -209,7 +190,40 @@ int arm_node_on_state_bytes(arm_node_t *n, const void *data, size_t len)
         return ARM_ERR_IO;
     }
     n->core.stats.cmds++;
+    return ARM_OK;
+}
+
+int arm_node_on_plan_bytes(arm_node_t *n, const void *data, size_t len)
+{
+    if (!n)
+        return ARM_ERR_INVALID;
+    if (data && !node_auth(n, ARM_CHAN_PLAN, data, &len)) {
+        n->core.stats.plans++;
+        return ARM_ERR_CHECKSUM;
+    }
+    int rc = arm_fw_on_plan_bytes(&n->core, data, len);
+    if (rc != ARM_OK || !n->core.plan_cmd)
+        return rc;
+    /* act at once: the latest state answered again on the new plan (fw_node.h) */
+    rc = publish_cmd(n);
+    if (rc == ARM_OK)
+        n->core.stats.plan_cmds++;
     return rc;
+}
+
+int arm_node_on_state_bytes(arm_node_t *n, const void *data, size_t len)
+{
+    if (!n)
+        return ARM_ERR_INVALID;
+    if (data && !node_auth(n, n->chan_state, data, &len)) {
+        n->core.stats.states++;
+        return ARM_ERR_CHECKSUM;
+    }
+    int rc = arm_fw_on_state_bytes(&n->core, data, len);
+    if (rc != ARM_OK && rc != ARM_ERR_INVALID)
+        return rc; /* no answer (undecodable, another robot, out of context, encode) */
+    int prc = publish_cmd(n);
+    return prc != ARM_OK ? prc : rc;
 }
 
 void arm_node_print_stats(const arm_node_t *n, FILE *f)
@@ -220,12 +234,15 @@ void arm_node_print_stats(const arm_node_t *n, FILE *f)
     fprintf(f,
             "armchair-robot %d: %lld states, %lld commands, %lld plans (%lld applied, "
             "%lld rejected), %lld states rejected, %lld undecodable, %lld publish errors, "
-            "%lld refused by auth, %lld repeats answered again, %lld missions, mode %s\n",
+            "%lld refused by auth, %lld repeats answered again, %lld missions, mode %s; "
+            "plans applied safe at the instants only %lld, with no collision promise %lld; "
+            "%lld commands on a plan's arrival\n",
             n->robot_id, (long long)s->states, (long long)s->cmds, (long long)s->plans,
             (long long)s->plans_applied, (long long)s->plans_rejected,
             (long long)s->states_rejected, (long long)s->garbage, (long long)s->publish_errors,
             (long long)n->auth_refused, (long long)s->repeats, (long long)s->missions,
-            arm_ctrl_mode_name(n->core.ctrl.mode));
+            arm_ctrl_mode_name(n->core.ctrl.mode), (long long)s->plans_samples_only,
+            (long long)s->plans_unguaranteed, (long long)s->plan_cmds);
     if (n->auth) {
         char line[ARM_ERRMSG_LEN];
         arm_msg_auth_format(n->auth, line, sizeof line);

@@ -68,7 +68,11 @@ void arm_node_cleanup(arm_node_t *n);
 
 /* The handlers' bodies, callable without LCM: data[0..len) is one encoded message.
  * on_plan: ARM_OK (applied or kept pending) or the rejection's code; both give
- * ARM_ERR_CHECKSUM for a message refused by authentication (n->auth).
+ * ARM_ERR_CHECKSUM for a message refused by authentication (n->auth). A plan applied after
+ * a state of its own step was answered acts at once (arm_fw_plan_end, fw_node.h): the
+ * latest state is answered again on the new plan, one more ROBOT_CMD with that state's
+ * utime (stats.cmds and stats.plan_cmds; ARM_ERR_IO when publishing it failed). In
+ * lockstep the plan precedes its step's states: nothing extra is sent.
  * on_state: ARM_OK when a command was published (n->core.cmd, .cmd_msg, .cmd_buf hold it),
  * ARM_ERR_FORMAT (undecodable) / ARM_ERR_MISMATCH (other robot) when there is no answer,
  * ARM_ERR_INVALID when the state was invalid (answered with a zero braking command),

@@ -73,6 +73,9 @@ int arm_check_plan_msg(const armchair_plan_t *m, int n_robots, char *why, size_t
         return check_fail(why, n, "utime %lld out of range", (long long)m->utime), ARM_ERR_RANGE;
     if (m->status < ARMCHAIR_PLAN_T_STATUS_OPTIMAL || m->status > ARMCHAIR_PLAN_T_STATUS_DONE)
         return check_fail(why, n, "unknown status %d", (int)m->status), ARM_ERR_RANGE;
+    if (m->guarantee < ARMCHAIR_PLAN_T_GUARANTEE_NONE ||
+        m->guarantee > ARMCHAIR_PLAN_T_GUARANTEE_CONTINUOUS)
+        return check_fail(why, n, "unknown guarantee %d", (int)m->guarantee), ARM_ERR_RANGE;
     if (m->pred_truncated != 0 && m->pred_truncated != 1)
         return check_fail(why, n, "pred_truncated %d", (int)m->pred_truncated), ARM_ERR_RANGE;
     for (int i = 0; i < m->n_robots; i++) {

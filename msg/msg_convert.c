@@ -15,6 +15,12 @@ _Static_assert(sizeof(((armchair_plan_t *)0)->robot_u) ==
 _Static_assert(sizeof(((armchair_plan_t *)0)->target_agent) == ARM_MAX_TARGETS, "targets");
 _Static_assert(ARMCHAIR_PLAN_T_STATUS_OPTIMAL == ARM_PLAN_OPTIMAL &&
                    ARMCHAIR_PLAN_T_STATUS_DONE == ARM_PLAN_DONE, "plan status values");
+_Static_assert(ARMCHAIR_PLAN_T_GUARANTEE_NONE == ARM_GUARANTEE_NONE &&
+                   ARMCHAIR_PLAN_T_GUARANTEE_SAMPLES == ARM_GUARANTEE_SAMPLES &&
+                   ARMCHAIR_PLAN_T_GUARANTEE_FIRST_STEP == ARM_GUARANTEE_FIRST_STEP &&
+                   ARMCHAIR_PLAN_T_GUARANTEE_PATHS == ARM_GUARANTEE_PATHS &&
+                   ARMCHAIR_PLAN_T_GUARANTEE_CONTINUOUS == ARM_GUARANTEE_CONTINUOUS,
+               "plan guarantee values");
 
 static int cell_of(double v)
 {
@@ -69,6 +75,9 @@ int arm_plan_from_lcm(const armchair_plan_t *msg, int n_robots, arm_plan_t *out,
     out->predict_ms = msg->predict_ms;
     out->build_ms = msg->build_ms;
     out->solve_ms = msg->solve_ms;
+    out->guarantee = (arm_plan_guarantee_t)msg->guarantee;
+    out->sampled_only = out->guarantee == ARM_GUARANTEE_SAMPLES &&
+                        (out->status == ARM_PLAN_OPTIMAL || out->status == ARM_PLAN_FEASIBLE);
     return ARM_OK;
 }
 
@@ -115,4 +124,5 @@ void arm_plan_to_lcm(const arm_plan_t *p, armchair_plan_t *m) {
     m->predict_ms = p->predict_ms;
     m->build_ms = p->build_ms;
     m->solve_ms = p->solve_ms;
+    m->guarantee = (int8_t)p->guarantee;
 }

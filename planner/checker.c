@@ -263,8 +263,9 @@ static bool common_side(const double a[2], const double b[2], double xmin, doubl
            (a[1] <= ymin + t && b[1] <= ymin + t) || (a[1] >= ymax - t && b[1] >= ymax - t);
 }
 
+/* segs: the steps checked between the instants (0 none, plan->horizon all). */
 static void check_arena_obstacles(const arm_scenario_t *scn, const arm_team_state_t *team,
-                                  const arm_plan_t *plan, bool continuous,
+                                  const arm_plan_t *plan, int segs,
                                   arm_check_report_t *rep) {
     const double hs = scn->params.robot_size_m / 2;
     for (int i = 0; i < plan->n_robots; i++)
@@ -289,7 +290,7 @@ static void check_arena_obstacles(const arm_scenario_t *scn, const arm_team_stat
                                 "(%d, %d) (by %.3g)", i + 1, l, rx, ry, c, r, d);
                 }
         }
-    if (!continuous) return;
+    if (segs <= 0) return;
     const double ts = scn->params.sample_period_s;
     for (int i = 0; i < plan->n_robots; i++) {
         if (!live(team, i)) continue;
@@ -307,7 +308,7 @@ static void check_arena_obstacles(const arm_scenario_t *scn, const arm_team_stat
                 if (scn->obstacle[r][c] &&
                     !common_side(p0, p1, c - hs, c + 1 + hs, r - hs, r + 1 + hs))
                     waive_obst = true;
-        for (int l = 0; l < plan->horizon; l++) {
+        for (int l = 0; l < plan->horizon && l < segs; l++) {
             for (int a = 0; a < 2; a++) {
                 if (l == 0 && waive_axis[a]) continue;
                 double v = plan->x[i][l][2 * a + 1], u = plan->u[i][l][a];
@@ -350,7 +351,7 @@ static void check_arena_obstacles(const arm_scenario_t *scn, const arm_team_stat
  * than s in the plan's initial state (L-inf distance d0 < s) is held to d0 instead of s
  * (its overlap may not deepen). */
 static void check_robot_robot(const arm_scenario_t *scn, const arm_team_state_t *team,
-                              const arm_plan_t *plan, bool continuous, bool not_worse,
+                              const arm_plan_t *plan, int segs, bool not_worse,
                               arm_check_report_t *rep) {
     const double ts = scn->params.sample_period_s;
     for (int i = 0; i < plan->n_robots; i++)
@@ -369,7 +370,7 @@ static void check_robot_robot(const arm_scenario_t *scn, const arm_team_state_t 
                             "robots %d and %d step %d: bodies overlap (by %.3g)%s", i + 1,
                             j + 1, l, d, relaxed ? " beyond their overlap at step 0" : "");
             }
-            if (!continuous) continue;
+            if (segs <= 0) continue;
             /* Step 0: waived when no side of the pair's box holds for both P0 and P1 of the
              * relative motion. */
             double a0[2], a1[2], b0[2], b1[2], p0[2], p1[2];
@@ -380,7 +381,7 @@ static void check_robot_robot(const arm_scenario_t *scn, const arm_team_state_t 
                 p1[a] = a1[a] - b1[a];
             }
             bool waive0 = !common_side(p0, p1, -s, s, -s, s);
-            for (int l = waive0 ? 1 : 0; l < plan->horizon; l++) {
+            for (int l = waive0 ? 1 : 0; l < plan->horizon && l < segs; l++) {
                 double worst = 0, worst_t = 0;
                 for (int k = 1; k < CONT_SAMPLES; k++) {
                     double t = ts * k / CONT_SAMPLES;
@@ -419,6 +420,47 @@ static void check_human_safety_step(const arm_params_t *p, const arm_team_state_
                     "robot %d step %d: centre (%.6g, %.6g) inside the safety box of the "
                     "human at (%.6g, %.6g) (by %.3g)%s", i + 1, l, rx, ry, hx, hy, d - d0,
                     d0 > 0 ? " beyond its depth at step 0" : "");
+    }
+}
+
+/* Between the sampling instants (continuous, MILP plans): over step l the human walks from
+ * h(l) to h(l+1) at constant speed (PLANNER_MODEL); at CONT_SAMPLES - 1 interior instants
+ * the robot centre is outside the open box of half-widths hx/2 + s/2, hy/2 + s/2 around
+ * her. Step 0 is waived for a robot when no side of the box swept by her over step 0
+ * (grown by s/2) holds for both its P0 and P1 (it starts inside, or heads in). */
+static void check_human_between(const arm_params_t *p, const arm_team_state_t *team,
+                                const arm_plan_t *plan, int segs, arm_check_report_t *rep) {
+    const double wx = p->human_size_x_m / 2 + p->robot_size_m / 2;
+    const double wy = p->human_size_y_m / 2 + p->robot_size_m / 2;
+    const double ts = p->sample_period_s;
+    for (int i = 0; i < plan->n_robots; i++) {
+        if (!live(team, i)) continue;
+        for (int l = 0; l < plan->horizon && l < segs; l++) {
+            double ax, ay, bx, by;
+            human_at(plan, l, &ax, &ay);
+            human_at(plan, l + 1, &bx, &by);
+            if (l == 0) {
+                double p0[2], p1[2];
+                step0_points(plan, i, ts, p0, p1);
+                if (!common_side(p0, p1, fmin(ax, bx) - wx, fmax(ax, bx) + wx, fmin(ay, by) - wy,
+                                 fmax(ay, by) + wy))
+                    continue;
+            }
+            double worst = 0, worst_t = 0;
+            for (int k = 1; k < CONT_SAMPLES; k++) {
+                double t = ts * k / CONT_SAMPLES, f = (double)k / CONT_SAMPLES;
+                double d = box_depth(path_at(plan, i, l, 0, t), path_at(plan, i, l, 1, t),
+                                     ax + f * (bx - ax), ay + f * (by - ay), wx, wy);
+                if (d > worst) {
+                    worst = d;
+                    worst_t = t;
+                }
+            }
+            if (worst > ARM_CHECK_TOL)
+                violate(rep, ARM_CHECK_HUMAN_SAFETY, worst,
+                        "robot %d between steps %d and %d: body overlaps the predicted human "
+                        "at t = %.3g s (by %.3g)", i + 1, l, l + 1, worst_t, worst);
+        }
     }
 }
 
@@ -629,14 +671,29 @@ static void check_objective(const arm_params_t *p, const arm_plan_t *plan,
 void arm_check_default_opts(arm_check_opts_t *o, bool fallback) {
     memset(o, 0, sizeof *o);
     o->continuous = !fallback;
+    o->human_between = !fallback;
+    o->continuous_steps = 0;
+}
+
+/* Steps checked between the instants under o. */
+static int cont_segments(const arm_check_opts_t *o, const arm_plan_t *plan) {
+    if (!o->continuous) return 0;
+    return o->continuous_steps > 0 ? o->continuous_steps : plan->horizon;
 }
 
 int arm_check_plan(const arm_scenario_t *scn, const arm_team_state_t *team,
                    const arm_plan_t *plan, arm_check_report_t *rep) {
     arm_check_opts_t o;
     arm_check_default_opts(&o, false);
-    if (plan != NULL && plan->sampled_only)
-        o.continuous = false; /* the plan declares the sampled model (core/team.h) */
+    /* what the plan declares (core/team.h) */
+    if (plan != NULL && (plan->sampled_only || plan->guarantee < ARM_GUARANTEE_PATHS))
+        o.continuous = false;
+    if (plan != NULL && (plan->sampled_only || plan->guarantee < ARM_GUARANTEE_CONTINUOUS))
+        o.human_between = false;
+    if (plan != NULL && !plan->sampled_only && plan->guarantee == ARM_GUARANTEE_FIRST_STEP) {
+        o.continuous = true;
+        o.continuous_steps = 1;
+    }
     return arm_check_plan_opts(scn, team, plan, &o, rep);
 }
 
@@ -663,13 +720,14 @@ int arm_check_plan_opts(const arm_scenario_t *scn, const arm_team_state_t *team,
     check_initial(team, plan, false, rep);
     check_dynamics(p, plan, rep);
     check_bounds(p, team, plan, rep);
-    check_arena_obstacles(scn, team, plan, o->continuous, rep);
-    check_robot_robot(scn, team, plan, o->continuous, false, rep);
+    check_arena_obstacles(scn, team, plan, cont_segments(o, plan), rep);
+    check_robot_robot(scn, team, plan, cont_segments(o, plan), false, rep);
     for (int l = 1; l <= plan->horizon; l++) {
         double hx, hy;
         human_at(plan, l - 1, &hx, &hy);
         check_human_safety_step(p, team, plan, l, hx, hy, false, rep);
     }
+    if (o->human_between) check_human_between(p, team, plan, cont_segments(o, plan), rep);
     check_targets(scn, team, plan, rep);
     check_connectivity(p, team, plan, rep);
     check_objective(p, plan, rep);
@@ -690,8 +748,8 @@ int arm_check_plan_safety_opts(const arm_scenario_t *scn, const arm_team_state_t
     check_initial(team, plan, true, rep);
     check_dynamics(p, plan, rep);
     check_bounds(p, team, plan, rep);
-    check_arena_obstacles(scn, team, plan, o->continuous, rep);
-    check_robot_robot(scn, team, plan, o->continuous, true, rep);
+    check_arena_obstacles(scn, team, plan, cont_segments(o, plan), rep);
+    check_robot_robot(scn, team, plan, cont_segments(o, plan), true, rep);
     if (plan->horizon >= 1)
         check_human_safety_step(p, team, plan, 1, arm_cell_x_m(team->human_cell),
                                 arm_cell_y_m(team->human_cell), true, rep);

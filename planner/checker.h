@@ -64,6 +64,12 @@
  *   HUMAN_SAFETY at step l the robot centre is outside the open box centred at the human's
  *               position at step l-1 with half-widths hx/2 + 1 + s/2, hy/2 + 1 + s/2
  *               (hx, hy = human_size_x_m, human_size_y_m); touching is allowed, l = 1..N.
+ *               Between sampling instants (human_between, MILP plans): over step l the
+ *               human walks from h(l) to h(l+1) at constant speed, and at 63 interior
+ *               instants the robot's centre is outside the open box of half-widths
+ *               hx/2 + s/2, hy/2 + s/2 around her (no contact with her body); step 0 is
+ *               waived for a robot when no side of the box swept by her body over step 0,
+ *               grown by s/2, holds for both its P0 and P1.
  *   TARGET      the allocation is well formed and its implications hold: target_agent in
  *               ARM_AGENT_NONE..n_robots; an assigned target has target_step in 1..N; a
  *               robot's centre lies in the closed cell of the target at target_step; a
@@ -106,8 +112,12 @@
  * DYNAMICS, INPUT and INITIAL apply to every robot. A caller must fill robot_alive.
  *
  * Not checked (outside PLANNER_MODEL.md): the solver fields (best_bound, gap, nodes,
- * times), pred_truncated beyond the rules above, and the human safety box between sampling
- * instants.
+ * times), pred_truncated beyond the rules above, and the robust human safety box (grown by
+ * a cell) between sampling instants (her body is, with continuous).
+ *
+ * arm_check_plan reads the plan's guarantee (core/team.h): CONTINUOUS checks both options,
+ * PATHS continuous without human_between, FIRST_STEP continuous over the first step only, SAMPLES
+ * or NONE (or sampled_only) neither.
  *
  * Nothing is allocated; the functions are reentrant (no globals).
  */
@@ -146,11 +156,15 @@ typedef enum arm_check_family {
 
 /* What to check beyond the families that always apply. */
 typedef struct arm_check_opts {
-    bool continuous; /* ARENA, OBSTACLE, ROBOT_ROBOT between the sampling instants too */
+    bool continuous;    /* ARENA, OBSTACLE, ROBOT_ROBOT between the sampling instants too */
+    bool human_between; /* HUMAN_SAFETY against the predicted human's body between the
+                           instants too (arm_check_plan_opts only) */
+    int continuous_steps; /* both only over the first k steps (0 = every step) */
 } arm_check_opts_t;
 
-/* Defaults: continuous for a MILP plan (fallback false), sampled only for a fallback plan
- * (fallback true: the maximum-deceleration brake of last resort does not promise it). */
+/* Defaults: continuous and human_between for a MILP plan (fallback false), sampled only
+ * for a fallback plan (fallback true: the maximum-deceleration brake of last resort does
+ * not promise it). */
 void arm_check_default_opts(arm_check_opts_t *o, bool fallback);
 
 typedef struct arm_check_report {

@@ -367,6 +367,8 @@ static void print_plan(FILE *f, const arm_scenario_t *scn, const arm_plan_t *p, 
                        int bins) {
     fprintf(f, "status %s\nobjective %.9g\nbest_bound %.9g\ngap %.6g\nnodes %d\n",
             arm_plan_status_name(p->status), p->objective, p->best_bound, p->gap, p->nodes);
+    static const char *const k_guarantee[] = { "none", "samples", "first-step", "paths", "continuous" };
+    fprintf(f, "guarantee %s\n", p->guarantee >= 0 && p->guarantee <= 4 ? k_guarantee[p->guarantee] : "?");
     fprintf(f, "time_ms predict %.3f build %.3f solve %.3f\n", p->predict_ms, p->build_ms, p->solve_ms);
     fprintf(f, "model rows %d cols %d binaries %d\n", rows, cols, bins);
     fprintf(f, "step %d horizon %d\nprediction%s", p->step, p->horizon, p->pred_truncated ? " (truncated)" : "");

@@ -27,6 +27,7 @@ typedef struct milp_side {
     int col; /* binary column, 0 when the side is a plain row */
     int axis;
     double sign, beta;
+    double cbeta; /* the same for the control points P0, P1 (the human's swept box) */
 } milp_side_t;
 
 typedef struct milp_disj {
@@ -93,6 +94,7 @@ struct arm_milp {
     arm_milp_opts_t opts;
     glp_prob *P;
     bool built, infeasible;
+    bool overflow; /* a build buffer was too small (ARM_MILP_CAPACITY), never infeasible */
 
     /* search state (callback) */
     const arm_milp_limits_t *lim;
@@ -204,7 +206,7 @@ void arm_milp_destroy(arm_milp_t *m) {
 
 static int add_col(arm_milp_t *m, double lb, double ub, double obj, bool bin) {
     if (m->n_cols >= m->cap_cols) {
-        m->infeasible = true; /* capacity bug: never in practice; refuse to solve */
+        m->overflow = true; /* a capacity error, not an infeasible model: refuse to solve */
         return m->n_cols;
     }
     int j = ++m->n_cols;
@@ -225,7 +227,7 @@ static void row_begin(arm_milp_t *m) {
 static void row_add(arm_milp_t *m, int col, double coef) {
     if (coef == 0.0) return;
     if (m->nnz >= m->cap_nnz) {
-        m->infeasible = true;
+        m->overflow = true;
         return;
     }
     int k = ++m->nnz;
@@ -252,7 +254,7 @@ static void row_add_vel(arm_milp_t *m, int i, int l, int axis, double coef) {
 /* Close the row: lb <= expr + cst <= ub; GLP_FR/LO/UP/DB/FX by the infinities. */
 static void row_end(arm_milp_t *m, double lb, double ub) {
     if (m->n_rows >= m->cap_rows) {
-        m->infeasible = true;
+        m->overflow = true;
         m->nnz = m->row_start;
         return;
     }
@@ -374,11 +376,20 @@ static void point_expr(const arm_milp_t *m, const milp_disj_t *d, const milp_sid
  * the waiver at l = 1 the side of P0 alone is kept (an overlapping pair does not pass
  * through itself). */
 enum { PASS_HULL, PASS_HULL_NOMINAL, PASS_P0, PASS_NONE };
-static void add_box_disjunction(arm_milp_t *m, int i, int j, int l, arm_box_t b, bool hull,
-                                double g_nom, double soft_max) {
+static void add_box_disjunction_hb(arm_milp_t *m, int i, int j, int l, arm_box_t b,
+                                   const arm_box_t *hb, bool hull, double g_nom, double soft_max) {
     milp_side_t cand[4] = {
-        { 0, 0, 1.0, b.xmin }, { 0, 0, -1.0, -b.xmax }, { 0, 1, 1.0, b.ymin }, { 0, 1, -1.0, -b.ymax }
+        { 0, 0, 1.0, b.xmin, b.xmin }, { 0, 0, -1.0, -b.xmax, -b.xmax },
+        { 0, 1, 1.0, b.ymin, b.ymin }, { 0, 1, -1.0, -b.ymax, -b.ymax }
     };
+    /* the control points P0, P1 against hb (the human's swept box), the sample against b */
+    double hbeta[4] = { b.xmin, -b.xmax, b.ymin, -b.ymax };
+    if (hb != NULL) {
+        hbeta[0] = hb->xmin;
+        hbeta[1] = -hb->xmax;
+        hbeta[2] = hb->ymin;
+        hbeta[3] = -hb->ymax;
+    }
     milp_disj_t d;
     memset(&d, 0, sizeof d);
     d.i = i;
@@ -410,7 +421,7 @@ static void add_box_disjunction(arm_milp_t *m, int i, int j, int l, arm_box_t b,
                 double mn, mx;
                 point_expr(m, &d, &cand[k], w, &e);
                 lexpr_range(m, &e, &mn, &mx);
-                double beta = cand[k].beta + (w > 0 ? relax : 0.0);
+                double beta = w > 0 ? hbeta[k] + relax : cand[k].beta;
                 if (mx > beta + MILP_EPS) always = false;
                 /* P0, P1 of segment 0 are data, often on the boundary (the previous
                  * solution's active row): they may miss it by the tolerance */
@@ -425,7 +436,8 @@ static void add_box_disjunction(arm_milp_t *m, int i, int j, int l, arm_box_t b,
                 Ms[d.n][w] = Mk[w];
                 need[d.n][w] = nk[w];
             }
-            d.side[d.n++] = cand[k];
+            d.side[d.n] = cand[k];
+            d.side[d.n++].cbeta = hbeta[k];
         }
         if (d.n > 0) {
             d.hull = pass == PASS_HULL && l >= 2;
@@ -447,7 +459,7 @@ static void add_box_disjunction(arm_milp_t *m, int i, int j, int l, arm_box_t b,
             if (w > 0 && !need[k][w]) continue; /* this control point always holds */
             milp_lexpr_t e;
             point_expr(m, &d, &d.side[k], w, &e);
-            emit_le_soft(m, &e, d.side[k].beta, d.n >= 2 ? d.side[k].col : 0,
+            emit_le_soft(m, &e, w > 0 ? d.side[k].cbeta : d.side[k].beta, d.n >= 2 ? d.side[k].col : 0,
                          d.n >= 2 ? Ms[k][w] : 0.0, d.soft_col);
         }
     if (d.n >= 2) {
@@ -455,7 +467,15 @@ static void add_box_disjunction(arm_milp_t *m, int i, int j, int l, arm_box_t b,
         for (int k = 0; k < d.n; k++) row_add(m, d.side[k].col, 1.0);
         row_end(m, 1.0, m->opts.exactly_one_side ? 1.0 : INFINITY);
     }
-    if (m->n_disj < m->cap_disj) m->disj[m->n_disj++] = d;
+    if (m->n_disj < m->cap_disj)
+        m->disj[m->n_disj++] = d;
+    else
+        m->overflow = true;
+}
+
+static void add_box_disjunction(arm_milp_t *m, int i, int j, int l, arm_box_t b, bool hull,
+                                double g_nom, double soft_max) {
+    add_box_disjunction_hb(m, i, j, l, b, NULL, hull, g_nom, soft_max);
 }
 
 /* Link between robot i and robot j (j >= 0) or the human (j < 0) at step l. */
@@ -619,6 +639,8 @@ static void add_targets(arm_milp_t *m, int i, int l, int *n_per_target_cols) {
         if (m->n_tgt < m->cap_tgt) {
             milp_tgt_t t = { i, e, l, cols[n] };
             m->tgt[m->n_tgt++] = t;
+        } else {
+            m->overflow = true;
         }
         n++;
     }
@@ -670,6 +692,15 @@ static void add_targets(arm_milp_t *m, int i, int l, int *n_per_target_cols) {
 
 /* ---- build ------------------------------------------------------------------------- */
 
+/* The box swept by the human's body (human_size_x/y) moving from a to b, grown by grow. */
+static arm_box_t human_swept_box(const arm_params_t *p, const double a[2], const double b[2],
+                                 double grow) {
+    double hx = p->human_size_x_m / 2 + grow, hy = p->human_size_y_m / 2 + grow;
+    arm_box_t r = { fmin(a[0], b[0]) - hx, fmax(a[0], b[0]) + hx, fmin(a[1], b[1]) - hy,
+                    fmax(a[1], b[1]) + hy };
+    return r;
+}
+
 int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_opts_t *o) {
     if (m == NULL || pb == NULL || o == NULL) return ARM_ERR_INVALID;
     if (pb->n_robots != m->n_robots || pb->horizon < 1 || pb->horizon > m->max_h)
@@ -685,6 +716,7 @@ int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_o
     m->n_rows = m->n_cols = m->nnz = m->n_bin = 0;
     m->n_disj = m->n_tgt = 0;
     m->infeasible = false;
+    m->overflow = false;
     m->has_inc = false;
     m->built = false;
     memset(m->col_r, 0, sizeof m->col_r);
@@ -798,6 +830,7 @@ int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_o
         }
     for (int l = 1; l <= N; l++)
         for (int i = 0; i < n; i++) {
+            hull = o->continuous && (o->continuous_steps <= 0 || l <= o->continuous_steps);
             /* a frozen robot has no rows of its own, only its pairs with live robots */
             for (int k = 0; k < m->n_rects && !pb->frozen[i]; k++)
                 add_box_disjunction(m, i, -1, l, arm_geom_box_grow(m->rects[k], s / 2 + g, s / 2 + g),
@@ -808,8 +841,12 @@ int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_o
                 double dx = fmin(pb->x0[i][0] - hb.xmin, hb.xmax - pb->x0[i][0]);
                 double dy = fmin(pb->x0[i][2] - hb.ymin, hb.ymax - pb->x0[i][2]);
                 double depth = fmin(dx, dy); /* > 0: x0 inside this box */
-                add_box_disjunction(m, i, -1, l, hb, false, g,
-                                    o->soft_overlap && depth > 0 ? depth + MILP_SOFT_SLACK : 0.0);
+                /* Between the samples (hull, not for the fallbacks' step-1 box): the path of
+                 * segment l-1 -> l clear of the box swept by her body walking h(l-1) -> h(l)
+                 * as predicted, grown by the robot's half size (inside hb: one binary). */
+                arm_box_t sw = human_swept_box(p, pb->human_xy[l - 1], pb->human_xy[l], s / 2 + g);
+                add_box_disjunction_hb(m, i, -1, l, hb, &sw, hull && o->human_continuous && !o->human_box_first_step_only, g,
+                                       o->soft_overlap && depth > 0 ? depth + MILP_SOFT_SLACK : 0.0);
             }
             for (int j = i + 1; j < n; j++) {
                 if (pb->frozen[i] && pb->frozen[j]) continue; /* nobody plans that pair */
@@ -817,6 +854,7 @@ int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_o
                 add_box_disjunction(m, i, j, l, rb, hull, g, soft[i][j]);
             }
         }
+    hull = o->continuous;
     /* The arena between the samples: P1 = r(l) + T/2 v(l) inside it (l >= 1; at l = 0 P1 is
      * data: inside, or the segment is waived). P0 and P2 are inside by the bounds. */
     if (hull && o->strict_first_segment)
@@ -828,7 +866,8 @@ int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_o
             }
     if (hull)
         for (int i = 0; i < n; i++)
-            for (int l = 1; l < N && !pb->frozen[i]; l++)
+            for (int l = 1; l < N && !pb->frozen[i] &&
+                            (o->continuous_steps <= 0 || l < o->continuous_steps); l++)
                 for (int a = 0; a < 2; a++) {
                     double amin = a == 0 ? arena.xmin : arena.ymin, amax = a == 0 ? arena.xmax : arena.ymax;
                     double lo = m->plo[i][l][a] + T / 2 * m->vlo[i][l][a];
@@ -903,7 +942,14 @@ int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_o
     glp_scale_prob(m->P, GLP_SF_AUTO);
     glp_term_out(term);
     m->built = true;
-    return ARM_OK;
+    return m->overflow ? ARM_ERR_CAPACITY : ARM_OK;
+}
+
+void arm_milp_get_capacity(const arm_milp_t *m, arm_milp_size_t *sz) {
+    sz->rows = m->cap_rows;
+    sz->cols = m->cap_cols;
+    sz->binaries = m->cap_cols;
+    sz->nonzeros = m->cap_nnz;
 }
 
 void arm_milp_get_size(const arm_milp_t *m, arm_milp_size_t *sz) {
@@ -956,7 +1002,7 @@ static void derive_binaries(arm_milp_t *m, double *pt, double link_slack) {
             for (int w = 0; w <= (d->hull ? 2 : 0); w++) {
                 milp_lexpr_t e;
                 point_expr(m, d, &d->side[q], w, &e);
-                v = fmax(v, lexpr_eval(m, &e, pt) - d->side[q].beta);
+                v = fmax(v, lexpr_eval(m, &e, pt) - (w > 0 ? d->side[q].cbeta : d->side[q].beta));
             }
             if (v <= MILP_DERIVE_TOL) {
                 best = q;
@@ -1010,7 +1056,7 @@ static void derive_binaries(arm_milp_t *m, double *pt, double link_slack) {
 bool arm_milp_set_incumbent(arm_milp_t *m, const double (*x)[ARM_MAX_HORIZON + 1][4],
                             const double (*u)[ARM_MAX_HORIZON][2], bool repair,
                             const arm_milp_limits_t *lim) {
-    if (m == NULL || !m->built || m->infeasible || x == NULL || u == NULL) return false;
+    if (m == NULL || !m->built || m->infeasible || m->overflow || x == NULL || u == NULL) return false;
     int n = m->n_robots, N = m->pb.horizon;
     double *pt = m->pt;
     for (int j = 1; j <= m->n_cols; j++) pt[j] = 0.0;
@@ -1175,6 +1221,10 @@ static int milp_solve(arm_milp_t *m, const arm_milp_limits_t *lim, arm_milp_solu
     sol->horizon = m->pb.horizon;
     sol->best_bound = -INFINITY;
     sol->gap = INFINITY;
+    if (m->overflow) {
+        sol->result = ARM_MILP_CAPACITY;
+        return ARM_OK;
+    }
     if (m->infeasible) {
         sol->result = ARM_MILP_INFEASIBLE;
         return ARM_OK;

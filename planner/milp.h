@@ -26,7 +26,8 @@
  * points P0 = r(l-1) and P1 = r(l-1) + v(l-1) T/2 of the step's Bezier curve (P2 = r(l)),
  * and P1 = r(l) + v(l) T/2 is held in the arena (l >= 1). At l = 1 (P0, P1 are data) the
  * sides they violate are dropped instead, with the fallbacks described at opts.continuous.
- * The human's safety box stays sampled.
+ * With opts.human_continuous the same for the box the human's body sweeps over the step
+ * (inside her sampled safety box, whose side binary it shares).
  *
  * Connectivity, per step l = 1..N, over the graph of the robots and the human:
  *   ARM_CONN_CUTS  (exact) every cut (S, V \ S) with S a nonempty set of robots is crossed
@@ -94,6 +95,14 @@ typedef struct arm_milp_opts {
     /* Robot-human link of step l: false (ours) robot at l, human at l - 1 (the index of
      * the safety region P_i(k+1)); true the paper's printed index, both at l. */
     bool human_link_same_step;
+    /* continuous: the path of each step also clear of the box swept by the predicted
+     * human's body over it (h(l-1) -> h(l), grown by the robot's half size and margin_m):
+     * P0, P1 on the side of it that the sample takes of her safety box (same binary; the
+     * swept box lies inside the safety box). Not for the fallback models' step-1 box. */
+    bool human_continuous;
+    /* continuous on the first continuous_steps steps only (segments 0..k-1), the samples
+     * alone after them; 0 = every step. The first-step retry's model (planner.h). */
+    int continuous_steps;
 } arm_milp_opts_t;
 
 /* One instance to plan. */
@@ -146,7 +155,9 @@ typedef enum arm_milp_result {
     ARM_MILP_OPTIMAL = 0,    /* proven within mip_gap / abs_gap */
     ARM_MILP_FEASIBLE = 1,   /* incumbent, limit hit */
     ARM_MILP_NO_SOLUTION = 2,/* limit hit, no incumbent */
-    ARM_MILP_INFEASIBLE = 3  /* proven infeasible (in the model or by bounds) */
+    ARM_MILP_INFEASIBLE = 3, /* proven infeasible (in the model or by bounds) */
+    ARM_MILP_CAPACITY = 4    /* the model did not fit the workspace (a bug of the capacity
+                                formula, never a property of the instance): not solved */
 } arm_milp_result_t;
 
 /* Solution in plan form. */
@@ -169,13 +180,18 @@ typedef struct arm_milp_size {
     int rows, cols, binaries, nonzeros;
 } arm_milp_size_t;
 
+/* The workspace's capacities (rows, cols, nonzeros; binaries = cols). */
+void arm_milp_get_capacity(const arm_milp_t *m, arm_milp_size_t *sz);
+
 /* Allocate a workspace for n_robots robots on scenario scn, horizons up to max_horizon.
  * All buffers are sized here (no allocation later except GLPK's own). */
 int arm_milp_create(arm_milp_t **out, const arm_scenario_t *scn, int n_robots, int max_horizon);
 void arm_milp_destroy(arm_milp_t *m);
 
 /* Build the model of pb (replacing the previous one). ARM_OK also when the bounds alone
- * prove the instance infeasible (then arm_milp_solve answers ARM_MILP_INFEASIBLE). */
+ * prove the instance infeasible (then arm_milp_solve answers ARM_MILP_INFEASIBLE);
+ * ARM_ERR_CAPACITY when a row, column, nonzero, disjunction or target buffer overflowed
+ * (then arm_milp_solve answers ARM_MILP_CAPACITY: a capacity error, not infeasibility). */
 int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_opts_t *o);
 
 void arm_milp_get_size(const arm_milp_t *m, arm_milp_size_t *sz);

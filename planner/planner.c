@@ -26,6 +26,7 @@ struct arm_planner {
     int n_robots;
     int h_cap;
     arm_planner_settings_t set;
+    double work_left; /* deterministic: row-iterations left in this step (det_max_work) */
     arm_milp_opts_t opts;
     arm_milp_t *milp, *small;
     arm_milp_problem_t pb, spb;
@@ -86,6 +87,10 @@ void arm_planner_default_settings(arm_planner_settings_t *s) {
     s->shifted_fallback = true;
     s->open_loop = false;
     s->verbosity = 0;
+    s->human_continuous = false;
+    s->paths_retry = true;
+    s->first_step_retry = false;
+    s->det_max_work = 5e6;
 }
 
 int arm_planner_validate_settings(const arm_planner_settings_t *s, char *err, size_t errlen) {
@@ -110,6 +115,8 @@ int arm_planner_validate_settings(const arm_planner_settings_t *s, char *err, si
     if (s->det_max_nodes < 1) BAD("det_max_nodes = %d: must be >= 1", s->det_max_nodes);
     if (s->det_max_iterations < 100)
         BAD("det_max_iterations = %d: must be >= 100", s->det_max_iterations);
+    if (!(s->det_max_work >= 0 && s->det_max_work <= 1e12))
+        BAD("det_max_work = %g: must be in [0, 1e12] (0 = off)", s->det_max_work);
     if ((int)s->branching < 0 || s->branching > ARM_BRANCH_PCH)
         BAD("branching = %d: must be an arm_planner_branch_t", (int)s->branching);
     if ((int)s->backtracking < 0 || s->backtracking > ARM_BACKTRACK_BPH)
@@ -143,7 +150,11 @@ int arm_planner_apply_model(arm_planner_settings_t *s, arm_planner_model_t model
     s->shifted_fallback = ours;
     s->pred_skip_stays = ours;
     s->human_link_prev_step = ours;
-    if (!ours) s->pred_unroll_loops = false;
+    if (!ours) {
+        s->pred_unroll_loops = false;
+        s->human_continuous = false; /* ours' extras: off in the model as printed */
+        s->first_step_retry = false;
+    }
     return ARM_OK;
 }
 
@@ -286,6 +297,8 @@ int arm_planner_create(arm_planner_t **out, const arm_scenario_t *scn, int n_rob
     p->opts.continuous = s->continuous;
     p->opts.strict_first_segment = false;
     p->opts.human_box_first_step_only = false;
+    p->opts.human_continuous = s->continuous && s->human_continuous;
+    p->opts.continuous_steps = 0;
     p->opts.soft_overlap = false;
     p->opts.aggregate_targets = s->aggregate_targets;
     p->opts.with_targets = true;
@@ -329,6 +342,24 @@ void arm_planner_last_model_size(const arm_planner_t *p, int *rows, int *cols, i
 }
 
 /* ---- helpers ----------------------------------------------------------------------- */
+
+/* Deterministic work bound: the iteration cap of the next solve of m from what is left of
+ * the step's det_max_work, and the work a solve spent. */
+static void work_cap(const arm_planner_t *p, const arm_milp_t *m, arm_milp_limits_t *lim) {
+    if (!p->set.deterministic || p->set.det_max_work <= 0) return;
+    arm_milp_size_t sz;
+    arm_milp_get_size(m, &sz);
+    double it = p->work_left / (sz.rows > 0 ? sz.rows : 1);
+    if (it < 100) it = 100;
+    if (it < lim->max_iterations) lim->max_iterations = (int)it;
+}
+
+static void work_spend(arm_planner_t *p, const arm_milp_t *m, const arm_milp_solution_t *s) {
+    arm_milp_size_t sz;
+    arm_milp_get_size(m, &sz);
+    p->work_left -= (double)s->iterations * (sz.rows > 0 ? sz.rows : 1);
+    if (p->work_left < 0) p->work_left = 0;
+}
 
 static void limits_from(const arm_planner_t *p, double deadline, int max_nodes,
                         arm_milp_limits_t *lim) {
@@ -451,6 +482,13 @@ static void plan_analytic_brake(const arm_planner_t *p, const double x0[][4], in
  * robot pair or a robot and the human's box already overlapping in the team state are
  * separated where possible and never brought deeper, milp.h soft_overlap), else maximum
  * deceleration. */
+/* What the MILP models of the planner's current options promise between the instants;
+ * fallback: the fallback models (the human's box at step 1 only). */
+static arm_plan_guarantee_t model_guarantee(const arm_planner_t *p, bool fallback) {
+    if (!p->opts.continuous) return ARM_GUARANTEE_SAMPLES;
+    return p->opts.human_continuous && !fallback ? ARM_GUARANTEE_CONTINUOUS : ARM_GUARANTEE_PATHS;
+}
+
 static void plan_brake(arm_planner_t *p, const arm_team_state_t *team, double deadline,
                        arm_plan_t *plan) {
     int h = p->set.brake_horizon;
@@ -483,10 +521,12 @@ static void plan_brake(arm_planner_t *p, const arm_team_state_t *team, double de
             plan->horizon = h;
             memcpy(plan->x, p->ssol.x, sizeof plan->x);
             memcpy(plan->u, p->ssol.u, sizeof plan->u);
+            plan->guarantee = model_guarantee(p, true);
             return;
         }
     }
     plan_analytic_brake(p, team->robot_x, h, plan);
+    plan->guarantee = ARM_GUARANTEE_NONE; /* no collision promise */
 }
 
 /* The previous plan shifted to step k and re-simulated from the measured states, length h. */
@@ -713,6 +753,7 @@ static void open_loop_shift(arm_planner_t *p, const arm_team_state_t *team, arm_
             plan->target_step[e] = o->target_step[e] - d;
         }
     plan->status = o->status;
+    plan->guarantee = o->guarantee;
     plan->objective = plan_objective(p, plan);
     plan->best_bound = o->best_bound;
     plan->gap = o->gap;
@@ -723,6 +764,7 @@ int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t 
     double t0 = arm_milp_now_s();
     double deadline = t0 + p->set.time_limit_ms * 1e-3;
     plan_header(p, team, plan);
+    p->work_left = p->set.det_max_work;
 
     if (!p->mission_known || team->mission_id != p->mission_id) {
         arm_planner_reset(p);
@@ -800,13 +842,16 @@ int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t 
     int n_human = __builtin_popcount(human_taken);
     pb->objective_constant = -p->scn.params.gamma_t * n_human;
     freeze_dead(p, pb);
-    arm_milp_build(p->milp, pb, &p->opts);
+    if (arm_milp_build(p->milp, pb, &p->opts) == ARM_ERR_CAPACITY)
+        fprintf(stderr, "planner: step %d: the MILP does not fit its workspace (a capacity "
+                        "error, not infeasibility): fallback plan\n", team->step);
     arm_milp_get_size(p->milp, &p->last_size);
     double t2 = arm_milp_now_s();
     plan->build_ms = (t2 - t1) * 1e3;
 
     arm_milp_limits_t lim;
     limits_from(p, deadline, p->set.det_max_nodes, &lim);
+    work_cap(p, p->milp, &lim);
     bool have_inc = false;
     if (p->set.warm_start) {
         double (*x)[ARM_MAX_HORIZON + 1][4] = p->rx;
@@ -826,9 +871,58 @@ int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t 
         }
     }
     arm_milp_solve(p->milp, &lim, &p->sol);
+    work_spend(p, p->milp, &p->sol);
     const arm_milp_solution_t *s = &p->sol;
     plan->nodes = s->nodes;
     bool solved = s->result == ARM_MILP_OPTIMAL || s->result == ARM_MILP_FEASIBLE;
+    bool paths_only = false;
+    if (!solved && p->opts.continuous && p->opts.human_continuous && p->set.paths_retry) {
+        /* No plan clear of the human's swept boxes (she walks into a robot's way, or it is
+         * in a pocket beside her path): the same model with her safety box at the instants
+         * only keeps the obstacles and robot pairs clear along the paths. Incumbents as for
+         * the main model; fresh budget (deterministic mode) or what is left of the step's. */
+        arm_milp_opts_t keep = p->opts;
+        p->opts.human_continuous = false;
+        arm_milp_build(p->milp, pb, &p->opts);
+        limits_from(p, deadline, p->set.det_max_nodes, &lim);
+        work_cap(p, p->milp, &lim);
+        bool inc = false;
+        if (p->set.warm_start && shifted_previous(p, team, N, p->rx, p->ru))
+            inc = arm_milp_set_incumbent(p->milp, (const double(*)[ARM_MAX_HORIZON + 1][4])p->rx,
+                                         (const double(*)[ARM_MAX_HORIZON][2])p->ru, true, &lim);
+        if (!inc && p->set.rollout && rollout(p, deadline))
+            arm_milp_set_incumbent(p->milp, (const double(*)[ARM_MAX_HORIZON + 1][4])p->rx,
+                                   (const double(*)[ARM_MAX_HORIZON][2])p->ru, true, &lim);
+        arm_milp_solve(p->milp, &lim, &p->sol);
+        work_spend(p, p->milp, &p->sol);
+        p->opts = keep;
+        plan->nodes += s->nodes;
+        solved = paths_only = s->result == ARM_MILP_OPTIMAL || s->result == ARM_MILP_FEASIBLE;
+        if (p->set.verbosity >= 2)
+            fprintf(stderr, "planner: paths retry %s\n", solved ? "found a plan" : "failed");
+    }
+    bool first_only = false;
+    if (!solved && p->opts.continuous && p->set.first_step_retry) {
+        /* Still none: the between-instant rows for the arena, the obstacles and the robot
+         * pairs on the first step only, what the robots track before the next plan; the
+         * samples after it (the human's box at the instants). */
+        arm_milp_opts_t keep = p->opts;
+        p->opts.continuous_steps = 1;
+        p->opts.human_continuous = false;
+        arm_milp_build(p->milp, pb, &p->opts);
+        limits_from(p, deadline, p->set.det_max_nodes, &lim);
+        work_cap(p, p->milp, &lim);
+        if (p->set.rollout && rollout(p, deadline))
+            arm_milp_set_incumbent(p->milp, (const double(*)[ARM_MAX_HORIZON + 1][4])p->rx,
+                                   (const double(*)[ARM_MAX_HORIZON][2])p->ru, true, &lim);
+        arm_milp_solve(p->milp, &lim, &p->sol);
+        work_spend(p, p->milp, &p->sol);
+        p->opts = keep;
+        plan->nodes += s->nodes;
+        solved = first_only = s->result == ARM_MILP_OPTIMAL || s->result == ARM_MILP_FEASIBLE;
+        if (p->set.verbosity >= 2)
+            fprintf(stderr, "planner: first-step retry %s\n", solved ? "found a plan" : "failed");
+    }
     if (!solved && p->opts.continuous && p->set.sampled_retry) {
         /* The continuous-time model has no plan (often a robot skimming an obstacle or the
          * human's box that the between-sample rows cannot clear in one step): the paper's
@@ -838,10 +932,12 @@ int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t 
         p->opts.continuous = false; /* the rollout and the incumbent use p->opts */
         arm_milp_build(p->milp, pb, &p->opts);
         limits_from(p, deadline, p->set.det_max_nodes, &lim);
+        work_cap(p, p->milp, &lim);
         if (p->set.rollout && rollout(p, deadline))
             arm_milp_set_incumbent(p->milp, (const double(*)[ARM_MAX_HORIZON + 1][4])p->rx,
                                    (const double(*)[ARM_MAX_HORIZON][2])p->ru, true, &lim);
         arm_milp_solve(p->milp, &lim, &p->sol);
+        work_spend(p, p->milp, &p->sol);
         p->opts = keep;
         plan->nodes += s->nodes;
         solved = s->result == ARM_MILP_OPTIMAL || s->result == ARM_MILP_FEASIBLE;
@@ -851,6 +947,10 @@ int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t 
     }
     if (solved) {
         plan->status = s->result == ARM_MILP_OPTIMAL ? ARM_PLAN_OPTIMAL : ARM_PLAN_FEASIBLE;
+        plan->guarantee = plan->sampled_only ? ARM_GUARANTEE_SAMPLES
+                          : first_only          ? ARM_GUARANTEE_FIRST_STEP
+                          : paths_only          ? ARM_GUARANTEE_PATHS
+                                                : model_guarantee(p, false);
         plan->horizon = N;
         memcpy(plan->x, s->x, sizeof plan->x);
         memcpy(plan->u, s->u, sizeof plan->u);
@@ -899,6 +999,7 @@ int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t 
         }
         if (shifted) {
             plan->status = ARM_PLAN_FALLBACK_SHIFTED;
+            plan->guarantee = model_guarantee(p, true); /* the fallback contract, checked above */
         } else {
             plan_brake(p, team, deadline, plan);
             plan->status = ARM_PLAN_FALLBACK_BRAKE;

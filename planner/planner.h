@@ -146,7 +146,8 @@ typedef struct arm_planner_settings {
                                  changes the state (ARM_PRED_LOOP_SKIP_STAYS). Default true */
     bool sampled_retry;       /* when the continuous model finds no plan, solve the
                                  sampled model (the paper's) before falling back; such a plan
-                                 has plan->sampled_only set. Default true */
+                                 has plan->sampled_only set and ARM_GUARANTEE_SAMPLES.
+                                 Default true */
     bool human_link_prev_step; /* robot-human link of plan step l: robot at l, human at
                                  l - 1 (as the safety region P_i(k+1) uses the human at k;
                                  ours, default true). false = the paper's printed index:
@@ -166,6 +167,28 @@ typedef struct arm_planner_settings {
                                  callback and an LP not yet started gets 1 ms: the step
                                  returns soon with what it has (a fallback, most often).
                                  Borrowed; NULL (default) = never */
+    /* Between the instants and the human (issue 13; plan->guarantee says what a plan got) */
+    bool human_continuous;    /* with continuous: each step's path also clear of the box the
+                                 predicted human's body sweeps over it (PLANNER_MODEL);
+                                 plans ARM_GUARANTEE_CONTINUOUS. Default false: measured,
+                                 it trades robot-human contacts for more retries, whose
+                                 sampled plans hit obstacles (docs/PLANNER.md) */
+    bool paths_retry;         /* when that model finds no plan, solve it without the human's
+                                 swept boxes (her safety box at the instants only) before the
+                                 next retry; such a plan is ARM_GUARANTEE_PATHS. Default
+                                 true */
+    bool first_step_retry;    /* then the model with the between-instant rows (arena,
+                                 obstacles, robot pairs) on the first step only, the one the
+                                 robots track until the next plan, before the sampled retry;
+                                 such a plan is ARM_GUARANTEE_FIRST_STEP. Default false
+                                 (measured: no fewer contacts, more disconnections) */
+    /* Deterministic work bound (issue 13): simplex iterations times model rows, summed over
+     * the step's main and retry solves (root LP, repair LP and branch-and-bound of each);
+     * each solve gets at most what is left divided by its row count (at least 100, at
+     * most det_max_iterations). A machine-independent proxy of the LP work (an iteration
+     * costs about its rows' worth). 0 = off (det_max_iterations per solve as before).
+     * Default 5e6 (docs/PLANNER.md "Bounded deterministic mode"). */
+    double det_max_work;
 } arm_planner_settings_t;
 
 void arm_planner_default_settings(arm_planner_settings_t *s);

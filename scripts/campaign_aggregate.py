@@ -72,6 +72,7 @@ METRICS = (
     ("redundant_any_pass", "Redundant (any-pass)", False),
     ("targets_by_robots", "Targets by robots", False),
     ("planner_fallbacks", "Planner fallbacks", False),
+    ("plans_samples_only", "Plans safe at the instants only", False),
 )
 MAIN_METRICS = ("collisions_sample", "collisions_strict", "disconnections", "targets_total",
                 "redundant_visits")

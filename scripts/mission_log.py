@@ -105,7 +105,12 @@ AGENT_NONE = -1
 # The fields of mission_summary_t that the reader recomputes, in print order.
 SUMMARY_FIELDS = ("steps", "end_status", "targets_total", "targets_by_human",
                   "targets_by_robots", "collisions_sample", "collisions_strict",
-                  "disconnections", "redundant_visits", "planner_fallbacks")
+                  "disconnections", "redundant_visits", "planner_fallbacks",
+                  "plans_samples_only", "plans_unguaranteed")
+# plan_t.guarantee values (core/team.h arm_plan_guarantee_t); plan_t.status DONE
+GUARANTEE_NONE, GUARANTEE_SAMPLES, GUARANTEE_FIRST_STEP, GUARANTEE_PATHS, \
+    GUARANTEE_CONTINUOUS = 0, 1, 2, 3, 4
+STATUS_DONE = 5
 
 
 # ------------------------------------------------------------------------------ reading
@@ -549,6 +554,8 @@ class Metrics:
     disconnections: int = 0
     redundant_visits: int = 0
     planner_fallbacks: int = 0
+    plans_samples_only: int = 0    # steps whose plan is safe at the sampling instants only
+    plans_unguaranteed: int = 0    # steps whose plan (not DONE) promises no collision freedom
     collisions_by_kind: Dict[str, Dict[str, int]] = field(default_factory=dict)
     # details
     collisions: List[dict] = field(default_factory=list)   # interval, kind, a, b, at_sample
@@ -776,6 +783,12 @@ def recompute_metrics(mission: Mission, world: Optional[World] = None,
     # ---- planner fallbacks: one per step whose (last) plan is a fallback ------------------
     m.planner_fallbacks = sum(1 for s in steps if s.plan is not None and
                               s.plan.status in FALLBACK_STATUSES)
+    # ---- what the plans promise between the instants (plan_t.guarantee), same rule -------
+    m.plans_samples_only = sum(1 for s in steps if s.plan is not None and
+                               s.plan.guarantee == GUARANTEE_SAMPLES)
+    m.plans_unguaranteed = sum(1 for s in steps if s.plan is not None and
+                               s.plan.guarantee == GUARANTEE_NONE and
+                               s.plan.status != STATUS_DONE)
     if n > 0:
         no_plan = [s.k for s in steps if s.plan is None and s.team.status == 0]
         if no_plan and len(no_plan) < len(steps) - 1:

@@ -89,7 +89,7 @@ def timing_rows(st: dict, mhz: float):
     rows = []
     for what, n, s, mx in (("control step (ROBOT_STATE in, ROBOT_CMD out)", f["step_count"],
                             f["step_ticks"], f["step_ticks_max"]),
-                           ("plan decode (18345-byte PLAN, row kept)", f["plan_count"],
+                           ("plan decode (18346-byte PLAN, row kept)", f["plan_count"],
                             f["plan_ticks"], f["plan_ticks_max"])):
         if n == 0:
             continue

@@ -183,8 +183,9 @@ static void on_cmd(const lcm_recv_buf_t *rbuf, const char *channel, void *user) 
     bool ok = m->mission_id == io->mission_id;
     if (ok && !io->set.realtime)
         ok = io->want_cmd_utime >= 0 && m->utime == io->want_cmd_utime && !io->got_cmd[i];
-    if (ok && io->set.realtime)
-        ok = !io->has_cmd[i] || m->utime > io->cmd[i].utime; /* times increasing */
+    if (ok && io->set.realtime) /* times increasing, or the same state on a newer plan */
+        ok = !io->has_cmd[i] || m->utime > io->cmd[i].utime ||
+             (m->utime == io->cmd[i].utime && m->plan_utime > io->cmd[i].plan_utime);
     if (ok) {
         arm_ctrl_cmd_t *c = &io->cmd[i];
         memset(c, 0, sizeof(*c));
@@ -616,6 +617,8 @@ int arm_lcm_io_publish_summary(arm_lcm_io_t *io, const arm_mission_result_t *r,
     m.peers_lost = h->peers_lost;
     m.duplicate_ids = h->duplicate_ids;
     m.degraded_reasons = (int32_t)h->reasons;
+    m.plans_samples_only = r->plans_samples_only;
+    m.plans_unguaranteed = r->plans_unguaranteed;
     int len = armchair_mission_summary_t_encoded_size(&m);
     if (len > ARM_LCM_IO_BUF_LEN ||
         armchair_mission_summary_t_encode(io->buf, 0, ARM_LCM_IO_BUF_LEN, &m) < 0)

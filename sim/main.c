@@ -344,13 +344,14 @@ static void print_result(FILE *f, const arm_mission_result_t *r, const char *scn
     fprintf(f,
             "armchair-sim: %s %s seed %" PRIu64 ": %d steps (%s), targets %d/%d (human %d, "
             "robots %d), collisions %d sample / %d strict, disconnections %d, redundant "
-            "visits %d, planner fallbacks %d\n",
+            "visits %d, planner fallbacks %d, plans safe at the instants only %d, plans with "
+            "no collision promise %d\n",
             scn, arm_method_name(method), seed, r->steps,
             r->end_status == ARM_WORLD_DONE_TERMINAL ? "reached F"
             : r->end_status == ARM_WORLD_DONE_MAX_STEPS ? "max steps" : "stopped",
             r->targets_total, r->n_targets, c->targets_by_human, c->targets_by_robots,
             c->collisions_sample, c->collisions_strict, c->disconnections, c->redundant_visits,
-            r->planner_fallbacks);
+            r->planner_fallbacks, r->plans_samples_only, r->plans_unguaranteed);
 }
 
 /* A degraded mission (docs/RELIABILITY.md "Degraded missions"): one line with the reasons,

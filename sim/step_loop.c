@@ -27,6 +27,7 @@ int arm_method_parse(const char *name, arm_method_t *m) {
 
 void arm_mission_result_from_world(const arm_world_t *w, arm_mission_result_t *res) {
     int plans = res->plans, fallbacks = res->planner_fallbacks, lost = res->events_lost;
+    int samples_only = res->plans_samples_only, unguaranteed = res->plans_unguaranteed;
     memset(res, 0, sizeof(*res));
     res->counts = w->metrics.counts;
     res->steps = w->step;
@@ -36,6 +37,8 @@ void arm_mission_result_from_world(const arm_world_t *w, arm_mission_result_t *r
     res->human_return = w->human_return;
     res->plans = plans;
     res->planner_fallbacks = fallbacks;
+    res->plans_samples_only = samples_only;
+    res->plans_unguaranteed = unguaranteed;
     res->events_lost = lost + w->events_lost;
     res->human_deviations = w->human_deviations;
 }
@@ -129,6 +132,10 @@ int arm_mission_drive(arm_world_t *w, const arm_mission_io_t *io, FILE *dump,
             arm_world_set_plan(w, &plan);
             if (dump)
                 dump_plan(dump, &plan);
+            if (plan.guarantee == ARM_GUARANTEE_SAMPLES)
+                res->plans_samples_only++;
+            else if (plan.guarantee == ARM_GUARANTEE_NONE && plan.status != ARM_PLAN_DONE)
+                res->plans_unguaranteed++;
             if (is_fallback(plan.status)) {
                 res->planner_fallbacks++;
                 report_one(w, io, dump, ARM_EVENT_PLANNER_FALLBACK, w->step, -1);
@@ -253,6 +260,8 @@ int arm_mission_write_summary_auth(FILE *f, const arm_mission_result_t *r, const
     fprintf(f, "  \"redundant_visits\": %d,\n", c->redundant_visits);
     fprintf(f, "  \"planner_fallbacks\": %d,\n", r->planner_fallbacks);
     fprintf(f, "  \"plans\": %d,\n", r->plans);
+    fprintf(f, "  \"plans_samples_only\": %d,\n", r->plans_samples_only);
+    fprintf(f, "  \"plans_unguaranteed\": %d,\n", r->plans_unguaranteed);
     fprintf(f, "  \"human_return\": %.17g,\n", r->human_return);
     fprintf(f, "  \"events_lost\": %d,\n", r->events_lost);
     const arm_mission_health_t *h = &r->health;

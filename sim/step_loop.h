@@ -94,6 +94,8 @@ typedef struct arm_mission_result {
     int n_targets;           /* in the scenario */
     int planner_fallbacks;   /* plans with a fallback or rejected-input status */
     int plans;               /* plans received */
+    int plans_samples_only;  /* of them with guarantee ARM_GUARANTEE_SAMPLES (core/team.h) */
+    int plans_unguaranteed;  /* of them with ARM_GUARANTEE_NONE, DONE plans not counted */
     double human_return;     /* the human's MDP return */
     int events_lost;         /* events beyond a capacity (0 expected) */
     int human_deviations;    /* steps the human took an epsilon-random action */

@@ -190,6 +190,11 @@ static void on_end(void *user, bool ok)
         const uint32_t t0 = ticks_now();
         (void)arm_fw_plan_end(&a->node);
         a->plan_ticks += ticks_since(t0);
+        if (a->node.plan_cmd) { /* act at once: the latest state answered on the new plan */
+            send(a, ARM_FRAME_CMD, a->node.cmd_buf, (size_t)a->node.cmd_len);
+            a->node.stats.cmds++;
+            a->node.stats.plan_cmds++;
+        }
         a->st[ARM_PIL_ST_PLAN_COUNT]++;
         a->st[ARM_PIL_ST_PLAN_TICKS] += a->plan_ticks;
         if (a->plan_ticks > a->st[ARM_PIL_ST_PLAN_TICKS_MAX])

@@ -133,6 +133,65 @@ static void test_rejections_are_counted_and_reported(void **st)
     assert_int_equal(g_a.cmd_len, 0); /* nothing answered */
 }
 
+static int fw_plan(arm_fw_node_t *n, int64_t utime, int8_t guarantee, int32_t status)
+{
+    memset(&g_plan, 0, sizeof g_plan);
+    g_plan.utime = utime;
+    g_plan.mission_id = 5;
+    g_plan.step = (int32_t)(utime / 1000000);
+    g_plan.n_robots = 1;
+    g_plan.horizon = 3;
+    for (int l = 0; l <= 3; l++)
+        g_plan.robot_x[0][l][0] = 2.0 + 0.5 * l;
+    g_plan.status = status;
+    g_plan.guarantee = guarantee;
+    const int len = armchair_plan_t_encode(g_buf, 0, sizeof g_buf, &g_plan);
+    assert_int_equal(len, ARM_PLAN_WIRE_BYTES);
+    return arm_fw_on_plan_bytes(n, g_buf, (size_t)len);
+}
+
+static int fw_state(arm_fw_node_t *n, int64_t utime)
+{
+    armchair_robot_state_t m;
+    memset(&m, 0, sizeof m);
+    m.utime = utime;
+    m.mission_id = 5;
+    m.robot_id = 1;
+    m.step = (int32_t)(utime / 1000000);
+    m.substep = (int32_t)(utime % 1000000 / 100000);
+    m.x[0] = 2.0;
+    uint8_t b[128];
+    const int len = encode_state(&m, b, sizeof b);
+    return arm_fw_on_state_bytes(n, b, (size_t)len);
+}
+
+/* The core (what the M4 runs) acts at once on a plan that comes after a state of its step:
+ * it encodes that state's answer on the new plan and says so (plan_cmd); a plan before its
+ * step's states encodes nothing. Applied plans are counted by their guarantee. */
+static void test_late_plan_encodes_a_command_at_once(void **st)
+{
+    (void)st;
+    assert_int_equal(arm_fw_init(&g_a, 1, NULL), ARM_OK);
+    assert_int_equal(fw_state(&g_a, 0), ARM_OK); /* starts mission 5, no plan yet */
+    assert_int_equal(fw_plan(&g_a, 0, ARMCHAIR_PLAN_T_GUARANTEE_SAMPLES,
+                             ARMCHAIR_PLAN_T_STATUS_OPTIMAL), ARM_OK);
+    assert_true(g_a.plan_cmd);
+    armchair_robot_cmd_t c;
+    assert_true(armchair_robot_cmd_t_decode(g_a.cmd_buf, 0, g_a.cmd_len, &c) > 0);
+    assert_true(c.utime == 0 && c.plan_utime == 0 && c.mission_id == 5);
+    assert_int_equal(g_a.stats.plans_samples_only, 1);
+    assert_int_equal(fw_state(&g_a, 900000), ARM_OK);
+    assert_int_equal(fw_plan(&g_a, 1000000, ARMCHAIR_PLAN_T_GUARANTEE_NONE,
+                             ARMCHAIR_PLAN_T_STATUS_FALLBACK_BRAKE), ARM_OK);
+    assert_false(g_a.plan_cmd); /* before the states of its step */
+    assert_int_equal(g_a.stats.plans_unguaranteed, 1);
+    assert_int_equal(fw_plan(&g_a, 2000000, ARMCHAIR_PLAN_T_GUARANTEE_NONE,
+                             ARMCHAIR_PLAN_T_STATUS_DONE), ARM_OK);
+    assert_false(g_a.plan_cmd);
+    assert_int_equal(g_a.stats.plans_unguaranteed, 1); /* DONE promises nothing to break */
+    assert_int_equal(g_a.stats.plans_applied, 3);
+}
+
 /* The budget: the node (what the M4 keeps) well under 16 KiB. */
 static void test_node_fits_a_small_mcu(void **st)
 {
@@ -146,6 +205,7 @@ int main(void)
         cmocka_unit_test(test_state_rule_is_msg_checks),
         cmocka_unit_test(test_plan_in_pieces_equals_the_plan_whole),
         cmocka_unit_test(test_rejections_are_counted_and_reported),
+        cmocka_unit_test(test_late_plan_encodes_a_command_at_once),
         cmocka_unit_test(test_node_fits_a_small_mcu),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -44,6 +44,8 @@ static void random_plan(arm_rng_t *g, armchair_plan_t *m)
     m->status = (int32_t)arm_rng_uniform_int(g, 6);
     m->objective = -3.0;
     m->nodes = 17;
+    /* NONE..CONTINUOUS, and one out of range on either side */
+    m->guarantee = (int8_t)((int)arm_rng_uniform_int(g, ARMCHAIR_PLAN_T_GUARANTEE_CONTINUOUS + 3) - 1);
 }
 
 /* Decode buf[0..len) both ways and compare the verdicts and, when valid, robot id's row. */
@@ -73,6 +75,7 @@ static void compare(arm_rng_t *g, const uint8_t *buf, int len, int robot_id, int
     assert_int_equal(t->horizon, g_ref.horizon);
     assert_int_equal(t->status, (int)g_ref.status);
     assert_int_equal(g_rx.row.n_robots, g_ref.n_robots);
+    assert_int_equal(g_rx.row.guarantee, (int)g_ref.guarantee);
     if (robot_id <= g_ref.n_robots) {
         const int i = robot_id - 1, n = g_ref.horizon;
         assert_memory_equal(t->x, g_ref.x[i], sizeof(double) * 4 * (size_t)(n + 1));
@@ -98,6 +101,7 @@ static void test_valid_plans_give_the_generated_decoders_row(void **st)
         g_msg.status = ARMCHAIR_PLAN_T_STATUS_OPTIMAL;
         g_msg.n_pred = 3;
         g_msg.n_targets = 0;
+        g_msg.guarantee = (int8_t)(trial % (ARMCHAIR_PLAN_T_GUARANTEE_CONTINUOUS + 1));
         int len = armchair_plan_t_encode(g_buf, 0, sizeof g_buf, &g_msg);
         assert_int_equal(len, ARM_PLAN_WIRE_BYTES);
         compare(&g, g_buf, len, 1 + trial % ARM_MAX_ROBOTS, &ok);
@@ -153,6 +157,39 @@ static void test_corruptions_give_the_same_verdicts(void **st)
     assert_int_equal(arm_plan_rx_end(&g_rx), ARM_ERR_FORMAT);
 }
 
+/* The guarantee (the last field on the wire) out of range is ARM_ERR_RANGE both ways, and it
+ * ranks with the status: before a non-finite state (ARM_ERR_INVALID). */
+static void test_guarantee_out_of_range_is_a_range_error(void **st)
+{
+    (void)st;
+    arm_rng_t g;
+    arm_rng_init(&g, 17);
+    int ok = 0;
+    const int8_t bad[] = { -1, ARMCHAIR_PLAN_T_GUARANTEE_CONTINUOUS + 1, INT8_MIN, INT8_MAX };
+    for (size_t k = 0; k < sizeof bad; k++) {
+        random_plan(&g, &g_msg);
+        g_msg.status = ARMCHAIR_PLAN_T_STATUS_FEASIBLE;
+        g_msg.n_pred = 3;
+        g_msg.n_targets = 0;
+        g_msg.guarantee = bad[k];
+        if (k % 2 == 1)
+            g_msg.robot_x[0][0][0] = NAN;
+        int len = armchair_plan_t_encode(g_buf, 0, sizeof g_buf, &g_msg);
+        compare(&g, g_buf, len, 1, &ok);
+        assert_int_equal(arm_plan_rx_end(&g_rx), ARM_ERR_RANGE);
+    }
+    assert_int_equal(ok, 0);
+    random_plan(&g, &g_msg);
+    g_msg.status = ARMCHAIR_PLAN_T_STATUS_FEASIBLE;
+    g_msg.n_pred = 3;
+    g_msg.n_targets = 0;
+    g_msg.guarantee = ARMCHAIR_PLAN_T_GUARANTEE_SAMPLES;
+    int len = armchair_plan_t_encode(g_buf, 0, sizeof g_buf, &g_msg);
+    compare(&g, g_buf, len, 1, &ok);
+    assert_int_equal(ok, 1);
+    assert_int_equal(g_rx.row.guarantee, ARM_GUARANTEE_SAMPLES);
+}
+
 static void test_begin_checks_the_robot_id(void **st)
 {
     (void)st;
@@ -168,6 +205,7 @@ int main(void)
         cmocka_unit_test(test_wire_size_is_the_encoded_size),
         cmocka_unit_test(test_valid_plans_give_the_generated_decoders_row),
         cmocka_unit_test(test_corruptions_give_the_same_verdicts),
+        cmocka_unit_test(test_guarantee_out_of_range_is_a_range_error),
         cmocka_unit_test(test_begin_checks_the_robot_id),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

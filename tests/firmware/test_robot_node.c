@@ -108,6 +108,44 @@ static void test_one_command_per_state_and_pending_first_plan(void **st)
     arm_node_cleanup(&g_node);
 }
 
+/* Real-time order: the state of substep (1, 0) is answered on plan 0; plan 1 comes after
+ * it and acts at once: that state is answered again on plan 1 (same utime, plan_utime of
+ * plan 1). In lockstep order (plan 2 before the states of step 2) nothing extra goes out. */
+static void test_late_plan_acts_on_the_latest_state(void **st)
+{
+    (void)st;
+    assert_int_equal(arm_node_init(&g_node, NULL, 2, NULL), ARM_OK);
+    g_node.log = NULL;
+    int n = encode_plan(MISSION_A, 0, 3.5);
+    assert_int_equal(arm_node_on_plan_bytes(&g_node, g_buf, (size_t)n), ARM_OK);
+    const double x[4] = { 3.5, 0.0, 2.5, 0.0 };
+    for (int s = 0; s <= 10; s++) { /* step 0, then substep (1, 0) */
+        n = encode_state(MISSION_A, 2, s * 100000, x);
+        assert_int_equal(arm_node_on_state_bytes(&g_node, g_buf, (size_t)n), ARM_OK);
+    }
+    armchair_robot_cmd_t c;
+    decode_cmd(&c);
+    assert_true(c.utime == 1000000 && c.plan_utime == 0); /* on the old plan */
+    int64_t cmds = g_node.core.stats.cmds;
+    n = encode_plan(MISSION_A, 1000000, 4.0); /* robot 2 is to be at x = 4.0 */
+    assert_int_equal(arm_node_on_plan_bytes(&g_node, g_buf, (size_t)n), ARM_OK);
+    assert_true(g_node.core.stats.cmds == cmds + 1);
+    assert_true(g_node.core.stats.plan_cmds == 1);
+    decode_cmd(&c);
+    assert_true(c.utime == 1000000 && c.plan_utime == 1000000);
+    assert_int_equal(c.plan_step, 0);
+    assert_true(c.accel_mps2[0] > 0.0); /* towards the new plan's x = 4.0 */
+    /* lockstep order: plan 2 before the states of step 2 */
+    n = encode_state(MISSION_A, 2, 1900000, x);
+    assert_int_equal(arm_node_on_state_bytes(&g_node, g_buf, (size_t)n), ARM_OK);
+    cmds = g_node.core.stats.cmds;
+    n = encode_plan(MISSION_A, 2000000, 4.0);
+    assert_int_equal(arm_node_on_plan_bytes(&g_node, g_buf, (size_t)n), ARM_OK);
+    assert_true(g_node.core.stats.cmds == cmds);
+    assert_true(g_node.core.stats.plan_cmds == 1);
+    arm_node_cleanup(&g_node);
+}
+
 static void test_garbage_and_foreign_messages_are_counted(void **st)
 {
     (void)st;
@@ -374,6 +412,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_init_and_channels),
         cmocka_unit_test(test_one_command_per_state_and_pending_first_plan),
+        cmocka_unit_test(test_late_plan_acts_on_the_latest_state),
         cmocka_unit_test(test_garbage_and_foreign_messages_are_counted),
         cmocka_unit_test(test_new_mission_resets),
         cmocka_unit_test(test_round_trip_over_memq),

@@ -61,6 +61,14 @@ static void test_plan(void **state) {
     p.target_agent[0] = 2; /* the human */
     p.status = 6;
     assert_int_equal(arm_check_plan_msg(&p, 2, why, sizeof why), ARM_ERR_RANGE);
+    p.status = ARMCHAIR_PLAN_T_STATUS_OPTIMAL;
+    p.guarantee = ARMCHAIR_PLAN_T_GUARANTEE_CONTINUOUS;
+    assert_int_equal(arm_check_plan_msg(&p, 2, why, sizeof why), ARM_OK);
+    p.guarantee = ARMCHAIR_PLAN_T_GUARANTEE_CONTINUOUS + 1;
+    assert_int_equal(arm_check_plan_msg(&p, 2, why, sizeof why), ARM_ERR_RANGE);
+    assert_non_null(strstr(why, "guarantee"));
+    p.guarantee = -1;
+    assert_int_equal(arm_check_plan_msg(&p, 2, why, sizeof why), ARM_ERR_RANGE);
 }
 
 static void test_team_state(void **state) {

@@ -52,6 +52,7 @@ static void fill_msg(armchair_plan_t *m)
     m->target_agent[1] = -1;
     m->target_step[1] = -1;
     m->status = ARMCHAIR_PLAN_T_STATUS_FEASIBLE;
+    m->guarantee = ARMCHAIR_PLAN_T_GUARANTEE_SAMPLES;
     m->objective = -4.5;
     m->gap = 0.01;
     m->solve_ms = 12.5;
@@ -81,6 +82,9 @@ static void test_converts_a_valid_plan(void **st)
     assert_int_equal(g_out.status, ARM_PLAN_FEASIBLE);
     assert_true(g_out.objective == -4.5);
     assert_true(g_out.solve_ms == 12.5);
+    /* what the plan promises between the instants survives: sampled only */
+    assert_int_equal(g_out.guarantee, ARM_GUARANTEE_SAMPLES);
+    assert_true(g_out.sampled_only);
 }
 
 static void test_rejects_counts_beyond_capacity(void **st)
@@ -137,6 +141,11 @@ static void test_rejects_out_of_range_fields(void **st)
     assert_int_equal(from_lcm(&g_msg, &g_out), ARM_ERR_RANGE);
     fill_msg(&g_msg);
     g_msg.status = 6;
+    assert_int_equal(from_lcm(&g_msg, &g_out), ARM_ERR_RANGE);
+    fill_msg(&g_msg);
+    g_msg.guarantee = ARMCHAIR_PLAN_T_GUARANTEE_CONTINUOUS + 1;
+    assert_int_equal(from_lcm(&g_msg, &g_out), ARM_ERR_RANGE);
+    g_msg.guarantee = -1;
     assert_int_equal(from_lcm(&g_msg, &g_out), ARM_ERR_RANGE);
     fill_msg(&g_msg);
     g_msg.target_agent[1] = 3; /* n_robots = 2: 0, 1 robots, 2 human */
@@ -240,6 +249,7 @@ static void test_plan_round_trips_through_lcm(void **st) {
     plan.gap = 0.02;
     plan.nodes = 12;
     plan.solve_ms = 42.0;
+    plan.guarantee = ARM_GUARANTEE_FIRST_STEP;
     arm_plan_to_lcm(&plan, &pm);
     int len = armchair_plan_t_encode(buf, 0, (int)sizeof buf, &pm);
     assert_true(len > 0);
@@ -256,10 +266,13 @@ static void test_plan_round_trips_through_lcm(void **st) {
     assert_true(back.objective == -4.9 && back.gap == 0.02 && back.nodes == 12);
     assert_true(back.solve_ms == 42.0);
     assert_int_equal(back.rejected_msgs, 0);
+    assert_int_equal(back.guarantee, ARMCHAIR_PLAN_T_GUARANTEE_FIRST_STEP);
     /* and back into a plan: the receivers' conversion gives the sender's values */
     assert_int_equal(arm_plan_from_lcm(&back, 2, &again, NULL, 0), ARM_OK);
     assert_true(again.x[1][2][0] == 1.25 && again.u[0][1][1] == -2.0);
     assert_int_equal(again.target_agent[0], 1);
+    assert_int_equal(again.guarantee, ARM_GUARANTEE_FIRST_STEP);
+    assert_false(again.sampled_only);
     assert_int_equal(again.target_agent[5], ARM_AGENT_NONE);
     assert_int_equal(again.human_pred_cell[1].c, 3);
     armchair_plan_t_decode_cleanup(&back);

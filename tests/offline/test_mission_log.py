@@ -59,7 +59,12 @@ SYNTH_EXPECTED = {
     "steps": 14, "end_status": 1, "targets_total": 3, "targets_by_human": 1,
     "targets_by_robots": 2, "collisions_sample": 2, "collisions_strict": 5,
     "disconnections": 1, "redundant_visits": 2, "planner_fallbacks": 1,
+    "plans_samples_only": 2, "plans_unguaranteed": 1,
 }
+# plan_t.guarantee by plan step: the plans of these steps are safe at the instants only
+# (the sampled model), the braking fallback of FALLBACK_STEP promises nothing, the others
+# hold between the instants too.
+SAMPLES_ONLY_STEPS = (4, 5)
 SYNTH_KINDS = {"robot-robot": (0, 1), "robot-human": (1, 2), "robot-obstacle": (1, 2),
                "robot-wall": (0, 0)}
 
@@ -163,6 +168,7 @@ def plan(k, mission=MISSION, e0_alloc=None):
     p.target_agent = [e0, 1, 0, -1, 0, 0, 0, 0]
     p.target_step = [3, 2, 3, -1, 0, 0, 0, 0]
     p.status = 3 if k == FALLBACK_STEP else 0
+    p.guarantee = (0 if k == FALLBACK_STEP else 1 if k in SAMPLES_ONLY_STEPS else 4)
     p.objective = -10.0
     p.best_bound = -10.0
     p.gap = 0.0
@@ -391,6 +397,21 @@ def test_recomputed_metrics_match_the_planted_events(synth_log, env1_world):
     assert met.checks == []
     rows = ml.compare(met, m.summary)
     assert all(r["match"] for r in rows)
+
+
+def test_plans_guaranteed_at_the_instants_only_are_counted(tmp_path, env1_world):
+    """plan_t.guarantee read from the log: SAMPLES plans and (non-DONE) NONE plans are
+    counted per step and compared with the summary's counts."""
+    path = write_synthetic_log(str(tmp_path / "g.lcmlog"))
+    m = ml.load_mission(path)
+    met = ml.recompute_metrics(m, env1_world)
+    assert (met.plans_samples_only, met.plans_unguaranteed) == (2, 1)
+    wrong = dict(SYNTH_EXPECTED, plans_samples_only=0)
+    path = write_synthetic_log(str(tmp_path / "g2.lcmlog"), summary_values=wrong)
+    m = ml.load_mission(path)
+    bad = [r["name"] for r in ml.compare(ml.recompute_metrics(m, env1_world), m.summary)
+           if not r["match"]]
+    assert bad == ["plans_samples_only"]
 
 
 def test_metrics_do_not_trust_the_summary(tmp_path, env1_world):

@@ -128,6 +128,7 @@ static void fixture_make(fixture_t *f) {
     pl->target_agent[1] = 1; /* robot 2 */
     pl->target_step[1] = 1;
     pl->status = ARM_PLAN_OPTIMAL;
+    pl->guarantee = ARM_GUARANTEE_CONTINUOUS;
     pl->objective = 0.01 * 7 - 5.0 * 2;
 }
 
@@ -352,6 +353,75 @@ static void test_robot_robot_overlap(void **state) {
 }
 
 /* ---- between sampling instants ----------------------------------------------------- */
+
+/* The human walks east along row 3, (1,3) -> (2,3) over step 1, while robot 1 dives south
+ * across her row at x = 2.3: clear of her safety box at every sample (1.5 m above, then
+ * below), through her body at t ~ 1.6 s. HUMAN_SAFETY counts it for a CONTINUOUS plan,
+ * not for one that promises less (PATHS, FIRST_STEP: it is not in step 0). */
+static void walk_across_the_human(fixture_t *f) {
+    static const arm_cell_t path[5] = { { 1, 3 }, { 1, 3 }, { 2, 3 }, { 3, 3 }, { 3, 3 } };
+    set_human_path(f, path, 5);
+    const double x1[4] = { 2.3, 0, 6.5, -1.5 };
+    const double u[4][2] = { { 0, 0 }, { 0, -3 }, { 0, 3 }, { 0, 0 } };
+    set_robot(f, 0, x1, u);
+}
+
+static int human_msgs_between(const arm_check_report_t *rep, const char *what) {
+    int n = 0;
+    for (int k = 0; k < rep->n_msgs; k++)
+        n += strstr(rep->msg[k], "human safety") == rep->msg[k] && strstr(rep->msg[k], what) != NULL;
+    return n;
+}
+
+static void test_human_body_crossed_between_instants(void **state) {
+    fixture_t *f = *state;
+    walk_across_the_human(f);
+    arm_check_plan(&f->scn, &f->team, &f->plan, &f->rep);
+    assert_int_equal(f->rep.count[ARM_CHECK_HUMAN_SAFETY], 1);
+    assert_int_equal(human_msgs_between(&f->rep, "between steps 1 and 2"), 1);
+    assert_true(f->rep.worst[ARM_CHECK_HUMAN_SAFETY] > 0.2);
+}
+
+static void test_human_between_follows_the_plan_guarantee(void **state) {
+    fixture_t *f = *state;
+    walk_across_the_human(f);
+    f->plan.guarantee = ARM_GUARANTEE_PATHS;
+    arm_check_plan(&f->scn, &f->team, &f->plan, &f->rep);
+    assert_int_equal(f->rep.count[ARM_CHECK_HUMAN_SAFETY], 0);
+    f->plan.guarantee = ARM_GUARANTEE_FIRST_STEP;
+    arm_check_plan(&f->scn, &f->team, &f->plan, &f->rep);
+    assert_int_equal(f->rep.count[ARM_CHECK_HUMAN_SAFETY], 0);
+    /* the same dive one step earlier, in step 0: CONTINUOUS checks it */
+    f->plan.guarantee = ARM_GUARANTEE_CONTINUOUS;
+    static const arm_cell_t path[5] = { { 1, 3 }, { 2, 3 }, { 3, 3 }, { 3, 3 }, { 3, 3 } };
+    set_human_path(f, path, 5);
+    const double x1[4] = { 2.3, 0, 5.0, -1.5 };
+    const double u[4][2] = { { 0, -3 }, { 0, 3 }, { 0, 0 }, { 0, 0 } };
+    set_robot(f, 0, x1, u);
+    arm_check_plan(&f->scn, &f->team, &f->plan, &f->rep);
+    assert_int_equal(f->rep.count[ARM_CHECK_HUMAN_SAFETY], 1);
+    assert_int_equal(human_msgs_between(&f->rep, "between steps 0 and 1"), 1);
+    f->plan.guarantee = ARM_GUARANTEE_FIRST_STEP;
+    arm_check_plan(&f->scn, &f->team, &f->plan, &f->rep);
+    assert_int_equal(f->rep.count[ARM_CHECK_HUMAN_SAFETY], 0);
+}
+
+/* FIRST_STEP: obstacles between the instants of step 0 only (robot 1 cuts a corner in
+ * step 1 of this plan: not counted; a CONTINUOUS plan counts it). */
+static void test_first_step_guarantee_checks_step_zero_only(void **state) {
+    fixture_t *f = *state;
+    f->scn.obstacle[3][3] = 1;
+    const double x1[4] = { 1.75, 0, 2.5, 0 }; /* the corner cut below, one step later */
+    const double u[4][2] = { { 1.5, 0 }, { -3, 1.5 }, { 1.5, -1.5 }, { 0, 0 } };
+    set_robot(f, 0, x1, u);
+    f->plan.guarantee = ARM_GUARANTEE_CONTINUOUS;
+    arm_check_plan(&f->scn, &f->team, &f->plan, &f->rep);
+    int cont = f->rep.count[ARM_CHECK_OBSTACLE];
+    f->plan.guarantee = ARM_GUARANTEE_FIRST_STEP;
+    arm_check_plan(&f->scn, &f->team, &f->plan, &f->rep);
+    assert_true(cont >= 1);
+    assert_int_equal(f->rep.count[ARM_CHECK_OBSTACLE], 0);
+}
 
 /* Judged by the safety check with continuous set, which has no target, link or objective
  * rules: only robot 1's path changes here. */
@@ -743,6 +813,9 @@ int main(void) {
         T(test_obstacle_overlap),
         T(test_obstacle_touching_passes),
         T(test_robot_robot_overlap),
+        T(test_human_body_crossed_between_instants),
+        T(test_human_between_follows_the_plan_guarantee),
+        T(test_first_step_guarantee_checks_step_zero_only),
         T(test_continuous_obstacle_corner_cut),
         T(test_continuous_arena_apex),
         T(test_continuous_robots_pass_through),

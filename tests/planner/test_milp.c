@@ -22,7 +22,7 @@ static int setup(void **st) {
 }
 
 static arm_milp_opts_t opts(void) {
-    arm_milp_opts_t o = { ARM_CONN_CUTS, 0.02, 0.05, true, true, true, true, false, true, false, false, false, false };
+    arm_milp_opts_t o = { ARM_CONN_CUTS, 0.02, 0.05, true, true, true, true, false, true, false, false, false, false, true, 0 };
     return o;
 }
 
@@ -352,6 +352,51 @@ static void test_continuous_robots_do_not_pass_through_each_other(void **st) {
     assert_true(sol.x[0][3][0] > sol.x[1][3][0]); /* they did swap */
 }
 
+/* Deepest overlap of robot i's body with the human's body walking h(l) -> h(l+1) at
+ * constant speed (PLANNER_MODEL), over 199 interior instants per step. */
+static double human_path_overlap(const arm_milp_problem_t *p, const arm_milp_solution_t *s, int i) {
+    double wx = scn.params.human_size_x_m / 2 + scn.params.robot_size_m / 2;
+    double wy = scn.params.human_size_y_m / 2 + scn.params.robot_size_m / 2;
+    double worst = -INFINITY;
+    for (int l = 0; l < p->horizon; l++)
+        for (int k = 1; k < 200; k++) {
+            double t = k / 200.0, q[2], h[2];
+            for (int a = 0; a < 2; a++) {
+                q[a] = s->x[i][l][2 * a] + s->x[i][l][2 * a + 1] * t + 0.5 * s->u[i][l][a] * t * t;
+                h[a] = p->human_xy[l][a] + t * (p->human_xy[l + 1][a] - p->human_xy[l][a]);
+            }
+            worst = fmax(worst, fmin(wx - fabs(q[0] - h[0]), wy - fabs(q[1] - h[1])));
+        }
+    return worst;
+}
+
+/* The human walks west along row 3 while a robot is pulled south across her row: with her
+ * safety box at the instants only, the robot cuts through her body between two instants;
+ * with the box her body sweeps over each step in the between-instant rows, it does not. */
+static void test_continuous_robot_does_not_cross_the_walking_human(void **st) {
+    (void)st;
+    const double xy[1][2] = { { 3.8, 5.5 } };
+    arm_milp_problem_t p = problem(1, xy, 4, 0, 0, 0u);
+    for (int l = 0; l <= 4; l++) {
+        p.human_xy[l][0] = 5.5 - l; /* (5,3) -> (1,3) */
+        p.human_xy[l][1] = 3.5;
+    }
+    p.goal_weight = 10.0;
+    p.has_goal[0] = true;
+    p.goal[0][0] = 3.8, p.goal[0][1] = 0.5;
+    arm_milp_opts_t o = opts();
+    o.with_connectivity = false;
+    o.human_continuous = false;
+    solve(&p, o, &sol);
+    assert_int_equal(sol.result, ARM_MILP_OPTIMAL);
+    assert_true(human_path_overlap(&p, &sol, 0) > 0.1); /* 0.13 m into her body */
+    o.human_continuous = true;
+    solve(&p, o, &sol);
+    assert_int_equal(sol.result, ARM_MILP_OPTIMAL);
+    assert_true(human_path_overlap(&p, &sol, 0) <= 1e-7);
+    assert_true(sol.x[0][4][2] < 2.5); /* it did cross her row */
+}
+
 /* P1 = r + v T/2 stays in the arena at every step after the first, whatever the pull. */
 static void test_continuous_keeps_the_midpoint_control_point_in_the_arena(void **st) {
     (void)st;
@@ -435,6 +480,32 @@ static void test_soft_overlap_with_the_human_box(void **st) {
     assert_true(sol.x[0][2][0] >= 0.5 + 1.455 + 0.02 - 1e-6 || sol.x[0][2][2] >= 0.5 + 1.395 + 0.02 - 1e-6);
 }
 
+/* The workspace of the largest instance (9 robots, horizon 40, every target, the human
+ * in reach, continuous rows with the human's swept boxes) holds its model: no capacity
+ * error, and the size stays below every capacity. */
+static void test_capacity_holds_nine_robots_at_horizon_forty(void **st) {
+    (void)st;
+    double xy[9][2];
+    for (int i = 0; i < 9; i++) {
+        xy[i][0] = 0.5 + (i % 3) * 1.0 + 3.0;
+        xy[i][1] = 0.5 + (i / 3) * 1.0;
+    }
+    arm_milp_problem_t p = problem(9, xy, 40, 0, 3, 0xFu);
+    arm_milp_t *m = NULL;
+    assert_int_equal(arm_milp_create(&m, &scn, 9, 40), ARM_OK);
+    arm_milp_opts_t o = opts();
+    o.connectivity = ARM_CONN_DEGREE; /* what the planner uses beyond 6 robots */
+    assert_int_equal(arm_milp_build(m, &p, &o), ARM_OK);
+    arm_milp_size_t sz, cap;
+    arm_milp_get_size(m, &sz);
+    arm_milp_get_capacity(m, &cap);
+    print_message("9 robots, N = 40: rows %d of %d, cols %d of %d, nonzeros %d of %d\n", sz.rows,
+                  cap.rows, sz.cols, cap.cols, sz.nonzeros, cap.nonzeros);
+    assert_true(sz.rows > 1000 && sz.rows < cap.rows);
+    assert_true(sz.cols < cap.cols && sz.nonzeros < cap.nonzeros);
+    arm_milp_destroy(m);
+}
+
 static void test_model_size_grows_with_robots(void **st) {
     (void)st;
     const double xy[3][2] = { { 2.5, 0.5 }, { 0.5, 2.5 }, { 0.5, 3.5 } };
@@ -472,11 +543,13 @@ int main(void) {
         cmocka_unit_test(test_stop_at_end_brakes_to_rest),
         cmocka_unit_test(test_continuous_path_goes_round_the_bar_not_through_it),
         cmocka_unit_test(test_continuous_robots_do_not_pass_through_each_other),
+        cmocka_unit_test(test_continuous_robot_does_not_cross_the_walking_human),
         cmocka_unit_test(test_continuous_keeps_the_midpoint_control_point_in_the_arena),
         cmocka_unit_test(test_continuous_measured_state_inside_an_obstacle_is_waived_for_step_zero),
         cmocka_unit_test(test_soft_overlap_never_deepens_and_separates_where_possible),
         cmocka_unit_test(test_soft_overlap_with_the_human_box),
         cmocka_unit_test(test_model_size_grows_with_robots),
+        cmocka_unit_test(test_capacity_holds_nine_robots_at_horizon_forty),
     };
     return cmocka_run_group_tests(tests, setup, NULL);
 }

@@ -393,6 +393,8 @@ static void test_infeasible_step_falls_back_to_the_shifted_previous_plan(void **
     assert_int_equal(fx_load_table(&t, &s), ARM_OK);
     arm_planner_settings_t set;
     settings_for_tests(&set);
+    set.paths_retry = false; /* the fallback is the point: no retry models */
+    set.sampled_retry = false;
     arm_planner_t *p = NULL;
     assert_int_equal(arm_planner_create(&p, &s, 2, &t, &set, NULL, 0), ARM_OK);
     arm_team_state_t team = fx_start_state(&s, 2);
@@ -505,7 +507,32 @@ static void test_sampled_only_setting_passes_the_sampled_checker(void **st) {
     arm_check_opts_t o = { .continuous = false };
     int rc = arm_check_plan_opts(&s, &team, &plan, &o, &rep);
     if (rc != ARM_OK) fail_msg("checker: %s", rep.first);
+    assert_int_equal(plan.guarantee, ARM_GUARANTEE_SAMPLES); /* and says so */
     arm_planner_destroy(p);
+    arm_policy_table_destroy(&t);
+}
+
+/* The default model: a plan clear of the predicted human between the instants too, and
+ * declared so; with human_continuous off the same step promises PATHS. */
+static void test_default_plan_is_guaranteed_between_instants(void **st) {
+    (void)st;
+    arm_scenario_t s;
+    fx_load_scenario(&s, "env1_sparse");
+    arm_policy_table_t t;
+    assert_int_equal(fx_load_table(&t, &s), ARM_OK);
+    arm_planner_settings_t set;
+    settings_for_tests(&set);
+    for (int pass = 0; pass < 2; pass++) {
+        set.human_continuous = pass == 0;
+        arm_planner_t *p = NULL;
+        assert_int_equal(arm_planner_create(&p, &s, 2, &t, &set, NULL, 0), ARM_OK);
+        arm_team_state_t team = fx_start_state(&s, 2);
+        assert_int_equal(arm_planner_step(p, &team, &plan), ARM_OK);
+        assert_true(solved(&plan));
+        assert_int_equal(plan.guarantee, pass == 0 ? ARM_GUARANTEE_CONTINUOUS : ARM_GUARANTEE_PATHS);
+        assert_checked(&s, &team, &plan); /* the checker reads the guarantee */
+        arm_planner_destroy(p);
+    }
     arm_policy_table_destroy(&t);
 }
 
@@ -548,6 +575,42 @@ static void test_deterministic_mode_repeats_the_same_plan(void **st) {
     assert_memory_equal(plan.target_agent, plan2.target_agent, sizeof plan.target_agent);
     arm_planner_destroy(p);
     arm_planner_destroy(q);
+    arm_policy_table_destroy(&t);
+}
+
+/* The deterministic work bound (det_max_work): a tight bound cuts the search (never more
+ * nodes than without it) and the same input still gives the same plan, byte for byte. */
+static void test_work_bound_cuts_the_search_and_repeats(void **st) {
+    (void)st;
+    arm_scenario_t s;
+    fx_load_scenario(&s, "env1_sparse");
+    arm_policy_table_t t;
+    assert_int_equal(fx_load_table(&t, &s), ARM_OK);
+    arm_planner_settings_t set;
+    settings_for_tests(&set);
+    set.det_max_work = 0; /* off */
+    arm_team_state_t team = fx_start_state(&s, 3);
+    arm_planner_t *p = NULL, *q = NULL;
+    assert_int_equal(arm_planner_create(&p, &s, 3, &t, &set, NULL, 0), ARM_OK);
+    assert_int_equal(arm_planner_step(p, &team, &plan), ARM_OK);
+    int free_nodes = plan.nodes;
+    arm_planner_destroy(p);
+    set.det_max_work = 2e5; /* about 60 iterations of this model */
+    assert_int_equal(arm_planner_create(&p, &s, 3, &t, &set, NULL, 0), ARM_OK);
+    assert_int_equal(arm_planner_create(&q, &s, 3, &t, &set, NULL, 0), ARM_OK);
+    assert_int_equal(arm_planner_step(p, &team, &plan), ARM_OK);
+    assert_int_equal(arm_planner_step(q, &team, &plan2), ARM_OK);
+    assert_true(plan.nodes <= free_nodes);
+    assert_int_equal(plan.status, plan2.status);
+    assert_int_equal(plan.horizon, plan2.horizon);
+    assert_memory_equal(plan.x, plan2.x, sizeof plan.x);
+    assert_memory_equal(plan.u, plan2.u, sizeof plan.u);
+    arm_planner_destroy(p);
+    arm_planner_destroy(q);
+    set.det_max_work = -1;
+    char err[ARM_ERRMSG_LEN];
+    assert_int_equal(arm_planner_validate_settings(&set, err, sizeof err), ARM_ERR_RANGE);
+    assert_non_null(strstr(err, "det_max_work"));
     arm_policy_table_destroy(&t);
 }
 
@@ -629,17 +692,18 @@ static void test_dead_robot_takes_no_target_and_stays_braked(void **st) {
     arm_scenario_t s;
     arm_team_state_t team;
     plan_env1_with_dead(0u, NULL, &plan, &team, &s);
-    assert_true(targets_of(&plan, 0) >= 1); /* alive, robot 1 takes a target */
-    plan_env1_with_dead(1u, NULL, &plan2, &team, &s);
-    assert_int_equal(targets_of(&plan2, 0), 0);
+    int r = targets_of(&plan, 0) >= 1 ? 0 : 1; /* alive, robot r takes a target */
+    assert_true(targets_of(&plan, r) >= 1);
+    plan_env1_with_dead(1u << r, NULL, &plan2, &team, &s);
+    assert_int_equal(targets_of(&plan2, r), 0);
     /* one robot fewer cannot do better (the checker has held robot 2 linked to the human
      * on its own: the dead robot relays nothing) */
     assert_true(plan2.objective >= plan.objective - 1e-6);
     for (int l = 0; l <= plan2.horizon; l++) { /* at rest on its cell throughout */
-        assert_float_equal(plan2.x[0][l][0], team.robot_x[0][0], 1e-9);
-        assert_float_equal(plan2.x[0][l][2], team.robot_x[0][2], 1e-9);
-        assert_float_equal(plan2.x[0][l][1], 0.0, 1e-9);
-        assert_float_equal(plan2.x[0][l][3], 0.0, 1e-9);
+        assert_float_equal(plan2.x[r][l][0], team.robot_x[r][0], 1e-9);
+        assert_float_equal(plan2.x[r][l][2], team.robot_x[r][2], 1e-9);
+        assert_float_equal(plan2.x[r][l][1], 0.0, 1e-9);
+        assert_float_equal(plan2.x[r][l][3], 0.0, 1e-9);
     }
 }
 
@@ -710,8 +774,10 @@ int main(void) {
         cmocka_unit_test(test_brake_from_overlapping_robots_does_not_deepen_the_overlap),
         cmocka_unit_test(test_analytic_brake_stays_inside_the_arena),
         cmocka_unit_test(test_sampled_only_setting_passes_the_sampled_checker),
+        cmocka_unit_test(test_default_plan_is_guaranteed_between_instants),
         cmocka_unit_test(test_human_on_terminal_gives_done),
         cmocka_unit_test(test_deterministic_mode_repeats_the_same_plan),
+        cmocka_unit_test(test_work_bound_cuts_the_search_and_repeats),
         cmocka_unit_test(test_open_loop_follows_the_first_plan_shifted),
         cmocka_unit_test(test_dead_robot_takes_no_target_and_stays_braked),
         cmocka_unit_test(test_dead_robot_moving_is_braked_to_rest_in_one_step),
