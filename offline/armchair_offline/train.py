@@ -38,16 +38,25 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 STAGES = ("ppo", "demos", "bc", "airl", "eval", "export")
 
 # The full run (see offline/README.md for every choice).
+# pi*: PPO with the uniform-prior regulariser (offline/README.md "pi*"), 2e6 steps. MORAL's
+# constant entropy bonus (PPO_MORAL) is the paper's reference; measured at full size on this
+# session's host (issue 11, 2026-12-22), it did worse: return -0.16 (A 0.44, B 0.67) at
+# 1.6e6 steps against -0.04 (A 0.47, B 0.73) for this config on Table 5's 1000 environments,
+# although it led at 3e5 steps (data/runs/ppo_ent05_3e5.json). By the issue's own rule the
+# regulariser stays.
 PPO_FULL = dict(total_steps=2_000_000, n_envs=64, n_steps=32, epochs=5, minibatches=4,
                 lr=1e-3, lr_final=2e-4, gamma=0.999, lam=0.95, clip=0.1, ent_coef=0.0,
                 prior_coef=0.05, prior_coef_final=0.0005, vf_coef=0.5, hidden=(128, 128),
                 ego=True, time_critic=True, bootstrap_truncation=False)
+PPO_MORAL = dict(PPO_FULL, total_steps=1_600_000, ent_coef=0.05, ent_coef_final=None,
+                 prior_coef=0.0, prior_coef_final=None)
 # AIRL of the paper's formulation (D = exp f / (exp f + pi), f = g(s) + gamma h(s') - h(s),
 # generator reward f - log pi), no behaviour-cloning term anywhere (bc_coef 0, bc_epochs 0:
 # tests/offline/test_airl.py asserts it), plus the techniques of the table of runs
-# (offline/README.md "AIRL").
+# (offline/README.md "AIRL"). 32 discriminator steps per rollout: the best of the step-ratio
+# runs at 2e5 steps (data/runs/airl_adv_d{4,32}.json against airl_adv's 16).
 AIRL_FULL = dict(total_steps=3_500_000, n_envs=64, n_steps=32, gen_lr=4e-4, disc_lr=4e-4,
-                 disc_batch=256, disc_steps=16, gen_minibatches=8, epochs=5, clip=0.1,
+                 disc_batch=256, disc_steps=32, gen_minibatches=8, epochs=5, clip=0.1,
                  gamma=0.999, lam=0.95, ent_coef=0.0, prior_coef=0.0, bc_epochs=0,
                  disc_pretrain_steps=0, warmup_iters=0, ent_weight=1.0, bc_coef=0.0,
                  absorbing=False, spectral_norm=False, norm_adv=True,

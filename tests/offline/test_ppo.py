@@ -82,3 +82,15 @@ def test_rollout_shapes_and_update_runs():
     # the policy is stochastic and normalised
     p = ppo.policy.probs(ro["obs"][0])
     assert torch.allclose(p.sum(1), torch.ones(8), atol=1e-6)
+
+
+def test_pi_star_config_meets_the_issue_and_keeps_morals_variant():
+    """pi* trains for at least the issue's 1.6e6 steps; MORAL's constant entropy bonus is kept
+    as PPO_MORAL (the measured comparison in train.py), not the default (issue 11 item 1)."""
+    from armchair_offline import train
+    cfg = PPOConfig(**train.PPO_FULL)
+    assert cfg.total_steps >= 1_600_000
+    assert cfg.gamma == 0.999 and cfg.clip == 0.1 and cfg.epochs == 5
+    moral = PPOConfig(**train.PPO_MORAL)
+    assert moral.ent_coef == 0.05 and moral.ent_coef_final is None and moral.prior_coef == 0.0
+    assert train.AIRL_FULL["disc_steps"] == 32 and train.AIRL_FULL["bc_coef"] == 0.0
