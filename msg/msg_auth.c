@@ -31,20 +31,14 @@ int arm_msg_auth_validate_settings(const arm_msg_auth_settings_t *s, char *err, 
     return why ? ARM_ERR_INVALID : ARM_OK;
 }
 
-bool arm_msg_auth_parse_arg(arm_msg_auth_settings_t *s, int argc, char **argv, int *i)
+bool arm_msg_auth_cli_option(arm_msg_auth_settings_t *s, int id, const char *arg)
 {
-    const char *o = argv[*i];
-    if (!strcmp(o, "--insecure")) {
-        s->insecure = true;
-    } else if (!strcmp(o, "--replay")) {
-        s->replay = true;
-    } else if (!strcmp(o, "--key") && *i + 1 < argc) {
-        s->key_path = argv[++*i];
-    } else {
-        return false;
+    switch (id) {
+    case ARM_MSG_AUTH_OPT_INSECURE: s->insecure = true; return true;
+    case ARM_MSG_AUTH_OPT_REPLAY: s->replay = true; return true;
+    case ARM_MSG_AUTH_OPT_KEY: s->key_path = arg; return true;
+    default: return false;
     }
-    ++*i;
-    return true;
 }
 
 int arm_msg_auth_init(arm_msg_auth_t *a, const arm_msg_auth_settings_t *s, int sender,

@@ -58,9 +58,16 @@ void arm_msg_auth_default_settings(arm_msg_auth_settings_t *s);
  * ARM_OK or ARM_ERR_INVALID with err naming the options. */
 int arm_msg_auth_validate_settings(const arm_msg_auth_settings_t *s, char *err, size_t errlen);
 
-/* Command-line helper: when argv[*i] is --key (with its value), --insecure or --replay,
- * record it in s, advance *i past it and return true. */
-bool arm_msg_auth_parse_arg(arm_msg_auth_settings_t *s, int argc, char **argv, int *i);
+/* Command-line entries for the shared option parser (core/cli.h): put
+ * ARM_MSG_AUTH_CLI_OPTIONS (--key FILE, --insecure) and, in a program that reads a recorded
+ * log, ARM_MSG_AUTH_CLI_REPLAY (--replay) into the long options table and hand every id the
+ * parser returns to arm_msg_auth_cli_option: true when it was one of these (recorded in s). */
+enum { ARM_MSG_AUTH_OPT_KEY = 0x4100, ARM_MSG_AUTH_OPT_INSECURE, ARM_MSG_AUTH_OPT_REPLAY };
+#define ARM_MSG_AUTH_CLI_OPTIONS                                                             \
+    { "key", 1 /* required_argument */, NULL, ARM_MSG_AUTH_OPT_KEY },                        \
+    { "insecure", 0 /* no_argument */, NULL, ARM_MSG_AUTH_OPT_INSECURE }
+#define ARM_MSG_AUTH_CLI_REPLAY { "replay", 0 /* no_argument */, NULL, ARM_MSG_AUTH_OPT_REPLAY }
+bool arm_msg_auth_cli_option(arm_msg_auth_settings_t *s, int id, const char *arg);
 
 /* Validate s, start libsodium, load the key (core/auth.h: mode 0600 enforced) and set the
  * process's sender id. ARM_OK, or the error with err saying why (the key file's name, its

@@ -599,76 +599,89 @@ int main(int argc, char **argv) {
     bool no_continuous = false;
     const char *without[16];
     int n_without = 0;
-    for (int i = 1; i < argc; i++) {
-        const char *o = argv[i];
-        bool has = i + 1 < argc;
-        if (!strcmp(o, "-h") || !strcmp(o, "--help")) {
-            usage(stdout);
-            return 0;
-        } else if (!strcmp(o, "--scenario") && has) {
-            scn_path = argv[++i];
-        } else if (!strcmp(o, "--solve") && has) {
-            scn_path = argv[++i];
-            solve = true;
-        } else if (!strcmp(o, "--state") && has) {
-            state_path = argv[++i];
-        } else if (!strcmp(o, "--table") && has) {
-            table_path = argv[++i];
-        } else if (!strcmp(o, "--robots") && has) {
-            long long v;
-            if (arm_cli_int("armchair-planner", o, argv[++i], 1, ARM_MAX_ROBOTS, &v) != 0)
+    enum {
+        O_SCENARIO = 256, O_SOLVE, O_STATE, O_TABLE, O_ROBOTS, O_OPEN_LOOP, O_DETERMINISTIC,
+        O_TIME_LIMIT_MS, O_HORIZON_MAX, O_NO_CONTINUOUS, O_MODEL, O_WITHOUT, O_LCM_URL,
+        O_VERBOSE, O_QUIET, O_FAULT_SOLVER, O_FAULT_SEARCH
+    };
+    static const struct option options[] = {
+        { "scenario", required_argument, NULL, O_SCENARIO },
+        { "solve", required_argument, NULL, O_SOLVE },
+        { "state", required_argument, NULL, O_STATE },
+        { "table", required_argument, NULL, O_TABLE },
+        { "robots", required_argument, NULL, O_ROBOTS },
+        { "open-loop", no_argument, NULL, O_OPEN_LOOP },
+        { "deterministic", no_argument, NULL, O_DETERMINISTIC },
+        { "time-limit-ms", required_argument, NULL, O_TIME_LIMIT_MS },
+        { "horizon-max", required_argument, NULL, O_HORIZON_MAX },
+        { "no-continuous", no_argument, NULL, O_NO_CONTINUOUS },
+        { "model", required_argument, NULL, O_MODEL },
+        { "without", required_argument, NULL, O_WITHOUT },
+        { "lcm-url", required_argument, NULL, O_LCM_URL },
+        { "verbose", no_argument, NULL, O_VERBOSE },
+        { "quiet", no_argument, NULL, O_QUIET },
+        { "fault-solver-timeout", required_argument, NULL, O_FAULT_SOLVER },
+        { "fault-search-timeout", required_argument, NULL, O_FAULT_SEARCH },
+        ARM_MSG_AUTH_CLI_OPTIONS, ARM_MSG_AUTH_CLI_REPLAY,
+        { NULL, 0, NULL, 0 },
+    };
+    arm_cli_t cli; /* core/cli.h: usage errors exit 2 with one line */
+    arm_cli_init(&cli, "armchair-planner", argc, argv, options, "v", false);
+    for (int id; (id = arm_cli_next(&cli)) != ARM_CLI_END;) {
+        const char *val = cli.arg;
+        if (arm_msg_auth_cli_option(&auth_set, id, val))
+            continue;
+        switch (id) {
+        case ARM_CLI_HELP: usage(stdout); return 0;
+        case ARM_CLI_ERROR: return 2;
+        case O_SCENARIO: scn_path = val; break;
+        case O_SOLVE: scn_path = val; solve = true; break;
+        case O_STATE: state_path = val; break;
+        case O_TABLE: table_path = val; break;
+        case O_ROBOTS:
+            if (arm_cli_intv_arg(&cli, 1, ARM_MAX_ROBOTS, &n_robots) != 0)
                 return 2;
-            n_robots = (int)v;
-        } else if (!strcmp(o, "--open-loop")) {
-            set.open_loop = true;
-        } else if (!strcmp(o, "--deterministic")) {
-            set.deterministic = true;
-        } else if (!strcmp(o, "--time-limit-ms") && has) {
-            long long v;
-            if (arm_cli_int("armchair-planner", o, argv[++i], 1, 60000, &v) != 0)
+            break;
+        case O_OPEN_LOOP: set.open_loop = true; break;
+        case O_DETERMINISTIC: set.deterministic = true; break;
+        case O_TIME_LIMIT_MS:
+            if (arm_cli_intv_arg(&cli, 1, 60000, &set.time_limit_ms) != 0)
                 return 2;
-            set.time_limit_ms = (int)v;
-        } else if (!strcmp(o, "--horizon-max") && has) {
-            long long v;
-            if (arm_cli_int("armchair-planner", o, argv[++i], 1, ARM_MAX_HORIZON, &v) != 0)
+            break;
+        case O_HORIZON_MAX:
+            if (arm_cli_intv_arg(&cli, 1, ARM_MAX_HORIZON, &set.horizon_max) != 0)
                 return 2;
-            set.horizon_max = (int)v;
-        } else if (!strcmp(o, "--no-continuous")) {
-            no_continuous = true;
-        } else if (!strcmp(o, "--model") && has) {
-            if (arm_planner_model_parse(argv[++i], &model) != ARM_OK) {
-                fprintf(stderr, "armchair-planner: --model: expected ours or paper, got '%s'\n", argv[i]);
+            break;
+        case O_NO_CONTINUOUS: no_continuous = true; break;
+        case O_MODEL:
+            if (arm_planner_model_parse(val, &model) != ARM_OK) {
+                arm_cli_fail(&cli, "expected ours or paper, got '%s'", val);
                 return 2;
             }
-        } else if (!strcmp(o, "--without") && has) {
+            break;
+        case O_WITHOUT: {
             arm_planner_settings_t probe = set;
-            if (arm_planner_switch_set(&probe, argv[++i], false) != ARM_OK || n_without >= 16) {
-                fprintf(stderr, "armchair-planner: --without: unknown switch '%s' (continuous, "
-                        "sampled-retry, shifted-fallback, cut-connectivity, self-loop-guard, "
-                        "human-link-prev)\n", argv[i]);
+            if (arm_planner_switch_set(&probe, val, false) != ARM_OK || n_without >= 16) {
+                arm_cli_fail(&cli, "unknown switch '%s' (continuous, sampled-retry, "
+                             "shifted-fallback, cut-connectivity, self-loop-guard, "
+                             "human-link-prev)", val);
                 return 2;
             }
-            without[n_without++] = argv[i];
-        } else if (!strcmp(o, "--lcm-url") && has) {
-            lcm_url = argv[++i];
-        } else if (!strcmp(o, "--verbose") || !strcmp(o, "-v")) {
-            verbose = 1;
-        } else if (!strcmp(o, "-vv")) {
-            verbose = 2;
-        } else if (!strcmp(o, "--quiet")) {
-            quiet = true;
-        } else if (arm_msg_auth_parse_arg(&auth_set, argc, argv, &i)) {
-            i--; /* the loop's i++ */
-        } else if ((!strcmp(o, "--fault-solver-timeout") || !strcmp(o, "--fault-search-timeout")) && has) {
-            fault_kind = !strcmp(o, "--fault-solver-timeout") ? FAULT_ALL : FAULT_SEARCH;
-            if (parse_steps(argv[++i], &fault_a, &fault_b) != 0) {
-                fprintf(stderr, "armchair-planner: %s: expected steps A-B with 0 <= A <= B <= %d, got '%s'\n",
-                        o, ARM_CHECK_MAX_STEP, argv[i]);
+            without[n_without++] = val;
+            break;
+        }
+        case O_LCM_URL: lcm_url = val; break;
+        case O_VERBOSE: case 'v': verbose++; break; /* -v, -vv */
+        case O_QUIET: quiet = true; break;
+        case O_FAULT_SOLVER: case O_FAULT_SEARCH:
+            fault_kind = id == O_FAULT_SOLVER ? FAULT_ALL : FAULT_SEARCH;
+            if (parse_steps(val, &fault_a, &fault_b) != 0) {
+                arm_cli_fail(&cli, "expected steps A-B with 0 <= A <= B <= %d, got '%s'",
+                             ARM_CHECK_MAX_STEP, val);
                 return 2;
             }
-        } else {
-            fprintf(stderr, "armchair-planner: unknown or incomplete option '%s' (try --help)\n", o);
-            return 2;
+            break;
+        default: arm_cli_fail(&cli, "not handled (a bug)"); return 2;
         }
     }
     if (verbose >= 2) set.verbosity = 2;

@@ -163,9 +163,50 @@ static void usage(FILE *f) {
         ARM_LCM_IO_DEFAULT_PEER_TIMEOUT_US * 1e-6);
 }
 
-static int parse_i64(const char *opt, const char *s, long long lo, long long hi, long long *out) {
-    return arm_cli_int("armchair-sim", opt, s, lo, hi, out);
-}
+enum {
+    O_NO_ROBOTS = 256, O_LOCKSTEP, O_REALTIME, O_IN_PROCESS, O_DETERMINISTIC, O_VERBOSE,
+    O_DESCRIBE, O_QUIET, O_SCENARIO, O_TABLE, O_AIRL_TABLE, O_LCM_URL, O_SUMMARY, O_DUMP,
+    O_SEED, O_METHOD, O_SUBSTEPS, O_MAX_STEPS, O_MISSION_ID, O_RETRY_S, O_CMD_TIMEOUT_MS,
+    O_CMD_RETRY_MS, O_PLAN_RETRY_MS, O_CMD_HOLD_MS, O_PLAN_TIMEOUT_MS, O_PACE_MS, O_MISSIONS,
+    O_CAPTURE_RULE, O_HUMAN_EPSILON, O_MODEL, O_WITHOUT, O_PEER_TIMEOUT_S
+};
+
+static const struct option sim_options[] = {
+    { "no-robots", no_argument, NULL, O_NO_ROBOTS },
+    { "lockstep", no_argument, NULL, O_LOCKSTEP },
+    { "realtime", no_argument, NULL, O_REALTIME },
+    { "in-process", no_argument, NULL, O_IN_PROCESS },
+    { "deterministic", no_argument, NULL, O_DETERMINISTIC },
+    { "verbose", no_argument, NULL, O_VERBOSE },
+    { "describe", no_argument, NULL, O_DESCRIBE },
+    { "quiet", no_argument, NULL, O_QUIET },
+    { "scenario", required_argument, NULL, O_SCENARIO },
+    { "table", required_argument, NULL, O_TABLE },
+    { "airl-table", required_argument, NULL, O_AIRL_TABLE },
+    { "lcm-url", required_argument, NULL, O_LCM_URL },
+    { "summary", required_argument, NULL, O_SUMMARY },
+    { "dump", required_argument, NULL, O_DUMP },
+    { "seed", required_argument, NULL, O_SEED },
+    { "method", required_argument, NULL, O_METHOD },
+    { "substeps", required_argument, NULL, O_SUBSTEPS },
+    { "max-steps", required_argument, NULL, O_MAX_STEPS },
+    { "mission-id", required_argument, NULL, O_MISSION_ID },
+    { "retry-s", required_argument, NULL, O_RETRY_S },
+    { "cmd-timeout-ms", required_argument, NULL, O_CMD_TIMEOUT_MS },
+    { "cmd-retry-ms", required_argument, NULL, O_CMD_RETRY_MS },
+    { "plan-retry-ms", required_argument, NULL, O_PLAN_RETRY_MS },
+    { "cmd-hold-ms", required_argument, NULL, O_CMD_HOLD_MS },
+    { "plan-timeout-ms", required_argument, NULL, O_PLAN_TIMEOUT_MS },
+    { "pace-ms", required_argument, NULL, O_PACE_MS },
+    { "missions", required_argument, NULL, O_MISSIONS },
+    { "capture-rule", required_argument, NULL, O_CAPTURE_RULE },
+    { "human-epsilon", required_argument, NULL, O_HUMAN_EPSILON },
+    { "model", required_argument, NULL, O_MODEL },
+    { "without", required_argument, NULL, O_WITHOUT },
+    { "peer-timeout-s", required_argument, NULL, O_PEER_TIMEOUT_S },
+    ARM_MSG_AUTH_CLI_OPTIONS,
+    { NULL, 0, NULL, 0 },
+};
 
 static int parse_options(int argc, char **argv, options_t *o) {
     memset(o, 0, sizeof(*o));
@@ -175,141 +216,112 @@ static int parse_options(int argc, char **argv, options_t *o) {
     o->peer_timeout_s = ARM_LCM_IO_DEFAULT_PEER_TIMEOUT_US * 1e-6;
     o->missions = 1;
     arm_msg_auth_default_settings(&o->auth);
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
+    arm_cli_t c;
+    arm_cli_init(&c, "armchair-sim", argc, argv, sim_options, "", false);
+    for (int id; (id = arm_cli_next(&c)) != ARM_CLI_END;) {
+        const char *val = c.arg;
         long long v = 0;
-        if (strcmp(a, "--replay") && arm_msg_auth_parse_arg(&o->auth, argc, argv, &i)) {
-            i--; /* the loop's i++ */
+        if (arm_msg_auth_cli_option(&o->auth, id, val))
             continue;
-        }
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
-            usage(stdout);
-            exit(0);
-        } else if (!strcmp(a, "--no-robots")) {
-            o->no_robots = true;
-        } else if (!strcmp(a, "--lockstep")) {
-            o->realtime = false;
-        } else if (!strcmp(a, "--realtime")) {
-            o->realtime = true;
-        } else if (!strcmp(a, "--in-process")) {
-            o->in_process = true;
-        } else if (!strcmp(a, "--deterministic")) {
-            o->deterministic = true;
-        } else if (!strcmp(a, "--verbose")) {
-            o->verbose = true;
-        } else if (!strcmp(a, "--describe")) {
-            o->describe = true;
-        } else if (!strcmp(a, "--quiet")) {
-            o->quiet = true;
-        } else if (i + 1 >= argc) {
-            fprintf(stderr, "armchair-sim: unknown option or missing value: '%s'\n", a);
-            return -1;
-        } else {
-            const char *val = argv[++i];
-            if (!strcmp(a, "--scenario"))
-                o->scenario = val;
-            else if (!strcmp(a, "--table"))
-                o->table = val;
-            else if (!strcmp(a, "--airl-table"))
-                o->airl_table = val;
-            else if (!strcmp(a, "--lcm-url"))
-                o->lcm_url = val;
-            else if (!strcmp(a, "--summary"))
-                o->summary = val;
-            else if (!strcmp(a, "--dump"))
-                o->dump = val;
-            else if (!strcmp(a, "--seed")) {
-                if (parse_i64(a, val, 0, LLONG_MAX, &v))
-                    return -1;
-                o->seed = (uint64_t)v;
-            } else if (!strcmp(a, "--method")) {
-                if (arm_method_parse(val, &o->method) != ARM_OK) {
-                    fprintf(stderr, "armchair-sim: --method: expected armchair, open-loop or "
-                                    "no-support, got '%s'\n", val);
-                    return -1;
-                }
-            } else if (!strcmp(a, "--substeps")) {
-                if (parse_i64(a, val, 1, ARM_WORLD_MAX_SUBSTEPS, &v))
-                    return -1;
-                o->substeps = (int)v;
-            } else if (!strcmp(a, "--max-steps")) {
-                if (parse_i64(a, val, 1, 1000, &v))
-                    return -1;
-                o->max_steps = (int)v;
-            } else if (!strcmp(a, "--mission-id")) {
-                if (parse_i64(a, val, 0, LLONG_MAX, &v))
-                    return -1;
-                o->mission_id = v;
-            } else if (!strcmp(a, "--retry-s")) {
-                if (parse_i64(a, val, 0, 3600, &v))
-                    return -1;
-                o->retry_s = (double)v;
-            } else if (!strcmp(a, "--cmd-timeout-ms")) {
-                if (parse_i64(a, val, 0, 3600000, &v))
-                    return -1;
-                o->cmd_timeout_ms = (int)v;
-            } else if (!strcmp(a, "--cmd-retry-ms") || !strcmp(a, "--plan-retry-ms")) {
-                if (parse_i64(a, val, 0, 3600000, &v))
-                    return -1;
-                if (!strcmp(a, "--cmd-retry-ms"))
-                    o->cmd_retry_ms = (int)v;
-                else
-                    o->plan_retry_ms = (int)v;
-            } else if (!strcmp(a, "--cmd-hold-ms")) {
-                if (parse_i64(a, val, 0, 3600000, &v))
-                    return -1;
-                o->cmd_hold_ms = (int)v;
-            } else if (!strcmp(a, "--plan-timeout-ms")) {
-                if (parse_i64(a, val, 0, 3600000, &v))
-                    return -1;
-                o->plan_timeout_ms = (int)v;
-            } else if (!strcmp(a, "--pace-ms")) {
-                if (parse_i64(a, val, 0, 60000, &v))
-                    return -1;
-                o->pace_ms = (int)v;
-            } else if (!strcmp(a, "--missions")) {
-                if (parse_i64(a, val, 1, 1000000, &v))
-                    return -1;
-                o->missions = (int)v;
-            } else if (!strcmp(a, "--capture-rule")) {
-                if (arm_metrics_capture_rule_parse(val, &o->capture_rule) != ARM_OK) {
-                    fprintf(stderr, "armchair-sim: --capture-rule: expected allocated or "
-                                    "any-pass, got '%s'\n", val);
-                    return -1;
-                }
-            } else if (!strcmp(a, "--human-epsilon")) {
-                char *end = NULL;
-                errno = 0;
-                double e = strtod(val, &end);
-                if (errno || end == val || *end != '\0' || !(e >= 0.0 && e <= 1.0)) {
-                    fprintf(stderr, "armchair-sim: --human-epsilon: expected a number in [0, 1], "
-                                    "got '%s'\n", val);
-                    return -1;
-                }
-                o->human_epsilon = e;
-            } else if (!strcmp(a, "--model")) {
-                if (arm_planner_model_parse(val, &o->model) != ARM_OK) {
-                    fprintf(stderr, "armchair-sim: --model: expected ours or paper, got '%s'\n",
-                            val);
-                    return -1;
-                }
-            } else if (!strcmp(a, "--without")) {
-                arm_planner_settings_t probe;
-                arm_planner_default_settings(&probe);
-                if (arm_planner_switch_set(&probe, val, false) != ARM_OK || o->n_without >= 8) {
-                    fprintf(stderr, "armchair-sim: --without: unknown switch '%s' (or more than "
-                                    "8)\n", val);
-                    return -1;
-                }
-                o->without[o->n_without++] = val;
-            } else if (!strcmp(a, "--peer-timeout-s")) {
-                if (parse_i64(a, val, 1, 3600, &v))
-                    return -1;
-                o->peer_timeout_s = (double)v;
-            } else {
-                fprintf(stderr, "armchair-sim: unknown option '%s'\n", a);
+        switch (id) {
+        case ARM_CLI_HELP: usage(stdout); exit(0);
+        case ARM_CLI_ERROR: return -1;
+        case O_NO_ROBOTS: o->no_robots = true; break;
+        case O_LOCKSTEP: o->realtime = false; break;
+        case O_REALTIME: o->realtime = true; break;
+        case O_IN_PROCESS: o->in_process = true; break;
+        case O_DETERMINISTIC: o->deterministic = true; break;
+        case O_VERBOSE: o->verbose = true; break;
+        case O_DESCRIBE: o->describe = true; break;
+        case O_QUIET: o->quiet = true; break;
+        case O_SCENARIO: o->scenario = val; break;
+        case O_TABLE: o->table = val; break;
+        case O_AIRL_TABLE: o->airl_table = val; break;
+        case O_LCM_URL: o->lcm_url = val; break;
+        case O_SUMMARY: o->summary = val; break;
+        case O_DUMP: o->dump = val; break;
+        case O_SEED:
+            if (arm_cli_int_arg(&c, 0, LLONG_MAX, &v))
                 return -1;
-            }
+            o->seed = (uint64_t)v;
+            break;
+        case O_METHOD:
+            if (arm_method_parse(val, &o->method) != ARM_OK)
+                return arm_cli_fail(&c, "expected armchair, open-loop or no-support, got '%s'",
+                                    val);
+            break;
+        case O_SUBSTEPS:
+            if (arm_cli_intv_arg(&c, 1, ARM_WORLD_MAX_SUBSTEPS, &o->substeps))
+                return -1;
+            break;
+        case O_MAX_STEPS:
+            if (arm_cli_intv_arg(&c, 1, 1000, &o->max_steps))
+                return -1;
+            break;
+        case O_MISSION_ID:
+            if (arm_cli_int_arg(&c, 0, LLONG_MAX, &v))
+                return -1;
+            o->mission_id = v;
+            break;
+        case O_RETRY_S:
+            if (arm_cli_int_arg(&c, 0, 3600, &v))
+                return -1;
+            o->retry_s = (double)v;
+            break;
+        case O_CMD_TIMEOUT_MS:
+            if (arm_cli_intv_arg(&c, 0, 3600000, &o->cmd_timeout_ms))
+                return -1;
+            break;
+        case O_CMD_RETRY_MS:
+            if (arm_cli_intv_arg(&c, 0, 3600000, &o->cmd_retry_ms))
+                return -1;
+            break;
+        case O_PLAN_RETRY_MS:
+            if (arm_cli_intv_arg(&c, 0, 3600000, &o->plan_retry_ms))
+                return -1;
+            break;
+        case O_CMD_HOLD_MS:
+            if (arm_cli_intv_arg(&c, 0, 3600000, &o->cmd_hold_ms))
+                return -1;
+            break;
+        case O_PLAN_TIMEOUT_MS:
+            if (arm_cli_intv_arg(&c, 0, 3600000, &o->plan_timeout_ms))
+                return -1;
+            break;
+        case O_PACE_MS:
+            if (arm_cli_intv_arg(&c, 0, 60000, &o->pace_ms))
+                return -1;
+            break;
+        case O_MISSIONS:
+            if (arm_cli_intv_arg(&c, 1, 1000000, &o->missions))
+                return -1;
+            break;
+        case O_CAPTURE_RULE:
+            if (arm_metrics_capture_rule_parse(val, &o->capture_rule) != ARM_OK)
+                return arm_cli_fail(&c, "expected allocated or any-pass, got '%s'", val);
+            break;
+        case O_HUMAN_EPSILON:
+            if (arm_cli_real_arg(&c, 0.0, 1.0, &o->human_epsilon))
+                return -1;
+            break;
+        case O_MODEL:
+            if (arm_planner_model_parse(val, &o->model) != ARM_OK)
+                return arm_cli_fail(&c, "expected ours or paper, got '%s'", val);
+            break;
+        case O_WITHOUT: {
+            arm_planner_settings_t probe;
+            arm_planner_default_settings(&probe);
+            if (arm_planner_switch_set(&probe, val, false) != ARM_OK || o->n_without >= 8)
+                return arm_cli_fail(&c, "unknown switch '%s' (or more than 8)", val);
+            o->without[o->n_without++] = val;
+            break;
+        }
+        case O_PEER_TIMEOUT_S:
+            if (arm_cli_int_arg(&c, 1, 3600, &v))
+                return -1;
+            o->peer_timeout_s = (double)v;
+            break;
+        default: return arm_cli_fail(&c, "not handled (a bug)");
         }
     }
     if (!o->scenario) {
@@ -406,9 +418,8 @@ int main(int argc, char **argv) {
     memset(&pi_star, 0, sizeof pi_star);
     memset(&pi_hat, 0, sizeof pi_hat);
 
-    if (parse_options(argc, argv, &o) != 0) {
-        usage(stderr);
-        return 2;
+    if (parse_options(argc, argv, &o) != 0)
+        return 2; /* the one line naming the problem is printed */
     }
     if (arm_scenario_load(&scn, o.scenario, err, sizeof err) != ARM_OK) {
         fprintf(stderr, "armchair-sim: %s\n", err);

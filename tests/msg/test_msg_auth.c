@@ -14,6 +14,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "core/cli.h"
 #include "msg/msg_auth.h"
 
 static char g_key_path[64];
@@ -67,25 +68,36 @@ static void test_neither_key_nor_insecure_is_a_usage_error(void **state)
     assert_int_equal(arm_msg_auth_validate_settings(&s, err, sizeof err), ARM_ERR_INVALID);
 }
 
-static void test_parse_arg_takes_key_insecure_and_replay_only(void **state)
+static void test_cli_options_take_key_insecure_and_replay_only(void **state)
 {
     (void)state;
-    char *argv[] = { "prog", "--key", "k.key", "--insecure", "--replay", "--other" };
+    /* through the shared parser, as every program reads them */
+    static const struct option opts[] = { ARM_MSG_AUTH_CLI_OPTIONS, ARM_MSG_AUTH_CLI_REPLAY,
+                                          { "other", no_argument, NULL, 300 },
+                                          { NULL, 0, NULL, 0 } };
+    char *argv[] = { "prog", "--key", "k.key", "--insecure", "--replay", "--other", NULL };
     arm_msg_auth_settings_t s;
     arm_msg_auth_default_settings(&s);
-    int i = 1;
-    assert_true(arm_msg_auth_parse_arg(&s, 6, argv, &i));
-    assert_int_equal(i, 3);
+    arm_cli_t c;
+    arm_cli_init(&c, "prog", 6, argv, opts, "", false);
+    int taken = 0, others = 0, id;
+    while ((id = arm_cli_next(&c)) != ARM_CLI_END) {
+        assert_true(id > 0);
+        if (arm_msg_auth_cli_option(&s, id, c.arg))
+            taken++;
+        else
+            others++;
+    }
+    assert_int_equal(taken, 3);
+    assert_int_equal(others, 1);
     assert_string_equal(s.key_path, "k.key");
-    assert_true(arm_msg_auth_parse_arg(&s, 6, argv, &i));
     assert_true(s.insecure);
-    assert_true(arm_msg_auth_parse_arg(&s, 6, argv, &i));
     assert_true(s.replay);
-    assert_false(arm_msg_auth_parse_arg(&s, 6, argv, &i));
-    assert_int_equal(i, 5);
-    char *tail[] = { "prog", "--key" }; /* no value */
-    i = 1;
-    assert_false(arm_msg_auth_parse_arg(&s, 2, tail, &i));
+    char *tail[] = { "prog", "--key", NULL }; /* no value: a usage error, nothing taken */
+    arm_msg_auth_default_settings(&s);
+    arm_cli_init(&c, "prog", 2, tail, opts, "", false);
+    assert_int_equal(arm_cli_next(&c), ARM_CLI_ERROR);
+    assert_null(s.key_path);
 }
 
 static void test_a_key_file_others_can_read_stops_init(void **state)
@@ -212,7 +224,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_neither_key_nor_insecure_is_a_usage_error),
-        cmocka_unit_test(test_parse_arg_takes_key_insecure_and_replay_only),
+        cmocka_unit_test(test_cli_options_take_key_insecure_and_replay_only),
         cmocka_unit_test(test_a_key_file_others_can_read_stops_init),
         cmocka_unit_test(test_signed_planner_to_signed_firmware_is_accepted_once),
         cmocka_unit_test(test_unsigned_messages_are_missing_when_signed),
