@@ -145,9 +145,6 @@ static void usage(FILE *f) {
         "exit status: 0 done, 1 a mission or a write failed, 2 bad usage or input\n");
 }
 
-static int parse_ll(const char *opt, const char *s, long long lo, long long hi, long long *out) {
-    return arm_cli_int("armchair-campaign", opt, s, lo, hi, out);
-}
 
 static int parse_shard(const char *s, int *i, int *n) {
     char *end = NULL;
@@ -176,95 +173,88 @@ static int parse_options(int argc, char **argv, options_t *o) {
     o->seed = 1;
     o->shard = 0;
     o->n_shards = 1;
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
+    enum { O_QUIET = 256, O_SCENARIO, O_HUMAN_TABLE, O_AIRL_TABLE, O_OUT, O_METHOD,
+           O_REDUNDANT_RULE, O_CAPTURE_RULE, O_MODEL, O_WITHOUT, O_HUMAN_EPSILON, O_MISSIONS,
+           O_SEED, O_SHARD };
+    static const struct option options[] = {
+        { "quiet", no_argument, NULL, O_QUIET },
+        { "scenario", required_argument, NULL, O_SCENARIO },
+        { "human-table", required_argument, NULL, O_HUMAN_TABLE },
+        { "airl-table", required_argument, NULL, O_AIRL_TABLE },
+        { "out", required_argument, NULL, O_OUT },
+        { "method", required_argument, NULL, O_METHOD },
+        { "redundant-rule", required_argument, NULL, O_REDUNDANT_RULE },
+        { "capture-rule", required_argument, NULL, O_CAPTURE_RULE },
+        { "model", required_argument, NULL, O_MODEL },
+        { "without", required_argument, NULL, O_WITHOUT },
+        { "human-epsilon", required_argument, NULL, O_HUMAN_EPSILON },
+        { "missions", required_argument, NULL, O_MISSIONS },
+        { "seed", required_argument, NULL, O_SEED },
+        { "shard", required_argument, NULL, O_SHARD },
+        { NULL, 0, NULL, 0 },
+    };
+    arm_cli_t c; /* core/cli.h */
+    arm_cli_init(&c, "armchair-campaign", argc, argv, options, "", false);
+    for (int id; (id = arm_cli_next(&c)) != ARM_CLI_END;) {
+        const char *val = c.arg;
         long long v = 0;
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
-            usage(stdout);
-            exit(0);
-        } else if (!strcmp(a, "--quiet")) {
-            o->quiet = true;
-        } else if (i + 1 >= argc) {
-            fprintf(stderr, "armchair-campaign: unknown option or missing value: '%s'\n", a);
-            return -1;
-        } else {
-            const char *val = argv[++i];
-            if (!strcmp(a, "--scenario")) {
-                o->scenario = val;
-            } else if (!strcmp(a, "--human-table")) {
-                o->human_table = val;
-            } else if (!strcmp(a, "--airl-table")) {
-                o->airl_table = val;
-            } else if (!strcmp(a, "--out")) {
-                o->out = val;
-            } else if (!strcmp(a, "--method")) {
-                if (arm_method_parse(val, &o->method) != ARM_OK) {
-                    fprintf(stderr, "armchair-campaign: --method: expected armchair, open-loop "
-                                    "or no-support, got '%s'\n", val);
-                    return -1;
-                }
-                o->have_method = true;
-            } else if (!strcmp(a, "--redundant-rule")) {
-                if (arm_metrics_redundant_rule_parse(val, &o->redundant_rule) != ARM_OK) {
-                    fprintf(stderr, "armchair-campaign: --redundant-rule: expected allocated "
-                                    "or any-pass, got '%s'\n", val);
-                    return -1;
-                }
-            } else if (!strcmp(a, "--capture-rule")) {
-                if (arm_metrics_capture_rule_parse(val, &o->capture_rule) != ARM_OK) {
-                    fprintf(stderr, "armchair-campaign: --capture-rule: expected allocated "
-                                    "or any-pass, got '%s'\n", val);
-                    return -1;
-                }
-            } else if (!strcmp(a, "--model")) {
-                if (arm_planner_model_parse(val, &o->model) != ARM_OK) {
-                    fprintf(stderr, "armchair-campaign: --model: expected ours or paper, got "
-                                    "'%s'\n", val);
-                    return -1;
-                }
-            } else if (!strcmp(a, "--without")) {
-                arm_planner_settings_t probe;
-                arm_planner_default_settings(&probe);
-                if (arm_planner_switch_set(&probe, val, false) != ARM_OK) {
-                    fprintf(stderr, "armchair-campaign: --without: unknown switch '%s' "
-                                    "(continuous, sampled-retry, shifted-fallback, "
-                                    "cut-connectivity, self-loop-guard, human-link-prev)\n", val);
-                    return -1;
-                }
-                if (o->n_without >= CAMPAIGN_MAX_WITHOUT) {
-                    fprintf(stderr, "armchair-campaign: --without: at most %d\n",
-                            CAMPAIGN_MAX_WITHOUT);
-                    return -1;
-                }
-                o->without[o->n_without++] = val;
-            } else if (!strcmp(a, "--human-epsilon")) {
-                char *end = NULL;
-                errno = 0;
-                double e = strtod(val, &end);
-                if (errno || end == val || *end != '\0' || !(e >= 0.0 && e <= 1.0)) {
-                    fprintf(stderr, "armchair-campaign: --human-epsilon: expected a number in "
-                                    "[0, 1], got '%s'\n", val);
-                    return -1;
-                }
-                o->human_epsilon = e;
-            } else if (!strcmp(a, "--missions")) {
-                if (parse_ll(a, val, 1, CAMPAIGN_MAX_MISSIONS, &v))
-                    return -1;
-                o->missions = v;
-            } else if (!strcmp(a, "--seed")) {
-                if (parse_ll(a, val, 0, LLONG_MAX - CAMPAIGN_MAX_MISSIONS, &v))
-                    return -1;
-                o->seed = (uint64_t)v;
-            } else if (!strcmp(a, "--shard")) {
-                if (parse_shard(val, &o->shard, &o->n_shards)) {
-                    fprintf(stderr, "armchair-campaign: --shard: expected i/n with 0 <= i < n, "
-                                    "got '%s'\n", val);
-                    return -1;
-                }
-            } else {
-                fprintf(stderr, "armchair-campaign: unknown option '%s'\n", a);
+        switch (id) {
+        case ARM_CLI_HELP: usage(stdout); exit(0);
+        case ARM_CLI_ERROR: return -1;
+        case O_QUIET: o->quiet = true; break;
+        case O_SCENARIO: o->scenario = val; break;
+        case O_HUMAN_TABLE: o->human_table = val; break;
+        case O_AIRL_TABLE: o->airl_table = val; break;
+        case O_OUT: o->out = val; break;
+        case O_METHOD:
+            if (arm_method_parse(val, &o->method) != ARM_OK)
+                return arm_cli_fail(&c, "expected armchair, open-loop or no-support, got '%s'",
+                                    val);
+            o->have_method = true;
+            break;
+        case O_REDUNDANT_RULE:
+            if (arm_metrics_redundant_rule_parse(val, &o->redundant_rule) != ARM_OK)
+                return arm_cli_fail(&c, "expected allocated or any-pass, got '%s'", val);
+            break;
+        case O_CAPTURE_RULE:
+            if (arm_metrics_capture_rule_parse(val, &o->capture_rule) != ARM_OK)
+                return arm_cli_fail(&c, "expected allocated or any-pass, got '%s'", val);
+            break;
+        case O_MODEL:
+            if (arm_planner_model_parse(val, &o->model) != ARM_OK)
+                return arm_cli_fail(&c, "expected ours or paper, got '%s'", val);
+            break;
+        case O_WITHOUT: {
+            arm_planner_settings_t probe;
+            arm_planner_default_settings(&probe);
+            if (arm_planner_switch_set(&probe, val, false) != ARM_OK)
+                return arm_cli_fail(&c, "unknown switch '%s' (continuous, sampled-retry, "
+                                    "shifted-fallback, cut-connectivity, self-loop-guard, "
+                                    "human-link-prev)", val);
+            if (o->n_without >= CAMPAIGN_MAX_WITHOUT)
+                return arm_cli_fail(&c, "at most %d", CAMPAIGN_MAX_WITHOUT);
+            o->without[o->n_without++] = val;
+            break;
+        }
+        case O_HUMAN_EPSILON:
+            if (arm_cli_real_arg(&c, 0.0, 1.0, &o->human_epsilon))
                 return -1;
-            }
+            break;
+        case O_MISSIONS:
+            if (arm_cli_int_arg(&c, 1, CAMPAIGN_MAX_MISSIONS, &v))
+                return -1;
+            o->missions = v;
+            break;
+        case O_SEED:
+            if (arm_cli_int_arg(&c, 0, LLONG_MAX - CAMPAIGN_MAX_MISSIONS, &v))
+                return -1;
+            o->seed = (uint64_t)v;
+            break;
+        case O_SHARD:
+            if (parse_shard(val, &o->shard, &o->n_shards))
+                return arm_cli_fail(&c, "expected i/n with 0 <= i < n, got '%s'", val);
+            break;
+        default: return arm_cli_fail(&c, "not handled (a bug)");
         }
     }
     if (!o->scenario) {
@@ -557,10 +547,8 @@ int main(int argc, char **argv) {
     uint8_t *done = NULL;
     bool mission_ready = false;
 
-    if (parse_options(argc, argv, &o) != 0) {
-        usage(stderr);
-        return 2;
-    }
+    if (parse_options(argc, argv, &o) != 0)
+        return 2; /* one line naming the problem is printed */
     if (arm_scenario_load(&scn, o.scenario, err, sizeof err) != ARM_OK) {
         fprintf(stderr, "armchair-campaign: %s\n", err);
         return 2;

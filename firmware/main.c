@@ -132,55 +132,53 @@ int main(int argc, char **argv)
     memset(&o, 0, sizeof(o));
     arm_msg_auth_default_settings(&o.auth);
 
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
-            usage(stdout);
-            return 0;
-        }
-        if (!strcmp(a, "--quiet")) {
-            o.quiet = 1;
-            continue;
-        }
-        if (strcmp(a, "--replay") && arm_msg_auth_parse_arg(&o.auth, argc, argv, &i)) {
-            i--; /* the loop's i++ */
-            continue;
-        }
-        if (i + 1 >= argc) {
-            fprintf(stderr, "armchair-robot: unknown option or missing value: '%s'\n", a);
-            usage(stderr);
-            return 2;
-        }
-        const char *v = argv[++i];
+    enum { O_QUIET = 256, O_ID, O_LCM_URL, O_SCENARIO, O_KP, O_KD, O_A_MAX, O_V_MAX,
+           O_WATCHDOG_S, O_PERIOD_S };
+    static const struct option options[] = {
+        { "quiet", no_argument, NULL, O_QUIET },
+        { "id", required_argument, NULL, O_ID },
+        { "lcm-url", required_argument, NULL, O_LCM_URL },
+        { "scenario", required_argument, NULL, O_SCENARIO },
+        { "kp", required_argument, NULL, O_KP },
+        { "kd", required_argument, NULL, O_KD },
+        { "a-max", required_argument, NULL, O_A_MAX },
+        { "v-max", required_argument, NULL, O_V_MAX },
+        { "watchdog-s", required_argument, NULL, O_WATCHDOG_S },
+        { "period-s", required_argument, NULL, O_PERIOD_S },
+        ARM_MSG_AUTH_CLI_OPTIONS,
+        { NULL, 0, NULL, 0 },
+    };
+    arm_cli_t cli; /* core/cli.h: a usage error is one line and exit 2 */
+    arm_cli_init(&cli, "armchair-robot", argc, argv, options, "", false);
+    for (int opt; (opt = arm_cli_next(&cli)) != ARM_CLI_END;) {
+        const char *a = cli.name, *v = cli.arg;
         int rc = 0;
-        if (!strcmp(a, "--id"))
-            rc = parse_int(a, v, &o.id);
-        else if (!strcmp(a, "--lcm-url"))
-            o.url = v;
-        else if (!strcmp(a, "--scenario"))
-            o.scenario = v;
-        else if (!strcmp(a, "--kp"))
-            rc = parse_double(a, v, &o.kp), o.has_kp = true;
-        else if (!strcmp(a, "--kd"))
-            rc = parse_double(a, v, &o.kd), o.has_kd = true;
-        else if (!strcmp(a, "--a-max"))
-            rc = parse_double(a, v, &o.a_max), o.has_a_max = true;
-        else if (!strcmp(a, "--v-max"))
-            rc = parse_double(a, v, &o.v_max), o.has_v_max = true;
-        else if (!strcmp(a, "--watchdog-s")) {
+        if (arm_msg_auth_cli_option(&o.auth, opt, v))
+            continue;
+        switch (opt) {
+        case ARM_CLI_HELP: usage(stdout); return 0;
+        case ARM_CLI_ERROR: return 2;
+        case O_QUIET: o.quiet = 1; break;
+        case O_ID: rc = parse_int(a, v, &o.id); break;
+        case O_LCM_URL: o.url = v; break;
+        case O_SCENARIO: o.scenario = v; break;
+        case O_KP: rc = parse_double(a, v, &o.kp), o.has_kp = true; break;
+        case O_KD: rc = parse_double(a, v, &o.kd), o.has_kd = true; break;
+        case O_A_MAX: rc = parse_double(a, v, &o.a_max), o.has_a_max = true; break;
+        case O_V_MAX: rc = parse_double(a, v, &o.v_max), o.has_v_max = true; break;
+        case O_WATCHDOG_S:
             rc = parse_double(a, v, &o.watchdog_s);
             o.has_watchdog = true;
             if (rc == 0 && (o.watchdog_s <= 0.0 || o.watchdog_s > 3600.0)) {
                 fprintf(stderr, "armchair-robot: --watchdog-s must be in (0, 3600]\n");
                 rc = -1;
             }
-        } else if (!strcmp(a, "--period-s")) {
+            break;
+        case O_PERIOD_S:
             rc = parse_double(a, v, &o.period_s);
             o.has_period = true;
-        } else {
-            fprintf(stderr, "armchair-robot: unknown option '%s'\n", a);
-            usage(stderr);
-            return 2;
+            break;
+        default: rc = arm_cli_fail(&cli, "not handled (a bug)"); break;
         }
         if (rc != 0)
             return 2;
@@ -188,8 +186,7 @@ int main(int argc, char **argv)
     const int id = o.id;
     const char *url = o.url;
     if (id < 1 || id > ARM_MAX_ROBOTS) {
-        fprintf(stderr, "armchair-robot: --id must be given, 1..%d\n", ARM_MAX_ROBOTS);
-        usage(stderr);
+        fprintf(stderr, "armchair-robot: --id must be given, 1..%d (try --help)\n", ARM_MAX_ROBOTS);
         return 2;
     }
     if (build_settings(&o, &set) != 0)

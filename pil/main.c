@@ -41,6 +41,7 @@
 
 #include <lcm/lcm.h>
 
+#include "core/cli.h"
 #include "core/rng.h"
 #include "core/scenario.h"
 #include "firmware/controller.h"
@@ -129,80 +130,77 @@ static void usage(FILE *f)
             ARM_MAX_ROBOTS);
 }
 
-static int parse_ll(const char *opt, const char *s, long long lo, long long hi, long long *out)
-{
-    char *end = NULL;
-    errno = 0;
-    long long v = strtoll(s, &end, 10);
-    if (errno != 0 || end == s || *end != '\0' || v < lo || v > hi) {
-        fprintf(stderr, "armchair-pil-bridge: %s: expected an integer in [%lld, %lld], got '%s'\n",
-                opt, lo, hi, s);
-        return -1;
-    }
-    *out = v;
-    return 0;
-}
-
 static int parse_args(bridge_t *b, int argc, char **argv)
 {
     b->icount_shift = -1;
     b->fault_seed = 1;
     b->plans_after = -1;
     arm_msg_auth_default_settings(&b->auth_set);
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        if (strcmp(a, "--replay") && arm_msg_auth_parse_arg(&b->auth_set, argc, argv, &i)) {
-            i--; /* the loop's i++ */
-            continue;
-        }
-        if (!strcmp(a, "--help")) {
-            usage(stdout);
-            exit(0);
-        }
-        if (!strcmp(a, "--quiet")) {
-            b->quiet = 1;
-            continue;
-        }
-        if (i + 1 >= argc) {
-            fprintf(stderr, "armchair-pil-bridge: unknown option or missing value: '%s' (try --help)\n", a);
-            return -1;
-        }
-        const char *v = argv[++i];
+    enum { O_QUIET = 256, O_ID, O_QEMU, O_SOCKET, O_ICOUNT_SHIFT, O_SCENARIO, O_LCM_URL,
+           O_STATS_OUT, O_CORRUPT_EVERY, O_DROP_EVERY, O_PLANS_AFTER, O_CUT_AFTER,
+           O_FAULT_SEED };
+    static const struct option options[] = {
+        { "quiet", no_argument, NULL, O_QUIET },
+        { "id", required_argument, NULL, O_ID },
+        { "qemu", required_argument, NULL, O_QEMU },
+        { "socket", required_argument, NULL, O_SOCKET },
+        { "icount-shift", required_argument, NULL, O_ICOUNT_SHIFT },
+        { "scenario", required_argument, NULL, O_SCENARIO },
+        { "lcm-url", required_argument, NULL, O_LCM_URL },
+        { "stats-out", required_argument, NULL, O_STATS_OUT },
+        { "fault-corrupt-every", required_argument, NULL, O_CORRUPT_EVERY },
+        { "fault-drop-every", required_argument, NULL, O_DROP_EVERY },
+        { "fault-plans-after", required_argument, NULL, O_PLANS_AFTER },
+        { "fault-cut-after", required_argument, NULL, O_CUT_AFTER },
+        { "fault-seed", required_argument, NULL, O_FAULT_SEED },
+        ARM_MSG_AUTH_CLI_OPTIONS,
+        { NULL, 0, NULL, 0 },
+    };
+    arm_cli_t c; /* core/cli.h */
+    arm_cli_init(&c, "armchair-pil-bridge", argc, argv, options, "", false);
+    for (int id; (id = arm_cli_next(&c)) != ARM_CLI_END;) {
+        const char *v = c.arg;
         long long n;
-        if (!strcmp(a, "--id")) {
-            if (parse_ll(a, v, 1, ARM_MAX_ROBOTS, &n)) return -1;
+        if (arm_msg_auth_cli_option(&b->auth_set, id, v))
+            continue;
+        switch (id) {
+        case ARM_CLI_HELP: usage(stdout); exit(0);
+        case ARM_CLI_ERROR: return -1;
+        case O_QUIET: b->quiet = 1; break;
+        case O_ID:
+            if (arm_cli_int_arg(&c, 1, ARM_MAX_ROBOTS, &n)) return -1;
             b->id = (int)n;
-        } else if (!strcmp(a, "--qemu")) {
-            b->qemu_elf = v;
-        } else if (!strcmp(a, "--socket")) {
-            b->socket_path = v;
-        } else if (!strcmp(a, "--icount-shift")) {
-            if (parse_ll(a, v, 0, 10, &n)) return -1;
+            break;
+        case O_QEMU: b->qemu_elf = v; break;
+        case O_SOCKET: b->socket_path = v; break;
+        case O_ICOUNT_SHIFT:
+            if (arm_cli_int_arg(&c, 0, 10, &n)) return -1;
             b->icount_shift = (int)n;
-        } else if (!strcmp(a, "--scenario")) {
-            b->scenario = v;
-        } else if (!strcmp(a, "--lcm-url")) {
-            b->url = v;
-        } else if (!strcmp(a, "--stats-out")) {
-            b->stats_out = v;
-        } else if (!strcmp(a, "--fault-corrupt-every")) {
-            if (parse_ll(a, v, 0, INT_MAX, &n)) return -1;
+            break;
+        case O_SCENARIO: b->scenario = v; break;
+        case O_LCM_URL: b->url = v; break;
+        case O_STATS_OUT: b->stats_out = v; break;
+        case O_CORRUPT_EVERY:
+            if (arm_cli_int_arg(&c, 0, INT_MAX, &n)) return -1;
             b->corrupt_every = (int)n;
-        } else if (!strcmp(a, "--fault-drop-every")) {
-            if (parse_ll(a, v, 0, INT_MAX, &n)) return -1;
+            break;
+        case O_DROP_EVERY:
+            if (arm_cli_int_arg(&c, 0, INT_MAX, &n)) return -1;
             b->drop_every = (int)n;
-        } else if (!strcmp(a, "--fault-plans-after")) {
-            if (parse_ll(a, v, 0, INT_MAX, &n)) return -1;
+            break;
+        case O_PLANS_AFTER:
+            if (arm_cli_int_arg(&c, 0, INT_MAX, &n)) return -1;
             b->plans_after = (int)n;
-        } else if (!strcmp(a, "--fault-cut-after")) {
-            if (parse_ll(a, v, 1, INT_MAX, &n)) return -1;
+            break;
+        case O_CUT_AFTER:
+            if (arm_cli_int_arg(&c, 1, INT_MAX, &n)) return -1;
             b->cut_after = (int)n;
-        } else if (!strcmp(a, "--fault-seed")) {
-            if (parse_ll(a, v, 0, LLONG_MAX, &n)) return -1;
+            break;
+        case O_FAULT_SEED:
+            if (arm_cli_int_arg(&c, 0, LLONG_MAX, &n)) return -1;
             b->fault_seed = (uint64_t)n;
-        } else {
-            fprintf(stderr, "armchair-pil-bridge: unknown option '%s' (try --help)\n", a);
-            return -1;
+            break;
+        default: return arm_cli_fail(&c, "not handled (a bug)");
         }
     }
     if (b->id == 0) {
