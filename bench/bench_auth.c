@@ -29,6 +29,7 @@
 #include "armchair_team_state_t.h"
 #include <sodium.h>
 
+#include "core/cli.h"
 #include "core/auth.h"
 #include "lcm_types/channels.h"
 
@@ -200,44 +201,30 @@ static int measure(int m, int iters, const arm_auth_key_t *key, figures_t *f)
     return 0;
 }
 
-static int parse_int(const char *opt, const char *s, int lo, int hi, int *out)
-{
-    char *end = NULL;
-    errno = 0;
-    long v = strtol(s, &end, 10);
-    if (errno || end == s || *end || v < lo || v > hi) {
-        fprintf(stderr, "bench-auth: %s: an integer in %d..%d, not '%s'\n", opt, lo, hi, s);
-        return -1;
-    }
-    *out = (int)v;
-    return 0;
-}
-
 int main(int argc, char **argv)
 {
     int iters = 20000, robots = 2, substeps = 10;
-    for (int i = 1; i < argc; i++) {
-        const char *o = argv[i];
-        if (!strcmp(o, "-h") || !strcmp(o, "--help")) {
+    enum { O_ITERS = 256, O_ROBOTS, O_SUBSTEPS };
+    static const struct option options[] = {
+        { "iters", required_argument, NULL, O_ITERS },
+        { "robots", required_argument, NULL, O_ROBOTS },
+        { "substeps", required_argument, NULL, O_SUBSTEPS },
+        { NULL, 0, NULL, 0 },
+    };
+    arm_cli_t c; /* core/cli.h */
+    arm_cli_init(&c, "bench-auth", argc, argv, options, "", false);
+    for (int id; (id = arm_cli_next(&c)) != ARM_CLI_END;) {
+        int rc;
+        switch (id) {
+        case ARM_CLI_HELP:
             printf("usage: bench-auth [--iters N (%d..%d)] [--robots N (1..9)] "
                    "[--substeps S (1..100)]\n", BENCH_BATCH * 10, BENCH_MAX_ITERS);
             return 0;
-        }
-        if (i + 1 >= argc) {
-            fprintf(stderr, "bench-auth: unknown or incomplete option '%s' (try --help)\n", o);
-            return 2;
-        }
-        const char *v = argv[++i];
-        int rc;
-        if (!strcmp(o, "--iters"))
-            rc = parse_int(o, v, BENCH_BATCH * 10, BENCH_MAX_ITERS, &iters);
-        else if (!strcmp(o, "--robots"))
-            rc = parse_int(o, v, 1, 9, &robots);
-        else if (!strcmp(o, "--substeps"))
-            rc = parse_int(o, v, 1, 100, &substeps);
-        else {
-            fprintf(stderr, "bench-auth: unknown option '%s' (try --help)\n", o);
-            return 2;
+        case ARM_CLI_ERROR: return 2;
+        case O_ITERS: rc = arm_cli_intv_arg(&c, BENCH_BATCH * 10, BENCH_MAX_ITERS, &iters); break;
+        case O_ROBOTS: rc = arm_cli_intv_arg(&c, 1, 9, &robots); break;
+        case O_SUBSTEPS: rc = arm_cli_intv_arg(&c, 1, 100, &substeps); break;
+        default: rc = arm_cli_fail(&c, "not handled (a bug)"); break;
         }
         if (rc != 0)
             return 2;

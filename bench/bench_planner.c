@@ -240,53 +240,97 @@ int main(int argc, char **argv) {
     bool verbose = false;
     arm_planner_settings_t set;
     arm_planner_default_settings(&set);
-    for (int a = 1; a < argc; a++) {
-        if (!strcmp(argv[a], "--missions") && a + 1 < argc)
-            { if (bench_int("--missions", argv[++a], 1, 1000000, &missions)) return 2; }
-        else if (!strcmp(argv[a], "--seed") && a + 1 < argc)
-            { long long v; if (arm_cli_int("bench-planner", "--seed", argv[++a], 0, LLONG_MAX, &v)) return 2; seed = (uint64_t)v; }
-        else if (!strcmp(argv[a], "--time-limit-ms") && a + 1 < argc)
-            { if (bench_int("--time-limit-ms", argv[++a], 1, 60000, &set.time_limit_ms)) return 2; }
-        else if (!strcmp(argv[a], "--deterministic"))
-            set.deterministic = true;
-        else if (!strcmp(argv[a], "--no-warm-start"))
-            set.warm_start = false;
-        else if (!strcmp(argv[a], "--no-rollout"))
-            set.rollout = false;
-        else if (!strcmp(argv[a], "--no-continuous"))
-            set.continuous = false;
-        else if (!strcmp(argv[a], "--degree"))
-            set.connectivity = ARM_PLANNER_CONN_DEGREE;
-        else if (!strcmp(argv[a], "--branching") && a + 1 < argc)
-            { int v; if (bench_int("--branching", argv[++a], 0, 4, &v)) return 2; set.branching = (arm_planner_branch_t)v; }
-        else if (!strcmp(argv[a], "--backtracking") && a + 1 < argc)
-            { int v; if (bench_int("--backtracking", argv[++a], 0, 3, &v)) return 2; set.backtracking = (arm_planner_backtrack_t)v; }
-        else if (!strcmp(argv[a], "--stall-nodes") && a + 1 < argc)
-            { if (bench_int("--stall-nodes", argv[++a], 0, 1000000, &set.stall_nodes)) return 2; }
-        else if (!strcmp(argv[a], "--mip-gap") && a + 1 < argc)
-            { if (arm_cli_real("bench-planner", "--mip-gap", argv[++a], 0.0, 1.0, &set.mip_gap)) return 2; }
-        else if (!strcmp(argv[a], "--verbose"))
-            verbose = true;
-        else if (!strcmp(argv[a], "--glpk-verbose"))
-            set.verbosity = 2;
-        else if (!strcmp(argv[a], "--max-steps") && a + 1 < argc)
-            { if (bench_int("--max-steps", argv[++a], 1, 1000, &bench_max_steps)) return 2; }
-        else if (!strcmp(argv[a], "--scenario") && a + 1 < argc) {
+    enum { O_MISSIONS = 256, O_SEED, O_TIME_LIMIT_MS, O_DETERMINISTIC, O_NO_WARM_START,
+           O_NO_ROLLOUT, O_NO_CONTINUOUS, O_DEGREE, O_BRANCHING, O_BACKTRACKING,
+           O_STALL_NODES, O_MIP_GAP, O_VERBOSE, O_GLPK_VERBOSE, O_MAX_STEPS, O_SCENARIO,
+           O_ROBOTS };
+    static const struct option options[] = {
+        { "missions", required_argument, NULL, O_MISSIONS },
+        { "seed", required_argument, NULL, O_SEED },
+        { "time-limit-ms", required_argument, NULL, O_TIME_LIMIT_MS },
+        { "deterministic", no_argument, NULL, O_DETERMINISTIC },
+        { "no-warm-start", no_argument, NULL, O_NO_WARM_START },
+        { "no-rollout", no_argument, NULL, O_NO_ROLLOUT },
+        { "no-continuous", no_argument, NULL, O_NO_CONTINUOUS },
+        { "degree", no_argument, NULL, O_DEGREE },
+        { "branching", required_argument, NULL, O_BRANCHING },
+        { "backtracking", required_argument, NULL, O_BACKTRACKING },
+        { "stall-nodes", required_argument, NULL, O_STALL_NODES },
+        { "mip-gap", required_argument, NULL, O_MIP_GAP },
+        { "verbose", no_argument, NULL, O_VERBOSE },
+        { "glpk-verbose", no_argument, NULL, O_GLPK_VERBOSE },
+        { "max-steps", required_argument, NULL, O_MAX_STEPS },
+        { "scenario", required_argument, NULL, O_SCENARIO },
+        { "robots", required_argument, NULL, O_ROBOTS },
+        { NULL, 0, NULL, 0 },
+    };
+    const char *usage_text =
+        "usage: bench-planner [--missions M] [--seed S] [--robots 2,3] "
+        "[--time-limit-ms T] [--deterministic] [--no-warm-start] [--no-rollout] "
+        "[--no-continuous] "
+        "[--degree] [--branching 0..4] [--backtracking 0..3] [--stall-nodes N] [--mip-gap G] "
+        "[--max-steps N] [--scenario PATH]... [--verbose] [--glpk-verbose] [--help]\n";
+    arm_cli_t c; /* core/cli.h */
+    arm_cli_init(&c, "bench-planner", argc, argv, options, "", false);
+    for (int id; (id = arm_cli_next(&c)) != ARM_CLI_END;) {
+        long long v;
+        int iv;
+        switch (id) {
+        case ARM_CLI_HELP: fputs(usage_text, stdout); return 0;
+        case ARM_CLI_ERROR: return 2;
+        case O_MISSIONS: if (arm_cli_intv_arg(&c, 1, 1000000, &missions)) return 2; break;
+        case O_SEED:
+            if (arm_cli_int_arg(&c, 0, LLONG_MAX, &v)) return 2;
+            seed = (uint64_t)v;
+            break;
+        case O_TIME_LIMIT_MS:
+            if (arm_cli_intv_arg(&c, 1, 60000, &set.time_limit_ms)) return 2;
+            break;
+        case O_DETERMINISTIC: set.deterministic = true; break;
+        case O_NO_WARM_START: set.warm_start = false; break;
+        case O_NO_ROLLOUT: set.rollout = false; break;
+        case O_NO_CONTINUOUS: set.continuous = false; break;
+        case O_DEGREE: set.connectivity = ARM_PLANNER_CONN_DEGREE; break;
+        case O_BRANCHING:
+            if (arm_cli_intv_arg(&c, 0, 4, &iv)) return 2;
+            set.branching = (arm_planner_branch_t)iv;
+            break;
+        case O_BACKTRACKING:
+            if (arm_cli_intv_arg(&c, 0, 3, &iv)) return 2;
+            set.backtracking = (arm_planner_backtrack_t)iv;
+            break;
+        case O_STALL_NODES: if (arm_cli_intv_arg(&c, 0, 1000000, &set.stall_nodes)) return 2; break;
+        case O_MIP_GAP: if (arm_cli_real_arg(&c, 0.0, 1.0, &set.mip_gap)) return 2; break;
+        case O_VERBOSE: verbose = true; break;
+        case O_GLPK_VERBOSE: set.verbosity = 2; break;
+        case O_MAX_STEPS: if (arm_cli_intv_arg(&c, 1, 1000, &bench_max_steps)) return 2; break;
+        case O_SCENARIO:
             if (!user_scn) n_scn = 0;
             user_scn = 1;
-            if (n_scn < BENCH_MAX_SCN) scns[n_scn++] = argv[++a];
-        } else if (!strcmp(argv[a], "--robots") && a + 1 < argc) {
+            if (n_scn >= BENCH_MAX_SCN) {
+                arm_cli_fail(&c, "at most %d", BENCH_MAX_SCN);
+                return 2;
+            }
+            scns[n_scn++] = c.arg;
+            break;
+        case O_ROBOTS: {
             n_rob = 0;
-            for (char *t = strtok(argv[++a], ","); t && n_rob < 8; t = strtok(NULL, ","))
+            char *list = (char *)c.arg; /* argv is writable */
+            char *save = NULL;
+            for (char *t = strtok_r(list, ",", &save); t; t = strtok_r(NULL, ",", &save)) {
+                if (n_rob >= 8) {
+                    arm_cli_fail(&c, "at most 8 team sizes");
+                    return 2;
+                }
                 if (bench_int("--robots", t, 1, ARM_MAX_ROBOTS, &robots[n_rob++])) return 2;
-        } else {
-            fprintf(stderr,
-                    "usage: bench-planner [--missions M] [--seed S] [--robots 2,3] "
-                    "[--time-limit-ms T] [--deterministic] [--no-warm-start] [--no-rollout] "
-                    "[--no-continuous] "
-                    "[--degree] [--branching 0..4] [--backtracking 0..3] [--mip-gap G] "
-                    "[--scenario PATH]... [--verbose]\n");
-            return 2;
+            }
+            if (n_rob == 0) {
+                arm_cli_fail(&c, "expected team sizes like 2,3, got '%s'", c.arg);
+                return 2;
+            }
+            break;
+        }
+        default: arm_cli_fail(&c, "not handled (a bug)"); return 2;
         }
     }
     char err[ARM_ERRMSG_LEN];

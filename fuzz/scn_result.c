@@ -7,10 +7,23 @@
  */
 #include <stdio.h>
 
+#include "core/cli.h"
 #include "core/scenario.h"
 
 int main(int argc, char **argv) {
-    for (int i = 1; i < argc; i++) {
+    arm_cli_t c; /* core/cli.h: --help, the files are the operands */
+    int first = argc;
+    arm_cli_init(&c, "scn_result", argc, argv, NULL, "", true);
+    for (int id; (id = arm_cli_next(&c)) != ARM_CLI_END;) {
+        if (id == ARM_CLI_HELP) {
+            printf("usage: scn_result FILE...\n  the C scenario parser's verdict on each file, "
+                   "one line per file (fuzz/diff_scenario.py)\n");
+            return 0;
+        }
+        return 2; /* a usage error, printed */
+    }
+    arm_cli_operands(&c, &first);
+    for (int i = first; i < argc; i++) {
         arm_scenario_t s;
         char err[ARM_ERRMSG_LEN];
         int rc = arm_scenario_load(&s, argv[i], err, sizeof err);

@@ -11,6 +11,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "core/cli.h"
 #include "core/policy_net.h"
 #include "core/policy_table.h"
 #include "core/scenario.h"
@@ -178,8 +179,7 @@ int main(int argc, char **argv)
         { "models", required_argument, NULL, 'm' }, { "human", required_argument, NULL, 'H' },
         { "airl", required_argument, NULL, 'A' },   { "kind", required_argument, NULL, 'k' },
         { "out", required_argument, NULL, 'o' },    { "check", no_argument, NULL, 'c' },
-        { "quiet", no_argument, NULL, 'q' },        { "help", no_argument, NULL, 'h' },
-        { NULL, 0, NULL, 0 },
+        { "quiet", no_argument, NULL, 'q' },        { NULL, 0, NULL, 0 },
     };
     tg_settings_t cfg = { "data/models", { NULL, NULL }, "data/tables", { true, true },
                           false, false };
@@ -188,32 +188,35 @@ int main(int argc, char **argv)
     arm_net_scratch_t *scratch = NULL;
     float *probs = NULL;
     uint8_t *file = NULL;
-    int c, k, i, failures = 0;
+    int c, k, i, failures = 0, first = 0;
+    arm_cli_t cli; /* core/cli.h; the scenario files are the operands */
+    const char *optval;
 
-    while ((c = getopt_long(argc, argv, "", opts, NULL)) != -1) {
+    arm_cli_init(&cli, "armchair-tablegen", argc, argv, opts, "", true);
+    while ((c = arm_cli_next(&cli)) != ARM_CLI_END) {
+        optval = cli.arg;
         switch (c) {
-        case 'm': cfg.models_dir = optarg; break;
-        case 'H': cfg.net_path[0] = optarg; break;
-        case 'A': cfg.net_path[1] = optarg; break;
-        case 'o': cfg.out_dir = optarg; break;
+        case 'm': cfg.models_dir = optval; break;
+        case 'H': cfg.net_path[0] = optval; break;
+        case 'A': cfg.net_path[1] = optval; break;
+        case 'o': cfg.out_dir = optval; break;
         case 'c': cfg.check = true; break;
         case 'q': cfg.quiet = true; break;
         case 'k':
-            cfg.want[0] = strcmp(optarg, "human") == 0 || strcmp(optarg, "both") == 0;
-            cfg.want[1] = strcmp(optarg, "airl") == 0 || strcmp(optarg, "both") == 0;
+            cfg.want[0] = strcmp(optval, "human") == 0 || strcmp(optval, "both") == 0;
+            cfg.want[1] = strcmp(optval, "airl") == 0 || strcmp(optval, "both") == 0;
             if (!cfg.want[0] && !cfg.want[1]) {
                 fprintf(stderr, "armchair-tablegen: --kind %s: expected human, airl or both\n",
-                        optarg);
+                        optval);
                 return TG_EXIT_USAGE;
             }
             break;
-        case 'h': usage(stdout); return 0;
-        default: usage(stderr); return TG_EXIT_USAGE;
+        case ARM_CLI_HELP: usage(stdout); return 0;
+        default: return TG_EXIT_USAGE; /* ARM_CLI_ERROR: the line is printed */
         }
     }
-    if (optind >= argc) {
-        fprintf(stderr, "armchair-tablegen: no scenario file given\n");
-        usage(stderr);
+    if (arm_cli_operands(&cli, &first) == 0) {
+        fprintf(stderr, "armchair-tablegen: no scenario file given (try --help)\n");
         return TG_EXIT_USAGE;
     }
     fesetround(FE_TONEAREST); /* the one rounding rule (binary64 -> binary32) */
@@ -250,7 +253,7 @@ int main(int argc, char **argv)
         failures++;
         goto done;
     }
-    for (i = optind; i < argc; i++) {
+    for (i = first; i < argc; i++) {
         arm_scenario_t s;
 
         if (arm_scenario_load(&s, argv[i], err, sizeof err) != ARM_OK) {

@@ -722,43 +722,73 @@ static int run_attack(const char *url, const char *kinds, const char *key_path, 
 
 int main(int argc, char **argv) {
     if (argc < 2 || !strcmp(argv[1], "--help") || !strcmp(argv[1], "-h")) {
-        usage(argc < 2 ? stderr : stdout);
+        if (argc < 2)
+            fprintf(stderr, "armchair-fault-proxy: a role is required: relay, garbage or attack "
+                            "(try --help)\n");
+        else
+            usage(stdout);
         return argc < 2 ? 2 : 0;
     }
     const char *role = argv[1];
+    if (strcmp(role, "relay") && strcmp(role, "garbage") && strcmp(role, "attack")) {
+        fprintf(stderr, "armchair-fault-proxy: unknown role '%s': relay, garbage or attack "
+                        "(try --help)\n", role);
+        return 2;
+    }
     const char *sim_url = NULL, *planner_url = NULL, *robot_url = NULL, *url = NULL;
     const char *key_path = NULL, *log_path = NULL, *kinds = "forge,capture,flip";
     double drop[4] = { 0, 0, 0, 0 }, rate = 200.0;
     unsigned long long seed = 1, robots = 2, v = 0;
     int verbose = 0;
-    for (int i = 2; i < argc; i++) {
-        const char *a = argv[i];
-        if (!strcmp(a, "--verbose")) { verbose = 1; continue; }
-        if (i + 1 >= argc) {
-            fprintf(stderr, "armchair-fault-proxy: unknown option or missing value '%s'\n", a);
-            return 2;
-        }
-        const char *val = argv[++i];
+    enum { O_VERBOSE = 256, O_SIM_URL, O_PLANNER_URL, O_ROBOT_URL, O_LCM_URL, O_KEY, O_LOG,
+           O_KINDS, O_DROP_PLAN, O_DROP_CMD, O_DROP_STATE, O_DROP_TEAM, O_SEED, O_ROBOTS,
+           O_RATE };
+    static const struct option options[] = {
+        { "verbose", no_argument, NULL, O_VERBOSE },
+        { "sim-url", required_argument, NULL, O_SIM_URL },
+        { "planner-url", required_argument, NULL, O_PLANNER_URL },
+        { "robot-url", required_argument, NULL, O_ROBOT_URL },
+        { "lcm-url", required_argument, NULL, O_LCM_URL },
+        { "key", required_argument, NULL, O_KEY },
+        { "log", required_argument, NULL, O_LOG },
+        { "kinds", required_argument, NULL, O_KINDS },
+        { "drop-plan", required_argument, NULL, O_DROP_PLAN },
+        { "drop-cmd", required_argument, NULL, O_DROP_CMD },
+        { "drop-state", required_argument, NULL, O_DROP_STATE },
+        { "drop-team", required_argument, NULL, O_DROP_TEAM },
+        { "seed", required_argument, NULL, O_SEED },
+        { "robots", required_argument, NULL, O_ROBOTS },
+        { "rate", required_argument, NULL, O_RATE },
+        { NULL, 0, NULL, 0 },
+    };
+    /* the role is argv[1]; its options follow (core/cli.h) */
+    arm_cli_t c;
+    arm_cli_init(&c, "armchair-fault-proxy", argc - 1, argv + 1, options, "", false);
+    for (int id; (id = arm_cli_next(&c)) != ARM_CLI_END;) {
+        const char *a = c.name, *val = c.arg;
         int rc = 0;
-        if (!strcmp(a, "--sim-url")) sim_url = val;
-        else if (!strcmp(a, "--planner-url")) planner_url = val;
-        else if (!strcmp(a, "--robot-url")) robot_url = val;
-        else if (!strcmp(a, "--lcm-url")) url = val;
-        else if (!strcmp(a, "--key")) key_path = val;
-        else if (!strcmp(a, "--log")) log_path = val;
-        else if (!strcmp(a, "--kinds")) kinds = val;
-        else if (!strcmp(a, "--drop-plan")) rc = parse_prob(a, val, &drop[0]);
-        else if (!strcmp(a, "--drop-cmd")) rc = parse_prob(a, val, &drop[1]);
-        else if (!strcmp(a, "--drop-state")) rc = parse_prob(a, val, &drop[2]);
-        else if (!strcmp(a, "--drop-team")) rc = parse_prob(a, val, &drop[3]);
-        else if (!strcmp(a, "--seed")) rc = parse_u64(a, val, 0, UINT64_MAX / 16, &seed);
-        else if (!strcmp(a, "--robots")) rc = parse_u64(a, val, 1, 9, &robots);
-        else if (!strcmp(a, "--rate")) {
+        switch (id) {
+        case ARM_CLI_HELP: usage(stdout); return 0;
+        case ARM_CLI_ERROR: return 2;
+        case O_VERBOSE: verbose = 1; break;
+        case O_SIM_URL: sim_url = val; break;
+        case O_PLANNER_URL: planner_url = val; break;
+        case O_ROBOT_URL: robot_url = val; break;
+        case O_LCM_URL: url = val; break;
+        case O_KEY: key_path = val; break;
+        case O_LOG: log_path = val; break;
+        case O_KINDS: kinds = val; break;
+        case O_DROP_PLAN: rc = parse_prob(a, val, &drop[0]); break;
+        case O_DROP_CMD: rc = parse_prob(a, val, &drop[1]); break;
+        case O_DROP_STATE: rc = parse_prob(a, val, &drop[2]); break;
+        case O_DROP_TEAM: rc = parse_prob(a, val, &drop[3]); break;
+        case O_SEED: rc = parse_u64(a, val, 0, UINT64_MAX / 16, &seed); break;
+        case O_ROBOTS: rc = parse_u64(a, val, 1, 9, &robots); break;
+        case O_RATE:
             rc = parse_u64(a, val, 1, 100000, &v);
             rate = (double)v;
-        } else {
-            fprintf(stderr, "armchair-fault-proxy: unknown option '%s'\n", a);
-            return 2;
+            break;
+        default: rc = arm_cli_fail(&c, "not handled (a bug)"); break;
         }
         if (rc) return 2;
     }
@@ -779,7 +809,5 @@ int main(int argc, char **argv) {
         return run_garbage(url, rate, (int)robots, seed, key_path);
     if (!strcmp(role, "attack"))
         return run_attack(url, kinds, key_path, log_path, seed);
-    fprintf(stderr, "armchair-fault-proxy: unknown role '%s' (relay, garbage or attack)\n", role);
-    usage(stderr);
-    return 2;
+    return 2; /* not reached: the role was checked first */
 }
