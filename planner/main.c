@@ -23,6 +23,7 @@
 #include "lcm_types/channels.h"
 #include "core/ratelog.h"
 #include "msg/msg_auth.h"
+#include "msg/msg_echo.h"
 #include "msg/msg_check.h"
 #include "msg/msg_convert.h"
 #include "planner/planner.h"
@@ -421,6 +422,12 @@ typedef struct app {
     unsigned last_ts_len;
     int plan_len;
     int64_t repeats;
+    /* another planner on the URL: PLANs on ARM_CHAN_PLAN that this process did not publish
+     * (msg/msg_echo.h), verified by a second endpoint (signed mode) so that a forger does
+     * not count; off with --replay (a recorded log holds the original planner's PLANs) */
+    arm_msg_echo_t own_plans;
+    arm_msg_auth_t *watch_auth;
+    int64_t foreign_plans;
     arm_ratelog_t log;
     armchair_team_state_t ts_msg;
     arm_team_state_t team;
@@ -444,6 +451,23 @@ static void publish_plan(app_t *a) {
         fprintf(stderr, "armchair-planner: cannot publish PLAN\n");
     else
         a->plan_len = len; /* the encoded plan; a repeat is sealed again */
+    if (n > 0)
+        arm_msg_echo_note(&a->own_plans, a->buf, (size_t)n);
+}
+
+/* A PLAN on the URL: this process's own (multicast loops it back) or another planner's. */
+static void on_plan_raw(const lcm_recv_buf_t *rbuf, const char *channel, void *user) {
+    app_t *a = user;
+    if (arm_msg_echo_is_own(&a->own_plans, rbuf->data, rbuf->data_size))
+        return;
+    size_t plen = 0;
+    if (arm_msg_auth_recv(a->watch_auth, channel, rbuf->data, rbuf->data_size, &plen, NULL) !=
+        ARM_AUTH_OK)
+        return; /* not a planner of this mission (a forger, a replay): not counted here */
+    a->foreign_plans++;
+    arm_ratelog(&a->log, "a PLAN this process did not publish (%u bytes): another "
+                    "armchair-planner on this LCM URL? (two setups on one URL)",
+                    (unsigned)rbuf->data_size);
 }
 
 /* A horizon-0 hold answering a TEAM_STATE whose status is done. */
@@ -516,6 +540,8 @@ static void on_team_state_raw(const lcm_recv_buf_t *rbuf, const char *channel, v
                                   PLAN_BUF_BYTES);
         if (n < 0 || lcm_publish(a->lcm, ARM_CHAN_PLAN, a->buf, (unsigned)n) < 0)
             fprintf(stderr, "armchair-planner: cannot publish PLAN\n");
+        else
+            arm_msg_echo_note(&a->own_plans, a->buf, (size_t)n);
         return;
     }
     armchair_team_state_t *ts = &a->ts_msg;
@@ -702,8 +728,12 @@ int main(int argc, char **argv) {
         return 2;
     }
     static arm_msg_auth_t auth; /* the LCM process only (--solve reads no message) */
+    static arm_msg_auth_t watch_auth; /* PLANs of another planner (on_plan_raw) */
     if (!solve) {
         int arc = arm_msg_auth_init(&auth, &auth_set, ARM_AUTH_SENDER_PLANNER, err, sizeof err);
+        if (arc == ARM_OK)
+            arc = arm_msg_auth_init(&watch_auth, &auth_set, ARM_AUTH_SENDER_PLANNER, err,
+                                    sizeof err);
         if (arc != ARM_OK) {
             fprintf(stderr, "armchair-planner: %s\n", err);
             return 2;
@@ -778,6 +808,8 @@ int main(int argc, char **argv) {
         app.log.f = quiet ? NULL : stderr;
         app.log.who = "armchair-planner";
         app.auth = &auth;
+        app.watch_auth = &watch_auth;
+        arm_msg_echo_reset(&app.own_plans);
         app.lcm = lcm_create(lcm_url);
         if (app.lcm == NULL) {
             fprintf(stderr, "armchair-planner: cannot create LCM (url %s)\n", lcm_url ? lcm_url : "default");
@@ -788,6 +820,11 @@ int main(int argc, char **argv) {
              * the sim's TEAM_STATE out (LCM's default keeps 30) */
             lcm_subscription_t *sub = lcm_subscribe(app.lcm, ARM_CHAN_TEAM_STATE, on_team_state_raw, &app);
             if (sub) lcm_subscription_set_queue_capacity(sub, 1000);
+            lcm_subscription_t *sub_plan = NULL;
+            if (auth.mode != ARM_MSG_AUTH_REPLAY) {
+                sub_plan = lcm_subscribe(app.lcm, ARM_CHAN_PLAN, on_plan_raw, &app);
+                if (sub_plan) lcm_subscription_set_queue_capacity(sub_plan, 1000);
+            }
             if (verbose)
                 fprintf(stderr, "armchair-planner: %s, %d robots, table %s, listening on %s\n", scn.name,
                         n_robots, table_path, ARM_CHAN_TEAM_STATE);
@@ -801,6 +838,7 @@ int main(int argc, char **argv) {
                 }
             }
             if (sub) lcm_unsubscribe(app.lcm, sub);
+            if (sub_plan) lcm_unsubscribe(app.lcm, sub_plan);
             lcm_destroy(app.lcm);
             fprintf(stderr,
                     "armchair-planner: %" PRId64 " TEAM_STATE received, %" PRId64 " planned, %" PRId64
@@ -812,10 +850,14 @@ int main(int argc, char **argv) {
             char line[ARM_ERRMSG_LEN];
             arm_msg_auth_format(&auth, line, sizeof line);
             fprintf(stderr, "armchair-planner: %s\n", line);
+            if (app.foreign_plans > 0)
+                fprintf(stderr, "armchair-planner: DUPLICATE: %" PRId64 " PLANs of another "
+                        "planner on this LCM URL (two setups on one URL?)\n", app.foreign_plans);
         }
     }
     arm_planner_destroy(planner);
     arm_policy_table_destroy(&table);
     arm_msg_auth_destroy(&auth);
+    arm_msg_auth_destroy(&watch_auth);
     return status;
 }

@@ -22,11 +22,17 @@
 #                       the planner at fault (before: a success)
 #   duplicate-id        two armchair-robot --id 1 in a lockstep mission: duplicate_ids = 1,
 #                       duplicate-robot-ids
+#   duplicate-planner   two armchair-planners on one LCM URL (two setups): the sim's summary
+#                       degraded with duplicate-planners and the planner at fault; each
+#                       planner's closing lines report the other's PLANs
 #   full-disk           --summary on a full tmpfs (mounted in a user namespace): exit 1,
 #                       "No space left on device", no summary.json and no temporary file
 #   strict-cli          armchair-planner --robots abc / 0 / 2x, --time-limit-ms 99999999999999,
 #                       a missing scenario: exit 2 with the option named (before: atoi took
 #                       them, and a bad scenario gave exit 1)
+#   cli-every-program   every C program (sim, planner, robot, campaign, fault proxy, tablegen,
+#                       pil bridge, benches): an option without its value, an unknown or an
+#                       abbreviated option, a stray word: exit 2 with one line naming it
 #   strict-state        --solve state files with a 5000-character comment, trailing junk, a
 #                       second 'human', step 99999999999999999999, a robot inside an obstacle,
 #                       a utime that contradicts the step: each rejected with its line
@@ -172,17 +178,20 @@ fi
 desc=$("$BIN/armchair-sim" --scenario scenarios/env1_sparse.scn --describe)
 human_table=$(sed -n 's/^human_table=//p' <<<"$desc")
 airl_table=$(sed -n 's/^airl_table=//p' <<<"$desc")
-by_hand() { # by_hand DIR MODE PLANNER_ROBOTS ROBOT_IDS...
-  local dir=$1 mode=$2 pr=$3; shift 3
+by_hand() { # by_hand DIR MODE PLANNER_ROBOTS N_PLANNERS ROBOT_IDS...
+  local dir=$1 mode=$2 pr=$3 np=$4; shift 4
   mkdir -p "$dir"
   unshare -rn bash -c '
     ip link set lo up; ip link set lo multicast on; ip route add 224.0.0.0/4 dev lo
-    bin=$1 dir=$2 mode=$3 pr=$4 ht=$5 at=$6; shift 6
+    bin=$1 dir=$2 mode=$3 pr=$4 ht=$5 at=$6 np=$7; shift 7
     pids=()
     key=$dir/mission.key # the mission key (docs/SECURITY.md), as run_mission.sh makes it
     (umask 077 && od -An -v -N32 -tx1 /dev/urandom | tr -d " \n" >"$key")
-    setpriv --pdeathsig KILL "$bin/armchair-planner" --scenario scenarios/env1_sparse.scn \
-        --table "$at" --robots "$pr" --deterministic --key "$key" 2>"$dir/planner.log" & pids+=($!)
+    : >"$dir/planner.log"
+    for _ in $(seq 1 "$np"); do
+      setpriv --pdeathsig KILL "$bin/armchair-planner" --scenario scenarios/env1_sparse.scn \
+          --table "$at" --robots "$pr" --deterministic --key "$key" 2>>"$dir/planner.log" & pids+=($!)
+    done
     for id in "$@"; do
       setpriv --pdeathsig KILL "$bin/armchair-robot" --id "$id" --scenario scenarios/env1_sparse.scn \
           --key "$key" 2>>"$dir/robots.log" & pids+=($!)
@@ -192,10 +201,10 @@ by_hand() { # by_hand DIR MODE PLANNER_ROBOTS ROBOT_IDS...
         "--$mode" --peer-timeout-s 20 --summary "$dir/summary.json" --key "$key" 2>"$dir/sim.log" >/dev/null
     echo "sim exit $?" >"$dir/sim.rc"
     kill -TERM "${pids[@]}" 2>/dev/null; wait
-  ' _ "$BIN" "$dir" "$mode" "$pr" "$human_table" "$airl_table" "$@"
+  ' _ "$BIN" "$dir" "$mode" "$pr" "$human_table" "$airl_table" "$np" "$@"
 }
 d=$OUT/degraded-planner
-by_hand "$d" realtime 1 1 2
+by_hand "$d" realtime 1 1 1 2
 s=$d/summary.json
 if grep -q '"degraded": true' "$s" 2>/dev/null && grep -q 'plans-missing' "$s" &&
    grep -q '"at_fault": \["armchair-planner' "$s" && grep -q 'DEGRADED' "$d/sim.log"; then
@@ -204,13 +213,26 @@ else
   fail degraded-planner "$(cat "$d/sim.rc" 2>&1); $(grep -E 'degraded|at_fault|plans_missing' "$s" 2>&1 | tr '\n' ' ')"
 fi
 d=$OUT/duplicate-id
-by_hand "$d" lockstep 2 1 1 2
+by_hand "$d" lockstep 2 1 1 1 2
 s=$d/summary.json
 if grep -q '"duplicate_ids": 1,' "$s" 2>/dev/null && grep -q 'duplicate-robot-ids' "$s" &&
    grep -q 'armchair-robot --id 1: .*answered by two processes' "$s"; then
   pass duplicate-id "two --id 1: duplicate_ids 1, robot 1 at fault"
 else
   fail duplicate-id "$(cat "$d/sim.rc" 2>&1); $(grep -E 'duplicate|at_fault' "$s" 2>&1 | tr '\n' ' ')"
+fi
+
+d=$OUT/duplicate-planner
+by_hand "$d" lockstep 2 2 1 2
+s=$d/summary.json
+dp=$(sed -n 's/^  "duplicate_plans": \(.*\),/\1/p' "$s" 2>/dev/null)
+nd=$(grep -c 'armchair-planner: DUPLICATE: [1-9][0-9]* PLANs of another planner' "$d/planner.log" 2>/dev/null)
+if [ "${dp:-0}" -gt 0 ] && grep -q '"degraded_reasons": \[[^]]*"duplicate-planners"' "$s" &&
+   grep -q '"armchair-planner: .*answered by two planners' "$s" && grep -q 'DEGRADED' "$d/sim.log" &&
+   [ "$nd" = 2 ]; then
+  pass duplicate-planner "two planners on one URL: $dp PLANs beyond the states sent, both planners report the other"
+else
+  fail duplicate-planner "$(cat "$d/sim.rc" 2>&1); duplicate_plans '$dp', planners reporting $nd; $(grep -E 'degraded_reasons|at_fault' "$s" 2>&1 | tr '\n' ' ')"
 fi
 
 # ---- full-disk ----------------------------------------------------------------------------
@@ -245,6 +267,47 @@ out=$("$BIN/armchair-planner" --solve "$OUT/no-such.scn" --state "$good" 2>&1 >/
 [ $rc -eq 2 ] || { ok=0; msgs+="missing scenario: exit $rc; "; }
 if [ $ok -eq 1 ]; then pass strict-cli "4 bad values and a missing scenario: exit 2, option named"
 else fail strict-cli "$msgs"; fi
+
+# ---- cli-every-program: the shared option parser (core/cli.h) ---------------------------
+# each program: an option without its value at the end, an unknown option, an abbreviated
+# option, a stray word (tablegen takes words: its scenario files) -> exit 2, one line on
+# stderr naming the word, nothing on stdout; --help -> exit 0, usage on stdout
+msgs=""; ok=1; n=0
+cli_case() { # cli_case PROGNAME WANT-REGEX ARGS...
+  local name=$1 want=$2 out err rc; shift 2
+  out=$("$@" 2>"$OUT/cli.err"); rc=$?; err=$(cat "$OUT/cli.err")
+  n=$((n + 1))
+  if [ $rc -ne 2 ] || [ -n "$out" ] || [ "$(wc -l <<<"$err")" -ne 1 ] ||
+     ! grep -qE "^$name: .*$want" <<<"$err"; then
+    ok=0; msgs+="'${*:2}': exit $rc, stderr '$err'; "
+  fi
+}
+while read -r prog pre value abbrev; do
+  exe=$BIN/$prog; [ "$pre" = - ] && pre=""
+  [ -x "$exe" ] || { ok=0; msgs+="$prog not built; "; continue; }
+  # shellcheck disable=SC2086
+  {
+    cli_case "$prog" "$value: missing value" "$exe" $pre "$value"
+    cli_case "$prog" "unknown option '--no-such-option'" "$exe" $pre --no-such-option
+    cli_case "$prog" "unknown option '${abbrev%%=*}': options are written in full" "$exe" $pre "$abbrev"
+    [ "$prog" = armchair-tablegen ] ||
+      cli_case "$prog" "unexpected argument 'stray'" "$exe" $pre stray
+    h=$("$exe" $pre --help 2>/dev/null); rc=$?
+    if [ $rc -ne 0 ] || ! grep -qi usage <<<"$h"; then ok=0; msgs+="$prog --help: exit $rc; "; fi
+  }
+done <<'LIST'
+armchair-sim - --seed --max-step=3
+armchair-planner - --robots --rob=2
+armchair-robot - --id --watchdog=2
+armchair-campaign - --missions --miss=3
+armchair-fault-proxy relay --seed --drop-pla=0.1
+armchair-tablegen - --kind --mod=x
+armchair-pil-bridge - --id --icount=2
+bench-planner - --seed --stall=3
+bench-auth - --iters --iter=500
+LIST
+if [ $ok -eq 1 ]; then pass cli-every-program "9 programs, $n bad command lines: exit 2 with one line; --help exit 0"
+else fail cli-every-program "$msgs"; fi
 
 # ---- strict-state -------------------------------------------------------------------------
 msgs=""; ok=1

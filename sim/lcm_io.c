@@ -115,6 +115,15 @@ static void on_plan(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
          * wait timed out); a repeat of a plan already taken is not late */
         if (m->step > io->last_plan_step && m->step + 1 < io->world->step)
             io->stats.late_plans++;
+        /* more PLANs for a step than TEAM_STATEs sent for it (a planner answers each state
+         * once, a repeat with the same bytes): a second planner on this URL */
+        for (int j = 0; j < 2; j++)
+            if (m->step == io->team_step[j] && ++io->plan_answers[j] > io->team_sent[j]) {
+                if (io->stats.duplicate_plans++ == 0)
+                    arm_ratelog(&io->log, "more PLANs for step %d than TEAM_STATEs sent for it: "
+                                "two armchair-planners on this LCM URL?", (int)m->step);
+                break;
+            }
     }
     bool take;
     if (io->set.realtime)
@@ -285,6 +294,14 @@ static int publish_team_state(arm_lcm_io_t *io) {
     int rc = io_publish(io, ARM_CHAN_TEAM_STATE, len);
     if (rc != ARM_OK)
         return rc;
+    if (io->ts_msg.step != io->team_step[0]) {
+        io->team_step[1] = io->team_step[0];
+        io->team_sent[1] = io->team_sent[0];
+        io->plan_answers[1] = io->plan_answers[0];
+        io->team_step[0] = io->ts_msg.step;
+        io->team_sent[0] = io->plan_answers[0] = 0;
+    }
+    io->team_sent[0]++;
     io->stats.team_states++;
     return ARM_OK;
 }
@@ -633,6 +650,7 @@ void arm_lcm_io_health(const arm_lcm_io_t *io, arm_mission_health_t *h) {
     h->plans_rejected = clamp_int(st->rejected_plans);
     h->cmds_substituted = clamp_int(io->set.realtime ? st->late_cmds : st->missed_cmds);
     h->cmds_rejected = clamp_int(st->rejected_cmds);
+    h->duplicate_plans = clamp_int(st->duplicate_plans);
     if (io->planner_rej_seen)
         h->planner_rejections = clamp_int((int64_t)io->planner_rej_last - io->planner_rej_first);
     h->peer_rejections = h->planner_rejections;
@@ -674,6 +692,8 @@ static void reset_mission(arm_lcm_io_t *io, const arm_world_t *w) {
         io->sent_count[i] = io->answer_count[i] = 0;
         io->robot_rej_seen[i] = false;
     }
+    for (int j = 0; j < 2; j++)
+        io->team_step[j] = -1, io->team_sent[j] = io->plan_answers[j] = 0;
     io->planner_rej_seen = false;
     io->wall_start_us = 0;
     io->last_team_wall_us = 0;

@@ -109,6 +109,8 @@ typedef struct arm_lcm_io_stats {
     int64_t dead_by_robot[ARM_MAX_ROBOTS];
     int64_t duplicate_answers[ARM_MAX_ROBOTS];  /* answers beyond the states sent for a utime:
                                                    a second process with the same --id */
+    int64_t duplicate_plans;                    /* PLANs beyond the TEAM_STATEs sent for their
+                                                   step: a second planner on the URL */
 } arm_lcm_io_stats_t;
 
 typedef struct arm_lcm_io {
@@ -140,6 +142,9 @@ typedef struct arm_lcm_io {
     /* duplicate ids: answers to the latest state of robot i vs times it was sent */
     int sent_count[ARM_MAX_ROBOTS], answer_count[ARM_MAX_ROBOTS];
     int64_t count_utime[ARM_MAX_ROBOTS];
+    /* duplicate planners: PLANs answering step team_step[j] vs TEAM_STATEs sent for it, for
+     * the latest step (j = 0) and the one before (j = 1: a slow planner's answer) */
+    int team_step[2], team_sent[2], plan_answers[2];
     /* the peers' rejected_msgs counters: first and latest value seen in this mission */
     bool planner_rej_seen, robot_rej_seen[ARM_MAX_ROBOTS];
     int32_t planner_rej_first, planner_rej_last;

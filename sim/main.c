@@ -420,7 +420,6 @@ int main(int argc, char **argv) {
 
     if (parse_options(argc, argv, &o) != 0)
         return 2; /* the one line naming the problem is printed */
-    }
     if (arm_scenario_load(&scn, o.scenario, err, sizeof err) != ARM_OK) {
         fprintf(stderr, "armchair-sim: %s\n", err);
         return 2;

@@ -176,14 +176,16 @@ int arm_mission_drive(arm_world_t *w, const arm_mission_io_t *io, FILE *dump,
 const char *arm_degraded_reason_name(int k) {
     static const char *const names[ARM_DEGRADED_N_REASONS] = {
         "plans-missing", "plans-late", "plans-rejected", "commands-substituted",
-        "commands-rejected", "peer-rejections", "peers-lost", "duplicate-robot-ids" };
+        "commands-rejected", "peer-rejections", "peers-lost", "duplicate-robot-ids",
+        "duplicate-planners" };
     return k >= 0 && k < ARM_DEGRADED_N_REASONS ? names[k] : "?";
 }
 
 void arm_mission_health_finish(arm_mission_health_t *h) {
     const int counts[ARM_DEGRADED_N_REASONS] = {
         h->plans_missing, h->plans_late, h->plans_rejected, h->cmds_substituted,
-        h->cmds_rejected, h->peer_rejections, h->peers_lost, h->duplicate_ids };
+        h->cmds_rejected, h->peer_rejections, h->peers_lost, h->duplicate_ids,
+        h->duplicate_plans };
     h->reasons = 0;
     for (int k = 0; k < ARM_DEGRADED_N_REASONS; k++)
         if (counts[k] > 0)
@@ -194,11 +196,13 @@ int arm_mission_health_faults(const arm_mission_health_t *h,
                               char out[][ARM_FAULT_LINE_LEN], int max) {
     int n = 0;
     if (n < max && (h->plans_missing || h->plans_late || h->plans_rejected ||
-                    h->planner_rejections))
+                    h->planner_rejections || h->duplicate_plans))
         snprintf(out[n++], ARM_FAULT_LINE_LEN,
                  "armchair-planner: %d steps without a plan, %d late, %d rejected by the sim, "
-                 "%d states it rejected", h->plans_missing, h->plans_late, h->plans_rejected,
-                 h->planner_rejections);
+                 "%d states it rejected%s", h->plans_missing, h->plans_late, h->plans_rejected,
+                 h->planner_rejections,
+                 h->duplicate_plans ? ", answered by two planners (two setups on one LCM URL?)"
+                                    : "");
     for (int i = 0; i < ARM_MAX_ROBOTS && n < max; i++)
         if (h->cmds_substituted_by_robot[i] > 0 || h->rejections_by_robot[i] > 0 ||
             h->robot_lost[i] || h->robot_duplicate[i])
@@ -264,6 +268,7 @@ int arm_mission_write_summary_auth(FILE *f, const arm_mission_result_t *r, const
     fprintf(f, "  \"peer_rejections\": %d,\n", h->peer_rejections);
     fprintf(f, "  \"peers_lost\": %d,\n", h->peers_lost);
     fprintf(f, "  \"duplicate_ids\": %d,\n", h->duplicate_ids);
+    fprintf(f, "  \"duplicate_plans\": %d,\n", h->duplicate_plans);
     fprintf(f, "  \"degraded\": %s,\n", h->reasons ? "true" : "false");
     fprintf(f, "  \"degraded_reasons\": [");
     for (int k = 0, first = 1; k < ARM_DEGRADED_N_REASONS; k++)

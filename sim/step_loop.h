@@ -44,7 +44,8 @@ typedef enum arm_degraded_reason {
     ARM_DEGRADED_PEER_REJECTIONS = 1 << 5, /* messages the planner / firmware rejected */
     ARM_DEGRADED_PEERS_LOST = 1 << 6,      /* robots not alive for a step after step 0 */
     ARM_DEGRADED_DUPLICATE_IDS = 1 << 7,   /* robot ids answered by more than one process */
-    ARM_DEGRADED_N_REASONS = 8
+    ARM_DEGRADED_DUPLICATE_PLANNERS = 1 << 8, /* TEAM_STATEs answered by more than one planner */
+    ARM_DEGRADED_N_REASONS = 9
 } arm_degraded_reason_t;
 
 /* "plans-missing", "plans-late", ... for bit k of arm_degraded_reason_t ("?" outside). */
@@ -65,6 +66,8 @@ typedef struct arm_mission_health {
                                 planner (PLAN) and the firmware (ROBOT_CMD) report */
     int peers_lost;          /* robots with at least one step not alive */
     int duplicate_ids;       /* robots with more answers to a state than states sent */
+    int duplicate_plans;     /* PLANs beyond the TEAM_STATEs sent for their step: a second
+                                armchair-planner on the LCM URL */
     int planner_rejections;  /* of peer_rejections: the planner's */
     int cmds_substituted_by_robot[ARM_MAX_ROBOTS];
     int rejections_by_robot[ARM_MAX_ROBOTS]; /* of peer_rejections: firmware i's */

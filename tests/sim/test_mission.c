@@ -182,6 +182,20 @@ static void test_summary_degraded(void **state) {
     assert_non_null(strstr(js, "\"armchair-robot --id 2: 20 commands substituted"));
     assert_string_equal(arm_degraded_reason_name(ARM_DEGRADED_N_REASONS), "?");
     free(js);
+    js = NULL;
+    /* a second planner on the URL (issue 14: two setups on one LCM URL) */
+    memset(&r.health, 0, sizeof r.health);
+    r.health.duplicate_plans = 3;
+    arm_mission_health_finish(&r.health);
+    assert_int_equal(r.health.reasons, ARM_DEGRADED_DUPLICATE_PLANNERS);
+    o = open_memstream(&js, &len);
+    assert_int_equal(arm_mission_write_summary(o, &r, "env1_sparse", ARM_METHOD_ARMCHAIR, 5, 77,
+                                               "lockstep"), ARM_OK);
+    fclose(o);
+    assert_non_null(strstr(js, "\"duplicate_plans\": 3,"));
+    assert_non_null(strstr(js, "\"degraded_reasons\": [\"duplicate-planners\"],"));
+    assert_non_null(strstr(js, "answered by two planners"));
+    free(js);
     free(d);
 }
 
