@@ -41,6 +41,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "core/atomic_file.h"
 #include "core/cli.h"
 #include "core/policy_table.h"
 #include "core/scenario.h"
@@ -446,6 +447,9 @@ static int load_existing(FILE *f, const char *path, const char *fingerprint, lon
         /* An empty or header-torn file: start it again. */
         good_end = 0;
     }
+    if (fseek(f, 0, SEEK_END) == 0 && ftell(f) > good_end && good_end > 0)
+        fprintf(stderr, "armchair-campaign: %s: a torn last line (%ld bytes, an interrupted "
+                        "write) cut; its mission runs again\n", path, ftell(f) - good_end);
     if (ftruncate(fileno(f), good_end) != 0) {
         fprintf(stderr, "armchair-campaign: %s: cannot cut the torn tail: %s\n", path,
                 strerror(errno));
@@ -665,12 +669,18 @@ int main(int argc, char **argv) {
         status = 2;
         goto out;
     }
-    if (ftell(out) == 0) {
-        fprintf(out, "# " CAMPAIGN_FORMAT "\n# config %s\n", fingerprint);
-        fprintf(out, "# tables human=%s airl=%s\n", tpi, that ? that : "-");
-        fprintf(out, "%s\n", k_columns);
-        if (fflush(out) != 0) {
-            fprintf(stderr, "armchair-campaign: %s: write failed\n", path_out);
+    /* from here every write is a whole record appended by one arm_afile_append (rows and
+     * header lines never torn by a full disk; see core/atomic_file.h) */
+    const bool new_file = ftell(out) == 0;
+    if (new_file) {
+        char head[4096 + sizeof fingerprint];
+        int hn = snprintf(head, sizeof head, "# " CAMPAIGN_FORMAT "\n# config %s\n"
+                          "# tables human=%s airl=%s\n%s\n", fingerprint, tpi,
+                          that ? that : "-", k_columns);
+        if (hn < 0 || (size_t)hn >= sizeof head ||
+            arm_afile_append(fileno(out), path_out, head, (size_t)hn, err, sizeof err) != ARM_OK) {
+            fprintf(stderr, "armchair-campaign: %s (no row file left)\n", err);
+            unlink(path_out); /* it was ours and empty: no partial file */
             status = 1;
             goto out;
         }
@@ -690,10 +700,15 @@ int main(int argc, char **argv) {
         struct tm tmv;
         if (gmtime_r(&now, &tmv))
             strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", &tmv);
-        fprintf(out, "# run exe_fnv=%016" PRIx64 " host=%s started=%s missions=%lld\n", h_exe,
-                host, when, o.missions);
-        if (fflush(out) != 0) {
-            fprintf(stderr, "armchair-campaign: %s: write failed\n", path_out);
+        char run_line[512];
+        int rn = snprintf(run_line, sizeof run_line, "# run exe_fnv=%016" PRIx64 " host=%s "
+                          "started=%s missions=%lld\n", h_exe, host, when, o.missions);
+        if (rn < 0 || (size_t)rn >= sizeof run_line ||
+            arm_afile_append(fileno(out), path_out, run_line, (size_t)rn, err, sizeof err) !=
+                ARM_OK) {
+            fprintf(stderr, "armchair-campaign: %s\n", err);
+            if (new_file)
+                unlink(path_out); /* a header and no row: nothing worth keeping */
             status = 1;
             goto out;
         }
@@ -743,9 +758,15 @@ int main(int argc, char **argv) {
         char row[2048];
         int n = format_row(row, sizeof row, i, seed, scn.name, o.method, &res, &ps, wall_ms,
                            cpu_ms);
-        if (n < 0 || fwrite(row, 1, (size_t)n, out) != (size_t)n || fflush(out) != 0) {
-            fprintf(stderr, "%sarmchair-campaign: %s: write failed\n", pg.tty ? "\n" : "",
-                    path_out);
+        if (n < 0) {
+            fprintf(stderr, "%sarmchair-campaign: mission %lld: row too long\n",
+                    pg.tty ? "\n" : "", i);
+            status = 1;
+            break;
+        }
+        if (arm_afile_append(fileno(out), path_out, row, (size_t)n, err, sizeof err) != ARM_OK) {
+            fprintf(stderr, "%sarmchair-campaign: %s; the rows before it are complete, a rerun "
+                            "resumes at mission %lld\n", pg.tty ? "\n" : "", err, i);
             status = 1;
             break;
         }

@@ -4,6 +4,7 @@
 #include <errno.h>
 #include <stdio.h>
 #include <string.h>
+#include <sys/types.h>
 #include <unistd.h>
 
 #include "core/arm_common.h"
@@ -61,4 +62,34 @@ void arm_afile_abort(arm_afile_t *a) {
     fclose(a->f);
     a->f = NULL;
     unlink(a->tmp);
+}
+
+int arm_afile_append(int fd, const char *path, const void *buf, size_t len, char *err,
+                     size_t errlen) {
+    if (fd < 0 || (!buf && len > 0))
+        return ARM_ERR_INVALID;
+    const off_t start = lseek(fd, 0, SEEK_END);
+    if (start < 0)
+        return fail(err, errlen, path, "cannot find its end", errno);
+    const char *p = buf;
+    size_t done = 0;
+    while (done < len) {
+        ssize_t w = write(fd, p + done, len - done);
+        if (w < 0 && errno == EINTR)
+            continue;
+        if (w <= 0) {
+            int e = w < 0 ? errno : EIO;
+            if (ftruncate(fd, start) == 0) {
+                if (err && errlen > 0)
+                    snprintf(err, errlen, "%s: write failed: %s (nothing of this record "
+                             "written)", path, strerror(e));
+            } else if (err && errlen > 0) {
+                snprintf(err, errlen, "%s: write failed: %s; the file keeps %zu bytes of the "
+                         "record (cannot cut it: %s)", path, strerror(e), done, strerror(errno));
+            }
+            return ARM_ERR_IO;
+        }
+        done += (size_t)w;
+    }
+    return ARM_OK;
 }

@@ -32,4 +32,17 @@ int arm_afile_commit(arm_afile_t *a, char *err, size_t errlen);
 /* Close and remove the temporary file (NULL-safe, idempotent). */
 void arm_afile_abort(arm_afile_t *a);
 
+/*
+ * Whole records appended to a file that grows (the campaign's row files, which a rerun
+ * resumes): write buf[0..len) at the end of fd (opened O_APPEND) in as many write() calls as
+ * it takes; when one fails (a full disk, a file size limit) the file is cut back to its
+ * length before the call, so it never ends in part of a record. ARM_OK, or ARM_ERR_IO with
+ * err "PATH: write failed: REASON (nothing of this record written)" (or, when even the cut
+ * fails, "... the file keeps N bytes of it": a reader must drop a last line without its
+ * newline). A process killed inside the write leaves what write() had taken: the reader's
+ * rule (drop a torn last line) covers that.
+ */
+int arm_afile_append(int fd, const char *path, const void *buf, size_t len, char *err,
+                     size_t errlen);
+
 #endif /* ARM_CORE_ATOMIC_FILE_H */

@@ -27,6 +27,10 @@
 #                       planner's closing lines report the other's PLANs
 #   full-disk           --summary on a full tmpfs (mounted in a user namespace): exit 1,
 #                       "No space left on device", no summary.json and no temporary file
+#   full-disk-campaign  armchair-campaign rows on a full tmpfs: with no room, exit 1 and no
+#                       row file; with one page, whole rows only (each appended by one record
+#                       write, cut back on a short write), exit 1; with room again the rerun
+#                       resumes and completes every mission
 #   strict-cli          armchair-planner --robots abc / 0 / 2x, --time-limit-ms 99999999999999,
 #                       a missing scenario: exit 2 with the option named (before: atoi took
 #                       them, and a bad scenario gave exit 1)
@@ -249,6 +253,36 @@ if [ "$(cat "$d/rc")" = 1 ] && grep -q "No space left on device" "$d/sim.log" &&
   pass full-disk "exit 1, $(grep -o 'summary.json: .*' "$d/sim.log"), only the filler file there"
 else
   fail full-disk "exit $(cat "$d/rc" 2>&1), files '$(tr '\n' ' ' <"$d/ls" 2>&1)': $(tail -n 1 "$d/sim.log")"
+fi
+
+# ---- full-disk-campaign: whole rows only, a rerun resumes; no file when nothing fits ------
+d=$OUT/fulldisk-campaign; rm -rf "$d"; mkdir -p "$d/fs"
+unshare -rm bash -c '
+  d=$1 bin=$2
+  camp() { "$bin/armchair-campaign" --scenario scenarios/env1_sparse.scn --method no-support \
+               --missions 60 --out "$d/fs/c" --quiet; }
+  mount -t tmpfs -o size=16k tmpfs "$d/fs" || exit 9
+  head -c 16384 /dev/zero >"$d/fs/fill" 2>/dev/null   # nothing free: not even the header
+  camp 2>"$d/none.err"; echo $? >"$d/none.rc"; ls -A "$d/fs/c" >"$d/none.ls" 2>/dev/null
+  rm "$d/fs/fill"; head -c 12288 /dev/zero >"$d/fs/fill"  # one page free: some rows
+  camp 2>"$d/full.err"; echo $? >"$d/full.rc"
+  cp "$d"/fs/c/*.csv "$d/full.csv"
+  rm "$d/fs/fill"                                        # room again: the rerun resumes
+  camp 2>"$d/resume.err"; echo $? >"$d/resume.rc"
+  cp "$d"/fs/c/*.csv "$d/resumed.csv"
+' _ "$d" "$BIN"
+rows_full=$(grep -v '^#' "$d/full.csv" 2>/dev/null | tail -n +2 | wc -l)
+last=$(tail -c 1 "$d/full.csv" 2>/dev/null | od -An -c | tr -d ' ')
+torn=$(grep -v '^#' "$d/full.csv" 2>/dev/null | awk -F, 'NR == 1 { n = NF } NF != n { t++ } END { print t + 0 }')
+uniq_resumed=$(grep -v '^#' "$d/resumed.csv" 2>/dev/null | tail -n +2 | cut -d, -f1 | sort -un | wc -l)
+if [ "$(cat "$d/none.rc" 2>&1)" = 1 ] && grep -q "No space left on device" "$d/none.err" &&
+   [ ! -s "$d/none.ls" ] && [ "$(cat "$d/full.rc")" = 1 ] &&
+   grep -q "No space left on device (nothing of this record written)" "$d/full.err" &&
+   [ "$rows_full" -gt 0 ] && [ "$last" = '\n' ] && [ "$torn" = 0 ] &&
+   [ "$(cat "$d/resume.rc")" = 0 ] && [ "$uniq_resumed" = 60 ]; then
+  pass full-disk-campaign "no room: exit 1, no row file; one page: $rows_full whole rows, exit 1; the rerun completed 60"
+else
+  fail full-disk-campaign "none: exit $(cat "$d/none.rc" 2>&1) files '$(cat "$d/none.ls" 2>&1)'; full: exit $(cat "$d/full.rc" 2>&1), $rows_full rows, last byte '$last', torn $torn ($(tail -n 1 "$d/full.err" 2>&1)); resume: exit $(cat "$d/resume.rc" 2>&1), $uniq_resumed missions"
 fi
 
 # ---- strict-cli ---------------------------------------------------------------------------

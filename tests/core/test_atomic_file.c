@@ -5,6 +5,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
 #include <cmocka.h>
@@ -95,11 +98,49 @@ static void test_errors_name_the_path_and_the_reason(void **state) {
     assert_int_not_equal(access(g_path, F_OK), 0);
 }
 
+/* A record that does not fit (file size limit, as a full disk) leaves the file as it was. */
+static void test_append_whole_records_only(void **state) {
+    (void)state;
+    char path[] = "/tmp/arm_test_append_XXXXXX";
+    int fd = mkstemp(path);
+    assert_true(fd >= 0);
+    close(fd);
+    fd = open(path, O_WRONLY | O_APPEND);
+    assert_true(fd >= 0);
+    char err[256];
+    const char row[] = "1,2,3\n";
+    assert_int_equal(arm_afile_append(fd, path, row, sizeof row - 1, err, sizeof err), ARM_OK);
+    assert_int_equal(arm_afile_append(fd, path, row, sizeof row - 1, err, sizeof err), ARM_OK);
+    /* a limit of 16 bytes: the third row (18 bytes in all) is written in part, then EFBIG */
+    struct rlimit old, lim;
+    assert_int_equal(getrlimit(RLIMIT_FSIZE, &old), 0);
+    lim = old;
+    lim.rlim_cur = 16;
+    void (*prev)(int) = signal(SIGXFSZ, SIG_IGN);
+    assert_int_equal(setrlimit(RLIMIT_FSIZE, &lim), 0);
+    int rc = arm_afile_append(fd, path, row, sizeof row - 1, err, sizeof err);
+    assert_int_equal(setrlimit(RLIMIT_FSIZE, &old), 0);
+    signal(SIGXFSZ, prev);
+    assert_int_equal(rc, ARM_ERR_IO);
+    assert_non_null(strstr(err, "write failed: File too large (nothing of this record written)"));
+    assert_non_null(strstr(err, path));
+    struct stat st;
+    assert_int_equal(stat(path, &st), 0);
+    assert_int_equal(st.st_size, 12); /* the two whole rows, nothing of the third */
+    assert_int_equal(arm_afile_append(fd, path, row, sizeof row - 1, err, sizeof err), ARM_OK);
+    assert_int_equal(stat(path, &st), 0);
+    assert_int_equal(st.st_size, 18);
+    close(fd);
+    unlink(path);
+    assert_int_equal(arm_afile_append(-1, path, row, 1, err, sizeof err), ARM_ERR_INVALID);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_commit_replaces_only_at_the_end),
         cmocka_unit_test(test_abort_leaves_nothing),
         cmocka_unit_test(test_errors_name_the_path_and_the_reason),
+        cmocka_unit_test(test_append_whole_records_only),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
