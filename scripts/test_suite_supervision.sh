@@ -31,6 +31,8 @@
 #                       row file; with one page, whole rows only (each appended by one record
 #                       write, cut back on a short write), exit 1; with room again the rerun
 #                       resumes and completes every mission
+#   full-disk-tablegen  armchair-tablegen on a full tmpfs: exit 1, the table named with the
+#                       reason, no table and no temporary file
 #   strict-cli          armchair-planner --robots abc / 0 / 2x, --time-limit-ms 99999999999999,
 #                       a missing scenario: exit 2 with the option named (before: atoi took
 #                       them, and a bad scenario gave exit 1)
@@ -283,6 +285,21 @@ if [ "$(cat "$d/none.rc" 2>&1)" = 1 ] && grep -q "No space left on device" "$d/n
   pass full-disk-campaign "no room: exit 1, no row file; one page: $rows_full whole rows, exit 1; the rerun completed 60"
 else
   fail full-disk-campaign "none: exit $(cat "$d/none.rc" 2>&1) files '$(cat "$d/none.ls" 2>&1)'; full: exit $(cat "$d/full.rc" 2>&1), $rows_full rows, last byte '$last', torn $torn ($(tail -n 1 "$d/full.err" 2>&1)); resume: exit $(cat "$d/resume.rc" 2>&1), $uniq_resumed missions"
+fi
+
+# ---- full-disk-tablegen: a table on a full tmpfs: exit 1, named, no file -------------------
+d=$OUT/fulldisk-tablegen; rm -rf "$d"; mkdir -p "$d/fs"
+unshare -rm bash -c '
+  mount -t tmpfs -o size=16k tmpfs "$1/fs" || exit 9
+  head -c 16384 /dev/zero >"$1/fs/fill" 2>/dev/null
+  "$2/armchair-tablegen" --out "$1/fs/t" --kind human scenarios/env1_sparse.scn 2>"$1/tg.err"
+  echo $? >"$1/rc"; ls -A "$1/fs/t" >"$1/ls" 2>&1
+' _ "$d" "$BIN"
+if [ "$(cat "$d/rc")" = 1 ] && grep -q "env1_sparse.human.tbl: write failed: No space left on device (no table written)" "$d/tg.err" &&
+   [ ! -s "$d/ls" ]; then
+  pass full-disk-tablegen "exit 1, '$(grep -o 'write failed.*' "$d/tg.err")', no file"
+else
+  fail full-disk-tablegen "exit $(cat "$d/rc" 2>&1), files '$(cat "$d/ls" 2>&1)': $(tail -n 1 "$d/tg.err" 2>&1)"
 fi
 
 # ---- strict-cli ---------------------------------------------------------------------------

@@ -11,6 +11,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "core/atomic_file.h"
 #include "core/cli.h"
 #include "core/policy_net.h"
 #include "core/policy_table.h"
@@ -96,26 +97,25 @@ static long read_all(const char *path, uint8_t **buf)
     return size;
 }
 
+/* The table file written to PATH.tmp.<pid>, synced and renamed (core/atomic_file.h): a full
+ * disk or a signal leaves the old table or none, never a partial one. */
 static int write_atomic(const char *path, const uint8_t *buf, size_t len)
 {
-    char tmp[TG_PATH_LEN + 8];
-    FILE *f;
+    arm_afile_t af;
+    char err[ARM_ERRMSG_LEN + TG_PATH_LEN];
 
-    snprintf(tmp, sizeof tmp, "%s.tmp", path);
-    f = fopen(tmp, "wb");
-    if (f == NULL) {
-        fprintf(stderr, "armchair-tablegen: cannot write %s: %s\n", tmp, strerror(errno));
+    if (arm_afile_open(&af, path, err, sizeof err) != ARM_OK) {
+        fprintf(stderr, "armchair-tablegen: %s (no table written)\n", err);
         return -1;
     }
-    if (fwrite(buf, 1, len, f) != len || fclose(f) != 0) {
-        fprintf(stderr, "armchair-tablegen: cannot write %s: %s\n", tmp, strerror(errno));
-        remove(tmp);
-        return -1;
-    }
-    if (rename(tmp, path) != 0) {
-        fprintf(stderr, "armchair-tablegen: cannot rename %s to %s: %s\n", tmp, path,
+    if (fwrite(buf, 1, len, af.f) != len) {
+        fprintf(stderr, "armchair-tablegen: %s: write failed: %s (no table written)\n", path,
                 strerror(errno));
-        remove(tmp);
+        arm_afile_abort(&af);
+        return -1;
+    }
+    if (arm_afile_commit(&af, err, sizeof err) != ARM_OK) {
+        fprintf(stderr, "armchair-tablegen: %s (no table written)\n", err);
         return -1;
     }
     return 0;
