@@ -55,6 +55,9 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from atomic_out import open_atomic, save_atomic, write_text_atomic  # noqa: E402
+
 FORMAT_LINES = ("# armchair-campaign 2",)
 FORMAT_LINE = FORMAT_LINES[0]
 METHODS = ("armchair", "open-loop", "no-support")
@@ -388,7 +391,7 @@ def markdown_vs_paper(groups, stats) -> str:
 
 
 def write_merged(path: str, columns: Sequence[str], groups) -> None:
-    with open(path, "w", newline="") as f:
+    with open_atomic(path, newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(columns), lineterminator="\n")
         w.writeheader()
         for g in groups.values():
@@ -397,7 +400,7 @@ def write_merged(path: str, columns: Sequence[str], groups) -> None:
 
 
 def write_table_csv(path: str, stats) -> None:
-    with open(path, "w", newline="") as f:
+    with open_atomic(path, newline="") as f:
         w = csv.writer(f, lineterminator="\n")
         w.writerow(["scenario", "method", "metric", "n", "mean", "ci_lo", "ci_hi"])
         for s in stats:
@@ -444,8 +447,10 @@ def draw_figure(path: str, groups, stats) -> None:
             ax.set_ylim(0, top * 1.15 if top > 0 else 1.0)
     fig.suptitle("ARMCHAIR campaign: mean per mission, 95 % bootstrap CI", fontsize=10)
     fig.tight_layout()
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
+    try:
+        save_atomic(path, lambda tmp: fig.savefig(tmp, dpi=130))
+    finally:
+        plt.close(fig)
 
 
 # ------------------------------------------------------------------------------ CLI
@@ -480,10 +485,9 @@ def aggregate_dir(d: str, resamples: int, boot_seed: int, figure: bool = True):
     speeds = speed(groups)
     write_merged(os.path.join(d, "merged.csv"), columns, groups)
     write_table_csv(os.path.join(d, "table.csv"), stats)
-    with open(os.path.join(d, "table.md"), "w") as f:
-        f.write(markdown(groups, stats, speeds, resamples, boot_seed))
-    with open(os.path.join(d, "table_vs_paper.md"), "w") as f:
-        f.write(markdown_vs_paper(groups, stats))
+    write_text_atomic(os.path.join(d, "table.md"),
+                      markdown(groups, stats, speeds, resamples, boot_seed))
+    write_text_atomic(os.path.join(d, "table_vs_paper.md"), markdown_vs_paper(groups, stats))
     if figure:
         draw_figure(os.path.join(d, "figure.png"), groups, stats)
     return groups, stats
@@ -588,9 +592,7 @@ def replace_between_markers(path: str, body: str, begin: str = BEGIN_MARK,
     if i < 0 or j < i:
         raise CampaignError(f"{path}: no {begin} ... {end} block")
     new = text[:i + len(begin)] + "\n" + body.rstrip("\n") + "\n" + text[j:]
-    with open(path + ".tmp", "w") as f:
-        f.write(new)
-    os.replace(path + ".tmp", path)
+    write_text_atomic(path, new)
 
 
 def main(argv=None) -> int:
@@ -618,8 +620,11 @@ def main(argv=None) -> int:
         except (CampaignError, OSError, ValueError, KeyError) as e:
             print(f"campaign_aggregate: {e}", file=sys.stderr)
             return 2
-        with open(os.path.join(a.suite, "suite.md"), "w") as f:
-            f.write(md + "\n")
+        try:
+            write_text_atomic(os.path.join(a.suite, "suite.md"), md + "\n")
+        except OSError as e:
+            print(f"campaign_aggregate: {e}", file=sys.stderr)
+            return 1
         if a.readme:
             try:
                 replace_between_markers(a.readme, md)
@@ -655,14 +660,16 @@ def main(argv=None) -> int:
     stats = summarize(groups, a.resamples, a.boot_seed)
     speeds = speed(groups)
     md = markdown(groups, stats, speeds, a.resamples, a.boot_seed)
-    write_merged(os.path.join(out, "merged.csv"), columns, groups)
-    write_table_csv(os.path.join(out, "table.csv"), stats)
-    with open(os.path.join(out, "table.md"), "w") as f:
-        f.write(md)
-    with open(os.path.join(out, "table_vs_paper.md"), "w") as f:
-        f.write(markdown_vs_paper(groups, stats))
-    if not a.no_figure:
-        draw_figure(os.path.join(out, "figure.png"), groups, stats)
+    try:
+        write_merged(os.path.join(out, "merged.csv"), columns, groups)
+        write_table_csv(os.path.join(out, "table.csv"), stats)
+        write_text_atomic(os.path.join(out, "table.md"), md)
+        write_text_atomic(os.path.join(out, "table_vs_paper.md"), markdown_vs_paper(groups, stats))
+        if not a.no_figure:
+            draw_figure(os.path.join(out, "figure.png"), groups, stats)
+    except OSError as e:  # a full disk: this file absent or the old one, the message names it
+        print(f"campaign_aggregate: {e}", file=sys.stderr)
+        return 1
     if not a.quiet:
         print(md)
     return 0

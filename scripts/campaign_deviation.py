@@ -33,6 +33,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import campaign_aggregate as ca  # noqa: E402
+from atomic_out import AtomicWriteError, open_atomic, save_atomic, write_text_atomic  # noqa: E402
 
 SERIES = (("paper", "armchair", "ARMCHAIR (paper config)", "tab:purple", "s"),
           ("ours", "armchair", "ARMCHAIR (ours)", "tab:blue", "o"),
@@ -85,6 +86,14 @@ def stats(data, resamples: int, boot_seed: int):
 
 
 def main(argv=None) -> int:
+    try:
+        return _main(argv)
+    except AtomicWriteError as e:  # a full disk: that file absent or the old one
+        print(f"campaign_deviation: {e}", file=sys.stderr)
+        return 1
+
+
+def _main(argv=None) -> int:
     ap = argparse.ArgumentParser(description="Plot the human-deviation sweep.")
     ap.add_argument("out", help="the suite's folder (scripts/campaign_suite.sh --out)")
     ap.add_argument("--missions", type=int, default=200,
@@ -107,7 +116,7 @@ def main(argv=None) -> int:
     st = stats(data, a.resamples, a.boot_seed)
     dev = os.path.join(a.out, "deviation")
     os.makedirs(dev, exist_ok=True)
-    with open(os.path.join(dev, "deviation.csv"), "w", newline="") as f:
+    with open_atomic(os.path.join(dev, "deviation.csv"), newline="") as f:
         w = csv.writer(f, lineterminator="\n")
         w.writerow(["scenario", "series", "epsilon", "metric", "n", "mean", "ci_lo", "ci_hi"])
         for s in st:
@@ -135,8 +144,7 @@ def main(argv=None) -> int:
                 md.append(f"| {title} | {e:g} | {by[(scn, cfg, meth, e, METRICS[0][0])]['n']} | "
                           + " | ".join(cells) + " |")
         md.append("")
-    with open(os.path.join(dev, "deviation.md"), "w") as f:
-        f.write("\n".join(md))
+    write_text_atomic(os.path.join(dev, "deviation.md"), "\n".join(md))
     if a.readme:
         try:
             ca.replace_between_markers(a.readme, "\n".join(md), "<!-- campaign-deviation:begin -->",
@@ -179,8 +187,10 @@ def main(argv=None) -> int:
         fig.suptitle(f"{title}: mean and 95 % bootstrap CI, {a.missions} missions per point",
                      fontsize=9)
         fig.tight_layout()
-        fig.savefig(os.path.join(dev, f"{c}.png"), dpi=120)
-        plt.close(fig)
+        try:
+            save_atomic(os.path.join(dev, f"{c}.png"), lambda tmp: fig.savefig(tmp, dpi=120))
+        finally:
+            plt.close(fig)
     if not a.quiet:
         print("\n".join(md))
     return 0

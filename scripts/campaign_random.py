@@ -144,10 +144,7 @@ def write_if_changed(path: str, text: str) -> None:
                 return
     except OSError:
         pass
-    tmp = path + ".tmp"
-    with open(tmp, "w") as f:
-        f.write(text)
-    os.replace(tmp, path)
+    agg.write_text_atomic(path, text)
 
 
 def progress(total, desc, quiet):
@@ -275,8 +272,11 @@ def aggregate(a) -> int:
     if not worst:
         out.append("| (none) | | | | | | |")
     text = "\n".join(out) + "\n"
-    with open(os.path.join(a.out, "table.md"), "w") as f:
-        f.write(text)
+    try:
+        agg.write_text_atomic(os.path.join(a.out, "table.md"), text)
+    except OSError as e:
+        print(f"campaign_random: {e}", file=sys.stderr)
+        return 1
     print(text, end="")
     return 0
 

@@ -35,6 +35,7 @@ from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Rectangle  # noqa: E402
 
 import mission_log as ml  # noqa: E402
+from atomic_out import save_atomic  # noqa: E402  (synced, renamed; removed on failure)
 
 ROBOT_COLORS = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown",
                 "tab:pink", "tab:olive", "tab:cyan")
@@ -44,22 +45,6 @@ TARGET_STYLE = {0: dict(marker="^", color="#e6b800", label="target A"),
 LETTERS = "abcdefghijklmnopqrstuvwxyz"
 
 
-
-def save_atomic(path: str, write) -> None:
-    """write(tmp) into a temporary file next to path (same extension, so that matplotlib
-    picks the format), then rename it onto path: a figure is complete or absent, also on a
-    full disk (issue 14). The temporary file is removed on failure."""
-    root, ext = os.path.splitext(path)
-    tmp = f"{root}.tmp{os.getpid()}{ext}"
-    try:
-        write(tmp)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
 
 def parse_steps(text: Optional[str], last: int) -> List[int]:
     """'0,5,10' -> [0, 5, 10] clamped to 0..last (duplicates dropped); None -> four steps

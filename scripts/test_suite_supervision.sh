@@ -33,6 +33,9 @@
 #                       resumes and completes every mission
 #   full-disk-tablegen  armchair-tablegen on a full tmpfs: exit 1, the table named with the
 #                       reason, no table and no temporary file
+#   full-disk-figures   scripts/campaign_aggregate.py on a tmpfs with room for its tables but
+#                       not its figure: exit 1 naming figure.png, the tables complete, no
+#                       figure and no temporary file (scripts/atomic_out.py)
 #   strict-cli          armchair-planner --robots abc / 0 / 2x, --time-limit-ms 99999999999999,
 #                       a missing scenario: exit 2 with the option named (before: atoi took
 #                       them, and a bad scenario gave exit 1)
@@ -300,6 +303,23 @@ if [ "$(cat "$d/rc")" = 1 ] && grep -q "env1_sparse.human.tbl: write failed: No 
   pass full-disk-tablegen "exit 1, '$(grep -o 'write failed.*' "$d/tg.err")', no file"
 else
   fail full-disk-tablegen "exit $(cat "$d/rc" 2>&1), files '$(cat "$d/ls" 2>&1)': $(tail -n 1 "$d/tg.err" 2>&1)"
+fi
+
+# ---- full-disk-figures: campaign_aggregate.py with room for its tables, not its figure ----
+d=$OUT/fulldisk-figures; rm -rf "$d"; mkdir -p "$d/rows" "$d/fs"
+PY=$REPO/.venv/bin/python; [ -x "$PY" ] || PY=python3
+cp "$OUT/fulldisk-campaign/resumed.csv" "$d/rows/env1_sparse.no-support.shard-0-of-1.csv" 2>/dev/null
+unshare -rm bash -c '
+  mount -t tmpfs -o size=64k tmpfs "$1/fs" || exit 9
+  mkdir "$1/fs/agg"; head -c 32768 /dev/zero >"$1/fs/fill"   # 8 pages: the tables, not the figure
+  MPLBACKEND=Agg "$2" scripts/campaign_aggregate.py "$1/rows" --out "$1/fs/agg" --quiet 2>"$1/agg.err"
+  echo $? >"$1/rc"; ls -A "$1/fs/agg" | tr "\n" " " >"$1/ls"
+' _ "$d" "$PY"
+if [ "$(cat "$d/rc")" = 1 ] && grep -q "figure.png: No space left on device (nothing written)" "$d/agg.err" &&
+   [ "$(cat "$d/ls")" = "merged.csv table.csv table.md table_vs_paper.md " ]; then
+  pass full-disk-figures "exit 1, '$(cat "$d/agg.err")'; the four tables complete, no figure, no temporary file"
+else
+  fail full-disk-figures "exit $(cat "$d/rc" 2>&1), files '$(cat "$d/ls" 2>&1)': $(tail -n 1 "$d/agg.err" 2>&1)"
 fi
 
 # ---- strict-cli ---------------------------------------------------------------------------
