@@ -19,22 +19,29 @@
 #         ARMCHAIR one (where the disconnections of the tables come from)
 # Writes DIR/figures/<fig>-<scenario>-<method>-s<seed>/ (log, summary, figures/) and
 # DIR/figures/picks.txt.
+# Arguments are checked before anything starts (exit 2); relative paths are the caller's;
+# the missions and the plots die with the script (scripts/lib_cli.sh).
 set -euo pipefail
 SELF=$(readlink -f "$0")
+ARM_PROG=campaign_figures
+. "$(dirname "$SELF")/lib_cli.sh"
 cd "$(dirname "$SELF")/.."
-dir=out/campaign/full/ours; copy_to=""; model=ours
+dir=out/campaign/full/ours; copy_to=""; model=ours; dir_given=0
 while [ $# -gt 0 ]; do
   case "$1" in
-    --copy-to) copy_to=$2; shift 2 ;;
-    --model) model=$2; shift 2 ;;
+    --copy-to) arm_need "$@"; copy_to=$(arm_abspath "$2"); shift 2 ;;
+    --model) arm_need "$@"; model=$2; shift 2 ;;
     -h|--help) sed -n '2,/^set -euo/p' "$SELF" | sed '$d; s/^# \{0,1\}//'; exit 0 ;;
-    *) dir=$1; shift ;;
+    -*) arm_usage "unknown option '$1'" ;;
+    *) [ $dir_given -eq 0 ] || arm_usage "one DIR only, got '$dir' and '$1'"
+       dir=$(arm_abspath "$1"); dir_given=1; shift ;;
   esac
 done
-[ -f "$dir/merged.csv" ] || { echo "campaign_figures: no $dir/merged.csv (run the aggregation)" >&2; exit 2; }
+case "$model" in ours|paper) ;; *) arm_usage "--model: ours or paper, not '$model'" ;; esac
+[ -f "$dir/merged.csv" ] || arm_usage "no $dir/merged.csv (run the aggregation)"
 PY=.venv/bin/python; [ -x "$PY" ] || PY=python3
 mkdir -p "$dir/figures"
-"$PY" - "$dir/merged.csv" > "$dir/figures/picks.txt" <<'EOF'
+"${ARM_BOUND[@]}" "$PY" - "$dir/merged.csv" > "$dir/figures/picks.txt" <<'EOF'
 import csv, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
 def g(scn, meth):
@@ -76,11 +83,11 @@ while read -r fig scn meth seed; do
   out="$dir/figures/$fig-$scn-$meth-s$seed"
   echo "campaign_figures: $fig: $scn $meth seed $seed -> $out"
   # exit 1 with a log: the mission ran but its log check disagreed (drawn all the same)
-  scripts/run_mission.sh --scenario "$scn" --method "$meth" --seed "$seed" --out "$out" \
+  "${ARM_BOUND[@]}" scripts/run_mission.sh --scenario "$scn" --method "$meth" --seed "$seed" --out "$out" \
     --model "$model" --no-build --no-figures >"$out.log" 2>&1 || \
     echo "campaign_figures: run_mission reported a failure (see $out.log)" >&2
   if [ ! -f "$out/mission.lcmlog" ] ||
-     ! MPLBACKEND=Agg "$PY" scripts/plot_mission.py "$out/mission.lcmlog" \
+     ! MPLBACKEND=Agg "${ARM_BOUND[@]}" "$PY" scripts/plot_mission.py "$out/mission.lcmlog" \
          --scenario "scenarios/$scn.scn" --out "$out/figures" >>"$out.log" 2>&1; then
     echo "campaign_figures: no figure for $fig $scn $meth seed $seed (see $out.log)" >&2
     rc=1; continue

@@ -33,11 +33,16 @@
 # Then scripts/campaign_aggregate.py DIR --expect-missions N (tables, merged rows, figure).
 #   Relative paths (--out, --bin, --sshloginfile) are taken from the directory the script
 #   is started in; the script works from any directory.
+#   Every argument is checked before anything starts (bad usage: exit 2, nothing made);
+#   GNU parallel, the local jobs and the aggregation die with the script, also after kill -9
+#   of it (scripts/lib_cli.sh; jobs on SSH hosts end with their ssh connection).
 # Exit status: non-zero when a job or the aggregation failed; 2 on bad usage or a host
 # that cannot run the jobs.
 set -euo pipefail
 SCRIPT=$(readlink -f "$0")
 CALLER_PWD=$PWD
+ARM_PROG=campaign_parallel
+. "$(dirname "$SCRIPT")/lib_cli.sh"
 cd "$(dirname "$SCRIPT")/.."
 REPO=$(pwd -P)
 abspath() { case "$1" in /*) realpath -m -- "$1" ;; *) realpath -m -- "$CALLER_PWD/$1" ;; esac; }
@@ -49,24 +54,39 @@ new_build=0; out_given=0; bin_given=0
 extra=()
 while [ $# -gt 0 ]; do
   case "$1" in
-    --missions) missions=$2; shift 2 ;;
-    --seed) seed=$2; shift 2 ;;
-    --shards) shards=$2; shift 2 ;;
-    --jobs) jobs=$2; shift 2 ;;
-    --out) out=$2; out_given=1; shift 2 ;;
-    --scenarios) scenarios=$2; shift 2 ;;
-    --methods) methods=$2; shift 2 ;;
-    --sshloginfile) sshlogin=$2; shift 2 ;;
+    --missions) arm_need "$@"; missions=$2; shift 2 ;;
+    --seed) arm_need "$@"; seed=$2; shift 2 ;;
+    --shards) arm_need "$@"; shards=$2; shift 2 ;;
+    --jobs) arm_need "$@"; jobs=$2; shift 2 ;;
+    --out) arm_need "$@"; out=$2; out_given=1; shift 2 ;;
+    --scenarios) arm_need "$@"; scenarios=$2; shift 2 ;;
+    --methods) arm_need "$@"; methods=$2; shift 2 ;;
+    --sshloginfile) arm_need "$@"; sshlogin=$2; shift 2 ;;
     --transfer) transfer=1; shift ;;
-    --bin) bin=$2; bin_given=1; shift 2 ;;
+    --bin) arm_need "$@"; bin=$2; bin_given=1; shift 2 ;;
     --new-build) new_build=1; shift ;;
     --no-aggregate) aggregate=0; shift ;;
-    --resamples) resamples=$2; shift 2 ;;
+    --resamples) arm_need "$@"; resamples=$2; shift 2 ;;
     --quiet) quiet=1; shift ;;
     --) shift; extra=("$@"); break ;;
     -h|--help) sed -n '2,/^set -euo/p' "$SCRIPT" | sed '$d; s/^# \{0,1\}//'; exit 0 ;;
-    *) echo "campaign_parallel: unknown option '$1' (see --help)" >&2; exit 2 ;;
+    *) arm_usage "unknown option '$1'" ;;
   esac
+done
+# the values, as armchair-campaign takes them, before anything is made
+arm_int --missions "$missions" 1 100000000
+arm_int --seed "$seed" 0 999999999999999999
+arm_int --shards "$shards" 1 100000
+arm_int --jobs "$jobs" 1 4096
+[ -z "$resamples" ] || arm_int --resamples "$resamples" 1 10000000
+[ -n "${scenarios// /}" ] || arm_usage "--scenarios: no scenario given"
+[ -n "${methods// /}" ] || arm_usage "--methods: no method given"
+for s in $scenarios; do
+  [ -f "scenarios/$s.scn" ] || arm_usage "--scenarios: no scenarios/$s.scn"
+done
+for m in $methods; do
+  case "$m" in armchair|open-loop|no-support) ;;
+    *) arm_usage "--methods: armchair, open-loop or no-support, not '$m'" ;; esac
 done
 # Paths given on the command line are the caller's; the defaults are the checkout's.
 if [ $out_given -eq 1 ]; then out=$(abspath "$out"); else out=$REPO/$out; fi
@@ -99,7 +119,6 @@ joblist="$out/jobs.txt"
 : > "$joblist"
 for m in $methods; do
   for s in $scenarios; do
-    [ -f "scenarios/$s.scn" ] || { echo "campaign_parallel: no scenarios/$s.scn" >&2; exit 2; }
     for ((k = 0; k < shards; k++)); do echo "$s $m $k" >> "$joblist"; done
   done
 done
@@ -125,7 +144,10 @@ if [ -n "$sshlogin" ]; then
 fi
 q_extra=""
 for a in "${extra[@]+"${extra[@]}"}"; do q_extra+=" $(printf '%q' "$a")"; done
-cmd="mkdir -p $(printf '%q' "$out") && $(printf '%q' "$snap") --scenario scenarios/{1}.scn --method {2} --shard {3}/$shards --missions $missions --seed $seed --out $(printf '%q' "$out") --quiet$q_extra"
+# a local job is bound to parallel (exec: the job's process is parallel's child), parallel
+# to the script: kill -9 of the script ends every job
+bind=""; [ -z "$sshlogin" ] && [ ${#ARM_BOUND[@]} -gt 0 ] && bind="exec ${ARM_BOUND[*]} "
+cmd="mkdir -p $(printf '%q' "$out") && $bind$(printf '%q' "$snap") --scenario scenarios/{1}.scn --method {2} --shard {3}/$shards --missions $missions --seed $seed --out $(printf '%q' "$out") --quiet$q_extra"
 
 count_rows() {  # data rows in the row files of $out (each file has one column header)
   local n=0 f c
@@ -142,7 +164,10 @@ start_rows=$(count_rows)
 t0=$(date +%s)
 echo "campaign_parallel: $total missions ($missions x $n_groups groups, seeds $seed..$((seed + missions - 1))), $(wc -l < "$joblist") jobs on ${sshlogin:-this machine} (-j $jobs) -> $out; $start_rows already done" >&2
 monitor() {
-  while sleep 10; do
+  local tick=0
+  while sleep 1; do
+    arm_parent_alive || exit 0 # the script is gone (kill -9): so is the monitor, within 1 s
+    tick=$((tick + 1)); [ $((tick % 10)) -eq 0 ] || continue
     local n now el rate eta
     n=$(count_rows); now=$(date +%s); el=$((now - t0))
     rate=$(awk -v a="$n" -v b="$start_rows" -v e="$el" 'BEGIN{ printf "%.3f", (e > 0 ? (a - b) / e : 0) }')
@@ -154,7 +179,7 @@ monitor() {
 mon_pid=""
 if [ $quiet -eq 0 ]; then monitor & mon_pid=$!; fi
 rc=0
-parallel "${popts[@]}" "$cmd" :::: "$joblist" || rc=$?
+"${ARM_BOUND[@]}" parallel "${popts[@]}" "$cmd" :::: "$joblist" || rc=$?
 if [ -n "$mon_pid" ]; then kill "$mon_pid" 2>/dev/null || true; wait "$mon_pid" 2>/dev/null || true; fi
 el=$(( $(date +%s) - t0 ))
 n=$(count_rows)
@@ -168,5 +193,5 @@ if [ $aggregate -eq 1 ]; then
   aopts=(--expect-missions "$missions")
   [ -n "$resamples" ] && aopts+=(--resamples "$resamples")
   [ $quiet -eq 1 ] && aopts+=(--quiet)
-  "$PY" scripts/campaign_aggregate.py "$out" "${aopts[@]}"
+  "${ARM_BOUND[@]}" "$PY" scripts/campaign_aggregate.py "$out" "${aopts[@]}"
 fi

@@ -49,6 +49,9 @@ else
   cd "$(dirname "$SCRIPT")/.."
 fi
 CAMPAIGN_REPO=$(pwd -P)
+# (from the checkout: inside a job this file is slurm's spooled copy)
+ARM_PROG=campaign_slurm
+. "$CAMPAIGN_REPO/scripts/lib_cli.sh"
 abspath() { case "$1" in /*) realpath -m -- "$1" ;; *) realpath -m -- "$CALLER_PWD/$1" ;; esac; }
 
 CAMPAIGN_MISSIONS=${CAMPAIGN_MISSIONS:-1000}
@@ -65,20 +68,20 @@ max_running=50; partition=""; timelimit=""; new_build=0; sbatch_args=""; all_tas
 do_wait=0; wait_timeout=0
 while [ $# -gt 0 ]; do
   case "$1" in
-    --missions) CAMPAIGN_MISSIONS=$2; shift 2 ;;
-    --seed) CAMPAIGN_SEED=$2; shift 2 ;;
-    --shards) CAMPAIGN_SHARDS=$2; shift 2 ;;
-    --out) CAMPAIGN_OUT=$2; shift 2 ;;
-    --scenarios) CAMPAIGN_SCENARIOS=$2; shift 2 ;;
-    --methods) CAMPAIGN_METHODS=$2; shift 2 ;;
-    --max-running) max_running=$2; shift 2 ;;
-    --partition) partition=$2; shift 2 ;;
-    --time) timelimit=$2; shift 2 ;;
+    --missions) arm_need "$@"; CAMPAIGN_MISSIONS=$2; shift 2 ;;
+    --seed) arm_need "$@"; CAMPAIGN_SEED=$2; shift 2 ;;
+    --shards) arm_need "$@"; CAMPAIGN_SHARDS=$2; shift 2 ;;
+    --out) arm_need "$@"; CAMPAIGN_OUT=$2; shift 2 ;;
+    --scenarios) arm_need "$@"; CAMPAIGN_SCENARIOS=$2; shift 2 ;;
+    --methods) arm_need "$@"; CAMPAIGN_METHODS=$2; shift 2 ;;
+    --max-running) arm_need "$@"; max_running=$2; shift 2 ;;
+    --partition) arm_need "$@"; partition=$2; shift 2 ;;
+    --time) arm_need "$@"; timelimit=$2; shift 2 ;;
     --new-build) new_build=1; shift ;;
-    --sbatch) sbatch_args=$2; shift 2 ;;
+    --sbatch) arm_need "$@"; sbatch_args=$2; shift 2 ;;
     --all-tasks) all_tasks=1; shift ;;
     --wait) do_wait=1; shift ;;
-    --timeout) wait_timeout=$2; shift 2 ;;
+    --timeout) arm_need "$@"; wait_timeout=$2; shift 2 ;;
     --) shift; CAMPAIGN_EXTRA="$*"; break ;;
     *) echo "campaign_slurm: unknown option '$1'" >&2; exit 2 ;;
   esac

@@ -9,22 +9,31 @@
 #   scripts/fuzz_run.sh open                      (make fuzz-open)
 # runs every input of fuzz/open/<target>/ (open findings of other parts) with FUZZ_STRICT=1
 # and says, per input, whether it still fails; exit status 1 when any does.
+# Arguments are checked before anything runs (exit 2); each fuzzer dies with the script.
 set -uo pipefail
 SELF=$(readlink -f "$0")
+ARM_PROG=fuzz_run
+. "$(dirname "$SELF")/lib_cli.sh"
 cd "$(dirname "$SELF")/.."
 if [ "${1:-}" = open ]; then
   still=0; n=0
   for f in $(find fuzz/open -type f 2>/dev/null | sort); do
     t=$(basename "$(dirname "$f")"); n=$((n + 1))
-    if FUZZ_STRICT=1 build/fuzz/"$t" "$f" >/dev/null 2>&1; then echo "fixed     $f"
+    if FUZZ_STRICT=1 "${ARM_BOUND[@]}" build/fuzz/"$t" "$f" >/dev/null 2>&1; then echo "fixed     $f"
     else echo "still open $f"; still=$((still + 1)); fi
   done
   echo "fuzz-open: $n inputs, $still still failing"
   [ "$still" -eq 0 ]; exit
 fi
-[ "${1:-}" = run ] || { echo "usage: $0 run SECONDS TARGET... | $0 open" >&2; exit 2; }
+case "${1:-}" in -h|--help) sed -n '2,11p' "$SELF" | sed 's/^# \{0,1\}//'; exit 0 ;; esac
+[ "${1:-}" = run ] || arm_usage "usage: fuzz_run.sh run SECONDS TARGET... | fuzz_run.sh open"
+[ $# -ge 2 ] || arm_usage "run: SECONDS missing"
+arm_int SECONDS "$2" 1 604800
 secs=$2; shift 2
-[ $# -gt 0 ] || { echo "fuzz_run: no target" >&2; exit 2; }
+[ $# -gt 0 ] || arm_usage "no target"
+for t in "$@"; do
+  case "$t" in fuzz_*) ;; *) arm_usage "'$t' is not a fuzz target (fuzz_NAME)" ;; esac
+done
 total_execs=0; total_crashes=0
 for t in "$@"; do
   bin=build/fuzz/$t
@@ -40,7 +49,7 @@ for t in "$@"; do
   before=$(count)
   start=$(date +%s)
   # -timeout: one input may take at most 10 s; -rss_limit_mb: 2 GiB (shared machine).
-  "$bin" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+  "${ARM_BOUND[@]}" "$bin" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
     -artifact_prefix="$crash/" ${FUZZ_FLAGS:-} "$work" "${seeds[@]}" >"$log" 2>&1
   rc=$?
   took=$(( $(date +%s) - start ))

@@ -5,8 +5,9 @@
 # it on the class path. Debian bookworm's /usr/bin/lcm-spy passes -Xincgc, which Java 17
 # refuses ("Unrecognized option"), so this calls java directly. Needs a display.
 set -euo pipefail
-cd "$(dirname "$0")/.."
-case "${1:-}" in -h|--help) sed -n '2,6p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;; esac
+SELF=$(readlink -f "$0")
+cd "$(dirname "$SELF")/.."
+case "${1:-}" in -h|--help) sed -n '2,6p' "$SELF" | sed 's/^# \{0,1\}//'; exit 0 ;; esac
 make -s types-jar
 exec java -Djava.net.preferIPv4Stack=true -Xmx256m \
   -cp /usr/share/java/lcm.jar:/usr/share/java/jchart2d.jar:build/armchair_types.jar \

@@ -7,13 +7,18 @@
 # firmware; SIGTERM is passed on; QEMU is stopped at the end.
 # usage: scripts/pil_restart_bridge.sh N BRIDGE-OPTIONS...
 set -uo pipefail
-REPO=$(cd "$(dirname "$0")/.." && pwd)
-cut=${1:?usage: pil_restart_bridge.sh N BRIDGE-OPTIONS...}; shift
+SELF=$(readlink -f "$0")
+ARM_PROG=pil_restart_bridge
+. "$(dirname "$SELF")/lib_cli.sh"
+REPO=$(cd "$(dirname "$SELF")/.." && pwd)
+case "${1:-}" in -h|--help) sed -n '2,8p' "$SELF" | sed 's/^# \{0,1\}//'; exit 0 ;; esac
+[ $# -ge 1 ] || arm_usage "usage: pil_restart_bridge.sh N BRIDGE-OPTIONS..."
+arm_int N "$1" 1 1000000; cut=$1; shift
 args=(); elf=""
 while [ $# -gt 0 ]; do
-  if [ "$1" = --qemu ]; then elf=$2; shift 2; else args+=("$1"); shift; fi
+  if [ "$1" = --qemu ]; then arm_need "$@"; elf=$2; shift 2; else args+=("$1"); shift; fi
 done
-[ -n "$elf" ] || { echo "pil_restart_bridge: no --qemu ELF in the options" >&2; exit 2; }
+[ -n "$elf" ] || arm_usage "no --qemu ELF in the options"
 dir=$(mktemp -d /tmp/armchair-pil-restart-XXXXXX)
 sock=$dir/uart.sock
 setpriv --pdeathsig KILL qemu-system-arm -M mps2-an386 -cpu cortex-m4 -display none -monitor none \

@@ -21,33 +21,43 @@
 # In a private network namespace: lcm-logger, armchair-planner, then
 # `lcm-logplayer -e TEAM_STATE -s X LOG`; when the player is done and the planner has gone
 # quiet, everything is stopped. Compare with tests/sim/compare_plans.py LOG OUT_LOG.
+# Relative paths are the caller's; arguments are checked before anything starts; every
+# process it starts dies with it, also after kill -9 of the script (scripts/lib_cli.sh).
 # Exit status: 0 done, 1 failure, 2 bad usage.
 set -uo pipefail
 SELF=$(readlink -f "$0")
+ARM_PROG=replay_planner
+. "$(dirname "$SELF")/lib_cli.sh"
+export ARM_CALLER_PWD # the inner run (in its namespace) resolves nothing again: paths are absolute
 cd "$(dirname "$SELF")/.."
 REPO=$PWD
 BIN=$REPO/build/bin
 
 usage() { sed -n '2,/^# Exit status/p' "$SELF" | sed 's/^# \{0,1\}//'; }
-die() { echo "replay_planner: $*" >&2; exit 2; }
+die() { arm_usage "$*"; }
 
 log=""; out=""; scn_file=""; method=""; table=""; speed=1; det=1; key=""; insecure=0
 orig_args=("$@")
 while [ $# -gt 0 ]; do
   case "$1" in
-    --log) log=${2:?}; shift 2 ;;
-    --out) out=${2:?}; shift 2 ;;
-    --scenario) scn_file=${2:?}; shift 2 ;;
-    --method) method=${2:?}; shift 2 ;;
-    --table) table=${2:?}; shift 2 ;;
-    --speed) speed=${2:?}; shift 2 ;;
+    --log) arm_need "$@"; log=$(arm_abspath "$2"); shift 2 ;;
+    --out) arm_need "$@"; out=$(arm_abspath "$2"); shift 2 ;;
+    --scenario) arm_need "$@"; scn_file=$(arm_abspath "$2"); shift 2 ;;
+    --method) arm_need "$@"; method=$2; shift 2 ;;
+    --table) arm_need "$@"; table=$(arm_abspath "$2"); shift 2 ;;
+    --speed) arm_need "$@"; speed=$2; shift 2 ;;
     --realtime) det=0; shift ;;
-    --key) key=${2:?}; shift 2 ;;
+    --key) arm_need "$@"; key=$(arm_abspath "$2"); shift 2 ;;
     --insecure) insecure=1; shift ;;
     -h|--help) usage; exit 0 ;;
-    *) die "unknown option '$1' (try --help)" ;;
+    *) die "unknown option '$1'" ;;
   esac
 done
+[[ "$speed" =~ ^[0-9]+(\.[0-9]+)?$ ]] && awk -v s="$speed" 'BEGIN { exit !(s > 0 && s <= 1000) }' ||
+  die "--speed: expected a number in (0, 1000], got '$speed'"
+[ -z "$method" ] || case "$method" in armchair|open-loop) ;; *) die "--method: armchair or open-loop, not '$method'" ;; esac
+[ -z "$table" ] || [ -f "$table" ] || die "--table: no file '$table'"
+[ -z "$scn_file" ] || [ -f "$scn_file" ] || die "--scenario: no file '$scn_file'"
 [ -f "$log" ] || die "--log: no file '$log'"
 [ -n "$out" ] || die "--out is required"
 if [ "$insecure" -eq 0 ] && [ -z "$key" ]; then
@@ -70,7 +80,7 @@ URL="udpm://239.255.76.67:7667?ttl=0"
 
 # scenario and method from the recorded summary unless given
 if [ -z "$scn_file" ] || [ -z "$method" ]; then
-  info=$("$PY" - "$log" <<'EOF'
+  info=$("${ARM_BOUND[@]}" "$PY" - "$log" <<'EOF'
 import sys, lcm
 from armchair import mission_summary_t
 name = method = ""
@@ -123,7 +133,7 @@ rm -f "$out"
 # lcm-logger with an unbounded subscription queue (see scripts/run_mission.sh)
 SHIM=${ARM_LOGGER_PRELOAD-$REPO/build/lib/liblcm_queue_shim.so}
 [ -f "$SHIM" ] || SHIM=""
-LD_PRELOAD=$SHIM lcm-logger -q -f -v -c LCM_SELF_TEST --lcm-url="$URL" "$out" 2>"$out.logger.log" &
+LD_PRELOAD=$SHIM "${ARM_BOUND[@]}" lcm-logger -q -f -v -c LCM_SELF_TEST --lcm-url="$URL" "$out" 2>"$out.logger.log" &
 pids+=($!)
 wait_users 1 || { echo "replay_planner: lcm-logger does not listen" >&2; exit 1; }
 per=$(group_users)
@@ -131,10 +141,10 @@ pargs=(--scenario "$scn_file" --table "$table" --robots "$n_robots" --lcm-url "$
 if [ "$insecure" -eq 1 ]; then pargs+=(--insecure); else pargs+=(--key "$key" --replay); fi
 [ "$method" = open-loop ] && pargs+=(--open-loop)
 [ "$det" -eq 1 ] && pargs+=(--deterministic)
-"$BIN/armchair-planner" "${pargs[@]}" 2>"$out.planner.log" &
+"${ARM_BOUND[@]}" "$BIN/armchair-planner" "${pargs[@]}" 2>"$out.planner.log" &
 pids+=($!)
 wait_users $((2 * per)) || { echo "replay_planner: the planner does not listen" >&2; exit 1; }
-lcm-logplayer -e TEAM_STATE -s "$speed" --lcm-url="$URL" "$log" ||
+"${ARM_BOUND[@]}" lcm-logplayer -e TEAM_STATE -s "$speed" --lcm-url="$URL" "$log" ||
   { echo "replay_planner: lcm-logplayer failed" >&2; exit 1; }
 # wait until the planner has gone quiet (no new bytes in the log for 1.5 s; 60 s at most)
 last=-1; quiet=0; t=0

@@ -50,6 +50,15 @@ run_script_suite() {
   passed=$((passed + p)); failed=$((failed + f))
 }
 
+# every suite named must exist before any runs (usage: exit 2)
+case "${1:-}" in -h|--help) sed -n '2,5p' "$SELF" | sed 's/^# \{0,1\}//'; exit 0 ;; esac
+[ $# -gt 0 ] || { echo "run_tests: name at least one suite (try --help)" >&2; exit 2; }
+for s in "$@"; do
+  case "$s" in c|python) ;; *)
+    [ -x scripts/test_suite_"$s".sh ] ||
+      { echo "run_tests: no suite '$s' (no scripts/test_suite_$s.sh; try --help)" >&2; exit 2; } ;;
+  esac
+done
 for s in "$@"; do
   echo "== suite $s"
   case "$s" in

@@ -26,6 +26,8 @@
 # 2 usage error or a missing package.
 set -euo pipefail
 SCRIPT=$(readlink -f "${BASH_SOURCE[0]}")
+ARM_PROG=slurm_local
+. "$(dirname "$SCRIPT")/lib_cli.sh"
 NODE=armchair-node
 
 usage() { sed -n '2,/^set -euo/p' "$SCRIPT" | sed '$d; s/^# \{0,1\}//'; }
@@ -42,10 +44,10 @@ dir=$1; shift
 cpus=""; partition=armchair; maxtime=01:00:00; port=16817
 while [ $# -gt 0 ]; do
   case "$1" in
-    --cpus) cpus=${2:?}; shift 2 ;;
-    --partition) partition=${2:?}; shift 2 ;;
-    --max-time) maxtime=${2:?}; shift 2 ;;
-    --port) port=${2:?}; shift 2 ;;
+    --cpus) arm_need "$@"; cpus=$2; shift 2 ;;
+    --partition) arm_need "$@"; partition=$2; shift 2 ;;
+    --max-time) arm_need "$@"; maxtime=$2; shift 2 ;;
+    --port) arm_need "$@"; port=$2; shift 2 ;;
     *) die "unknown option '$1' (see --help)" ;;
   esac
 done

@@ -10,7 +10,8 @@
 #   --missions N   missions (default 200); mission i uses seed + i and a new mission id
 #   --scenario S   scenario name or file (default env1_sparse)
 #   --seed N       first seed (default 1)
-#   --out DIR      output folder (default build/soak)
+#   --out DIR      output folder (default build/soak of the checkout; a relative DIR is
+#                  the caller's)
 #   --interval S   seconds between samples (default 2)
 #   --warmup N     missions before the reference sample (default 10): allocators and
 #                  GLPK reach their working size in the first missions
@@ -18,33 +19,43 @@
 # (the sim's line per mission), DIR/*.log, DIR/soak.md (the figures). Exit status 0 when
 # every mission completed, no process died, the fd count of every process stayed the same
 # and no RSS grew by more than 1 MiB + 2 % from the reference sample to the end; 1
-# otherwise; 2 bad usage.
+# otherwise; 2 bad usage (checked before anything starts). Every process it starts dies with
+# it, also after kill -9 of the script (scripts/lib_cli.sh).
 set -uo pipefail
 SELF=$(readlink -f "$0")
+ARM_PROG=soak
+. "$(dirname "$SELF")/lib_cli.sh"
+export ARM_CALLER_PWD # the inner run (in its namespace) takes relative paths from it too
 cd "$(dirname "$SELF")/.."
 REPO=$PWD
 BIN=$REPO/build/bin
 
-missions=200; scenario=env1_sparse; seed=1; out=build/soak; interval=2; warmup=10
+missions=200; scenario=env1_sparse; seed=1; out=$REPO/build/soak; interval=2; warmup=10
 orig_args=("$@")
 while [ $# -gt 0 ]; do
   case "$1" in
-    --missions) missions=${2:?}; shift 2 ;;
-    --scenario) scenario=${2:?}; shift 2 ;;
-    --seed) seed=${2:?}; shift 2 ;;
-    --out) out=${2:?}; shift 2 ;;
-    --interval) interval=${2:?}; shift 2 ;;
-    --warmup) warmup=${2:?}; shift 2 ;;
+    --missions) arm_need "$@"; missions=$2; shift 2 ;;
+    --scenario) arm_need "$@"; scenario=$2; shift 2 ;;
+    --seed) arm_need "$@"; seed=$2; shift 2 ;;
+    --out) arm_need "$@"; out=$(arm_abspath "$2"); shift 2 ;;
+    --interval) arm_need "$@"; interval=$2; shift 2 ;;
+    --warmup) arm_need "$@"; warmup=$2; shift 2 ;;
     -h|--help) sed -n '2,/^set -uo/p' "$SELF" | sed '$d' | sed 's/^# \{0,1\}//'; exit 0 ;;
-    *) echo "soak: unknown option '$1' (try --help)" >&2; exit 2 ;;
+    *) arm_usage "unknown option '$1'" ;;
   esac
 done
-for v in "$missions" "$seed" "$warmup"; do
-  [[ "$v" =~ ^[0-9]+$ ]] || { echo "soak: not a non-negative integer: '$v'" >&2; exit 2; }
-done
-[ "$missions" -ge 1 ] || { echo "soak: --missions must be >= 1" >&2; exit 2; }
-if [ -f "$scenario" ]; then scn_file=$scenario; else scn_file=scenarios/$scenario.scn; fi
-[ -f "$scn_file" ] || { echo "soak: no scenario '$scenario'" >&2; exit 2; }
+arm_int --missions "$missions" 1 1000000
+arm_int --seed "$seed" 0 999999999999999999
+arm_int --warmup "$warmup" 0 1000000
+arm_int --interval "$interval" 1 3600
+if [ -f "$(arm_abspath "$scenario")" ]; then scn_file=$(arm_abspath "$scenario")
+else scn_file=$REPO/scenarios/$scenario.scn; fi
+[ -f "$scn_file" ] || arm_usage "--scenario: no scenario '$scenario' (a file, or a name in scenarios/)"
+
+# the output folder is removed and made again: only when it is absent, empty or a soak's
+if [ -d "$out" ] && [ -n "$(ls -A "$out" 2>/dev/null)" ] && [ ! -f "$out/.soak_output" ]; then
+  arm_usage "--out $out: not empty and not written by soak.sh (nothing removed)"
+fi
 
 if [ -z "${ARM_SOAK_INNER:-}" ]; then
   for p in armchair-sim armchair-planner armchair-robot; do
@@ -61,7 +72,7 @@ desc=$("$BIN/armchair-sim" --scenario "$scn_file" --describe) || exit 2
 n_robots=$(sed -n 's/^n_robots=//p' <<<"$desc")
 human_table=$(sed -n 's/^human_table=//p' <<<"$desc")
 airl_table=$(sed -n 's/^airl_table=//p' <<<"$desc")
-rm -rf "$out" && mkdir -p "$out"
+rm -rf "$out" && mkdir -p "$out" && : >"$out/.soak_output"
 
 declare -A PID=()
 cleanup() {
@@ -82,11 +93,11 @@ group_users() { awk '$1 == "434CFFEF" { s += $2 } END { print s + 0 }' /proc/net
 
 # the soak's key (docs/SECURITY.md): fresh, mode 0600, every message signed
 (umask 077 && od -An -v -N32 -tx1 /dev/urandom | tr -d ' \n' >"$out/mission.key")
-"$BIN/armchair-planner" --scenario "$scn_file" --table "$airl_table" --robots "$n_robots" \
+"${ARM_BOUND[@]}" "$BIN/armchair-planner" --scenario "$scn_file" --table "$airl_table" --robots "$n_robots" \
     --deterministic --lcm-url "$URL" --key "$out/mission.key" 2>"$out/planner.log" &
 PID[planner]=$!
 for ((i = 1; i <= n_robots; i++)); do
-  "$BIN/armchair-robot" --id "$i" --lcm-url "$URL" --scenario "$scn_file" \
+  "${ARM_BOUND[@]}" "$BIN/armchair-robot" --id "$i" --lcm-url "$URL" --scenario "$scn_file" \
       --key "$out/mission.key" 2>"$out/robot$i.log" &
   PID[robot$i]=$!
 done
@@ -94,7 +105,7 @@ t=0
 while [ "$(group_users)" -lt $((1 + n_robots)) ] && [ $t -lt 100 ]; do sleep 0.1; t=$((t + 1)); done
 [ "$(group_users)" -ge $((1 + n_robots)) ] || { echo "soak: the peers do not listen" >&2; exit 1; }
 
-"$BIN/armchair-sim" --scenario "$scn_file" --table "$human_table" --seed "$seed" --lockstep \
+"${ARM_BOUND[@]}" "$BIN/armchair-sim" --scenario "$scn_file" --table "$human_table" --seed "$seed" --lockstep \
     --missions "$missions" --lcm-url "$URL" --summary "$out/last_summary.json" \
     --key "$out/mission.key" \
     >"$out/missions.txt" 2>"$out/sim.log" &
@@ -133,7 +144,7 @@ cleanup
 done_n=$(grep -c "reached F\|max steps" "$out/missions.txt")
 PY=$REPO/.venv/bin/python
 [ -x "$PY" ] || PY=python3
-"$PY" - "$out/samples.tsv" "$warmup" "$missions" "$done_n" "$elapsed" "$sim_rc" "$dead" \
+"${ARM_BOUND[@]}" "$PY" - "$out/samples.tsv" "$warmup" "$missions" "$done_n" "$elapsed" "$sim_rc" "$dead" \
     >"$out/soak.md" <<'EOF'
 import csv, sys
 path, warmup, missions, done, elapsed, sim_rc, dead = sys.argv[1:8]

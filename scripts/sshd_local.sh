@@ -24,6 +24,8 @@
 # Exit status: 0 done; 1 sshd failed to start or to stop; 2 usage error or missing package.
 set -euo pipefail
 SCRIPT=$(readlink -f "${BASH_SOURCE[0]}")
+ARM_PROG=sshd_local
+. "$(dirname "$SCRIPT")/lib_cli.sh"
 REPO=$(cd "$(dirname "$SCRIPT")/.." && pwd -P)
 
 usage() { sed -n '2,/^set -euo/p' "$SCRIPT" | sed '$d; s/^# \{0,1\}//'; }
@@ -40,8 +42,8 @@ dir=$1; shift
 hosts=2; port=22220; private=0
 while [ $# -gt 0 ]; do
   case "$1" in
-    --hosts) hosts=${2:?}; shift 2 ;;
-    --port) port=${2:?}; shift 2 ;;
+    --hosts) arm_need "$@"; hosts=$2; shift 2 ;;
+    --port) arm_need "$@"; port=$2; shift 2 ;;
     --private) private=1; shift ;;
     *) die "unknown option '$1' (see --help)" ;;
   esac
