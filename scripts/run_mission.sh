@@ -89,10 +89,10 @@ while [ $# -gt 0 ]; do
     --no-build) build=0; shift ;;
     --no-figures) figures=0; shift ;;
     --keep-dump) keep_dump=1; shift ;;
-    --model) model=${2:?}; shift 2 ;;
-    --without) without+=("${2:?}"); shift 2 ;;
-    --human-epsilon) human_eps=${2:?}; shift 2 ;;
-    --capture-rule) capture_rule=${2:?}; shift 2 ;;
+    --model) need "$@"; model=$2; shift 2 ;;
+    --without) need "$@"; without+=("$2"); shift 2 ;;
+    --human-epsilon) need "$@"; human_eps=$2; shift 2 ;;
+    --capture-rule) need "$@"; capture_rule=$2; shift 2 ;;
     --allow-degraded) allow_degraded=1; shift ;;
     --key) need "$@"; key_file=$2; shift 2 ;;
     --insecure) insecure=1; shift ;;

@@ -15,7 +15,7 @@
 # Knobs: PIL_OUT (default out/pil), PIL_SCENARIO (env1_sparse), PIL_SEED (3), PIL_STEPS (6).
 # Prints "suite-pil: N passed, N failed"; exit status non-zero on a failure.
 set -uo pipefail
-cd "$(dirname "$0")/.."
+cd "$(dirname "$(readlink -f "$0")")/.."
 export PYTHONPATH="$PWD/offline:$PWD/build/lcmgen/python:$PWD/scripts${PYTHONPATH:+:$PYTHONPATH}"
 OUT=${PIL_OUT:-out/pil}
 SCN=${PIL_SCENARIO:-env1_sparse}

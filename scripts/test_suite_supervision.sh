@@ -14,6 +14,13 @@
 #                       run ends within 2 s, exit 1, naming the robot and its last lines
 #   kill9-script        run_mission.sh killed with SIGKILL: within 1 s no process it started
 #                       is alive (parent death signal)
+#   scripts-usage       10 scripts of scripts/ (soak, campaign_parallel, campaign_suite,
+#                       campaign_figures, replay_planner, fuzz_run, run_mission, campaign_slurm,
+#                       run_tests): a value missing or out of range, an unknown scenario or
+#                       method: exit 2 naming it, the --out folder not made
+#   scripts-any-cwd     every script's --help run as ./NAME.sh from scripts/: exit 0
+#   kill9-scripts       kill -9 of campaign_parallel.sh (GNU parallel, 2 armchair-campaign
+#                       jobs) and of soak.sh (planner, 2 robots, sim): 1 s later none alive
 #   degraded-exit       robot 2 stopped (SIGSTOP) 2 s in a real-time mission: summary.json
 #                       "degraded" with commands-substituted, robot 2 at fault, exit 3;
 #                       with --allow-degraded exit 0
@@ -182,6 +189,84 @@ if [ "$rc_0" -eq 3 ] && [ "$rc_1" -eq 0 ] && grep -q '"degraded": true' "$s" &&
 else
   fail degraded-exit "exits $rc_0 / $rc_1: $(grep -E 'degraded|at_fault' "$s" 2>&1 | tr '\n' ' ')"
 fi
+
+# ---- scripts-usage, scripts-any-cwd: every script of scripts/ a user runs -----------------
+# a value missing or out of range: exit 2 with one line naming it, before anything is made
+# (the --out folder named does not appear); --help from scripts/ as ./NAME.sh: exit 0
+msgs=""; ok=1; n=0
+bad_out=$OUT/never-made
+while IFS='|' read -r script args want; do
+  n=$((n + 1))
+  # shellcheck disable=SC2086
+  err=$(scripts/$script $args 2>&1 >/dev/null); rc=$?
+  if [ $rc -ne 2 ] || ! grep -qE -- "$want" <<<"$err" || [ -e "$bad_out" ]; then
+    ok=0; msgs+="$script $args: exit $rc '$err'$([ -e "$bad_out" ] && echo ' (made the folder)'); "
+  fi
+  rm -rf "$bad_out"
+done <<LIST
+soak.sh|--out $bad_out --missions|--missions: missing value
+soak.sh|--out $bad_out --missions 0|--missions: expected an integer in 1\.\.
+soak.sh|--out $bad_out --interval x|--interval: expected an integer
+campaign_parallel.sh|--out $bad_out --missions|--missions: missing value
+campaign_parallel.sh|--out $bad_out --shards 0|--shards: expected an integer in 1\.\.
+campaign_parallel.sh|--out $bad_out --scenarios nope|no scenarios/nope.scn
+campaign_parallel.sh|--out $bad_out --methods fast|--methods: armchair, open-loop or no-support
+campaign_suite.sh|main --out $bad_out --jobs|--jobs: missing value
+campaign_suite.sh|main --out $bad_out --epsilons 2|--epsilons: '2' is not a number
+campaign_figures.sh|--model|--model: missing value
+replay_planner.sh|--out $bad_out --log|--log: missing value
+replay_planner.sh|--out $bad_out --log /no/such.lcmlog|--log: no file
+fuzz_run.sh|run 5s fuzz_lcm_plan_t|SECONDS: expected an integer
+run_mission.sh|--out $bad_out --model|--model: needs a value
+campaign_slurm.sh|submit --out $bad_out --missions|--missions: missing value
+run_tests.sh|no-such-suite|no suite 'no-such-suite'
+LIST
+cwd_bad=""
+for f in scripts/*.sh; do
+  b=$(basename "$f")
+  case "$b" in lcm_log_wait.sh|lib_cli.sh|test_suite_*) continue ;; esac # libraries; the suites run from make
+  (cd scripts && "./$b" --help >/dev/null 2>&1) || cwd_bad+="$b "
+done
+if [ $ok -eq 1 ]; then pass scripts-usage "$n bad command lines of 10 scripts: exit 2, named, nothing made"
+else fail scripts-usage "$msgs"; fi
+if [ -z "$cwd_bad" ]; then pass scripts-any-cwd "every script: ./NAME.sh --help from scripts/ exits 0"
+else fail scripts-any-cwd "--help from scripts/ failed: $cwd_bad"; fi
+
+# ---- kill9-scripts: campaign_parallel.sh and soak.sh killed with SIGKILL ------------------
+# (their jobs: GNU parallel and armchair-campaign; the planner, robots and sim of the soak)
+msgs=""; ok=1
+for which in campaign soak; do
+  rm -rf "$OUT/k9-$which"
+  if [ $which = campaign ]; then
+    cmd=(scripts/campaign_parallel.sh --missions 40 --shards 2 --jobs 2 --methods armchair
+         --scenarios env1_sparse --out "$OUT/k9-$which" --no-aggregate --quiet)
+    want=armchair-campaign
+  else
+    cmd=(scripts/soak.sh --missions 500 --out "$OUT/k9-$which")
+    want=armchair-sim
+  fi
+  setsid bash -c 'echo $$ >"$0"; exec "$@"' "$OUT/k9-$which.sid" "${cmd[@]}" >"$OUT/k9-$which.out" 2>&1 &
+  k9=$!
+  t=0; sid=""
+  while [ $t -lt 300 ]; do
+    sid=$(cat "$OUT/k9-$which.sid" 2>/dev/null)
+    [ -n "$sid" ] && pid_of "$sid" "$want" >/dev/null && break
+    sleep 0.1; t=$((t + 1))
+  done
+  sleep 1
+  before=$(live_in_session "$sid" | wc -l)
+  kill -KILL "$sid" 2>/dev/null
+  sleep 1
+  left=$(live_in_session "$sid" | tr '\n' ' ')
+  wait "$k9" 2>/dev/null
+  if [ "$before" -lt 3 ] || [ -n "$left" ]; then
+    ok=0; msgs+="$which: $before processes before, alive 1 s after: '$left'; "
+  else
+    msgs+="$which: $before processes, none left; "
+  fi
+  cleanup_session "$sid"
+done
+if [ $ok -eq 1 ]; then pass kill9-scripts "$msgs"; else fail kill9-scripts "$msgs"; fi
 
 # ---- degraded-planner and duplicate-id: processes by hand in a private namespace ----------
 desc=$("$BIN/armchair-sim" --scenario scenarios/env1_sparse.scn --describe)

@@ -20,7 +20,7 @@
 #                       headless, on every channel the mission publishes
 # Prints "suite-tools: N passed, N failed"; exit status non-zero on a failure.
 set -uo pipefail
-cd "$(dirname "$0")/.."
+cd "$(dirname "$(readlink -f "$0")")/.."
 REPO=$PWD
 BIN=$REPO/build/bin
 PY=$REPO/.venv/bin/python
