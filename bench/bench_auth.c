@@ -140,65 +140,82 @@ static int decode(int m, const uint8_t *buf, int len)
     }
 }
 
+/* What one timed batch works on (measure's state for the steps below). */
+typedef struct bench_ctx {
+    int m, len, slen, bad;
+    const char *chan;
+    arm_auth_signer_t *s;
+    arm_auth_verifier_t *v;
+    uint64_t now;
+} bench_ctx_t;
+typedef void (*bench_step_fn)(bench_ctx_t *c);
+
+/* The one timing loop: n samples, each BENCH_BATCH operations of run (timed, thread CPU
+ * time) after prepare (untimed; may be NULL); per-operation times into samples[], their
+ * median and 95th percentile into *med, *p95. */
+static void time_batches(int n, bench_ctx_t *c, bench_step_fn prepare, bench_step_fn run,
+                         double *med, double *p95)
+{
+    for (int it = 0; it < n; it++) {
+        if (prepare)
+            prepare(c);
+        double t0 = cpu_us();
+        run(c);
+        samples[it] = (cpu_us() - t0) / BENCH_BATCH;
+    }
+    quantiles(n, med, p95);
+}
+
+/* sign: each message into its own buffer (kept for verify) */
+static void step_sign(bench_ctx_t *c)
+{
+    for (int b = 0; b < BENCH_BATCH; b++) {
+        memcpy(g_signed[b], g_buf, (size_t)c->len);
+        c->slen = arm_auth_sign(c->s, c->chan, g_signed[b], (size_t)c->len, BENCH_BUF_BYTES,
+                                c->now);
+        c->bad += c->slen < 0;
+    }
+}
+
+/* verify: fresh signatures each sample (a replay would stop at the window) */
+static void step_verify(bench_ctx_t *c)
+{
+    for (int b = 0; b < BENCH_BATCH; b++)
+        c->bad += arm_auth_verify(c->v, c->chan, g_signed[b], (size_t)c->slen, 0xffffffffu,
+                                  c->now, NULL, NULL) != ARM_AUTH_OK;
+}
+
+static void step_encode(bench_ctx_t *c)
+{
+    for (int b = 0; b < BENCH_BATCH; b++)
+        encode(c->m, g_signed[b]);
+}
+
+static void step_decode(bench_ctx_t *c)
+{
+    for (int b = 0; b < BENCH_BATCH; b++)
+        decode(c->m, g_buf, c->len);
+}
+
 static int measure(int m, int iters, const arm_auth_key_t *key, figures_t *f)
 {
     arm_auth_signer_t s;
     static arm_auth_verifier_t v;
-    const char *chan = k_name[m];
-    int len = encode(m, g_buf);
-    if (len < 0)
+    bench_ctx_t c = { .m = m, .chan = k_name[m], .s = &s, .v = &v };
+    c.len = encode(m, g_buf);
+    if (c.len < 0)
         return -1;
-    f->bytes = len;
+    f->bytes = c.len;
     arm_auth_signer_init(&s, key, ARM_AUTH_SENDER_SIM);
     arm_auth_verifier_init(&v, key, 0);
-    uint64_t now = arm_auth_wall_us();
-    int n = iters / BENCH_BATCH;
-    int slen = 0;
-    /* sign: BENCH_BATCH messages per sample, each into its own buffer (kept for verify) */
-    for (int it = 0; it < n; it++) {
-        double t0 = cpu_us();
-        for (int b = 0; b < BENCH_BATCH; b++) {
-            memcpy(g_signed[b], g_buf, (size_t)len);
-            slen = arm_auth_sign(&s, chan, g_signed[b], (size_t)len, BENCH_BUF_BYTES, now);
-        }
-        samples[it] = (cpu_us() - t0) / BENCH_BATCH;
-        if (slen < 0)
-            return -1;
-    }
-    quantiles(n, &f->sign_med, &f->sign_p95);
-    /* verify: fresh signatures each sample (a replay would stop at the window) */
-    uint32_t all = 0xffffffffu;
-    for (int it = 0; it < n; it++) {
-        for (int b = 0; b < BENCH_BATCH; b++) {
-            memcpy(g_signed[b], g_buf, (size_t)len);
-            arm_auth_sign(&s, chan, g_signed[b], (size_t)len, BENCH_BUF_BYTES, now);
-        }
-        int bad = 0;
-        double t0 = cpu_us();
-        for (int b = 0; b < BENCH_BATCH; b++)
-            bad += arm_auth_verify(&v, chan, g_signed[b], (size_t)slen, all, now, NULL, NULL) !=
-                   ARM_AUTH_OK;
-        samples[it] = (cpu_us() - t0) / BENCH_BATCH;
-        if (bad)
-            return -1;
-    }
-    quantiles(n, &f->verify_med, &f->verify_p95);
+    c.now = arm_auth_wall_us();
+    const int n = iters / BENCH_BATCH;
     double p95;
-    for (int it = 0; it < n; it++) {
-        double t0 = cpu_us();
-        for (int b = 0; b < BENCH_BATCH; b++)
-            encode(m, g_signed[b]);
-        samples[it] = (cpu_us() - t0) / BENCH_BATCH;
-    }
-    quantiles(n, &f->enc_med, &p95);
-    for (int it = 0; it < n; it++) {
-        double t0 = cpu_us();
-        for (int b = 0; b < BENCH_BATCH; b++)
-            decode(m, g_buf, len);
-        samples[it] = (cpu_us() - t0) / BENCH_BATCH;
-    }
-    quantiles(n, &f->dec_med, &p95);
-    return 0;
+    time_batches(n, &c, NULL, step_sign, &f->sign_med, &f->sign_p95);
+    time_batches(n, &c, step_sign, step_verify, &f->verify_med, &f->verify_p95);
+    time_batches(n, &c, NULL, step_encode, &f->enc_med, &p95);
+    time_batches(n, &c, NULL, step_decode, &f->dec_med, &p95);
+    return c.bad ? -1 : 0;
 }
 
 int main(int argc, char **argv)

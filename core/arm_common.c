@@ -3,6 +3,9 @@
  */
 #include "core/arm_common.h"
 
+#include <stdarg.h>
+#include <stdio.h>
+
 /* Index = -code; one entry per arm_err_t from ARM_OK to the one before ARM_ERR_LAST. */
 static const char *const arm_err_messages[] = {
     "ok",                               /* ARM_OK */
@@ -27,4 +30,20 @@ const char *arm_strerror(int err)
     if (err > 0 || err <= ARM_ERR_LAST)
         return "unknown error";
     return arm_err_messages[-err];
+}
+
+int arm_errf(char *err, size_t errlen, int rc, const char *name, const char *fmt, ...)
+{
+    va_list ap;
+    int n;
+
+    if (err == NULL || errlen == 0)
+        return rc;
+    n = snprintf(err, errlen, "%s: ", name ? name : "?");
+    if (n < 0 || (size_t)n >= errlen)
+        return rc;
+    va_start(ap, fmt);
+    vsnprintf(err + n, errlen - (size_t)n, fmt, ap);
+    va_end(ap);
+    return rc;
 }

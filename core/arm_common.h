@@ -41,6 +41,12 @@ typedef enum arm_err {
 /* Static message for an arm_err_t ("unknown error" outside the enum). */
 const char *arm_strerror(int err);
 
+/* The one error formatter of the loaders: "NAME: <fmt ...>" into err[0..errlen) (nothing
+ * when err is NULL or errlen 0; cut to fit); returns rc, so that a loader can
+ * `return arm_errf(err, errlen, ARM_ERR_FORMAT, path, "bad magic");`. */
+int arm_errf(char *err, size_t errlen, int rc, const char *name, const char *fmt, ...)
+    __attribute__((format(printf, 5, 6)));
+
 /* A grid cell: column c along x, row r along y, both 0..6 when valid. */
 typedef struct arm_cell {
     int c;

@@ -8,7 +8,6 @@
 #include <errno.h>
 #include <float.h>
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -29,23 +28,6 @@
 #define NET_MAX_BYTES   ((size_t)ARM_NET_MAX_FLOATS * 4u + 65536u)
 #define NET_KERNEL      3
 #define NET_LEAKY_SLOPE 0.01
-
-__attribute__((format(printf, 5, 6)))
-static int net_fail(char *err, size_t errlen, int rc, const char *name, const char *fmt, ...)
-{
-    va_list ap;
-    int n;
-
-    if (err == NULL || errlen == 0)
-        return rc;
-    n = snprintf(err, errlen, "%s: ", name);
-    if (n < 0 || (size_t)n >= errlen)
-        return rc;
-    va_start(ap, fmt);
-    vsnprintf(err + n, errlen - (size_t)n, fmt, ap);
-    va_end(ap);
-    return rc;
-}
 
 /* ---- exp ------------------------------------------------------------------------------ */
 
@@ -128,7 +110,7 @@ static bool take_text(const char *line, const char *key, char *dst, size_t len)
 
 #define HDR_FAIL(...) \
     do { \
-        rc = net_fail(err, errlen, ARM_ERR_FORMAT, name, __VA_ARGS__); \
+        rc = arm_errf(err, errlen, ARM_ERR_FORMAT, name, __VA_ARGS__); \
         goto fail; \
     } while (0)
 
@@ -145,13 +127,13 @@ int arm_policy_net_parse(arm_policy_net_t *n, const uint8_t *buf, size_t len, co
 
     memset(n, 0, sizeof *n);
     if (buf == NULL || len < NET_CRC_BYTES)
-        return net_fail(err, errlen, ARM_ERR_FORMAT, name, "truncated: %zu bytes", len);
+        return arm_errf(err, errlen, ARM_ERR_FORMAT, name, "truncated: %zu bytes", len);
     if (!next_line(&r) || sscanf(r.line, "ARMNET %u%7s", &u1, tail) != 1 ||
         strncmp(r.line, NET_MAGIC_LINE " ", 7) != 0)
-        return net_fail(err, errlen, ARM_ERR_FORMAT, name,
+        return arm_errf(err, errlen, ARM_ERR_FORMAT, name,
                         "bad magic (not an ARMNET policy network; line 1 must be \"ARMNET 1\")");
     if (u1 != ARM_NET_VERSION)
-        return net_fail(err, errlen, ARM_ERR_VERSION, name,
+        return arm_errf(err, errlen, ARM_ERR_VERSION, name,
                         "unsupported version %u (expected %d)", u1, ARM_NET_VERSION);
     n->version = u1;
     if (!next_line(&r) || !take_text(r.line, "name", n->name, sizeof n->name))
@@ -179,7 +161,7 @@ int arm_policy_net_parse(arm_policy_net_t *n, const uint8_t *buf, size_t len, co
     if (!next_line(&r) || sscanf(r.line, "conv %u%7s", &u1, tail) != 1)
         HDR_FAIL("line %d: expected \"conv N\"", r.line_no);
     if (u1 > ARM_NET_MAX_CONV) {
-        rc = net_fail(err, errlen, ARM_ERR_CAPACITY, name, "line %d: %u conv layers (at most %d)",
+        rc = arm_errf(err, errlen, ARM_ERR_CAPACITY, name, "line %d: %u conv layers (at most %d)",
                       r.line_no, u1, ARM_NET_MAX_CONV);
         goto fail;
     }
@@ -196,7 +178,7 @@ int arm_policy_net_parse(arm_policy_net_t *n, const uint8_t *buf, size_t len, co
             HDR_FAIL("line %d: conv2d must be kernel 3, padding 1, activation relu, "
                      "leaky_relu_0.01 or none", r.line_no);
         if ((int)u1 != width || u2 < 1 || u2 * ARM_N_CELLS > ARM_NET_MAX_WIDTH) {
-            rc = net_fail(err, errlen, ARM_ERR_INVALID, name,
+            rc = arm_errf(err, errlen, ARM_ERR_INVALID, name,
                           "line %d: conv2d %u -> %u channels (input has %d; at most %d "
                           "channels)", r.line_no, u1, u2, width,
                           ARM_NET_MAX_WIDTH / ARM_N_CELLS);
@@ -215,7 +197,7 @@ int arm_policy_net_parse(arm_policy_net_t *n, const uint8_t *buf, size_t len, co
     if (!next_line(&r) || sscanf(r.line, "linear %u%7s", &u1, tail) != 1 || u1 < 1)
         HDR_FAIL("line %d: expected \"linear N\" (N >= 1)", r.line_no);
     if (u1 > ARM_NET_MAX_LINEAR) {
-        rc = net_fail(err, errlen, ARM_ERR_CAPACITY, name,
+        rc = arm_errf(err, errlen, ARM_ERR_CAPACITY, name,
                       "line %d: %u linear layers (at most %d)", r.line_no, u1,
                       ARM_NET_MAX_LINEAR);
         goto fail;
@@ -232,7 +214,7 @@ int arm_policy_net_parse(arm_policy_net_t *n, const uint8_t *buf, size_t len, co
             HDR_FAIL("line %d: bad activation \"%s\" (relu, leaky_relu_0.01 or none)",
                      r.line_no, act);
         if ((int)u1 != width || u2 < 1 || u2 > ARM_NET_MAX_WIDTH) {
-            rc = net_fail(err, errlen, ARM_ERR_INVALID, name,
+            rc = arm_errf(err, errlen, ARM_ERR_INVALID, name,
                           "line %d: layer %u -> %u (its input is %d wide; at most %d units)",
                           r.line_no, u1, u2, width, ARM_NET_MAX_WIDTH);
             goto fail;
@@ -244,12 +226,12 @@ int arm_policy_net_parse(arm_policy_net_t *n, const uint8_t *buf, size_t len, co
             n->max_width = width;
     }
     if (n->max_width > ARM_NET_MAX_WIDTH) {
-        rc = net_fail(err, errlen, ARM_ERR_CAPACITY, name, "input %d wide (at most %d)",
+        rc = arm_errf(err, errlen, ARM_ERR_CAPACITY, name, "input %d wide (at most %d)",
                       n->max_width, ARM_NET_MAX_WIDTH);
         goto fail;
     }
     if (width != ARM_N_ACTIONS || n->linear[n->n_linear - 1].act != ARM_NET_ACT_NONE) {
-        rc = net_fail(err, errlen, ARM_ERR_INVALID, name,
+        rc = arm_errf(err, errlen, ARM_ERR_INVALID, name,
                       "the last layer must give %d logits with activation none", ARM_N_ACTIONS);
         goto fail;
     }
@@ -263,13 +245,13 @@ int arm_policy_net_parse(arm_policy_net_t *n, const uint8_t *buf, size_t len, co
     for (i = 0; i < n->n_linear; i++)
         need += (size_t)n->linear[i].n_out * ((size_t)n->linear[i].n_in + 1u);
     if (n_floats != need) {
-        rc = net_fail(err, errlen, ARM_ERR_INVALID, name,
+        rc = arm_errf(err, errlen, ARM_ERR_INVALID, name,
                       "line %d: data holds %lu floats, the layers need %zu", r.line_no,
                       n_floats, need);
         goto fail;
     }
     if (need > ARM_NET_MAX_FLOATS) {
-        rc = net_fail(err, errlen, ARM_ERR_CAPACITY, name, "%zu parameters (at most %u)",
+        rc = arm_errf(err, errlen, ARM_ERR_CAPACITY, name, "%zu parameters (at most %u)",
                       need, ARM_NET_MAX_FLOATS);
         goto fail;
     }
@@ -277,7 +259,7 @@ int arm_policy_net_parse(arm_policy_net_t *n, const uint8_t *buf, size_t len, co
         HDR_FAIL("line %d: expected \"end\"", r.line_no);
     off = r.pos;
     if (len != off + need * 4u + NET_CRC_BYTES) {
-        rc = net_fail(err, errlen, ARM_ERR_FORMAT, name,
+        rc = arm_errf(err, errlen, ARM_ERR_FORMAT, name,
                       "%s: %zu bytes, expected %zu (header %zu + %zu floats + CRC)",
                       len < off + need * 4u + NET_CRC_BYTES ? "truncated" : "wrong size", len,
                       off + need * 4u + NET_CRC_BYTES, off, need);
@@ -287,13 +269,13 @@ int arm_policy_net_parse(arm_policy_net_t *n, const uint8_t *buf, size_t len, co
                (uint32_t)buf[len - 2] << 16 | (uint32_t)buf[len - 1] << 24;
     crc = arm_crc32(buf, len - NET_CRC_BYTES);
     if (crc != crc_file) {
-        rc = net_fail(err, errlen, ARM_ERR_CHECKSUM, name,
+        rc = arm_errf(err, errlen, ARM_ERR_CHECKSUM, name,
                       "checksum mismatch (stored 0x%08x, computed 0x%08x)", crc_file, crc);
         goto fail;
     }
     n->params = malloc(need * sizeof(float));
     if (n->params == NULL && need > 0) {
-        rc = net_fail(err, errlen, ARM_ERR_NOMEM, name, "out of memory (%zu floats)", need);
+        rc = arm_errf(err, errlen, ARM_ERR_NOMEM, name, "out of memory (%zu floats)", need);
         goto fail;
     }
     n->n_params = need;
@@ -305,7 +287,7 @@ int arm_policy_net_parse(arm_policy_net_t *n, const uint8_t *buf, size_t len, co
 
         memcpy(&f, &w, sizeof f);
         if (!isfinite(f)) {
-            rc = net_fail(err, errlen, ARM_ERR_INVALID, name,
+            rc = arm_errf(err, errlen, ARM_ERR_INVALID, name,
                           "parameter %zu is not finite", k);
             goto fail;
         }
@@ -340,23 +322,23 @@ int arm_policy_net_load(arm_policy_net_t *n, const char *path, char *err, size_t
     memset(n, 0, sizeof *n);
     f = fopen(path, "rb");
     if (f == NULL)
-        return net_fail(err, errlen, ARM_ERR_IO, path, "cannot open: %s", strerror(errno));
+        return arm_errf(err, errlen, ARM_ERR_IO, path, "cannot open: %s", strerror(errno));
     if (fseek(f, 0, SEEK_END) != 0 || (size = ftell(f)) < 0 || fseek(f, 0, SEEK_SET) != 0) {
         fclose(f);
-        return net_fail(err, errlen, ARM_ERR_IO, path, "cannot read: %s", strerror(errno));
+        return arm_errf(err, errlen, ARM_ERR_IO, path, "cannot read: %s", strerror(errno));
     }
     if ((size_t)size > NET_MAX_BYTES) {
         fclose(f);
-        return net_fail(err, errlen, ARM_ERR_CAPACITY, path, "%ld bytes (at most %zu)", size,
+        return arm_errf(err, errlen, ARM_ERR_CAPACITY, path, "%ld bytes (at most %zu)", size,
                         NET_MAX_BYTES);
     }
     buf = malloc((size_t)size + 1u);
     if (buf == NULL) {
         fclose(f);
-        return net_fail(err, errlen, ARM_ERR_NOMEM, path, "out of memory");
+        return arm_errf(err, errlen, ARM_ERR_NOMEM, path, "out of memory");
     }
     if (fread(buf, 1, (size_t)size, f) != (size_t)size) {
-        rc = net_fail(err, errlen, ARM_ERR_IO, path, "cannot read: short read");
+        rc = arm_errf(err, errlen, ARM_ERR_IO, path, "cannot read: short read");
         fclose(f);
         free(buf);
         return rc;
@@ -493,12 +475,12 @@ int arm_policy_net_compile(const arm_policy_net_t *n, const arm_scenario_t *s,
     int i, a;
 
     if (s->n_targets < 0 || s->n_targets > ARM_MAX_TARGETS)
-        return net_fail(err, errlen, ARM_ERR_CAPACITY, s->name, "%d targets (at most %d)",
+        return arm_errf(err, errlen, ARM_ERR_CAPACITY, s->name, "%d targets (at most %d)",
                         s->n_targets, ARM_MAX_TARGETS);
     n_masks = 1u << s->n_targets;
     need = (size_t)n_masks * ARM_N_CELLS * ARM_N_ACTIONS;
     if (out_len < need)
-        return net_fail(err, errlen, ARM_ERR_CAPACITY, s->name,
+        return arm_errf(err, errlen, ARM_ERR_CAPACITY, s->name,
                         "output holds %zu floats, the table needs %zu", out_len, need);
     arm_mdp_env_from_scenario(&env, s);
     memset(&st, 0, sizeof st);
@@ -510,7 +492,7 @@ int arm_policy_net_compile(const arm_policy_net_t *n, const arm_scenario_t *s,
             arm_policy_net_probs(n, maps, scratch, p);
             for (a = 0; a < ARM_N_ACTIONS; a++)
                 if (!isfinite(p[a]))
-                    return net_fail(err, errlen, ARM_ERR_INVALID, n->name,
+                    return arm_errf(err, errlen, ARM_ERR_INVALID, n->name,
                                     "the network's output is not finite at (mask %u, cell %d) "
                                     "of %s (weights too large?)", m, i, s->name);
             for (a = 0; a < ARM_N_ACTIONS; a++)

@@ -6,7 +6,6 @@
 
 #include <errno.h>
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -36,23 +35,6 @@
 #define TBL_UNUSED        0xFF
 
 static const uint8_t tbl_magic[8] = { 'A', 'R', 'M', 'T', 'B', 'L', 0, 0 };
-
-__attribute__((format(printf, 5, 6)))
-static int tbl_fail(char *err, size_t errlen, int rc, const char *name, const char *fmt, ...)
-{
-    va_list ap;
-    int n;
-
-    if (err == NULL || errlen == 0)
-        return rc;
-    n = snprintf(err, errlen, "%s: ", name);
-    if (n < 0 || (size_t)n >= errlen)
-        return rc;
-    va_start(ap, fmt);
-    vsnprintf(err + n, errlen - (size_t)n, fmt, ap);
-    va_end(ap);
-    return rc;
-}
 
 static uint32_t rd_u32(const uint8_t *p)
 {
@@ -166,57 +148,57 @@ static int tbl_check(arm_policy_table_t *t, const uint8_t *buf, size_t avail, si
     float *probs;
 
     if (total < TBL_MIN_BYTES || avail < TBL_MIN_BYTES)
-        return tbl_fail(err, errlen, ARM_ERR_FORMAT, name,
+        return arm_errf(err, errlen, ARM_ERR_FORMAT, name,
                         "truncated: %zu bytes (a table has at least %u)", total,
                         (unsigned)TBL_MIN_BYTES);
     if (memcmp(buf + TBL_OFF_MAGIC, tbl_magic, sizeof tbl_magic) != 0)
-        return tbl_fail(err, errlen, ARM_ERR_FORMAT, name, "bad magic (not a policy table)");
+        return arm_errf(err, errlen, ARM_ERR_FORMAT, name, "bad magic (not a policy table)");
     version = rd_u32(buf + TBL_OFF_VERSION);
     if (version != ARM_TABLE_VERSION)
-        return tbl_fail(err, errlen, ARM_ERR_VERSION, name,
+        return arm_errf(err, errlen, ARM_ERR_VERSION, name,
                         "unsupported version %u (expected %d)", version, ARM_TABLE_VERSION);
     nt = rd_u32(buf + TBL_OFF_NTARGETS);
     if (nt > ARM_MAX_TARGETS)
-        return tbl_fail(err, errlen, ARM_ERR_FORMAT, name, "bad n_targets %u (at most %d)", nt,
+        return arm_errf(err, errlen, ARM_ERR_FORMAT, name, "bad n_targets %u (at most %d)", nt,
                         ARM_MAX_TARGETS);
     n_masks = 1u << nt;
     n_floats = (size_t)n_masks * TBL_MASK_FLOATS;
     expect_len = TBL_MIN_BYTES + n_floats * 4u;
     if (total < expect_len)
-        return tbl_fail(err, errlen, ARM_ERR_FORMAT, name, "truncated: %zu bytes, expected %zu",
+        return arm_errf(err, errlen, ARM_ERR_FORMAT, name, "truncated: %zu bytes, expected %zu",
                         total, expect_len);
     if (total != expect_len || avail != total)
-        return tbl_fail(err, errlen, ARM_ERR_FORMAT, name, "wrong size: %zu bytes, expected %zu",
+        return arm_errf(err, errlen, ARM_ERR_FORMAT, name, "wrong size: %zu bytes, expected %zu",
                         total, expect_len);
     crc_stored = rd_u32(buf + total - TBL_CRC_BYTES);
     crc = arm_crc32(buf, total - TBL_CRC_BYTES);
     if (crc != crc_stored)
-        return tbl_fail(err, errlen, ARM_ERR_CHECKSUM, name,
+        return arm_errf(err, errlen, ARM_ERR_CHECKSUM, name,
                         "checksum mismatch (stored 0x%08x, computed 0x%08x)", crc_stored, crc);
     if (rd_u32(buf + TBL_OFF_COLS) != ARM_GRID || rd_u32(buf + TBL_OFF_ROWS) != ARM_GRID ||
         rd_u32(buf + TBL_OFF_ACTIONS) != ARM_N_ACTIONS)
-        return tbl_fail(err, errlen, ARM_ERR_FORMAT, name,
+        return arm_errf(err, errlen, ARM_ERR_FORMAT, name,
                         "grid %u x %u with %u actions, expected 7 x 7 with 5",
                         rd_u32(buf + TBL_OFF_COLS), rd_u32(buf + TBL_OFF_ROWS),
                         rd_u32(buf + TBL_OFF_ACTIONS));
     kind = rd_u32(buf + TBL_OFF_KIND);
     if (kind != ARM_POLICY_HUMAN && kind != ARM_POLICY_AIRL)
-        return tbl_fail(err, errlen, ARM_ERR_FORMAT, name, "bad kind %u (0 human, 1 airl)", kind);
+        return arm_errf(err, errlen, ARM_ERR_FORMAT, name, "bad kind %u (0 human, 1 airl)", kind);
     if (expect_kind >= 0 && kind != (uint32_t)expect_kind)
-        return tbl_fail(err, errlen, ARM_ERR_MISMATCH, name,
+        return arm_errf(err, errlen, ARM_ERR_MISMATCH, name,
                         "wrong kind: table holds the %s policy, expected %s", kind_name(kind),
                         kind_name((uint32_t)expect_kind));
     hash = rd_u64(buf + TBL_OFF_HASH);
     copy_text(tname, buf + TBL_OFF_NAME);
     if (!stored_layout_hash(buf, nt, &own_hash) || own_hash != hash)
-        return tbl_fail(err, errlen, ARM_ERR_FORMAT, name,
+        return arm_errf(err, errlen, ARM_ERR_FORMAT, name,
                         "corrupt layout: the stored layout does not give the stored hash "
                         "0x%016llx", (unsigned long long)hash);
     if (expect != NULL) {
         uint64_t want = arm_scenario_layout_hash(expect);
 
         if (want != hash || (uint32_t)expect->n_targets != nt)
-            return tbl_fail(err, errlen, ARM_ERR_MISMATCH, name,
+            return arm_errf(err, errlen, ARM_ERR_MISMATCH, name,
                             "table is for scenario %s (hash 0x%016llx), not %s (hash 0x%016llx)",
                             tname, (unsigned long long)hash, expect->name,
                             (unsigned long long)want);
@@ -232,13 +214,13 @@ static int tbl_check(arm_policy_table_t *t, const uint8_t *buf, size_t avail, si
                 float p = rd_f32(row + 4u * (size_t)a);
 
                 if (!isfinite(p) || p < 0.0f || p > 1.0f)
-                    return tbl_fail(err, errlen, ARM_ERR_FORMAT, name,
+                    return arm_errf(err, errlen, ARM_ERR_FORMAT, name,
                                     "bad probability %g at (mask %u, cell %zu, action %d)",
                                     (double)p, m, i, a);
                 sum += (double)p;
             }
             if (fabs(sum - 1.0) > TBL_ROW_SUM_TOL)
-                return tbl_fail(err, errlen, ARM_ERR_FORMAT, name,
+                return arm_errf(err, errlen, ARM_ERR_FORMAT, name,
                                 "row (mask %u, cell %zu) sums to %.9g, not 1 within 1e-4", m, i,
                                 sum);
         }
@@ -246,7 +228,7 @@ static int tbl_check(arm_policy_table_t *t, const uint8_t *buf, size_t avail, si
 
     probs = malloc(n_floats * sizeof *probs);
     if (probs == NULL)
-        return tbl_fail(err, errlen, ARM_ERR_NOMEM, name, "out of memory (%zu floats)", n_floats);
+        return arm_errf(err, errlen, ARM_ERR_NOMEM, name, "out of memory (%zu floats)", n_floats);
     for (i = 0; i < n_floats; i++)
         probs[i] = rd_f32(buf + ARM_TABLE_HEADER_BYTES + 4u * i);
     t->version = version;
@@ -268,7 +250,7 @@ int arm_policy_table_parse(arm_policy_table_t *t, const uint8_t *buf, size_t len
     if (name == NULL)
         name = "<buffer>";
     if (buf == NULL && len > 0)
-        return tbl_fail(err, errlen, ARM_ERR_INVALID, name, "no buffer");
+        return arm_errf(err, errlen, ARM_ERR_INVALID, name, "no buffer");
     return tbl_check(t, buf, len, len, name, expect, expect_kind, err, errlen);
 }
 
@@ -284,14 +266,14 @@ int arm_policy_table_load(arm_policy_table_t *t, const char *path, const arm_sce
     if (err != NULL && errlen > 0)
         err[0] = '\0';
     if (path == NULL)
-        return tbl_fail(err, errlen, ARM_ERR_INVALID, "<null>", "no path");
+        return arm_errf(err, errlen, ARM_ERR_INVALID, "<null>", "no path");
     f = fopen(path, "rb");
     if (f == NULL)
-        return tbl_fail(err, errlen, ARM_ERR_IO, path, "cannot open: %s", strerror(errno));
+        return arm_errf(err, errlen, ARM_ERR_IO, path, "cannot open: %s", strerror(errno));
     buf = malloc(TBL_MAX_BYTES + 1);
     if (buf == NULL) {
         fclose(f);
-        return tbl_fail(err, errlen, ARM_ERR_NOMEM, path, "out of memory");
+        return arm_errf(err, errlen, ARM_ERR_NOMEM, path, "out of memory");
     }
     /* Read up to one byte past the largest valid table, then count the rest. */
     avail = fread(buf, 1, TBL_MAX_BYTES + 1, f);
@@ -304,7 +286,7 @@ int arm_policy_table_load(arm_policy_table_t *t, const char *path, const arm_sce
             total += k;
     }
     if (ferror(f)) {
-        rc = tbl_fail(err, errlen, ARM_ERR_IO, path, "cannot read: %s", strerror(errno));
+        rc = arm_errf(err, errlen, ARM_ERR_IO, path, "cannot read: %s", strerror(errno));
         fclose(f);
         free(buf);
         return rc;
@@ -391,10 +373,10 @@ int arm_policy_table_encode(const arm_scenario_t *s, arm_policy_kind_t kind, con
     int i, rc;
 
     if (total == 0)
-        return tbl_fail(err, errlen, ARM_ERR_CAPACITY, s->name, "bad n_targets %d (at most %d)",
+        return arm_errf(err, errlen, ARM_ERR_CAPACITY, s->name, "bad n_targets %d (at most %d)",
                         s->n_targets, ARM_MAX_TARGETS);
     if (len < total)
-        return tbl_fail(err, errlen, ARM_ERR_CAPACITY, s->name,
+        return arm_errf(err, errlen, ARM_ERR_CAPACITY, s->name,
                         "buffer of %zu bytes, the table needs %zu", len, total);
     memset(buf, 0, ARM_TABLE_HEADER_BYTES);
     memcpy(buf + TBL_OFF_MAGIC, tbl_magic, sizeof tbl_magic);

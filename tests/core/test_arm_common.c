@@ -33,6 +33,22 @@ static void test_strerror_outside_the_enum_is_unknown(void **state)
     assert_string_equal(arm_strerror(-1000), "unknown error");
 }
 
+static void test_errf_names_the_input_and_returns_rc(void **state)
+{
+    (void)state;
+    char err[32];
+    assert_int_equal(arm_errf(err, sizeof err, ARM_ERR_FORMAT, "a.tbl", "bad magic %d", 7),
+                     ARM_ERR_FORMAT);
+    assert_string_equal(err, "a.tbl: bad magic 7");
+    /* cut to fit, always terminated */
+    assert_int_equal(arm_errf(err, 8, ARM_ERR_IO, "long-name.net", "x"), ARM_ERR_IO);
+    assert_string_equal(err, "long-na");
+    assert_int_equal(arm_errf(err, 12, ARM_ERR_IO, "a.net", "%s", "0123456789"), ARM_ERR_IO);
+    assert_string_equal(err, "a.net: 0123");
+    /* no buffer: only the code */
+    assert_int_equal(arm_errf(NULL, 0, ARM_ERR_RANGE, "x", "y"), ARM_ERR_RANGE);
+}
+
 static void test_cell_index_round_trips(void **state)
 {
     int i;
@@ -56,6 +72,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_strerror_has_a_distinct_message_per_code),
         cmocka_unit_test(test_strerror_outside_the_enum_is_unknown),
+        cmocka_unit_test(test_errf_names_the_input_and_returns_rc),
         cmocka_unit_test(test_cell_index_round_trips),
     };
 
