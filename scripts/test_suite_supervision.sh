@@ -94,7 +94,7 @@ start_bg() {
 pid_of() {
   local p
   for p in $(live_in_session "$1"); do
-    tr '\0' ' ' <"/proc/$p/cmdline" 2>/dev/null | grep -qE "$2" && { echo "$p"; return 0; }
+    tr '\0' ' ' 2>/dev/null <"/proc/$p/cmdline" | grep -qE "$2" && { echo "$p"; return 0; }
   done
   return 1
 }
