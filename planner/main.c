@@ -466,8 +466,8 @@ static void on_plan_raw(const lcm_recv_buf_t *rbuf, const char *channel, void *u
         return; /* not a planner of this mission (a forger, a replay): not counted here */
     a->foreign_plans++;
     arm_ratelog(&a->log, "a PLAN this process did not publish (%u bytes): another "
-                    "armchair-planner on this LCM URL? (two setups on one URL)",
-                    (unsigned)rbuf->data_size);
+                "armchair-planner on this LCM URL? (two setups on one URL)",
+                (unsigned)rbuf->data_size);
 }
 
 /* A horizon-0 hold answering a TEAM_STATE whose status is done. */
