@@ -18,7 +18,8 @@
 #                       campaign_figures, replay_planner, fuzz_run, run_mission, campaign_slurm,
 #                       run_tests): a value missing or out of range, an unknown scenario or
 #                       method: exit 2 naming it, the --out folder not made
-#   scripts-any-cwd     every script's --help run as ./NAME.sh from scripts/: exit 0
+#   scripts-any-cwd     every script's --help run as ./NAME.sh from scripts/: exit 0 and the
+#                       text (campaign_suite.sh and lcm_spy.sh printed nothing: $0 after cd)
 #   kill9-scripts       kill -9 of campaign_parallel.sh (GNU parallel, 2 armchair-campaign
 #                       jobs) and of soak.sh (planner, 2 robots, sim): 1 s later none alive
 #   degraded-exit       robot 2 stopped (SIGSTOP) 2 s in a real-time mission: summary.json
@@ -225,11 +226,14 @@ cwd_bad=""
 for f in scripts/*.sh; do
   b=$(basename "$f")
   case "$b" in lcm_log_wait.sh|lib_cli.sh|test_suite_*) continue ;; esac # libraries; the suites run from make
-  (cd scripts && "./$b" --help >/dev/null 2>&1) || cwd_bad+="$b "
+  # the text itself, not only the exit status: a script that read "$0" after its cd printed
+  # nothing (sed: ./NAME.sh: No such file) and still exited 0
+  h=$(cd scripts && "./$b" --help 2>&1) && [ "$(grep -c . <<<"$h")" -ge 2 ] &&
+    ! grep -q "No such file" <<<"$h" || cwd_bad+="$b "
 done
 if [ $ok -eq 1 ]; then pass scripts-usage "$n bad command lines of 10 scripts: exit 2, named, nothing made"
 else fail scripts-usage "$msgs"; fi
-if [ -z "$cwd_bad" ]; then pass scripts-any-cwd "every script: ./NAME.sh --help from scripts/ exits 0"
+if [ -z "$cwd_bad" ]; then pass scripts-any-cwd "every script: ./NAME.sh --help from scripts/ prints its text, exit 0"
 else fail scripts-any-cwd "--help from scripts/ failed: $cwd_bad"; fi
 
 # ---- kill9-scripts: campaign_parallel.sh and soak.sh killed with SIGKILL ------------------
