@@ -7,7 +7,8 @@
 #                                     [--bin build/bin/armchair-campaign] [-- CAMPAIGN OPTIONS]
 # Needs the .venv with PyTorch for the tables (python -m armchair_offline.export).
 set -euo pipefail
-cd "$(dirname "$0")/.."
+self="$(cd "$(dirname "$0")" && pwd)/$(basename "$0")"
+cd "$(dirname "$self")/.."
 count=20 missions=10 seed=1 out=out/random_layout_campaign bin=build/bin/armchair-campaign
 extra=()
 while [[ $# -gt 0 ]]; do
@@ -17,7 +18,7 @@ while [[ $# -gt 0 ]]; do
         --seed) seed=$2; shift 2 ;;
         --out) out=$2; shift 2 ;;
         --bin) bin=$2; shift 2 ;;
-        --help) sed -n '2,8p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+        --help) sed -n '2,8p' "$self" | sed 's/^# \{0,1\}//'; exit 0 ;;
         --) shift; extra=("$@"); break ;;
         *) echo "random_layout_campaign.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
     esac
