@@ -136,7 +136,8 @@ static void usage(FILE *f) {
         "  --model M           ours (default) | paper (the paper's model as printed)\n"
         "  --without SWITCH    the model minus one switch (repeatable, after --model):\n"
         "                      continuous, sampled-retry, shifted-fallback,\n"
-        "                      cut-connectivity, self-loop-guard, human-link-prev\n"
+        "                      cut-connectivity, self-loop-guard, human-link-prev,\n"
+        "                      sampled-check\n"
         "  --human-epsilon E   the simulated human takes a uniformly random action with\n"
         "                      probability E in [0, 1] at every step (seeded; default 0)\n"
         "  --human-continuous  planner: paths clear of the predicted human's swept body too\n"
@@ -238,7 +239,8 @@ static int parse_options(int argc, char **argv, options_t *o) {
                 if (arm_planner_switch_set(&probe, val, false) != ARM_OK) {
                     fprintf(stderr, "armchair-campaign: --without: unknown switch '%s' "
                                     "(continuous, sampled-retry, shifted-fallback, "
-                                    "cut-connectivity, self-loop-guard, human-link-prev)\n", val);
+                                    "cut-connectivity, self-loop-guard, human-link-prev, "
+                                    "sampled-check)\n", val);
                     return -1;
                 }
                 if (o->n_without >= CAMPAIGN_MAX_WITHOUT) {

@@ -137,7 +137,8 @@ static void usage(FILE *f) {
             "                       (docs/PLANNER_MODEL.md \"The paper configuration\")\n"
             "  --without SWITCH     turn one model switch off (after --model; repeatable):\n"
             "                       continuous, sampled-retry, shifted-fallback,\n"
-            "                       cut-connectivity, self-loop-guard, human-link-prev\n"
+            "                       cut-connectivity, self-loop-guard, human-link-prev,\n"
+            "                       sampled-check\n"
             "  --lcm-url URL        LCM provider (default: LCM's default, udpm)\n"
             "  --key FILE           the mission's key (64 hex digits, mode 0600; docs/SECURITY.md):\n"
             "                       every TEAM_STATE must carry the sim's valid MAC and a fresh\n"
@@ -647,7 +648,7 @@ int main(int argc, char **argv) {
             if (arm_planner_switch_set(&probe, argv[++i], false) != ARM_OK || n_without >= 16) {
                 fprintf(stderr, "armchair-planner: --without: unknown switch '%s' (continuous, "
                         "sampled-retry, shifted-fallback, cut-connectivity, self-loop-guard, "
-                        "human-link-prev)\n", argv[i]);
+                        "human-link-prev, sampled-check)\n", argv[i]);
                 return 2;
             }
             without[n_without++] = argv[i];

@@ -28,6 +28,10 @@ typedef struct milp_side {
     int axis;
     double sign, beta;
     double cbeta; /* the same for the control points P0, P1 (the human's swept box) */
+    /* exact first segment (milp.h exact_first_segment): the side's velocity at step 1
+     * at most vbeta (big-M vM), which keeps the path of segment 0 on the side exactly */
+    bool exact0;
+    double vbeta, vM;
 } milp_side_t;
 
 typedef struct milp_disj {
@@ -375,12 +379,42 @@ static void point_expr(const arm_milp_t *m, const milp_disj_t *d, const milp_sid
  * overlap column sigma in [0, soft_max] relaxes every row of the box (milp.h), and before
  * the waiver at l = 1 the side of P0 alone is kept (an overlapping pair does not pass
  * through itself). */
-enum { PASS_HULL, PASS_HULL_NOMINAL, PASS_P0, PASS_NONE };
+enum { PASS_HULL, PASS_HULL_NOMINAL, PASS_EXACT0, PASS_P0, PASS_NONE };
+
+/* The side's expression on the velocities at step l (the derivative of side_expr). */
+static void side_vel_expr(const milp_disj_t *d, const milp_side_t *s, int l, milp_lexpr_t *e) {
+    side_expr(d, s, e);
+    e->l = l;
+    for (int k = 0; k < e->n; k++) e->var[k] = 1;
+}
+
+/* Segment 0 on one side, exactly (PASS_EXACT0): with the side's expression e(t) = e0 +
+ * ev0 t + eu t^2 / 2 over [0, T] (e0, ev0 data, eu the side's input at step 0, constant
+ * over the step) and P0 strictly on it (dist = beta - e0 > 0), e(t) <= beta on [0, T]
+ * iff e(T) <= beta (the sample row) and, when P1 = e0 + ev0 T/2 is beyond beta (then
+ * ev0 > 0), eu <= -ev0^2 / (2 dist) (the interior maximum e0 + ev0^2 / (2 |eu|) within
+ * beta; the other case, a maximum at T, contradicts P1 beyond beta and the sample row).
+ * With eu = (ev(1) - ev0) / T: ev(1) <= ev0 - T ev0^2 / (2 dist), a row on the velocities
+ * at step 1. Returns false when P0 is not strictly on the side; *exact false when P1 is on
+ * it too (no velocity row needed). */
+static bool exact0_bound(const arm_milp_t *m, const milp_disj_t *d, const milp_side_t *s,
+                         double beta, bool *exact, double *vbeta) {
+    double T = m->scn->params.sample_period_s;
+    milp_lexpr_t e;
+    point_expr(m, d, s, 1, &e);
+    double dist = beta - lexpr_eval(m, &e, NULL);
+    if (dist <= MILP_EPS) return false;
+    side_vel_expr(d, s, 0, &e);
+    double ev0 = lexpr_eval(m, &e, NULL);
+    *exact = ev0 * T / 2 > dist;
+    *vbeta = ev0 - T * ev0 * ev0 / (2 * dist);
+    return true;
+}
 static void add_box_disjunction_hb(arm_milp_t *m, int i, int j, int l, arm_box_t b,
                                    const arm_box_t *hb, bool hull, double g_nom, double soft_max) {
     milp_side_t cand[4] = {
-        { 0, 0, 1.0, b.xmin, b.xmin }, { 0, 0, -1.0, -b.xmax, -b.xmax },
-        { 0, 1, 1.0, b.ymin, b.ymin }, { 0, 1, -1.0, -b.ymax, -b.ymax }
+        { 0, 0, 1.0, b.xmin, b.xmin, false, 0, 0 }, { 0, 0, -1.0, -b.xmax, -b.xmax, false, 0, 0 },
+        { 0, 1, 1.0, b.ymin, b.ymin, false, 0, 0 }, { 0, 1, -1.0, -b.ymax, -b.ymax, false, 0, 0 }
     };
     /* the control points P0, P1 against hb (the human's swept box), the sample against b */
     double hbeta[4] = { b.xmin, -b.xmax, b.ymin, -b.ymax };
@@ -402,6 +436,7 @@ static void add_box_disjunction_hb(arm_milp_t *m, int i, int j, int l, arm_box_t
     if (hull) passes[n_pass++] = PASS_HULL;
     if (l == 1 && !(hull && m->opts.strict_first_segment)) {
         if (hull) passes[n_pass++] = PASS_HULL_NOMINAL;
+        if (hull && sig == 0 && m->opts.exact_first_segment) passes[n_pass++] = PASS_EXACT0;
         if (sig > 0) passes[n_pass++] = PASS_P0;
         passes[n_pass++] = PASS_NONE;
     } else if (!hull) {
@@ -409,7 +444,7 @@ static void add_box_disjunction_hb(arm_milp_t *m, int i, int j, int l, arm_box_t
     }
     for (int q = 0; q < n_pass; q++) {
         int pass = passes[q];
-        int w_max = pass == PASS_NONE ? 0 : pass == PASS_P0 ? 1 : 2;
+        int w_max = pass == PASS_NONE || pass == PASS_EXACT0 ? 0 : pass == PASS_P0 ? 1 : 2;
         double relax = pass == PASS_HULL_NOMINAL ? g_nom + MILP_HULL_TOL : 0.0;
         d.n = 0;
         for (int k = 0; k < 4; k++) {
@@ -430,6 +465,22 @@ static void add_box_disjunction_hb(arm_milp_t *m, int i, int j, int l, arm_box_t
                 Mk[w] = mx - beta;
                 nk[w] = mx > beta + MILP_EPS;
             }
+            bool ex = false;
+            double vb = 0, vM = 0;
+            if (pass == PASS_EXACT0) {
+                /* P0 strictly on the nominal side, the velocity row where P1 is not */
+                if (!exact0_bound(m, &d, &cand[k], hbeta[k] + g_nom + MILP_HULL_TOL, &ex, &vb))
+                    continue;
+                if (ex) {
+                    milp_lexpr_t ve;
+                    double vmn, vmx;
+                    side_vel_expr(&d, &cand[k], 1, &ve);
+                    lexpr_range(m, &ve, &vmn, &vmx);
+                    if (vmn > vb - MILP_EPS) cannot = true; /* beyond the braking reach */
+                    if (vmx > vb + MILP_EPS) always = false; else ex = false;
+                    vM = vmx - vb;
+                }
+            }
             if (always) return; /* always holds: nothing to enforce */
             if (cannot) continue;
             for (int w = 0; w < 3; w++) {
@@ -437,6 +488,9 @@ static void add_box_disjunction_hb(arm_milp_t *m, int i, int j, int l, arm_box_t
                 need[d.n][w] = nk[w];
             }
             d.side[d.n] = cand[k];
+            d.side[d.n].exact0 = ex;
+            d.side[d.n].vbeta = vb;
+            d.side[d.n].vM = vM;
             d.side[d.n++].cbeta = hbeta[k];
         }
         if (d.n > 0) {
@@ -461,6 +515,13 @@ static void add_box_disjunction_hb(arm_milp_t *m, int i, int j, int l, arm_box_t
             point_expr(m, &d, &d.side[k], w, &e);
             emit_le_soft(m, &e, w > 0 ? d.side[k].cbeta : d.side[k].beta, d.n >= 2 ? d.side[k].col : 0,
                          d.n >= 2 ? Ms[k][w] : 0.0, d.soft_col);
+        }
+    for (int k = 0; k < d.n; k++)
+        if (d.side[k].exact0) {
+            milp_lexpr_t e;
+            side_vel_expr(&d, &d.side[k], 1, &e);
+            emit_le(m, &e, d.side[k].vbeta, d.n >= 2 ? d.side[k].col : 0,
+                    d.n >= 2 ? d.side[k].vM : 0.0);
         }
     if (d.n >= 2) {
         row_begin(m);
@@ -864,6 +925,30 @@ int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_o
                 double p1 = pb->x0[i][2 * a] + T / 2 * pb->x0[i][2 * a + 1];
                 if (p1 < amin - MILP_EPS || p1 > amax + MILP_EPS) m->infeasible = true;
             }
+    /* Segment 0 with P1 (data) outside the arena on an axis and P0 inside: the path stays
+     * inside iff the velocity at step 1 is within the bound of exact0_bound (the wall as
+     * the side); beyond the braking reach the segment is waived as before. */
+    if (hull && !o->strict_first_segment && o->exact_first_segment)
+        for (int i = 0; i < n; i++)
+            for (int a = 0; a < 2 && !pb->frozen[i]; a++) {
+                double amin = a == 0 ? arena.xmin : arena.ymin, amax = a == 0 ? arena.xmax : arena.ymax;
+                double x = pb->x0[i][2 * a], v = pb->x0[i][2 * a + 1], p1 = x + T / 2 * v;
+                if (p1 > amax && amax - x > MILP_EPS) {
+                    double vb = v - T * v * v / (2 * (amax - x));
+                    if (m->vlo[i][1][a] <= vb - MILP_EPS && m->vhi[i][1][a] > vb) {
+                        row_begin(m);
+                        row_add(m, m->col_v[i][1][a], 1.0);
+                        row_end(m, -INFINITY, vb);
+                    }
+                } else if (p1 < amin && x - amin > MILP_EPS) {
+                    double vb = v + T * v * v / (2 * (x - amin));
+                    if (m->vhi[i][1][a] >= vb + MILP_EPS && m->vlo[i][1][a] < vb) {
+                        row_begin(m);
+                        row_add(m, m->col_v[i][1][a], 1.0);
+                        row_end(m, vb, INFINITY);
+                    }
+                }
+            }
     if (hull)
         for (int i = 0; i < n; i++)
             for (int l = 1; l < N && !pb->frozen[i] &&
@@ -1003,6 +1088,11 @@ static void derive_binaries(arm_milp_t *m, double *pt, double link_slack) {
                 milp_lexpr_t e;
                 point_expr(m, d, &d->side[q], w, &e);
                 v = fmax(v, lexpr_eval(m, &e, pt) - (w > 0 ? d->side[q].cbeta : d->side[q].beta));
+            }
+            if (d->side[q].exact0) {
+                milp_lexpr_t e;
+                side_vel_expr(d, &d->side[q], d->l, &e);
+                v = fmax(v, lexpr_eval(m, &e, pt) - d->side[q].vbeta);
             }
             if (v <= MILP_DERIVE_TOL) {
                 best = q;

@@ -103,6 +103,12 @@ typedef struct arm_milp_opts {
     /* continuous on the first continuous_steps steps only (segments 0..k-1), the samples
      * alone after them; 0 = every step. The first-step retry's model (planner.h). */
     int continuous_steps;
+    /* continuous, segment 0 (not strict_first_segment): a box side or an arena wall that
+     * P0 is strictly on and P1 (data) is not is kept with the exact condition on the
+     * velocity at step 1 that holds the constant-acceleration path of segment 0 on it
+     * (milp.c exact0_bound), before the nominal box's waiver: a robot heading into an
+     * obstacle, a robot or a wall brakes clear of it where its reach allows. */
+    bool exact_first_segment;
 } arm_milp_opts_t;
 
 /* One instance to plan. */

@@ -8,7 +8,9 @@
 #include <string.h>
 
 #include "core/dynamics.h"
+#include "core/geometry.h"
 #include "core/mdp.h"
+#include "planner/checker.h"
 #include "planner/milp.h"
 #include "planner/prediction.h"
 
@@ -38,6 +40,8 @@ struct arm_planner {
     /* open loop */
     bool ol_have;
     arm_plan_t ol;
+    /* a sampled-retry plan under its between-instant check (sampled_check) */
+    arm_plan_t scratch;
     bool mission_known;
     int64_t mission_id;
     int rejected;
@@ -90,6 +94,8 @@ void arm_planner_default_settings(arm_planner_settings_t *s) {
     s->human_continuous = false;
     s->paths_retry = true;
     s->first_step_retry = false;
+    s->sampled_check = true;
+    s->exact_first_segment = true;
     s->det_max_work = 5e6;
 }
 
@@ -150,6 +156,7 @@ int arm_planner_apply_model(arm_planner_settings_t *s, arm_planner_model_t model
     s->shifted_fallback = ours;
     s->pred_skip_stays = ours;
     s->human_link_prev_step = ours;
+    s->sampled_check = ours;
     if (!ours) {
         s->pred_unroll_loops = false;
         s->human_continuous = false; /* ours' extras: off in the model as printed */
@@ -176,7 +183,8 @@ int arm_planner_model_parse(const char *name, arm_planner_model_t *m) {
 
 static const char *const k_switch_names[] = { "continuous",        "sampled-retry",
                                               "shifted-fallback",  "cut-connectivity",
-                                              "self-loop-guard",   "human-link-prev" };
+                                              "self-loop-guard",   "human-link-prev",
+                                              "sampled-check" };
 #define N_SWITCHES ((int)(sizeof k_switch_names / sizeof k_switch_names[0]))
 
 const char *arm_planner_switch_name(int i) { return i >= 0 && i < N_SWITCHES ? k_switch_names[i] : NULL; }
@@ -196,7 +204,8 @@ int arm_planner_switch_set(arm_planner_settings_t *s, const char *name, bool on)
     case 2: s->shifted_fallback = on; break;
     case 3: s->connectivity = on ? ARM_PLANNER_CONN_CUTS : ARM_PLANNER_CONN_DEGREE; break;
     case 4: s->pred_skip_stays = on; break;
-    default: s->human_link_prev_step = on; break;
+    case 5: s->human_link_prev_step = on; break;
+    default: s->sampled_check = on; break;
     }
     return ARM_OK;
 }
@@ -210,7 +219,8 @@ int arm_planner_switch_get(const arm_planner_settings_t *s, const char *name) {
     case 2: return s->shifted_fallback;
     case 3: return s->connectivity == ARM_PLANNER_CONN_CUTS;
     case 4: return s->pred_skip_stays;
-    default: return s->human_link_prev_step;
+    case 5: return s->human_link_prev_step;
+    default: return s->sampled_check;
     }
 }
 
@@ -223,6 +233,7 @@ int arm_planner_settings_model(const arm_planner_settings_t *s, arm_planner_mode
             t.sampled_retry == s->sampled_retry && t.shifted_fallback == s->shifted_fallback &&
             t.pred_skip_stays == s->pred_skip_stays &&
             t.human_link_prev_step == s->human_link_prev_step &&
+            t.sampled_check == s->sampled_check &&
             t.pred_unroll_loops == s->pred_unroll_loops) {
             *m = (arm_planner_model_t)k;
             return ARM_OK;
@@ -299,6 +310,7 @@ int arm_planner_create(arm_planner_t **out, const arm_scenario_t *scn, int n_rob
     p->opts.human_box_first_step_only = false;
     p->opts.human_continuous = s->continuous && s->human_continuous;
     p->opts.continuous_steps = 0;
+    p->opts.exact_first_segment = s->continuous && s->exact_first_segment;
     p->opts.soft_overlap = false;
     p->opts.aggregate_targets = s->aggregate_targets;
     p->opts.with_targets = true;
@@ -759,6 +771,120 @@ static void open_loop_shift(arm_planner_t *p, const arm_team_state_t *team, arm_
     plan->gap = o->gap;
 }
 
+/* The MILP solution p->sol as plan's horizon N, states, inputs, allocation and cost. */
+static void fill_solution(arm_planner_t *p, arm_plan_t *plan, int N, uint32_t human_taken) {
+    const arm_milp_solution_t *s = &p->sol;
+    plan->horizon = N;
+    memcpy(plan->x, s->x, sizeof plan->x);
+    memcpy(plan->u, s->u, sizeof plan->u);
+    for (int e = 0; e < p->scn.n_targets; e++) {
+        if ((human_taken >> e) & 1u) {
+            plan->target_agent[e] = p->n_robots;
+            plan->target_step[e] = p->pred.take_step[e];
+        } else if (s->target_robot[e] >= 0) {
+            plan->target_agent[e] = s->target_robot[e];
+            plan->target_step[e] = s->target_step[e];
+        }
+    }
+    plan->objective = plan_objective(p, plan);
+    plan->best_bound = s->best_bound;
+    plan->gap = s->gap;
+}
+
+/* Segment 0 of plan c (from the measured state, constant input over the step) sampled at
+ * 64 instants: no live robot's body leaves the arena or enters an obstacle rectangle or
+ * another robot's body (nominal sizes, tolerance 1e-6). The checker waives segment 0 where
+ * the MILP's hull rows cannot hold it; the sampled model has no such rows, so its first
+ * segment is judged here on the path itself. */
+static bool segment0_clear(const arm_planner_t *p, const arm_team_state_t *team,
+                           const arm_plan_t *c) {
+    const arm_params_t *pr = &p->scn.params;
+    double T = pr->sample_period_s, h = pr->robot_size_m / 2, tol = 1e-6;
+    arm_box_t rect[ARM_MAX_OBST_RECTS];
+    int n_rect = arm_geom_obstacle_rects(&p->scn, rect);
+    double pos[ARM_MAX_ROBOTS][2];
+    for (int k = 1; k <= 64; k++) {
+        double t = T * k / 64.0;
+        for (int i = 0; i < p->n_robots; i++)
+            for (int a = 0; a < 2; a++)
+                pos[i][a] = c->x[i][0][2 * a] + c->x[i][0][2 * a + 1] * t +
+                            0.5 * c->u[i][0][a] * t * t;
+        for (int i = 0; i < p->n_robots; i++) {
+            if (!team->robot_alive[i]) continue;
+            for (int a = 0; a < 2; a++)
+                if (pos[i][a] < h - tol || pos[i][a] > ARM_GRID - h + tol) return false;
+            for (int r = 0; r < n_rect; r++)
+                if (pos[i][0] > rect[r].xmin - h + tol && pos[i][0] < rect[r].xmax + h - tol &&
+                    pos[i][1] > rect[r].ymin - h + tol && pos[i][1] < rect[r].ymax + h - tol)
+                    return false;
+            for (int j = i + 1; j < p->n_robots; j++)
+                if (fabs(pos[i][0] - pos[j][0]) < 2 * h - tol &&
+                    fabs(pos[i][1] - pos[j][1]) < 2 * h - tol)
+                    return false;
+        }
+    }
+    return true;
+}
+
+/* sampled_check: the sampled-retry solution p->sol checked between the instants by the
+ * plan checker (arena, obstacles, robot pairs along the paths, its step-0 waiver as the
+ * MILP's): PATHS when clear along every step, FIRST_STEP when along the first one only,
+ * else SAMPLES. Only those three families are read (the plan is the sampled model's). */
+static arm_plan_guarantee_t sampled_plan_check(arm_planner_t *p, const arm_team_state_t *team,
+                                               const arm_plan_t *plan, int N,
+                                               uint32_t human_taken) {
+    arm_plan_t *c = &p->scratch;
+    *c = *plan;
+    c->status = p->sol.result == ARM_MILP_OPTIMAL ? ARM_PLAN_OPTIMAL : ARM_PLAN_FEASIBLE;
+    fill_solution(p, c, N, human_taken);
+    if (!segment0_clear(p, team, c)) {
+        if (p->set.verbosity >= 2)
+            fprintf(stderr, "planner: sampled plan: its first segment is not clear\n");
+        return ARM_GUARANTEE_SAMPLES;
+    }
+    arm_check_opts_t o = { .continuous = true, .human_between = false, .continuous_steps = 0 };
+    arm_check_report_t rep;
+    for (int k = 0; k < 2; k++) {
+        o.continuous_steps = k == 0 ? 0 : 1;
+        arm_check_plan_opts(&p->scn, team, c, &o, &rep);
+        int bad = rep.count[ARM_CHECK_STRUCTURE] + rep.count[ARM_CHECK_FINITE] +
+                  rep.count[ARM_CHECK_ARENA] + rep.count[ARM_CHECK_OBSTACLE] +
+                  rep.count[ARM_CHECK_ROBOT_ROBOT];
+        if (p->set.verbosity >= 2)
+            fprintf(stderr, "planner: sampled plan %s: %s\n",
+                    k == 0 ? "along every step" : "along the first step",
+                    bad ? rep.first : "clear");
+        if (bad == 0) return k == 0 ? ARM_GUARANTEE_PATHS : ARM_GUARANTEE_FIRST_STEP;
+    }
+    return ARM_GUARANTEE_SAMPLES;
+}
+
+/* The first-step retry (first_step_retry, and sampled_check's when a sampled plan fails
+ * its check): the between-instant rows for the arena, the obstacles and the robot pairs on
+ * the first step only, what the robots track before the next plan; the samples after it
+ * (the human's box at the instants). true when it found a plan (in p->sol). */
+static bool first_step_retry(arm_planner_t *p, const arm_milp_problem_t *pb, double deadline,
+                             arm_plan_t *plan) {
+    arm_milp_limits_t lim;
+    arm_milp_opts_t keep = p->opts;
+    p->opts.continuous_steps = 1;
+    p->opts.human_continuous = false;
+    arm_milp_build(p->milp, pb, &p->opts);
+    limits_from(p, deadline, p->set.det_max_nodes, &lim);
+    work_cap(p, p->milp, &lim);
+    if (p->set.rollout && rollout(p, deadline))
+        arm_milp_set_incumbent(p->milp, (const double(*)[ARM_MAX_HORIZON + 1][4])p->rx,
+                               (const double(*)[ARM_MAX_HORIZON][2])p->ru, true, &lim);
+    arm_milp_solve(p->milp, &lim, &p->sol);
+    work_spend(p, p->milp, &p->sol);
+    p->opts = keep;
+    plan->nodes += p->sol.nodes;
+    bool ok = p->sol.result == ARM_MILP_OPTIMAL || p->sol.result == ARM_MILP_FEASIBLE;
+    if (p->set.verbosity >= 2)
+        fprintf(stderr, "planner: first-step retry %s\n", ok ? "found a plan" : "failed");
+    return ok;
+}
+
 int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t *plan) {
     if (p == NULL || team == NULL || plan == NULL) return ARM_ERR_INVALID;
     double t0 = arm_milp_now_s();
@@ -901,27 +1027,10 @@ int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t 
         if (p->set.verbosity >= 2)
             fprintf(stderr, "planner: paths retry %s\n", solved ? "found a plan" : "failed");
     }
-    bool first_only = false;
+    bool first_only = false, first_tried = false;
     if (!solved && p->opts.continuous && p->set.first_step_retry) {
-        /* Still none: the between-instant rows for the arena, the obstacles and the robot
-         * pairs on the first step only, what the robots track before the next plan; the
-         * samples after it (the human's box at the instants). */
-        arm_milp_opts_t keep = p->opts;
-        p->opts.continuous_steps = 1;
-        p->opts.human_continuous = false;
-        arm_milp_build(p->milp, pb, &p->opts);
-        limits_from(p, deadline, p->set.det_max_nodes, &lim);
-        work_cap(p, p->milp, &lim);
-        if (p->set.rollout && rollout(p, deadline))
-            arm_milp_set_incumbent(p->milp, (const double(*)[ARM_MAX_HORIZON + 1][4])p->rx,
-                                   (const double(*)[ARM_MAX_HORIZON][2])p->ru, true, &lim);
-        arm_milp_solve(p->milp, &lim, &p->sol);
-        work_spend(p, p->milp, &p->sol);
-        p->opts = keep;
-        plan->nodes += s->nodes;
-        solved = first_only = s->result == ARM_MILP_OPTIMAL || s->result == ARM_MILP_FEASIBLE;
-        if (p->set.verbosity >= 2)
-            fprintf(stderr, "planner: first-step retry %s\n", solved ? "found a plan" : "failed");
+        solved = first_only = first_step_retry(p, pb, deadline, plan);
+        first_tried = true;
     }
     if (!solved && p->opts.continuous && p->set.sampled_retry) {
         /* The continuous-time model has no plan (often a robot skimming an obstacle or the
@@ -944,6 +1053,19 @@ int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t 
         plan->sampled_only = solved;
         if (p->set.verbosity >= 2)
             fprintf(stderr, "planner: sampled retry %s\n", solved ? "found a plan" : "failed");
+        if (solved && p->set.sampled_check) {
+            /* What the sampled plan is between the instants, by the checker. */
+            arm_plan_guarantee_t g = sampled_plan_check(p, team, plan, N, human_taken);
+            plan->sampled_only = false;
+            if (g == ARM_GUARANTEE_PATHS) {
+                paths_only = true;
+            } else if (g == ARM_GUARANTEE_FIRST_STEP) {
+                first_only = true;
+            } else {
+                solved = false;
+                if (!first_tried) solved = first_only = first_step_retry(p, pb, deadline, plan);
+            }
+        }
     }
     if (solved) {
         plan->status = s->result == ARM_MILP_OPTIMAL ? ARM_PLAN_OPTIMAL : ARM_PLAN_FEASIBLE;
@@ -951,21 +1073,7 @@ int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t 
                           : first_only          ? ARM_GUARANTEE_FIRST_STEP
                           : paths_only          ? ARM_GUARANTEE_PATHS
                                                 : model_guarantee(p, false);
-        plan->horizon = N;
-        memcpy(plan->x, s->x, sizeof plan->x);
-        memcpy(plan->u, s->u, sizeof plan->u);
-        for (int e = 0; e < p->scn.n_targets; e++) {
-            if ((human_taken >> e) & 1u) {
-                plan->target_agent[e] = p->n_robots;
-                plan->target_step[e] = p->pred.take_step[e];
-            } else if (s->target_robot[e] >= 0) {
-                plan->target_agent[e] = s->target_robot[e];
-                plan->target_step[e] = s->target_step[e];
-            }
-        }
-        plan->objective = plan_objective(p, plan);
-        plan->best_bound = s->best_bound;
-        plan->gap = s->gap;
+        fill_solution(p, plan, N, human_taken);
     } else {
         /* Fallbacks: the shifted previous plan if it is still safe for the measured state
          * (the fallback contract of PLANNER_MODEL: dynamics, bounds, arena, obstacles and

@@ -182,6 +182,20 @@ typedef struct arm_planner_settings {
                                  robots track until the next plan, before the sampled retry;
                                  such a plan is ARM_GUARANTEE_FIRST_STEP. Default false
                                  (measured: no fewer contacts, more disconnections) */
+    bool sampled_check;       /* a sampled-retry plan is checked between the instants with
+                                 the plan checker (arm_check_plan_opts: arena, obstacles,
+                                 robot pairs along the paths): clear along every step, it is
+                                 published as ARM_GUARANTEE_PATHS; along the first step only
+                                 (the one the robots track until the next plan), as
+                                 ARM_GUARANTEE_FIRST_STEP; else it is dropped, the first-step
+                                 retry is tried (unless it ran already), then the fallbacks.
+                                 So no plan safe only at the instants is published as a MILP
+                                 plan. Default true (ours; irrelevant without sampled_retry) */
+    bool exact_first_segment; /* with continuous: at step 0 a box side or wall that the
+                                 measured position is on but P1 = r + v T/2 is not is kept by
+                                 the exact braking condition on the velocity at step 1
+                                 (milp.h exact_first_segment) instead of being waived.
+                                 Default true */
     /* Deterministic work bound (issue 13): simplex iterations times model rows, summed over
      * the step's main and retry solves (root LP, repair LP and branch-and-bound of each);
      * each solve gets at most what is left divided by its row count (at least 100, at
@@ -194,7 +208,8 @@ typedef struct arm_planner_settings {
 void arm_planner_default_settings(arm_planner_settings_t *s);
 
 /* Set the model switches of s to a preset (connectivity, continuous, sampled_retry,
- * shifted_fallback, pred_skip_stays, human_link_prev_step); every other field is kept.
+ * shifted_fallback, pred_skip_stays, human_link_prev_step, sampled_check; paper: also
+ * human_continuous and first_step_retry off); every other field is kept.
  * ARM_OK, or ARM_ERR_RANGE for an unknown model. */
 int arm_planner_apply_model(arm_planner_settings_t *s, arm_planner_model_t model);
 
@@ -210,6 +225,7 @@ int arm_planner_model_parse(const char *name, arm_planner_model_t *m);
  *   cut-connectivity  on: CUTS; off: DEGREE (the corrected degree condition)
  *   self-loop-guard   Algorithm 1's self-loop guard (pred_skip_stays)
  *   human-link-prev   the human at l - 1 in the robot-human link (human_link_prev_step)
+ *   sampled-check     a sampled-retry plan checked between the instants (sampled_check)
  * arm_planner_switch_set: ARM_OK, or ARM_ERR_INVALID for an unknown name.
  * arm_planner_switch_get: 1 on, 0 off, -1 unknown name. arm_planner_switch_name(i) for
  * i = 0.. lists them (NULL past the last). */

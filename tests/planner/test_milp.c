@@ -22,7 +22,7 @@ static int setup(void **st) {
 }
 
 static arm_milp_opts_t opts(void) {
-    arm_milp_opts_t o = { ARM_CONN_CUTS, 0.02, 0.05, true, true, true, true, false, true, false, false, false, false, true, 0 };
+    arm_milp_opts_t o = { ARM_CONN_CUTS, 0.02, 0.05, true, true, true, true, false, true, false, false, false, false, true, 0, true };
     return o;
 }
 
@@ -434,6 +434,61 @@ static void test_continuous_measured_state_inside_an_obstacle_is_waived_for_step
     for (int l = 1; l <= 3; l++) assert_true(sol.x[0][l][0] <= 1.75 - 0.02 + 1e-7);
 }
 
+/* Largest excess of robot 0's path over segment 0 past the line coef * p_axis <= beta. */
+static double segment0_excess(const arm_milp_solution_t *so, int axis, double coef, double beta) {
+    double worst = -INFINITY;
+    for (int k = 0; k <= 200; k++) {
+        double t = k / 200.0;
+        double q = so->x[0][0][2 * axis] + so->x[0][0][2 * axis + 1] * t + 0.5 * so->u[0][0][axis] * t * t;
+        worst = fmax(worst, coef * q - beta);
+    }
+    return worst;
+}
+
+/* Measured at y = 5.915 going north at 2.2 m/s: P1 = r + v T/2 is beyond the north wall
+ * (y <= 6.75 for the centre), so the hull row of segment 0 cannot hold. Waived (the option
+ * off), the cheapest plan overshoots the wall mid-step; with exact_first_segment the
+ * velocity row of exact0_bound brakes it clear along the whole path. */
+static void test_exact_first_segment_brakes_clear_of_the_wall(void **st) {
+    (void)st;
+    const double xy[1][2] = { { 3.5, 5.915 } };
+    arm_milp_problem_t p = problem(1, xy, 3, 0, 0, 0u);
+    p.x0[0][3] = 2.2;
+    arm_milp_opts_t o = opts();
+    o.with_connectivity = false;
+    o.exact_first_segment = false;
+    solve(&p, o, &sol);
+    assert_int_equal(sol.result, ARM_MILP_OPTIMAL);
+    assert_true(segment0_excess(&sol, 1, 1.0, 6.75) > 0.01); /* the waiver lets it out */
+    o.exact_first_segment = true;
+    solve(&p, o, &sol);
+    assert_int_equal(sol.result, ARM_MILP_OPTIMAL);
+    assert_true(segment0_excess(&sol, 1, 1.0, 6.75) <= 1e-7);
+    /* the bound: the stop at the wall, u_y <= -v^2 / (2 d) */
+    assert_true(sol.u[0][0][1] <= -2.2 * 2.2 / (2 * (6.75 - 5.915)) + 1e-7);
+}
+
+/* The same for a box side: measured at x = 1.2 heading east at 1.5 m/s into the bar of
+ * column 2 (the centre must stay at x <= 1.75 beside it): P0 is clear, P1 = 1.95 is not,
+ * and no other side holds for both. Waived, the path touches the bar mid-step; exact, it
+ * brakes before it. */
+static void test_exact_first_segment_brakes_clear_of_the_bar(void **st) {
+    (void)st;
+    const double xy[1][2] = { { 1.2, 2.0 } };
+    arm_milp_problem_t p = problem(1, xy, 3, 0, 5, 0u);
+    p.x0[0][1] = 1.5;
+    arm_milp_opts_t o = opts();
+    o.with_connectivity = false;
+    o.exact_first_segment = false;
+    solve(&p, o, &sol);
+    assert_int_equal(sol.result, ARM_MILP_OPTIMAL);
+    assert_true(segment0_excess(&sol, 0, 1.0, 1.75) > 0.005);
+    o.exact_first_segment = true;
+    solve(&p, o, &sol);
+    assert_int_equal(sol.result, ARM_MILP_OPTIMAL);
+    assert_true(segment0_excess(&sol, 0, 1.0, 1.75 + 1e-6) <= 1e-7);
+}
+
 /* ---- soft overlap (fallback models) ------------------------------------------------- */
 
 /* Two robots overlapping (0.2 m apart) against the west wall, at rest. A 1-step brake
@@ -546,6 +601,8 @@ int main(void) {
         cmocka_unit_test(test_continuous_robot_does_not_cross_the_walking_human),
         cmocka_unit_test(test_continuous_keeps_the_midpoint_control_point_in_the_arena),
         cmocka_unit_test(test_continuous_measured_state_inside_an_obstacle_is_waived_for_step_zero),
+        cmocka_unit_test(test_exact_first_segment_brakes_clear_of_the_wall),
+        cmocka_unit_test(test_exact_first_segment_brakes_clear_of_the_bar),
         cmocka_unit_test(test_soft_overlap_never_deepens_and_separates_where_possible),
         cmocka_unit_test(test_soft_overlap_with_the_human_box),
         cmocka_unit_test(test_model_size_grows_with_robots),

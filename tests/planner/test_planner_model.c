@@ -43,7 +43,7 @@ static void test_paper_preset_turns_every_switch_off(void **st) {
     int n = 0;
     for (int i = 0; arm_planner_switch_name(i); i++, n++)
         assert_int_equal(arm_planner_switch_get(&s, arm_planner_switch_name(i)), 0);
-    assert_int_equal(n, 6);
+    assert_int_equal(n, 7);
     assert_int_equal(s.connectivity, ARM_PLANNER_CONN_DEGREE_PRINTED);
     assert_true(s.deterministic); /* the preset keeps the other fields */
     arm_planner_model_t m = ARM_PLANNER_MODEL_OURS;
@@ -79,7 +79,7 @@ static void test_each_switch_by_name(void **st) {
     assert_int_equal(s.connectivity, ARM_PLANNER_CONN_DEGREE);
     assert_int_equal(arm_planner_switch_set(&s, "self-loop", false), ARM_ERR_INVALID);
     assert_int_equal(arm_planner_switch_get(&s, "nope"), -1);
-    assert_null(arm_planner_switch_name(6));
+    assert_null(arm_planner_switch_name(7));
 }
 
 static void test_model_names_and_bad_values(void **st) {
