@@ -460,7 +460,7 @@ def draw_figure(path: str, groups, stats) -> None:
 # ------------------------------------------------------------------------------ suite
 
 SWITCHES = ("continuous", "sampled-retry", "shifted-fallback", "cut-connectivity",
-            "self-loop-guard", "human-link-prev")
+            "self-loop-guard", "human-link-prev", "sampled-check")
 SWITCH_TITLES = {
     "continuous": "rows between the sampling instants",
     "sampled-retry": "sampled-model retry",
@@ -468,6 +468,7 @@ SWITCH_TITLES = {
     "cut-connectivity": "cut connectivity (off: degree)",
     "self-loop-guard": "Algorithm 1 self-loop guard",
     "human-link-prev": "human link at l - 1 (off: at l)",
+    "sampled-check": "sampled-retry plans checked on their paths",
 }
 SUITE_COLS = (("collisions_sample", "collisions", "Collisions (sample)"),
               ("collisions_strict", None, "Collisions (strict)"),

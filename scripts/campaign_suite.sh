@@ -13,7 +13,7 @@
 #              OUT/ours    the default model: the same three methods
 #   ablation   OUT/ours-without-<switch>: ARMCHAIR with one addition of ours switched off,
 #              for each switch of planner.h (continuous, sampled-retry, shifted-fallback,
-#              cut-connectivity, self-loop-guard, human-link-prev)
+#              cut-connectivity, self-loop-guard, human-link-prev, sampled-check)
 #   deviation  OUT/deviation/eps-<E>/{paper,ours}: the human takes an epsilon-random action
 #              (armchair-campaign --human-epsilon E); paper: ARMCHAIR; ours: ARMCHAIR,
 #              open-loop, no support. Epsilon 0 is the main rows (same seeds, same rows).
@@ -62,7 +62,7 @@ for e in $epsilons; do
   [[ "$e" =~ ^(0(\.[0-9]+)?|1(\.0*)?)$ ]] || arm_usage "--epsilons: '$e' is not a number in [0, 1]"
 done
 PY=${PY:-.venv/bin/python}; [ -x "$PY" ] || PY=python3
-SWITCHES="continuous sampled-retry shifted-fallback cut-connectivity self-loop-guard human-link-prev"
+SWITCHES="continuous sampled-retry shifted-fallback cut-connectivity self-loop-guard human-link-prev sampled-check"
 
 run() {  # run DIR MISSIONS METHODS CAMPAIGN_ARGS...
   local dir=$1 n=$2 meths=$3; shift 3
