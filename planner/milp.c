@@ -27,6 +27,11 @@ typedef struct milp_side {
     int col; /* binary column, 0 when the side is a plain row */
     int axis;
     double sign, beta;
+    double cbeta; /* the same for the control points P0, P1 (the human's swept box) */
+    /* exact first segment (milp.h exact_first_segment): the side's velocity at step 1
+     * at most vbeta (big-M vM), which keeps the path of segment 0 on the side exactly */
+    bool exact0;
+    double vbeta, vM;
 } milp_side_t;
 
 typedef struct milp_disj {
@@ -93,6 +98,7 @@ struct arm_milp {
     arm_milp_opts_t opts;
     glp_prob *P;
     bool built, infeasible;
+    bool overflow; /* a build buffer was too small (ARM_MILP_CAPACITY), never infeasible */
 
     /* search state (callback) */
     const arm_milp_limits_t *lim;
@@ -204,7 +210,7 @@ void arm_milp_destroy(arm_milp_t *m) {
 
 static int add_col(arm_milp_t *m, double lb, double ub, double obj, bool bin) {
     if (m->n_cols >= m->cap_cols) {
-        m->infeasible = true; /* capacity bug: never in practice; refuse to solve */
+        m->overflow = true; /* a capacity error, not an infeasible model: refuse to solve */
         return m->n_cols;
     }
     int j = ++m->n_cols;
@@ -225,7 +231,7 @@ static void row_begin(arm_milp_t *m) {
 static void row_add(arm_milp_t *m, int col, double coef) {
     if (coef == 0.0) return;
     if (m->nnz >= m->cap_nnz) {
-        m->infeasible = true;
+        m->overflow = true;
         return;
     }
     int k = ++m->nnz;
@@ -252,7 +258,7 @@ static void row_add_vel(arm_milp_t *m, int i, int l, int axis, double coef) {
 /* Close the row: lb <= expr + cst <= ub; GLP_FR/LO/UP/DB/FX by the infinities. */
 static void row_end(arm_milp_t *m, double lb, double ub) {
     if (m->n_rows >= m->cap_rows) {
-        m->infeasible = true;
+        m->overflow = true;
         m->nnz = m->row_start;
         return;
     }
@@ -373,12 +379,51 @@ static void point_expr(const arm_milp_t *m, const milp_disj_t *d, const milp_sid
  * overlap column sigma in [0, soft_max] relaxes every row of the box (milp.h), and before
  * the waiver at l = 1 the side of P0 alone is kept (an overlapping pair does not pass
  * through itself). */
-enum { PASS_HULL, PASS_HULL_NOMINAL, PASS_P0, PASS_NONE };
-static void add_box_disjunction(arm_milp_t *m, int i, int j, int l, arm_box_t b, bool hull,
-                                double g_nom, double soft_max) {
+enum { PASS_HULL, PASS_HULL_NOMINAL, PASS_EXACT0, PASS_P0, PASS_NONE };
+
+/* The side's expression on the velocities at step l (the derivative of side_expr). */
+static void side_vel_expr(const milp_disj_t *d, const milp_side_t *s, int l, milp_lexpr_t *e) {
+    side_expr(d, s, e);
+    e->l = l;
+    for (int k = 0; k < e->n; k++) e->var[k] = 1;
+}
+
+/* Segment 0 on one side, exactly (PASS_EXACT0): with the side's expression e(t) = e0 +
+ * ev0 t + eu t^2 / 2 over [0, T] (e0, ev0 data, eu the side's input at step 0, constant
+ * over the step) and P0 strictly on it (dist = beta - e0 > 0), e(t) <= beta on [0, T]
+ * iff e(T) <= beta (the sample row) and, when P1 = e0 + ev0 T/2 is beyond beta (then
+ * ev0 > 0), eu <= -ev0^2 / (2 dist) (the interior maximum e0 + ev0^2 / (2 |eu|) within
+ * beta; the other case, a maximum at T, contradicts P1 beyond beta and the sample row).
+ * With eu = (ev(1) - ev0) / T: ev(1) <= ev0 - T ev0^2 / (2 dist), a row on the velocities
+ * at step 1. Returns false when P0 is not strictly on the side; *exact false when P1 is on
+ * it too (no velocity row needed). */
+static bool exact0_bound(const arm_milp_t *m, const milp_disj_t *d, const milp_side_t *s,
+                         double beta, bool *exact, double *vbeta) {
+    double T = m->scn->params.sample_period_s;
+    milp_lexpr_t e;
+    point_expr(m, d, s, 1, &e);
+    double dist = beta - lexpr_eval(m, &e, NULL);
+    if (dist <= MILP_EPS) return false;
+    side_vel_expr(d, s, 0, &e);
+    double ev0 = lexpr_eval(m, &e, NULL);
+    *exact = ev0 * T / 2 > dist;
+    *vbeta = ev0 - T * ev0 * ev0 / (2 * dist);
+    return true;
+}
+static void add_box_disjunction_hb(arm_milp_t *m, int i, int j, int l, arm_box_t b,
+                                   const arm_box_t *hb, bool hull, double g_nom, double soft_max) {
     milp_side_t cand[4] = {
-        { 0, 0, 1.0, b.xmin }, { 0, 0, -1.0, -b.xmax }, { 0, 1, 1.0, b.ymin }, { 0, 1, -1.0, -b.ymax }
+        { 0, 0, 1.0, b.xmin, b.xmin, false, 0, 0 }, { 0, 0, -1.0, -b.xmax, -b.xmax, false, 0, 0 },
+        { 0, 1, 1.0, b.ymin, b.ymin, false, 0, 0 }, { 0, 1, -1.0, -b.ymax, -b.ymax, false, 0, 0 }
     };
+    /* the control points P0, P1 against hb (the human's swept box), the sample against b */
+    double hbeta[4] = { b.xmin, -b.xmax, b.ymin, -b.ymax };
+    if (hb != NULL) {
+        hbeta[0] = hb->xmin;
+        hbeta[1] = -hb->xmax;
+        hbeta[2] = hb->ymin;
+        hbeta[3] = -hb->ymax;
+    }
     milp_disj_t d;
     memset(&d, 0, sizeof d);
     d.i = i;
@@ -391,6 +436,7 @@ static void add_box_disjunction(arm_milp_t *m, int i, int j, int l, arm_box_t b,
     if (hull) passes[n_pass++] = PASS_HULL;
     if (l == 1 && !(hull && m->opts.strict_first_segment)) {
         if (hull) passes[n_pass++] = PASS_HULL_NOMINAL;
+        if (hull && sig == 0 && m->opts.exact_first_segment) passes[n_pass++] = PASS_EXACT0;
         if (sig > 0) passes[n_pass++] = PASS_P0;
         passes[n_pass++] = PASS_NONE;
     } else if (!hull) {
@@ -398,7 +444,7 @@ static void add_box_disjunction(arm_milp_t *m, int i, int j, int l, arm_box_t b,
     }
     for (int q = 0; q < n_pass; q++) {
         int pass = passes[q];
-        int w_max = pass == PASS_NONE ? 0 : pass == PASS_P0 ? 1 : 2;
+        int w_max = pass == PASS_NONE || pass == PASS_EXACT0 ? 0 : pass == PASS_P0 ? 1 : 2;
         double relax = pass == PASS_HULL_NOMINAL ? g_nom + MILP_HULL_TOL : 0.0;
         d.n = 0;
         for (int k = 0; k < 4; k++) {
@@ -410,7 +456,7 @@ static void add_box_disjunction(arm_milp_t *m, int i, int j, int l, arm_box_t b,
                 double mn, mx;
                 point_expr(m, &d, &cand[k], w, &e);
                 lexpr_range(m, &e, &mn, &mx);
-                double beta = cand[k].beta + (w > 0 ? relax : 0.0);
+                double beta = w > 0 ? hbeta[k] + relax : cand[k].beta;
                 if (mx > beta + MILP_EPS) always = false;
                 /* P0, P1 of segment 0 are data, often on the boundary (the previous
                  * solution's active row): they may miss it by the tolerance */
@@ -419,13 +465,33 @@ static void add_box_disjunction(arm_milp_t *m, int i, int j, int l, arm_box_t b,
                 Mk[w] = mx - beta;
                 nk[w] = mx > beta + MILP_EPS;
             }
+            bool ex = false;
+            double vb = 0, vM = 0;
+            if (pass == PASS_EXACT0) {
+                /* P0 strictly on the nominal side, the velocity row where P1 is not */
+                if (!exact0_bound(m, &d, &cand[k], hbeta[k] + g_nom + MILP_HULL_TOL, &ex, &vb))
+                    continue;
+                if (ex) {
+                    milp_lexpr_t ve;
+                    double vmn, vmx;
+                    side_vel_expr(&d, &cand[k], 1, &ve);
+                    lexpr_range(m, &ve, &vmn, &vmx);
+                    if (vmn > vb - MILP_EPS) cannot = true; /* beyond the braking reach */
+                    if (vmx > vb + MILP_EPS) always = false; else ex = false;
+                    vM = vmx - vb;
+                }
+            }
             if (always) return; /* always holds: nothing to enforce */
             if (cannot) continue;
             for (int w = 0; w < 3; w++) {
                 Ms[d.n][w] = Mk[w];
                 need[d.n][w] = nk[w];
             }
-            d.side[d.n++] = cand[k];
+            d.side[d.n] = cand[k];
+            d.side[d.n].exact0 = ex;
+            d.side[d.n].vbeta = vb;
+            d.side[d.n].vM = vM;
+            d.side[d.n++].cbeta = hbeta[k];
         }
         if (d.n > 0) {
             d.hull = pass == PASS_HULL && l >= 2;
@@ -447,15 +513,30 @@ static void add_box_disjunction(arm_milp_t *m, int i, int j, int l, arm_box_t b,
             if (w > 0 && !need[k][w]) continue; /* this control point always holds */
             milp_lexpr_t e;
             point_expr(m, &d, &d.side[k], w, &e);
-            emit_le_soft(m, &e, d.side[k].beta, d.n >= 2 ? d.side[k].col : 0,
+            emit_le_soft(m, &e, w > 0 ? d.side[k].cbeta : d.side[k].beta, d.n >= 2 ? d.side[k].col : 0,
                          d.n >= 2 ? Ms[k][w] : 0.0, d.soft_col);
+        }
+    for (int k = 0; k < d.n; k++)
+        if (d.side[k].exact0) {
+            milp_lexpr_t e;
+            side_vel_expr(&d, &d.side[k], 1, &e);
+            emit_le(m, &e, d.side[k].vbeta, d.n >= 2 ? d.side[k].col : 0,
+                    d.n >= 2 ? d.side[k].vM : 0.0);
         }
     if (d.n >= 2) {
         row_begin(m);
         for (int k = 0; k < d.n; k++) row_add(m, d.side[k].col, 1.0);
         row_end(m, 1.0, m->opts.exactly_one_side ? 1.0 : INFINITY);
     }
-    if (m->n_disj < m->cap_disj) m->disj[m->n_disj++] = d;
+    if (m->n_disj < m->cap_disj)
+        m->disj[m->n_disj++] = d;
+    else
+        m->overflow = true;
+}
+
+static void add_box_disjunction(arm_milp_t *m, int i, int j, int l, arm_box_t b, bool hull,
+                                double g_nom, double soft_max) {
+    add_box_disjunction_hb(m, i, j, l, b, NULL, hull, g_nom, soft_max);
 }
 
 /* Link between robot i and robot j (j >= 0) or the human (j < 0) at step l. */
@@ -619,6 +700,8 @@ static void add_targets(arm_milp_t *m, int i, int l, int *n_per_target_cols) {
         if (m->n_tgt < m->cap_tgt) {
             milp_tgt_t t = { i, e, l, cols[n] };
             m->tgt[m->n_tgt++] = t;
+        } else {
+            m->overflow = true;
         }
         n++;
     }
@@ -670,6 +753,15 @@ static void add_targets(arm_milp_t *m, int i, int l, int *n_per_target_cols) {
 
 /* ---- build ------------------------------------------------------------------------- */
 
+/* The box swept by the human's body (human_size_x/y) moving from a to b, grown by grow. */
+static arm_box_t human_swept_box(const arm_params_t *p, const double a[2], const double b[2],
+                                 double grow) {
+    double hx = p->human_size_x_m / 2 + grow, hy = p->human_size_y_m / 2 + grow;
+    arm_box_t r = { fmin(a[0], b[0]) - hx, fmax(a[0], b[0]) + hx, fmin(a[1], b[1]) - hy,
+                    fmax(a[1], b[1]) + hy };
+    return r;
+}
+
 int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_opts_t *o) {
     if (m == NULL || pb == NULL || o == NULL) return ARM_ERR_INVALID;
     if (pb->n_robots != m->n_robots || pb->horizon < 1 || pb->horizon > m->max_h)
@@ -685,6 +777,7 @@ int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_o
     m->n_rows = m->n_cols = m->nnz = m->n_bin = 0;
     m->n_disj = m->n_tgt = 0;
     m->infeasible = false;
+    m->overflow = false;
     m->has_inc = false;
     m->built = false;
     memset(m->col_r, 0, sizeof m->col_r);
@@ -798,6 +891,7 @@ int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_o
         }
     for (int l = 1; l <= N; l++)
         for (int i = 0; i < n; i++) {
+            hull = o->continuous && (o->continuous_steps <= 0 || l <= o->continuous_steps);
             /* a frozen robot has no rows of its own, only its pairs with live robots */
             for (int k = 0; k < m->n_rects && !pb->frozen[i]; k++)
                 add_box_disjunction(m, i, -1, l, arm_geom_box_grow(m->rects[k], s / 2 + g, s / 2 + g),
@@ -808,8 +902,12 @@ int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_o
                 double dx = fmin(pb->x0[i][0] - hb.xmin, hb.xmax - pb->x0[i][0]);
                 double dy = fmin(pb->x0[i][2] - hb.ymin, hb.ymax - pb->x0[i][2]);
                 double depth = fmin(dx, dy); /* > 0: x0 inside this box */
-                add_box_disjunction(m, i, -1, l, hb, false, g,
-                                    o->soft_overlap && depth > 0 ? depth + MILP_SOFT_SLACK : 0.0);
+                /* Between the samples (hull, not for the fallbacks' step-1 box): the path of
+                 * segment l-1 -> l clear of the box swept by her body walking h(l-1) -> h(l)
+                 * as predicted, grown by the robot's half size (inside hb: one binary). */
+                arm_box_t sw = human_swept_box(p, pb->human_xy[l - 1], pb->human_xy[l], s / 2 + g);
+                add_box_disjunction_hb(m, i, -1, l, hb, &sw, hull && o->human_continuous && !o->human_box_first_step_only, g,
+                                       o->soft_overlap && depth > 0 ? depth + MILP_SOFT_SLACK : 0.0);
             }
             for (int j = i + 1; j < n; j++) {
                 if (pb->frozen[i] && pb->frozen[j]) continue; /* nobody plans that pair */
@@ -817,6 +915,7 @@ int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_o
                 add_box_disjunction(m, i, j, l, rb, hull, g, soft[i][j]);
             }
         }
+    hull = o->continuous;
     /* The arena between the samples: P1 = r(l) + T/2 v(l) inside it (l >= 1; at l = 0 P1 is
      * data: inside, or the segment is waived). P0 and P2 are inside by the bounds. */
     if (hull && o->strict_first_segment)
@@ -826,9 +925,34 @@ int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_o
                 double p1 = pb->x0[i][2 * a] + T / 2 * pb->x0[i][2 * a + 1];
                 if (p1 < amin - MILP_EPS || p1 > amax + MILP_EPS) m->infeasible = true;
             }
+    /* Segment 0 with P1 (data) outside the arena on an axis and P0 inside: the path stays
+     * inside iff the velocity at step 1 is within the bound of exact0_bound (the wall as
+     * the side); beyond the braking reach the segment is waived as before. */
+    if (hull && !o->strict_first_segment && o->exact_first_segment)
+        for (int i = 0; i < n; i++)
+            for (int a = 0; a < 2 && !pb->frozen[i]; a++) {
+                double amin = a == 0 ? arena.xmin : arena.ymin, amax = a == 0 ? arena.xmax : arena.ymax;
+                double x = pb->x0[i][2 * a], v = pb->x0[i][2 * a + 1], p1 = x + T / 2 * v;
+                if (p1 > amax && amax - x > MILP_EPS) {
+                    double vb = v - T * v * v / (2 * (amax - x));
+                    if (m->vlo[i][1][a] <= vb - MILP_EPS && m->vhi[i][1][a] > vb) {
+                        row_begin(m);
+                        row_add(m, m->col_v[i][1][a], 1.0);
+                        row_end(m, -INFINITY, vb);
+                    }
+                } else if (p1 < amin && x - amin > MILP_EPS) {
+                    double vb = v + T * v * v / (2 * (x - amin));
+                    if (m->vhi[i][1][a] >= vb + MILP_EPS && m->vlo[i][1][a] < vb) {
+                        row_begin(m);
+                        row_add(m, m->col_v[i][1][a], 1.0);
+                        row_end(m, vb, INFINITY);
+                    }
+                }
+            }
     if (hull)
         for (int i = 0; i < n; i++)
-            for (int l = 1; l < N && !pb->frozen[i]; l++)
+            for (int l = 1; l < N && !pb->frozen[i] &&
+                            (o->continuous_steps <= 0 || l < o->continuous_steps); l++)
                 for (int a = 0; a < 2; a++) {
                     double amin = a == 0 ? arena.xmin : arena.ymin, amax = a == 0 ? arena.xmax : arena.ymax;
                     double lo = m->plo[i][l][a] + T / 2 * m->vlo[i][l][a];
@@ -903,7 +1027,14 @@ int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_o
     glp_scale_prob(m->P, GLP_SF_AUTO);
     glp_term_out(term);
     m->built = true;
-    return ARM_OK;
+    return m->overflow ? ARM_ERR_CAPACITY : ARM_OK;
+}
+
+void arm_milp_get_capacity(const arm_milp_t *m, arm_milp_size_t *sz) {
+    sz->rows = m->cap_rows;
+    sz->cols = m->cap_cols;
+    sz->binaries = m->cap_cols;
+    sz->nonzeros = m->cap_nnz;
 }
 
 void arm_milp_get_size(const arm_milp_t *m, arm_milp_size_t *sz) {
@@ -956,7 +1087,12 @@ static void derive_binaries(arm_milp_t *m, double *pt, double link_slack) {
             for (int w = 0; w <= (d->hull ? 2 : 0); w++) {
                 milp_lexpr_t e;
                 point_expr(m, d, &d->side[q], w, &e);
-                v = fmax(v, lexpr_eval(m, &e, pt) - d->side[q].beta);
+                v = fmax(v, lexpr_eval(m, &e, pt) - (w > 0 ? d->side[q].cbeta : d->side[q].beta));
+            }
+            if (d->side[q].exact0) {
+                milp_lexpr_t e;
+                side_vel_expr(d, &d->side[q], d->l, &e);
+                v = fmax(v, lexpr_eval(m, &e, pt) - d->side[q].vbeta);
             }
             if (v <= MILP_DERIVE_TOL) {
                 best = q;
@@ -1010,7 +1146,7 @@ static void derive_binaries(arm_milp_t *m, double *pt, double link_slack) {
 bool arm_milp_set_incumbent(arm_milp_t *m, const double (*x)[ARM_MAX_HORIZON + 1][4],
                             const double (*u)[ARM_MAX_HORIZON][2], bool repair,
                             const arm_milp_limits_t *lim) {
-    if (m == NULL || !m->built || m->infeasible || x == NULL || u == NULL) return false;
+    if (m == NULL || !m->built || m->infeasible || m->overflow || x == NULL || u == NULL) return false;
     int n = m->n_robots, N = m->pb.horizon;
     double *pt = m->pt;
     for (int j = 1; j <= m->n_cols; j++) pt[j] = 0.0;
@@ -1175,6 +1311,10 @@ static int milp_solve(arm_milp_t *m, const arm_milp_limits_t *lim, arm_milp_solu
     sol->horizon = m->pb.horizon;
     sol->best_bound = -INFINITY;
     sol->gap = INFINITY;
+    if (m->overflow) {
+        sol->result = ARM_MILP_CAPACITY;
+        return ARM_OK;
+    }
     if (m->infeasible) {
         sol->result = ARM_MILP_INFEASIBLE;
         return ARM_OK;

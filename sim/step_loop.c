@@ -27,6 +27,7 @@ int arm_method_parse(const char *name, arm_method_t *m) {
 
 void arm_mission_result_from_world(const arm_world_t *w, arm_mission_result_t *res) {
     int plans = res->plans, fallbacks = res->planner_fallbacks, lost = res->events_lost;
+    int samples_only = res->plans_samples_only, unguaranteed = res->plans_unguaranteed;
     memset(res, 0, sizeof(*res));
     res->counts = w->metrics.counts;
     res->steps = w->step;
@@ -36,6 +37,8 @@ void arm_mission_result_from_world(const arm_world_t *w, arm_mission_result_t *r
     res->human_return = w->human_return;
     res->plans = plans;
     res->planner_fallbacks = fallbacks;
+    res->plans_samples_only = samples_only;
+    res->plans_unguaranteed = unguaranteed;
     res->events_lost = lost + w->events_lost;
     res->human_deviations = w->human_deviations;
 }
@@ -129,6 +132,10 @@ int arm_mission_drive(arm_world_t *w, const arm_mission_io_t *io, FILE *dump,
             arm_world_set_plan(w, &plan);
             if (dump)
                 dump_plan(dump, &plan);
+            if (plan.guarantee == ARM_GUARANTEE_SAMPLES)
+                res->plans_samples_only++;
+            else if (plan.guarantee == ARM_GUARANTEE_NONE && plan.status != ARM_PLAN_DONE)
+                res->plans_unguaranteed++;
             if (is_fallback(plan.status)) {
                 res->planner_fallbacks++;
                 report_one(w, io, dump, ARM_EVENT_PLANNER_FALLBACK, w->step, -1);
@@ -176,14 +183,16 @@ int arm_mission_drive(arm_world_t *w, const arm_mission_io_t *io, FILE *dump,
 const char *arm_degraded_reason_name(int k) {
     static const char *const names[ARM_DEGRADED_N_REASONS] = {
         "plans-missing", "plans-late", "plans-rejected", "commands-substituted",
-        "commands-rejected", "peer-rejections", "peers-lost", "duplicate-robot-ids" };
+        "commands-rejected", "peer-rejections", "peers-lost", "duplicate-robot-ids",
+        "duplicate-planners" };
     return k >= 0 && k < ARM_DEGRADED_N_REASONS ? names[k] : "?";
 }
 
 void arm_mission_health_finish(arm_mission_health_t *h) {
     const int counts[ARM_DEGRADED_N_REASONS] = {
         h->plans_missing, h->plans_late, h->plans_rejected, h->cmds_substituted,
-        h->cmds_rejected, h->peer_rejections, h->peers_lost, h->duplicate_ids };
+        h->cmds_rejected, h->peer_rejections, h->peers_lost, h->duplicate_ids,
+        h->duplicate_plans };
     h->reasons = 0;
     for (int k = 0; k < ARM_DEGRADED_N_REASONS; k++)
         if (counts[k] > 0)
@@ -194,11 +203,13 @@ int arm_mission_health_faults(const arm_mission_health_t *h,
                               char out[][ARM_FAULT_LINE_LEN], int max) {
     int n = 0;
     if (n < max && (h->plans_missing || h->plans_late || h->plans_rejected ||
-                    h->planner_rejections))
+                    h->planner_rejections || h->duplicate_plans))
         snprintf(out[n++], ARM_FAULT_LINE_LEN,
                  "armchair-planner: %d steps without a plan, %d late, %d rejected by the sim, "
-                 "%d states it rejected", h->plans_missing, h->plans_late, h->plans_rejected,
-                 h->planner_rejections);
+                 "%d states it rejected%s", h->plans_missing, h->plans_late, h->plans_rejected,
+                 h->planner_rejections,
+                 h->duplicate_plans ? ", answered by two planners (two setups on one LCM URL?)"
+                                    : "");
     for (int i = 0; i < ARM_MAX_ROBOTS && n < max; i++)
         if (h->cmds_substituted_by_robot[i] > 0 || h->rejections_by_robot[i] > 0 ||
             h->robot_lost[i] || h->robot_duplicate[i])
@@ -253,6 +264,8 @@ int arm_mission_write_summary_auth(FILE *f, const arm_mission_result_t *r, const
     fprintf(f, "  \"redundant_visits\": %d,\n", c->redundant_visits);
     fprintf(f, "  \"planner_fallbacks\": %d,\n", r->planner_fallbacks);
     fprintf(f, "  \"plans\": %d,\n", r->plans);
+    fprintf(f, "  \"plans_samples_only\": %d,\n", r->plans_samples_only);
+    fprintf(f, "  \"plans_unguaranteed\": %d,\n", r->plans_unguaranteed);
     fprintf(f, "  \"human_return\": %.17g,\n", r->human_return);
     fprintf(f, "  \"events_lost\": %d,\n", r->events_lost);
     const arm_mission_health_t *h = &r->health;
@@ -264,6 +277,7 @@ int arm_mission_write_summary_auth(FILE *f, const arm_mission_result_t *r, const
     fprintf(f, "  \"peer_rejections\": %d,\n", h->peer_rejections);
     fprintf(f, "  \"peers_lost\": %d,\n", h->peers_lost);
     fprintf(f, "  \"duplicate_ids\": %d,\n", h->duplicate_ids);
+    fprintf(f, "  \"duplicate_plans\": %d,\n", h->duplicate_plans);
     fprintf(f, "  \"degraded\": %s,\n", h->reasons ? "true" : "false");
     fprintf(f, "  \"degraded_reasons\": [");
     for (int k = 0, first = 1; k < ARM_DEGRADED_N_REASONS; k++)

@@ -22,7 +22,7 @@ static int setup(void **st) {
 }
 
 static arm_milp_opts_t opts(void) {
-    arm_milp_opts_t o = { ARM_CONN_CUTS, 0.02, 0.05, true, true, true, true, false, true, false, false, false, false };
+    arm_milp_opts_t o = { ARM_CONN_CUTS, 0.02, 0.05, true, true, true, true, false, true, false, false, false, false, true, 0, true };
     return o;
 }
 
@@ -352,6 +352,51 @@ static void test_continuous_robots_do_not_pass_through_each_other(void **st) {
     assert_true(sol.x[0][3][0] > sol.x[1][3][0]); /* they did swap */
 }
 
+/* Deepest overlap of robot i's body with the human's body walking h(l) -> h(l+1) at
+ * constant speed (PLANNER_MODEL), over 199 interior instants per step. */
+static double human_path_overlap(const arm_milp_problem_t *p, const arm_milp_solution_t *s, int i) {
+    double wx = scn.params.human_size_x_m / 2 + scn.params.robot_size_m / 2;
+    double wy = scn.params.human_size_y_m / 2 + scn.params.robot_size_m / 2;
+    double worst = -INFINITY;
+    for (int l = 0; l < p->horizon; l++)
+        for (int k = 1; k < 200; k++) {
+            double t = k / 200.0, q[2], h[2];
+            for (int a = 0; a < 2; a++) {
+                q[a] = s->x[i][l][2 * a] + s->x[i][l][2 * a + 1] * t + 0.5 * s->u[i][l][a] * t * t;
+                h[a] = p->human_xy[l][a] + t * (p->human_xy[l + 1][a] - p->human_xy[l][a]);
+            }
+            worst = fmax(worst, fmin(wx - fabs(q[0] - h[0]), wy - fabs(q[1] - h[1])));
+        }
+    return worst;
+}
+
+/* The human walks west along row 3 while a robot is pulled south across her row: with her
+ * safety box at the instants only, the robot cuts through her body between two instants;
+ * with the box her body sweeps over each step in the between-instant rows, it does not. */
+static void test_continuous_robot_does_not_cross_the_walking_human(void **st) {
+    (void)st;
+    const double xy[1][2] = { { 3.8, 5.5 } };
+    arm_milp_problem_t p = problem(1, xy, 4, 0, 0, 0u);
+    for (int l = 0; l <= 4; l++) {
+        p.human_xy[l][0] = 5.5 - l; /* (5,3) -> (1,3) */
+        p.human_xy[l][1] = 3.5;
+    }
+    p.goal_weight = 10.0;
+    p.has_goal[0] = true;
+    p.goal[0][0] = 3.8, p.goal[0][1] = 0.5;
+    arm_milp_opts_t o = opts();
+    o.with_connectivity = false;
+    o.human_continuous = false;
+    solve(&p, o, &sol);
+    assert_int_equal(sol.result, ARM_MILP_OPTIMAL);
+    assert_true(human_path_overlap(&p, &sol, 0) > 0.1); /* 0.13 m into her body */
+    o.human_continuous = true;
+    solve(&p, o, &sol);
+    assert_int_equal(sol.result, ARM_MILP_OPTIMAL);
+    assert_true(human_path_overlap(&p, &sol, 0) <= 1e-7);
+    assert_true(sol.x[0][4][2] < 2.5); /* it did cross her row */
+}
+
 /* P1 = r + v T/2 stays in the arena at every step after the first, whatever the pull. */
 static void test_continuous_keeps_the_midpoint_control_point_in_the_arena(void **st) {
     (void)st;
@@ -387,6 +432,61 @@ static void test_continuous_measured_state_inside_an_obstacle_is_waived_for_step
     solve(&p, o, &sol);
     assert_int_equal(sol.result, ARM_MILP_OPTIMAL);
     for (int l = 1; l <= 3; l++) assert_true(sol.x[0][l][0] <= 1.75 - 0.02 + 1e-7);
+}
+
+/* Largest excess of robot 0's path over segment 0 past the line coef * p_axis <= beta. */
+static double segment0_excess(const arm_milp_solution_t *so, int axis, double coef, double beta) {
+    double worst = -INFINITY;
+    for (int k = 0; k <= 200; k++) {
+        double t = k / 200.0;
+        double q = so->x[0][0][2 * axis] + so->x[0][0][2 * axis + 1] * t + 0.5 * so->u[0][0][axis] * t * t;
+        worst = fmax(worst, coef * q - beta);
+    }
+    return worst;
+}
+
+/* Measured at y = 5.915 going north at 2.2 m/s: P1 = r + v T/2 is beyond the north wall
+ * (y <= 6.75 for the centre), so the hull row of segment 0 cannot hold. Waived (the option
+ * off), the cheapest plan overshoots the wall mid-step; with exact_first_segment the
+ * velocity row of exact0_bound brakes it clear along the whole path. */
+static void test_exact_first_segment_brakes_clear_of_the_wall(void **st) {
+    (void)st;
+    const double xy[1][2] = { { 3.5, 5.915 } };
+    arm_milp_problem_t p = problem(1, xy, 3, 0, 0, 0u);
+    p.x0[0][3] = 2.2;
+    arm_milp_opts_t o = opts();
+    o.with_connectivity = false;
+    o.exact_first_segment = false;
+    solve(&p, o, &sol);
+    assert_int_equal(sol.result, ARM_MILP_OPTIMAL);
+    assert_true(segment0_excess(&sol, 1, 1.0, 6.75) > 0.01); /* the waiver lets it out */
+    o.exact_first_segment = true;
+    solve(&p, o, &sol);
+    assert_int_equal(sol.result, ARM_MILP_OPTIMAL);
+    assert_true(segment0_excess(&sol, 1, 1.0, 6.75) <= 1e-7);
+    /* the bound: the stop at the wall, u_y <= -v^2 / (2 d) */
+    assert_true(sol.u[0][0][1] <= -2.2 * 2.2 / (2 * (6.75 - 5.915)) + 1e-7);
+}
+
+/* The same for a box side: measured at x = 1.2 heading east at 1.5 m/s into the bar of
+ * column 2 (the centre must stay at x <= 1.75 beside it): P0 is clear, P1 = 1.95 is not,
+ * and no other side holds for both. Waived, the path touches the bar mid-step; exact, it
+ * brakes before it. */
+static void test_exact_first_segment_brakes_clear_of_the_bar(void **st) {
+    (void)st;
+    const double xy[1][2] = { { 1.2, 2.0 } };
+    arm_milp_problem_t p = problem(1, xy, 3, 0, 5, 0u);
+    p.x0[0][1] = 1.5;
+    arm_milp_opts_t o = opts();
+    o.with_connectivity = false;
+    o.exact_first_segment = false;
+    solve(&p, o, &sol);
+    assert_int_equal(sol.result, ARM_MILP_OPTIMAL);
+    assert_true(segment0_excess(&sol, 0, 1.0, 1.75) > 0.005);
+    o.exact_first_segment = true;
+    solve(&p, o, &sol);
+    assert_int_equal(sol.result, ARM_MILP_OPTIMAL);
+    assert_true(segment0_excess(&sol, 0, 1.0, 1.75 + 1e-6) <= 1e-7);
 }
 
 /* ---- soft overlap (fallback models) ------------------------------------------------- */
@@ -435,6 +535,32 @@ static void test_soft_overlap_with_the_human_box(void **st) {
     assert_true(sol.x[0][2][0] >= 0.5 + 1.455 + 0.02 - 1e-6 || sol.x[0][2][2] >= 0.5 + 1.395 + 0.02 - 1e-6);
 }
 
+/* The workspace of the largest instance (9 robots, horizon 40, every target, the human
+ * in reach, continuous rows with the human's swept boxes) holds its model: no capacity
+ * error, and the size stays below every capacity. */
+static void test_capacity_holds_nine_robots_at_horizon_forty(void **st) {
+    (void)st;
+    double xy[9][2];
+    for (int i = 0; i < 9; i++) {
+        xy[i][0] = 0.5 + (i % 3) * 1.0 + 3.0;
+        xy[i][1] = 0.5 + (i / 3) * 1.0;
+    }
+    arm_milp_problem_t p = problem(9, xy, 40, 0, 3, 0xFu);
+    arm_milp_t *m = NULL;
+    assert_int_equal(arm_milp_create(&m, &scn, 9, 40), ARM_OK);
+    arm_milp_opts_t o = opts();
+    o.connectivity = ARM_CONN_DEGREE; /* what the planner uses beyond 6 robots */
+    assert_int_equal(arm_milp_build(m, &p, &o), ARM_OK);
+    arm_milp_size_t sz, cap;
+    arm_milp_get_size(m, &sz);
+    arm_milp_get_capacity(m, &cap);
+    print_message("9 robots, N = 40: rows %d of %d, cols %d of %d, nonzeros %d of %d\n", sz.rows,
+                  cap.rows, sz.cols, cap.cols, sz.nonzeros, cap.nonzeros);
+    assert_true(sz.rows > 1000 && sz.rows < cap.rows);
+    assert_true(sz.cols < cap.cols && sz.nonzeros < cap.nonzeros);
+    arm_milp_destroy(m);
+}
+
 static void test_model_size_grows_with_robots(void **st) {
     (void)st;
     const double xy[3][2] = { { 2.5, 0.5 }, { 0.5, 2.5 }, { 0.5, 3.5 } };
@@ -472,11 +598,15 @@ int main(void) {
         cmocka_unit_test(test_stop_at_end_brakes_to_rest),
         cmocka_unit_test(test_continuous_path_goes_round_the_bar_not_through_it),
         cmocka_unit_test(test_continuous_robots_do_not_pass_through_each_other),
+        cmocka_unit_test(test_continuous_robot_does_not_cross_the_walking_human),
         cmocka_unit_test(test_continuous_keeps_the_midpoint_control_point_in_the_arena),
         cmocka_unit_test(test_continuous_measured_state_inside_an_obstacle_is_waived_for_step_zero),
+        cmocka_unit_test(test_exact_first_segment_brakes_clear_of_the_wall),
+        cmocka_unit_test(test_exact_first_segment_brakes_clear_of_the_bar),
         cmocka_unit_test(test_soft_overlap_never_deepens_and_separates_where_possible),
         cmocka_unit_test(test_soft_overlap_with_the_human_box),
         cmocka_unit_test(test_model_size_grows_with_robots),
+        cmocka_unit_test(test_capacity_holds_nine_robots_at_horizon_forty),
     };
     return cmocka_run_group_tests(tests, setup, NULL);
 }
