@@ -19,8 +19,9 @@ Two sources, each table says which:
 * **Rows** (every mission of the campaign's row files, as campaign_aggregate.py merges
   them): captures by the human and by the robots, collisions per kind in both views (the
   `coll_{sample,strict}_robot_*` columns), disconnections and the share of missions with
-  one (with and without a planner fallback), fallbacks by status, any plan-guarantee
-  column the rows carry (a column whose name contains "guarant"), the human's arrival
+  one (with and without a planner fallback), fallbacks by status, the plan-guarantee
+  columns the rows carry (`plans_samples_only`, `plans_unguaranteed`: a name containing
+  "guarant" or starting "plans_samples"), the human's arrival
   step; and paired differences (same seeds): ARMCHAIR minus open-loop per configuration,
   paper minus ours per method.
 * **Replays** (missions 0..N-1 of each robot group and of no support, default N = 200):
@@ -362,6 +363,11 @@ def replay_one(scn: str, method: str, seed: int, sim_args: List[str], human: str
 # ------------------------------------------------------------------------------ tables
 
 
+def is_guarantee(column: str) -> bool:
+    """A plan-guarantee count of the rows (plans_samples_only, plans_unguaranteed, ...)."""
+    return "guarant" in column or column.startswith("plans_samples")
+
+
 def row_stats(groups, config: str, resamples: int, boot: int, guarantee_cols) -> dict:
     out = {}
     for (scn, meth), g in groups.items():
@@ -468,7 +474,7 @@ def target_table(facts: List[dict], env, n_robots: int) -> List[dict]:
                 human += a == n_robots
                 robots += 0 <= a < n_robots
                 steps.append(s)
-        out.append({"target": e, "type": typ, "cell": [c, r], "human": human,
+        out.append({"target": e, "number": e + 1, "type": typ, "cell": [c, r], "human": human,
                     "robots": robots, "none": len(facts) - human - robots,
                     "median_step": float(np.median(steps)) if steps else None})
     return out
@@ -506,7 +512,7 @@ def run(out: str, configs: "OrderedDict[str, str]", n_replay: int, jobs: int,
         except ca.CampaignError as e:
             raise MechError(str(e))
         merged[name] = (cols, groups)
-    guarantee = sorted({c for cols, _ in merged.values() for c in cols if "guarant" in c})
+    guarantee = sorted({c for cols, _ in merged.values() for c in cols if is_guarantee(c)})
     res: dict = {"campaign": out, "configs": dict(configs), "replay_missions": n_replay,
                  "resamples": resamples, "boot_seed": boot, "rows": {}, "diffs": {},
                  "replays": {}, "replay_mismatches": []}
@@ -608,6 +614,8 @@ def markdown(res: dict, merged, scenarios) -> str:
     L.append("")
     for m in res["replay_mismatches"][:10]:
         L.append(f"- mismatch: {m}")
+    if res["replay_mismatches"]:
+        L.append("")
     for scn in scenarios:
         L.append(f"#### {ca.SCENARIO_TITLES.get(scn, scn)}: `{scn}`")
         L.append("")
@@ -648,7 +656,7 @@ def markdown(res: dict, merged, scenarios) -> str:
                 L.append(f"| {_t(name, meth)} | {view} | {fmt_ci(s[f'collisions_{view}'])} | "
                          + " | ".join(fmt_ci(s.get(f"coll_{view}_{k}")) for k in KINDS) + " |")
         g_cols = sorted({c for name, meth in rk for c in res["rows"][f"{name}|{scn}|{meth}"]
-                         if "guarant" in c})
+                         if is_guarantee(c)})
         if g_cols:
             L += ["", "**Plan guarantee columns** (rows)", "",
                   "| Group | " + " | ".join(g_cols) + " |", "|---|" + "---|" * len(g_cols)]
@@ -731,9 +739,11 @@ def markdown(res: dict, merged, scenarios) -> str:
                                      f"{c['count']} in {c['missions']} missions ({c['steps']})")
                     L.append(f"| {_t(name, meth)} | {vt} | " + " | ".join(cells) + " |")
             L.append("")
-            L += ["**Who takes each target** (replays: missions; median step of the capture)", "",
+            L += ["**Who takes each target** (replays: missions; median step of the capture; "
+                  "targets numbered from 1 in the scenario's order, as in the figures; cell "
+                  "column,row)", "",
                   "| Group | " + " | ".join(
-                      f"target {t['target']} ({'A' if t['type'] == 0 else 'B'} at "
+                      f"target {t['number']} ({'A' if t['type'] == 0 else 'B'} at "
                       f"{t['cell'][0]},{t['cell'][1]})"
                       for t in res["replays"][f"{rkeys[0][0]}|{scn}|{rkeys[0][1]}"]["targets"])
                   + " |",

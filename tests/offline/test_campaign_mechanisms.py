@@ -167,6 +167,8 @@ def test_row_stats_of_constructed_rows():
     assert st["missions_disconnected_no_fallback"]["mean"] == pytest.approx(0.25)  # seed 3
     assert st["coll_strict_robot_wall"]["mean"] == 1.0
     assert st["plans_guaranteed"]["mean"] == pytest.approx(3.0)
+    assert cm.is_guarantee("plans_samples_only") and cm.is_guarantee("plans_unguaranteed")
+    assert not cm.is_guarantee("plans_optimal")
     lo, hi = st["disconnections"]["lo"], st["disconnections"]["hi"]
     assert 0.0 <= lo <= 1.0 <= hi <= 3.0
 
