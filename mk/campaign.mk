@@ -29,7 +29,8 @@
 # CAMPAIGN_ABLATION_MISSIONS, CAMPAIGN_DEVIATION_MISSIONS, CAMPAIGN_EPSILONS, CAMPAIGN_SEED,
 # CAMPAIGN_SHARDS (shards per scenario and method), CAMPAIGN_JOBS (parallel processes),
 # CAMPAIGN_OUT, CAMPAIGN_REPLAY (missions replayed per group by campaign-mechanisms, 200),
-# CAMPAIGN_MECH_OUT. A rerun resumes: finished missions are skipped.
+# CAMPAIGN_MECH_OUT, CAMPAIGN_MECH_CACHE (replays kept for reuse, keyed by the command and
+# the bytes of the sim, scenario and tables). A rerun resumes: finished missions are skipped.
 
 CAMPAIGN_BIN := $(BIN)/armchair-campaign
 CAMPAIGN_MISSIONS ?= 1000
@@ -42,6 +43,7 @@ CAMPAIGN_DEVIATION_MISSIONS ?= 200
 CAMPAIGN_EPSILONS ?= 0.1 0.2 0.4
 CAMPAIGN_REPLAY ?= 200
 CAMPAIGN_MECH_OUT ?= $(CAMPAIGN_OUT)/mechanisms
+CAMPAIGN_MECH_CACHE ?= out/campaign/mechanisms-cache
 CAMPAIGN_SUITE = scripts/campaign_suite.sh $(1) --missions $(CAMPAIGN_MISSIONS) \
     --ablation-missions $(CAMPAIGN_ABLATION_MISSIONS) \
     --deviation-missions $(CAMPAIGN_DEVIATION_MISSIONS) --epsilons "$(CAMPAIGN_EPSILONS)" \
@@ -82,7 +84,8 @@ campaign-quick: all
 # The replays run armchair-sim (all); the tables also go into docs/CAMPAIGN.md.
 campaign-mechanisms: all
 	.venv/bin/python scripts/campaign_mechanisms.py $(CAMPAIGN_OUT) --out $(CAMPAIGN_MECH_OUT) \
-	    --replay $(CAMPAIGN_REPLAY) --jobs $(CAMPAIGN_JOBS) --doc docs/CAMPAIGN.md --quiet
+	    --replay $(CAMPAIGN_REPLAY) --jobs $(CAMPAIGN_JOBS) --cache $(CAMPAIGN_MECH_CACHE) \
+	    --doc docs/CAMPAIGN.md --quiet
 
 campaign-figures: all
 	scripts/campaign_figures.sh $(CAMPAIGN_OUT)/ours --copy-to docs/campaign

@@ -2,7 +2,8 @@
 """The mechanisms behind each difference with the paper, measured from a campaign.
 
     python scripts/campaign_mechanisms.py OUT [--out DIR] [--config NAME=FOLDER]...
-            [--replay N] [--jobs J] [--resamples B] [--boot-seed S] [--doc FILE] [--quiet]
+            [--replay N] [--jobs J] [--resamples B] [--boot-seed S] [--cache DIR]
+            [--doc FILE] [--quiet]
 
 OUT is a folder of scripts/campaign_suite.sh (OUT/paper, OUT/ours; `--config NAME=FOLDER`
 names the configuration folders instead, e.g. the quick campaign's). Nothing is written
@@ -47,6 +48,7 @@ a plan's n_pred with the prediction recomputed here.
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import os
 import subprocess
@@ -343,20 +345,52 @@ def loop_mode_of(config: dict) -> int:
     return LOOP_STOP if config.get("model") == "paper" else LOOP_SKIP_STAYS
 
 
+_HASHES: Dict[str, str] = {}
+
+
+def file_hash(path: str) -> str:
+    if path not in _HASHES:
+        with open(path, "rb") as f:
+            _HASHES[path] = hashlib.sha1(f.read()).hexdigest()
+    return _HASHES[path]
+
+
 def replay_one(scn: str, method: str, seed: int, sim_args: List[str], human: str,
-               airl: str, tmp: str) -> dict:
+               airl: str, tmp: str, cache: Optional[str] = None) -> dict:
+    """Run one mission with a dump and parse it. With cache, the dump's team, plan and
+    event lines are kept in cache/<key>.txt, the key a SHA-1 of the command and of the
+    bytes of the sim, the scenario and the tables (so a rebuilt sim or new tables miss)."""
     dump = os.path.join(tmp, f"{scn}.{method}.{seed}.txt")
-    cmd = [SIM, "--scenario", os.path.join(REPO, "scenarios", scn + ".scn"), "--in-process",
+    scn_path = os.path.join(REPO, "scenarios", scn + ".scn")
+    cmd = [SIM, "--scenario", scn_path, "--in-process",
            "--deterministic", "--method", method, "--seed", str(seed), "--mission-id",
            str(seed), "--dump", dump, "--table", human, *sim_args]
     if method != "no-support":
         cmd += ["--airl-table", airl]
+    key = None
+    if cache:
+        files = [SIM, scn_path, os.path.join(REPO, human)] + \
+            ([os.path.join(REPO, airl)] if method != "no-support" else [])
+        key = hashlib.sha1(("\0".join(c for c in cmd if c != dump) + "\0" + "\0".join(
+            file_hash(f) for f in files)).encode()).hexdigest()
+        hit = os.path.join(cache, key + ".txt")
+        if os.path.isfile(hit):
+            with open(hit) as f:
+                return parse_dump(f.read())
     r = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True)
     if r.returncode != 0:
         raise MechError(f"{' '.join(cmd)}: exit {r.returncode}: {r.stderr.strip()[-300:]}")
     with open(dump) as f:
         text = f.read()
     os.unlink(dump)
+    if cache and key:
+        keep = "".join(ln for ln in text.splitlines(keepends=True)
+                       if ln.startswith(("team ", "plan ", "event ", "#")))
+        os.makedirs(cache, exist_ok=True)
+        tmpf = os.path.join(cache, f".{key}.{os.getpid()}.tmp")
+        with open(tmpf, "w") as f:
+            f.write(keep)
+        os.replace(tmpf, os.path.join(cache, key + ".txt"))
     return parse_dump(text)
 
 
@@ -504,7 +538,8 @@ def discover(out: str, given: Sequence[str]) -> "OrderedDict[str, str]":
 
 
 def run(out: str, configs: "OrderedDict[str, str]", n_replay: int, jobs: int,
-        resamples: int, boot: int, log=print) -> Tuple[dict, str, int]:
+        resamples: int, boot: int, log=print, cache: Optional[str] = None
+        ) -> Tuple[dict, str, int]:
     merged = OrderedDict()
     for name, d in configs.items():
         try:
@@ -562,8 +597,8 @@ def run(out: str, configs: "OrderedDict[str, str]", n_replay: int, jobs: int,
     facts: Dict[Tuple[str, str, str], List[dict]] = {}
     bad = 0
     with tempfile.TemporaryDirectory() as tmp, ThreadPoolExecutor(max(1, jobs)) as ex:
-        futs = [(t, ex.submit(replay_one, t[1], t[2], int(t[3]["seed"]), t[4], t[5], t[6], tmp))
-                for t in tasks]
+        futs = [(t, ex.submit(replay_one, t[1], t[2], int(t[3]["seed"]), t[4], t[5], t[6], tmp,
+                              cache)) for t in tasks]
         for (name, scn, meth, row, _, human, airl, config), fu in futs:
             dump = fu.result()
             if scn not in envs:
@@ -792,6 +827,9 @@ def main(argv=None) -> int:
                     help="replays at a time (default: the CPUs)")
     ap.add_argument("--resamples", type=int, default=ca.DEFAULT_RESAMPLES)
     ap.add_argument("--boot-seed", type=int, default=ca.DEFAULT_BOOT_SEED)
+    ap.add_argument("--cache", metavar="DIR",
+                    help="keep each replay's events in DIR and reuse them (keyed by the "
+                         "command and the bytes of the sim, scenario and tables)")
     ap.add_argument("--doc", metavar="FILE",
                     help="also put the tables between FILE's campaign-mechanisms markers")
     ap.add_argument("--quiet", action="store_true", help="do not print the tables")
@@ -804,7 +842,7 @@ def main(argv=None) -> int:
         configs = discover(a.out, a.config)
         res, md, bad = run(a.out, configs, a.replay, a.jobs, a.resamples, a.boot_seed,
                            log=(lambda s: None) if a.quiet else
-                           (lambda s: print(s, file=sys.stderr)))
+                           (lambda s: print(s, file=sys.stderr)), cache=a.cache)
     except (MechError, OSError, ValueError, KeyError) + _input_errors() as e:
         print(f"campaign_mechanisms: {e}", file=sys.stderr)
         return 2

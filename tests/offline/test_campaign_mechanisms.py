@@ -228,6 +228,16 @@ def test_the_script_on_a_tiny_campaign(tmp_path):
     assert "paper-ours|env1_sparse|armchair" in res["diffs"]
     md = open(tmp_path / "m" / "mechanisms.md").read()
     assert "12 of 12 agree" in md and "Paired differences" in md
+    # a second run from the replay cache gives the same figures without running the sim
+    args = [sys.executable, os.path.join(REPO, "scripts", "campaign_mechanisms.py"),
+            str(tmp_path / "c"), "--replay", "2", "--jobs", "2", "--resamples", "200",
+            "--quiet", "--cache", str(tmp_path / "cache")]
+    subprocess.run(args + ["--out", str(tmp_path / "m1")], check=True, cwd=REPO)
+    assert len(os.listdir(tmp_path / "cache")) == 12
+    subprocess.run(args + ["--out", str(tmp_path / "m2")], check=True, cwd=REPO)
+    j1 = json.load(open(tmp_path / "m1" / "mechanisms.json"))
+    j2 = json.load(open(tmp_path / "m2" / "mechanisms.json"))
+    assert j1["replays"] == j2["replays"] == res["replays"]
     bad = subprocess.run([sys.executable, os.path.join(REPO, "scripts",
                                                        "campaign_mechanisms.py"),
                           str(tmp_path / "nothing")], cwd=REPO, capture_output=True, text=True)
