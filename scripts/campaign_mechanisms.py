@@ -402,34 +402,51 @@ def is_guarantee(column: str) -> bool:
     return "guarant" in column or column.startswith("plans_samples")
 
 
+def multi_ci(cols: "OrderedDict[str, List[float]]", resamples: int,
+             seed: np.random.SeedSequence) -> Dict[str, dict]:
+    """mean_ci of every column at once: one set of resamples for all (as
+    campaign_aggregate.summarize), so a group costs one bootstrap."""
+    names = list(cols)
+    x = np.array([cols[c] for c in names], dtype=float).T
+    if x.size == 0:
+        return {c: {"n": 0, "mean": None, "lo": None, "hi": None} for c in names}
+    lo, hi = ca.bootstrap_ci(x, resamples, seed)
+    mean = x.mean(axis=0)
+    return {c: {"n": int(x.shape[0]), "mean": float(mean[j]), "lo": float(lo[j]),
+                "hi": float(hi[j])} for j, c in enumerate(names)}
+
+
 def row_stats(groups, config: str, resamples: int, boot: int, guarantee_cols) -> dict:
     out = {}
     for (scn, meth), g in groups.items():
         rows = g["rows"]
-        lab = f"rows:{config}:{meth}"
+        cols: "OrderedDict[str, List[float]]" = OrderedDict()
 
-        def m(col, f=lambda r, c: float(r[c])):
-            return mean_ci([f(r, col) for r in rows], resamples, label_seed(boot, scn, lab + col))
-        st = {"n": len(rows), "steps": m("steps"), "targets_by_human": m("targets_by_human"),
-              "targets_by_robots": m("targets_by_robots"), "targets_total": m("targets_total")}
+        def col(name, f=None, src=None):
+            src = src or name
+            cols[name] = [f(r) if f else float(r[src]) for r in rows]
+        for c in ("steps", "targets_by_human", "targets_by_robots", "targets_total"):
+            col(c)
         if meth != "no-support":
-            st["disconnections"] = m("disconnections")
-            st["missions_disconnected"] = m("disconnections", lambda r, c: float(float(r[c]) > 0))
-            st["missions_disconnected_no_fallback"] = m(
-                "disconnections", lambda r, c: float(float(r[c]) > 0
-                                                     and float(r["planner_fallbacks"]) == 0))
+            col("disconnections")
+            col("missions_disconnected", lambda r: float(float(r["disconnections"]) > 0))
+            col("missions_disconnected_no_fallback",
+                lambda r: float(float(r["disconnections"]) > 0
+                                and float(r["planner_fallbacks"]) == 0))
             for c in ("planner_fallbacks", "plans_fallback_shifted", "plans_fallback_brake",
                       "plans_rejected_input", "redundant_visits", "redundant_any_pass"):
-                if c in rows[0]:
-                    st[c] = m(c)
+                if rows and c in rows[0]:
+                    col(c)
             for view in ("sample", "strict"):
-                st[f"collisions_{view}"] = m(f"collisions_{view}")
+                col(f"collisions_{view}")
                 for k in KINDS:
                     c = f"coll_{view}_{k}"
-                    if c in rows[0]:
-                        st[c] = m(c)
+                    if rows and c in rows[0]:
+                        col(c)
             for c in guarantee_cols:
-                st[c] = m(c)
+                col(c)
+        st = {"n": len(rows)}
+        st.update(multi_ci(cols, resamples, label_seed(boot, scn, f"rows:{config}:{meth}")))
         out[(scn, meth)] = st
     return out
 
@@ -439,13 +456,14 @@ DIFF_METRICS = ("targets_total", "targets_by_robots", "collisions_sample", "coll
 
 
 def diffs(ga, gb, scn: str, ma: str, mb: str, label: str, resamples: int, boot: int) -> dict:
+    """Paired A - B over the seeds in both groups, every metric on the same resamples."""
     a = {int(r["seed"]): r for r in ga["rows"]}
     b = {int(r["seed"]): r for r in gb["rows"]}
-    out = {"n": len(set(a) & set(b))}
-    for c in DIFF_METRICS:
-        out[c] = paired_diff({s: float(r[c]) for s, r in a.items()},
-                             {s: float(r[c]) for s, r in b.items()}, resamples,
-                             label_seed(boot, scn, f"diff:{label}:{c}"))
+    common = sorted(set(a) & set(b))
+    out = {"n": len(common)}
+    out.update(multi_ci(OrderedDict((c, [float(a[s][c]) - float(b[s][c]) for s in common])
+                                    for c in DIFF_METRICS), resamples,
+                        label_seed(boot, scn, f"diff:{label}")))
     return out
 
 
