@@ -233,7 +233,9 @@ def test_the_script_on_a_tiny_campaign(tmp_path):
             str(tmp_path / "c"), "--replay", "2", "--jobs", "2", "--resamples", "200",
             "--quiet", "--cache", str(tmp_path / "cache")]
     subprocess.run(args + ["--out", str(tmp_path / "m1")], check=True, cwd=REPO)
-    assert len(os.listdir(tmp_path / "cache")) == 12
+    # 2 configurations x 3 methods x 2 missions, the no-support ones shared (no planner, the
+    # same command in both configurations)
+    assert len(os.listdir(tmp_path / "cache")) == 10
     subprocess.run(args + ["--out", str(tmp_path / "m2")], check=True, cwd=REPO)
     j1 = json.load(open(tmp_path / "m1" / "mechanisms.json"))
     j2 = json.load(open(tmp_path / "m2" / "mechanisms.json"))
