@@ -13,8 +13,9 @@ from __future__ import annotations
 import json
 
 import numpy as np
+import torch
 
-from .demos import reference_envs, run_episodes
+from .demos import K_MAX, reference_envs, run_episodes
 
 METRICS = (("length", "Trajectory length"), ("n_a", "Tar. A collection"),
            ("n_b", "Tar. B collection"), ("collisions", "Collisions"), ("ret", "Return"),
@@ -126,6 +127,35 @@ def optimum_episodes(envs, gamma: float = 0.999):
     return {k: np.asarray(v, dtype=np.float64) for k, v in res.items()}
 
 
+@torch.no_grad()
+def policy_stats(policy, envs, seed=7):
+    """Sampled episodes on envs: mean entropy of pi over visited states, and the share of
+    episodes in which some sampled step goes to another state than the argmax step."""
+    from .batch_env import BatchEnv
+    n = len(envs)
+    env = BatchEnv(n, k_max=K_MAX)
+    env.set_envs(envs)
+    gen = torch.Generator().manual_seed(seed)
+    alive = torch.ones(n, dtype=torch.bool)
+    left = torch.zeros(n, dtype=torch.bool)
+    ent_sum, ent_n = 0.0, 0
+    while bool(alive.any()):
+        obs = env.obs()
+        lp = policy.log_probs(obs)
+        p = lp.exp()
+        ent = -(p * lp).sum(1)
+        ent_sum += float(ent[alive].sum())
+        ent_n += int(alive.sum())
+        a = torch.multinomial(p, 1, generator=gen).squeeze(1)
+        g = p.argmax(1)
+        s1 = env.transition(env.pos, env.rem, env.t, a)
+        s2 = env.transition(env.pos, env.rem, env.t, g)
+        left |= alive & ((s1[0] != s2[0]) | (s1[1] != s2[1]))
+        out = env.step(a)
+        alive = alive & ~out["done"]
+    return dict(entropy=ent_sum / max(1, ent_n), leaves_argmax=float(left.float().mean()))
+
+
 def evaluate(policies: dict, n: int = 1000, env_seed: int = 20240501, act_seed: int = 7,
              n_boot: int = 10000, boot_seed: int = 12345, scenario_paths=()):
     envs = reference_envs(n, env_seed)
@@ -143,6 +173,10 @@ def evaluate(policies: dict, n: int = 1000, env_seed: int = 20240501, act_seed: 
         r = run_episodes(pol, envs, act_seed)
         rng = np.random.default_rng(boot_seed)
         out["policies"][name] = {k: bootstrap_ci(r[k], n_boot, rng) for k, _ in METRICS}
+    # Stochasticity (issue 11 item 1): mean action entropy on the visited states and the share
+    # of episodes whose sampled path leaves the argmax path, same environments and seed.
+    out["stochasticity"] = {name: policy_stats(pol, envs, act_seed)
+                            for name, pol in policies.items()}
     # The argmax policy (what the planner's Algorithm 1 follows), same environments.
     out["argmax"] = {}
     for name, pol in policies.items():
@@ -184,6 +218,16 @@ def to_markdown(res, labels=None, command=""):
         for name, met in res["argmax"].items():
             lines.append(f"| {labels.get(name, name)} | " + " | ".join(
                 f"{met[k]:.2f}" for k, _ in METRICS) + " |")
+    if res.get("stochasticity"):
+        lines += ["", "Stochasticity of the sampled policies, same environments and action "
+                  "seed: mean action entropy (nats) over the visited states, and the share "
+                  "of episodes in which some sampled step goes to another state than the "
+                  "argmax step would:", "",
+                  "| policy | mean action entropy | episodes leaving the argmax path |",
+                  "|---|---|---|"]
+        for name, m in res["stochasticity"].items():
+            lines.append(f"| {labels.get(name, name)} | {m['entropy']:.3f} | "
+                         f"{m['leaves_argmax']:.3f} |")
     if res.get("scenarios"):
         lines += ["", "Scenarios: states (cell, remaining set; not obstacle or F) from which "
                   "the argmax path never reaches F, and the argmax path from the human "

@@ -51,35 +51,6 @@ def _parse_sets(items):
     return out
 
 
-@torch.no_grad()
-def policy_stats(policy, envs, seed=7):
-    """Sampled episodes on envs: mean entropy of pi over visited states, and the share of
-    episodes in which some sampled step goes to another state than the argmax step."""
-    from .batch_env import BatchEnv
-    n = len(envs)
-    env = BatchEnv(n, k_max=demos_mod.K_MAX)
-    env.set_envs(envs)
-    gen = torch.Generator().manual_seed(seed)
-    alive = torch.ones(n, dtype=torch.bool)
-    left = torch.zeros(n, dtype=torch.bool)
-    ent_sum, ent_n = 0.0, 0
-    while bool(alive.any()):
-        obs = env.obs()
-        lp = policy.log_probs(obs)
-        p = lp.exp()
-        ent = -(p * lp).sum(1)
-        ent_sum += float(ent[alive].sum())
-        ent_n += int(alive.sum())
-        a = torch.multinomial(p, 1, generator=gen).squeeze(1)
-        g = p.argmax(1)
-        s1 = env.transition(env.pos, env.rem, env.t, a)
-        s2 = env.transition(env.pos, env.rem, env.t, g)
-        left |= alive & ((s1[0] != s2[0]) | (s1[1] != s2[1]))
-        out = env.step(a)
-        alive = alive & ~out["done"]
-    return dict(entropy=ent_sum / max(1, ent_n), leaves_argmax=float(left.float().mean()))
-
-
 def evaluate_policy(policy, n_eval, scenarios=True):
     envs = demos_mod.reference_envs(n_eval, 20240501)
     r = demos_mod.run_episodes(policy, envs, 7)
@@ -88,7 +59,7 @@ def evaluate_policy(policy, n_eval, scenarios=True):
     rng = np.random.default_rng(12345)
     res = dict(n_eval=n_eval, sampled={k: float(np.mean(r[k])) for k in keys},
                sampled_ci={k: eval_mod.bootstrap_ci(r[k], 2000, rng) for k in keys},
-               argmax={k: float(np.mean(g[k])) for k in keys}, **policy_stats(policy, envs))
+               argmax={k: float(np.mean(g[k])) for k in keys}, **eval_mod.policy_stats(policy, envs))
     if scenarios:
         sc = eval_mod.scenario_checks({"p": policy}, sorted(glob.glob(os.path.join(
             ROOT, "scenarios", "*.scn"))))
