@@ -56,15 +56,17 @@ def main(argv=None):
     cfg = PPOConfig(**kw)
     env = BatchEnv(cfg.n_envs, seed=2)
     ppo = PPO(cfg)
-    t0 = time.time()
+    t0, c0 = time.time(), time.process_time()
     n_ro = 0
     while time.time() - t0 < a.seconds:
         ro = ppo.rollout(env)
         n_ro += 1
     t_ro = (time.time() - t0) / n_ro
-    t0 = time.time()
+    c_ro = (time.process_time() - c0) / n_ro
+    t0, c0 = time.time(), time.process_time()
     ppo.update(ro, ro["rew"])
     t_up = time.time() - t0
+    c_up = time.process_time() - c0
     per = cfg.n_envs * cfg.n_steps
     print(f"PPO rollout (policy in the loop, {cfg.n_envs} envs): {per / t_ro:,.0f} steps/s; "
           f"one update ({cfg.epochs} epochs x {cfg.minibatches} minibatches of "
@@ -86,7 +88,7 @@ def main(argv=None):
     ro2 = am.ppo.rollout(env2)  # warm-up iteration (first-call allocations), not timed
     am.disc_update(ro2)
     am.ppo.update(ro2, am.rewards(ro2))
-    t0, n_it = time.time(), 0
+    t0, c0, n_it = time.time(), time.process_time(), 0
     while n_it < 2 or time.time() - t0 < a.seconds:
         ro2 = am.ppo.rollout(env2)
         am.disc_update(ro2)
@@ -94,9 +96,15 @@ def main(argv=None):
         am.ppo.update(ro2, rw, terminal_values=am.terminal_values(ro2))
         n_it += 1
     airl_rate = n_it * acfg.n_envs * acfg.n_steps / (time.time() - t0)
+    airl_cpu_rate = n_it * acfg.n_envs * acfg.n_steps / max(1e-9, time.process_time() - c0)
     ppo_rate = per / (t_ro + t_up)
+    ppo_cpu_rate = per / max(1e-9, c_ro + c_up)
     print(f"AIRL iteration ({acfg.disc_steps} discriminator steps, {acfg.epochs} x "
           f"{acfg.gen_minibatches} generator minibatches): {airl_rate:,.0f} env steps/s")
+    print(f"per CPU-second of this process (time.process_time; what one free core gives): "
+          f"PPO {ppo_cpu_rate:,.0f} env steps/s, AIRL {airl_cpu_rate:,.0f} env steps/s; "
+          f"on one free core: PPO {PPO_FULL['total_steps'] / ppo_cpu_rate / 60:.1f} min + AIRL "
+          f"{acfg.total_steps / airl_cpu_rate / 60:.1f} min")
     t_ppo = PPO_FULL["total_steps"] / ppo_rate
     t_airl = acfg.total_steps / airl_rate
     t_rest = 60.0  # demos, BC, eval, export: about a minute together (measured)
