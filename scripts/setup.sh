@@ -19,7 +19,7 @@ for a in "$@"; do
 done
 
 PKGS=(build-essential pkg-config liblcm-dev liblcm-bin libglpk-dev glpk-utils libcmocka-dev
-      libsodium-dev clang libclang-rt-14-dev iproute2 util-linux parallel procps python3 python3-venv
+      libsodium-dev clang clang-format libclang-rt-14-dev iproute2 util-linux parallel procps python3 python3-venv
       gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm
       liblcm-java default-jre-headless default-jdk-headless libjchart2d-java
       slurm-wlm munge openssh-server openssh-client rsync)
