@@ -11,7 +11,29 @@
 #   make train-check      the whole make train in a temporary folder, compared with data/:
 #                         bit for bit when the host matches the one recorded in the weights,
 #                         statistically otherwise (it says which); exit 0 equivalent, 1 not
+#   make train-seeds      the whole pipeline (and armchair-tablegen) for each of TRAIN_SEEDS
+#                         into TRAIN_SEEDS_OUT/seed-K, TRAIN_SEEDS_JOBS seeds at a time,
+#                         resumable, a progress line a minute; then TRAIN_SEEDS_OUT/seeds.md
+#                         and seeds.csv: Table 5's mean, sd, min, max over the seeds beside
+#                         the committed run (data/offline_eval.json, seed 0)
+#   make campaign-seeds   the headline campaign rows (ARMCHAIR, open-loop, no support; env1,
+#                         env2; --model ours; TRAIN_SEEDS_MISSIONS per method) with each
+#                         finished seed's tables and with data/tables, then
+#                         TRAIN_SEEDS_OUT/campaign-seeds.md/.csv (mean and spread over seeds)
+#   make train-seeds-table  only the two aggregations, from what is there
+# Knobs: TRAIN_SEEDS (1 2 3: with the committed seed 0 four runs), TRAIN_SEEDS_JOBS (1: each
+# seed is one torch thread; 2 on two free cores), TRAIN_SEEDS_OUT (out/train-seeds),
+# TRAIN_SEEDS_ARGS (more train.py options, e.g. --quick), TRAIN_SEEDS_MISSIONS (200),
+# TRAIN_SEEDS_SHARD (i/n: this machine's share of TRAIN_SEEDS). See armchair_offline/seeds.py.
 TRAIN_ARGS ?=
+TRAIN_SEEDS ?= 1 2 3
+TRAIN_SEEDS_JOBS ?= 1
+TRAIN_SEEDS_OUT ?= out/train-seeds
+TRAIN_SEEDS_ARGS ?=
+TRAIN_SEEDS_MISSIONS ?= 200
+TRAIN_SEEDS_SHARD ?=
+TRAIN_SEEDS_PY = $(PY) -m armchair_offline.seeds $(1) --seeds $(TRAIN_SEEDS) \
+    --out $(TRAIN_SEEDS_OUT) --jobs $(TRAIN_SEEDS_JOBS) --missions $(TRAIN_SEEDS_MISSIONS)
 
 # The export stage writes data/models/*.net; the committed tables are then compiled from
 # them by armchair-tablegen (byte-identical on any machine; mk/tables.mk).
@@ -38,4 +60,15 @@ offline-figures:
 offline-runs:
 	$(PY) -m armchair_offline.runs table
 
+train-seeds: $(BIN)/armchair-tablegen
+	$(call TRAIN_SEEDS_PY,train) $(if $(TRAIN_SEEDS_SHARD),--shard $(TRAIN_SEEDS_SHARD)) \
+	    $(if $(strip $(TRAIN_SEEDS_ARGS)),-- $(TRAIN_SEEDS_ARGS))
+
+campaign-seeds: $(BIN)/armchair-campaign
+	$(call TRAIN_SEEDS_PY,campaign)
+
+train-seeds-table:
+	$(call TRAIN_SEEDS_PY,table)
+
+.PHONY: train-seeds campaign-seeds train-seeds-table
 .PHONY: train bench-offline offline-smoke train-check offline-figures offline-runs
