@@ -38,16 +38,20 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 STAGES = ("ppo", "demos", "bc", "airl", "eval", "export")
 
 # The full run (see offline/README.md for every choice).
-PPO_FULL = dict(total_steps=2_000_000, n_envs=64, n_steps=32, epochs=5, minibatches=4,
-                lr=1e-3, lr_final=2e-4, gamma=0.999, lam=0.95, clip=0.1, ent_coef=0.0,
-                prior_coef=0.05, prior_coef_final=0.0005, vf_coef=0.5, hidden=(128, 128),
-                ego=True, time_critic=True, bootstrap_truncation=False)
+# pi*: MORAL's constant entropy bonus 0.05 (session 4, issue 11: it beat the uniform-prior
+# regulariser at 3e5 steps, data/runs/ppo_ent05_3e5.json; the regulariser stays in PPOConfig
+# for comparison only), 1.6e6 steps (the issue's minimum; the budget of item 6).
+PPO_FULL = dict(total_steps=1_600_000, n_envs=64, n_steps=32, epochs=5, minibatches=4,
+                lr=1e-3, lr_final=2e-4, gamma=0.999, lam=0.95, clip=0.1, ent_coef=0.05,
+                ent_coef_final=None, prior_coef=0.0, prior_coef_final=None, vf_coef=0.5,
+                hidden=(128, 128), ego=True, time_critic=True, bootstrap_truncation=False)
 # AIRL of the paper's formulation (D = exp f / (exp f + pi), f = g(s) + gamma h(s') - h(s),
 # generator reward f - log pi), no behaviour-cloning term anywhere (bc_coef 0, bc_epochs 0:
 # tests/offline/test_airl.py asserts it), plus the techniques of the table of runs
-# (offline/README.md "AIRL").
+# (offline/README.md "AIRL"). 32 discriminator steps per rollout: the best of the step-ratio
+# runs at 2e5 steps (data/runs/airl_adv_d{4,32}.json against airl_adv's 16).
 AIRL_FULL = dict(total_steps=3_500_000, n_envs=64, n_steps=32, gen_lr=4e-4, disc_lr=4e-4,
-                 disc_batch=256, disc_steps=16, gen_minibatches=8, epochs=5, clip=0.1,
+                 disc_batch=256, disc_steps=32, gen_minibatches=8, epochs=5, clip=0.1,
                  gamma=0.999, lam=0.95, ent_coef=0.0, prior_coef=0.0, bc_epochs=0,
                  disc_pretrain_steps=0, warmup_iters=0, ent_weight=1.0, bc_coef=0.0,
                  absorbing=False, spectral_norm=False, norm_adv=True,

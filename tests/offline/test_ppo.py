@@ -82,3 +82,14 @@ def test_rollout_shapes_and_update_runs():
     # the policy is stochastic and normalised
     p = ppo.policy.probs(ro["obs"][0])
     assert torch.allclose(p.sum(1), torch.ones(8), atol=1e-6)
+
+
+def test_default_pi_star_config_is_morals_entropy_bonus():
+    """pi* (train.PPO_FULL) uses MORAL's constant entropy bonus 0.05, not the uniform-prior
+    regulariser, for at least the issue's 1.6e6 steps (issue 11 item 1)."""
+    from armchair_offline import train
+    cfg = PPOConfig(**train.PPO_FULL)
+    assert cfg.ent_coef == 0.05 and cfg.ent_coef_final is None
+    assert cfg.prior_coef == 0.0 and cfg.prior_coef_final is None
+    assert cfg.total_steps >= 1_600_000
+    assert cfg.gamma == 0.999 and cfg.clip == 0.1 and cfg.epochs == 5
