@@ -17,7 +17,8 @@ train     the whole pipeline for every seed K (``python -m armchair_offline.trai
           then copy the seed-K folders into one DIR). Resumable: a seed with .done is
           skipped, a stopped one resumes at its first unfinished stage (train.py skips the
           stages whose outputs exist; an interrupted stage reruns from its start). A progress
-          line every S seconds (default 60): each running seed's stage and env steps.
+          line every S seconds (default 60): each running seed's stage and env steps;
+          SIGTERM or Ctrl-C stops the running processes too (rerun to resume).
           Then ``table``.
 campaign  the headline campaign rows (docs/CAMPAIGN.md; the README's "Our configuration"
           rows): ARMCHAIR, open-loop, no support on env1_sparse and env2_grouped, --missions
@@ -78,6 +79,38 @@ METHOD_TITLES = {"armchair": "ARMCHAIR", "open-loop": "Open-loop MIP",
 
 class SeedsError(Exception):
     pass
+
+
+_CHILDREN, _CHILDREN_LOCK = set(), threading.Lock()
+
+
+def _call(cmd, **kw):
+    """subprocess.call whose process is stopped with us (see _stop_children)."""
+    p = subprocess.Popen(cmd, **kw)
+    with _CHILDREN_LOCK:
+        _CHILDREN.add(p)
+    try:
+        return p.wait()
+    finally:
+        with _CHILDREN_LOCK:
+            _CHILDREN.discard(p)
+
+
+def _stop_children(signum, _frame):
+    """SIGTERM / SIGINT: stop the running train, tablegen and campaign processes (a rerun
+    resumes), then exit 128 + signal."""
+    with _CHILDREN_LOCK:
+        kids = list(_CHILDREN)
+    for p in kids:
+        p.terminate()
+    for p in kids:
+        try:
+            p.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            p.kill()
+    print(f"seeds: stopped by signal {signum}; rerun the same command to resume",
+          file=sys.stderr, flush=True)
+    os._exit(128 + signum)
 
 
 # ---- statistics ----------------------------------------------------------------------------
@@ -154,7 +187,9 @@ def finished_runs(out, seeds=None):
 
 def _config(path):
     """The training configuration saved with the weights (without seed, checkpoint), or
-    None without torch or file."""
+    None without torch or file (torch is imported only when there are weights)."""
+    if not os.path.exists(path):
+        return None
     try:
         import torch
         x = torch.load(path, map_location="cpu", weights_only=False)
@@ -183,9 +218,10 @@ def config_differences(run_dir, ref_dir):
 
 # ---- Table 5 over seeds --------------------------------------------------------------------
 
-def table5_stats(runs, ref):
+def table5_stats(runs, ref, pool=False):
     """One record per (view, row, metric): the spread over the runs' means and the
-    reference's mean and CI."""
+    reference's mean and CI; with pool, also the spread over the runs and the reference
+    together (pooled_*: when the reference is one more run of the same configuration)."""
     out = []
     for view in ("sampled", "argmax"):
         for row, title in ROWS:
@@ -196,24 +232,37 @@ def table5_stats(runs, ref):
                     continue
                 r = row_values(ref, row, metric, view) if ref is not None else None
                 s = spread(vals)
+                p = spread(vals + [r[0]]) if pool and r else None
                 out.append(dict(view=view, row=row, title=title, metric=metric,
                                 metric_title=mtitle, **s,
                                 ref_mean=r[0] if r else None,
-                                ref_ci_lo=r[1] if r else None, ref_ci_hi=r[2] if r else None))
+                                ref_ci_lo=r[1] if r else None, ref_ci_hi=r[2] if r else None,
+                                pooled_n=p["n"] if p else None,
+                                pooled_mean=p["mean"] if p else None,
+                                pooled_sd=p["sd"] if p else None))
     return out
 
 
 def write_table5(out, runs, ref, ref_dir, wanted=None, diffs=None):
-    stats = table5_stats(runs, ref)
+    """seeds.csv and seeds.md. The committed run is pooled with the seeds (columns "with the
+    committed run") when it is one more run of their configuration: diffs says every seed's
+    configuration equals the committed one and its seed is not among them."""
+    pool = (ref is not None and bool(diffs) and all(d == {} for d in diffs.values())
+            and eval_seed(ref) not in runs)
+    stats = table5_stats(runs, ref, pool)
     with open(os.path.join(out, "seeds.csv"), "w", newline="") as f:
         w = csv.writer(f, lineterminator="\n")
         w.writerow(["view", "row", "metric", "n_seeds", "mean", "sd", "min", "max",
-                    "committed_mean", "committed_ci_lo", "committed_ci_hi"])
+                    "committed_mean", "committed_ci_lo", "committed_ci_hi", "pooled_n",
+                    "pooled_mean", "pooled_sd"])
         for s in stats:
             w.writerow([s["view"], s["row"], s["metric"], s["n"]] +
                        [("" if s[k] is None or math.isnan(s[k]) else f"{s[k]:.6f}")
                         for k in ("mean", "sd", "min", "max", "ref_mean", "ref_ci_lo",
-                                  "ref_ci_hi")])
+                                  "ref_ci_hi")] +
+                       ["" if s["pooled_n"] is None else s["pooled_n"]] +
+                       [("" if s[k] is None or math.isnan(s[k]) else f"{s[k]:.6f}")
+                        for k in ("pooled_mean", "pooled_sd")])
     seeds = sorted(runs)
     ref_seed = eval_seed(ref) if ref is not None else None
     n_envs = sorted({int(ev.get("n_envs", 0)) for ev in runs.values()})
@@ -234,23 +283,31 @@ def write_table5(out, runs, ref, ref_dir, wanted=None, diffs=None):
                      f"{'among' if among else 'not among'} the seeds above"
                      f"{'' if among else ' (so with it there are ' + str(len(seeds) + 1) + ' runs)'}.")
     if diffs:
+        groups = {}  # the same differences for several seeds are said once
         for k, d in sorted(diffs.items()):
+            groups.setdefault(repr(d), (d, []))[1].append(k)
+        for d, ks in groups.values():
+            who = ("Seed " if len(ks) == 1 else "Seeds ") + ", ".join(map(str, ks))
             if d is None:
-                lines.append(f"Seed {k}: training configuration not compared (no torch or no "
-                             f"weights).")
+                lines.append(f"{who}: training configuration not compared with the committed "
+                             f"run's (no torch or no weights).")
             elif d:
                 fields = "; ".join(f"{name}: " + ", ".join(f"{f} {a!r} (committed {b!r})"
-                                                          for f, (a, b) in fd.items())
+                                                          for f, (a, b) in sorted(fd.items()))
                                    for name, fd in sorted(d.items()))
-                lines.append(f"Seed {k}: **training configuration differs from the committed "
-                             f"run's**: {fields}.")
-        if all(d == {} for d in diffs.values()):
-            lines.append("Every seed ran the committed run's training configuration (the "
-                         "configurations saved with the weights agree apart from the seed).")
+                lines.append(f"{who}: **training configuration differs from the committed "
+                             f"run's** (the weights' saved configurations): {fields}.")
+            else:
+                lines.append(f"{who}: the committed run's training configuration (the "
+                             f"configurations saved with the weights agree apart from the "
+                             f"seed).")
+    if pool:
+        lines.append(f"The committed run is one more run of the same configuration: the last "
+                     f"two columns are the mean and sd of all {len(runs) + 1} runs.")
     lines.append("")
     lines.append("| policy | metric | seeds | mean | sd | min | max | committed mean | "
-                 "committed 95 % CI |")
-    lines.append("|---|---|---|---|---|---|---|---|---|")
+                 "committed 95 % CI |" + (" all runs: mean | sd |" if pool else ""))
+    lines.append("|---|---|---|---|---|---|---|---|---|" + ("---|---|" if pool else ""))
     for s in stats:
         if s["view"] != "sampled":
             continue
@@ -258,7 +315,8 @@ def write_table5(out, runs, ref, ref_dir, wanted=None, diffs=None):
               if s["ref_ci_lo"] is not None else "")
         lines.append(f"| {s['title']} | {s['metric_title']} | {s['n']} | {_f(s['mean'])} | "
                      f"{_f(s['sd'])} | {_f(s['min'])} | {_f(s['max'])} | "
-                     f"{_f(s['ref_mean'])} | {ci} |")
+                     f"{_f(s['ref_mean'])} | {ci} |" +
+                     (f" {_f(s['pooled_mean'])} | {_f(s['pooled_sd'])} |" if pool else ""))
     lines += ["", "The argmax of each policy in the same environments (means):", "",
               "| policy | metric | seeds | mean | sd | min | max | committed |",
               "|---|---|---|---|---|---|---|---|"]
@@ -439,14 +497,14 @@ def _run_seed(k, a, train_args, state):
     with open(log_path, "a") as log:
         log.write(f"train-seeds: {' '.join(cmd)} ({time.strftime('%Y-%m-%d %H:%M:%S')})\n")
         log.flush()
-        rc = subprocess.call(cmd, stdout=log, stderr=subprocess.STDOUT, env=env, cwd=ROOT)
+        rc = _call(cmd, stdout=log, stderr=subprocess.STDOUT, env=env, cwd=ROOT)
         if rc == 0:
             scns = sorted(glob.glob(os.path.join(a.scenarios, "*.scn")))
             tg = [a.tablegen, "--quiet", "--models", os.path.join(d, "models"), "--out",
                   os.path.join(d, "tables")] + scns
             log.write(f"tablegen: {' '.join(tg)}\n")
             log.flush()
-            rc = subprocess.call(tg, stdout=log, stderr=subprocess.STDOUT, cwd=ROOT)
+            rc = _call(tg, stdout=log, stderr=subprocess.STDOUT, cwd=ROOT)
     if rc == 0:
         with open(os.path.join(d, ".done"), "w") as f:
             f.write(" ".join(cmd) + "\n")
@@ -535,13 +593,13 @@ def _run_campaign(label, run_dir, dest, a):
                "--airl-table", t[(scn, "airl")]]
         print(f"campaign-seeds: {label} {scn}: {a.missions} missions x "
               f"{len(CAMPAIGN_METHODS)} methods -> {os.path.join(dest, scn)}", flush=True)
-        rc = subprocess.call(cmd, env=env, cwd=ROOT)
+        rc = _call(cmd, env=env, cwd=ROOT)
         if rc:
             return rc
     agg = [sys.executable, os.path.join(ROOT, "scripts", "campaign_aggregate.py")] + \
         [os.path.join(dest, s) for s in CAMPAIGN_SCENARIOS] + \
         ["--out", dest, "--expect-missions", str(a.missions), "--no-figure", "--quiet"]
-    return subprocess.call(agg, env=env, cwd=ROOT)
+    return _call(agg, env=env, cwd=ROOT)
 
 
 def cmd_campaign(a):
@@ -637,6 +695,9 @@ def main(argv=None):
         ap.error(f"train arguments {bad}: the seed, folder and stages are set per seed")
     for k in ("out", "ref", "scenarios", "tablegen", "bin"):
         setattr(a, k, os.path.abspath(getattr(a, k)))
+    import signal
+    for sig in (signal.SIGTERM, signal.SIGINT):
+        signal.signal(sig, _stop_children)
     try:
         if a.command == "train":
             return cmd_train(a, train_args)

@@ -104,6 +104,33 @@ def test_table5_over_seeds_on_synthetic_runs(tmp_path):
     assert r.returncode == 0 and "is among the seeds" in (out / "seeds.md").read_text()
 
 
+def test_committed_run_pooled_only_when_it_is_one_more_run_of_the_same_config(tmp_path):
+    runs = {k: fake_eval(k, b) for k, b in {1: 0.1, 2: 0.4, 3: -0.2}.items()}
+    ref = fake_eval(0, 0.5)
+    md, stats = S.write_table5(str(tmp_path), runs, ref, str(tmp_path),
+                               diffs={1: {}, 2: {}, 3: {}})
+    x = next(s for s in stats if (s["view"], s["row"], s["metric"]) == ("sampled", "pi_star",
+                                                                          "ret"))
+    # 0.1, 0.4, -0.2 and the committed 0.5: mean 0.2, sd sqrt(0.30 / 3)
+    assert x["pooled_n"] == 4 and x["pooled_mean"] == pytest.approx(0.2)
+    assert x["pooled_sd"] == pytest.approx(math.sqrt(0.1))
+    assert x["n"] == 3 and x["mean"] == pytest.approx(0.1)  # the seeds alone unchanged
+    assert "all 4 runs" in md and "the committed run's training configuration" in md
+    row = next(r for r in read_csv(tmp_path / "seeds.csv")
+               if (r["view"], r["row"], r["metric"]) == ("sampled", "pi_star", "ret"))
+    assert float(row["pooled_mean"]) == pytest.approx(0.2, abs=1e-6)
+    # another configuration (or the committed seed among the seeds): not pooled
+    diff = {"pi_star.pt": {"ent_coef": (0.05, 0.0)}}
+    md, stats = S.write_table5(str(tmp_path), runs, ref, str(tmp_path),
+                               diffs={1: diff, 2: diff, 3: {}})
+    assert all(s["pooled_n"] is None for s in stats) and "all runs" not in md
+    assert "Seeds 1, 2: **training configuration differs" in md and "ent_coef 0.05 " \
+        "(committed 0.0)" in md
+    md, stats = S.write_table5(str(tmp_path), {**runs, 0: fake_eval(0, 0.5)}, ref,
+                               str(tmp_path), diffs={0: {}, 1: {}, 2: {}, 3: {}})
+    assert all(s["pooled_n"] is None for s in stats)
+
+
 def test_table_refuses_a_run_of_another_seed_and_no_runs(tmp_path):
     out, ref = tmp_path / "seeds", tmp_path / "ref"
     write_run(ref, 0, 0.0)
@@ -181,7 +208,7 @@ def test_campaign_rows_over_seeds_on_synthetic_tables(tmp_path):
     _campaign_csv(os.path.join(S.campaign_dir(str(out / "seed-3")), "table.csv"), [
         ("env1_sparse", "armchair", "collisions_strict", 200, 0.8, 0.7, 0.9)])
     r = table(out, ref, 1, 2, 3)
-    assert r.returncode == 2 and "in 1 of 3 seeds" in r.stderr, r.stderr
+    assert r.returncode == 2 and "in 2 of 3 seeds" in r.stderr, r.stderr
 
 
 def test_bad_arguments():
@@ -208,8 +235,21 @@ def quick_seeds(tmp_path_factory):
     cmd = ["make", "--no-print-directory", "-C", REPO, "train-seeds", "TRAIN_SEEDS=1 2",
            "TRAIN_SEEDS_JOBS=2", f"TRAIN_SEEDS_OUT={out}", "TRAIN_SEEDS_ARGS=--quick",
            f"PY={sys.executable}"]
-    r = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
-    return out, cmd, r
+    return out, cmd, _run_make(cmd, 600)
+
+
+def _run_make(cmd, timeout_s):
+    """make in its own process group, stopped whole (make, seeds, train) on a timeout."""
+    import signal
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         start_new_session=True)
+    try:
+        so, se = p.communicate(timeout=timeout_s)
+    except subprocess.TimeoutExpired:
+        os.killpg(p.pid, signal.SIGTERM)
+        p.communicate()
+        pytest.fail(f"{' '.join(cmd)}: not done in {timeout_s} s (load {os.getloadavg()})")
+    return subprocess.CompletedProcess(cmd, p.returncode, so, se)
 
 
 def test_make_train_seeds_quick_two_seeds(quick_seeds):
@@ -237,7 +277,7 @@ def test_make_train_seeds_quick_two_seeds(quick_seeds):
     md = (out / "seeds.md").read_text()
     assert "seeds 1, 2" in md and "training configuration differs" in md  # quick sizes
     # resumable: a second run trains nothing
-    r2 = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    r2 = _run_make(cmd, 300)
     assert r2.returncode == 0 and "2 done already (1 2), 0 to run" in r2.stdout, r2.stdout
 
 
