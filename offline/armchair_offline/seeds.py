@@ -243,14 +243,14 @@ def table5_stats(runs, ref, pool=False):
     return out
 
 
-def write_table5(out, runs, ref, ref_dir, wanted=None, diffs=None):
+def write_table5(out, runs, ref, ref_dir, wanted=None, diffs=None, name="seeds"):
     """seeds.csv and seeds.md. The committed run is pooled with the seeds (columns "with the
     committed run") when it is one more run of their configuration: diffs says every seed's
     configuration equals the committed one and its seed is not among them."""
     pool = (ref is not None and bool(diffs) and all(d == {} for d in diffs.values())
             and eval_seed(ref) not in runs)
     stats = table5_stats(runs, ref, pool)
-    with open(os.path.join(out, "seeds.csv"), "w", newline="") as f:
+    with open(os.path.join(out, f"{name}.csv"), "w", newline="") as f:
         w = csv.writer(f, lineterminator="\n")
         w.writerow(["view", "row", "metric", "n_seeds", "mean", "sd", "min", "max",
                     "committed_mean", "committed_ci_lo", "committed_ci_hi", "pooled_n",
@@ -326,7 +326,7 @@ def write_table5(out, runs, ref, ref_dir, wanted=None, diffs=None):
                          f"| {_f(s['sd'])} | {_f(s['min'])} | {_f(s['max'])} | "
                          f"{_f(s['ref_mean'])} |")
     md = "\n".join(lines) + "\n"
-    with open(os.path.join(out, "seeds.md"), "w") as f:
+    with open(os.path.join(out, f"{name}.md"), "w") as f:
         f.write(md)
     return md, stats
 
@@ -396,9 +396,9 @@ def campaign_stats(per_seed, ref):
     return out
 
 
-def write_campaign(out, per_seed, ref, ref_label):
+def write_campaign(out, per_seed, ref, ref_label, name="seeds"):
     stats = campaign_stats(per_seed, ref)
-    with open(os.path.join(out, "campaign-seeds.csv"), "w", newline="") as f:
+    with open(os.path.join(out, f"campaign-{name}.csv"), "w", newline="") as f:
         w = csv.writer(f, lineterminator="\n")
         w.writerow(["scenario", "method", "metric", "n_seeds", "missions", "mean", "sd", "min",
                     "max", "committed_n", "committed_mean", "committed_ci_lo",
@@ -431,7 +431,7 @@ def write_campaign(out, per_seed, ref, ref_label):
                          f"{_f(s['mean'])} | {_f(s['sd'])} | {_f(s['min'])} | {_f(s['max'])} "
                          f"| {ref_cell} |")
     md = "\n".join(lines) + "\n"
-    with open(os.path.join(out, "campaign-seeds.md"), "w") as f:
+    with open(os.path.join(out, f"campaign-{name}.md"), "w") as f:
         f.write(md)
     return md, stats
 
@@ -634,9 +634,9 @@ def cmd_table(a):
               file=sys.stderr)
         return 1
     diffs = {k: config_differences(seed_dir(a.out, k), a.ref) for k in runs}
-    md, _ = write_table5(a.out, runs, ref, a.ref, wanted=a.seeds, diffs=diffs)
+    md, _ = write_table5(a.out, runs, ref, a.ref, wanted=a.seeds, diffs=diffs, name=a.name)
     print(md, flush=True)
-    print(f"seeds: wrote {os.path.join(a.out, 'seeds.md')} and seeds.csv")
+    print(f"seeds: wrote {os.path.join(a.out, a.name + '.md')} and {a.name}.csv")
     per_seed = {}
     for k in runs:
         try:
@@ -654,9 +654,10 @@ def cmd_table(a):
                 ref_label = f"the committed tables' row ({a.ref}/tables, the same missions)"
         except SeedsError:
             pass
-        md, _ = write_campaign(a.out, per_seed, ref_table, ref_label)
+        md, _ = write_campaign(a.out, per_seed, ref_table, ref_label, name=a.name)
         print(md, flush=True)
-        print(f"seeds: wrote {os.path.join(a.out, 'campaign-seeds.md')} and campaign-seeds.csv")
+        print(f"seeds: wrote {os.path.join(a.out, 'campaign-' + a.name + '.md')} and "
+              f"campaign-{a.name}.csv")
     return 0
 
 
@@ -681,6 +682,9 @@ def main(argv=None):
     ap.add_argument("--tablegen", default=os.path.join(ROOT, "build", "bin", "armchair-tablegen"))
     ap.add_argument("--bin", default=os.path.join(ROOT, "build", "bin", "armchair-campaign"))
     ap.add_argument("--missions", type=int, default=200, help="campaign missions per method")
+    ap.add_argument("--name", default="seeds",
+                    help="table: the files DIR/NAME.md, NAME.csv and campaign-NAME.md/.csv "
+                         "(default seeds; another name keeps a table against another --ref)")
     ap.add_argument("--progress-s", type=float, default=60.0,
                     help="train: seconds between progress lines (0: none)")
     a = ap.parse_args(argv)
