@@ -609,8 +609,9 @@ def cmd_campaign(a):
     missing = [k for k in a.seeds if k not in runs]
     print(f"campaign-seeds: seeds {' '.join(map(str, runs)) or '(none)'} finished"
           + (f", not finished (left out): {' '.join(map(str, missing))}" if missing else "")
-          + f"; and the committed tables ({a.ref}/tables)", flush=True)
-    todo = [("committed", a.ref, campaign_dir(a.ref, os.path.join(a.out, "committed")))] + \
+          + ("" if a.skip_ref else f"; and the committed tables ({a.ref}/tables)"), flush=True)
+    todo = ([] if a.skip_ref else
+            [("committed", a.ref, campaign_dir(a.ref, os.path.join(a.out, "committed")))]) + \
         [(f"seed {k}", seed_dir(a.out, k), campaign_dir(seed_dir(a.out, k))) for k in runs]
     failed = []
     for label, run_dir, dest in todo:
@@ -682,6 +683,9 @@ def main(argv=None):
     ap.add_argument("--tablegen", default=os.path.join(ROOT, "build", "bin", "armchair-tablegen"))
     ap.add_argument("--bin", default=os.path.join(ROOT, "build", "bin", "armchair-campaign"))
     ap.add_argument("--missions", type=int, default=200, help="campaign missions per method")
+    ap.add_argument("--skip-ref", action="store_true",
+                    help="campaign: only the seeds' rows, not the committed tables' (run "
+                         "them later, or elsewhere)")
     ap.add_argument("--name", default="seeds",
                     help="table: the files DIR/NAME.md, NAME.csv and campaign-NAME.md/.csv "
                          "(default seeds; another name keeps a table against another --ref)")
