@@ -113,7 +113,7 @@ def _portable(config):
 
 
 def stage_ppo(a, log):
-    kw = _cfg(PPO_FULL, a.quick, "ppo")
+    kw = _cfg(PPO_MORAL if a.ppo == "moral" else PPO_FULL, a.quick, "ppo")
     cfg = PPOConfig(seed=a.seed, **kw)
     log(f"[ppo] config {dataclasses.asdict(cfg)}")
     ppo, hist = train_pi_star(cfg, log=log, env_seed=a.seed * 1000 + 1)
@@ -199,6 +199,7 @@ def stage_export(a, log):
 
 def _command(a, stage):
     extra = (" --quick" if a.quick else "") + (f" --seed {a.seed}" if a.seed else "") + \
+        (" --ppo moral" if a.ppo == "moral" else "") + \
         (f" --airl-steps {a.airl_steps}" if a.airl_steps else "")
     return f"python -m armchair_offline.train --stage {stage}{extra}"
 
@@ -212,6 +213,11 @@ def main(argv=None):
     ap.add_argument("--stage", action="append", choices=STAGES + ("all",))
     ap.add_argument("--quick", action="store_true", help="tiny sizes (CI smoke test)")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--ppo", choices=("default", "moral"), default="default",
+                    help="pi*'s PPO configuration: default (PPO_FULL, the uniform-prior "
+                         "regulariser) or moral (PPO_MORAL, MORAL's constant entropy bonus; "
+                         "the measured variant of issue 11 and the seeds of make train-seeds "
+                         "run in session 4)")
     ap.add_argument("--out", default=os.path.join(ROOT, "data"))
     ap.add_argument("--scenarios", default=os.path.join(ROOT, "scenarios"))
     ap.add_argument("--force", action="store_true", help="rerun stages whose outputs exist")
