@@ -69,6 +69,39 @@ static void run_inproc(fixture_t *f, arm_method_t method, uint64_t seed,
     arm_mission_destroy(&m);
 }
 
+/* Issue 13 item 1, env1 seed 4 with the heuristic tables (full length): a sampled-retry
+ * plan at step 7 left robot 2 0.84 m below the north wall at 2.2 m/s, and the next plan,
+ * its segment 0 waived, took its body 0.10 m out of the arena mid-step (a strict
+ * collision). With sampled_check and exact_first_segment (ours' defaults) no plan is
+ * instant-only and the mission has no strict collision. */
+static void test_no_instant_only_plans_no_strict_contact(void **state) {
+    fixture_t *f = *state;
+    static arm_mission_t m;
+    char err[ARM_ERRMSG_LEN];
+    for (int pass = 0; pass < 2; pass++) {
+        arm_mission_settings_t ms;
+        arm_mission_default_settings(&ms);
+        ms.method = ARM_METHOD_ARMCHAIR;
+        ms.planner.deterministic = true;
+        if (pass == 0) { /* as before */
+            ms.planner.sampled_check = false;
+            ms.planner.exact_first_segment = false;
+        }
+        arm_mission_result_t r;
+        assert_int_equal(arm_mission_init(&m, &f->scn, &f->pi, &f->hat, &ms, err, sizeof err), ARM_OK);
+        assert_int_equal(arm_mission_run(&m, 4, 4, NULL, &r, err, sizeof err), ARM_OK);
+        arm_mission_destroy(&m);
+        if (pass == 0) {
+            assert_true(r.plans_samples_only > 0);
+            assert_true(r.counts.collisions_strict > 0);
+        } else {
+            assert_int_equal(r.plans_samples_only, 0);
+            assert_int_equal(r.counts.collisions_strict, 0);
+            assert_int_equal(r.counts.collisions_sample, 0);
+        }
+    }
+}
+
 static void test_method_names(void **state) {
     (void)state;
     arm_method_t m;
@@ -347,6 +380,7 @@ int main(void) {
         cmocka_unit_test(test_stop_flag_interrupts),
         cmocka_unit_test(test_lcm_host_equals_in_process),
         cmocka_unit_test(test_lcm_host_no_planner),
+        cmocka_unit_test(test_no_instant_only_plans_no_strict_contact),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
