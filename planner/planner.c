@@ -888,6 +888,164 @@ static bool first_step_retry(arm_planner_t *p, const arm_milp_problem_t *pb, dou
     return ok;
 }
 
+/* Phase 3 of a step: p->pb from the team state and the prediction, horizon N. Returns the
+ * targets the prediction gives the human (bits of team->remaining). */
+static uint32_t step_problem(arm_planner_t *p, const arm_team_state_t *team, int N) {
+    arm_milp_problem_t *pb = &p->pb;
+    memset(pb, 0, sizeof *pb);
+    pb->scn = &p->scn;
+    pb->n_robots = p->n_robots;
+    pb->horizon = N;
+    memcpy(pb->x0, team->robot_x, sizeof pb->x0);
+    for (int l = 0; l <= N; l++) {
+        const double *h = arm_prediction_xy(&p->pred, l);
+        pb->human_xy[l][0] = h[0];
+        pb->human_xy[l][1] = h[1];
+    }
+    uint32_t human_taken = p->pred.taken & team->remaining;
+    pb->robot_targets = team->remaining & ~human_taken;
+    /* A truncated prediction ending in a stay may be a collect there (PLANNER_MODEL): that
+     * target is never a robot's. */
+    if (p->pred.truncated && p->pred.n >= 1 &&
+        arm_cell_eq(p->pred.cell[p->pred.n], p->pred.cell[p->pred.n - 1])) {
+        int e = arm_scenario_target_at(&p->scn, p->pred.cell[p->pred.n]);
+        if (e >= 0) pb->robot_targets &= ~(1u << e);
+    }
+    int n_human = __builtin_popcount(human_taken);
+    pb->objective_constant = -p->scn.params.gamma_t * n_human;
+    freeze_dead(p, pb);
+    return human_taken;
+}
+
+/* Phase 6 of a step, no MILP plan: the fallbacks. */
+static void step_fallback(arm_planner_t *p, const arm_team_state_t *team, int N, double deadline,
+                          arm_milp_limits_t *lim_io, arm_plan_t *plan) {
+    arm_milp_limits_t lim = *lim_io;
+    const arm_milp_problem_t *pb = &p->pb;
+    /* Fallbacks: the shifted previous plan if it is still safe for the measured state
+     * (the fallback contract of PLANNER_MODEL: dynamics, bounds, arena, obstacles and
+     * robots at every step (and between them with continuous) on the nominal boxes,
+     * the human's box at step 1 around the measured cell), else braking. The margins
+     * are the MILP's room for tracking errors, which the re-simulation from the
+     * measured state now contains; the new prediction's later boxes are the MILP's
+     * business (it failed). */
+    bool shifted = false;
+    int h = N;
+    if (p->set.shifted_fallback && p->has_prev && shifted_previous(p, team, h, p->rx, p->ru)) {
+        arm_milp_problem_t *b = &p->spb;
+        *b = *pb;
+        b->horizon = h < SMALL_HORIZON ? h : SMALL_HORIZON;
+        arm_milp_opts_t o = p->opts;
+        o.with_targets = false;
+        o.with_connectivity = false;
+        o.human_box_first_step_only = true;
+        o.margin_m = 0.0;
+        o.soft_overlap = true;
+        if (arm_milp_build(p->small, b, &o) == ARM_OK &&
+            arm_milp_set_incumbent(p->small, (const double(*)[ARM_MAX_HORIZON + 1][4])p->rx,
+                                   (const double(*)[ARM_MAX_HORIZON][2])p->ru, false, &lim)) {
+            shifted = true;
+            plan->horizon = b->horizon;
+            for (int i = 0; i < p->n_robots; i++) {
+                memcpy(plan->x[i], p->rx[i], sizeof plan->x[i]);
+                memcpy(plan->u[i], p->ru[i], sizeof plan->u[i]);
+            }
+        }
+    }
+    if (shifted) {
+        plan->status = ARM_PLAN_FALLBACK_SHIFTED;
+        plan->guarantee = model_guarantee(p, true); /* the fallback contract, checked above */
+    } else {
+        plan_brake(p, team, deadline, plan);
+        plan->status = ARM_PLAN_FALLBACK_BRAKE;
+    }
+    plan->objective = plan_objective(p, plan);
+    *lim_io = lim;
+}
+
+/* Phase 5 of a step, the main model found no plan: the retry models in turn (paths_retry,
+ * first_step_retry, sampled_retry with sampled_check). true when one found a plan (in
+ * p->sol); *paths_only / *first_only say which guarantee it has (neither: the sampled
+ * model's, plan->sampled_only). */
+static bool step_retries(arm_planner_t *p, const arm_team_state_t *team, int N,
+                         uint32_t human_taken, double deadline, arm_milp_limits_t *lim_io,
+                         arm_plan_t *plan, bool *paths_only, bool *first_only) {
+    arm_milp_limits_t lim = *lim_io;
+    const arm_milp_solution_t *s = &p->sol;
+    const arm_milp_problem_t *pb = &p->pb;
+    bool solved = false;
+    if (!solved && p->opts.continuous && p->opts.human_continuous && p->set.paths_retry) {
+        /* No plan clear of the human's swept boxes (she walks into a robot's way, or it is
+         * in a pocket beside her path): the same model with her safety box at the instants
+         * only keeps the obstacles and robot pairs clear along the paths. Incumbents as for
+         * the main model; fresh budget (deterministic mode) or what is left of the step's. */
+        arm_milp_opts_t keep = p->opts;
+        p->opts.human_continuous = false;
+        arm_milp_build(p->milp, pb, &p->opts);
+        limits_from(p, deadline, p->set.det_max_nodes, &lim);
+        work_cap(p, p->milp, &lim);
+        bool inc = false;
+        if (p->set.warm_start && shifted_previous(p, team, N, p->rx, p->ru))
+            inc = arm_milp_set_incumbent(p->milp, (const double(*)[ARM_MAX_HORIZON + 1][4])p->rx,
+                                         (const double(*)[ARM_MAX_HORIZON][2])p->ru, true, &lim);
+        if (!inc && p->set.rollout && rollout(p, deadline))
+            arm_milp_set_incumbent(p->milp, (const double(*)[ARM_MAX_HORIZON + 1][4])p->rx,
+                                   (const double(*)[ARM_MAX_HORIZON][2])p->ru, true, &lim);
+        arm_milp_solve(p->milp, &lim, &p->sol);
+        work_spend(p, p->milp, &p->sol);
+        p->opts = keep;
+        plan->nodes += s->nodes;
+        solved = *paths_only = s->result == ARM_MILP_OPTIMAL || s->result == ARM_MILP_FEASIBLE;
+        if (p->set.verbosity >= 2)
+            fprintf(stderr, "planner: paths retry %s\n", solved ? "found a plan" : "failed");
+    }
+    bool first_tried = false;
+    if (!solved && p->opts.continuous && p->set.first_step_retry) {
+        solved = *first_only = first_step_retry(p, pb, deadline, plan);
+        first_tried = true;
+    }
+    if (!solved && p->opts.continuous && p->set.sampled_retry) {
+        /* The continuous-time model has no plan (often a robot skimming an obstacle or the
+         * human's box that the between-sample rows cannot clear in one step): the paper's
+         * sampled model keeps the team connected where a fallback would not. Fresh budget
+         * (deterministic mode) or what is left of the step's. */
+        arm_milp_opts_t keep = p->opts;
+        p->opts.continuous = false; /* the rollout and the incumbent use p->opts */
+        arm_milp_build(p->milp, pb, &p->opts);
+        limits_from(p, deadline, p->set.det_max_nodes, &lim);
+        work_cap(p, p->milp, &lim);
+        if (p->set.rollout && rollout(p, deadline))
+            arm_milp_set_incumbent(p->milp, (const double(*)[ARM_MAX_HORIZON + 1][4])p->rx,
+                                   (const double(*)[ARM_MAX_HORIZON][2])p->ru, true, &lim);
+        arm_milp_solve(p->milp, &lim, &p->sol);
+        work_spend(p, p->milp, &p->sol);
+        p->opts = keep;
+        plan->nodes += s->nodes;
+        solved = s->result == ARM_MILP_OPTIMAL || s->result == ARM_MILP_FEASIBLE;
+        plan->sampled_only = solved;
+        if (p->set.verbosity >= 2)
+            fprintf(stderr, "planner: sampled retry %s\n", solved ? "found a plan" : "failed");
+        if (solved && p->set.sampled_check) {
+            /* What the sampled plan is between the instants, by the checker. */
+            arm_plan_guarantee_t g = sampled_plan_check(p, team, plan, N, human_taken);
+            plan->sampled_only = false;
+            if (g == ARM_GUARANTEE_PATHS) {
+                *paths_only = true;
+            } else { /* FIRST_STEP alone would leave the same trap as above */
+                solved = false;
+                if (!first_tried) solved = *first_only = first_step_retry(p, pb, deadline, plan);
+            }
+        }
+    }
+    *lim_io = lim;
+    return solved;
+}
+
+/* One planner step, in phases: 1 admission (a new mission resets, a bad team state gets a
+ * REJECTED_INPUT plan), open loop's stored plan; 2 the prediction (Algorithm 1; DONE at
+ * F); 3 the MILP instance (step_problem); 4 the main model: build, incumbent (warm start,
+ * else rollout), solve; 5 the retries (step_retries); 6 a MILP plan with its guarantee, or
+ * the fallbacks (step_fallback). */
 int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t *plan) {
     if (p == NULL || team == NULL || plan == NULL) return ARM_ERR_INVALID;
     double t0 = arm_milp_now_s();
@@ -895,6 +1053,7 @@ int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t 
     plan_header(p, team, plan);
     p->work_left = p->set.det_max_work;
 
+    /* Phase 1: admission. */
     if (!p->mission_known || team->mission_id != p->mission_id) {
         arm_planner_reset(p);
         p->mission_known = true;
@@ -922,7 +1081,7 @@ int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t 
         return ARM_OK;
     }
 
-    /* Prediction. */
+    /* Phase 2: the prediction. */
     int rc = arm_predict_human(&p->env, p->airl, team->human_cell, team->remaining, p->h_cap,
                                p->set.pred_unroll_loops ? ARM_PRED_LOOP_UNROLL
                                : p->set.pred_skip_stays ? ARM_PRED_LOOP_SKIP_STAYS
@@ -946,31 +1105,12 @@ int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t 
         return ARM_OK;
     }
 
-    /* The MILP. */
+    /* Phase 3: the MILP instance of this step (horizon, human, targets, frozen robots). */
     int N = p->pred.n < 1 ? 1 : p->pred.n > p->h_cap ? p->h_cap : p->pred.n;
+    uint32_t human_taken = step_problem(p, team, N);
     arm_milp_problem_t *pb = &p->pb;
-    memset(pb, 0, sizeof *pb);
-    pb->scn = &p->scn;
-    pb->n_robots = p->n_robots;
-    pb->horizon = N;
-    memcpy(pb->x0, team->robot_x, sizeof pb->x0);
-    for (int l = 0; l <= N; l++) {
-        const double *h = arm_prediction_xy(&p->pred, l);
-        pb->human_xy[l][0] = h[0];
-        pb->human_xy[l][1] = h[1];
-    }
-    uint32_t human_taken = p->pred.taken & team->remaining;
-    pb->robot_targets = team->remaining & ~human_taken;
-    /* A truncated prediction ending in a stay may be a collect there (PLANNER_MODEL): that
-     * target is never a robot's. */
-    if (p->pred.truncated && p->pred.n >= 1 &&
-        arm_cell_eq(p->pred.cell[p->pred.n], p->pred.cell[p->pred.n - 1])) {
-        int e = arm_scenario_target_at(&p->scn, p->pred.cell[p->pred.n]);
-        if (e >= 0) pb->robot_targets &= ~(1u << e);
-    }
-    int n_human = __builtin_popcount(human_taken);
-    pb->objective_constant = -p->scn.params.gamma_t * n_human;
-    freeze_dead(p, pb);
+
+    /* Phase 4: the main model. */
     if (arm_milp_build(p->milp, pb, &p->opts) == ARM_ERR_CAPACITY)
         fprintf(stderr, "planner: step %d: the MILP does not fit its workspace (a capacity "
                         "error, not infeasibility): fallback plan\n", team->step);
@@ -1004,70 +1144,11 @@ int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t 
     const arm_milp_solution_t *s = &p->sol;
     plan->nodes = s->nodes;
     bool solved = s->result == ARM_MILP_OPTIMAL || s->result == ARM_MILP_FEASIBLE;
-    bool paths_only = false;
-    if (!solved && p->opts.continuous && p->opts.human_continuous && p->set.paths_retry) {
-        /* No plan clear of the human's swept boxes (she walks into a robot's way, or it is
-         * in a pocket beside her path): the same model with her safety box at the instants
-         * only keeps the obstacles and robot pairs clear along the paths. Incumbents as for
-         * the main model; fresh budget (deterministic mode) or what is left of the step's. */
-        arm_milp_opts_t keep = p->opts;
-        p->opts.human_continuous = false;
-        arm_milp_build(p->milp, pb, &p->opts);
-        limits_from(p, deadline, p->set.det_max_nodes, &lim);
-        work_cap(p, p->milp, &lim);
-        bool inc = false;
-        if (p->set.warm_start && shifted_previous(p, team, N, p->rx, p->ru))
-            inc = arm_milp_set_incumbent(p->milp, (const double(*)[ARM_MAX_HORIZON + 1][4])p->rx,
-                                         (const double(*)[ARM_MAX_HORIZON][2])p->ru, true, &lim);
-        if (!inc && p->set.rollout && rollout(p, deadline))
-            arm_milp_set_incumbent(p->milp, (const double(*)[ARM_MAX_HORIZON + 1][4])p->rx,
-                                   (const double(*)[ARM_MAX_HORIZON][2])p->ru, true, &lim);
-        arm_milp_solve(p->milp, &lim, &p->sol);
-        work_spend(p, p->milp, &p->sol);
-        p->opts = keep;
-        plan->nodes += s->nodes;
-        solved = paths_only = s->result == ARM_MILP_OPTIMAL || s->result == ARM_MILP_FEASIBLE;
-        if (p->set.verbosity >= 2)
-            fprintf(stderr, "planner: paths retry %s\n", solved ? "found a plan" : "failed");
-    }
-    bool first_only = false, first_tried = false;
-    if (!solved && p->opts.continuous && p->set.first_step_retry) {
-        solved = first_only = first_step_retry(p, pb, deadline, plan);
-        first_tried = true;
-    }
-    if (!solved && p->opts.continuous && p->set.sampled_retry) {
-        /* The continuous-time model has no plan (often a robot skimming an obstacle or the
-         * human's box that the between-sample rows cannot clear in one step): the paper's
-         * sampled model keeps the team connected where a fallback would not. Fresh budget
-         * (deterministic mode) or what is left of the step's. */
-        arm_milp_opts_t keep = p->opts;
-        p->opts.continuous = false; /* the rollout and the incumbent use p->opts */
-        arm_milp_build(p->milp, pb, &p->opts);
-        limits_from(p, deadline, p->set.det_max_nodes, &lim);
-        work_cap(p, p->milp, &lim);
-        if (p->set.rollout && rollout(p, deadline))
-            arm_milp_set_incumbent(p->milp, (const double(*)[ARM_MAX_HORIZON + 1][4])p->rx,
-                                   (const double(*)[ARM_MAX_HORIZON][2])p->ru, true, &lim);
-        arm_milp_solve(p->milp, &lim, &p->sol);
-        work_spend(p, p->milp, &p->sol);
-        p->opts = keep;
-        plan->nodes += s->nodes;
-        solved = s->result == ARM_MILP_OPTIMAL || s->result == ARM_MILP_FEASIBLE;
-        plan->sampled_only = solved;
-        if (p->set.verbosity >= 2)
-            fprintf(stderr, "planner: sampled retry %s\n", solved ? "found a plan" : "failed");
-        if (solved && p->set.sampled_check) {
-            /* What the sampled plan is between the instants, by the checker. */
-            arm_plan_guarantee_t g = sampled_plan_check(p, team, plan, N, human_taken);
-            plan->sampled_only = false;
-            if (g == ARM_GUARANTEE_PATHS) {
-                paths_only = true;
-            } else { /* FIRST_STEP alone would leave the same trap as above */
-                solved = false;
-                if (!first_tried) solved = first_only = first_step_retry(p, pb, deadline, plan);
-            }
-        }
-    }
+    /* Phase 5: the retry models when the main one has no plan. */
+    bool paths_only = false, first_only = false;
+    if (!solved) solved = step_retries(p, team, N, human_taken, deadline, &lim, plan, &paths_only, &first_only);
+
+    /* Phase 6: the plan. */
     if (solved) {
         plan->status = s->result == ARM_MILP_OPTIMAL ? ARM_PLAN_OPTIMAL : ARM_PLAN_FEASIBLE;
         plan->guarantee = plan->sampled_only ? ARM_GUARANTEE_SAMPLES
@@ -1076,44 +1157,7 @@ int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t 
                                                 : model_guarantee(p, false);
         fill_solution(p, plan, N, human_taken);
     } else {
-        /* Fallbacks: the shifted previous plan if it is still safe for the measured state
-         * (the fallback contract of PLANNER_MODEL: dynamics, bounds, arena, obstacles and
-         * robots at every step (and between them with continuous) on the nominal boxes,
-         * the human's box at step 1 around the measured cell), else braking. The margins
-         * are the MILP's room for tracking errors, which the re-simulation from the
-         * measured state now contains; the new prediction's later boxes are the MILP's
-         * business (it failed). */
-        bool shifted = false;
-        int h = N;
-        if (p->set.shifted_fallback && p->has_prev && shifted_previous(p, team, h, p->rx, p->ru)) {
-            arm_milp_problem_t *b = &p->spb;
-            *b = *pb;
-            b->horizon = h < SMALL_HORIZON ? h : SMALL_HORIZON;
-            arm_milp_opts_t o = p->opts;
-            o.with_targets = false;
-            o.with_connectivity = false;
-            o.human_box_first_step_only = true;
-            o.margin_m = 0.0;
-            o.soft_overlap = true;
-            if (arm_milp_build(p->small, b, &o) == ARM_OK &&
-                arm_milp_set_incumbent(p->small, (const double(*)[ARM_MAX_HORIZON + 1][4])p->rx,
-                                       (const double(*)[ARM_MAX_HORIZON][2])p->ru, false, &lim)) {
-                shifted = true;
-                plan->horizon = b->horizon;
-                for (int i = 0; i < p->n_robots; i++) {
-                    memcpy(plan->x[i], p->rx[i], sizeof plan->x[i]);
-                    memcpy(plan->u[i], p->ru[i], sizeof plan->u[i]);
-                }
-            }
-        }
-        if (shifted) {
-            plan->status = ARM_PLAN_FALLBACK_SHIFTED;
-            plan->guarantee = model_guarantee(p, true); /* the fallback contract, checked above */
-        } else {
-            plan_brake(p, team, deadline, plan);
-            plan->status = ARM_PLAN_FALLBACK_BRAKE;
-        }
-        plan->objective = plan_objective(p, plan);
+        step_fallback(p, team, N, deadline, &lim, plan);
     }
     plan->solve_ms = (arm_milp_now_s() - t2) * 1e3;
     finish_plan(p, plan, t0);
