@@ -14,6 +14,14 @@
 #                       run ends within 2 s, exit 1, naming the robot and its last lines
 #   kill9-script        run_mission.sh killed with SIGKILL: within 1 s no process it started
 #                       is alive (parent death signal)
+#   scripts-usage       10 scripts of scripts/ (soak, campaign_parallel, campaign_suite,
+#                       campaign_figures, replay_planner, fuzz_run, run_mission, campaign_slurm,
+#                       run_tests): a value missing or out of range, an unknown scenario or
+#                       method: exit 2 naming it, the --out folder not made
+#   scripts-any-cwd     every script's --help run as ./NAME.sh from scripts/: exit 0 and the
+#                       text (campaign_suite.sh and lcm_spy.sh printed nothing: $0 after cd)
+#   kill9-scripts       kill -9 of campaign_parallel.sh (GNU parallel, 2 armchair-campaign
+#                       jobs) and of soak.sh (planner, 2 robots, sim): 1 s later none alive
 #   degraded-exit       robot 2 stopped (SIGSTOP) 2 s in a real-time mission: summary.json
 #                       "degraded" with commands-substituted, robot 2 at fault, exit 3;
 #                       with --allow-degraded exit 0
@@ -22,11 +30,26 @@
 #                       the planner at fault (before: a success)
 #   duplicate-id        two armchair-robot --id 1 in a lockstep mission: duplicate_ids = 1,
 #                       duplicate-robot-ids
+#   duplicate-planner   two armchair-planners on one LCM URL (two setups): the sim's summary
+#                       degraded with duplicate-planners and the planner at fault; each
+#                       planner's closing lines report the other's PLANs
 #   full-disk           --summary on a full tmpfs (mounted in a user namespace): exit 1,
 #                       "No space left on device", no summary.json and no temporary file
+#   full-disk-campaign  armchair-campaign rows on a full tmpfs: with no room, exit 1 and no
+#                       row file; with one page, whole rows only (each appended by one record
+#                       write, cut back on a short write), exit 1; with room again the rerun
+#                       resumes and completes every mission
+#   full-disk-tablegen  armchair-tablegen on a full tmpfs: exit 1, the table named with the
+#                       reason, no table and no temporary file
+#   full-disk-figures   scripts/campaign_aggregate.py on a tmpfs with room for its tables but
+#                       not its figure: exit 1 naming figure.png, the tables complete, no
+#                       figure and no temporary file (scripts/atomic_out.py)
 #   strict-cli          armchair-planner --robots abc / 0 / 2x, --time-limit-ms 99999999999999,
 #                       a missing scenario: exit 2 with the option named (before: atoi took
 #                       them, and a bad scenario gave exit 1)
+#   cli-every-program   every C program (sim, planner, robot, campaign, fault proxy, tablegen,
+#                       pil bridge, benches): an option without its value, an unknown or an
+#                       abbreviated option, a stray word: exit 2 with one line naming it
 #   strict-state        --solve state files with a 5000-character comment, trailing junk, a
 #                       second 'human', step 99999999999999999999, a robot inside an obstacle,
 #                       a utime that contradicts the step: each rejected with its line
@@ -72,7 +95,7 @@ start_bg() {
 pid_of() {
   local p
   for p in $(live_in_session "$1"); do
-    tr '\0' ' ' <"/proc/$p/cmdline" 2>/dev/null | grep -qE "$2" && { echo "$p"; return 0; }
+    tr '\0' ' ' 2>/dev/null <"/proc/$p/cmdline" | grep -qE "$2" && { echo "$p"; return 0; }
   done
   return 1
 }
@@ -168,21 +191,105 @@ else
   fail degraded-exit "exits $rc_0 / $rc_1: $(grep -E 'degraded|at_fault' "$s" 2>&1 | tr '\n' ' ')"
 fi
 
+# ---- scripts-usage, scripts-any-cwd: every script of scripts/ a user runs -----------------
+# a value missing or out of range: exit 2 with one line naming it, before anything is made
+# (the --out folder named does not appear); --help from scripts/ as ./NAME.sh: exit 0
+msgs=""; ok=1; n=0
+bad_out=$OUT/never-made
+while IFS='|' read -r script args want; do
+  n=$((n + 1))
+  # shellcheck disable=SC2086
+  err=$(scripts/$script $args 2>&1 >/dev/null); rc=$?
+  if [ $rc -ne 2 ] || ! grep -qE -- "$want" <<<"$err" || [ -e "$bad_out" ]; then
+    ok=0; msgs+="$script $args: exit $rc '$err'$([ -e "$bad_out" ] && echo ' (made the folder)'); "
+  fi
+  rm -rf "$bad_out"
+done <<LIST
+soak.sh|--out $bad_out --missions|--missions: missing value
+soak.sh|--out $bad_out --missions 0|--missions: expected an integer in 1\.\.
+soak.sh|--out $bad_out --interval x|--interval: expected an integer
+campaign_parallel.sh|--out $bad_out --missions|--missions: missing value
+campaign_parallel.sh|--out $bad_out --shards 0|--shards: expected an integer in 1\.\.
+campaign_parallel.sh|--out $bad_out --scenarios nope|no scenarios/nope.scn
+campaign_parallel.sh|--out $bad_out --methods fast|--methods: armchair, open-loop or no-support
+campaign_suite.sh|main --out $bad_out --jobs|--jobs: missing value
+campaign_suite.sh|main --out $bad_out --epsilons 2|--epsilons: '2' is not a number
+campaign_figures.sh|--model|--model: missing value
+replay_planner.sh|--out $bad_out --log|--log: missing value
+replay_planner.sh|--out $bad_out --log /no/such.lcmlog|--log: no file
+fuzz_run.sh|run 5s fuzz_lcm_plan_t|SECONDS: expected an integer
+run_mission.sh|--out $bad_out --model|--model: needs a value
+campaign_slurm.sh|submit --out $bad_out --missions|--missions: missing value
+run_tests.sh|no-such-suite|no suite 'no-such-suite'
+LIST
+cwd_bad=""
+for f in scripts/*.sh; do
+  b=$(basename "$f")
+  case "$b" in lcm_log_wait.sh|lib_cli.sh|test_suite_*) continue ;; esac # libraries; the suites run from make
+  # the text itself, not only the exit status: a script that read "$0" after its cd printed
+  # nothing (sed: ./NAME.sh: No such file) and still exited 0
+  h=$(cd scripts && "./$b" --help 2>&1) && [ "$(grep -c . <<<"$h")" -ge 2 ] &&
+    ! grep -q "No such file" <<<"$h" || cwd_bad+="$b "
+done
+if [ $ok -eq 1 ]; then pass scripts-usage "$n bad command lines of 10 scripts: exit 2, named, nothing made"
+else fail scripts-usage "$msgs"; fi
+if [ -z "$cwd_bad" ]; then pass scripts-any-cwd "every script: ./NAME.sh --help from scripts/ prints its text, exit 0"
+else fail scripts-any-cwd "--help from scripts/ failed: $cwd_bad"; fi
+
+# ---- kill9-scripts: campaign_parallel.sh and soak.sh killed with SIGKILL ------------------
+# (their jobs: GNU parallel and armchair-campaign; the planner, robots and sim of the soak)
+msgs=""; ok=1
+for which in campaign soak; do
+  rm -rf "$OUT/k9-$which"
+  if [ $which = campaign ]; then
+    cmd=(scripts/campaign_parallel.sh --missions 40 --shards 2 --jobs 2 --methods armchair
+         --scenarios env1_sparse --out "$OUT/k9-$which" --no-aggregate --quiet)
+    want=armchair-campaign
+  else
+    cmd=(scripts/soak.sh --missions 500 --out "$OUT/k9-$which")
+    want=armchair-sim
+  fi
+  setsid bash -c 'echo $$ >"$0"; exec "$@"' "$OUT/k9-$which.sid" "${cmd[@]}" >"$OUT/k9-$which.out" 2>&1 &
+  k9=$!
+  t=0; sid=""
+  while [ $t -lt 300 ]; do
+    sid=$(cat "$OUT/k9-$which.sid" 2>/dev/null)
+    [ -n "$sid" ] && pid_of "$sid" "$want" >/dev/null && break
+    sleep 0.1; t=$((t + 1))
+  done
+  sleep 1
+  before=$(live_in_session "$sid" | wc -l)
+  kill -KILL "$sid" 2>/dev/null
+  sleep 1
+  left=$(live_in_session "$sid" | tr '\n' ' ')
+  wait "$k9" 2>/dev/null
+  if [ "$before" -lt 3 ] || [ -n "$left" ]; then
+    ok=0; msgs+="$which: $before processes before, alive 1 s after: '$left'; "
+  else
+    msgs+="$which: $before processes, none left; "
+  fi
+  cleanup_session "$sid"
+done
+if [ $ok -eq 1 ]; then pass kill9-scripts "$msgs"; else fail kill9-scripts "$msgs"; fi
+
 # ---- degraded-planner and duplicate-id: processes by hand in a private namespace ----------
 desc=$("$BIN/armchair-sim" --scenario scenarios/env1_sparse.scn --describe)
 human_table=$(sed -n 's/^human_table=//p' <<<"$desc")
 airl_table=$(sed -n 's/^airl_table=//p' <<<"$desc")
-by_hand() { # by_hand DIR MODE PLANNER_ROBOTS ROBOT_IDS...
-  local dir=$1 mode=$2 pr=$3; shift 3
+by_hand() { # by_hand DIR MODE PLANNER_ROBOTS N_PLANNERS ROBOT_IDS...
+  local dir=$1 mode=$2 pr=$3 np=$4; shift 4
   mkdir -p "$dir"
   unshare -rn bash -c '
     ip link set lo up; ip link set lo multicast on; ip route add 224.0.0.0/4 dev lo
-    bin=$1 dir=$2 mode=$3 pr=$4 ht=$5 at=$6; shift 6
+    bin=$1 dir=$2 mode=$3 pr=$4 ht=$5 at=$6 np=$7; shift 7
     pids=()
     key=$dir/mission.key # the mission key (docs/SECURITY.md), as run_mission.sh makes it
     (umask 077 && od -An -v -N32 -tx1 /dev/urandom | tr -d " \n" >"$key")
-    setpriv --pdeathsig KILL "$bin/armchair-planner" --scenario scenarios/env1_sparse.scn \
-        --table "$at" --robots "$pr" --deterministic --key "$key" 2>"$dir/planner.log" & pids+=($!)
+    : >"$dir/planner.log"
+    for _ in $(seq 1 "$np"); do
+      setpriv --pdeathsig KILL "$bin/armchair-planner" --scenario scenarios/env1_sparse.scn \
+          --table "$at" --robots "$pr" --deterministic --key "$key" 2>>"$dir/planner.log" & pids+=($!)
+    done
     for id in "$@"; do
       setpriv --pdeathsig KILL "$bin/armchair-robot" --id "$id" --scenario scenarios/env1_sparse.scn \
           --key "$key" 2>>"$dir/robots.log" & pids+=($!)
@@ -192,10 +299,10 @@ by_hand() { # by_hand DIR MODE PLANNER_ROBOTS ROBOT_IDS...
         "--$mode" --peer-timeout-s 20 --summary "$dir/summary.json" --key "$key" 2>"$dir/sim.log" >/dev/null
     echo "sim exit $?" >"$dir/sim.rc"
     kill -TERM "${pids[@]}" 2>/dev/null; wait
-  ' _ "$BIN" "$dir" "$mode" "$pr" "$human_table" "$airl_table" "$@"
+  ' _ "$BIN" "$dir" "$mode" "$pr" "$human_table" "$airl_table" "$np" "$@"
 }
 d=$OUT/degraded-planner
-by_hand "$d" realtime 1 1 2
+by_hand "$d" realtime 1 1 1 2
 s=$d/summary.json
 if grep -q '"degraded": true' "$s" 2>/dev/null && grep -q 'plans-missing' "$s" &&
    grep -q '"at_fault": \["armchair-planner' "$s" && grep -q 'DEGRADED' "$d/sim.log"; then
@@ -204,13 +311,26 @@ else
   fail degraded-planner "$(cat "$d/sim.rc" 2>&1); $(grep -E 'degraded|at_fault|plans_missing' "$s" 2>&1 | tr '\n' ' ')"
 fi
 d=$OUT/duplicate-id
-by_hand "$d" lockstep 2 1 1 2
+by_hand "$d" lockstep 2 1 1 1 2
 s=$d/summary.json
 if grep -q '"duplicate_ids": 1,' "$s" 2>/dev/null && grep -q 'duplicate-robot-ids' "$s" &&
    grep -q 'armchair-robot --id 1: .*answered by two processes' "$s"; then
   pass duplicate-id "two --id 1: duplicate_ids 1, robot 1 at fault"
 else
   fail duplicate-id "$(cat "$d/sim.rc" 2>&1); $(grep -E 'duplicate|at_fault' "$s" 2>&1 | tr '\n' ' ')"
+fi
+
+d=$OUT/duplicate-planner
+by_hand "$d" lockstep 2 2 1 2
+s=$d/summary.json
+dp=$(sed -n 's/^  "duplicate_plans": \(.*\),/\1/p' "$s" 2>/dev/null)
+nd=$(grep -c 'armchair-planner: DUPLICATE: [1-9][0-9]* PLANs of another planner' "$d/planner.log" 2>/dev/null)
+if [ "${dp:-0}" -gt 0 ] && grep -q '"degraded_reasons": \[[^]]*"duplicate-planners"' "$s" &&
+   grep -q '"armchair-planner: .*answered by two planners' "$s" && grep -q 'DEGRADED' "$d/sim.log" &&
+   [ "$nd" = 2 ]; then
+  pass duplicate-planner "two planners on one URL: $dp PLANs beyond the states sent, both planners report the other"
+else
+  fail duplicate-planner "$(cat "$d/sim.rc" 2>&1); duplicate_plans '$dp', planners reporting $nd; $(grep -E 'degraded_reasons|at_fault' "$s" 2>&1 | tr '\n' ' ')"
 fi
 
 # ---- full-disk ----------------------------------------------------------------------------
@@ -229,6 +349,68 @@ else
   fail full-disk "exit $(cat "$d/rc" 2>&1), files '$(tr '\n' ' ' <"$d/ls" 2>&1)': $(tail -n 1 "$d/sim.log")"
 fi
 
+# ---- full-disk-campaign: whole rows only, a rerun resumes; no file when nothing fits ------
+d=$OUT/fulldisk-campaign; rm -rf "$d"; mkdir -p "$d/fs"
+unshare -rm bash -c '
+  d=$1 bin=$2
+  camp() { "$bin/armchair-campaign" --scenario scenarios/env1_sparse.scn --method no-support \
+               --missions 60 --out "$d/fs/c" --quiet; }
+  mount -t tmpfs -o size=16k tmpfs "$d/fs" || exit 9
+  head -c 16384 /dev/zero >"$d/fs/fill" 2>/dev/null   # nothing free: not even the header
+  camp 2>"$d/none.err"; echo $? >"$d/none.rc"; ls -A "$d/fs/c" >"$d/none.ls" 2>/dev/null
+  rm "$d/fs/fill"; head -c 12288 /dev/zero >"$d/fs/fill"  # one page free: some rows
+  camp 2>"$d/full.err"; echo $? >"$d/full.rc"
+  cp "$d"/fs/c/*.csv "$d/full.csv"
+  rm "$d/fs/fill"                                        # room again: the rerun resumes
+  camp 2>"$d/resume.err"; echo $? >"$d/resume.rc"
+  cp "$d"/fs/c/*.csv "$d/resumed.csv"
+' _ "$d" "$BIN"
+rows_full=$(grep -v '^#' "$d/full.csv" 2>/dev/null | tail -n +2 | wc -l)
+last=$(tail -c 1 "$d/full.csv" 2>/dev/null | od -An -c | tr -d ' ')
+torn=$(grep -v '^#' "$d/full.csv" 2>/dev/null | awk -F, 'NR == 1 { n = NF } NF != n { t++ } END { print t + 0 }')
+uniq_resumed=$(grep -v '^#' "$d/resumed.csv" 2>/dev/null | tail -n +2 | cut -d, -f1 | sort -un | wc -l)
+if [ "$(cat "$d/none.rc" 2>&1)" = 1 ] && grep -q "No space left on device" "$d/none.err" &&
+   [ ! -s "$d/none.ls" ] && [ "$(cat "$d/full.rc")" = 1 ] &&
+   grep -q "No space left on device (nothing of this record written)" "$d/full.err" &&
+   [ "$rows_full" -gt 0 ] && [ "$last" = '\n' ] && [ "$torn" = 0 ] &&
+   [ "$(cat "$d/resume.rc")" = 0 ] && [ "$uniq_resumed" = 60 ]; then
+  pass full-disk-campaign "no room: exit 1, no row file; one page: $rows_full whole rows, exit 1; the rerun completed 60"
+else
+  fail full-disk-campaign "none: exit $(cat "$d/none.rc" 2>&1) files '$(cat "$d/none.ls" 2>&1)'; full: exit $(cat "$d/full.rc" 2>&1), $rows_full rows, last byte '$last', torn $torn ($(tail -n 1 "$d/full.err" 2>&1)); resume: exit $(cat "$d/resume.rc" 2>&1), $uniq_resumed missions"
+fi
+
+# ---- full-disk-tablegen: a table on a full tmpfs: exit 1, named, no file -------------------
+d=$OUT/fulldisk-tablegen; rm -rf "$d"; mkdir -p "$d/fs"
+unshare -rm bash -c '
+  mount -t tmpfs -o size=16k tmpfs "$1/fs" || exit 9
+  head -c 16384 /dev/zero >"$1/fs/fill" 2>/dev/null
+  "$2/armchair-tablegen" --out "$1/fs/t" --kind human scenarios/env1_sparse.scn 2>"$1/tg.err"
+  echo $? >"$1/rc"; ls -A "$1/fs/t" >"$1/ls" 2>&1
+' _ "$d" "$BIN"
+if [ "$(cat "$d/rc")" = 1 ] && grep -q "env1_sparse.human.tbl: write failed: No space left on device (no table written)" "$d/tg.err" &&
+   [ ! -s "$d/ls" ]; then
+  pass full-disk-tablegen "exit 1, '$(grep -o 'write failed.*' "$d/tg.err")', no file"
+else
+  fail full-disk-tablegen "exit $(cat "$d/rc" 2>&1), files '$(cat "$d/ls" 2>&1)': $(tail -n 1 "$d/tg.err" 2>&1)"
+fi
+
+# ---- full-disk-figures: campaign_aggregate.py with room for its tables, not its figure ----
+d=$OUT/fulldisk-figures; rm -rf "$d"; mkdir -p "$d/rows" "$d/fs"
+PY=$REPO/.venv/bin/python; [ -x "$PY" ] || PY=python3
+cp "$OUT/fulldisk-campaign/resumed.csv" "$d/rows/env1_sparse.no-support.shard-0-of-1.csv" 2>/dev/null
+unshare -rm bash -c '
+  mount -t tmpfs -o size=64k tmpfs "$1/fs" || exit 9
+  mkdir "$1/fs/agg"; head -c 32768 /dev/zero >"$1/fs/fill"   # 8 pages: the tables, not the figure
+  MPLBACKEND=Agg "$2" scripts/campaign_aggregate.py "$1/rows" --out "$1/fs/agg" --quiet 2>"$1/agg.err"
+  echo $? >"$1/rc"; ls -A "$1/fs/agg" | tr "\n" " " >"$1/ls"
+' _ "$d" "$PY"
+if [ "$(cat "$d/rc")" = 1 ] && grep -q "figure.png: No space left on device (nothing written)" "$d/agg.err" &&
+   [ "$(cat "$d/ls")" = "merged.csv table.csv table.md table_vs_paper.md " ]; then
+  pass full-disk-figures "exit 1, '$(cat "$d/agg.err")'; the four tables complete, no figure, no temporary file"
+else
+  fail full-disk-figures "exit $(cat "$d/rc" 2>&1), files '$(cat "$d/ls" 2>&1)': $(tail -n 1 "$d/agg.err" 2>&1)"
+fi
+
 # ---- strict-cli ---------------------------------------------------------------------------
 SCN=scenarios/env1_sparse.scn
 good=$OUT/good.state; printf 'human 0 0\n' >"$good"
@@ -245,6 +427,47 @@ out=$("$BIN/armchair-planner" --solve "$OUT/no-such.scn" --state "$good" 2>&1 >/
 [ $rc -eq 2 ] || { ok=0; msgs+="missing scenario: exit $rc; "; }
 if [ $ok -eq 1 ]; then pass strict-cli "4 bad values and a missing scenario: exit 2, option named"
 else fail strict-cli "$msgs"; fi
+
+# ---- cli-every-program: the shared option parser (core/cli.h) ---------------------------
+# each program: an option without its value at the end, an unknown option, an abbreviated
+# option, a stray word (tablegen takes words: its scenario files) -> exit 2, one line on
+# stderr naming the word, nothing on stdout; --help -> exit 0, usage on stdout
+msgs=""; ok=1; n=0
+cli_case() { # cli_case PROGNAME WANT-REGEX ARGS...
+  local name=$1 want=$2 out err rc; shift 2
+  out=$("$@" 2>"$OUT/cli.err"); rc=$?; err=$(cat "$OUT/cli.err")
+  n=$((n + 1))
+  if [ $rc -ne 2 ] || [ -n "$out" ] || [ "$(wc -l <<<"$err")" -ne 1 ] ||
+     ! grep -qE "^$name: .*$want" <<<"$err"; then
+    ok=0; msgs+="'${*:2}': exit $rc, stderr '$err'; "
+  fi
+}
+while read -r prog pre value abbrev; do
+  exe=$BIN/$prog; [ "$pre" = - ] && pre=""
+  [ -x "$exe" ] || { ok=0; msgs+="$prog not built; "; continue; }
+  # shellcheck disable=SC2086
+  {
+    cli_case "$prog" "$value: missing value" "$exe" $pre "$value"
+    cli_case "$prog" "unknown option '--no-such-option'" "$exe" $pre --no-such-option
+    cli_case "$prog" "unknown option '${abbrev%%=*}': options are written in full" "$exe" $pre "$abbrev"
+    [ "$prog" = armchair-tablegen ] ||
+      cli_case "$prog" "unexpected argument 'stray'" "$exe" $pre stray
+    h=$("$exe" $pre --help 2>/dev/null); rc=$?
+    if [ $rc -ne 0 ] || ! grep -qi usage <<<"$h"; then ok=0; msgs+="$prog --help: exit $rc; "; fi
+  }
+done <<'LIST'
+armchair-sim - --seed --max-step=3
+armchair-planner - --robots --rob=2
+armchair-robot - --id --watchdog=2
+armchair-campaign - --missions --miss=3
+armchair-fault-proxy relay --seed --drop-pla=0.1
+armchair-tablegen - --kind --mod=x
+armchair-pil-bridge - --id --icount=2
+bench-planner - --seed --stall=3
+bench-auth - --iters --iter=500
+LIST
+if [ $ok -eq 1 ]; then pass cli-every-program "9 programs, $n bad command lines: exit 2 with one line; --help exit 0"
+else fail cli-every-program "$msgs"; fi
 
 # ---- strict-state -------------------------------------------------------------------------
 msgs=""; ok=1
