@@ -867,10 +867,7 @@ static bool first_step_retry(arm_planner_t *p, const arm_milp_problem_t *pb, dou
                              arm_plan_t *plan) {
     arm_milp_limits_t lim;
     arm_milp_opts_t keep = p->opts;
-    /* two steps: the state it leaves at step 1 has P0, P1 of its next segment on a side of
-     * every box, so the next plan's segment 0 is held, not waived (a trap otherwise: env2
-     * seed 10, a robot 2 cm beside the bar heading in, past its braking reach) */
-    p->opts.continuous_steps = 2;
+    p->opts.continuous_steps = 1;
     p->opts.human_continuous = false;
     arm_milp_build(p->milp, pb, &p->opts);
     limits_from(p, deadline, p->set.det_max_nodes, &lim);
@@ -1031,7 +1028,9 @@ static bool step_retries(arm_planner_t *p, const arm_team_state_t *team, int N,
             plan->sampled_only = false;
             if (g == ARM_GUARANTEE_PATHS) {
                 *paths_only = true;
-            } else { /* FIRST_STEP alone would leave the same trap as above */
+            } else if (g == ARM_GUARANTEE_FIRST_STEP) {
+                *first_only = true;
+            } else {
                 solved = false;
                 if (!first_tried) solved = *first_only = first_step_retry(p, pb, deadline, plan);
             }

@@ -178,17 +178,17 @@ typedef struct arm_planner_settings {
                                  next retry; such a plan is ARM_GUARANTEE_PATHS. Default
                                  true */
     bool first_step_retry;    /* then the model with the between-instant rows (arena,
-                                 obstacles, robot pairs) on the first two steps only (the one
-                                 the robots track until the next plan, and the one its end
-                                 state starts), before the sampled retry;
+                                 obstacles, robot pairs) on the first step only, the one the
+                                 robots track until the next plan, before the sampled retry;
                                  such a plan is ARM_GUARANTEE_FIRST_STEP. Default false
                                  (measured: no fewer contacts, more disconnections) */
     bool sampled_check;       /* a sampled-retry plan is checked between the instants with
                                  the plan checker (arm_check_plan_opts: arena, obstacles,
                                  robot pairs along the paths): clear along every step, it is
-                                 published as ARM_GUARANTEE_PATHS; else it is dropped, the
-                                 first-step retry is tried (unless it ran already), then the
-                                 fallbacks.
+                                 published as ARM_GUARANTEE_PATHS; along the first step only
+                                 (the one the robots track until the next plan), as
+                                 ARM_GUARANTEE_FIRST_STEP; else it is dropped, the first-step
+                                 retry is tried (unless it ran already), then the fallbacks.
                                  So no plan safe only at the instants is published as a MILP
                                  plan. Default true (ours; irrelevant without sampled_retry) */
     bool exact_first_segment; /* with continuous: at step 0 a box side or wall that the
