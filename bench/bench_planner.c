@@ -36,7 +36,7 @@
 #include "planner/planner.h"
 
 #define BENCH_MAX_STEPS 4096
-#define BENCH_MAX_SCN 4
+#define BENCH_MAX_SCN   4
 
 typedef struct sample {
     double ms, cpu_ms;
@@ -71,8 +71,8 @@ static int load_table(arm_policy_table_t *t, const arm_scenario_t *s, const char
 
 /* Start states of n robots: the scenario's starts, then free cells clear of the human. */
 static void robot_starts(const arm_scenario_t *s, int n, double x[][4]) {
-    static const int extra[][2] = { { 0, 3 }, { 3, 6 }, { 6, 0 }, { 0, 6 }, { 5, 2 }, { 3, 3 },
-                                    { 1, 5 }, { 6, 2 }, { 5, 6 } };
+    static const int extra[][2] = { { 0, 3 }, { 3, 6 }, { 6, 0 }, { 0, 6 }, { 5, 2 },
+                                    { 3, 3 }, { 1, 5 }, { 6, 2 }, { 5, 6 } };
     int k = 0;
     for (int i = 0; i < n && i < s->n_robots; i++, k++) {
         x[k][0] = arm_cell_x_m(s->robot_start[i]);
@@ -156,7 +156,8 @@ static void run_family(const arm_scenario_t *s, const arm_policy_table_t *airl,
                        q->ms, plan.predict_ms, plan.build_ms, plan.solve_ms);
             /* Robots follow the plan; then the human acts; then captures. */
             for (int i = 0; i < n_robots; i++)
-                if (plan.horizon >= 1) memcpy(team.robot_x[i], plan.x[i][1], sizeof team.robot_x[i]);
+                if (plan.horizon >= 1)
+                    memcpy(team.robot_x[i], plan.x[i][1], sizeof team.robot_x[i]);
             const float *row = arm_policy_table_lookup(human, hs.pos, hs.remaining);
             int a = arm_rng_sample(&g, row, ARM_N_ACTIONS);
             arm_mdp_state_t nx;
@@ -192,7 +193,8 @@ static void run_family(const arm_scenario_t *s, const arm_policy_table_t *airl,
             fs.gap_sum += q->gap;
             fs.gap_n++;
         }
-        fs.n_fallback += q->status == ARM_PLAN_FALLBACK_SHIFTED || q->status == ARM_PLAN_FALLBACK_BRAKE;
+        fs.n_fallback +=
+            q->status == ARM_PLAN_FALLBACK_SHIFTED || q->status == ARM_PLAN_FALLBACK_BRAKE;
         fs.n_shifted += q->status == ARM_PLAN_FALLBACK_SHIFTED;
         fs.rows += q->rows;
         fs.cols += q->cols;
@@ -214,8 +216,8 @@ static void run_family(const arm_scenario_t *s, const arm_policy_table_t *airl,
            "%6.1f p95 %6.1f max %6.1f | optimal %5.1f%% within-1%% %5.1f%% mean gap %.2e | "
            "fallbacks %d (shifted %d) | targets robots %d human %d of %d\n",
            s->name, n_robots, fs.n, fs.hor / fs.n, fs.hor_max, fs.rows / fs.n, fs.rows_max,
-           fs.cols / fs.n, fs.cols_max, fs.bins / fs.n, fs.bins_max, med, p95, mx, cmed, cp95,
-           cmx, 100.0 * fs.n_opt / fs.n, 100.0 * fs.n_within1 / fs.n,
+           fs.cols / fs.n, fs.cols_max, fs.bins / fs.n, fs.bins_max, med, p95, mx, cmed, cp95, cmx,
+           100.0 * fs.n_opt / fs.n, 100.0 * fs.n_within1 / fs.n,
            fs.gap_n ? fs.gap_sum / fs.gap_n : 0.0, fs.n_fallback, fs.n_shifted, fs.targets_robot,
            fs.targets_human, fs.targets_total);
     fflush(stdout);
@@ -225,8 +227,7 @@ static void run_family(const arm_scenario_t *s, const arm_policy_table_t *airl,
 /* A command-line integer through the shared strict parser (core/cli.h). */
 static int bench_int(const char *opt, const char *v, long long lo, long long hi, int *out) {
     long long x;
-    if (arm_cli_int("bench-planner", opt, v, lo, hi, &x) != 0)
-        return -1;
+    if (arm_cli_int("bench-planner", opt, v, lo, hi, &x) != 0) return -1;
     *out = (int)x;
     return 0;
 }
@@ -240,10 +241,27 @@ int main(int argc, char **argv) {
     bool verbose = false;
     arm_planner_settings_t set;
     arm_planner_default_settings(&set);
-    enum { O_MISSIONS = 256, O_SEED, O_TIME_LIMIT_MS, O_DETERMINISTIC, O_NO_WARM_START,
-           O_NO_ROLLOUT, O_NO_CONTINUOUS, O_DEGREE, O_BRANCHING, O_BACKTRACKING,
-           O_STALL_NODES, O_MIP_GAP, O_VERBOSE, O_GLPK_VERBOSE, O_MAX_STEPS, O_SCENARIO,
-           O_ROBOTS, O_HUMAN_CONTINUOUS, O_DET_MAX_WORK };
+    enum {
+        O_MISSIONS = 256,
+        O_SEED,
+        O_TIME_LIMIT_MS,
+        O_DETERMINISTIC,
+        O_NO_WARM_START,
+        O_NO_ROLLOUT,
+        O_NO_CONTINUOUS,
+        O_DEGREE,
+        O_BRANCHING,
+        O_BACKTRACKING,
+        O_STALL_NODES,
+        O_MIP_GAP,
+        O_VERBOSE,
+        O_GLPK_VERBOSE,
+        O_MAX_STEPS,
+        O_SCENARIO,
+        O_ROBOTS,
+        O_HUMAN_CONTINUOUS,
+        O_DET_MAX_WORK
+    };
     static const struct option options[] = {
         { "missions", required_argument, NULL, O_MISSIONS },
         { "seed", required_argument, NULL, O_SEED },
@@ -280,7 +298,9 @@ int main(int argc, char **argv) {
         switch (id) {
         case ARM_CLI_HELP: fputs(usage_text, stdout); return 0;
         case ARM_CLI_ERROR: return 2;
-        case O_MISSIONS: if (arm_cli_intv_arg(&c, 1, 1000000, &missions)) return 2; break;
+        case O_MISSIONS:
+            if (arm_cli_intv_arg(&c, 1, 1000000, &missions)) return 2;
+            break;
         case O_SEED:
             if (arm_cli_int_arg(&c, 0, LLONG_MAX, &v)) return 2;
             seed = (uint64_t)v;
@@ -293,7 +313,9 @@ int main(int argc, char **argv) {
         case O_NO_ROLLOUT: set.rollout = false; break;
         case O_NO_CONTINUOUS: set.continuous = false; break;
         case O_HUMAN_CONTINUOUS: set.human_continuous = true; break;
-        case O_DET_MAX_WORK: if (arm_cli_real_arg(&c, 0.0, 1e12, &set.det_max_work)) return 2; break;
+        case O_DET_MAX_WORK:
+            if (arm_cli_real_arg(&c, 0.0, 1e12, &set.det_max_work)) return 2;
+            break;
         case O_DEGREE: set.connectivity = ARM_PLANNER_CONN_DEGREE; break;
         case O_BRANCHING:
             if (arm_cli_intv_arg(&c, 0, 4, &iv)) return 2;
@@ -303,11 +325,17 @@ int main(int argc, char **argv) {
             if (arm_cli_intv_arg(&c, 0, 3, &iv)) return 2;
             set.backtracking = (arm_planner_backtrack_t)iv;
             break;
-        case O_STALL_NODES: if (arm_cli_intv_arg(&c, 0, 1000000, &set.stall_nodes)) return 2; break;
-        case O_MIP_GAP: if (arm_cli_real_arg(&c, 0.0, 1.0, &set.mip_gap)) return 2; break;
+        case O_STALL_NODES:
+            if (arm_cli_intv_arg(&c, 0, 1000000, &set.stall_nodes)) return 2;
+            break;
+        case O_MIP_GAP:
+            if (arm_cli_real_arg(&c, 0.0, 1.0, &set.mip_gap)) return 2;
+            break;
         case O_VERBOSE: verbose = true; break;
         case O_GLPK_VERBOSE: set.verbosity = 2; break;
-        case O_MAX_STEPS: if (arm_cli_intv_arg(&c, 1, 1000, &bench_max_steps)) return 2; break;
+        case O_MAX_STEPS:
+            if (arm_cli_intv_arg(&c, 1, 1000, &bench_max_steps)) return 2;
+            break;
         case O_SCENARIO:
             if (!user_scn) n_scn = 0;
             user_scn = 1;

@@ -48,16 +48,16 @@
 #include "planner/planner.h"
 #include "sim/mission.h"
 
-#define CAMPAIGN_FORMAT "armchair-campaign 2"
-#define CAMPAIGN_MAX_WITHOUT 8
+#define CAMPAIGN_FORMAT       "armchair-campaign 2"
+#define CAMPAIGN_MAX_WITHOUT  8
 #define CAMPAIGN_MAX_MISSIONS 10000000
-#define CAMPAIGN_MAX_PLANS 1024 /* plans per mission kept for statistics (max_steps <= 1000) */
+#define CAMPAIGN_MAX_PLANS    1024 /* plans per mission kept for statistics (max_steps <= 1000) */
 
 /* ---- per-plan statistics through the linker wrap -------------------------------------- */
 
 typedef struct plan_stats {
-    int n;                       /* plans seen */
-    int by_status[6];            /* ARM_PLAN_OPTIMAL .. ARM_PLAN_DONE */
+    int n;            /* plans seen */
+    int by_status[6]; /* ARM_PLAN_OPTIMAL .. ARM_PLAN_DONE */
     long long nodes_total;
     int nodes_max;
     double solve_ms_sum, solve_ms_max;
@@ -75,18 +75,14 @@ int __wrap_arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_
     plan_stats_t *s = g_plan_stats;
     if (rc == ARM_OK && s) {
         s->n++;
-        if ((int)plan->status >= 0 && (int)plan->status < 6)
-            s->by_status[plan->status]++;
+        if ((int)plan->status >= 0 && (int)plan->status < 6) s->by_status[plan->status]++;
         s->nodes_total += plan->nodes;
-        if (plan->nodes > s->nodes_max)
-            s->nodes_max = plan->nodes;
+        if (plan->nodes > s->nodes_max) s->nodes_max = plan->nodes;
         double step_ms = plan->predict_ms + plan->build_ms + plan->solve_ms;
         s->solve_ms_sum += plan->solve_ms;
         s->step_ms_sum += step_ms;
-        if (plan->solve_ms > s->solve_ms_max)
-            s->solve_ms_max = plan->solve_ms;
-        if (step_ms > s->step_ms_max)
-            s->step_ms_max = step_ms;
+        if (plan->solve_ms > s->solve_ms_max) s->solve_ms_max = plan->solve_ms;
+        if (step_ms > s->step_ms_max) s->step_ms_max = step_ms;
     }
     return rc;
 }
@@ -115,53 +111,50 @@ typedef struct options {
 
 static void usage(FILE *f) {
     fprintf(f,
-        "usage: armchair-campaign --scenario FILE --method M [options]\n"
-        "  Runs Monte Carlo missions in this process (the sim's in-process runner, planner\n"
-        "  in deterministic mode) and appends one CSV row per mission (docs/CAMPAIGN.md).\n"
-        "options:\n"
-        "  --scenario FILE     scenario file (required)\n"
-        "  --method M          armchair | open-loop | no-support (required)\n"
-        "  --missions N        missions of the whole campaign, indices 0..N-1 (default 1000)\n"
-        "  --seed BASE         mission i uses seed BASE + i (default 1)\n"
-        "  --shard i/n         run the missions with index = i mod n (default 0/1)\n"
-        "  --out DIR           output folder, created if missing (default out/campaign)\n"
-        "  --human-table FILE  pi* table (default data/tables/<name>.human.tbl when present,\n"
-        "                      else tests/data/tables/<name>.heur.human.tbl)\n"
-        "  --airl-table FILE   pi_hat table (default data/tables/<name>.airl.tbl when\n"
-        "                      present, else tests/data/tables/<name>.heur.airl.tbl)\n"
-        "  --redundant-rule R  allocated (default: a robot's visit counts when its plan\n"
-        "                      allocates the target to it) | any-pass (any robot centre\n"
-        "                      on a target captured by another agent)\n"
-        "  --capture-rule R    allocated (default: a robot captures a target only when its\n"
-        "                      plan allocates it) | any-pass (any robot centre in the cell)\n"
-        "  --model M           ours (default) | paper (the paper's model as printed)\n"
-        "  --without SWITCH    the model minus one switch (repeatable, after --model):\n"
-        "                      continuous, sampled-retry, shifted-fallback,\n"
-        "                      cut-connectivity, self-loop-guard, human-link-prev,\n"
-        "                      sampled-check\n"
-        "  --human-epsilon E   the simulated human takes a uniformly random action with\n"
-        "                      probability E in [0, 1] at every step (seeded; default 0)\n"
-        "  --human-continuous  planner: paths clear of the predicted human's swept body too\n"
-        "  --first-step-retry  planner: the first-step retry before the sampled one\n"
-        "  --no-sampled-retry  planner: no sampled retry (fallbacks instead)\n"
-        "  --quiet             no progress line\n"
-        "  --help              this text\n"
-        "output: DIR/<scenario>.<method>.shard-<i>-of-<n>.csv; a rerun skips the missions\n"
-        "already there (same configuration only).\n"
-        "exit status: 0 done, 1 a mission or a write failed, 2 bad usage or input\n");
+            "usage: armchair-campaign --scenario FILE --method M [options]\n"
+            "  Runs Monte Carlo missions in this process (the sim's in-process runner, planner\n"
+            "  in deterministic mode) and appends one CSV row per mission (docs/CAMPAIGN.md).\n"
+            "options:\n"
+            "  --scenario FILE     scenario file (required)\n"
+            "  --method M          armchair | open-loop | no-support (required)\n"
+            "  --missions N        missions of the whole campaign, indices 0..N-1 (default 1000)\n"
+            "  --seed BASE         mission i uses seed BASE + i (default 1)\n"
+            "  --shard i/n         run the missions with index = i mod n (default 0/1)\n"
+            "  --out DIR           output folder, created if missing (default out/campaign)\n"
+            "  --human-table FILE  pi* table (default data/tables/<name>.human.tbl when present,\n"
+            "                      else tests/data/tables/<name>.heur.human.tbl)\n"
+            "  --airl-table FILE   pi_hat table (default data/tables/<name>.airl.tbl when\n"
+            "                      present, else tests/data/tables/<name>.heur.airl.tbl)\n"
+            "  --redundant-rule R  allocated (default: a robot's visit counts when its plan\n"
+            "                      allocates the target to it) | any-pass (any robot centre\n"
+            "                      on a target captured by another agent)\n"
+            "  --capture-rule R    allocated (default: a robot captures a target only when its\n"
+            "                      plan allocates it) | any-pass (any robot centre in the cell)\n"
+            "  --model M           ours (default) | paper (the paper's model as printed)\n"
+            "  --without SWITCH    the model minus one switch (repeatable, after --model):\n"
+            "                      continuous, sampled-retry, shifted-fallback,\n"
+            "                      cut-connectivity, self-loop-guard, human-link-prev,\n"
+            "                      sampled-check\n"
+            "  --human-epsilon E   the simulated human takes a uniformly random action with\n"
+            "                      probability E in [0, 1] at every step (seeded; default 0)\n"
+            "  --human-continuous  planner: paths clear of the predicted human's swept body too\n"
+            "  --first-step-retry  planner: the first-step retry before the sampled one\n"
+            "  --no-sampled-retry  planner: no sampled retry (fallbacks instead)\n"
+            "  --quiet             no progress line\n"
+            "  --help              this text\n"
+            "output: DIR/<scenario>.<method>.shard-<i>-of-<n>.csv; a rerun skips the missions\n"
+            "already there (same configuration only).\n"
+            "exit status: 0 done, 1 a mission or a write failed, 2 bad usage or input\n");
 }
-
 
 static int parse_shard(const char *s, int *i, int *n) {
     char *end = NULL;
     errno = 0;
     long a = strtol(s, &end, 10);
-    if (errno || end == s || *end != '/')
-        return -1;
+    if (errno || end == s || *end != '/') return -1;
     const char *t = end + 1;
     long b = strtol(t, &end, 10);
-    if (errno || end == t || *end != '\0' || b < 1 || b > 100000 || a < 0 || a >= b)
-        return -1;
+    if (errno || end == t || *end != '\0' || b < 1 || b > 100000 || a < 0 || a >= b) return -1;
     *i = (int)a;
     *n = (int)b;
     return 0;
@@ -179,9 +172,25 @@ static int parse_options(int argc, char **argv, options_t *o) {
     o->seed = 1;
     o->shard = 0;
     o->n_shards = 1;
-    enum { O_QUIET = 256, O_SCENARIO, O_HUMAN_TABLE, O_AIRL_TABLE, O_OUT, O_METHOD,
-           O_REDUNDANT_RULE, O_CAPTURE_RULE, O_MODEL, O_WITHOUT, O_HUMAN_EPSILON, O_MISSIONS,
-           O_SEED, O_SHARD, O_HUMAN_CONTINUOUS, O_FIRST_STEP_RETRY, O_NO_SAMPLED_RETRY };
+    enum {
+        O_QUIET = 256,
+        O_SCENARIO,
+        O_HUMAN_TABLE,
+        O_AIRL_TABLE,
+        O_OUT,
+        O_METHOD,
+        O_REDUNDANT_RULE,
+        O_CAPTURE_RULE,
+        O_MODEL,
+        O_WITHOUT,
+        O_HUMAN_EPSILON,
+        O_MISSIONS,
+        O_SEED,
+        O_SHARD,
+        O_HUMAN_CONTINUOUS,
+        O_FIRST_STEP_RETRY,
+        O_NO_SAMPLED_RETRY
+    };
     static const struct option options[] = {
         { "quiet", no_argument, NULL, O_QUIET },
         { "scenario", required_argument, NULL, O_SCENARIO },
@@ -240,26 +249,25 @@ static int parse_options(int argc, char **argv, options_t *o) {
             arm_planner_settings_t probe;
             arm_planner_default_settings(&probe);
             if (arm_planner_switch_set(&probe, val, false) != ARM_OK)
-                return arm_cli_fail(&c, "unknown switch '%s' (continuous, sampled-retry, "
+                return arm_cli_fail(&c,
+                                    "unknown switch '%s' (continuous, sampled-retry, "
                                     "shifted-fallback, cut-connectivity, self-loop-guard, "
-                                    "human-link-prev, sampled-check)", val);
+                                    "human-link-prev, sampled-check)",
+                                    val);
             if (o->n_without >= CAMPAIGN_MAX_WITHOUT)
                 return arm_cli_fail(&c, "at most %d", CAMPAIGN_MAX_WITHOUT);
             o->without[o->n_without++] = val;
             break;
         }
         case O_HUMAN_EPSILON:
-            if (arm_cli_real_arg(&c, 0.0, 1.0, &o->human_epsilon))
-                return -1;
+            if (arm_cli_real_arg(&c, 0.0, 1.0, &o->human_epsilon)) return -1;
             break;
         case O_MISSIONS:
-            if (arm_cli_int_arg(&c, 1, CAMPAIGN_MAX_MISSIONS, &v))
-                return -1;
+            if (arm_cli_int_arg(&c, 1, CAMPAIGN_MAX_MISSIONS, &v)) return -1;
             o->missions = v;
             break;
         case O_SEED:
-            if (arm_cli_int_arg(&c, 0, LLONG_MAX - CAMPAIGN_MAX_MISSIONS, &v))
-                return -1;
+            if (arm_cli_int_arg(&c, 0, LLONG_MAX - CAMPAIGN_MAX_MISSIONS, &v)) return -1;
             o->seed = (uint64_t)v;
             break;
         case O_SHARD:
@@ -282,13 +290,11 @@ static int parse_options(int argc, char **argv, options_t *o) {
 
 /* ---- files ------------------------------------------------------------------------------ */
 
-
 /* FNV-1a 64 of a whole file (ARM_OK), for the configuration fingerprint (not CRC-32: a
  * table ends with its own CRC-32, so the CRC-32 of every table file is the same residue). */
 static int file_hash(const char *path, uint64_t *hash) {
     FILE *f = fopen(path, "rb");
-    if (!f)
-        return ARM_ERR_IO;
+    if (!f) return ARM_ERR_IO;
     uint8_t *buf = NULL;
     size_t len = 0, cap = 0;
     int rc = ARM_OK;
@@ -306,14 +312,12 @@ static int file_hash(const char *path, uint64_t *hash) {
         size_t got = fread(buf + len, 1, cap - len, f);
         len += got;
         if (got == 0) {
-            if (ferror(f))
-                rc = ARM_ERR_IO;
+            if (ferror(f)) rc = ARM_ERR_IO;
             break;
         }
     }
     fclose(f);
-    if (rc == ARM_OK)
-        *hash = arm_fnv1a64(buf, len);
+    if (rc == ARM_OK) *hash = arm_fnv1a64(buf, len);
     free(buf);
     return rc;
 }
@@ -321,15 +325,13 @@ static int file_hash(const char *path, uint64_t *hash) {
 static int mkdir_p(const char *path) {
     char tmp[1024];
     size_t n = strlen(path);
-    if (n == 0 || n >= sizeof tmp)
-        return -1;
+    if (n == 0 || n >= sizeof tmp) return -1;
     memcpy(tmp, path, n + 1);
     for (size_t i = 1; i <= n; i++) {
         if (tmp[i] == '/' || tmp[i] == '\0') {
             char c = tmp[i];
             tmp[i] = '\0';
-            if (mkdir(tmp, 0777) != 0 && errno != EEXIST)
-                return -1;
+            if (mkdir(tmp, 0777) != 0 && errno != EEXIST) return -1;
             tmp[i] = c;
         }
     }
@@ -346,7 +348,8 @@ static const char *const k_columns =
     "coll_sample_robot_robot,coll_sample_robot_human,coll_sample_robot_obstacle,"
     "coll_sample_robot_wall,coll_strict_robot_robot,coll_strict_robot_human,"
     "coll_strict_robot_obstacle,coll_strict_robot_wall,disconnections,redundant_visits,"
-    "redundant_allocated,redundant_any_pass,human_deviations,instants,planner_fallbacks,plans,plans_optimal,plans_feasible,plans_fallback_shifted,"
+    "redundant_allocated,redundant_any_pass,human_deviations,instants,planner_fallbacks,plans,"
+    "plans_optimal,plans_feasible,plans_fallback_shifted,"
     "plans_fallback_brake,plans_rejected_input,plans_done,nodes_total,nodes_max,human_return,"
     "events_lost,solve_mean_ms,solve_max_ms,plan_step_mean_ms,plan_step_max_ms,mission_wall_ms,"
     "mission_cpu_ms,plans_samples_only,plans_unguaranteed";
@@ -365,7 +368,8 @@ static int format_row(char *buf, size_t len, long long index, uint64_t seed, con
     double np = ps->n > 0 ? (double)ps->n : 1.0;
     int n = snprintf(
         buf, len,
-        "%lld,%" PRIu64 ",%s,%s,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,"
+        "%lld,%" PRIu64
+        ",%s,%s,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,"
         "%d,%d,%d,%d,%d,%d,%lld,%d,%.17g,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%d,%d\n",
         index, seed, scn, arm_method_name(method), r->steps, (int)r->end_status, r->n_targets,
         r->targets_total, c->targets_by_human, c->targets_by_robots, c->collisions_sample,
@@ -377,14 +381,14 @@ static int format_row(char *buf, size_t len, long long index, uint64_t seed, con
         c->collisions_strict_by_kind[ARM_COLL_ROBOT_HUMAN],
         c->collisions_strict_by_kind[ARM_COLL_ROBOT_OBSTACLE],
         c->collisions_strict_by_kind[ARM_COLL_ROBOT_WALL], c->disconnections, c->redundant_visits,
-        c->redundant_allocated, c->redundant_any_pass, r->human_deviations, c->instants, r->planner_fallbacks, r->plans, ps->by_status[ARM_PLAN_OPTIMAL],
+        c->redundant_allocated, c->redundant_any_pass, r->human_deviations, c->instants,
+        r->planner_fallbacks, r->plans, ps->by_status[ARM_PLAN_OPTIMAL],
         ps->by_status[ARM_PLAN_FEASIBLE], ps->by_status[ARM_PLAN_FALLBACK_SHIFTED],
         ps->by_status[ARM_PLAN_FALLBACK_BRAKE], ps->by_status[ARM_PLAN_REJECTED_INPUT],
         ps->by_status[ARM_PLAN_DONE], ps->nodes_total, ps->nodes_max, r->human_return,
         r->events_lost, ps->solve_ms_sum / np, ps->solve_ms_max, ps->step_ms_sum / np,
         ps->step_ms_max, wall_ms, cpu_ms, r->plans_samples_only, r->plans_unguaranteed);
-    if (n < 0 || (size_t)n >= len)
-        return -1;
+    if (n < 0 || (size_t)n >= len) return -1;
     return n;
 }
 
@@ -410,8 +414,10 @@ static int load_existing(FILE *f, const char *path, const char *fingerprint, lon
         line[len - 1] = '\0';
         if (lineno == 1) {
             if (strcmp(line, "# " CAMPAIGN_FORMAT) != 0) {
-                fprintf(stderr, "armchair-campaign: %s: not a campaign row file (first line "
-                                "'%s')\n", path, line);
+                fprintf(stderr,
+                        "armchair-campaign: %s: not a campaign row file (first line "
+                        "'%s')\n",
+                        path, line);
                 return -1;
             }
             saw_format = true;
@@ -459,8 +465,10 @@ static int load_existing(FILE *f, const char *path, const char *fingerprint, lon
         good_end = 0;
     }
     if (fseek(f, 0, SEEK_END) == 0 && ftell(f) > good_end && good_end > 0)
-        fprintf(stderr, "armchair-campaign: %s: a torn last line (%ld bytes, an interrupted "
-                        "write) cut; its mission runs again\n", path, ftell(f) - good_end);
+        fprintf(stderr,
+                "armchair-campaign: %s: a torn last line (%ld bytes, an interrupted "
+                "write) cut; its mission runs again\n",
+                path, ftell(f) - good_end);
     if (ftruncate(fileno(f), good_end) != 0) {
         fprintf(stderr, "armchair-campaign: %s: cannot cut the torn tail: %s\n", path,
                 strerror(errno));
@@ -470,8 +478,7 @@ static int load_existing(FILE *f, const char *path, const char *fingerprint, lon
         *n_done = 0;
         memset(done, 0, (size_t)missions);
     }
-    if (fseek(f, 0, SEEK_END) != 0)
-        return -1;
+    if (fseek(f, 0, SEEK_END) != 0) return -1;
     return 0;
 }
 
@@ -494,18 +501,16 @@ static void fmt_duration(char *buf, size_t len, double s) {
 typedef struct progress {
     bool tty, quiet;
     const char *label;
-    long long todo;       /* missions to run in this invocation */
-    long long resumed;    /* already in the file */
-    long long total;      /* missions of this shard */
+    long long todo;    /* missions to run in this invocation */
+    long long resumed; /* already in the file */
+    long long total;   /* missions of this shard */
     double t0, last_print;
 } progress_t;
 
 static void progress_show(progress_t *p, long long ran, bool final) {
-    if (p->quiet)
-        return;
+    if (p->quiet) return;
     double t = now_s(CLOCK_MONOTONIC);
-    if (!final && !p->tty && t - p->last_print < 10.0)
-        return;
+    if (!final && !p->tty && t - p->last_print < 10.0) return;
     p->last_print = t;
     double el = t - p->t0;
     double rate = el > 0 ? (double)ran / el : 0.0;
@@ -516,11 +521,11 @@ static void progress_show(progress_t *p, long long ran, bool final) {
     long long doneall = p->resumed + ran;
     int fill = p->total > 0 ? (int)((double)width * (double)doneall / (double)p->total) : width;
     char bar[32];
-    for (int i = 0; i < width; i++)
-        bar[i] = i < fill ? '#' : '.';
+    for (int i = 0; i < width; i++) bar[i] = i < fill ? '#' : '.';
     bar[width] = '\0';
-    fprintf(stderr, "%s%s [%s] %lld/%lld missions (%lld resumed), %.3f missions/s, "
-                    "elapsed %s, ETA %s%s",
+    fprintf(stderr,
+            "%s%s [%s] %lld/%lld missions (%lld resumed), %.3f missions/s, "
+            "elapsed %s, ETA %s%s",
             p->tty ? "\r" : "", p->label, bar, doneall, p->total, p->resumed, rate, elapsed,
             final ? "0s" : eta, p->tty && !final ? "  " : "\n");
     fflush(stderr);
@@ -537,14 +542,14 @@ static volatile sig_atomic_t g_stop = 0;
 static void on_alarm(int sig) {
     (void)sig;
     static const char msg[] = "armchair-campaign: still running 1 s after the signal: exit\n";
-    if (write(2, msg, sizeof msg - 1) < 0) { /* nothing to do */ }
+    if (write(2, msg, sizeof msg - 1) < 0) { /* nothing to do */
+    }
     _exit(1);
 }
 
 static void on_signal(int sig) {
     (void)sig;
-    if (!g_stop)
-        alarm(1);
+    if (!g_stop) alarm(1);
     g_stop = 1;
 }
 
@@ -562,8 +567,7 @@ int main(int argc, char **argv) {
     uint8_t *done = NULL;
     bool mission_ready = false;
 
-    if (parse_options(argc, argv, &o) != 0)
-        return 2; /* one line naming the problem is printed */
+    if (parse_options(argc, argv, &o) != 0) return 2; /* one line naming the problem is printed */
     if (arm_scenario_load(&scn, o.scenario, err, sizeof err) != ARM_OK) {
         fprintf(stderr, "armchair-campaign: %s\n", err);
         return 2;
@@ -579,12 +583,12 @@ int main(int argc, char **argv) {
     }
     const char *that = NULL;
     if (o.method != ARM_METHOD_NO_SUPPORT) {
-        that = arm_policy_table_default_path(o.airl_table, scn.name, ARM_POLICY_AIRL, true, path_hat,
-                                             sizeof path_hat);
+        that = arm_policy_table_default_path(o.airl_table, scn.name, ARM_POLICY_AIRL, true,
+                                             path_hat, sizeof path_hat);
         trc = arm_policy_table_load(&pi_hat, that, &scn, ARM_POLICY_AIRL, err, sizeof err);
         if (trc != ARM_OK) {
-            arm_policy_table_missing_hint(trc, o.airl_table, scn.name, ARM_POLICY_AIRL,
-                                          o.scenario, err, sizeof err);
+            arm_policy_table_missing_hint(trc, o.airl_table, scn.name, ARM_POLICY_AIRL, o.scenario,
+                                          err, sizeof err);
             fprintf(stderr, "armchair-campaign: %s\n", err);
             status = 2;
             goto out;
@@ -609,11 +613,10 @@ int main(int argc, char **argv) {
     ms.world.metrics.capture_rule = o.capture_rule;
     ms.world.human_epsilon = o.human_epsilon;
     arm_planner_apply_model(&ms.planner, o.model);
-    for (int k = 0; k < o.n_without; k++)
-        arm_planner_switch_set(&ms.planner, o.without[k], false);
+    for (int k = 0; k < o.n_without; k++) arm_planner_switch_set(&ms.planner, o.without[k], false);
     ms.stop = &g_stop;
-    int rc = arm_mission_init(&mission, &scn, &pi_star, that ? &pi_hat : NULL, &ms, err,
-                              sizeof err);
+    int rc =
+        arm_mission_init(&mission, &scn, &pi_star, that ? &pi_hat : NULL, &ms, err, sizeof err);
     if (rc != ARM_OK) {
         fprintf(stderr, "armchair-campaign: %s\n", err);
         status = 2;
@@ -631,28 +634,28 @@ int main(int argc, char **argv) {
         if (o.method != ARM_METHOD_NO_SUPPORT) {
             size_t at = 0;
             for (int k = 0; arm_planner_switch_name(k) && at < sizeof switches; k++)
-                at += (size_t)snprintf(switches + at, sizeof switches - at, "%s%s:%d",
-                                       k ? "," : "", arm_planner_switch_name(k),
+                at += (size_t)snprintf(switches + at, sizeof switches - at, "%s%s:%d", k ? "," : "",
+                                       arm_planner_switch_name(k),
                                        arm_planner_switch_get(p, arm_planner_switch_name(k)));
             model_label = arm_planner_settings_model(p, &mm) == ARM_OK ? arm_planner_model_name(mm)
-                                                                      : "custom";
+                                                                       : "custom";
         }
         snprintf(fingerprint, sizeof fingerprint,
                  "scenario=%s scenario_fnv=%016" PRIx64 " method=%s base_seed=%" PRIu64
-                 " shard=%d/%d human_fnv=%016" PRIx64 " airl_fnv=%016" PRIx64 " substeps=%d max_steps=%d planner=deterministic "
+                 " shard=%d/%d human_fnv=%016" PRIx64 " airl_fnv=%016" PRIx64
+                 " substeps=%d max_steps=%d planner=deterministic "
                  "horizon_max=%d det_max_nodes=%d det_max_iterations=%d mip_gap=%g "
                  "abs_gap=%g margin_m=%g redundant_rule=%s tol_m=%g capture_rule=%s "
                  "model=%s switches=%s human_epsilon=%g human_continuous=%d "
                  "first_step_retry=%d sampled_retry=%d det_max_work=%g",
-                 scn.name, h_scn, arm_method_name(o.method), o.seed, o.shard,
-                 o.n_shards, h_pi, h_hat,
-                 w->substeps > 0 ? w->substeps : scn.params.substeps,
-                 w->max_steps > 0 ? w->max_steps : scn.params.max_steps,
-                 p->horizon_max, p->det_max_nodes, p->det_max_iterations, p->mip_gap, p->abs_gap,
-                 p->margin_m, arm_metrics_redundant_rule_name(w->metrics.redundant_rule),
-                 w->metrics.tol_m, arm_metrics_capture_rule_name(w->metrics.capture_rule),
-                 model_label, switches, w->human_epsilon, p->human_continuous,
-                 p->first_step_retry, p->sampled_retry, p->det_max_work);
+                 scn.name, h_scn, arm_method_name(o.method), o.seed, o.shard, o.n_shards, h_pi,
+                 h_hat, w->substeps > 0 ? w->substeps : scn.params.substeps,
+                 w->max_steps > 0 ? w->max_steps : scn.params.max_steps, p->horizon_max,
+                 p->det_max_nodes, p->det_max_iterations, p->mip_gap, p->abs_gap, p->margin_m,
+                 arm_metrics_redundant_rule_name(w->metrics.redundant_rule), w->metrics.tol_m,
+                 arm_metrics_capture_rule_name(w->metrics.capture_rule), model_label, switches,
+                 w->human_epsilon, p->human_continuous, p->first_step_retry, p->sampled_retry,
+                 p->det_max_work);
     }
 
     if (mkdir_p(o.out) != 0) {
@@ -690,9 +693,10 @@ int main(int argc, char **argv) {
     const bool new_file = ftell(out) == 0;
     if (new_file) {
         char head[4096 + sizeof fingerprint];
-        int hn = snprintf(head, sizeof head, "# " CAMPAIGN_FORMAT "\n# config %s\n"
-                          "# tables human=%s airl=%s\n%s\n", fingerprint, tpi,
-                          that ? that : "-", k_columns);
+        int hn = snprintf(head, sizeof head,
+                          "# " CAMPAIGN_FORMAT "\n# config %s\n"
+                          "# tables human=%s airl=%s\n%s\n",
+                          fingerprint, tpi, that ? that : "-", k_columns);
         if (hn < 0 || (size_t)hn >= sizeof head ||
             arm_afile_append(fileno(out), path_out, head, (size_t)hn, err, sizeof err) != ARM_OK) {
             fprintf(stderr, "armchair-campaign: %s (no row file left)\n", err);
@@ -703,8 +707,7 @@ int main(int argc, char **argv) {
     }
 
     long long shard_total = 0;
-    for (long long i = o.shard; i < o.missions; i += o.n_shards)
-        shard_total++;
+    for (long long i = o.shard; i < o.missions; i += o.n_shards) shard_total++;
     if (shard_total > n_done) {
         /* Which build wrote the rows that follow (the aggregation warns when the rows of
          * one group come from several builds: the code is not in the fingerprint). */
@@ -714,28 +717,29 @@ int main(int argc, char **argv) {
         (void)gethostname(host, sizeof host - 1);
         time_t now = time(NULL);
         struct tm tmv;
-        if (gmtime_r(&now, &tmv))
-            strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", &tmv);
+        if (gmtime_r(&now, &tmv)) strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", &tmv);
         char run_line[512];
-        int rn = snprintf(run_line, sizeof run_line, "# run exe_fnv=%016" PRIx64 " host=%s "
-                          "started=%s missions=%lld\n", h_exe, host, when, o.missions);
+        int rn = snprintf(run_line, sizeof run_line,
+                          "# run exe_fnv=%016" PRIx64 " host=%s "
+                          "started=%s missions=%lld\n",
+                          h_exe, host, when, o.missions);
         if (rn < 0 || (size_t)rn >= sizeof run_line ||
             arm_afile_append(fileno(out), path_out, run_line, (size_t)rn, err, sizeof err) !=
                 ARM_OK) {
             fprintf(stderr, "armchair-campaign: %s\n", err);
-            if (new_file)
-                unlink(path_out); /* a header and no row: nothing worth keeping */
+            if (new_file) unlink(path_out); /* a header and no row: nothing worth keeping */
             status = 1;
             goto out;
         }
     }
     snprintf(label, sizeof label, "%s %s %d/%d", scn.name, arm_method_name(o.method), o.shard,
              o.n_shards);
-    progress_t pg = { isatty(2) != 0, o.quiet, label, shard_total - n_done, n_done, shard_total,
+    progress_t pg = { isatty(2) != 0,         o.quiet, label,
+                      shard_total - n_done,   n_done,  shard_total,
                       now_s(CLOCK_MONOTONIC), 0.0 };
     if (!o.quiet)
-        fprintf(stderr, "armchair-campaign: %s -> %s (pi* %s, pi_hat %s)\n", label, path_out,
-                tpi, that ? that : "-");
+        fprintf(stderr, "armchair-campaign: %s -> %s (pi* %s, pi_hat %s)\n", label, path_out, tpi,
+                that ? that : "-");
 
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
@@ -750,8 +754,7 @@ int main(int argc, char **argv) {
     double cpu0 = now_s(CLOCK_PROCESS_CPUTIME_ID), wall0 = now_s(CLOCK_MONOTONIC);
     progress_show(&pg, 0, false);
     for (long long i = o.shard; i < o.missions && !g_stop; i += o.n_shards) {
-        if (done[i])
-            continue;
+        if (done[i]) continue;
         uint64_t seed = o.seed + (uint64_t)i;
         arm_mission_result_t res;
         plan_stats_t ps;
@@ -763,8 +766,7 @@ int main(int argc, char **argv) {
         g_plan_stats = NULL;
         double wall_ms = 1e3 * (now_s(CLOCK_MONOTONIC) - w0);
         double cpu_ms = 1e3 * (now_s(CLOCK_PROCESS_CPUTIME_ID) - c0);
-        if (rc != ARM_OK && g_stop)
-            break; /* interrupted: no row; "stopped by a signal" below */
+        if (rc != ARM_OK && g_stop) break; /* interrupted: no row; "stopped by a signal" below */
         if (rc != ARM_OK) {
             fprintf(stderr, "%sarmchair-campaign: mission %lld (seed %" PRIu64 "): %s (%s)\n",
                     pg.tty ? "\n" : "", i, seed, err, arm_strerror(rc));
@@ -772,17 +774,19 @@ int main(int argc, char **argv) {
             break;
         }
         char row[2048];
-        int n = format_row(row, sizeof row, i, seed, scn.name, o.method, &res, &ps, wall_ms,
-                           cpu_ms);
+        int n =
+            format_row(row, sizeof row, i, seed, scn.name, o.method, &res, &ps, wall_ms, cpu_ms);
         if (n < 0) {
-            fprintf(stderr, "%sarmchair-campaign: mission %lld: row too long\n",
-                    pg.tty ? "\n" : "", i);
+            fprintf(stderr, "%sarmchair-campaign: mission %lld: row too long\n", pg.tty ? "\n" : "",
+                    i);
             status = 1;
             break;
         }
         if (arm_afile_append(fileno(out), path_out, row, (size_t)n, err, sizeof err) != ARM_OK) {
-            fprintf(stderr, "%sarmchair-campaign: %s; the rows before it are complete, a rerun "
-                            "resumes at mission %lld\n", pg.tty ? "\n" : "", err, i);
+            fprintf(stderr,
+                    "%sarmchair-campaign: %s; the rows before it are complete, a rerun "
+                    "resumes at mission %lld\n",
+                    pg.tty ? "\n" : "", err, i);
             status = 1;
             break;
         }
@@ -799,8 +803,10 @@ int main(int argc, char **argv) {
                 cpu > 0 ? (double)ran / cpu : 0.0);
     }
     if (status == 0 && g_stop) {
-        fprintf(stderr, "armchair-campaign: stopped by a signal after %lld missions; rerun to "
-                        "resume\n", ran);
+        fprintf(stderr,
+                "armchair-campaign: stopped by a signal after %lld missions; rerun to "
+                "resume\n",
+                ran);
         status = 1;
     }
 out:
@@ -809,8 +815,7 @@ out:
         fprintf(stderr, "armchair-campaign: %s: close failed\n", path_out);
         status = 1;
     }
-    if (mission_ready)
-        arm_mission_destroy(&mission);
+    if (mission_ready) arm_mission_destroy(&mission);
     arm_policy_table_destroy(&pi_hat);
     arm_policy_table_destroy(&pi_star);
     return status;

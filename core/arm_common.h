@@ -24,18 +24,18 @@ enum arm_action { ARM_NORTH = 0, ARM_SOUTH = 1, ARM_WEST = 2, ARM_EAST = 3, ARM_
 
 typedef enum arm_err {
     ARM_OK = 0,
-    ARM_ERR_IO = -1,        /* file cannot be opened / read / written */
-    ARM_ERR_PARSE = -2,     /* malformed text input */
-    ARM_ERR_INVALID = -3,   /* semantically invalid input or argument */
-    ARM_ERR_RANGE = -4,     /* value out of its valid range */
-    ARM_ERR_CAPACITY = -5,  /* exceeds a fixed capacity */
-    ARM_ERR_FORMAT = -6,    /* binary file: truncated, bad magic, bad size */
-    ARM_ERR_VERSION = -7,   /* unsupported file version */
-    ARM_ERR_CHECKSUM = -8,  /* checksum mismatch */
-    ARM_ERR_MISMATCH = -9,  /* file belongs to another scenario / kind */
-    ARM_ERR_NOMEM = -10,    /* allocation failed */
-    ARM_ERR_STATE = -11,    /* call not valid in the current state */
-    ARM_ERR_LAST = -12      /* sentinel */
+    ARM_ERR_IO = -1,       /* file cannot be opened / read / written */
+    ARM_ERR_PARSE = -2,    /* malformed text input */
+    ARM_ERR_INVALID = -3,  /* semantically invalid input or argument */
+    ARM_ERR_RANGE = -4,    /* value out of its valid range */
+    ARM_ERR_CAPACITY = -5, /* exceeds a fixed capacity */
+    ARM_ERR_FORMAT = -6,   /* binary file: truncated, bad magic, bad size */
+    ARM_ERR_VERSION = -7,  /* unsupported file version */
+    ARM_ERR_CHECKSUM = -8, /* checksum mismatch */
+    ARM_ERR_MISMATCH = -9, /* file belongs to another scenario / kind */
+    ARM_ERR_NOMEM = -10,   /* allocation failed */
+    ARM_ERR_STATE = -11,   /* call not valid in the current state */
+    ARM_ERR_LAST = -12     /* sentinel */
 } arm_err_t;
 
 /* Static message for an arm_err_t ("unknown error" outside the enum). */
@@ -56,14 +56,22 @@ typedef struct arm_cell {
 static inline bool arm_cell_in_grid(arm_cell_t a) {
     return a.c >= 0 && a.c < ARM_GRID && a.r >= 0 && a.r < ARM_GRID;
 }
-static inline bool arm_cell_eq(arm_cell_t a, arm_cell_t b) { return a.c == b.c && a.r == b.r; }
-static inline int arm_cell_index(arm_cell_t a) { return a.r * ARM_GRID + a.c; }
+static inline bool arm_cell_eq(arm_cell_t a, arm_cell_t b) {
+    return a.c == b.c && a.r == b.r;
+}
+static inline int arm_cell_index(arm_cell_t a) {
+    return a.r * ARM_GRID + a.c;
+}
 static inline arm_cell_t arm_cell_from_index(int i) {
     arm_cell_t a = { i % ARM_GRID, i / ARM_GRID };
     return a;
 }
 /* Centre of a cell in metres. */
-static inline double arm_cell_x_m(arm_cell_t a) { return a.c + 0.5; }
-static inline double arm_cell_y_m(arm_cell_t a) { return a.r + 0.5; }
+static inline double arm_cell_x_m(arm_cell_t a) {
+    return a.c + 0.5;
+}
+static inline double arm_cell_y_m(arm_cell_t a) {
+    return a.r + 0.5;
+}
 
 #endif /* ARM_COMMON_H */

@@ -16,7 +16,7 @@
 #define ARM_AFILE_PATH_LEN 1024 /* longest PATH accepted (the temporary name is longer) */
 
 typedef struct arm_afile {
-    FILE *f;                            /* write here between open and commit */
+    FILE *f; /* write here between open and commit */
     char path[ARM_AFILE_PATH_LEN];
     char tmp[ARM_AFILE_PATH_LEN + 32];
 } arm_afile_t;

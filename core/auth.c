@@ -23,9 +23,8 @@ _Static_assert(ARM_AUTH_TAG_BYTES == crypto_auth_hmacsha512256_BYTES, "tag size"
 _Static_assert(ARM_AUTH_TRAILER_BYTES == ARM_AUTH_HEADER_BYTES + ARM_AUTH_TAG_BYTES, "trailer");
 _Static_assert(ARM_AUTH_MAX_SENDERS <= 32, "sender mask is a uint32_t");
 
-__attribute__((format(printf, 4, 5)))
-static int fail(char *err, size_t errlen, int code, const char *fmt, ...)
-{
+__attribute__((format(printf, 4, 5))) static int fail(char *err, size_t errlen, int code,
+                                                      const char *fmt, ...) {
     if (err && errlen > 0) {
         va_list ap;
         va_start(ap, fmt);
@@ -35,71 +34,55 @@ static int fail(char *err, size_t errlen, int code, const char *fmt, ...)
     return code;
 }
 
-const char *arm_auth_verdict_name(int v)
-{
-    static const char *names[ARM_AUTH_N_VERDICTS] = { "ok", "missing", "unknown_sender",
+const char *arm_auth_verdict_name(int v) {
+    static const char *names[ARM_AUTH_N_VERDICTS] = { "ok",      "missing",  "unknown_sender",
                                                       "bad_mac", "replayed", "stale" };
     return v >= 0 && v < ARM_AUTH_N_VERDICTS ? names[v] : "?";
 }
 
-int arm_auth_channel_sender(const char *channel)
-{
+int arm_auth_channel_sender(const char *channel) {
     static const char *k_sim[] = { ARM_CHAN_TEAM_STATE, ARM_CHAN_MISSION_EVENT,
                                    ARM_CHAN_MISSION_SUMMARY };
-    if (!channel)
-        return -1;
+    if (!channel) return -1;
     for (size_t i = 0; i < sizeof k_sim / sizeof k_sim[0]; i++)
-        if (!strcmp(channel, k_sim[i]))
-            return ARM_AUTH_SENDER_SIM;
-    if (!strcmp(channel, ARM_CHAN_PLAN))
-        return ARM_AUTH_SENDER_PLANNER;
+        if (!strcmp(channel, k_sim[i])) return ARM_AUTH_SENDER_SIM;
+    if (!strcmp(channel, ARM_CHAN_PLAN)) return ARM_AUTH_SENDER_PLANNER;
     char buf[ARM_CHAN_LEN];
     for (int id = 1; id <= ARM_MAX_ROBOTS; id++) {
-        if (!strcmp(channel, arm_chan_robot_state(buf, id)))
-            return ARM_AUTH_SENDER_SIM;
-        if (!strcmp(channel, arm_chan_robot_cmd(buf, id)))
-            return ARM_AUTH_SENDER_ROBOT(id);
+        if (!strcmp(channel, arm_chan_robot_state(buf, id))) return ARM_AUTH_SENDER_SIM;
+        if (!strcmp(channel, arm_chan_robot_cmd(buf, id))) return ARM_AUTH_SENDER_ROBOT(id);
     }
     return -1;
 }
 
-int arm_auth_init(void)
-{
+int arm_auth_init(void) {
     return sodium_init() < 0 ? ARM_ERR_STATE : ARM_OK;
 }
 
-uint64_t arm_auth_wall_us(void)
-{
+uint64_t arm_auth_wall_us(void) {
     struct timespec ts;
     clock_gettime(CLOCK_REALTIME, &ts);
     return (uint64_t)ts.tv_sec * 1000000u + (uint64_t)ts.tv_nsec / 1000u;
 }
 
-static int hexval(char c)
-{
-    if (c >= '0' && c <= '9')
-        return c - '0';
-    if (c >= 'a' && c <= 'f')
-        return c - 'a' + 10;
-    if (c >= 'A' && c <= 'F')
-        return c - 'A' + 10;
+static int hexval(char c) {
+    if (c >= '0' && c <= '9') return c - '0';
+    if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+    if (c >= 'A' && c <= 'F') return c - 'A' + 10;
     return -1;
 }
 
 int arm_auth_key_from_hex(arm_auth_key_t *k, const char *text, size_t len, char *err,
-                          size_t errlen)
-{
-    if (!k || (!text && len > 0))
-        return fail(err, errlen, ARM_ERR_INVALID, "key: NULL argument");
+                          size_t errlen) {
+    if (!k || (!text && len > 0)) return fail(err, errlen, ARM_ERR_INVALID, "key: NULL argument");
     size_t n = len;
-    if (n > 0 && text[n - 1] == '\n')
-        n--;
-    if (n > 0 && text[n - 1] == '\r')
-        n--;
+    if (n > 0 && text[n - 1] == '\n') n--;
+    if (n > 0 && text[n - 1] == '\r') n--;
     if (n != 2 * ARM_AUTH_KEY_BYTES) {
         return fail(err, errlen, ARM_ERR_PARSE,
                     "expected 64 hex digits (32 bytes) and at most a newline, got %zu "
-                    "characters", n);
+                    "characters",
+                    n);
     }
     for (size_t i = 0; i < ARM_AUTH_KEY_BYTES; i++) {
         int hi = hexval(text[2 * i]), lo = hexval(text[2 * i + 1]);
@@ -113,19 +96,15 @@ int arm_auth_key_from_hex(arm_auth_key_t *k, const char *text, size_t len, char 
     return ARM_OK;
 }
 
-int arm_auth_key_load(arm_auth_key_t *k, const char *path, char *err, size_t errlen)
-{
-    if (!k || !path)
-        return fail(err, errlen, ARM_ERR_INVALID, "key file: NULL argument");
+int arm_auth_key_load(arm_auth_key_t *k, const char *path, char *err, size_t errlen) {
+    if (!k || !path) return fail(err, errlen, ARM_ERR_INVALID, "key file: NULL argument");
     int fd = open(path, O_RDONLY | O_CLOEXEC);
     if (fd < 0)
-        return fail(err, errlen, ARM_ERR_IO, "key file %s: cannot open: %s", path,
-                    strerror(errno));
+        return fail(err, errlen, ARM_ERR_IO, "key file %s: cannot open: %s", path, strerror(errno));
     struct stat st;
     if (fstat(fd, &st) != 0) {
         close(fd);
-        return fail(err, errlen, ARM_ERR_IO, "key file %s: cannot stat: %s", path,
-                    strerror(errno));
+        return fail(err, errlen, ARM_ERR_IO, "key file %s: cannot stat: %s", path, strerror(errno));
     }
     int rc = ARM_OK;
     if (!S_ISREG(st.st_mode))
@@ -137,7 +116,8 @@ int arm_auth_key_load(arm_auth_key_t *k, const char *path, char *err, size_t err
     else if ((st.st_mode & 077) != 0)
         rc = fail(err, errlen, ARM_ERR_INVALID,
                   "key file %s: mode %04o lets group or others use it; it must be 0600 "
-                  "(chmod 600 %s)", path, (unsigned)(st.st_mode & 07777), path);
+                  "(chmod 600 %s)",
+                  path, (unsigned)(st.st_mode & 07777), path);
     if (rc != ARM_OK) {
         close(fd);
         return rc;
@@ -146,15 +126,13 @@ int arm_auth_key_load(arm_auth_key_t *k, const char *path, char *err, size_t err
     size_t got = 0;
     for (;;) {
         ssize_t r = read(fd, text + got, sizeof text - got);
-        if (r < 0 && errno == EINTR)
-            continue;
+        if (r < 0 && errno == EINTR) continue;
         if (r < 0) {
             rc = fail(err, errlen, ARM_ERR_IO, "key file %s: cannot read: %s", path,
                       strerror(errno));
             break;
         }
-        if (r == 0)
-            break;
+        if (r == 0) break;
         got += (size_t)r;
         if (got == sizeof text) {
             rc = fail(err, errlen, ARM_ERR_PARSE,
@@ -166,42 +144,34 @@ int arm_auth_key_load(arm_auth_key_t *k, const char *path, char *err, size_t err
     if (rc == ARM_OK) {
         char why[ARM_ERRMSG_LEN];
         rc = arm_auth_key_from_hex(k, text, got, why, sizeof why);
-        if (rc != ARM_OK)
-            fail(err, errlen, rc, "key file %s: %s", path, why);
+        if (rc != ARM_OK) fail(err, errlen, rc, "key file %s: %s", path, why);
     }
     sodium_memzero(text, sizeof text);
     return rc;
 }
 
-void arm_auth_key_wipe(arm_auth_key_t *k)
-{
-    if (k)
-        sodium_memzero(k, sizeof *k);
+void arm_auth_key_wipe(arm_auth_key_t *k) {
+    if (k) sodium_memzero(k, sizeof *k);
 }
 
 /* ---- the MAC -------------------------------------------------------------------------- */
 
-static void put_u64(uint8_t *p, uint64_t v)
-{
+static void put_u64(uint8_t *p, uint64_t v) {
     for (int i = 7; i >= 0; i--) {
         p[i] = (uint8_t)v;
         v >>= 8;
     }
 }
 
-static uint64_t get_u64(const uint8_t *p)
-{
+static uint64_t get_u64(const uint8_t *p) {
     uint64_t v = 0;
-    for (int i = 0; i < 8; i++)
-        v = v << 8 | p[i];
+    for (int i = 0; i < 8; i++) v = v << 8 | p[i];
     return v;
 }
 
 /* tag = HMAC-SHA-512-256(key, channel || 0 || payload || header) */
-static void mac(const arm_auth_key_t *k, const char *channel, const uint8_t *payload,
-                size_t len, const uint8_t header[ARM_AUTH_HEADER_BYTES],
-                uint8_t tag[ARM_AUTH_TAG_BYTES])
-{
+static void mac(const arm_auth_key_t *k, const char *channel, const uint8_t *payload, size_t len,
+                const uint8_t header[ARM_AUTH_HEADER_BYTES], uint8_t tag[ARM_AUTH_TAG_BYTES]) {
     crypto_auth_hmacsha512256_state st;
     static const uint8_t zero = 0;
     crypto_auth_hmacsha512256_init(&st, k->bytes, ARM_AUTH_KEY_BYTES);
@@ -215,29 +185,23 @@ static void mac(const arm_auth_key_t *k, const char *channel, const uint8_t *pay
 
 /* ---- signing -------------------------------------------------------------------------- */
 
-int arm_auth_signer_init(arm_auth_signer_t *s, const arm_auth_key_t *k, int sender)
-{
-    if (!s || !k)
-        return ARM_ERR_INVALID;
-    if (sender < 0 || sender >= ARM_AUTH_MAX_SENDERS)
-        return ARM_ERR_RANGE;
+int arm_auth_signer_init(arm_auth_signer_t *s, const arm_auth_key_t *k, int sender) {
+    if (!s || !k) return ARM_ERR_INVALID;
+    if (sender < 0 || sender >= ARM_AUTH_MAX_SENDERS) return ARM_ERR_RANGE;
     memset(s, 0, sizeof *s);
     s->key = *k;
     s->sender = (uint8_t)sender;
     return ARM_OK;
 }
 
-int arm_auth_sign(arm_auth_signer_t *s, const char *channel, uint8_t *buf, size_t len,
-                  size_t cap, uint64_t now_us)
-{
-    if (!s || !channel || !buf)
-        return ARM_ERR_INVALID;
+int arm_auth_sign(arm_auth_signer_t *s, const char *channel, uint8_t *buf, size_t len, size_t cap,
+                  uint64_t now_us) {
+    if (!s || !channel || !buf) return ARM_ERR_INVALID;
     if (len > cap || cap - len < ARM_AUTH_TRAILER_BYTES ||
         len + ARM_AUTH_TRAILER_BYTES > (size_t)INT32_MAX)
         return ARM_ERR_CAPACITY;
     uint64_t c = s->counter + 1;
-    if (now_us > c)
-        c = now_us;
+    if (now_us > c) c = now_us;
     s->counter = c;
     uint8_t *h = buf + len;
     memcpy(h, k_magic, sizeof k_magic);
@@ -250,21 +214,15 @@ int arm_auth_sign(arm_auth_signer_t *s, const char *channel, uint8_t *buf, size_
     return (int)(len + ARM_AUTH_TRAILER_BYTES);
 }
 
-void arm_auth_signer_wipe(arm_auth_signer_t *s)
-{
-    if (s)
-        sodium_memzero(s, sizeof *s);
+void arm_auth_signer_wipe(arm_auth_signer_t *s) {
+    if (s) sodium_memzero(s, sizeof *s);
 }
 
 /* ---- verifying ------------------------------------------------------------------------ */
 
-int arm_auth_verifier_init(arm_auth_verifier_t *v, const arm_auth_key_t *k,
-                           int64_t max_age_us)
-{
-    if (!v || !k)
-        return ARM_ERR_INVALID;
-    if (max_age_us < 0)
-        return ARM_ERR_RANGE;
+int arm_auth_verifier_init(arm_auth_verifier_t *v, const arm_auth_key_t *k, int64_t max_age_us) {
+    if (!v || !k) return ARM_ERR_INVALID;
+    if (max_age_us < 0) return ARM_ERR_RANGE;
     memset(v, 0, sizeof *v);
     v->key = *k;
     v->max_age_us = max_age_us;
@@ -272,28 +230,23 @@ int arm_auth_verifier_init(arm_auth_verifier_t *v, const arm_auth_key_t *k,
 }
 
 /* The window's verdict on counter c (nothing recorded). */
-static arm_auth_verdict_t window_check(const arm_auth_verifier_t *v,
-                                       const arm_auth_stream_t *w, uint64_t c, uint64_t now_us)
-{
+static arm_auth_verdict_t window_check(const arm_auth_verifier_t *v, const arm_auth_stream_t *w,
+                                       uint64_t c, uint64_t now_us) {
     if (w->n == 0) {
         if (v->max_age_us > 0 && now_us > (uint64_t)v->max_age_us &&
             c < now_us - (uint64_t)v->max_age_us)
             return ARM_AUTH_STALE;
         return ARM_AUTH_OK;
     }
-    if (c > w->seen[w->n - 1])
-        return ARM_AUTH_OK;
-    if (w->n == ARM_AUTH_WINDOW && c <= w->seen[0])
-        return ARM_AUTH_STALE;
+    if (c > w->seen[w->n - 1]) return ARM_AUTH_OK;
+    if (w->n == ARM_AUTH_WINDOW && c <= w->seen[0]) return ARM_AUTH_STALE;
     for (int i = 0; i < w->n; i++)
-        if (w->seen[i] == c)
-            return ARM_AUTH_REPLAYED;
+        if (w->seen[i] == c) return ARM_AUTH_REPLAYED;
     return ARM_AUTH_OK;
 }
 
 /* Record an accepted counter: insert in order, dropping the lowest when full. */
-static void window_add(arm_auth_stream_t *w, uint64_t c)
-{
+static void window_add(arm_auth_stream_t *w, uint64_t c) {
     int i = w->n;
     if (w->n == ARM_AUTH_WINDOW) {
         memmove(w->seen, w->seen + 1, (ARM_AUTH_WINDOW - 1) * sizeof w->seen[0]);
@@ -308,27 +261,22 @@ static void window_add(arm_auth_stream_t *w, uint64_t c)
     w->seen[i] = c;
 }
 
-arm_auth_verdict_t arm_auth_verify(arm_auth_verifier_t *v, const char *channel,
-                                   const uint8_t *data, size_t len, uint32_t allowed,
-                                   uint64_t now_us, size_t *payload_len, int *sender)
-{
+arm_auth_verdict_t arm_auth_verify(arm_auth_verifier_t *v, const char *channel, const uint8_t *data,
+                                   size_t len, uint32_t allowed, uint64_t now_us,
+                                   size_t *payload_len, int *sender) {
     arm_auth_verdict_t r;
-    if (sender)
-        *sender = -1;
-    if (payload_len)
-        *payload_len = 0;
-    if (!v)
-        return ARM_AUTH_MISSING;
-    const uint8_t *h = len >= ARM_AUTH_TRAILER_BYTES && data ? data + len - ARM_AUTH_TRAILER_BYTES
-                                                             : NULL;
+    if (sender) *sender = -1;
+    if (payload_len) *payload_len = 0;
+    if (!v) return ARM_AUTH_MISSING;
+    const uint8_t *h =
+        len >= ARM_AUTH_TRAILER_BYTES && data ? data + len - ARM_AUTH_TRAILER_BYTES : NULL;
     if (!channel || !h || memcmp(h, k_magic, sizeof k_magic) != 0 || h[4] != ARM_AUTH_VERSION ||
         h[6] != 0 || h[7] != 0) {
         r = ARM_AUTH_MISSING;
         goto out;
     }
     const int id = h[5];
-    if (sender)
-        *sender = id;
+    if (sender) *sender = id;
     if (id >= ARM_AUTH_MAX_SENDERS || !(allowed & ARM_AUTH_BIT(id))) {
         r = ARM_AUTH_UNKNOWN_SENDER;
         goto out;
@@ -345,31 +293,24 @@ arm_auth_verdict_t arm_auth_verify(arm_auth_verifier_t *v, const char *channel,
     r = c == 0 ? ARM_AUTH_STALE : window_check(v, w, c, now_us);
     if (r == ARM_AUTH_OK) {
         window_add(w, c);
-        if (payload_len)
-            *payload_len = plen;
+        if (payload_len) *payload_len = plen;
     }
 out:
     v->counts[r]++;
     return r;
 }
 
-int64_t arm_auth_rejected(const arm_auth_verifier_t *v)
-{
+int64_t arm_auth_rejected(const arm_auth_verifier_t *v) {
     int64_t n = 0;
     if (v)
-        for (int i = 1; i < ARM_AUTH_N_VERDICTS; i++)
-            n += v->counts[i];
+        for (int i = 1; i < ARM_AUTH_N_VERDICTS; i++) n += v->counts[i];
     return n;
 }
 
-void arm_auth_verifier_reset(arm_auth_verifier_t *v)
-{
-    if (v)
-        memset(v->stream, 0, sizeof v->stream);
+void arm_auth_verifier_reset(arm_auth_verifier_t *v) {
+    if (v) memset(v->stream, 0, sizeof v->stream);
 }
 
-void arm_auth_verifier_wipe(arm_auth_verifier_t *v)
-{
-    if (v)
-        sodium_memzero(v, sizeof *v);
+void arm_auth_verifier_wipe(arm_auth_verifier_t *v) {
+    if (v) sodium_memzero(v, sizeof *v);
 }

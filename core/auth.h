@@ -39,22 +39,22 @@
 
 #include "core/arm_common.h"
 
-#define ARM_AUTH_KEY_BYTES 32      /* crypto_auth_hmacsha512256_KEYBYTES */
-#define ARM_AUTH_TAG_BYTES 32      /* crypto_auth_hmacsha512256_BYTES */
-#define ARM_AUTH_HEADER_BYTES 16   /* magic, version, sender, zero, counter */
-#define ARM_AUTH_TRAILER_BYTES 48  /* header + tag */
-#define ARM_AUTH_VERSION 1
-#define ARM_AUTH_MAX_SENDERS 32    /* sender ids 0..31 (a uint32_t mask of allowed ones) */
-#define ARM_AUTH_WINDOW 64         /* counters remembered per sender (reordering window) */
-#define ARM_AUTH_KEY_FILE_MAX 256  /* bytes read from a key file at most */
+#define ARM_AUTH_KEY_BYTES          32 /* crypto_auth_hmacsha512256_KEYBYTES */
+#define ARM_AUTH_TAG_BYTES          32 /* crypto_auth_hmacsha512256_BYTES */
+#define ARM_AUTH_HEADER_BYTES       16 /* magic, version, sender, zero, counter */
+#define ARM_AUTH_TRAILER_BYTES      48 /* header + tag */
+#define ARM_AUTH_VERSION            1
+#define ARM_AUTH_MAX_SENDERS        32  /* sender ids 0..31 (a uint32_t mask of allowed ones) */
+#define ARM_AUTH_WINDOW             64  /* counters remembered per sender (reordering window) */
+#define ARM_AUTH_KEY_FILE_MAX       256 /* bytes read from a key file at most */
 #define ARM_AUTH_DEFAULT_MAX_AGE_US 60000000LL /* first message of a sender: <= 60 s old */
 
 /* Sender (link) ids: one per process role. */
-#define ARM_AUTH_SENDER_SIM 1      /* TEAM_STATE, ROBOT_STATE_<i>, MISSION_EVENT, SUMMARY */
-#define ARM_AUTH_SENDER_PLANNER 2  /* PLAN */
-#define ARM_AUTH_SENDER_ROBOT0 16  /* firmware of robot i (1..9): 16 + i, ROBOT_CMD_<i> */
+#define ARM_AUTH_SENDER_SIM      1  /* TEAM_STATE, ROBOT_STATE_<i>, MISSION_EVENT, SUMMARY */
+#define ARM_AUTH_SENDER_PLANNER  2  /* PLAN */
+#define ARM_AUTH_SENDER_ROBOT0   16 /* firmware of robot i (1..9): 16 + i, ROBOT_CMD_<i> */
 #define ARM_AUTH_SENDER_ROBOT(i) (ARM_AUTH_SENDER_ROBOT0 + (i))
-#define ARM_AUTH_BIT(id) ((uint32_t)1u << (id))
+#define ARM_AUTH_BIT(id)         ((uint32_t)1u << (id))
 
 /* The sender allowed on channel (lcm_types/channels.h): TEAM_STATE, ROBOT_STATE_<i>,
  * MISSION_EVENT, MISSION_SUMMARY the sim; PLAN the planner; ROBOT_CMD_<i> firmware i.
@@ -105,9 +105,9 @@ void arm_auth_key_wipe(arm_auth_key_t *k);
 
 typedef struct arm_auth_signer {
     arm_auth_key_t key;
-    uint8_t sender;        /* this process's sender id */
-    uint64_t counter;      /* the last counter used, 0 none */
-    int64_t signed_msgs;   /* messages signed */
+    uint8_t sender;      /* this process's sender id */
+    uint64_t counter;    /* the last counter used, 0 none */
+    int64_t signed_msgs; /* messages signed */
 } arm_auth_signer_t;
 
 /* ARM_OK, ARM_ERR_INVALID (NULL), ARM_ERR_RANGE (sender id >= ARM_AUTH_MAX_SENDERS). */
@@ -116,21 +116,21 @@ int arm_auth_signer_init(arm_auth_signer_t *s, const arm_auth_key_t *k, int send
 /* Append the trailer for message buf[0..len) on channel to buf: the counter is
  * max(s->counter + 1, now_us). buf must hold len + ARM_AUTH_TRAILER_BYTES <= cap bytes.
  * Returns the signed length (> 0) or ARM_ERR_CAPACITY / ARM_ERR_INVALID. */
-int arm_auth_sign(arm_auth_signer_t *s, const char *channel, uint8_t *buf, size_t len,
-                  size_t cap, uint64_t now_us);
+int arm_auth_sign(arm_auth_signer_t *s, const char *channel, uint8_t *buf, size_t len, size_t cap,
+                  uint64_t now_us);
 
 void arm_auth_signer_wipe(arm_auth_signer_t *s);
 
 /* ---- verifying ------------------------------------------------------------------------ */
 
 typedef struct arm_auth_stream {
-    int n;                              /* counters remembered, 0..ARM_AUTH_WINDOW */
-    uint64_t seen[ARM_AUTH_WINDOW];     /* the n highest accepted, ascending */
+    int n;                          /* counters remembered, 0..ARM_AUTH_WINDOW */
+    uint64_t seen[ARM_AUTH_WINDOW]; /* the n highest accepted, ascending */
 } arm_auth_stream_t;
 
 typedef struct arm_auth_verifier {
     arm_auth_key_t key;
-    int64_t max_age_us;                 /* first message of a sender; 0: any age (offline) */
+    int64_t max_age_us; /* first message of a sender; 0: any age (offline) */
     arm_auth_stream_t stream[ARM_AUTH_MAX_SENDERS];
     int64_t counts[ARM_AUTH_N_VERDICTS]; /* messages per verdict (ARM_AUTH_OK: accepted) */
 } arm_auth_verifier_t;
@@ -138,8 +138,7 @@ typedef struct arm_auth_verifier {
 
 /* max_age_us >= 0 (ARM_AUTH_DEFAULT_MAX_AGE_US for live processes, 0 for logs).
  * ARM_OK, ARM_ERR_INVALID, ARM_ERR_RANGE. */
-int arm_auth_verifier_init(arm_auth_verifier_t *v, const arm_auth_key_t *k,
-                           int64_t max_age_us);
+int arm_auth_verifier_init(arm_auth_verifier_t *v, const arm_auth_key_t *k, int64_t max_age_us);
 
 /* Check one received message data[0..len) of channel: the trailer, the sender against
  * allowed (a mask of ARM_AUTH_BIT(id)), the tag, the counter against the sender's window
@@ -148,9 +147,9 @@ int arm_auth_verifier_init(arm_auth_verifier_t *v, const arm_auth_key_t *k,
  * encoded message to decode; *sender (may be NULL) is the sender id when the trailer was
  * readable (else -1). Every call is counted in v->counts[verdict]. Nothing is recorded for
  * a refused message. */
-arm_auth_verdict_t arm_auth_verify(arm_auth_verifier_t *v, const char *channel,
-                                   const uint8_t *data, size_t len, uint32_t allowed,
-                                   uint64_t now_us, size_t *payload_len, int *sender);
+arm_auth_verdict_t arm_auth_verify(arm_auth_verifier_t *v, const char *channel, const uint8_t *data,
+                                   size_t len, uint32_t allowed, uint64_t now_us,
+                                   size_t *payload_len, int *sender);
 
 /* Messages refused, all reasons. */
 int64_t arm_auth_rejected(const arm_auth_verifier_t *v);

@@ -25,8 +25,8 @@ int arm_cli_int_msg(const char *opt, const char *s, long long lo, long long hi, 
     return 0;
 }
 
-int arm_cli_real_msg(const char *opt, const char *s, double lo, double hi, double *out,
-                     char *err, size_t errlen) {
+int arm_cli_real_msg(const char *opt, const char *s, double lo, double hi, double *out, char *err,
+                     size_t errlen) {
     char *end = NULL;
     errno = 0;
     double v = s && *s && !isspace((unsigned char)*s) ? strtod(s, &end) : 0.0;
@@ -44,8 +44,7 @@ int arm_cli_real_msg(const char *opt, const char *s, double lo, double hi, doubl
 int arm_cli_int(const char *prog, const char *opt, const char *s, long long lo, long long hi,
                 long long *out) {
     char err[256];
-    if (arm_cli_int_msg(opt, s, lo, hi, out, err, sizeof err) == 0)
-        return 0;
+    if (arm_cli_int_msg(opt, s, lo, hi, out, err, sizeof err) == 0) return 0;
     fprintf(stderr, "%s: %s\n", prog, err);
     return -1;
 }
@@ -53,8 +52,7 @@ int arm_cli_int(const char *prog, const char *opt, const char *s, long long lo, 
 int arm_cli_real(const char *prog, const char *opt, const char *s, double lo, double hi,
                  double *out) {
     char err[256];
-    if (arm_cli_real_msg(opt, s, lo, hi, out, err, sizeof err) == 0)
-        return 0;
+    if (arm_cli_real_msg(opt, s, lo, hi, out, err, sizeof err) == 0) return 0;
     fprintf(stderr, "%s: %s\n", prog, err);
     return -1;
 }
@@ -69,8 +67,7 @@ void arm_cli_init(arm_cli_t *c, const char *prog, int argc, char **argv,
     c->argv = argv;
     c->operands = operands;
     int n = 0;
-    for (; longopts && longopts[n].name && n < ARM_CLI_MAX_OPTIONS; n++)
-        c->table[n] = longopts[n];
+    for (; longopts && longopts[n].name && n < ARM_CLI_MAX_OPTIONS; n++) c->table[n] = longopts[n];
     c->table[n++] = (struct option){ "help", no_argument, NULL, ARM_CLI_HELP };
     c->table[n] = (struct option){ NULL, 0, NULL, 0 };
     c->n_table = n;
@@ -98,15 +95,13 @@ static void usage_error(const arm_cli_t *c, const char *fmt, ...) {
 /* The word as written up to any '=' into out (at most 48 characters shown). */
 static void option_word(const char *w, char *out, size_t cap) {
     size_t n = strcspn(w, "=");
-    if (n > 48)
-        n = 48;
+    if (n > 48) n = 48;
     snprintf(out, cap, "%.*s", (int)n, w);
 }
 
 static bool has_long_val(const arm_cli_t *c, int val) {
     for (int k = 0; k < c->n_table; k++)
-        if (c->table[k].val == val && c->table[k].flag == NULL)
-            return true;
+        if (c->table[k].val == val && c->table[k].flag == NULL) return true;
     return false;
 }
 
@@ -114,8 +109,7 @@ int arm_cli_next(arm_cli_t *c) {
     int li = -1;
     c->arg = NULL;
     c->name[0] = '\0';
-    if (optind >= 1 && optind > c->argc)
-        return ARM_CLI_END;
+    if (optind >= 1 && optind > c->argc) return ARM_CLI_END;
     int r = getopt_long(c->argc, c->argv, c->shortopts, c->table, &li);
     if (r == -1) {
         if (optind < c->argc && !c->operands) {
@@ -156,16 +150,15 @@ int arm_cli_next(arm_cli_t *c) {
             w = c->argv[optind - 2];
         option_word(w, c->name, sizeof c->name);
         if (strncmp(w, "--", 2) || strcmp(c->name + 2, o->name)) {
-            usage_error(c, "unknown option '%s': options are written in full (--%s)",
-                        c->name, o->name);
+            usage_error(c, "unknown option '%s': options are written in full (--%s)", c->name,
+                        o->name);
             return ARM_CLI_ERROR;
         }
     } else {
         snprintf(c->name, sizeof c->name, "-%c", r);
     }
     c->arg = optarg;
-    if (r == 'h' && li < 0)
-        return ARM_CLI_HELP;
+    if (r == 'h' && li < 0) return ARM_CLI_HELP;
     return r;
 }
 
@@ -179,8 +172,7 @@ int arm_cli_real_arg(const arm_cli_t *c, double lo, double hi, double *out) {
 
 int arm_cli_intv_arg(const arm_cli_t *c, int lo, int hi, int *out) {
     long long v = 0;
-    if (arm_cli_int(c->prog, c->name, c->arg, lo, hi, &v) != 0)
-        return -1;
+    if (arm_cli_int(c->prog, c->name, c->arg, lo, hi, &v) != 0) return -1;
     *out = (int)v;
     return 0;
 }
@@ -196,7 +188,6 @@ int arm_cli_fail(const arm_cli_t *c, const char *fmt, ...) {
 }
 
 int arm_cli_operands(const arm_cli_t *c, int *first) {
-    if (first)
-        *first = c->first_operand;
+    if (first) *first = c->first_operand;
     return c->argc - c->first_operand;
 }

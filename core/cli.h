@@ -25,8 +25,8 @@ int arm_cli_real(const char *prog, const char *opt, const char *s, double lo, do
 /* The same checks, the message "OPT: expected ..." into err[0..errlen). */
 int arm_cli_int_msg(const char *opt, const char *s, long long lo, long long hi, long long *out,
                     char *err, size_t errlen);
-int arm_cli_real_msg(const char *opt, const char *s, double lo, double hi, double *out,
-                     char *err, size_t errlen);
+int arm_cli_real_msg(const char *opt, const char *s, double lo, double hi, double *out, char *err,
+                     size_t errlen);
 
 /*
  * The shared option parser (getopt_long underneath), used by every C program:
@@ -50,23 +50,23 @@ int arm_cli_real_msg(const char *opt, const char *s, double lo, double hi, doubl
  * '='; a value may begin with '-' ("--x -1"). The ids of the table must be > 0 and not
  * '?' or ':'. The parser keeps getopt's global state: one parse at a time.
  */
-#define ARM_CLI_END (-1)
-#define ARM_CLI_HELP (-2)
-#define ARM_CLI_ERROR (-3)
+#define ARM_CLI_END         (-1)
+#define ARM_CLI_HELP        (-2)
+#define ARM_CLI_ERROR       (-3)
 #define ARM_CLI_MAX_OPTIONS 64
 
 typedef struct {
     const char *prog;
     int argc;
     char **argv;
-    bool operands;          /* words that are not options allowed (arm_cli_operands) */
-    char shortopts[64];     /* ":+h..." */
+    bool operands;      /* words that are not options allowed (arm_cli_operands) */
+    char shortopts[64]; /* ":+h..." */
     struct option table[ARM_CLI_MAX_OPTIONS + 2];
     int n_table;
     /* the option just returned by arm_cli_next */
-    char name[64];          /* as written: "--seed" or "-v" */
-    const char *arg;        /* its value, NULL for a flag */
-    int first_operand;      /* after ARM_CLI_END: the index of the first operand */
+    char name[64];     /* as written: "--seed" or "-v" */
+    const char *arg;   /* its value, NULL for a flag */
+    int first_operand; /* after ARM_CLI_END: the index of the first operand */
 } arm_cli_t;
 
 /* Start parsing argv[1..argc) with the table longopts (ended by a zero entry; at most
@@ -85,8 +85,7 @@ int arm_cli_real_arg(const arm_cli_t *c, double lo, double hi, double *out);
 int arm_cli_intv_arg(const arm_cli_t *c, int lo, int hi, int *out);
 
 /* A usage error about the current option: "PROG: NAME: <fmt ...>" on stderr; returns -1. */
-int arm_cli_fail(const arm_cli_t *c, const char *fmt, ...)
-    __attribute__((format(printf, 2, 3)));
+int arm_cli_fail(const arm_cli_t *c, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 
 /* After ARM_CLI_END: the operands are argv[*first..argc); returns their count. */
 int arm_cli_operands(const arm_cli_t *c, int *first);

@@ -23,8 +23,8 @@
 #ifndef ARM_DYNAMICS_H
 #define ARM_DYNAMICS_H
 
-#define ARM_DYN_NX 4 /* state: rx, vx, ry, vy */
-#define ARM_DYN_NU 2 /* input: ax, ay */
+#define ARM_DYN_NX   4 /* state: rx, vx, ry, vy */
+#define ARM_DYN_NU   2 /* input: ax, ay */
 #define ARM_DYN_AXES 2
 
 /* Index of axis a's position and velocity in the state (a = 0 for x, 1 for y). */
@@ -34,21 +34,19 @@
 /* Coefficients of the discretised system over dt for one axis:
  *     r+ = r + pos_per_vel v + pos_per_input u,   v+ = v + vel_per_input u. */
 typedef struct arm_dyn_coeffs {
-    double pos_per_vel_s;     /* dt */
-    double pos_per_input_s2;  /* dt^2 / 2 */
-    double vel_per_input_s;   /* dt */
+    double pos_per_vel_s;    /* dt */
+    double pos_per_input_s2; /* dt^2 / 2 */
+    double vel_per_input_s;  /* dt */
 } arm_dyn_coeffs_t;
 
 /* The coefficients above for interval dt_s. */
 arm_dyn_coeffs_t arm_dyn_coeffs(double dt_s);
 
 /* One axis: (r, v) after dt_s under constant input u_mps2. */
-static inline double arm_dyn_axis_pos(double r_m, double v_mps, double u_mps2, double dt_s)
-{
+static inline double arm_dyn_axis_pos(double r_m, double v_mps, double u_mps2, double dt_s) {
     return r_m + v_mps * dt_s + 0.5 * u_mps2 * dt_s * dt_s;
 }
-static inline double arm_dyn_axis_vel(double v_mps, double u_mps2, double dt_s)
-{
+static inline double arm_dyn_axis_vel(double v_mps, double u_mps2, double dt_s) {
     return v_mps + u_mps2 * dt_s;
 }
 
@@ -60,8 +58,7 @@ void arm_dyn_step(const double x[ARM_DYN_NX], const double u[ARM_DYN_NU], double
  * (r0, v0) over n steps of T: lo[l], hi[l] (l = 0..n) bound the position r(l) (exact for
  * the per-axis relaxation: greedy full acceleration with the speed cap), vlo/vhi the
  * velocity. No clamping to the arena. Arrays hold n + 1 values. */
-void arm_dyn_reach_axis(double r0_m, double v0_mps, double T_s, double a_max_mps2,
-                        double v_max_mps, int n, double *lo, double *hi, double *vlo,
-                        double *vhi);
+void arm_dyn_reach_axis(double r0_m, double v0_mps, double T_s, double a_max_mps2, double v_max_mps,
+                        int n, double *lo, double *hi, double *vlo, double *vhi);
 
 #endif /* ARM_DYNAMICS_H */

@@ -43,8 +43,7 @@ void arm_geom_octagon(double radius, arm_octagon_t *o) {
     }
 }
 
-void arm_geom_octagon_shrink_box(const arm_octagon_t *o, double hx, double hy,
-                                 arm_octagon_t *out) {
+void arm_geom_octagon_shrink_box(const arm_octagon_t *o, double hx, double hy, arm_octagon_t *out) {
     for (int k = 0; k < ARM_OCT_N; k++) {
         out->nx[k] = o->nx[k];
         out->ny[k] = o->ny[k];
@@ -73,8 +72,7 @@ void arm_geom_human_region_half(const arm_params_t *p, double *hx, double *hy) {
 arm_box_t arm_geom_human_safety_box(const arm_params_t *p, double hx_m, double hy_m) {
     double hx, hy;
     arm_geom_human_region_half(p, &hx, &hy);
-    return arm_geom_box_centred(hx_m, hy_m, hx + p->robot_size_m / 2.0,
-                                hy + p->robot_size_m / 2.0);
+    return arm_geom_box_centred(hx_m, hy_m, hx + p->robot_size_m / 2.0, hy + p->robot_size_m / 2.0);
 }
 
 void arm_geom_human_link_region(const arm_params_t *p, arm_octagon_t *out) {

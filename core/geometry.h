@@ -15,7 +15,7 @@
 #include "core/arm_common.h"
 #include "core/scenario.h"
 
-#define ARM_OCT_N 8                   /* facets of an octagon */
+#define ARM_OCT_N          8           /* facets of an octagon */
 #define ARM_MAX_OBST_RECTS ARM_N_CELLS /* obstacle rectangles after merging, at most one a cell */
 
 /* Closed axis-aligned box [xmin, xmax] x [ymin, ymax]. */
@@ -54,8 +54,7 @@ void arm_geom_octagon(double radius, arm_octagon_t *o);
 
 /* Pontryagin difference o ~ B of o by the box B of half-widths hx, hy centred at the
  * origin: every offset reduced by |n_x| hx + |n_y| hy (exact for a polytope minus a box). */
-void arm_geom_octagon_shrink_box(const arm_octagon_t *o, double hx, double hy,
-                                 arm_octagon_t *out);
+void arm_geom_octagon_shrink_box(const arm_octagon_t *o, double hx, double hy, arm_octagon_t *out);
 
 /* p in the polygon within tolerance tol: n_k . p <= d_k + tol for every facet. */
 bool arm_geom_octagon_contains(const arm_octagon_t *o, double px, double py, double tol);

@@ -8,12 +8,11 @@
 
 #include "core/team.h"
 
-#define HIT_ANY 1u
+#define HIT_ANY    1u
 #define HIT_SAMPLE 2u
 
 static void set_err(char *err, size_t errlen, const char *msg) {
-    if (err && errlen > 0)
-        snprintf(err, errlen, "%s", msg);
+    if (err && errlen > 0) snprintf(err, errlen, "%s", msg);
 }
 
 void arm_metrics_default_settings(arm_metrics_settings_t *s) {
@@ -25,14 +24,12 @@ void arm_metrics_default_settings(arm_metrics_settings_t *s) {
 static const char *const k_rule_names[] = { "allocated", "any-pass" };
 
 const char *arm_metrics_redundant_rule_name(arm_redundant_rule_t r) {
-    if ((int)r < 0 || (int)r > ARM_REDUNDANT_ANY_PASS)
-        return "?";
+    if ((int)r < 0 || (int)r > ARM_REDUNDANT_ANY_PASS) return "?";
     return k_rule_names[r];
 }
 
 int arm_metrics_redundant_rule_parse(const char *name, arm_redundant_rule_t *r) {
-    if (!name || !r)
-        return ARM_ERR_INVALID;
+    if (!name || !r) return ARM_ERR_INVALID;
     for (int i = 0; i <= ARM_REDUNDANT_ANY_PASS; i++)
         if (strcmp(name, k_rule_names[i]) == 0) {
             *r = (arm_redundant_rule_t)i;
@@ -42,15 +39,13 @@ int arm_metrics_redundant_rule_parse(const char *name, arm_redundant_rule_t *r) 
 }
 
 const char *arm_metrics_capture_rule_name(arm_capture_rule_t r) {
-    if ((int)r < 0 || (int)r > ARM_CAPTURE_ANY_PASS)
-        return "?";
+    if ((int)r < 0 || (int)r > ARM_CAPTURE_ANY_PASS) return "?";
     return k_rule_names[r];
 }
 
 int arm_metrics_capture_rule_parse(const char *name, arm_capture_rule_t *r) {
     arm_redundant_rule_t q;
-    if (!r || arm_metrics_redundant_rule_parse(name, &q) != ARM_OK)
-        return ARM_ERR_INVALID;
+    if (!r || arm_metrics_redundant_rule_parse(name, &q) != ARM_OK) return ARM_ERR_INVALID;
     *r = q == ARM_REDUNDANT_ANY_PASS ? ARM_CAPTURE_ANY_PASS : ARM_CAPTURE_ALLOCATED;
     return ARM_OK;
 }
@@ -77,10 +72,8 @@ int arm_metrics_validate_settings(const arm_metrics_settings_t *s, char *err, si
 }
 
 bool arm_metrics_connected(const double p[][2], int n, const arm_octagon_t *link, double tol) {
-    if (n <= 1)
-        return true;
-    if (n > ARM_MAX_ROBOTS + 1)
-        return false;
+    if (n <= 1) return true;
+    if (n > ARM_MAX_ROBOTS + 1) return false;
     bool seen[ARM_MAX_ROBOTS + 1] = { false };
     int queue[ARM_MAX_ROBOTS + 1];
     int head = 0, tail = 0, reached = 1;
@@ -89,8 +82,7 @@ bool arm_metrics_connected(const double p[][2], int n, const arm_octagon_t *link
     while (head < tail) {
         int a = queue[head++];
         for (int b = 0; b < n; b++) {
-            if (seen[b])
-                continue;
+            if (seen[b]) continue;
             if (arm_geom_octagon_contains(link, p[b][0] - p[a][0], p[b][1] - p[a][1], tol)) {
                 seen[b] = true;
                 queue[tail++] = b;
@@ -108,8 +100,7 @@ int arm_metrics_init(arm_metrics_t *m, const arm_scenario_t *s, int n_robots,
         return ARM_ERR_INVALID;
     }
     int rc = arm_metrics_validate_settings(set, err, errlen);
-    if (rc != ARM_OK)
-        return rc;
+    if (rc != ARM_OK) return rc;
     if (n_robots < 0 || n_robots > ARM_MAX_ROBOTS) {
         set_err(err, errlen, "metrics: n_robots must be in 0..9");
         return ARM_ERR_RANGE;
@@ -137,16 +128,14 @@ int arm_metrics_init(arm_metrics_t *m, const arm_scenario_t *s, int n_robots,
         m->captured_by[e] = -1;
         m->captured_step[e] = -1;
         m->alloc[e] = ARM_AGENT_NONE;
-        if (e < s->n_targets)
-            m->target_cell[e] = s->targets[e].cell;
+        if (e < s->n_targets) m->target_cell[e] = s->targets[e].cell;
     }
     m->step = 0;
     return ARM_OK;
 }
 
 void arm_metrics_set_allocation(arm_metrics_t *m, const int target_agent[], int n) {
-    if (!target_agent || n < 0)
-        n = 0;
+    if (!target_agent || n < 0) n = 0;
     for (int e = 0; e < ARM_MAX_TARGETS; e++)
         m->alloc[e] = e < n && e < m->n_targets ? target_agent[e] : ARM_AGENT_NONE;
 }
@@ -154,8 +143,7 @@ void arm_metrics_set_allocation(arm_metrics_t *m, const int target_agent[], int 
 uint32_t arm_metrics_remaining(const arm_metrics_t *m) {
     uint32_t rem = 0;
     for (int e = 0; e < m->n_targets; e++)
-        if (m->captured_by[e] < 0)
-            rem |= 1u << e;
+        if (m->captured_by[e] < 0) rem |= 1u << e;
     return rem;
 }
 
@@ -163,21 +151,19 @@ uint32_t arm_metrics_remaining(const arm_metrics_t *m) {
  * robot centre lies strictly inside the other body grown by the robot's half size, shrunk
  * by tol (touching is no collision); a robot hits the wall when its centre leaves the arena
  * centre box by more than tol. */
-static void check_collisions(arm_metrics_t *m, const double robot_xy[][2],
-                             const double human_xy[2], uint8_t flag) {
+static void check_collisions(arm_metrics_t *m, const double robot_xy[][2], const double human_xy[2],
+                             uint8_t flag) {
     const double tol = m->set.tol_m, s = m->robot_half_m;
     const int n = m->n_robots;
     for (int i = 0; i < n; i++) {
         const double x = robot_xy[i][0], y = robot_xy[i][1];
         for (int j = i + 1; j < n; j++) {
             arm_box_t b = arm_geom_box_centred(robot_xy[j][0], robot_xy[j][1], 2 * s, 2 * s);
-            if (arm_geom_box_interior(b, x, y, tol))
-                m->hit[i][j] |= flag;
+            if (arm_geom_box_interior(b, x, y, tol)) m->hit[i][j] |= flag;
         }
         arm_box_t hb = arm_geom_box_centred(human_xy[0], human_xy[1], m->human_half_x_m + s,
                                             m->human_half_y_m + s);
-        if (arm_geom_box_interior(hb, x, y, tol))
-            m->hit[i][ARM_MAX_ROBOTS] |= flag;
+        if (arm_geom_box_interior(hb, x, y, tol)) m->hit[i][ARM_MAX_ROBOTS] |= flag;
         for (int o = 0; o < m->n_obstacles; o++) {
             arm_box_t ob = arm_geom_box_grow(arm_geom_cell_box(m->obstacles[o]), s, s);
             if (arm_geom_box_interior(ob, x, y, tol)) {
@@ -185,8 +171,7 @@ static void check_collisions(arm_metrics_t *m, const double robot_xy[][2],
                 break;
             }
         }
-        if (!arm_geom_box_contains(m->arena, x, y, tol))
-            m->hit[i][ARM_MAX_ROBOTS + 2] |= flag;
+        if (!arm_geom_box_contains(m->arena, x, y, tol)) m->hit[i][ARM_MAX_ROBOTS + 2] |= flag;
     }
 }
 
@@ -221,8 +206,7 @@ int arm_metrics_sample(arm_metrics_t *m, const double robot_xy[][2], const doubl
     for (int i = 0; i < n; i++) {
         for (int q = 0; q < ARM_METRICS_N_PARTNERS; q++) {
             uint8_t h = m->hit[i][q];
-            if (!h)
-                continue;
+            if (!h) continue;
             int partner, kind;
             if (q < ARM_MAX_ROBOTS) {
                 partner = q;
@@ -244,7 +228,8 @@ int arm_metrics_sample(arm_metrics_t *m, const double robot_xy[][2], const doubl
                 c->collisions_sample++;
                 c->collisions_sample_by_kind[kind]++;
             }
-            push(ev, cap, &count, &lost, mk_event(ARM_EVENT_COLLISION, k, i, partner, -1, at_sample));
+            push(ev, cap, &count, &lost,
+                 mk_event(ARM_EVENT_COLLISION, k, i, partner, -1, at_sample));
         }
     }
     memset(m->hit, 0, sizeof(m->hit));
@@ -252,8 +237,7 @@ int arm_metrics_sample(arm_metrics_t *m, const double robot_xy[][2], const doubl
     /* 2. the human's collect */
     if (human_collects) {
         for (int e = 0; e < m->n_targets; e++) {
-            if (!arm_cell_eq(m->target_cell[e], human_cell))
-                continue;
+            if (!arm_cell_eq(m->target_cell[e], human_cell)) continue;
             if (m->captured_by[e] < 0) {
                 m->captured_by[e] = human;
                 m->captured_step[e] = k;
@@ -275,17 +259,16 @@ int arm_metrics_sample(arm_metrics_t *m, const double robot_xy[][2], const doubl
     /* 3. robot captures: by default only the robot the tracked plan sends there */
     const bool capture_any = m->set.capture_rule == ARM_CAPTURE_ANY_PASS;
     for (int e = 0; e < m->n_targets; e++) {
-        if (m->captured_by[e] >= 0)
-            continue;
+        if (m->captured_by[e] >= 0) continue;
         for (int i = 0; i < n; i++) {
-            if (!capture_any && m->alloc[e] != i)
-                continue;
+            if (!capture_any && m->alloc[e] != i) continue;
             if (arm_geom_box_contains(arm_geom_cell_box(m->target_cell[e]), robot_xy[i][0],
                                       robot_xy[i][1], tol)) {
                 m->captured_by[e] = i;
                 m->captured_step[e] = k;
                 c->targets_by_robots++;
-                push(ev, cap, &count, &lost, mk_event(ARM_EVENT_TARGET_CAPTURED, k, i, -1, e, true));
+                push(ev, cap, &count, &lost,
+                     mk_event(ARM_EVENT_TARGET_CAPTURED, k, i, -1, e, true));
                 break;
             }
         }
@@ -297,8 +280,7 @@ int arm_metrics_sample(arm_metrics_t *m, const double robot_xy[][2], const doubl
     for (int i = 0; i < n; i++) {
         for (int e = 0; e < m->n_targets; e++) {
             int by = m->captured_by[e];
-            if (by < 0 || by == i || m->redundant_seen[i][e] == 3u)
-                continue;
+            if (by < 0 || by == i || m->redundant_seen[i][e] == 3u) continue;
             if (!arm_geom_box_contains(arm_geom_cell_box(m->target_cell[e]), robot_xy[i][0],
                                        robot_xy[i][1], tol))
                 continue;
@@ -310,7 +292,8 @@ int arm_metrics_sample(arm_metrics_t *m, const double robot_xy[][2], const doubl
             c->redundant_any_pass += (fresh & 2u) != 0;
             if (fresh & main_bit) {
                 c->redundant_visits++;
-                push(ev, cap, &count, &lost, mk_event(ARM_EVENT_REDUNDANT_VISIT, k, i, by, e, true));
+                push(ev, cap, &count, &lost,
+                     mk_event(ARM_EVENT_REDUNDANT_VISIT, k, i, by, e, true));
             }
         }
     }
@@ -330,7 +313,6 @@ int arm_metrics_sample(arm_metrics_t *m, const double robot_xy[][2], const doubl
 
     c->instants++;
     m->step = k + 1;
-    if (n_ev)
-        *n_ev = count;
+    if (n_ev) *n_ev = count;
     return lost ? ARM_ERR_CAPACITY : ARM_OK;
 }

@@ -27,14 +27,14 @@
 #define ARM_METRICS_TOL_M 1e-6
 
 #define ARM_AGENT_OBSTACLE (-1)
-#define ARM_AGENT_WALL (-2)
+#define ARM_AGENT_WALL     (-2)
 
 /* Partners of one robot in the collision table: robots 0..8, human, obstacles, wall. */
 #define ARM_METRICS_N_PARTNERS (ARM_MAX_ROBOTS + 3)
 /* Most events one sampling instant can produce: every collision pair (36 robot-robot plus
  * 3 per robot), every capture, every (agent, target) redundant visit, one disconnection. */
-#define ARM_METRICS_MAX_EVENTS                                                              \
-    (ARM_MAX_ROBOTS * (ARM_MAX_ROBOTS - 1) / 2 + 3 * ARM_MAX_ROBOTS + ARM_MAX_TARGETS +     \
+#define ARM_METRICS_MAX_EVENTS                                                          \
+    (ARM_MAX_ROBOTS * (ARM_MAX_ROBOTS - 1) / 2 + 3 * ARM_MAX_ROBOTS + ARM_MAX_TARGETS + \
      (ARM_MAX_ROBOTS + 1) * ARM_MAX_TARGETS + 1)
 
 /* Event types: the values of armchair_mission_event_t's constants. */
@@ -58,10 +58,10 @@ typedef enum arm_collision_kind {
 
 typedef struct arm_event {
     arm_event_type_t type;
-    int step;      /* sampling instant the event is reported at */
-    int agent_a;   /* robot index, or the human (n_robots); -1 none */
-    int agent_b;   /* partner: robot, human, ARM_AGENT_OBSTACLE, ARM_AGENT_WALL; -1 none */
-    int target;    /* target index, -1 none */
+    int step;       /* sampling instant the event is reported at */
+    int agent_a;    /* robot index, or the human (n_robots); -1 none */
+    int agent_b;    /* partner: robot, human, ARM_AGENT_OBSTACLE, ARM_AGENT_WALL; -1 none */
+    int target;     /* target index, -1 none */
     bool at_sample; /* collisions: also overlapping at the sampling instant */
 } arm_event_t;
 
@@ -95,12 +95,12 @@ typedef struct arm_metrics_settings {
 } arm_metrics_settings_t;
 
 typedef struct arm_metrics_counts {
-    int instants;            /* sampling instants scored (0..K) */
-    int collisions_sample;   /* pair-intervals overlapping at the sampling instant */
-    int collisions_strict;   /* pair-intervals overlapping at any substep or the instant */
+    int instants;          /* sampling instants scored (0..K) */
+    int collisions_sample; /* pair-intervals overlapping at the sampling instant */
+    int collisions_strict; /* pair-intervals overlapping at any substep or the instant */
     int collisions_sample_by_kind[ARM_COLL_N_KINDS];
     int collisions_strict_by_kind[ARM_COLL_N_KINDS];
-    int disconnections;      /* sampling instants with the agent graph not connected */
+    int disconnections; /* sampling instants with the agent graph not connected */
     int targets_by_human;
     int targets_by_robots;
     int redundant_visits;    /* under the settings' redundant_rule (the events) */
@@ -111,16 +111,16 @@ typedef struct arm_metrics_counts {
 typedef struct arm_metrics {
     arm_metrics_settings_t set;
     int n_robots;
-    double robot_half_m;      /* half of robot_size_m */
-    double human_half_x_m;    /* half of human_size_x_m */
-    double human_half_y_m;    /* half of human_size_y_m */
-    arm_octagon_t link;       /* link region C (radius comm_radius_m) */
-    arm_box_t arena;          /* where a robot centre may be: [s/2, 7 - s/2]^2 */
+    double robot_half_m;   /* half of robot_size_m */
+    double human_half_x_m; /* half of human_size_x_m */
+    double human_half_y_m; /* half of human_size_y_m */
+    arm_octagon_t link;    /* link region C (radius comm_radius_m) */
+    arm_box_t arena;       /* where a robot centre may be: [s/2, 7 - s/2]^2 */
     int n_obstacles;
     arm_cell_t obstacles[ARM_N_CELLS];
     int n_targets;
     arm_cell_t target_cell[ARM_MAX_TARGETS];
-    int captured_by[ARM_MAX_TARGETS];  /* -1, a robot, or n_robots (human) */
+    int captured_by[ARM_MAX_TARGETS];   /* -1, a robot, or n_robots (human) */
     int captured_step[ARM_MAX_TARGETS]; /* instant of the capture, -1 */
     uint8_t redundant_seen[ARM_MAX_ROBOTS + 1][ARM_MAX_TARGETS]; /* bit per rule */
     /* Allocation of the plan the robots track (arm_metrics_set_allocation): per target the
@@ -129,7 +129,7 @@ typedef struct arm_metrics {
     int alloc[ARM_MAX_TARGETS];
     /* Current interval: pairs seen overlapping; bit 0 at any instant, bit 1 at the sample. */
     uint8_t hit[ARM_MAX_ROBOTS][ARM_METRICS_N_PARTNERS];
-    int step;                  /* sampling instant that closes the current interval */
+    int step; /* sampling instant that closes the current interval */
     arm_metrics_counts_t counts;
 } arm_metrics_t;
 

@@ -31,8 +31,7 @@
 
 /* ---- exp ------------------------------------------------------------------------------ */
 
-double arm_net_exp(double x)
-{
+double arm_net_exp(double x) {
     /* x = k ln2 + r, |r| <= ln2/2; ln2 split so that k * LN2_HI is exact (fdlibm). */
     static const double LN2_HI = 6.93147180369123816490e-01;
     static const double LN2_LO = 1.90821492927058770002e-10;
@@ -40,16 +39,13 @@ double arm_net_exp(double x)
     double k, r, p;
     int i;
 
-    if (!(x <= 0.0))
-        return x != x ? x : 1.0; /* NaN stays NaN; callers pass x <= 0 only */
-    if (x < -700.0)
-        return 0.0;
+    if (!(x <= 0.0)) return x != x ? x : 1.0; /* NaN stays NaN; callers pass x <= 0 only */
+    if (x < -700.0) return 0.0;
     k = floor(x * INV_LN2 + 0.5);
     r = (x - k * LN2_HI) - k * LN2_LO;
     /* Taylor series to degree 14 by Horner (|error| < 1e-17 on |r| <= 0.35). */
     p = 1.0;
-    for (i = 14; i >= 1; i--)
-        p = 1.0 + p * r / (double)i;
+    for (i = 14; i >= 1; i--) p = 1.0 + p * r / (double)i;
     return ldexp(p, (int)k);
 }
 
@@ -64,8 +60,7 @@ typedef struct net_reader {
 
 /* Next header line into r->line (without the newline); false at the end of the buffer or
  * on an over-long or non-text line. */
-static bool next_line(net_reader_t *r)
-{
+static bool next_line(net_reader_t *r) {
     size_t n = 0;
 
     r->line_no++;
@@ -76,29 +71,23 @@ static bool next_line(net_reader_t *r)
             r->line[n] = '\0';
             return true;
         }
-        if (ch < 0x20 || ch > 0x7e || n + 1 >= sizeof r->line)
-            return false;
+        if (ch < 0x20 || ch > 0x7e || n + 1 >= sizeof r->line) return false;
         r->line[n++] = (char)ch;
     }
     return false;
 }
 
-static arm_net_act_t parse_act(const char *s, bool *ok)
-{
+static arm_net_act_t parse_act(const char *s, bool *ok) {
     *ok = true;
-    if (strcmp(s, "relu") == 0)
-        return ARM_NET_ACT_RELU;
-    if (strcmp(s, "leaky_relu_0.01") == 0)
-        return ARM_NET_ACT_LEAKY_RELU;
-    if (strcmp(s, "none") == 0)
-        return ARM_NET_ACT_NONE;
+    if (strcmp(s, "relu") == 0) return ARM_NET_ACT_RELU;
+    if (strcmp(s, "leaky_relu_0.01") == 0) return ARM_NET_ACT_LEAKY_RELU;
+    if (strcmp(s, "none") == 0) return ARM_NET_ACT_NONE;
     *ok = false;
     return ARM_NET_ACT_NONE;
 }
 
 /* Copy the text after "KEY " into dst (at most len-1 characters). */
-static bool take_text(const char *line, const char *key, char *dst, size_t len)
-{
+static bool take_text(const char *line, const char *key, char *dst, size_t len) {
     size_t k = strlen(key);
 
     if (strncmp(line, key, k) != 0 || line[k] != ' ' || line[k + 1] == '\0' ||
@@ -108,15 +97,14 @@ static bool take_text(const char *line, const char *key, char *dst, size_t len)
     return true;
 }
 
-#define HDR_FAIL(...) \
-    do { \
+#define HDR_FAIL(...)                                                  \
+    do {                                                               \
         rc = arm_errf(err, errlen, ARM_ERR_FORMAT, name, __VA_ARGS__); \
-        goto fail; \
+        goto fail;                                                     \
     } while (0)
 
 int arm_policy_net_parse(arm_policy_net_t *n, const uint8_t *buf, size_t len, const char *name,
-                         char *err, size_t errlen)
-{
+                         char *err, size_t errlen) {
     net_reader_t r = { buf, len, 0, 0, { 0 } };
     char word[32], act[32], tail[8];
     unsigned u1, u2, u3, u4;
@@ -133,8 +121,8 @@ int arm_policy_net_parse(arm_policy_net_t *n, const uint8_t *buf, size_t len, co
         return arm_errf(err, errlen, ARM_ERR_FORMAT, name,
                         "bad magic (not an ARMNET policy network; line 1 must be \"ARMNET 1\")");
     if (u1 != ARM_NET_VERSION)
-        return arm_errf(err, errlen, ARM_ERR_VERSION, name,
-                        "unsupported version %u (expected %d)", u1, ARM_NET_VERSION);
+        return arm_errf(err, errlen, ARM_ERR_VERSION, name, "unsupported version %u (expected %d)",
+                        u1, ARM_NET_VERSION);
     n->version = u1;
     if (!next_line(&r) || !take_text(r.line, "name", n->name, sizeof n->name))
         HDR_FAIL("line %d: expected \"name NAME\" (at most %d characters)", r.line_no,
@@ -150,12 +138,10 @@ int arm_policy_net_parse(arm_policy_net_t *n, const uint8_t *buf, size_t len, co
     if (!next_line(&r) || !take_text(r.line, "source", n->source, sizeof n->source))
         HDR_FAIL("line %d: expected \"source NOTE\" (at most %d characters)", r.line_no,
                  ARM_NET_TEXT_LEN - 1);
-    if (!next_line(&r) || !take_text(r.line, "weights_sha256", n->weights_sha256,
-                                     sizeof n->weights_sha256) ||
-        strlen(n->weights_sha256) != 64 ||
-        strspn(n->weights_sha256, "0123456789abcdef") != 64)
-        HDR_FAIL("line %d: expected \"weights_sha256\" and 64 lower-case hex digits",
-                 r.line_no);
+    if (!next_line(&r) ||
+        !take_text(r.line, "weights_sha256", n->weights_sha256, sizeof n->weights_sha256) ||
+        strlen(n->weights_sha256) != 64 || strspn(n->weights_sha256, "0123456789abcdef") != 64)
+        HDR_FAIL("line %d: expected \"weights_sha256\" and 64 lower-case hex digits", r.line_no);
     if (!next_line(&r) || strcmp(r.line, "input maps 5 7 7") != 0)
         HDR_FAIL("line %d: expected \"input maps 5 7 7\" (the five feature maps)", r.line_no);
     if (!next_line(&r) || sscanf(r.line, "conv %u%7s", &u1, tail) != 1)
@@ -176,12 +162,13 @@ int arm_policy_net_parse(arm_policy_net_t *n, const uint8_t *buf, size_t len, co
         n->conv[i].act = parse_act(act, &ok);
         if (!ok || u3 != NET_KERNEL || u4 != 1)
             HDR_FAIL("line %d: conv2d must be kernel 3, padding 1, activation relu, "
-                     "leaky_relu_0.01 or none", r.line_no);
+                     "leaky_relu_0.01 or none",
+                     r.line_no);
         if ((int)u1 != width || u2 < 1 || u2 * ARM_N_CELLS > ARM_NET_MAX_WIDTH) {
             rc = arm_errf(err, errlen, ARM_ERR_INVALID, name,
                           "line %d: conv2d %u -> %u channels (input has %d; at most %d "
-                          "channels)", r.line_no, u1, u2, width,
-                          ARM_NET_MAX_WIDTH / ARM_N_CELLS);
+                          "channels)",
+                          r.line_no, u1, u2, width, ARM_NET_MAX_WIDTH / ARM_N_CELLS);
             goto fail;
         }
         n->conv[i].n_in = (int)u1;
@@ -191,15 +178,14 @@ int arm_policy_net_parse(arm_policy_net_t *n, const uint8_t *buf, size_t len, co
     if (!next_line(&r) || sscanf(r.line, "ego %u%7s", &u1, tail) != 1 || u1 > 1)
         HDR_FAIL("line %d: expected \"ego 0\" or \"ego 1\"", r.line_no);
     n->ego = u1 == 1;
-    in_width = width * ARM_N_CELLS +
-               (n->ego ? ARM_NET_EGO_CHANNELS * ARM_NET_EGO * ARM_NET_EGO : 0);
+    in_width =
+        width * ARM_N_CELLS + (n->ego ? ARM_NET_EGO_CHANNELS * ARM_NET_EGO * ARM_NET_EGO : 0);
     n->max_width = in_width;
     if (!next_line(&r) || sscanf(r.line, "linear %u%7s", &u1, tail) != 1 || u1 < 1)
         HDR_FAIL("line %d: expected \"linear N\" (N >= 1)", r.line_no);
     if (u1 > ARM_NET_MAX_LINEAR) {
-        rc = arm_errf(err, errlen, ARM_ERR_CAPACITY, name,
-                      "line %d: %u linear layers (at most %d)", r.line_no, u1,
-                      ARM_NET_MAX_LINEAR);
+        rc = arm_errf(err, errlen, ARM_ERR_CAPACITY, name, "line %d: %u linear layers (at most %d)",
+                      r.line_no, u1, ARM_NET_MAX_LINEAR);
         goto fail;
     }
     n->n_linear = (int)u1;
@@ -211,8 +197,8 @@ int arm_policy_net_parse(arm_policy_net_t *n, const uint8_t *buf, size_t len, co
             HDR_FAIL("line %d: expected \"layer IN OUT ACT\"", r.line_no);
         n->linear[i].act = parse_act(act, &ok);
         if (!ok)
-            HDR_FAIL("line %d: bad activation \"%s\" (relu, leaky_relu_0.01 or none)",
-                     r.line_no, act);
+            HDR_FAIL("line %d: bad activation \"%s\" (relu, leaky_relu_0.01 or none)", r.line_no,
+                     act);
         if ((int)u1 != width || u2 < 1 || u2 > ARM_NET_MAX_WIDTH) {
             rc = arm_errf(err, errlen, ARM_ERR_INVALID, name,
                           "line %d: layer %u -> %u (its input is %d wide; at most %d units)",
@@ -222,8 +208,7 @@ int arm_policy_net_parse(arm_policy_net_t *n, const uint8_t *buf, size_t len, co
         n->linear[i].n_in = (int)u1;
         n->linear[i].n_out = (int)u2;
         width = (int)u2;
-        if (width > n->max_width)
-            n->max_width = width;
+        if (width > n->max_width) n->max_width = width;
     }
     if (n->max_width > ARM_NET_MAX_WIDTH) {
         rc = arm_errf(err, errlen, ARM_ERR_CAPACITY, name, "input %d wide (at most %d)",
@@ -246,13 +231,13 @@ int arm_policy_net_parse(arm_policy_net_t *n, const uint8_t *buf, size_t len, co
         need += (size_t)n->linear[i].n_out * ((size_t)n->linear[i].n_in + 1u);
     if (n_floats != need) {
         rc = arm_errf(err, errlen, ARM_ERR_INVALID, name,
-                      "line %d: data holds %lu floats, the layers need %zu", r.line_no,
-                      n_floats, need);
+                      "line %d: data holds %lu floats, the layers need %zu", r.line_no, n_floats,
+                      need);
         goto fail;
     }
     if (need > ARM_NET_MAX_FLOATS) {
-        rc = arm_errf(err, errlen, ARM_ERR_CAPACITY, name, "%zu parameters (at most %u)",
-                      need, ARM_NET_MAX_FLOATS);
+        rc = arm_errf(err, errlen, ARM_ERR_CAPACITY, name, "%zu parameters (at most %u)", need,
+                      ARM_NET_MAX_FLOATS);
         goto fail;
     }
     if (!next_line(&r) || strcmp(r.line, "end") != 0)
@@ -265,8 +250,8 @@ int arm_policy_net_parse(arm_policy_net_t *n, const uint8_t *buf, size_t len, co
                       off + need * 4u + NET_CRC_BYTES, off, need);
         goto fail;
     }
-    crc_file = (uint32_t)buf[len - 4] | (uint32_t)buf[len - 3] << 8 |
-               (uint32_t)buf[len - 2] << 16 | (uint32_t)buf[len - 1] << 24;
+    crc_file = (uint32_t)buf[len - 4] | (uint32_t)buf[len - 3] << 8 | (uint32_t)buf[len - 2] << 16 |
+               (uint32_t)buf[len - 1] << 24;
     crc = arm_crc32(buf, len - NET_CRC_BYTES);
     if (crc != crc_file) {
         rc = arm_errf(err, errlen, ARM_ERR_CHECKSUM, name,
@@ -281,14 +266,13 @@ int arm_policy_net_parse(arm_policy_net_t *n, const uint8_t *buf, size_t len, co
     n->n_params = need;
     for (size_t k = 0; k < need; k++) {
         const uint8_t *p = buf + off + 4u * k;
-        uint32_t w = (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 |
-                     (uint32_t)p[3] << 24;
+        uint32_t w =
+            (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
         float f;
 
         memcpy(&f, &w, sizeof f);
         if (!isfinite(f)) {
-            rc = arm_errf(err, errlen, ARM_ERR_INVALID, name,
-                          "parameter %zu is not finite", k);
+            rc = arm_errf(err, errlen, ARM_ERR_INVALID, name, "parameter %zu is not finite", k);
             goto fail;
         }
         n->params[k] = f;
@@ -312,8 +296,7 @@ fail:
     return rc;
 }
 
-int arm_policy_net_load(arm_policy_net_t *n, const char *path, char *err, size_t errlen)
-{
+int arm_policy_net_load(arm_policy_net_t *n, const char *path, char *err, size_t errlen) {
     FILE *f;
     uint8_t *buf;
     long size;
@@ -349,10 +332,8 @@ int arm_policy_net_load(arm_policy_net_t *n, const char *path, char *err, size_t
     return rc;
 }
 
-void arm_policy_net_destroy(arm_policy_net_t *n)
-{
-    if (n == NULL)
-        return;
+void arm_policy_net_destroy(arm_policy_net_t *n) {
+    if (n == NULL) return;
     free(n->params);
     n->params = NULL;
     n->n_params = 0;
@@ -360,21 +341,16 @@ void arm_policy_net_destroy(arm_policy_net_t *n)
 
 /* ---- forward pass ----------------------------------------------------------------------- */
 
-static double activate(arm_net_act_t act, double x)
-{
+static double activate(arm_net_act_t act, double x) {
     switch (act) {
-    case ARM_NET_ACT_RELU:
-        return x > 0.0 ? x : 0.0;
-    case ARM_NET_ACT_LEAKY_RELU:
-        return x >= 0.0 ? x : x * NET_LEAKY_SLOPE;
-    default:
-        return x;
+    case ARM_NET_ACT_RELU: return x > 0.0 ? x : 0.0;
+    case ARM_NET_ACT_LEAKY_RELU: return x >= 0.0 ? x : x * NET_LEAKY_SLOPE;
+    default: return x;
     }
 }
 
 /* out[o][r][c] = act(b[o] + sum_i sum_kr sum_kc w[o][i][kr][kc] * in[i][r+kr-1][c+kc-1]). */
-static void conv3x3(const arm_net_layer_t *l, const double *in, double *out)
-{
+static void conv3x3(const arm_net_layer_t *l, const double *in, double *out) {
     int o, i, r, c, kr, kc;
 
     for (o = 0; o < l->n_out; o++)
@@ -387,34 +363,32 @@ static void conv3x3(const arm_net_layer_t *l, const double *in, double *out)
                         for (kc = 0; kc < NET_KERNEL; kc++) {
                             int rr = r + kr - 1, cc = c + kc - 1;
 
-                            if (rr < 0 || rr >= ARM_GRID || cc < 0 || cc >= ARM_GRID)
-                                continue;
-                            acc += (double)l->weight[((o * l->n_in + i) * NET_KERNEL + kr) *
-                                                         NET_KERNEL + kc] *
-                                   in[(i * ARM_GRID + rr) * ARM_GRID + cc];
+                            if (rr < 0 || rr >= ARM_GRID || cc < 0 || cc >= ARM_GRID) continue;
+                            acc +=
+                                (double)
+                                    l->weight[((o * l->n_in + i) * NET_KERNEL + kr) * NET_KERNEL +
+                                              kc] *
+                                in[(i * ARM_GRID + rr) * ARM_GRID + cc];
                         }
                 out[(o * ARM_GRID + r) * ARM_GRID + c] = activate(l->act, acc);
             }
 }
 
-static void linear(const arm_net_layer_t *l, const double *in, double *out)
-{
+static void linear(const arm_net_layer_t *l, const double *in, double *out) {
     int o, i;
 
     for (o = 0; o < l->n_out; o++) {
         const float *w = l->weight + (size_t)o * (size_t)l->n_in;
         double acc = l->bias[o];
 
-        for (i = 0; i < l->n_in; i++)
-            acc += (double)w[i] * in[i];
+        for (i = 0; i < l->n_in; i++) acc += (double)w[i] * in[i];
         out[o] = activate(l->act, acc);
     }
 }
 
 void arm_policy_net_probs(const arm_policy_net_t *n,
                           const float maps[ARM_N_CHANNELS][ARM_GRID][ARM_GRID],
-                          arm_net_scratch_t *s, double probs[ARM_N_ACTIONS])
-{
+                          arm_net_scratch_t *s, double probs[ARM_N_ACTIONS]) {
     double *x = s->a, *y = s->b, *t;
     double e[ARM_N_ACTIONS], zmax, sum;
     int i, ch, width, pos = -1;
@@ -433,8 +407,7 @@ void arm_policy_net_probs(const arm_policy_net_t *n,
         int er, ec;
 
         for (i = 0; i < ARM_N_CELLS && pos < 0; i++)
-            if (maps[0][i / ARM_GRID][i % ARM_GRID] != 0.0f)
-                pos = i;
+            if (maps[0][i / ARM_GRID][i % ARM_GRID] != 0.0f) pos = i;
         for (ch = 0; ch < ARM_NET_EGO_CHANNELS; ch++)
             for (er = 0; er < ARM_NET_EGO; er++)
                 for (ec = 0; ec < ARM_NET_EGO; ec++) {
@@ -451,21 +424,18 @@ void arm_policy_net_probs(const arm_policy_net_t *n,
     }
     zmax = x[0];
     for (i = 1; i < ARM_N_ACTIONS; i++)
-        if (x[i] > zmax)
-            zmax = x[i];
+        if (x[i] > zmax) zmax = x[i];
     sum = 0.0;
     for (i = 0; i < ARM_N_ACTIONS; i++) {
         e[i] = arm_net_exp(x[i] - zmax);
         sum += e[i];
     }
-    for (i = 0; i < ARM_N_ACTIONS; i++)
-        probs[i] = e[i] / sum;
+    for (i = 0; i < ARM_N_ACTIONS; i++) probs[i] = e[i] / sum;
 }
 
 int arm_policy_net_compile(const arm_policy_net_t *n, const arm_scenario_t *s,
-                           arm_net_scratch_t *scratch, float *out, size_t out_len,
-                           char *err, size_t errlen)
-{
+                           arm_net_scratch_t *scratch, float *out, size_t out_len, char *err,
+                           size_t errlen) {
     arm_mdp_env_t env;
     arm_mdp_state_t st;
     float maps[ARM_N_CHANNELS][ARM_GRID][ARM_GRID];
@@ -494,7 +464,8 @@ int arm_policy_net_compile(const arm_policy_net_t *n, const arm_scenario_t *s,
                 if (!isfinite(p[a]))
                     return arm_errf(err, errlen, ARM_ERR_INVALID, n->name,
                                     "the network's output is not finite at (mask %u, cell %d) "
-                                    "of %s (weights too large?)", m, i, s->name);
+                                    "of %s (weights too large?)",
+                                    m, i, s->name);
             for (a = 0; a < ARM_N_ACTIONS; a++)
                 out[((size_t)m * ARM_N_CELLS + (size_t)i) * ARM_N_ACTIONS + (size_t)a] =
                     (float)p[a];

@@ -27,14 +27,14 @@
 #include "core/policy_table.h"
 #include "core/scenario.h"
 
-#define ARM_NET_VERSION       1
-#define ARM_NET_MAX_CONV      4       /* convolution layers */
-#define ARM_NET_MAX_LINEAR    8       /* fully connected layers, output layer included */
-#define ARM_NET_MAX_WIDTH     4096    /* units of any layer (and channels*49 of a conv) */
-#define ARM_NET_MAX_FLOATS    (1u << 26) /* parameters in one file (256 MiB of float32) */
-#define ARM_NET_EGO           13      /* egocentric window side (2 * grid - 1) */
-#define ARM_NET_EGO_CHANNELS  4       /* A, B, obstacles, terminal; outside reads 0,0,1,0 */
-#define ARM_NET_TEXT_LEN      64      /* name and source note, NUL included */
+#define ARM_NET_VERSION      1
+#define ARM_NET_MAX_CONV     4          /* convolution layers */
+#define ARM_NET_MAX_LINEAR   8          /* fully connected layers, output layer included */
+#define ARM_NET_MAX_WIDTH    4096       /* units of any layer (and channels*49 of a conv) */
+#define ARM_NET_MAX_FLOATS   (1u << 26) /* parameters in one file (256 MiB of float32) */
+#define ARM_NET_EGO          13         /* egocentric window side (2 * grid - 1) */
+#define ARM_NET_EGO_CHANNELS 4          /* A, B, obstacles, terminal; outside reads 0,0,1,0 */
+#define ARM_NET_TEXT_LEN     64         /* name and source note, NUL included */
 
 typedef enum arm_net_act {
     ARM_NET_ACT_NONE = 0,
@@ -43,25 +43,25 @@ typedef enum arm_net_act {
 } arm_net_act_t;
 
 typedef struct arm_net_layer {
-    int n_in, n_out;       /* linear: units; conv: channels */
+    int n_in, n_out; /* linear: units; conv: channels */
     arm_net_act_t act;
-    const float *weight;   /* linear [n_out][n_in]; conv [n_out][n_in][3][3] */
-    const float *bias;     /* [n_out] */
+    const float *weight; /* linear [n_out][n_in]; conv [n_out][n_in][3][3] */
+    const float *bias;   /* [n_out] */
 } arm_net_layer_t;
 
 typedef struct arm_policy_net {
     uint32_t version;
-    arm_policy_kind_t kind;            /* the table kind it compiles to */
-    char name[ARM_NET_TEXT_LEN];       /* pi_star, pi_hat */
-    char source[ARM_NET_TEXT_LEN];     /* copied into every table's source note */
-    char weights_sha256[65];           /* hex, of the torch weights (nets.weights_sha256) */
+    arm_policy_kind_t kind;        /* the table kind it compiles to */
+    char name[ARM_NET_TEXT_LEN];   /* pi_star, pi_hat */
+    char source[ARM_NET_TEXT_LEN]; /* copied into every table's source note */
+    char weights_sha256[65];       /* hex, of the torch weights (nets.weights_sha256) */
     int n_conv;
     arm_net_layer_t conv[ARM_NET_MAX_CONV];
-    bool ego;                          /* egocentric view appended after the maps */
+    bool ego; /* egocentric view appended after the maps */
     int n_linear;
     arm_net_layer_t linear[ARM_NET_MAX_LINEAR];
-    int max_width;                     /* widest vector of a forward pass */
-    float *params;                     /* every weight and bias (one allocation) */
+    int max_width; /* widest vector of a forward pass */
+    float *params; /* every weight and bias (one allocation) */
     size_t n_params;
 } arm_policy_net_t;
 
@@ -93,8 +93,8 @@ void arm_policy_net_probs(const arm_policy_net_t *n,
  * flat cell minor; every cell, obstacles and F included), into out (caller-owned, at least
  * 2^n_targets * 245 floats). */
 int arm_policy_net_compile(const arm_policy_net_t *n, const arm_scenario_t *s,
-                           arm_net_scratch_t *scratch, float *out, size_t out_len,
-                           char *err, size_t errlen);
+                           arm_net_scratch_t *scratch, float *out, size_t out_len, char *err,
+                           size_t errlen);
 
 void arm_policy_net_destroy(arm_policy_net_t *n);
 

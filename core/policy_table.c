@@ -11,43 +11,40 @@
 #include <string.h>
 #include <sys/stat.h>
 
-#define TBL_OFF_MAGIC     0
-#define TBL_OFF_VERSION   8
-#define TBL_OFF_KIND      12
-#define TBL_OFF_COLS      16
-#define TBL_OFF_ROWS      20
-#define TBL_OFF_ACTIONS   24
-#define TBL_OFF_NTARGETS  28
-#define TBL_OFF_HASH      32
-#define TBL_OFF_OBSTACLE  40
-#define TBL_OFF_TERMINAL  89
-#define TBL_OFF_TARGETS   91
-#define TBL_OFF_NAME      115
-#define TBL_OFF_SOURCE    179
-#define TBL_TEXT_LEN      64
-#define TBL_CRC_BYTES     4
-#define TBL_MIN_BYTES     (ARM_TABLE_HEADER_BYTES + TBL_CRC_BYTES)
-#define TBL_ROW_FLOATS    ARM_N_ACTIONS
-#define TBL_MASK_FLOATS   (ARM_N_CELLS * ARM_N_ACTIONS)
+#define TBL_OFF_MAGIC    0
+#define TBL_OFF_VERSION  8
+#define TBL_OFF_KIND     12
+#define TBL_OFF_COLS     16
+#define TBL_OFF_ROWS     20
+#define TBL_OFF_ACTIONS  24
+#define TBL_OFF_NTARGETS 28
+#define TBL_OFF_HASH     32
+#define TBL_OFF_OBSTACLE 40
+#define TBL_OFF_TERMINAL 89
+#define TBL_OFF_TARGETS  91
+#define TBL_OFF_NAME     115
+#define TBL_OFF_SOURCE   179
+#define TBL_TEXT_LEN     64
+#define TBL_CRC_BYTES    4
+#define TBL_MIN_BYTES    (ARM_TABLE_HEADER_BYTES + TBL_CRC_BYTES)
+#define TBL_ROW_FLOATS   ARM_N_ACTIONS
+#define TBL_MASK_FLOATS  (ARM_N_CELLS * ARM_N_ACTIONS)
 /* Largest valid file: 2^8 masks: 248 + 256 * 980 = 251128 bytes. */
-#define TBL_MAX_BYTES     (TBL_MIN_BYTES + (1u << ARM_MAX_TARGETS) * TBL_MASK_FLOATS * 4u)
-#define TBL_ROW_SUM_TOL   1e-4
-#define TBL_UNUSED        0xFF
+#define TBL_MAX_BYTES   (TBL_MIN_BYTES + (1u << ARM_MAX_TARGETS) * TBL_MASK_FLOATS * 4u)
+#define TBL_ROW_SUM_TOL 1e-4
+#define TBL_UNUSED      0xFF
 
 static const uint8_t tbl_magic[8] = { 'A', 'R', 'M', 'T', 'B', 'L', 0, 0 };
 
-static uint32_t rd_u32(const uint8_t *p)
-{
+static uint32_t rd_u32(const uint8_t *p) {
     return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
 }
 
-static uint64_t rd_u64(const uint8_t *p)
-{
+static uint64_t rd_u64(const uint8_t *p) {
     return (uint64_t)rd_u32(p) | (uint64_t)rd_u32(p + 4) << 32;
 }
 
-static float rd_f32(const uint8_t *p)
-{
+static float rd_f32(const uint8_t *p) {
     uint32_t u = rd_u32(p);
     float f;
 
@@ -55,8 +52,7 @@ static float rd_f32(const uint8_t *p)
     return f;
 }
 
-uint32_t arm_crc32(const uint8_t *buf, size_t len)
-{
+uint32_t arm_crc32(const uint8_t *buf, size_t len) {
     /* Reflected polynomial 0xEDB88320, one nibble at a time. */
     static const uint32_t nib[16] = {
         0x00000000u, 0x1DB71064u, 0x3B6E20C8u, 0x26D930ACu, 0x76DC4190u, 0x6B6B51F4u,
@@ -74,8 +70,7 @@ uint32_t arm_crc32(const uint8_t *buf, size_t len)
     return crc ^ 0xFFFFFFFFu;
 }
 
-uint64_t arm_fnv1a64(const uint8_t *buf, size_t len)
-{
+uint64_t arm_fnv1a64(const uint8_t *buf, size_t len) {
     uint64_t h = 0xcbf29ce484222325ULL;
     size_t i;
 
@@ -86,14 +81,12 @@ uint64_t arm_fnv1a64(const uint8_t *buf, size_t len)
     return h;
 }
 
-static const char *kind_name(uint32_t k)
-{
+static const char *kind_name(uint32_t k) {
     return k == ARM_POLICY_HUMAN ? "human" : k == ARM_POLICY_AIRL ? "airl" : "unknown";
 }
 
 /* Hash of the layout stored in the header, or false when the bytes are not a layout. */
-static bool stored_layout_hash(const uint8_t *buf, uint32_t nt, uint64_t *hash)
-{
+static bool stored_layout_hash(const uint8_t *buf, uint32_t nt, uint64_t *hash) {
     uint8_t lay[2 + ARM_N_CELLS + 2 + 1 + 3 * ARM_MAX_TARGETS];
     size_t n = 0;
     uint32_t i;
@@ -103,12 +96,10 @@ static bool stored_layout_hash(const uint8_t *buf, uint32_t nt, uint64_t *hash)
     for (i = 0; i < ARM_N_CELLS; i++) {
         uint8_t o = buf[TBL_OFF_OBSTACLE + i];
 
-        if (o > 1)
-            return false;
+        if (o > 1) return false;
         lay[n++] = o;
     }
-    if (buf[TBL_OFF_TERMINAL] >= ARM_GRID || buf[TBL_OFF_TERMINAL + 1] >= ARM_GRID)
-        return false;
+    if (buf[TBL_OFF_TERMINAL] >= ARM_GRID || buf[TBL_OFF_TERMINAL + 1] >= ARM_GRID) return false;
     lay[n++] = buf[TBL_OFF_TERMINAL];
     lay[n++] = buf[TBL_OFF_TERMINAL + 1];
     lay[n++] = (uint8_t)nt;
@@ -116,8 +107,7 @@ static bool stored_layout_hash(const uint8_t *buf, uint32_t nt, uint64_t *hash)
         const uint8_t *e = buf + TBL_OFF_TARGETS + 3 * i;
 
         if (i < nt) {
-            if (e[0] > 1 || e[1] >= ARM_GRID || e[2] >= ARM_GRID)
-                return false;
+            if (e[0] > 1 || e[1] >= ARM_GRID || e[2] >= ARM_GRID) return false;
             lay[n++] = e[0];
             lay[n++] = e[1];
             lay[n++] = e[2];
@@ -129,8 +119,7 @@ static bool stored_layout_hash(const uint8_t *buf, uint32_t nt, uint64_t *hash)
     return true;
 }
 
-static void copy_text(char *dst, const uint8_t *src)
-{
+static void copy_text(char *dst, const uint8_t *src) {
     memcpy(dst, src, TBL_TEXT_LEN);
     dst[TBL_TEXT_LEN - 1] = '\0';
 }
@@ -139,8 +128,7 @@ static void copy_text(char *dst, const uint8_t *src)
  * is larger than any valid table). */
 static int tbl_check(arm_policy_table_t *t, const uint8_t *buf, size_t avail, size_t total,
                      const char *name, const arm_scenario_t *expect, int expect_kind, char *err,
-                     size_t errlen)
-{
+                     size_t errlen) {
     uint32_t version, kind, nt, n_masks, m, crc_stored, crc;
     uint64_t hash, own_hash;
     size_t expect_len, n_floats, i;
@@ -155,8 +143,8 @@ static int tbl_check(arm_policy_table_t *t, const uint8_t *buf, size_t avail, si
         return arm_errf(err, errlen, ARM_ERR_FORMAT, name, "bad magic (not a policy table)");
     version = rd_u32(buf + TBL_OFF_VERSION);
     if (version != ARM_TABLE_VERSION)
-        return arm_errf(err, errlen, ARM_ERR_VERSION, name,
-                        "unsupported version %u (expected %d)", version, ARM_TABLE_VERSION);
+        return arm_errf(err, errlen, ARM_ERR_VERSION, name, "unsupported version %u (expected %d)",
+                        version, ARM_TABLE_VERSION);
     nt = rd_u32(buf + TBL_OFF_NTARGETS);
     if (nt > ARM_MAX_TARGETS)
         return arm_errf(err, errlen, ARM_ERR_FORMAT, name, "bad n_targets %u (at most %d)", nt,
@@ -193,7 +181,8 @@ static int tbl_check(arm_policy_table_t *t, const uint8_t *buf, size_t avail, si
     if (!stored_layout_hash(buf, nt, &own_hash) || own_hash != hash)
         return arm_errf(err, errlen, ARM_ERR_FORMAT, name,
                         "corrupt layout: the stored layout does not give the stored hash "
-                        "0x%016llx", (unsigned long long)hash);
+                        "0x%016llx",
+                        (unsigned long long)hash);
     if (expect != NULL) {
         uint64_t want = arm_scenario_layout_hash(expect);
 
@@ -229,8 +218,7 @@ static int tbl_check(arm_policy_table_t *t, const uint8_t *buf, size_t avail, si
     probs = malloc(n_floats * sizeof *probs);
     if (probs == NULL)
         return arm_errf(err, errlen, ARM_ERR_NOMEM, name, "out of memory (%zu floats)", n_floats);
-    for (i = 0; i < n_floats; i++)
-        probs[i] = rd_f32(buf + ARM_TABLE_HEADER_BYTES + 4u * i);
+    for (i = 0; i < n_floats; i++) probs[i] = rd_f32(buf + ARM_TABLE_HEADER_BYTES + 4u * i);
     t->version = version;
     t->kind = (arm_policy_kind_t)kind;
     t->n_targets = (int)nt;
@@ -242,31 +230,25 @@ static int tbl_check(arm_policy_table_t *t, const uint8_t *buf, size_t avail, si
 }
 
 int arm_policy_table_parse(arm_policy_table_t *t, const uint8_t *buf, size_t len, const char *name,
-                           const arm_scenario_t *expect, int expect_kind, char *err, size_t errlen)
-{
+                           const arm_scenario_t *expect, int expect_kind, char *err,
+                           size_t errlen) {
     memset(t, 0, sizeof *t);
-    if (err != NULL && errlen > 0)
-        err[0] = '\0';
-    if (name == NULL)
-        name = "<buffer>";
-    if (buf == NULL && len > 0)
-        return arm_errf(err, errlen, ARM_ERR_INVALID, name, "no buffer");
+    if (err != NULL && errlen > 0) err[0] = '\0';
+    if (name == NULL) name = "<buffer>";
+    if (buf == NULL && len > 0) return arm_errf(err, errlen, ARM_ERR_INVALID, name, "no buffer");
     return tbl_check(t, buf, len, len, name, expect, expect_kind, err, errlen);
 }
 
 int arm_policy_table_load(arm_policy_table_t *t, const char *path, const arm_scenario_t *expect,
-                          int expect_kind, char *err, size_t errlen)
-{
+                          int expect_kind, char *err, size_t errlen) {
     uint8_t *buf;
     size_t total = 0, avail;
     FILE *f;
     int rc;
 
     memset(t, 0, sizeof *t);
-    if (err != NULL && errlen > 0)
-        err[0] = '\0';
-    if (path == NULL)
-        return arm_errf(err, errlen, ARM_ERR_INVALID, "<null>", "no path");
+    if (err != NULL && errlen > 0) err[0] = '\0';
+    if (path == NULL) return arm_errf(err, errlen, ARM_ERR_INVALID, "<null>", "no path");
     f = fopen(path, "rb");
     if (f == NULL)
         return arm_errf(err, errlen, ARM_ERR_IO, path, "cannot open: %s", strerror(errno));
@@ -282,8 +264,7 @@ int arm_policy_table_load(arm_policy_table_t *t, const char *path, const arm_sce
         uint8_t skip[4096];
         size_t k;
 
-        while ((k = fread(skip, 1, sizeof skip, f)) > 0)
-            total += k;
+        while ((k = fread(skip, 1, sizeof skip, f)) > 0) total += k;
     }
     if (ferror(f)) {
         rc = arm_errf(err, errlen, ARM_ERR_IO, path, "cannot read: %s", strerror(errno));
@@ -298,32 +279,26 @@ int arm_policy_table_load(arm_policy_table_t *t, const char *path, const arm_sce
 }
 
 const float *arm_policy_table_lookup(const arm_policy_table_t *t, arm_cell_t cell,
-                                     uint32_t remaining)
-{
+                                     uint32_t remaining) {
     if (t == NULL || t->probs == NULL || !arm_cell_in_grid(cell) || t->n_targets < 0 ||
         t->n_targets > ARM_MAX_TARGETS || remaining >= (1u << t->n_targets))
         return NULL;
-    return t->probs + ((size_t)remaining * TBL_MASK_FLOATS +
-                       (size_t)arm_cell_index(cell) * TBL_ROW_FLOATS);
+    return t->probs +
+           ((size_t)remaining * TBL_MASK_FLOATS + (size_t)arm_cell_index(cell) * TBL_ROW_FLOATS);
 }
 
-int arm_policy_table_argmax(const arm_policy_table_t *t, arm_cell_t cell, uint32_t remaining)
-{
+int arm_policy_table_argmax(const arm_policy_table_t *t, arm_cell_t cell, uint32_t remaining) {
     const float *p = arm_policy_table_lookup(t, cell, remaining);
     int a, best = 0;
 
-    if (p == NULL)
-        return -1;
+    if (p == NULL) return -1;
     for (a = 1; a < ARM_N_ACTIONS; a++)
-        if (p[a] > p[best])
-            best = a;
+        if (p[a] > p[best]) best = a;
     return best;
 }
 
-void arm_policy_table_destroy(arm_policy_table_t *t)
-{
-    if (t == NULL)
-        return;
+void arm_policy_table_destroy(arm_policy_table_t *t) {
+    if (t == NULL) return;
     free(t->probs);
     t->probs = NULL;
 }
@@ -340,23 +315,19 @@ const char *arm_policy_table_default_path(const char *given, const char *name,
     return buf;
 }
 
-size_t arm_policy_table_file_bytes(int n_targets)
-{
-    if (n_targets < 0 || n_targets > ARM_MAX_TARGETS)
-        return 0;
+size_t arm_policy_table_file_bytes(int n_targets) {
+    if (n_targets < 0 || n_targets > ARM_MAX_TARGETS) return 0;
     return TBL_MIN_BYTES + ((size_t)1 << n_targets) * TBL_MASK_FLOATS * 4u;
 }
 
-static void wr_u32(uint8_t *p, uint32_t v)
-{
+static void wr_u32(uint8_t *p, uint32_t v) {
     p[0] = (uint8_t)v;
     p[1] = (uint8_t)(v >> 8);
     p[2] = (uint8_t)(v >> 16);
     p[3] = (uint8_t)(v >> 24);
 }
 
-static void wr_text(uint8_t *dst, const char *s)
-{
+static void wr_text(uint8_t *dst, const char *s) {
     size_t n = s != NULL ? strlen(s) : 0;
 
     memset(dst, 0, TBL_TEXT_LEN);
@@ -365,8 +336,7 @@ static void wr_text(uint8_t *dst, const char *s)
 
 int arm_policy_table_encode(const arm_scenario_t *s, arm_policy_kind_t kind, const float *probs,
                             const char *source, uint8_t *buf, size_t len, char *err,
-                            size_t errlen)
-{
+                            size_t errlen) {
     size_t total = arm_policy_table_file_bytes(s->n_targets), k, n_floats;
     uint64_t h;
     arm_policy_table_t check = { 0 };
@@ -419,12 +389,10 @@ int arm_policy_table_encode(const arm_scenario_t *s, arm_policy_kind_t kind, con
 
 void arm_policy_table_missing_hint(int rc, const char *given, const char *name,
                                    arm_policy_kind_t kind, const char *scenario_path, char *err,
-                                   size_t errlen)
-{
+                                   size_t errlen) {
     const char *k = kind == ARM_POLICY_HUMAN ? "human" : "airl";
 
-    if (rc != ARM_ERR_IO || given != NULL || err == NULL || errlen == 0)
-        return;
+    if (rc != ARM_ERR_IO || given != NULL || err == NULL || errlen == 0) return;
     snprintf(err, errlen,
              "no %s table for scenario %s: data/tables/%s.%s.tbl is missing; make it with: "
              "build/bin/armchair-tablegen %s",

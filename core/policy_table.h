@@ -11,7 +11,7 @@
 #include "core/arm_common.h"
 #include "core/scenario.h"
 
-#define ARM_TABLE_VERSION 1
+#define ARM_TABLE_VERSION      1
 #define ARM_TABLE_HEADER_BYTES 244
 
 typedef enum arm_policy_kind { ARM_POLICY_HUMAN = 0, ARM_POLICY_AIRL = 1 } arm_policy_kind_t;
@@ -52,8 +52,7 @@ size_t arm_policy_table_file_bytes(int n_targets);
  * arm_policy_table_file_bytes(s->n_targets). The encoded bytes are then parsed back with
  * arm_policy_table_parse (same checks as every reader), so a bad row is an error here. */
 int arm_policy_table_encode(const arm_scenario_t *s, arm_policy_kind_t kind, const float *probs,
-                            const char *source, uint8_t *buf, size_t len, char *err,
-                            size_t errlen);
+                            const char *source, uint8_t *buf, size_t len, char *err, size_t errlen);
 
 /* Path of the table to use for scenario `name`, relative to the repository root: `given`
  * when not NULL (returned as is), else data/tables/<name>.<human|airl>.tbl, and when that is

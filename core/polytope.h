@@ -22,10 +22,10 @@
 #define ARM_POLY_MAX_FACETS 32
 
 typedef struct arm_poly {
-    int n;                              /* facets */
-    double nx[ARM_POLY_MAX_FACETS];     /* unit normal, x */
-    double ny[ARM_POLY_MAX_FACETS];     /* unit normal, y */
-    double d[ARM_POLY_MAX_FACETS];      /* offset, m */
+    int n;                          /* facets */
+    double nx[ARM_POLY_MAX_FACETS]; /* unit normal, x */
+    double ny[ARM_POLY_MAX_FACETS]; /* unit normal, y */
+    double d[ARM_POLY_MAX_FACETS];  /* offset, m */
 } arm_poly_t;
 
 /* Axis-aligned box [xmin, xmax] x [ymin, ymax] (xmin < xmax, ymin < ymax). */

@@ -11,8 +11,7 @@ int64_t arm_ratelog_now_ms(void) {
 }
 
 void arm_ratelog(arm_ratelog_t *r, const char *fmt, ...) {
-    if (!r || !r->f)
-        return;
+    if (!r || !r->f) return;
     const int64_t t = arm_ratelog_now_ms();
     if (r->last_ms != 0 && t - r->last_ms < ARM_RATELOG_INTERVAL_MS) {
         r->suppressed++;

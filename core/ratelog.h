@@ -13,7 +13,7 @@
 #include <stdio.h>
 
 #define ARM_RATELOG_INTERVAL_MS 1000
-#define ARM_RATELOG_LINE_LEN 320 /* longer lines are cut */
+#define ARM_RATELOG_LINE_LEN    320 /* longer lines are cut */
 
 typedef struct arm_ratelog {
     FILE *f;            /* NULL: silent */
@@ -27,7 +27,6 @@ int64_t arm_ratelog_now_ms(void);
 
 /* "who: line" (with " (N similar lines suppressed)" when some were), flushed; or nothing
  * within ARM_RATELOG_INTERVAL_MS of the previous line (counted). r NULL: nothing. */
-__attribute__((format(printf, 2, 3)))
-void arm_ratelog(arm_ratelog_t *r, const char *fmt, ...);
+__attribute__((format(printf, 2, 3))) void arm_ratelog(arm_ratelog_t *r, const char *fmt, ...);
 
 #endif /* ARM_CORE_RATELOG_H */

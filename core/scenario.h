@@ -23,24 +23,24 @@ typedef struct arm_target {
 
 /* Numeric parameters, names and defaults as the scenario keys of FORMATS.md. */
 typedef struct arm_params {
-    double sample_period_s;   /* T, s */
-    int substeps;             /* physics substeps per step */
-    int max_steps;            /* human episode limit, steps */
-    int horizon_max;          /* N_max, steps (<= ARM_MAX_HORIZON) */
-    double reward_a;          /* R_A */
-    double reward_b;          /* R_B */
-    double reward_collision;  /* R_C */
-    double reward_move;       /* R_M */
-    double reward_fail;       /* R_F */
-    double gamma;             /* MDP discount */
-    double robot_size_m;      /* robot body side, m */
-    double human_size_x_m;    /* human body along x, m */
-    double human_size_y_m;    /* human body along y, m */
-    double v_max_mps;         /* robot speed bound, m/s */
-    double a_max_mps2;        /* robot acceleration bound per axis, m/s^2 */
-    double comm_radius_m;     /* radius of the circle the link octagon is inscribed in, m */
-    double gamma_u;           /* MILP input weight */
-    double gamma_t;           /* MILP target weight */
+    double sample_period_s;  /* T, s */
+    int substeps;            /* physics substeps per step */
+    int max_steps;           /* human episode limit, steps */
+    int horizon_max;         /* N_max, steps (<= ARM_MAX_HORIZON) */
+    double reward_a;         /* R_A */
+    double reward_b;         /* R_B */
+    double reward_collision; /* R_C */
+    double reward_move;      /* R_M */
+    double reward_fail;      /* R_F */
+    double gamma;            /* MDP discount */
+    double robot_size_m;     /* robot body side, m */
+    double human_size_x_m;   /* human body along x, m */
+    double human_size_y_m;   /* human body along y, m */
+    double v_max_mps;        /* robot speed bound, m/s */
+    double a_max_mps2;       /* robot acceleration bound per axis, m/s^2 */
+    double comm_radius_m;    /* radius of the circle the link octagon is inscribed in, m */
+    double gamma_u;          /* MILP input weight */
+    double gamma_t;          /* MILP target weight */
 } arm_params_t;
 
 typedef struct arm_scenario {
@@ -63,8 +63,8 @@ int arm_params_validate(const arm_params_t *p, char *err, size_t errlen);
 
 /* Parse the scenario in text[0..len) (need not be NUL-terminated); path names it in errors
  * and gives the default name. */
-int arm_scenario_parse(arm_scenario_t *s, const char *text, size_t len, const char *path,
-                       char *err, size_t errlen);
+int arm_scenario_parse(arm_scenario_t *s, const char *text, size_t len, const char *path, char *err,
+                       size_t errlen);
 
 /* Read and parse the file at path. */
 int arm_scenario_load(arm_scenario_t *s, const char *path, char *err, size_t errlen);

@@ -13,11 +13,11 @@
 #include "core/arm_common.h"
 
 typedef struct arm_team_state {
-    int64_t utime;               /* simulated time of instant k, us */
+    int64_t utime; /* simulated time of instant k, us */
     int64_t mission_id;
-    int step;                    /* k */
-    arm_cell_t human_cell;       /* human cell at instant k (on a cell centre) */
-    uint32_t remaining;          /* bit e = target e not yet captured */
+    int step;              /* k */
+    arm_cell_t human_cell; /* human cell at instant k (on a cell centre) */
+    uint32_t remaining;    /* bit e = target e not yet captured */
     int n_robots;
     double robot_x[ARM_MAX_ROBOTS][4];
     bool robot_alive[ARM_MAX_ROBOTS]; /* false: the robot's firmware is not responding */
@@ -56,18 +56,18 @@ typedef enum arm_plan_guarantee {
 #define ARM_AGENT_NONE (-1)
 
 typedef struct arm_plan {
-    int64_t utime;       /* start time t0 = utime of the team state, us */
+    int64_t utime; /* start time t0 = utime of the team state, us */
     int64_t mission_id;
-    int step;            /* k of the team state it answers */
+    int step; /* k of the team state it answers */
     int n_robots;
-    int horizon;         /* N, 0..ARM_MAX_HORIZON */
+    int horizon; /* N, 0..ARM_MAX_HORIZON */
     double x[ARM_MAX_ROBOTS][ARM_MAX_HORIZON + 1][4];
     double u[ARM_MAX_ROBOTS][ARM_MAX_HORIZON][2];
     /* Human prediction (Algorithm 1), positions at the sampling instants 0..n_pred-1. */
     int n_pred;
     double human_pred[ARM_MAX_HORIZON + 1][2];
     arm_cell_t human_pred_cell[ARM_MAX_HORIZON + 1];
-    bool pred_truncated;  /* N_max or a loop hit before F */
+    bool pred_truncated; /* N_max or a loop hit before F */
     /* Allocation: per target, the agent that takes it (ARM_AGENT_NONE, 0..n_robots-1,
      * n_robots = human) and the plan step at which it does. */
     int n_targets;

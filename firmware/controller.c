@@ -8,10 +8,8 @@
 #include <math.h>
 #include <string.h>
 
-void arm_ctrl_default_settings(arm_ctrl_settings_t *s)
-{
-    if (!s)
-        return;
+void arm_ctrl_default_settings(arm_ctrl_settings_t *s) {
+    if (!s) return;
     memset(s, 0, sizeof(*s));
     s->kp_per_s2 = ARM_CTRL_DEFAULT_KP_PER_S2;
     s->kd_per_s = ARM_CTRL_DEFAULT_KD_PER_S;
@@ -25,16 +23,13 @@ void arm_ctrl_default_settings(arm_ctrl_settings_t *s)
 }
 
 /* dst += src within n bytes (always terminated); no stdio: the target build has none. */
-static void append(char *dst, size_t n, const char *src)
-{
+static void append(char *dst, size_t n, const char *src) {
     size_t k = strlen(dst);
-    while (*src && k + 1 < n)
-        dst[k++] = *src++;
+    while (*src && k + 1 < n) dst[k++] = *src++;
     dst[k] = '\0';
 }
 
-static int setting_error(char *err, size_t n, const char *field, const char *rule)
-{
+static int setting_error(char *err, size_t n, const char *field, const char *rule) {
     if (err && n > 0) {
         err[0] = '\0';
         append(err, n, "controller settings: ");
@@ -45,12 +40,9 @@ static int setting_error(char *err, size_t n, const char *field, const char *rul
     return ARM_ERR_RANGE;
 }
 
-int arm_ctrl_validate_settings(const arm_ctrl_settings_t *s, char *err, size_t n)
-{
-    if (err && n > 0)
-        err[0] = '\0';
-    if (!s)
-        return setting_error(err, n, "settings", "non-NULL");
+int arm_ctrl_validate_settings(const arm_ctrl_settings_t *s, char *err, size_t n) {
+    if (err && n > 0) err[0] = '\0';
+    if (!s) return setting_error(err, n, "settings", "non-NULL");
     if (!isfinite(s->kp_per_s2) || s->kp_per_s2 < 0.0 || s->kp_per_s2 > 1e4)
         return setting_error(err, n, "kp_per_s2", "in [0, 1e4]");
     if (!isfinite(s->kd_per_s) || s->kd_per_s < 0.0 || s->kd_per_s > 1e4)
@@ -73,20 +65,16 @@ int arm_ctrl_validate_settings(const arm_ctrl_settings_t *s, char *err, size_t n
     return ARM_OK;
 }
 
-int arm_ctrl_init(arm_ctrl_t *c, int robot_id, const arm_ctrl_settings_t *s)
-{
+int arm_ctrl_init(arm_ctrl_t *c, int robot_id, const arm_ctrl_settings_t *s) {
     arm_ctrl_settings_t def;
-    if (!c)
-        return ARM_ERR_INVALID;
+    if (!c) return ARM_ERR_INVALID;
     if (!s) {
         arm_ctrl_default_settings(&def);
         s = &def;
     }
-    if (robot_id < 1 || robot_id > ARM_MAX_ROBOTS)
-        return ARM_ERR_RANGE;
+    if (robot_id < 1 || robot_id > ARM_MAX_ROBOTS) return ARM_ERR_RANGE;
     int rc = arm_ctrl_validate_settings(s, NULL, 0);
-    if (rc != ARM_OK)
-        return rc;
+    if (rc != ARM_OK) return rc;
     memset(c, 0, sizeof(*c));
     c->set = *s;
     c->robot_id = robot_id;
@@ -98,10 +86,8 @@ int arm_ctrl_init(arm_ctrl_t *c, int robot_id, const arm_ctrl_settings_t *s)
     return ARM_OK;
 }
 
-void arm_ctrl_new_mission(arm_ctrl_t *c, int64_t mission_id)
-{
-    if (!c)
-        return;
+void arm_ctrl_new_mission(arm_ctrl_t *c, int64_t mission_id) {
+    if (!c) return;
     c->has_mission = true;
     c->mission_id = mission_id;
     c->has_plan = false;
@@ -118,55 +104,42 @@ void arm_ctrl_new_mission(arm_ctrl_t *c, int64_t mission_id)
     c->steps = 0;
 }
 
-void arm_ctrl_count_rejection(arm_ctrl_t *c, int err)
-{
-    if (!c)
-        return;
-    if (c->rejected_total < INT32_MAX)
-        c->rejected_total++;
+void arm_ctrl_count_rejection(arm_ctrl_t *c, int err) {
+    if (!c) return;
+    if (c->rejected_total < INT32_MAX) c->rejected_total++;
     c->last_error = err;
 }
 
-static int reject_plan(arm_ctrl_t *c, int err)
-{
-    if (c->plans_rejected < INT32_MAX)
-        c->plans_rejected++;
+static int reject_plan(arm_ctrl_t *c, int err) {
+    if (c->plans_rejected < INT32_MAX) c->plans_rejected++;
     arm_ctrl_count_rejection(c, err);
     return err;
 }
 
-static bool sane(double v, double bound) { return isfinite(v) && fabs(v) <= bound; }
+static bool sane(double v, double bound) {
+    return isfinite(v) && fabs(v) <= bound;
+}
 
 /* The checks of arm_ctrl_set_plan on one robot's row; n_robots is the plan's. */
-int arm_ctrl_set_row(arm_ctrl_t *c, const arm_ctrl_traj_t *row, int n_robots)
-{
-    if (!c)
-        return ARM_ERR_INVALID;
-    if (!row)
-        return reject_plan(c, ARM_ERR_INVALID);
-    if (!c->has_mission)
-        return reject_plan(c, ARM_ERR_STATE);
-    if (row->mission_id != c->mission_id)
-        return reject_plan(c, ARM_ERR_MISMATCH);
+int arm_ctrl_set_row(arm_ctrl_t *c, const arm_ctrl_traj_t *row, int n_robots) {
+    if (!c) return ARM_ERR_INVALID;
+    if (!row) return reject_plan(c, ARM_ERR_INVALID);
+    if (!c->has_mission) return reject_plan(c, ARM_ERR_STATE);
+    if (row->mission_id != c->mission_id) return reject_plan(c, ARM_ERR_MISMATCH);
     if (n_robots < 1 || n_robots > ARM_MAX_ROBOTS || c->robot_id > n_robots)
         return reject_plan(c, ARM_ERR_RANGE);
-    if (row->horizon < 0 || row->horizon > ARM_MAX_HORIZON)
-        return reject_plan(c, ARM_ERR_CAPACITY);
-    if (row->t0_us < 0)
-        return reject_plan(c, ARM_ERR_RANGE);
-    if (c->has_plan && row->t0_us < c->plan.t0_us)
-        return reject_plan(c, ARM_ERR_STATE);
+    if (row->horizon < 0 || row->horizon > ARM_MAX_HORIZON) return reject_plan(c, ARM_ERR_CAPACITY);
+    if (row->t0_us < 0) return reject_plan(c, ARM_ERR_RANGE);
+    if (c->has_plan && row->t0_us < c->plan.t0_us) return reject_plan(c, ARM_ERR_STATE);
 
     const int n = row->horizon;
     const double bound = c->set.max_abs_value;
     for (int l = 0; l <= n; l++)
         for (int j = 0; j < 4; j++)
-            if (!sane(row->x[l][j], bound))
-                return reject_plan(c, ARM_ERR_INVALID);
+            if (!sane(row->x[l][j], bound)) return reject_plan(c, ARM_ERR_INVALID);
     for (int l = 0; l < n; l++)
         for (int j = 0; j < 2; j++)
-            if (!sane(row->u[l][j], bound))
-                return reject_plan(c, ARM_ERR_INVALID);
+            if (!sane(row->u[l][j], bound)) return reject_plan(c, ARM_ERR_INVALID);
 
     arm_ctrl_traj_t *t = &c->plan;
     if (t != row) {
@@ -179,17 +152,13 @@ int arm_ctrl_set_row(arm_ctrl_t *c, const arm_ctrl_traj_t *row, int n_robots)
         memcpy(t->u, row->u, sizeof(double) * 2 * (size_t)n);
     }
     c->has_plan = true;
-    if (c->plans_accepted < INT32_MAX)
-        c->plans_accepted++;
+    if (c->plans_accepted < INT32_MAX) c->plans_accepted++;
     return ARM_OK;
 }
 
-int arm_ctrl_set_plan(arm_ctrl_t *c, const arm_plan_t *plan)
-{
-    if (!c)
-        return ARM_ERR_INVALID;
-    if (!plan)
-        return reject_plan(c, ARM_ERR_INVALID);
+int arm_ctrl_set_plan(arm_ctrl_t *c, const arm_plan_t *plan) {
+    if (!c) return ARM_ERR_INVALID;
+    if (!plan) return reject_plan(c, ARM_ERR_INVALID);
     arm_ctrl_traj_t row;
     row.t0_us = plan->utime;
     row.mission_id = plan->mission_id;
@@ -206,15 +175,11 @@ int arm_ctrl_set_plan(arm_ctrl_t *c, const arm_plan_t *plan)
     return arm_ctrl_set_row(c, &row, plan->n_robots);
 }
 
-int arm_ctrl_eval(const arm_ctrl_t *c, int64_t utime, double x_ref[4], double u_ff[2],
-                  int *step)
-{
-    if (!c || !c->has_plan || c->plan.horizon < 1)
-        return ARM_ERR_STATE;
+int arm_ctrl_eval(const arm_ctrl_t *c, int64_t utime, double x_ref[4], double u_ff[2], int *step) {
+    if (!c || !c->has_plan || c->plan.horizon < 1) return ARM_ERR_STATE;
     const arm_ctrl_traj_t *t = &c->plan;
     const int64_t age = utime - t->t0_us;
-    if (age < 0 || age >= (int64_t)t->horizon * c->period_us)
-        return ARM_ERR_STATE;
+    if (age < 0 || age >= (int64_t)t->horizon * c->period_us) return ARM_ERR_STATE;
     const int l = (int)(age / c->period_us);
     const double tau = (double)(age - (int64_t)l * c->period_us) * 1e-6;
     const double *xl = t->x[l];
@@ -223,40 +188,32 @@ int arm_ctrl_eval(const arm_ctrl_t *c, int64_t utime, double x_ref[4], double u_
     arm_dyn_step(xl, ul, tau, x_ref);
     u_ff[0] = ul[0];
     u_ff[1] = ul[1];
-    if (step)
-        *step = l;
+    if (step) *step = l;
     return ARM_OK;
 }
 
-static double clamp(double v, double lim)
-{
+static double clamp(double v, double lim) {
     if (!isfinite(v))
         return 0.0; /* never command a non-finite acceleration (callers brake first) */
-    if (v > lim)
-        return lim;
-    if (v < -lim)
-        return -lim;
+    if (v > lim) return lim;
+    if (v < -lim) return -lim;
     return v;
 }
 
 /* Braking along the velocity direction: u = -s v with s <= 1/dt (no reversal within one
  * command period) and max(|u_x|, |u_y|) <= a_max. Returns true when already at rest. */
-static bool brake(const arm_ctrl_t *c, const double x[4], double a[2])
-{
+static bool brake(const arm_ctrl_t *c, const double x[4], double a[2]) {
     const double vx = x[1], vy = x[3];
     const double m = fmax(fabs(vx), fabs(vy));
     double s = 1.0 / c->cmd_dt_s;
-    if (m > 0.0 && c->set.a_max_mps2 / m < s)
-        s = c->set.a_max_mps2 / m;
+    if (m > 0.0 && c->set.a_max_mps2 / m < s) s = c->set.a_max_mps2 / m;
     a[0] = clamp(-s * vx, c->set.a_max_mps2);
     a[1] = clamp(-s * vy, c->set.a_max_mps2);
     return m <= c->set.stop_speed_mps;
 }
 
-int arm_ctrl_step(arm_ctrl_t *c, int64_t utime, const double x[4], arm_ctrl_cmd_t *cmd)
-{
-    if (!c || !cmd)
-        return ARM_ERR_INVALID;
+int arm_ctrl_step(arm_ctrl_t *c, int64_t utime, const double x[4], arm_ctrl_cmd_t *cmd) {
+    if (!c || !cmd) return ARM_ERR_INVALID;
     memset(cmd, 0, sizeof(*cmd));
     cmd->utime = utime;
     cmd->mission_id = c->mission_id;
@@ -265,11 +222,9 @@ int arm_ctrl_step(arm_ctrl_t *c, int64_t utime, const double x[4], arm_ctrl_cmd_
     cmd->plan_step = -1;
 
     bool ok = x != NULL && utime >= 0;
-    for (int j = 0; ok && j < 4; j++)
-        ok = isfinite(x[j]);
+    for (int j = 0; ok && j < 4; j++) ok = isfinite(x[j]);
     if (!ok) {
-        if (c->states_rejected < INT32_MAX)
-            c->states_rejected++;
+        if (c->states_rejected < INT32_MAX) c->states_rejected++;
         arm_ctrl_count_rejection(c, ARM_ERR_INVALID);
         c->mode = ARM_CTRL_MODE_BRAKING;
         c->reason = ARM_CTRL_BRAKE_BAD_STATE;
@@ -277,20 +232,17 @@ int arm_ctrl_step(arm_ctrl_t *c, int64_t utime, const double x[4], arm_ctrl_cmd_
         cmd->rejected_msgs = c->rejected_total;
         return ARM_ERR_INVALID;
     }
-    for (int j = 0; j < 4; j++)
-        cmd->ref_x[j] = x[j];
+    for (int j = 0; j < 4; j++) cmd->ref_x[j] = x[j];
 
     /* Command period: the spacing of successive states, once measured. */
     if (!c->has_time) {
         c->has_time = true;
         c->first_utime = utime;
-    } else if (utime > c->last_utime &&
-               utime - c->last_utime <= c->period_us) {
+    } else if (utime > c->last_utime && utime - c->last_utime <= c->period_us) {
         c->cmd_dt_s = (double)(utime - c->last_utime) * 1e-6;
     }
     c->last_utime = utime;
-    if (c->steps < INT32_MAX)
-        c->steps++;
+    if (c->steps < INT32_MAX) c->steps++;
 
     /* Which regime: tracking, or one of the braking reasons. */
     arm_ctrl_brake_reason_t reason = ARM_CTRL_BRAKE_NONE;
@@ -331,8 +283,7 @@ int arm_ctrl_step(arm_ctrl_t *c, int64_t utime, const double x[4], arm_ctrl_cmd_
         } else { /* an absurd (finite but huge) state overflowed the feedback: brake */
             (void)brake(c, x, cmd->accel_mps2);
         }
-        for (int j = 0; j < 4; j++)
-            cmd->ref_x[j] = xr[j];
+        for (int j = 0; j < 4; j++) cmd->ref_x[j] = xr[j];
         cmd->plan_step = l;
         c->mode = ARM_CTRL_MODE_TRACKING;
     } else {
@@ -351,8 +302,7 @@ int arm_ctrl_step(arm_ctrl_t *c, int64_t utime, const double x[4], arm_ctrl_cmd_
     return ARM_OK;
 }
 
-const char *arm_ctrl_mode_name(arm_ctrl_mode_t m)
-{
+const char *arm_ctrl_mode_name(arm_ctrl_mode_t m) {
     switch (m) {
     case ARM_CTRL_MODE_TRACKING: return "tracking";
     case ARM_CTRL_MODE_HOLDING: return "holding";
@@ -362,8 +312,7 @@ const char *arm_ctrl_mode_name(arm_ctrl_mode_t m)
     return "unknown";
 }
 
-const char *arm_ctrl_brake_reason_name(arm_ctrl_brake_reason_t r)
-{
+const char *arm_ctrl_brake_reason_name(arm_ctrl_brake_reason_t r) {
     switch (r) {
     case ARM_CTRL_BRAKE_NONE: return "none";
     case ARM_CTRL_BRAKE_NO_PLAN: return "no plan";

@@ -38,9 +38,9 @@
 #define ARM_CTRL_DEFAULT_V_MAX_MPS      2.5
 #define ARM_CTRL_DEFAULT_WATCHDOG_US    2000000 /* two sampling periods */
 #define ARM_CTRL_DEFAULT_PERIOD_S       1.0
-#define ARM_CTRL_DEFAULT_CMD_PERIOD_S   0.1     /* T / 10 substeps, until measured */
+#define ARM_CTRL_DEFAULT_CMD_PERIOD_S   0.1 /* T / 10 substeps, until measured */
 #define ARM_CTRL_DEFAULT_STOP_SPEED_MPS 1e-3
-#define ARM_CTRL_DEFAULT_MAX_ABS_VALUE  1e3     /* plan sanity bound, m, m/s, m/s^2 */
+#define ARM_CTRL_DEFAULT_MAX_ABS_VALUE  1e3 /* plan sanity bound, m, m/s, m/s^2 */
 
 /* Command modes: the values of armchair_robot_cmd_t's MODE_* constants. */
 typedef enum arm_ctrl_mode {
@@ -52,11 +52,11 @@ typedef enum arm_ctrl_mode {
 
 /* Why the controller is not tracking (diagnostics). */
 typedef enum arm_ctrl_brake_reason {
-    ARM_CTRL_BRAKE_NONE = 0,    /* tracking */
-    ARM_CTRL_BRAKE_NO_PLAN = 1, /* no valid plan in this mission yet */
-    ARM_CTRL_BRAKE_STALE = 2,   /* latest plan older than watchdog_us */
-    ARM_CTRL_BRAKE_END = 3,     /* latest plan's end passed */
-    ARM_CTRL_BRAKE_FUTURE = 4,  /* latest plan starts after the state's time */
+    ARM_CTRL_BRAKE_NONE = 0,     /* tracking */
+    ARM_CTRL_BRAKE_NO_PLAN = 1,  /* no valid plan in this mission yet */
+    ARM_CTRL_BRAKE_STALE = 2,    /* latest plan older than watchdog_us */
+    ARM_CTRL_BRAKE_END = 3,      /* latest plan's end passed */
+    ARM_CTRL_BRAKE_FUTURE = 4,   /* latest plan starts after the state's time */
     ARM_CTRL_BRAKE_BAD_STATE = 5 /* the state itself was invalid (non-finite, utime < 0) */
 } arm_ctrl_brake_reason_t;
 
@@ -75,28 +75,28 @@ typedef struct arm_ctrl_settings {
 
 /* This robot's row of the latest valid plan. */
 typedef struct arm_ctrl_traj {
-    int64_t t0_us;      /* start time of the plan (utime of its team state), us */
+    int64_t t0_us; /* start time of the plan (utime of its team state), us */
     int64_t mission_id;
-    int step;           /* k of the team state it answers */
-    int horizon;        /* N: states x[0..N], inputs u[0..N-1] */
-    int status;         /* arm_plan_status_t of the plan */
+    int step;                         /* k of the team state it answers */
+    int horizon;                      /* N: states x[0..N], inputs u[0..N-1] */
+    int status;                       /* arm_plan_status_t of the plan */
     double x[ARM_MAX_HORIZON + 1][4]; /* [rx m, vx m/s, ry m, vy m/s] at t0 + l T */
     double u[ARM_MAX_HORIZON][2];     /* [ax, ay] m/s^2 over [t0 + l T, t0 + (l+1) T) */
 } arm_ctrl_traj_t;
 
 typedef struct arm_ctrl {
     arm_ctrl_settings_t set;
-    int robot_id;            /* 1..ARM_MAX_ROBOTS; plan row robot_id - 1 */
-    int64_t period_us;       /* T in us */
+    int robot_id;      /* 1..ARM_MAX_ROBOTS; plan row robot_id - 1 */
+    int64_t period_us; /* T in us */
     bool has_mission;
     int64_t mission_id;
     bool has_plan;
     arm_ctrl_traj_t plan;
-    bool has_time;           /* a valid state of this mission was seen */
-    int64_t first_utime;     /* first valid state time of this mission, us */
-    int64_t last_utime;      /* latest valid state time, us */
-    double cmd_dt_s;         /* measured command period (state spacing), s */
-    arm_ctrl_mode_t mode;    /* of the latest command */
+    bool has_time;        /* a valid state of this mission was seen */
+    int64_t first_utime;  /* first valid state time of this mission, us */
+    int64_t last_utime;   /* latest valid state time, us */
+    double cmd_dt_s;      /* measured command period (state spacing), s */
+    arm_ctrl_mode_t mode; /* of the latest command */
     arm_ctrl_brake_reason_t reason;
     /* Per-mission counters (reset by arm_ctrl_new_mission). */
     int32_t plans_accepted;
@@ -105,16 +105,16 @@ typedef struct arm_ctrl {
     int32_t steps;
     /* Lifetime: every rejection (plans, states, arm_ctrl_count_rejection), never reset. */
     int32_t rejected_total;
-    int last_error;          /* code of the latest rejection, ARM_OK if none */
+    int last_error; /* code of the latest rejection, ARM_OK if none */
 } arm_ctrl_t;
 
 /* One command: the answer to one robot state. */
 typedef struct arm_ctrl_cmd {
-    int64_t utime;         /* time of the state it answers, us */
+    int64_t utime; /* time of the state it answers, us */
     int64_t mission_id;
     int robot_id;
-    int64_t plan_utime;    /* t0 of the plan tracked, -1 when none */
-    int plan_step;         /* l of that plan, -1 when not tracking */
+    int64_t plan_utime; /* t0 of the plan tracked, -1 when none */
+    int plan_step;      /* l of that plan, -1 when not tracking */
     arm_ctrl_mode_t mode;
     double accel_mps2[2];  /* [ax, ay], |.| <= a_max */
     double ref_x[4];       /* reference state at utime when tracking, else the state */
@@ -162,8 +162,7 @@ int arm_ctrl_set_row(arm_ctrl_t *c, const arm_ctrl_traj_t *row, int n_robots);
 
 /* Reference state and input of the current plan at utime: ARM_OK and x_ref, u_ff, *step
  * filled, or ARM_ERR_STATE when no plan covers utime (no watchdog check). */
-int arm_ctrl_eval(const arm_ctrl_t *c, int64_t utime, double x_ref[4], double u_ff[2],
-                  int *step);
+int arm_ctrl_eval(const arm_ctrl_t *c, int64_t utime, double x_ref[4], double u_ff[2], int *step);
 
 /* Static names for logs. */
 const char *arm_ctrl_mode_name(arm_ctrl_mode_t m);

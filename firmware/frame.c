@@ -5,8 +5,7 @@
 
 #include <string.h>
 
-uint32_t arm_frame_crc32(uint32_t crc, const uint8_t *buf, size_t len)
-{
+uint32_t arm_frame_crc32(uint32_t crc, const uint8_t *buf, size_t len) {
     /* Reflected polynomial 0xEDB88320, one nibble at a time (as arm_crc32). */
     static const uint32_t nib[16] = {
         0x00000000u, 0x1DB71064u, 0x3B6E20C8u, 0x26D930ACu, 0x76DC4190u, 0x6B6B51F4u,
@@ -22,8 +21,7 @@ uint32_t arm_frame_crc32(uint32_t crc, const uint8_t *buf, size_t len)
     return ~crc;
 }
 
-static void reset(arm_frame_rx_t *r)
-{
+static void reset(arm_frame_rx_t *r) {
     r->code = 0;
     r->left = 0;
     r->have_block = false;
@@ -36,25 +34,20 @@ static void reset(arm_frame_rx_t *r)
     r->crc_rx = 0;
 }
 
-void arm_frame_rx_init(arm_frame_rx_t *r, const arm_frame_sink_t *sink)
-{
+void arm_frame_rx_init(arm_frame_rx_t *r, const arm_frame_sink_t *sink) {
     memset(r, 0, sizeof *r);
-    if (sink)
-        r->sink = *sink;
+    if (sink) r->sink = *sink;
     reset(r);
 }
 
-static void drop(arm_frame_rx_t *r)
-{
-    if (r->begun && r->sink.end)
-        r->sink.end(r->sink.user, false);
+static void drop(arm_frame_rx_t *r) {
+    if (r->begun && r->sink.end) r->sink.end(r->sink.user, false);
     r->begun = false;
     r->dropping = true;
 }
 
 /* One decoded byte of the frame's block. */
-static void decoded(arm_frame_rx_t *r, uint8_t b)
-{
+static void decoded(arm_frame_rx_t *r, uint8_t b) {
     const uint32_t k = r->n++;
     if (k < 3) {
         r->crc = arm_frame_crc32(r->crc, &b, 1);
@@ -76,8 +69,7 @@ static void decoded(arm_frame_rx_t *r, uint8_t b)
     }
     if (k < 3u + r->len) {
         r->crc = arm_frame_crc32(r->crc, &b, 1);
-        if (r->sink.data)
-            r->sink.data(r->sink.user, b);
+        if (r->sink.data) r->sink.data(r->sink.user, b);
         return;
     }
     if (k < 3u + r->len + 4u) {
@@ -88,8 +80,7 @@ static void decoded(arm_frame_rx_t *r, uint8_t b)
     drop(r);
 }
 
-static void frame_end(arm_frame_rx_t *r)
-{
+static void frame_end(arm_frame_rx_t *r) {
     if (r->dropping || (!r->have_block && r->n == 0)) {
         reset(r); /* the end of a dropped frame, or an empty one (a separator) */
         return;
@@ -103,26 +94,22 @@ static void frame_end(arm_frame_rx_t *r)
         drop(r);
     } else {
         r->stats.frames_ok++;
-        if (r->sink.end)
-            r->sink.end(r->sink.user, true);
+        if (r->sink.end) r->sink.end(r->sink.user, true);
     }
     reset(r);
 }
 
-void arm_frame_rx_push(arm_frame_rx_t *r, uint8_t byte)
-{
+void arm_frame_rx_push(arm_frame_rx_t *r, uint8_t byte) {
     r->stats.bytes++;
     if (byte == 0) {
         frame_end(r);
         return;
     }
-    if (r->dropping)
-        return;
+    if (r->dropping) return;
     if (r->left == 0) { /* a code byte: the previous block's implied zero comes first */
         if (r->have_block && r->code != 0xFF) {
             decoded(r, 0);
-            if (r->dropping)
-                return;
+            if (r->dropping) return;
         }
         r->code = byte;
         r->left = (uint8_t)(byte - 1);
@@ -140,8 +127,7 @@ typedef struct cobs_out {
     uint8_t code;
 } cobs_out_t;
 
-static void cobs_put(cobs_out_t *w, uint8_t b)
-{
+static void cobs_put(cobs_out_t *w, uint8_t b) {
     if (b != 0) {
         w->out[w->pos++] = b;
         w->code++;
@@ -154,8 +140,7 @@ static void cobs_put(cobs_out_t *w, uint8_t b)
 }
 
 size_t arm_frame_encode(uint8_t type, const uint8_t *payload, size_t len, uint8_t *out,
-                        size_t cap)
-{
+                        size_t cap) {
     if (len > ARM_FRAME_MAX_PAYLOAD || !out || cap < ARM_FRAME_ENCODED_MAX(len) ||
         (len > 0 && !payload))
         return 0;
@@ -166,12 +151,9 @@ size_t arm_frame_encode(uint8_t type, const uint8_t *payload, size_t len, uint8_
                               (uint8_t)crc };
     out[0] = 0;
     cobs_out_t w = { out, cap, 2, 1, 1 };
-    for (int i = 0; i < 3; i++)
-        cobs_put(&w, head[i]);
-    for (size_t i = 0; i < len; i++)
-        cobs_put(&w, payload[i]);
-    for (int i = 0; i < 4; i++)
-        cobs_put(&w, tail[i]);
+    for (int i = 0; i < 3; i++) cobs_put(&w, head[i]);
+    for (size_t i = 0; i < len; i++) cobs_put(&w, payload[i]);
+    for (int i = 0; i < 4; i++) cobs_put(&w, tail[i]);
     out[w.code_at] = w.code;
     out[w.pos++] = 0;
     return w.pos;

@@ -26,7 +26,7 @@
 #include <stdint.h>
 
 #define ARM_FRAME_MAX_PAYLOAD 20000 /* bytes: a PLAN (18346) with room */
-#define ARM_FRAME_OVERHEAD 7        /* type, length, CRC */
+#define ARM_FRAME_OVERHEAD    7     /* type, length, CRC */
 /* Bytes arm_frame_encode may write for a payload of n bytes (two zeros, COBS codes). */
 #define ARM_FRAME_ENCODED_MAX(n) ((n) + ARM_FRAME_OVERHEAD + ((n) + ARM_FRAME_OVERHEAD) / 254 + 3)
 
@@ -60,16 +60,16 @@ typedef struct arm_frame_sink {
 
 typedef struct arm_frame_rx {
     arm_frame_sink_t sink;
-    uint8_t code;      /* COBS code of the current block */
-    uint8_t left;      /* data bytes left in the block */
-    bool have_block;   /* a code byte has been read in this frame */
-    bool begun;        /* sink.begin returned true for this frame */
-    bool dropping;     /* bad frame: ignore bytes until the next zero */
-    uint32_t n;        /* decoded bytes of this frame */
+    uint8_t code;    /* COBS code of the current block */
+    uint8_t left;    /* data bytes left in the block */
+    bool have_block; /* a code byte has been read in this frame */
+    bool begun;      /* sink.begin returned true for this frame */
+    bool dropping;   /* bad frame: ignore bytes until the next zero */
+    uint32_t n;      /* decoded bytes of this frame */
     uint8_t type;
     uint16_t len;
-    uint32_t crc;      /* running CRC of type, length, payload */
-    uint32_t crc_rx;   /* the frame's CRC as received */
+    uint32_t crc;    /* running CRC of type, length, payload */
+    uint32_t crc_rx; /* the frame's CRC as received */
     arm_frame_stats_t stats;
 } arm_frame_rx_t;
 
@@ -84,7 +84,6 @@ void arm_frame_rx_push(arm_frame_rx_t *r, uint8_t byte);
 
 /* Encode one frame into out[0..cap): returns the bytes written (a zero, the COBS block, a
  * zero), or 0 when len > ARM_FRAME_MAX_PAYLOAD or cap < ARM_FRAME_ENCODED_MAX(len). */
-size_t arm_frame_encode(uint8_t type, const uint8_t *payload, size_t len, uint8_t *out,
-                        size_t cap);
+size_t arm_frame_encode(uint8_t type, const uint8_t *payload, size_t len, uint8_t *out, size_t cap);
 
 #endif /* ARM_FIRMWARE_FRAME_H */

@@ -9,15 +9,12 @@
 #include "armchair_plan_t.h"
 #include "msg/msg_check.h" /* ARM_CHECK_* (its functions format text: not called here) */
 
-static void emit(arm_fw_node_t *n, arm_fw_event_t *ev)
-{
-    if (n->on_event)
-        n->on_event(n->event_user, ev);
+static void emit(arm_fw_node_t *n, arm_fw_event_t *ev) {
+    if (n->on_event) n->on_event(n->event_user, ev);
 }
 
 static void emit_plan(arm_fw_node_t *n, arm_fw_event_kind_t kind, int err,
-                      const arm_ctrl_traj_t *t)
-{
+                      const arm_ctrl_traj_t *t) {
     arm_fw_event_t ev = { .kind = kind, .err = err };
     ev.mission_id = t->mission_id;
     ev.step = t->step;
@@ -26,8 +23,7 @@ static void emit_plan(arm_fw_node_t *n, arm_fw_event_kind_t kind, int err,
 }
 
 /* A plan the controller took: counted, by what it promises between the instants. */
-static void applied(arm_fw_node_t *n, const arm_plan_row_t *row)
-{
+static void applied(arm_fw_node_t *n, const arm_plan_row_t *row) {
     n->stats.plans_applied++;
     if (row->guarantee == ARM_GUARANTEE_SAMPLES)
         n->stats.plans_samples_only++;
@@ -37,14 +33,11 @@ static void applied(arm_fw_node_t *n, const arm_plan_row_t *row)
 
 static int encode_cmd(arm_fw_node_t *n, int64_t utime, int64_t mission_id);
 
-int arm_fw_init(arm_fw_node_t *n, int robot_id, const arm_ctrl_settings_t *s)
-{
-    if (!n)
-        return ARM_ERR_INVALID;
+int arm_fw_init(arm_fw_node_t *n, int robot_id, const arm_ctrl_settings_t *s) {
+    if (!n) return ARM_ERR_INVALID;
     memset(n, 0, sizeof(*n));
     int rc = arm_ctrl_init(&n->ctrl, robot_id, s);
-    if (rc != ARM_OK)
-        return rc;
+    if (rc != ARM_OK) return rc;
     n->robot_id = robot_id;
     if (armchair_robot_cmd_t_encoded_size(&n->cmd_msg) > ARM_FW_CMD_BUF_LEN)
         return ARM_ERR_CAPACITY;
@@ -55,22 +48,16 @@ int arm_fw_init(arm_fw_node_t *n, int robot_id, const arm_ctrl_settings_t *s)
     return arm_plan_rx_begin(&n->rx, robot_id);
 }
 
-void arm_fw_plan_begin(arm_fw_node_t *n)
-{
-    if (n)
-        (void)arm_plan_rx_begin(&n->rx, n->robot_id);
+void arm_fw_plan_begin(arm_fw_node_t *n) {
+    if (n) (void)arm_plan_rx_begin(&n->rx, n->robot_id);
 }
 
-void arm_fw_plan_feed(arm_fw_node_t *n, const uint8_t *data, size_t len)
-{
-    if (n)
-        arm_plan_rx_feed(&n->rx, data, len);
+void arm_fw_plan_feed(arm_fw_node_t *n, const uint8_t *data, size_t len) {
+    if (n) arm_plan_rx_feed(&n->rx, data, len);
 }
 
-int arm_fw_plan_end(arm_fw_node_t *n)
-{
-    if (!n)
-        return ARM_ERR_INVALID;
+int arm_fw_plan_end(arm_fw_node_t *n) {
+    if (!n) return ARM_ERR_INVALID;
     n->stats.plans++;
     n->plan_cmd = false;
     int rc = arm_plan_rx_end(&n->rx);
@@ -108,8 +95,8 @@ int arm_fw_plan_end(arm_fw_node_t *n)
     }
     applied(n, row);
     /* Act at once: a plan for the step of the latest state answered (it came late). */
-    if (n->has_last && n->last_mission == row->traj.mission_id &&
-        n->last_step == row->traj.step && n->last_utime >= row->traj.t0_us) {
+    if (n->has_last && n->last_mission == row->traj.mission_id && n->last_step == row->traj.step &&
+        n->last_utime >= row->traj.t0_us) {
         (void)arm_ctrl_step(&n->ctrl, n->last_utime, n->last_x, &n->cmd);
         rc = encode_cmd(n, n->last_utime, n->last_mission);
         n->plan_cmd = rc == ARM_OK;
@@ -118,21 +105,17 @@ int arm_fw_plan_end(arm_fw_node_t *n)
     return ARM_OK;
 }
 
-int arm_fw_on_plan_bytes(arm_fw_node_t *n, const void *data, size_t len)
-{
-    if (!n || (!data && len > 0))
-        return ARM_ERR_INVALID;
+int arm_fw_on_plan_bytes(arm_fw_node_t *n, const void *data, size_t len) {
+    if (!n || (!data && len > 0)) return ARM_ERR_INVALID;
     arm_fw_plan_begin(n);
     arm_fw_plan_feed(n, (const uint8_t *)data, len);
     return arm_fw_plan_end(n);
 }
 
-static void start_mission(arm_fw_node_t *n, int64_t mission_id)
-{
+static void start_mission(arm_fw_node_t *n, int64_t mission_id) {
     arm_ctrl_new_mission(&n->ctrl, mission_id);
     n->stats.missions++;
-    if (!n->has_pending)
-        return;
+    if (!n->has_pending) return;
     n->has_pending = false;
     if (n->pending.traj.mission_id != mission_id) {
         arm_ctrl_count_rejection(&n->ctrl, ARM_ERR_MISMATCH);
@@ -157,23 +140,19 @@ _Static_assert(ARM_CTRL_MODE_STOPPED == ARMCHAIR_ROBOT_CMD_T_MODE_STOPPED, "mode
 
 /* The values rule of arm_check_robot_state_msg (msg/msg_check.h), without its text (the
  * target has no stdio); tests/firmware/test_fw_node.c holds the two to the same verdicts. */
-static bool state_values_valid(const armchair_robot_state_t *m)
-{
-    if (m->utime < 0 || m->utime > ARM_CHECK_MAX_UTIME)
-        return false;
+static bool state_values_valid(const armchair_robot_state_t *m) {
+    if (m->utime < 0 || m->utime > ARM_CHECK_MAX_UTIME) return false;
     if (m->step < 0 || m->step > ARM_CHECK_MAX_STEP || m->substep < 0 ||
         m->substep >= ARM_CHECK_MAX_SUBSTEPS)
         return false;
     for (int j = 0; j < 4; j++)
-        if (!isfinite(m->x[j]) || fabs(m->x[j]) > ARM_CHECK_MAX_ABS)
-            return false;
+        if (!isfinite(m->x[j]) || fabs(m->x[j]) > ARM_CHECK_MAX_ABS) return false;
     return true;
 }
 
 /* Context: only a mission's first state (utime 0) switches missions; within a mission
  * times increase and fall in the step they name. 0 when in context. */
-static arm_fw_context_t state_context(const arm_fw_node_t *n, const armchair_robot_state_t *m)
-{
+static arm_fw_context_t state_context(const arm_fw_node_t *n, const armchair_robot_state_t *m) {
     const int64_t T = n->ctrl.period_us;
     if (n->ctrl.has_mission && m->mission_id != n->ctrl.mission_id &&
         (m->utime != 0 || m->step != 0 || m->substep != 0))
@@ -186,10 +165,8 @@ static arm_fw_context_t state_context(const arm_fw_node_t *n, const armchair_rob
     return (arm_fw_context_t)0;
 }
 
-int arm_fw_on_state_bytes(arm_fw_node_t *n, const void *data, size_t len)
-{
-    if (!n || (!data && len > 0))
-        return ARM_ERR_INVALID;
+int arm_fw_on_state_bytes(arm_fw_node_t *n, const void *data, size_t len) {
+    if (!n || (!data && len > 0)) return ARM_ERR_INVALID;
     n->stats.states++;
     if (len > 0 && len == n->last_state_len && n->cmd_len > 0 &&
         memcmp(data, n->last_state, len) == 0) {
@@ -259,8 +236,7 @@ int arm_fw_on_state_bytes(arm_fw_node_t *n, const void *data, size_t len)
         memcpy(n->last_x, m->x, sizeof n->last_x);
     }
     int erc = encode_cmd(n, m->utime, m->mission_id);
-    if (erc != ARM_OK)
-        return erc;
+    if (erc != ARM_OK) return erc;
     n->last_state_len = 0;
     if (len <= sizeof n->last_state) {
         memcpy(n->last_state, data, len);
@@ -270,8 +246,7 @@ int arm_fw_on_state_bytes(arm_fw_node_t *n, const void *data, size_t len)
 }
 
 /* n->cmd as ROBOT_CMD_<id> for the state at utime of mission mission_id, in n->cmd_buf. */
-static int encode_cmd(arm_fw_node_t *n, int64_t utime, int64_t mission_id)
-{
+static int encode_cmd(arm_fw_node_t *n, int64_t utime, int64_t mission_id) {
     armchair_robot_cmd_t *c = &n->cmd_msg;
     c->utime = utime;
     c->mission_id = mission_id;

@@ -29,23 +29,23 @@
 #include "firmware/controller.h"
 #include "firmware/plan_rx.h"
 
-#define ARM_FW_CMD_BUF_LEN 96    /* >= armchair_robot_cmd_t_encoded_size (64 bytes) */
+#define ARM_FW_CMD_BUF_LEN   96  /* >= armchair_robot_cmd_t_encoded_size (64 bytes) */
 #define ARM_FW_STATE_BUF_LEN 128 /* >= armchair_robot_state_t_encoded_size (68 bytes) */
 
 typedef struct arm_fw_stats {
-    int64_t plans;          /* PLAN messages received */
-    int64_t plans_applied;  /* accepted by the controller */
+    int64_t plans;              /* PLAN messages received */
+    int64_t plans_applied;      /* accepted by the controller */
     int64_t plans_samples_only; /* of them, guarantee SAMPLES (safe at the instants only) */
     int64_t plans_unguaranteed; /* of them, guarantee NONE and not DONE (no promise) */
-    int64_t states;         /* ROBOT_STATE_<id> messages received */
-    int64_t cmds;           /* ROBOT_CMD_<id> sent: counted by the transport */
-    int64_t missions;       /* mission switches */
-    int64_t garbage;        /* undecodable messages */
-    int64_t plans_rejected; /* invalid or of no adopted mission */
-    int64_t states_rejected;/* for another robot or with invalid values */
-    int64_t publish_errors; /* encode or transport failures */
-    int64_t repeats;        /* states equal to the last one answered: answered again */
-    int64_t plan_cmds;      /* of cmds, those sent on a plan's arrival (the latest state of
+    int64_t states;             /* ROBOT_STATE_<id> messages received */
+    int64_t cmds;               /* ROBOT_CMD_<id> sent: counted by the transport */
+    int64_t missions;           /* mission switches */
+    int64_t garbage;            /* undecodable messages */
+    int64_t plans_rejected;     /* invalid or of no adopted mission */
+    int64_t states_rejected;    /* for another robot or with invalid values */
+    int64_t publish_errors;     /* encode or transport failures */
+    int64_t repeats;            /* states equal to the last one answered: answered again */
+    int64_t plan_cmds;          /* of cmds, those sent on a plan's arrival (the latest state of
                                its step answered again on the new plan; see
                                arm_fw_plan_end): counted by the transport */
 } arm_fw_stats_t;
@@ -66,19 +66,19 @@ typedef enum arm_fw_event_kind {
 } arm_fw_event_kind_t;
 
 typedef enum arm_fw_context {
-    ARM_FW_CTX_NOT_FIRST = 1,  /* a state of another mission that is not its first (utime 0) */
-    ARM_FW_CTX_NOT_AFTER,      /* utime not after the previous state's */
-    ARM_FW_CTX_OUTSIDE_STEP    /* utime outside the step it names */
+    ARM_FW_CTX_NOT_FIRST = 1, /* a state of another mission that is not its first (utime 0) */
+    ARM_FW_CTX_NOT_AFTER,     /* utime not after the previous state's */
+    ARM_FW_CTX_OUTSIDE_STEP   /* utime outside the step it names */
 } arm_fw_context_t;
 
 typedef struct arm_fw_event {
     arm_fw_event_kind_t kind;
-    int err;             /* arm_err_t */
+    int err; /* arm_err_t */
     int64_t mission_id, utime;
     int step, robot_id;
     size_t len;
     arm_fw_context_t context;
-    bool state_valid;    /* STATE_INVALID: false when the state's values were invalid
+    bool state_valid; /* STATE_INVALID: false when the state's values were invalid
                           * (the message is in n->state_msg), true when the controller
                           * refused a valid one */
 } arm_fw_event_t;
@@ -88,23 +88,23 @@ typedef void (*arm_fw_event_fn)(void *user, const arm_fw_event_t *ev);
 typedef struct arm_fw_node {
     int robot_id;
     arm_ctrl_t ctrl;
-    arm_plan_rx_t rx;                 /* decoder of the PLAN being received */
+    arm_plan_rx_t rx; /* decoder of the PLAN being received */
     bool has_pending;
     arm_plan_row_t pending;           /* newest row of a mission not started yet */
     armchair_robot_state_t state_msg; /* decode target of ROBOT_STATE_<id> */
     arm_ctrl_cmd_t cmd;               /* latest command */
     armchair_robot_cmd_t cmd_msg;     /* its wire form */
     uint8_t cmd_buf[ARM_FW_CMD_BUF_LEN];
-    int cmd_len;                      /* bytes of the latest encoded command, 0: none */
+    int cmd_len;                              /* bytes of the latest encoded command, 0: none */
     uint8_t last_state[ARM_FW_STATE_BUF_LEN]; /* the last state answered, as received */
-    size_t last_state_len;            /* 0: none */
-    bool has_last;                    /* the last valid state answered: */
-    int64_t last_utime, last_mission; /*   its time, mission, step and state */
+    size_t last_state_len;                    /* 0: none */
+    bool has_last;                            /* the last valid state answered: */
+    int64_t last_utime, last_mission;         /*   its time, mission, step and state */
     int last_step;
     double last_x[4];
-    bool plan_cmd;                    /* arm_fw_plan_end encoded a command to send */
+    bool plan_cmd; /* arm_fw_plan_end encoded a command to send */
     arm_fw_stats_t stats;
-    arm_fw_event_fn on_event;         /* NULL: no events */
+    arm_fw_event_fn on_event; /* NULL: no events */
     void *event_user;
 } arm_fw_node_t;
 

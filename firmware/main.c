@@ -33,50 +33,46 @@
 /* The one file-scope variable: a signal handler can reach nothing else. */
 static volatile sig_atomic_t g_stop = 0;
 
-static void on_signal(int sig)
-{
+static void on_signal(int sig) {
     (void)sig;
     g_stop = 1;
 }
 
-static void usage(FILE *f)
-{
-    fprintf(f,
-            "usage: armchair-robot --id I [options]\n"
-            "  Firmware of robot I (1..%d): tracks its row of PLAN and answers every\n"
-            "  ROBOT_STATE_<I> with one ROBOT_CMD_<I>.\n"
-            "options:\n"
-            "  --id I          robot id, 1..%d (required)\n"
-            "  --lcm-url URL   LCM provider (default: $LCM_DEFAULT_URL or udpm default)\n"
-            "  --scenario FILE take a_max, v_max and the period from this scenario file\n"
-            "  --kp K          position gain, 1/s^2 (default %g)\n"
-            "  --kd K          velocity gain, 1/s (default %g)\n"
-            "  --a-max A       per-axis acceleration bound, m/s^2 (default %g)\n"
-            "  --v-max V       speed bound, m/s (default %g)\n"
-            "  --watchdog-s S  brake when the latest plan is older than S s (default %g)\n"
-            "  --period-s T    sampling period of the plans, s (default %g)\n"
-            "  --quiet         no rejection log on stderr\n"
-            "  --key FILE      the mission's key (64 hex digits, mode 0600; docs/SECURITY.md):\n"
-            "                  PLAN and ROBOT_STATE_<I> must carry a valid MAC of the planner / the\n"
-            "                  sim and a fresh counter (else refused, counted, never used);\n"
-            "                  ROBOT_CMD_<I> is signed. One of --key and --insecure is required.\n"
-            "  --insecure      no signing, no verification (anyone on the network is obeyed)\n"
-            "  --help          this text\n",
-            ARM_MAX_ROBOTS, ARM_MAX_ROBOTS, ARM_CTRL_DEFAULT_KP_PER_S2,
-            ARM_CTRL_DEFAULT_KD_PER_S, ARM_CTRL_DEFAULT_A_MAX_MPS2, ARM_CTRL_DEFAULT_V_MAX_MPS,
-            ARM_CTRL_DEFAULT_WATCHDOG_US * 1e-6, ARM_CTRL_DEFAULT_PERIOD_S);
+static void usage(FILE *f) {
+    fprintf(
+        f,
+        "usage: armchair-robot --id I [options]\n"
+        "  Firmware of robot I (1..%d): tracks its row of PLAN and answers every\n"
+        "  ROBOT_STATE_<I> with one ROBOT_CMD_<I>.\n"
+        "options:\n"
+        "  --id I          robot id, 1..%d (required)\n"
+        "  --lcm-url URL   LCM provider (default: $LCM_DEFAULT_URL or udpm default)\n"
+        "  --scenario FILE take a_max, v_max and the period from this scenario file\n"
+        "  --kp K          position gain, 1/s^2 (default %g)\n"
+        "  --kd K          velocity gain, 1/s (default %g)\n"
+        "  --a-max A       per-axis acceleration bound, m/s^2 (default %g)\n"
+        "  --v-max V       speed bound, m/s (default %g)\n"
+        "  --watchdog-s S  brake when the latest plan is older than S s (default %g)\n"
+        "  --period-s T    sampling period of the plans, s (default %g)\n"
+        "  --quiet         no rejection log on stderr\n"
+        "  --key FILE      the mission's key (64 hex digits, mode 0600; docs/SECURITY.md):\n"
+        "                  PLAN and ROBOT_STATE_<I> must carry a valid MAC of the planner / the\n"
+        "                  sim and a fresh counter (else refused, counted, never used);\n"
+        "                  ROBOT_CMD_<I> is signed. One of --key and --insecure is required.\n"
+        "  --insecure      no signing, no verification (anyone on the network is obeyed)\n"
+        "  --help          this text\n",
+        ARM_MAX_ROBOTS, ARM_MAX_ROBOTS, ARM_CTRL_DEFAULT_KP_PER_S2, ARM_CTRL_DEFAULT_KD_PER_S,
+        ARM_CTRL_DEFAULT_A_MAX_MPS2, ARM_CTRL_DEFAULT_V_MAX_MPS,
+        ARM_CTRL_DEFAULT_WATCHDOG_US * 1e-6, ARM_CTRL_DEFAULT_PERIOD_S);
 }
 
-static int parse_double(const char *opt, const char *s, double *out)
-{
+static int parse_double(const char *opt, const char *s, double *out) {
     return arm_cli_real("armchair-robot", opt, s, -DBL_MAX, DBL_MAX, out);
 }
 
-static int parse_int(const char *opt, const char *s, int *out)
-{
+static int parse_int(const char *opt, const char *s, int *out) {
     long long v;
-    if (arm_cli_int("armchair-robot", opt, s, INT_MIN, INT_MAX, &v) != 0)
-        return -1;
+    if (arm_cli_int("armchair-robot", opt, s, INT_MIN, INT_MAX, &v) != 0) return -1;
     *out = (int)v;
     return 0;
 }
@@ -92,8 +88,7 @@ typedef struct cli_opts {
     double kp, kd, a_max, v_max, watchdog_s, period_s;
 } cli_opts_t;
 
-static int build_settings(const cli_opts_t *o, arm_ctrl_settings_t *set)
-{
+static int build_settings(const cli_opts_t *o, arm_ctrl_settings_t *set) {
     arm_ctrl_default_settings(set);
     if (o->scenario) {
         static arm_scenario_t scn; /* ~1 KiB; static like the node */
@@ -107,16 +102,11 @@ static int build_settings(const cli_opts_t *o, arm_ctrl_settings_t *set)
         set->sample_period_s = scn.params.sample_period_s;
         set->cmd_period_s = scn.params.sample_period_s / 10.0;
     }
-    if (o->has_kp)
-        set->kp_per_s2 = o->kp;
-    if (o->has_kd)
-        set->kd_per_s = o->kd;
-    if (o->has_a_max)
-        set->a_max_mps2 = o->a_max;
-    if (o->has_v_max)
-        set->v_max_mps = o->v_max;
-    if (o->has_watchdog)
-        set->watchdog_us = llround(o->watchdog_s * 1e6);
+    if (o->has_kp) set->kp_per_s2 = o->kp;
+    if (o->has_kd) set->kd_per_s = o->kd;
+    if (o->has_a_max) set->a_max_mps2 = o->a_max;
+    if (o->has_v_max) set->v_max_mps = o->v_max;
+    if (o->has_watchdog) set->watchdog_us = llround(o->watchdog_s * 1e6);
     if (o->has_period) {
         set->sample_period_s = o->period_s;
         set->cmd_period_s = o->period_s / 10.0;
@@ -124,16 +114,25 @@ static int build_settings(const cli_opts_t *o, arm_ctrl_settings_t *set)
     return 0;
 }
 
-int main(int argc, char **argv)
-{
+int main(int argc, char **argv) {
     static arm_node_t node; /* ~60 KiB: static storage, not the stack */
     arm_ctrl_settings_t set;
     cli_opts_t o;
     memset(&o, 0, sizeof(o));
     arm_msg_auth_default_settings(&o.auth);
 
-    enum { O_QUIET = 256, O_ID, O_LCM_URL, O_SCENARIO, O_KP, O_KD, O_A_MAX, O_V_MAX,
-           O_WATCHDOG_S, O_PERIOD_S };
+    enum {
+        O_QUIET = 256,
+        O_ID,
+        O_LCM_URL,
+        O_SCENARIO,
+        O_KP,
+        O_KD,
+        O_A_MAX,
+        O_V_MAX,
+        O_WATCHDOG_S,
+        O_PERIOD_S
+    };
     static const struct option options[] = {
         { "quiet", no_argument, NULL, O_QUIET },
         { "id", required_argument, NULL, O_ID },
@@ -153,8 +152,7 @@ int main(int argc, char **argv)
     for (int opt; (opt = arm_cli_next(&cli)) != ARM_CLI_END;) {
         const char *a = cli.name, *v = cli.arg;
         int rc = 0;
-        if (arm_msg_auth_cli_option(&o.auth, opt, v))
-            continue;
+        if (arm_msg_auth_cli_option(&o.auth, opt, v)) continue;
         switch (opt) {
         case ARM_CLI_HELP: usage(stdout); return 0;
         case ARM_CLI_ERROR: return 2;
@@ -180,8 +178,7 @@ int main(int argc, char **argv)
             break;
         default: rc = arm_cli_fail(&cli, "not handled (a bug)"); break;
         }
-        if (rc != 0)
-            return 2;
+        if (rc != 0) return 2;
     }
     const int id = o.id;
     const char *url = o.url;
@@ -189,8 +186,7 @@ int main(int argc, char **argv)
         fprintf(stderr, "armchair-robot: --id must be given, 1..%d (try --help)\n", ARM_MAX_ROBOTS);
         return 2;
     }
-    if (build_settings(&o, &set) != 0)
-        return 2;
+    if (build_settings(&o, &set) != 0) return 2;
     char err[ARM_ERRMSG_LEN];
     if (arm_ctrl_validate_settings(&set, err, sizeof(err)) != ARM_OK) {
         fprintf(stderr, "armchair-robot: %s\n", err);
@@ -202,8 +198,10 @@ int main(int argc, char **argv)
         return 2;
     }
     if (auth.mode == ARM_MSG_AUTH_INSECURE)
-        fprintf(stderr, "armchair-robot %d: --insecure: PLAN and ROBOT_STATE_%d are not verified; "
-                "anyone on the LCM network can steer this robot\n", id, id);
+        fprintf(stderr,
+                "armchair-robot %d: --insecure: PLAN and ROBOT_STATE_%d are not verified; "
+                "anyone on the LCM network can steer this robot\n",
+                id, id);
 
     struct sigaction sa;
     memset(&sa, 0, sizeof(sa));
@@ -224,8 +222,7 @@ int main(int argc, char **argv)
         lcm_destroy(lcm);
         return 1;
     }
-    if (o.quiet)
-        node.log = NULL;
+    if (o.quiet) node.log = NULL;
     node.auth = &auth;
     fprintf(stderr, "armchair-robot %d: listening on %s and %s, answering on %s\n", id,
             ARM_CHAN_PLAN, node.chan_state, node.chan_cmd);
@@ -239,8 +236,7 @@ int main(int argc, char **argv)
         struct timeval tv = { 0, 200000 };
         int n = select(fd + 1, &fds, NULL, NULL, &tv);
         if (n < 0) {
-            if (errno == EINTR)
-                continue;
+            if (errno == EINTR) continue;
             perror("armchair-robot: select");
             status = 1;
             break;

@@ -22,12 +22,12 @@
 #define ARM_PIL_CONFIG_BYTES (4 + 9 * 8)
 
 typedef enum arm_pil_stat {
-    ARM_PIL_ST_VERSION = 0,    /* 1 */
-    ARM_PIL_ST_ROBOT_ID,       /* 0 until configured */
-    ARM_PIL_ST_FRAMES_OK,      /* frames received whole */
-    ARM_PIL_ST_CRC_ERRORS,     /* frames with a wrong CRC */
-    ARM_PIL_ST_FORMAT_ERRORS,  /* cut, lengthened or unknown frames */
-    ARM_PIL_ST_PLANS,          /* PLAN messages decoded (fw stats) */
+    ARM_PIL_ST_VERSION = 0,   /* 1 */
+    ARM_PIL_ST_ROBOT_ID,      /* 0 until configured */
+    ARM_PIL_ST_FRAMES_OK,     /* frames received whole */
+    ARM_PIL_ST_CRC_ERRORS,    /* frames with a wrong CRC */
+    ARM_PIL_ST_FORMAT_ERRORS, /* cut, lengthened or unknown frames */
+    ARM_PIL_ST_PLANS,         /* PLAN messages decoded (fw stats) */
     ARM_PIL_ST_PLANS_APPLIED,
     ARM_PIL_ST_PLANS_REJECTED,
     ARM_PIL_ST_STATES,
@@ -43,11 +43,11 @@ typedef enum arm_pil_stat {
     ARM_PIL_ST_STEP_COUNT,     /* control steps timed (ROBOT_STATE -> ROBOT_CMD) */
     ARM_PIL_ST_STEP_TICKS,     /* their SysTick ticks, summed */
     ARM_PIL_ST_STEP_TICKS_MAX,
-    ARM_PIL_ST_PLAN_COUNT,     /* plan decodes timed (payload bytes + end) */
+    ARM_PIL_ST_PLAN_COUNT, /* plan decodes timed (payload bytes + end) */
     ARM_PIL_ST_PLAN_TICKS,
     ARM_PIL_ST_PLAN_TICKS_MAX,
-    ARM_PIL_ST_TIMER_TICKS,    /* ticks of an empty timed interval (subtracted above) */
-    ARM_PIL_ST_CONFIGS,        /* CONFIG frames that (re)initialised the node */
+    ARM_PIL_ST_TIMER_TICKS, /* ticks of an empty timed interval (subtracted above) */
+    ARM_PIL_ST_CONFIGS,     /* CONFIG frames that (re)initialised the node */
     ARM_PIL_STATS_N
 } arm_pil_stat_t;
 

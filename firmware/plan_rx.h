@@ -46,17 +46,17 @@ typedef struct arm_plan_row {
 } arm_plan_row_t;
 
 typedef struct arm_plan_rx {
-    int robot_id;           /* 1..ARM_MAX_ROBOTS: the row kept */
-    uint32_t pos;           /* bytes of the encoding consumed so far */
-    uint32_t fed;           /* bytes fed, trailing ones included */
-    uint8_t elem[8];        /* bytes of the element being assembled */
+    int robot_id;    /* 1..ARM_MAX_ROBOTS: the row kept */
+    uint32_t pos;    /* bytes of the encoding consumed so far */
+    uint32_t fed;    /* bytes fed, trailing ones included */
+    uint8_t elem[8]; /* bytes of the element being assembled */
     int field, index, elem_len, elem_have;
     /* header fields as decoded (validity is judged at the end) */
     int32_t n_robots, horizon, n_pred, n_targets, status, step, rejected;
     int8_t truncated, guarantee;
     int64_t utime;
     bool bad_hash, bad_value, bad_target;
-    arm_plan_row_t row;     /* this robot's row, valid after arm_plan_rx_end == ARM_OK */
+    arm_plan_row_t row; /* this robot's row, valid after arm_plan_rx_end == ARM_OK */
 } arm_plan_rx_t;
 
 /* Start decoding one message for robot robot_id (ARM_ERR_RANGE outside 1..9). */

@@ -9,19 +9,15 @@
 
 #include "msg/msg_check.h"
 
-static int64_t now_ms(void)
-{
+static int64_t now_ms(void) {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return (int64_t)ts.tv_sec * 1000 + ts.tv_nsec / 1000000;
 }
 
 /* Rate-limited rejection log: at most one line per ARM_NODE_LOG_INTERVAL_MS. */
-__attribute__((format(printf, 2, 3)))
-static void node_log(arm_node_t *n, const char *fmt, ...)
-{
-    if (!n->log)
-        return;
+__attribute__((format(printf, 2, 3))) static void node_log(arm_node_t *n, const char *fmt, ...) {
+    if (!n->log) return;
     const int64_t t = now_ms();
     if (n->log_last_ms != 0 && t - n->log_last_ms < ARM_NODE_LOG_INTERVAL_MS) {
         n->log_suppressed++;
@@ -33,8 +29,8 @@ static void node_log(arm_node_t *n, const char *fmt, ...)
     vsnprintf(line, sizeof(line), fmt, ap);
     va_end(ap);
     if (n->log_suppressed > 0)
-        fprintf(n->log, "armchair-robot %d: %s (%lld similar lines suppressed)\n",
-                n->robot_id, line, (long long)n->log_suppressed);
+        fprintf(n->log, "armchair-robot %d: %s (%lld similar lines suppressed)\n", n->robot_id,
+                line, (long long)n->log_suppressed);
     else
         fprintf(n->log, "armchair-robot %d: %s\n", n->robot_id, line);
     fflush(n->log);
@@ -42,8 +38,7 @@ static void node_log(arm_node_t *n, const char *fmt, ...)
     n->log_suppressed = 0;
 }
 
-static const char *context_text(arm_fw_context_t c)
-{
+static const char *context_text(arm_fw_context_t c) {
     switch (c) {
     case ARM_FW_CTX_NOT_FIRST: return "a state of another mission that is not its first (utime 0)";
     case ARM_FW_CTX_NOT_AFTER: return "utime not after the previous state's";
@@ -53,8 +48,7 @@ static const char *context_text(arm_fw_context_t c)
 }
 
 /* The core's events as the log lines armchair-robot has always printed. */
-static void on_event(void *user, const arm_fw_event_t *ev)
-{
+static void on_event(void *user, const arm_fw_event_t *ev) {
     arm_node_t *n = user;
     const char *what = NULL;
     switch (ev->kind) {
@@ -90,48 +84,36 @@ static void on_event(void *user, const arm_fw_event_t *ev)
                  (long long)ev->utime, ev->step, why);
         return;
     }
-    case ARM_FW_EV_CMD_ENCODE:
-        node_log(n, "cannot encode %s", n->chan_cmd);
-        return;
+    case ARM_FW_EV_CMD_ENCODE: node_log(n, "cannot encode %s", n->chan_cmd); return;
     }
     if (what)
         node_log(n, "rejected %s plan (mission %lld, step %d, utime %lld): %s", what,
-                 (long long)ev->mission_id, ev->step, (long long)ev->utime,
-                 arm_strerror(ev->err));
+                 (long long)ev->mission_id, ev->step, (long long)ev->utime, arm_strerror(ev->err));
 }
 
-static void on_plan_lcm(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
-{
+static void on_plan_lcm(const lcm_recv_buf_t *rbuf, const char *channel, void *user) {
     (void)channel;
     arm_node_on_plan_bytes((arm_node_t *)user, rbuf->data, rbuf->data_size);
 }
 
-static void on_state_lcm(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
-{
+static void on_state_lcm(const lcm_recv_buf_t *rbuf, const char *channel, void *user) {
     (void)channel;
     arm_node_on_state_bytes((arm_node_t *)user, rbuf->data, rbuf->data_size);
 }
 
-void arm_node_cleanup(arm_node_t *n)
-{
-    if (!n)
-        return;
-    if (n->lcm && n->sub_plan)
-        lcm_unsubscribe(n->lcm, n->sub_plan);
-    if (n->lcm && n->sub_state)
-        lcm_unsubscribe(n->lcm, n->sub_state);
+void arm_node_cleanup(arm_node_t *n) {
+    if (!n) return;
+    if (n->lcm && n->sub_plan) lcm_unsubscribe(n->lcm, n->sub_plan);
+    if (n->lcm && n->sub_state) lcm_unsubscribe(n->lcm, n->sub_state);
     n->sub_plan = NULL;
     n->sub_state = NULL;
 }
 
-int arm_node_init(arm_node_t *n, lcm_t *lcm, int robot_id, const arm_ctrl_settings_t *s)
-{
-    if (!n)
-        return ARM_ERR_INVALID;
+int arm_node_init(arm_node_t *n, lcm_t *lcm, int robot_id, const arm_ctrl_settings_t *s) {
+    if (!n) return ARM_ERR_INVALID;
     memset(n, 0, sizeof(*n));
     int rc = arm_fw_init(&n->core, robot_id, s);
-    if (rc != ARM_OK)
-        return rc;
+    if (rc != ARM_OK) return rc;
     n->core.on_event = on_event;
     n->core.event_user = n;
     n->lcm = lcm;
@@ -155,10 +137,8 @@ int arm_node_init(arm_node_t *n, lcm_t *lcm, int robot_id, const arm_ctrl_settin
 
 /* Authentication first (msg/msg_auth.h): false when the message is refused (counted, logged,
  * nothing of it used); *len becomes the encoded message's length. */
-static bool node_auth(arm_node_t *n, const char *channel, const void *data, size_t *len)
-{
-    if (!n->auth)
-        return true;
+static bool node_auth(arm_node_t *n, const char *channel, const void *data, size_t *len) {
+    if (!n->auth) return true;
     size_t plen = 0;
     int sender = -1;
     arm_auth_verdict_t v = arm_msg_auth_recv(n->auth, channel, data, *len, &plen, &sender);
@@ -175,8 +155,7 @@ static bool node_auth(arm_node_t *n, const char *channel, const void *data, size
 
 /* The core's latest command (n->core.cmd_buf), signed in the wrapper's buffer and published
  * on ROBOT_CMD_<id>: ARM_OK or ARM_ERR_IO (counted in publish_errors, logged). */
-static int publish_cmd(arm_node_t *n)
-{
+static int publish_cmd(arm_node_t *n) {
     int out = n->core.cmd_len;
     if (out >= 0 && (size_t)out <= sizeof n->out_buf)
         memcpy(n->out_buf, n->core.cmd_buf, (size_t)out);
@@ -184,7 +163,8 @@ static int publish_cmd(arm_node_t *n)
         out = ARM_ERR_CAPACITY;
     if (out >= 0 && n->auth)
         out = arm_msg_auth_seal(n->auth, n->chan_cmd, n->out_buf, (size_t)out, sizeof n->out_buf);
-    if (out < 0 || (n->lcm && lcm_publish(n->lcm, n->chan_cmd, n->out_buf, (unsigned int)out) != 0)) {
+    if (out < 0 ||
+        (n->lcm && lcm_publish(n->lcm, n->chan_cmd, n->out_buf, (unsigned int)out) != 0)) {
         n->core.stats.publish_errors++;
         node_log(n, "lcm_publish on %s failed", n->chan_cmd);
         return ARM_ERR_IO;
@@ -193,28 +173,22 @@ static int publish_cmd(arm_node_t *n)
     return ARM_OK;
 }
 
-int arm_node_on_plan_bytes(arm_node_t *n, const void *data, size_t len)
-{
-    if (!n)
-        return ARM_ERR_INVALID;
+int arm_node_on_plan_bytes(arm_node_t *n, const void *data, size_t len) {
+    if (!n) return ARM_ERR_INVALID;
     if (data && !node_auth(n, ARM_CHAN_PLAN, data, &len)) {
         n->core.stats.plans++;
         return ARM_ERR_CHECKSUM;
     }
     int rc = arm_fw_on_plan_bytes(&n->core, data, len);
-    if (rc != ARM_OK || !n->core.plan_cmd)
-        return rc;
+    if (rc != ARM_OK || !n->core.plan_cmd) return rc;
     /* act at once: the latest state answered again on the new plan (fw_node.h) */
     rc = publish_cmd(n);
-    if (rc == ARM_OK)
-        n->core.stats.plan_cmds++;
+    if (rc == ARM_OK) n->core.stats.plan_cmds++;
     return rc;
 }
 
-int arm_node_on_state_bytes(arm_node_t *n, const void *data, size_t len)
-{
-    if (!n)
-        return ARM_ERR_INVALID;
+int arm_node_on_state_bytes(arm_node_t *n, const void *data, size_t len) {
+    if (!n) return ARM_ERR_INVALID;
     if (data && !node_auth(n, n->chan_state, data, &len)) {
         n->core.stats.states++;
         return ARM_ERR_CHECKSUM;
@@ -226,10 +200,8 @@ int arm_node_on_state_bytes(arm_node_t *n, const void *data, size_t len)
     return prc != ARM_OK ? prc : rc;
 }
 
-void arm_node_print_stats(const arm_node_t *n, FILE *f)
-{
-    if (!n || !f)
-        return;
+void arm_node_print_stats(const arm_node_t *n, FILE *f) {
+    if (!n || !f) return;
     const arm_fw_stats_t *s = &n->core.stats;
     fprintf(f,
             "armchair-robot %d: %lld states, %lld commands, %lld plans (%lld applied, "

@@ -37,22 +37,22 @@
 #include "msg/msg_auth.h"
 
 #define ARM_NODE_LOG_INTERVAL_MS 1000 /* at most one rejection line per interval */
-#define ARM_NODE_QUEUE 1000           /* subscription queue capacity, messages */
-#define ARM_NODE_OUT_BUF_LEN (ARM_FW_CMD_BUF_LEN + ARM_AUTH_TRAILER_BYTES) /* a signed command */
+#define ARM_NODE_QUEUE           1000 /* subscription queue capacity, messages */
+#define ARM_NODE_OUT_BUF_LEN     (ARM_FW_CMD_BUF_LEN + ARM_AUTH_TRAILER_BYTES) /* a signed command */
 
 typedef arm_fw_stats_t arm_node_stats_t;
 
 typedef struct arm_node {
-    arm_fw_node_t core;               /* the node logic: controller, plan row, command */
-    lcm_t *lcm;                       /* borrowed; NULL: encode only (tests) */
+    arm_fw_node_t core; /* the node logic: controller, plan row, command */
+    lcm_t *lcm;         /* borrowed; NULL: encode only (tests) */
     int robot_id;
     char chan_state[ARM_CHAN_LEN];
     char chan_cmd[ARM_CHAN_LEN];
     lcm_subscription_t *sub_plan;
     lcm_subscription_t *sub_state;
-    FILE *log;                        /* rejection log (stderr); NULL: silent */
-    arm_msg_auth_t *auth;             /* borrowed: verify first, sign commands; NULL: neither */
-    int64_t auth_refused;             /* messages refused by authentication, never used */
+    FILE *log;            /* rejection log (stderr); NULL: silent */
+    arm_msg_auth_t *auth; /* borrowed: verify first, sign commands; NULL: neither */
+    int64_t auth_refused; /* messages refused by authentication, never used */
     uint8_t out_buf[ARM_NODE_OUT_BUF_LEN]; /* the command as published (signed) */
     int64_t log_last_ms;
     int64_t log_suppressed;

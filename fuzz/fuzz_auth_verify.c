@@ -21,7 +21,7 @@
 #include "core/auth.h"
 #include "fuzz/fuzz_common.h"
 
-#define FUZZ_NOW_US 1800000000000000ULL
+#define FUZZ_NOW_US  1800000000000000ULL
 #define FUZZ_MSG_MAX (64 * 1024)
 
 static const char *k_chan[4] = { "PLAN", "ROBOT_CMD_1", "TEAM_STATE", "ROBOT_STATE_2" };
@@ -47,15 +47,13 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
         FUZZ_CHECK(arm_auth_init() == ARM_OK, "sodium_init");
         init = true;
     }
-    if (size < 1 || size - 1 > FUZZ_MSG_MAX)
-        return 0;
+    if (size < 1 || size - 1 > FUZZ_MSG_MAX) return 0;
     const int c = data[0] % 4;
     const char *chan = k_chan[c];
     const uint8_t *msg = data + 1;
     const size_t len = size - 1;
     arm_auth_key_t key;
-    for (int i = 0; i < ARM_AUTH_KEY_BYTES; i++)
-        key.bytes[i] = (uint8_t)i;
+    for (int i = 0; i < ARM_AUTH_KEY_BYTES; i++) key.bytes[i] = (uint8_t)i;
     arm_auth_verifier_init(&v, &key, ARM_AUTH_DEFAULT_MAX_AGE_US);
     const int want = arm_auth_channel_sender(chan);
     const uint32_t allowed = ARM_AUTH_BIT(want);
@@ -64,7 +62,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     memcpy(buf, msg, len);
     size_t plen = 12345;
     int sender = -7;
-    arm_auth_verdict_t r = arm_auth_verify(&v, chan, buf, len, allowed, FUZZ_NOW_US, &plen, &sender);
+    arm_auth_verdict_t r =
+        arm_auth_verify(&v, chan, buf, len, allowed, FUZZ_NOW_US, &plen, &sender);
     FUZZ_CHECK(r >= ARM_AUTH_OK && r < ARM_AUTH_N_VERDICTS, "verdict %d", (int)r);
     FUZZ_CHECK(v.counts[r] == 1, "counted %lld", (long long)v.counts[r]);
     FUZZ_CHECK(sender >= -1 && sender < 256, "sender %d", sender);
@@ -85,7 +84,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     arm_auth_signer_init(&s, &key, want);
     memcpy(buf, msg, body);
     r = arm_auth_verify(&v, chan, buf, body, allowed, FUZZ_NOW_US, NULL, NULL);
-    FUZZ_CHECK(body >= ARM_AUTH_TRAILER_BYTES || r == ARM_AUTH_MISSING, "short unsigned: %d", (int)r);
+    FUZZ_CHECK(body >= ARM_AUTH_TRAILER_BYTES || r == ARM_AUTH_MISSING, "short unsigned: %d",
+               (int)r);
     int n = arm_auth_sign(&s, chan, buf, body, sizeof buf, FUZZ_NOW_US + 1000000);
     FUZZ_CHECK(n == (int)(body + ARM_AUTH_TRAILER_BYTES), "signed %d", n);
     if (len > 0) {
@@ -98,8 +98,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     r = arm_auth_verify(&v, chan, buf, (size_t)n, allowed, FUZZ_NOW_US, &plen, NULL);
     FUZZ_CHECK(r == ARM_AUTH_OK || r == ARM_AUTH_REPLAYED, "re-signed: %d", (int)r);
     int64_t total = 0;
-    for (int i = 0; i < ARM_AUTH_N_VERDICTS; i++)
-        total += v.counts[i];
+    for (int i = 0; i < ARM_AUTH_N_VERDICTS; i++) total += v.counts[i];
     FUZZ_CHECK(total >= 3, "counts %lld", (long long)total);
     return 0;
 }

@@ -29,32 +29,56 @@ static void same_fields(const msg_t *a, const msg_t *b) {
                "64-bit fields differ");
     FUZZ_CHECK(strcmp(a->scenario, b->scenario) == 0 && strcmp(a->method, b->method) == 0,
                "strings differ");
-    const int32_t ia[] = { a->steps, a->end_status, a->targets_total, a->targets_by_human,
-                           a->targets_by_robots, a->collisions_sample, a->collisions_strict,
-                           a->disconnections, a->redundant_visits, a->planner_fallbacks,
-                           a->plans_missing, a->plans_late, a->plans_rejected,
-                           a->cmds_substituted, a->cmds_rejected, a->peer_rejections,
-                           a->peers_lost, a->duplicate_ids, a->degraded_reasons };
-    const int32_t ib[] = { b->steps, b->end_status, b->targets_total, b->targets_by_human,
-                           b->targets_by_robots, b->collisions_sample, b->collisions_strict,
-                           b->disconnections, b->redundant_visits, b->planner_fallbacks,
-                           b->plans_missing, b->plans_late, b->plans_rejected,
-                           b->cmds_substituted, b->cmds_rejected, b->peer_rejections,
-                           b->peers_lost, b->duplicate_ids, b->degraded_reasons };
+    const int32_t ia[] = { a->steps,
+                           a->end_status,
+                           a->targets_total,
+                           a->targets_by_human,
+                           a->targets_by_robots,
+                           a->collisions_sample,
+                           a->collisions_strict,
+                           a->disconnections,
+                           a->redundant_visits,
+                           a->planner_fallbacks,
+                           a->plans_missing,
+                           a->plans_late,
+                           a->plans_rejected,
+                           a->cmds_substituted,
+                           a->cmds_rejected,
+                           a->peer_rejections,
+                           a->peers_lost,
+                           a->duplicate_ids,
+                           a->degraded_reasons };
+    const int32_t ib[] = { b->steps,
+                           b->end_status,
+                           b->targets_total,
+                           b->targets_by_human,
+                           b->targets_by_robots,
+                           b->collisions_sample,
+                           b->collisions_strict,
+                           b->disconnections,
+                           b->redundant_visits,
+                           b->planner_fallbacks,
+                           b->plans_missing,
+                           b->plans_late,
+                           b->plans_rejected,
+                           b->cmds_substituted,
+                           b->cmds_rejected,
+                           b->peer_rejections,
+                           b->peers_lost,
+                           b->duplicate_ids,
+                           b->degraded_reasons };
     FUZZ_CHECK(memcmp(ia, ib, sizeof ia) == 0, "32-bit fields differ");
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     msg_t m1, m2;
-    if (!arm_check_summary_wire(data, size))
-        return 0;
+    if (!arm_check_summary_wire(data, size)) return 0;
     memset(&m1, 0, sizeof m1);
     int maxlen = size > (size_t)INT32_MAX ? INT32_MAX : (int)size;
     int n = armchair_mission_summary_t_decode(data, 0, maxlen, &m1);
     /* after arm_check_summary_wire, only a wrong fingerprint can make the decoder fail */
     uint64_t fp = 0;
-    for (int i = 0; i < 8; i++)
-        fp = fp << 8 | data[i];
+    for (int i = 0; i < 8; i++) fp = fp << 8 | data[i];
     FUZZ_CHECK(n >= 0 || fp != (uint64_t)__armchair_mission_summary_t_get_hash(),
                "decode failed (%d) on a wire-checked message", n);
     if (n >= 0) {

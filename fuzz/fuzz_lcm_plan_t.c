@@ -27,8 +27,8 @@ static void check_cmd(const arm_ctrl_t *c, const arm_ctrl_cmd_t *cmd, int64_t ut
                c->robot_id);
     FUZZ_CHECK(cmd->utime == utime, "command answers utime %lld, expected %lld",
                (long long)cmd->utime, (long long)utime);
-    FUZZ_CHECK(cmd->mode >= ARM_CTRL_MODE_TRACKING && cmd->mode <= ARM_CTRL_MODE_STOPPED,
-               "mode %d", (int)cmd->mode);
+    FUZZ_CHECK(cmd->mode >= ARM_CTRL_MODE_TRACKING && cmd->mode <= ARM_CTRL_MODE_STOPPED, "mode %d",
+               (int)cmd->mode);
     for (int j = 0; j < 2; j++) {
         FUZZ_CHECK(isfinite(cmd->accel_mps2[j]), "acceleration %d not finite", j);
         FUZZ_CHECK(fabs(cmd->accel_mps2[j]) <= c->set.a_max_mps2 * (1 + 1e-12),
@@ -39,8 +39,7 @@ static void check_cmd(const arm_ctrl_t *c, const arm_ctrl_cmd_t *cmd, int64_t ut
 /* t0 + k * period, or false when it does not fit in int64 (the harness never overflows). */
 static bool time_at(int64_t t0, int64_t k, int64_t period, int64_t *out) {
     int64_t d;
-    if (__builtin_mul_overflow(k, period, &d))
-        return false;
+    if (__builtin_mul_overflow(k, period, &d)) return false;
     return !__builtin_add_overflow(t0, d, out);
 }
 
@@ -56,8 +55,7 @@ static void track(const arm_plan_t *plan, int robot_id) {
     for (int64_t l = 0; l <= (int64_t)plan->horizon + 2; l++) {
         for (int half = 0; half < 2; half++) {
             int64_t t;
-            if (!time_at(plan->utime, 2 * l + half, T / 2, &t))
-                return;
+            if (!time_at(plan->utime, 2 * l + half, T / 2, &t)) return;
             int ls = (int)(l <= plan->horizon ? l : plan->horizon);
             double x[4];
             if (i < plan->n_robots)
@@ -84,13 +82,13 @@ static void validate(const armchair_plan_t *m, const uint8_t *data, size_t size)
     memset(why, 0x5A, sizeof why);
     int shared = arm_check_plan_msg(m, 0, why, sizeof why);
     FUZZ_CHECK(shared == ARM_OK || (shared < 0 && shared > ARM_ERR_LAST), "check gave %d", shared);
-    if (shared != ARM_OK)
-        fuzz_check_errmsg(why, sizeof why);
+    if (shared != ARM_OK) fuzz_check_errmsg(why, sizeof why);
     memset(&p, 0x5A, sizeof p);
     int rc = arm_plan_from_lcm(m, 0, &p, NULL, 0);
     FUZZ_CHECK(shared == rc, "arm_check_plan_msg gives %d, arm_plan_from_lcm %d", shared, rc);
     FUZZ_CHECK(rc == ARM_OK || rc == ARM_ERR_INVALID || rc == ARM_ERR_CAPACITY ||
-               rc == ARM_ERR_RANGE, "arm_plan_from_lcm returned %d", rc);
+                   rc == ARM_ERR_RANGE,
+               "arm_plan_from_lcm returned %d", rc);
     static arm_plan_rx_t rx;
     for (int id = 1; id <= ARM_MAX_ROBOTS; id += ARM_MAX_ROBOTS - 1) {
         FUZZ_CHECK(arm_plan_rx_begin(&rx, id) == ARM_OK, "rx begin");
@@ -99,18 +97,17 @@ static void validate(const armchair_plan_t *m, const uint8_t *data, size_t size)
         arm_plan_rx_feed(&rx, data + half, size - half);
         const int rrc = arm_plan_rx_end(&rx);
         FUZZ_CHECK(rrc == rc, "plan_rx gives %d, arm_plan_from_lcm %d", rrc, rc);
-        if (rc != ARM_OK || id > p.n_robots)
-            continue;
+        if (rc != ARM_OK || id > p.n_robots) continue;
         const arm_ctrl_traj_t *t = &rx.row.traj;
         FUZZ_CHECK(t->t0_us == p.utime && t->mission_id == p.mission_id && t->step == p.step &&
-                   t->horizon == p.horizon && t->status == (int)p.status &&
-                   rx.row.n_robots == p.n_robots, "plan_rx header differs");
+                       t->horizon == p.horizon && t->status == (int)p.status &&
+                       rx.row.n_robots == p.n_robots,
+                   "plan_rx header differs");
         FUZZ_CHECK(memcmp(t->x, p.x[id - 1], sizeof(double) * 4 * (size_t)(p.horizon + 1)) == 0 &&
-                   memcmp(t->u, p.u[id - 1], sizeof(double) * 2 * (size_t)p.horizon) == 0,
+                       memcmp(t->u, p.u[id - 1], sizeof(double) * 2 * (size_t)p.horizon) == 0,
                    "plan_rx row of robot %d differs", id);
     }
-    if (rc != ARM_OK)
-        return;
+    if (rc != ARM_OK) return;
     FUZZ_CHECK(p.n_robots >= 0 && p.n_robots <= ARM_MAX_ROBOTS, "n_robots %d", p.n_robots);
     FUZZ_CHECK(p.horizon >= 0 && p.horizon <= ARM_MAX_HORIZON, "horizon %d", p.horizon);
     FUZZ_CHECK(p.n_pred >= 0 && p.n_pred <= ARM_MAX_HORIZON + 1, "n_pred %d", p.n_pred);
@@ -153,8 +150,7 @@ static void validate(const armchair_plan_t *m, const uint8_t *data, size_t size)
         }
     }
     track(&p, 1);
-    if (p.n_robots > 1)
-        track(&p, p.n_robots);
+    if (p.n_robots > 1) track(&p, p.n_robots);
 }
 
 FUZZ_LCM_FIXED_TARGET(plan_t, validate)

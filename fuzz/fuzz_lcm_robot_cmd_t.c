@@ -27,7 +27,8 @@ static void validate(const armchair_robot_cmd_t *m, const uint8_t *data, size_t 
         }
         FUZZ_CHECK(m->robot_id >= 1 && m->robot_id <= teams[k], "robot id %d", m->robot_id);
         FUZZ_CHECK(m->mode >= ARMCHAIR_ROBOT_CMD_T_MODE_TRACKING &&
-                   m->mode <= ARMCHAIR_ROBOT_CMD_T_MODE_STOPPED, "mode %d", m->mode);
+                       m->mode <= ARMCHAIR_ROBOT_CMD_T_MODE_STOPPED,
+                   "mode %d", m->mode);
         for (int j = 0; j < 2; j++)
             FUZZ_CHECK(isfinite(m->accel_mps2[j]) && fabs(m->accel_mps2[j]) <= 1e3,
                        "acceleration %g", m->accel_mps2[j]);

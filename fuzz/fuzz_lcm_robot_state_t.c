@@ -21,8 +21,7 @@
  * once gave a NaN command; fixed in df0b001, checked on every input since. */
 static bool absurd_state(const double x[4]) {
     for (int j = 0; j < 4; j++)
-        if (fabs(x[j]) > ARM_CTRL_DEFAULT_MAX_ABS_VALUE)
-            return true;
+        if (fabs(x[j]) > ARM_CTRL_DEFAULT_MAX_ABS_VALUE) return true;
     return false;
 }
 
@@ -31,8 +30,8 @@ static void check_cmd(const arm_ctrl_t *c, const arm_ctrl_cmd_t *cmd, int64_t ut
     (void)x;
     FUZZ_CHECK(cmd->robot_id == c->robot_id, "command for robot %d", cmd->robot_id);
     FUZZ_CHECK(cmd->utime == utime, "command answers another time");
-    FUZZ_CHECK(cmd->mode >= ARM_CTRL_MODE_TRACKING && cmd->mode <= ARM_CTRL_MODE_STOPPED,
-               "mode %d", (int)cmd->mode);
+    FUZZ_CHECK(cmd->mode >= ARM_CTRL_MODE_TRACKING && cmd->mode <= ARM_CTRL_MODE_STOPPED, "mode %d",
+               (int)cmd->mode);
     for (int j = 0; j < 2; j++) {
         FUZZ_CHECK(isfinite(cmd->accel_mps2[j]), "acceleration %d not finite", j);
         FUZZ_CHECK(fabs(cmd->accel_mps2[j]) <= c->set.a_max_mps2 * (1 + 1e-12),
@@ -65,8 +64,7 @@ static void validate(const armchair_robot_state_t *m, const uint8_t *data, size_
     char why[128];
     memset(why, 0x5A, sizeof why);
     int rc = arm_check_robot_state_msg(m, m->robot_id, why, sizeof why);
-    bool finite = isfinite(m->x[0]) && isfinite(m->x[1]) && isfinite(m->x[2]) &&
-                  isfinite(m->x[3]);
+    bool finite = isfinite(m->x[0]) && isfinite(m->x[1]) && isfinite(m->x[2]) && isfinite(m->x[3]);
     if (rc == ARM_OK)
         FUZZ_CHECK(finite && m->utime >= 0 && !absurd_state(m->x),
                    "arm_check_robot_state_msg accepted a bad state");

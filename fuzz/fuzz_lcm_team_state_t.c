@@ -15,11 +15,10 @@
 
 static void check_ok(const armchair_team_state_t *m) {
     FUZZ_CHECK(m->n_robots >= 0 && m->n_robots <= ARM_MAX_ROBOTS, "n_robots %d", m->n_robots);
-    FUZZ_CHECK(m->n_targets >= 0 && m->n_targets <= ARM_MAX_TARGETS, "n_targets %d",
-               m->n_targets);
+    FUZZ_CHECK(m->n_targets >= 0 && m->n_targets <= ARM_MAX_TARGETS, "n_targets %d", m->n_targets);
     FUZZ_CHECK(m->utime >= 0 && m->step >= 0, "time or step negative");
-    FUZZ_CHECK(m->human_c >= 0 && m->human_c < ARM_GRID && m->human_r >= 0 &&
-               m->human_r < ARM_GRID, "human cell outside");
+    FUZZ_CHECK(m->human_c >= 0 && m->human_c < ARM_GRID && m->human_r >= 0 && m->human_r < ARM_GRID,
+               "human cell outside");
     FUZZ_CHECK(isfinite(m->human_x_m) && isfinite(m->human_y_m), "human position");
     for (int e = 0; e < m->n_targets; e++)
         FUZZ_CHECK(m->target_captured_by[e] >= -1 && m->target_captured_by[e] <= m->n_robots,

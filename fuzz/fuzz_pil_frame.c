@@ -38,7 +38,10 @@ static void s_data(void *u, uint8_t b) {
 }
 static void s_end(void *u, bool ok) {
     sink_state_t *s = u;
-    if (ok) s->ok++; else s->bad++;
+    if (ok)
+        s->ok++;
+    else
+        s->bad++;
 }
 
 static sink_state_t g_a, g_b;
@@ -59,8 +62,8 @@ static void check_reencode(void) {
     FUZZ_CHECK(w > 0, "a delivered payload of %u bytes does not encode", g_a.len);
     arm_frame_rx_t r = decode_fresh(g_wire, w);
     FUZZ_CHECK(g_b.ok == 1 && r.stats.frames_ok == 1, "re-encoded frame not read back");
-    FUZZ_CHECK(g_b.type == g_a.type && g_b.len == g_a.len &&
-                   memcmp(g_b.buf, g_a.buf, g_a.len) == 0, "re-encoded frame differs");
+    FUZZ_CHECK(g_b.type == g_a.type && g_b.len == g_a.len && memcmp(g_b.buf, g_a.buf, g_a.len) == 0,
+               "re-encoded frame differs");
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
@@ -75,16 +78,21 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
         arm_frame_rx_push(&rx, data[i]);
         zeros += data[i] == 0;
         if (g_a.ok != ok_before) {
-            FUZZ_CHECK(g_a.have == g_a.len, "good frame of %zu bytes announced %u", g_a.have, g_a.len);
-            FUZZ_CHECK(g_a.type == ARM_FRAME_CMD || g_a.type == ARM_FRAME_STATS, "refused type delivered");
+            FUZZ_CHECK(g_a.have == g_a.len, "good frame of %zu bytes announced %u", g_a.have,
+                       g_a.len);
+            FUZZ_CHECK(g_a.type == ARM_FRAME_CMD || g_a.type == ARM_FRAME_STATS,
+                       "refused type delivered");
             check_reencode();
         }
     }
     FUZZ_CHECK(rx.stats.bytes == size, "bytes counted %u of %zu", rx.stats.bytes, size);
-    FUZZ_CHECK((size_t)g_a.ok == rx.stats.frames_ok, "good frames %d vs counted %u", g_a.ok, rx.stats.frames_ok);
-    FUZZ_CHECK((size_t)rx.stats.frames_ok + rx.stats.crc_errors + rx.stats.format_errors <= zeros + 1,
+    FUZZ_CHECK((size_t)g_a.ok == rx.stats.frames_ok, "good frames %d vs counted %u", g_a.ok,
+               rx.stats.frames_ok);
+    FUZZ_CHECK((size_t)rx.stats.frames_ok + rx.stats.crc_errors + rx.stats.format_errors <=
+                   zeros + 1,
                "more frames ended than zero bytes");
-    FUZZ_CHECK(g_a.bad <= (int)(rx.stats.crc_errors + rx.stats.format_errors), "bad ends not counted");
+    FUZZ_CHECK(g_a.bad <= (int)(rx.stats.crc_errors + rx.stats.format_errors),
+               "bad ends not counted");
 
     /* 2. the sender: the input as a CMD payload */
     size_t n = size < ARM_FRAME_MAX_PAYLOAD ? size : ARM_FRAME_MAX_PAYLOAD;

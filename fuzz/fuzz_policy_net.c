@@ -41,11 +41,10 @@ static void check_net(const arm_policy_net_t *n) {
     size_t params = 0;
     int width = ARM_N_CHANNELS;
     FUZZ_CHECK(n->n_conv >= 0 && n->n_conv <= ARM_NET_MAX_CONV, "n_conv %d", n->n_conv);
-    FUZZ_CHECK(n->n_linear >= 1 && n->n_linear <= ARM_NET_MAX_LINEAR, "n_linear %d",
-               n->n_linear);
+    FUZZ_CHECK(n->n_linear >= 1 && n->n_linear <= ARM_NET_MAX_LINEAR, "n_linear %d", n->n_linear);
     for (int i = 0; i < n->n_conv; i++) {
-        FUZZ_CHECK(n->conv[i].n_in == width, "conv %d input %d, expected %d", i,
-                   n->conv[i].n_in, width);
+        FUZZ_CHECK(n->conv[i].n_in == width, "conv %d input %d, expected %d", i, n->conv[i].n_in,
+                   width);
         width = n->conv[i].n_out;
         params += (size_t)n->conv[i].n_out * ((size_t)n->conv[i].n_in * 9u + 1u);
     }
@@ -59,8 +58,7 @@ static void check_net(const arm_policy_net_t *n) {
         params += (size_t)n->linear[i].n_out * ((size_t)n->linear[i].n_in + 1u);
     }
     FUZZ_CHECK(width == ARM_N_ACTIONS, "last layer gives %d", width);
-    FUZZ_CHECK(params == n->n_params, "parameters %zu, the layers need %zu", n->n_params,
-               params);
+    FUZZ_CHECK(params == n->n_params, "parameters %zu, the layers need %zu", n->n_params, params);
     FUZZ_CHECK(memchr(n->name, '\0', sizeof n->name) && memchr(n->source, '\0', sizeof n->source),
                "text not terminated");
 }
@@ -85,8 +83,8 @@ static void parse_once(const uint8_t *buf, size_t len) {
         arm_mdp_env_t env;
         arm_mdp_env_from_scenario(&env, &g_scn);
         for (size_t k = 0; k < sizeof cells / sizeof cells[0]; k++) {
-            arm_mdp_state_t st = { arm_cell_from_index(cells[k]), (1u << g_scn.n_targets) - 1u,
-                                   0, false };
+            arm_mdp_state_t st = { arm_cell_from_index(cells[k]), (1u << g_scn.n_targets) - 1u, 0,
+                                   false };
             float maps[ARM_N_CHANNELS][ARM_GRID][ARM_GRID];
             double p[ARM_N_ACTIONS], sum = 0.0;
             bool finite = true;
@@ -96,8 +94,7 @@ static void parse_once(const uint8_t *buf, size_t len) {
                 finite = finite && isfinite(p[a]);
                 sum += p[a];
             }
-            if (!finite)
-                continue; /* the compiler reports it (ARM_ERR_INVALID) */
+            if (!finite) continue; /* the compiler reports it (ARM_ERR_INVALID) */
             for (int a = 0; a < ARM_N_ACTIONS; a++)
                 FUZZ_CHECK(p[a] >= 0.0 && p[a] <= 1.0, "probability %g", p[a]);
             FUZZ_CHECK(fabs(sum - 1.0) <= 1e-9, "cell %d sums to %.17g", cells[k], sum);
@@ -110,12 +107,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     parse_once(data, size);
     if (size >= 4) {
         uint8_t *copy = malloc(size);
-        if (copy == NULL)
-            return 0;
+        if (copy == NULL) return 0;
         memcpy(copy, data, size);
         uint32_t c = arm_crc32(copy, size - 4);
-        for (int i = 0; i < 4; i++)
-            copy[size - 4 + (size_t)i] = (uint8_t)(c >> (8 * i));
+        for (int i = 0; i < 4; i++) copy[size - 4 + (size_t)i] = (uint8_t)(c >> (8 * i));
         parse_once(copy, size);
         free(copy);
     }

@@ -47,14 +47,11 @@ int LLVMFuzzerInitialize(int *argc, char ***argv) {
 
 static void check_table(const arm_policy_table_t *t, const arm_scenario_t *expect,
                         int expect_kind) {
-    FUZZ_CHECK(t->n_targets >= 0 && t->n_targets <= ARM_MAX_TARGETS, "n_targets %d",
-               t->n_targets);
+    FUZZ_CHECK(t->n_targets >= 0 && t->n_targets <= ARM_MAX_TARGETS, "n_targets %d", t->n_targets);
     FUZZ_CHECK(t->probs != NULL, "accepted table without probabilities");
-    FUZZ_CHECK(t->kind == ARM_POLICY_HUMAN || t->kind == ARM_POLICY_AIRL, "kind %d",
-               (int)t->kind);
+    FUZZ_CHECK(t->kind == ARM_POLICY_HUMAN || t->kind == ARM_POLICY_AIRL, "kind %d", (int)t->kind);
     if (expect_kind >= 0)
-        FUZZ_CHECK((int)t->kind == expect_kind, "kind %d, expected %d", (int)t->kind,
-                   expect_kind);
+        FUZZ_CHECK((int)t->kind == expect_kind, "kind %d, expected %d", (int)t->kind, expect_kind);
     if (expect != NULL) {
         FUZZ_CHECK(t->layout_hash == arm_scenario_layout_hash(expect), "layout hash");
         FUZZ_CHECK(t->n_targets == expect->n_targets, "target count");
@@ -93,8 +90,7 @@ static void check_table(const arm_policy_table_t *t, const arm_scenario_t *expec
 }
 
 static void put_le32(uint8_t *p, uint32_t v) {
-    for (int i = 0; i < 4; i++)
-        p[i] = (uint8_t)(v >> (8 * i));
+    for (int i = 0; i < 4; i++) p[i] = (uint8_t)(v >> (8 * i));
 }
 
 static void fix_crc(uint8_t *buf, size_t size) {
@@ -107,8 +103,7 @@ static void fix_hash(uint8_t *buf) {
     size_t k = 0;
     uint32_t n_t = (uint32_t)buf[28] | (uint32_t)buf[29] << 8 | (uint32_t)buf[30] << 16 |
                    (uint32_t)buf[31] << 24;
-    if (n_t > ARM_MAX_TARGETS)
-        return;
+    if (n_t > ARM_MAX_TARGETS) return;
     lay[k++] = ARM_GRID;
     lay[k++] = ARM_GRID;
     memcpy(lay + k, buf + 40, ARM_N_CELLS);
@@ -128,8 +123,8 @@ static int parse_once(const uint8_t *buf, size_t len, const arm_scenario_t *expe
     arm_policy_table_t t;
     char err[ARM_ERRMSG_LEN];
     memset(&t, 0x5A, sizeof t);
-    int rc = arm_policy_table_parse(&t, buf, len, FUZZ_TBL_NAME, expect, expect_kind, err,
-                                    sizeof err);
+    int rc =
+        arm_policy_table_parse(&t, buf, len, FUZZ_TBL_NAME, expect, expect_kind, err, sizeof err);
     FUZZ_CHECK(rc == ARM_OK || (rc < 0 && rc > ARM_ERR_LAST), "return code %d", rc);
     fuzz_check_errmsg(err, sizeof err);
     if (rc == ARM_OK)
@@ -143,11 +138,13 @@ static int parse_once(const uint8_t *buf, size_t len, const arm_scenario_t *expe
     /* Same result with a tiny message buffer and with none. */
     char tiny[5];
     FUZZ_CHECK(arm_policy_table_parse(&t, buf, len, FUZZ_TBL_NAME, expect, expect_kind, tiny,
-                                      sizeof tiny) == rc, "tiny buffer changed the result");
+                                      sizeof tiny) == rc,
+               "tiny buffer changed the result");
     fuzz_check_errmsg(tiny, sizeof tiny);
     arm_policy_table_destroy(&t);
-    FUZZ_CHECK(arm_policy_table_parse(&t, buf, len, FUZZ_TBL_NAME, expect, expect_kind, NULL,
-                                      0) == rc, "no buffer changed the result");
+    FUZZ_CHECK(arm_policy_table_parse(&t, buf, len, FUZZ_TBL_NAME, expect, expect_kind, NULL, 0) ==
+                   rc,
+               "no buffer changed the result");
     arm_policy_table_destroy(&t);
     return rc;
 }
@@ -156,23 +153,20 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     /* Exact-size heap copy: ASan sees any read past the end. */
     uint8_t *buf = malloc(size ? size : 1);
     FUZZ_CHECK(buf != NULL, "malloc");
-    if (size)
-        memcpy(buf, data, size);
+    if (size) memcpy(buf, data, size);
 
     parse_once(buf, size, NULL, -1);
 
     if (size >= ARM_TABLE_HEADER_BYTES + 4) {
         for (int pass = 2; pass <= 3; pass++) {
-            if (pass == 3)
-                fix_hash(buf);
+            if (pass == 3) fix_hash(buf);
             fix_crc(buf, size);
             int kind = buf[12] & 1;
             int rc = parse_once(buf, size, NULL, -1);
             if (rc == ARM_OK || rc == ARM_ERR_MISMATCH || rc == ARM_ERR_RANGE ||
                 rc == ARM_ERR_INVALID) {
                 parse_once(buf, size, NULL, kind);
-                for (int i = 0; i < g_n_scn; i++)
-                    parse_once(buf, size, &g_scn[i], kind);
+                for (int i = 0; i < g_n_scn; i++) parse_once(buf, size, &g_scn[i], kind);
             }
         }
     }

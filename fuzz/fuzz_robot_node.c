@@ -32,30 +32,35 @@ static void on_state(arm_node_t *n, const uint8_t *p, size_t len, int32_t *last_
     int rc = arm_node_on_state_bytes(n, p, len);
     if (!decodes) {
         FUZZ_CHECK(rc == ARM_ERR_FORMAT, "undecodable state gave %d", rc);
-        FUZZ_CHECK(n->core.stats.cmds == cmds && n->core.cmd_len == -7, "undecodable state answered");
+        FUZZ_CHECK(n->core.stats.cmds == cmds && n->core.cmd_len == -7,
+                   "undecodable state answered");
         return;
     }
     if (st.robot_id != 1) {
         FUZZ_CHECK(rc == ARM_ERR_MISMATCH, "state of robot %d gave %d", st.robot_id, rc);
-        FUZZ_CHECK(n->core.stats.cmds == cmds && n->core.cmd_len == -7, "other robot's state answered");
+        FUZZ_CHECK(n->core.stats.cmds == cmds && n->core.cmd_len == -7,
+                   "other robot's state answered");
         return;
     }
     if (rc == ARM_ERR_STATE) {
         /* out of context (another mission not at its start, time not increasing, utime
          * outside its step): not answered */
-        FUZZ_CHECK(n->core.stats.cmds == cmds && n->core.cmd_len == -7, "out-of-context state answered");
+        FUZZ_CHECK(n->core.stats.cmds == cmds && n->core.cmd_len == -7,
+                   "out-of-context state answered");
         return;
     }
     FUZZ_CHECK(rc == ARM_OK || rc == ARM_ERR_INVALID, "state gave %d", rc);
     FUZZ_CHECK(n->core.stats.cmds == cmds + 1 && n->core.cmd_len > 0, "state not answered once");
     armchair_robot_cmd_t c;
     memset(&c, 0, sizeof c);
-    FUZZ_CHECK(armchair_robot_cmd_t_decode(n->core.cmd_buf, 0, n->core.cmd_len, &c) == n->core.cmd_len,
+    FUZZ_CHECK(armchair_robot_cmd_t_decode(n->core.cmd_buf, 0, n->core.cmd_len, &c) ==
+                   n->core.cmd_len,
                "command does not decode");
     FUZZ_CHECK(c.robot_id == 1 && c.utime == st.utime && c.mission_id == st.mission_id,
                "command answers another state");
     FUZZ_CHECK(c.mode >= ARMCHAIR_ROBOT_CMD_T_MODE_TRACKING &&
-               c.mode <= ARMCHAIR_ROBOT_CMD_T_MODE_STOPPED, "mode %d", c.mode);
+                   c.mode <= ARMCHAIR_ROBOT_CMD_T_MODE_STOPPED,
+               "mode %d", c.mode);
     FUZZ_CHECK(c.rejected_msgs >= *last_rejected, "rejected_msgs went down");
     *last_rejected = c.rejected_msgs;
     if (rc == ARM_ERR_INVALID) {
@@ -64,12 +69,15 @@ static void on_state(arm_node_t *n, const uint8_t *p, size_t len, int32_t *last_
         /* F5 (fixed in b6ff95a): a rejected state is never acted on, so it cannot switch
          * the mission (the controller's plan would be dropped). */
         if (had_mission)
-            FUZZ_CHECK(n->core.ctrl.mission_id == mission, "an invalid state switched the mission "
-                       "from %lld to %lld", (long long)mission, (long long)n->core.ctrl.mission_id);
+            FUZZ_CHECK(n->core.ctrl.mission_id == mission,
+                       "an invalid state switched the mission "
+                       "from %lld to %lld",
+                       (long long)mission, (long long)n->core.ctrl.mission_id);
     }
     /* F4 (fixed in the node by b6ff95a: absurd states are rejected before the controller) */
     for (int j = 0; j < 2; j++)
-        FUZZ_CHECK(isfinite(c.accel_mps2[j]) && fabs(c.accel_mps2[j]) <= n->core.ctrl.set.a_max_mps2,
+        FUZZ_CHECK(isfinite(c.accel_mps2[j]) &&
+                       fabs(c.accel_mps2[j]) <= n->core.ctrl.set.a_max_mps2,
                    "acceleration %g", c.accel_mps2[j]);
 }
 
@@ -84,8 +92,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
         uint8_t kind = data[pos];
         size_t len = (size_t)data[pos + 1] << 8 | data[pos + 2];
         pos += 3;
-        if (len > size - pos)
-            len = size - pos;
+        if (len > size - pos) len = size - pos;
         /* exact-size heap copy: ASan sees any read past the message */
         uint8_t *msg = malloc(len ? len : 1);
         FUZZ_CHECK(msg != NULL, "malloc");
@@ -103,7 +110,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
         free(msg);
         const arm_node_stats_t *s = &n.core.stats;
         FUZZ_CHECK(s->plans_applied + s->plans_rejected <= s->plans + 1 && s->cmds <= s->states &&
-                   s->garbage <= s->plans + s->states, "counters do not add up");
+                       s->garbage <= s->plans + s->states,
+                   "counters do not add up");
     }
     arm_node_cleanup(&n);
     return 0;

@@ -43,8 +43,8 @@ static void check_name(const char *name) {
     FUZZ_CHECK(n >= 1 && n <= 63, "name length %zu", n);
     for (size_t i = 0; i < n; i++) {
         char ch = name[i];
-        bool ok = (ch >= 'A' && ch <= 'Z') || (ch >= 'a' && ch <= 'z') || (ch >= '0' && ch <= '9') ||
-                  ch == '_' || ch == '.' || ch == '-';
+        bool ok = (ch >= 'A' && ch <= 'Z') || (ch >= 'a' && ch <= 'z') ||
+                  (ch >= '0' && ch <= '9') || ch == '_' || ch == '.' || ch == '-';
         FUZZ_CHECK(ok, "name has character 0x%02x", (unsigned char)ch);
     }
 }
@@ -58,8 +58,7 @@ static void check_scenario(const arm_scenario_t *s) {
     check_cell(s->human_start, "human start");
     FUZZ_CHECK(!arm_scenario_is_obstacle(s, s->terminal), "terminal on an obstacle");
     FUZZ_CHECK(!arm_scenario_is_obstacle(s, s->human_start), "human start on an obstacle");
-    FUZZ_CHECK(s->n_targets >= 0 && s->n_targets <= ARM_MAX_TARGETS, "n_targets %d",
-               s->n_targets);
+    FUZZ_CHECK(s->n_targets >= 0 && s->n_targets <= ARM_MAX_TARGETS, "n_targets %d", s->n_targets);
     FUZZ_CHECK(s->n_robots >= 0 && s->n_robots <= ARM_MAX_ROBOTS, "n_robots %d", s->n_robots);
     for (int e = 0; e < s->n_targets; e++) {
         const arm_target_t *t = &s->targets[e];
@@ -136,15 +135,16 @@ static void check_same(const arm_scenario_t *a, const arm_scenario_t *b) {
     FUZZ_CHECK(strcmp(a->name, b->name) == 0, "load: name '%s' vs '%s'", a->name, b->name);
     const arm_params_t *p = &a->params, *q = &b->params;
     FUZZ_CHECK(p->substeps == q->substeps && p->max_steps == q->max_steps &&
-               p->horizon_max == q->horizon_max, "load: integer parameters differ");
-    const double pa[] = { p->sample_period_s, p->reward_a, p->reward_b, p->reward_collision,
-                          p->reward_move, p->reward_fail, p->gamma, p->robot_size_m,
-                          p->human_size_x_m, p->human_size_y_m, p->v_max_mps, p->a_max_mps2,
-                          p->comm_radius_m, p->gamma_u, p->gamma_t };
-    const double qa[] = { q->sample_period_s, q->reward_a, q->reward_b, q->reward_collision,
-                          q->reward_move, q->reward_fail, q->gamma, q->robot_size_m,
-                          q->human_size_x_m, q->human_size_y_m, q->v_max_mps, q->a_max_mps2,
-                          q->comm_radius_m, q->gamma_u, q->gamma_t };
+                   p->horizon_max == q->horizon_max,
+               "load: integer parameters differ");
+    const double pa[] = { p->sample_period_s, p->reward_a,       p->reward_b,  p->reward_collision,
+                          p->reward_move,     p->reward_fail,    p->gamma,     p->robot_size_m,
+                          p->human_size_x_m,  p->human_size_y_m, p->v_max_mps, p->a_max_mps2,
+                          p->comm_radius_m,   p->gamma_u,        p->gamma_t };
+    const double qa[] = { q->sample_period_s, q->reward_a,       q->reward_b,  q->reward_collision,
+                          q->reward_move,     q->reward_fail,    q->gamma,     q->robot_size_m,
+                          q->human_size_x_m,  q->human_size_y_m, q->v_max_mps, q->a_max_mps2,
+                          q->comm_radius_m,   q->gamma_u,        q->gamma_t };
     FUZZ_CHECK(memcmp(pa, qa, sizeof pa) == 0, "load: real parameters differ");
     FUZZ_CHECK(memcmp(a->obstacle, b->obstacle, sizeof a->obstacle) == 0, "load: obstacles");
     FUZZ_CHECK(arm_cell_eq(a->terminal, b->terminal) && arm_cell_eq(a->human_start, b->human_start),
@@ -152,7 +152,8 @@ static void check_same(const arm_scenario_t *a, const arm_scenario_t *b) {
     FUZZ_CHECK(a->n_targets == b->n_targets && a->n_robots == b->n_robots, "load: counts differ");
     for (int e = 0; e < a->n_targets && e < ARM_MAX_TARGETS; e++)
         FUZZ_CHECK(a->targets[e].type == b->targets[e].type &&
-                   arm_cell_eq(a->targets[e].cell, b->targets[e].cell), "load: target %d", e);
+                       arm_cell_eq(a->targets[e].cell, b->targets[e].cell),
+                   "load: target %d", e);
     for (int k = 0; k < a->n_robots && k < ARM_MAX_ROBOTS; k++)
         FUZZ_CHECK(arm_cell_eq(a->robot_start[k], b->robot_start[k]), "load: robot %d", k + 1);
 }
@@ -164,8 +165,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     /* Copy into an exact-size heap buffer so ASan sees any read past the end. */
     char *text = malloc(size ? size : 1);
     FUZZ_CHECK(text != NULL, "malloc");
-    if (size)
-        memcpy(text, data, size);
+    if (size) memcpy(text, data, size);
 
     memset(&s1, 0xA5, sizeof s1);
     int rc = arm_scenario_parse(&s1, text, size, g_path, err1, sizeof err1);
@@ -194,8 +194,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
             fuzz_check_errmsg(err2, sizeof err2);
             FUZZ_CHECK(rc2 == rc, "load gave %d, parse %d ('%s' / '%s')", rc2, rc, err2, err1);
             if (rc != ARM_OK)
-                FUZZ_CHECK(strcmp(err1, err2) == 0, "messages differ: parse '%s', load '%s'",
-                           err1, err2);
+                FUZZ_CHECK(strcmp(err1, err2) == 0, "messages differ: parse '%s', load '%s'", err1,
+                           err2);
             else
                 check_same(&s1, &s2);
         }

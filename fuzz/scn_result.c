@@ -29,14 +29,13 @@ int main(int argc, char **argv) {
         int rc = arm_scenario_load(&s, argv[i], err, sizeof err);
         printf("%s\t%d\t", argv[i], rc);
         if (rc != ARM_OK) {
-            for (const unsigned char *p = (const unsigned char *)err; *p; p++)
-                printf("%02x", *p);
+            for (const unsigned char *p = (const unsigned char *)err; *p; p++) printf("%02x", *p);
             printf("\n");
             continue;
         }
         printf("%s\t%016llx\t%d:%d\t%d:%d\t", s.name,
-               (unsigned long long)arm_scenario_layout_hash(&s), s.human_start.c,
-               s.human_start.r, s.terminal.c, s.terminal.r);
+               (unsigned long long)arm_scenario_layout_hash(&s), s.human_start.c, s.human_start.r,
+               s.terminal.c, s.terminal.r);
         for (int e = 0; e < s.n_targets; e++)
             printf("%s%d:%d:%d", e ? "," : "", (int)s.targets[e].type, s.targets[e].cell.c,
                    s.targets[e].cell.r);
@@ -48,8 +47,8 @@ int main(int argc, char **argv) {
                "%.17g %.17g %.17g %.17g\n",
                p->sample_period_s, p->substeps, p->max_steps, p->horizon_max, p->reward_a,
                p->reward_b, p->reward_collision, p->reward_move, p->reward_fail, p->gamma,
-               p->robot_size_m, p->human_size_x_m, p->human_size_y_m, p->v_max_mps,
-               p->a_max_mps2, p->comm_radius_m, p->gamma_u, p->gamma_t);
+               p->robot_size_m, p->human_size_x_m, p->human_size_y_m, p->v_max_mps, p->a_max_mps2,
+               p->comm_radius_m, p->gamma_u, p->gamma_t);
     }
     return 0;
 }

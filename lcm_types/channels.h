@@ -12,7 +12,7 @@
 #define ARM_CHAN_MISSION_SUMMARY "MISSION_SUMMARY"
 #define ARM_CHAN_ROBOT_STATE_RE  "ROBOT_STATE_[1-9]"
 #define ARM_CHAN_ROBOT_CMD_RE    "ROBOT_CMD_[1-9]"
-#define ARM_CHAN_LEN 32
+#define ARM_CHAN_LEN             32
 
 static inline const char *arm_chan_robot_state(char buf[ARM_CHAN_LEN], int robot_id) {
     snprintf(buf, ARM_CHAN_LEN, "ROBOT_STATE_%d", robot_id);

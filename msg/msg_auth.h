@@ -38,18 +38,18 @@ typedef enum arm_msg_auth_mode {
 } arm_msg_auth_mode_t;
 
 typedef struct arm_msg_auth_settings {
-    const char *key_path;   /* --key FILE (mode 0600); NULL only with insecure */
-    bool insecure;          /* --insecure */
-    bool replay;            /* --replay: verify any age, sign nothing */
-    int64_t max_age_us;     /* first message of a sender; default ARM_AUTH_DEFAULT_MAX_AGE_US */
+    const char *key_path; /* --key FILE (mode 0600); NULL only with insecure */
+    bool insecure;        /* --insecure */
+    bool replay;          /* --replay: verify any age, sign nothing */
+    int64_t max_age_us;   /* first message of a sender; default ARM_AUTH_DEFAULT_MAX_AGE_US */
 } arm_msg_auth_settings_t;
 
 typedef struct arm_msg_auth {
     arm_msg_auth_mode_t mode;
-    int sender;                     /* this process's sender id */
+    int sender; /* this process's sender id */
     arm_auth_signer_t signer;
-    arm_auth_verifier_t verifier;   /* counts per verdict: verifier.counts */
-    int64_t unchecked;              /* insecure: messages taken without a check */
+    arm_auth_verifier_t verifier; /* counts per verdict: verifier.counts */
+    int64_t unchecked;            /* insecure: messages taken without a check */
 } arm_msg_auth_t;
 
 void arm_msg_auth_default_settings(arm_msg_auth_settings_t *s);
@@ -63,17 +63,19 @@ int arm_msg_auth_validate_settings(const arm_msg_auth_settings_t *s, char *err, 
  * log, ARM_MSG_AUTH_CLI_REPLAY (--replay) into the long options table and hand every id the
  * parser returns to arm_msg_auth_cli_option: true when it was one of these (recorded in s). */
 enum { ARM_MSG_AUTH_OPT_KEY = 0x4100, ARM_MSG_AUTH_OPT_INSECURE, ARM_MSG_AUTH_OPT_REPLAY };
-#define ARM_MSG_AUTH_CLI_OPTIONS                                                             \
-    { "key", 1 /* required_argument */, NULL, ARM_MSG_AUTH_OPT_KEY },                        \
-    { "insecure", 0 /* no_argument */, NULL, ARM_MSG_AUTH_OPT_INSECURE }
-#define ARM_MSG_AUTH_CLI_REPLAY { "replay", 0 /* no_argument */, NULL, ARM_MSG_AUTH_OPT_REPLAY }
+#define ARM_MSG_AUTH_CLI_OPTIONS                                         \
+    { "key", 1 /* required_argument */, NULL, ARM_MSG_AUTH_OPT_KEY }, {  \
+        "insecure", 0 /* no_argument */, NULL, ARM_MSG_AUTH_OPT_INSECURE \
+    }
+#define ARM_MSG_AUTH_CLI_REPLAY \
+    { "replay", 0 /* no_argument */, NULL, ARM_MSG_AUTH_OPT_REPLAY }
 bool arm_msg_auth_cli_option(arm_msg_auth_settings_t *s, int id, const char *arg);
 
 /* Validate s, start libsodium, load the key (core/auth.h: mode 0600 enforced) and set the
  * process's sender id. ARM_OK, or the error with err saying why (the key file's name, its
  * mode and the chmod to run). */
-int arm_msg_auth_init(arm_msg_auth_t *a, const arm_msg_auth_settings_t *s, int sender,
-                      char *err, size_t errlen);
+int arm_msg_auth_init(arm_msg_auth_t *a, const arm_msg_auth_settings_t *s, int sender, char *err,
+                      size_t errlen);
 
 /* The receive path's first step for data[0..len) on channel: ARM_AUTH_OK with
  * *payload_len the encoded message's length (insecure: len, unchecked), else the reason,
@@ -84,8 +86,7 @@ arm_auth_verdict_t arm_msg_auth_recv(arm_msg_auth_t *a, const char *channel, con
 /* The send path's last step: sign buf[0..len) (capacity cap) in place. Returns the length
  * to publish: len + ARM_AUTH_TRAILER_BYTES when signed, len in replay and insecure modes;
  * a negative arm_err_t when buf is too small. A repeat is sealed again (a new counter). */
-int arm_msg_auth_seal(arm_msg_auth_t *a, const char *channel, uint8_t *buf, size_t len,
-                      size_t cap);
+int arm_msg_auth_seal(arm_msg_auth_t *a, const char *channel, uint8_t *buf, size_t len, size_t cap);
 
 /* "signed", "replay" or "insecure". */
 const char *arm_msg_auth_mode_name(const arm_msg_auth_t *a);

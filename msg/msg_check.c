@@ -6,8 +6,8 @@
 #include <stdio.h>
 #include <string.h>
 
-__attribute__((format(printf, 3, 4)))
-static int check_fail(char *why, size_t n, const char *fmt, ...) {
+__attribute__((format(printf, 3, 4))) static int check_fail(char *why, size_t n, const char *fmt,
+                                                            ...) {
     if (why && n > 0) {
         va_list ap;
         va_start(ap, fmt);
@@ -17,15 +17,17 @@ static int check_fail(char *why, size_t n, const char *fmt, ...) {
     return 0;
 }
 
-bool arm_check_real(double v) { return isfinite(v) && fabs(v) <= ARM_CHECK_MAX_ABS; }
+bool arm_check_real(double v) {
+    return isfinite(v) && fabs(v) <= ARM_CHECK_MAX_ABS;
+}
 
-bool arm_check_utime(int64_t u) { return u >= 0 && u <= ARM_CHECK_MAX_UTIME; }
+bool arm_check_utime(int64_t u) {
+    return u >= 0 && u <= ARM_CHECK_MAX_UTIME;
+}
 
 /* ROBOT_CMD_<id> as the sim receives it; n_robots = the team size (1..9). */
-int arm_check_robot_cmd_msg(const armchair_robot_cmd_t *m, int n_robots, char *why,
-                            size_t n) {
-    if (!m)
-        return check_fail(why, n, "NULL"), ARM_ERR_INVALID;
+int arm_check_robot_cmd_msg(const armchair_robot_cmd_t *m, int n_robots, char *why, size_t n) {
+    if (!m) return check_fail(why, n, "NULL"), ARM_ERR_INVALID;
     if (m->robot_id < 1 || m->robot_id > n_robots || m->robot_id > ARM_MAX_ROBOTS)
         return check_fail(why, n, "robot id %d outside 1..%d", (int)m->robot_id, n_robots),
                ARM_ERR_RANGE;
@@ -35,14 +37,16 @@ int arm_check_robot_cmd_msg(const armchair_robot_cmd_t *m, int n_robots, char *w
         return check_fail(why, n, "unknown mode %d", (int)m->mode), ARM_ERR_RANGE;
     if (m->plan_step < -1 || m->plan_step > ARM_MAX_HORIZON)
         return check_fail(why, n, "plan step %d outside -1..%d", (int)m->plan_step,
-                          ARM_MAX_HORIZON), ARM_ERR_RANGE;
+                          ARM_MAX_HORIZON),
+               ARM_ERR_RANGE;
     if (m->plan_utime < -1 || m->plan_utime > ARM_CHECK_MAX_UTIME)
         return check_fail(why, n, "plan utime %lld out of range", (long long)m->plan_utime),
                ARM_ERR_RANGE;
     for (int a = 0; a < 2; a++)
         if (!arm_check_real(m->accel_mps2[a]))
             return check_fail(why, n, "acceleration[%d] = %g not finite or absurd", a,
-                              m->accel_mps2[a]), ARM_ERR_INVALID;
+                              m->accel_mps2[a]),
+                   ARM_ERR_INVALID;
     if (m->rejected_msgs < 0)
         return check_fail(why, n, "rejected_msgs %d < 0", (int)m->rejected_msgs), ARM_ERR_RANGE;
     return ARM_OK;
@@ -52,9 +56,9 @@ int arm_check_robot_cmd_msg(const armchair_robot_cmd_t *m, int n_robots, char *w
  * every robot, predictions, allocation. Diagnostics (objective, bound, gap, timings) may be
  * NaN and are not read. */
 int arm_check_plan_msg(const armchair_plan_t *m, int n_robots, char *why, size_t n) {
-    if (!m)
-        return check_fail(why, n, "NULL"), ARM_ERR_INVALID;
-    if (m->n_robots < 1 || m->n_robots > ARM_MAX_ROBOTS || (n_robots > 0 && m->n_robots != n_robots))
+    if (!m) return check_fail(why, n, "NULL"), ARM_ERR_INVALID;
+    if (m->n_robots < 1 || m->n_robots > ARM_MAX_ROBOTS ||
+        (n_robots > 0 && m->n_robots != n_robots))
         return check_fail(why, n, "%d robots, expected %d", (int)m->n_robots, n_robots),
                ARM_ERR_CAPACITY;
     if (m->horizon < 0 || m->horizon > ARM_MAX_HORIZON)
@@ -64,8 +68,8 @@ int arm_check_plan_msg(const armchair_plan_t *m, int n_robots, char *why, size_t
         return check_fail(why, n, "n_pred %d outside 0..%d", (int)m->n_pred, ARM_MAX_HORIZON + 1),
                ARM_ERR_CAPACITY;
     if (m->n_targets < 0 || m->n_targets > ARM_MAX_TARGETS)
-        return check_fail(why, n, "n_targets %d outside 0..%d", (int)m->n_targets,
-                          ARM_MAX_TARGETS), ARM_ERR_CAPACITY;
+        return check_fail(why, n, "n_targets %d outside 0..%d", (int)m->n_targets, ARM_MAX_TARGETS),
+               ARM_ERR_CAPACITY;
     if (m->step < 0 || m->step > ARM_CHECK_MAX_STEP)
         return check_fail(why, n, "step %d outside 0..%d", (int)m->step, ARM_CHECK_MAX_STEP),
                ARM_ERR_RANGE;
@@ -108,10 +112,9 @@ int arm_check_plan_msg(const armchair_plan_t *m, int n_robots, char *why, size_t
 
 /* TEAM_STATE as armchair-planner receives it: n_robots and n_targets are the planner's
  * (the scenario's target cells and types are compared by the planner). */
-int arm_check_team_state_msg(const armchair_team_state_t *m, int n_robots, int n_targets,
-                             char *why, size_t n) {
-    if (!m)
-        return check_fail(why, n, "NULL"), ARM_ERR_INVALID;
+int arm_check_team_state_msg(const armchair_team_state_t *m, int n_robots, int n_targets, char *why,
+                             size_t n) {
+    if (!m) return check_fail(why, n, "NULL"), ARM_ERR_INVALID;
     if (m->n_robots != n_robots || m->n_robots < 0 || m->n_robots > ARM_MAX_ROBOTS)
         return check_fail(why, n, "%d robots, expected %d", (int)m->n_robots, n_robots),
                ARM_ERR_CAPACITY;
@@ -128,7 +131,8 @@ int arm_check_team_state_msg(const armchair_team_state_t *m, int n_robots, int n
         return check_fail(why, n, "unknown status %d", (int)m->status), ARM_ERR_RANGE;
     if (m->human_c < 0 || m->human_c >= ARM_GRID || m->human_r < 0 || m->human_r >= ARM_GRID)
         return check_fail(why, n, "human cell (%d,%d) outside the grid", (int)m->human_c,
-                          (int)m->human_r), ARM_ERR_RANGE;
+                          (int)m->human_r),
+               ARM_ERR_RANGE;
     if (!arm_check_real(m->human_x_m) || !arm_check_real(m->human_y_m))
         return check_fail(why, n, "human position not finite or absurd"), ARM_ERR_INVALID;
     for (int e = 0; e < m->n_targets; e++) {
@@ -136,11 +140,12 @@ int arm_check_team_state_msg(const armchair_team_state_t *m, int n_robots, int n
             return check_fail(why, n, "target %d type %d", e + 1, (int)m->target_type[e]),
                    ARM_ERR_RANGE;
         if (m->target_remaining[e] != 0 && m->target_remaining[e] != 1)
-            return check_fail(why, n, "target %d remaining %d", e + 1,
-                              (int)m->target_remaining[e]), ARM_ERR_RANGE;
+            return check_fail(why, n, "target %d remaining %d", e + 1, (int)m->target_remaining[e]),
+                   ARM_ERR_RANGE;
         if (m->target_captured_by[e] < -1 || m->target_captured_by[e] > m->n_robots)
             return check_fail(why, n, "target %d captured by %d", e + 1,
-                              (int)m->target_captured_by[e]), ARM_ERR_RANGE;
+                              (int)m->target_captured_by[e]),
+                   ARM_ERR_RANGE;
     }
     for (int i = 0; i < m->n_robots; i++) {
         for (int j = 0; j < 4; j++)
@@ -155,18 +160,16 @@ int arm_check_team_state_msg(const armchair_team_state_t *m, int n_robots, int n
 }
 
 /* ROBOT_STATE_<id> as firmware robot_id receives it. ARM_ERR_MISMATCH: another robot's. */
-int arm_check_robot_state_msg(const armchair_robot_state_t *m, int robot_id, char *why,
-                              size_t n) {
-    if (!m)
-        return check_fail(why, n, "NULL"), ARM_ERR_INVALID;
+int arm_check_robot_state_msg(const armchair_robot_state_t *m, int robot_id, char *why, size_t n) {
+    if (!m) return check_fail(why, n, "NULL"), ARM_ERR_INVALID;
     if (m->robot_id != robot_id)
         return check_fail(why, n, "for robot %d", (int)m->robot_id), ARM_ERR_MISMATCH;
     if (!arm_check_utime(m->utime))
         return check_fail(why, n, "utime %lld out of range", (long long)m->utime), ARM_ERR_INVALID;
     if (m->step < 0 || m->step > ARM_CHECK_MAX_STEP || m->substep < 0 ||
         m->substep >= ARM_CHECK_MAX_SUBSTEPS)
-        return check_fail(why, n, "step %d substep %d out of range", (int)m->step,
-                          (int)m->substep), ARM_ERR_INVALID;
+        return check_fail(why, n, "step %d substep %d out of range", (int)m->step, (int)m->substep),
+               ARM_ERR_INVALID;
     for (int j = 0; j < 4; j++)
         if (!arm_check_real(m->x[j]))
             return check_fail(why, n, "x[%d] = %g not finite or absurd", j, m->x[j]),
@@ -182,15 +185,12 @@ static int32_t be32(const uint8_t *p) {
 /* One LCM string at *pos: int32 length L (NUL included), then L bytes whose only NUL is the
  * last. Advances *pos. */
 static bool string_ok(const uint8_t *data, size_t size, size_t *pos) {
-    if (size - *pos < 4)
-        return false;
+    if (size - *pos < 4) return false;
     int32_t len = be32(data + *pos);
     *pos += 4;
-    if (len < 1 || (size_t)len > size - *pos)
-        return false;
+    if (len < 1 || (size_t)len > size - *pos) return false;
     const uint8_t *s = data + *pos;
-    if (s[len - 1] != 0 || memchr(s, 0, (size_t)len - 1) != NULL)
-        return false;
+    if (s[len - 1] != 0 || memchr(s, 0, (size_t)len - 1) != NULL) return false;
     *pos += (size_t)len;
     return true;
 }
@@ -199,7 +199,7 @@ static bool string_ok(const uint8_t *data, size_t size, size_t *pos) {
  * scenario, method (strings), then ARM_SUMMARY_WIRE_INTS int32. */
 bool arm_check_summary_wire(const uint8_t *data, size_t size) {
     size_t pos = 4 * 8;
-    if (!data || size < pos)
-        return false;
-    return string_ok(data, size, &pos) && string_ok(data, size, &pos) && size - pos >= ARM_SUMMARY_WIRE_INTS * 4;
+    if (!data || size < pos) return false;
+    return string_ok(data, size, &pos) && string_ok(data, size, &pos) &&
+           size - pos >= ARM_SUMMARY_WIRE_INTS * 4;
 }

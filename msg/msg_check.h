@@ -31,10 +31,10 @@
 #include "armchair_team_state_t.h"
 #include "core/arm_common.h"
 
-#define ARM_CHECK_MAX_ABS 1e3                /* |m|, |m/s|, |m/s^2| beyond this: absurd */
-#define ARM_CHECK_MAX_STEP 1000              /* the sim's --max-steps cap */
-#define ARM_CHECK_MAX_SUBSTEPS 100           /* ARM_WORLD_MAX_SUBSTEPS */
-#define ARM_CHECK_MAX_UTIME 10000000000000LL /* 1e13 us (115 days) */
+#define ARM_CHECK_MAX_ABS      1e3              /* |m|, |m/s|, |m/s^2| beyond this: absurd */
+#define ARM_CHECK_MAX_STEP     1000             /* the sim's --max-steps cap */
+#define ARM_CHECK_MAX_SUBSTEPS 100              /* ARM_WORLD_MAX_SUBSTEPS */
+#define ARM_CHECK_MAX_UTIME    10000000000000LL /* 1e13 us (115 days) */
 
 /* v finite and |v| <= ARM_CHECK_MAX_ABS. */
 bool arm_check_real(double v);
@@ -52,13 +52,12 @@ int arm_check_plan_msg(const armchair_plan_t *m, int n_robots, char *why, size_t
 
 /* TEAM_STATE as armchair-planner receives it: n_robots and n_targets are the planner's
  * (the scenario's target cells and types are compared by the planner). */
-int arm_check_team_state_msg(const armchair_team_state_t *m, int n_robots, int n_targets,
-                             char *why, size_t n);
+int arm_check_team_state_msg(const armchair_team_state_t *m, int n_robots, int n_targets, char *why,
+                             size_t n);
 
 /* ROBOT_STATE_<id> as firmware robot_id receives it. ARM_ERR_MISMATCH (another robot's) is
  * checked first, so a receiver can tell "not mine" from "mine but bad". */
-int arm_check_robot_state_msg(const armchair_robot_state_t *m, int robot_id, char *why,
-                              size_t n);
+int arm_check_robot_state_msg(const armchair_robot_state_t *m, int robot_id, char *why, size_t n);
 
 /* MISSION_SUMMARY on the wire, BEFORE armchair_mission_summary_t_decode runs: LCM 1.3.1's
  * string decoder mallocs the announced length before checking it against the buffer and

@@ -9,12 +9,15 @@
 
 /* The wire's capacities are the core's. */
 _Static_assert(sizeof(((armchair_plan_t *)0)->robot_x) ==
-                   sizeof(double) * ARM_MAX_ROBOTS * (ARM_MAX_HORIZON + 1) * 4, "plan x");
+                   sizeof(double) * ARM_MAX_ROBOTS * (ARM_MAX_HORIZON + 1) * 4,
+               "plan x");
 _Static_assert(sizeof(((armchair_plan_t *)0)->robot_u) ==
-                   sizeof(double) * ARM_MAX_ROBOTS * ARM_MAX_HORIZON * 2, "plan u");
+                   sizeof(double) * ARM_MAX_ROBOTS * ARM_MAX_HORIZON * 2,
+               "plan u");
 _Static_assert(sizeof(((armchair_plan_t *)0)->target_agent) == ARM_MAX_TARGETS, "targets");
 _Static_assert(ARMCHAIR_PLAN_T_STATUS_OPTIMAL == ARM_PLAN_OPTIMAL &&
-                   ARMCHAIR_PLAN_T_STATUS_DONE == ARM_PLAN_DONE, "plan status values");
+                   ARMCHAIR_PLAN_T_STATUS_DONE == ARM_PLAN_DONE,
+               "plan status values");
 _Static_assert(ARMCHAIR_PLAN_T_GUARANTEE_NONE == ARM_GUARANTEE_NONE &&
                    ARMCHAIR_PLAN_T_GUARANTEE_SAMPLES == ARM_GUARANTEE_SAMPLES &&
                    ARMCHAIR_PLAN_T_GUARANTEE_FIRST_STEP == ARM_GUARANTEE_FIRST_STEP &&
@@ -22,27 +25,21 @@ _Static_assert(ARMCHAIR_PLAN_T_GUARANTEE_NONE == ARM_GUARANTEE_NONE &&
                    ARMCHAIR_PLAN_T_GUARANTEE_CONTINUOUS == ARM_GUARANTEE_CONTINUOUS,
                "plan guarantee values");
 
-static int cell_of(double v)
-{
+static int cell_of(double v) {
     double f = floor(v);
-    if (f < 0.0)
-        return 0;
-    if (f > ARM_GRID - 1)
-        return ARM_GRID - 1;
+    if (f < 0.0) return 0;
+    if (f > ARM_GRID - 1) return ARM_GRID - 1;
     return (int)f;
 }
 
 int arm_plan_from_lcm(const armchair_plan_t *msg, int n_robots, arm_plan_t *out, char *why,
-                      size_t n)
-{
+                      size_t n) {
     if (!out) {
-        if (why && n > 0)
-            snprintf(why, n, "NULL");
+        if (why && n > 0) snprintf(why, n, "NULL");
         return ARM_ERR_INVALID;
     }
     int rc = arm_check_plan_msg(msg, n_robots, why, n);
-    if (rc != ARM_OK)
-        return rc;
+    if (rc != ARM_OK) return rc;
     const int nr = msg->n_robots, hz = msg->horizon;
     memset(out, 0, sizeof(*out));
     out->utime = msg->utime;

@@ -50,15 +50,14 @@
 #include "lcm_types/channels.h"
 #include "msg/msg_auth.h"
 
-#define BRIDGE_QUEUE 1000          /* LCM subscription queue, messages */
-#define BRIDGE_CONFIG_PERIOD_MS 1000
+#define BRIDGE_QUEUE              1000 /* LCM subscription queue, messages */
+#define BRIDGE_CONFIG_PERIOD_MS   1000
 #define BRIDGE_CONNECT_TIMEOUT_MS 10000
-#define BRIDGE_STATS_WAIT_MS 1000 /* run_mission.sh allows 1.5 s for a clean exit */
+#define BRIDGE_STATS_WAIT_MS      1000 /* run_mission.sh allows 1.5 s for a clean exit */
 
 static volatile sig_atomic_t g_stop = 0; /* the one file-scope variable: for the handler */
 
-static void on_signal(int sig)
-{
+static void on_signal(int sig) {
     (void)sig;
     g_stop = 1;
 }
@@ -89,20 +88,18 @@ typedef struct bridge {
     bool have_stats;
     int64_t stats[ARM_PIL_STATS_N];
     arm_msg_auth_settings_t auth_set;
-    arm_msg_auth_t auth;           /* verifies PLAN / ROBOT_STATE, signs ROBOT_CMD */
+    arm_msg_auth_t auth; /* verifies PLAN / ROBOT_STATE, signs ROBOT_CMD */
     int64_t auth_refused, auth_log_ms;
     uint8_t signed_cmd[ARM_FRAME_MAX_PAYLOAD + ARM_AUTH_TRAILER_BYTES];
 } bridge_t;
 
-static int64_t now_ms(void)
-{
+static int64_t now_ms(void) {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return (int64_t)ts.tv_sec * 1000 + ts.tv_nsec / 1000000;
 }
 
-static void usage(FILE *f)
-{
+static void usage(FILE *f) {
     fprintf(f,
             "usage: armchair-pil-bridge --id I (--qemu ELF | --socket PATH) [options]\n"
             "  Robot I's firmware on an emulated Cortex-M4 (QEMU mps2-an386): relays PLAN and\n"
@@ -110,7 +107,8 @@ static void usage(FILE *f)
             "  ROBOT_CMD_<I> replies.\n"
             "options:\n"
             "  --id I                robot id, 1..%d (required)\n"
-            "  --qemu ELF            start qemu-system-arm with this image (build/m4/armchair-robot-m4.elf)\n"
+            "  --qemu ELF            start qemu-system-arm with this image "
+            "(build/m4/armchair-robot-m4.elf)\n"
             "  --socket PATH         connect to a running QEMU's serial socket instead\n"
             "  --icount-shift N      run QEMU with -icount shift=N: the virtual clock counts\n"
             "                        instructions (for the firmware's timings; ~30x slower)\n"
@@ -130,15 +128,26 @@ static void usage(FILE *f)
             ARM_MAX_ROBOTS);
 }
 
-static int parse_args(bridge_t *b, int argc, char **argv)
-{
+static int parse_args(bridge_t *b, int argc, char **argv) {
     b->icount_shift = -1;
     b->fault_seed = 1;
     b->plans_after = -1;
     arm_msg_auth_default_settings(&b->auth_set);
-    enum { O_QUIET = 256, O_ID, O_QEMU, O_SOCKET, O_ICOUNT_SHIFT, O_SCENARIO, O_LCM_URL,
-           O_STATS_OUT, O_CORRUPT_EVERY, O_DROP_EVERY, O_PLANS_AFTER, O_CUT_AFTER,
-           O_FAULT_SEED };
+    enum {
+        O_QUIET = 256,
+        O_ID,
+        O_QEMU,
+        O_SOCKET,
+        O_ICOUNT_SHIFT,
+        O_SCENARIO,
+        O_LCM_URL,
+        O_STATS_OUT,
+        O_CORRUPT_EVERY,
+        O_DROP_EVERY,
+        O_PLANS_AFTER,
+        O_CUT_AFTER,
+        O_FAULT_SEED
+    };
     static const struct option options[] = {
         { "quiet", no_argument, NULL, O_QUIET },
         { "id", required_argument, NULL, O_ID },
@@ -161,8 +170,7 @@ static int parse_args(bridge_t *b, int argc, char **argv)
     for (int id; (id = arm_cli_next(&c)) != ARM_CLI_END;) {
         const char *v = c.arg;
         long long n;
-        if (arm_msg_auth_cli_option(&b->auth_set, id, v))
-            continue;
+        if (arm_msg_auth_cli_option(&b->auth_set, id, v)) continue;
         switch (id) {
         case ARM_CLI_HELP: usage(stdout); exit(0);
         case ARM_CLI_ERROR: return -1;
@@ -212,14 +220,14 @@ static int parse_args(bridge_t *b, int argc, char **argv)
         return -1;
     }
     if (b->qemu_elf && access(b->qemu_elf, R_OK) != 0) {
-        fprintf(stderr, "armchair-pil-bridge: --qemu: cannot read '%s' (make firmware-m4)\n", b->qemu_elf);
+        fprintf(stderr, "armchair-pil-bridge: --qemu: cannot read '%s' (make firmware-m4)\n",
+                b->qemu_elf);
         return -1;
     }
     return 0;
 }
 
-static int build_settings(bridge_t *b)
-{
+static int build_settings(bridge_t *b) {
     arm_ctrl_default_settings(&b->set);
     if (b->scenario) {
         static arm_scenario_t scn;
@@ -243,14 +251,11 @@ static int build_settings(bridge_t *b)
 
 /* ---- serial side ------------------------------------------------------------------- */
 
-static int write_all(int fd, const uint8_t *p, size_t n)
-{
+static int write_all(int fd, const uint8_t *p, size_t n) {
     while (n > 0) {
         ssize_t w = write(fd, p, n);
-        if (w < 0 && errno == EINTR)
-            continue;
-        if (w <= 0)
-            return -1;
+        if (w < 0 && errno == EINTR) continue;
+        if (w <= 0) return -1;
         p += w;
         n -= (size_t)w;
     }
@@ -258,19 +263,16 @@ static int write_all(int fd, const uint8_t *p, size_t n)
 }
 
 /* One frame to the MCU, with the injected faults. */
-static int send_frame(bridge_t *b, uint8_t type, const uint8_t *p, size_t n)
-{
+static int send_frame(bridge_t *b, uint8_t type, const uint8_t *p, size_t n) {
     size_t w = arm_frame_encode(type, p, n, b->out, sizeof b->out);
-    if (w == 0)
-        return -1;
+    if (w == 0) return -1;
     b->frames_out++;
     if (b->cut_after > 0 && b->frames_out > b->cut_after) {
         (void)write_all(b->fd, b->out, w / 2);
         /* let QEMU take the half frame before the connection drops (it discards what it
          * has not passed to the UART when the peer goes): the socket drained, then 1 s */
         for (int t = 0, q = 1; q > 0 && t < 300; t++) {
-            if (ioctl(b->fd, TIOCOUTQ, &q) != 0)
-                break;
+            if (ioctl(b->fd, TIOCOUTQ, &q) != 0) break;
             usleep(10000);
         }
         usleep(1000000);
@@ -278,7 +280,8 @@ static int send_frame(bridge_t *b, uint8_t type, const uint8_t *p, size_t n)
                 b->id, b->cut_after, (long long)b->frames_out);
         _exit(3); /* as a crash: QEMU, if ours, is left to the caller */
     }
-    const bool stale = type == ARM_FRAME_PLAN && b->plans_after >= 0 && ++b->plan_frames > b->plans_after;
+    const bool stale =
+        type == ARM_FRAME_PLAN && b->plans_after >= 0 && ++b->plan_frames > b->plans_after;
     if (((b->corrupt_every > 0 && b->frames_out % b->corrupt_every == 0) || stale) && w > 4) {
         size_t k = 2 + arm_rng_uniform_int(&b->rng, (uint32_t)(w - 4));
         b->out[k] ^= (uint8_t)(1u << arm_rng_uniform_int(&b->rng, 8));
@@ -293,36 +296,29 @@ static int send_frame(bridge_t *b, uint8_t type, const uint8_t *p, size_t n)
     return write_all(b->fd, b->out, w);
 }
 
-static int send_config(bridge_t *b)
-{
+static int send_config(bridge_t *b) {
     uint8_t p[ARM_PIL_CONFIG_BYTES];
-    if (arm_pil_config_encode(p, sizeof p, b->id, &b->set) != ARM_PIL_CONFIG_BYTES)
-        return -1;
+    if (arm_pil_config_encode(p, sizeof p, b->id, &b->set) != ARM_PIL_CONFIG_BYTES) return -1;
     return send_frame(b, ARM_FRAME_CONFIG, p, sizeof p);
 }
 
-static bool on_begin(void *user, uint8_t type, uint16_t len)
-{
+static bool on_begin(void *user, uint8_t type, uint16_t len) {
     bridge_t *b = user;
     b->type = type;
     b->in_len = 0;
     return (type == ARM_FRAME_CMD || type == ARM_FRAME_STATS) && len <= sizeof b->in;
 }
 
-static void on_data(void *user, uint8_t byte)
-{
+static void on_data(void *user, uint8_t byte) {
     bridge_t *b = user;
-    if (b->in_len < sizeof b->in)
-        b->in[b->in_len++] = byte;
+    if (b->in_len < sizeof b->in) b->in[b->in_len++] = byte;
 }
 
 static void write_stats_file(const bridge_t *b);
 
-static void on_end(void *user, bool ok)
-{
+static void on_end(void *user, bool ok) {
     bridge_t *b = user;
-    if (!ok)
-        return;
+    if (!ok) return;
     if (b->type == ARM_FRAME_CMD) {
         memcpy(b->signed_cmd, b->in, b->in_len);
         int n = arm_msg_auth_seal(&b->auth, b->chan_cmd, b->signed_cmd, b->in_len,
@@ -339,28 +335,22 @@ static void on_end(void *user, bool ok)
     }
 }
 
-static int serial_read(bridge_t *b)
-{
+static int serial_read(bridge_t *b) {
     uint8_t buf[4096];
     ssize_t r = read(b->fd, buf, sizeof buf);
-    if (r < 0 && errno == EINTR)
-        return 0;
-    if (r <= 0)
-        return -1;
-    for (ssize_t i = 0; i < r; i++)
-        arm_frame_rx_push(&b->rx, buf[i]);
+    if (r < 0 && errno == EINTR) return 0;
+    if (r <= 0) return -1;
+    for (ssize_t i = 0; i < r; i++) arm_frame_rx_push(&b->rx, buf[i]);
     return 0;
 }
 
 /* ---- LCM side ---------------------------------------------------------------------- */
 
 /* Authentication first: false when refused (counted, logged once a second at most). */
-static bool bridge_auth(bridge_t *b, const char *ch, const lcm_recv_buf_t *rb, size_t *len)
-{
+static bool bridge_auth(bridge_t *b, const char *ch, const lcm_recv_buf_t *rb, size_t *len) {
     int sender = -1;
     arm_auth_verdict_t v = arm_msg_auth_recv(&b->auth, ch, rb->data, rb->data_size, len, &sender);
-    if (v == ARM_AUTH_OK)
-        return true;
+    if (v == ARM_AUTH_OK) return true;
     b->auth_refused++;
     if (!b->quiet && now_ms() - b->auth_log_ms >= 1000) {
         b->auth_log_ms = now_ms();
@@ -370,32 +360,29 @@ static bool bridge_auth(bridge_t *b, const char *ch, const lcm_recv_buf_t *rb, s
     return false;
 }
 
-static void on_plan(const lcm_recv_buf_t *rb, const char *ch, void *user)
-{
+static void on_plan(const lcm_recv_buf_t *rb, const char *ch, void *user) {
     bridge_t *b = user;
     b->plans++;
     size_t len;
-    if (!bridge_auth(b, ch, rb, &len))
-        return;
+    if (!bridge_auth(b, ch, rb, &len)) return;
     if (send_frame(b, ARM_FRAME_PLAN, rb->data, len) != 0 && !b->quiet)
-        fprintf(stderr, "armchair-pil-bridge %d: PLAN of %u bytes not sent\n", b->id, rb->data_size);
+        fprintf(stderr, "armchair-pil-bridge %d: PLAN of %u bytes not sent\n", b->id,
+                rb->data_size);
 }
 
-static void on_state(const lcm_recv_buf_t *rb, const char *ch, void *user)
-{
+static void on_state(const lcm_recv_buf_t *rb, const char *ch, void *user) {
     bridge_t *b = user;
     b->states++;
     size_t len;
-    if (!bridge_auth(b, ch, rb, &len))
-        return;
+    if (!bridge_auth(b, ch, rb, &len)) return;
     if (send_frame(b, ARM_FRAME_STATE, rb->data, len) != 0 && !b->quiet)
-        fprintf(stderr, "armchair-pil-bridge %d: state of %u bytes not sent\n", b->id, rb->data_size);
+        fprintf(stderr, "armchair-pil-bridge %d: state of %u bytes not sent\n", b->id,
+                rb->data_size);
 }
 
 /* ---- QEMU -------------------------------------------------------------------------- */
 
-static int start_qemu(bridge_t *b)
-{
+static int start_qemu(bridge_t *b) {
     snprintf(b->sock_dir, sizeof b->sock_dir, "/tmp/armchair-pil-XXXXXX");
     if (!mkdtemp(b->sock_dir)) {
         fprintf(stderr, "armchair-pil-bridge: mkdtemp: %s\n", strerror(errno));
@@ -408,8 +395,7 @@ static int start_qemu(bridge_t *b)
     snprintf(icount, sizeof icount, "shift=%d", b->icount_shift);
     const char *icount_opt = b->icount_shift >= 0 ? "-icount" : NULL;
     pid_t pid = fork();
-    if (pid < 0)
-        return -1;
+    if (pid < 0) return -1;
     if (pid == 0) {
         prctl(PR_SET_PDEATHSIG, SIGTERM); /* QEMU goes when the bridge goes, however */
         execlp("qemu-system-arm", "qemu-system-arm", "-M", "mps2-an386", "-cpu", "cortex-m4",
@@ -422,8 +408,7 @@ static int start_qemu(bridge_t *b)
     return 0;
 }
 
-static void stop_qemu(bridge_t *b)
-{
+static void stop_qemu(bridge_t *b) {
     if (b->qemu > 0) {
         kill(b->qemu, SIGTERM);
         waitpid(b->qemu, NULL, 0);
@@ -435,8 +420,7 @@ static void stop_qemu(bridge_t *b)
     }
 }
 
-static int connect_serial(bridge_t *b)
-{
+static int connect_serial(bridge_t *b) {
     struct sockaddr_un sa;
     memset(&sa, 0, sizeof sa);
     sa.sun_family = AF_UNIX;
@@ -448,8 +432,7 @@ static int connect_serial(bridge_t *b)
     const int64_t t0 = now_ms();
     while (!g_stop) {
         int fd = socket(AF_UNIX, SOCK_STREAM, 0);
-        if (fd < 0)
-            return -1;
+        if (fd < 0) return -1;
         if (connect(fd, (struct sockaddr *)&sa, sizeof sa) == 0) {
             b->fd = fd;
             return 0;
@@ -471,10 +454,8 @@ static int connect_serial(bridge_t *b)
 }
 
 /* --stats-out as JSON, written to FILE.tmp and renamed (a reader never sees half). */
-static void write_stats_file(const bridge_t *b)
-{
-    if (!b->stats_out)
-        return;
+static void write_stats_file(const bridge_t *b) {
+    if (!b->stats_out) return;
     char tmp[4096];
     snprintf(tmp, sizeof tmp, "%s.tmp", b->stats_out);
     FILE *f = fopen(tmp, "w");
@@ -482,9 +463,10 @@ static void write_stats_file(const bridge_t *b)
         fprintf(stderr, "armchair-pil-bridge: --stats-out: cannot write '%s'\n", tmp);
         return;
     }
-    fprintf(f, "{\"bridge\": {\"frames_out\": %lld, \"corrupted\": %lld, \"cut\": %lld, "
-               "\"plans\": %lld, \"states\": %lld, \"cmds\": %lld, \"publish_errors\": %lld, "
-               "\"rx_frames_ok\": %u, \"rx_crc_errors\": %u, \"rx_format_errors\": %u}",
+    fprintf(f,
+            "{\"bridge\": {\"frames_out\": %lld, \"corrupted\": %lld, \"cut\": %lld, "
+            "\"plans\": %lld, \"states\": %lld, \"cmds\": %lld, \"publish_errors\": %lld, "
+            "\"rx_frames_ok\": %u, \"rx_crc_errors\": %u, \"rx_format_errors\": %u}",
             (long long)b->frames_out, (long long)b->corrupted, (long long)b->dropped,
             (long long)b->plans, (long long)b->states, (long long)b->cmds,
             (long long)b->publish_errors, b->rx.stats.frames_ok, b->rx.stats.crc_errors,
@@ -492,7 +474,8 @@ static void write_stats_file(const bridge_t *b)
     if (b->have_stats) {
         fprintf(f, ", \"firmware\": {");
         for (int i = 0; i < ARM_PIL_STATS_N; i++)
-            fprintf(f, "%s\"%s\": %lld", i ? ", " : "", arm_pil_stat_name(i), (long long)b->stats[i]);
+            fprintf(f, "%s\"%s\": %lld", i ? ", " : "", arm_pil_stat_name(i),
+                    (long long)b->stats[i]);
         fprintf(f, "}");
     }
     fprintf(f, "}\n");
@@ -500,24 +483,23 @@ static void write_stats_file(const bridge_t *b)
         fprintf(stderr, "armchair-pil-bridge: --stats-out: cannot write '%s'\n", b->stats_out);
 }
 
-static void write_stats(bridge_t *b, bool final_stats)
-{
+static void write_stats(bridge_t *b, bool final_stats) {
     if (!b->quiet || !final_stats)
         fprintf(stderr,
                 "armchair-pil-bridge %d: %lld frames out (%lld corrupted, %lld cut), %lld plans, "
                 "%lld states, %lld commands published; firmware: %s\n",
                 b->id, (long long)b->frames_out, (long long)b->corrupted, (long long)b->dropped,
                 (long long)b->plans, (long long)b->states, (long long)b->cmds,
-                final_stats ? "final stats received" : b->have_stats ? "stats of the last second" : "no stats");
+                final_stats     ? "final stats received"
+                : b->have_stats ? "stats of the last second"
+                                : "no stats");
     write_stats_file(b);
 }
 
-int main(int argc, char **argv)
-{
+int main(int argc, char **argv) {
     static bridge_t br; /* ~40 KiB of frame buffers */
     bridge_t *b = &br;
-    if (parse_args(b, argc, argv) != 0 || build_settings(b) != 0)
-        return 2;
+    if (parse_args(b, argc, argv) != 0 || build_settings(b) != 0) return 2;
     char aerr[ARM_ERRMSG_LEN];
     if (arm_msg_auth_init(&b->auth, &b->auth_set, ARM_AUTH_SENDER_ROBOT(b->id), aerr,
                           sizeof aerr) != ARM_OK) {
@@ -546,10 +528,8 @@ int main(int argc, char **argv)
     int rc = 1;
     const arm_frame_sink_t sink = { on_begin, on_data, on_end, b };
     arm_frame_rx_init(&b->rx, &sink);
-    if (connect_serial(b) != 0)
-        goto out;
-    if (send_config(b) != 0)
-        goto out;
+    if (connect_serial(b) != 0) goto out;
+    if (send_config(b) != 0) goto out;
     lcm_subscription_t *sp = lcm_subscribe(b->lcm, ARM_CHAN_PLAN, on_plan, b);
     lcm_subscription_t *ss = lcm_subscribe(b->lcm, b->chan_state, on_state, b);
     lcm_subscription_set_queue_capacity(sp, BRIDGE_QUEUE);
@@ -597,8 +577,7 @@ int main(int argc, char **argv)
             FD_ZERO(&fds);
             FD_SET(b->fd, &fds);
             struct timeval tv = { 0, 100000 };
-            if (select(b->fd + 1, &fds, NULL, NULL, &tv) > 0 && serial_read(b) != 0)
-                break;
+            if (select(b->fd + 1, &fds, NULL, NULL, &tv) > 0 && serial_read(b) != 0) break;
         }
     }
     const bool final_stats = b->have_stats;
@@ -610,8 +589,7 @@ int main(int argc, char **argv)
         fprintf(stderr, "armchair-pil-bridge %d: %s\n", b->id, line);
     }
 out:
-    if (b->fd > 0)
-        close(b->fd);
+    if (b->fd > 0) close(b->fd);
     stop_qemu(b);
     lcm_destroy(b->lcm);
     return rc;

@@ -15,22 +15,14 @@
 #define ARENA_M 7.0
 
 static const char *const family_names[ARM_CHECK_N_FAMILIES] = {
-    [ARM_CHECK_STRUCTURE] = "structure",
-    [ARM_CHECK_FINITE] = "finite",
-    [ARM_CHECK_PREDICTION] = "prediction",
-    [ARM_CHECK_INITIAL] = "initial state",
-    [ARM_CHECK_DYNAMICS] = "dynamics",
-    [ARM_CHECK_INPUT] = "input bound",
-    [ARM_CHECK_VELOCITY] = "velocity octagon",
-    [ARM_CHECK_ARENA] = "arena",
-    [ARM_CHECK_OBSTACLE] = "obstacle",
-    [ARM_CHECK_ROBOT_ROBOT] = "robot-robot",
-    [ARM_CHECK_HUMAN_SAFETY] = "human safety",
-    [ARM_CHECK_TARGET] = "target",
-    [ARM_CHECK_REMAINING] = "remaining",
-    [ARM_CHECK_ONCE] = "at most once",
-    [ARM_CHECK_CONNECTIVITY] = "connectivity",
-    [ARM_CHECK_OBJECTIVE] = "objective",
+    [ARM_CHECK_STRUCTURE] = "structure",       [ARM_CHECK_FINITE] = "finite",
+    [ARM_CHECK_PREDICTION] = "prediction",     [ARM_CHECK_INITIAL] = "initial state",
+    [ARM_CHECK_DYNAMICS] = "dynamics",         [ARM_CHECK_INPUT] = "input bound",
+    [ARM_CHECK_VELOCITY] = "velocity octagon", [ARM_CHECK_ARENA] = "arena",
+    [ARM_CHECK_OBSTACLE] = "obstacle",         [ARM_CHECK_ROBOT_ROBOT] = "robot-robot",
+    [ARM_CHECK_HUMAN_SAFETY] = "human safety", [ARM_CHECK_TARGET] = "target",
+    [ARM_CHECK_REMAINING] = "remaining",       [ARM_CHECK_ONCE] = "at most once",
+    [ARM_CHECK_CONNECTIVITY] = "connectivity", [ARM_CHECK_OBJECTIVE] = "objective",
 };
 
 const char *arm_check_family_name(arm_check_family_t f) {
@@ -43,8 +35,8 @@ const char *arm_check_family_name(arm_check_family_t f) {
 #if defined(__GNUC__)
 __attribute__((format(printf, 4, 5)))
 #endif
-static void violate(arm_check_report_t *rep, arm_check_family_t f, double amount,
-                    const char *fmt, ...) {
+static void
+violate(arm_check_report_t *rep, arm_check_family_t f, double amount, const char *fmt, ...) {
     char body[ARM_CHECK_MSG_LEN];
     va_list ap;
     va_start(ap, fmt);
@@ -117,30 +109,30 @@ static void check_structure(const arm_scenario_t *scn, const arm_team_state_t *t
                             const arm_plan_t *plan, int min_h, int max_h, bool milp,
                             arm_check_report_t *rep) {
     if (plan->horizon < min_h || plan->horizon > max_h)
-        violate(rep, ARM_CHECK_STRUCTURE, 1, "horizon %d outside %d..%d", plan->horizon,
-                min_h, max_h);
+        violate(rep, ARM_CHECK_STRUCTURE, 1, "horizon %d outside %d..%d", plan->horizon, min_h,
+                max_h);
     if (plan->n_robots < 1 || plan->n_robots > ARM_MAX_ROBOTS)
         violate(rep, ARM_CHECK_STRUCTURE, 1, "n_robots %d outside 1..%d", plan->n_robots,
                 ARM_MAX_ROBOTS);
     if (plan->n_robots != team->n_robots)
-        violate(rep, ARM_CHECK_STRUCTURE, 1, "n_robots %d, team state has %d",
-                plan->n_robots, team->n_robots);
+        violate(rep, ARM_CHECK_STRUCTURE, 1, "n_robots %d, team state has %d", plan->n_robots,
+                team->n_robots);
     if (scn->n_targets < 0 || scn->n_targets > ARM_MAX_TARGETS)
-        violate(rep, ARM_CHECK_STRUCTURE, 1, "scenario n_targets %d outside 0..%d",
-                scn->n_targets, ARM_MAX_TARGETS);
+        violate(rep, ARM_CHECK_STRUCTURE, 1, "scenario n_targets %d outside 0..%d", scn->n_targets,
+                ARM_MAX_TARGETS);
     else if (milp ? plan->n_targets != scn->n_targets
-                       : plan->n_targets < 0 || plan->n_targets > ARM_MAX_TARGETS)
-        violate(rep, ARM_CHECK_STRUCTURE, 1, "n_targets %d, scenario has %d",
-                plan->n_targets, scn->n_targets);
+                  : plan->n_targets < 0 || plan->n_targets > ARM_MAX_TARGETS)
+        violate(rep, ARM_CHECK_STRUCTURE, 1, "n_targets %d, scenario has %d", plan->n_targets,
+                scn->n_targets);
     if (milp && (plan->n_pred < 1 || plan->n_pred > ARM_MAX_HORIZON + 1))
         violate(rep, ARM_CHECK_STRUCTURE, 1, "n_pred %d outside 1..%d", plan->n_pred,
                 ARM_MAX_HORIZON + 1);
     if (plan->step != team->step)
-        violate(rep, ARM_CHECK_STRUCTURE, 1, "step %d answers team state step %d",
-                plan->step, team->step);
+        violate(rep, ARM_CHECK_STRUCTURE, 1, "step %d answers team state step %d", plan->step,
+                team->step);
     if (plan->utime != team->utime)
-        violate(rep, ARM_CHECK_STRUCTURE, 1, "utime %lld, team state %lld",
-                (long long)plan->utime, (long long)team->utime);
+        violate(rep, ARM_CHECK_STRUCTURE, 1, "utime %lld, team state %lld", (long long)plan->utime,
+                (long long)team->utime);
     if (plan->mission_id != team->mission_id)
         violate(rep, ARM_CHECK_STRUCTURE, 1, "mission_id %lld, team state %lld",
                 (long long)plan->mission_id, (long long)team->mission_id);
@@ -152,20 +144,20 @@ static void check_finite(const arm_plan_t *plan, bool with_pred, arm_check_repor
         for (int l = 0; l <= n; l++)
             for (int c = 0; c < 4; c++)
                 if (!isfinite(plan->x[i][l][c]))
-                    violate(rep, ARM_CHECK_FINITE, 1, "robot %d step %d: x[%d] = %g", i + 1,
-                            l, c, plan->x[i][l][c]);
+                    violate(rep, ARM_CHECK_FINITE, 1, "robot %d step %d: x[%d] = %g", i + 1, l, c,
+                            plan->x[i][l][c]);
         for (int l = 0; l < n; l++)
             for (int c = 0; c < 2; c++)
                 if (!isfinite(plan->u[i][l][c]))
-                    violate(rep, ARM_CHECK_FINITE, 1, "robot %d step %d: u[%d] = %g", i + 1,
-                            l, c, plan->u[i][l][c]);
+                    violate(rep, ARM_CHECK_FINITE, 1, "robot %d step %d: u[%d] = %g", i + 1, l, c,
+                            plan->u[i][l][c]);
     }
     if (with_pred) {
         for (int l = 0; l < plan->n_pred; l++)
             for (int c = 0; c < 2; c++)
                 if (!isfinite(plan->human_pred[l][c]))
-                    violate(rep, ARM_CHECK_FINITE, 1, "human step %d: human_pred[%d] = %g",
-                            l, c, plan->human_pred[l][c]);
+                    violate(rep, ARM_CHECK_FINITE, 1, "human step %d: human_pred[%d] = %g", l, c,
+                            plan->human_pred[l][c]);
         if (!isfinite(plan->objective))
             violate(rep, ARM_CHECK_FINITE, 1, "objective = %g", plan->objective);
     }
@@ -173,8 +165,8 @@ static void check_finite(const arm_plan_t *plan, bool with_pred, arm_check_repor
 
 /* ---- robots: initial state, dynamics, bounds --------------------------------------- */
 
-static void check_initial(const arm_team_state_t *team, const arm_plan_t *plan,
-                          bool skip_nonfinite, arm_check_report_t *rep) {
+static void check_initial(const arm_team_state_t *team, const arm_plan_t *plan, bool skip_nonfinite,
+                          arm_check_report_t *rep) {
     static const char *const comp[4] = { "rx", "vx", "ry", "vy" };
     for (int i = 0; i < plan->n_robots; i++)
         for (int c = 0; c < 4; c++) {
@@ -183,13 +175,12 @@ static void check_initial(const arm_team_state_t *team, const arm_plan_t *plan,
             double d = fabs(plan->x[i][0][c] - want);
             if (!(d <= ARM_CHECK_TOL))
                 violate(rep, ARM_CHECK_INITIAL, d,
-                        "robot %d step 0: %s = %.9g, team state %.9g (off by %.3g)", i + 1,
-                        comp[c], plan->x[i][0][c], want, d);
+                        "robot %d step 0: %s = %.9g, team state %.9g (off by %.3g)", i + 1, comp[c],
+                        plan->x[i][0][c], want, d);
         }
 }
 
-static void check_dynamics(const arm_params_t *p, const arm_plan_t *plan,
-                           arm_check_report_t *rep) {
+static void check_dynamics(const arm_params_t *p, const arm_plan_t *plan, arm_check_report_t *rep) {
     static const char *const comp[4] = { "rx", "vx", "ry", "vy" };
     const double t = p->sample_period_s;
     for (int i = 0; i < plan->n_robots; i++)
@@ -210,7 +201,9 @@ static void check_dynamics(const arm_params_t *p, const arm_plan_t *plan,
 /* A robot that the team state reports not alive is not planned (PLANNER_MODEL "Robots
  * that are not alive"): it brakes, and only the rules that concern the live robots and
  * it together apply (dynamics, inputs, the live robots' separation from it). */
-static bool live(const arm_team_state_t *team, int i) { return team->robot_alive[i]; }
+static bool live(const arm_team_state_t *team, int i) {
+    return team->robot_alive[i];
+}
 
 static void check_bounds(const arm_params_t *p, const arm_team_state_t *team,
                          const arm_plan_t *plan, arm_check_report_t *rep) {
@@ -220,15 +213,15 @@ static void check_bounds(const arm_params_t *p, const arm_team_state_t *team,
                 double e = fabs(plan->u[i][l][c]) - p->a_max_mps2;
                 if (e > ARM_CHECK_TOL)
                     violate(rep, ARM_CHECK_INPUT, e,
-                            "robot %d step %d: |u_%c| = %.9g > a_max %.9g (by %.3g)", i + 1,
-                            l, c ? 'y' : 'x', fabs(plan->u[i][l][c]), p->a_max_mps2, e);
+                            "robot %d step %d: |u_%c| = %.9g > a_max %.9g (by %.3g)", i + 1, l,
+                            c ? 'y' : 'x', fabs(plan->u[i][l][c]), p->a_max_mps2, e);
             }
         for (int l = 1; l <= plan->horizon && live(team, i); l++) {
             double e = octagon_excess(plan->x[i][l][1], plan->x[i][l][3], p->v_max_mps, 0, 0);
             if (e > ARM_CHECK_TOL)
                 violate(rep, ARM_CHECK_VELOCITY, e,
-                        "robot %d step %d: v = (%.6g, %.6g) outside the octagon (by %.3g)",
-                        i + 1, l, plan->x[i][l][1], plan->x[i][l][3], e);
+                        "robot %d step %d: v = (%.6g, %.6g) outside the octagon (by %.3g)", i + 1,
+                        l, plan->x[i][l][1], plan->x[i][l][3], e);
         }
     }
 }
@@ -256,8 +249,8 @@ static void step0_points(const arm_plan_t *plan, int i, double t_s, double p0[2]
 
 /* Some side of the box [xmin, xmax] x [ymin, ymax] (a point on it is outside the open box)
  * holds, within the tolerance, for both points a and b. */
-static bool common_side(const double a[2], const double b[2], double xmin, double xmax,
-                        double ymin, double ymax) {
+static bool common_side(const double a[2], const double b[2], double xmin, double xmax, double ymin,
+                        double ymax) {
     const double t = ARM_CHECK_TOL;
     return (a[0] <= xmin + t && b[0] <= xmin + t) || (a[0] >= xmax - t && b[0] >= xmax - t) ||
            (a[1] <= ymin + t && b[1] <= ymin + t) || (a[1] >= ymax - t && b[1] >= ymax - t);
@@ -265,8 +258,7 @@ static bool common_side(const double a[2], const double b[2], double xmin, doubl
 
 /* segs: the steps checked between the instants (0 none, plan->horizon all). */
 static void check_arena_obstacles(const arm_scenario_t *scn, const arm_team_state_t *team,
-                                  const arm_plan_t *plan, int segs,
-                                  arm_check_report_t *rep) {
+                                  const arm_plan_t *plan, int segs, arm_check_report_t *rep) {
     const double hs = scn->params.robot_size_m / 2;
     for (int i = 0; i < plan->n_robots; i++)
         for (int l = 1; l <= plan->horizon && live(team, i); l++) {
@@ -277,8 +269,8 @@ static void check_arena_obstacles(const arm_scenario_t *scn, const arm_team_stat
             if (ry - (ARENA_M - hs) > e) e = ry - (ARENA_M - hs);
             if (e > ARM_CHECK_TOL)
                 violate(rep, ARM_CHECK_ARENA, e,
-                        "robot %d step %d: centre (%.6g, %.6g) outside [%g, %g]^2 (by %.3g)",
-                        i + 1, l, rx, ry, hs, ARENA_M - hs, e);
+                        "robot %d step %d: centre (%.6g, %.6g) outside [%g, %g]^2 (by %.3g)", i + 1,
+                        l, rx, ry, hs, ARENA_M - hs, e);
             for (int r = 0; r < ARM_GRID; r++)
                 for (int c = 0; c < ARM_GRID; c++) {
                     if (!scn->obstacle[r][c]) continue;
@@ -287,7 +279,8 @@ static void check_arena_obstacles(const arm_scenario_t *scn, const arm_team_stat
                     if (d > ARM_CHECK_TOL)
                         violate(rep, ARM_CHECK_OBSTACLE, d,
                                 "robot %d step %d: body at (%.6g, %.6g) overlaps obstacle "
-                                "(%d, %d) (by %.3g)", i + 1, l, rx, ry, c, r, d);
+                                "(%d, %d) (by %.3g)",
+                                i + 1, l, rx, ry, c, r, d);
                 }
         }
     if (segs <= 0) return;
@@ -320,8 +313,8 @@ static void check_arena_obstacles(const arm_scenario_t *scn, const arm_team_stat
                 if (e > ARM_CHECK_TOL)
                     violate(rep, ARM_CHECK_ARENA, e,
                             "robot %d between steps %d and %d: centre %c = %.6g at t = %.3g s "
-                            "outside [%g, %g] (by %.3g)", i + 1, l, l + 1, a ? 'y' : 'x', q,
-                            t, hs, ARENA_M - hs, e);
+                            "outside [%g, %g] (by %.3g)",
+                            i + 1, l, l + 1, a ? 'y' : 'x', q, t, hs, ARENA_M - hs, e);
             }
             if (l == 0 && waive_obst) continue;
             for (int r = 0; r < ARM_GRID; r++)
@@ -340,8 +333,8 @@ static void check_arena_obstacles(const arm_scenario_t *scn, const arm_team_stat
                     if (worst > ARM_CHECK_TOL)
                         violate(rep, ARM_CHECK_OBSTACLE, worst,
                                 "robot %d between steps %d and %d: body overlaps obstacle "
-                                "(%d, %d) at t = %.3g s (by %.3g)", i + 1, l, l + 1, c, r,
-                                worst_t, worst);
+                                "(%d, %d) at t = %.3g s (by %.3g)",
+                                i + 1, l, l + 1, c, r, worst_t, worst);
                 }
         }
     }
@@ -367,8 +360,8 @@ static void check_robot_robot(const arm_scenario_t *scn, const arm_team_state_t 
                                      plan->x[j][l][2], s, s);
                 if (d > ARM_CHECK_TOL)
                     violate(rep, ARM_CHECK_ROBOT_ROBOT, d,
-                            "robots %d and %d step %d: bodies overlap (by %.3g)%s", i + 1,
-                            j + 1, l, d, relaxed ? " beyond their overlap at step 0" : "");
+                            "robots %d and %d step %d: bodies overlap (by %.3g)%s", i + 1, j + 1, l,
+                            d, relaxed ? " beyond their overlap at step 0" : "");
             }
             if (segs <= 0) continue;
             /* Step 0: waived when no side of the pair's box holds for both P0 and P1 of the
@@ -385,8 +378,9 @@ static void check_robot_robot(const arm_scenario_t *scn, const arm_team_state_t 
                 double worst = 0, worst_t = 0;
                 for (int k = 1; k < CONT_SAMPLES; k++) {
                     double t = ts * k / CONT_SAMPLES;
-                    double d = box_depth(path_at(plan, i, l, 0, t), path_at(plan, i, l, 1, t),
-                                         path_at(plan, j, l, 0, t), path_at(plan, j, l, 1, t), s, s);
+                    double d =
+                        box_depth(path_at(plan, i, l, 0, t), path_at(plan, i, l, 1, t),
+                                  path_at(plan, j, l, 0, t), path_at(plan, j, l, 1, t), s, s);
                     if (d > worst) {
                         worst = d;
                         worst_t = t;
@@ -395,7 +389,8 @@ static void check_robot_robot(const arm_scenario_t *scn, const arm_team_state_t 
                 if (worst > ARM_CHECK_TOL)
                     violate(rep, ARM_CHECK_ROBOT_ROBOT, worst,
                             "robots %d and %d between steps %d and %d: bodies overlap at t = "
-                            "%.3g s (by %.3g)%s", i + 1, j + 1, l, l + 1, worst_t, worst,
+                            "%.3g s (by %.3g)%s",
+                            i + 1, j + 1, l, l + 1, worst_t, worst,
                             relaxed ? " beyond their overlap at step 0" : "");
             }
         }
@@ -418,8 +413,8 @@ static void check_human_safety_step(const arm_params_t *p, const arm_team_state_
         if (d - d0 > ARM_CHECK_TOL)
             violate(rep, ARM_CHECK_HUMAN_SAFETY, d - d0,
                     "robot %d step %d: centre (%.6g, %.6g) inside the safety box of the "
-                    "human at (%.6g, %.6g) (by %.3g)%s", i + 1, l, rx, ry, hx, hy, d - d0,
-                    d0 > 0 ? " beyond its depth at step 0" : "");
+                    "human at (%.6g, %.6g) (by %.3g)%s",
+                    i + 1, l, rx, ry, hx, hy, d - d0, d0 > 0 ? " beyond its depth at step 0" : "");
     }
 }
 
@@ -459,7 +454,8 @@ static void check_human_between(const arm_params_t *p, const arm_team_state_t *t
             if (worst > ARM_CHECK_TOL)
                 violate(rep, ARM_CHECK_HUMAN_SAFETY, worst,
                         "robot %d between steps %d and %d: body overlaps the predicted human "
-                        "at t = %.3g s (by %.3g)", i + 1, l, l + 1, worst_t, worst);
+                        "at t = %.3g s (by %.3g)",
+                        i + 1, l, l + 1, worst_t, worst);
         }
     }
 }
@@ -475,8 +471,8 @@ static void check_prediction(const arm_scenario_t *scn, const arm_team_state_t *
                 h[0].c, h[0].r, team->human_cell.c, team->human_cell.r);
     for (int l = 0; l < np; l++) {
         if (arm_scenario_is_obstacle(scn, h[l])) {
-            violate(rep, ARM_CHECK_PREDICTION, 1, "step %d: cell (%d, %d) is not a free cell",
-                    l, h[l].c, h[l].r);
+            violate(rep, ARM_CHECK_PREDICTION, 1, "step %d: cell (%d, %d) is not a free cell", l,
+                    h[l].c, h[l].r);
             continue;
         }
         double dx = fabs(plan->human_pred[l][0] - arm_cell_x_m(h[l]));
@@ -496,8 +492,8 @@ static void check_prediction(const arm_scenario_t *scn, const arm_team_state_t *
     }
     if (!plan->pred_truncated && !arm_cell_eq(h[np - 1], scn->terminal))
         violate(rep, ARM_CHECK_PREDICTION, 1,
-                "last cell (%d, %d) is not F and the prediction is not truncated",
-                h[np - 1].c, h[np - 1].r);
+                "last cell (%d, %d) is not F and the prediction is not truncated", h[np - 1].c,
+                h[np - 1].r);
     int want_n = np - 1;
     if (want_n < 1) want_n = 1;
     if (want_n > scn->params.horizon_max) want_n = scn->params.horizon_max;
@@ -515,8 +511,8 @@ static void check_prediction(const arm_scenario_t *scn, const arm_team_state_t *
         bool certain = l < tail;
         if (!certain && l != tail) break; /* later stays of the final run: the loop */
         int e = target_on(scn, h[l]);
-        bool ok = e >= 0 && e < scn->n_targets && ((team->remaining >> e) & 1u) &&
-                  !((taken >> e) & 1u);
+        bool ok =
+            e >= 0 && e < scn->n_targets && ((team->remaining >> e) & 1u) && !((taken >> e) & 1u);
         if (ok) {
             taken |= 1u << e;
             rep->human_collect_step[e] = l + 1;
@@ -524,7 +520,8 @@ static void check_prediction(const arm_scenario_t *scn, const arm_team_state_t *
         } else if (certain) {
             violate(rep, ARM_CHECK_PREDICTION, 1,
                     "steps %d-%d: stay on (%d, %d) without a remaining target to collect, "
-                    "yet the path moves on", l, l + 1, h[l].c, h[l].r);
+                    "yet the path moves on",
+                    l, l + 1, h[l].c, h[l].r);
         }
     }
 }
@@ -541,12 +538,12 @@ static void check_targets(const arm_scenario_t *scn, const arm_team_state_t *tea
             if (rep->human_collect_step[e] > 0 && !((rep->human_maybe >> e) & 1u))
                 violate(rep, ARM_CHECK_ONCE, 1,
                         "target %d: the prediction collects it at step %d, not assigned to "
-                        "the human", e, rep->human_collect_step[e]);
+                        "the human",
+                        e, rep->human_collect_step[e]);
             continue;
         }
         if (a < 0 || a > human) {
-            violate(rep, ARM_CHECK_TARGET, 1, "target %d: agent %d outside -1..%d", e, a,
-                    human);
+            violate(rep, ARM_CHECK_TARGET, 1, "target %d: agent %d outside -1..%d", e, a, human);
             continue;
         }
         if (!((team->remaining >> e) & 1u))
@@ -567,13 +564,13 @@ static void check_targets(const arm_scenario_t *scn, const arm_team_state_t *tea
         }
         if (!live(team, a))
             violate(rep, ARM_CHECK_TARGET, 1,
-                    "target %d: assigned to robot %d, which the team state reports not alive",
-                    e, a + 1);
+                    "target %d: assigned to robot %d, which the team state reports not alive", e,
+                    a + 1);
         if (rep->human_collect_step[e] > 0)
             violate(rep, ARM_CHECK_ONCE, 1,
                     "target %d: assigned to robot %d, but the human's prediction %s it at "
-                    "step %d", e, a + 1,
-                    ((rep->human_maybe >> e) & 1u) ? "may collect" : "collects",
+                    "step %d",
+                    e, a + 1, ((rep->human_maybe >> e) & 1u) ? "may collect" : "collects",
                     rep->human_collect_step[e]);
         double rx = plan->x[a][s][0], ry = plan->x[a][s][2];
         double ex = fabs(rx - (cell.c + 0.5)) - 0.5;
@@ -582,14 +579,14 @@ static void check_targets(const arm_scenario_t *scn, const arm_team_state_t *tea
         if (ev > ARM_CHECK_TOL)
             violate(rep, ARM_CHECK_TARGET, ev,
                     "target %d: robot %d step %d centre (%.6g, %.6g) outside cell (%d, %d) "
-                    "(by %.3g)", e, a + 1, s, rx, ry, cell.c, cell.r, ev);
+                    "(by %.3g)",
+                    e, a + 1, s, rx, ry, cell.c, cell.r, ev);
     }
 }
 
 /* ---- connectivity ------------------------------------------------------------------ */
 
-static double link_excess(const arm_params_t *p, const arm_plan_t *plan, int l, int u,
-                          int v) {
+static double link_excess(const arm_params_t *p, const arm_plan_t *plan, int l, int u, int v) {
     const int human = plan->n_robots;
     if (u == human || v == human) {
         int i = u == human ? v : u;
@@ -598,8 +595,8 @@ static double link_excess(const arm_params_t *p, const arm_plan_t *plan, int l, 
         return octagon_excess(plan->x[i][l][0] - hx, plan->x[i][l][2] - hy, p->comm_radius_m,
                               p->human_size_x_m / 2 + 1, p->human_size_y_m / 2 + 1);
     }
-    return octagon_excess(plan->x[u][l][0] - plan->x[v][l][0],
-                          plan->x[u][l][2] - plan->x[v][l][2], p->comm_radius_m, 0, 0);
+    return octagon_excess(plan->x[u][l][0] - plan->x[v][l][0], plan->x[u][l][2] - plan->x[v][l][2],
+                          p->comm_radius_m, 0, 0);
 }
 
 static void check_connectivity(const arm_params_t *p, const arm_team_state_t *team,
@@ -636,7 +633,8 @@ static void check_connectivity(const arm_params_t *p, const arm_team_state_t *te
                 }
         violate(rep, ARM_CHECK_CONNECTIVITY, best,
                 "step %d: %d of %d live agents reached from the human; robot %d cut off "
-                "(nearest link short by %.3g)", l, n_seen - n_dead, nv - n_dead, cut + 1, best);
+                "(nearest link short by %.3g)",
+                l, n_seen - n_dead, nv - n_dead, cut + 1, best);
     }
 }
 
@@ -662,8 +660,8 @@ static void check_objective(const arm_params_t *p, const arm_plan_t *plan,
     if (tol < ARM_CHECK_OBJ_TOL) tol = ARM_CHECK_OBJ_TOL;
     if (!(d <= tol))
         violate(rep, ARM_CHECK_OBJECTIVE, d,
-                "reported %.12g, recomputed %.12g (%d targets) (off by %.3g)", plan->objective,
-                j, n_taken, d);
+                "reported %.12g, recomputed %.12g (%d targets) (off by %.3g)", plan->objective, j,
+                n_taken, d);
 }
 
 /* ---- entry points ------------------------------------------------------------------ */
@@ -681,8 +679,8 @@ static int cont_segments(const arm_check_opts_t *o, const arm_plan_t *plan) {
     return o->continuous_steps > 0 ? o->continuous_steps : plan->horizon;
 }
 
-int arm_check_plan(const arm_scenario_t *scn, const arm_team_state_t *team,
-                   const arm_plan_t *plan, arm_check_report_t *rep) {
+int arm_check_plan(const arm_scenario_t *scn, const arm_team_state_t *team, const arm_plan_t *plan,
+                   arm_check_report_t *rep) {
     arm_check_opts_t o;
     arm_check_default_opts(&o, false);
     /* what the plan declares (core/team.h) */

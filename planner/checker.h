@@ -128,10 +128,10 @@
 #include "core/scenario.h"
 #include "core/team.h"
 
-#define ARM_CHECK_TOL      1e-6  /* absolute tolerance of every (in)equality */
-#define ARM_CHECK_OBJ_TOL  1e-6  /* absolute tolerance of the objective */
-#define ARM_CHECK_OBJ_RTOL 1e-9  /* relative tolerance of the objective */
-#define ARM_CHECK_MAX_MSGS 8     /* messages kept per report (the first ones) */
+#define ARM_CHECK_TOL      1e-6 /* absolute tolerance of every (in)equality */
+#define ARM_CHECK_OBJ_TOL  1e-6 /* absolute tolerance of the objective */
+#define ARM_CHECK_OBJ_RTOL 1e-9 /* relative tolerance of the objective */
+#define ARM_CHECK_MAX_MSGS 8    /* messages kept per report (the first ones) */
 #define ARM_CHECK_MSG_LEN  256
 
 typedef enum arm_check_family {
@@ -156,8 +156,8 @@ typedef enum arm_check_family {
 
 /* What to check beyond the families that always apply. */
 typedef struct arm_check_opts {
-    bool continuous;    /* ARENA, OBSTACLE, ROBOT_ROBOT between the sampling instants too */
-    bool human_between; /* HUMAN_SAFETY against the predicted human's body between the
+    bool continuous;      /* ARENA, OBSTACLE, ROBOT_ROBOT between the sampling instants too */
+    bool human_between;   /* HUMAN_SAFETY against the predicted human's body between the
                            instants too (arm_check_plan_opts only) */
     int continuous_steps; /* both only over the first k steps (0 = every step) */
 } arm_check_opts_t;
@@ -168,13 +168,13 @@ typedef struct arm_check_opts {
 void arm_check_default_opts(arm_check_opts_t *o, bool fallback);
 
 typedef struct arm_check_report {
-    int n_violations;                       /* all families together */
-    int count[ARM_CHECK_N_FAMILIES];        /* violations per family */
-    double worst[ARM_CHECK_N_FAMILIES];     /* largest amount per family (0 when none) */
-    char first[ARM_CHECK_MSG_LEN];          /* first message, "" when none */
-    int n_msgs;                             /* messages kept in msg, <= ARM_CHECK_MAX_MSGS */
+    int n_violations;                   /* all families together */
+    int count[ARM_CHECK_N_FAMILIES];    /* violations per family */
+    double worst[ARM_CHECK_N_FAMILIES]; /* largest amount per family (0 when none) */
+    char first[ARM_CHECK_MSG_LEN];      /* first message, "" when none */
+    int n_msgs;                         /* messages kept in msg, <= ARM_CHECK_MAX_MSGS */
     char msg[ARM_CHECK_MAX_MSGS][ARM_CHECK_MSG_LEN]; /* the first n_msgs messages */
-    double objective_recomputed;            /* NAN when not computed (STRUCTURE/FINITE) */
+    double objective_recomputed;                     /* NAN when not computed (STRUCTURE/FINITE) */
     /* Human collections inferred from the prediction (see above), per target: the plan
      * step at which the prediction collects it, or 0; human_maybe has bit e set when that
      * collect is the ambiguous one of a truncated prediction's final stay. Filled by
@@ -189,13 +189,12 @@ typedef struct arm_check_report {
  * the outcome. Returns ARM_OK when no violation was found, ARM_ERR_INVALID when at least
  * one was (see rep), ARM_ERR_INVALID as well with no report change when an argument is
  * NULL. */
-int arm_check_plan(const arm_scenario_t *scn, const arm_team_state_t *team,
-                   const arm_plan_t *plan, arm_check_report_t *rep);
+int arm_check_plan(const arm_scenario_t *scn, const arm_team_state_t *team, const arm_plan_t *plan,
+                   arm_check_report_t *rep);
 
 /* The same with explicit options o (required). */
 int arm_check_plan_opts(const arm_scenario_t *scn, const arm_team_state_t *team,
-                        const arm_plan_t *plan, const arm_check_opts_t *o,
-                        arm_check_report_t *rep);
+                        const arm_plan_t *plan, const arm_check_opts_t *o, arm_check_report_t *rep);
 
 /* Check a fallback plan for safety only: STRUCTURE (horizon 0..ARM_MAX_HORIZON, n_robots,
  * n_targets in 0..ARM_MAX_TARGETS, step/utime/mission_id; n_pred is not used), FINITE (x, u), INITIAL (only the

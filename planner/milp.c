@@ -9,16 +9,16 @@
 #include <string.h>
 #include <time.h>
 
-#define R_MAX ARM_MAX_ROBOTS
-#define H_MAX ARM_MAX_HORIZON
-#define MILP_EPS 1e-9       /* geometric slack of "always / never" decisions, m */
-#define MILP_FEAS_TOL 1e-6  /* feasibility of a supplied point, per row */
-#define MILP_REPAIR_LINK_SLACK 0.3 /* m: links a repair may close */
-#define MILP_MAX_LEXPR 4    /* terms of a geometric side (two robots, position and velocity) */
-#define MILP_HULL_TOL 1e-6  /* segment 0 on the nominal box: the checker's tolerance, m */
-#define MILP_SOFT_SLACK 5e-7 /* soft overlap: sigma may reach the x0 depth plus this, m */
-#define MILP_SOFT_WEIGHT 1.0 /* objective units per m of remaining overlap, per step */
-#define MILP_MAX_EDGES (R_MAX * (R_MAX - 1) / 2 + R_MAX)
+#define R_MAX                  ARM_MAX_ROBOTS
+#define H_MAX                  ARM_MAX_HORIZON
+#define MILP_EPS               1e-9 /* geometric slack of "always / never" decisions, m */
+#define MILP_FEAS_TOL          1e-6 /* feasibility of a supplied point, per row */
+#define MILP_REPAIR_LINK_SLACK 0.3  /* m: links a repair may close */
+#define MILP_MAX_LEXPR         4 /* terms of a geometric side (two robots, position and velocity) */
+#define MILP_HULL_TOL          1e-6 /* segment 0 on the nominal box: the checker's tolerance, m */
+#define MILP_SOFT_SLACK        5e-7 /* soft overlap: sigma may reach the x0 depth plus this, m */
+#define MILP_SOFT_WEIGHT       1.0  /* objective units per m of remaining overlap, per step */
+#define MILP_MAX_EDGES         (R_MAX * (R_MAX - 1) / 2 + R_MAX)
 
 enum { LINK_ABSENT = 0, LINK_ALWAYS = 1, LINK_BINARY = 2 };
 
@@ -37,8 +37,8 @@ typedef struct milp_side {
 typedef struct milp_disj {
     int i, j, l, n;
     milp_side_t side[4];
-    bool hull;        /* rows for P0, P1 of segment l-1 -> l as well (l >= 2) */
-    int soft_col;     /* soft overlap column sigma (0: none), in [0, soft_max] */
+    bool hull;    /* rows for P0, P1 of segment l-1 -> l as well (l >= 2) */
+    int soft_col; /* soft overlap column sigma (0: none), in [0, soft_max] */
     double soft_max;
 } milp_disj_t;
 
@@ -122,14 +122,16 @@ static void milp_capacity(arm_milp_t *m) {
     int pairs = n * (n - 1) / 2;
     int cuts = n <= ARM_MILP_CUTS_MAX_ROBOTS ? (1 << n) - 1 : pairs + 1;
     /* per box side: the sample and the two control points of the segment (continuous) */
-    int rows_step = n * (4 + 8 + 13 * nr + 5 + 5 + 4 * nt + 2 + 2) + pairs * (13 + 8) + n * 8 + cuts;
+    int rows_step =
+        n * (4 + 8 + 13 * nr + 5 + 5 + 4 * nt + 2 + 2) + pairs * (13 + 8) + n * 8 + cuts;
     int cols_step = n * (8 + 4 * nr + 4 + nt + 1) + pairs * 6 + 2 * n;
     int edges = pairs + n;
     m->cap_rows = H * rows_step + nt + 4 * n + 16;
     m->cap_cols = H * cols_step + 4 * n + 16;
-    m->cap_nnz = H * (n * (4 * 5 + 8 * 2 + 13 * nr * 3 + 5 * 3 + 4 * (2 + nt) + 5 * nt + 2 * 2 + 2 * 2) +
-                      pairs * (13 * 6 + 8 * 5) + n * 8 * 3 + cuts * edges) +
-                 nt * n * H + 4 * n * 2 + 16;
+    m->cap_nnz =
+        H * (n * (4 * 5 + 8 * 2 + 13 * nr * 3 + 5 * 3 + 4 * (2 + nt) + 5 * nt + 2 * 2 + 2 * 2) +
+             pairs * (13 * 6 + 8 * 5) + n * 8 * 3 + cuts * edges) +
+        nt * n * H + 4 * n * 2 + 16;
     m->cap_disj = H * (n * (nr + 1) + pairs) + 4;
     m->cap_tgt = H * n * nt + 4;
 }
@@ -137,8 +139,7 @@ static void milp_capacity(arm_milp_t *m) {
 int arm_milp_create(arm_milp_t **out, const arm_scenario_t *scn, int n_robots, int max_horizon) {
     if (out == NULL) return ARM_ERR_INVALID;
     *out = NULL;
-    if (scn == NULL || n_robots < 1 || n_robots > R_MAX || max_horizon < 1 ||
-        max_horizon > H_MAX)
+    if (scn == NULL || n_robots < 1 || n_robots > R_MAX || max_horizon < 1 || max_horizon > H_MAX)
         return ARM_ERR_INVALID;
     arm_milp_t *m = calloc(1, sizeof *m);
     if (m == NULL) return ARM_ERR_NOMEM;
@@ -412,10 +413,10 @@ static bool exact0_bound(const arm_milp_t *m, const milp_disj_t *d, const milp_s
 }
 static void add_box_disjunction_hb(arm_milp_t *m, int i, int j, int l, arm_box_t b,
                                    const arm_box_t *hb, bool hull, double g_nom, double soft_max) {
-    milp_side_t cand[4] = {
-        { 0, 0, 1.0, b.xmin, b.xmin, false, 0, 0 }, { 0, 0, -1.0, -b.xmax, -b.xmax, false, 0, 0 },
-        { 0, 1, 1.0, b.ymin, b.ymin, false, 0, 0 }, { 0, 1, -1.0, -b.ymax, -b.ymax, false, 0, 0 }
-    };
+    milp_side_t cand[4] = { { 0, 0, 1.0, b.xmin, b.xmin, false, 0, 0 },
+                            { 0, 0, -1.0, -b.xmax, -b.xmax, false, 0, 0 },
+                            { 0, 1, 1.0, b.ymin, b.ymin, false, 0, 0 },
+                            { 0, 1, -1.0, -b.ymax, -b.ymax, false, 0, 0 } };
     /* the control points P0, P1 against hb (the human's swept box), the sample against b */
     double hbeta[4] = { b.xmin, -b.xmax, b.ymin, -b.ymax };
     if (hb != NULL) {
@@ -477,7 +478,10 @@ static void add_box_disjunction_hb(arm_milp_t *m, int i, int j, int l, arm_box_t
                     side_vel_expr(&d, &cand[k], 1, &ve);
                     lexpr_range(m, &ve, &vmn, &vmx);
                     if (vmn > vb - MILP_EPS) cannot = true; /* beyond the braking reach */
-                    if (vmx > vb + MILP_EPS) always = false; else ex = false;
+                    if (vmx > vb + MILP_EPS)
+                        always = false;
+                    else
+                        ex = false;
                     vM = vmx - vb;
                 }
             }
@@ -513,8 +517,8 @@ static void add_box_disjunction_hb(arm_milp_t *m, int i, int j, int l, arm_box_t
             if (w > 0 && !need[k][w]) continue; /* this control point always holds */
             milp_lexpr_t e;
             point_expr(m, &d, &d.side[k], w, &e);
-            emit_le_soft(m, &e, w > 0 ? d.side[k].cbeta : d.side[k].beta, d.n >= 2 ? d.side[k].col : 0,
-                         d.n >= 2 ? Ms[k][w] : 0.0, d.soft_col);
+            emit_le_soft(m, &e, w > 0 ? d.side[k].cbeta : d.side[k].beta,
+                         d.n >= 2 ? d.side[k].col : 0, d.n >= 2 ? Ms[k][w] : 0.0, d.soft_col);
         }
     for (int k = 0; k < d.n; k++)
         if (d.side[k].exact0) {
@@ -715,7 +719,8 @@ static void add_targets(arm_milp_t *m, int i, int l, int *n_per_target_cols) {
         double lo = m->plo[i][l][a], hi = m->phi[i][l][a];
         int groups = m->opts.aggregate_targets ? 1 : n;
         for (int gi = 0; gi < groups; gi++) {
-            int k0 = m->opts.aggregate_targets ? 0 : gi, k1 = m->opts.aggregate_targets ? n : gi + 1;
+            int k0 = m->opts.aggregate_targets ? 0 : gi,
+                k1 = m->opts.aggregate_targets ? n : gi + 1;
             /* p >= lo + sum (bmin - lo)+ b */
             row_begin(m);
             row_add(m, m->col_r[i][l][a], 1.0);
@@ -800,8 +805,10 @@ int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_o
         for (int a = 0; a < 2; a++) {
             if (pb->frozen[i]) {
                 for (int l = 0; l <= N; l++) {
-                    m->plo[i][l][a] = m->phi[i][l][a] = l == 0 ? pb->x0[i][2 * a] : pb->frozen_x[i][l][2 * a];
-                    m->vlo[i][l][a] = m->vhi[i][l][a] = l == 0 ? pb->x0[i][2 * a + 1] : pb->frozen_x[i][l][2 * a + 1];
+                    m->plo[i][l][a] = m->phi[i][l][a] =
+                        l == 0 ? pb->x0[i][2 * a] : pb->frozen_x[i][l][2 * a];
+                    m->vlo[i][l][a] = m->vhi[i][l][a] =
+                        l == 0 ? pb->x0[i][2 * a + 1] : pb->frozen_x[i][l][2 * a + 1];
                 }
                 continue;
             }
@@ -838,7 +845,8 @@ int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_o
         for (int l = 0; l < N; l++)
             for (int a = 0; a < 2; a++) {
                 if (pb->frozen[i]) {
-                    double up = fmax(pb->frozen_u[i][l][a], 0.0), um = fmax(-pb->frozen_u[i][l][a], 0.0);
+                    double up = fmax(pb->frozen_u[i][l][a], 0.0),
+                           um = fmax(-pb->frozen_u[i][l][a], 0.0);
                     m->col_up[i][l][a] = add_col(m, up, up, p->gamma_u, false);
                     m->col_um[i][l][a] = add_col(m, um, um, p->gamma_u, false);
                     continue;
@@ -870,8 +878,9 @@ int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_o
         for (int l = 1; l <= N && !pb->frozen[i]; l++)
             for (int k = 0; k < ARM_OCT_N; k++) {
                 const arm_octagon_t *v = &m->vel_oct;
-                double mx = (v->nx[k] > 0 ? v->nx[k] * m->vhi[i][l][0] : v->nx[k] * m->vlo[i][l][0]) +
-                            (v->ny[k] > 0 ? v->ny[k] * m->vhi[i][l][1] : v->ny[k] * m->vlo[i][l][1]);
+                double mx =
+                    (v->nx[k] > 0 ? v->nx[k] * m->vhi[i][l][0] : v->nx[k] * m->vlo[i][l][0]) +
+                    (v->ny[k] > 0 ? v->ny[k] * m->vhi[i][l][1] : v->ny[k] * m->vlo[i][l][1]);
                 if (mx <= v->d[k]) continue;
                 row_begin(m);
                 row_add(m, m->col_v[i][l][0], v->nx[k]);
@@ -894,10 +903,12 @@ int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_o
             hull = o->continuous && (o->continuous_steps <= 0 || l <= o->continuous_steps);
             /* a frozen robot has no rows of its own, only its pairs with live robots */
             for (int k = 0; k < m->n_rects && !pb->frozen[i]; k++)
-                add_box_disjunction(m, i, -1, l, arm_geom_box_grow(m->rects[k], s / 2 + g, s / 2 + g),
-                                    hull, g, 0.0);
+                add_box_disjunction(m, i, -1, l,
+                                    arm_geom_box_grow(m->rects[k], s / 2 + g, s / 2 + g), hull, g,
+                                    0.0);
             if (!pb->frozen[i] && (!o->human_box_first_step_only || l == 1)) {
-                arm_box_t hb = arm_geom_human_safety_box(p, pb->human_xy[l - 1][0], pb->human_xy[l - 1][1]);
+                arm_box_t hb =
+                    arm_geom_human_safety_box(p, pb->human_xy[l - 1][0], pb->human_xy[l - 1][1]);
                 hb = arm_geom_box_grow(hb, g, g);
                 double dx = fmin(pb->x0[i][0] - hb.xmin, hb.xmax - pb->x0[i][0]);
                 double dy = fmin(pb->x0[i][2] - hb.ymin, hb.ymax - pb->x0[i][2]);
@@ -906,8 +917,10 @@ int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_o
                  * segment l-1 -> l clear of the box swept by her body walking h(l-1) -> h(l)
                  * as predicted, grown by the robot's half size (inside hb: one binary). */
                 arm_box_t sw = human_swept_box(p, pb->human_xy[l - 1], pb->human_xy[l], s / 2 + g);
-                add_box_disjunction_hb(m, i, -1, l, hb, &sw, hull && o->human_continuous && !o->human_box_first_step_only, g,
-                                       o->soft_overlap && depth > 0 ? depth + MILP_SOFT_SLACK : 0.0);
+                add_box_disjunction_hb(
+                    m, i, -1, l, hb, &sw,
+                    hull && o->human_continuous && !o->human_box_first_step_only, g,
+                    o->soft_overlap && depth > 0 ? depth + MILP_SOFT_SLACK : 0.0);
             }
             for (int j = i + 1; j < n; j++) {
                 if (pb->frozen[i] && pb->frozen[j]) continue; /* nobody plans that pair */
@@ -921,7 +934,8 @@ int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_o
     if (hull && o->strict_first_segment)
         for (int i = 0; i < n; i++)
             for (int a = 0; a < 2 && !pb->frozen[i]; a++) {
-                double amin = a == 0 ? arena.xmin : arena.ymin, amax = a == 0 ? arena.xmax : arena.ymax;
+                double amin = a == 0 ? arena.xmin : arena.ymin,
+                       amax = a == 0 ? arena.xmax : arena.ymax;
                 double p1 = pb->x0[i][2 * a] + T / 2 * pb->x0[i][2 * a + 1];
                 if (p1 < amin - MILP_EPS || p1 > amax + MILP_EPS) m->infeasible = true;
             }
@@ -931,7 +945,8 @@ int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_o
     if (hull && !o->strict_first_segment && o->exact_first_segment)
         for (int i = 0; i < n; i++)
             for (int a = 0; a < 2 && !pb->frozen[i]; a++) {
-                double amin = a == 0 ? arena.xmin : arena.ymin, amax = a == 0 ? arena.xmax : arena.ymax;
+                double amin = a == 0 ? arena.xmin : arena.ymin,
+                       amax = a == 0 ? arena.xmax : arena.ymax;
                 double x = pb->x0[i][2 * a], v = pb->x0[i][2 * a + 1], p1 = x + T / 2 * v;
                 if (p1 > amax && amax - x > MILP_EPS) {
                     double vb = v - T * v * v / (2 * (amax - x));
@@ -951,13 +966,15 @@ int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_o
             }
     if (hull)
         for (int i = 0; i < n; i++)
-            for (int l = 1; l < N && !pb->frozen[i] &&
-                            (o->continuous_steps <= 0 || l < o->continuous_steps); l++)
+            for (int l = 1;
+                 l < N && !pb->frozen[i] && (o->continuous_steps <= 0 || l < o->continuous_steps);
+                 l++)
                 for (int a = 0; a < 2; a++) {
-                    double amin = a == 0 ? arena.xmin : arena.ymin, amax = a == 0 ? arena.xmax : arena.ymax;
+                    double amin = a == 0 ? arena.xmin : arena.ymin,
+                           amax = a == 0 ? arena.xmax : arena.ymax;
                     double lo = m->plo[i][l][a] + T / 2 * m->vlo[i][l][a];
                     double hi = m->phi[i][l][a] + T / 2 * m->vhi[i][l][a];
-                    bool nlo = lo < amin - MILP_EPS, nhi = hi > amax + MILP_EPS;
+                    bool nlo = lo<amin - MILP_EPS, nhi = hi> amax + MILP_EPS;
                     if (!nlo && !nhi) continue;
                     row_begin(m);
                     row_add(m, m->col_r[i][l][a], 1.0);
@@ -1058,8 +1075,10 @@ static double point_violation(arm_milp_t *m, const double *pt) {
     for (int k = 1; k <= m->nnz; k++) m->act[m->ia[k]] += m->ar[k] * pt[m->ja[k]];
     for (int r = 1; r <= m->n_rows; r++) {
         int t = m->row_type[r];
-        if (t == GLP_LO || t == GLP_DB || t == GLP_FX) worst = fmax(worst, m->row_lb[r] - m->act[r]);
-        if (t == GLP_UP || t == GLP_DB || t == GLP_FX) worst = fmax(worst, m->act[r] - m->row_ub[r]);
+        if (t == GLP_LO || t == GLP_DB || t == GLP_FX)
+            worst = fmax(worst, m->row_lb[r] - m->act[r]);
+        if (t == GLP_UP || t == GLP_DB || t == GLP_FX)
+            worst = fmax(worst, m->act[r] - m->row_ub[r]);
     }
     return worst;
 }
@@ -1122,7 +1141,8 @@ static void derive_binaries(arm_milp_t *m, double *pt, double link_slack) {
                     dx -= m->pb.human_xy[lh][0];
                     dy -= m->pb.human_xy[lh][1];
                 }
-                pt[m->link_col[l][g]] = arm_geom_octagon_contains(o, dx, dy, link_slack) ? 1.0 : 0.0;
+                pt[m->link_col[l][g]] =
+                    arm_geom_octagon_contains(o, dx, dy, link_slack) ? 1.0 : 0.0;
             }
     }
     /* Targets greedily in step order (tgt is built in step order). */
@@ -1146,14 +1166,15 @@ static void derive_binaries(arm_milp_t *m, double *pt, double link_slack) {
 bool arm_milp_set_incumbent(arm_milp_t *m, const double (*x)[ARM_MAX_HORIZON + 1][4],
                             const double (*u)[ARM_MAX_HORIZON][2], bool repair,
                             const arm_milp_limits_t *lim) {
-    if (m == NULL || !m->built || m->infeasible || m->overflow || x == NULL || u == NULL) return false;
+    if (m == NULL || !m->built || m->infeasible || m->overflow || x == NULL || u == NULL)
+        return false;
     int n = m->n_robots, N = m->pb.horizon;
     double *pt = m->pt;
     for (int j = 1; j <= m->n_cols; j++) pt[j] = 0.0;
     for (int i = 0; i < n; i++) {
         /* a frozen robot's trajectory is the problem's, whatever the caller passed */
-        const double (*xi)[4] = m->pb.frozen[i] ? m->pb.frozen_x[i] : x[i];
-        const double (*ui)[2] = m->pb.frozen[i] ? m->pb.frozen_u[i] : u[i];
+        const double(*xi)[4] = m->pb.frozen[i] ? m->pb.frozen_x[i] : x[i];
+        const double(*ui)[2] = m->pb.frozen[i] ? m->pb.frozen_u[i] : u[i];
         for (int l = 1; l <= N; l++)
             for (int a = 0; a < 2; a++) {
                 pt[m->col_r[i][l][a]] = xi[l][2 * a];
@@ -1191,15 +1212,15 @@ bool arm_milp_set_incumbent(arm_milp_t *m, const double (*x)[ARM_MAX_HORIZON + 1
         double left_ms = (lim->deadline_s - arm_milp_now_s()) * 1e3;
         sm.tm_lim = left_ms < 1 ? 1 : (int)left_ms;
     }
-    if (lim && lim->stop && *lim->stop)
-        sm.tm_lim = 1;
+    if (lim && lim->stop && *lim->stop) sm.tm_lim = 1;
     int term = glp_term_out(lim && lim->verbosity >= 2 ? GLP_ON : GLP_OFF);
     int ret = glp_simplex(m->P, &sm);
     glp_term_out(term);
     bool ok = ret == 0 && glp_get_status(m->P) == GLP_OPT;
     if (ok)
         for (int j = 1; j <= m->n_cols; j++)
-            if (!m->col_bin[j]) pt[j] = fmin(fmax(glp_get_col_prim(m->P, j), m->col_lb[j]), m->col_ub[j]);
+            if (!m->col_bin[j])
+                pt[j] = fmin(fmax(glp_get_col_prim(m->P, j), m->col_lb[j]), m->col_ub[j]);
     for (int j = 1; j <= m->n_cols; j++)
         if (m->col_bin[j]) glp_set_col_bnds(m->P, j, GLP_DB, 0.0, 1.0);
     if (ok && point_violation(m, pt) <= MILP_FEAS_TOL &&
@@ -1330,8 +1351,7 @@ static int milp_solve(arm_milp_t *m, const arm_milp_limits_t *lim, arm_milp_solu
         double left_ms = (lim->deadline_s - arm_milp_now_s()) * 1e3;
         sm.tm_lim = left_ms < 1 ? 1 : (int)left_ms;
     }
-    if (lim->stop && *lim->stop)
-        sm.tm_lim = 1;
+    if (lim->stop && *lim->stop) sm.tm_lim = 1;
     int ret = glp_simplex(m->P, &sm);
     int lp = glp_get_status(m->P);
     if (ret != 0 && (ret == GLP_EBADB || ret == GLP_ESING || ret == GLP_ECOND)) {

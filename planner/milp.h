@@ -55,8 +55,8 @@
 #define ARM_MILP_CUTS_MAX_ROBOTS 6 /* exact cut rows up to this team size (63 rows a step) */
 
 typedef enum arm_conn_mode {
-    ARM_CONN_CUTS = 0,   /* exact: every cut crossed */
-    ARM_CONN_DEGREE = 1, /* sufficient: corrected degree condition + one robot-human link */
+    ARM_CONN_CUTS = 0,          /* exact: every cut crossed */
+    ARM_CONN_DEGREE = 1,        /* sufficient: corrected degree condition + one robot-human link */
     ARM_CONN_DEGREE_PRINTED = 2 /* the paper's (22)-(24) as printed: deg_i + deg_j >= n
                                    for every robot pair + one robot-human link */
 } arm_conn_mode_t;
@@ -64,14 +64,14 @@ typedef enum arm_conn_mode {
 /* Formulation options (the planner settings carry them). */
 typedef struct arm_milp_opts {
     arm_conn_mode_t connectivity;
-    double margin_m;         /* avoidance boxes grown, link regions shrunk by this, m */
-    double target_margin_m;  /* target cells shrunk by this on each side, m */
-    bool exactly_one_side;   /* sum of box binaries = 1 (else >= 1) */
-    bool aggregate_targets;  /* per (robot, step) rows (else 4 rows per target binary) */
+    double margin_m;        /* avoidance boxes grown, link regions shrunk by this, m */
+    double target_margin_m; /* target cells shrunk by this on each side, m */
+    bool exactly_one_side;  /* sum of box binaries = 1 (else >= 1) */
+    bool aggregate_targets; /* per (robot, step) rows (else 4 rows per target binary) */
     /* Families that a fallback model switches off. */
     bool with_targets;
     bool with_connectivity;
-    bool stop_at_end;        /* v(N) = 0: a braking plan */
+    bool stop_at_end; /* v(N) = 0: a braking plan */
     /* Between sampling instants (PLANNER_MODEL "Between sampling instants"): over [l, l+1]
      * the path is the quadratic Bezier curve P0 = r(l), P1 = r(l) + v(l) T/2, P2 = r(l+1);
      * P0 and P1 are held on the side of every obstacle rectangle and robot-pair box that
@@ -114,12 +114,12 @@ typedef struct arm_milp_opts {
 /* One instance to plan. */
 typedef struct arm_milp_problem {
     const arm_scenario_t *scn;
-    int n_robots;                              /* 1..ARM_MAX_ROBOTS */
-    int horizon;                               /* N, 1..ARM_MAX_HORIZON */
-    double x0[ARM_MAX_ROBOTS][4];              /* measured states */
-    double human_xy[ARM_MAX_HORIZON + 1][2];   /* human position at plan steps 0..N */
-    uint32_t robot_targets;                    /* targets the robots may take (mask) */
-    double objective_constant;                 /* e.g. -gamma_t * human collections */
+    int n_robots;                            /* 1..ARM_MAX_ROBOTS */
+    int horizon;                             /* N, 1..ARM_MAX_HORIZON */
+    double x0[ARM_MAX_ROBOTS][4];            /* measured states */
+    double human_xy[ARM_MAX_HORIZON + 1][2]; /* human position at plan steps 0..N */
+    uint32_t robot_targets;                  /* targets the robots may take (mask) */
+    double objective_constant;               /* e.g. -gamma_t * human collections */
     /* Optional guidance term (the rollout heuristic): goal_weight * |r_i(N) - goal_i|_1
      * for robots with has_goal[i]. */
     double goal_weight;
@@ -139,30 +139,30 @@ typedef struct arm_milp_problem {
 
 /* Solve limits and search settings. */
 typedef struct arm_milp_limits {
-    bool deterministic;      /* work limits (iterations, nodes), never wall time */
-    double deadline_s;       /* wall-clock deadline (arm_milp_now_s scale); ignored when
+    bool deterministic;   /* work limits (iterations, nodes), never wall time */
+    double deadline_s;    /* wall-clock deadline (arm_milp_now_s scale); ignored when
                                 deterministic */
-    int max_nodes;           /* deterministic: branch-and-bound nodes */
-    int max_iterations;      /* deterministic: simplex iterations, root LP included */
-    int stall_nodes;         /* stop when the incumbent has not improved for this many
+    int max_nodes;        /* deterministic: branch-and-bound nodes */
+    int max_iterations;   /* deterministic: simplex iterations, root LP included */
+    int stall_nodes;      /* stop when the incumbent has not improved for this many
                                 nodes (0 = never); deterministic in both modes */
-    double mip_gap;          /* relative gap tolerance */
-    double abs_gap;          /* absolute gap tolerance (objective units) */
-    int br_tech, bt_tech;    /* GLPK GLP_BR_*, GLP_BT_* */
+    double mip_gap;       /* relative gap tolerance */
+    double abs_gap;       /* absolute gap tolerance (objective units) */
+    int br_tech, bt_tech; /* GLPK GLP_BR_*, GLP_BT_* */
     bool clique_cuts, mir_cuts, gomory_cuts, cover_cuts;
-    bool fp_heur;            /* GLPK's feasibility pump */
-    int verbosity;           /* 0 silent; 1 GLPK errors; 2 GLPK progress */
+    bool fp_heur;                      /* GLPK's feasibility pump */
+    int verbosity;                     /* 0 silent; 1 GLPK errors; 2 GLPK progress */
     const volatile sig_atomic_t *stop; /* non-zero (a signal handler's flag): the branch
                                 and bound ends at its next callback (glp_ios_terminate), an
                                 LP not started yet gets 1 ms; NULL = never */
 } arm_milp_limits_t;
 
 typedef enum arm_milp_result {
-    ARM_MILP_OPTIMAL = 0,    /* proven within mip_gap / abs_gap */
-    ARM_MILP_FEASIBLE = 1,   /* incumbent, limit hit */
-    ARM_MILP_NO_SOLUTION = 2,/* limit hit, no incumbent */
-    ARM_MILP_INFEASIBLE = 3, /* proven infeasible (in the model or by bounds) */
-    ARM_MILP_CAPACITY = 4    /* the model did not fit the workspace (a bug of the capacity
+    ARM_MILP_OPTIMAL = 0,     /* proven within mip_gap / abs_gap */
+    ARM_MILP_FEASIBLE = 1,    /* incumbent, limit hit */
+    ARM_MILP_NO_SOLUTION = 2, /* limit hit, no incumbent */
+    ARM_MILP_INFEASIBLE = 3,  /* proven infeasible (in the model or by bounds) */
+    ARM_MILP_CAPACITY = 4     /* the model did not fit the workspace (a bug of the capacity
                                 formula, never a property of the instance): not solved */
 } arm_milp_result_t;
 
@@ -176,7 +176,7 @@ typedef struct arm_milp_solution {
     int target_step[ARM_MAX_TARGETS];  /* its step, -1 */
     double objective, best_bound, gap;
     int nodes, iterations;
-    bool used_incumbent;     /* the supplied incumbent was accepted */
+    bool used_incumbent; /* the supplied incumbent was accepted */
 } arm_milp_solution_t;
 
 typedef struct arm_milp arm_milp_t; /* opaque: GLPK problem, index maps, buffers */

@@ -14,12 +14,12 @@
 #include "planner/milp.h"
 #include "planner/prediction.h"
 
-#define SMALL_HORIZON 10       /* the workspace of rollout and braking MILPs */
+#define SMALL_HORIZON       10  /* the workspace of rollout and braking MILPs */
 #define ROLLOUT_GOAL_WEIGHT 0.2 /* objective units per m of L1 distance to the goal */
-#define ROLLOUT_MAX_NODES 200
-#define ROLLOUT_BACKTRACKS 4    /* dead ends: retries from an earlier step, longer window */
-#define ROLLOUT_MAX_WINDOW 6
-#define BRAKE_MAX_NODES 200
+#define ROLLOUT_MAX_NODES   200
+#define ROLLOUT_BACKTRACKS  4 /* dead ends: retries from an earlier step, longer window */
+#define ROLLOUT_MAX_WINDOW  6
+#define BRAKE_MAX_NODES     200
 
 struct arm_planner {
     arm_scenario_t scn;
@@ -105,18 +105,19 @@ int arm_planner_validate_settings(const arm_planner_settings_t *s, char *err, si
         set_err(err, errlen, "settings: NULL");
         return ARM_ERR_INVALID;
     }
-#define BAD(...)                                   \
-    do {                                           \
-        snprintf(buf, sizeof buf, __VA_ARGS__);    \
-        set_err(err, errlen, buf);                 \
-        return ARM_ERR_RANGE;                      \
+#define BAD(...)                                \
+    do {                                        \
+        snprintf(buf, sizeof buf, __VA_ARGS__); \
+        set_err(err, errlen, buf);              \
+        return ARM_ERR_RANGE;                   \
     } while (0)
     if (s->horizon_max < 1 || s->horizon_max > ARM_MAX_HORIZON)
         BAD("horizon_max = %d: must be in 1..%d", s->horizon_max, ARM_MAX_HORIZON);
     if (s->time_limit_ms < 1 || s->time_limit_ms > 60000)
         BAD("time_limit_ms = %d: must be in 1..60000", s->time_limit_ms);
     if (!(s->mip_gap >= 0 && s->mip_gap <= 1)) BAD("mip_gap = %g: must be in [0, 1]", s->mip_gap);
-    if (!(s->abs_gap >= 0 && s->abs_gap <= 100)) BAD("abs_gap = %g: must be in [0, 100]", s->abs_gap);
+    if (!(s->abs_gap >= 0 && s->abs_gap <= 100))
+        BAD("abs_gap = %g: must be in [0, 100]", s->abs_gap);
     if (s->stall_nodes < 0) BAD("stall_nodes = %d: must be >= 0", s->stall_nodes);
     if (s->det_max_nodes < 1) BAD("det_max_nodes = %d: must be >= 1", s->det_max_nodes);
     if (s->det_max_iterations < 100)
@@ -131,7 +132,8 @@ int arm_planner_validate_settings(const arm_planner_settings_t *s, char *err, si
         BAD("rollout_window = %d: must be in 1..4", s->rollout_window);
     if ((int)s->connectivity < 0 || s->connectivity > ARM_PLANNER_CONN_DEGREE_PRINTED)
         BAD("connectivity = %d: must be an arm_planner_connectivity_t", (int)s->connectivity);
-    if (!(s->margin_m >= 0 && s->margin_m <= 0.2)) BAD("margin_m = %g: must be in [0, 0.2]", s->margin_m);
+    if (!(s->margin_m >= 0 && s->margin_m <= 0.2))
+        BAD("margin_m = %g: must be in [0, 0.2]", s->margin_m);
     if (!(s->target_margin_m >= 0 && s->target_margin_m <= 0.45))
         BAD("target_margin_m = %g: must be in [0, 0.45]", s->target_margin_m);
     if (s->brake_horizon < 1 || s->brake_horizon > SMALL_HORIZON)
@@ -181,13 +183,15 @@ int arm_planner_model_parse(const char *name, arm_planner_model_t *m) {
     return ARM_ERR_INVALID;
 }
 
-static const char *const k_switch_names[] = { "continuous",        "sampled-retry",
-                                              "shifted-fallback",  "cut-connectivity",
-                                              "self-loop-guard",   "human-link-prev",
+static const char *const k_switch_names[] = { "continuous",       "sampled-retry",
+                                              "shifted-fallback", "cut-connectivity",
+                                              "self-loop-guard",  "human-link-prev",
                                               "sampled-check" };
 #define N_SWITCHES ((int)(sizeof k_switch_names / sizeof k_switch_names[0]))
 
-const char *arm_planner_switch_name(int i) { return i >= 0 && i < N_SWITCHES ? k_switch_names[i] : NULL; }
+const char *arm_planner_switch_name(int i) {
+    return i >= 0 && i < N_SWITCHES ? k_switch_names[i] : NULL;
+}
 
 static int switch_index(const char *name) {
     for (int i = 0; name != NULL && i < N_SWITCHES; i++)
@@ -199,7 +203,10 @@ int arm_planner_switch_set(arm_planner_settings_t *s, const char *name, bool on)
     int i = switch_index(name);
     if (s == NULL || i < 0) return ARM_ERR_INVALID;
     switch (i) {
-    case 0: s->continuous = on; if (!on) s->sampled_retry = false; break;
+    case 0:
+        s->continuous = on;
+        if (!on) s->sampled_retry = false;
+        break;
     case 1: s->sampled_retry = on; break;
     case 2: s->shifted_fallback = on; break;
     case 3: s->connectivity = on ? ARM_PLANNER_CONN_CUTS : ARM_PLANNER_CONN_DEGREE; break;
@@ -233,8 +240,7 @@ int arm_planner_settings_model(const arm_planner_settings_t *s, arm_planner_mode
             t.sampled_retry == s->sampled_retry && t.shifted_fallback == s->shifted_fallback &&
             t.pred_skip_stays == s->pred_skip_stays &&
             t.human_link_prev_step == s->human_link_prev_step &&
-            t.sampled_check == s->sampled_check &&
-            t.pred_unroll_loops == s->pred_unroll_loops) {
+            t.sampled_check == s->sampled_check && t.pred_unroll_loops == s->pred_unroll_loops) {
             *m = (arm_planner_model_t)k;
             return ARM_OK;
         }
@@ -243,14 +249,14 @@ int arm_planner_settings_model(const arm_planner_settings_t *s, arm_planner_mode
 }
 
 const char *arm_plan_status_name(int status) {
-    static const char *names[] = { "optimal", "feasible", "fallback-shifted",
+    static const char *names[] = { "optimal",        "feasible",       "fallback-shifted",
                                    "fallback-brake", "rejected-input", "done" };
     return status >= 0 && status <= ARM_PLAN_DONE ? names[status] : "?";
 }
 
 int arm_planner_create(arm_planner_t **out, const arm_scenario_t *scn, int n_robots,
-                       const arm_policy_table_t *airl, const arm_planner_settings_t *s,
-                       char *err, size_t errlen) {
+                       const arm_policy_table_t *airl, const arm_planner_settings_t *s, char *err,
+                       size_t errlen) {
     char buf[ARM_ERRMSG_LEN];
     if (out == NULL) {
         set_err(err, errlen, "planner: out is NULL");
@@ -298,9 +304,10 @@ int arm_planner_create(arm_planner_t **out, const arm_scenario_t *scn, int n_rob
     p->h_cap = s->horizon_max;
     if (scn->params.horizon_max >= 1 && scn->params.horizon_max < p->h_cap)
         p->h_cap = scn->params.horizon_max;
-    p->opts.connectivity = s->connectivity == ARM_PLANNER_CONN_DEGREE           ? ARM_CONN_DEGREE
-                           : s->connectivity == ARM_PLANNER_CONN_DEGREE_PRINTED ? ARM_CONN_DEGREE_PRINTED
-                                                                                 : ARM_CONN_CUTS;
+    p->opts.connectivity = s->connectivity == ARM_PLANNER_CONN_DEGREE ? ARM_CONN_DEGREE
+                           : s->connectivity == ARM_PLANNER_CONN_DEGREE_PRINTED
+                               ? ARM_CONN_DEGREE_PRINTED
+                               : ARM_CONN_CUTS;
     p->opts.human_link_same_step = !s->human_link_prev_step;
     p->opts.margin_m = s->margin_m;
     p->opts.target_margin_m = s->target_margin_m;
@@ -343,9 +350,13 @@ void arm_planner_reset(arm_planner_t *p) {
     p->has_last = false;
 }
 
-int arm_planner_rejected_count(const arm_planner_t *p) { return p ? p->rejected : 0; }
+int arm_planner_rejected_count(const arm_planner_t *p) {
+    return p ? p->rejected : 0;
+}
 
-const char *arm_planner_last_reject(const arm_planner_t *p) { return p ? p->reject_msg : ""; }
+const char *arm_planner_last_reject(const arm_planner_t *p) {
+    return p ? p->reject_msg : "";
+}
 
 void arm_planner_last_model_size(const arm_planner_t *p, int *rows, int *cols, int *binaries) {
     if (rows) *rows = p ? p->last_size.rows : 0;
@@ -415,7 +426,8 @@ static void brake_input(const arm_planner_t *p, const double x[4], double u[2]) 
     for (int a = 0; a < 2; a++) {
         double r = x[2 * a], v = x[2 * a + 1];
         double want = -v / T;
-        double room = v > 0 ? (a == 0 ? arena.xmax : arena.ymax) - r : r - (a == 0 ? arena.xmin : arena.ymin);
+        double room =
+            v > 0 ? (a == 0 ? arena.xmax : arena.ymax) - r : r - (a == 0 ? arena.xmin : arena.ymin);
         if (v != 0.0 && fabs(v) * T / 2 > room) {
             double need = room > 0 ? v * v / (2 * room) : INFINITY; /* |u| keeping it inside */
             if (need > fabs(want)) want = v > 0 ? -need : need;
@@ -470,14 +482,16 @@ static void plan_set_prediction(const arm_planner_t *p, arm_plan_t *plan) {
 static double plan_objective(const arm_planner_t *p, const arm_plan_t *plan) {
     double effort = 0.0;
     for (int i = 0; i < plan->n_robots; i++)
-        for (int l = 0; l < plan->horizon; l++) effort += fabs(plan->u[i][l][0]) + fabs(plan->u[i][l][1]);
+        for (int l = 0; l < plan->horizon; l++)
+            effort += fabs(plan->u[i][l][0]) + fabs(plan->u[i][l][1]);
     int taken = 0;
     for (int e = 0; e < plan->n_targets; e++) taken += plan->target_agent[e] != ARM_AGENT_NONE;
     return p->scn.params.gamma_u * effort - p->scn.params.gamma_t * taken;
 }
 
 /* Maximum-deceleration braking for h steps from the team's states. */
-static void plan_analytic_brake(const arm_planner_t *p, const double x0[][4], int h, arm_plan_t *plan) {
+static void plan_analytic_brake(const arm_planner_t *p, const double x0[][4], int h,
+                                arm_plan_t *plan) {
     double T = p->scn.params.sample_period_s;
     plan->horizon = h;
     for (int i = 0; i < p->n_robots; i++) {
@@ -526,7 +540,7 @@ static void plan_brake(arm_planner_t *p, const arm_team_state_t *team, double de
     lim.deadline_s = fmax(deadline, arm_milp_now_s() + 0.05); /* a braking plan gets 50 ms */
     if (arm_milp_build(p->small, b, &o) == ARM_OK) {
         plan_analytic_brake(p, team->robot_x, h, plan);
-        arm_milp_set_incumbent(p->small, (const double(*)[ARM_MAX_HORIZON + 1][4])plan->x,
+        arm_milp_set_incumbent(p->small, (const double(*)[ARM_MAX_HORIZON + 1][4]) plan->x,
                                (const double(*)[ARM_MAX_HORIZON][2])plan->u, false, &lim);
         if (arm_milp_solve(p->small, &lim, &p->ssol) == ARM_OK &&
             (p->ssol.result == ARM_MILP_OPTIMAL || p->ssol.result == ARM_MILP_FEASIBLE)) {
@@ -631,7 +645,8 @@ static bool rollout(arm_planner_t *p, double deadline) {
         if (arm_milp_build(p->small, b, &o) != ARM_OK) return false;
         if (arm_milp_solve(p->small, &lim, &p->ssol) != ARM_OK) return false;
         if (p->ssol.result != ARM_MILP_OPTIMAL && p->ssol.result != ARM_MILP_FEASIBLE) {
-            if (backtracks >= ROLLOUT_BACKTRACKS || (l == 0 && wl >= ROLLOUT_MAX_WINDOW)) return false;
+            if (backtracks >= ROLLOUT_BACKTRACKS || (l == 0 && wl >= ROLLOUT_MAX_WINDOW))
+                return false;
             backtracks++;
             if (l > fail_l) fail_l = l;
             if (l > 0) l--;
@@ -747,8 +762,10 @@ static void open_loop_shift(arm_planner_t *p, const arm_team_state_t *team, arm_
     }
     plan->horizon = o->horizon - d;
     for (int i = 0; i < p->n_robots; i++) {
-        for (int l = 0; l <= plan->horizon; l++) memcpy(plan->x[i][l], o->x[i][l + d], sizeof plan->x[i][l]);
-        for (int l = 0; l < plan->horizon; l++) memcpy(plan->u[i][l], o->u[i][l + d], sizeof plan->u[i][l]);
+        for (int l = 0; l <= plan->horizon; l++)
+            memcpy(plan->x[i][l], o->x[i][l + d], sizeof plan->x[i][l]);
+        for (int l = 0; l < plan->horizon; l++)
+            memcpy(plan->u[i][l], o->u[i][l + d], sizeof plan->u[i][l]);
     }
     int np = o->n_pred - d;
     if (np < 1) np = 1;
@@ -807,8 +824,8 @@ static bool segment0_clear(const arm_planner_t *p, const arm_team_state_t *team,
         double t = T * k / 64.0;
         for (int i = 0; i < p->n_robots; i++)
             for (int a = 0; a < 2; a++)
-                pos[i][a] = c->x[i][0][2 * a] + c->x[i][0][2 * a + 1] * t +
-                            0.5 * c->u[i][0][a] * t * t;
+                pos[i][a] =
+                    c->x[i][0][2 * a] + c->x[i][0][2 * a + 1] * t + 0.5 * c->u[i][0][a] * t * t;
         for (int i = 0; i < p->n_robots; i++) {
             if (!team->robot_alive[i]) continue;
             for (int a = 0; a < 2; a++)
@@ -873,7 +890,7 @@ static bool first_step_retry(arm_planner_t *p, const arm_milp_problem_t *pb, dou
     limits_from(p, deadline, p->set.det_max_nodes, &lim);
     work_cap(p, p->milp, &lim);
     if (p->set.rollout && rollout(p, deadline))
-        arm_milp_set_incumbent(p->milp, (const double(*)[ARM_MAX_HORIZON + 1][4])p->rx,
+        arm_milp_set_incumbent(p->milp, (const double(*)[ARM_MAX_HORIZON + 1][4]) p->rx,
                                (const double(*)[ARM_MAX_HORIZON][2])p->ru, true, &lim);
     arm_milp_solve(p->milp, &lim, &p->sol);
     work_spend(p, p->milp, &p->sol);
@@ -939,7 +956,7 @@ static void step_fallback(arm_planner_t *p, const arm_team_state_t *team, int N,
         o.margin_m = 0.0;
         o.soft_overlap = true;
         if (arm_milp_build(p->small, b, &o) == ARM_OK &&
-            arm_milp_set_incumbent(p->small, (const double(*)[ARM_MAX_HORIZON + 1][4])p->rx,
+            arm_milp_set_incumbent(p->small, (const double(*)[ARM_MAX_HORIZON + 1][4]) p->rx,
                                    (const double(*)[ARM_MAX_HORIZON][2])p->ru, false, &lim)) {
             shifted = true;
             plan->horizon = b->horizon;
@@ -983,10 +1000,10 @@ static bool step_retries(arm_planner_t *p, const arm_team_state_t *team, int N,
         work_cap(p, p->milp, &lim);
         bool inc = false;
         if (p->set.warm_start && shifted_previous(p, team, N, p->rx, p->ru))
-            inc = arm_milp_set_incumbent(p->milp, (const double(*)[ARM_MAX_HORIZON + 1][4])p->rx,
+            inc = arm_milp_set_incumbent(p->milp, (const double(*)[ARM_MAX_HORIZON + 1][4]) p->rx,
                                          (const double(*)[ARM_MAX_HORIZON][2])p->ru, true, &lim);
         if (!inc && p->set.rollout && rollout(p, deadline))
-            arm_milp_set_incumbent(p->milp, (const double(*)[ARM_MAX_HORIZON + 1][4])p->rx,
+            arm_milp_set_incumbent(p->milp, (const double(*)[ARM_MAX_HORIZON + 1][4]) p->rx,
                                    (const double(*)[ARM_MAX_HORIZON][2])p->ru, true, &lim);
         arm_milp_solve(p->milp, &lim, &p->sol);
         work_spend(p, p->milp, &p->sol);
@@ -1012,7 +1029,7 @@ static bool step_retries(arm_planner_t *p, const arm_team_state_t *team, int N,
         limits_from(p, deadline, p->set.det_max_nodes, &lim);
         work_cap(p, p->milp, &lim);
         if (p->set.rollout && rollout(p, deadline))
-            arm_milp_set_incumbent(p->milp, (const double(*)[ARM_MAX_HORIZON + 1][4])p->rx,
+            arm_milp_set_incumbent(p->milp, (const double(*)[ARM_MAX_HORIZON + 1][4]) p->rx,
                                    (const double(*)[ARM_MAX_HORIZON][2])p->ru, true, &lim);
         arm_milp_solve(p->milp, &lim, &p->sol);
         work_spend(p, p->milp, &p->sol);
@@ -1097,7 +1114,8 @@ int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t 
     plan_set_prediction(p, plan);
     if (arm_cell_eq(team->human_cell, p->scn.terminal)) {
         plan->horizon = 0;
-        for (int i = 0; i < p->n_robots; i++) memcpy(plan->x[i][0], team->robot_x[i], sizeof plan->x[i][0]);
+        for (int i = 0; i < p->n_robots; i++)
+            memcpy(plan->x[i][0], team->robot_x[i], sizeof plan->x[i][0]);
         plan->status = ARM_PLAN_DONE;
         plan->objective = 0.0;
         p->has_prev = false;
@@ -1111,8 +1129,10 @@ int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t 
 
     /* Phase 4: the main model. */
     if (arm_milp_build(p->milp, pb, &p->opts) == ARM_ERR_CAPACITY)
-        fprintf(stderr, "planner: step %d: the MILP does not fit its workspace (a capacity "
-                        "error, not infeasibility): fallback plan\n", team->step);
+        fprintf(stderr,
+                "planner: step %d: the MILP does not fit its workspace (a capacity "
+                "error, not infeasibility): fallback plan\n",
+                team->step);
     arm_milp_get_size(p->milp, &p->last_size);
     double t2 = arm_milp_now_s();
     plan->build_ms = (t2 - t1) * 1e3;
@@ -1122,20 +1142,23 @@ int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t 
     work_cap(p, p->milp, &lim);
     bool have_inc = false;
     if (p->set.warm_start) {
-        double (*x)[ARM_MAX_HORIZON + 1][4] = p->rx;
-        double (*u)[ARM_MAX_HORIZON][2] = p->ru;
+        double(*x)[ARM_MAX_HORIZON + 1][4] = p->rx;
+        double(*u)[ARM_MAX_HORIZON][2] = p->ru;
         if (shifted_previous(p, team, N, x, u))
-            have_inc = arm_milp_set_incumbent(p->milp, (const double(*)[ARM_MAX_HORIZON + 1][4])x,
+            have_inc = arm_milp_set_incumbent(p->milp, (const double(*)[ARM_MAX_HORIZON + 1][4]) x,
                                               (const double(*)[ARM_MAX_HORIZON][2])u, true, &lim);
-        if (p->set.verbosity >= 2) fprintf(stderr, "planner: warm start %s\n", have_inc ? "accepted" : "none");
+        if (p->set.verbosity >= 2)
+            fprintf(stderr, "planner: warm start %s\n", have_inc ? "accepted" : "none");
         if (!have_inc && p->set.rollout) {
             bool ok = rollout(p, deadline);
             if (ok)
-                have_inc = arm_milp_set_incumbent(p->milp, (const double(*)[ARM_MAX_HORIZON + 1][4])p->rx,
-                                                  (const double(*)[ARM_MAX_HORIZON][2])p->ru, true, &lim);
+                have_inc =
+                    arm_milp_set_incumbent(p->milp, (const double(*)[ARM_MAX_HORIZON + 1][4]) p->rx,
+                                           (const double(*)[ARM_MAX_HORIZON][2])p->ru, true, &lim);
             if (p->set.verbosity >= 2)
-                fprintf(stderr, "planner: rollout %s, incumbent %s (%.1f ms)\n", ok ? "done" : "failed",
-                        have_inc ? "accepted" : "rejected", (arm_milp_now_s() - t2) * 1e3);
+                fprintf(stderr, "planner: rollout %s, incumbent %s (%.1f ms)\n",
+                        ok ? "done" : "failed", have_inc ? "accepted" : "rejected",
+                        (arm_milp_now_s() - t2) * 1e3);
         }
     }
     arm_milp_solve(p->milp, &lim, &p->sol);
@@ -1145,22 +1168,25 @@ int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t 
     bool solved = s->result == ARM_MILP_OPTIMAL || s->result == ARM_MILP_FEASIBLE;
     /* Phase 5: the retry models when the main one has no plan. */
     bool paths_only = false, first_only = false;
-    if (!solved) solved = step_retries(p, team, N, human_taken, deadline, &lim, plan, &paths_only, &first_only);
+    if (!solved)
+        solved =
+            step_retries(p, team, N, human_taken, deadline, &lim, plan, &paths_only, &first_only);
 
     /* Phase 6: the plan. */
     if (solved) {
         plan->status = s->result == ARM_MILP_OPTIMAL ? ARM_PLAN_OPTIMAL : ARM_PLAN_FEASIBLE;
         plan->guarantee = plan->sampled_only ? ARM_GUARANTEE_SAMPLES
-                          : first_only          ? ARM_GUARANTEE_FIRST_STEP
-                          : paths_only          ? ARM_GUARANTEE_PATHS
-                                                : model_guarantee(p, false);
+                          : first_only       ? ARM_GUARANTEE_FIRST_STEP
+                          : paths_only       ? ARM_GUARANTEE_PATHS
+                                             : model_guarantee(p, false);
         fill_solution(p, plan, N, human_taken);
     } else {
         step_fallback(p, team, N, deadline, &lim, plan);
     }
     plan->solve_ms = (arm_milp_now_s() - t2) * 1e3;
     finish_plan(p, plan, t0);
-    if (p->set.open_loop && (plan->status == ARM_PLAN_OPTIMAL || plan->status == ARM_PLAN_FEASIBLE)) {
+    if (p->set.open_loop &&
+        (plan->status == ARM_PLAN_OPTIMAL || plan->status == ARM_PLAN_FEASIBLE)) {
         p->ol = *plan;
         p->ol_have = true;
     }

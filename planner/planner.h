@@ -94,57 +94,57 @@ typedef enum arm_planner_model {
 
 typedef struct arm_planner_settings {
     /* Horizon and prediction */
-    int horizon_max;          /* cap on N (1..ARM_MAX_HORIZON; also capped by the
+    int horizon_max;        /* cap on N (1..ARM_MAX_HORIZON; also capped by the
                                  scenario's horizon_max). Default 30 */
-    bool pred_unroll_loops;   /* a loop of Algorithm 1: false = stop the prediction before
+    bool pred_unroll_loops; /* a loop of Algorithm 1: false = stop the prediction before
                                  the repeated state (default); true = follow the cycle to
                                  the cap */
     /* Budget and search */
-    int time_limit_ms;        /* wall budget of a whole step (prediction, build, heuristics,
+    int time_limit_ms;      /* wall budget of a whole step (prediction, build, heuristics,
                                  solve), 1..60000. Default 300 */
-    double mip_gap;           /* relative gap at which a plan counts as optimal (the objective
+    double mip_gap;         /* relative gap at which a plan counts as optimal (the objective
                                  is dominated by -gamma_t per target). Default 0.01 */
-    double abs_gap;           /* absolute gap, objective units (gamma_u = 0.01 per m/s^2 of
+    double abs_gap;         /* absolute gap, objective units (gamma_u = 0.01 per m/s^2 of
                                  |u|_1). Default 0.01 */
-    bool deterministic;       /* limits by work (nodes, simplex iterations), not wall time:
+    bool deterministic;     /* limits by work (nodes, simplex iterations), not wall time:
                                  the same input gives the same plan whatever the load.
                                  Default false */
-    int stall_nodes;          /* stop the search when the incumbent has not improved for this
+    int stall_nodes;        /* stop the search when the incumbent has not improved for this
                                  many nodes (0 = never): the LP bound of the effort term is
                                  weak, so proving it is time wasted in real time (measured).
                                  Counted in nodes, so deterministic too. Default 40 */
-    int det_max_nodes;        /* deterministic: branch-and-bound nodes per step. Default 400 */
-    int det_max_iterations;   /* deterministic: simplex iterations per step. Default 60000 */
-    arm_planner_branch_t branching;       /* default ARM_BRANCH_DTH */
-    arm_planner_backtrack_t backtracking; /* default ARM_BACKTRACK_DFS */
-    bool clique_cuts;         /* default true */
+    int det_max_nodes;      /* deterministic: branch-and-bound nodes per step. Default 400 */
+    int det_max_iterations; /* deterministic: simplex iterations per step. Default 60000 */
+    arm_planner_branch_t branching;         /* default ARM_BRANCH_DTH */
+    arm_planner_backtrack_t backtracking;   /* default ARM_BACKTRACK_DFS */
+    bool clique_cuts;                       /* default true */
     bool mir_cuts, gomory_cuts, cover_cuts; /* default false (slower here, measured) */
-    bool fp_heur;             /* GLPK's feasibility pump. Default false */
+    bool fp_heur;                           /* GLPK's feasibility pump. Default false */
     /* Incumbents */
-    bool warm_start;          /* previous plan shifted by one step, as the first incumbent
+    bool warm_start;    /* previous plan shifted by one step, as the first incumbent
                                  (binaries derived from its geometry, repaired by an LP with
                                  the binaries fixed, checked before GLPK sees it). Default true */
-    bool rollout;             /* constructive heuristic when no warm start is feasible:
+    bool rollout;       /* constructive heuristic when no warm start is feasible:
                                  2-step MILPs with a pull towards the nearest free target,
                                  first move kept. Default true */
-    int rollout_window;       /* steps of each rollout MILP, 1..4. Default 2 */
+    int rollout_window; /* steps of each rollout MILP, 1..4. Default 2 */
     /* Formulation */
     arm_planner_connectivity_t connectivity; /* default ARM_PLANNER_CONN_CUTS (DEGREE beyond
                                  6 robots whatever this says) */
-    double margin_m;          /* safety margin added to every avoidance box and taken off
+    double margin_m;           /* safety margin added to every avoidance box and taken off
                                  every link region, m, 0..0.2. Default 0.02 */
-    double target_margin_m;   /* a robot must be this far inside a target cell, m,
+    double target_margin_m;    /* a robot must be this far inside a target cell, m,
                                  0..0.45. Default 0.05 (robust to half-open cell tests) */
-    bool continuous;          /* keep the robots clear between the sampling instants too:
+    bool continuous;           /* keep the robots clear between the sampling instants too:
                                  over each step the path is a quadratic Bezier curve whose
                                  control points are held on the side of every obstacle and
                                  robot-pair box that the next sample takes, and inside the
                                  arena (PLANNER_MODEL "Between sampling instants"; beyond the
                                  paper). false = the paper's sampled constraints. Default true */
-    bool pred_skip_stays;     /* Algorithm 1: at a self-loop of pi_hat's argmax (a stay
+    bool pred_skip_stays;      /* Algorithm 1: at a self-loop of pi_hat's argmax (a stay
                                  that changes nothing), take the most likely action that
                                  changes the state (ARM_PRED_LOOP_SKIP_STAYS). Default true */
-    bool sampled_retry;       /* when the continuous model finds no plan, solve the
+    bool sampled_retry;        /* when the continuous model finds no plan, solve the
                                  sampled model (the paper's) before falling back; such a plan
                                  has plan->sampled_only set and ARM_GUARANTEE_SAMPLES.
                                  Default true */
@@ -152,15 +152,15 @@ typedef struct arm_planner_settings {
                                  l - 1 (as the safety region P_i(k+1) uses the human at k;
                                  ours, default true). false = the paper's printed index:
                                  robot and human both at l (PLANNER_MODEL "Connectivity") */
-    bool exactly_one_side;    /* box disjunctions: exactly one side binary. Default true */
-    bool aggregate_targets;   /* target rows per (robot, step). Default true */
+    bool exactly_one_side;     /* box disjunctions: exactly one side binary. Default true */
+    bool aggregate_targets;    /* target rows per (robot, step). Default true */
     /* Fallbacks and modes */
-    int brake_horizon;        /* steps of a braking plan, 1..10. Default 3 */
-    bool shifted_fallback;    /* no MILP plan: first try the previous plan shifted (checked
+    int brake_horizon;     /* steps of a braking plan, 1..10. Default 3 */
+    bool shifted_fallback; /* no MILP plan: first try the previous plan shifted (checked
                                  by the fallback contract) before braking. Default true;
                                  false = brake at once (the paper: "stop moving") */
-    bool open_loop;           /* open-loop MIP baseline. Default false */
-    int verbosity;            /* 0 silent, 1 GLPK errors, 2 GLPK progress. Default 0 */
+    bool open_loop;        /* open-loop MIP baseline. Default false */
+    int verbosity;         /* 0 silent, 1 GLPK errors, 2 GLPK progress. Default 0 */
     /* Interruption */
     const volatile sig_atomic_t *stop; /* when *stop != 0 (a signal handler's flag) every
                                  GLPK solve of the step ends at its next branch-and-bound
@@ -248,8 +248,8 @@ typedef struct arm_planner arm_planner_t; /* opaque */
  * robot count), ARM_ERR_RANGE (settings), ARM_ERR_MISMATCH (table), ARM_ERR_NOMEM; err
  * says which. *out is NULL on failure. */
 int arm_planner_create(arm_planner_t **out, const arm_scenario_t *scn, int n_robots,
-                       const arm_policy_table_t *airl, const arm_planner_settings_t *s,
-                       char *err, size_t errlen);
+                       const arm_policy_table_t *airl, const arm_planner_settings_t *s, char *err,
+                       size_t errlen);
 
 /* Plan for one team state. Always fills *plan (see the statuses above). Returns ARM_OK, or
  * ARM_ERR_INVALID when p, team or plan is NULL (then nothing is written). */

@@ -27,7 +27,7 @@
 #include "core/policy_table.h"
 
 typedef enum arm_pred_loop {
-    ARM_PRED_LOOP_STOP = 0,  /* end the prediction at the last state before the repeat */
+    ARM_PRED_LOOP_STOP = 0,   /* end the prediction at the last state before the repeat */
     ARM_PRED_LOOP_UNROLL = 1, /* keep following the cycle up to n_max (Algorithm 1 capped) */
     /* As STOP, and a self-loop (the argmax action leaves (cell, remaining) unchanged: a
      * collect on an empty cell, a move into a wall) takes instead the most likely action

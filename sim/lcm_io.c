@@ -11,8 +11,7 @@
 #include <time.h>
 
 static int fail(char *err, size_t errlen, int code, const char *msg) {
-    if (err && errlen > 0)
-        snprintf(err, errlen, "%s", msg);
+    if (err && errlen > 0) snprintf(err, errlen, "%s", msg);
     return code;
 }
 
@@ -32,10 +31,10 @@ void arm_lcm_io_default_settings(arm_lcm_io_settings_t *s) {
 }
 
 int arm_lcm_io_validate_settings(const arm_lcm_io_settings_t *s, char *err, size_t errlen) {
-    if (!s)
-        return fail(err, errlen, ARM_ERR_INVALID, "lcm io settings: NULL");
+    if (!s) return fail(err, errlen, ARM_ERR_INVALID, "lcm io settings: NULL");
     if (s->peer_timeout_us <= 0 || s->peer_timeout_us > 3600LL * 1000000)
-        return fail(err, errlen, ARM_ERR_RANGE, "lcm io settings: peer_timeout_us must be in (0, 1 h]");
+        return fail(err, errlen, ARM_ERR_RANGE,
+                    "lcm io settings: peer_timeout_us must be in (0, 1 h]");
     if (s->retry_us < 0 || s->retry_us > s->peer_timeout_us)
         return fail(err, errlen, ARM_ERR_RANGE,
                     "lcm io settings: retry_us must be in [0, peer_timeout_us]");
@@ -55,16 +54,14 @@ int arm_lcm_io_validate_settings(const arm_lcm_io_settings_t *s, char *err, size
 static bool io_auth(arm_lcm_io_t *io, const char *channel, const lcm_recv_buf_t *rbuf,
                     size_t *len) {
     *len = rbuf->data_size;
-    if (!io->set.auth)
-        return true;
+    if (!io->set.auth) return true;
     int sender = -1;
-    arm_auth_verdict_t v = arm_msg_auth_recv(io->set.auth, channel, rbuf->data, rbuf->data_size,
-                                             len, &sender);
-    if (v == ARM_AUTH_OK)
-        return true;
+    arm_auth_verdict_t v =
+        arm_msg_auth_recv(io->set.auth, channel, rbuf->data, rbuf->data_size, len, &sender);
+    if (v == ARM_AUTH_OK) return true;
     io->stats.auth_refused++;
-    arm_ratelog(&io->log, "%s refused (%s, sender %d, %u bytes)", channel,
-                arm_auth_verdict_name(v), sender, (unsigned)rbuf->data_size);
+    arm_ratelog(&io->log, "%s refused (%s, sender %d, %u bytes)", channel, arm_auth_verdict_name(v),
+                sender, (unsigned)rbuf->data_size);
     return false;
 }
 
@@ -72,16 +69,14 @@ static bool io_auth(arm_lcm_io_t *io, const char *channel, const lcm_recv_buf_t 
 static int io_publish(arm_lcm_io_t *io, const char *channel, int len) {
     if (io->set.auth)
         len = arm_msg_auth_seal(io->set.auth, channel, io->buf, (size_t)len, ARM_LCM_IO_BUF_LEN);
-    if (len < 0)
-        return ARM_ERR_CAPACITY;
+    if (len < 0) return ARM_ERR_CAPACITY;
     return lcm_publish(io->lcm, channel, io->buf, (unsigned)len) < 0 ? ARM_ERR_IO : ARM_OK;
 }
 
 static void on_plan(const lcm_recv_buf_t *rbuf, const char *channel, void *user) {
     arm_lcm_io_t *io = user;
     size_t len;
-    if (!io_auth(io, channel, rbuf, &len))
-        return;
+    if (!io_auth(io, channel, rbuf, &len)) return;
     if (armchair_plan_t_decode(rbuf->data, 0, (int)len, &io->plan_msg) < 0) {
         io->stats.garbage++;
         arm_ratelog(&io->log, "undecodable PLAN (%u bytes) ignored", (unsigned)len);
@@ -107,21 +102,21 @@ static void on_plan(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
         return;
     }
     if (m->mission_id == io->mission_id) {
-        if (!io->planner_rej_seen)
-            io->planner_rej_first = m->rejected_msgs;
+        if (!io->planner_rej_seen) io->planner_rej_first = m->rejected_msgs;
         io->planner_rej_seen = true;
         io->planner_rej_last = m->rejected_msgs;
         /* late: its step's successor is over (real time: it is still used; lockstep: its
          * wait timed out); a repeat of a plan already taken is not late */
-        if (m->step > io->last_plan_step && m->step + 1 < io->world->step)
-            io->stats.late_plans++;
+        if (m->step > io->last_plan_step && m->step + 1 < io->world->step) io->stats.late_plans++;
         /* more PLANs for a step than TEAM_STATEs sent for it (a planner answers each state
          * once, a repeat with the same bytes): a second planner on this URL */
         for (int j = 0; j < 2; j++)
             if (m->step == io->team_step[j] && ++io->plan_answers[j] > io->team_sent[j]) {
                 if (io->stats.duplicate_plans++ == 0)
-                    arm_ratelog(&io->log, "more PLANs for step %d than TEAM_STATEs sent for it: "
-                                "two armchair-planners on this LCM URL?", (int)m->step);
+                    arm_ratelog(&io->log,
+                                "more PLANs for step %d than TEAM_STATEs sent for it: "
+                                "two armchair-planners on this LCM URL?",
+                                (int)m->step);
                 break;
             }
     }
@@ -151,8 +146,7 @@ static void on_plan(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
 static void on_cmd(const lcm_recv_buf_t *rbuf, const char *channel, void *user) {
     arm_lcm_io_t *io = user;
     size_t len;
-    if (!io_auth(io, channel, rbuf, &len))
-        return;
+    if (!io_auth(io, channel, rbuf, &len)) return;
     if (armchair_robot_cmd_t_decode(rbuf->data, 0, (int)len, &io->cmd_msg) < 0) {
         io->stats.garbage++;
         arm_ratelog(&io->log, "undecodable %s (%u bytes) ignored", channel, (unsigned)len);
@@ -163,11 +157,11 @@ static void on_cmd(const lcm_recv_buf_t *rbuf, const char *channel, void *user) 
     int chk = arm_check_robot_cmd_msg(m, io->n_robots, why, sizeof why);
     char chan[ARM_CHAN_LEN];
     if (chk == ARM_OK && strcmp(channel, arm_chan_robot_cmd(chan, m->robot_id)) != 0)
-        chk = ARM_ERR_MISMATCH, snprintf(why, sizeof why, "robot %d's command on %s",
-                                         (int)m->robot_id, channel);
+        chk = ARM_ERR_MISMATCH,
+        snprintf(why, sizeof why, "robot %d's command on %s", (int)m->robot_id, channel);
     if (chk == ARM_OK && m->mission_id == io->mission_id && m->utime > io->sent_utime)
-        chk = ARM_ERR_STATE, snprintf(why, sizeof why, "utime %lld answers no state sent",
-                                      (long long)m->utime);
+        chk = ARM_ERR_STATE,
+        snprintf(why, sizeof why, "utime %lld answers no state sent", (long long)m->utime);
     if (chk != ARM_OK) {
         io->stats.rejected_cmds++;
         arm_ratelog(&io->log, "%s rejected (mission %lld, utime %lld): %s", channel,
@@ -177,14 +171,14 @@ static void on_cmd(const lcm_recv_buf_t *rbuf, const char *channel, void *user) 
     }
     int i = m->robot_id - 1;
     if (m->mission_id == io->mission_id) {
-        if (!io->robot_rej_seen[i])
-            io->robot_rej_first[i] = m->rejected_msgs;
+        if (!io->robot_rej_seen[i]) io->robot_rej_first[i] = m->rejected_msgs;
         io->robot_rej_seen[i] = true;
         io->robot_rej_last[i] = m->rejected_msgs;
         /* more answers to a state than it was sent: two processes with this robot's id */
         if (m->utime == io->count_utime[i] && ++io->answer_count[i] > io->sent_count[i]) {
             if (io->stats.duplicate_answers[i]++ == 0)
-                arm_ratelog(&io->log, "robot %d: more answers to ROBOT_STATE_%d (utime %lld) "
+                arm_ratelog(&io->log,
+                            "robot %d: more answers to ROBOT_STATE_%d (utime %lld) "
                             "than it was sent: two 'armchair-robot --id %d' on this LCM URL?",
                             i + 1, i + 1, (long long)m->utime, i + 1);
         }
@@ -232,8 +226,7 @@ static void brake_cmd(const arm_lcm_io_t *io, int i, int64_t utime, const double
     c->plan_step = -1;
     const double m = fmax(fabs(x[1]), fabs(x[3]));
     double s = dt > 0 ? 1.0 / dt : 0.0;
-    if (m > 0.0 && a_max / m < s)
-        s = a_max / m;
+    if (m > 0.0 && a_max / m < s) s = a_max / m;
     c->accel_mps2[0] = fmin(fmax(-s * x[1], -a_max), a_max);
     c->accel_mps2[1] = fmin(fmax(-s * x[3], -a_max), a_max);
     c->mode = m <= 1e-3 ? ARM_CTRL_MODE_STOPPED : ARM_CTRL_MODE_BRAKING;
@@ -244,26 +237,21 @@ typedef bool (*arm_done_fn)(const arm_lcm_io_t *io);
 
 static int pump_until(arm_lcm_io_t *io, int64_t deadline_us, arm_done_fn done) {
     for (;;) {
-        if (done && done(io))
-            return ARM_OK;
-        if (io->stop && *io->stop)
-            return ARM_ERR_STATE;
+        if (done && done(io)) return ARM_OK;
+        if (io->stop && *io->stop) return ARM_ERR_STATE;
         int64_t now = arm_lcm_io_now_us();
         if (now >= deadline_us) {
-            if (!done)
-                return ARM_OK;
+            if (!done) return ARM_OK;
             /* what is already queued still counts */
             while (!done(io) && lcm_handle_timeout(io->lcm, 0) > 0)
                 ;
             return done(io) ? ARM_OK : ARM_ERR_STATE;
         }
         int64_t left_ms = (deadline_us - now + 999) / 1000;
-        if (left_ms > 200)
-            left_ms = 200; /* look at the stop flag now and then */
+        if (left_ms > 200) left_ms = 200; /* look at the stop flag now and then */
         int r = lcm_handle_timeout(io->lcm, (int)left_ms);
         if (r < 0) {
-            if (errno == EINTR)
-                continue;
+            if (errno == EINTR) continue;
             return ARM_ERR_IO;
         }
     }
@@ -276,12 +264,13 @@ int arm_lcm_io_drain(arm_lcm_io_t *io, int64_t us) {
     return pump_until(io, arm_lcm_io_now_us() + us, NULL);
 }
 
-static bool plan_done(const arm_lcm_io_t *io) { return io->got_plan; }
+static bool plan_done(const arm_lcm_io_t *io) {
+    return io->got_plan;
+}
 
 static bool cmds_done(const arm_lcm_io_t *io) {
     for (int i = 0; i < io->n_robots; i++)
-        if (!io->got_cmd[i])
-            return false;
+        if (!io->got_cmd[i]) return false;
     return true;
 }
 
@@ -293,8 +282,7 @@ static int publish_team_state(arm_lcm_io_t *io) {
         armchair_team_state_t_encode(io->buf, 0, ARM_LCM_IO_BUF_LEN, &io->ts_msg) < 0)
         return ARM_ERR_CAPACITY;
     int rc = io_publish(io, ARM_CHAN_TEAM_STATE, len);
-    if (rc != ARM_OK)
-        return rc;
+    if (rc != ARM_OK) return rc;
     if (io->ts_msg.step != io->team_step[0]) {
         io->team_step[1] = io->team_step[0];
         io->team_sent[1] = io->team_sent[0];
@@ -345,7 +333,8 @@ static int io_team_state(void *ctx, const arm_team_state_t *ts, arm_world_status
     if (!io->set.realtime && io->set.pace_us > 0 && io->last_team_wall_us > 0) {
         int rc0 = pump_until(io, io->last_team_wall_us + io->set.pace_us, NULL);
         if (rc0 != ARM_OK)
-            return fail(io->err, sizeof io->err, rc0, rc0 == ARM_ERR_IO ? "lcm_handle failed" : "interrupted");
+            return fail(io->err, sizeof io->err, rc0,
+                        rc0 == ARM_ERR_IO ? "lcm_handle failed" : "interrupted");
     }
     io->last_team_wall_us = arm_lcm_io_now_us();
     /* alive: a command answered a state of the step that just ended */
@@ -360,14 +349,12 @@ static int io_team_state(void *ctx, const arm_team_state_t *ts, arm_world_status
     io->step_utime = ts->utime;
     fill_team_state(io, ts, status);
     int rc = publish_team_state(io);
-    if (rc != ARM_OK)
-        return fail(io->err, sizeof io->err, rc, "cannot publish TEAM_STATE");
+    if (rc != ARM_OK) return fail(io->err, sizeof io->err, rc, "cannot publish TEAM_STATE");
     if (io->set.verbose)
-        fprintf(stderr, "armchair-sim: TEAM_STATE step %d utime %" PRId64 " status %d\n",
-                ts->step, ts->utime, (int)status);
+        fprintf(stderr, "armchair-sim: TEAM_STATE step %d utime %" PRId64 " status %d\n", ts->step,
+                ts->utime, (int)status);
     bool want = io->set.expect_plans && io->n_robots > 0 && !final;
-    if (!want)
-        return ARM_OK;
+    if (!want) return ARM_OK;
     if (io->set.realtime) {
         if (io->plan_fresh) {
             *plan = io->plan;
@@ -384,15 +371,13 @@ static int io_team_state(void *ctx, const arm_team_state_t *ts, arm_world_status
     const int64_t wait_us = soft ? io->set.plan_timeout_us : io->set.peer_timeout_us;
     int64_t t0 = arm_lcm_io_now_us(), deadline = t0 + wait_us;
     /* TEAM_STATE(k) is said again every retry_us (step 0) or plan_retry_us (any step) */
-    const int64_t retry_us = ts->step == 0 && io->set.retry_us > 0 ? io->set.retry_us
-                                                                   : io->set.plan_retry_us;
+    const int64_t retry_us =
+        ts->step == 0 && io->set.retry_us > 0 ? io->set.retry_us : io->set.plan_retry_us;
     for (;;) {
         int64_t until = deadline;
-        if (retry_us > 0 && t0 + retry_us < deadline)
-            until = t0 + retry_us;
+        if (retry_us > 0 && t0 + retry_us < deadline) until = t0 + retry_us;
         rc = pump_until(io, until, plan_done);
-        if (rc == ARM_OK)
-            break;
+        if (rc == ARM_OK) break;
         if (rc == ARM_ERR_IO || (io->stop && *io->stop) || arm_lcm_io_now_us() >= deadline) {
             io->want_plan_step = -1;
             if (io->stop && *io->stop)
@@ -400,8 +385,10 @@ static int io_team_state(void *ctx, const arm_team_state_t *ts, arm_world_status
             if (soft && rc != ARM_ERR_IO) {
                 /* the firmware keeps its last plan; its watchdog brakes a stale one */
                 io->stats.missed_plans++;
-                arm_ratelog(&io->log, "no PLAN for step %d within %.3f s: the step goes on "
-                            "without one", ts->step, wait_us * 1e-6);
+                arm_ratelog(&io->log,
+                            "no PLAN for step %d within %.3f s: the step goes on "
+                            "without one",
+                            ts->step, wait_us * 1e-6);
                 return ARM_OK;
             }
             snprintf(io->err, sizeof io->err,
@@ -415,8 +402,7 @@ static int io_team_state(void *ctx, const arm_team_state_t *ts, arm_world_status
         t0 = arm_lcm_io_now_us();
         io->stats.retries++;
         rc = publish_team_state(io);
-        if (rc != ARM_OK)
-            return fail(io->err, sizeof io->err, rc, "cannot publish TEAM_STATE");
+        if (rc != ARM_OK) return fail(io->err, sizeof io->err, rc, "cannot publish TEAM_STATE");
     }
     io->want_plan_step = -1;
     *plan = io->plan;
@@ -435,12 +421,12 @@ static int publish_robot_state(arm_lcm_io_t *io, int step, int substep, int64_t 
     m.substep = substep;
     memcpy(m.x, x, sizeof m.x);
     int len = armchair_robot_state_t_encoded_size(&m);
-    if (len > ARM_LCM_IO_BUF_LEN || armchair_robot_state_t_encode(io->buf, 0, ARM_LCM_IO_BUF_LEN, &m) < 0)
+    if (len > ARM_LCM_IO_BUF_LEN ||
+        armchair_robot_state_t_encode(io->buf, 0, ARM_LCM_IO_BUF_LEN, &m) < 0)
         return ARM_ERR_CAPACITY;
     char chan[ARM_CHAN_LEN];
     int rc = io_publish(io, arm_chan_robot_state(chan, id), len);
-    if (rc != ARM_OK)
-        return rc;
+    if (rc != ARM_OK) return rc;
     io->sent_utime = utime;
     const int i = id - 1;
     if (io->count_utime[i] != utime) {
@@ -465,8 +451,8 @@ static int publish_robot_state(arm_lcm_io_t *io, int step, int substep, int64_t 
 static void fallback_cmd(arm_lcm_io_t *io, int i, int64_t utime, const double x[4],
                          arm_ctrl_cmd_t *c, const char *why) {
     const int64_t dt_us = io->world->period_us / io->world->substeps;
-    const int64_t hold_us = io->set.cmd_hold_us > 0 ? io->set.cmd_hold_us
-                                                    : (int64_t)io->world->substeps / 2 * dt_us;
+    const int64_t hold_us =
+        io->set.cmd_hold_us > 0 ? io->set.cmd_hold_us : (int64_t)io->world->substeps / 2 * dt_us;
     io->stats.missed_cmds++;
     io->stats.missed_by_robot[i]++;
     const int64_t T = io->world->period_us;
@@ -475,8 +461,10 @@ static void fallback_cmd(arm_lcm_io_t *io, int i, int64_t utime, const double x[
         *c = io->cmd[i];
         c->utime = utime;
         io->stats.held_cmds++;
-        arm_ratelog(&io->log, "robot %d: %s for utime %" PRId64 ": its last command (utime %"
-                    PRId64 ") is held", i + 1, why, utime, io->cmd[i].utime);
+        arm_ratelog(&io->log,
+                    "robot %d: %s for utime %" PRId64 ": its last command (utime %" PRId64
+                    ") is held",
+                    i + 1, why, utime, io->cmd[i].utime);
         return;
     }
     brake_cmd(io, i, utime, x, c);
@@ -494,7 +482,8 @@ static int io_robot_states(void *ctx, int step, int substep, int64_t utime, int 
         int64_t slot_start = io->wall_start_us + utime;
         rc = pump_until(io, slot_start, NULL);
         if (rc != ARM_OK)
-            return fail(io->err, sizeof io->err, rc, rc == ARM_ERR_IO ? "lcm_handle failed" : "interrupted");
+            return fail(io->err, sizeof io->err, rc,
+                        rc == ARM_ERR_IO ? "lcm_handle failed" : "interrupted");
         for (int i = 0; i < n; i++) {
             io->got_cmd[i] = false;
             rc = publish_robot_state(io, step, substep, utime, i + 1, x[i]);
@@ -505,7 +494,8 @@ static int io_robot_states(void *ctx, int step, int substep, int64_t utime, int 
         int64_t dt_us = arm_world_utime(io->world, step, substep + 1) - utime;
         rc = pump_until(io, slot_start + dt_us, NULL);
         if (rc != ARM_OK)
-            return fail(io->err, sizeof io->err, rc, rc == ARM_ERR_IO ? "lcm_handle failed" : "interrupted");
+            return fail(io->err, sizeof io->err, rc,
+                        rc == ARM_ERR_IO ? "lcm_handle failed" : "interrupted");
         /* the command answering this substep's state, else the last safe command */
         for (int i = 0; i < n; i++) {
             if (io->got_cmd[i]) {
@@ -524,14 +514,11 @@ static int io_robot_states(void *ctx, int step, int substep, int64_t utime, int 
         }
         return ARM_OK;
     }
-    if (n == 0)
-        return ARM_OK;
-    for (int i = 0; i < n; i++)
-        io->got_cmd[i] = false;
+    if (n == 0) return ARM_OK;
+    for (int i = 0; i < n; i++) io->got_cmd[i] = false;
     for (int i = 0; i < n; i++) {
         rc = publish_robot_state(io, step, substep, utime, i + 1, x[i]);
-        if (rc != ARM_OK)
-            return fail(io->err, sizeof io->err, rc, "cannot publish ROBOT_STATE");
+        if (rc != ARM_OK) return fail(io->err, sizeof io->err, rc, "cannot publish ROBOT_STATE");
     }
     io->want_cmd_utime = utime;
     const bool soft = io->set.cmd_timeout_us > 0;
@@ -598,8 +585,7 @@ static void io_event(void *ctx, int64_t utime, const arm_event_t *e) {
     if (len > ARM_LCM_IO_BUF_LEN ||
         armchair_mission_event_t_encode(io->buf, 0, ARM_LCM_IO_BUF_LEN, &m) < 0)
         return;
-    if (io_publish(io, ARM_CHAN_MISSION_EVENT, len) == ARM_OK)
-        io->stats.events++;
+    if (io_publish(io, ARM_CHAN_MISSION_EVENT, len) == ARM_OK) io->stats.events++;
 }
 
 int arm_lcm_io_publish_summary(arm_lcm_io_t *io, const arm_mission_result_t *r,
@@ -643,7 +629,9 @@ int arm_lcm_io_publish_summary(arm_lcm_io_t *io, const arm_mission_result_t *r,
     return io_publish(io, ARM_CHAN_MISSION_SUMMARY, len);
 }
 
-static int clamp_int(int64_t v) { return v < 0 ? 0 : v > INT32_MAX ? INT32_MAX : (int)v; }
+static int clamp_int(int64_t v) {
+    return v < 0 ? 0 : v > INT32_MAX ? INT32_MAX : (int)v;
+}
 
 void arm_lcm_io_health(const arm_lcm_io_t *io, arm_mission_health_t *h) {
     const arm_lcm_io_stats_t *st = &io->stats;
@@ -658,11 +646,11 @@ void arm_lcm_io_health(const arm_lcm_io_t *io, arm_mission_health_t *h) {
         h->planner_rejections = clamp_int((int64_t)io->planner_rej_last - io->planner_rej_first);
     h->peer_rejections = h->planner_rejections;
     for (int i = 0; i < io->n_robots && i < ARM_MAX_ROBOTS; i++) {
-        h->cmds_substituted_by_robot[i] = clamp_int(io->set.realtime ? st->late_by_robot[i]
-                                                                 : st->missed_by_robot[i]);
+        h->cmds_substituted_by_robot[i] =
+            clamp_int(io->set.realtime ? st->late_by_robot[i] : st->missed_by_robot[i]);
         if (io->robot_rej_seen[i])
-            h->rejections_by_robot[i] = clamp_int((int64_t)io->robot_rej_last[i] -
-                                                  io->robot_rej_first[i]);
+            h->rejections_by_robot[i] =
+                clamp_int((int64_t)io->robot_rej_last[i] - io->robot_rej_first[i]);
         h->peer_rejections = clamp_int((int64_t)h->peer_rejections + h->rejections_by_robot[i]);
         h->robot_lost[i] = st->dead_by_robot[i] > 0;
         h->robot_duplicate[i] = st->duplicate_answers[i] > 0;
@@ -695,8 +683,7 @@ static void reset_mission(arm_lcm_io_t *io, const arm_world_t *w) {
         io->sent_count[i] = io->answer_count[i] = 0;
         io->robot_rej_seen[i] = false;
     }
-    for (int j = 0; j < 2; j++)
-        io->team_step[j] = -1, io->team_sent[j] = io->plan_answers[j] = 0;
+    for (int j = 0; j < 2; j++) io->team_step[j] = -1, io->team_sent[j] = io->plan_answers[j] = 0;
     io->planner_rej_seen = false;
     io->wall_start_us = 0;
     io->last_team_wall_us = 0;
@@ -709,8 +696,7 @@ int arm_lcm_io_init(arm_lcm_io_t *io, lcm_t *lcm, const arm_world_t *w,
     if (!io || !lcm || !w || !set)
         return fail(err, errlen, ARM_ERR_INVALID, "lcm io: NULL argument");
     int rc = arm_lcm_io_validate_settings(set, err, errlen);
-    if (rc != ARM_OK)
-        return rc;
+    if (rc != ARM_OK) return rc;
     memset(io, 0, sizeof(*io));
     io->lcm = lcm;
     io->set = *set;
@@ -729,8 +715,7 @@ int arm_lcm_io_init(arm_lcm_io_t *io, lcm_t *lcm, const arm_world_t *w,
 }
 
 void arm_lcm_io_new_mission(arm_lcm_io_t *io, const arm_world_t *w) {
-    if (io && w)
-        reset_mission(io, w);
+    if (io && w) reset_mission(io, w);
 }
 
 void arm_lcm_io_bind(arm_lcm_io_t *io, arm_mission_io_t *out) {
@@ -741,12 +726,9 @@ void arm_lcm_io_bind(arm_lcm_io_t *io, arm_mission_io_t *out) {
 }
 
 void arm_lcm_io_cleanup(arm_lcm_io_t *io) {
-    if (!io || !io->lcm)
-        return;
-    if (io->sub_plan)
-        lcm_unsubscribe(io->lcm, io->sub_plan);
-    if (io->sub_cmd)
-        lcm_unsubscribe(io->lcm, io->sub_cmd);
+    if (!io || !io->lcm) return;
+    if (io->sub_plan) lcm_unsubscribe(io->lcm, io->sub_plan);
+    if (io->sub_cmd) lcm_unsubscribe(io->lcm, io->sub_cmd);
     io->sub_plan = NULL;
     io->sub_cmd = NULL;
 }

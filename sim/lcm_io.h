@@ -59,86 +59,86 @@
 #include "sim/step_loop.h"
 
 #define ARM_LCM_IO_DEFAULT_PEER_TIMEOUT_US 60000000 /* 60 s: a slow MILP solve included */
-#define ARM_LCM_IO_DEFAULT_RETRY_US 0 /* TEAM_STATE(0) repeat period; 0 = never repeat */
-#define ARM_LCM_IO_BUF_LEN 4096 /* >= encoded TEAM_STATE / ROBOT_STATE / EVENT / SUMMARY */
-#define ARM_LCM_IO_QUEUE 1024   /* subscription queue capacity, messages */
+#define ARM_LCM_IO_DEFAULT_RETRY_US        0 /* TEAM_STATE(0) repeat period; 0 = never repeat */
+#define ARM_LCM_IO_BUF_LEN                 4096 /* >= encoded TEAM_STATE / ROBOT_STATE / EVENT / SUMMARY */
+#define ARM_LCM_IO_QUEUE                   1024 /* subscription queue capacity, messages */
 
 typedef struct arm_lcm_io_settings {
-    bool realtime;            /* false: lockstep */
-    bool expect_plans;        /* a planner is running (false for no-support) */
-    int64_t peer_timeout_us;  /* lockstep: longest wait for one answer, us, > 0 (fatal) */
-    int64_t retry_us;         /* lockstep: TEAM_STATE(0) repeat period, us; 0 = never */
-    int64_t cmd_timeout_us;   /* lockstep: a robot silent this long gets the last safe
+    bool realtime;           /* false: lockstep */
+    bool expect_plans;       /* a planner is running (false for no-support) */
+    int64_t peer_timeout_us; /* lockstep: longest wait for one answer, us, > 0 (fatal) */
+    int64_t retry_us;        /* lockstep: TEAM_STATE(0) repeat period, us; 0 = never */
+    int64_t cmd_timeout_us;  /* lockstep: a robot silent this long gets the last safe
                                  command; 0 = off (the peer timeout stops the mission) */
-    int64_t plan_timeout_us;  /* lockstep: go on without PLAN(k) after this; 0 = off */
-    int64_t cmd_retry_us;     /* lockstep: publish the state again to a robot that has not
+    int64_t plan_timeout_us; /* lockstep: go on without PLAN(k) after this; 0 = off */
+    int64_t cmd_retry_us;    /* lockstep: publish the state again to a robot that has not
                                  answered after this, until cmd_timeout_us; 0 = never */
-    int64_t plan_retry_us;    /* lockstep: publish TEAM_STATE(k) again after this while no
+    int64_t plan_retry_us;   /* lockstep: publish TEAM_STATE(k) again after this while no
                                  PLAN(k), until the plan or peer timeout; 0 = never */
-    int64_t cmd_hold_us;      /* a missing command: the last tracking command at most this
+    int64_t cmd_hold_us;     /* a missing command: the last tracking command at most this
                                  old is held, else the sim brakes; 0 = half a period */
-    int64_t pace_us;          /* lockstep: each step lasts at least this wall time (lets a
+    int64_t pace_us;         /* lockstep: each step lasts at least this wall time (lets a
                                  test act at a given step); 0 = as fast as the peers */
-    bool verbose;             /* one line per step on stderr */
-    bool quiet;               /* no rejection / fault lines on stderr */
-    arm_msg_auth_t *auth;     /* borrowed (msg/msg_auth.h): every PLAN and ROBOT_CMD verified
+    bool verbose;            /* one line per step on stderr */
+    bool quiet;              /* no rejection / fault lines on stderr */
+    arm_msg_auth_t *auth;    /* borrowed (msg/msg_auth.h): every PLAN and ROBOT_CMD verified
                                  first, every message published signed; NULL: neither */
 } arm_lcm_io_settings_t;
 
 typedef struct arm_lcm_io_stats {
-    int64_t team_states, robot_states, events;  /* published */
-    int64_t plans, cmds;                        /* received and used */
-    int64_t ignored;                            /* received: other mission, step, late, dup */
-    int64_t garbage;                            /* undecodable */
-    int64_t rejected_plans, rejected_cmds;      /* decoded but invalid (never used) */
-    int64_t retries;                            /* TEAM_STATE repeats */
-    int64_t state_repeats;                      /* ROBOT_STATE repeats */
-    int64_t late_cmds;                          /* real time: substeps without a fresh cmd */
-    int64_t missed_plans;                       /* lockstep: steps run without PLAN(k);
+    int64_t team_states, robot_states, events; /* published */
+    int64_t plans, cmds;                       /* received and used */
+    int64_t ignored;                           /* received: other mission, step, late, dup */
+    int64_t garbage;                           /* undecodable */
+    int64_t rejected_plans, rejected_cmds;     /* decoded but invalid (never used) */
+    int64_t retries;                           /* TEAM_STATE repeats */
+    int64_t state_repeats;                     /* ROBOT_STATE repeats */
+    int64_t late_cmds;                         /* real time: substeps without a fresh cmd */
+    int64_t missed_plans;                      /* lockstep: steps run without PLAN(k);
                                                    real time: steps k >= 1 without a fresh
                                                    plan */
-    int64_t late_plans;                         /* plans after the sim left step k + 1 */
-    int64_t missed_cmds;                        /* commands the sim replaced (lockstep:
+    int64_t late_plans;                        /* plans after the sim left step k + 1 */
+    int64_t missed_cmds;                       /* commands the sim replaced (lockstep:
                                                    lost or late; real time: not in the slot) */
-    int64_t held_cmds, braked_cmds;             /* of those: last command held / braking */
+    int64_t held_cmds, braked_cmds;            /* of those: last command held / braking */
     int64_t missed_by_robot[ARM_MAX_ROBOTS];
-    int64_t dead_steps;                         /* robot-steps with robot_alive = 0 */
-    int64_t auth_refused;                       /* refused by authentication, never used
+    int64_t dead_steps;                    /* robot-steps with robot_alive = 0 */
+    int64_t auth_refused;                  /* refused by authentication, never used
                                                    (per reason: set.auth's counts) */
-    int64_t late_by_robot[ARM_MAX_ROBOTS];      /* real time: late_cmds per robot */
+    int64_t late_by_robot[ARM_MAX_ROBOTS]; /* real time: late_cmds per robot */
     int64_t dead_by_robot[ARM_MAX_ROBOTS];
-    int64_t duplicate_answers[ARM_MAX_ROBOTS];  /* answers beyond the states sent for a utime:
+    int64_t duplicate_answers[ARM_MAX_ROBOTS]; /* answers beyond the states sent for a utime:
                                                    a second process with the same --id */
-    int64_t duplicate_plans;                    /* PLANs beyond the TEAM_STATEs sent for their
+    int64_t duplicate_plans;                   /* PLANs beyond the TEAM_STATEs sent for their
                                                    step: a second planner on the URL */
 } arm_lcm_io_stats_t;
 
 typedef struct arm_lcm_io {
-    lcm_t *lcm;                   /* borrowed */
+    lcm_t *lcm; /* borrowed */
     arm_lcm_io_settings_t set;
-    const arm_world_t *world;     /* borrowed: targets and captures for TEAM_STATE */
+    const arm_world_t *world; /* borrowed: targets and captures for TEAM_STATE */
     int64_t mission_id;
-    volatile sig_atomic_t *stop;  /* set by a signal handler: stop waiting (may be NULL) */
+    volatile sig_atomic_t *stop; /* set by a signal handler: stop waiting (may be NULL) */
     lcm_subscription_t *sub_plan;
     lcm_subscription_t *sub_cmd;
     /* lockstep waits */
-    int want_plan_step;           /* -1: not waiting */
+    int want_plan_step; /* -1: not waiting */
     bool got_plan;
-    int64_t want_cmd_utime;       /* -1: not waiting (real time: latest state published) */
+    int64_t want_cmd_utime; /* -1: not waiting (real time: latest state published) */
     int n_robots;
     bool got_cmd[ARM_MAX_ROBOTS];
-    int last_plan_step;           /* step of the latest plan taken, -1 none */
-    int64_t sent_utime;           /* utime of the latest ROBOT_STATE published, -1 none */
-    int64_t step_utime;           /* utime of the current step's TEAM_STATE */
+    int last_plan_step; /* step of the latest plan taken, -1 none */
+    int64_t sent_utime; /* utime of the latest ROBOT_STATE published, -1 none */
+    int64_t step_utime; /* utime of the current step's TEAM_STATE */
     /* received values */
     armchair_plan_t plan_msg;     /* decode target */
     arm_plan_t plan;              /* summary of the latest accepted plan */
     bool plan_fresh;              /* real time: a plan arrived since the last TEAM_STATE */
     armchair_robot_cmd_t cmd_msg; /* decode target */
     arm_ctrl_cmd_t cmd[ARM_MAX_ROBOTS];
-    bool has_cmd[ARM_MAX_ROBOTS]; /* real time: any command yet */
+    bool has_cmd[ARM_MAX_ROBOTS];   /* real time: any command yet */
     bool fresh_cmd[ARM_MAX_ROBOTS]; /* a command answered a state of the current step */
-    bool alive[ARM_MAX_ROBOTS];   /* robot_alive of the latest TEAM_STATE */
+    bool alive[ARM_MAX_ROBOTS];     /* robot_alive of the latest TEAM_STATE */
     /* duplicate ids: answers to the latest state of robot i vs times it was sent */
     int sent_count[ARM_MAX_ROBOTS], answer_count[ARM_MAX_ROBOTS];
     int64_t count_utime[ARM_MAX_ROBOTS];
@@ -151,13 +151,13 @@ typedef struct arm_lcm_io {
     int32_t robot_rej_first[ARM_MAX_ROBOTS], robot_rej_last[ARM_MAX_ROBOTS];
     /* real time clock */
     int64_t wall_start_us;
-    int64_t last_team_wall_us;    /* lockstep pacing: wall time of the latest TEAM_STATE */
+    int64_t last_team_wall_us; /* lockstep pacing: wall time of the latest TEAM_STATE */
     /* outgoing */
     armchair_team_state_t ts_msg;
     uint8_t buf[ARM_LCM_IO_BUF_LEN];
     arm_lcm_io_stats_t stats;
-    char err[ARM_ERRMSG_LEN];     /* why the last callback failed */
-    arm_ratelog_t log;            /* rejections and faults, rate-limited */
+    char err[ARM_ERRMSG_LEN]; /* why the last callback failed */
+    arm_ratelog_t log;        /* rejections and faults, rate-limited */
 } arm_lcm_io_t;
 
 void arm_lcm_io_default_settings(arm_lcm_io_settings_t *s);

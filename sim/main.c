@@ -44,17 +44,16 @@ static arm_afile_t g_summary_file;
 #define ARM_STOP_BACKSTOP_S 1
 static void on_alarm(int sig) {
     (void)sig;
-    if (g_summary_file.f)
-        unlink(g_summary_file.tmp);
+    if (g_summary_file.f) unlink(g_summary_file.tmp);
     static const char msg[] = "armchair-sim: still running 1 s after the signal: exit\n";
-    if (write(2, msg, sizeof msg - 1) < 0) { /* nothing to do */ }
+    if (write(2, msg, sizeof msg - 1) < 0) { /* nothing to do */
+    }
     _exit(1);
 }
 
 static void on_signal(int sig) {
     (void)sig;
-    if (!g_stop)
-        alarm(ARM_STOP_BACKSTOP_S);
+    if (!g_stop) alarm(ARM_STOP_BACKSTOP_S);
     g_stop = 1;
 }
 
@@ -96,7 +95,8 @@ typedef struct options {
 } options_t;
 
 static void usage(FILE *f) {
-    fprintf(f,
+    fprintf(
+        f,
         "usage: armchair-sim --scenario FILE [options]\n"
         "  Simulates one ARMCHAIR mission: the human from pi*, the robots from their\n"
         "  ROBOT_CMDs; publishes TEAM_STATE, ROBOT_STATE_<i>, MISSION_EVENT, MISSION_SUMMARY.\n"
@@ -164,11 +164,38 @@ static void usage(FILE *f) {
 }
 
 enum {
-    O_NO_ROBOTS = 256, O_LOCKSTEP, O_REALTIME, O_IN_PROCESS, O_DETERMINISTIC, O_VERBOSE,
-    O_DESCRIBE, O_QUIET, O_SCENARIO, O_TABLE, O_AIRL_TABLE, O_LCM_URL, O_SUMMARY, O_DUMP,
-    O_SEED, O_METHOD, O_SUBSTEPS, O_MAX_STEPS, O_MISSION_ID, O_RETRY_S, O_CMD_TIMEOUT_MS,
-    O_CMD_RETRY_MS, O_PLAN_RETRY_MS, O_CMD_HOLD_MS, O_PLAN_TIMEOUT_MS, O_PACE_MS, O_MISSIONS,
-    O_CAPTURE_RULE, O_HUMAN_EPSILON, O_MODEL, O_WITHOUT, O_PEER_TIMEOUT_S
+    O_NO_ROBOTS = 256,
+    O_LOCKSTEP,
+    O_REALTIME,
+    O_IN_PROCESS,
+    O_DETERMINISTIC,
+    O_VERBOSE,
+    O_DESCRIBE,
+    O_QUIET,
+    O_SCENARIO,
+    O_TABLE,
+    O_AIRL_TABLE,
+    O_LCM_URL,
+    O_SUMMARY,
+    O_DUMP,
+    O_SEED,
+    O_METHOD,
+    O_SUBSTEPS,
+    O_MAX_STEPS,
+    O_MISSION_ID,
+    O_RETRY_S,
+    O_CMD_TIMEOUT_MS,
+    O_CMD_RETRY_MS,
+    O_PLAN_RETRY_MS,
+    O_CMD_HOLD_MS,
+    O_PLAN_TIMEOUT_MS,
+    O_PACE_MS,
+    O_MISSIONS,
+    O_CAPTURE_RULE,
+    O_HUMAN_EPSILON,
+    O_MODEL,
+    O_WITHOUT,
+    O_PEER_TIMEOUT_S
 };
 
 static const struct option sim_options[] = {
@@ -221,8 +248,7 @@ static int parse_options(int argc, char **argv, options_t *o) {
     for (int id; (id = arm_cli_next(&c)) != ARM_CLI_END;) {
         const char *val = c.arg;
         long long v = 0;
-        if (arm_msg_auth_cli_option(&o->auth, id, val))
-            continue;
+        if (arm_msg_auth_cli_option(&o->auth, id, val)) continue;
         switch (id) {
         case ARM_CLI_HELP: usage(stdout); exit(0);
         case ARM_CLI_ERROR: return -1;
@@ -241,8 +267,7 @@ static int parse_options(int argc, char **argv, options_t *o) {
         case O_SUMMARY: o->summary = val; break;
         case O_DUMP: o->dump = val; break;
         case O_SEED:
-            if (arm_cli_int_arg(&c, 0, LLONG_MAX, &v))
-                return -1;
+            if (arm_cli_int_arg(&c, 0, LLONG_MAX, &v)) return -1;
             o->seed = (uint64_t)v;
             break;
         case O_METHOD:
@@ -251,58 +276,46 @@ static int parse_options(int argc, char **argv, options_t *o) {
                                     val);
             break;
         case O_SUBSTEPS:
-            if (arm_cli_intv_arg(&c, 1, ARM_WORLD_MAX_SUBSTEPS, &o->substeps))
-                return -1;
+            if (arm_cli_intv_arg(&c, 1, ARM_WORLD_MAX_SUBSTEPS, &o->substeps)) return -1;
             break;
         case O_MAX_STEPS:
-            if (arm_cli_intv_arg(&c, 1, 1000, &o->max_steps))
-                return -1;
+            if (arm_cli_intv_arg(&c, 1, 1000, &o->max_steps)) return -1;
             break;
         case O_MISSION_ID:
-            if (arm_cli_int_arg(&c, 0, LLONG_MAX, &v))
-                return -1;
+            if (arm_cli_int_arg(&c, 0, LLONG_MAX, &v)) return -1;
             o->mission_id = v;
             break;
         case O_RETRY_S:
-            if (arm_cli_int_arg(&c, 0, 3600, &v))
-                return -1;
+            if (arm_cli_int_arg(&c, 0, 3600, &v)) return -1;
             o->retry_s = (double)v;
             break;
         case O_CMD_TIMEOUT_MS:
-            if (arm_cli_intv_arg(&c, 0, 3600000, &o->cmd_timeout_ms))
-                return -1;
+            if (arm_cli_intv_arg(&c, 0, 3600000, &o->cmd_timeout_ms)) return -1;
             break;
         case O_CMD_RETRY_MS:
-            if (arm_cli_intv_arg(&c, 0, 3600000, &o->cmd_retry_ms))
-                return -1;
+            if (arm_cli_intv_arg(&c, 0, 3600000, &o->cmd_retry_ms)) return -1;
             break;
         case O_PLAN_RETRY_MS:
-            if (arm_cli_intv_arg(&c, 0, 3600000, &o->plan_retry_ms))
-                return -1;
+            if (arm_cli_intv_arg(&c, 0, 3600000, &o->plan_retry_ms)) return -1;
             break;
         case O_CMD_HOLD_MS:
-            if (arm_cli_intv_arg(&c, 0, 3600000, &o->cmd_hold_ms))
-                return -1;
+            if (arm_cli_intv_arg(&c, 0, 3600000, &o->cmd_hold_ms)) return -1;
             break;
         case O_PLAN_TIMEOUT_MS:
-            if (arm_cli_intv_arg(&c, 0, 3600000, &o->plan_timeout_ms))
-                return -1;
+            if (arm_cli_intv_arg(&c, 0, 3600000, &o->plan_timeout_ms)) return -1;
             break;
         case O_PACE_MS:
-            if (arm_cli_intv_arg(&c, 0, 60000, &o->pace_ms))
-                return -1;
+            if (arm_cli_intv_arg(&c, 0, 60000, &o->pace_ms)) return -1;
             break;
         case O_MISSIONS:
-            if (arm_cli_intv_arg(&c, 1, 1000000, &o->missions))
-                return -1;
+            if (arm_cli_intv_arg(&c, 1, 1000000, &o->missions)) return -1;
             break;
         case O_CAPTURE_RULE:
             if (arm_metrics_capture_rule_parse(val, &o->capture_rule) != ARM_OK)
                 return arm_cli_fail(&c, "expected allocated or any-pass, got '%s'", val);
             break;
         case O_HUMAN_EPSILON:
-            if (arm_cli_real_arg(&c, 0.0, 1.0, &o->human_epsilon))
-                return -1;
+            if (arm_cli_real_arg(&c, 0.0, 1.0, &o->human_epsilon)) return -1;
             break;
         case O_MODEL:
             if (arm_planner_model_parse(val, &o->model) != ARM_OK)
@@ -317,8 +330,7 @@ static int parse_options(int argc, char **argv, options_t *o) {
             break;
         }
         case O_PEER_TIMEOUT_S:
-            if (arm_cli_int_arg(&c, 1, 3600, &v))
-                return -1;
+            if (arm_cli_int_arg(&c, 1, 3600, &v)) return -1;
             o->peer_timeout_s = (double)v;
             break;
         default: return arm_cli_fail(&c, "not handled (a bug)");
@@ -337,10 +349,8 @@ static int parse_options(int argc, char **argv, options_t *o) {
         fprintf(stderr, "armchair-sim: --missions is for the LCM host, not --in-process\n");
         return -1;
     }
-    if (o->method == ARM_METHOD_NO_SUPPORT)
-        o->no_robots = true;
-    if (o->no_robots)
-        o->method = ARM_METHOD_NO_SUPPORT;
+    if (o->method == ARM_METHOD_NO_SUPPORT) o->no_robots = true;
+    if (o->no_robots) o->method = ARM_METHOD_NO_SUPPORT;
     return 0;
 }
 
@@ -359,8 +369,9 @@ static void print_result(FILE *f, const arm_mission_result_t *r, const char *scn
             "visits %d, planner fallbacks %d, plans safe at the instants only %d, plans with "
             "no collision promise %d\n",
             scn, arm_method_name(method), seed, r->steps,
-            r->end_status == ARM_WORLD_DONE_TERMINAL ? "reached F"
-            : r->end_status == ARM_WORLD_DONE_MAX_STEPS ? "max steps" : "stopped",
+            r->end_status == ARM_WORLD_DONE_TERMINAL    ? "reached F"
+            : r->end_status == ARM_WORLD_DONE_MAX_STEPS ? "max steps"
+                                                        : "stopped",
             r->targets_total, r->n_targets, c->targets_by_human, c->targets_by_robots,
             c->collisions_sample, c->collisions_strict, c->disconnections, c->redundant_visits,
             r->planner_fallbacks, r->plans_samples_only, r->plans_unguaranteed);
@@ -370,17 +381,14 @@ static void print_result(FILE *f, const arm_mission_result_t *r, const char *scn
  * one per process at fault, on stderr ("armchair-sim: DEGRADED" is what run_mission.sh
  * looks for). */
 static void report_degraded(const arm_mission_health_t *h, uint64_t seed) {
-    if (!h->reasons)
-        return;
+    if (!h->reasons) return;
     fprintf(stderr, "armchair-sim: DEGRADED mission (seed %" PRIu64 "):", seed);
     for (int k = 0; k < ARM_DEGRADED_N_REASONS; k++)
-        if (h->reasons & (1u << k))
-            fprintf(stderr, " %s", arm_degraded_reason_name(k));
+        if (h->reasons & (1u << k)) fprintf(stderr, " %s", arm_degraded_reason_name(k));
     fputc('\n', stderr);
     static char lines[ARM_MAX_FAULT_LINES][ARM_FAULT_LINE_LEN];
     const int n = arm_mission_health_faults(h, lines, ARM_MAX_FAULT_LINES);
-    for (int k = 0; k < n; k++)
-        fprintf(stderr, "armchair-sim: at fault: %s\n", lines[k]);
+    for (int k = 0; k < n; k++) fprintf(stderr, "armchair-sim: at fault: %s\n", lines[k]);
 }
 
 /* summary.json atomically (core/atomic_file.h): complete or absent, never partial. The
@@ -389,13 +397,11 @@ static void report_degraded(const arm_mission_health_t *h, uint64_t seed) {
 static int write_summary(const options_t *o, arm_afile_t *af, const arm_mission_result_t *r,
                          const char *scn, uint64_t seed, int64_t mission_id,
                          const arm_msg_auth_t *auth) {
-    if (!o->summary)
-        return 0;
+    if (!o->summary) return 0;
     char err[ARM_ERRMSG_LEN];
     const char *mode = o->in_process ? "in-process" : (o->realtime ? "realtime" : "lockstep");
     char auth_json[ARM_ERRMSG_LEN];
-    if (auth)
-        arm_msg_auth_json(auth, auth_json, sizeof auth_json);
+    if (auth) arm_msg_auth_json(auth, auth_json, sizeof auth_json);
     (void)arm_mission_write_summary_auth(af->f, r, scn, o->method, seed, mission_id, mode,
                                          auth ? auth_json : NULL);
     if (arm_afile_commit(af, err, sizeof err) != ARM_OK) { /* ferror included */
@@ -425,16 +431,17 @@ int main(int argc, char **argv) {
         fprintf(stderr, "armchair-sim: %s\n", err);
         return 2;
     }
-    const char *tpath = arm_policy_table_default_path(o.table, scn.name, ARM_POLICY_HUMAN, true, path_pi,
-                                                      sizeof path_pi);
+    const char *tpath = arm_policy_table_default_path(o.table, scn.name, ARM_POLICY_HUMAN, true,
+                                                      path_pi, sizeof path_pi);
     if (o.describe) {
         printf("name=%s\nn_robots=%d\nn_targets=%d\nsample_period_s=%.17g\nsubsteps=%d\n"
                "max_steps=%d\na_max_mps2=%.17g\nv_max_mps=%.17g\nhuman_table=%s\n",
                scn.name, scn.n_robots, scn.n_targets, scn.params.sample_period_s,
                scn.params.substeps, scn.params.max_steps, scn.params.a_max_mps2,
                scn.params.v_max_mps, tpath);
-        printf("airl_table=%s\n", arm_policy_table_default_path(o.airl_table, scn.name, ARM_POLICY_AIRL,
-                                                                 true, path_hat, sizeof path_hat));
+        printf("airl_table=%s\n",
+               arm_policy_table_default_path(o.airl_table, scn.name, ARM_POLICY_AIRL, true,
+                                             path_hat, sizeof path_hat));
         return 0;
     }
     int trc = arm_policy_table_load(&pi_star, tpath, &scn, ARM_POLICY_HUMAN, err, sizeof err);
@@ -444,8 +451,7 @@ int main(int argc, char **argv) {
         fprintf(stderr, "armchair-sim: %s\n", err);
         return 2;
     }
-    if (o.mission_id < 0)
-        o.mission_id = clock_mission_id() & INT64_MAX;
+    if (o.mission_id < 0) o.mission_id = clock_mission_id() & INT64_MAX;
     if (!o.in_process) {
         if (arm_msg_auth_init(&auth, &o.auth, ARM_AUTH_SENDER_SIM, err, sizeof err) != ARM_OK) {
             fprintf(stderr, "armchair-sim: %s\n", err);
@@ -454,7 +460,7 @@ int main(int argc, char **argv) {
         }
         if (auth.mode == ARM_MSG_AUTH_INSECURE)
             fprintf(stderr, "armchair-sim: --insecure: PLAN and ROBOT_CMD are not verified and "
-                    "nothing is signed; the summary records it\n");
+                            "nothing is signed; the summary records it\n");
     }
 
     struct sigaction sa;
@@ -475,8 +481,7 @@ int main(int argc, char **argv) {
     arm_afile_t *const summary_file = &g_summary_file;
     if (o.summary && arm_afile_open(summary_file, o.summary, err, sizeof err) != ARM_OK) {
         fprintf(stderr, "armchair-sim: --summary %s\n", err);
-        if (dump)
-            fclose(dump);
+        if (dump) fclose(dump);
         arm_policy_table_destroy(&pi_star);
         return 2;
     }
@@ -502,8 +507,8 @@ int main(int argc, char **argv) {
         ms.stop = &g_stop; /* also the planner's: a solve in progress ends at once */
         const arm_policy_table_t *hat = NULL;
         if (o.method != ARM_METHOD_NO_SUPPORT) {
-            const char *hpath = arm_policy_table_default_path(o.airl_table, scn.name, ARM_POLICY_AIRL,
-                                                                true, path_hat, sizeof path_hat);
+            const char *hpath = arm_policy_table_default_path(
+                o.airl_table, scn.name, ARM_POLICY_AIRL, true, path_hat, sizeof path_hat);
             if ((rc = arm_policy_table_load(&pi_hat, hpath, &scn, ARM_POLICY_AIRL, err,
                                             sizeof err)) != ARM_OK) {
                 arm_policy_table_missing_hint(rc, o.airl_table, scn.name, ARM_POLICY_AIRL,
@@ -534,8 +539,9 @@ int main(int argc, char **argv) {
     } else {
         lcm_t *lcm = lcm_create(o.lcm_url);
         if (!lcm) {
-            fprintf(stderr, "armchair-sim: cannot create LCM (url '%s'); on loopback run "
-                            "`ip link set lo multicast on; ip route add 224.0.0.0/4 dev lo`\n",
+            fprintf(stderr,
+                    "armchair-sim: cannot create LCM (url '%s'); on loopback run "
+                    "`ip link set lo multicast on; ip route add 224.0.0.0/4 dev lo`\n",
                     o.lcm_url ? o.lcm_url : "default");
             status = 1;
             goto out;
@@ -590,48 +596,46 @@ int main(int argc, char **argv) {
                 fprintf(stderr, "armchair-sim: mission stopped at step %d: %s\n", world.step,
                         lio.err[0] ? lio.err : arm_strerror(rc));
                 status = 1;
-            } else if (arm_lcm_io_publish_summary(&lio, &res, scn.name, o.method, ws.seed) != ARM_OK) {
+            } else if (arm_lcm_io_publish_summary(&lio, &res, scn.name, o.method, ws.seed) !=
+                       ARM_OK) {
                 fprintf(stderr, "armchair-sim: cannot publish MISSION_SUMMARY\n");
                 status = 1;
             }
             const arm_lcm_io_stats_t *st = &lio.stats;
             fprintf(stderr,
-                    "armchair-sim: published %" PRId64 " TEAM_STATE, %" PRId64 " ROBOT_STATE, %" PRId64
-                    " events; received %" PRId64 " plans, %" PRId64 " commands; ignored %" PRId64
-                    ", undecodable %" PRId64 ", rejected %" PRId64 " plans / %" PRId64
-                    " commands, TEAM_STATE repeats %" PRId64 ", ROBOT_STATE repeats %" PRId64
-                    ", late %" PRId64
-                    ", missed %" PRId64 " plans / %" PRId64 " commands (held %" PRId64 ", braked %"
-                    PRId64 "), robot-steps not alive %" PRId64 "\n",
+                    "armchair-sim: published %" PRId64 " TEAM_STATE, %" PRId64
+                    " ROBOT_STATE, %" PRId64 " events; received %" PRId64 " plans, %" PRId64
+                    " commands; ignored %" PRId64 ", undecodable %" PRId64 ", rejected %" PRId64
+                    " plans / %" PRId64 " commands, TEAM_STATE repeats %" PRId64
+                    ", ROBOT_STATE repeats %" PRId64 ", late %" PRId64 ", missed %" PRId64
+                    " plans / %" PRId64 " commands (held %" PRId64 ", braked %" PRId64
+                    "), robot-steps not alive %" PRId64 "\n",
                     st->team_states, st->robot_states, st->events, st->plans, st->cmds, st->ignored,
                     st->garbage, st->rejected_plans, st->rejected_cmds, st->retries,
-                    st->state_repeats, st->late_cmds,
-                    st->missed_plans, st->missed_cmds, st->held_cmds, st->braked_cmds,
-                    st->dead_steps);
+                    st->state_repeats, st->late_cmds, st->missed_plans, st->missed_cmds,
+                    st->held_cmds, st->braked_cmds, st->dead_steps);
             if (st->missed_cmds > 0) {
                 fprintf(stderr, "armchair-sim: commands replaced per robot:");
                 for (int i = 0; i < world.n_robots; i++)
                     fprintf(stderr, " %d:%" PRId64, i + 1, st->missed_by_robot[i]);
                 fputc('\n', stderr);
             }
-            if (status == 0)
-                report_degraded(&res.health, ws.seed);
+            if (status == 0) report_degraded(&res.health, ws.seed);
             if (status == 0 && o.missions > 1) {
                 print_result(stdout, &res, scn.name, o.method, ws.seed);
                 fflush(stdout);
             }
         }
-        if (lio.lcm)
-            arm_lcm_io_drain(&lio, ARM_LCM_IO_DRAIN_US);
+        if (lio.lcm) arm_lcm_io_drain(&lio, ARM_LCM_IO_DRAIN_US);
         char aline[ARM_ERRMSG_LEN];
         arm_msg_auth_format(&auth, aline, sizeof aline);
         fprintf(stderr, "armchair-sim: %s\n", aline);
         arm_lcm_io_cleanup(&lio);
         lcm_destroy(lcm);
         if (o.missions > 1) {
-            if (status == 0 && write_summary(&o, summary_file, &res, scn.name,
-                                             o.seed + (uint64_t)(o.missions - 1),
-                                             o.mission_id + o.missions - 1, &auth) != 0)
+            if (status == 0 &&
+                write_summary(&o, summary_file, &res, scn.name, o.seed + (uint64_t)(o.missions - 1),
+                              o.mission_id + o.missions - 1, &auth) != 0)
                 status = 1;
             goto out;
         }
@@ -644,8 +648,7 @@ int main(int argc, char **argv) {
     }
 out:
     arm_afile_abort(summary_file); /* not committed: no summary (the temporary file goes) */
-    if (dump && fclose(dump) != 0 && status == 0)
-        status = 1;
+    if (dump && fclose(dump) != 0 && status == 0) status = 1;
     arm_policy_table_destroy(&pi_hat);
     arm_policy_table_destroy(&pi_star);
     arm_msg_auth_destroy(&auth);

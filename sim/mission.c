@@ -6,8 +6,7 @@
 #include <string.h>
 
 static int fail(char *err, size_t errlen, int code, const char *msg) {
-    if (err && errlen > 0)
-        snprintf(err, errlen, "%s", msg);
+    if (err && errlen > 0) snprintf(err, errlen, "%s", msg);
     return code;
 }
 
@@ -20,8 +19,7 @@ void arm_mission_default_settings(arm_mission_settings_t *s) {
 }
 
 int arm_mission_validate_settings(const arm_mission_settings_t *s, char *err, size_t errlen) {
-    if (!s)
-        return fail(err, errlen, ARM_ERR_INVALID, "mission settings: NULL");
+    if (!s) return fail(err, errlen, ARM_ERR_INVALID, "mission settings: NULL");
     if ((int)s->method < 0 || (int)s->method > ARM_METHOD_NO_SUPPORT)
         return fail(err, errlen, ARM_ERR_RANGE, "mission settings: unknown method");
     int rc = arm_world_validate_settings(&s->world, err, errlen);
@@ -43,21 +41,19 @@ static void ctrl_settings_for(const arm_scenario_t *scn, const arm_ctrl_settings
     out->cmd_period_s = scn->params.sample_period_s / 10.0;
 }
 
-int arm_mission_init(arm_mission_t *m, const arm_scenario_t *scn,
-                     const arm_policy_table_t *pi_star, const arm_policy_table_t *pi_hat,
-                     const arm_mission_settings_t *set, char *err, size_t errlen) {
+int arm_mission_init(arm_mission_t *m, const arm_scenario_t *scn, const arm_policy_table_t *pi_star,
+                     const arm_policy_table_t *pi_hat, const arm_mission_settings_t *set, char *err,
+                     size_t errlen) {
     if (!m || !scn || !pi_star || !set)
         return fail(err, errlen, ARM_ERR_INVALID, "mission: NULL argument");
     memset(m, 0, sizeof(*m));
     m->set = *set;
     m->set.world.no_robots = set->method == ARM_METHOD_NO_SUPPORT;
     m->set.planner.open_loop = set->method == ARM_METHOD_OPEN_LOOP;
-    if (set->stop && !m->set.planner.stop)
-        m->set.planner.stop = set->stop;
+    if (set->stop && !m->set.planner.stop) m->set.planner.stop = set->stop;
     ctrl_settings_for(scn, &set->ctrl, &m->set.ctrl);
     int rc = arm_mission_validate_settings(&m->set, err, errlen);
-    if (rc != ARM_OK)
-        return rc;
+    if (rc != ARM_OK) return rc;
     m->scn = *scn;
     m->pi_star = pi_star;
     m->pi_hat = pi_hat;
@@ -67,8 +63,7 @@ int arm_mission_init(arm_mission_t *m, const arm_scenario_t *scn,
             return fail(err, errlen, ARM_ERR_INVALID, "mission: the planner needs a pi_hat table");
         rc = arm_planner_create(&m->planner, &m->scn, m->n_robots, pi_hat, &m->set.planner, err,
                                 errlen);
-        if (rc != ARM_OK)
-            return rc;
+        if (rc != ARM_OK) return rc;
         for (int i = 0; i < m->n_robots; i++) {
             rc = arm_ctrl_init(&m->ctrl[i], i + 1, &m->set.ctrl);
             if (rc != ARM_OK) {
@@ -87,13 +82,10 @@ static int inproc_team_state(void *ctx, const arm_team_state_t *ts, arm_world_st
     (void)status;
     arm_mission_t *m = ctx;
     *have_plan = false;
-    if (m->set.stop && *m->set.stop)
-        return ARM_ERR_STATE; /* interrupted */
-    if (final || m->n_robots == 0)
-        return ARM_OK;
+    if (m->set.stop && *m->set.stop) return ARM_ERR_STATE; /* interrupted */
+    if (final || m->n_robots == 0) return ARM_OK;
     int rc = arm_planner_step(m->planner, ts, &m->plan);
-    if (rc != ARM_OK)
-        return rc;
+    if (rc != ARM_OK) return rc;
     for (int i = 0; i < m->n_robots; i++)
         (void)arm_ctrl_set_plan(&m->ctrl[i], &m->plan); /* a rejection is counted inside */
     *plan = m->plan;
@@ -113,30 +105,24 @@ static int inproc_robot_states(void *ctx, int step, int substep, int64_t utime, 
 
 int arm_mission_run(arm_mission_t *m, uint64_t seed, int64_t mission_id, FILE *dump,
                     arm_mission_result_t *res, char *err, size_t errlen) {
-    if (!m || !res)
-        return fail(err, errlen, ARM_ERR_INVALID, "mission: NULL argument");
+    if (!m || !res) return fail(err, errlen, ARM_ERR_INVALID, "mission: NULL argument");
     arm_world_settings_t ws = m->set.world;
     ws.seed = seed;
     ws.mission_id = mission_id;
     int rc = arm_world_init(&m->world, &m->scn, m->pi_star, &ws, err, errlen);
-    if (rc != ARM_OK)
-        return rc;
-    if (m->planner)
-        arm_planner_reset(m->planner);
-    for (int i = 0; i < m->n_robots; i++)
-        arm_ctrl_new_mission(&m->ctrl[i], mission_id);
+    if (rc != ARM_OK) return rc;
+    if (m->planner) arm_planner_reset(m->planner);
+    for (int i = 0; i < m->n_robots; i++) arm_ctrl_new_mission(&m->ctrl[i], mission_id);
     arm_mission_io_t io = { m, inproc_team_state, inproc_robot_states, NULL };
     rc = arm_mission_drive(&m->world, &io, dump, res);
     if (rc != ARM_OK && m->set.stop && *m->set.stop)
         return fail(err, errlen, rc, "mission: interrupted (a signal)");
-    if (rc != ARM_OK)
-        return fail(err, errlen, rc, "mission: stopped by an error in the step loop");
+    if (rc != ARM_OK) return fail(err, errlen, rc, "mission: stopped by an error in the step loop");
     return ARM_OK;
 }
 
 void arm_mission_destroy(arm_mission_t *m) {
-    if (!m)
-        return;
+    if (!m) return;
     arm_planner_destroy(m->planner);
     m->planner = NULL;
 }

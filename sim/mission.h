@@ -25,9 +25,9 @@
 
 typedef struct arm_mission_settings {
     arm_method_t method;
-    arm_world_settings_t world;     /* no_robots is set from the method */
-    arm_planner_settings_t planner; /* open_loop is set from the method */
-    arm_ctrl_settings_t ctrl;       /* sample_period_s, a_max, v_max from the scenario */
+    arm_world_settings_t world;        /* no_robots is set from the method */
+    arm_planner_settings_t planner;    /* open_loop is set from the method */
+    arm_ctrl_settings_t ctrl;          /* sample_period_s, a_max, v_max from the scenario */
     const volatile sig_atomic_t *stop; /* when *stop != 0 (a signal handler's flag) the
                                        mission stops at its next step (arm_mission_run:
                                        ARM_ERR_STATE, "interrupted") and the planner's solve
@@ -40,10 +40,10 @@ typedef struct arm_mission {
     arm_scenario_t scn;
     const arm_policy_table_t *pi_star;
     const arm_policy_table_t *pi_hat;
-    arm_planner_t *planner;        /* NULL for no-support */
+    arm_planner_t *planner; /* NULL for no-support */
     arm_ctrl_t ctrl[ARM_MAX_ROBOTS];
     arm_world_t world;
-    arm_plan_t plan;               /* scratch: the latest plan */
+    arm_plan_t plan; /* scratch: the latest plan */
     int n_robots;
 } arm_mission_t;
 
@@ -52,9 +52,9 @@ int arm_mission_validate_settings(const arm_mission_settings_t *s, char *err, si
 
 /* Prepare a runner for scenario scn with pi* (the human) and pi_hat (the planner's model;
  * may be NULL for no-support). The tables must outlive m. */
-int arm_mission_init(arm_mission_t *m, const arm_scenario_t *scn,
-                     const arm_policy_table_t *pi_star, const arm_policy_table_t *pi_hat,
-                     const arm_mission_settings_t *set, char *err, size_t errlen);
+int arm_mission_init(arm_mission_t *m, const arm_scenario_t *scn, const arm_policy_table_t *pi_star,
+                     const arm_policy_table_t *pi_hat, const arm_mission_settings_t *set, char *err,
+                     size_t errlen);
 
 /* Run one mission with this seed and mission id (the planner is reset, the controllers
  * start a new mission). dump may be NULL. */

@@ -9,14 +9,12 @@
 static const char *const k_method_names[] = { "armchair", "open-loop", "no-support" };
 
 const char *arm_method_name(arm_method_t m) {
-    if ((int)m < 0 || (int)m > ARM_METHOD_NO_SUPPORT)
-        return "?";
+    if ((int)m < 0 || (int)m > ARM_METHOD_NO_SUPPORT) return "?";
     return k_method_names[m];
 }
 
 int arm_method_parse(const char *name, arm_method_t *m) {
-    if (!name || !m)
-        return ARM_ERR_INVALID;
+    if (!name || !m) return ARM_ERR_INVALID;
     for (int i = 0; i <= ARM_METHOD_NO_SUPPORT; i++)
         if (strcmp(name, k_method_names[i]) == 0) {
             *m = (arm_method_t)i;
@@ -49,8 +47,7 @@ static void dump_team(FILE *f, const arm_team_state_t *ts, arm_world_status_t st
     fprintf(f, "team %d %" PRId64 " %d %d %d %u %d", ts->step, ts->utime, (int)status,
             ts->human_cell.c, ts->human_cell.r, (unsigned)ts->remaining, ts->n_robots);
     for (int i = 0; i < ts->n_robots; i++)
-        for (int q = 0; q < 4; q++)
-            fprintf(f, " %.17g", ts->robot_x[i][q]);
+        for (int q = 0; q < 4; q++) fprintf(f, " %.17g", ts->robot_x[i][q]);
     fputc('\n', f);
 }
 
@@ -79,10 +76,8 @@ static void report_events(arm_world_t *w, const arm_mission_io_t *io, FILE *dump
     int n = arm_world_events(w, &ev);
     for (int i = 0; i < n; i++) {
         int64_t t = arm_world_utime(w, ev[i].step, 0);
-        if (dump)
-            dump_event(dump, t, &ev[i]);
-        if (io->event)
-            io->event(io->ctx, t, &ev[i]);
+        if (dump) dump_event(dump, t, &ev[i]);
+        if (io->event) io->event(io->ctx, t, &ev[i]);
     }
 }
 
@@ -90,10 +85,8 @@ static void report_one(arm_world_t *w, const arm_mission_io_t *io, FILE *dump,
                        arm_event_type_t type, int step, int a) {
     arm_event_t e = { type, step, a, -1, -1, true };
     int64_t t = arm_world_utime(w, step, 0);
-    if (dump)
-        dump_event(dump, t, &e);
-    if (io->event)
-        io->event(io->ctx, t, &e);
+    if (dump) dump_event(dump, t, &e);
+    if (io->event) io->event(io->ctx, t, &e);
 }
 
 static bool is_fallback(arm_plan_status_t s) {
@@ -112,26 +105,22 @@ int arm_mission_drive(arm_world_t *w, const arm_mission_io_t *io, FILE *dump,
     int rc = ARM_OK;
 
     memset(res, 0, sizeof(*res));
-    if (dump)
-        fprintf(dump, "# armchair-trajectory 1\n");
+    if (dump) fprintf(dump, "# armchair-trajectory 1\n");
     report_events(w, io, dump); /* instant 0 */
     for (;;) {
         bool final = arm_world_done(w);
         bool have_plan = false;
         arm_world_team_state(w, &ts);
-        if (dump)
-            dump_team(dump, &ts, w->status);
+        if (dump) dump_team(dump, &ts, w->status);
         plan = k_zero_plan;
         rc = io->team_state(io->ctx, &ts, w->status, final, &plan, &have_plan);
-        if (rc != ARM_OK || final)
-            break;
+        if (rc != ARM_OK || final) break;
         if (have_plan) {
             res->plans++;
             /* the robots track this plan over step k: its allocation judges the visits
              * scored at instant k+1 (redundant visits, core/metrics.h) */
             arm_world_set_plan(w, &plan);
-            if (dump)
-                dump_plan(dump, &plan);
+            if (dump) dump_plan(dump, &plan);
             if (plan.guarantee == ARM_GUARANTEE_SAMPLES)
                 res->plans_samples_only++;
             else if (plan.guarantee == ARM_GUARANTEE_NONE && plan.status != ARM_PLAN_DONE)
@@ -143,22 +132,18 @@ int arm_mission_drive(arm_world_t *w, const arm_mission_io_t *io, FILE *dump,
         }
         const int k = w->step;
         rc = arm_world_begin_step(w);
-        if (rc != ARM_OK)
-            break;
+        if (rc != ARM_OK) break;
         for (int j = 0; j < w->substeps; j++) {
             int64_t t = arm_world_utime(w, k, j);
             for (int i = 0; i < w->n_robots; i++) {
                 arm_world_robot_state(w, i, x[i]);
-                if (dump)
-                    dump_state(dump, k, j, t, i + 1, x[i]);
+                if (dump) dump_state(dump, k, j, t, i + 1, x[i]);
             }
             memset(cmd, 0, sizeof(cmd));
             rc = io->robot_states(io->ctx, k, j, t, w->n_robots, (const double(*)[4])x, cmd);
-            if (rc != ARM_OK)
-                break;
+            if (rc != ARM_OK) break;
             for (int i = 0; i < w->n_robots; i++) {
-                if (dump)
-                    dump_cmd(dump, &cmd[i]);
+                if (dump) dump_cmd(dump, &cmd[i]);
                 acc[i][0] = cmd[i].accel_mps2[0];
                 acc[i][1] = cmd[i].accel_mps2[1];
             }
@@ -168,46 +153,43 @@ int arm_mission_drive(arm_world_t *w, const arm_mission_io_t *io, FILE *dump,
                 break;
             }
         }
-        if (rc != ARM_OK)
-            break;
+        if (rc != ARM_OK) break;
         report_events(w, io, dump);
     }
-    if (rc == ARM_OK)
-        report_one(w, io, dump, ARM_EVENT_END, w->step, -1);
+    if (rc == ARM_OK) report_one(w, io, dump, ARM_EVENT_END, w->step, -1);
     arm_mission_result_from_world(w, res);
-    if (dump)
-        fflush(dump);
+    if (dump) fflush(dump);
     return rc;
 }
 
 const char *arm_degraded_reason_name(int k) {
     static const char *const names[ARM_DEGRADED_N_REASONS] = {
-        "plans-missing", "plans-late", "plans-rejected", "commands-substituted",
-        "commands-rejected", "peer-rejections", "peers-lost", "duplicate-robot-ids",
-        "duplicate-planners" };
+        "plans-missing",        "plans-late",          "plans-rejected",
+        "commands-substituted", "commands-rejected",   "peer-rejections",
+        "peers-lost",           "duplicate-robot-ids", "duplicate-planners"
+    };
     return k >= 0 && k < ARM_DEGRADED_N_REASONS ? names[k] : "?";
 }
 
 void arm_mission_health_finish(arm_mission_health_t *h) {
     const int counts[ARM_DEGRADED_N_REASONS] = {
-        h->plans_missing, h->plans_late, h->plans_rejected, h->cmds_substituted,
-        h->cmds_rejected, h->peer_rejections, h->peers_lost, h->duplicate_ids,
-        h->duplicate_plans };
+        h->plans_missing,   h->plans_late, h->plans_rejected, h->cmds_substituted, h->cmds_rejected,
+        h->peer_rejections, h->peers_lost, h->duplicate_ids,  h->duplicate_plans
+    };
     h->reasons = 0;
     for (int k = 0; k < ARM_DEGRADED_N_REASONS; k++)
-        if (counts[k] > 0)
-            h->reasons |= 1u << k;
+        if (counts[k] > 0) h->reasons |= 1u << k;
 }
 
-int arm_mission_health_faults(const arm_mission_health_t *h,
-                              char out[][ARM_FAULT_LINE_LEN], int max) {
+int arm_mission_health_faults(const arm_mission_health_t *h, char out[][ARM_FAULT_LINE_LEN],
+                              int max) {
     int n = 0;
     if (n < max && (h->plans_missing || h->plans_late || h->plans_rejected ||
                     h->planner_rejections || h->duplicate_plans))
         snprintf(out[n++], ARM_FAULT_LINE_LEN,
                  "armchair-planner: %d steps without a plan, %d late, %d rejected by the sim, "
-                 "%d states it rejected%s", h->plans_missing, h->plans_late, h->plans_rejected,
-                 h->planner_rejections,
+                 "%d states it rejected%s",
+                 h->plans_missing, h->plans_late, h->plans_rejected, h->planner_rejections,
                  h->duplicate_plans ? ", answered by two planners (two setups on one LCM URL?)"
                                     : "");
     for (int i = 0; i < ARM_MAX_ROBOTS && n < max; i++)
@@ -215,8 +197,9 @@ int arm_mission_health_faults(const arm_mission_health_t *h,
             h->robot_lost[i] || h->robot_duplicate[i])
             snprintf(out[n++], ARM_FAULT_LINE_LEN,
                      "armchair-robot --id %d: %d commands substituted, %d messages it "
-                     "rejected%s%s", i + 1, h->cmds_substituted_by_robot[i],
-                     h->rejections_by_robot[i], h->robot_lost[i] ? ", lost" : "",
+                     "rejected%s%s",
+                     i + 1, h->cmds_substituted_by_robot[i], h->rejections_by_robot[i],
+                     h->robot_lost[i] ? ", lost" : "",
                      h->robot_duplicate[i] ? ", answered by two processes" : "");
     if (n < max && h->cmds_rejected > 0)
         snprintf(out[n++], ARM_FAULT_LINE_LEN,
@@ -243,8 +226,7 @@ int arm_mission_write_summary_auth(FILE *f, const arm_mission_result_t *r, const
     fprintf(f, "  \"seed\": %" PRIu64 ",\n", seed);
     fprintf(f, "  \"mission_id\": %" PRId64 ",\n", mission_id);
     fprintf(f, "  \"mode\": \"%s\",\n", mode);
-    if (auth_json)
-        fprintf(f, "  \"auth\": %s,\n", auth_json);
+    if (auth_json) fprintf(f, "  \"auth\": %s,\n", auth_json);
     fprintf(f, "  \"steps\": %d,\n", r->steps);
     fprintf(f, "  \"end_status\": %d,\n", (int)r->end_status);
     fprintf(f, "  \"n_targets\": %d,\n", r->n_targets);
@@ -290,8 +272,7 @@ int arm_mission_write_summary_auth(FILE *f, const arm_mission_result_t *r, const
     static char lines[ARM_MAX_FAULT_LINES][ARM_FAULT_LINE_LEN];
     const int n_lines = arm_mission_health_faults(h, lines, ARM_MAX_FAULT_LINES);
     fprintf(f, "  \"at_fault\": [");
-    for (int k = 0; k < n_lines; k++)
-        fprintf(f, "%s\"%s\"", k ? ", " : "", lines[k]);
+    for (int k = 0; k < n_lines; k++) fprintf(f, "%s\"%s\"", k ? ", " : "", lines[k]);
     fprintf(f, "]\n");
     fprintf(f, "}\n");
     return ferror(f) ? ARM_ERR_IO : ARM_OK;

@@ -10,8 +10,7 @@
 #include <string.h>
 
 static int fail(char *err, size_t errlen, int code, const char *msg) {
-    if (err && errlen > 0)
-        snprintf(err, errlen, "%s", msg);
+    if (err && errlen > 0) snprintf(err, errlen, "%s", msg);
     return code;
 }
 
@@ -26,8 +25,7 @@ void arm_world_default_settings(arm_world_settings_t *s) {
 }
 
 int arm_world_validate_settings(const arm_world_settings_t *s, char *err, size_t errlen) {
-    if (!s)
-        return fail(err, errlen, ARM_ERR_INVALID, "world settings: NULL");
+    if (!s) return fail(err, errlen, ARM_ERR_INVALID, "world settings: NULL");
     if (s->substeps < 0 || s->substeps > ARM_WORLD_MAX_SUBSTEPS)
         return fail(err, errlen, ARM_ERR_RANGE,
                     "world settings: substeps must be 0 (scenario) or 1..100");
@@ -44,8 +42,7 @@ int arm_world_validate_settings(const arm_world_settings_t *s, char *err, size_t
 int64_t arm_world_utime(const arm_world_t *w, int step, int substep) {
     int64_t n = (int64_t)step * w->substeps + substep;
     /* exact in integers when S divides T_us (the usual case), else rounded */
-    if (w->period_us % w->substeps == 0)
-        return n * (w->period_us / w->substeps);
+    if (w->period_us % w->substeps == 0) return n * (w->period_us / w->substeps);
     return (int64_t)llround((double)n * (double)w->period_us / (double)w->substeps);
 }
 
@@ -73,8 +70,7 @@ int arm_world_init(arm_world_t *w, const arm_scenario_t *scn, const arm_policy_t
     if (!w || !scn || !pi_star || !set)
         return fail(err, errlen, ARM_ERR_INVALID, "world: NULL argument");
     int rc = arm_world_validate_settings(set, err, errlen);
-    if (rc != ARM_OK)
-        return rc;
+    if (rc != ARM_OK) return rc;
     if (pi_star->kind != ARM_POLICY_HUMAN)
         return fail(err, errlen, ARM_ERR_MISMATCH, "world: the pi* table is not a human table");
     if (pi_star->n_targets != scn->n_targets ||
@@ -91,8 +87,7 @@ int arm_world_init(arm_world_t *w, const arm_scenario_t *scn, const arm_policy_t
     w->set = *set;
     w->pi_star = pi_star;
     arm_mdp_env_from_scenario(&w->env, scn);
-    if (set->max_steps > 0)
-        w->env.max_steps = set->max_steps;
+    if (set->max_steps > 0) w->env.max_steps = set->max_steps;
     w->n_robots = set->no_robots ? 0 : scn->n_robots;
     w->substeps = set->substeps > 0 ? set->substeps : scn->params.substeps;
     if (w->substeps < 1 || w->substeps > ARM_WORLD_MAX_SUBSTEPS)
@@ -102,8 +97,7 @@ int arm_world_init(arm_world_t *w, const arm_scenario_t *scn, const arm_policy_t
     arm_rng_init_stream(&w->rng, set->seed, ARM_STREAM_HUMAN);
     arm_rng_init_stream(&w->dev_rng, set->seed, ARM_STREAM_DEVIATION);
     rc = arm_metrics_init(&w->metrics, scn, w->n_robots, &set->metrics, err, errlen);
-    if (rc != ARM_OK)
-        return rc;
+    if (rc != ARM_OK) return rc;
     arm_mdp_reset(&w->env, scn->human_start, &w->human);
     w->human_action = -1;
     w->human_next = w->human.pos;
@@ -117,8 +111,7 @@ int arm_world_init(arm_world_t *w, const arm_scenario_t *scn, const arm_policy_t
     }
     w->status = ARM_WORLD_RUNNING;
     score_instant(w, false);
-    if (arm_cell_eq(w->human.pos, w->env.terminal))
-        w->status = ARM_WORLD_DONE_TERMINAL;
+    if (arm_cell_eq(w->human.pos, w->env.terminal)) w->status = ARM_WORLD_DONE_TERMINAL;
     return ARM_OK;
 }
 
@@ -137,14 +130,11 @@ void arm_world_team_state(const arm_world_t *w, arm_team_state_t *ts) {
 }
 
 int arm_world_begin_step(arm_world_t *w) {
-    if (arm_world_done(w) || w->in_step)
-        return ARM_ERR_STATE;
+    if (arm_world_done(w) || w->in_step) return ARM_ERR_STATE;
     const float *row = arm_policy_table_lookup(w->pi_star, w->human.pos, w->human.remaining);
-    if (!row)
-        return ARM_ERR_INVALID;
+    if (!row) return ARM_ERR_INVALID;
     int a = arm_rng_sample(&w->rng, row, ARM_N_ACTIONS);
-    if (a < 0)
-        return ARM_ERR_INVALID;
+    if (a < 0) return ARM_ERR_INVALID;
     if (w->set.human_epsilon > 0.0 && arm_rng_uniform01(&w->dev_rng) < w->set.human_epsilon) {
         a = (int)arm_rng_uniform_int(&w->dev_rng, ARM_N_ACTIONS);
         w->human_deviations++;
@@ -160,15 +150,15 @@ void arm_world_robot_state(const arm_world_t *w, int i, double x[4]) {
     memcpy(x, w->x[i], 4 * sizeof(double));
 }
 
-static double clamp(double v, double lim) { return v > lim ? lim : (v < -lim ? -lim : v); }
+static double clamp(double v, double lim) {
+    return v > lim ? lim : (v < -lim ? -lim : v);
+}
 
 int arm_world_substep(arm_world_t *w, const double acc[][2]) {
-    if (!w->in_step)
-        return ARM_ERR_STATE;
+    if (!w->in_step) return ARM_ERR_STATE;
     const double dt = w->dt_s, amax = w->scn.params.a_max_mps2;
     for (int i = 0; i < w->n_robots; i++)
-        if (!isfinite(acc[i][0]) || !isfinite(acc[i][1]))
-            return ARM_ERR_INVALID;
+        if (!isfinite(acc[i][0]) || !isfinite(acc[i][1])) return ARM_ERR_INVALID;
     for (int i = 0; i < w->n_robots; i++) {
         for (int ax = 0; ax < 2; ax++) {
             double a = clamp(acc[i][ax], amax);
@@ -192,8 +182,7 @@ int arm_world_substep(arm_world_t *w, const double acc[][2]) {
     arm_mdp_state_t next;
     double reward = 0.0;
     int rc = arm_mdp_step(&w->env, &w->human, w->human_action, &next, &reward);
-    if (rc != ARM_OK)
-        return rc;
+    if (rc != ARM_OK) return rc;
     bool collects = w->human_action == ARM_COLLECT;
     w->human = next;
     w->human_return += reward;

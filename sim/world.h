@@ -32,16 +32,16 @@
 /* Mission status: the values of armchair_team_state_t's STATUS_* constants. */
 typedef enum arm_world_status {
     ARM_WORLD_RUNNING = 0,
-    ARM_WORLD_DONE_TERMINAL = 1,  /* the human reached F */
-    ARM_WORLD_DONE_MAX_STEPS = 2  /* max_steps steps without reaching F */
+    ARM_WORLD_DONE_TERMINAL = 1, /* the human reached F */
+    ARM_WORLD_DONE_MAX_STEPS = 2 /* max_steps steps without reaching F */
 } arm_world_status_t;
 
 typedef struct arm_world_settings {
-    uint64_t seed;       /* mission seed: the human's actions come from its HUMAN stream */
-    int64_t mission_id;  /* copied into every state and event */
-    int substeps;        /* physics substeps per step, 1..ARM_WORLD_MAX_SUBSTEPS; 0 = scenario */
-    int max_steps;       /* episode limit, 1..1000; 0 = scenario's max_steps */
-    bool no_robots;      /* no robot support: the scenario's robots are left out */
+    uint64_t seed;      /* mission seed: the human's actions come from its HUMAN stream */
+    int64_t mission_id; /* copied into every state and event */
+    int substeps;       /* physics substeps per step, 1..ARM_WORLD_MAX_SUBSTEPS; 0 = scenario */
+    int max_steps;      /* episode limit, 1..1000; 0 = scenario's max_steps */
+    bool no_robots;     /* no robot support: the scenario's robots are left out */
     /* A human who deviates from pi*: at every step, after the pi* draw (always made, so
      * the HUMAN stream is the same for every epsilon), with probability human_epsilon the
      * action is replaced by one drawn uniformly from the ARM_N_ACTIONS actions. Both draws
@@ -57,28 +57,28 @@ typedef struct arm_world {
     const arm_policy_table_t *pi_star;
     arm_world_settings_t set;
     arm_rng_t rng;
-    arm_rng_t dev_rng;            /* ARM_STREAM_DEVIATION (human_epsilon) */
-    int human_deviations;         /* steps whose action was the random one */
+    arm_rng_t dev_rng;    /* ARM_STREAM_DEVIATION (human_epsilon) */
+    int human_deviations; /* steps whose action was the random one */
     arm_metrics_t metrics;
     int n_robots;
     int substeps;
-    int64_t period_us;            /* T in us */
-    double dt_s;                  /* T / substeps, s */
+    int64_t period_us; /* T in us */
+    double dt_s;       /* T / substeps, s */
     /* Time: instant `step`; inside a step, `substep` substeps have been integrated. */
     int step;
     int substep;
     bool in_step;
     arm_world_status_t status;
-    arm_mdp_state_t human;        /* at instant `step` (remaining = world's remaining) */
-    int human_action;             /* action of the current step, -1 outside a step */
-    arm_cell_t human_next;        /* cell at instant step + 1 */
-    double human_xy[2];           /* current centre of the human body, m */
-    double human_return;          /* sum of the human's MDP rewards */
-    double x[ARM_MAX_ROBOTS][4];  /* robots [rx, vx, ry, vy] at the current time */
-    double last_acc[ARM_MAX_ROBOTS][2]; /* accelerations applied in the latest substep */
+    arm_mdp_state_t human;                  /* at instant `step` (remaining = world's remaining) */
+    int human_action;                       /* action of the current step, -1 outside a step */
+    arm_cell_t human_next;                  /* cell at instant step + 1 */
+    double human_xy[2];                     /* current centre of the human body, m */
+    double human_return;                    /* sum of the human's MDP rewards */
+    double x[ARM_MAX_ROBOTS][4];            /* robots [rx, vx, ry, vy] at the current time */
+    double last_acc[ARM_MAX_ROBOTS][2];     /* accelerations applied in the latest substep */
     arm_event_t ev[ARM_METRICS_MAX_EVENTS]; /* events of the latest sampling instant */
     int n_ev;
-    int events_lost;              /* events beyond the capacity (never expected) */
+    int events_lost; /* events beyond the capacity (never expected) */
 } arm_world_t;
 
 void arm_world_default_settings(arm_world_settings_t *s);
@@ -112,7 +112,9 @@ void arm_world_robot_state(const arm_world_t *w, int i, double x[4]);
  * ARM_ERR_STATE outside a step; ARM_ERR_INVALID for a non-finite acceleration. */
 int arm_world_substep(arm_world_t *w, const double acc[][2]);
 
-static inline bool arm_world_done(const arm_world_t *w) { return w->status != ARM_WORLD_RUNNING; }
+static inline bool arm_world_done(const arm_world_t *w) {
+    return w->status != ARM_WORLD_RUNNING;
+}
 
 /* The plan the robots track from now on (the latest one received): its allocation
  * (plan->target_agent[0..plan->n_targets)) is what the redundant-visit rule of the

@@ -17,10 +17,10 @@
 #include "core/policy_table.h"
 #include "core/scenario.h"
 
-#define TG_PATH_LEN 4096
+#define TG_PATH_LEN         4096
 #define TG_MAX_TABLE_FLOATS ((size_t)(1u << ARM_MAX_TARGETS) * ARM_N_CELLS * ARM_N_ACTIONS)
-#define TG_EXIT_FAIL 1
-#define TG_EXIT_USAGE 2
+#define TG_EXIT_FAIL        1
+#define TG_EXIT_USAGE       2
 
 static const char *const kind_name[2] = { "human", "airl" };
 static const char *const net_file[2] = { "pi_star.net", "pi_hat.net" };
@@ -34,42 +34,37 @@ typedef struct tg_settings {
     bool quiet;
 } tg_settings_t;
 
-static void usage(FILE *f)
-{
-    fprintf(f,
-            "usage: armchair-tablegen [options] SCENARIO.scn...\n"
-            "Compile the policy tables of each scenario from the trained networks, without\n"
-            "PyTorch: OUT/<name>.human.tbl from pi* and OUT/<name>.airl.tbl from pi_hat\n"
-            "(<name> is the scenario's name; docs/FORMATS.md \"Policy networks\"). The same\n"
-            "networks and scenario give the same bytes on every machine.\n"
-            "  --models DIR  folder of pi_star.net and pi_hat.net (default data/models)\n"
-            "  --human FILE  the pi* network (default DIR/pi_star.net)\n"
-            "  --airl FILE   the pi_hat network (default DIR/pi_hat.net)\n"
-            "  --kind K      human, airl or both (default both)\n"
-            "  --out DIR     where the tables go (default data/tables; created if missing)\n"
-            "  --check       write nothing; compare with the tables in --out byte for byte\n"
-            "                (exit 1 when one differs or is missing)\n"
-            "  --quiet       no line per table\n"
-            "  --help        this text\n"
-            "Exit status: 0 done, 1 a network, scenario or table failed, 2 usage error.\n"
-            "Example: armchair-tablegen --out /tmp/tables my_layout.scn\n");
+static void usage(FILE *f) {
+    fprintf(f, "usage: armchair-tablegen [options] SCENARIO.scn...\n"
+               "Compile the policy tables of each scenario from the trained networks, without\n"
+               "PyTorch: OUT/<name>.human.tbl from pi* and OUT/<name>.airl.tbl from pi_hat\n"
+               "(<name> is the scenario's name; docs/FORMATS.md \"Policy networks\"). The same\n"
+               "networks and scenario give the same bytes on every machine.\n"
+               "  --models DIR  folder of pi_star.net and pi_hat.net (default data/models)\n"
+               "  --human FILE  the pi* network (default DIR/pi_star.net)\n"
+               "  --airl FILE   the pi_hat network (default DIR/pi_hat.net)\n"
+               "  --kind K      human, airl or both (default both)\n"
+               "  --out DIR     where the tables go (default data/tables; created if missing)\n"
+               "  --check       write nothing; compare with the tables in --out byte for byte\n"
+               "                (exit 1 when one differs or is missing)\n"
+               "  --quiet       no line per table\n"
+               "  --help        this text\n"
+               "Exit status: 0 done, 1 a network, scenario or table failed, 2 usage error.\n"
+               "Example: armchair-tablegen --out /tmp/tables my_layout.scn\n");
 }
 
-static int mkdir_p(const char *dir)
-{
+static int mkdir_p(const char *dir) {
     char buf[TG_PATH_LEN];
     size_t n = strlen(dir), i;
 
-    if (n == 0 || n >= sizeof buf)
-        return -1;
+    if (n == 0 || n >= sizeof buf) return -1;
     memcpy(buf, dir, n + 1);
     for (i = 1; i <= n; i++) {
         if (buf[i] == '/' || buf[i] == '\0') {
             char saved = buf[i];
 
             buf[i] = '\0';
-            if (mkdir(buf, 0777) != 0 && errno != EEXIST)
-                return -1;
+            if (mkdir(buf, 0777) != 0 && errno != EEXIST) return -1;
             buf[i] = saved;
         }
     }
@@ -77,14 +72,12 @@ static int mkdir_p(const char *dir)
 }
 
 /* Whole file into *buf (malloc'd); -1 when it cannot be read. */
-static long read_all(const char *path, uint8_t **buf)
-{
+static long read_all(const char *path, uint8_t **buf) {
     FILE *f = fopen(path, "rb");
     long size;
 
     *buf = NULL;
-    if (f == NULL)
-        return -1;
+    if (f == NULL) return -1;
     if (fseek(f, 0, SEEK_END) != 0 || (size = ftell(f)) < 0 || fseek(f, 0, SEEK_SET) != 0 ||
         (*buf = malloc((size_t)size + 1u)) == NULL ||
         fread(*buf, 1, (size_t)size, f) != (size_t)size) {
@@ -99,8 +92,7 @@ static long read_all(const char *path, uint8_t **buf)
 
 /* The table file written to PATH.tmp.<pid>, synced and renamed (core/atomic_file.h): a full
  * disk or a signal leaves the old table or none, never a partial one. */
-static int write_atomic(const char *path, const uint8_t *buf, size_t len)
-{
+static int write_atomic(const char *path, const uint8_t *buf, size_t len) {
     arm_afile_t af;
     char err[ARM_ERRMSG_LEN + TG_PATH_LEN];
 
@@ -122,10 +114,8 @@ static int write_atomic(const char *path, const uint8_t *buf, size_t len)
 }
 
 /* One table: compile, encode (checked), then write or compare. */
-static int one_table(const tg_settings_t *cfg, const arm_policy_net_t *net,
-                     const arm_scenario_t *s, int kind, arm_net_scratch_t *scratch,
-                     float *probs, uint8_t *file)
-{
+static int one_table(const tg_settings_t *cfg, const arm_policy_net_t *net, const arm_scenario_t *s,
+                     int kind, arm_net_scratch_t *scratch, float *probs, uint8_t *file) {
     char err[ARM_ERRMSG_LEN], path[TG_PATH_LEN];
     size_t bytes = arm_policy_table_file_bytes(s->n_targets);
     uint8_t *old = NULL;
@@ -139,11 +129,10 @@ static int one_table(const tg_settings_t *cfg, const arm_policy_net_t *net,
     }
     rc = arm_policy_net_compile(net, s, scratch, probs, TG_MAX_TABLE_FLOATS, err, sizeof err);
     if (rc == ARM_OK)
-        rc = arm_policy_table_encode(s, (arm_policy_kind_t)kind, probs, net->source, file,
-                                     bytes, err, sizeof err);
+        rc = arm_policy_table_encode(s, (arm_policy_kind_t)kind, probs, net->source, file, bytes,
+                                     err, sizeof err);
     if (rc != ARM_OK) {
-        fprintf(stderr, "armchair-tablegen: %s table of %s: %s\n", kind_name[kind], s->name,
-                err);
+        fprintf(stderr, "armchair-tablegen: %s table of %s: %s\n", kind_name[kind], s->name, err);
         return -1;
     }
     old_len = read_all(path, &old);
@@ -165,24 +154,23 @@ static int one_table(const tg_settings_t *cfg, const arm_policy_net_t *net,
         return 0;
     }
     free(old);
-    if (write_atomic(path, file, bytes) != 0)
-        return -1;
+    if (write_atomic(path, file, bytes) != 0) return -1;
     if (!cfg->quiet)
         printf("wrote %s (%d targets, %zu bytes, from %s)\n", path, s->n_targets, bytes,
                net->source);
     return 0;
 }
 
-int main(int argc, char **argv)
-{
+int main(int argc, char **argv) {
     static const struct option opts[] = {
         { "models", required_argument, NULL, 'm' }, { "human", required_argument, NULL, 'H' },
         { "airl", required_argument, NULL, 'A' },   { "kind", required_argument, NULL, 'k' },
         { "out", required_argument, NULL, 'o' },    { "check", no_argument, NULL, 'c' },
         { "quiet", no_argument, NULL, 'q' },        { NULL, 0, NULL, 0 },
     };
-    tg_settings_t cfg = { "data/models", { NULL, NULL }, "data/tables", { true, true },
-                          false, false };
+    tg_settings_t cfg = {
+        "data/models", { NULL, NULL }, "data/tables", { true, true }, false, false
+    };
     char paths[2][TG_PATH_LEN], err[ARM_ERRMSG_LEN];
     arm_policy_net_t nets[2];
     arm_net_scratch_t *scratch = NULL;
@@ -222,8 +210,7 @@ int main(int argc, char **argv)
     fesetround(FE_TONEAREST); /* the one rounding rule (binary64 -> binary32) */
     memset(nets, 0, sizeof nets);
     for (k = 0; k < 2; k++) {
-        if (!cfg.want[k])
-            continue;
+        if (!cfg.want[k]) continue;
         if (cfg.net_path[k] == NULL) {
             snprintf(paths[k], sizeof paths[k], "%s/%s", cfg.models_dir, net_file[k]);
             cfg.net_path[k] = paths[k];
@@ -237,8 +224,7 @@ int main(int argc, char **argv)
             failures++;
         }
     }
-    if (failures > 0)
-        goto done;
+    if (failures > 0) goto done;
     if (!cfg.check && mkdir_p(cfg.out_dir) != 0) {
         fprintf(stderr, "armchair-tablegen: --out %s: cannot create: %s\n", cfg.out_dir,
                 strerror(errno));

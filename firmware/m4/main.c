@@ -24,10 +24,10 @@
 #include "firmware/m4/uart.h"
 #include "firmware/pil_wire.h"
 
-#define M4_CHUNK 256           /* plan bytes fed to the decoder at a time */
-#define M4_SMALL_BUF 128       /* STATE and CONFIG payloads */
-#define M4_CALIB_LOOPS 10000u  /* iterations of the calibration loop (2 instructions each) */
-#define M4_TIMER_SAMPLES 1024u /* empty intervals timed for the timer's own cost */
+#define M4_CHUNK         256    /* plan bytes fed to the decoder at a time */
+#define M4_SMALL_BUF     128    /* STATE and CONFIG payloads */
+#define M4_CALIB_LOOPS   10000u /* iterations of the calibration loop (2 instructions each) */
+#define M4_TIMER_SAMPLES 1024u  /* empty intervals timed for the timer's own cost */
 
 extern uint32_t __stack_bottom[], __stack_top[]; /* firmware/m4/m4.ld */
 
@@ -37,21 +37,24 @@ typedef struct m4_app {
     bool configured;
     int robot_id;
     arm_ctrl_settings_t set;
-    uint8_t type;                  /* of the frame being received */
+    uint8_t type; /* of the frame being received */
     uint8_t small[M4_SMALL_BUF];
     uint16_t small_len;
     uint8_t chunk[M4_CHUNK];
     uint16_t chunk_len;
-    uint32_t plan_ticks;           /* of the plan being decoded */
+    uint32_t plan_ticks; /* of the plan being decoded */
     uint8_t out[ARM_FRAME_ENCODED_MAX(ARM_PIL_STATS_BYTES)];
     int64_t st[ARM_PIL_STATS_N];
 } m4_app_t;
 
-static inline uint32_t ticks_now(void) { return ARM_M4_SYST_CVR; }
-static inline uint32_t ticks_since(uint32_t t0) { return (t0 - ARM_M4_SYST_CVR) & 0xFFFFFFu; }
+static inline uint32_t ticks_now(void) {
+    return ARM_M4_SYST_CVR;
+}
+static inline uint32_t ticks_since(uint32_t t0) {
+    return (t0 - ARM_M4_SYST_CVR) & 0xFFFFFFu;
+}
 
-static void timer_init(m4_app_t *a)
-{
+static void timer_init(m4_app_t *a) {
     ARM_M4_SYST_RVR = 0xFFFFFFu;
     ARM_M4_SYST_CVR = 0;
     ARM_M4_SYST_CSR = 0x5u; /* enabled, processor clock, no interrupt */
@@ -68,23 +71,18 @@ static void timer_init(m4_app_t *a)
     a->st[ARM_PIL_ST_TIMER_TICKS] = empty; /* over M4_TIMER_SAMPLES intervals */
 }
 
-static void send(m4_app_t *a, uint8_t type, const uint8_t *p, size_t n)
-{
+static void send(m4_app_t *a, uint8_t type, const uint8_t *p, size_t n) {
     size_t w = arm_frame_encode(type, p, n, a->out, sizeof a->out);
-    if (w > 0)
-        arm_m4_uart_write(a->out, w);
+    if (w > 0) arm_m4_uart_write(a->out, w);
 }
 
-static uint32_t stack_used(void)
-{
+static uint32_t stack_used(void) {
     const uint32_t *p = __stack_bottom;
-    while (p < __stack_top && *p == ARM_M4_STACK_PAINT)
-        p++;
+    while (p < __stack_top && *p == ARM_M4_STACK_PAINT) p++;
     return (uint32_t)((uintptr_t)__stack_top - (uintptr_t)p);
 }
 
-static void send_stats(m4_app_t *a)
-{
+static void send_stats(m4_app_t *a) {
     int64_t *v = a->st;
     const arm_fw_stats_t *s = &a->node.stats;
     v[ARM_PIL_ST_VERSION] = 1;
@@ -108,12 +106,10 @@ static void send_stats(m4_app_t *a)
         send(a, ARM_FRAME_STATS, p, sizeof p);
 }
 
-static void on_config(m4_app_t *a)
-{
+static void on_config(m4_app_t *a) {
     int id;
     arm_ctrl_settings_t s;
-    if (arm_pil_config_decode(a->small, a->small_len, &id, &s) < 0)
-        return;
+    if (arm_pil_config_decode(a->small, a->small_len, &id, &s) < 0) return;
     if (a->configured && id == a->robot_id && memcmp(&s, &a->set, sizeof s) == 0) {
         send_stats(a); /* the same configuration (a restarted bridge): keep going */
         return;
@@ -130,18 +126,15 @@ static void on_config(m4_app_t *a)
     send_stats(a);
 }
 
-static void plan_flush(m4_app_t *a)
-{
-    if (a->chunk_len == 0)
-        return;
+static void plan_flush(m4_app_t *a) {
+    if (a->chunk_len == 0) return;
     const uint32_t t0 = ticks_now();
     arm_fw_plan_feed(&a->node, a->chunk, a->chunk_len);
     a->plan_ticks += ticks_since(t0);
     a->chunk_len = 0;
 }
 
-static bool on_begin(void *user, uint8_t type, uint16_t len)
-{
+static bool on_begin(void *user, uint8_t type, uint16_t len) {
     m4_app_t *a = user;
     a->type = type;
     a->small_len = 0;
@@ -149,43 +142,34 @@ static bool on_begin(void *user, uint8_t type, uint16_t len)
     a->plan_ticks = 0;
     switch (type) {
     case ARM_FRAME_PLAN:
-        if (a->configured)
-            arm_fw_plan_begin(&a->node);
+        if (a->configured) arm_fw_plan_begin(&a->node);
         return true;
     case ARM_FRAME_STATE:
-    case ARM_FRAME_CONFIG:
-        return len <= M4_SMALL_BUF;
-    case ARM_FRAME_STATS_REQ:
-        return true;
-    default:
-        return false; /* counted by the receiver */
+    case ARM_FRAME_CONFIG: return len <= M4_SMALL_BUF;
+    case ARM_FRAME_STATS_REQ: return true;
+    default: return false; /* counted by the receiver */
     }
 }
 
-static void on_data(void *user, uint8_t b)
-{
+static void on_data(void *user, uint8_t b) {
     m4_app_t *a = user;
     if (a->type == ARM_FRAME_PLAN) {
-        if (!a->configured)
-            return;
+        if (!a->configured) return;
         a->chunk[a->chunk_len++] = b;
-        if (a->chunk_len == M4_CHUNK)
-            plan_flush(a);
+        if (a->chunk_len == M4_CHUNK) plan_flush(a);
     } else if (a->small_len < M4_SMALL_BUF) {
         a->small[a->small_len++] = b;
     }
 }
 
-static void on_end(void *user, bool ok)
-{
+static void on_end(void *user, bool ok) {
     m4_app_t *a = user;
     if (!ok)
         return; /* a frame lost on the wire (counted in main): its PLAN is never applied,
                  * the next begin starts the decoder afresh */
     switch (a->type) {
     case ARM_FRAME_PLAN: {
-        if (!a->configured)
-            return;
+        if (!a->configured) return;
         plan_flush(a);
         const uint32_t t0 = ticks_now();
         (void)arm_fw_plan_end(&a->node);
@@ -202,34 +186,26 @@ static void on_end(void *user, bool ok)
         return;
     }
     case ARM_FRAME_STATE: {
-        if (!a->configured)
-            return;
+        if (!a->configured) return;
         const uint32_t t0 = ticks_now();
         const int rc = arm_fw_on_state_bytes(&a->node, a->small, a->small_len);
         const uint32_t dt = ticks_since(t0);
         a->st[ARM_PIL_ST_STEP_COUNT]++;
         a->st[ARM_PIL_ST_STEP_TICKS] += dt;
-        if (dt > a->st[ARM_PIL_ST_STEP_TICKS_MAX])
-            a->st[ARM_PIL_ST_STEP_TICKS_MAX] = dt;
+        if (dt > a->st[ARM_PIL_ST_STEP_TICKS_MAX]) a->st[ARM_PIL_ST_STEP_TICKS_MAX] = dt;
         if (rc == ARM_OK || rc == ARM_ERR_INVALID) {
             send(a, ARM_FRAME_CMD, a->node.cmd_buf, (size_t)a->node.cmd_len);
             a->node.stats.cmds++;
         }
         return;
     }
-    case ARM_FRAME_CONFIG:
-        on_config(a);
-        return;
-    case ARM_FRAME_STATS_REQ:
-        send_stats(a);
-        return;
-    default:
-        return;
+    case ARM_FRAME_CONFIG: on_config(a); return;
+    case ARM_FRAME_STATS_REQ: send_stats(a); return;
+    default: return;
     }
 }
 
-int main(void)
-{
+int main(void) {
     static m4_app_t app; /* the whole state of the firmware, in .bss */
     m4_app_t *a = &app;
     arm_m4_uart_init();
@@ -239,8 +215,7 @@ int main(void)
     uint32_t wire_errors = 0; /* frames lost on the wire, already counted */
     for (;;) {
         const int c = arm_m4_uart_getc();
-        if (c < 0)
-            continue;
+        if (c < 0) continue;
         arm_frame_rx_push(&a->rx, (uint8_t)c);
         /* every frame the receiver rejects is a rejected message (rejected_msgs) */
         while (a->configured && wire_errors < a->rx.stats.crc_errors + a->rx.stats.format_errors) {

@@ -12,40 +12,40 @@ extern uint32_t __stack_bottom[], __stack_top[];
 int main(void);
 void arm_m4_reset(void);
 
-static void hang(void)
-{
+static void hang(void) {
     for (;;) {
     }
 }
 
-void arm_m4_fault(void) { hang(); }
+void arm_m4_fault(void) {
+    hang();
+}
 
 typedef void (*vector_t)(void);
 
-__attribute__((section(".isr_vector"), used))
-static const vector_t k_vectors[16] = {
+__attribute__((section(".isr_vector"), used)) static const vector_t k_vectors[16] = {
     (vector_t)(uintptr_t)__stack_top, /* initial SP */
-    arm_m4_reset,                      /* reset */
-    arm_m4_fault,                      /* NMI */
-    arm_m4_fault,                      /* HardFault */
-    arm_m4_fault,                      /* MemManage */
-    arm_m4_fault,                      /* BusFault */
-    arm_m4_fault,                      /* UsageFault */
-    0, 0, 0, 0,
-    arm_m4_fault,                      /* SVCall */
-    arm_m4_fault,                      /* DebugMon */
+    arm_m4_reset,                     /* reset */
+    arm_m4_fault,                     /* NMI */
+    arm_m4_fault,                     /* HardFault */
+    arm_m4_fault,                     /* MemManage */
+    arm_m4_fault,                     /* BusFault */
+    arm_m4_fault,                     /* UsageFault */
     0,
-    arm_m4_fault,                      /* PendSV */
-    arm_m4_fault,                      /* SysTick (not enabled as an interrupt) */
+    0,
+    0,
+    0,
+    arm_m4_fault, /* SVCall */
+    arm_m4_fault, /* DebugMon */
+    0,
+    arm_m4_fault, /* PendSV */
+    arm_m4_fault, /* SysTick (not enabled as an interrupt) */
 };
 
-__attribute__((noreturn)) void arm_m4_reset(void)
-{
+__attribute__((noreturn)) void arm_m4_reset(void) {
     uint32_t *src = __data_load, *dst = __data_start;
-    while (dst < __data_end)
-        *dst++ = *src++;
-    for (dst = __bss_start; dst < __bss_end; dst++)
-        *dst = 0;
+    while (dst < __data_end) *dst++ = *src++;
+    for (dst = __bss_start; dst < __bss_end; dst++) *dst = 0;
     /* paint the stack below the current frame (the reset handler's own is tiny) */
     const uintptr_t paint_end = (uintptr_t)__stack_top - 256;
     for (volatile uint32_t *p = __stack_bottom; (uintptr_t)p < paint_end; p++)

@@ -56,22 +56,23 @@ static void on_signal(int sig) {
 }
 
 static void usage(FILE *f) {
-    fprintf(f,
-            "usage: armchair-fault-proxy relay --sim-url U --planner-url U --robot-url U\n"
-            "           [--drop-plan P] [--drop-cmd P] [--drop-state P] [--drop-team P]\n"
-            "           [--seed N] [--verbose]\n"
-            "       armchair-fault-proxy garbage --lcm-url U [--rate HZ] [--robots N] [--seed N]\n"
-            "           [--key FILE]\n"
-            "       armchair-fault-proxy attack --lcm-url U [--kinds LIST] [--key FILE] [--log FILE]\n"
-            "           [--seed N]\n"
-            "  relay: carries TEAM_STATE sim->planner, ROBOT_STATE_<i> sim->firmware, PLAN\n"
-            "  planner->firmware and planner->sim, ROBOT_CMD_<i> firmware->sim, dropping each\n"
-            "  delivery with its probability P in [0, 1] (seeded, default seed 1).\n"
-            "  garbage: publishes bad messages on every channel at HZ (default 200); with --key the\n"
-            "  well-formed bad ones are signed with the mission's key (they reach the checks).\n"
-            "  attack: forged, replayed, altered messages (docs/SECURITY.md); LIST of forge,\n"
-            "  sender (needs --key), capture, flip, replay (needs --log), default forge,capture,flip.\n"
-            "  Both run until SIGINT / SIGTERM, then print their counters.\n");
+    fprintf(
+        f,
+        "usage: armchair-fault-proxy relay --sim-url U --planner-url U --robot-url U\n"
+        "           [--drop-plan P] [--drop-cmd P] [--drop-state P] [--drop-team P]\n"
+        "           [--seed N] [--verbose]\n"
+        "       armchair-fault-proxy garbage --lcm-url U [--rate HZ] [--robots N] [--seed N]\n"
+        "           [--key FILE]\n"
+        "       armchair-fault-proxy attack --lcm-url U [--kinds LIST] [--key FILE] [--log FILE]\n"
+        "           [--seed N]\n"
+        "  relay: carries TEAM_STATE sim->planner, ROBOT_STATE_<i> sim->firmware, PLAN\n"
+        "  planner->firmware and planner->sim, ROBOT_CMD_<i> firmware->sim, dropping each\n"
+        "  delivery with its probability P in [0, 1] (seeded, default seed 1).\n"
+        "  garbage: publishes bad messages on every channel at HZ (default 200); with --key the\n"
+        "  well-formed bad ones are signed with the mission's key (they reach the checks).\n"
+        "  attack: forged, replayed, altered messages (docs/SECURITY.md); LIST of forge,\n"
+        "  sender (needs --key), capture, flip, replay (needs --log), default forge,capture,flip.\n"
+        "  Both run until SIGINT / SIGTERM, then print their counters.\n");
 }
 
 static int parse_prob(const char *opt, const char *s, double *p) {
@@ -107,8 +108,7 @@ static void forward(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
             l->dropped[d]++;
             continue;
         }
-        if (lcm_publish(l->to[d], channel, rbuf->data, rbuf->data_size) == 0)
-            l->forwarded[d]++;
+        if (lcm_publish(l->to[d], channel, rbuf->data, rbuf->data_size) == 0) l->forwarded[d]++;
     }
 }
 
@@ -125,14 +125,27 @@ static int run_relay(const char *sim_url, const char *planner_url, const char *r
     }
     /* drop[]: plan, cmd, state, team */
     link_t links[4] = {
-        { .name = "TEAM_STATE", .n_to = 1, .to = { pl }, .to_name = { "planner" }, .drop = drop[3] },
-        { .name = "ROBOT_STATE", .n_to = 1, .to = { rb }, .to_name = { "firmware" }, .drop = drop[2] },
-        { .name = "PLAN", .n_to = 2, .to = { rb, sim }, .to_name = { "firmware", "sim" }, .drop = drop[0] },
+        { .name = "TEAM_STATE",
+          .n_to = 1,
+          .to = { pl },
+          .to_name = { "planner" },
+          .drop = drop[3] },
+        { .name = "ROBOT_STATE",
+          .n_to = 1,
+          .to = { rb },
+          .to_name = { "firmware" },
+          .drop = drop[2] },
+        { .name = "PLAN",
+          .n_to = 2,
+          .to = { rb, sim },
+          .to_name = { "firmware", "sim" },
+          .drop = drop[0] },
         { .name = "ROBOT_CMD", .n_to = 1, .to = { sim }, .to_name = { "sim" }, .drop = drop[1] },
     };
     for (int k = 0; k < 4; k++)
         for (int d = 0; d < 2; d++)
-            arm_rng_init_stream(&links[k].rng[d], seed * 8 + (uint64_t)(k * 2 + d), ARM_STREAM_FAULT);
+            arm_rng_init_stream(&links[k].rng[d], seed * 8 + (uint64_t)(k * 2 + d),
+                                ARM_STREAM_FAULT);
     lcm_subscription_t *subs[4] = {
         lcm_subscribe(sim, ARM_CHAN_TEAM_STATE, forward, &links[0]),
         lcm_subscribe(sim, ARM_CHAN_ROBOT_STATE_RE, forward, &links[1]),
@@ -149,8 +162,9 @@ static int run_relay(const char *sim_url, const char *planner_url, const char *r
         }
     }
     if (verbose)
-        fprintf(stderr, "armchair-fault-proxy: relay sim %s, planner %s, firmware %s; drop PLAN %g, "
-                        "ROBOT_CMD %g, ROBOT_STATE %g, TEAM_STATE %g, seed %" PRIu64 "\n",
+        fprintf(stderr,
+                "armchair-fault-proxy: relay sim %s, planner %s, firmware %s; drop PLAN %g, "
+                "ROBOT_CMD %g, ROBOT_STATE %g, TEAM_STATE %g, seed %" PRIu64 "\n",
                 sim_url, planner_url, robot_url, drop[0], drop[1], drop[2], drop[3], seed);
     lcm_t *all[3] = { sim, pl, rb };
     while (!g_stop && status == 0) {
@@ -183,8 +197,9 @@ static int run_relay(const char *sim_url, const char *planner_url, const char *r
     fprintf(stderr, "armchair-fault-proxy: relay");
     for (int k = 0; k < 4; k++)
         for (int d = 0; d < links[k].n_to; d++)
-            fprintf(stderr, "%s %s->%s %" PRId64 " forwarded %" PRId64 " dropped", k || d ? "," : "",
-                    links[k].name, links[k].to_name[d], links[k].forwarded[d], links[k].dropped[d]);
+            fprintf(stderr, "%s %s->%s %" PRId64 " forwarded %" PRId64 " dropped",
+                    k || d ? "," : "", links[k].name, links[k].to_name[d], links[k].forwarded[d],
+                    links[k].dropped[d]);
     fputc('\n', stderr);
     lcm_destroy(sim);
     lcm_destroy(pl);
@@ -200,7 +215,9 @@ static uint8_t g_buf[1 << 16];
 static uint8_t g_tmpl[T_N][1 << 15]; /* encodings of a zero message of each type */
 static int g_tmpl_len[T_N];
 
-static int64_t rnd_i64(arm_rng_t *g) { return (int64_t)arm_rng_next(g); }
+static int64_t rnd_i64(arm_rng_t *g) {
+    return (int64_t)arm_rng_next(g);
+}
 
 static double bad_real(arm_rng_t *g) {
     static const double v[] = { NAN, INFINITY, -INFINITY, 1e300, -1e300, 1e4, -5e3, 1.0e-310 };
@@ -221,8 +238,10 @@ static void make_templates(void) {
     g_tmpl_len[T_PLAN] = armchair_plan_t_encode(g_tmpl[T_PLAN], 0, sizeof g_tmpl[0], &pl);
     g_tmpl_len[T_STATE] = armchair_robot_state_t_encode(g_tmpl[T_STATE], 0, sizeof g_tmpl[0], &rs);
     g_tmpl_len[T_CMD] = armchair_robot_cmd_t_encode(g_tmpl[T_CMD], 0, sizeof g_tmpl[0], &rc);
-    g_tmpl_len[T_EVENT] = armchair_mission_event_t_encode(g_tmpl[T_EVENT], 0, sizeof g_tmpl[0], &ev);
-    g_tmpl_len[T_SUMMARY] = armchair_mission_summary_t_encode(g_tmpl[T_SUMMARY], 0, sizeof g_tmpl[0], &su);
+    g_tmpl_len[T_EVENT] =
+        armchair_mission_event_t_encode(g_tmpl[T_EVENT], 0, sizeof g_tmpl[0], &ev);
+    g_tmpl_len[T_SUMMARY] =
+        armchair_mission_summary_t_encode(g_tmpl[T_SUMMARY], 0, sizeof g_tmpl[0], &su);
 }
 
 /* A well-formed message of type t with plausible values and one bad field. */
@@ -246,10 +265,14 @@ static int plausible_bad(arm_rng_t *g, int t, int robot_id, int n_robots) {
             m.robot_x[i][2] = 1.5;
             m.robot_alive[i] = 1;
         }
-        if (which == 0) m.robot_x[0][0] = bad_real(g);
-        else if (which == 1) m.n_robots = 10 + (int)arm_rng_uniform_int(g, 1000);
-        else if (which == 2) m.utime = -(int64_t)arm_rng_uniform_int(g, 1000000) - 1;
-        else m.human_c = 7 + (int)arm_rng_uniform_int(g, 100);
+        if (which == 0)
+            m.robot_x[0][0] = bad_real(g);
+        else if (which == 1)
+            m.n_robots = 10 + (int)arm_rng_uniform_int(g, 1000);
+        else if (which == 2)
+            m.utime = -(int64_t)arm_rng_uniform_int(g, 1000000) - 1;
+        else
+            m.human_c = 7 + (int)arm_rng_uniform_int(g, 100);
         return armchair_team_state_t_encode(g_buf, 0, sizeof g_buf, &m);
     }
     case T_PLAN: {
@@ -265,10 +288,14 @@ static int plausible_bad(arm_rng_t *g, int t, int robot_id, int n_robots) {
                 m.robot_x[i][l][0] = 1.5 + i;
                 m.robot_x[i][l][2] = 1.5;
             }
-        if (which == 0) m.robot_x[0][1][0] = bad_real(g);
-        else if (which == 1) m.horizon = 41 + (int)arm_rng_uniform_int(g, 1000);
-        else if (which == 2) m.status = 6 + (int)arm_rng_uniform_int(g, 100);
-        else m.n_robots = 10;
+        if (which == 0)
+            m.robot_x[0][1][0] = bad_real(g);
+        else if (which == 1)
+            m.horizon = 41 + (int)arm_rng_uniform_int(g, 1000);
+        else if (which == 2)
+            m.status = 6 + (int)arm_rng_uniform_int(g, 100);
+        else
+            m.n_robots = 10;
         return armchair_plan_t_encode(g_buf, 0, sizeof g_buf, &m);
     }
     case T_STATE: {
@@ -280,9 +307,12 @@ static int plausible_bad(arm_rng_t *g, int t, int robot_id, int n_robots) {
         m.utime = (int64_t)step * 1000000;
         m.x[0] = 1.5;
         m.x[2] = 1.5;
-        if (which == 0) m.x[arm_rng_uniform_int(g, 4)] = bad_real(g);
-        else if (which == 1) m.substep = 100 + (int)arm_rng_uniform_int(g, 1000);
-        else if (which == 2) m.utime = -1;
+        if (which == 0)
+            m.x[arm_rng_uniform_int(g, 4)] = bad_real(g);
+        else if (which == 1)
+            m.substep = 100 + (int)arm_rng_uniform_int(g, 1000);
+        else if (which == 2)
+            m.utime = -1;
         else { /* valid values, another mission, not its first state */
             m.utime += 100000;
             m.substep = 1;
@@ -298,10 +328,14 @@ static int plausible_bad(arm_rng_t *g, int t, int robot_id, int n_robots) {
         m.plan_utime = -1;
         m.plan_step = -1;
         m.mode = ARMCHAIR_ROBOT_CMD_T_MODE_TRACKING;
-        if (which == 0) m.accel_mps2[arm_rng_uniform_int(g, 2)] = bad_real(g);
-        else if (which == 1) m.robot_id = 10 + (int)arm_rng_uniform_int(g, 1000);
-        else if (which == 2) m.mode = 4 + (int)arm_rng_uniform_int(g, 100);
-        else m.accel_mps2[0] = 4.0; /* valid values, another mission */
+        if (which == 0)
+            m.accel_mps2[arm_rng_uniform_int(g, 2)] = bad_real(g);
+        else if (which == 1)
+            m.robot_id = 10 + (int)arm_rng_uniform_int(g, 1000);
+        else if (which == 2)
+            m.mode = 4 + (int)arm_rng_uniform_int(g, 100);
+        else
+            m.accel_mps2[0] = 4.0; /* valid values, another mission */
         return armchair_robot_cmd_t_encode(g_buf, 0, sizeof g_buf, &m);
     }
     case T_EVENT: {
@@ -330,7 +364,8 @@ static int run_garbage(const char *url, double rate_hz, int n_robots, uint64_t s
     if (sign) {
         arm_auth_key_t k;
         char err[ARM_ERRMSG_LEN];
-        if (arm_auth_init() != ARM_OK || arm_auth_key_load(&k, key_path, err, sizeof err) != ARM_OK) {
+        if (arm_auth_init() != ARM_OK ||
+            arm_auth_key_load(&k, key_path, err, sizeof err) != ARM_OK) {
             fprintf(stderr, "armchair-fault-proxy garbage: %s\n", err);
             return 2;
         }
@@ -354,12 +389,27 @@ static int run_garbage(const char *url, double rate_hz, int n_robots, uint64_t s
         int c = (int)arm_rng_uniform_int(&g, (uint32_t)n_chan);
         char chan[ARM_CHAN_LEN];
         int t, robot = 1 + (int)arm_rng_uniform_int(&g, (uint32_t)n_robots);
-        if (c == 0) { t = T_TEAM; snprintf(chan, sizeof chan, "%s", ARM_CHAN_TEAM_STATE); }
-        else if (c == 1) { t = T_PLAN; snprintf(chan, sizeof chan, "%s", ARM_CHAN_PLAN); }
-        else if (c == 2) { t = T_EVENT; snprintf(chan, sizeof chan, "%s", ARM_CHAN_MISSION_EVENT); }
-        else if (c == 3) { t = T_SUMMARY; snprintf(chan, sizeof chan, "%s", ARM_CHAN_MISSION_SUMMARY); }
-        else if (c < 4 + n_robots) { t = T_STATE; robot = c - 3; arm_chan_robot_state(chan, robot); }
-        else { t = T_CMD; robot = c - 3 - n_robots; arm_chan_robot_cmd(chan, robot); }
+        if (c == 0) {
+            t = T_TEAM;
+            snprintf(chan, sizeof chan, "%s", ARM_CHAN_TEAM_STATE);
+        } else if (c == 1) {
+            t = T_PLAN;
+            snprintf(chan, sizeof chan, "%s", ARM_CHAN_PLAN);
+        } else if (c == 2) {
+            t = T_EVENT;
+            snprintf(chan, sizeof chan, "%s", ARM_CHAN_MISSION_EVENT);
+        } else if (c == 3) {
+            t = T_SUMMARY;
+            snprintf(chan, sizeof chan, "%s", ARM_CHAN_MISSION_SUMMARY);
+        } else if (c < 4 + n_robots) {
+            t = T_STATE;
+            robot = c - 3;
+            arm_chan_robot_state(chan, robot);
+        } else {
+            t = T_CMD;
+            robot = c - 3 - n_robots;
+            arm_chan_robot_cmd(chan, robot);
+        }
         int kind = (int)(count % 4), len = 0;
         if (kind == 0) { /* random bytes */
             len = (int)arm_rng_uniform_int(&g, 400);
@@ -374,7 +424,8 @@ static int run_garbage(const char *url, double rate_hz, int n_robots, uint64_t s
             len = plausible_bad(&g, t, robot, n_robots);
             if (sign && len >= 0) { /* an insider: the channel's sender id, the mission's key */
                 signer.sender = (uint8_t)arm_auth_channel_sender(chan);
-                len = arm_auth_sign(&signer, chan, g_buf, (size_t)len, sizeof g_buf, arm_auth_wall_us());
+                len = arm_auth_sign(&signer, chan, g_buf, (size_t)len, sizeof g_buf,
+                                    arm_auth_wall_us());
             }
         }
         if (len >= 0 && lcm_publish(lcm, chan, g_buf, (unsigned)len) == 0)
@@ -385,9 +436,10 @@ static int run_garbage(const char *url, double rate_hz, int n_robots, uint64_t s
         struct timespec ts = { period_ns / 1000000000L, period_ns % 1000000000L };
         nanosleep(&ts, NULL);
     }
-    fprintf(stderr, "armchair-fault-proxy: garbage sent %" PRId64 " random, %" PRId64
-                    " fingerprint+random, %" PRId64 " other fingerprint, %" PRId64
-                    " well-formed bad; %" PRId64 " publish errors\n",
+    fprintf(stderr,
+            "armchair-fault-proxy: garbage sent %" PRId64 " random, %" PRId64
+            " fingerprint+random, %" PRId64 " other fingerprint, %" PRId64
+            " well-formed bad; %" PRId64 " publish errors\n",
             sent[0], sent[1], sent[2], sent[3], errors);
     lcm_destroy(lcm);
     return 0;
@@ -409,11 +461,11 @@ static int run_garbage(const char *url, double rate_hz, int n_robots, uint64_t s
  *   replay   the PLAN, ROBOT_CMD_<i> and TEAM_STATE events of --log FILE (a recorded
  *            mission), in order, ARM_ATTACK_LOG_BURST per TEAM_STATE seen, round and round
  * Publishes nothing before the first TEAM_STATE it sees. Prints what it sent per kind. */
-#define ARM_ATTACK_RING 256       /* captured messages kept */
-#define ARM_ATTACK_DELAY 200      /* the delayed copy: this many captures later */
-#define ARM_ATTACK_MSG_MAX 20480  /* >= an encoded PLAN (18 345 bytes) + the trailer */
-#define ARM_ATTACK_OWN 4096       /* ids of the messages it published (its own echoes) */
-#define ARM_ATTACK_LOG_MAX 20000  /* events kept from --log */
+#define ARM_ATTACK_RING      256   /* captured messages kept */
+#define ARM_ATTACK_DELAY     200   /* the delayed copy: this many captures later */
+#define ARM_ATTACK_MSG_MAX   20480 /* >= an encoded PLAN (18 345 bytes) + the trailer */
+#define ARM_ATTACK_OWN       4096  /* ids of the messages it published (its own echoes) */
+#define ARM_ATTACK_LOG_MAX   20000 /* events kept from --log */
 #define ARM_ATTACK_LOG_BURST 8
 enum { K_FORGE, K_SENDER, K_CAPTURE, K_FLIP, K_REPLAY, K_N };
 static const char *k_kind_name[K_N] = { "forge", "sender", "capture", "flip", "replay" };
@@ -429,12 +481,12 @@ typedef struct attack {
     bool kind[K_N];
     int n_robots;
     arm_rng_t rng;
-    arm_auth_signer_t wrong;       /* the attacker's own key */
+    arm_auth_signer_t wrong; /* the attacker's own key */
     bool have_key;
-    arm_auth_key_t key;            /* the mission's (sender kind) */
+    arm_auth_key_t key; /* the mission's (sender kind) */
     arm_auth_signer_t insider;
     bool started;
-    armchair_team_state_t ts;      /* the latest TEAM_STATE seen */
+    armchair_team_state_t ts; /* the latest TEAM_STATE seen */
     captured_t ring[ARM_ATTACK_RING];
     int64_t captures;
     uint64_t own[ARM_ATTACK_OWN];
@@ -442,14 +494,13 @@ typedef struct attack {
     captured_t *log;
     int n_log, log_next;
     int64_t sent[K_N], errors;
-    int64_t sent_chan[4];          /* TEAM_STATE, PLAN, ROBOT_STATE_<i>, ROBOT_CMD_<i> */
+    int64_t sent_chan[4]; /* TEAM_STATE, PLAN, ROBOT_STATE_<i>, ROBOT_CMD_<i> */
     uint8_t buf[ARM_ATTACK_MSG_MAX];
 } attack_t;
 
 static uint64_t msg_id(const uint8_t *data, uint32_t len) {
     uint64_t id = 1469598103934665603ULL; /* FNV-1a over the last 40 bytes (counter + tag) */
-    for (uint32_t i = len > 40 ? len - 40 : 0; i < len; i++)
-        id = (id ^ data[i]) * 1099511628211ULL;
+    for (uint32_t i = len > 40 ? len - 40 : 0; i < len; i++) id = (id ^ data[i]) * 1099511628211ULL;
     return id;
 }
 
@@ -468,15 +519,20 @@ static void attack_publish(attack_t *a, int kind, const char *chan, const uint8_
     }
     a->own[a->n_own++ % ARM_ATTACK_OWN] = msg_id(data, (uint32_t)len);
     a->sent[kind]++;
-    int c = !strcmp(chan, ARM_CHAN_TEAM_STATE) ? 0 : !strcmp(chan, ARM_CHAN_PLAN) ? 1
-          : !strncmp(chan, "ROBOT_STATE_", 12) ? 2 : 3;
+    int c = !strcmp(chan, ARM_CHAN_TEAM_STATE)   ? 0
+            : !strcmp(chan, ARM_CHAN_PLAN)       ? 1
+            : !strncmp(chan, "ROBOT_STATE_", 12) ? 2
+                                                 : 3;
     a->sent_chan[c]++;
 }
 
 /* a->buf[0..len) signed by s as sender (the signer's id changed for this message). */
 static void attack_sign_publish(attack_t *a, int kind, arm_auth_signer_t *s, int sender,
                                 const char *chan, int len) {
-    if (len < 0) { a->errors++; return; }
+    if (len < 0) {
+        a->errors++;
+        return;
+    }
     s->sender = (uint8_t)sender;
     int n = arm_auth_sign(s, chan, a->buf, (size_t)len, sizeof a->buf, arm_auth_wall_us());
     attack_publish(a, kind, chan, a->buf, n);
@@ -536,7 +592,8 @@ static void attack_capture(attack_t *a, const char *chan, const uint8_t *data, u
     if (a->kind[K_CAPTURE]) {
         attack_publish(a, K_CAPTURE, chan, data, (int)len);
         if (a->captures > ARM_ATTACK_DELAY) {
-            const captured_t *old = &a->ring[(a->captures - 1 - ARM_ATTACK_DELAY) % ARM_ATTACK_RING];
+            const captured_t *old =
+                &a->ring[(a->captures - 1 - ARM_ATTACK_DELAY) % ARM_ATTACK_RING];
             attack_publish(a, K_CAPTURE, old->chan, old->data, (int)old->len);
         }
     }
@@ -544,7 +601,8 @@ static void attack_capture(attack_t *a, const char *chan, const uint8_t *data, u
         memcpy(a->buf, data, len);
         uint32_t bit;
         if (a->captures % 2) /* in the tag */
-            bit = (len - ARM_AUTH_TAG_BYTES) * 8 + arm_rng_uniform_int(&a->rng, ARM_AUTH_TAG_BYTES * 8);
+            bit = (len - ARM_AUTH_TAG_BYTES) * 8 +
+                  arm_rng_uniform_int(&a->rng, ARM_AUTH_TAG_BYTES * 8);
         else /* in the encoded message */
             bit = arm_rng_uniform_int(&a->rng, (len - ARM_AUTH_TRAILER_BYTES) * 8);
         a->buf[bit / 8] ^= (uint8_t)(1u << (bit % 8));
@@ -561,7 +619,8 @@ static void on_attack_team(const lcm_recv_buf_t *rbuf, const char *chan, void *u
     a->started = true;
     attack_capture(a, chan, rbuf->data, rbuf->data_size);
     if (a->kind[K_FORGE]) {
-        attack_sign_publish(a, K_FORGE, &a->wrong, ARM_AUTH_SENDER_PLANNER, ARM_CHAN_PLAN, forged_plan(a));
+        attack_sign_publish(a, K_FORGE, &a->wrong, ARM_AUTH_SENDER_PLANNER, ARM_CHAN_PLAN,
+                            forged_plan(a));
         armchair_team_state_t f = t;
         f.human_c = f.human_c > 0 ? f.human_c - 1 : f.human_c + 1;
         f.human_x_m = f.human_c + 0.5;
@@ -569,8 +628,10 @@ static void on_attack_team(const lcm_recv_buf_t *rbuf, const char *chan, void *u
                             armchair_team_state_t_encode(a->buf, 0, sizeof a->buf, &f));
     }
     if (a->kind[K_SENDER]) {
-        attack_sign_publish(a, K_SENDER, &a->insider, ARM_AUTH_SENDER_ROBOT(1), ARM_CHAN_PLAN, forged_plan(a));
-        attack_sign_publish(a, K_SENDER, &a->insider, ARM_AUTH_MAX_SENDERS - 1, ARM_CHAN_PLAN, forged_plan(a));
+        attack_sign_publish(a, K_SENDER, &a->insider, ARM_AUTH_SENDER_ROBOT(1), ARM_CHAN_PLAN,
+                            forged_plan(a));
+        attack_sign_publish(a, K_SENDER, &a->insider, ARM_AUTH_MAX_SENDERS - 1, ARM_CHAN_PLAN,
+                            forged_plan(a));
     }
     if (a->kind[K_REPLAY] && a->n_log > 0)
         for (int i = 0; i < ARM_ATTACK_LOG_BURST; i++) {
@@ -589,9 +650,11 @@ static void on_attack_state(const lcm_recv_buf_t *rbuf, const char *chan, void *
     char cmd_chan[ARM_CHAN_LEN];
     arm_chan_robot_cmd(cmd_chan, s.robot_id);
     if (a->kind[K_FORGE])
-        attack_sign_publish(a, K_FORGE, &a->wrong, ARM_AUTH_SENDER_ROBOT(s.robot_id), cmd_chan, forged_cmd(a, &s));
+        attack_sign_publish(a, K_FORGE, &a->wrong, ARM_AUTH_SENDER_ROBOT(s.robot_id), cmd_chan,
+                            forged_cmd(a, &s));
     if (a->kind[K_SENDER])
-        attack_sign_publish(a, K_SENDER, &a->insider, ARM_AUTH_SENDER_PLANNER, cmd_chan, forged_cmd(a, &s));
+        attack_sign_publish(a, K_SENDER, &a->insider, ARM_AUTH_SENDER_PLANNER, cmd_chan,
+                            forged_cmd(a, &s));
 }
 
 static void on_attack_other(const lcm_recv_buf_t *rbuf, const char *chan, void *user) {
@@ -604,12 +667,14 @@ static void on_attack_other(const lcm_recv_buf_t *rbuf, const char *chan, void *
 static int load_log(attack_t *a, const char *path) {
     lcm_eventlog_t *ev = lcm_eventlog_create(path, "r");
     if (!ev) {
-        fprintf(stderr, "armchair-fault-proxy attack: --log %s: cannot open: %s\n", path, strerror(errno));
+        fprintf(stderr, "armchair-fault-proxy attack: --log %s: cannot open: %s\n", path,
+                strerror(errno));
         return -1;
     }
     a->log = calloc(ARM_ATTACK_LOG_MAX, sizeof *a->log);
     lcm_eventlog_event_t *e;
-    while (a->log && a->n_log < ARM_ATTACK_LOG_MAX && (e = lcm_eventlog_read_next_event(ev)) != NULL) {
+    while (a->log && a->n_log < ARM_ATTACK_LOG_MAX &&
+           (e = lcm_eventlog_read_next_event(ev)) != NULL) {
         int s = arm_auth_channel_sender(e->channel);
         bool want = s == ARM_AUTH_SENDER_PLANNER || s >= ARM_AUTH_SENDER_ROBOT0 ||
                     !strcmp(e->channel, ARM_CHAN_TEAM_STATE);
@@ -627,7 +692,9 @@ static int load_log(attack_t *a, const char *path) {
     }
     lcm_eventlog_destroy(ev);
     if (a->n_log == 0) {
-        fprintf(stderr, "armchair-fault-proxy attack: --log %s: no PLAN, ROBOT_CMD or TEAM_STATE in it\n", path);
+        fprintf(stderr,
+                "armchair-fault-proxy attack: --log %s: no PLAN, ROBOT_CMD or TEAM_STATE in it\n",
+                path);
         return -1;
     }
     return 0;
@@ -640,8 +707,10 @@ static int parse_kinds(const char *s, bool kind[K_N]) {
         int k = 0;
         while (k < K_N && strcmp(t, k_kind_name[k])) k++;
         if (k == K_N) {
-            fprintf(stderr, "armchair-fault-proxy attack: --kinds: unknown kind '%s' (forge, sender, "
-                            "capture, flip, replay)\n", t);
+            fprintf(stderr,
+                    "armchair-fault-proxy attack: --kinds: unknown kind '%s' (forge, sender, "
+                    "capture, flip, replay)\n",
+                    t);
             return -1;
         }
         kind[k] = true;
@@ -649,8 +718,8 @@ static int parse_kinds(const char *s, bool kind[K_N]) {
     return 0;
 }
 
-static int run_attack(const char *url, const char *kinds, const char *key_path, const char *log_path,
-                      uint64_t seed) {
+static int run_attack(const char *url, const char *kinds, const char *key_path,
+                      const char *log_path, uint64_t seed) {
     static attack_t a;
     memset(&a, 0, sizeof a);
     if (parse_kinds(kinds, a.kind) != 0) return 2;
@@ -658,7 +727,8 @@ static int run_attack(const char *url, const char *kinds, const char *key_path, 
     char err[ARM_ERRMSG_LEN];
     if (a.kind[K_SENDER]) {
         if (!key_path) {
-            fprintf(stderr, "armchair-fault-proxy attack: the kind 'sender' needs --key FILE (the mission's key)\n");
+            fprintf(stderr, "armchair-fault-proxy attack: the kind 'sender' needs --key FILE (the "
+                            "mission's key)\n");
             return 2;
         }
         if (arm_auth_key_load(&a.key, key_path, err, sizeof err) != ARM_OK) {
@@ -695,8 +765,10 @@ static int run_attack(const char *url, const char *kinds, const char *key_path, 
     };
     int status = 0;
     for (int k = 0; k < 4; k++) {
-        if (!subs[k]) status = 1;
-        else lcm_subscription_set_queue_capacity(subs[k], 10000);
+        if (!subs[k])
+            status = 1;
+        else
+            lcm_subscription_set_queue_capacity(subs[k], 10000);
     }
     while (!g_stop && status == 0) {
         int r = lcm_handle_timeout(a.lcm, 200);
@@ -707,9 +779,11 @@ static int run_attack(const char *url, const char *kinds, const char *key_path, 
     lcm_destroy(a.lcm);
     fprintf(stderr, "armchair-fault-proxy: attack sent");
     for (int k = 0; k < K_N; k++) fprintf(stderr, " %s %" PRId64 ",", k_kind_name[k], a.sent[k]);
-    fprintf(stderr, " publish errors %" PRId64 "; %" PRId64 " messages captured\n", a.errors, a.captures);
-    fprintf(stderr, "armchair-fault-proxy: attack channels TEAM_STATE %" PRId64 ", PLAN %" PRId64
-                    ", ROBOT_STATE %" PRId64 ", ROBOT_CMD %" PRId64 "\n",
+    fprintf(stderr, " publish errors %" PRId64 "; %" PRId64 " messages captured\n", a.errors,
+            a.captures);
+    fprintf(stderr,
+            "armchair-fault-proxy: attack channels TEAM_STATE %" PRId64 ", PLAN %" PRId64
+            ", ROBOT_STATE %" PRId64 ", ROBOT_CMD %" PRId64 "\n",
             a.sent_chan[0], a.sent_chan[1], a.sent_chan[2], a.sent_chan[3]);
     for (int i = 0; i < ARM_ATTACK_RING; i++) free(a.ring[i].data);
     for (int i = 0; i < a.n_log; i++) free(a.log[i].data);
@@ -731,8 +805,10 @@ int main(int argc, char **argv) {
     }
     const char *role = argv[1];
     if (strcmp(role, "relay") && strcmp(role, "garbage") && strcmp(role, "attack")) {
-        fprintf(stderr, "armchair-fault-proxy: unknown role '%s': relay, garbage or attack "
-                        "(try --help)\n", role);
+        fprintf(stderr,
+                "armchair-fault-proxy: unknown role '%s': relay, garbage or attack "
+                "(try --help)\n",
+                role);
         return 2;
     }
     const char *sim_url = NULL, *planner_url = NULL, *robot_url = NULL, *url = NULL;
@@ -740,9 +816,23 @@ int main(int argc, char **argv) {
     double drop[4] = { 0, 0, 0, 0 }, rate = 200.0;
     unsigned long long seed = 1, robots = 2, v = 0;
     int verbose = 0;
-    enum { O_VERBOSE = 256, O_SIM_URL, O_PLANNER_URL, O_ROBOT_URL, O_LCM_URL, O_KEY, O_LOG,
-           O_KINDS, O_DROP_PLAN, O_DROP_CMD, O_DROP_STATE, O_DROP_TEAM, O_SEED, O_ROBOTS,
-           O_RATE };
+    enum {
+        O_VERBOSE = 256,
+        O_SIM_URL,
+        O_PLANNER_URL,
+        O_ROBOT_URL,
+        O_LCM_URL,
+        O_KEY,
+        O_LOG,
+        O_KINDS,
+        O_DROP_PLAN,
+        O_DROP_CMD,
+        O_DROP_STATE,
+        O_DROP_TEAM,
+        O_SEED,
+        O_ROBOTS,
+        O_RATE
+    };
     static const struct option options[] = {
         { "verbose", no_argument, NULL, O_VERBOSE },
         { "sim-url", required_argument, NULL, O_SIM_URL },
@@ -800,14 +890,13 @@ int main(int argc, char **argv) {
     sigaction(SIGTERM, &sa, NULL);
     if (!strcmp(role, "relay")) {
         if (!sim_url || !planner_url || !robot_url) {
-            fprintf(stderr, "armchair-fault-proxy relay: --sim-url, --planner-url and --robot-url are required\n");
+            fprintf(stderr, "armchair-fault-proxy relay: --sim-url, --planner-url and --robot-url "
+                            "are required\n");
             return 2;
         }
         return run_relay(sim_url, planner_url, robot_url, drop, seed, verbose);
     }
-    if (!strcmp(role, "garbage"))
-        return run_garbage(url, rate, (int)robots, seed, key_path);
-    if (!strcmp(role, "attack"))
-        return run_attack(url, kinds, key_path, log_path, seed);
+    if (!strcmp(role, "garbage")) return run_garbage(url, rate, (int)robots, seed, key_path);
+    if (!strcmp(role, "attack")) return run_attack(url, kinds, key_path, log_path, seed);
     return 2; /* not reached: the role was checked first */
 }

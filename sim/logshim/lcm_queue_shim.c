@@ -16,16 +16,13 @@
 #include <stddef.h>
 #include <lcm/lcm.h>
 
-typedef lcm_subscription_t *(*arm_subscribe_fn)(lcm_t *, const char *, lcm_msg_handler_t,
-                                                void *);
+typedef lcm_subscription_t *(*arm_subscribe_fn)(lcm_t *, const char *, lcm_msg_handler_t, void *);
 
 lcm_subscription_t *lcm_subscribe(lcm_t *lcm, const char *channel, lcm_msg_handler_t handler,
                                   void *userdata) {
     arm_subscribe_fn real = (arm_subscribe_fn)dlsym(RTLD_NEXT, "lcm_subscribe");
-    if (!real)
-        return NULL;
+    if (!real) return NULL;
     lcm_subscription_t *s = real(lcm, channel, handler, userdata);
-    if (s)
-        lcm_subscription_set_queue_capacity(s, 0);
+    if (s) lcm_subscription_set_queue_capacity(s, 0);
     return s;
 }

@@ -11,8 +11,7 @@
 
 #include "core/arm_common.h"
 
-static void test_strerror_has_a_distinct_message_per_code(void **state)
-{
+static void test_strerror_has_a_distinct_message_per_code(void **state) {
     int a, b;
 
     (void)state;
@@ -25,16 +24,14 @@ static void test_strerror_has_a_distinct_message_per_code(void **state)
     }
 }
 
-static void test_strerror_outside_the_enum_is_unknown(void **state)
-{
+static void test_strerror_outside_the_enum_is_unknown(void **state) {
     (void)state;
     assert_string_equal(arm_strerror(ARM_ERR_LAST), "unknown error");
     assert_string_equal(arm_strerror(1), "unknown error");
     assert_string_equal(arm_strerror(-1000), "unknown error");
 }
 
-static void test_errf_names_the_input_and_returns_rc(void **state)
-{
+static void test_errf_names_the_input_and_returns_rc(void **state) {
     (void)state;
     char err[32];
     assert_int_equal(arm_errf(err, sizeof err, ARM_ERR_FORMAT, "a.tbl", "bad magic %d", 7),
@@ -49,8 +46,7 @@ static void test_errf_names_the_input_and_returns_rc(void **state)
     assert_int_equal(arm_errf(NULL, 0, ARM_ERR_RANGE, "x", "y"), ARM_ERR_RANGE);
 }
 
-static void test_cell_index_round_trips(void **state)
-{
+static void test_cell_index_round_trips(void **state) {
     int i;
 
     (void)state;
@@ -67,8 +63,7 @@ static void test_cell_index_round_trips(void **state)
     assert_true(arm_cell_y_m((arm_cell_t){ 3, 2 }) == 2.5);
 }
 
-int main(void)
-{
+int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_strerror_has_a_distinct_message_per_code),
         cmocka_unit_test(test_strerror_outside_the_enum_is_unknown),

@@ -20,8 +20,7 @@ static char g_path[256];
 
 static int setup(void **state) {
     (void)state;
-    if (!mkdtemp(g_dir))
-        return -1;
+    if (!mkdtemp(g_dir)) return -1;
     snprintf(g_path, sizeof g_path, "%s/out.json", g_dir);
     return 0;
 }

@@ -19,19 +19,16 @@
 
 #include "core/auth.h"
 
-#define NOW 1800000000000000ULL /* a wall clock, us */
+#define NOW          1800000000000000ULL /* a wall clock, us */
 #define PLANNER_ONLY ARM_AUTH_BIT(ARM_AUTH_SENDER_PLANNER)
 
-static arm_auth_key_t key_a(void)
-{
+static arm_auth_key_t key_a(void) {
     arm_auth_key_t k;
-    for (int i = 0; i < ARM_AUTH_KEY_BYTES; i++)
-        k.bytes[i] = (uint8_t)i;
+    for (int i = 0; i < ARM_AUTH_KEY_BYTES; i++) k.bytes[i] = (uint8_t)i;
     return k;
 }
 
-static arm_auth_key_t key_b(void)
-{
+static arm_auth_key_t key_b(void) {
     arm_auth_key_t k = key_a();
     k.bytes[0] ^= 1;
     return k;
@@ -39,14 +36,12 @@ static arm_auth_key_t key_b(void)
 
 /* buf <- "hello" signed on channel by a planner signer with key k at clock now. */
 static int sign_hello(arm_auth_signer_t *s, const char *channel, uint8_t *buf, size_t cap,
-                      uint64_t now)
-{
+                      uint64_t now) {
     memcpy(buf, "hello", 5);
     return arm_auth_sign(s, channel, buf, 5, cap, now);
 }
 
-static void test_sign_appends_the_trailer_with_the_python_reference_tag(void **state)
-{
+static void test_sign_appends_the_trailer_with_the_python_reference_tag(void **state) {
     (void)state;
     arm_auth_key_t k = key_a();
     arm_auth_signer_t s;
@@ -54,18 +49,16 @@ static void test_sign_appends_the_trailer_with_the_python_reference_tag(void **s
     uint8_t buf[128];
     int n = sign_hello(&s, "PLAN", buf, sizeof buf, 0x0102030405060708ULL);
     assert_int_equal(n, 5 + ARM_AUTH_TRAILER_BYTES);
-    static const uint8_t header[16] = { 'A', 'R', 'M', 'S', 1, 2, 0, 0,
-                                        1, 2, 3, 4, 5, 6, 7, 8 };
+    static const uint8_t header[16] = { 'A', 'R', 'M', 'S', 1, 2, 0, 0, 1, 2, 3, 4, 5, 6, 7, 8 };
     assert_memory_equal(buf + 5, header, sizeof header);
-    static const uint8_t want[32] = {
-        0xb7, 0xd2, 0xb8, 0x6e, 0xd0, 0xa6, 0x3a, 0xe0, 0x15, 0x64, 0xb7, 0xde, 0xf4, 0x98,
-        0x81, 0xe1, 0xfc, 0xd5, 0x62, 0x41, 0xbf, 0x87, 0xa4, 0x1f, 0x49, 0x32, 0xd0, 0xee,
-        0x55, 0xd3, 0x3e, 0x34 };
+    static const uint8_t want[32] = { 0xb7, 0xd2, 0xb8, 0x6e, 0xd0, 0xa6, 0x3a, 0xe0,
+                                      0x15, 0x64, 0xb7, 0xde, 0xf4, 0x98, 0x81, 0xe1,
+                                      0xfc, 0xd5, 0x62, 0x41, 0xbf, 0x87, 0xa4, 0x1f,
+                                      0x49, 0x32, 0xd0, 0xee, 0x55, 0xd3, 0x3e, 0x34 };
     assert_memory_equal(buf + 5 + 16, want, sizeof want);
 }
 
-static void test_a_signed_message_verifies_and_gives_the_payload_length(void **state)
-{
+static void test_a_signed_message_verifies_and_gives_the_payload_length(void **state) {
     (void)state;
     arm_auth_key_t k = key_a();
     arm_auth_signer_t s;
@@ -84,8 +77,7 @@ static void test_a_signed_message_verifies_and_gives_the_payload_length(void **s
     assert_int_equal(arm_auth_rejected(&v), 0);
 }
 
-static void test_an_unsigned_or_short_message_is_missing(void **state)
-{
+static void test_an_unsigned_or_short_message_is_missing(void **state) {
     (void)state;
     arm_auth_key_t k = key_a();
     arm_auth_verifier_t v;
@@ -100,8 +92,7 @@ static void test_an_unsigned_or_short_message_is_missing(void **state)
     assert_int_equal(v.counts[ARM_AUTH_MISSING], 3);
 }
 
-static void test_another_key_is_a_bad_mac(void **state)
-{
+static void test_another_key_is_a_bad_mac(void **state) {
     (void)state;
     arm_auth_key_t ka = key_a(), kb = key_b();
     arm_auth_signer_t s;
@@ -114,8 +105,7 @@ static void test_another_key_is_a_bad_mac(void **state)
                      ARM_AUTH_BAD_MAC);
 }
 
-static void test_every_flipped_bit_of_payload_counter_or_tag_is_refused(void **state)
-{
+static void test_every_flipped_bit_of_payload_counter_or_tag_is_refused(void **state) {
     (void)state;
     arm_auth_key_t k = key_a();
     arm_auth_signer_t s;
@@ -127,8 +117,8 @@ static void test_every_flipped_bit_of_payload_counter_or_tag_is_refused(void **s
     for (int bit = 0; bit < n * 8; bit++) {
         memcpy(bad, buf, (size_t)n);
         bad[bit / 8] ^= (uint8_t)(1u << (bit % 8));
-        arm_auth_verdict_t r = arm_auth_verify(&v, "PLAN", bad, (size_t)n, PLANNER_ONLY, NOW,
-                                               NULL, NULL);
+        arm_auth_verdict_t r =
+            arm_auth_verify(&v, "PLAN", bad, (size_t)n, PLANNER_ONLY, NOW, NULL, NULL);
         assert_int_not_equal(r, ARM_AUTH_OK);
     }
     /* the original still verifies: no refused message was recorded */
@@ -136,8 +126,7 @@ static void test_every_flipped_bit_of_payload_counter_or_tag_is_refused(void **s
                      ARM_AUTH_OK);
 }
 
-static void test_the_channel_is_covered(void **state)
-{
+static void test_the_channel_is_covered(void **state) {
     (void)state;
     arm_auth_key_t k = key_a();
     arm_auth_signer_t s;
@@ -153,8 +142,7 @@ static void test_the_channel_is_covered(void **state)
                      ARM_AUTH_OK);
 }
 
-static void test_a_sender_not_allowed_on_the_channel_is_unknown(void **state)
-{
+static void test_a_sender_not_allowed_on_the_channel_is_unknown(void **state) {
     (void)state;
     arm_auth_key_t k = key_a();
     arm_auth_signer_t s;
@@ -170,8 +158,7 @@ static void test_a_sender_not_allowed_on_the_channel_is_unknown(void **state)
     assert_int_equal(arm_auth_signer_init(&s, &k, ARM_AUTH_MAX_SENDERS), ARM_ERR_RANGE);
 }
 
-static void test_the_same_message_twice_is_a_replay(void **state)
-{
+static void test_the_same_message_twice_is_a_replay(void **state) {
     (void)state;
     arm_auth_key_t k = key_a();
     arm_auth_signer_t s;
@@ -187,8 +174,7 @@ static void test_the_same_message_twice_is_a_replay(void **state)
     assert_int_equal(v.counts[ARM_AUTH_REPLAYED], 1);
 }
 
-static void test_the_counter_increases_even_when_the_clock_does_not(void **state)
-{
+static void test_the_counter_increases_even_when_the_clock_does_not(void **state) {
     (void)state;
     arm_auth_key_t k = key_a();
     arm_auth_signer_t s;
@@ -203,8 +189,7 @@ static void test_the_counter_increases_even_when_the_clock_does_not(void **state
 }
 
 /* Messages c1 < c2 < ... signed in order, delivered out of order. */
-static void test_reordering_within_the_window_is_accepted_beyond_it_stale(void **state)
-{
+static void test_reordering_within_the_window_is_accepted_beyond_it_stale(void **state) {
     (void)state;
     arm_auth_key_t k = key_a();
     arm_auth_signer_t s;
@@ -217,20 +202,35 @@ static void test_reordering_within_the_window_is_accepted_beyond_it_stale(void *
     for (int i = 0; i < N; i++)
         len[i] = sign_hello(&s, "PLAN", msg[i], sizeof msg[i], NOW + (uint64_t)i);
     /* message 1 late, after 2: accepted once */
-    assert_int_equal(arm_auth_verify(&v, "PLAN", msg[0], (size_t)len[0], PLANNER_ONLY, NOW, NULL, NULL), ARM_AUTH_OK);
-    assert_int_equal(arm_auth_verify(&v, "PLAN", msg[2], (size_t)len[2], PLANNER_ONLY, NOW, NULL, NULL), ARM_AUTH_OK);
-    assert_int_equal(arm_auth_verify(&v, "PLAN", msg[1], (size_t)len[1], PLANNER_ONLY, NOW, NULL, NULL), ARM_AUTH_OK);
-    assert_int_equal(arm_auth_verify(&v, "PLAN", msg[1], (size_t)len[1], PLANNER_ONLY, NOW, NULL, NULL), ARM_AUTH_REPLAYED);
+    assert_int_equal(
+        arm_auth_verify(&v, "PLAN", msg[0], (size_t)len[0], PLANNER_ONLY, NOW, NULL, NULL),
+        ARM_AUTH_OK);
+    assert_int_equal(
+        arm_auth_verify(&v, "PLAN", msg[2], (size_t)len[2], PLANNER_ONLY, NOW, NULL, NULL),
+        ARM_AUTH_OK);
+    assert_int_equal(
+        arm_auth_verify(&v, "PLAN", msg[1], (size_t)len[1], PLANNER_ONLY, NOW, NULL, NULL),
+        ARM_AUTH_OK);
+    assert_int_equal(
+        arm_auth_verify(&v, "PLAN", msg[1], (size_t)len[1], PLANNER_ONLY, NOW, NULL, NULL),
+        ARM_AUTH_REPLAYED);
     /* fill the window with the later ones: the first three fall out of it */
     for (int i = 3; i < N; i++)
-        assert_int_equal(arm_auth_verify(&v, "PLAN", msg[i], (size_t)len[i], PLANNER_ONLY, NOW, NULL, NULL), ARM_AUTH_OK);
-    assert_int_equal(arm_auth_verify(&v, "PLAN", msg[2], (size_t)len[2], PLANNER_ONLY, NOW, NULL, NULL), ARM_AUTH_STALE);
-    assert_int_equal(arm_auth_verify(&v, "PLAN", msg[3], (size_t)len[3], PLANNER_ONLY, NOW, NULL, NULL), ARM_AUTH_STALE);
-    assert_int_equal(arm_auth_verify(&v, "PLAN", msg[4], (size_t)len[4], PLANNER_ONLY, NOW, NULL, NULL), ARM_AUTH_REPLAYED);
+        assert_int_equal(
+            arm_auth_verify(&v, "PLAN", msg[i], (size_t)len[i], PLANNER_ONLY, NOW, NULL, NULL),
+            ARM_AUTH_OK);
+    assert_int_equal(
+        arm_auth_verify(&v, "PLAN", msg[2], (size_t)len[2], PLANNER_ONLY, NOW, NULL, NULL),
+        ARM_AUTH_STALE);
+    assert_int_equal(
+        arm_auth_verify(&v, "PLAN", msg[3], (size_t)len[3], PLANNER_ONLY, NOW, NULL, NULL),
+        ARM_AUTH_STALE);
+    assert_int_equal(
+        arm_auth_verify(&v, "PLAN", msg[4], (size_t)len[4], PLANNER_ONLY, NOW, NULL, NULL),
+        ARM_AUTH_REPLAYED);
 }
 
-static void test_a_skipped_counter_within_the_window_is_accepted_late(void **state)
-{
+static void test_a_skipped_counter_within_the_window_is_accepted_late(void **state) {
     (void)state;
     arm_auth_key_t k = key_a();
     arm_auth_signer_t s;
@@ -241,14 +241,17 @@ static void test_a_skipped_counter_within_the_window_is_accepted_late(void **sta
     int l1 = sign_hello(&s, "PLAN", m1, sizeof m1, NOW);
     int l2 = sign_hello(&s, "PLAN", m2, sizeof m2, NOW + 10);
     int l3 = sign_hello(&s, "PLAN", m3, sizeof m3, NOW + 20);
-    assert_int_equal(arm_auth_verify(&v, "PLAN", m1, (size_t)l1, PLANNER_ONLY, NOW, NULL, NULL), ARM_AUTH_OK);
-    assert_int_equal(arm_auth_verify(&v, "PLAN", m3, (size_t)l3, PLANNER_ONLY, NOW, NULL, NULL), ARM_AUTH_OK);
-    assert_int_equal(arm_auth_verify(&v, "PLAN", m2, (size_t)l2, PLANNER_ONLY, NOW, NULL, NULL), ARM_AUTH_OK);
-    assert_int_equal(arm_auth_verify(&v, "PLAN", m2, (size_t)l2, PLANNER_ONLY, NOW, NULL, NULL), ARM_AUTH_REPLAYED);
+    assert_int_equal(arm_auth_verify(&v, "PLAN", m1, (size_t)l1, PLANNER_ONLY, NOW, NULL, NULL),
+                     ARM_AUTH_OK);
+    assert_int_equal(arm_auth_verify(&v, "PLAN", m3, (size_t)l3, PLANNER_ONLY, NOW, NULL, NULL),
+                     ARM_AUTH_OK);
+    assert_int_equal(arm_auth_verify(&v, "PLAN", m2, (size_t)l2, PLANNER_ONLY, NOW, NULL, NULL),
+                     ARM_AUTH_OK);
+    assert_int_equal(arm_auth_verify(&v, "PLAN", m2, (size_t)l2, PLANNER_ONLY, NOW, NULL, NULL),
+                     ARM_AUTH_REPLAYED);
 }
 
-static void test_senders_have_separate_windows(void **state)
-{
+static void test_senders_have_separate_windows(void **state) {
     (void)state;
     arm_auth_key_t k = key_a();
     arm_auth_signer_t r1, r2;
@@ -264,8 +267,7 @@ static void test_senders_have_separate_windows(void **state)
     assert_int_equal(arm_auth_verify(&v, "X", b, (size_t)lb, both, NOW, NULL, NULL), ARM_AUTH_OK);
 }
 
-static void test_a_first_message_older_than_max_age_is_stale_unless_offline(void **state)
-{
+static void test_a_first_message_older_than_max_age_is_stale_unless_offline(void **state) {
     (void)state;
     arm_auth_key_t k = key_a();
     arm_auth_signer_t s;
@@ -279,15 +281,16 @@ static void test_a_first_message_older_than_max_age_is_stale_unless_offline(void
     const uint64_t later = NOW + (uint64_t)ARM_AUTH_DEFAULT_MAX_AGE_US + 1;
     assert_int_equal(arm_auth_verify(&live, "TEAM_STATE", buf, (size_t)n, sim, later, NULL, NULL),
                      ARM_AUTH_STALE);
-    assert_int_equal(arm_auth_verify(&offline, "TEAM_STATE", buf, (size_t)n, sim, later, NULL, NULL),
-                     ARM_AUTH_OK);
+    assert_int_equal(
+        arm_auth_verify(&offline, "TEAM_STATE", buf, (size_t)n, sim, later, NULL, NULL),
+        ARM_AUTH_OK);
     /* exactly max_age old: still accepted */
-    assert_int_equal(arm_auth_verify(&live, "TEAM_STATE", buf, (size_t)n, sim, later - 1, NULL, NULL),
-                     ARM_AUTH_OK);
+    assert_int_equal(
+        arm_auth_verify(&live, "TEAM_STATE", buf, (size_t)n, sim, later - 1, NULL, NULL),
+        ARM_AUTH_OK);
 }
 
-static void test_sign_needs_room_for_the_trailer(void **state)
-{
+static void test_sign_needs_room_for_the_trailer(void **state) {
     (void)state;
     arm_auth_key_t k = key_a();
     arm_auth_signer_t s;
@@ -298,8 +301,7 @@ static void test_sign_needs_room_for_the_trailer(void **state)
     assert_int_equal(arm_auth_sign(NULL, "X", buf, 0, sizeof buf, NOW), ARM_ERR_INVALID);
 }
 
-static void test_key_hex_accepts_64_digits_and_one_newline(void **state)
-{
+static void test_key_hex_accepts_64_digits_and_one_newline(void **state) {
     (void)state;
     const char *hex = "000102030405060708090a0b0c0d0e0f101112131415161718191A1B1C1D1E1F";
     arm_auth_key_t k, want = key_a();
@@ -317,8 +319,7 @@ static void test_key_hex_accepts_64_digits_and_one_newline(void **state)
     assert_non_null(strstr(err, "character 11"));
 }
 
-static void write_key_file(const char *path, mode_t mode)
-{
+static void write_key_file(const char *path, mode_t mode) {
     FILE *f = fopen(path, "w");
     assert_non_null(f);
     fputs("000102030405060708090a0b0c0d0e0f101112131415161718191a1b1c1d1e1f\n", f);
@@ -326,8 +327,7 @@ static void write_key_file(const char *path, mode_t mode)
     assert_int_equal(chmod(path, mode), 0);
 }
 
-static void test_key_file_mode_0600_loads_0644_is_refused_with_the_chmod(void **state)
-{
+static void test_key_file_mode_0600_loads_0644_is_refused_with_the_chmod(void **state) {
     (void)state;
     char path[] = "/tmp/arm_test_auth_keyXXXXXX";
     int fd = mkstemp(path);
@@ -352,8 +352,7 @@ static void test_key_file_mode_0600_loads_0644_is_refused_with_the_chmod(void **
     assert_int_equal(arm_auth_key_load(&k, "/tmp", err, sizeof err), ARM_ERR_INVALID);
 }
 
-static void test_key_file_with_bad_content_names_the_file(void **state)
-{
+static void test_key_file_with_bad_content_names_the_file(void **state) {
     (void)state;
     char path[] = "/tmp/arm_test_auth_keyXXXXXX";
     int fd = mkstemp(path);
@@ -369,8 +368,7 @@ static void test_key_file_with_bad_content_names_the_file(void **state)
     unlink(path);
 }
 
-static void test_each_channel_has_its_one_sender(void **state)
-{
+static void test_each_channel_has_its_one_sender(void **state) {
     (void)state;
     assert_int_equal(arm_auth_channel_sender("TEAM_STATE"), ARM_AUTH_SENDER_SIM);
     assert_int_equal(arm_auth_channel_sender("ROBOT_STATE_3"), ARM_AUTH_SENDER_SIM);
@@ -382,18 +380,15 @@ static void test_each_channel_has_its_one_sender(void **state)
     assert_int_equal(arm_auth_channel_sender(NULL), -1);
 }
 
-static void test_verdict_names(void **state)
-{
+static void test_verdict_names(void **state) {
     (void)state;
     assert_string_equal(arm_auth_verdict_name(ARM_AUTH_BAD_MAC), "bad_mac");
     assert_string_equal(arm_auth_verdict_name(ARM_AUTH_STALE), "stale");
     assert_string_equal(arm_auth_verdict_name(99), "?");
 }
 
-int main(void)
-{
-    if (arm_auth_init() != ARM_OK)
-        return 1;
+int main(void) {
+    if (arm_auth_init() != ARM_OK) return 1;
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_sign_appends_the_trailer_with_the_python_reference_tag),
         cmocka_unit_test(test_a_signed_message_verifies_and_gives_the_payload_length),

@@ -16,7 +16,7 @@ static void test_int_whole_string_in_range(void **state) {
     long long v = -7;
     assert_int_equal(arm_cli_int_msg("--robots", "2", 1, 9, &v, err, sizeof err), 0);
     assert_int_equal(v, 2);
-    const char *bad[] = { "", "abc", "2x", " 2", "0", "10", "-1", "+", "99999999999999999999",
+    const char *bad[] = { "",    "abc", "2x", " 2", "0", "10", "-1", "+", "99999999999999999999",
                           "1e3", "0x2" };
     for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
         v = -7;
@@ -24,8 +24,8 @@ static void test_int_whole_string_in_range(void **state) {
         assert_int_equal(v, -7); /* untouched */
         assert_non_null(strstr(err, "--robots: expected an integer in 1..9, got '"));
     }
-    assert_int_equal(arm_cli_int_msg("--seed", "9223372036854775807", 0, INT64_MAX, &v, err,
-                                     sizeof err), 0);
+    assert_int_equal(
+        arm_cli_int_msg("--seed", "9223372036854775807", 0, INT64_MAX, &v, err, sizeof err), 0);
     assert_true(v == INT64_MAX);
     assert_int_equal(arm_cli_int_msg("--x", NULL, 0, 1, &v, err, sizeof err), -1);
 }
@@ -82,16 +82,20 @@ static int parse(parsed_t *p, bool operands, const char *const *words) {
     for (;;) {
         int id = arm_cli_next(&c);
         switch (id) {
-        case ARM_CLI_END:
-            p->n_operands = arm_cli_operands(&c, &p->first_operand);
-            return id;
+        case ARM_CLI_END: p->n_operands = arm_cli_operands(&c, &p->first_operand); return id;
         case ARM_CLI_HELP: p->helps++; return id;
         case ARM_CLI_ERROR: p->errors++; return id;
         case O_SEED:
-            if (arm_cli_int_arg(&c, 0, 100, &p->seed)) { p->errors++; return ARM_CLI_ERROR; }
+            if (arm_cli_int_arg(&c, 0, 100, &p->seed)) {
+                p->errors++;
+                return ARM_CLI_ERROR;
+            }
             break;
         case O_RATE:
-            if (arm_cli_real_arg(&c, -5, 5, &p->rate)) { p->errors++; return ARM_CLI_ERROR; }
+            if (arm_cli_real_arg(&c, -5, 5, &p->rate)) {
+                p->errors++;
+                return ARM_CLI_ERROR;
+            }
             break;
         case O_QUIET: p->quiet++; break;
         case O_SCN: p->scn = c.arg; break;
@@ -106,8 +110,10 @@ static int parse(parsed_t *p, bool operands, const char *const *words) {
 static void test_parser_accepts_the_table(void **state) {
     (void)state;
     parsed_t p;
-    assert_int_equal(parse(&p, false, W("--seed", "7", "--quiet", "--scenario=a.scn",
-                                        "--rate", "-2.5", "-vv", "-v")), ARM_CLI_END);
+    assert_int_equal(
+        parse(&p, false,
+              W("--seed", "7", "--quiet", "--scenario=a.scn", "--rate", "-2.5", "-vv", "-v")),
+        ARM_CLI_END);
     assert_int_equal(p.seed, 7);
     assert_int_equal(p.quiet, 1);
     assert_string_equal(p.scn, "a.scn");
@@ -131,17 +137,17 @@ static void test_parser_usage_errors(void **state) {
     (void)state;
     parsed_t p;
     const char *const *bad[] = {
-        W("--seed"),                  /* missing value at the end */
-        W("--quiet", "--scenario"),   /* the same after a flag */
-        W("--seeds", "1"),            /* unknown */
-        W("--sce", "a.scn"),          /* an abbreviation getopt_long alone would take */
-        W("--quiet=1"),               /* a flag with a value */
-        W("stray"),                   /* an operand where none is allowed */
-        W("--seed", "1", "x"),        /* the same after options */
-        W("--", "--seed"),            /* after -- everything is an operand */
-        W("-x"),                      /* unknown short option */
-        W("--seed", "2x"),            /* a value not in full */
-        W("--seed", "101"),           /* out of range */
+        W("--seed"),                /* missing value at the end */
+        W("--quiet", "--scenario"), /* the same after a flag */
+        W("--seeds", "1"),          /* unknown */
+        W("--sce", "a.scn"),        /* an abbreviation getopt_long alone would take */
+        W("--quiet=1"),             /* a flag with a value */
+        W("stray"),                 /* an operand where none is allowed */
+        W("--seed", "1", "x"),      /* the same after options */
+        W("--", "--seed"),          /* after -- everything is an operand */
+        W("-x"),                    /* unknown short option */
+        W("--seed", "2x"),          /* a value not in full */
+        W("--seed", "101"),         /* out of range */
         W("--rate", "nan"),
         W("-"),
     };

@@ -9,11 +9,11 @@
 
 #include "core/dynamics.h"
 
-#define assert_double_equal(a, b, eps)                                                   \
-    do {                                                                                 \
-        double a_ = (a), b_ = (b);                                                       \
-        if (!(fabs(a_ - b_) <= (eps)))                                                   \
-            fail_msg("%s = %.17g, expected %.17g (+- %g)", #a, a_, b_, (double)(eps));    \
+#define assert_double_equal(a, b, eps)                                                 \
+    do {                                                                               \
+        double a_ = (a), b_ = (b);                                                     \
+        if (!(fabs(a_ - b_) <= (eps)))                                                 \
+            fail_msg("%s = %.17g, expected %.17g (+- %g)", #a, a_, b_, (double)(eps)); \
     } while (0)
 
 static void test_step_is_the_closed_form_per_axis(void **st) {

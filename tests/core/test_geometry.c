@@ -9,11 +9,11 @@
 #include "core/geometry.h"
 
 /* cmocka 1.1.5 compares floats only in single precision. */
-#define assert_double_equal(a, b, eps)                                                   \
-    do {                                                                                 \
-        double a_ = (a), b_ = (b);                                                       \
-        if (!(fabs(a_ - b_) <= (eps)))                                                   \
-            fail_msg("%s = %.17g, expected %.17g (+- %g)", #a, a_, b_, (double)(eps));    \
+#define assert_double_equal(a, b, eps)                                                 \
+    do {                                                                               \
+        double a_ = (a), b_ = (b);                                                     \
+        if (!(fabs(a_ - b_) <= (eps)))                                                 \
+            fail_msg("%s = %.17g, expected %.17g (+- %g)", #a, a_, b_, (double)(eps)); \
     } while (0)
 
 static arm_params_t paper_params(void) {
@@ -69,7 +69,8 @@ static void test_octagon_has_vertices_on_circle_at_multiples_of_45(void **st) {
     /* The facet midpoint at 22.5 deg lies at radius 4 cos(22.5). */
     double rm = 4.0 * cos(pi / 8);
     assert_true(arm_geom_octagon_contains(&o, rm * cos(pi / 8), rm * sin(pi / 8), 1e-9));
-    assert_false(arm_geom_octagon_contains(&o, 1.01 * rm * cos(pi / 8), 1.01 * rm * sin(pi / 8), 0));
+    assert_false(
+        arm_geom_octagon_contains(&o, 1.01 * rm * cos(pi / 8), 1.01 * rm * sin(pi / 8), 0));
 }
 
 static void test_shrunk_octagon_keeps_box_inside(void **st) {
@@ -173,8 +174,14 @@ static void test_reach_axis_contains_random_feasible_trajectories(void **st) {
             s = s * 1103515245u + 12345u;
             double u = ((s >> 8) % 2001) / 200.0 - 5.0;
             double vn = v + u;
-            if (vn > 2.5) { vn = 2.5; u = vn - v; }
-            if (vn < -2.5) { vn = -2.5; u = vn - v; }
+            if (vn > 2.5) {
+                vn = 2.5;
+                u = vn - v;
+            }
+            if (vn < -2.5) {
+                vn = -2.5;
+                u = vn - v;
+            }
             r = r + v + u / 2;
             v = vn;
             assert_true(r <= hi[l + 1] + 1e-9 && r >= lo[l + 1] - 1e-9);

@@ -20,21 +20,33 @@
 #include "core/rng.h"
 #include "core/scenario.h"
 
-#define GOLDEN_PATH "data/golden/mdp_golden.txt"
-#define GOLDEN_MAX_LINE 1024
-#define GOLDEN_MAX_TOKENS 40
-#define GOLDEN_MAX_ENVS 256
+#define GOLDEN_PATH        "data/golden/mdp_golden.txt"
+#define GOLDEN_MAX_LINE    1024
+#define GOLDEN_MAX_TOKENS  40
+#define GOLDEN_MAX_ENVS    256
 #define GOLDEN_MAX_REPORTS 20
-#define BASE_SCENARIO "scenarios/env1_sparse.scn"
+#define BASE_SCENARIO      "scenarios/env1_sparse.scn"
 
 enum cov_kind {
-    COV_RNG, COV_STREAM, COV_UINT, COV_SAMPLE, COV_LAYOUT, COV_ENV, COV_STEP,
-    COV_WALL, COV_OBSTACLE, COV_COLLECT_A, COV_COLLECT_B, COV_COLLECT_EMPTY, COV_REACH_F,
-    COV_TIME_LIMIT, COV_N
+    COV_RNG,
+    COV_STREAM,
+    COV_UINT,
+    COV_SAMPLE,
+    COV_LAYOUT,
+    COV_ENV,
+    COV_STEP,
+    COV_WALL,
+    COV_OBSTACLE,
+    COV_COLLECT_A,
+    COV_COLLECT_B,
+    COV_COLLECT_EMPTY,
+    COV_REACH_F,
+    COV_TIME_LIMIT,
+    COV_N
 };
 static const char *const cov_names[COV_N] = {
-    "rng", "stream", "uint", "sample", "layout", "env", "step", "wall", "obstacle",
-    "collect_a", "collect_b", "collect_empty", "reach_f", "time_limit",
+    "rng",  "stream",   "uint",      "sample",    "layout",        "env",     "step",
+    "wall", "obstacle", "collect_a", "collect_b", "collect_empty", "reach_f", "time_limit",
 };
 
 typedef struct golden {
@@ -48,59 +60,49 @@ typedef struct golden {
     arm_mdp_state_t episode[GOLDEN_MAX_ENVS]; /* the state the next step record starts from */
 } golden_t;
 
-__attribute__((format(printf, 2, 3)))
-static void gfail(golden_t *g, const char *fmt, ...)
-{
+__attribute__((format(printf, 2, 3))) static void gfail(golden_t *g, const char *fmt, ...) {
     char msg[ARM_ERRMSG_LEN];
     va_list ap;
 
     va_start(ap, fmt);
     vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
-    if (g->failures < GOLDEN_MAX_REPORTS)
-        print_error("%s:%d: %s\n", g->path, g->line, msg);
+    if (g->failures < GOLDEN_MAX_REPORTS) print_error("%s:%d: %s\n", g->path, g->line, msg);
     g->failures++;
 }
 
-static bool to_u64(const char *s, int base, uint64_t *out)
-{
+static bool to_u64(const char *s, int base, uint64_t *out) {
     char *end;
 
-    if (s[0] == '-' || s[0] == '+' || s[0] == '\0')
-        return false;
+    if (s[0] == '-' || s[0] == '+' || s[0] == '\0') return false;
     errno = 0;
     *out = strtoull(s, &end, base);
     return errno == 0 && *end == '\0';
 }
 
-static bool to_int(const char *s, int *out)
-{
+static bool to_int(const char *s, int *out) {
     char *end;
     long v;
 
     errno = 0;
     v = strtol(s, &end, 10);
-    if (errno != 0 || *end != '\0' || end == s || v < -1000000 || v > 1000000)
-        return false;
+    if (errno != 0 || *end != '\0' || end == s || v < -1000000 || v > 1000000) return false;
     *out = (int)v;
     return true;
 }
 
-static bool to_double(const char *s, double *out)
-{
+static bool to_double(const char *s, double *out) {
     char *end;
 
     *out = strtod(s, &end);
     return end != s && *end == '\0';
 }
 
-static bool to_cell(const char *c, const char *r, arm_cell_t *out)
-{
+static bool to_cell(const char *c, const char *r, arm_cell_t *out) {
     return to_int(c, &out->c) && to_int(r, &out->r) && arm_cell_in_grid(*out);
 }
 
-static void check_rng(golden_t *g, char **tok, int n)
-{
+static void check_rng(golden_t *g, char **tok, int n) {
     arm_rng_t r;
     uint64_t seed, v;
     double f, got_f;
@@ -125,8 +127,7 @@ static void check_rng(golden_t *g, char **tok, int n)
         gfail(g, "rng %s: uniform01 expected %s, C gives %.17g", tok[1], tok[8], got_f);
 }
 
-static void check_stream(golden_t *g, char **tok, int n)
-{
+static void check_stream(golden_t *g, char **tok, int n) {
     arm_rng_t r;
     uint64_t seed, sid, v;
     int i;
@@ -145,8 +146,7 @@ static void check_stream(golden_t *g, char **tok, int n)
     }
 }
 
-static void check_uint(golden_t *g, char **tok, int n)
-{
+static void check_uint(golden_t *g, char **tok, int n) {
     arm_rng_t r;
     uint64_t seed, nn, v;
     int i;
@@ -161,13 +161,12 @@ static void check_uint(golden_t *g, char **tok, int n)
         uint32_t got = arm_rng_uniform_int(&r, (uint32_t)nn);
 
         if (!to_u64(tok[3 + i], 10, &v) || v != got)
-            gfail(g, "uint %s %s: draw %d expected %s, C gives %u", tok[1], tok[2], i,
-                  tok[3 + i], got);
+            gfail(g, "uint %s %s: draw %d expected %s, C gives %u", tok[1], tok[2], i, tok[3 + i],
+                  got);
     }
 }
 
-static void check_sample(golden_t *g, char **tok, int n)
-{
+static void check_sample(golden_t *g, char **tok, int n) {
     arm_rng_t r;
     uint64_t seed;
     float p[ARM_N_ACTIONS];
@@ -188,12 +187,10 @@ static void check_sample(golden_t *g, char **tok, int n)
     }
     arm_rng_init(&r, seed);
     got = arm_rng_sample(&r, p, ARM_N_ACTIONS);
-    if (got != want)
-        gfail(g, "sample %s: expected %d, C gives %d", tok[1], want, got);
+    if (got != want) gfail(g, "sample %s: expected %d, C gives %d", tok[1], want, got);
 }
 
-static void check_layout(golden_t *g, char **tok, int n)
-{
+static void check_layout(golden_t *g, char **tok, int n) {
     arm_scenario_t s;
     char err[ARM_ERRMSG_LEN];
     uint64_t want, got;
@@ -212,14 +209,13 @@ static void check_layout(golden_t *g, char **tok, int n)
               (unsigned long long)got);
 }
 
-static void check_env(golden_t *g, char **tok, int n)
-{
+static void check_env(golden_t *g, char **tok, int n) {
     arm_mdp_env_t e;
     arm_cell_t start, want_start;
     int id, n_t, i;
 
-    if (n < 5 || !to_int(tok[1], &id) || id < 0 || id >= GOLDEN_MAX_ENVS ||
-        !to_int(tok[4], &n_t) || n_t < 0 || n_t > ARM_MAX_TARGETS || n != 7 + 3 * n_t) {
+    if (n < 5 || !to_int(tok[1], &id) || id < 0 || id >= GOLDEN_MAX_ENVS || !to_int(tok[4], &n_t) ||
+        n_t < 0 || n_t > ARM_MAX_TARGETS || n != 7 + 3 * n_t) {
         gfail(g, "env: malformed record (ids must be 0..%d)", GOLDEN_MAX_ENVS - 1);
         return;
     }
@@ -263,8 +259,8 @@ static void check_env(golden_t *g, char **tok, int n)
             return;
         }
         if (e.targets[i].type != type || !arm_cell_eq(e.targets[i].cell, c))
-            gfail(g, "env %d: target %d expected %s (%d, %d), C gives %c (%d, %d)", id, i, t,
-                  c.c, c.r, e.targets[i].type == ARM_TARGET_A ? 'A' : 'B', e.targets[i].cell.c,
+            gfail(g, "env %d: target %d expected %s (%d, %d), C gives %c (%d, %d)", id, i, t, c.c,
+                  c.r, e.targets[i].type == ARM_TARGET_A ? 'A' : 'B', e.targets[i].cell.c,
                   e.targets[i].cell.r);
     }
     if (!to_cell(tok[5 + 3 * n_t], tok[6 + 3 * n_t], &want_start)) {
@@ -274,27 +270,23 @@ static void check_env(golden_t *g, char **tok, int n)
     if (!arm_cell_eq(start, want_start))
         gfail(g, "env %d: start expected (%d, %d), C gives (%d, %d)", id, want_start.c,
               want_start.r, start.c, start.r);
-    if (g->have_env[id])
-        gfail(g, "env %d: second env record with this id", id);
+    if (g->have_env[id]) gfail(g, "env %d: second env record with this id", id);
     g->env[id] = e;
     g->have_env[id] = true;
     arm_mdp_reset(&e, want_start, &g->episode[id]);
 }
 
-static uint64_t feature_bits(const float f[ARM_GRID][ARM_GRID])
-{
+static uint64_t feature_bits(const float f[ARM_GRID][ARM_GRID]) {
     uint64_t bits = 0;
     int i;
 
     for (i = 0; i < ARM_N_CELLS; i++)
-        if (f[i / ARM_GRID][i % ARM_GRID] == 1.0f)
-            bits |= 1ULL << i;
+        if (f[i / ARM_GRID][i % ARM_GRID] == 1.0f) bits |= 1ULL << i;
     return bits;
 }
 
-static void step_coverage(golden_t *g, const arm_mdp_env_t *e, const arm_mdp_state_t *st,
-                          int a, const arm_mdp_state_t *nx)
-{
+static void step_coverage(golden_t *g, const arm_mdp_env_t *e, const arm_mdp_state_t *st, int a,
+                          const arm_mdp_state_t *nx) {
     if (a < ARM_COLLECT && arm_cell_eq(nx->pos, st->pos)) {
         static const int dc[4] = { 0, 0, -1, 1 }, dr[4] = { 1, -1, 0, 0 };
         arm_cell_t cand = { st->pos.c + dc[a], st->pos.r + dr[a] };
@@ -308,12 +300,10 @@ static void step_coverage(golden_t *g, const arm_mdp_env_t *e, const arm_mdp_sta
                : e->targets[k].type == ARM_TARGET_A ? COV_COLLECT_A
                                                     : COV_COLLECT_B]++;
     }
-    if (nx->done)
-        g->cov[arm_cell_eq(nx->pos, e->terminal) ? COV_REACH_F : COV_TIME_LIMIT]++;
+    if (nx->done) g->cov[arm_cell_eq(nx->pos, e->terminal) ? COV_REACH_F : COV_TIME_LIMIT]++;
 }
 
-static void check_step(golden_t *g, char **tok, int n)
-{
+static void check_step(golden_t *g, char **tok, int n) {
     arm_mdp_state_t st, nx, want;
     float feat[ARM_N_CHANNELS][ARM_GRID][ARM_GRID];
     uint64_t rem, rem2, bits;
@@ -342,10 +332,11 @@ static void check_step(golden_t *g, char **tok, int n)
 
         if (ep->done || !arm_cell_eq(ep->pos, st.pos) || ep->remaining != st.remaining ||
             ep->t != st.t)
-            gfail(g, "step %d: recorded state (%d, %d) rem %u t %d is not the episode's "
-                     "(%d, %d) rem %u t %d%s",
-                  id, st.pos.c, st.pos.r, st.remaining, st.t, ep->pos.c, ep->pos.r,
-                  ep->remaining, ep->t, ep->done ? " (done)" : "");
+            gfail(g,
+                  "step %d: recorded state (%d, %d) rem %u t %d is not the episode's "
+                  "(%d, %d) rem %u t %d%s",
+                  id, st.pos.c, st.pos.r, st.remaining, st.t, ep->pos.c, ep->pos.r, ep->remaining,
+                  ep->t, ep->done ? " (done)" : "");
     }
     want.remaining = (uint32_t)rem2;
     want.done = done == 1;
@@ -355,8 +346,9 @@ static void check_step(golden_t *g, char **tok, int n)
     }
     if (!arm_cell_eq(nx.pos, want.pos) || nx.remaining != want.remaining || nx.t != want.t ||
         nx.done != want.done)
-        gfail(g, "step %d: expected (%d, %d) rem %u t %d done %d, C gives (%d, %d) rem %u t %d "
-                 "done %d",
+        gfail(g,
+              "step %d: expected (%d, %d) rem %u t %d done %d, C gives (%d, %d) rem %u t %d "
+              "done %d",
               id, want.pos.c, want.pos.r, want.remaining, want.t, want.done, nx.pos.c, nx.pos.r,
               nx.remaining, nx.t, nx.done);
     snprintf(rtext, sizeof rtext, "%.17g", reward);
@@ -364,18 +356,17 @@ static void check_step(golden_t *g, char **tok, int n)
         gfail(g, "step %d: reward expected %s, C gives %s", id, tok[11], rtext);
     arm_mdp_features(e, &nx, feat);
     for (ch = 0; ch < ARM_N_CHANNELS; ch++) {
-        uint64_t got = feature_bits((const float (*)[ARM_GRID])feat[ch]);
+        uint64_t got = feature_bits((const float(*)[ARM_GRID])feat[ch]);
 
         if (!to_u64(tok[13 + ch], 16, &bits) || bits != got)
-            gfail(g, "step %d: feature channel %d expected %s, C gives %llx", id, ch,
-                  tok[13 + ch], (unsigned long long)got);
+            gfail(g, "step %d: feature channel %d expected %s, C gives %llx", id, ch, tok[13 + ch],
+                  (unsigned long long)got);
     }
     step_coverage(g, e, &st, a, &nx);
     g->episode[id] = nx;
 }
 
-static int tokenize(char *line, char **tok)
-{
+static int tokenize(char *line, char **tok) {
     int n = 0;
     char *save = NULL, *t;
 
@@ -385,24 +376,22 @@ static int tokenize(char *line, char **tok)
     return t != NULL ? GOLDEN_MAX_TOKENS + 1 : n;
 }
 
-static void check_record(golden_t *g, char *line)
-{
+static void check_record(golden_t *g, char *line) {
     char *tok[GOLDEN_MAX_TOKENS];
     static const struct {
         const char *name;
         void (*fn)(golden_t *, char **, int);
         enum cov_kind cov;
     } recs[] = {
-        { "rng", check_rng, COV_RNG },         { "stream", check_stream, COV_STREAM },
-        { "uint", check_uint, COV_UINT },      { "sample", check_sample, COV_SAMPLE },
+        { "rng", check_rng, COV_RNG },          { "stream", check_stream, COV_STREAM },
+        { "uint", check_uint, COV_UINT },       { "sample", check_sample, COV_SAMPLE },
         { "layout", check_layout, COV_LAYOUT }, { "env", check_env, COV_ENV },
         { "step", check_step, COV_STEP },
     };
     size_t i;
     int n = tokenize(line, tok);
 
-    if (n == 0 || tok[0][0] == '#')
-        return;
+    if (n == 0 || tok[0][0] == '#') return;
     if (n > GOLDEN_MAX_TOKENS) {
         gfail(g, "too many fields");
         return;
@@ -417,8 +406,7 @@ static void check_record(golden_t *g, char *line)
     gfail(g, "unknown record '%s' (update tests/core/test_golden.c and FORMATS.md)", tok[0]);
 }
 
-static void test_every_golden_record_agrees_with_the_c_core(void **state)
-{
+static void test_every_golden_record_agrees_with_the_c_core(void **state) {
     static golden_t g;
     char line[GOLDEN_MAX_LINE + 2], err[ARM_ERRMSG_LEN];
     const char *path = getenv("ARM_GOLDEN");
@@ -463,8 +451,7 @@ static void test_every_golden_record_agrees_with_the_c_core(void **state)
     assert_int_equal(g.failures, 0);
 }
 
-int main(void)
-{
+int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_every_golden_record_agrees_with_the_c_core),
     };

@@ -14,8 +14,7 @@
 
 /* env1_sparse: targets 0 B(4,6) 1 B(1,4) 2 A(3,2) 3 A(6,1); obstacles (2,1) (2,2) (4,4)
  * (4,5); F (6,6); H (0,0). */
-static void load_env1(arm_mdp_env_t *e)
-{
+static void load_env1(arm_mdp_env_t *e) {
     arm_scenario_t s;
     char err[ARM_ERRMSG_LEN];
 
@@ -23,21 +22,18 @@ static void load_env1(arm_mdp_env_t *e)
     arm_mdp_env_from_scenario(e, &s);
 }
 
-static arm_mdp_state_t at(int c, int r, uint32_t rem, int t)
-{
+static arm_mdp_state_t at(int c, int r, uint32_t rem, int t) {
     arm_mdp_state_t st = { { c, r }, rem, t, false };
 
     return st;
 }
 
 static void step_ok(const arm_mdp_env_t *e, arm_mdp_state_t st, int a, arm_mdp_state_t *n,
-                    double *rw)
-{
+                    double *rw) {
     assert_int_equal(arm_mdp_step(e, &st, a, n, rw), ARM_OK);
 }
 
-static void test_env_from_scenario_copies_layout_targets_and_rewards(void **state)
-{
+static void test_env_from_scenario_copies_layout_targets_and_rewards(void **state) {
     arm_mdp_env_t e;
 
     (void)state;
@@ -54,8 +50,7 @@ static void test_env_from_scenario_copies_layout_targets_and_rewards(void **stat
                 e.reward_move == -0.1 && e.reward_fail == -20.0);
 }
 
-static void test_reset_starts_with_every_target_remaining(void **state)
-{
+static void test_reset_starts_with_every_target_remaining(void **state) {
     arm_mdp_env_t e;
     arm_mdp_state_t st;
 
@@ -68,8 +63,7 @@ static void test_reset_starts_with_every_target_remaining(void **state)
     assert_false(st.done);
 }
 
-static void test_each_move_goes_one_cell_and_costs_r_m(void **state)
-{
+static void test_each_move_goes_one_cell_and_costs_r_m(void **state) {
     static const int dc[4] = { 0, 0, -1, 1 }, dr[4] = { 1, -1, 0, 0 };
     arm_mdp_env_t e;
     arm_mdp_state_t n;
@@ -88,8 +82,7 @@ static void test_each_move_goes_one_cell_and_costs_r_m(void **state)
     }
 }
 
-static void test_move_into_wall_stays_and_costs_r_c(void **state)
-{
+static void test_move_into_wall_stays_and_costs_r_c(void **state) {
     arm_mdp_env_t e;
     arm_mdp_state_t n;
     double rw;
@@ -107,8 +100,7 @@ static void test_move_into_wall_stays_and_costs_r_c(void **state)
     assert_true(rw == e.reward_move + e.reward_collision);
 }
 
-static void test_move_into_obstacle_stays_and_costs_r_c(void **state)
-{
+static void test_move_into_obstacle_stays_and_costs_r_c(void **state) {
     arm_mdp_env_t e;
     arm_mdp_state_t n;
     double rw;
@@ -120,8 +112,7 @@ static void test_move_into_obstacle_stays_and_costs_r_c(void **state)
     assert_true(rw == -0.1 + -1.0);
 }
 
-static void test_collect_on_a_target_removes_it_and_pays_once(void **state)
-{
+static void test_collect_on_a_target_removes_it_and_pays_once(void **state) {
     arm_mdp_env_t e;
     arm_mdp_state_t n, n2;
     double rw;
@@ -140,8 +131,7 @@ static void test_collect_on_a_target_removes_it_and_pays_once(void **state)
     assert_true(rw == e.reward_move + e.reward_a);
 }
 
-static void test_collect_on_an_empty_cell_gives_nothing(void **state)
-{
+static void test_collect_on_an_empty_cell_gives_nothing(void **state) {
     arm_mdp_env_t e;
     arm_mdp_state_t n;
     double rw;
@@ -154,8 +144,7 @@ static void test_collect_on_an_empty_cell_gives_nothing(void **state)
     assert_true(arm_cell_eq(n.pos, (arm_cell_t){ 5, 5 }));
 }
 
-static void test_collect_takes_the_lowest_index_of_two_on_a_cell(void **state)
-{
+static void test_collect_takes_the_lowest_index_of_two_on_a_cell(void **state) {
     arm_mdp_env_t e;
     arm_mdp_state_t n;
     double rw;
@@ -172,8 +161,7 @@ static void test_collect_takes_the_lowest_index_of_two_on_a_cell(void **state)
     assert_int_equal(arm_mdp_target_here(&e, (arm_cell_t){ 5, 5 }, 0x0), -1);
 }
 
-static void test_reaching_f_is_done_without_r_f(void **state)
-{
+static void test_reaching_f_is_done_without_r_f(void **state) {
     arm_mdp_env_t e;
     arm_mdp_state_t n;
     double rw;
@@ -190,8 +178,7 @@ static void test_reaching_f_is_done_without_r_f(void **state)
     assert_true(rw == e.reward_move);
 }
 
-static void test_time_limit_is_done_with_r_f(void **state)
-{
+static void test_time_limit_is_done_with_r_f(void **state) {
     arm_mdp_env_t e;
     arm_mdp_state_t n;
     double rw;
@@ -209,8 +196,7 @@ static void test_time_limit_is_done_with_r_f(void **state)
     assert_true(rw == (-0.1 + -1.0) + -20.0);
 }
 
-static void test_stepping_a_done_state_is_an_error_and_writes_nothing(void **state)
-{
+static void test_stepping_a_done_state_is_an_error_and_writes_nothing(void **state) {
     arm_mdp_env_t e;
     arm_mdp_state_t st = at(6, 6, 0xF, 5), n = at(3, 3, 7, 9);
     double rw = 42.0;
@@ -223,8 +209,7 @@ static void test_stepping_a_done_state_is_an_error_and_writes_nothing(void **sta
     assert_true(arm_cell_eq(n.pos, (arm_cell_t){ 3, 3 }) && n.t == 9);
 }
 
-static void test_action_outside_0_to_4_is_invalid(void **state)
-{
+static void test_action_outside_0_to_4_is_invalid(void **state) {
     arm_mdp_env_t e;
     arm_mdp_state_t st = at(1, 1, 0xF, 0), n;
     double rw = 1.0;
@@ -236,24 +221,22 @@ static void test_action_outside_0_to_4_is_invalid(void **state)
     assert_true(rw == 1.0);
 }
 
-static void test_next_cell_is_the_deterministic_successor(void **state)
-{
+static void test_next_cell_is_the_deterministic_successor(void **state) {
     arm_mdp_env_t e;
 
     (void)state;
     load_env1(&e);
-    assert_true(arm_cell_eq(arm_mdp_next_cell(&e, (arm_cell_t){ 1, 1 }, ARM_NORTH),
-                            (arm_cell_t){ 1, 2 }));
-    assert_true(arm_cell_eq(arm_mdp_next_cell(&e, (arm_cell_t){ 1, 1 }, ARM_EAST),
-                            (arm_cell_t){ 1, 1 }));
-    assert_true(arm_cell_eq(arm_mdp_next_cell(&e, (arm_cell_t){ 0, 6 }, ARM_NORTH),
-                            (arm_cell_t){ 0, 6 }));
+    assert_true(
+        arm_cell_eq(arm_mdp_next_cell(&e, (arm_cell_t){ 1, 1 }, ARM_NORTH), (arm_cell_t){ 1, 2 }));
+    assert_true(
+        arm_cell_eq(arm_mdp_next_cell(&e, (arm_cell_t){ 1, 1 }, ARM_EAST), (arm_cell_t){ 1, 1 }));
+    assert_true(
+        arm_cell_eq(arm_mdp_next_cell(&e, (arm_cell_t){ 0, 6 }, ARM_NORTH), (arm_cell_t){ 0, 6 }));
     assert_true(arm_cell_eq(arm_mdp_next_cell(&e, (arm_cell_t){ 3, 2 }, ARM_COLLECT),
                             (arm_cell_t){ 3, 2 }));
 }
 
-static void test_features_are_channel_row_column(void **state)
-{
+static void test_features_are_channel_row_column(void **state) {
     arm_mdp_env_t e;
     float f[ARM_N_CHANNELS][ARM_GRID][ARM_GRID];
     arm_mdp_state_t st = at(1, 4, 0xF & ~0x8u, 2); /* on target 1 (B), target 3 gone */
@@ -283,16 +266,23 @@ static void test_features_are_channel_row_column(void **state)
     assert_int_equal(ones[4], 1);
 }
 
-static void test_random_env_follows_the_procedure(void **state)
-{
+static void test_random_env_follows_the_procedure(void **state) {
     /* Expected from an independent Python implementation of FORMATS.md, g = rng(seed). */
     static const struct {
         int n_t;
-        struct { arm_target_type_t type; int c, r; } t[4];
+        struct {
+            arm_target_type_t type;
+            int c, r;
+        } t[4];
         int sc, sr;
     } want[8] = {
-        { 4, { { ARM_TARGET_A, 1, 0 }, { ARM_TARGET_A, 4, 6 }, { ARM_TARGET_B, 6, 0 },
-               { ARM_TARGET_B, 4, 2 } }, 4, 1 },
+        { 4,
+          { { ARM_TARGET_A, 1, 0 },
+            { ARM_TARGET_A, 4, 6 },
+            { ARM_TARGET_B, 6, 0 },
+            { ARM_TARGET_B, 4, 2 } },
+          4,
+          1 },
         { 2, { { ARM_TARGET_B, 4, 6 }, { ARM_TARGET_B, 1, 3 } }, 1, 0 },
         { 2, { { ARM_TARGET_B, 0, 4 }, { ARM_TARGET_B, 1, 5 } }, 3, 2 },
         { 0, { { 0, 0, 0 } }, 0, 4 },
@@ -321,8 +311,7 @@ static void test_random_env_follows_the_procedure(void **state)
     }
 }
 
-static void test_random_env_is_deterministic_and_keeps_the_layout(void **state)
-{
+static void test_random_env_is_deterministic_and_keeps_the_layout(void **state) {
     arm_mdp_env_t a, b, base;
     arm_cell_t sa, sb;
     arm_rng_t ga, gb;
@@ -355,16 +344,13 @@ static void test_random_env_is_deterministic_and_keeps_the_layout(void **state)
             assert_false(arm_cell_eq(c, sa));
             if (i > 0 && a.targets[i].type == ARM_TARGET_A)
                 assert_int_equal(a.targets[i - 1].type, ARM_TARGET_A); /* A before B */
-            for (j = 0; j < i; j++)
-                assert_false(arm_cell_eq(c, a.targets[j].cell));
+            for (j = 0; j < i; j++) assert_false(arm_cell_eq(c, a.targets[j].cell));
         }
     }
-    for (i = 0; i < 5; i++)
-        assert_in_range(seen_nt[i], 300, 500);
+    for (i = 0; i < 5; i++) assert_in_range(seen_nt[i], 300, 500);
 }
 
-int main(void)
-{
+int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_env_from_scenario_copies_layout_targets_and_rewards),
         cmocka_unit_test(test_reset_starts_with_every_target_remaining),

@@ -46,8 +46,7 @@ static void init_metrics(arm_metrics_t *m, int n_robots) {
 
 static int count_type(const arm_event_t *ev, int n, arm_event_type_t t) {
     int k = 0;
-    for (int i = 0; i < n; i++)
-        k += ev[i].type == t;
+    for (int i = 0; i < n; i++) k += ev[i].type == t;
     return k;
 }
 
@@ -63,15 +62,18 @@ static void test_touching_is_no_collision(void **state) {
     x[1][0] = 1.5 - 1e-7; /* within tolerance */
     arm_metrics_substep(&m, x, human);
     assert_int_equal(arm_metrics_sample(&m, x, human, m.target_cell[0], false, ev,
-                                        ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
+                                        ARM_METRICS_MAX_EVENTS, &n_ev),
+                     ARM_OK);
     assert_int_equal(count_type(ev, n_ev, ARM_EVENT_COLLISION), 0);
     x[1][0] = 1.49;
     assert_int_equal(arm_metrics_sample(&m, x, human, m.target_cell[0], false, ev,
-                                        ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
+                                        ARM_METRICS_MAX_EVENTS, &n_ev),
+                     ARM_OK);
     assert_int_equal(count_type(ev, n_ev, ARM_EVENT_COLLISION), 1);
     x[1][1] = 4.6; /* separated along y */
     assert_int_equal(arm_metrics_sample(&m, x, human, m.target_cell[0], false, ev,
-                                        ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
+                                        ARM_METRICS_MAX_EVENTS, &n_ev),
+                     ARM_OK);
     assert_int_equal(count_type(ev, n_ev, ARM_EVENT_COLLISION), 0);
 }
 
@@ -100,11 +102,13 @@ static void test_capture_on_cell_border(void **state) {
     double human[2] = { 0.5, 0.5 };
     double x[1][2] = { { 4.01, 2.0 } }; /* 1 cm outside target 0's cell */
     assert_int_equal(arm_metrics_sample(&m, x, human, m.target_cell[0], false, ev,
-                                        ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
+                                        ARM_METRICS_MAX_EVENTS, &n_ev),
+                     ARM_OK);
     assert_int_equal(m.counts.targets_by_robots, 0);
     x[0][0] = 4.0 + 5e-7; /* on the corner, within tolerance */
     assert_int_equal(arm_metrics_sample(&m, x, human, m.target_cell[0], false, ev,
-                                        ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
+                                        ARM_METRICS_MAX_EVENTS, &n_ev),
+                     ARM_OK);
     assert_int_equal(m.counts.targets_by_robots, 1);
     assert_int_equal(m.captured_step[0], 1);
 }
@@ -120,14 +124,15 @@ static void test_collision_once_per_interval(void **state) {
     double close[2][2] = { { 3.5, 3.3 }, { 3.5, 3.5 } };
     /* instant 0: nothing */
     assert_int_equal(arm_metrics_sample(&m, far, human, m.target_cell[0], false, ev,
-                                        ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
+                                        ARM_METRICS_MAX_EVENTS, &n_ev),
+                     ARM_OK);
     assert_int_equal(count_type(ev, n_ev, ARM_EVENT_COLLISION), 0);
     /* interval 0: overlapping at three substeps, apart at the instant */
-    for (int j = 0; j < 3; j++)
-        arm_metrics_substep(&m, close, human);
+    for (int j = 0; j < 3; j++) arm_metrics_substep(&m, close, human);
     arm_metrics_substep(&m, far, human);
     assert_int_equal(arm_metrics_sample(&m, far, human, m.target_cell[0], false, ev,
-                                        ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
+                                        ARM_METRICS_MAX_EVENTS, &n_ev),
+                     ARM_OK);
     assert_int_equal(count_type(ev, n_ev, ARM_EVENT_COLLISION), 1);
     assert_int_equal(ev[0].agent_a, 0);
     assert_int_equal(ev[0].agent_b, 1);
@@ -138,7 +143,8 @@ static void test_collision_once_per_interval(void **state) {
     /* interval 1: overlapping at a substep and at the instant: one pair, at_sample */
     arm_metrics_substep(&m, close, human);
     assert_int_equal(arm_metrics_sample(&m, close, human, m.target_cell[0], false, ev,
-                                        ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
+                                        ARM_METRICS_MAX_EVENTS, &n_ev),
+                     ARM_OK);
     assert_int_equal(count_type(ev, n_ev, ARM_EVENT_COLLISION), 1);
     assert_true(ev[0].at_sample);
     assert_int_equal(m.counts.collisions_strict, 2);
@@ -157,7 +163,8 @@ static void test_collision_kinds(void **state) {
     /* robot 0 on the human, robot 1 into obstacle (2,1), robot 2 through the wall */
     double x[3][2] = { { 0.7, 0.6 }, { 2.0, 1.5 }, { 6.9, 4.5 } };
     assert_int_equal(arm_metrics_sample(&m, x, human, m.target_cell[0], false, ev,
-                                        ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
+                                        ARM_METRICS_MAX_EVENTS, &n_ev),
+                     ARM_OK);
     assert_int_equal(count_type(ev, n_ev, ARM_EVENT_COLLISION), 3);
     assert_int_equal(m.counts.collisions_sample_by_kind[ARM_COLL_ROBOT_HUMAN], 1);
     assert_int_equal(m.counts.collisions_sample_by_kind[ARM_COLL_ROBOT_OBSTACLE], 1);
@@ -168,8 +175,9 @@ static void test_collision_kinds(void **state) {
     /* a robot touching an obstacle and the wall exactly is no collision */
     double y[3][2] = { { 1.75, 1.5 }, { 4.5, 3.75 }, { 6.75, 0.25 } };
     double h2[2] = { 0.5, 6.5 };
-    assert_int_equal(arm_metrics_sample(&m, y, h2, m.target_cell[0], false, ev,
-                                        ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
+    assert_int_equal(
+        arm_metrics_sample(&m, y, h2, m.target_cell[0], false, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
+        ARM_OK);
     assert_int_equal(count_type(ev, n_ev, ARM_EVENT_COLLISION), 0);
 }
 
@@ -196,8 +204,8 @@ static void test_captures_and_redundant(void **state) {
     assert_int_equal(arm_metrics_remaining(&m), 3u);
     /* robot 1 on the border of target 0's cell (x = 4.0) captures it; robot 0 elsewhere */
     double x[2][2] = { { 0.5, 3.5 }, { 4.0, 2.5 } };
-    assert_int_equal(arm_metrics_sample(&m, x, human, hc, false, ev, ARM_METRICS_MAX_EVENTS,
-                                        &n_ev), ARM_OK);
+    assert_int_equal(arm_metrics_sample(&m, x, human, hc, false, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
+                     ARM_OK);
     assert_int_equal(count_type(ev, n_ev, ARM_EVENT_TARGET_CAPTURED), 1);
     assert_int_equal(m.captured_by[0], 1);
     assert_int_equal(m.counts.targets_by_robots, 1);
@@ -208,8 +216,8 @@ static void test_captures_and_redundant(void **state) {
     arm_metrics_set_allocation(&m, alloc, 2);
     double y[2][2] = { { 3.5, 2.5 }, { 4.0, 2.5 } };
     for (int t = 0; t < 3; t++)
-        assert_int_equal(arm_metrics_sample(&m, y, human, hc, false, ev,
-                                            ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
+        assert_int_equal(
+            arm_metrics_sample(&m, y, human, hc, false, ev, ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
     assert_int_equal(m.counts.redundant_visits, 1);
     /* the human collects on the captured target's cell: redundant once */
     double hp[2] = { 3.5, 2.5 };
@@ -242,16 +250,19 @@ static void test_pass_through_is_not_redundant(void **state) {
     for (int rule = ARM_REDUNDANT_ALLOCATED; rule <= ARM_REDUNDANT_ANY_PASS; rule++) {
         arm_metrics_t m;
         init_metrics_rule(&m, 2, (arm_redundant_rule_t)rule);
-        assert_int_equal(arm_metrics_sample(&m, x0, human, hc, false, ev,
-                                            ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
+        assert_int_equal(
+            arm_metrics_sample(&m, x0, human, hc, false, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
+            ARM_OK);
         assert_int_equal(m.captured_by[0], 1);
         /* robot 0 goes to target 1, robot 1 nothing */
         const int alloc[2] = { ARM_AGENT_NONE_TEST, 0 };
         arm_metrics_set_allocation(&m, alloc, 2);
-        assert_int_equal(arm_metrics_sample(&m, x1, human, hc, false, ev,
-                                            ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
-        assert_int_equal(arm_metrics_sample(&m, x2, human, hc, false, ev,
-                                            ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
+        assert_int_equal(
+            arm_metrics_sample(&m, x1, human, hc, false, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
+            ARM_OK);
+        assert_int_equal(
+            arm_metrics_sample(&m, x2, human, hc, false, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
+            ARM_OK);
         if (rule == ARM_REDUNDANT_ALLOCATED) {
             assert_int_equal(m.counts.redundant_visits, 0);
         } else {
@@ -273,15 +284,15 @@ static void test_allocation_decides(void **state) {
     arm_cell_t hc = { 5, 1 };
     /* the human collects target 1 at (5,1) at instant 0 */
     double away[3][2] = { { 0.5, 5.5 }, { 1.5, 5.5 }, { 2.5, 5.5 } };
-    assert_int_equal(arm_metrics_sample(&m, away, hp, hc, true, ev, ARM_METRICS_MAX_EVENTS,
-                                        &n_ev), ARM_OK);
+    assert_int_equal(arm_metrics_sample(&m, away, hp, hc, true, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
+                     ARM_OK);
     assert_int_equal(m.captured_by[1], 3);
     assert_int_equal(m.alloc[1], ARM_AGENT_NONE_TEST); /* no plan yet */
     /* robot 2 on target 1's cell: no plan, then a plan giving it to the human, to robot 0,
      * to nobody, and one of length 1 (target 1 left out): never redundant */
     double on[3][2] = { { 0.5, 5.5 }, { 1.5, 5.5 }, { 5.5, 1.5 } };
-    assert_int_equal(arm_metrics_sample(&m, on, hp, hc, false, ev, ARM_METRICS_MAX_EVENTS,
-                                        &n_ev), ARM_OK);
+    assert_int_equal(arm_metrics_sample(&m, on, hp, hc, false, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
+                     ARM_OK);
     const int to_human[2] = { ARM_AGENT_NONE_TEST, 3 };
     const int to_r0[2] = { ARM_AGENT_NONE_TEST, 0 };
     const int nobody[2] = { ARM_AGENT_NONE_TEST, ARM_AGENT_NONE_TEST };
@@ -289,19 +300,19 @@ static void test_allocation_decides(void **state) {
     const int *const seq[] = { to_human, to_r0, nobody };
     for (int q = 0; q < 3; q++) {
         arm_metrics_set_allocation(&m, seq[q], 2);
-        assert_int_equal(arm_metrics_sample(&m, on, hp, hc, false, ev, ARM_METRICS_MAX_EVENTS,
-                                            &n_ev), ARM_OK);
+        assert_int_equal(
+            arm_metrics_sample(&m, on, hp, hc, false, ev, ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
     }
     arm_metrics_set_allocation(&m, r2_short, 1);
     assert_int_equal(m.alloc[0], 2);
     assert_int_equal(m.alloc[1], ARM_AGENT_NONE_TEST);
-    assert_int_equal(arm_metrics_sample(&m, on, hp, hc, false, ev, ARM_METRICS_MAX_EVENTS,
-                                        &n_ev), ARM_OK);
+    assert_int_equal(arm_metrics_sample(&m, on, hp, hc, false, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
+                     ARM_OK);
     assert_int_equal(m.counts.redundant_visits, 0);
     /* the plan now sends robot 2 to target 1: redundant at the next instant, once */
     arm_metrics_set_allocation(&m, r2_short, 2);
-    assert_int_equal(arm_metrics_sample(&m, on, hp, hc, false, ev, ARM_METRICS_MAX_EVENTS,
-                                        &n_ev), ARM_OK);
+    assert_int_equal(arm_metrics_sample(&m, on, hp, hc, false, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
+                     ARM_OK);
     assert_int_equal(count_type(ev, n_ev, ARM_EVENT_REDUNDANT_VISIT), 1);
     for (int q = 0; q < n_ev; q++)
         if (ev[q].type == ARM_EVENT_REDUNDANT_VISIT) {
@@ -309,8 +320,8 @@ static void test_allocation_decides(void **state) {
             assert_int_equal(ev[q].agent_b, 3);
             assert_int_equal(ev[q].target, 1);
         }
-    assert_int_equal(arm_metrics_sample(&m, on, hp, hc, false, ev, ARM_METRICS_MAX_EVENTS,
-                                        &n_ev), ARM_OK);
+    assert_int_equal(arm_metrics_sample(&m, on, hp, hc, false, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
+                     ARM_OK);
     assert_int_equal(m.counts.redundant_visits, 1);
     /* clearing */
     arm_metrics_set_allocation(&m, NULL, 0);
@@ -332,10 +343,9 @@ static void test_human_first_and_lowest_robot(void **state) {
         arm_metrics_t m;
         init_metrics(&m, 3);
         const int alloc[2] = { 1, 2 };
-        if (planned)
-            arm_metrics_set_allocation(&m, alloc, 2);
-        assert_int_equal(arm_metrics_sample(&m, x, hp, hc, true, ev, ARM_METRICS_MAX_EVENTS,
-                                            &n_ev), ARM_OK);
+        if (planned) arm_metrics_set_allocation(&m, alloc, 2);
+        assert_int_equal(arm_metrics_sample(&m, x, hp, hc, true, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
+                         ARM_OK);
         assert_int_equal(m.captured_by[1], 3);
         assert_int_equal(m.captured_by[0], 0);
         assert_int_equal(m.counts.targets_by_human, 1);
@@ -343,8 +353,8 @@ static void test_human_first_and_lowest_robot(void **state) {
         assert_int_equal(m.counts.redundant_visits, planned ? 2 : 0);
         assert_int_equal(arm_metrics_remaining(&m), 0u);
         /* the human collecting on an empty cell or on its own capture: nothing */
-        assert_int_equal(arm_metrics_sample(&m, x, hp, hc, true, ev, ARM_METRICS_MAX_EVENTS,
-                                            &n_ev), ARM_OK);
+        assert_int_equal(arm_metrics_sample(&m, x, hp, hc, true, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
+                         ARM_OK);
         assert_int_equal(m.counts.redundant_visits, planned ? 2 : 0);
         assert_int_equal(m.counts.targets_by_human, 1);
     }
@@ -360,13 +370,14 @@ static void test_disconnections(void **state) {
     arm_cell_t hc = { 0, 0 };
     double linked[2][2] = { { 3.5, 0.5 }, { 3.5, 3.5 } };
     double apart[2][2] = { { 0.5, 3.5 }, { 6.5, 6.5 } };
-    assert_int_equal(arm_metrics_sample(&m, linked, human, hc, false, ev,
-                                        ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
+    assert_int_equal(
+        arm_metrics_sample(&m, linked, human, hc, false, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
+        ARM_OK);
     assert_int_equal(m.counts.disconnections, 0);
-    assert_int_equal(arm_metrics_sample(&m, apart, human, hc, false, ev,
-                                        ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
-    assert_int_equal(arm_metrics_sample(&m, apart, human, hc, false, ev,
-                                        ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
+    assert_int_equal(
+        arm_metrics_sample(&m, apart, human, hc, false, ev, ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
+    assert_int_equal(
+        arm_metrics_sample(&m, apart, human, hc, false, ev, ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
     assert_int_equal(m.counts.disconnections, 2);
     assert_int_equal(ev[n_ev - 1].type, ARM_EVENT_DISCONNECTION);
     assert_int_equal(m.counts.instants, 3);
@@ -381,8 +392,8 @@ static void test_no_robots(void **state) {
     double hp[2] = { 3.5, 2.5 };
     arm_cell_t hc = { 3, 2 };
     arm_metrics_substep(&m, NULL, hp);
-    assert_int_equal(arm_metrics_sample(&m, NULL, hp, hc, true, ev, ARM_METRICS_MAX_EVENTS,
-                                        &n_ev), ARM_OK);
+    assert_int_equal(arm_metrics_sample(&m, NULL, hp, hc, true, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
+                     ARM_OK);
     assert_int_equal(n_ev, 1);
     assert_int_equal(ev[0].type, ARM_EVENT_TARGET_CAPTURED);
     assert_int_equal(ev[0].agent_a, 0); /* the human is agent n_robots = 0 */
@@ -456,8 +467,8 @@ static void test_capture_needs_allocation(void **state) {
     double human[2] = { 0.5, 0.5 };
     arm_cell_t hc = { 0, 0 };
     double x[2][2] = { { 0.5, 5.5 }, { 3.5, 2.5 } }; /* robot 1 in target 0's cell */
-    assert_int_equal(arm_metrics_sample(&m, x, human, hc, false, ev, ARM_METRICS_MAX_EVENTS,
-                                        &n_ev), ARM_OK);
+    assert_int_equal(arm_metrics_sample(&m, x, human, hc, false, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
+                     ARM_OK);
     assert_int_equal(m.counts.targets_by_robots, 0); /* no plan yet */
     const int to_human[2] = { 2, ARM_AGENT_NONE_TEST };
     const int to_r0[2] = { 0, ARM_AGENT_NONE_TEST };
@@ -465,16 +476,16 @@ static void test_capture_needs_allocation(void **state) {
     const int *const seq[] = { to_human, to_r0, nobody };
     for (int q = 0; q < 3; q++) {
         arm_metrics_set_allocation(&m, seq[q], 2);
-        assert_int_equal(arm_metrics_sample(&m, x, human, hc, false, ev,
-                                            ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
+        assert_int_equal(
+            arm_metrics_sample(&m, x, human, hc, false, ev, ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
         assert_int_equal(count_type(ev, n_ev, ARM_EVENT_TARGET_CAPTURED), 0);
     }
     assert_int_equal(m.counts.targets_by_robots, 0);
     assert_int_equal(arm_metrics_remaining(&m), 3u);
     const int to_r1[2] = { 1, ARM_AGENT_NONE_TEST };
     arm_metrics_set_allocation(&m, to_r1, 2);
-    assert_int_equal(arm_metrics_sample(&m, x, human, hc, false, ev, ARM_METRICS_MAX_EVENTS,
-                                        &n_ev), ARM_OK);
+    assert_int_equal(arm_metrics_sample(&m, x, human, hc, false, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
+                     ARM_OK);
     assert_int_equal(count_type(ev, n_ev, ARM_EVENT_TARGET_CAPTURED), 1);
     assert_int_equal(m.captured_by[0], 1);
     assert_int_equal(arm_metrics_remaining(&m), 2u);
@@ -493,8 +504,8 @@ static void test_pass_leaves_human_target(void **state) {
     double human[2] = { 0.5, 0.5 };
     double x[1][2] = { { 3.5, 2.5 } };
     arm_cell_t hc = { 0, 0 };
-    assert_int_equal(arm_metrics_sample(&m, x, human, hc, false, ev, ARM_METRICS_MAX_EVENTS,
-                                        &n_ev), ARM_OK);
+    assert_int_equal(arm_metrics_sample(&m, x, human, hc, false, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
+                     ARM_OK);
     double hp[2] = { 3.5, 2.5 };
     arm_cell_t tc = { 3, 2 };
     double y[1][2] = { { 0.5, 4.5 } };
@@ -520,21 +531,24 @@ static void test_both_redundant_rules_counted(void **state) {
     for (int rule = ARM_REDUNDANT_ALLOCATED; rule <= ARM_REDUNDANT_ANY_PASS; rule++) {
         arm_metrics_t m;
         init_metrics_rule(&m, 2, (arm_redundant_rule_t)rule);
-        assert_int_equal(arm_metrics_sample(&m, x0, human, hc, false, ev,
-                                            ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
+        assert_int_equal(
+            arm_metrics_sample(&m, x0, human, hc, false, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
+            ARM_OK);
         const int alloc[2] = { ARM_AGENT_NONE_TEST, 0 };
         arm_metrics_set_allocation(&m, alloc, 2);
         for (int t = 0; t < 2; t++)
-            assert_int_equal(arm_metrics_sample(&m, x1, human, hc, false, ev,
-                                                ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
+            assert_int_equal(
+                arm_metrics_sample(&m, x1, human, hc, false, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
+                ARM_OK);
         assert_int_equal(m.counts.redundant_allocated, 0);
         assert_int_equal(m.counts.redundant_any_pass, 1);
         /* now the plan sends robot 0 to target 0: the allocated rule counts it too, once */
         const int alloc2[2] = { 0, 0 };
         arm_metrics_set_allocation(&m, alloc2, 2);
         for (int t = 0; t < 2; t++)
-            assert_int_equal(arm_metrics_sample(&m, x1, human, hc, false, ev,
-                                                ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
+            assert_int_equal(
+                arm_metrics_sample(&m, x1, human, hc, false, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
+                ARM_OK);
         assert_int_equal(m.counts.redundant_allocated, 1);
         assert_int_equal(m.counts.redundant_any_pass, 1);
         assert_int_equal(m.counts.redundant_visits, 1);

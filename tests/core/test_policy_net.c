@@ -20,8 +20,8 @@
 #include "core/policy_table.h"
 #include "core/scenario.h"
 
-#define EGO_IN (ARM_NET_EGO_CHANNELS * ARM_NET_EGO * ARM_NET_EGO)
-#define MAPS_IN (ARM_N_CHANNELS * ARM_N_CELLS)
+#define EGO_IN      (ARM_NET_EGO_CHANNELS * ARM_NET_EGO * ARM_NET_EGO)
+#define MAPS_IN     (ARM_N_CHANNELS * ARM_N_CELLS)
 #define NET_BUF_MAX (1u << 20)
 
 typedef struct net_buf {
@@ -29,42 +29,35 @@ typedef struct net_buf {
     size_t n;
 } net_buf_t;
 
-static void put_text(net_buf_t *nb, const char *s)
-{
+static void put_text(net_buf_t *nb, const char *s) {
     size_t k = strlen(s);
 
     memcpy(nb->b + nb->n, s, k);
     nb->n += k;
 }
 
-static void put_f32s(net_buf_t *nb, const float *f, size_t count)
-{
+static void put_f32s(net_buf_t *nb, const float *f, size_t count) {
     for (size_t i = 0; i < count; i++) {
         uint32_t u;
 
         memcpy(&u, &f[i], sizeof u);
-        for (int k = 0; k < 4; k++)
-            nb->b[nb->n++] = (uint8_t)(u >> (8 * k));
+        for (int k = 0; k < 4; k++) nb->b[nb->n++] = (uint8_t)(u >> (8 * k));
     }
 }
 
-static void put_crc(net_buf_t *nb)
-{
+static void put_crc(net_buf_t *nb) {
     uint32_t c = arm_crc32(nb->b, nb->n);
 
-    for (int k = 0; k < 4; k++)
-        nb->b[nb->n++] = (uint8_t)(c >> (8 * k));
+    for (int k = 0; k < 4; k++) nb->b[nb->n++] = (uint8_t)(c >> (8 * k));
 }
 
 /* Header of a net with the given conv/ego/linear lines (each "\n"-terminated). */
 static void put_header(net_buf_t *nb, const char *conv_lines, int ego, const char *linear_lines,
-                       size_t n_floats)
-{
+                       size_t n_floats) {
     char line[256];
 
     put_text(nb, "ARMNET 1\nname test\nkind human\nsource hand-built\nweights_sha256 ");
-    for (int i = 0; i < 64; i++)
-        put_text(nb, "0");
+    for (int i = 0; i < 64; i++) put_text(nb, "0");
     put_text(nb, "\ninput maps 5 7 7\n");
     put_text(nb, conv_lines);
     snprintf(line, sizeof line, "ego %d\n", ego);
@@ -75,8 +68,7 @@ static void put_header(net_buf_t *nb, const char *conv_lines, int ego, const cha
 }
 
 /* One linear layer IN -> 5 from weights w (5 x in) and biases b. */
-static net_buf_t one_layer_net(int ego, int in, const float *w, const float *b)
-{
+static net_buf_t one_layer_net(int ego, int in, const float *w, const float *b) {
     net_buf_t nb = { malloc(NET_BUF_MAX), 0 };
     char lines[128];
 
@@ -90,8 +82,7 @@ static net_buf_t one_layer_net(int ego, int in, const float *w, const float *b)
 }
 
 static void probs_at(const arm_policy_net_t *n, const arm_scenario_t *s, int c, int r,
-                     double p[ARM_N_ACTIONS])
-{
+                     double p[ARM_N_ACTIONS]) {
     static arm_net_scratch_t scratch;
     arm_mdp_env_t env;
     arm_mdp_state_t st = { { c, r }, 0u, 0, false };
@@ -103,18 +94,15 @@ static void probs_at(const arm_policy_net_t *n, const arm_scenario_t *s, int c, 
     arm_policy_net_probs(n, maps, &scratch, p);
 }
 
-static arm_scenario_t env1(void)
-{
+static arm_scenario_t env1(void) {
     arm_scenario_t s;
     char err[ARM_ERRMSG_LEN];
 
-    assert_int_equal(arm_scenario_load(&s, "scenarios/env1_sparse.scn", err, sizeof err),
-                     ARM_OK);
+    assert_int_equal(arm_scenario_load(&s, "scenarios/env1_sparse.scn", err, sizeof err), ARM_OK);
     return s;
 }
 
-static void test_exp_is_exp_within_two_ulp(void **state)
-{
+static void test_exp_is_exp_within_two_ulp(void **state) {
     (void)state;
     assert_true(arm_net_exp(0.0) == 1.0);
     assert_true(arm_net_exp(-701.0) == 0.0);
@@ -127,8 +115,7 @@ static void test_exp_is_exp_within_two_ulp(void **state)
     }
 }
 
-static void test_bias_only_net_gives_the_softmax_of_its_biases(void **state)
-{
+static void test_bias_only_net_gives_the_softmax_of_its_biases(void **state) {
     static float w[5 * (MAPS_IN + EGO_IN)];
     const float b[5] = { 1.0f, -2.0f, 0.5f, 0.0f, 3.0f };
     net_buf_t nb = one_layer_net(1, MAPS_IN + EGO_IN, w, b);
@@ -140,16 +127,13 @@ static void test_bias_only_net_gives_the_softmax_of_its_biases(void **state)
     (void)state;
     assert_int_equal(arm_policy_net_parse(&n, nb.b, nb.n, "bias", err, sizeof err), ARM_OK);
     probs_at(&n, &s, 3, 3, p);
-    for (int a = 0; a < 5; a++)
-        z += exp(b[a]);
-    for (int a = 0; a < 5; a++)
-        assert_true(fabs(p[a] - exp(b[a]) / z) < 1e-15);
+    for (int a = 0; a < 5; a++) z += exp(b[a]);
+    for (int a = 0; a < 5; a++) assert_true(fabs(p[a] - exp(b[a]) / z) < 1e-15);
     arm_policy_net_destroy(&n);
     free(nb.b);
 }
 
-static void test_ego_view_sees_the_cell_north_of_the_human_and_the_outside(void **state)
-{
+static void test_ego_view_sees_the_cell_north_of_the_human_and_the_outside(void **state) {
     /* logit 0 = 10 * (egocentric obstacle channel at the cell north of the human, r + 1);
      * env1 has obstacles at (c 2, r 1) and (2, 2); outside the grid reads as obstacle. */
     static float w[5 * (MAPS_IN + EGO_IN)];
@@ -175,8 +159,7 @@ static void test_ego_view_sees_the_cell_north_of_the_human_and_the_outside(void 
     free(nb.b);
 }
 
-static void test_conv_kernel_row_2_reads_the_row_above(void **state)
-{
+static void test_conv_kernel_row_2_reads_the_row_above(void **state) {
     /* One conv 5 -> 1: weight 1 at (input channel 3 obstacles, kernel row 2, column 1), so
      * out[r][c] = obstacle[r + 1][c]; then logit 0 = out at (c 2, r 0) = obstacle (2, 1). */
     net_buf_t nb = { malloc(NET_BUF_MAX), 0 };
@@ -205,8 +188,7 @@ static void test_conv_kernel_row_2_reads_the_row_above(void **state)
     free(nb.b);
 }
 
-static void expect_reject(const uint8_t *buf, size_t len, int rc_want, const char *needle)
-{
+static void expect_reject(const uint8_t *buf, size_t len, int rc_want, const char *needle) {
     arm_policy_net_t n;
     char err[ARM_ERRMSG_LEN];
     int rc = arm_policy_net_parse(&n, buf, len, "bad.net", err, sizeof err);
@@ -216,8 +198,7 @@ static void expect_reject(const uint8_t *buf, size_t len, int rc_want, const cha
     assert_null(n.params);
 }
 
-static void test_reader_rejects_each_broken_file_with_its_problem(void **state)
-{
+static void test_reader_rejects_each_broken_file_with_its_problem(void **state) {
     static float w[5 * (MAPS_IN + EGO_IN)];
     const float b[5] = { 0 };
     net_buf_t nb = one_layer_net(1, MAPS_IN + EGO_IN, w, b);
@@ -253,8 +234,7 @@ static void test_reader_rejects_each_broken_file_with_its_problem(void **state)
     free(nb.b);
 }
 
-static void test_missing_file_is_named(void **state)
-{
+static void test_missing_file_is_named(void **state) {
     arm_policy_net_t n;
     char err[ARM_ERRMSG_LEN];
 
@@ -266,8 +246,7 @@ static void test_missing_file_is_named(void **state)
 
 /* The committed tables are armchair-tablegen's output: compiling again (here under the
  * sanitizer build's other optimization level) gives the same bytes. */
-static void test_committed_tables_compile_again_byte_for_byte(void **state)
-{
+static void test_committed_tables_compile_again_byte_for_byte(void **state) {
     static const char *const scns[2] = { "env1_sparse", "env2_grouped" };
     static const char *const nets[2] = { "data/models/pi_star.net", "data/models/pi_hat.net" };
     static const char *const kinds[2] = { "human", "airl" };
@@ -296,9 +275,11 @@ static void test_committed_tables_compile_again_byte_for_byte(void **state)
             assert_non_null(theirs);
             assert_int_equal(arm_policy_net_compile(&n, &s, &scratch, probs,
                                                     sizeof probs / sizeof probs[0], err,
-                                                    sizeof err), ARM_OK);
+                                                    sizeof err),
+                             ARM_OK);
             assert_int_equal(arm_policy_table_encode(&s, (arm_policy_kind_t)k, probs, n.source,
-                                                     mine, bytes, err, sizeof err), ARM_OK);
+                                                     mine, bytes, err, sizeof err),
+                             ARM_OK);
             snprintf(path, sizeof path, "data/tables/%s.%s.tbl", scns[i], kinds[k]);
             f = fopen(path, "rb");
             assert_non_null(f);
@@ -313,8 +294,7 @@ static void test_committed_tables_compile_again_byte_for_byte(void **state)
     }
 }
 
-int main(void)
-{
+int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_exp_is_exp_within_two_ulp),
         cmocka_unit_test(test_bias_only_net_gives_the_softmax_of_its_biases),

@@ -19,53 +19,47 @@
 #include "core/rng.h"
 #include "core/scenario.h"
 
-#define HDR ARM_TABLE_HEADER_BYTES
-#define ROW_BYTES (ARM_N_ACTIONS * 4)
+#define HDR        ARM_TABLE_HEADER_BYTES
+#define ROW_BYTES  (ARM_N_ACTIONS * 4)
 #define MASK_BYTES (ARM_N_CELLS * ROW_BYTES)
 
 typedef struct fixture {
     arm_scenario_t env1, env2;
-    uint8_t *buf;       /* a valid env1 table, kind airl */
+    uint8_t *buf; /* a valid env1 table, kind airl */
     size_t len;
-    char dir[64];       /* temporary folder for file tests */
+    char dir[64]; /* temporary folder for file tests */
 } fixture_t;
 
-static void put_u32(uint8_t *p, uint32_t v)
-{
+static void put_u32(uint8_t *p, uint32_t v) {
     p[0] = (uint8_t)v;
     p[1] = (uint8_t)(v >> 8);
     p[2] = (uint8_t)(v >> 16);
     p[3] = (uint8_t)(v >> 24);
 }
 
-static void put_f32(uint8_t *p, float f)
-{
+static void put_f32(uint8_t *p, float f) {
     uint32_t u;
 
     memcpy(&u, &f, sizeof u);
     put_u32(p, u);
 }
 
-static size_t table_size(int n_targets)
-{
+static size_t table_size(int n_targets) {
     return HDR + ((size_t)1 << n_targets) * MASK_BYTES + 4;
 }
 
-static void fix_crc(uint8_t *buf, size_t len)
-{
+static void fix_crc(uint8_t *buf, size_t len) {
     put_u32(buf + len - 4, arm_crc32(buf, len - 4));
 }
 
 /* Probability of action a in (mask, cell): a row that depends on both, with the most
  * likely action (mask + cell) % 5 at 0.6 and the others at 0.1. */
-static float row_prob(uint32_t mask, int cell, int a)
-{
+static float row_prob(uint32_t mask, int cell, int a) {
     return a == (int)((mask + (uint32_t)cell) % ARM_N_ACTIONS) ? 0.6f : 0.1f;
 }
 
 /* A valid table for s, of the given kind, in a malloc'd buffer of table_size(n_t) bytes. */
-static uint8_t *build_table(const arm_scenario_t *s, int kind, size_t *len)
-{
+static uint8_t *build_table(const arm_scenario_t *s, int kind, size_t *len) {
     size_t n = table_size(s->n_targets);
     uint8_t *b = calloc(1, n);
     uint64_t h = arm_scenario_layout_hash(s);
@@ -82,8 +76,7 @@ static uint8_t *build_table(const arm_scenario_t *s, int kind, size_t *len)
     put_u32(b + 28, (uint32_t)s->n_targets);
     put_u32(b + 32, (uint32_t)h);
     put_u32(b + 36, (uint32_t)(h >> 32));
-    for (i = 0; i < ARM_N_CELLS; i++)
-        b[40 + i] = s->obstacle[i / ARM_GRID][i % ARM_GRID];
+    for (i = 0; i < ARM_N_CELLS; i++) b[40 + i] = s->obstacle[i / ARM_GRID][i % ARM_GRID];
     b[89] = (uint8_t)s->terminal.c;
     b[90] = (uint8_t)s->terminal.r;
     memset(b + 91, 0xFF, 3 * ARM_MAX_TARGETS);
@@ -104,13 +97,11 @@ static uint8_t *build_table(const arm_scenario_t *s, int kind, size_t *len)
     return b;
 }
 
-static uint8_t *prob_at(uint8_t *buf, uint32_t mask, int cell, int a)
-{
+static uint8_t *prob_at(uint8_t *buf, uint32_t mask, int cell, int a) {
     return buf + HDR + mask * MASK_BYTES + (size_t)cell * ROW_BYTES + 4u * (size_t)a;
 }
 
-static int setup(void **state)
-{
+static int setup(void **state) {
     fixture_t *f = calloc(1, sizeof *f);
     char err[ARM_ERRMSG_LEN];
 
@@ -126,8 +117,7 @@ static int setup(void **state)
     return 0;
 }
 
-static int teardown(void **state)
-{
+static int teardown(void **state) {
     fixture_t *f = *state;
     char path[128];
 
@@ -139,8 +129,7 @@ static int teardown(void **state)
     return 0;
 }
 
-static const char *write_file(fixture_t *f, const uint8_t *buf, size_t len)
-{
+static const char *write_file(fixture_t *f, const uint8_t *buf, size_t len) {
     static char path[128];
     FILE *fp;
 
@@ -154,13 +143,11 @@ static const char *write_file(fixture_t *f, const uint8_t *buf, size_t len)
 
 /* Parse buf as "t.tbl" expecting rc and a message "t.tbl: ...sub..."; frees nothing. */
 static void expect_reject(const fixture_t *f, const uint8_t *buf, size_t len, int kind, int rc,
-                          const char *sub)
-{
+                          const char *sub) {
     arm_policy_table_t t;
     char err[ARM_ERRMSG_LEN];
 
-    assert_int_equal(arm_policy_table_parse(&t, buf, len, "t.tbl", &f->env1, kind, err,
-                                            sizeof err),
+    assert_int_equal(arm_policy_table_parse(&t, buf, len, "t.tbl", &f->env1, kind, err, sizeof err),
                      rc);
     assert_null(t.probs);
     if (strncmp(err, "t.tbl: ", 7) != 0 || strstr(err, sub) == NULL)
@@ -168,8 +155,7 @@ static void expect_reject(const fixture_t *f, const uint8_t *buf, size_t len, in
     arm_policy_table_destroy(&t);
 }
 
-static void test_valid_table_loads_from_file_with_its_header(void **state)
-{
+static void test_valid_table_loads_from_file_with_its_header(void **state) {
     fixture_t *f = *state;
     arm_policy_table_t t;
     char err[ARM_ERRMSG_LEN];
@@ -187,27 +173,23 @@ static void test_valid_table_loads_from_file_with_its_header(void **state)
     assert_null(t.probs);
 }
 
-static void test_lookup_returns_the_row_of_mask_and_cell(void **state)
-{
+static void test_lookup_returns_the_row_of_mask_and_cell(void **state) {
     fixture_t *f = *state;
     arm_policy_table_t t;
     char err[ARM_ERRMSG_LEN];
     const float *p;
     int a;
 
-    assert_int_equal(arm_policy_table_parse(&t, f->buf, f->len, "t.tbl", &f->env1, -1, err,
-                                            sizeof err),
-                     ARM_OK);
+    assert_int_equal(
+        arm_policy_table_parse(&t, f->buf, f->len, "t.tbl", &f->env1, -1, err, sizeof err), ARM_OK);
     p = arm_policy_table_lookup(&t, (arm_cell_t){ 3, 2 }, 0xB); /* cell 17, mask 11 */
     assert_non_null(p);
-    for (a = 0; a < ARM_N_ACTIONS; a++)
-        assert_true(p[a] == row_prob(0xB, 17, a));
+    for (a = 0; a < ARM_N_ACTIONS; a++) assert_true(p[a] == row_prob(0xB, 17, a));
     assert_int_equal(arm_policy_table_argmax(&t, (arm_cell_t){ 3, 2 }, 0xB), (0xB + 17) % 5);
     arm_policy_table_destroy(&t);
 }
 
-static void test_argmax_breaks_ties_to_the_lowest_action(void **state)
-{
+static void test_argmax_breaks_ties_to_the_lowest_action(void **state) {
     fixture_t *f = *state;
     arm_policy_table_t t;
     char err[ARM_ERRMSG_LEN];
@@ -226,14 +208,12 @@ static void test_argmax_breaks_ties_to_the_lowest_action(void **state)
     free(b);
 }
 
-static void test_lookup_out_of_range_is_null(void **state)
-{
+static void test_lookup_out_of_range_is_null(void **state) {
     fixture_t *f = *state;
     arm_policy_table_t t;
     char err[ARM_ERRMSG_LEN];
 
-    assert_int_equal(arm_policy_table_parse(&t, f->buf, f->len, "t.tbl", NULL, -1, err,
-                                            sizeof err),
+    assert_int_equal(arm_policy_table_parse(&t, f->buf, f->len, "t.tbl", NULL, -1, err, sizeof err),
                      ARM_OK);
     assert_null(arm_policy_table_lookup(&t, (arm_cell_t){ 0, 0 }, 16));
     assert_null(arm_policy_table_lookup(&t, (arm_cell_t){ 7, 0 }, 0));
@@ -244,8 +224,7 @@ static void test_lookup_out_of_range_is_null(void **state)
     arm_policy_table_destroy(NULL);
 }
 
-static void test_table_without_targets_has_one_mask(void **state)
-{
+static void test_table_without_targets_has_one_mask(void **state) {
     fixture_t *f = *state;
     arm_scenario_t s = f->env1;
     arm_policy_table_t t;
@@ -256,17 +235,15 @@ static void test_table_without_targets_has_one_mask(void **state)
     s.n_targets = 0;
     b = build_table(&s, ARM_POLICY_HUMAN, &len);
     assert_int_equal(len, 244 + 980 + 4);
-    assert_int_equal(arm_policy_table_parse(&t, b, len, "t.tbl", &s, ARM_POLICY_HUMAN, err,
-                                            sizeof err),
-                     ARM_OK);
+    assert_int_equal(
+        arm_policy_table_parse(&t, b, len, "t.tbl", &s, ARM_POLICY_HUMAN, err, sizeof err), ARM_OK);
     assert_non_null(arm_policy_table_lookup(&t, (arm_cell_t){ 6, 6 }, 0));
     assert_null(arm_policy_table_lookup(&t, (arm_cell_t){ 6, 6 }, 1));
     arm_policy_table_destroy(&t);
     free(b);
 }
 
-static void test_missing_file_cannot_open(void **state)
-{
+static void test_missing_file_cannot_open(void **state) {
     fixture_t *f = *state;
     arm_policy_table_t t;
     char err[ARM_ERRMSG_LEN], path[128];
@@ -278,8 +255,7 @@ static void test_missing_file_cannot_open(void **state)
     assert_non_null(strstr(err, ": cannot open: No such file or directory"));
 }
 
-static void test_truncated_file_is_rejected(void **state)
-{
+static void test_truncated_file_is_rejected(void **state) {
     fixture_t *f = *state;
     arm_policy_table_t t;
     char err[ARM_ERRMSG_LEN], want[256];
@@ -287,15 +263,13 @@ static void test_truncated_file_is_rejected(void **state)
 
     assert_int_equal(arm_policy_table_load(&t, path, &f->env1, -1, err, sizeof err),
                      ARM_ERR_FORMAT);
-    snprintf(want, sizeof want, "%s: truncated: %zu bytes, expected %zu", path, f->len - 1,
-             f->len);
+    snprintf(want, sizeof want, "%s: truncated: %zu bytes, expected %zu", path, f->len - 1, f->len);
     assert_string_equal(err, want);
     expect_reject(f, f->buf, 100, -1, ARM_ERR_FORMAT, "truncated: 100 bytes");
     expect_reject(f, f->buf, 0, -1, ARM_ERR_FORMAT, "truncated: 0 bytes");
 }
 
-static void test_file_with_extra_bytes_is_rejected(void **state)
-{
+static void test_file_with_extra_bytes_is_rejected(void **state) {
     fixture_t *f = *state;
     uint8_t *b = calloc(1, f->len + 1);
 
@@ -305,8 +279,7 @@ static void test_file_with_extra_bytes_is_rejected(void **state)
     free(b);
 }
 
-static void test_huge_file_is_rejected_by_size(void **state)
-{
+static void test_huge_file_is_rejected_by_size(void **state) {
     fixture_t *f = *state;
     arm_policy_table_t t;
     char err[ARM_ERRMSG_LEN], want[128];
@@ -323,8 +296,7 @@ static void test_huge_file_is_rejected_by_size(void **state)
     assert_non_null(strstr(err, want));
 }
 
-static void test_flipped_byte_fails_the_checksum(void **state)
-{
+static void test_flipped_byte_fails_the_checksum(void **state) {
     fixture_t *f = *state;
     uint8_t *b = malloc(f->len);
 
@@ -338,8 +310,7 @@ static void test_flipped_byte_fails_the_checksum(void **state)
     free(b);
 }
 
-static void test_wrong_magic_is_rejected(void **state)
-{
+static void test_wrong_magic_is_rejected(void **state) {
     fixture_t *f = *state;
     uint8_t *b = malloc(f->len);
 
@@ -351,8 +322,7 @@ static void test_wrong_magic_is_rejected(void **state)
     free(b);
 }
 
-static void test_wrong_version_is_rejected(void **state)
-{
+static void test_wrong_version_is_rejected(void **state) {
     fixture_t *f = *state;
     uint8_t *b = malloc(f->len);
 
@@ -364,8 +334,7 @@ static void test_wrong_version_is_rejected(void **state)
     free(b);
 }
 
-static void test_too_many_targets_in_header_is_rejected(void **state)
-{
+static void test_too_many_targets_in_header_is_rejected(void **state) {
     fixture_t *f = *state;
     uint8_t *b = malloc(f->len);
 
@@ -376,8 +345,7 @@ static void test_too_many_targets_in_header_is_rejected(void **state)
     free(b);
 }
 
-static void test_wrong_grid_is_rejected(void **state)
-{
+static void test_wrong_grid_is_rejected(void **state) {
     fixture_t *f = *state;
     uint8_t *b = malloc(f->len);
 
@@ -389,8 +357,7 @@ static void test_wrong_grid_is_rejected(void **state)
     free(b);
 }
 
-static void test_wrong_kind_is_rejected(void **state)
-{
+static void test_wrong_kind_is_rejected(void **state) {
     fixture_t *f = *state;
     uint8_t *b = malloc(f->len);
 
@@ -404,8 +371,7 @@ static void test_wrong_kind_is_rejected(void **state)
     free(b);
 }
 
-static void test_table_of_another_scenario_is_a_layout_mismatch(void **state)
-{
+static void test_table_of_another_scenario_is_a_layout_mismatch(void **state) {
     fixture_t *f = *state;
     size_t len;
     uint8_t *b = build_table(&f->env2, ARM_POLICY_AIRL, &len);
@@ -420,8 +386,7 @@ static void test_table_of_another_scenario_is_a_layout_mismatch(void **state)
     free(b);
 }
 
-static void test_stored_hash_must_match_the_stored_layout(void **state)
-{
+static void test_stored_hash_must_match_the_stored_layout(void **state) {
     fixture_t *f = *state;
     uint8_t *b = malloc(f->len);
 
@@ -437,8 +402,7 @@ static void test_stored_hash_must_match_the_stored_layout(void **state)
     free(b);
 }
 
-static void test_nan_probability_is_rejected_with_its_place(void **state)
-{
+static void test_nan_probability_is_rejected_with_its_place(void **state) {
     fixture_t *f = *state;
     uint8_t *b = malloc(f->len);
 
@@ -451,8 +415,7 @@ static void test_nan_probability_is_rejected_with_its_place(void **state)
     free(b);
 }
 
-static void test_probability_outside_0_1_is_rejected(void **state)
-{
+static void test_probability_outside_0_1_is_rejected(void **state) {
     fixture_t *f = *state;
     uint8_t *b = malloc(f->len);
 
@@ -468,8 +431,7 @@ static void test_probability_outside_0_1_is_rejected(void **state)
     free(b);
 }
 
-static void test_row_not_summing_to_1_is_rejected(void **state)
-{
+static void test_row_not_summing_to_1_is_rejected(void **state) {
     fixture_t *f = *state;
     uint8_t *b = malloc(f->len);
 
@@ -485,8 +447,7 @@ static void test_row_not_summing_to_1_is_rejected(void **state)
     free(b);
 }
 
-static void test_crc32_and_fnv1a64_known_vectors(void **state)
-{
+static void test_crc32_and_fnv1a64_known_vectors(void **state) {
     const uint8_t *d = (const uint8_t *)"123456789";
 
     (void)state;
@@ -499,8 +460,7 @@ static void test_crc32_and_fnv1a64_known_vectors(void **state)
 
 /* Random corruptions with a fixed CRC: accepted or rejected with a message, never a
  * sanitizer report, never a leak (the sanitizer checks at exit). */
-static void test_corrupted_tables_never_crash(void **state)
-{
+static void test_corrupted_tables_never_crash(void **state) {
     fixture_t *f = *state;
     uint8_t *b = malloc(f->len);
     arm_policy_table_t t;
@@ -517,8 +477,7 @@ static void test_corrupted_tables_never_crash(void **state)
         b[pos] = (uint8_t)arm_rng_next(&g);
         fix_crc(b, f->len);
         rc = arm_policy_table_parse(&t, b, f->len, "t.tbl", NULL, -1, err, sizeof err);
-        if (rc != ARM_OK)
-            assert_memory_equal(err, "t.tbl: ", 7);
+        if (rc != ARM_OK) assert_memory_equal(err, "t.tbl: ", 7);
         arm_policy_table_destroy(&t);
     }
     free(b);
@@ -527,15 +486,16 @@ static void test_corrupted_tables_never_crash(void **state)
 static void test_default_path_prefers_given_then_data_then_fixture(void **state) {
     (void)state;
     char buf[256];
-    assert_string_equal(arm_policy_table_default_path("x.tbl", "env1_sparse", ARM_POLICY_AIRL,
-                                                      true, buf, sizeof buf), "x.tbl");
+    assert_string_equal(arm_policy_table_default_path("x.tbl", "env1_sparse", ARM_POLICY_AIRL, true,
+                                                      buf, sizeof buf),
+                        "x.tbl");
     /* no such trained table: the fixture with the fallback, the data path without */
-    assert_string_equal(arm_policy_table_default_path(NULL, "no_such_scn", ARM_POLICY_HUMAN, true,
-                                                      buf, sizeof buf),
-                        "tests/data/tables/no_such_scn.heur.human.tbl");
-    assert_string_equal(arm_policy_table_default_path(NULL, "no_such_scn", ARM_POLICY_AIRL, false,
-                                                      buf, sizeof buf),
-                        "data/tables/no_such_scn.airl.tbl");
+    assert_string_equal(
+        arm_policy_table_default_path(NULL, "no_such_scn", ARM_POLICY_HUMAN, true, buf, sizeof buf),
+        "tests/data/tables/no_such_scn.heur.human.tbl");
+    assert_string_equal(
+        arm_policy_table_default_path(NULL, "no_such_scn", ARM_POLICY_AIRL, false, buf, sizeof buf),
+        "data/tables/no_such_scn.airl.tbl");
     /* the committed trained table exists (tests run from the repository root) */
     if (access("data/tables/env1_sparse.airl.tbl", R_OK) == 0)
         assert_string_equal(arm_policy_table_default_path(NULL, "env1_sparse", ARM_POLICY_AIRL,
@@ -543,8 +503,7 @@ static void test_default_path_prefers_given_then_data_then_fixture(void **state)
                             "data/tables/env1_sparse.airl.tbl");
 }
 
-int main(void)
-{
+int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_crc32_and_fnv1a64_known_vectors),
         cmocka_unit_test_setup_teardown(test_valid_table_loads_from_file_with_its_header, setup,

@@ -14,11 +14,11 @@
 #include "core/scenario.h"
 
 /* cmocka 1.1.5 compares floats only in single precision. */
-#define assert_double_equal(a, b, eps)                                                   \
-    do {                                                                                 \
-        double a_ = (a), b_ = (b);                                                       \
-        if (!(fabs(a_ - b_) <= (eps)))                                                   \
-            fail_msg("%s = %.17g, expected %.17g (+- %g)", #a, a_, b_, (double)(eps));    \
+#define assert_double_equal(a, b, eps)                                                 \
+    do {                                                                               \
+        double a_ = (a), b_ = (b);                                                     \
+        if (!(fabs(a_ - b_) <= (eps)))                                                 \
+            fail_msg("%s = %.17g, expected %.17g (+- %g)", #a, a_, b_, (double)(eps)); \
     } while (0)
 
 static void box_has_four_facets_and_its_area(void **state) {
@@ -82,13 +82,13 @@ static void safety_region_built_generally_equals_the_planner_box(void **state) {
     arm_params_t p;
     arm_params_default(&p);
     arm_poly_t body, motion, robot, rbar, safe;
-    assert_int_equal(arm_poly_box_centred(&body, 3.5, 2.5, p.human_size_x_m / 2,
-                                          p.human_size_y_m / 2), ARM_OK);
+    assert_int_equal(
+        arm_poly_box_centred(&body, 3.5, 2.5, p.human_size_x_m / 2, p.human_size_y_m / 2), ARM_OK);
     assert_int_equal(arm_poly_box_centred(&motion, 0, 0, 1.0, 1.0), ARM_OK); /* one cell */
-    assert_int_equal(arm_poly_box_centred(&robot, 0, 0, p.robot_size_m / 2,
-                                          p.robot_size_m / 2), ARM_OK);
-    assert_int_equal(arm_poly_minkowski(&body, &motion, &rbar), ARM_OK);   /* R_bar_h */
-    assert_int_equal(arm_poly_minkowski(&rbar, &robot, &safe), ARM_OK);    /* (+) R_i */
+    assert_int_equal(arm_poly_box_centred(&robot, 0, 0, p.robot_size_m / 2, p.robot_size_m / 2),
+                     ARM_OK);
+    assert_int_equal(arm_poly_minkowski(&body, &motion, &rbar), ARM_OK); /* R_bar_h */
+    assert_int_equal(arm_poly_minkowski(&rbar, &robot, &safe), ARM_OK);  /* (+) R_i */
     arm_box_t g = arm_geom_human_safety_box(&p, 3.5, 2.5);
     assert_double_equal(arm_poly_support(&safe, 1, 0), g.xmax, 1e-12);
     assert_double_equal(-arm_poly_support(&safe, -1, 0), g.xmin, 1e-12);
@@ -105,9 +105,10 @@ static void shrunk_link_region_equals_the_planner_region(void **state) {
     arm_params_default(&p);
     arm_poly_t c, rbar, cbar;
     assert_int_equal(arm_poly_regular(&c, 8, p.comm_radius_m, 0.0), ARM_OK);
-    assert_int_equal(arm_poly_box_centred(&rbar, 0, 0, p.human_size_x_m / 2 + 1.0,
-                                          p.human_size_y_m / 2 + 1.0), ARM_OK);
-    assert_int_equal(arm_poly_pontryagin(&c, &rbar, &cbar), ARM_OK);     /* C ~ R_bar_h */
+    assert_int_equal(
+        arm_poly_box_centred(&rbar, 0, 0, p.human_size_x_m / 2 + 1.0, p.human_size_y_m / 2 + 1.0),
+        ARM_OK);
+    assert_int_equal(arm_poly_pontryagin(&c, &rbar, &cbar), ARM_OK); /* C ~ R_bar_h */
     arm_octagon_t g;
     arm_geom_human_link_region(&p, &g);
     arm_rng_t r;

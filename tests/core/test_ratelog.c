@@ -16,8 +16,7 @@ static void test_one_line_then_the_rest_counted(void **state) {
     FILE *mem = open_memstream(&text, &len);
     assert_non_null(mem);
     arm_ratelog_t log = { mem, "t", 0, 0 };
-    for (int i = 0; i < 5; i++)
-        arm_ratelog(&log, "line %d", i);
+    for (int i = 0; i < 5; i++) arm_ratelog(&log, "line %d", i);
     fflush(mem);
     assert_string_equal(text, "t: line 0\n");
     assert_int_equal(log.suppressed, 4);

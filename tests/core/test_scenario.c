@@ -19,10 +19,10 @@
 #include "core/rng.h"
 #include "core/scenario.h"
 
-#define FIXTURE_DIR "tests/data/scenarios"
-#define MIN_BAD_FIXTURES 60
+#define FIXTURE_DIR       "tests/data/scenarios"
+#define MIN_BAD_FIXTURES  60
 #define MIN_GOOD_FIXTURES 7
-#define MAX_FILE_BYTES 8192
+#define MAX_FILE_BYTES    8192
 
 static const char env_rows[] = "map:\n"
                                ". . . . B . F\n"
@@ -33,8 +33,7 @@ static const char env_rows[] = "map:\n"
                                ". . O . . . A\n"
                                "H . 1 . . . .\n";
 
-static size_t read_file(const char *path, char *buf, size_t cap)
-{
+static size_t read_file(const char *path, char *buf, size_t cap) {
     FILE *f = fopen(path, "rb");
     size_t n;
 
@@ -45,19 +44,16 @@ static size_t read_file(const char *path, char *buf, size_t cap)
     return n;
 }
 
-static int parse_str(arm_scenario_t *s, const char *text, char *err)
-{
+static int parse_str(arm_scenario_t *s, const char *text, char *err) {
     return arm_scenario_parse(s, text, strlen(text), "mem.scn", err, ARM_ERRMSG_LEN);
 }
 
-static void assert_cell(arm_cell_t a, int c, int r)
-{
+static void assert_cell(arm_cell_t a, int c, int r) {
     assert_int_equal(a.c, c);
     assert_int_equal(a.r, r);
 }
 
-static void assert_fixed_layout(const arm_scenario_t *s)
-{
+static void assert_fixed_layout(const arm_scenario_t *s) {
     int i, n = 0;
 
     for (i = 0; i < ARM_N_CELLS; i++) {
@@ -77,8 +73,7 @@ static void assert_fixed_layout(const arm_scenario_t *s)
     assert_cell(s->robot_start[1], 0, 2);
 }
 
-static void assert_params_equal(const arm_params_t *a, const arm_params_t *b)
-{
+static void assert_params_equal(const arm_params_t *a, const arm_params_t *b) {
     /* Field by field: struct padding is unspecified. */
     assert_true(a->sample_period_s == b->sample_period_s);
     assert_int_equal(a->substeps, b->substeps);
@@ -95,8 +90,7 @@ static void assert_params_equal(const arm_params_t *a, const arm_params_t *b)
     assert_true(a->gamma_u == b->gamma_u && a->gamma_t == b->gamma_t);
 }
 
-static void assert_scenario_equal(const arm_scenario_t *a, const arm_scenario_t *b)
-{
+static void assert_scenario_equal(const arm_scenario_t *a, const arm_scenario_t *b) {
     int i;
 
     assert_string_equal(a->name, b->name);
@@ -114,8 +108,7 @@ static void assert_scenario_equal(const arm_scenario_t *a, const arm_scenario_t 
         assert_true(arm_cell_eq(a->robot_start[i], b->robot_start[i]));
 }
 
-static void test_env1_sparse_parses_to_expected_content(void **state)
-{
+static void test_env1_sparse_parses_to_expected_content(void **state) {
     arm_scenario_t s;
     char err[ARM_ERRMSG_LEN];
 
@@ -135,14 +128,12 @@ static void test_env1_sparse_parses_to_expected_content(void **state)
     assert_cell(s.targets[3].cell, 6, 1);
 }
 
-static void test_env2_grouped_parses_to_expected_content(void **state)
-{
+static void test_env2_grouped_parses_to_expected_content(void **state) {
     arm_scenario_t s;
     char err[ARM_ERRMSG_LEN];
 
     (void)state;
-    assert_int_equal(arm_scenario_load(&s, "scenarios/env2_grouped.scn", err, sizeof err),
-                     ARM_OK);
+    assert_int_equal(arm_scenario_load(&s, "scenarios/env2_grouped.scn", err, sizeof err), ARM_OK);
     assert_string_equal(s.name, "env2_grouped");
     assert_fixed_layout(&s);
     assert_int_equal(s.n_targets, 4);
@@ -156,8 +147,7 @@ static void test_env2_grouped_parses_to_expected_content(void **state)
     assert_cell(s.targets[3].cell, 3, 3);
 }
 
-static void test_shipped_scenarios_have_default_params(void **state)
-{
+static void test_shipped_scenarios_have_default_params(void **state) {
     arm_scenario_t s;
     arm_params_t d;
     char err[ARM_ERRMSG_LEN];
@@ -170,8 +160,7 @@ static void test_shipped_scenarios_have_default_params(void **state)
 
 /* "# expect: LINE: SUBSTRING" on the first line -> line text ("-" or digits) and substring. */
 static void read_expectation(const char *text, size_t n, char *line, size_t line_cap, char *sub,
-                             size_t sub_cap)
-{
+                             size_t sub_cap) {
     const char *prefix = "# expect: ";
     const char *p, *colon, *nl;
     size_t pl = strlen(prefix), ln, sn;
@@ -181,8 +170,7 @@ static void read_expectation(const char *text, size_t n, char *line, size_t line
     p = text + pl;
     nl = memchr(p, '\n', n - pl);
     assert_non_null(nl);
-    if (nl > p && nl[-1] == '\r')
-        nl--;
+    if (nl > p && nl[-1] == '\r') nl--;
     colon = memchr(p, ':', (size_t)(nl - p));
     assert_non_null(colon);
     ln = (size_t)(colon - p);
@@ -190,16 +178,14 @@ static void read_expectation(const char *text, size_t n, char *line, size_t line
     memcpy(line, p, ln);
     line[ln] = '\0';
     p = colon + 1;
-    while (*p == ' ')
-        p++;
+    while (*p == ' ') p++;
     sn = (size_t)(nl - p);
     assert_true(sn > 0 && sn < sub_cap);
     memcpy(sub, p, sn);
     sub[sn] = '\0';
 }
 
-static int check_bad_fixture(const char *path)
-{
+static int check_bad_fixture(const char *path) {
     static char text[MAX_FILE_BYTES];
     char line[16], sub[ARM_ERRMSG_LEN], want_prefix[600], err[ARM_ERRMSG_LEN];
     arm_scenario_t s, s2;
@@ -234,15 +220,13 @@ static int check_bad_fixture(const char *path)
     return 0;
 }
 
-static int has_prefix_suffix(const char *name, const char *prefix, const char *suffix)
-{
+static int has_prefix_suffix(const char *name, const char *prefix, const char *suffix) {
     size_t n = strlen(name), p = strlen(prefix), s = strlen(suffix);
 
     return n >= p + s && strncmp(name, prefix, p) == 0 && strcmp(name + n - s, suffix) == 0;
 }
 
-static void test_every_bad_fixture_is_rejected_with_its_line_and_message(void **state)
-{
+static void test_every_bad_fixture_is_rejected_with_its_line_and_message(void **state) {
     DIR *d = opendir(FIXTURE_DIR);
     struct dirent *de;
     int count = 0, failures = 0;
@@ -252,8 +236,7 @@ static void test_every_bad_fixture_is_rejected_with_its_line_and_message(void **
     while ((de = readdir(d)) != NULL) {
         char path[512];
 
-        if (!has_prefix_suffix(de->d_name, "bad_", ".scn"))
-            continue;
+        if (!has_prefix_suffix(de->d_name, "bad_", ".scn")) continue;
         snprintf(path, sizeof path, "%s/%s", FIXTURE_DIR, de->d_name);
         failures += check_bad_fixture(path);
         count++;
@@ -263,8 +246,7 @@ static void test_every_bad_fixture_is_rejected_with_its_line_and_message(void **
     assert_true(count >= MIN_BAD_FIXTURES);
 }
 
-static void test_every_good_fixture_is_accepted(void **state)
-{
+static void test_every_good_fixture_is_accepted(void **state) {
     DIR *d = opendir(FIXTURE_DIR);
     struct dirent *de;
     int count = 0, failures = 0;
@@ -275,8 +257,7 @@ static void test_every_good_fixture_is_accepted(void **state)
         char path[512], err[ARM_ERRMSG_LEN];
         arm_scenario_t s;
 
-        if (!has_prefix_suffix(de->d_name, "good_", ".scn"))
-            continue;
+        if (!has_prefix_suffix(de->d_name, "good_", ".scn")) continue;
         snprintf(path, sizeof path, "%s/%s", FIXTURE_DIR, de->d_name);
         if (arm_scenario_load(&s, path, err, sizeof err) != ARM_OK) {
             print_error("%s: rejected: %s\n", path, err);
@@ -289,8 +270,7 @@ static void test_every_good_fixture_is_accepted(void **state)
     assert_true(count >= MIN_GOOD_FIXTURES);
 }
 
-static void test_good_all_keys_sets_every_parameter(void **state)
-{
+static void test_good_all_keys_sets_every_parameter(void **state) {
     arm_scenario_t s;
     char err[ARM_ERRMSG_LEN];
     const arm_params_t *p = &s.params;
@@ -319,9 +299,11 @@ static void test_good_all_keys_sets_every_parameter(void **state)
     assert_true(p->gamma_t == 1000.0);
 }
 
-static void test_good_extra_lines_keep_target_order_and_add_obstacles(void **state)
-{
-    static const struct { arm_target_type_t type; int c, r; } want[8] = {
+static void test_good_extra_lines_keep_target_order_and_add_obstacles(void **state) {
+    static const struct {
+        arm_target_type_t type;
+        int c, r;
+    } want[8] = {
         { ARM_TARGET_B, 4, 6 }, { ARM_TARGET_B, 1, 4 }, { ARM_TARGET_A, 3, 2 },
         { ARM_TARGET_A, 6, 1 }, { ARM_TARGET_B, 5, 5 }, { ARM_TARGET_A, 0, 6 },
         { ARM_TARGET_B, 1, 1 }, { ARM_TARGET_A, 3, 0 },
@@ -331,29 +313,27 @@ static void test_good_extra_lines_keep_target_order_and_add_obstacles(void **sta
     int i, n = 0;
 
     (void)state;
-    assert_int_equal(arm_scenario_load(&s, FIXTURE_DIR "/good_extra_targets_obstacles.scn", err,
-                                       sizeof err),
-                     ARM_OK);
+    assert_int_equal(
+        arm_scenario_load(&s, FIXTURE_DIR "/good_extra_targets_obstacles.scn", err, sizeof err),
+        ARM_OK);
     assert_int_equal(s.n_targets, 8);
     for (i = 0; i < 8; i++) {
         assert_int_equal(s.targets[i].type, want[i].type);
         assert_cell(s.targets[i].cell, want[i].c, want[i].r);
     }
-    for (i = 0; i < ARM_N_CELLS; i++)
-        n += s.obstacle[i / ARM_GRID][i % ARM_GRID];
+    for (i = 0; i < ARM_N_CELLS; i++) n += s.obstacle[i / ARM_GRID][i % ARM_GRID];
     assert_int_equal(n, 6); /* 4 of the map, (3, 4) and (6, 3); (2, 2) was one already */
     assert_int_equal(s.obstacle[4][3], 1);
     assert_int_equal(s.obstacle[3][6], 1);
 }
 
-static void test_good_comments_tabs_reads_keys_and_map(void **state)
-{
+static void test_good_comments_tabs_reads_keys_and_map(void **state) {
     arm_scenario_t s;
     char err[ARM_ERRMSG_LEN];
 
     (void)state;
-    assert_int_equal(
-        arm_scenario_load(&s, FIXTURE_DIR "/good_comments_tabs.scn", err, sizeof err), ARM_OK);
+    assert_int_equal(arm_scenario_load(&s, FIXTURE_DIR "/good_comments_tabs.scn", err, sizeof err),
+                     ARM_OK);
     assert_string_equal(s.name, "tabs_and_comments");
     assert_true(s.params.gamma == 0.99);
     assert_int_equal(s.params.max_steps, 25);
@@ -362,8 +342,7 @@ static void test_good_comments_tabs_reads_keys_and_map(void **state)
     assert_fixed_layout(&s);
 }
 
-static void test_crlf_file_equals_lf_file(void **state)
-{
+static void test_crlf_file_equals_lf_file(void **state) {
     arm_scenario_t a, b;
     char err[ARM_ERRMSG_LEN];
     char text[1024];
@@ -375,40 +354,36 @@ static void test_crlf_file_equals_lf_file(void **state)
     assert_scenario_equal(&a, &b);
 }
 
-static void test_default_name_is_base_name_without_extension(void **state)
-{
+static void test_default_name_is_base_name_without_extension(void **state) {
     arm_scenario_t s;
     char err[ARM_ERRMSG_LEN];
 
     (void)state;
-    assert_int_equal(arm_scenario_parse(&s, env_rows, strlen(env_rows), "some/dir/my.env.scn", err,
-                                        sizeof err),
-                     ARM_OK);
+    assert_int_equal(
+        arm_scenario_parse(&s, env_rows, strlen(env_rows), "some/dir/my.env.scn", err, sizeof err),
+        ARM_OK);
     assert_string_equal(s.name, "my.env");
     assert_int_equal(arm_scenario_parse(&s, env_rows, strlen(env_rows), "plain", err, sizeof err),
                      ARM_OK);
     assert_string_equal(s.name, "plain");
-    assert_int_not_equal(arm_scenario_parse(&s, env_rows, strlen(env_rows), "dir/.scn", err,
-                                            sizeof err),
-                         ARM_OK);
+    assert_int_not_equal(
+        arm_scenario_parse(&s, env_rows, strlen(env_rows), "dir/.scn", err, sizeof err), ARM_OK);
     assert_non_null(strstr(err, "default name '' (from the file name) is not valid"));
 }
 
-static void test_missing_file_reports_cannot_open_without_line(void **state)
-{
+static void test_missing_file_reports_cannot_open_without_line(void **state) {
     arm_scenario_t s;
     char err[ARM_ERRMSG_LEN];
 
     (void)state;
-    assert_int_equal(arm_scenario_load(&s, "tests/data/scenarios/no_such_file.scn", err,
-                                       sizeof err),
-                     ARM_ERR_IO);
+    assert_int_equal(
+        arm_scenario_load(&s, "tests/data/scenarios/no_such_file.scn", err, sizeof err),
+        ARM_ERR_IO);
     assert_string_equal(err, "tests/data/scenarios/no_such_file.scn: cannot open: "
                              "No such file or directory");
 }
 
-static void test_directory_reports_cannot_open(void **state)
-{
+static void test_directory_reports_cannot_open(void **state) {
     arm_scenario_t s;
     char err[ARM_ERRMSG_LEN];
 
@@ -417,8 +392,7 @@ static void test_directory_reports_cannot_open(void **state)
     assert_string_equal(err, FIXTURE_DIR ": cannot open: Is a directory");
 }
 
-static void test_error_leaves_output_untouched(void **state)
-{
+static void test_error_leaves_output_untouched(void **state) {
     arm_scenario_t s, before;
     char err[ARM_ERRMSG_LEN];
 
@@ -429,8 +403,7 @@ static void test_error_leaves_output_untouched(void **state)
     assert_memory_equal(&s, &before, sizeof s);
 }
 
-static void test_embedded_nul_byte_is_an_unknown_map_character(void **state)
-{
+static void test_embedded_nul_byte_is_an_unknown_map_character(void **state) {
     char text[256];
     size_t n;
     arm_scenario_t s;
@@ -443,8 +416,7 @@ static void test_embedded_nul_byte_is_an_unknown_map_character(void **state)
     assert_string_equal(err, "nul.scn:2: map row 1: unknown map character 0x00");
 }
 
-static void test_line_of_1024_bytes_is_accepted_and_1025_rejected(void **state)
-{
+static void test_line_of_1024_bytes_is_accepted_and_1025_rejected(void **state) {
     static char text[4096];
     arm_scenario_t s;
     char err[ARM_ERRMSG_LEN];
@@ -457,22 +429,20 @@ static void test_line_of_1024_bytes_is_accepted_and_1025_rejected(void **state)
     text[n++] = '\r'; /* a trailing \r does not count */
     text[n++] = '\n';
     memcpy(text + n, env_rows, strlen(env_rows));
-    assert_int_equal(arm_scenario_parse(&s, text, n + strlen(env_rows), "long.scn", err,
-                                        sizeof err),
-                     ARM_OK);
+    assert_int_equal(
+        arm_scenario_parse(&s, text, n + strlen(env_rows), "long.scn", err, sizeof err), ARM_OK);
     memset(text, 'x', 1025);
     text[0] = '#';
     n = 1025;
     text[n++] = '\n';
     memcpy(text + n, env_rows, strlen(env_rows));
-    assert_int_equal(arm_scenario_parse(&s, text, n + strlen(env_rows), "long.scn", err,
-                                        sizeof err),
-                     ARM_ERR_PARSE);
+    assert_int_equal(
+        arm_scenario_parse(&s, text, n + strlen(env_rows), "long.scn", err, sizeof err),
+        ARM_ERR_PARSE);
     assert_string_equal(err, "long.scn:1: line too long (more than 1024 characters)");
 }
 
-static void test_empty_text_is_no_map_at_line_1(void **state)
-{
+static void test_empty_text_is_no_map_at_line_1(void **state) {
     arm_scenario_t s;
     char err[ARM_ERRMSG_LEN];
 
@@ -481,22 +451,19 @@ static void test_empty_text_is_no_map_at_line_1(void **state)
     assert_string_equal(err, "empty.scn:1: no 'map:' line");
 }
 
-static void test_small_error_buffer_is_truncated_not_overrun(void **state)
-{
+static void test_small_error_buffer_is_truncated_not_overrun(void **state) {
     arm_scenario_t s;
     char err[12];
 
     (void)state;
     memset(err, '#', sizeof err);
-    assert_int_not_equal(arm_scenario_parse(&s, "gamma = 2\n", 10, "a_long_path_name.scn", err,
-                                            sizeof err),
-                         ARM_OK);
+    assert_int_not_equal(
+        arm_scenario_parse(&s, "gamma = 2\n", 10, "a_long_path_name.scn", err, sizeof err), ARM_OK);
     assert_int_equal(strlen(err), sizeof err - 1);
     assert_int_not_equal(arm_scenario_parse(&s, "x", 1, "p", NULL, 0), ARM_OK);
 }
 
-static void test_params_default_are_the_papers(void **state)
-{
+static void test_params_default_are_the_papers(void **state) {
     arm_params_t p;
     char err[ARM_ERRMSG_LEN];
 
@@ -515,8 +482,7 @@ static void test_params_default_are_the_papers(void **state)
     assert_int_equal(arm_params_validate(&p, err, sizeof err), ARM_OK);
 }
 
-static void test_params_validate_names_the_bad_field(void **state)
-{
+static void test_params_validate_names_the_bad_field(void **state) {
     arm_params_t p;
     char err[ARM_ERRMSG_LEN];
 
@@ -537,8 +503,7 @@ static void test_params_validate_names_the_bad_field(void **state)
     assert_non_null(strstr(err, "reward_fail"));
 }
 
-static void test_layout_hash_ignores_starts_and_params(void **state)
-{
+static void test_layout_hash_ignores_starts_and_params(void **state) {
     arm_scenario_t a, b;
     char err[ARM_ERRMSG_LEN];
     const char *moved = "gamma = 0.5\nmap:\n"
@@ -556,8 +521,7 @@ static void test_layout_hash_ignores_starts_and_params(void **state)
     assert_true(arm_scenario_layout_hash(&a) == arm_scenario_layout_hash(&b));
 }
 
-static void test_layout_hash_changes_with_a_target_type(void **state)
-{
+static void test_layout_hash_changes_with_a_target_type(void **state) {
     arm_scenario_t a, b;
     char err[ARM_ERRMSG_LEN];
 
@@ -568,8 +532,7 @@ static void test_layout_hash_changes_with_a_target_type(void **state)
     assert_true(arm_scenario_layout_hash(&a) != arm_scenario_layout_hash(&b));
 }
 
-static void test_layout_hash_is_fnv1a_of_the_documented_bytes(void **state)
-{
+static void test_layout_hash_is_fnv1a_of_the_documented_bytes(void **state) {
     arm_scenario_t s;
     char err[ARM_ERRMSG_LEN];
     uint8_t bytes[2 + 49 + 2 + 1 + 12];
@@ -594,8 +557,7 @@ static void test_layout_hash_is_fnv1a_of_the_documented_bytes(void **state)
     assert_true(arm_scenario_layout_hash(&s) == arm_fnv1a64(bytes, n));
 }
 
-static void test_target_at_finds_index_or_minus_one(void **state)
-{
+static void test_target_at_finds_index_or_minus_one(void **state) {
     arm_scenario_t s;
     char err[ARM_ERRMSG_LEN];
     arm_cell_t on = { 3, 2 }, off = { 3, 3 };
@@ -608,8 +570,7 @@ static void test_target_at_finds_index_or_minus_one(void **state)
 
 /* Every prefix and many random byte mutations of a valid file: accepted or a message that
  * starts with the path, never a sanitizer report. */
-static void test_mangled_input_never_crashes(void **state)
-{
+static void test_mangled_input_never_crashes(void **state) {
     static char text[MAX_FILE_BYTES], buf[MAX_FILE_BYTES];
     static const char alphabet[] = ".OABFH19 \t\n\r#=:-+e0x\x01\xff";
     arm_scenario_t s;
@@ -637,8 +598,7 @@ static void test_mangled_input_never_crashes(void **state)
     }
 }
 
-int main(void)
-{
+int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_env1_sparse_parses_to_expected_content),
         cmocka_unit_test(test_env2_grouped_parses_to_expected_content),

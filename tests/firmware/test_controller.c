@@ -9,24 +9,23 @@
 #include "firmware/controller.h"
 
 /* cmocka 1.1.5 compares floats only in single precision. */
-#define assert_double_equal(a, b, eps)                                                   \
-    do {                                                                                 \
-        double a_ = (a), b_ = (b);                                                       \
-        if (!(fabs(a_ - b_) <= (eps)))                                                   \
-            fail_msg("%s = %.17g, expected %.17g (+- %g)", #a, a_, b_, (double)(eps));    \
+#define assert_double_equal(a, b, eps)                                                 \
+    do {                                                                               \
+        double a_ = (a), b_ = (b);                                                     \
+        if (!(fabs(a_ - b_) <= (eps)))                                                 \
+            fail_msg("%s = %.17g, expected %.17g (+- %g)", #a, a_, b_, (double)(eps)); \
     } while (0)
 
-#define T_US 1000000
+#define T_US     1000000
 #define SUBSTEPS 10
-#define DT_US (T_US / SUBSTEPS)
-#define MISSION 77
+#define DT_US    (T_US / SUBSTEPS)
+#define MISSION  77
 
 /* Plans are ~18 KiB: keep them off the stack. */
 static arm_plan_t g_plan;
 
 /* Exact double integrator over dt under constant a. */
-static void integrate(double x[4], const double a[2], double dt)
-{
+static void integrate(double x[4], const double a[2], double dt) {
     x[0] += x[1] * dt + 0.5 * a[0] * dt * dt;
     x[1] += a[0] * dt;
     x[2] += x[3] * dt + 0.5 * a[1] * dt * dt;
@@ -37,8 +36,7 @@ static void integrate(double x[4], const double a[2], double dt)
  * u(l) = input(i, l); states by the exact discrete dynamics. */
 typedef void (*input_fn)(int i, int l, double u[2]);
 static void make_plan(arm_plan_t *p, int n_robots, int n, int64_t t0, int64_t mission,
-                      const double x0[][4], input_fn input)
-{
+                      const double x0[][4], input_fn input) {
     memset(p, 0, sizeof(*p));
     p->utime = t0;
     p->mission_id = mission;
@@ -61,39 +59,33 @@ static void make_plan(arm_plan_t *p, int n_robots, int n, int64_t t0, int64_t mi
     }
 }
 
-static void wiggly_input(int i, int l, double u[2])
-{
+static void wiggly_input(int i, int l, double u[2]) {
     u[0] = 4.0 * sin(0.7 * l + i);
     u[1] = -3.0 * cos(0.45 * l - i);
-    if (l % 5 == 4)
-        u[0] = 5.0; /* at the bound */
+    if (l % 5 == 4) u[0] = 5.0; /* at the bound */
 }
 
-static void zero_input(int i, int l, double u[2])
-{
+static void zero_input(int i, int l, double u[2]) {
     (void)i;
     (void)l;
     u[0] = u[1] = 0.0;
 }
 
-static void full_input(int i, int l, double u[2])
-{
+static void full_input(int i, int l, double u[2]) {
     (void)i;
     (void)l;
     u[0] = 5.0;
     u[1] = -5.0;
 }
 
-static void new_ctrl(arm_ctrl_t *c, int id)
-{
+static void new_ctrl(arm_ctrl_t *c, int id) {
     assert_int_equal(arm_ctrl_init(c, id, NULL), ARM_OK);
     arm_ctrl_new_mission(c, MISSION);
 }
 
 /* ---------------------------------------------------------------- settings, init */
 
-static void test_defaults_are_valid(void **st)
-{
+static void test_defaults_are_valid(void **st) {
     (void)st;
     arm_ctrl_settings_t s;
     arm_ctrl_default_settings(&s);
@@ -105,8 +97,7 @@ static void test_defaults_are_valid(void **st)
     assert_double_equal(s.sample_period_s, 1.0, 0);
 }
 
-static void test_validator_names_the_field(void **st)
-{
+static void test_validator_names_the_field(void **st) {
     (void)st;
     arm_ctrl_settings_t s;
     char err[128];
@@ -141,8 +132,7 @@ static void test_validator_names_the_field(void **st)
     assert_int_equal(arm_ctrl_validate_settings(NULL, err, sizeof(err)), ARM_ERR_RANGE);
 }
 
-static void test_init_checks_robot_id(void **st)
-{
+static void test_init_checks_robot_id(void **st) {
     (void)st;
     arm_ctrl_t c;
     assert_int_equal(arm_ctrl_init(&c, 0, NULL), ARM_ERR_RANGE);
@@ -161,8 +151,7 @@ static void test_init_checks_robot_id(void **st)
 
 /* Fixture: robot 2 of a two-robot plan with inputs up to the bound, started on the plan and
  * integrated exactly at 10 substeps. Assert: u = u_ff and the sampled states are hit. */
-static void test_exact_tracking_from_on_plan_start(void **st)
-{
+static void test_exact_tracking_from_on_plan_start(void **st) {
     (void)st;
     const double x0[2][4] = { { 1.0, 0.0, 1.0, 0.0 }, { 0.7, -0.3, 2.2, 0.4 } };
     const int n = 12;
@@ -179,8 +168,7 @@ static void test_exact_tracking_from_on_plan_start(void **st)
     memcpy(x, x0[1], sizeof(x));
     arm_ctrl_cmd_t cmd;
     for (int l = 0; l < n; l++) {
-        for (int j = 0; j < 4; j++)
-            assert_double_equal(x[j], g_plan.x[1][l][j], 1e-9);
+        for (int j = 0; j < 4; j++) assert_double_equal(x[j], g_plan.x[1][l][j], 1e-9);
         for (int s = 0; s < SUBSTEPS; s++) {
             int64_t t = (int64_t)l * T_US + (int64_t)s * DT_US;
             assert_int_equal(arm_ctrl_step(&c, t, x, &cmd), ARM_OK);
@@ -193,14 +181,12 @@ static void test_exact_tracking_from_on_plan_start(void **st)
             integrate(x, cmd.accel_mps2, DT_US * 1e-6);
         }
     }
-    for (int j = 0; j < 4; j++)
-        assert_double_equal(x[j], g_plan.x[1][n][j], 1e-9);
+    for (int j = 0; j < 4; j++) assert_double_equal(x[j], g_plan.x[1][n][j], 1e-9);
     assert_int_equal(c.rejected_total, 0);
 }
 
 /* Receding horizon as in the sim: every period a new plan from the measured state. */
-static void test_exact_tracking_receding_horizon(void **st)
-{
+static void test_exact_tracking_receding_horizon(void **st) {
     (void)st;
     double x0[1][4] = { { 3.5, 0.0, 0.5, 0.0 } };
     arm_ctrl_t c;
@@ -217,15 +203,13 @@ static void test_exact_tracking_receding_horizon(void **st)
             assert_int_equal(cmd.plan_step, 0);
             integrate(x, cmd.accel_mps2, DT_US * 1e-6);
         }
-        for (int j = 0; j < 4; j++)
-            assert_double_equal(x[j], g_plan.x[0][1][j], 1e-9);
+        for (int j = 0; j < 4; j++) assert_double_equal(x[j], g_plan.x[0][1][j], 1e-9);
     }
 }
 
 /* A straight reference at constant velocity, re-sent every period (shifted start), tracked
  * from a start 0.3 m / 0.2 m/s off: the error decays below 1e-3 within 10 s. */
-static void test_converges_from_perturbed_start(void **st)
-{
+static void test_converges_from_perturbed_start(void **st) {
     (void)st;
     const double ref0[4] = { 0.5, 0.4, 1.0, 0.25 };
     arm_ctrl_t c;
@@ -247,14 +231,12 @@ static void test_converges_from_perturbed_start(void **st)
         const double t = k + 1.0;
         err = fabs(x[0] - (ref0[0] + ref0[1] * t)) + fabs(x[1] - ref0[1]) +
               fabs(x[2] - (ref0[2] + ref0[3] * t)) + fabs(x[3] - ref0[3]);
-        if (k == 1)
-            assert_true(err < e0 + 0.4); /* no blow-up */
+        if (k == 1) assert_true(err < e0 + 0.4); /* no blow-up */
     }
     assert_true(err < 1e-3);
 }
 
-static void test_saturation_per_axis(void **st)
-{
+static void test_saturation_per_axis(void **st) {
     (void)st;
     const double x0[1][4] = { { 3.0, 0.0, 3.0, 0.0 } };
     make_plan(&g_plan, 1, 2, 0, MISSION, x0, full_input);
@@ -283,8 +265,7 @@ static void test_saturation_per_axis(void **st)
     assert_double_equal(cmd.accel_mps2[1], -2.0, 0);
 }
 
-static void test_speed_guard_never_pushes_beyond_v_max(void **st)
-{
+static void test_speed_guard_never_pushes_beyond_v_max(void **st) {
     (void)st;
     const double x0[1][4] = { { 1.0, 0.0, 1.0, 0.0 } };
     make_plan(&g_plan, 1, 3, 0, MISSION, x0, zero_input);
@@ -301,8 +282,7 @@ static void test_speed_guard_never_pushes_beyond_v_max(void **st)
 
 /* ---------------------------------------------------------------- evaluation */
 
-static void test_evaluation_between_samples(void **st)
-{
+static void test_evaluation_between_samples(void **st) {
     (void)st;
     arm_ctrl_t c;
     new_ctrl(&c, 1);
@@ -338,8 +318,7 @@ static void test_evaluation_between_samples(void **st)
     /* At a sample instant, the next step's sample and input. */
     assert_int_equal(arm_ctrl_eval(&c, 6 * T_US, xr, uf, &l), ARM_OK);
     assert_int_equal(l, 1);
-    for (int j = 0; j < 4; j++)
-        assert_double_equal(xr[j], xb[j], 0);
+    for (int j = 0; j < 4; j++) assert_double_equal(xr[j], xb[j], 0);
     assert_double_equal(uf[0], -1.0, 0);
     assert_int_equal(arm_ctrl_eval(&c, 6 * T_US + 800000, xr, uf, &l), ARM_OK);
     assert_double_equal(xr[0], 3.0 + 0.5 * 0.8 - 0.5 * 0.64, 1e-12);
@@ -360,8 +339,7 @@ static void test_evaluation_between_samples(void **st)
 
 /* ---------------------------------------------------------------- watchdog */
 
-static void test_watchdog_brakes_after_two_periods(void **st)
-{
+static void test_watchdog_brakes_after_two_periods(void **st) {
     (void)st;
     const double x0[1][4] = { { 1.0, 2.0, 1.0, 1.0 } };
     make_plan(&g_plan, 1, 10, 0, MISSION, x0, zero_input);
@@ -416,8 +394,7 @@ static void test_watchdog_brakes_after_two_periods(void **st)
     assert_int_equal(cmd.mode, ARM_CTRL_MODE_TRACKING);
 }
 
-static void test_watchdog_without_any_plan(void **st)
-{
+static void test_watchdog_without_any_plan(void **st) {
     (void)st;
     arm_ctrl_t c;
     new_ctrl(&c, 3);
@@ -445,8 +422,7 @@ static void test_watchdog_without_any_plan(void **st)
     assert_double_equal(cmd.accel_mps2[0], 2.0, 1e-9);
 }
 
-static void test_plan_end_passed_brakes(void **st)
-{
+static void test_plan_end_passed_brakes(void **st) {
     (void)st;
     const double x0[1][4] = { { 1.0, 1.0, 1.0, 0.0 } };
     make_plan(&g_plan, 1, 1, 0, MISSION, x0, zero_input);
@@ -471,8 +447,7 @@ static void test_plan_end_passed_brakes(void **st)
 
 /* ---------------------------------------------------------------- rejection */
 
-static void expect_rejected(arm_ctrl_t *c, const arm_plan_t *p, int code)
-{
+static void expect_rejected(arm_ctrl_t *c, const arm_plan_t *p, int code) {
     const int32_t before = c->rejected_total, pr = c->plans_rejected;
     const int64_t t0 = c->plan.t0_us;
     const bool had = c->has_plan;
@@ -484,8 +459,7 @@ static void expect_rejected(arm_ctrl_t *c, const arm_plan_t *p, int code)
     assert_true(c->plan.t0_us == t0); /* the current plan stays */
 }
 
-static void test_rejects_bad_trajectories(void **st)
-{
+static void test_rejects_bad_trajectories(void **st) {
     (void)st;
     const double x0[2][4] = { { 1.0, 0.0, 1.0, 0.0 }, { 3.0, 0.0, 3.0, 0.0 } };
     arm_ctrl_t c;
@@ -549,8 +523,7 @@ static void test_rejects_bad_trajectories(void **st)
     assert_true(cmd.mission_id == MISSION + 1);
 }
 
-static void test_rejects_bad_state(void **st)
-{
+static void test_rejects_bad_state(void **st) {
     (void)st;
     arm_ctrl_t c;
     new_ctrl(&c, 1);
@@ -571,8 +544,7 @@ static void test_rejects_bad_state(void **st)
 }
 
 /* Fuzz finding F4: a finite but absurd state overflowed the feedback into a NaN command. */
-static void test_absurd_state_gives_a_finite_bounded_command(void **st)
-{
+static void test_absurd_state_gives_a_finite_bounded_command(void **st) {
     (void)st;
     const double x0[1][4] = { { 3.0, 0.0, 3.0, 0.0 } };
     make_plan(&g_plan, 1, 2, 0, MISSION, x0, zero_input);
@@ -588,15 +560,13 @@ static void test_absurd_state_gives_a_finite_bounded_command(void **st)
     }
 }
 
-static void test_names(void **st)
-{
+static void test_names(void **st) {
     (void)st;
     assert_string_equal(arm_ctrl_mode_name(ARM_CTRL_MODE_STOPPED), "stopped");
     assert_string_equal(arm_ctrl_brake_reason_name(ARM_CTRL_BRAKE_STALE), "stale plan");
 }
 
-int main(void)
-{
+int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_defaults_are_valid),
         cmocka_unit_test(test_validator_names_the_field),

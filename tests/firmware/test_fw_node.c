@@ -16,8 +16,7 @@ static arm_fw_node_t g_a, g_b;
 static armchair_plan_t g_plan;
 static uint8_t g_buf[ARM_PLAN_WIRE_BYTES + 16];
 
-static int encode_state(const armchair_robot_state_t *m, uint8_t *buf, int cap)
-{
+static int encode_state(const armchair_robot_state_t *m, uint8_t *buf, int cap) {
     int n = armchair_robot_state_t_encode(buf, 0, cap, m);
     assert_true(n > 0);
     return n;
@@ -25,8 +24,7 @@ static int encode_state(const armchair_robot_state_t *m, uint8_t *buf, int cap)
 
 /* Seeded states, many of them bad in one field: the node answers braking (ARM_ERR_INVALID)
  * exactly when arm_check_robot_state_msg rejects the values, and ignores other robots'. */
-static void test_state_rule_is_msg_checks(void **st)
-{
+static void test_state_rule_is_msg_checks(void **st) {
     (void)st;
     arm_rng_t g;
     arm_rng_init(&g, 99);
@@ -40,8 +38,7 @@ static void test_state_rule_is_msg_checks(void **st)
         m.step = (int32_t)arm_rng_uniform_int(&g, 5);
         m.substep = (int32_t)arm_rng_uniform_int(&g, 10);
         m.utime = (int64_t)m.step * 1000000 + m.substep * 100000;
-        for (int j = 0; j < 4; j++)
-            m.x[j] = 6.0 * arm_rng_uniform01(&g);
+        for (int j = 0; j < 4; j++) m.x[j] = 6.0 * arm_rng_uniform01(&g);
         switch (arm_rng_uniform_int(&g, 8)) {
         case 0: m.x[arm_rng_uniform_int(&g, 4)] = NAN; break;
         case 1: m.x[arm_rng_uniform_int(&g, 4)] = 1e3 * (1.0 + arm_rng_uniform01(&g)); break;
@@ -70,8 +67,7 @@ static void test_state_rule_is_msg_checks(void **st)
 }
 
 /* A PLAN fed byte by byte or in odd pieces gives the node the same row as fed whole. */
-static void test_plan_in_pieces_equals_the_plan_whole(void **st)
-{
+static void test_plan_in_pieces_equals_the_plan_whole(void **st) {
     (void)st;
     memset(&g_plan, 0, sizeof g_plan);
     g_plan.mission_id = 3;
@@ -81,8 +77,7 @@ static void test_plan_in_pieces_equals_the_plan_whole(void **st)
         for (int l = 0; l <= 7; l++) {
             g_plan.robot_x[i][l][0] = 1.0 + 0.1 * l + i;
             g_plan.robot_x[i][l][2] = 2.0 - 0.05 * l;
-            if (l < 7)
-                g_plan.robot_u[i][l][1] = 0.3 * i - 0.01 * l;
+            if (l < 7) g_plan.robot_u[i][l][1] = 0.3 * i - 0.01 * l;
         }
     g_plan.status = ARMCHAIR_PLAN_T_STATUS_FEASIBLE;
     const int len = armchair_plan_t_encode(g_buf, 0, sizeof g_buf, &g_plan);
@@ -107,16 +102,17 @@ static void test_plan_in_pieces_equals_the_plan_whole(void **st)
     assert_int_equal(g_b.stats.plans_rejected, 1); /* the first pending was superseded */
 }
 
-typedef struct events { int n; arm_fw_event_kind_t last; } events_t;
-static void on_event(void *user, const arm_fw_event_t *ev)
-{
+typedef struct events {
+    int n;
+    arm_fw_event_kind_t last;
+} events_t;
+static void on_event(void *user, const arm_fw_event_t *ev) {
     events_t *e = user;
     e->n++;
     e->last = ev->kind;
 }
 
-static void test_rejections_are_counted_and_reported(void **st)
-{
+static void test_rejections_are_counted_and_reported(void **st) {
     (void)st;
     events_t ev = { 0, 0 };
     assert_int_equal(arm_fw_init(&g_a, 1, NULL), ARM_OK);
@@ -133,16 +129,14 @@ static void test_rejections_are_counted_and_reported(void **st)
     assert_int_equal(g_a.cmd_len, 0); /* nothing answered */
 }
 
-static int fw_plan(arm_fw_node_t *n, int64_t utime, int8_t guarantee, int32_t status)
-{
+static int fw_plan(arm_fw_node_t *n, int64_t utime, int8_t guarantee, int32_t status) {
     memset(&g_plan, 0, sizeof g_plan);
     g_plan.utime = utime;
     g_plan.mission_id = 5;
     g_plan.step = (int32_t)(utime / 1000000);
     g_plan.n_robots = 1;
     g_plan.horizon = 3;
-    for (int l = 0; l <= 3; l++)
-        g_plan.robot_x[0][l][0] = 2.0 + 0.5 * l;
+    for (int l = 0; l <= 3; l++) g_plan.robot_x[0][l][0] = 2.0 + 0.5 * l;
     g_plan.status = status;
     g_plan.guarantee = guarantee;
     const int len = armchair_plan_t_encode(g_buf, 0, sizeof g_buf, &g_plan);
@@ -150,8 +144,7 @@ static int fw_plan(arm_fw_node_t *n, int64_t utime, int8_t guarantee, int32_t st
     return arm_fw_on_plan_bytes(n, g_buf, (size_t)len);
 }
 
-static int fw_state(arm_fw_node_t *n, int64_t utime)
-{
+static int fw_state(arm_fw_node_t *n, int64_t utime) {
     armchair_robot_state_t m;
     memset(&m, 0, sizeof m);
     m.utime = utime;
@@ -168,13 +161,13 @@ static int fw_state(arm_fw_node_t *n, int64_t utime)
 /* The core (what the M4 runs) acts at once on a plan that comes after a state of its step:
  * it encodes that state's answer on the new plan and says so (plan_cmd); a plan before its
  * step's states encodes nothing. Applied plans are counted by their guarantee. */
-static void test_late_plan_encodes_a_command_at_once(void **st)
-{
+static void test_late_plan_encodes_a_command_at_once(void **st) {
     (void)st;
     assert_int_equal(arm_fw_init(&g_a, 1, NULL), ARM_OK);
     assert_int_equal(fw_state(&g_a, 0), ARM_OK); /* starts mission 5, no plan yet */
-    assert_int_equal(fw_plan(&g_a, 0, ARMCHAIR_PLAN_T_GUARANTEE_SAMPLES,
-                             ARMCHAIR_PLAN_T_STATUS_OPTIMAL), ARM_OK);
+    assert_int_equal(
+        fw_plan(&g_a, 0, ARMCHAIR_PLAN_T_GUARANTEE_SAMPLES, ARMCHAIR_PLAN_T_STATUS_OPTIMAL),
+        ARM_OK);
     assert_true(g_a.plan_cmd);
     armchair_robot_cmd_t c;
     assert_true(armchair_robot_cmd_t_decode(g_a.cmd_buf, 0, g_a.cmd_len, &c) > 0);
@@ -182,25 +175,25 @@ static void test_late_plan_encodes_a_command_at_once(void **st)
     assert_int_equal(g_a.stats.plans_samples_only, 1);
     assert_int_equal(fw_state(&g_a, 900000), ARM_OK);
     assert_int_equal(fw_plan(&g_a, 1000000, ARMCHAIR_PLAN_T_GUARANTEE_NONE,
-                             ARMCHAIR_PLAN_T_STATUS_FALLBACK_BRAKE), ARM_OK);
+                             ARMCHAIR_PLAN_T_STATUS_FALLBACK_BRAKE),
+                     ARM_OK);
     assert_false(g_a.plan_cmd); /* before the states of its step */
     assert_int_equal(g_a.stats.plans_unguaranteed, 1);
-    assert_int_equal(fw_plan(&g_a, 2000000, ARMCHAIR_PLAN_T_GUARANTEE_NONE,
-                             ARMCHAIR_PLAN_T_STATUS_DONE), ARM_OK);
+    assert_int_equal(
+        fw_plan(&g_a, 2000000, ARMCHAIR_PLAN_T_GUARANTEE_NONE, ARMCHAIR_PLAN_T_STATUS_DONE),
+        ARM_OK);
     assert_false(g_a.plan_cmd);
     assert_int_equal(g_a.stats.plans_unguaranteed, 1); /* DONE promises nothing to break */
     assert_int_equal(g_a.stats.plans_applied, 3);
 }
 
 /* The budget: the node (what the M4 keeps) well under 16 KiB. */
-static void test_node_fits_a_small_mcu(void **st)
-{
+static void test_node_fits_a_small_mcu(void **st) {
     (void)st;
     assert_true(sizeof(arm_fw_node_t) < 8 * 1024);
 }
 
-int main(void)
-{
+int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_state_rule_is_msg_checks),
         cmocka_unit_test(test_plan_in_pieces_equals_the_plan_whole),

@@ -16,8 +16,7 @@ static arm_plan_t g_ref;
 static uint8_t g_buf[ARM_PLAN_WIRE_BYTES + 64];
 static arm_plan_rx_t g_rx;
 
-static void random_plan(arm_rng_t *g, armchair_plan_t *m)
-{
+static void random_plan(arm_rng_t *g, armchair_plan_t *m) {
     memset(m, 0, sizeof *m);
     m->utime = (int64_t)arm_rng_uniform_int(g, 40) * 1000000;
     m->mission_id = (int64_t)arm_rng_next(g);
@@ -45,12 +44,12 @@ static void random_plan(arm_rng_t *g, armchair_plan_t *m)
     m->objective = -3.0;
     m->nodes = 17;
     /* NONE..CONTINUOUS, and one out of range on either side */
-    m->guarantee = (int8_t)((int)arm_rng_uniform_int(g, ARMCHAIR_PLAN_T_GUARANTEE_CONTINUOUS + 3) - 1);
+    m->guarantee =
+        (int8_t)((int)arm_rng_uniform_int(g, ARMCHAIR_PLAN_T_GUARANTEE_CONTINUOUS + 3) - 1);
 }
 
 /* Decode buf[0..len) both ways and compare the verdicts and, when valid, robot id's row. */
-static void compare(arm_rng_t *g, const uint8_t *buf, int len, int robot_id, int *n_ok)
-{
+static void compare(arm_rng_t *g, const uint8_t *buf, int len, int robot_id, int *n_ok) {
     int want;
     if (armchair_plan_t_decode(buf, 0, len, &g_dec) < 0)
         want = ARM_ERR_FORMAT;
@@ -59,15 +58,13 @@ static void compare(arm_rng_t *g, const uint8_t *buf, int len, int robot_id, int
     assert_int_equal(arm_plan_rx_begin(&g_rx, robot_id), ARM_OK);
     for (int k = 0; k < len;) {
         int piece = 1 + (int)arm_rng_uniform_int(g, 700);
-        if (piece > len - k)
-            piece = len - k;
+        if (piece > len - k) piece = len - k;
         arm_plan_rx_feed(&g_rx, buf + k, (size_t)piece);
         k += piece;
     }
     int got = arm_plan_rx_end(&g_rx);
     assert_int_equal(got, want);
-    if (got != ARM_OK)
-        return;
+    if (got != ARM_OK) return;
     (*n_ok)++;
     const arm_ctrl_traj_t *t = &g_rx.row.traj;
     assert_true(t->t0_us == g_ref.utime && t->mission_id == g_ref.mission_id);
@@ -83,15 +80,13 @@ static void compare(arm_rng_t *g, const uint8_t *buf, int len, int robot_id, int
     }
 }
 
-static void test_wire_size_is_the_encoded_size(void **st)
-{
+static void test_wire_size_is_the_encoded_size(void **st) {
     (void)st;
     memset(&g_msg, 0, sizeof g_msg);
     assert_int_equal(armchair_plan_t_encoded_size(&g_msg), ARM_PLAN_WIRE_BYTES);
 }
 
-static void test_valid_plans_give_the_generated_decoders_row(void **st)
-{
+static void test_valid_plans_give_the_generated_decoders_row(void **st) {
     (void)st;
     arm_rng_t g;
     arm_rng_init(&g, 16);
@@ -112,8 +107,7 @@ static void test_valid_plans_give_the_generated_decoders_row(void **st)
 /* Random plans (some with out-of-range targets, predictions, statuses), then flipped bytes,
  * NaNs in chosen places, truncations, a wrong fingerprint, trailing bytes: the verdicts
  * agree with the generated decoder's and the conversion's, code for code. */
-static void test_corruptions_give_the_same_verdicts(void **st)
-{
+static void test_corruptions_give_the_same_verdicts(void **st) {
     (void)st;
     arm_rng_t g;
     arm_rng_init(&g, 1616);
@@ -127,18 +121,16 @@ static void test_corruptions_give_the_same_verdicts(void **st)
         }
         if (arm_rng_uniform_int(&g, 6) == 0)
             g_msg.human_pred_xy[arm_rng_uniform_int(&g, ARM_MAX_HORIZON + 1)][1] = INFINITY;
-        if (arm_rng_uniform_int(&g, 8) == 0)
-            g_msg.utime = -1;
+        if (arm_rng_uniform_int(&g, 8) == 0) g_msg.utime = -1;
         int len = armchair_plan_t_encode(g_buf, 0, sizeof g_buf, &g_msg);
         assert_int_equal(len, ARM_PLAN_WIRE_BYTES);
         switch (arm_rng_uniform_int(&g, 5)) {
         case 0: /* flipped bytes anywhere, the header's counts included */
             for (int k = 0; k < 3; k++)
-                g_buf[arm_rng_uniform_int(&g, (uint32_t)len)] ^= (uint8_t)(1 + arm_rng_uniform_int(&g, 255));
+                g_buf[arm_rng_uniform_int(&g, (uint32_t)len)] ^=
+                    (uint8_t)(1 + arm_rng_uniform_int(&g, 255));
             break;
-        case 1: /* truncated */
-            len = (int)arm_rng_uniform_int(&g, (uint32_t)len);
-            break;
+        case 1: /* truncated */ len = (int)arm_rng_uniform_int(&g, (uint32_t)len); break;
         case 2: /* trailing bytes */
             memset(g_buf + len, 0xAB, 17);
             len += 17;
@@ -151,7 +143,7 @@ static void test_corruptions_give_the_same_verdicts(void **st)
         compare(&g, g_buf, len, 1 + (int)arm_rng_uniform_int(&g, ARM_MAX_ROBOTS), &ok);
     }
     assert_true(ok > 20 && ok < 380); /* both verdicts were exercised */
-    g_buf[0] ^= 1; /* the fingerprint */
+    g_buf[0] ^= 1;                    /* the fingerprint */
     assert_int_equal(arm_plan_rx_begin(&g_rx, 1), ARM_OK);
     arm_plan_rx_feed(&g_rx, g_buf, ARM_PLAN_WIRE_BYTES);
     assert_int_equal(arm_plan_rx_end(&g_rx), ARM_ERR_FORMAT);
@@ -159,8 +151,7 @@ static void test_corruptions_give_the_same_verdicts(void **st)
 
 /* The guarantee (the last field on the wire) out of range is ARM_ERR_RANGE both ways, and it
  * ranks with the status: before a non-finite state (ARM_ERR_INVALID). */
-static void test_guarantee_out_of_range_is_a_range_error(void **st)
-{
+static void test_guarantee_out_of_range_is_a_range_error(void **st) {
     (void)st;
     arm_rng_t g;
     arm_rng_init(&g, 17);
@@ -172,8 +163,7 @@ static void test_guarantee_out_of_range_is_a_range_error(void **st)
         g_msg.n_pred = 3;
         g_msg.n_targets = 0;
         g_msg.guarantee = bad[k];
-        if (k % 2 == 1)
-            g_msg.robot_x[0][0][0] = NAN;
+        if (k % 2 == 1) g_msg.robot_x[0][0][0] = NAN;
         int len = armchair_plan_t_encode(g_buf, 0, sizeof g_buf, &g_msg);
         compare(&g, g_buf, len, 1, &ok);
         assert_int_equal(arm_plan_rx_end(&g_rx), ARM_ERR_RANGE);
@@ -190,8 +180,7 @@ static void test_guarantee_out_of_range_is_a_range_error(void **st)
     assert_int_equal(g_rx.row.guarantee, ARM_GUARANTEE_SAMPLES);
 }
 
-static void test_begin_checks_the_robot_id(void **st)
-{
+static void test_begin_checks_the_robot_id(void **st) {
     (void)st;
     assert_int_equal(arm_plan_rx_begin(&g_rx, 0), ARM_ERR_RANGE);
     assert_int_equal(arm_plan_rx_begin(&g_rx, ARM_MAX_ROBOTS + 1), ARM_ERR_RANGE);
@@ -199,8 +188,7 @@ static void test_begin_checks_the_robot_id(void **st)
     assert_true(sizeof(arm_plan_rx_t) < 2300); /* a row, not the message */
 }
 
-int main(void)
-{
+int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_wire_size_is_the_encoded_size),
         cmocka_unit_test(test_valid_plans_give_the_generated_decoders_row),

@@ -19,8 +19,7 @@ static armchair_plan_t g_plan_msg;
 static uint8_t g_buf[65536];
 
 /* A two-robot plan at rest at the given start time, horizon 3. */
-static int encode_plan(int64_t mission, int64_t t0_us, double x_robot2)
-{
+static int encode_plan(int64_t mission, int64_t t0_us, double x_robot2) {
     memset(&g_plan_msg, 0, sizeof(g_plan_msg));
     g_plan_msg.utime = t0_us;
     g_plan_msg.mission_id = mission;
@@ -41,8 +40,7 @@ static int encode_plan(int64_t mission, int64_t t0_us, double x_robot2)
     return n;
 }
 
-static int encode_state(int64_t mission, int robot_id, int64_t utime, const double x[4])
-{
+static int encode_state(int64_t mission, int robot_id, int64_t utime, const double x[4]) {
     armchair_robot_state_t m;
     memset(&m, 0, sizeof(m));
     m.utime = utime;
@@ -56,13 +54,11 @@ static int encode_state(int64_t mission, int robot_id, int64_t utime, const doub
     return n;
 }
 
-static void decode_cmd(armchair_robot_cmd_t *c)
-{
+static void decode_cmd(armchair_robot_cmd_t *c) {
     assert_true(armchair_robot_cmd_t_decode(g_node.core.cmd_buf, 0, g_node.core.cmd_len, c) > 0);
 }
 
-static void test_init_and_channels(void **st)
-{
+static void test_init_and_channels(void **st) {
     (void)st;
     assert_int_equal(arm_node_init(&g_node, NULL, 0, NULL), ARM_ERR_RANGE);
     assert_int_equal(arm_node_init(&g_node, NULL, 7, NULL), ARM_OK);
@@ -74,8 +70,7 @@ static void test_init_and_channels(void **st)
 }
 
 /* The first plan of a mission arrives before its first robot state (lockstep order). */
-static void test_one_command_per_state_and_pending_first_plan(void **st)
-{
+static void test_one_command_per_state_and_pending_first_plan(void **st) {
     (void)st;
     assert_int_equal(arm_node_init(&g_node, NULL, 2, NULL), ARM_OK);
     g_node.log = NULL;
@@ -111,8 +106,7 @@ static void test_one_command_per_state_and_pending_first_plan(void **st)
 /* Real-time order: the state of substep (1, 0) is answered on plan 0; plan 1 comes after
  * it and acts at once: that state is answered again on plan 1 (same utime, plan_utime of
  * plan 1). In lockstep order (plan 2 before the states of step 2) nothing extra goes out. */
-static void test_late_plan_acts_on_the_latest_state(void **st)
-{
+static void test_late_plan_acts_on_the_latest_state(void **st) {
     (void)st;
     assert_int_equal(arm_node_init(&g_node, NULL, 2, NULL), ARM_OK);
     g_node.log = NULL;
@@ -146,8 +140,7 @@ static void test_late_plan_acts_on_the_latest_state(void **st)
     arm_node_cleanup(&g_node);
 }
 
-static void test_garbage_and_foreign_messages_are_counted(void **st)
-{
+static void test_garbage_and_foreign_messages_are_counted(void **st) {
     (void)st;
     assert_int_equal(arm_node_init(&g_node, NULL, 1, NULL), ARM_OK);
     g_node.log = NULL;
@@ -197,8 +190,7 @@ static void test_garbage_and_foreign_messages_are_counted(void **st)
     arm_node_cleanup(&g_node);
 }
 
-static void test_new_mission_resets(void **st)
-{
+static void test_new_mission_resets(void **st) {
     (void)st;
     assert_int_equal(arm_node_init(&g_node, NULL, 1, NULL), ARM_OK);
     g_node.log = NULL;
@@ -246,22 +238,19 @@ typedef struct cmd_log {
     armchair_robot_cmd_t last;
 } cmd_log_t;
 
-static void on_cmd(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
-{
+static void on_cmd(const lcm_recv_buf_t *rbuf, const char *channel, void *user) {
     (void)channel;
     cmd_log_t *log = user;
     assert_true(armchair_robot_cmd_t_decode(rbuf->data, 0, (int)rbuf->data_size, &log->last) > 0);
     log->n++;
 }
 
-static void drain(lcm_t *lcm)
-{
+static void drain(lcm_t *lcm) {
     for (int i = 0; i < 100 && lcm_handle_timeout(lcm, 10) > 0; i++)
         ;
 }
 
-static void test_round_trip_over_memq(void **st)
-{
+static void test_round_trip_over_memq(void **st) {
     (void)st;
     lcm_t *lcm = lcm_create("memq://");
     assert_non_null(lcm);
@@ -304,11 +293,11 @@ typedef struct signed_log {
     armchair_robot_cmd_t last;
 } signed_log_t;
 
-static void on_signed_cmd(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
-{
+static void on_signed_cmd(const lcm_recv_buf_t *rbuf, const char *channel, void *user) {
     signed_log_t *log = user;
     size_t plen = 0;
-    if (arm_msg_auth_recv(log->sim, channel, rbuf->data, rbuf->data_size, &plen, NULL) != ARM_AUTH_OK) {
+    if (arm_msg_auth_recv(log->sim, channel, rbuf->data, rbuf->data_size, &plen, NULL) !=
+        ARM_AUTH_OK) {
         log->refused++;
         return;
     }
@@ -316,8 +305,7 @@ static void on_signed_cmd(const lcm_recv_buf_t *rbuf, const char *channel, void 
     log->n++;
 }
 
-static void endpoint(arm_msg_auth_t *a, const char *key_path, int sender)
-{
+static void endpoint(arm_msg_auth_t *a, const char *key_path, int sender) {
     arm_msg_auth_settings_t s;
     arm_msg_auth_default_settings(&s);
     s.key_path = key_path;
@@ -325,8 +313,7 @@ static void endpoint(arm_msg_auth_t *a, const char *key_path, int sender)
     assert_int_equal(arm_msg_auth_init(a, &s, sender, err, sizeof err), ARM_OK);
 }
 
-static void test_signed_node_obeys_only_signed_fresh_messages(void **st)
-{
+static void test_signed_node_obeys_only_signed_fresh_messages(void **st) {
     (void)st;
     static arm_msg_auth_t sim, planner, robot;
     static uint8_t sent[65536 + ARM_AUTH_TRAILER_BYTES];
@@ -361,7 +348,8 @@ static void test_signed_node_obeys_only_signed_fresh_messages(void **st)
     memset(&other, 7, sizeof other);
     arm_auth_signer_t forger;
     arm_auth_signer_init(&forger, &other, ARM_AUTH_SENDER_PLANNER);
-    int m = arm_auth_sign(&forger, ARM_CHAN_PLAN, g_buf, (size_t)n, sizeof g_buf, arm_auth_wall_us());
+    int m =
+        arm_auth_sign(&forger, ARM_CHAN_PLAN, g_buf, (size_t)n, sizeof g_buf, arm_auth_wall_us());
     assert_int_equal(lcm_publish(lcm, ARM_CHAN_PLAN, g_buf, (unsigned)m), 0);
     drain(lcm);
     assert_int_equal(g_node.auth_refused, 2);
@@ -396,7 +384,7 @@ static void test_signed_node_obeys_only_signed_fresh_messages(void **st)
     drain(lcm);
     assert_int_equal(g_node.core.stats.repeats, 1);
     assert_int_equal(log.n, 2);
-    assert_int_equal(log.refused, 0); /* the repeated command is sealed again */
+    assert_int_equal(log.refused, 0);            /* the repeated command is sealed again */
     assert_int_equal(log.last.rejected_msgs, 2); /* the first answer's bytes: missing, bad_mac */
 
     lcm_unsubscribe(lcm, sub);
@@ -407,8 +395,7 @@ static void test_signed_node_obeys_only_signed_fresh_messages(void **st)
     arm_msg_auth_destroy(&robot);
 }
 
-int main(void)
-{
+int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_init_and_channels),
         cmocka_unit_test(test_one_command_per_state_and_pending_first_plan),

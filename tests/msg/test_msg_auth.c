@@ -19,28 +19,24 @@
 
 static char g_key_path[64];
 
-static int make_key(void **state)
-{
+static int make_key(void **state) {
     (void)state;
     snprintf(g_key_path, sizeof g_key_path, "/tmp/arm_test_msg_auth_XXXXXX");
     int fd = mkstemp(g_key_path);
-    if (fd < 0)
-        return -1;
+    if (fd < 0) return -1;
     const char *hex = "00112233445566778899aabbccddeeff00112233445566778899aabbccddeeff\n";
     ssize_t n = write(fd, hex, strlen(hex));
     close(fd);
     return n == (ssize_t)strlen(hex) && chmod(g_key_path, 0600) == 0 ? 0 : -1;
 }
 
-static int drop_key(void **state)
-{
+static int drop_key(void **state) {
     (void)state;
     unlink(g_key_path);
     return 0;
 }
 
-static void signed_endpoint(arm_msg_auth_t *a, int sender, bool replay)
-{
+static void signed_endpoint(arm_msg_auth_t *a, int sender, bool replay) {
     arm_msg_auth_settings_t s;
     arm_msg_auth_default_settings(&s);
     s.key_path = g_key_path;
@@ -49,8 +45,7 @@ static void signed_endpoint(arm_msg_auth_t *a, int sender, bool replay)
     assert_int_equal(arm_msg_auth_init(a, &s, sender, err, sizeof err), ARM_OK);
 }
 
-static void test_neither_key_nor_insecure_is_a_usage_error(void **state)
-{
+static void test_neither_key_nor_insecure_is_a_usage_error(void **state) {
     (void)state;
     arm_msg_auth_settings_t s;
     arm_msg_auth_default_settings(&s);
@@ -68,11 +63,11 @@ static void test_neither_key_nor_insecure_is_a_usage_error(void **state)
     assert_int_equal(arm_msg_auth_validate_settings(&s, err, sizeof err), ARM_ERR_INVALID);
 }
 
-static void test_cli_options_take_key_insecure_and_replay_only(void **state)
-{
+static void test_cli_options_take_key_insecure_and_replay_only(void **state) {
     (void)state;
     /* through the shared parser, as every program reads them */
-    static const struct option opts[] = { ARM_MSG_AUTH_CLI_OPTIONS, ARM_MSG_AUTH_CLI_REPLAY,
+    static const struct option opts[] = { ARM_MSG_AUTH_CLI_OPTIONS,
+                                          ARM_MSG_AUTH_CLI_REPLAY,
                                           { "other", no_argument, NULL, 300 },
                                           { NULL, 0, NULL, 0 } };
     char *argv[] = { "prog", "--key", "k.key", "--insecure", "--replay", "--other", NULL };
@@ -100,8 +95,7 @@ static void test_cli_options_take_key_insecure_and_replay_only(void **state)
     assert_null(s.key_path);
 }
 
-static void test_a_key_file_others_can_read_stops_init(void **state)
-{
+static void test_a_key_file_others_can_read_stops_init(void **state) {
     (void)state;
     assert_int_equal(chmod(g_key_path, 0644), 0);
     arm_msg_auth_settings_t s;
@@ -115,8 +109,7 @@ static void test_a_key_file_others_can_read_stops_init(void **state)
     assert_int_equal(chmod(g_key_path, 0600), 0);
 }
 
-static void test_signed_planner_to_signed_firmware_is_accepted_once(void **state)
-{
+static void test_signed_planner_to_signed_firmware_is_accepted_once(void **state) {
     (void)state;
     static arm_msg_auth_t planner, firmware;
     signed_endpoint(&planner, ARM_AUTH_SENDER_PLANNER, false);
@@ -125,13 +118,15 @@ static void test_signed_planner_to_signed_firmware_is_accepted_once(void **state
     int n = arm_msg_auth_seal(&planner, "PLAN", buf, 6, sizeof buf);
     assert_int_equal(n, 6 + ARM_AUTH_TRAILER_BYTES);
     size_t plen = 0;
-    assert_int_equal(arm_msg_auth_recv(&firmware, "PLAN", buf, (size_t)n, &plen, NULL), ARM_AUTH_OK);
+    assert_int_equal(arm_msg_auth_recv(&firmware, "PLAN", buf, (size_t)n, &plen, NULL),
+                     ARM_AUTH_OK);
     assert_int_equal(plen, 6);
     assert_int_equal(arm_msg_auth_recv(&firmware, "PLAN", buf, (size_t)n, &plen, NULL),
                      ARM_AUTH_REPLAYED);
     /* a repeat is sealed again: a new counter, accepted */
     n = arm_msg_auth_seal(&planner, "PLAN", buf, 6, sizeof buf);
-    assert_int_equal(arm_msg_auth_recv(&firmware, "PLAN", buf, (size_t)n, &plen, NULL), ARM_AUTH_OK);
+    assert_int_equal(arm_msg_auth_recv(&firmware, "PLAN", buf, (size_t)n, &plen, NULL),
+                     ARM_AUTH_OK);
     /* the firmware's own id on PLAN: not the channel's sender */
     n = arm_msg_auth_seal(&firmware, "PLAN", buf, 6, sizeof buf);
     assert_int_equal(arm_msg_auth_recv(&planner, "PLAN", buf, (size_t)n, &plen, NULL),
@@ -140,8 +135,7 @@ static void test_signed_planner_to_signed_firmware_is_accepted_once(void **state
     assert_int_equal(firmware.verifier.counts[ARM_AUTH_OK], 2);
 }
 
-static void test_unsigned_messages_are_missing_when_signed(void **state)
-{
+static void test_unsigned_messages_are_missing_when_signed(void **state) {
     (void)state;
     static arm_msg_auth_t sim;
     signed_endpoint(&sim, ARM_AUTH_SENDER_SIM, false);
@@ -151,8 +145,7 @@ static void test_unsigned_messages_are_missing_when_signed(void **state)
     assert_int_equal(sim.verifier.counts[ARM_AUTH_MISSING], 1);
 }
 
-static void test_replay_mode_verifies_but_signs_nothing(void **state)
-{
+static void test_replay_mode_verifies_but_signs_nothing(void **state) {
     (void)state;
     static arm_msg_auth_t sim, replayer, firmware;
     signed_endpoint(&sim, ARM_AUTH_SENDER_SIM, false);
@@ -171,8 +164,7 @@ static void test_replay_mode_verifies_but_signs_nothing(void **state)
                      ARM_AUTH_MISSING); /* so no robot acts on it */
 }
 
-static void test_insecure_takes_everything_unchecked_and_says_so(void **state)
-{
+static void test_insecure_takes_everything_unchecked_and_says_so(void **state) {
     (void)state;
     arm_msg_auth_settings_t s;
     arm_msg_auth_default_settings(&s);
@@ -194,8 +186,7 @@ static void test_insecure_takes_everything_unchecked_and_says_so(void **state)
     assert_non_null(strstr(line, "insecure"));
 }
 
-static void test_json_and_line_count_each_reason(void **state)
-{
+static void test_json_and_line_count_each_reason(void **state) {
     (void)state;
     static arm_msg_auth_t sim;
     signed_endpoint(&sim, ARM_AUTH_SENDER_SIM, false);
@@ -211,8 +202,7 @@ static void test_json_and_line_count_each_reason(void **state)
     assert_non_null(strstr(line, "auth signed: accepted 0, refused missing 2"));
 }
 
-static void test_seal_needs_room_for_the_trailer(void **state)
-{
+static void test_seal_needs_room_for_the_trailer(void **state) {
     (void)state;
     static arm_msg_auth_t sim;
     signed_endpoint(&sim, ARM_AUTH_SENDER_SIM, false);
@@ -220,8 +210,7 @@ static void test_seal_needs_room_for_the_trailer(void **state)
     assert_int_equal(arm_msg_auth_seal(&sim, "TEAM_STATE", buf, 10, sizeof buf), ARM_ERR_CAPACITY);
 }
 
-int main(void)
-{
+int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_neither_key_nor_insecure_is_a_usage_error),
         cmocka_unit_test(test_cli_options_take_key_insecure_and_replay_only),

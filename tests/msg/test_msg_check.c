@@ -149,26 +149,24 @@ static void test_summary_wire(void **state) {
     uint8_t b[512];
     size_t n = put_summary(b, 4, "env", 4);
     assert_true(arm_check_summary_wire(b, n));
-    assert_false(arm_check_summary_wire(b, n - 1));   /* an int32 short */
+    assert_false(arm_check_summary_wire(b, n - 1)); /* an int32 short */
     assert_false(arm_check_summary_wire(NULL, n));
-    n = put_summary(b, -7, "env", 4);                 /* F1: negative length */
+    n = put_summary(b, -7, "env", 4); /* F1: negative length */
     assert_false(arm_check_summary_wire(b, n));
-    n = put_summary(b, 0, "", 0);                     /* F2: empty, no NUL */
+    n = put_summary(b, 0, "", 0); /* F2: empty, no NUL */
     assert_false(arm_check_summary_wire(b, n));
-    n = put_summary(b, 4, "envX", 4);                 /* F2: NUL missing */
+    n = put_summary(b, 4, "envX", 4); /* F2: NUL missing */
     assert_false(arm_check_summary_wire(b, n));
-    n = put_summary(b, 4, "e\0v", 4);                /* a NUL inside */
+    n = put_summary(b, 4, "e\0v", 4); /* a NUL inside */
     assert_false(arm_check_summary_wire(b, n));
-    n = put_summary(b, INT32_MAX, "env", 4);          /* F3: 2 GiB announced */
+    n = put_summary(b, INT32_MAX, "env", 4); /* F3: 2 GiB announced */
     assert_false(arm_check_summary_wire(b, n));
 }
 
 int main(void) {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_robot_cmd),
-        cmocka_unit_test(test_plan),
-        cmocka_unit_test(test_team_state),
-        cmocka_unit_test(test_robot_state),
+        cmocka_unit_test(test_robot_cmd),    cmocka_unit_test(test_plan),
+        cmocka_unit_test(test_team_state),   cmocka_unit_test(test_robot_state),
         cmocka_unit_test(test_summary_wire),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -13,16 +13,14 @@
 static char g_why[160];
 
 /* Any team size (as the firmware converts), with the reason kept. */
-static int from_lcm(const armchair_plan_t *m, arm_plan_t *out)
-{
+static int from_lcm(const armchair_plan_t *m, arm_plan_t *out) {
     return arm_plan_from_lcm(m, 0, out, g_why, sizeof g_why);
 }
 
 static armchair_plan_t g_msg;
 static arm_plan_t g_out;
 
-static void fill_msg(armchair_plan_t *m)
-{
+static void fill_msg(armchair_plan_t *m) {
     memset(m, 0, sizeof(*m));
     m->utime = 3000000;
     m->mission_id = 42;
@@ -58,8 +56,7 @@ static void fill_msg(armchair_plan_t *m)
     m->solve_ms = 12.5;
 }
 
-static void test_converts_a_valid_plan(void **st)
-{
+static void test_converts_a_valid_plan(void **st) {
     (void)st;
     fill_msg(&g_msg);
     assert_int_equal(from_lcm(&g_msg, &g_out), ARM_OK);
@@ -87,8 +84,7 @@ static void test_converts_a_valid_plan(void **st)
     assert_true(g_out.sampled_only);
 }
 
-static void test_rejects_counts_beyond_capacity(void **st)
-{
+static void test_rejects_counts_beyond_capacity(void **st) {
     (void)st;
     fill_msg(&g_msg);
     g_msg.n_robots = ARM_MAX_ROBOTS + 1;
@@ -110,8 +106,7 @@ static void test_rejects_counts_beyond_capacity(void **st)
     assert_int_equal(from_lcm(&g_msg, &g_out), ARM_ERR_CAPACITY);
 }
 
-static void test_rejects_non_finite_values(void **st)
-{
+static void test_rejects_non_finite_values(void **st) {
     (void)st;
     fill_msg(&g_msg);
     g_msg.robot_x[0][5][2] = NAN;
@@ -133,8 +128,7 @@ static void test_rejects_non_finite_values(void **st)
     assert_true(g_out.x[0][6][0] == 0.0);
 }
 
-static void test_rejects_out_of_range_fields(void **st)
-{
+static void test_rejects_out_of_range_fields(void **st) {
     (void)st;
     fill_msg(&g_msg);
     g_msg.utime = -1;
@@ -160,14 +154,11 @@ static void test_rejects_out_of_range_fields(void **st)
     assert_int_equal(from_lcm(&g_msg, NULL), ARM_ERR_INVALID);
 }
 
-
-static void test_plan_checked_against_the_team_size_and_bounds(void **st)
-{
+static void test_plan_checked_against_the_team_size_and_bounds(void **st) {
     (void)st;
     fill_msg(&g_msg);
     assert_int_equal(arm_plan_from_lcm(&g_msg, 2, &g_out, g_why, sizeof g_why), ARM_OK);
-    assert_int_equal(arm_plan_from_lcm(&g_msg, 3, &g_out, g_why, sizeof g_why),
-                     ARM_ERR_CAPACITY);
+    assert_int_equal(arm_plan_from_lcm(&g_msg, 3, &g_out, g_why, sizeof g_why), ARM_ERR_CAPACITY);
     assert_non_null(strstr(g_why, "2 robots, expected 3"));
     fill_msg(&g_msg);
     g_msg.robot_x[1][2][1] = 2e3; /* finite but absurd: the shared bound */
@@ -278,8 +269,7 @@ static void test_plan_round_trips_through_lcm(void **st) {
     armchair_plan_t_decode_cleanup(&back);
 }
 
-int main(void)
-{
+int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_converts_a_valid_plan),
         cmocka_unit_test(test_rejects_counts_beyond_capacity),

@@ -16,8 +16,8 @@ static void test_own_and_foreign(void **state) {
     assert_false(arm_msg_echo_is_own(&e, a, sizeof a));
     arm_msg_echo_note(&e, a, sizeof a);
     assert_true(arm_msg_echo_is_own(&e, a, sizeof a));
-    assert_false(arm_msg_echo_is_own(&e, b, sizeof b));      /* one byte differs */
-    assert_false(arm_msg_echo_is_own(&e, a, sizeof a - 1));  /* a prefix */
+    assert_false(arm_msg_echo_is_own(&e, b, sizeof b));     /* one byte differs */
+    assert_false(arm_msg_echo_is_own(&e, a, sizeof a - 1)); /* a prefix */
 }
 
 static void test_ring_forgets_the_oldest(void **state) {
@@ -25,12 +25,9 @@ static void test_ring_forgets_the_oldest(void **state) {
     static arm_msg_echo_t e;
     arm_msg_echo_reset(&e);
     uint32_t k;
-    for (k = 0; k < ARM_MSG_ECHO_N + 10; k++)
-        arm_msg_echo_note(&e, &k, sizeof k);
-    for (k = 0; k < 10; k++)
-        assert_false(arm_msg_echo_is_own(&e, &k, sizeof k));
-    for (k = 10; k < ARM_MSG_ECHO_N + 10; k++)
-        assert_true(arm_msg_echo_is_own(&e, &k, sizeof k));
+    for (k = 0; k < ARM_MSG_ECHO_N + 10; k++) arm_msg_echo_note(&e, &k, sizeof k);
+    for (k = 0; k < 10; k++) assert_false(arm_msg_echo_is_own(&e, &k, sizeof k));
+    for (k = 10; k < ARM_MSG_ECHO_N + 10; k++) assert_true(arm_msg_echo_is_own(&e, &k, sizeof k));
 }
 
 int main(void) {

@@ -33,7 +33,8 @@ static inline int fx_load_table(arm_policy_table_t *t, const arm_scenario_t *s) 
 /* A hand-made table over the scenario: 0.6 on pick(cell, rem), 0.1 elsewhere. probs must
  * hold 2^n_t * 49 * 5 floats. */
 typedef int (*fx_pick_fn)(const arm_mdp_env_t *e, arm_cell_t c, uint32_t rem);
-static inline arm_policy_table_t fx_make_table(const arm_scenario_t *s, fx_pick_fn pick, float *probs) {
+static inline arm_policy_table_t fx_make_table(const arm_scenario_t *s, fx_pick_fn pick,
+                                               float *probs) {
     arm_mdp_env_t e;
     arm_mdp_env_from_scenario(&e, s);
     for (uint32_t m = 0; m < (1u << s->n_targets); m++)

@@ -369,7 +369,8 @@ static void walk_across_the_human(fixture_t *f) {
 static int human_msgs_between(const arm_check_report_t *rep, const char *what) {
     int n = 0;
     for (int k = 0; k < rep->n_msgs; k++)
-        n += strstr(rep->msg[k], "human safety") == rep->msg[k] && strstr(rep->msg[k], what) != NULL;
+        n +=
+            strstr(rep->msg[k], "human safety") == rep->msg[k] && strstr(rep->msg[k], what) != NULL;
     return n;
 }
 
@@ -444,7 +445,8 @@ static void test_continuous_obstacle_corner_cut(void **state) {
     int rc = check_continuous(f, true);
     assert_only(&f->rep, rc, ARM_CHECK_OBSTACLE);
     assert_int_equal(f->rep.count[ARM_CHECK_OBSTACLE], 1);
-    assert_true(f->rep.worst[ARM_CHECK_OBSTACLE] > 0.08 && f->rep.worst[ARM_CHECK_OBSTACLE] < 0.0834);
+    assert_true(f->rep.worst[ARM_CHECK_OBSTACLE] > 0.08 &&
+                f->rep.worst[ARM_CHECK_OBSTACLE] < 0.0834);
     assert_non_null(strstr(f->rep.first, "between steps 0 and 1"));
 }
 
@@ -633,8 +635,8 @@ static void test_objective_mismatch(void **state) {
 
 static void test_safety_ignores_milp_only_families(void **state) {
     fixture_t *f = *state;
-    f->scn.params.comm_radius_m = 3.0;  /* disconnected */
-    f->plan.objective = 123;            /* wrong objective */
+    f->scn.params.comm_radius_m = 3.0; /* disconnected */
+    f->plan.objective = 123;           /* wrong objective */
     f->plan.status = ARM_PLAN_FALLBACK_BRAKE;
     assert_clean(f, arm_check_plan_safety(&f->scn, &f->team, &f->plan, &f->rep));
     assert_near(f->rep.objective_recomputed, 0.07, 1e-12);

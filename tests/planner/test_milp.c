@@ -22,7 +22,8 @@ static int setup(void **st) {
 }
 
 static arm_milp_opts_t opts(void) {
-    arm_milp_opts_t o = { ARM_CONN_CUTS, 0.02, 0.05, true, true, true, true, false, true, false, false, false, false, true, 0, true };
+    arm_milp_opts_t o = { ARM_CONN_CUTS, 0.02,  0.05,  true,  true,  true, true, false,
+                          true,          false, false, false, false, true, 0,    true };
     return o;
 }
 
@@ -41,7 +42,8 @@ static arm_milp_limits_t limits(void) {
 }
 
 /* Problem with the human standing on cell (hc, hr), robots at rest at the given points. */
-static arm_milp_problem_t problem(int n, const double (*xy)[2], int N, int hc, int hr, uint32_t targets) {
+static arm_milp_problem_t problem(int n, const double (*xy)[2], int N, int hc, int hr,
+                                  uint32_t targets) {
     arm_milp_problem_t p;
     memset(&p, 0, sizeof p);
     p.scn = &scn;
@@ -141,7 +143,8 @@ static void test_obstacle_is_avoided_at_every_instant(void **st) {
     solve(&p, opts(), &sol);
     assert_int_equal(sol.target_robot[2], 0);
     arm_box_t bar = { 2 - 0.25, 3 + 0.25, 1 - 0.25, 3 + 0.25 };
-    for (int l = 1; l <= 4; l++) assert_false(arm_geom_box_interior(bar, sol.x[0][l][0], sol.x[0][l][2], 1e-7));
+    for (int l = 1; l <= 4; l++)
+        assert_false(arm_geom_box_interior(bar, sol.x[0][l][0], sol.x[0][l][2], 1e-7));
 }
 
 static void test_robots_keep_their_separation(void **st) {
@@ -170,7 +173,8 @@ static void test_robot_stays_out_of_the_human_safety_box(void **st) {
     arm_milp_problem_t p = problem(1, xy, 3, 3, 3, 1u << 2);
     solve(&p, opts(), &sol);
     arm_box_t hb = arm_geom_human_safety_box(&scn.params, 3.5, 3.5);
-    for (int l = 1; l <= 3; l++) assert_false(arm_geom_box_interior(hb, sol.x[0][l][0], sol.x[0][l][2], 1e-7));
+    for (int l = 1; l <= 3; l++)
+        assert_false(arm_geom_box_interior(hb, sol.x[0][l][0], sol.x[0][l][2], 1e-7));
     /* (3,2) is reachable only along its bottom strip, below the box. */
     if (sol.target_robot[2] == 0) assert_true(sol.x[0][sol.target_step[2]][2] <= hb.ymin + 1e-7);
 }
@@ -185,7 +189,8 @@ static void test_connectivity_keeps_a_robot_linked_to_the_human(void **st) {
     arm_octagon_t hl;
     arm_geom_human_link_region(&scn.params, &hl);
     for (int l = 1; l <= 4; l++)
-        assert_true(arm_geom_octagon_contains(&hl, sol.x[0][l][0] - 0.5, sol.x[0][l][2] - 5.5, 1e-7));
+        assert_true(
+            arm_geom_octagon_contains(&hl, sol.x[0][l][0] - 0.5, sol.x[0][l][2] - 5.5, 1e-7));
     /* Without connectivity it goes. */
     arm_milp_opts_t o = opts();
     o.with_connectivity = false;
@@ -250,14 +255,14 @@ static void test_incumbent_is_checked_and_used(void **st) {
     }
     arm_milp_limits_t l = limits();
     /* Holding still is feasible: accepted. */
-    assert_true(arm_milp_set_incumbent(m, (const double(*)[ARM_MAX_HORIZON + 1][4])x,
+    assert_true(arm_milp_set_incumbent(m, (const double(*)[ARM_MAX_HORIZON + 1][4]) x,
                                        (const double(*)[ARM_MAX_HORIZON][2])u, false, &l));
     /* A point inside the obstacle bar is refused without repair. */
     for (int q = 1; q <= 3; q++) x[0][q][0] = 2.5, x[0][q][2] = 1.5;
-    assert_false(arm_milp_set_incumbent(m, (const double(*)[ARM_MAX_HORIZON + 1][4])x,
+    assert_false(arm_milp_set_incumbent(m, (const double(*)[ARM_MAX_HORIZON + 1][4]) x,
                                         (const double(*)[ARM_MAX_HORIZON][2])u, false, &l));
     for (int q = 1; q <= 3; q++) x[0][q][0] = 2.5, x[0][q][2] = 0.5;
-    assert_true(arm_milp_set_incumbent(m, (const double(*)[ARM_MAX_HORIZON + 1][4])x,
+    assert_true(arm_milp_set_incumbent(m, (const double(*)[ARM_MAX_HORIZON + 1][4]) x,
                                        (const double(*)[ARM_MAX_HORIZON][2])u, false, &l));
     assert_int_equal(arm_milp_solve(m, &l, &sol), ARM_OK);
     assert_true(sol.used_incumbent);
@@ -294,7 +299,8 @@ static double path_overlap(const arm_milp_solution_t *s, int i, int j) {
                 int q = r == 0 ? i : j;
                 if (q < 0) continue;
                 for (int a = 0; a < 2; a++)
-                    p[r][a] = s->x[q][l][2 * a] + s->x[q][l][2 * a + 1] * t + 0.5 * s->u[q][l][a] * t * t;
+                    p[r][a] =
+                        s->x[q][l][2 * a] + s->x[q][l][2 * a + 1] * t + 0.5 * s->u[q][l][a] * t * t;
             }
             if (j < 0) {
                 for (int q = 0; q < nr; q++) {
@@ -414,7 +420,8 @@ static void test_continuous_keeps_the_midpoint_control_point_in_the_arena(void *
         assert_true(p1 >= 0.25 - 1e-7);
         for (int k = 0; k <= 100; k++) {
             double t = k / 100.0;
-            assert_true(sol.x[0][l][0] + sol.x[0][l][1] * t + 0.5 * sol.u[0][l][0] * t * t >= 0.25 - 1e-7);
+            assert_true(sol.x[0][l][0] + sol.x[0][l][1] * t + 0.5 * sol.u[0][l][0] * t * t >=
+                        0.25 - 1e-7);
         }
     }
     assert_true(fabs(sol.x[0][4][0] - 0.25) < 1e-6); /* at the wall in the end */
@@ -439,7 +446,8 @@ static double segment0_excess(const arm_milp_solution_t *so, int axis, double co
     double worst = -INFINITY;
     for (int k = 0; k <= 200; k++) {
         double t = k / 200.0;
-        double q = so->x[0][0][2 * axis] + so->x[0][0][2 * axis + 1] * t + 0.5 * so->u[0][0][axis] * t * t;
+        double q =
+            so->x[0][0][2 * axis] + so->x[0][0][2 * axis + 1] * t + 0.5 * so->u[0][0][axis] * t * t;
         worst = fmax(worst, coef * q - beta);
     }
     return worst;
@@ -532,7 +540,8 @@ static void test_soft_overlap_with_the_human_box(void **st) {
     p.horizon = 2; /* 2 steps: it can stop and go back out */
     solve(&p, o, &sol);
     assert_int_equal(sol.result, ARM_MILP_OPTIMAL);
-    assert_true(sol.x[0][2][0] >= 0.5 + 1.455 + 0.02 - 1e-6 || sol.x[0][2][2] >= 0.5 + 1.395 + 0.02 - 1e-6);
+    assert_true(sol.x[0][2][0] >= 0.5 + 1.455 + 0.02 - 1e-6 ||
+                sol.x[0][2][2] >= 0.5 + 1.395 + 0.02 - 1e-6);
 }
 
 /* The workspace of the largest instance (9 robots, horizon 40, every target, the human

@@ -19,7 +19,8 @@ static void settings_for_tests(arm_planner_settings_t *s) {
     s->deterministic = true; /* results independent of the sanitizer's slowness */
 }
 
-static void assert_checked(const arm_scenario_t *s, const arm_team_state_t *t, const arm_plan_t *p) {
+static void assert_checked(const arm_scenario_t *s, const arm_team_state_t *t,
+                           const arm_plan_t *p) {
     arm_check_report_t rep;
     int rc = arm_check_plan(s, t, p, &rep);
     if (rc != ARM_OK) fail_msg("checker: %d violations, first: %s", rep.n_violations, rep.first);
@@ -28,7 +29,8 @@ static void assert_checked(const arm_scenario_t *s, const arm_team_state_t *t, c
 static void assert_safe(const arm_scenario_t *s, const arm_team_state_t *t, const arm_plan_t *p) {
     arm_check_report_t rep;
     int rc = arm_check_plan_safety(s, t, p, &rep);
-    if (rc != ARM_OK) fail_msg("safety checker: %d violations, first: %s", rep.n_violations, rep.first);
+    if (rc != ARM_OK)
+        fail_msg("safety checker: %d violations, first: %s", rep.n_violations, rep.first);
 }
 
 /* The safety check between the sampling instants too (the MILP-made fallbacks: shifted,
@@ -38,7 +40,9 @@ static void assert_safe_continuous(const arm_scenario_t *s, const arm_team_state
     arm_check_report_t rep;
     arm_check_opts_t o = { .continuous = true };
     int rc = arm_check_plan_safety_opts(s, t, p, &o, &rep);
-    if (rc != ARM_OK) fail_msg("safety checker (continuous): %d violations, first: %s", rep.n_violations, rep.first);
+    if (rc != ARM_OK)
+        fail_msg("safety checker (continuous): %d violations, first: %s", rep.n_violations,
+                 rep.first);
 }
 
 static bool all_finite(const arm_plan_t *p) {
@@ -125,8 +129,7 @@ static void test_stop_flag_ends_the_search(void **st) {
     arm_team_state_t team = fx_start_state(&s, 3);
     assert_int_equal(arm_planner_step(p, &team, &plan), ARM_OK);
     assert_true(plan.nodes <= 1);
-    if (!solved(&plan))
-        assert_safe(&s, &team, &plan);
+    if (!solved(&plan)) assert_safe(&s, &team, &plan);
     arm_planner_destroy(p);
     arm_policy_table_destroy(&t);
 }
@@ -313,7 +316,7 @@ static void test_bad_team_states_are_rejected_counted_and_answered_safely(void *
     assert_int_equal(arm_planner_step(p, &team, &plan), ARM_OK);
     assert_int_equal(plan.status, ARM_PLAN_REJECTED_INPUT);
     assert_int_equal(plan.horizon, 0);
-    assert_true(all_finite(&plan)); /* the firmware rejects a plan with NaN */
+    assert_true(all_finite(&plan));      /* the firmware rejects a plan with NaN */
     assert_true(plan.x[1][0][3] == 0.0); /* no state accepted yet: 0 */
     assert_int_equal(arm_planner_rejected_count(p), 1);
     assert_non_null(strstr(arm_planner_last_reject(p), "not finite"));
@@ -367,9 +370,9 @@ static void test_nan_state_hold_uses_the_last_valid_state(void **st) {
     assert_int_equal(plan.status, ARM_PLAN_REJECTED_INPUT);
     assert_int_equal(plan.horizon, 0);
     assert_true(all_finite(&plan));
-    assert_true(plan.x[0][0][0] == 2.7);        /* measured */
-    assert_true(plan.x[0][0][1] == 0.3);        /* last valid */
-    assert_true(plan.x[1][0][2] == 2.5);        /* last valid: robot 2 starts on (0, 2) */
+    assert_true(plan.x[0][0][0] == 2.7); /* measured */
+    assert_true(plan.x[0][0][1] == 0.3); /* last valid */
+    assert_true(plan.x[1][0][2] == 2.5); /* last valid: robot 2 starts on (0, 2) */
     assert_safe(&s, &team, &plan);
     /* a wrong robot count: a finite hold as well */
     team = fx_start_state(&s, 2);
@@ -459,7 +462,8 @@ static void test_brake_from_overlapping_robots_does_not_deepen_the_overlap(void 
     assert_int_equal(plan.status, ARM_PLAN_FALLBACK_BRAKE);
     assert_safe(&s, &team, &plan);
     for (int l = 1; l <= plan.horizon; l++)
-        assert_true(fmax(fabs(plan.x[0][l][0] - plan.x[1][l][0]), fabs(plan.x[0][l][2] - plan.x[1][l][2])) >= 0.2 - 1e-6);
+        assert_true(fmax(fabs(plan.x[0][l][0] - plan.x[1][l][0]),
+                         fabs(plan.x[0][l][2] - plan.x[1][l][2])) >= 0.2 - 1e-6);
     arm_planner_destroy(p);
     arm_policy_table_destroy(&t);
 }
@@ -482,7 +486,8 @@ static void test_analytic_brake_stays_inside_the_arena(void **st) {
     for (int l = 0; l < plan.horizon; l++)
         for (int k = 0; k <= 100; k++) {
             double tt = k / 100.0;
-            assert_true(plan.x[0][l][2] + plan.x[0][l][3] * tt + 0.5 * plan.u[0][l][1] * tt * tt <= 6.75 + 1e-9);
+            assert_true(plan.x[0][l][2] + plan.x[0][l][3] * tt + 0.5 * plan.u[0][l][1] * tt * tt <=
+                        6.75 + 1e-9);
         }
     arm_planner_destroy(p);
     arm_policy_table_destroy(&t);
@@ -529,7 +534,8 @@ static void test_default_plan_is_guaranteed_between_instants(void **st) {
         arm_team_state_t team = fx_start_state(&s, 2);
         assert_int_equal(arm_planner_step(p, &team, &plan), ARM_OK);
         assert_true(solved(&plan));
-        assert_int_equal(plan.guarantee, pass == 0 ? ARM_GUARANTEE_CONTINUOUS : ARM_GUARANTEE_PATHS);
+        assert_int_equal(plan.guarantee,
+                         pass == 0 ? ARM_GUARANTEE_CONTINUOUS : ARM_GUARANTEE_PATHS);
         assert_checked(&s, &team, &plan); /* the checker reads the guarantee */
         arm_planner_destroy(p);
     }

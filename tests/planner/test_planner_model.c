@@ -137,7 +137,8 @@ static void test_paper_plan_links_robots_and_the_human_at_the_same_step(void **s
         for (int i = 0; i < 2; i++)
             linked |= arm_geom_octagon_contains(&ch, plan.x[i][l][0] - plan.human_pred[q][0],
                                                 plan.x[i][l][2] - plan.human_pred[q][1], tol);
-        if (!linked) fail_msg("step %d: no robot in the shrunk link region of the human at %d", l, q);
+        if (!linked)
+            fail_msg("step %d: no robot in the shrunk link region of the human at %d", l, q);
     }
     arm_planner_destroy(p);
     arm_policy_table_destroy(&t);
@@ -169,7 +170,8 @@ static void test_without_shifted_fallback_the_robots_brake(void **st) {
         team.robot_x[1][2] -= 1e-3;
         team.human_cell = (arm_cell_t){ 6, 5 };
         assert_int_equal(arm_planner_step(p, &team, &plan2), ARM_OK);
-        assert_int_equal(plan2.status, shifted ? ARM_PLAN_FALLBACK_SHIFTED : ARM_PLAN_FALLBACK_BRAKE);
+        assert_int_equal(plan2.status,
+                         shifted ? ARM_PLAN_FALLBACK_SHIFTED : ARM_PLAN_FALLBACK_BRAKE);
         if (!shifted)
             for (int i = 0; i < 2; i++) { /* at rest at the braking plan's end */
                 assert_true(fabs(plan2.x[i][plan2.horizon][1]) < 1e-6);

@@ -38,8 +38,7 @@ static bool is_milp(int status) {
     return status == ARM_PLAN_OPTIMAL || status == ARM_PLAN_FEASIBLE;
 }
 
-static void print_report(const char *what, const arm_plan_t *plan,
-                         const arm_check_report_t *rep) {
+static void print_report(const char *what, const arm_plan_t *plan, const arm_check_report_t *rep) {
     print_message("%s: status %s, N = %d, objective %.9g (recomputed %.9g), %d violation(s)\n",
                   what, arm_plan_status_name(plan->status), plan->horizon, plan->objective,
                   rep->objective_recomputed, rep->n_violations);
@@ -64,8 +63,7 @@ static void world_open(world_t *w, const char *name) {
     arm_planner_settings_t s;
     arm_planner_default_settings(&s);
     s.deterministic = true;
-    rc = arm_planner_create(&w->planner, &w->scn, w->scn.n_robots, &w->airl, &s, err,
-                            sizeof err);
+    rc = arm_planner_create(&w->planner, &w->scn, w->scn.n_robots, &w->airl, &s, err, sizeof err);
     if (rc != ARM_OK) print_error("%s\n", err);
     assert_int_equal(rc, ARM_OK);
 
@@ -89,9 +87,8 @@ static void world_close(world_t *w) {
 /* Plan for w->team and check the plan by its status. Returns the status. */
 static int plan_and_check(world_t *w, const char *what) {
     assert_int_equal(arm_planner_step(w->planner, &w->team, &w->plan), ARM_OK);
-    int rc = is_milp(w->plan.status)
-                 ? arm_check_plan(&w->scn, &w->team, &w->plan, &w->rep)
-                 : arm_check_plan_safety(&w->scn, &w->team, &w->plan, &w->rep);
+    int rc = is_milp(w->plan.status) ? arm_check_plan(&w->scn, &w->team, &w->plan, &w->rep)
+                                     : arm_check_plan_safety(&w->scn, &w->team, &w->plan, &w->rep);
     if (rc != ARM_OK || getenv("ARM_CHECK_VERBOSE")) print_report(what, &w->plan, &w->rep);
     assert_int_equal(rc, ARM_OK);
     return w->plan.status;
@@ -225,7 +222,8 @@ static uint32_t human_takes_all_set(const world_t *w) {
     for (int it = 0; it < 2 * ARM_MAX_TARGETS; it++) {
         arm_prediction_t pr;
         assert_int_equal(arm_predict_human(&env, &w->airl, w->team.human_cell, r,
-                                           w->scn.params.horizon_max, ARM_PRED_LOOP_SKIP_STAYS, &pr),
+                                           w->scn.params.horizon_max, ARM_PRED_LOOP_SKIP_STAYS,
+                                           &pr),
                          ARM_OK);
         if (pr.taken == r) return r;
         r = pr.taken;
@@ -279,8 +277,8 @@ static void test_infeasible_after_human_jump_is_safe(void **state) {
     advance(&w);
     w.team.human_cell = (arm_cell_t){ 0, 6 };
     int status = plan_and_check(&w, "after the jump");
-    if (getenv("ARM_CHECK_VERBOSE")) print_message("after the jump: %s\n",
-                                                   arm_plan_status_name(status));
+    if (getenv("ARM_CHECK_VERBOSE"))
+        print_message("after the jump: %s\n", arm_plan_status_name(status));
     assert_true(status == ARM_PLAN_FALLBACK_SHIFTED || status == ARM_PLAN_FALLBACK_BRAKE ||
                 is_milp(status));
     world_close(&w);

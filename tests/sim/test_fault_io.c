@@ -25,9 +25,9 @@
 #include "sim/mission.h"
 #include "msg/msg_convert.h"
 
-#define SCN_PATH "scenarios/env1_sparse.scn"
-#define PI_PATH "tests/data/tables/env1_sparse.heur.human.tbl"
-#define HAT_PATH "tests/data/tables/env1_sparse.heur.airl.tbl"
+#define SCN_PATH       "scenarios/env1_sparse.scn"
+#define PI_PATH        "tests/data/tables/env1_sparse.heur.human.tbl"
+#define HAT_PATH       "tests/data/tables/env1_sparse.heur.airl.tbl"
 #define TEST_MAX_STEPS 5
 
 typedef struct fixture {
@@ -40,10 +40,11 @@ static int setup(void **state) {
     char err[ARM_ERRMSG_LEN];
     assert_non_null(f);
     assert_int_equal(arm_scenario_load(&f->scn, SCN_PATH, err, sizeof err), ARM_OK);
-    assert_int_equal(arm_policy_table_load(&f->pi, PI_PATH, &f->scn, ARM_POLICY_HUMAN, err,
-                                           sizeof err), ARM_OK);
-    assert_int_equal(arm_policy_table_load(&f->hat, HAT_PATH, &f->scn, ARM_POLICY_AIRL, err,
-                                           sizeof err), ARM_OK);
+    assert_int_equal(
+        arm_policy_table_load(&f->pi, PI_PATH, &f->scn, ARM_POLICY_HUMAN, err, sizeof err), ARM_OK);
+    assert_int_equal(
+        arm_policy_table_load(&f->hat, HAT_PATH, &f->scn, ARM_POLICY_AIRL, err, sizeof err),
+        ARM_OK);
     *state = f;
     return 0;
 }
@@ -76,10 +77,8 @@ static void peer_on_team_state(const lcm_recv_buf_t *rbuf, const char *chan, voi
     armchair_team_state_t *m = &pp->ts_msg;
     assert_true(armchair_team_state_t_decode(rbuf->data, 0, (int)rbuf->data_size, m) >= 0);
     for (int i = 0; i < m->n_robots; i++)
-        if (m->step >= 1 && !m->robot_alive[i])
-            pp->alive_zero[i]++;
-    if (m->status != ARMCHAIR_TEAM_STATE_T_STATUS_RUNNING || pp->silent)
-        return;
+        if (m->step >= 1 && !m->robot_alive[i]) pp->alive_zero[i]++;
+    if (m->status != ARMCHAIR_TEAM_STATE_T_STATUS_RUNNING || pp->silent) return;
     arm_team_state_t ts;
     arm_team_state_from_lcm(m, &ts);
     assert_int_equal(arm_planner_step(pp->p, &ts, &pp->plan), ARM_OK);
@@ -103,14 +102,15 @@ typedef struct lossy_node {
 static void lossy_on_state(const lcm_recv_buf_t *rbuf, const char *chan, void *user) {
     (void)chan;
     lossy_node_t *l = user;
-    if (arm_node_on_state_bytes(&l->node, rbuf->data, rbuf->data_size) != ARM_OK)
-        return;
+    if (arm_node_on_state_bytes(&l->node, rbuf->data, rbuf->data_size) != ARM_OK) return;
     l->n++;
     if (l->drop_every < 0 || (l->drop_every > 0 && l->n % l->drop_every == 0)) {
         l->dropped++;
         return;
     }
-    assert_int_equal(lcm_publish(l->lcm, "ROBOT_CMD_2", l->node.core.cmd_buf, (unsigned)l->node.core.cmd_len), 0);
+    assert_int_equal(
+        lcm_publish(l->lcm, "ROBOT_CMD_2", l->node.core.cmd_buf, (unsigned)l->node.core.cmd_len),
+        0);
 }
 
 /* A spoiler: for every ROBOT_STATE_1 it publishes, before the firmware answers, a bad
@@ -190,7 +190,8 @@ static int run_sys(fixture_t *f, int drop_every, bool planner, bool spoil,
     s->pp.lcm = s->lcm;
     s->pp.silent = !planner;
     assert_int_equal(arm_planner_create(&s->pp.p, &f->scn, f->scn.n_robots, &f->hat, &ms.planner,
-                                        err, sizeof err), ARM_OK);
+                                        err, sizeof err),
+                     ARM_OK);
     if (spoil) { /* before the firmware: its messages come first */
         s->sp.lcm = s->lcm;
         s->subs[2] = lcm_subscribe(s->lcm, "ROBOT_STATE_1", spoiler_on_state, &s->sp);
@@ -217,14 +218,12 @@ static int run_sys(fixture_t *f, int drop_every, bool planner, bool spoil,
     size_t len = 0;
     FILE *dump = dump_text ? open_memstream(dump_text, &len) : NULL;
     int rc = arm_mission_drive(&s->w, &io, dump, res);
-    if (dump)
-        fclose(dump);
+    if (dump) fclose(dump);
     arm_lcm_io_cleanup(&s->lio);
     arm_node_cleanup(&s->node1);
     arm_node_cleanup(&s->l2.node);
     for (int i = 0; i < 4; i++)
-        if (s->subs[i])
-            lcm_unsubscribe(s->lcm, s->subs[i]);
+        if (s->subs[i]) lcm_unsubscribe(s->lcm, s->subs[i]);
     arm_planner_destroy(s->pp.p);
     lcm_destroy(s->lcm);
     return rc;
@@ -244,7 +243,8 @@ static void test_lost_commands(void **state) {
     arm_mission_result_t r;
     /* every 3rd command of robot 2 lost */
     assert_int_equal(run_sys(f, 3, true, false, &ls, &r, NULL), ARM_OK);
-    assert_true(r.end_status == ARM_WORLD_DONE_TERMINAL || r.end_status == ARM_WORLD_DONE_MAX_STEPS);
+    assert_true(r.end_status == ARM_WORLD_DONE_TERMINAL ||
+                r.end_status == ARM_WORLD_DONE_MAX_STEPS);
     assert_true(g_sys.l2.dropped > 0);
     assert_int_equal(g_sys.lio.stats.missed_cmds, g_sys.l2.dropped);
     assert_int_equal(g_sys.lio.stats.missed_by_robot[1], g_sys.l2.dropped);
@@ -290,7 +290,8 @@ static void test_silent_robot_braked(void **state) {
         long long u;
         double x[4];
         if (sscanf(line, "state %d %d %lld %d %lf %lf %lf %lf", &k, &j, &u, &id, &x[0], &x[1],
-                   &x[2], &x[3]) == 8 && id == 2) {
+                   &x[2], &x[3]) == 8 &&
+            id == 2) {
             assert_true(x[0] == x0 && x[2] == y0 && x[1] == 0.0 && x[3] == 0.0);
             n++;
         }

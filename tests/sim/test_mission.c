@@ -15,9 +15,9 @@
 #include "sim/mission.h"
 #include "msg/msg_convert.h"
 
-#define SCN_PATH "scenarios/env1_sparse.scn"
-#define PI_PATH "tests/data/tables/env1_sparse.heur.human.tbl"
-#define HAT_PATH "tests/data/tables/env1_sparse.heur.airl.tbl"
+#define SCN_PATH       "scenarios/env1_sparse.scn"
+#define PI_PATH        "tests/data/tables/env1_sparse.heur.human.tbl"
+#define HAT_PATH       "tests/data/tables/env1_sparse.heur.airl.tbl"
 #define TEST_MAX_STEPS 6
 
 typedef struct fixture {
@@ -30,10 +30,11 @@ static int setup(void **state) {
     char err[ARM_ERRMSG_LEN];
     assert_non_null(f);
     assert_int_equal(arm_scenario_load(&f->scn, SCN_PATH, err, sizeof err), ARM_OK);
-    assert_int_equal(arm_policy_table_load(&f->pi, PI_PATH, &f->scn, ARM_POLICY_HUMAN, err,
-                                           sizeof err), ARM_OK);
-    assert_int_equal(arm_policy_table_load(&f->hat, HAT_PATH, &f->scn, ARM_POLICY_AIRL, err,
-                                           sizeof err), ARM_OK);
+    assert_int_equal(
+        arm_policy_table_load(&f->pi, PI_PATH, &f->scn, ARM_POLICY_HUMAN, err, sizeof err), ARM_OK);
+    assert_int_equal(
+        arm_policy_table_load(&f->hat, HAT_PATH, &f->scn, ARM_POLICY_AIRL, err, sizeof err),
+        ARM_OK);
     *state = f;
     return 0;
 }
@@ -54,8 +55,8 @@ static void mission_settings(arm_mission_settings_t *ms, arm_method_t method) {
 }
 
 /* Run one in-process mission; the dump goes to a malloc'd string (*text, caller frees). */
-static void run_inproc(fixture_t *f, arm_method_t method, uint64_t seed,
-                       arm_mission_result_t *res, char **text) {
+static void run_inproc(fixture_t *f, arm_method_t method, uint64_t seed, arm_mission_result_t *res,
+                       char **text) {
     static arm_mission_t m;
     arm_mission_settings_t ms;
     char err[ARM_ERRMSG_LEN];
@@ -88,7 +89,8 @@ static void test_no_instant_only_plans_no_strict_contact(void **state) {
             ms.planner.exact_first_segment = false;
         }
         arm_mission_result_t r;
-        assert_int_equal(arm_mission_init(&m, &f->scn, &f->pi, &f->hat, &ms, err, sizeof err), ARM_OK);
+        assert_int_equal(arm_mission_init(&m, &f->scn, &f->pi, &f->hat, &ms, err, sizeof err),
+                         ARM_OK);
         assert_int_equal(arm_mission_run(&m, 4, 4, NULL, &r, err, sizeof err), ARM_OK);
         arm_mission_destroy(&m);
         if (pass == 0) {
@@ -163,8 +165,9 @@ static void test_summary_json(void **state) {
     size_t len = 0;
     run_inproc(f, ARM_METHOD_ARMCHAIR, 5, &r, &d);
     FILE *o = open_memstream(&js, &len);
-    assert_int_equal(arm_mission_write_summary(o, &r, "env1_sparse", ARM_METHOD_ARMCHAIR, 5, 77,
-                                               "in-process"), ARM_OK);
+    assert_int_equal(
+        arm_mission_write_summary(o, &r, "env1_sparse", ARM_METHOD_ARMCHAIR, 5, 77, "in-process"),
+        ARM_OK);
     fclose(o);
     assert_non_null(strstr(js, "\"method\": \"armchair\""));
     assert_non_null(strstr(js, "\"collisions_strict_by_kind\": {\"robot_robot\": "));
@@ -185,8 +188,9 @@ static void test_summary_degraded(void **state) {
     run_inproc(f, ARM_METHOD_ARMCHAIR, 5, &r, &d);
     assert_int_equal(r.health.reasons, 0u);
     FILE *o = open_memstream(&js, &len);
-    assert_int_equal(arm_mission_write_summary(o, &r, "env1_sparse", ARM_METHOD_ARMCHAIR, 5, 77,
-                                               "in-process"), ARM_OK);
+    assert_int_equal(
+        arm_mission_write_summary(o, &r, "env1_sparse", ARM_METHOD_ARMCHAIR, 5, 77, "in-process"),
+        ARM_OK);
     fclose(o);
     assert_non_null(strstr(js, "\"degraded\": false,"));
     assert_non_null(strstr(js, "\"degraded_reasons\": [],"));
@@ -201,14 +205,17 @@ static void test_summary_degraded(void **state) {
     r.health.robot_duplicate[0] = true;
     arm_mission_health_finish(&r.health);
     assert_int_equal(r.health.reasons, ARM_DEGRADED_PLANS_MISSING | ARM_DEGRADED_CMDS_SUBSTITUTED |
-                                       ARM_DEGRADED_PEER_REJECTIONS | ARM_DEGRADED_DUPLICATE_IDS);
+                                           ARM_DEGRADED_PEER_REJECTIONS |
+                                           ARM_DEGRADED_DUPLICATE_IDS);
     o = open_memstream(&js, &len);
-    assert_int_equal(arm_mission_write_summary(o, &r, "env1_sparse", ARM_METHOD_ARMCHAIR, 5, 77,
-                                               "realtime"), ARM_OK);
+    assert_int_equal(
+        arm_mission_write_summary(o, &r, "env1_sparse", ARM_METHOD_ARMCHAIR, 5, 77, "realtime"),
+        ARM_OK);
     fclose(o);
     assert_non_null(strstr(js, "\"degraded\": true,"));
-    assert_non_null(strstr(js, "\"degraded_reasons\": [\"plans-missing\", \"commands-substituted\", "
-                               "\"peer-rejections\", \"duplicate-robot-ids\"],"));
+    assert_non_null(strstr(js,
+                           "\"degraded_reasons\": [\"plans-missing\", \"commands-substituted\", "
+                           "\"peer-rejections\", \"duplicate-robot-ids\"],"));
     assert_non_null(strstr(js, "\"at_fault\": [\"armchair-planner: 13 steps without a plan"));
     assert_non_null(strstr(js, "\"armchair-robot --id 1: 0 commands substituted, 0 messages it "
                                "rejected, answered by two processes\""));
@@ -222,8 +229,9 @@ static void test_summary_degraded(void **state) {
     arm_mission_health_finish(&r.health);
     assert_int_equal(r.health.reasons, ARM_DEGRADED_DUPLICATE_PLANNERS);
     o = open_memstream(&js, &len);
-    assert_int_equal(arm_mission_write_summary(o, &r, "env1_sparse", ARM_METHOD_ARMCHAIR, 5, 77,
-                                               "lockstep"), ARM_OK);
+    assert_int_equal(
+        arm_mission_write_summary(o, &r, "env1_sparse", ARM_METHOD_ARMCHAIR, 5, 77, "lockstep"),
+        ARM_OK);
     fclose(o);
     assert_non_null(strstr(js, "\"duplicate_plans\": 3,"));
     assert_non_null(strstr(js, "\"degraded_reasons\": [\"duplicate-planners\"],"));
@@ -268,8 +276,7 @@ static void peer_on_team_state(const lcm_recv_buf_t *rbuf, const char *chan, voi
     planner_peer_t *pp = user;
     armchair_team_state_t *m = &pp->ts_msg;
     assert_true(armchair_team_state_t_decode(rbuf->data, 0, (int)rbuf->data_size, m) >= 0);
-    if (m->status != ARMCHAIR_TEAM_STATE_T_STATUS_RUNNING)
-        return;
+    if (m->status != ARMCHAIR_TEAM_STATE_T_STATUS_RUNNING) return;
     arm_team_state_t ts;
     arm_team_state_from_lcm(m, &ts);
     assert_int_equal(arm_planner_step(pp->p, &ts, &pp->plan), ARM_OK);
@@ -301,8 +308,9 @@ static void test_lcm_host_equals_in_process(void **state) {
     mission_settings(&ms, ARM_METHOD_ARMCHAIR);
     memset(&pp, 0, sizeof pp);
     pp.lcm = lcm;
-    assert_int_equal(arm_planner_create(&pp.p, &f->scn, f->scn.n_robots, &f->hat, &ms.planner,
-                                        err, sizeof err), ARM_OK);
+    assert_int_equal(
+        arm_planner_create(&pp.p, &f->scn, f->scn.n_robots, &f->hat, &ms.planner, err, sizeof err),
+        ARM_OK);
     lcm_subscription_t *sub = lcm_subscribe(lcm, ARM_CHAN_TEAM_STATE, peer_on_team_state, &pp);
     assert_non_null(sub);
     arm_ctrl_settings_t cs;
@@ -324,8 +332,7 @@ static void test_lcm_host_equals_in_process(void **state) {
     arm_lcm_io_bind(&lio, &io);
     FILE *dump = open_memstream(&d_lcm, &len);
     int rc = arm_mission_drive(&w, &io, dump, &r_lcm);
-    if (rc != ARM_OK)
-        print_error("drive: %s (%s) at step %d\n", arm_strerror(rc), lio.err, w.step);
+    if (rc != ARM_OK) print_error("drive: %s (%s) at step %d\n", arm_strerror(rc), lio.err, w.step);
     assert_int_equal(rc, ARM_OK);
     fclose(dump);
 

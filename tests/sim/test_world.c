@@ -15,16 +15,15 @@
 
 /* Fixture: the fixed layout, target A (index 0) at (1,0), B (index 1) at (3,0), human at
  * (0,0), robot 1 at (6,1), robot 2 at (6,0). */
-static const char k_map[] =
-    "name = world_test\n"
-    "map:\n"
-    ". . . . . . F\n"
-    ". . . . O . .\n"
-    ". . . . O . .\n"
-    ". . . . . . .\n"
-    ". . O . . . .\n"
-    ". . O . . . 1\n"
-    "H A . B . . 2\n";
+static const char k_map[] = "name = world_test\n"
+                            "map:\n"
+                            ". . . . . . F\n"
+                            ". . . . O . .\n"
+                            ". . . . O . .\n"
+                            ". . . . . . .\n"
+                            ". . O . . . .\n"
+                            ". . O . . . 1\n"
+                            "H A . B . . 2\n";
 
 typedef int (*policy_fn)(arm_cell_t cell, uint32_t rem);
 
@@ -50,8 +49,7 @@ static void make_table(fixture_t *f, policy_fn fn) {
         for (int i = 0; i < ARM_N_CELLS; i++) {
             float *p = t->probs + ((size_t)rem * ARM_N_CELLS + i) * ARM_N_ACTIONS;
             if (!fn) {
-                for (int a = 0; a < ARM_N_ACTIONS; a++)
-                    p[a] = 0.2f;
+                for (int a = 0; a < ARM_N_ACTIONS; a++) p[a] = 0.2f;
             } else {
                 p[fn(arm_cell_from_index(i), rem)] = 1.0f;
             }
@@ -61,8 +59,9 @@ static void make_table(fixture_t *f, policy_fn fn) {
 static void setup_fixture(fixture_t *f, policy_fn fn) {
     char err[ARM_ERRMSG_LEN];
     memset(f, 0, sizeof(*f));
-    assert_int_equal(arm_scenario_parse(&f->scn, k_map, sizeof k_map - 1, "world_test.scn", err,
-                                        sizeof err), ARM_OK);
+    assert_int_equal(
+        arm_scenario_parse(&f->scn, k_map, sizeof k_map - 1, "world_test.scn", err, sizeof err),
+        ARM_OK);
     make_table(f, fn);
     arm_world_default_settings(&f->set);
     f->set.seed = 7;
@@ -89,19 +88,25 @@ static void run_step(arm_world_t *w, double ax, double ay) {
 static int count_events(const arm_world_t *w, arm_event_type_t t) {
     const arm_event_t *ev;
     int n = arm_world_events(w, &ev), k = 0;
-    for (int i = 0; i < n; i++)
-        k += ev[i].type == t;
+    for (int i = 0; i < n; i++) k += ev[i].type == t;
     return k;
 }
 
-static int go_east(arm_cell_t c, uint32_t rem) { (void)c; (void)rem; return ARM_EAST; }
-static int always_collect(arm_cell_t c, uint32_t rem) { (void)c; (void)rem; return ARM_COLLECT; }
+static int go_east(arm_cell_t c, uint32_t rem) {
+    (void)c;
+    (void)rem;
+    return ARM_EAST;
+}
+static int always_collect(arm_cell_t c, uint32_t rem) {
+    (void)c;
+    (void)rem;
+    return ARM_COLLECT;
+}
 /* East along row 0, collecting each remaining target on the way; then north at column 6. */
 static int collector(arm_cell_t c, uint32_t rem) {
     if ((c.c == 1 && c.r == 0 && (rem & 1u)) || (c.c == 3 && c.r == 0 && (rem & 2u)))
         return ARM_COLLECT;
-    if (c.c < 6)
-        return ARM_EAST;
+    if (c.c < 6) return ARM_EAST;
     return ARM_NORTH;
 }
 
@@ -193,8 +198,7 @@ static void test_human_collects_and_reaches_f(void **state) {
     int steps = 0;
     while (!arm_world_done(&f.w)) {
         assert_int_equal(arm_world_begin_step(&f.w), ARM_OK);
-        for (int j = 0; j < f.w.substeps; j++)
-            assert_true(arm_world_substep(&f.w, NULL) >= 0);
+        for (int j = 0; j < f.w.substeps; j++) assert_true(arm_world_substep(&f.w, NULL) >= 0);
         steps++;
         if (steps == 2) /* east, collect: target 0 at instant 2 */
             assert_int_equal(count_events(&f.w, ARM_EVENT_TARGET_CAPTURED), 1);
@@ -249,8 +253,7 @@ static void test_robot_capture_changes_human(void **state) {
     for (int k = 0; k < 2; k++) {
         acc[1][0] = k == 0 ? -3.0 : 3.0;
         assert_int_equal(arm_world_begin_step(&f.w), ARM_OK);
-        for (int j = 0; j < f.w.substeps; j++)
-            assert_true(arm_world_substep(&f.w, acc) >= 0);
+        for (int j = 0; j < f.w.substeps; j++) assert_true(arm_world_substep(&f.w, acc) >= 0);
     }
     assert_near(f.w.x[1][0], 3.5, 1e-12);
     assert_int_equal(arm_world_captured_by(&f.w, 1), 1);
@@ -262,8 +265,7 @@ static void test_robot_capture_changes_human(void **state) {
     while (!arm_world_done(&f.w)) {
         assert_int_equal(arm_world_begin_step(&f.w), ARM_OK);
         assert_int_not_equal(f.w.human_action, ARM_COLLECT);
-        for (int j = 0; j < f.w.substeps; j++)
-            assert_true(arm_world_substep(&f.w, acc) >= 0);
+        for (int j = 0; j < f.w.substeps; j++) assert_true(arm_world_substep(&f.w, acc) >= 0);
         acc[1][1] = 0.0;
     }
     assert_int_equal(f.w.metrics.counts.targets_by_human, 1);
@@ -297,8 +299,7 @@ static void test_strict_collision_between_instants(void **state) {
 static int redundant_after_pass(int variant) {
     fixture_t f;
     setup_fixture(&f, collector);
-    if (variant == 3)
-        f.set.metrics.redundant_rule = ARM_REDUNDANT_ANY_PASS;
+    if (variant == 3) f.set.metrics.redundant_rule = ARM_REDUNDANT_ANY_PASS;
     start(&f);
     arm_plan_t plan;
     memset(&plan, 0, sizeof plan);
@@ -359,8 +360,7 @@ static void run_mission_actions(uint64_t seed, int *actions, int *n) {
     while (!arm_world_done(&f.w)) {
         assert_int_equal(arm_world_begin_step(&f.w), ARM_OK);
         actions[(*n)++] = f.w.human_action;
-        for (int j = 0; j < f.w.substeps; j++)
-            assert_true(arm_world_substep(&f.w, NULL) >= 0);
+        for (int j = 0; j < f.w.substeps; j++) assert_true(arm_world_substep(&f.w, NULL) >= 0);
     }
     arm_policy_table_destroy(&f.pi);
 }
@@ -387,8 +387,7 @@ static void test_same_seed_same_mission(void **state) {
 static int captured_by_after_pass(bool any_pass) {
     fixture_t f;
     setup_fixture(&f, collector);
-    if (any_pass)
-        f.set.metrics.capture_rule = ARM_CAPTURE_ANY_PASS;
+    if (any_pass) f.set.metrics.capture_rule = ARM_CAPTURE_ANY_PASS;
     start(&f);
     arm_plan_t plan;
     memset(&plan, 0, sizeof plan);
@@ -400,18 +399,15 @@ static int captured_by_after_pass(bool any_pass) {
     for (int k = 0; k < 2; k++) {
         acc[1][0] = k == 0 ? -3.0 : 3.0;
         assert_int_equal(arm_world_begin_step(&f.w), ARM_OK);
-        for (int j = 0; j < f.w.substeps; j++)
-            assert_true(arm_world_substep(&f.w, acc) >= 0);
+        for (int j = 0; j < f.w.substeps; j++) assert_true(arm_world_substep(&f.w, acc) >= 0);
     }
     assert_near(f.w.x[1][0], 3.5, 1e-12);
-    if (!any_pass)
-        assert_int_equal(f.w.human.remaining, 2u); /* target 1 still in the world */
+    if (!any_pass) assert_int_equal(f.w.human.remaining, 2u); /* target 1 still in the world */
     acc[1][0] = 0.0;
     acc[1][1] = 2.0;
     while (!arm_world_done(&f.w)) {
         assert_int_equal(arm_world_begin_step(&f.w), ARM_OK);
-        for (int j = 0; j < f.w.substeps; j++)
-            assert_true(arm_world_substep(&f.w, acc) >= 0);
+        for (int j = 0; j < f.w.substeps; j++) assert_true(arm_world_substep(&f.w, acc) >= 0);
         acc[1][1] = 0.0;
     }
     int by = arm_world_captured_by(&f.w, 1);
@@ -440,8 +436,7 @@ static void run_eps_actions(uint64_t seed, double eps, int *actions, int *n, int
     while (!arm_world_done(&f.w)) {
         assert_int_equal(arm_world_begin_step(&f.w), ARM_OK);
         actions[(*n)++] = f.w.human_action;
-        for (int j = 0; j < f.w.substeps; j++)
-            assert_true(arm_world_substep(&f.w, NULL) >= 0);
+        for (int j = 0; j < f.w.substeps; j++) assert_true(arm_world_substep(&f.w, NULL) >= 0);
     }
     *dev = f.w.human_deviations;
     arm_policy_table_destroy(&f.pi);
@@ -452,8 +447,7 @@ static void test_human_epsilon(void **state) {
     int a[64], b[64], c[64], na, nb, nc, da, db, dc;
     run_eps_actions(5, 0.0, a, &na, &da);
     assert_int_equal(da, 0);
-    for (int i = 0; i < na; i++)
-        assert_int_equal(a[i], 3); /* go_east: east every step */
+    for (int i = 0; i < na; i++) assert_int_equal(a[i], 3); /* go_east: east every step */
     run_eps_actions(5, 1.0, b, &nb, &db);
     assert_int_equal(db, nb);
     arm_rng_t g;
@@ -496,8 +490,7 @@ static void test_settings_and_table_checks(void **state) {
     assert_int_equal(arm_world_init(&f.w, &f.scn, &f.pi, &f.set, err, sizeof err), ARM_OK);
     assert_int_equal(f.w.substeps, 4);
     assert_int_equal(arm_world_utime(&f.w, 0, 1), 250000);
-    assert_int_equal(arm_world_init(NULL, &f.scn, &f.pi, &f.set, err, sizeof err),
-                     ARM_ERR_INVALID);
+    assert_int_equal(arm_world_init(NULL, &f.scn, &f.pi, &f.set, err, sizeof err), ARM_ERR_INVALID);
     arm_policy_table_destroy(&f.pi);
 }
 
