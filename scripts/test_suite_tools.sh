@@ -15,6 +15,7 @@
 #                       table (scripts/campaign_aggregate.py)
 #   random-campaign     campaign_random.py on 4 layouts: the table has 4 missions per method;
 #                       a rerun in 2 shards + --aggregate-only gives the same table
+#   c-format            make format-check passes; a misformatted file is caught
 #   types-jar-decodes   make types-jar; every event of the own mission's log decodes through
 #                       the jar by fingerprint (tools/java/LogDecode.java, lcm-spy's lookup),
 #                       headless, on every channel the mission publishes
@@ -151,5 +152,16 @@ if [ $r1 -eq 0 ] && [ $r2 -eq 0 ] && [ $chans_ok -eq 1 ] &&
   ok types-jar-decodes
 else
   fail types-jar-decodes "make types-jar ($r1): $o1" "LogDecode ($r2):" "$o2"
+fi
+# c-format: every tracked C file is in the .clang-format style (make format-check), and the
+# check does catch a file that is not (a badly formatted copy of a small file)
+o1=$(make -s format-check 2>&1); r1=$?
+mkdir -p "$TMP/fmt" && cp .clang-format "$TMP/fmt/" &&
+  printf 'int  f( void ){return 0;}\n' >"$TMP/fmt/bad.c"
+(cd "$TMP/fmt" && clang-format --dry-run --Werror bad.c >/dev/null 2>&1); r2=$?
+if [ $r1 -eq 0 ] && [ $r2 -ne 0 ]; then
+  ok "c-format (${o1##*: })"
+else
+  fail c-format "make format-check ($r1): $o1" "a misformatted file was accepted: $([ $r2 -ne 0 ] || echo yes)"
 fi
 finish
