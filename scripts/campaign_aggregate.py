@@ -254,6 +254,8 @@ def summarize(groups, resamples=DEFAULT_RESAMPLES, boot_seed=DEFAULT_BOOT_SEED):
     for (scn, meth), g in groups.items():
         rows = g["rows"]
         n = len(rows)
+        if n == 0:  # a shard file with its header only (a campaign stopped at its start)
+            continue
         x = np.array([[float(r[c]) for c in cols] for r in rows], dtype=float)
         lo, hi = bootstrap_ci(x, resamples, group_seed(boot_seed, scn, meth))
         mean = x.mean(axis=0)
