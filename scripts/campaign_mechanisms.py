@@ -360,7 +360,10 @@ def replay_one(scn: str, method: str, seed: int, sim_args: List[str], human: str
     """Run one mission with a dump and parse it. With cache, the dump's team, plan and
     event lines are kept in cache/<key>.txt, the key a SHA-1 of the command and of the
     bytes of the sim, the scenario and the tables (so a rebuilt sim or new tables miss)."""
-    dump = os.path.join(tmp, f"{scn}.{method}.{seed}.txt")
+    # a name of its own: the same scenario, method and seed is replayed for several
+    # configurations at once (a shared name let one job delete another's dump)
+    fd, dump = tempfile.mkstemp(prefix=f"{scn}.{method}.{seed}.", suffix=".txt", dir=tmp)
+    os.close(fd)
     scn_path = os.path.join(REPO, "scenarios", scn + ".scn")
     cmd = [SIM, "--scenario", scn_path, "--in-process",
            "--deterministic", "--method", method, "--seed", str(seed), "--mission-id",
