@@ -114,6 +114,8 @@ def _portable(config):
 
 def stage_ppo(a, log):
     kw = _cfg(PPO_MORAL if a.ppo == "moral" else PPO_FULL, a.quick, "ppo")
+    if a.ppo_steps:
+        kw["total_steps"] = a.ppo_steps
     cfg = PPOConfig(seed=a.seed, **kw)
     log(f"[ppo] config {dataclasses.asdict(cfg)}")
     ppo, hist = train_pi_star(cfg, log=log, env_seed=a.seed * 1000 + 1)
@@ -200,7 +202,8 @@ def stage_export(a, log):
 def _command(a, stage):
     extra = (" --quick" if a.quick else "") + (f" --seed {a.seed}" if a.seed else "") + \
         (" --ppo moral" if a.ppo == "moral" else "") + \
-        (f" --airl-steps {a.airl_steps}" if a.airl_steps else "")
+        (f" --airl-steps {a.airl_steps}" if a.airl_steps else "") + \
+        (f" --ppo-steps {a.ppo_steps}" if a.ppo_steps else "")
     return f"python -m armchair_offline.train --stage {stage}{extra}"
 
 
@@ -224,6 +227,9 @@ def main(argv=None):
     ap.add_argument("--airl-steps", type=int, default=0,
                     help="AIRL generator env steps (default: Table 4's 3.5e6); a smaller run "
                          "is a budget-limited one and is recorded as such in pi_hat.pt")
+    ap.add_argument("--ppo-steps", type=int, default=0,
+                    help="pi*'s PPO env steps (default: the configuration's total_steps); the "
+                         "learning-rate and regulariser schedules stretch with it")
     ap.add_argument("--threads", type=int, default=1,
                     help="torch threads (default 1: these small nets gain little from a "
                          "second thread and lose a lot when the cores are shared)")
