@@ -38,13 +38,15 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 STAGES = ("ppo", "demos", "bc", "airl", "eval", "export")
 
 # The full run (see offline/README.md for every choice).
-# pi*: PPO with the uniform-prior regulariser (offline/README.md "pi*"), 2e6 steps. MORAL's
+# pi*: PPO with the uniform-prior regulariser (offline/README.md "pi*"), 4e6 steps. MORAL's
 # constant entropy bonus (PPO_MORAL) is the paper's reference; measured at full size on this
 # session's host (issue 11, 2026-12-22), it did worse: return -0.16 (A 0.44, B 0.67) at
-# 1.6e6 steps against -0.04 (A 0.47, B 0.73) for this config on Table 5's 1000 environments,
-# although it led at 3e5 steps (data/runs/ppo_ent05_3e5.json). By the issue's own rule the
-# regulariser stays.
-PPO_FULL = dict(total_steps=2_000_000, n_envs=64, n_steps=32, epochs=5, minibatches=4,
+# 1.6e6 steps against -0.04 (A 0.47, B 0.73) for this config at 2e6 steps on Table 5's 1000
+# environments, although it led at 3e5 steps (data/runs/ppo_ent05_3e5.json). By the issue's
+# own rule the regulariser stays. Steps (session 5, same seed, the schedules stretched with
+# them; evaluated as armchair_offline.runs does, 1000 environments): 2e6 -0.04, 3e6 -0.065, 4e6 +0.005
+# (A 0.52, B 0.80, entropy 0.18, 100 % reach F): 4e6 is the default.
+PPO_FULL = dict(total_steps=4_000_000, n_envs=64, n_steps=32, epochs=5, minibatches=4,
                 lr=1e-3, lr_final=2e-4, gamma=0.999, lam=0.95, clip=0.1, ent_coef=0.0,
                 prior_coef=0.05, prior_coef_final=0.0005, vf_coef=0.5, hidden=(128, 128),
                 ego=True, time_critic=True, bootstrap_truncation=False)
