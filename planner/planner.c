@@ -96,6 +96,7 @@ void arm_planner_default_settings(arm_planner_settings_t *s) {
     s->first_step_retry = false;
     s->sampled_check = true;
     s->exact_first_segment = true;
+    s->recover_check = true;
     s->det_max_work = 5e6;
 }
 
@@ -163,6 +164,7 @@ int arm_planner_apply_model(arm_planner_settings_t *s, arm_planner_model_t model
         s->pred_unroll_loops = false;
         s->human_continuous = false; /* ours' extras: off in the model as printed */
         s->first_step_retry = false;
+        s->recover_check = false;
     }
     return ARM_OK;
 }
@@ -808,39 +810,154 @@ static void fill_solution(arm_planner_t *p, arm_plan_t *plan, int N, uint32_t hu
     plan->gap = s->gap;
 }
 
-/* Segment 0 of plan c (from the measured state, constant input over the step) sampled at
- * 64 instants: no live robot's body leaves the arena or enters an obstacle rectangle or
- * another robot's body (nominal sizes, tolerance 1e-6). The checker waives segment 0 where
- * the MILP's hull rows cannot hold it; the sampled model has no such rows, so its first
- * segment is judged here on the path itself. */
-static bool segment0_clear(const arm_planner_t *p, const arm_team_state_t *team,
-                           const arm_plan_t *c) {
+/* Steps 0..steps-1 of the paths x, u (constant input over each step) sampled at 64 instants
+ * a step: no live robot's body (alive[i]) leaves the arena or enters an obstacle rectangle
+ * or another robot's body (nominal sizes, tolerance 1e-6). */
+static bool paths_clear(const arm_planner_t *p, const bool *alive,
+                        const double (*x)[ARM_MAX_HORIZON + 1][4],
+                        const double (*u)[ARM_MAX_HORIZON][2], int steps) {
     const arm_params_t *pr = &p->scn.params;
     double T = pr->sample_period_s, h = pr->robot_size_m / 2, tol = 1e-6;
     arm_box_t rect[ARM_MAX_OBST_RECTS];
     int n_rect = arm_geom_obstacle_rects(&p->scn, rect);
     double pos[ARM_MAX_ROBOTS][2];
-    for (int k = 1; k <= 64; k++) {
-        double t = T * k / 64.0;
+    for (int l = 0; l < steps; l++)
+        for (int k = 1; k <= 64; k++) {
+            double t = T * k / 64.0;
+            for (int i = 0; i < p->n_robots; i++)
+                for (int a = 0; a < 2; a++)
+                    pos[i][a] =
+                        x[i][l][2 * a] + x[i][l][2 * a + 1] * t + 0.5 * u[i][l][a] * t * t;
+            for (int i = 0; i < p->n_robots; i++) {
+                if (!alive[i]) continue;
+                for (int a = 0; a < 2; a++)
+                    if (pos[i][a] < h - tol || pos[i][a] > ARM_GRID - h + tol) return false;
+                for (int r = 0; r < n_rect; r++)
+                    if (pos[i][0] > rect[r].xmin - h + tol && pos[i][0] < rect[r].xmax + h - tol &&
+                        pos[i][1] > rect[r].ymin - h + tol && pos[i][1] < rect[r].ymax + h - tol)
+                        return false;
+                for (int j = i + 1; j < p->n_robots; j++)
+                    if (fabs(pos[i][0] - pos[j][0]) < 2 * h - tol &&
+                        fabs(pos[i][1] - pos[j][1]) < 2 * h - tol)
+                        return false;
+            }
+        }
+    return true;
+}
+
+/* Segment 0 of plan c (from the measured state) by paths_clear. The checker waives
+ * segment 0 where the MILP's hull rows cannot hold it; the sampled model has no such rows,
+ * so its first segment is judged here on the path itself. */
+static bool segment0_clear(const arm_planner_t *p, const arm_team_state_t *team,
+                           const arm_plan_t *c) {
+    return paths_clear(p, team->robot_alive, (const double(*)[ARM_MAX_HORIZON + 1][4])c->x,
+                       (const double(*)[ARM_MAX_HORIZON][2])c->u, 1);
+}
+
+/* Braking laws of recover_clear, per robot from x[0] for up to SMALL_HORIZON steps (until
+ * every robot is at rest); *steps gets the count. Per axis, while the velocity keeps the
+ * sign it has in x[0]: the deceleration |v|/T + lambda (a_max - |v|/T) (at most a_max;
+ * lambda 1: the hardest, whose forward reach is v^2 / 2 a_max but which turns the robot
+ * back within the step), then to rest in one step; lambda < 0: brake_input (the planner's
+ * analytic brake: to rest in one step where a_max allows, harder before a wall). A robot
+ * that is not alive brakes by brake_input (the sim's brake, as freeze_dead). */
+static void recover_brake_paths(const arm_planner_t *p, const bool *alive, double lambda,
+                                double x[][ARM_MAX_HORIZON + 1][4],
+                                double u[][ARM_MAX_HORIZON][2], int *steps) {
+    double T = p->scn.params.sample_period_s, a_max = p->scn.params.a_max_mps2;
+    int n = 0;
+    for (int l = 0; l < SMALL_HORIZON; l++) {
+        bool moving = false;
         for (int i = 0; i < p->n_robots; i++)
-            for (int a = 0; a < 2; a++)
-                pos[i][a] =
-                    c->x[i][0][2 * a] + c->x[i][0][2 * a + 1] * t + 0.5 * c->u[i][0][a] * t * t;
+            if (fabs(x[i][l][1]) > 1e-9 || fabs(x[i][l][3]) > 1e-9) moving = true;
+        if (!moving) break;
         for (int i = 0; i < p->n_robots; i++) {
-            if (!team->robot_alive[i]) continue;
-            for (int a = 0; a < 2; a++)
-                if (pos[i][a] < h - tol || pos[i][a] > ARM_GRID - h + tol) return false;
-            for (int r = 0; r < n_rect; r++)
-                if (pos[i][0] > rect[r].xmin - h + tol && pos[i][0] < rect[r].xmax + h - tol &&
-                    pos[i][1] > rect[r].ymin - h + tol && pos[i][1] < rect[r].ymax + h - tol)
-                    return false;
-            for (int j = i + 1; j < p->n_robots; j++)
-                if (fabs(pos[i][0] - pos[j][0]) < 2 * h - tol &&
-                    fabs(pos[i][1] - pos[j][1]) < 2 * h - tol)
-                    return false;
+            brake_input(p, x[i][l], u[i][l]);
+            if (lambda >= 0 && alive[i])
+                for (int a = 0; a < 2; a++) {
+                    double v = x[i][l][2 * a + 1], s0 = x[i][0][2 * a + 1];
+                    if (v * s0 <= 0) continue; /* turned or at rest: brake_input's rest */
+                    double dec = fabs(v) / T + lambda * (a_max - fabs(v) / T);
+                    if (dec > a_max) dec = a_max;
+                    u[i][l][a] = v > 0 ? -dec : dec;
+                }
+            integrate(x[i][l], u[i][l], T, x[i][l + 1]);
+            for (int a = 0; a < 2; a++) /* a velocity within rounding of 0 is rest */
+                if (fabs(x[i][l + 1][2 * a + 1]) < 1e-9) x[i][l + 1][2 * a + 1] = 0.0;
+        }
+        n = l + 1;
+    }
+    *steps = n;
+}
+
+/* recover_check: can every robot still brake to rest, clear of the arena's walls, the
+ * obstacles and the other robots (the human is the next plan's business: she moves), from
+ * the step-1 state x(1) of plan c? Tried in turn, each path checked by paths_clear: the
+ * braking laws of recover_brake_paths (the analytic brake, then lambda 0.5, 1, 0.25, 0.75;
+ * all robots at once), then the
+ * braking MILP of plan_brake from x(1) (it may turn; its rows waive a trapped segment 0,
+ * so its solution is judged on the path too). false: no braking path found clear, the
+ * next plan's segment 0 may be trapped (the robot too fast towards a box side or a wall to
+ * brake or turn in time). */
+static bool recover_clear(arm_planner_t *p, const arm_team_state_t *team, const arm_plan_t *c,
+                          double deadline) {
+    if (c->horizon < 1) return true;
+    const bool *alive = team->robot_alive;
+    double(*x)[ARM_MAX_HORIZON + 1][4] = p->rx; /* scratch of the rollout, free here */
+    double(*u)[ARM_MAX_HORIZON][2] = p->ru;
+    static const double lambdas[] = { -1.0, 0.5, 1.0, 0.25, 0.75 };
+    for (int k = 0; k < (int)(sizeof lambdas / sizeof lambdas[0]); k++) {
+        int steps = 0;
+        for (int i = 0; i < p->n_robots; i++) memcpy(x[i][0], c->x[i][1], sizeof x[i][0]);
+        recover_brake_paths(p, alive, lambdas[k], x, u, &steps);
+        if (paths_clear(p, alive, (const double(*)[ARM_MAX_HORIZON + 1][4])x,
+                        (const double(*)[ARM_MAX_HORIZON][2])u, steps)) {
+            if (p->set.verbosity >= 2)
+                fprintf(stderr, "planner: recover check: brake lambda %g from step 1 is clear\n",
+                        lambdas[k]);
+            return true;
         }
     }
-    return true;
+    /* The braking MILP (plan_brake's model without the human: her box rows dropped by
+     * placing her far outside the arena), from x(1). */
+    int h = p->set.brake_horizon;
+    arm_milp_problem_t *b = &p->spb;
+    memset(b, 0, sizeof *b);
+    b->scn = &p->scn;
+    b->n_robots = p->n_robots;
+    b->horizon = h;
+    for (int i = 0; i < p->n_robots; i++) memcpy(b->x0[i], c->x[i][1], sizeof b->x0[i]);
+    for (int l = 0; l <= h; l++) b->human_xy[l][0] = b->human_xy[l][1] = -100.0 * ARM_GRID;
+    freeze_dead(p, b);
+    arm_milp_opts_t o = p->opts;
+    o.with_targets = false;
+    o.with_connectivity = false;
+    o.stop_at_end = true;
+    o.soft_overlap = false;
+    o.human_continuous = false;
+    o.continuous_steps = 0;
+    arm_milp_limits_t lim;
+    limits_from(p, deadline, BRAKE_MAX_NODES, &lim);
+    lim.deadline_s = fmax(deadline, arm_milp_now_s() + 0.05); /* as a braking plan */
+    bool ok = false;
+    if (arm_milp_build(p->small, b, &o) == ARM_OK) {
+        if (arm_milp_solve(p->small, &lim, &p->ssol) == ARM_OK &&
+            (p->ssol.result == ARM_MILP_OPTIMAL || p->ssol.result == ARM_MILP_FEASIBLE))
+            ok = paths_clear(p, alive, (const double(*)[ARM_MAX_HORIZON + 1][4])p->ssol.x,
+                             (const double(*)[ARM_MAX_HORIZON][2])p->ssol.u, h);
+    }
+    if (p->set.verbosity >= 2)
+        fprintf(stderr, "planner: recover check: braking MILP from step 1 %s\n",
+                ok ? "clear" : "found no clear path: the plan is dropped");
+    return ok;
+}
+
+bool arm_planner_plan_recoverable(arm_planner_t *p, const arm_team_state_t *team,
+                                  const arm_plan_t *plan) {
+    if (p == NULL || team == NULL || plan == NULL) return false;
+    if (plan->n_robots != p->n_robots || team->n_robots != p->n_robots) return false;
+    if (plan->horizon < 0 || plan->horizon > ARM_MAX_HORIZON) return false;
+    return recover_clear(p, team, plan, arm_milp_now_s() + p->set.time_limit_ms * 1e-3);
 }
 
 /* sampled_check: the sampled-retry solution p->sol checked between the instants by the
@@ -1043,15 +1160,28 @@ static bool step_retries(arm_planner_t *p, const arm_team_state_t *team, int N,
             /* What the sampled plan is between the instants, by the checker. */
             arm_plan_guarantee_t g = sampled_plan_check(p, team, plan, N, human_taken);
             plan->sampled_only = false;
+            if (g == ARM_GUARANTEE_FIRST_STEP && p->set.recover_check &&
+                !recover_clear(p, team, &p->scratch, deadline))
+                g = ARM_GUARANTEE_SAMPLES; /* its step-1 state may trap the next plan */
             if (g == ARM_GUARANTEE_PATHS) {
                 *paths_only = true;
             } else if (g == ARM_GUARANTEE_FIRST_STEP) {
                 *first_only = true;
             } else {
                 solved = false;
-                if (!first_tried) solved = *first_only = first_step_retry(p, pb, deadline, plan);
+                if (!first_tried) {
+                    solved = *first_only = first_step_retry(p, pb, deadline, plan);
+                    first_tried = true;
+                }
             }
         }
+    }
+    if (solved && *first_only && first_tried && p->set.recover_check) {
+        /* The first-step retry's plan: the same recoverability check (fallbacks else). */
+        arm_plan_t *c = &p->scratch;
+        *c = *plan;
+        fill_solution(p, c, N, human_taken);
+        if (!recover_clear(p, team, c, deadline)) solved = *first_only = false;
     }
     *lim_io = lim;
     return solved;

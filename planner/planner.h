@@ -196,6 +196,17 @@ typedef struct arm_planner_settings {
                                  the exact braking condition on the velocity at step 1
                                  (milp.h exact_first_segment) instead of being waived.
                                  Default true */
+    bool recover_check;       /* a FIRST_STEP plan (a sampled-retry plan clear along its
+                                 first step only, or the first-step retry's) is published
+                                 only when from its step-1 state every robot can still brake
+                                 to rest clear of the arena's walls, the obstacles and the
+                                 other robots (a braking path checked at 64 instants a step:
+                                 the hardest and the planner's analytic brake, then a braking
+                                 MILP that may turn, planner.c recover_clear); else the
+                                 plan is dropped as if its check had failed (the first-step
+                                 retry, then the fallbacks). Without it such a plan may leave
+                                 the next plan's segment 0 trapped (docs/PLANNER.md).
+                                 Default true (ours; the paper preset off) */
     /* Deterministic work bound (issue 13): simplex iterations times model rows, summed over
      * the step's main and retry solves (root LP, repair LP and branch-and-bound of each);
      * each solve gets at most what is left divided by its row count (at least 100, at
@@ -209,7 +220,7 @@ void arm_planner_default_settings(arm_planner_settings_t *s);
 
 /* Set the model switches of s to a preset (connectivity, continuous, sampled_retry,
  * shifted_fallback, pred_skip_stays, human_link_prev_step, sampled_check; paper: also
- * human_continuous and first_step_retry off); every other field is kept.
+ * human_continuous, first_step_retry and recover_check off); every other field is kept.
  * ARM_OK, or ARM_ERR_RANGE for an unknown model. */
 int arm_planner_apply_model(arm_planner_settings_t *s, arm_planner_model_t model);
 
@@ -254,6 +265,16 @@ int arm_planner_create(arm_planner_t **out, const arm_scenario_t *scn, int n_rob
 /* Plan for one team state. Always fills *plan (see the statuses above). Returns ARM_OK, or
  * ARM_ERR_INVALID when p, team or plan is NULL (then nothing is written). */
 int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t *plan);
+
+/* The recover_check of a plan (whatever the setting says): true when from plan's step-1
+ * state x(1) every robot can still brake to rest clear of the arena's walls, the obstacles
+ * and the other robots (team->robot_alive says which robots are planned; the others brake
+ * as the sim brakes them); false when no braking path was found clear (a robot too fast
+ * towards a box side, a wall or a robot to brake or turn in time), or on NULL arguments or
+ * a plan of another team size. A plan of horizon 0 is recoverable (it has no x(1)). It
+ * may solve a small braking MILP (within time_limit_ms, or the deterministic node cap). */
+bool arm_planner_plan_recoverable(arm_planner_t *p, const arm_team_state_t *team,
+                                  const arm_plan_t *plan);
 
 /* Forget the previous plan and the open-loop plan: a new mission. */
 void arm_planner_reset(arm_planner_t *p);

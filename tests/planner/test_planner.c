@@ -493,6 +493,62 @@ static void test_analytic_brake_stays_inside_the_arena(void **st) {
     arm_policy_table_destroy(&t);
 }
 
+/* recover_check (arm_planner_plan_recoverable): a plan whose step-1 state has robot 1
+ * 0.55 m (body to face) before env1's lower column at 2.5 m/s cannot be braked (its
+ * hardest stop takes v^2 / 2 a_max = 0.625 m) nor turned past the 1.25 m of the column's
+ * side in time: trapped. The same speed 1.15 m before it is clear (the analytic brake's
+ * 1.25 m is not, a harder one is). In the free row 3, a robot at rest ahead: 0.55 m,
+ * trapped (the braking MILP waives segment 0 there and its path is judged on the path);
+ * 0.7 m, clear by the hardest brake only (it then turns the robot back 1.25 m, room it
+ * has from x = 2). */
+static void recoverable_plan(const arm_scenario_t *s, double r1x, double r1y, double r2x,
+                             double r2y, arm_plan_t *out) {
+    memset(out, 0, sizeof *out);
+    out->n_robots = 2;
+    out->n_targets = s->n_targets;
+    out->horizon = 1;
+    const double x1[2][4] = { { r1x, 2.5, r1y, 0.0 }, { r2x, 0.0, r2y, 0.0 } };
+    for (int i = 0; i < 2; i++) { /* x(0) is not read */
+        memcpy(out->x[i][1], x1[i], sizeof x1[i]);
+        memcpy(out->x[i][0], x1[i], sizeof x1[i]);
+    }
+}
+
+static void test_recover_check_rejects_a_trapped_plan_and_accepts_a_clear_one(void **st) {
+    (void)st;
+    arm_scenario_t s;
+    fx_load_scenario(&s, "env1_sparse");
+    assert_true(s.obstacle[2][2] && s.obstacle[1][2]); /* the column x in [2, 3], y in [1, 3] */
+    assert_true(fabs(s.params.a_max_mps2 - 5.0) < 1e-12 && fabs(s.params.robot_size_m - 0.5) < 1e-12);
+    arm_policy_table_t t;
+    assert_int_equal(fx_load_table(&t, &s), ARM_OK);
+    arm_planner_settings_t set;
+    settings_for_tests(&set);
+    arm_planner_t *p = NULL;
+    assert_int_equal(arm_planner_create(&p, &s, 2, &t, &set, NULL, 0), ARM_OK);
+    arm_team_state_t team = fx_start_state(&s, 2);
+    recoverable_plan(&s, 1.2, 2.0, 0.5, 5.5, &plan);
+    assert_false(arm_planner_plan_recoverable(p, &team, &plan)); /* trapped */
+    recoverable_plan(&s, 0.6, 2.0, 0.5, 5.5, &plan);
+    assert_true(arm_planner_plan_recoverable(p, &team, &plan)); /* clear */
+    recoverable_plan(&s, 2.0, 3.5, 3.05, 3.5, &plan); /* free row 3, robot 2 0.55 m ahead */
+    assert_false(arm_planner_plan_recoverable(p, &team, &plan));
+    recoverable_plan(&s, 2.0, 3.5, 3.2, 3.5, &plan); /* 0.7 m ahead */
+    assert_true(arm_planner_plan_recoverable(p, &team, &plan));
+    team.robot_alive[1] = false; /* the sim's brake: robot 2 stays at rest */
+    assert_true(arm_planner_plan_recoverable(p, &team, &plan));
+    team.robot_alive[1] = true;
+    recoverable_plan(&s, 6.2, 3.5, 0.5, 5.5, &plan); /* 0.55 m before the east wall */
+    assert_false(arm_planner_plan_recoverable(p, &team, &plan));
+    plan.horizon = 0;
+    assert_true(arm_planner_plan_recoverable(p, &team, &plan)); /* no x(1) */
+    plan.n_robots = 3;
+    assert_false(arm_planner_plan_recoverable(p, &team, &plan));
+    assert_false(arm_planner_plan_recoverable(p, &team, NULL));
+    arm_planner_destroy(p);
+    arm_policy_table_destroy(&t);
+}
+
 /* continuous off: the paper's sampled model; its plans pass the sampled checker. */
 static void test_sampled_only_setting_passes_the_sampled_checker(void **st) {
     (void)st;
@@ -780,6 +836,7 @@ int main(void) {
         cmocka_unit_test(test_brake_from_overlapping_robots_does_not_deepen_the_overlap),
         cmocka_unit_test(test_analytic_brake_stays_inside_the_arena),
         cmocka_unit_test(test_sampled_only_setting_passes_the_sampled_checker),
+        cmocka_unit_test(test_recover_check_rejects_a_trapped_plan_and_accepts_a_clear_one),
         cmocka_unit_test(test_default_plan_is_guaranteed_between_instants),
         cmocka_unit_test(test_human_on_terminal_gives_done),
         cmocka_unit_test(test_deterministic_mode_repeats_the_same_plan),
