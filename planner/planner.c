@@ -20,6 +20,7 @@
 #define ROLLOUT_BACKTRACKS  4 /* dead ends: retries from an earlier step, longer window */
 #define ROLLOUT_MAX_WINDOW  6
 #define BRAKE_MAX_NODES     200
+#define RECOVER_MAX_FOLLOW  4 /* recover_clear: the plan followed up to step 4, then a brake */
 
 struct arm_planner {
     arm_scenario_t scn;
@@ -854,19 +855,19 @@ static bool segment0_clear(const arm_planner_t *p, const arm_team_state_t *team,
                        (const double(*)[ARM_MAX_HORIZON][2])c->u, 1);
 }
 
-/* Braking laws of recover_clear, per robot from x[0] for up to SMALL_HORIZON steps (until
- * every robot is at rest); *steps gets the count. Per axis, while the velocity keeps the
- * sign it has in x[0]: the deceleration |v|/T + lambda (a_max - |v|/T) (at most a_max;
+/* Braking laws of recover_clear, per robot from x[l0] for up to SMALL_HORIZON steps (until
+ * every robot is at rest); *steps gets l0 + their count. Per axis, while the velocity
+ * keeps the sign it has in x[l0]: the deceleration |v|/T + lambda (a_max - |v|/T) (at most a_max;
  * lambda 1: the hardest, whose forward reach is v^2 / 2 a_max but which turns the robot
  * back within the step), then to rest in one step; lambda < 0: brake_input (the planner's
  * analytic brake: to rest in one step where a_max allows, harder before a wall). A robot
  * that is not alive brakes by brake_input (the sim's brake, as freeze_dead). */
 static void recover_brake_paths(const arm_planner_t *p, const bool *alive, double lambda,
-                                double x[][ARM_MAX_HORIZON + 1][4],
+                                int l0, double x[][ARM_MAX_HORIZON + 1][4],
                                 double u[][ARM_MAX_HORIZON][2], int *steps) {
     double T = p->scn.params.sample_period_s, a_max = p->scn.params.a_max_mps2;
-    int n = 0;
-    for (int l = 0; l < SMALL_HORIZON; l++) {
+    int n = l0;
+    for (int l = l0; l < l0 + SMALL_HORIZON && l < ARM_MAX_HORIZON; l++) {
         bool moving = false;
         for (int i = 0; i < p->n_robots; i++)
             if (fabs(x[i][l][1]) > 1e-9 || fabs(x[i][l][3]) > 1e-9) moving = true;
@@ -875,7 +876,7 @@ static void recover_brake_paths(const arm_planner_t *p, const bool *alive, doubl
             brake_input(p, x[i][l], u[i][l]);
             if (lambda >= 0 && alive[i])
                 for (int a = 0; a < 2; a++) {
-                    double v = x[i][l][2 * a + 1], s0 = x[i][0][2 * a + 1];
+                    double v = x[i][l][2 * a + 1], s0 = x[i][l0][2 * a + 1];
                     if (v * s0 <= 0) continue; /* turned or at rest: brake_input's rest */
                     double dec = fabs(v) / T + lambda * (a_max - fabs(v) / T);
                     if (dec > a_max) dec = a_max;
@@ -892,9 +893,10 @@ static void recover_brake_paths(const arm_planner_t *p, const bool *alive, doubl
 
 /* recover_check: can every robot still brake to rest, clear of the arena's walls, the
  * obstacles and the other robots (the human is the next plan's business: she moves), from
- * the step-1 state x(1) of plan c? Tried in turn, each path checked by paths_clear: the
- * braking laws of recover_brake_paths (the analytic brake, then lambda 0.5, 1, 0.25, 0.75;
- * all robots at once), then the
+ * the step-1 state x(1) of plan c? Tried in turn, each path checked by paths_clear: for
+ * q = 1..RECOVER_MAX_FOLLOW, the plan's own path from x(1) to x(q) (while it is clear) then
+ * the braking laws of recover_brake_paths from x(q) (the analytic brake, then lambda 0.5,
+ * 1, 0.25, 0.75; all robots at once); then the
  * braking MILP of plan_brake from x(1) (it may turn; its rows waive a trapped segment 0,
  * so its solution is judged on the path too). false: no braking path found clear, the
  * next plan's segment 0 may be trapped (the robot too fast towards a box side or a wall to
@@ -906,16 +908,27 @@ static bool recover_clear(arm_planner_t *p, const arm_team_state_t *team, const 
     double(*x)[ARM_MAX_HORIZON + 1][4] = p->rx; /* scratch of the rollout, free here */
     double(*u)[ARM_MAX_HORIZON][2] = p->ru;
     static const double lambdas[] = { -1.0, 0.5, 1.0, 0.25, 0.75 };
-    for (int k = 0; k < (int)(sizeof lambdas / sizeof lambdas[0]); k++) {
-        int steps = 0;
-        for (int i = 0; i < p->n_robots; i++) memcpy(x[i][0], c->x[i][1], sizeof x[i][0]);
-        recover_brake_paths(p, alive, lambdas[k], x, u, &steps);
-        if (paths_clear(p, alive, (const double(*)[ARM_MAX_HORIZON + 1][4])x,
-                        (const double(*)[ARM_MAX_HORIZON][2])u, steps)) {
-            if (p->set.verbosity >= 2)
-                fprintf(stderr, "planner: recover check: brake lambda %g from step 1 is clear\n",
-                        lambdas[k]);
-            return true;
+    int q_max = c->horizon < RECOVER_MAX_FOLLOW ? c->horizon : RECOVER_MAX_FOLLOW;
+    for (int q = 1; q <= q_max; q++) { /* the plan followed from x(1) to x(q), then a brake */
+        for (int i = 0; i < p->n_robots; i++) {
+            for (int l = 0; l < q; l++) memcpy(x[i][l], c->x[i][1 + l], sizeof x[i][l]);
+            for (int l = 0; l + 1 < q; l++) memcpy(u[i][l], c->u[i][1 + l], sizeof u[i][l]);
+        }
+        if (q > 1 && !paths_clear(p, alive, (const double(*)[ARM_MAX_HORIZON + 1][4])x,
+                                  (const double(*)[ARM_MAX_HORIZON][2])u, q - 1))
+            break; /* the plan's own path from x(1) is not clear beyond here */
+        for (int k = 0; k < (int)(sizeof lambdas / sizeof lambdas[0]); k++) {
+            int steps = 0;
+            recover_brake_paths(p, alive, lambdas[k], q - 1, x, u, &steps);
+            if (paths_clear(p, alive, (const double(*)[ARM_MAX_HORIZON + 1][4])x,
+                            (const double(*)[ARM_MAX_HORIZON][2])u, steps)) {
+                if (p->set.verbosity >= 2)
+                    fprintf(stderr,
+                            "planner: recover check: the plan to step %d, then brake lambda %g: "
+                            "clear\n",
+                            q, lambdas[k]);
+                return true;
+            }
         }
     }
     /* The braking MILP (plan_brake's model without the human: her box rows dropped by
@@ -997,11 +1010,11 @@ static arm_plan_guarantee_t sampled_plan_check(arm_planner_t *p, const arm_team_
  * its check): the between-instant rows for the arena, the obstacles and the robot pairs on
  * the first step only, what the robots track before the next plan; the samples after it
  * (the human's box at the instants). true when it found a plan (in p->sol). */
-static bool first_step_retry(arm_planner_t *p, const arm_milp_problem_t *pb, double deadline,
-                             arm_plan_t *plan) {
+static bool first_step_retry(arm_planner_t *p, const arm_milp_problem_t *pb, int steps,
+                             double deadline, arm_plan_t *plan) {
     arm_milp_limits_t lim;
     arm_milp_opts_t keep = p->opts;
-    p->opts.continuous_steps = 1;
+    p->opts.continuous_steps = steps;
     p->opts.human_continuous = false;
     arm_milp_build(p->milp, pb, &p->opts);
     limits_from(p, deadline, p->set.det_max_nodes, &lim);
@@ -1015,7 +1028,8 @@ static bool first_step_retry(arm_planner_t *p, const arm_milp_problem_t *pb, dou
     plan->nodes += p->sol.nodes;
     bool ok = p->sol.result == ARM_MILP_OPTIMAL || p->sol.result == ARM_MILP_FEASIBLE;
     if (p->set.verbosity >= 2)
-        fprintf(stderr, "planner: first-step retry %s\n", ok ? "found a plan" : "failed");
+        fprintf(stderr, "planner: first-step retry (%d step%s) %s\n", steps, steps > 1 ? "s" : "",
+                ok ? "found a plan" : "failed");
     return ok;
 }
 
@@ -1132,7 +1146,7 @@ static bool step_retries(arm_planner_t *p, const arm_team_state_t *team, int N,
     }
     bool first_tried = false;
     if (!solved && p->opts.continuous && p->set.first_step_retry) {
-        solved = *first_only = first_step_retry(p, pb, deadline, plan);
+        solved = *first_only = first_step_retry(p, pb, 1, deadline, plan);
         first_tried = true;
     }
     if (!solved && p->opts.continuous && p->set.sampled_retry) {
@@ -1170,18 +1184,27 @@ static bool step_retries(arm_planner_t *p, const arm_team_state_t *team, int N,
             } else {
                 solved = false;
                 if (!first_tried) {
-                    solved = *first_only = first_step_retry(p, pb, deadline, plan);
+                    solved = *first_only = first_step_retry(p, pb, 1, deadline, plan);
                     first_tried = true;
                 }
             }
         }
     }
     if (solved && *first_only && first_tried && p->set.recover_check) {
-        /* The first-step retry's plan: the same recoverability check (fallbacks else). */
+        /* The first-step retry's plan: the same recoverability check; when it fails, the
+         * retry holding two steps (its step-1 state has a clear segment of its own), checked
+         * likewise; the fallbacks else. */
         arm_plan_t *c = &p->scratch;
         *c = *plan;
         fill_solution(p, c, N, human_taken);
-        if (!recover_clear(p, team, c, deadline)) solved = *first_only = false;
+        if (!recover_clear(p, team, c, deadline)) {
+            solved = *first_only = false;
+            if (N >= 2 && first_step_retry(p, pb, 2, deadline, plan)) {
+                *c = *plan;
+                fill_solution(p, c, N, human_taken);
+                solved = *first_only = recover_clear(p, team, c, deadline);
+            }
+        }
     }
     *lim_io = lim;
     return solved;
