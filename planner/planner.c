@@ -43,6 +43,10 @@ struct arm_planner {
     arm_plan_t ol;
     /* a sampled-retry plan under its between-instant check (sampled_check) */
     arm_plan_t scratch;
+    /* recover_check: the last first-step plan of this step that failed it (used instead of
+     * a braking fallback, never instead of a shifted one) */
+    bool has_reserve;
+    arm_plan_t reserve;
     bool mission_known;
     int64_t mission_id;
     int rejected;
@@ -1062,6 +1066,16 @@ static uint32_t step_problem(arm_planner_t *p, const arm_team_state_t *team, int
     return human_taken;
 }
 
+/* recover_check failed for the first-step plan c (filled from p->sol): keep it as the
+ * step's reserve (step_fallback). */
+static void keep_reserve(arm_planner_t *p, const arm_plan_t *c) {
+    p->reserve = *c;
+    p->reserve.status = p->sol.result == ARM_MILP_OPTIMAL ? ARM_PLAN_OPTIMAL : ARM_PLAN_FEASIBLE;
+    p->reserve.guarantee = ARM_GUARANTEE_FIRST_STEP;
+    p->reserve.sampled_only = false;
+    p->has_reserve = true;
+}
+
 /* Phase 6 of a step, no MILP plan: the fallbacks. */
 static void step_fallback(arm_planner_t *p, const arm_team_state_t *team, int N, double deadline,
                           arm_milp_limits_t *lim_io, arm_plan_t *plan) {
@@ -1100,6 +1114,24 @@ static void step_fallback(arm_planner_t *p, const arm_team_state_t *team, int N,
     if (shifted) {
         plan->status = ARM_PLAN_FALLBACK_SHIFTED;
         plan->guarantee = model_guarantee(p, true); /* the fallback contract, checked above */
+    } else if (p->has_reserve) {
+        /* A first-step plan that failed recover_check (clear along the step the robots
+         * track; its step-1 state may trap the next plan) rather than stopping the team: a
+         * brake here breaks the links more often than the trap hurts (docs/PLANNER.md). */
+        const arm_plan_t *r = &p->reserve;
+        plan->horizon = r->horizon;
+        memcpy(plan->x, r->x, sizeof plan->x);
+        memcpy(plan->u, r->u, sizeof plan->u);
+        memcpy(plan->target_agent, r->target_agent, sizeof plan->target_agent);
+        memcpy(plan->target_step, r->target_step, sizeof plan->target_step);
+        plan->best_bound = r->best_bound;
+        plan->gap = r->gap;
+        plan->status = r->status;
+        plan->guarantee = ARM_GUARANTEE_FIRST_STEP;
+        plan->sampled_only = false;
+        if (p->set.verbosity >= 2)
+            fprintf(stderr, "planner: no shifted fallback: the first-step plan that failed the "
+                            "recover check instead of a brake\n");
     } else {
         plan_brake(p, team, deadline, plan);
         plan->status = ARM_PLAN_FALLBACK_BRAKE;
@@ -1175,8 +1207,10 @@ static bool step_retries(arm_planner_t *p, const arm_team_state_t *team, int N,
             arm_plan_guarantee_t g = sampled_plan_check(p, team, plan, N, human_taken);
             plan->sampled_only = false;
             if (g == ARM_GUARANTEE_FIRST_STEP && p->set.recover_check &&
-                !recover_clear(p, team, &p->scratch, deadline))
+                !recover_clear(p, team, &p->scratch, deadline)) {
+                keep_reserve(p, &p->scratch);
                 g = ARM_GUARANTEE_SAMPLES; /* its step-1 state may trap the next plan */
+            }
             if (g == ARM_GUARANTEE_PATHS) {
                 *paths_only = true;
             } else if (g == ARM_GUARANTEE_FIRST_STEP) {
@@ -1198,11 +1232,13 @@ static bool step_retries(arm_planner_t *p, const arm_team_state_t *team, int N,
         *c = *plan;
         fill_solution(p, c, N, human_taken);
         if (!recover_clear(p, team, c, deadline)) {
+            keep_reserve(p, c);
             solved = *first_only = false;
             if (N >= 2 && first_step_retry(p, pb, 2, deadline, plan)) {
                 *c = *plan;
                 fill_solution(p, c, N, human_taken);
                 solved = *first_only = recover_clear(p, team, c, deadline);
+                if (!solved) keep_reserve(p, c);
             }
         }
     }
@@ -1221,6 +1257,7 @@ int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t 
     double deadline = t0 + p->set.time_limit_ms * 1e-3;
     plan_header(p, team, plan);
     p->work_left = p->set.det_max_work;
+    p->has_reserve = false;
 
     /* Phase 1: admission. */
     if (!p->mission_known || team->mission_id != p->mission_id) {
