@@ -1010,27 +1010,46 @@ static arm_plan_guarantee_t sampled_plan_check(arm_planner_t *p, const arm_team_
     return ARM_GUARANTEE_SAMPLES;
 }
 
-/* The first-step retry (first_step_retry, and sampled_check's when a sampled plan fails
- * its check): the between-instant rows for the arena, the obstacles and the robot pairs on
- * the first step only, what the robots track before the next plan; the samples after it
- * (the human's box at the instants). true when it found a plan (in p->sol). */
-static bool first_step_retry(arm_planner_t *p, const arm_milp_problem_t *pb, int steps,
-                             double deadline, arm_plan_t *plan) {
-    arm_milp_limits_t lim;
+/* One retry model of the step: p->pb solved under the model options o (p->opts stays the
+ * planner's after it; the rollout and the incumbent check run under o), with the budget
+ * of limits_from and work_cap in *lim (a fresh one in deterministic mode, else what is left
+ * of the step's); incumbent: the shifted previous plan when warm (and warm_start), else the
+ * rollout. Its nodes count into plan->nodes. true when it found a plan (in p->sol). */
+static bool solve_variant(arm_planner_t *p, const arm_team_state_t *team,
+                          const arm_milp_opts_t *o, bool warm, double deadline,
+                          arm_milp_limits_t *lim, arm_plan_t *plan) {
+    const arm_milp_problem_t *pb = &p->pb;
     arm_milp_opts_t keep = p->opts;
-    p->opts.continuous_steps = steps;
-    p->opts.human_continuous = false;
+    p->opts = *o;
     arm_milp_build(p->milp, pb, &p->opts);
-    limits_from(p, deadline, p->set.det_max_nodes, &lim);
-    work_cap(p, p->milp, &lim);
-    if (p->set.rollout && rollout(p, deadline))
+    limits_from(p, deadline, p->set.det_max_nodes, lim);
+    work_cap(p, p->milp, lim);
+    bool inc = false;
+    if (warm && p->set.warm_start && shifted_previous(p, team, pb->horizon, p->rx, p->ru))
+        inc = arm_milp_set_incumbent(p->milp, (const double(*)[ARM_MAX_HORIZON + 1][4]) p->rx,
+                                     (const double(*)[ARM_MAX_HORIZON][2])p->ru, true, lim);
+    if (!inc && p->set.rollout && rollout(p, deadline))
         arm_milp_set_incumbent(p->milp, (const double(*)[ARM_MAX_HORIZON + 1][4]) p->rx,
-                               (const double(*)[ARM_MAX_HORIZON][2])p->ru, true, &lim);
-    arm_milp_solve(p->milp, &lim, &p->sol);
+                               (const double(*)[ARM_MAX_HORIZON][2])p->ru, true, lim);
+    arm_milp_solve(p->milp, lim, &p->sol);
     work_spend(p, p->milp, &p->sol);
     p->opts = keep;
     plan->nodes += p->sol.nodes;
-    bool ok = p->sol.result == ARM_MILP_OPTIMAL || p->sol.result == ARM_MILP_FEASIBLE;
+    return p->sol.result == ARM_MILP_OPTIMAL || p->sol.result == ARM_MILP_FEASIBLE;
+}
+
+/* The first-step retry (first_step_retry, and sampled_check's when a sampled plan fails
+ * its check): the between-instant rows for the arena, the obstacles and the robot pairs on
+ * the first `steps` steps only (the first is what the robots track before the next plan);
+ * the samples after them (the human's box at the instants). Its own budget (the caller's
+ * limits are not touched). true when it found a plan (in p->sol). */
+static bool first_step_retry(arm_planner_t *p, const arm_team_state_t *team, int steps,
+                             double deadline, arm_plan_t *plan) {
+    arm_milp_limits_t lim;
+    arm_milp_opts_t o = p->opts;
+    o.continuous_steps = steps;
+    o.human_continuous = false;
+    bool ok = solve_variant(p, team, &o, false, deadline, &lim, plan);
     if (p->set.verbosity >= 2)
         fprintf(stderr, "planner: first-step retry (%d step%s) %s\n", steps, steps > 1 ? "s" : "",
                 ok ? "found a plan" : "failed");
@@ -1148,37 +1167,21 @@ static bool step_retries(arm_planner_t *p, const arm_team_state_t *team, int N,
                          uint32_t human_taken, double deadline, arm_milp_limits_t *lim_io,
                          arm_plan_t *plan, bool *paths_only, bool *first_only) {
     arm_milp_limits_t lim = *lim_io;
-    const arm_milp_solution_t *s = &p->sol;
-    const arm_milp_problem_t *pb = &p->pb;
     bool solved = false;
     if (!solved && p->opts.continuous && p->opts.human_continuous && p->set.paths_retry) {
         /* No plan clear of the human's swept boxes (she walks into a robot's way, or it is
          * in a pocket beside her path): the same model with her safety box at the instants
          * only keeps the obstacles and robot pairs clear along the paths. Incumbents as for
          * the main model; fresh budget (deterministic mode) or what is left of the step's. */
-        arm_milp_opts_t keep = p->opts;
-        p->opts.human_continuous = false;
-        arm_milp_build(p->milp, pb, &p->opts);
-        limits_from(p, deadline, p->set.det_max_nodes, &lim);
-        work_cap(p, p->milp, &lim);
-        bool inc = false;
-        if (p->set.warm_start && shifted_previous(p, team, N, p->rx, p->ru))
-            inc = arm_milp_set_incumbent(p->milp, (const double(*)[ARM_MAX_HORIZON + 1][4]) p->rx,
-                                         (const double(*)[ARM_MAX_HORIZON][2])p->ru, true, &lim);
-        if (!inc && p->set.rollout && rollout(p, deadline))
-            arm_milp_set_incumbent(p->milp, (const double(*)[ARM_MAX_HORIZON + 1][4]) p->rx,
-                                   (const double(*)[ARM_MAX_HORIZON][2])p->ru, true, &lim);
-        arm_milp_solve(p->milp, &lim, &p->sol);
-        work_spend(p, p->milp, &p->sol);
-        p->opts = keep;
-        plan->nodes += s->nodes;
-        solved = *paths_only = s->result == ARM_MILP_OPTIMAL || s->result == ARM_MILP_FEASIBLE;
+        arm_milp_opts_t o = p->opts;
+        o.human_continuous = false;
+        solved = *paths_only = solve_variant(p, team, &o, true, deadline, &lim, plan);
         if (p->set.verbosity >= 2)
             fprintf(stderr, "planner: paths retry %s\n", solved ? "found a plan" : "failed");
     }
     bool first_tried = false;
     if (!solved && p->opts.continuous && p->set.first_step_retry) {
-        solved = *first_only = first_step_retry(p, pb, 1, deadline, plan);
+        solved = *first_only = first_step_retry(p, team, 1, deadline, plan);
         first_tried = true;
     }
     if (!solved && p->opts.continuous && p->set.sampled_retry) {
@@ -1186,19 +1189,9 @@ static bool step_retries(arm_planner_t *p, const arm_team_state_t *team, int N,
          * human's box that the between-sample rows cannot clear in one step): the paper's
          * sampled model keeps the team connected where a fallback would not. Fresh budget
          * (deterministic mode) or what is left of the step's. */
-        arm_milp_opts_t keep = p->opts;
-        p->opts.continuous = false; /* the rollout and the incumbent use p->opts */
-        arm_milp_build(p->milp, pb, &p->opts);
-        limits_from(p, deadline, p->set.det_max_nodes, &lim);
-        work_cap(p, p->milp, &lim);
-        if (p->set.rollout && rollout(p, deadline))
-            arm_milp_set_incumbent(p->milp, (const double(*)[ARM_MAX_HORIZON + 1][4]) p->rx,
-                                   (const double(*)[ARM_MAX_HORIZON][2])p->ru, true, &lim);
-        arm_milp_solve(p->milp, &lim, &p->sol);
-        work_spend(p, p->milp, &p->sol);
-        p->opts = keep;
-        plan->nodes += s->nodes;
-        solved = s->result == ARM_MILP_OPTIMAL || s->result == ARM_MILP_FEASIBLE;
+        arm_milp_opts_t o = p->opts;
+        o.continuous = false;
+        solved = solve_variant(p, team, &o, false, deadline, &lim, plan);
         plan->sampled_only = solved;
         if (p->set.verbosity >= 2)
             fprintf(stderr, "planner: sampled retry %s\n", solved ? "found a plan" : "failed");
@@ -1218,7 +1211,7 @@ static bool step_retries(arm_planner_t *p, const arm_team_state_t *team, int N,
             } else {
                 solved = false;
                 if (!first_tried) {
-                    solved = *first_only = first_step_retry(p, pb, 1, deadline, plan);
+                    solved = *first_only = first_step_retry(p, team, 1, deadline, plan);
                     first_tried = true;
                 }
             }
@@ -1234,7 +1227,7 @@ static bool step_retries(arm_planner_t *p, const arm_team_state_t *team, int N,
         if (!recover_clear(p, team, c, deadline)) {
             keep_reserve(p, c);
             solved = *first_only = false;
-            if (N >= 2 && first_step_retry(p, pb, 2, deadline, plan)) {
+            if (N >= 2 && first_step_retry(p, team, 2, deadline, plan)) {
                 *c = *plan;
                 fill_solution(p, c, N, human_taken);
                 solved = *first_only = recover_clear(p, team, c, deadline);
