@@ -549,6 +549,46 @@ static void test_recover_check_rejects_a_trapped_plan_and_accepts_a_clear_one(vo
     arm_policy_table_destroy(&t);
 }
 
+/* recover_check follows the plan's own path before braking: in the free row 3 robot 1 at
+ * 2.5 m/s 0.55 m behind robot 2 at rest is trapped when both brake, but the plan's step 1
+ * (robot 1 braking at a_max, robot 2 pulling away at 2.5 m/s^2: gap at least 0.13 m) leaves
+ * them diverging with room to stop (x(2): robot 1 at 2.0 going west, robot 2 at 4.3 going
+ * east). The same plan with both inputs 0 at step 1 runs robot 1 into robot 2: trapped. */
+static void test_recover_check_follows_the_plan_before_braking(void **st) {
+    (void)st;
+    arm_scenario_t s;
+    fx_load_scenario(&s, "env1_sparse");
+    arm_policy_table_t t;
+    assert_int_equal(fx_load_table(&t, &s), ARM_OK);
+    arm_planner_settings_t set;
+    settings_for_tests(&set);
+    arm_planner_t *p = NULL;
+    assert_int_equal(arm_planner_create(&p, &s, 2, &t, &set, NULL, 0), ARM_OK);
+    arm_team_state_t team = fx_start_state(&s, 2);
+    for (int pass = 0; pass < 2; pass++) {
+        recoverable_plan(&s, 2.0, 3.5, 3.05, 3.5, &plan);
+        plan.horizon = 2;
+        const double ux[2] = { pass == 0 ? -5.0 : 0.0, pass == 0 ? 2.5 : 0.0 };
+        for (int i = 0; i < 2; i++) {
+            plan.u[i][1][0] = ux[i];
+            double r = plan.x[i][1][0], v = plan.x[i][1][1];
+            plan.x[i][2][0] = r + v + 0.5 * ux[i]; /* T = 1 s */
+            plan.x[i][2][1] = v + ux[i];
+            plan.x[i][2][2] = plan.x[i][1][2];
+        }
+        if (pass == 0) {
+            assert_true(fabs(plan.x[0][2][0] - 2.0) < 1e-12 && fabs(plan.x[1][2][0] - 4.3) < 1e-12);
+            assert_true(arm_planner_plan_recoverable(p, &team, &plan));
+            plan.horizon = 1; /* x(1) alone: both brake, robot 1 cannot stop in 0.55 m */
+            assert_false(arm_planner_plan_recoverable(p, &team, &plan));
+        } else {
+            assert_false(arm_planner_plan_recoverable(p, &team, &plan));
+        }
+    }
+    arm_planner_destroy(p);
+    arm_policy_table_destroy(&t);
+}
+
 /* continuous off: the paper's sampled model; its plans pass the sampled checker. */
 static void test_sampled_only_setting_passes_the_sampled_checker(void **st) {
     (void)st;
@@ -837,6 +877,7 @@ int main(void) {
         cmocka_unit_test(test_analytic_brake_stays_inside_the_arena),
         cmocka_unit_test(test_sampled_only_setting_passes_the_sampled_checker),
         cmocka_unit_test(test_recover_check_rejects_a_trapped_plan_and_accepts_a_clear_one),
+        cmocka_unit_test(test_recover_check_follows_the_plan_before_braking),
         cmocka_unit_test(test_default_plan_is_guaranteed_between_instants),
         cmocka_unit_test(test_human_on_terminal_gives_done),
         cmocka_unit_test(test_deterministic_mode_repeats_the_same_plan),
