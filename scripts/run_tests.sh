@@ -14,7 +14,10 @@ passed=0; failed=0; broken=()
 
 run_c() {
   local bins
-  bins=$(find build/san/tests -type f -perm -u+x -name 'test_*' ! -name '*.d' 2>/dev/null | sort)
+  # build/san/tests: every test with the sanitizers; build/rel/tests: those also built as
+  # the programs are (-O2, mk/tests_rel.mk)
+  bins=$(find build/san/tests build/rel/tests -type f -perm -u+x -name 'test_*' ! -name '*.d' \
+         2>/dev/null | sort)
   if [ -z "$bins" ]; then broken+=("c: no test binaries (run make test-bins)"); return; fi
   for b in $bins; do
     local out rc p f
