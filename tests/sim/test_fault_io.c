@@ -21,74 +21,11 @@
 #include <cmocka.h>
 
 #include "firmware/robot_node.h"
-#include "sim/lcm_io.h"
-#include "sim/mission.h"
-#include "msg/msg_convert.h"
+#include "tests/sim/sim_fixture.h"
 
-#define SCN_PATH       "scenarios/env1_sparse.scn"
-#define PI_PATH        "tests/data/tables/env1_sparse.heur.human.tbl"
-#define HAT_PATH       "tests/data/tables/env1_sparse.heur.airl.tbl"
 #define TEST_MAX_STEPS 5
 
-typedef struct fixture {
-    arm_scenario_t scn;
-    arm_policy_table_t pi, hat;
-} fixture_t;
-
-static int setup(void **state) {
-    fixture_t *f = calloc(1, sizeof *f);
-    char err[ARM_ERRMSG_LEN];
-    assert_non_null(f);
-    assert_int_equal(arm_scenario_load(&f->scn, SCN_PATH, err, sizeof err), ARM_OK);
-    assert_int_equal(
-        arm_policy_table_load(&f->pi, PI_PATH, &f->scn, ARM_POLICY_HUMAN, err, sizeof err), ARM_OK);
-    assert_int_equal(
-        arm_policy_table_load(&f->hat, HAT_PATH, &f->scn, ARM_POLICY_AIRL, err, sizeof err),
-        ARM_OK);
-    *state = f;
-    return 0;
-}
-
-static int teardown(void **state) {
-    fixture_t *f = *state;
-    arm_policy_table_destroy(&f->pi);
-    arm_policy_table_destroy(&f->hat);
-    free(f);
-    return 0;
-}
-
-/* ---- a small LCM system over memq -------------------------------------------------------- */
-
-typedef struct planner_peer {
-    lcm_t *lcm;
-    arm_planner_t *p;
-    bool silent;
-    armchair_team_state_t ts_msg;
-    armchair_plan_t plan_msg;
-    arm_plan_t plan;
-    uint8_t buf[1 << 16];
-    int answered;
-    int alive_zero[ARM_MAX_ROBOTS]; /* TEAM_STATEs (step >= 1) with robot_alive = 0 */
-} planner_peer_t;
-
-static void peer_on_team_state(const lcm_recv_buf_t *rbuf, const char *chan, void *user) {
-    (void)chan;
-    planner_peer_t *pp = user;
-    armchair_team_state_t *m = &pp->ts_msg;
-    assert_true(armchair_team_state_t_decode(rbuf->data, 0, (int)rbuf->data_size, m) >= 0);
-    for (int i = 0; i < m->n_robots; i++)
-        if (m->step >= 1 && !m->robot_alive[i]) pp->alive_zero[i]++;
-    if (m->status != ARMCHAIR_TEAM_STATE_T_STATUS_RUNNING || pp->silent) return;
-    arm_team_state_t ts;
-    arm_team_state_from_lcm(m, &ts);
-    assert_int_equal(arm_planner_step(pp->p, &ts, &pp->plan), ARM_OK);
-    armchair_plan_t *o = &pp->plan_msg;
-    arm_plan_to_lcm(&pp->plan, o);
-    int len = armchair_plan_t_encode(pp->buf, 0, (int)sizeof pp->buf, o);
-    assert_true(len > 0);
-    assert_int_equal(lcm_publish(pp->lcm, ARM_CHAN_PLAN, pp->buf, (unsigned)len), 0);
-    pp->answered++;
-}
+/* ---- a small LCM system over memq: the planner peer (sim_fixture.h), these peers ------ */
 
 /* A firmware node of robot 2 behind a lossy link: states reach it, its commands are
  * dropped every `drop_every`-th time (0: never; -1: all, a silent robot). */
@@ -196,7 +133,7 @@ static int run_sys(fixture_t *f, int drop_every, bool planner, bool spoil,
         s->sp.lcm = s->lcm;
         s->subs[2] = lcm_subscribe(s->lcm, "ROBOT_STATE_1", spoiler_on_state, &s->sp);
     }
-    s->subs[0] = lcm_subscribe(s->lcm, ARM_CHAN_TEAM_STATE, peer_on_team_state, &s->pp);
+    s->subs[0] = lcm_subscribe(s->lcm, ARM_CHAN_TEAM_STATE, sim_fx_peer_on_team_state, &s->pp);
     arm_ctrl_settings_t cs;
     arm_ctrl_default_settings(&cs);
     assert_int_equal(arm_node_init(&s->node1, s->lcm, 1, &cs), ARM_OK);
@@ -409,5 +346,5 @@ int main(void) {
         cmocka_unit_test(test_spoiled_mission_is_unchanged),
         cmocka_unit_test(test_node_context_rules),
     };
-    return cmocka_run_group_tests(tests, setup, teardown);
+    return cmocka_run_group_tests(tests, sim_fx_setup, sim_fx_teardown);
 }

@@ -11,41 +11,9 @@
 #include <cmocka.h>
 
 #include "firmware/robot_node.h"
-#include "sim/lcm_io.h"
-#include "sim/mission.h"
-#include "msg/msg_convert.h"
+#include "tests/sim/sim_fixture.h"
 
-#define SCN_PATH       "scenarios/env1_sparse.scn"
-#define PI_PATH        "tests/data/tables/env1_sparse.heur.human.tbl"
-#define HAT_PATH       "tests/data/tables/env1_sparse.heur.airl.tbl"
 #define TEST_MAX_STEPS 6
-
-typedef struct fixture {
-    arm_scenario_t scn;
-    arm_policy_table_t pi, hat;
-} fixture_t;
-
-static int setup(void **state) {
-    fixture_t *f = calloc(1, sizeof *f);
-    char err[ARM_ERRMSG_LEN];
-    assert_non_null(f);
-    assert_int_equal(arm_scenario_load(&f->scn, SCN_PATH, err, sizeof err), ARM_OK);
-    assert_int_equal(
-        arm_policy_table_load(&f->pi, PI_PATH, &f->scn, ARM_POLICY_HUMAN, err, sizeof err), ARM_OK);
-    assert_int_equal(
-        arm_policy_table_load(&f->hat, HAT_PATH, &f->scn, ARM_POLICY_AIRL, err, sizeof err),
-        ARM_OK);
-    *state = f;
-    return 0;
-}
-
-static int teardown(void **state) {
-    fixture_t *f = *state;
-    arm_policy_table_destroy(&f->pi);
-    arm_policy_table_destroy(&f->hat);
-    free(f);
-    return 0;
-}
 
 static void mission_settings(arm_mission_settings_t *ms, arm_method_t method) {
     arm_mission_default_settings(ms);
@@ -68,6 +36,19 @@ static void run_inproc(fixture_t *f, arm_method_t method, uint64_t seed, arm_mis
     assert_int_equal(arm_mission_run(&m, seed, 77, dump, res, err, sizeof err), ARM_OK);
     fclose(dump);
     arm_mission_destroy(&m);
+}
+
+/* The summary.json of a result, as armchair-sim writes it (env1_sparse, armchair, seed 5,
+ * mission 77); a malloc'd string, the caller frees. */
+static char *summary_text(const arm_mission_result_t *r, const char *mode) {
+    char *js = NULL;
+    size_t len = 0;
+    FILE *o = open_memstream(&js, &len);
+    assert_non_null(o);
+    assert_int_equal(
+        arm_mission_write_summary(o, r, "env1_sparse", ARM_METHOD_ARMCHAIR, 5, 77, mode), ARM_OK);
+    fclose(o);
+    return js;
 }
 
 /* Issue 13 item 1, env1 seed 4 with the heuristic tables (full length): a sampled-retry
@@ -161,14 +142,9 @@ static void test_open_loop_runs(void **state) {
 static void test_summary_json(void **state) {
     fixture_t *f = *state;
     arm_mission_result_t r;
-    char *d = NULL, *js = NULL;
-    size_t len = 0;
+    char *d = NULL;
     run_inproc(f, ARM_METHOD_ARMCHAIR, 5, &r, &d);
-    FILE *o = open_memstream(&js, &len);
-    assert_int_equal(
-        arm_mission_write_summary(o, &r, "env1_sparse", ARM_METHOD_ARMCHAIR, 5, 77, "in-process"),
-        ARM_OK);
-    fclose(o);
+    char *js = summary_text(&r, "in-process");
     assert_non_null(strstr(js, "\"method\": \"armchair\""));
     assert_non_null(strstr(js, "\"collisions_strict_by_kind\": {\"robot_robot\": "));
     char want[64];
@@ -183,19 +159,13 @@ static void test_summary_json(void **state) {
 static void test_summary_degraded(void **state) {
     fixture_t *f = *state;
     arm_mission_result_t r;
-    char *d = NULL, *js = NULL;
-    size_t len = 0;
+    char *d = NULL;
     run_inproc(f, ARM_METHOD_ARMCHAIR, 5, &r, &d);
     assert_int_equal(r.health.reasons, 0u);
-    FILE *o = open_memstream(&js, &len);
-    assert_int_equal(
-        arm_mission_write_summary(o, &r, "env1_sparse", ARM_METHOD_ARMCHAIR, 5, 77, "in-process"),
-        ARM_OK);
-    fclose(o);
+    char *js = summary_text(&r, "in-process");
     assert_non_null(strstr(js, "\"degraded\": false,"));
     assert_non_null(strstr(js, "\"degraded_reasons\": [],"));
     free(js);
-    js = NULL;
     r.health.plans_missing = 13;
     r.health.planner_rejections = 14;
     r.health.peer_rejections = 14;
@@ -207,11 +177,7 @@ static void test_summary_degraded(void **state) {
     assert_int_equal(r.health.reasons, ARM_DEGRADED_PLANS_MISSING | ARM_DEGRADED_CMDS_SUBSTITUTED |
                                            ARM_DEGRADED_PEER_REJECTIONS |
                                            ARM_DEGRADED_DUPLICATE_IDS);
-    o = open_memstream(&js, &len);
-    assert_int_equal(
-        arm_mission_write_summary(o, &r, "env1_sparse", ARM_METHOD_ARMCHAIR, 5, 77, "realtime"),
-        ARM_OK);
-    fclose(o);
+    js = summary_text(&r, "realtime");
     assert_non_null(strstr(js, "\"degraded\": true,"));
     assert_non_null(strstr(js,
                            "\"degraded_reasons\": [\"plans-missing\", \"commands-substituted\", "
@@ -222,17 +188,12 @@ static void test_summary_degraded(void **state) {
     assert_non_null(strstr(js, "\"armchair-robot --id 2: 20 commands substituted"));
     assert_string_equal(arm_degraded_reason_name(ARM_DEGRADED_N_REASONS), "?");
     free(js);
-    js = NULL;
     /* a second planner on the URL (issue 14: two setups on one LCM URL) */
     memset(&r.health, 0, sizeof r.health);
     r.health.duplicate_plans = 3;
     arm_mission_health_finish(&r.health);
     assert_int_equal(r.health.reasons, ARM_DEGRADED_DUPLICATE_PLANNERS);
-    o = open_memstream(&js, &len);
-    assert_int_equal(
-        arm_mission_write_summary(o, &r, "env1_sparse", ARM_METHOD_ARMCHAIR, 5, 77, "lockstep"),
-        ARM_OK);
-    fclose(o);
+    js = summary_text(&r, "lockstep");
     assert_non_null(strstr(js, "\"duplicate_plans\": 3,"));
     assert_non_null(strstr(js, "\"degraded_reasons\": [\"duplicate-planners\"],"));
     assert_non_null(strstr(js, "answered by two planners"));
@@ -259,35 +220,6 @@ static void test_stop_flag_interrupts(void **state) {
 
 /* ---- the LCM host over memq:// ---------------------------------------------------------- */
 
-/* A planner peer on the same lcm_t: TEAM_STATE -> arm_planner_step -> PLAN (the message
- * conversions as armchair-planner does them: plain copies). */
-typedef struct planner_peer {
-    lcm_t *lcm;
-    arm_planner_t *p;
-    armchair_team_state_t ts_msg;
-    armchair_plan_t plan_msg;
-    arm_plan_t plan;
-    uint8_t buf[1 << 16];
-    int answered;
-} planner_peer_t;
-
-static void peer_on_team_state(const lcm_recv_buf_t *rbuf, const char *chan, void *user) {
-    (void)chan;
-    planner_peer_t *pp = user;
-    armchair_team_state_t *m = &pp->ts_msg;
-    assert_true(armchair_team_state_t_decode(rbuf->data, 0, (int)rbuf->data_size, m) >= 0);
-    if (m->status != ARMCHAIR_TEAM_STATE_T_STATUS_RUNNING) return;
-    arm_team_state_t ts;
-    arm_team_state_from_lcm(m, &ts);
-    assert_int_equal(arm_planner_step(pp->p, &ts, &pp->plan), ARM_OK);
-    armchair_plan_t *o = &pp->plan_msg;
-    arm_plan_to_lcm(&pp->plan, o);
-    int len = armchair_plan_t_encode(pp->buf, 0, (int)sizeof pp->buf, o);
-    assert_true(len > 0);
-    assert_int_equal(lcm_publish(pp->lcm, ARM_CHAN_PLAN, pp->buf, (unsigned)len), 0);
-    pp->answered++;
-}
-
 static void test_lcm_host_equals_in_process(void **state) {
     fixture_t *f = *state;
     static arm_world_t w;
@@ -311,7 +243,7 @@ static void test_lcm_host_equals_in_process(void **state) {
     assert_int_equal(
         arm_planner_create(&pp.p, &f->scn, f->scn.n_robots, &f->hat, &ms.planner, err, sizeof err),
         ARM_OK);
-    lcm_subscription_t *sub = lcm_subscribe(lcm, ARM_CHAN_TEAM_STATE, peer_on_team_state, &pp);
+    lcm_subscription_t *sub = lcm_subscribe(lcm, ARM_CHAN_TEAM_STATE, sim_fx_peer_on_team_state, &pp);
     assert_non_null(sub);
     arm_ctrl_settings_t cs;
     arm_ctrl_default_settings(&cs);
@@ -403,5 +335,5 @@ int main(void) {
         cmocka_unit_test(test_lcm_host_no_planner),
         cmocka_unit_test(test_no_instant_only_plans_no_strict_contact),
     };
-    return cmocka_run_group_tests(tests, setup, teardown);
+    return cmocka_run_group_tests(tests, sim_fx_setup, sim_fx_teardown);
 }
