@@ -41,6 +41,26 @@ static int sign_hello(arm_auth_signer_t *s, const char *channel, uint8_t *buf, s
     return arm_auth_sign(s, channel, buf, 5, cap, now);
 }
 
+/* A signer of sender and a verifier (max_age_us) on key_a. */
+typedef struct pair {
+    arm_auth_key_t k;
+    arm_auth_signer_t s;
+    arm_auth_verifier_t v;
+} pair_t;
+
+static pair_t pair_of(int sender, int64_t max_age_us) {
+    pair_t p;
+    p.k = key_a();
+    assert_int_equal(arm_auth_signer_init(&p.s, &p.k, sender), ARM_OK);
+    assert_int_equal(arm_auth_verifier_init(&p.v, &p.k, max_age_us), ARM_OK);
+    return p;
+}
+
+/* The verdict on msg[0..len) received on PLAN at NOW, only the planner allowed. */
+static arm_auth_verdict_t verify_plan(arm_auth_verifier_t *v, const uint8_t *msg, int len) {
+    return arm_auth_verify(v, "PLAN", msg, (size_t)len, PLANNER_ONLY, NOW, NULL, NULL);
+}
+
 static void test_sign_appends_the_trailer_with_the_python_reference_tag(void **state) {
     (void)state;
     arm_auth_key_t k = key_a();
@@ -60,21 +80,17 @@ static void test_sign_appends_the_trailer_with_the_python_reference_tag(void **s
 
 static void test_a_signed_message_verifies_and_gives_the_payload_length(void **state) {
     (void)state;
-    arm_auth_key_t k = key_a();
-    arm_auth_signer_t s;
-    arm_auth_verifier_t v;
-    arm_auth_signer_init(&s, &k, ARM_AUTH_SENDER_PLANNER);
-    arm_auth_verifier_init(&v, &k, ARM_AUTH_DEFAULT_MAX_AGE_US);
+    pair_t p = pair_of(ARM_AUTH_SENDER_PLANNER, ARM_AUTH_DEFAULT_MAX_AGE_US);
     uint8_t buf[128];
-    int n = sign_hello(&s, "PLAN", buf, sizeof buf, NOW);
+    int n = sign_hello(&p.s, "PLAN", buf, sizeof buf, NOW);
     size_t plen = 0;
     int who = 0;
-    assert_int_equal(arm_auth_verify(&v, "PLAN", buf, (size_t)n, PLANNER_ONLY, NOW, &plen, &who),
+    assert_int_equal(arm_auth_verify(&p.v, "PLAN", buf, (size_t)n, PLANNER_ONLY, NOW, &plen, &who),
                      ARM_AUTH_OK);
     assert_int_equal(plen, 5);
     assert_int_equal(who, ARM_AUTH_SENDER_PLANNER);
-    assert_int_equal(v.counts[ARM_AUTH_OK], 1);
-    assert_int_equal(arm_auth_rejected(&v), 0);
+    assert_int_equal(p.v.counts[ARM_AUTH_OK], 1);
+    assert_int_equal(arm_auth_rejected(&p.v), 0);
 }
 
 static void test_an_unsigned_or_short_message_is_missing(void **state) {
@@ -94,84 +110,61 @@ static void test_an_unsigned_or_short_message_is_missing(void **state) {
 
 static void test_another_key_is_a_bad_mac(void **state) {
     (void)state;
-    arm_auth_key_t ka = key_a(), kb = key_b();
-    arm_auth_signer_t s;
-    arm_auth_verifier_t v;
-    arm_auth_signer_init(&s, &kb, ARM_AUTH_SENDER_PLANNER);
-    arm_auth_verifier_init(&v, &ka, 0);
+    pair_t p = pair_of(ARM_AUTH_SENDER_PLANNER, 0);
+    arm_auth_key_t kb = key_b();
+    arm_auth_signer_init(&p.s, &kb, ARM_AUTH_SENDER_PLANNER); /* the verifier keeps key_a */
     uint8_t buf[128];
-    int n = sign_hello(&s, "PLAN", buf, sizeof buf, NOW);
-    assert_int_equal(arm_auth_verify(&v, "PLAN", buf, (size_t)n, PLANNER_ONLY, NOW, NULL, NULL),
-                     ARM_AUTH_BAD_MAC);
+    int n = sign_hello(&p.s, "PLAN", buf, sizeof buf, NOW);
+    assert_int_equal(verify_plan(&p.v, buf, n), ARM_AUTH_BAD_MAC);
 }
 
 static void test_every_flipped_bit_of_payload_counter_or_tag_is_refused(void **state) {
     (void)state;
-    arm_auth_key_t k = key_a();
-    arm_auth_signer_t s;
-    arm_auth_verifier_t v;
-    arm_auth_signer_init(&s, &k, ARM_AUTH_SENDER_PLANNER);
-    arm_auth_verifier_init(&v, &k, 0);
+    pair_t p = pair_of(ARM_AUTH_SENDER_PLANNER, 0);
     uint8_t buf[128], bad[128];
-    int n = sign_hello(&s, "PLAN", buf, sizeof buf, NOW);
+    int n = sign_hello(&p.s, "PLAN", buf, sizeof buf, NOW);
     for (int bit = 0; bit < n * 8; bit++) {
         memcpy(bad, buf, (size_t)n);
         bad[bit / 8] ^= (uint8_t)(1u << (bit % 8));
-        arm_auth_verdict_t r =
-            arm_auth_verify(&v, "PLAN", bad, (size_t)n, PLANNER_ONLY, NOW, NULL, NULL);
+        arm_auth_verdict_t r = verify_plan(&p.v, bad, n);
         assert_int_not_equal(r, ARM_AUTH_OK);
     }
     /* the original still verifies: no refused message was recorded */
-    assert_int_equal(arm_auth_verify(&v, "PLAN", buf, (size_t)n, PLANNER_ONLY, NOW, NULL, NULL),
-                     ARM_AUTH_OK);
+    assert_int_equal(verify_plan(&p.v, buf, n), ARM_AUTH_OK);
 }
 
 static void test_the_channel_is_covered(void **state) {
     (void)state;
-    arm_auth_key_t k = key_a();
-    arm_auth_signer_t s;
-    arm_auth_verifier_t v;
-    arm_auth_signer_init(&s, &k, ARM_AUTH_SENDER_ROBOT(1));
-    arm_auth_verifier_init(&v, &k, 0);
+    pair_t p = pair_of(ARM_AUTH_SENDER_ROBOT(1), 0);
     uint8_t buf[128];
-    int n = sign_hello(&s, "ROBOT_CMD_1", buf, sizeof buf, NOW);
+    int n = sign_hello(&p.s, "ROBOT_CMD_1", buf, sizeof buf, NOW);
     uint32_t any = 0xffffffffu;
-    assert_int_equal(arm_auth_verify(&v, "ROBOT_CMD_2", buf, (size_t)n, any, NOW, NULL, NULL),
+    assert_int_equal(arm_auth_verify(&p.v, "ROBOT_CMD_2", buf, (size_t)n, any, NOW, NULL, NULL),
                      ARM_AUTH_BAD_MAC);
-    assert_int_equal(arm_auth_verify(&v, "ROBOT_CMD_1", buf, (size_t)n, any, NOW, NULL, NULL),
+    assert_int_equal(arm_auth_verify(&p.v, "ROBOT_CMD_1", buf, (size_t)n, any, NOW, NULL, NULL),
                      ARM_AUTH_OK);
 }
 
 static void test_a_sender_not_allowed_on_the_channel_is_unknown(void **state) {
     (void)state;
-    arm_auth_key_t k = key_a();
-    arm_auth_signer_t s;
-    arm_auth_verifier_t v;
-    arm_auth_signer_init(&s, &k, ARM_AUTH_SENDER_ROBOT(1)); /* the right key, not the planner */
-    arm_auth_verifier_init(&v, &k, 0);
+    pair_t p = pair_of(ARM_AUTH_SENDER_ROBOT(1), 0);
     uint8_t buf[128];
-    int n = sign_hello(&s, "PLAN", buf, sizeof buf, NOW);
+    int n = sign_hello(&p.s, "PLAN", buf, sizeof buf, NOW);
     int who = -2;
-    assert_int_equal(arm_auth_verify(&v, "PLAN", buf, (size_t)n, PLANNER_ONLY, NOW, NULL, &who),
+    assert_int_equal(arm_auth_verify(&p.v, "PLAN", buf, (size_t)n, PLANNER_ONLY, NOW, NULL, &who),
                      ARM_AUTH_UNKNOWN_SENDER);
     assert_int_equal(who, ARM_AUTH_SENDER_ROBOT(1));
-    assert_int_equal(arm_auth_signer_init(&s, &k, ARM_AUTH_MAX_SENDERS), ARM_ERR_RANGE);
+    assert_int_equal(arm_auth_signer_init(&p.s, &p.k, ARM_AUTH_MAX_SENDERS), ARM_ERR_RANGE);
 }
 
 static void test_the_same_message_twice_is_a_replay(void **state) {
     (void)state;
-    arm_auth_key_t k = key_a();
-    arm_auth_signer_t s;
-    arm_auth_verifier_t v;
-    arm_auth_signer_init(&s, &k, ARM_AUTH_SENDER_PLANNER);
-    arm_auth_verifier_init(&v, &k, 0);
+    pair_t p = pair_of(ARM_AUTH_SENDER_PLANNER, 0);
     uint8_t buf[128];
-    int n = sign_hello(&s, "PLAN", buf, sizeof buf, NOW);
-    assert_int_equal(arm_auth_verify(&v, "PLAN", buf, (size_t)n, PLANNER_ONLY, NOW, NULL, NULL),
-                     ARM_AUTH_OK);
-    assert_int_equal(arm_auth_verify(&v, "PLAN", buf, (size_t)n, PLANNER_ONLY, NOW, NULL, NULL),
-                     ARM_AUTH_REPLAYED);
-    assert_int_equal(v.counts[ARM_AUTH_REPLAYED], 1);
+    int n = sign_hello(&p.s, "PLAN", buf, sizeof buf, NOW);
+    assert_int_equal(verify_plan(&p.v, buf, n), ARM_AUTH_OK);
+    assert_int_equal(verify_plan(&p.v, buf, n), ARM_AUTH_REPLAYED);
+    assert_int_equal(p.v.counts[ARM_AUTH_REPLAYED], 1);
 }
 
 static void test_the_counter_increases_even_when_the_clock_does_not(void **state) {
@@ -191,64 +184,36 @@ static void test_the_counter_increases_even_when_the_clock_does_not(void **state
 /* Messages c1 < c2 < ... signed in order, delivered out of order. */
 static void test_reordering_within_the_window_is_accepted_beyond_it_stale(void **state) {
     (void)state;
-    arm_auth_key_t k = key_a();
-    arm_auth_signer_t s;
-    arm_auth_verifier_t v;
-    arm_auth_signer_init(&s, &k, ARM_AUTH_SENDER_PLANNER);
-    arm_auth_verifier_init(&v, &k, 0);
+    pair_t p = pair_of(ARM_AUTH_SENDER_PLANNER, 0);
     enum { N = ARM_AUTH_WINDOW + 3 };
     static uint8_t msg[N][64];
     int len[N];
     for (int i = 0; i < N; i++)
-        len[i] = sign_hello(&s, "PLAN", msg[i], sizeof msg[i], NOW + (uint64_t)i);
+        len[i] = sign_hello(&p.s, "PLAN", msg[i], sizeof msg[i], NOW + (uint64_t)i);
     /* message 1 late, after 2: accepted once */
-    assert_int_equal(
-        arm_auth_verify(&v, "PLAN", msg[0], (size_t)len[0], PLANNER_ONLY, NOW, NULL, NULL),
-        ARM_AUTH_OK);
-    assert_int_equal(
-        arm_auth_verify(&v, "PLAN", msg[2], (size_t)len[2], PLANNER_ONLY, NOW, NULL, NULL),
-        ARM_AUTH_OK);
-    assert_int_equal(
-        arm_auth_verify(&v, "PLAN", msg[1], (size_t)len[1], PLANNER_ONLY, NOW, NULL, NULL),
-        ARM_AUTH_OK);
-    assert_int_equal(
-        arm_auth_verify(&v, "PLAN", msg[1], (size_t)len[1], PLANNER_ONLY, NOW, NULL, NULL),
-        ARM_AUTH_REPLAYED);
+    assert_int_equal(verify_plan(&p.v, msg[0], len[0]), ARM_AUTH_OK);
+    assert_int_equal(verify_plan(&p.v, msg[2], len[2]), ARM_AUTH_OK);
+    assert_int_equal(verify_plan(&p.v, msg[1], len[1]), ARM_AUTH_OK);
+    assert_int_equal(verify_plan(&p.v, msg[1], len[1]), ARM_AUTH_REPLAYED);
     /* fill the window with the later ones: the first three fall out of it */
     for (int i = 3; i < N; i++)
-        assert_int_equal(
-            arm_auth_verify(&v, "PLAN", msg[i], (size_t)len[i], PLANNER_ONLY, NOW, NULL, NULL),
-            ARM_AUTH_OK);
-    assert_int_equal(
-        arm_auth_verify(&v, "PLAN", msg[2], (size_t)len[2], PLANNER_ONLY, NOW, NULL, NULL),
-        ARM_AUTH_STALE);
-    assert_int_equal(
-        arm_auth_verify(&v, "PLAN", msg[3], (size_t)len[3], PLANNER_ONLY, NOW, NULL, NULL),
-        ARM_AUTH_STALE);
-    assert_int_equal(
-        arm_auth_verify(&v, "PLAN", msg[4], (size_t)len[4], PLANNER_ONLY, NOW, NULL, NULL),
-        ARM_AUTH_REPLAYED);
+        assert_int_equal(verify_plan(&p.v, msg[i], len[i]), ARM_AUTH_OK);
+    assert_int_equal(verify_plan(&p.v, msg[2], len[2]), ARM_AUTH_STALE);
+    assert_int_equal(verify_plan(&p.v, msg[3], len[3]), ARM_AUTH_STALE);
+    assert_int_equal(verify_plan(&p.v, msg[4], len[4]), ARM_AUTH_REPLAYED);
 }
 
 static void test_a_skipped_counter_within_the_window_is_accepted_late(void **state) {
     (void)state;
-    arm_auth_key_t k = key_a();
-    arm_auth_signer_t s;
-    arm_auth_verifier_t v;
-    arm_auth_signer_init(&s, &k, ARM_AUTH_SENDER_PLANNER);
-    arm_auth_verifier_init(&v, &k, 0);
+    pair_t p = pair_of(ARM_AUTH_SENDER_PLANNER, 0);
     uint8_t m1[64], m2[64], m3[64];
-    int l1 = sign_hello(&s, "PLAN", m1, sizeof m1, NOW);
-    int l2 = sign_hello(&s, "PLAN", m2, sizeof m2, NOW + 10);
-    int l3 = sign_hello(&s, "PLAN", m3, sizeof m3, NOW + 20);
-    assert_int_equal(arm_auth_verify(&v, "PLAN", m1, (size_t)l1, PLANNER_ONLY, NOW, NULL, NULL),
-                     ARM_AUTH_OK);
-    assert_int_equal(arm_auth_verify(&v, "PLAN", m3, (size_t)l3, PLANNER_ONLY, NOW, NULL, NULL),
-                     ARM_AUTH_OK);
-    assert_int_equal(arm_auth_verify(&v, "PLAN", m2, (size_t)l2, PLANNER_ONLY, NOW, NULL, NULL),
-                     ARM_AUTH_OK);
-    assert_int_equal(arm_auth_verify(&v, "PLAN", m2, (size_t)l2, PLANNER_ONLY, NOW, NULL, NULL),
-                     ARM_AUTH_REPLAYED);
+    int l1 = sign_hello(&p.s, "PLAN", m1, sizeof m1, NOW);
+    int l2 = sign_hello(&p.s, "PLAN", m2, sizeof m2, NOW + 10);
+    int l3 = sign_hello(&p.s, "PLAN", m3, sizeof m3, NOW + 20);
+    assert_int_equal(verify_plan(&p.v, m1, l1), ARM_AUTH_OK);
+    assert_int_equal(verify_plan(&p.v, m3, l3), ARM_AUTH_OK);
+    assert_int_equal(verify_plan(&p.v, m2, l2), ARM_AUTH_OK);
+    assert_int_equal(verify_plan(&p.v, m2, l2), ARM_AUTH_REPLAYED);
 }
 
 static void test_senders_have_separate_windows(void **state) {
