@@ -53,6 +53,10 @@ CAMPAIGN_REPO=$(pwd -P)
 ARM_PROG=campaign_slurm
 . "$CAMPAIGN_REPO/scripts/lib_cli.sh"
 abspath() { case "$1" in /*) realpath -m -- "$1" ;; *) realpath -m -- "$CALLER_PWD/$1" ;; esac; }
+case "$mode" in
+  ""|-h|--help|submit|wait|task|merge|local|tasks) ;;
+  *) arm_usage "unknown mode '$mode': submit, wait, local, tasks, task or merge" ;;
+esac
 
 CAMPAIGN_MISSIONS=${CAMPAIGN_MISSIONS:-1000}
 CAMPAIGN_SEED=${CAMPAIGN_SEED:-1}
@@ -83,7 +87,7 @@ while [ $# -gt 0 ]; do
     --wait) do_wait=1; shift ;;
     --timeout) arm_need "$@"; wait_timeout=$2; shift 2 ;;
     --) shift; CAMPAIGN_EXTRA="$*"; break ;;
-    *) echo "campaign_slurm: unknown option '$1'" >&2; exit 2 ;;
+    *) arm_usage "unknown option '$1'" ;;
   esac
 done
 case "$mode" in task|merge) ;; *)

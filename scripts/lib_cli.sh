@@ -6,6 +6,8 @@
 #   arm_int OPT VALUE LO HI            a decimal integer LO..HI (no sign, no junk), else usage
 #   arm_usage MESSAGE                  "PROG: MESSAGE (try --help)" on stderr, exit 2
 #   arm_abspath PATH                   PATH taken from the caller's directory (ARM_CALLER_PWD)
+#   arm_no_args "$@"                   a script without arguments (the test suites): --help
+#                                      prints its opening comment, exit 0; any word: usage
 #   "${ARM_BOUND[@]}" CMD ARGS... &    CMD dies with the script, also after kill -9 of it
 #                                      (setpriv --pdeathsig KILL: the kernel signals it when
 #                                      its parent, the script, dies); a job run by another
@@ -26,3 +28,11 @@ arm_int() {
 }
 arm_abspath() { case "$1" in /*) printf '%s\n' "$1" ;; *) printf '%s\n' "$ARM_CALLER_PWD/$1" ;; esac; }
 arm_parent_alive() { kill -0 "$ARM_SCRIPT_PID" 2>/dev/null; }
+arm_no_args() {
+  case "${1:-}" in
+    "") return 0 ;;
+    -h|--help) sed -n '2,/^[^#]/p' "$(readlink -f "$0")" | sed '/^[^#]/d; s/^# \{0,1\}//'; exit 0 ;;
+    -*) arm_usage "unknown option '$1'" ;;
+    *) arm_usage "unexpected argument '$1': the suite takes none" ;;
+  esac
+}

@@ -58,7 +58,7 @@ REPO=$(cd "$(dirname "$SELF")/.." && pwd)
 . "$REPO/scripts/lcm_log_wait.sh"
 
 usage() { sed -n '2,/^# Exit status/p' "$SELF" | sed 's/^# \{0,1\}//'; sed -n '/^# Exit status/{n;p}' "$SELF" | sed 's/^# \{0,1\}//'; }
-die() { echo "run_mission: $*" >&2; echo "run_mission: try --help" >&2; exit 2; }
+die() { echo "run_mission: $* (try --help)" >&2; exit 2; }
 abspath() { case "$1" in /*) printf '%s\n' "$1" ;; *) printf '%s\n' "$PWD/$1" ;; esac; }
 # in_range NAME VALUE LO HI: a decimal integer LO..HI (no sign, no leading junk)
 in_range() {

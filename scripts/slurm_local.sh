@@ -37,7 +37,8 @@ mode=${1:-}; [ $# -gt 0 ] && shift
 case "$mode" in
   up|down|env|status) ;;
   -h|--help) usage; exit 0 ;;
-  *) usage >&2; exit 2 ;;
+  "") arm_usage "name a mode: up, down, env or status" ;;
+  *) arm_usage "unknown mode '$mode': up, down, env or status" ;;
 esac
 [ $# -gt 0 ] || die "$mode: missing DIR (the scratch folder)"
 dir=$1; shift

@@ -27,6 +27,7 @@
 set -uo pipefail
 SELF=$(readlink -f "$0")
 cd "$(dirname "$SELF")/.."
+. scripts/lib_cli.sh && arm_no_args "$@" # --help: the cases above
 export PYTHONPATH="$PWD/offline:$PWD/build/lcmgen/python:$PWD/scripts${PYTHONPATH:+:$PYTHONPATH}"
 export MPLBACKEND=Agg
 

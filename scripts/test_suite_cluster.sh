@@ -20,6 +20,7 @@
 set -uo pipefail
 SCRIPT=$(readlink -f "$0")
 cd "$(dirname "$SCRIPT")/.."
+. scripts/lib_cli.sh && arm_no_args "$@" # --help: the cases above
 REPO=$(pwd -P)
 export PYTHONPATH="$REPO/offline:$REPO/build/lcmgen/python:$REPO/scripts${PYTHONPATH:+:$PYTHONPATH}"
 export MPLBACKEND=Agg

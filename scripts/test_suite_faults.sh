@@ -63,6 +63,7 @@
 set -uo pipefail
 SELF=$(readlink -f "$0")
 cd "$(dirname "$SELF")/.."
+. scripts/lib_cli.sh && arm_no_args "$@" # --help: the cases above
 REPO=$PWD
 . "$REPO/scripts/lcm_log_wait.sh"
 BIN=$REPO/build/bin

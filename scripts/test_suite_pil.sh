@@ -16,6 +16,7 @@
 # Prints "suite-pil: N passed, N failed"; exit status non-zero on a failure.
 set -uo pipefail
 cd "$(dirname "$(readlink -f "$0")")/.."
+. scripts/lib_cli.sh && arm_no_args "$@" # --help: the cases above
 export PYTHONPATH="$PWD/offline:$PWD/build/lcmgen/python:$PWD/scripts${PYTHONPATH:+:$PYTHONPATH}"
 OUT=${PIL_OUT:-out/pil}
 SCN=${PIL_SCENARIO:-env1_sparse}

@@ -62,6 +62,7 @@
 set -uo pipefail
 SELF=$(readlink -f "$0")
 cd "$(dirname "$SELF")/.."
+. scripts/lib_cli.sh && arm_no_args "$@" # --help: the cases above
 REPO=$PWD
 BIN=$REPO/build/bin
 OUT=${ARM_SUP_OUT:-build/supervision}

@@ -22,6 +22,7 @@
 # Prints "suite-tools: N passed, N failed"; exit status non-zero on a failure.
 set -uo pipefail
 cd "$(dirname "$(readlink -f "$0")")/.."
+. scripts/lib_cli.sh && arm_no_args "$@" # --help: the cases above
 REPO=$PWD
 BIN=$REPO/build/bin
 PY=$REPO/.venv/bin/python

@@ -6,9 +6,12 @@
 # "FILE:LINE: message" per invalid one. Exit status 0 all valid, 1 one is not, 2 usage.
 set -uo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
-if [ $# -eq 0 ] || [ "$1" = -h ] || [ "$1" = --help ]; then
-  sed -n '2,6p' "$0" | sed 's/^# \{0,1\}//'
-  [ $# -eq 0 ] && exit 2 || exit 0
-fi
+case "${1:-}" in
+  -h|--help) sed -n '2,6p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+  "") echo "validate_scenario: name at least one scenario file (try --help)" >&2; exit 2 ;;
+esac
+for a in "$@"; do # the files are named as they are; an option is a usage error
+  case "$a" in -*) echo "validate_scenario: unknown option '$a' (try --help)" >&2; exit 2 ;; esac
+done
 PY=$root/.venv/bin/python; [ -x "$PY" ] || PY=python3
 PYTHONPATH="$root/offline${PYTHONPATH:+:$PYTHONPATH}" exec "$PY" -m armchair_offline.scenario "$@"
