@@ -43,7 +43,6 @@ Library: read_rows(path), merge(paths), deterministic_columns(cols), summarize(g
 
 from __future__ import annotations
 
-import argparse
 import csv
 import glob
 import io
@@ -57,6 +56,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from atomic_out import open_atomic, save_atomic, write_text_atomic  # noqa: E402
+import arm_cli  # noqa: E402  (scripts/: one-line usage errors)
 
 FORMAT_LINES = ("# armchair-campaign 2",)
 FORMAT_LINE = FORMAT_LINES[0]
@@ -600,7 +600,7 @@ def replace_between_markers(path: str, body: str, begin: str = BEGIN_MARK,
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description="Merge campaign shards; print and write the "
+    ap = arm_cli.ArgumentParser(description="Merge campaign shards; print and write the "
                                              "paper-style tables and a comparison figure.")
     ap.add_argument("dirs", nargs="*", help="folders (or row files) of armchair-campaign")
     ap.add_argument("--suite", metavar="OUT",

@@ -241,8 +241,11 @@ def against_run(path: str, scn: str, meth: str, seed: str, run_dir: str) -> List
 
 
 def main(argv: List[str]) -> int:
+    if argv and argv[0] in ("-h", "--help"):
+        print(__doc__.strip())
+        return 0
     if not argv:
-        print(__doc__)
+        print("campaign_checks: name a command (try --help)", file=sys.stderr)
         return 2
     cmd, args = argv[0], argv[1:]
     try:
@@ -281,7 +284,7 @@ def main(argv: List[str]) -> int:
         elif cmd == "against-run":
             bad = against_run(*args[:5])
         else:
-            print(f"campaign_checks: unknown command {cmd}", file=sys.stderr)
+            print(f"campaign_checks: unknown command '{cmd}' (try --help)", file=sys.stderr)
             return 2
     except (ca.CampaignError, OSError, IndexError, KeyError, ValueError) as e:
         print(f"campaign_checks: {cmd}: {e!r}", file=sys.stderr)

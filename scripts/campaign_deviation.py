@@ -21,7 +21,6 @@ ARMCHAIR with ours, open-loop MIP (ours) and no robot support. Writes into OUT/d
 
 from __future__ import annotations
 
-import argparse
 import csv
 import glob
 import os
@@ -34,6 +33,7 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import campaign_aggregate as ca  # noqa: E402
 from atomic_out import AtomicWriteError, open_atomic, save_atomic, write_text_atomic  # noqa: E402
+import arm_cli  # noqa: E402  (scripts/: one-line usage errors)
 
 SERIES = (("paper", "armchair", "ARMCHAIR (paper config)", "tab:purple", "s"),
           ("ours", "armchair", "ARMCHAIR (ours)", "tab:blue", "o"),
@@ -94,7 +94,7 @@ def main(argv=None) -> int:
 
 
 def _main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description="Plot the human-deviation sweep.")
+    ap = arm_cli.ArgumentParser(description="Plot the human-deviation sweep.")
     ap.add_argument("out", help="the suite's folder (scripts/campaign_suite.sh --out)")
     ap.add_argument("--missions", type=int, default=200,
                     help="missions per point (indices 0..N-1; default 200)")

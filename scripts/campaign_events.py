@@ -14,13 +14,13 @@ the evidence behind the README's "What holds, what differs, and why".
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import subprocess
 import sys
 import tempfile
 from collections import Counter
+import arm_cli  # noqa: E402  (scripts/: one-line usage errors)
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SIM = os.path.join(REPO, "build", "bin", "armchair-sim")
@@ -61,7 +61,7 @@ def run(scenario, method, model, seed, eps, tmp):
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description="Event steps of a campaign's missions.")
+    ap = arm_cli.ArgumentParser(description="Event steps of a campaign's missions.")
     ap.add_argument("--scenario", required=True)
     ap.add_argument("--method", required=True, choices=("armchair", "open-loop", "no-support"))
     ap.add_argument("--model", default="ours", choices=("ours", "paper"))

@@ -47,7 +47,6 @@ a plan's n_pred with the prediction recomputed here.
 
 from __future__ import annotations
 
-import argparse
 import hashlib
 import json
 import os
@@ -60,6 +59,7 @@ from concurrent.futures import ThreadPoolExecutor
 from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
+import arm_cli  # noqa: E402  (scripts/: one-line usage errors)
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
@@ -834,7 +834,7 @@ def _json_default(o):
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description="Measure the mechanisms behind each difference "
+    ap = arm_cli.ArgumentParser(description="Measure the mechanisms behind each difference "
                                              "with the paper from a campaign folder.")
     ap.add_argument("out", help="campaign folder of scripts/campaign_suite.sh (OUT/paper, "
                                 "OUT/ours)")

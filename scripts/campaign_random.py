@@ -40,6 +40,7 @@ import re
 import subprocess
 import sys
 import time
+import arm_cli  # noqa: E402  (scripts/: one-line usage errors)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, "offline"))
@@ -289,7 +290,7 @@ def parse_shard(s: str):
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0],
+    ap = arm_cli.ArgumentParser(description=__doc__.split("\n")[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter,
                                  epilog=__doc__.split("\n", 2)[2])
     ap.add_argument("--layouts", type=int, default=1000)

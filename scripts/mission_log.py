@@ -51,7 +51,6 @@ map comes from armchair_offline.scenario (torch-free). No PyTorch.
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import os
@@ -60,6 +59,7 @@ import sys
 from collections import Counter, OrderedDict
 from dataclasses import asdict, dataclass, field
 from typing import Dict, List, Optional, Sequence, Tuple
+import arm_cli  # noqa: E402  (scripts/: one-line usage errors)
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 for _p in (os.path.join(REPO, "build", "lcmgen", "python"), os.path.join(REPO, "offline")):
@@ -315,6 +315,29 @@ class LogVerifier:
         return "ok", body
 
 
+def is_self_test(channel: str) -> bool:
+    """LCM_SELF_TEST: LCM's untyped start-up probe (every udpm start publishes one) and the
+    empty nudges of scripts/lcm_log_wait.sh; in the logs, never a message of a mission."""
+    return channel == CHAN_SELF_TEST
+
+
+def log_events(path: str, skipped: Optional[Counter] = None):
+    """The events of the LCM log at path in log order, without the LCM_SELF_TEST ones
+    (counted in skipped["LCM_SELF_TEST"] when skipped is given): every reader of a mission
+    log in scripts/ and the suites goes through here (lcm-spy's LogDecode.java counts them
+    apart itself)."""
+    log = lcm.EventLog(path, "r")
+    try:
+        for ev in log:
+            if is_self_test(ev.channel):
+                if skipped is not None:
+                    skipped[CHAN_SELF_TEST] += 1
+                continue
+            yield ev
+    finally:
+        log.close()
+
+
 def read_log(path: str, key: Optional[bytes] = None) -> LogContents:
     """Decode every event of the log at path, grouped by mission_id (first appearance
     order). LCM_SELF_TEST events, events on unknown channels and events that do not decode
@@ -331,14 +354,11 @@ def read_log(path: str, key: Optional[bytes] = None) -> LogContents:
         return missions[mid]
 
     steps: Dict[int, Dict[int, Step]] = {}
-    log = lcm.EventLog(path, "r")
+    events = log_events(path, skipped)
     try:
-        for ev in log:
+        for ev in events:
             n += 1
             ch = ev.channel
-            if ch == CHAN_SELF_TEST:
-                skipped["LCM_SELF_TEST"] += 1
-                continue
             if verifier is not None and channel_sender(ch) >= 0:
                 verdict, body = verifier.verify(ch, ev.data)
                 if verdict != "ok":
@@ -384,7 +404,7 @@ def read_log(path: str, key: Optional[bytes] = None) -> LogContents:
                 skipped["undecodable"] += 1
                 bad_channels[ch] += 1
     finally:
-        log.close()
+        events.close()
 
     for mid, mi in missions.items():
         by_k = steps.get(mid, {})
@@ -393,7 +413,7 @@ def read_log(path: str, key: Optional[bytes] = None) -> LogContents:
             if p.step in by_k:
                 by_k[p.step].plan = p
     return LogContents(missions=missions, skipped=skipped, undecodable_channels=bad_channels,
-                       n_events=n)
+                       n_events=n + skipped[CHAN_SELF_TEST])
 
 
 def load_mission(path: str, mission_id: Optional[int] = None,
@@ -841,7 +861,7 @@ def report(mission: Mission, metrics: Metrics, world: World) -> dict:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(
+    ap = arm_cli.ArgumentParser(
         description="Recompute an ARMCHAIR mission's metrics from its LCM log and print "
                     "them beside the sim's MISSION_SUMMARY.")
     ap.add_argument("log", help="LCM event log (lcm-logger output)")

@@ -18,15 +18,15 @@ Exit status: 0 ok, 1 a difference, 2 bad usage or input.
 """
 from __future__ import annotations
 
-import argparse
 import json
 import struct
 import sys
 from collections import Counter
 
-import lcm  # noqa: E402
+import mission_log as ml  # noqa: E402  (the log reader: LCM_SELF_TEST skipped)
 
 from armchair import robot_cmd_t  # noqa: E402  (build/lcmgen/python)
+import arm_cli  # noqa: E402  (scripts/: one-line usage errors)
 
 CMD_FIELDS = ("utime", "robot_id", "plan_utime", "plan_step", "mode", "rejected_msgs")
 
@@ -34,7 +34,7 @@ CMD_FIELDS = ("utime", "robot_id", "plan_utime", "plan_step", "mode", "rejected_
 def commands(log_path: str, robot: int):
     out = []
     chan = f"ROBOT_CMD_{robot}"
-    for ev in lcm.EventLog(log_path, "r"):
+    for ev in ml.log_events(log_path):
         if ev.channel == chan:
             out.append(robot_cmd_t.decode(ev.data))
     return out
@@ -144,7 +144,7 @@ def cmd_faults(args) -> int:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p = arm_cli.ArgumentParser(description=__doc__.split("\n")[0])
     sub = p.add_subparsers(dest="cmd", required=True)
     c = sub.add_parser("compare")
     c.add_argument("host")

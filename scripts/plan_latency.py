@@ -14,22 +14,23 @@ Exit status: 0, 1 when the log holds no pair to measure, 2 on bad usage.
 """
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "build",
                                 "lcmgen", "python"))
-import lcm  # noqa: E402
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import mission_log as ml  # noqa: E402  (the log reader: LCM_SELF_TEST skipped)
 from armchair import plan_t, robot_cmd_t, team_state_t  # noqa: E402
+import arm_cli  # noqa: E402  (scripts/: one-line usage errors)
 
 
 def measure(path: str, substep_us: int = 100_000):
     team = {}      # (mission, step) -> (utime, log timestamp us)
     first = {}     # (mission, step, robot) -> (log timestamp us, cmd utime)
     plan_at = {}   # (mission, step) -> log timestamp of PLAN(k)
-    for ev in lcm.EventLog(path, "r"):
+    for ev in ml.log_events(path):
         ch = ev.channel
         try:
             if ch == "TEAM_STATE":
@@ -65,7 +66,7 @@ def pct(v, q):
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap = arm_cli.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("log")
     ap.add_argument("--json", help="also write the rows and the summary here")
     a = ap.parse_args(argv)

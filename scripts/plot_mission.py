@@ -20,7 +20,6 @@ Set MPLBACKEND=Agg on a machine without a display (done here when unset).
 
 from __future__ import annotations
 
-import argparse
 import os
 import sys
 from typing import List, Optional, Sequence
@@ -36,6 +35,7 @@ from matplotlib.patches import Rectangle  # noqa: E402
 
 import mission_log as ml  # noqa: E402
 from atomic_out import save_atomic  # noqa: E402  (synced, renamed; removed on failure)
+import arm_cli  # noqa: E402  (scripts/: one-line usage errors)
 
 ROBOT_COLORS = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown",
                 "tab:pink", "tab:olive", "tab:cyan")
@@ -324,7 +324,7 @@ def record_live(path: str, url: Optional[str], timeout_s: float) -> int:
     done_at = [None]
 
     def handler(channel, data):
-        if channel == "LCM_SELF_TEST":
+        if ml.is_self_test(channel):
             return
         out.write_event(int(time.time() * 1e6), channel, data)
         count[0] += 1
@@ -351,7 +351,7 @@ def record_live(path: str, url: Optional[str], timeout_s: float) -> int:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description="Draw an ARMCHAIR mission log as the paper's "
+    ap = arm_cli.ArgumentParser(description="Draw an ARMCHAIR mission log as the paper's "
                                              "Figures 5-8, and animate it.")
     ap.add_argument("log", nargs="?", help="LCM event log of the mission (omit with --live)")
     ap.add_argument("--live", action="store_true",

@@ -18,11 +18,11 @@ planner need for each file.) Exit 2 on bad usage.
 """
 from __future__ import annotations
 
-import argparse
 import os
 import sys
 
 import numpy as np
+import arm_cli  # noqa: E402  (scripts/: one-line usage errors)
 
 GRID = 7
 BASE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "scenarios",
@@ -93,7 +93,7 @@ def render(name: str, seed: int, index: int, obst, term, targets, kinds, human, 
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap = arm_cli.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--count", type=int, default=20, help="layouts to write (default 20)")
     ap.add_argument("--seed", type=int, default=1, help="generator seed (default 1)")
     ap.add_argument("--out", required=True, help="output folder (created)")

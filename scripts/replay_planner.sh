@@ -81,10 +81,10 @@ URL="udpm://239.255.76.67:7667?ttl=0"
 # scenario and method from the recorded summary unless given
 if [ -z "$scn_file" ] || [ -z "$method" ]; then
   info=$("${ARM_BOUND[@]}" "$PY" - "$log" <<'EOF'
-import sys, lcm
+import sys, mission_log as ml
 from armchair import mission_summary_t
 name = method = ""
-for ev in lcm.EventLog(sys.argv[1], "r"):
+for ev in ml.log_events(sys.argv[1]):
     if ev.channel == "MISSION_SUMMARY":
         m = mission_summary_t.decode(ev.data)
         name, method = m.scenario, m.method

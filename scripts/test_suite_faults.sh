@@ -176,11 +176,9 @@ def mission(log, mid):
 
 def cmd_modes(log, mid):
     """robot id -> [(utime, mode)] of every ROBOT_CMD of the mission, log order."""
-    import lcm
     from armchair import robot_cmd_t
     out = {}
-    ev = lcm.EventLog(log, "r")
-    for e in ev:
+    for e in ml.log_events(log):
         if not ml.ROBOT_CMD_RE.fullmatch(e.channel):
             continue
         try:
@@ -189,7 +187,6 @@ def cmd_modes(log, mid):
             continue
         if m.mission_id == int(mid) and str(m.robot_id) == e.channel[-1]:
             out.setdefault(m.robot_id, []).append((m.utime, m.mode))
-    ev.close()
     return out
 
 

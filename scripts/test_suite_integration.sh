@@ -204,7 +204,7 @@ else
     wait $plot; echo "plot exit $?"
     trap - EXIT
   ' "$PY" "$fig_dir" "$log" >"$fig_dir/out.txt" 2>&1
-  want=$("$PY" -c 'import lcm,sys; print(sum(e.channel != "LCM_SELF_TEST" for e in lcm.EventLog(sys.argv[1])))' "$log")
+  want=$("$PY" -c 'import sys, mission_log as ml; print(sum(1 for _ in ml.log_events(sys.argv[1])))' "$log")
   got=$(grep -oP 'recorded \K[0-9]+' "$fig_dir/plot.out" 2>/dev/null)
   if ! grep -q "plot exit 0" "$fig_dir/out.txt"; then
     fail replay-figure "plot_mission.py --live failed: $(tail -n 2 "$fig_dir/plot.out" | tr '\n' ' ')"

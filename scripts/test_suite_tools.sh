@@ -16,6 +16,10 @@
 #   random-campaign     campaign_random.py on 4 layouts: the table has 4 missions per method;
 #                       a rerun in 2 shards + --aggregate-only gives the same table
 #   c-format            make format-check passes; a misformatted file is caught
+#   help-everywhere     every program of build/bin and every script of scripts/ (found, not
+#                       listed: executable *.sh, *.py with a __main__): --help exit 0 with its
+#                       text on stdout; an unknown option exit 2, one line on stderr, nothing
+#                       on stdout
 #   types-jar-decodes   make types-jar; every event of the own mission's log decodes through
 #                       the jar by fingerprint (tools/java/LogDecode.java, lcm-spy's lookup),
 #                       headless, on every channel the mission publishes
@@ -42,6 +46,41 @@ TMP=$(mktemp -d /tmp/armchair-tools.XXXXXX)
 NAME=userpath_$$
 cleanup() { rm -rf "$TMP"; rm -f "data/tables/$NAME.human.tbl" "data/tables/$NAME.airl.tbl"; }
 trap cleanup EXIT
+
+# ---- --help and a usage error everywhere ----------------------------------------------------
+# Libraries (lib_cli.sh, lcm_log_wait.sh: sourced, not executable; atomic_out.py, arm_cli.py:
+# no __main__) are not programs. A test suite is asked only when it answers --help through
+# lib_cli.sh's arm_no_args (else --help would run it, this suite included).
+help_bad=(); declare -A n_help=([bin]=0 [sh]=0 [py]=0)
+help_case() { # help_case KIND NAME CMD...: --help, then an unknown option
+  local name=$2 out err rc; n_help[$1]=$((n_help[$1] + 1)); shift 2
+  out=$(timeout -k 5 120 "$@" --help 2>/dev/null); rc=$?
+  [ $rc -eq 0 ] && [ "$(grep -c . <<<"$out")" -ge 1 ] ||
+    help_bad+=("$name --help: exit $rc, $(grep -c . <<<"$out") lines on stdout")
+  out=$(timeout -k 5 120 "$@" --no-such-option 2>"$TMP/help.err"); rc=$?; err=$(cat "$TMP/help.err")
+  [ $rc -eq 2 ] && [ -z "$out" ] && [ -n "$err" ] && [ "$(wc -l <<<"$err")" -eq 1 ] ||
+    help_bad+=("$name --no-such-option: exit $rc, stdout '${out:0:80}', stderr '${err:0:300}'")
+}
+for f in "$BIN"/*; do
+  [ -f "$f" ] && [ -x "$f" ] && help_case bin "${f#"$REPO"/}" "$f"
+done
+for f in scripts/*.sh; do
+  [ -x "$f" ] || continue
+  case "$f" in scripts/test_suite_*)
+    head -n 40 "$f" | grep -q 'arm_no_args' || { help_bad+=("$f: no arm_no_args, --help would run it"); continue; } ;;
+  esac
+  help_case sh "$f" "$f"
+done
+for f in scripts/*.py; do
+  grep -q '^if __name__ == "__main__":' "$f" && help_case py "$f" "$PY" "$f"
+done
+help_n="${n_help[bin]} programs, ${n_help[sh]} shell and ${n_help[py]} Python scripts"
+if [ ${#help_bad[@]} -eq 0 ] && [ "${n_help[bin]}" -gt 0 ] && [ "${n_help[sh]}" -gt 0 ] &&
+   [ "${n_help[py]}" -gt 0 ]; then
+  ok "help-everywhere ($help_n)"
+else
+  fail help-everywhere "asked: $help_n" "${help_bad[@]+"${help_bad[@]}"}"
+fi
 
 # ---- make tables writes nothing -----------------------------------------------------------
 before=$(git status --porcelain 2>&1)

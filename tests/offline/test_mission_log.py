@@ -11,6 +11,7 @@ import math
 import os
 import subprocess
 import sys
+from collections import Counter
 
 import pytest
 
@@ -323,6 +324,17 @@ def test_reader_groups_missions_and_counts_skips(synth_log):
     assert m.summary is not None and m.summary.scenario == "env1_sparse"
     assert m.n_robots == 2 and m.n_targets == 4
     assert m.targets == [tuple(t) for t in TARGETS]
+
+
+def test_log_events_skip_and_count_lcm_self_test(synth_log):
+    every = [e.channel for e in lcm.EventLog(synth_log, "r")]
+    skipped = Counter()
+    kept = [e.channel for e in ml.log_events(synth_log, skipped)]
+    assert every.count("LCM_SELF_TEST") == 1 and "LCM_SELF_TEST" not in kept
+    assert skipped["LCM_SELF_TEST"] == 1
+    assert kept == [ch for ch in every if ch != "LCM_SELF_TEST"]  # the rest, in log order
+    assert ml.read_log(synth_log).n_events == len(every)
+    assert ml.is_self_test("LCM_SELF_TEST") and not ml.is_self_test("LCM_SELF_TEST_X")
 
 
 def test_load_mission_picks_the_complete_one(synth_log):
