@@ -194,7 +194,10 @@ static void test_lost_commands_asked_again(void **state) {
     fixture_t *f = *state;
     arm_lcm_io_settings_t ls;
     settings(&ls);
-    ls.cmd_timeout_us = 200000;
+    /* the timeout far beyond the retry: a loaded host that stalls this process past the
+     * timeout before the first repeat made a lost command a missed one (200 ms did, at a
+     * load of 10 on 2 cores) */
+    ls.cmd_timeout_us = ls.peer_timeout_us;
     ls.cmd_retry_us = 5000;
     arm_mission_result_t r;
     assert_int_equal(run_sys(f, 3, true, false, &ls, &r, NULL), ARM_OK);

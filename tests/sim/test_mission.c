@@ -310,7 +310,7 @@ static void test_lcm_host_no_planner(void **state) {
     assert_int_equal(arm_world_init(&w, &f->scn, &f->pi, &ws, err, sizeof err), ARM_OK);
     arm_lcm_io_settings_t ls;
     arm_lcm_io_default_settings(&ls);
-    ls.peer_timeout_us = 300000;
+    ls.peer_timeout_us = 3000000; /* 30 retry periods: a stalled host still repeats */
     ls.retry_us = 100000;
     assert_int_equal(arm_lcm_io_init(&lio, lcm, &w, &ls, err, sizeof err), ARM_OK);
     arm_mission_io_t io;
