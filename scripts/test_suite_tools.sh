@@ -51,13 +51,15 @@ trap cleanup EXIT
 # Libraries (lib_cli.sh, lcm_log_wait.sh: sourced, not executable; atomic_out.py, arm_cli.py:
 # no __main__) are not programs. A test suite is asked only when it answers --help through
 # lib_cli.sh's arm_no_args (else --help would run it, this suite included).
+# The time-out only catches a script that would start working instead: under a load of 15
+# a Python script's imports alone took minutes here.
 help_bad=(); declare -A n_help=([bin]=0 [sh]=0 [py]=0)
 help_case() { # help_case KIND NAME CMD...: --help, then an unknown option
   local name=$2 out err rc; n_help[$1]=$((n_help[$1] + 1)); shift 2
-  out=$(timeout -k 5 300 "$@" --help 2>/dev/null); rc=$?
+  out=$(timeout -k 5 600 "$@" --help 2>/dev/null); rc=$?
   [ $rc -eq 0 ] && [ "$(grep -c . <<<"$out")" -ge 1 ] ||
     help_bad+=("$name --help: exit $rc, $(grep -c . <<<"$out") lines on stdout")
-  out=$(timeout -k 5 300 "$@" --no-such-option 2>"$TMP/help.err"); rc=$?; err=$(cat "$TMP/help.err")
+  out=$(timeout -k 5 600 "$@" --no-such-option 2>"$TMP/help.err"); rc=$?; err=$(cat "$TMP/help.err")
   [ $rc -eq 2 ] && [ -z "$out" ] && [ -n "$err" ] && [ "$(wc -l <<<"$err")" -eq 1 ] ||
     help_bad+=("$name --no-such-option: exit $rc, stdout '${out:0:80}', stderr '${err:0:300}'")
 }
