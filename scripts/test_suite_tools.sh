@@ -69,7 +69,8 @@ done
 for f in scripts/*.sh; do
   [ -x "$f" ] || continue
   case "$f" in scripts/test_suite_*)
-    head -n 40 "$f" | grep -q 'arm_no_args' || { help_bad+=("$f: no arm_no_args, --help would run it"); continue; } ;;
+    grep -q '^\. scripts/lib_cli.sh && arm_no_args "\$@"' "$f" ||
+      { help_bad+=("$f: no arm_no_args, --help would run it"); continue; } ;;
   esac
   help_case sh "$f" "$f"
 done
