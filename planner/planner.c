@@ -831,8 +831,7 @@ static bool paths_clear(const arm_planner_t *p, const bool *alive,
             double t = T * k / 64.0;
             for (int i = 0; i < p->n_robots; i++)
                 for (int a = 0; a < 2; a++)
-                    pos[i][a] =
-                        x[i][l][2 * a] + x[i][l][2 * a + 1] * t + 0.5 * u[i][l][a] * t * t;
+                    pos[i][a] = x[i][l][2 * a] + x[i][l][2 * a + 1] * t + 0.5 * u[i][l][a] * t * t;
             for (int i = 0; i < p->n_robots; i++) {
                 if (!alive[i]) continue;
                 for (int a = 0; a < 2; a++)
@@ -855,7 +854,7 @@ static bool paths_clear(const arm_planner_t *p, const bool *alive,
  * so its first segment is judged here on the path itself. */
 static bool segment0_clear(const arm_planner_t *p, const arm_team_state_t *team,
                            const arm_plan_t *c) {
-    return paths_clear(p, team->robot_alive, (const double(*)[ARM_MAX_HORIZON + 1][4])c->x,
+    return paths_clear(p, team->robot_alive, (const double(*)[ARM_MAX_HORIZON + 1][4]) c->x,
                        (const double(*)[ARM_MAX_HORIZON][2])c->u, 1);
 }
 
@@ -866,9 +865,9 @@ static bool segment0_clear(const arm_planner_t *p, const arm_team_state_t *team,
  * back within the step), then to rest in one step; lambda < 0: brake_input (the planner's
  * analytic brake: to rest in one step where a_max allows, harder before a wall). A robot
  * that is not alive brakes by brake_input (the sim's brake, as freeze_dead). */
-static void recover_brake_paths(const arm_planner_t *p, const bool *alive, double lambda,
-                                int l0, double x[][ARM_MAX_HORIZON + 1][4],
-                                double u[][ARM_MAX_HORIZON][2], int *steps) {
+static void recover_brake_paths(const arm_planner_t *p, const bool *alive, double lambda, int l0,
+                                double x[][ARM_MAX_HORIZON + 1][4], double u[][ARM_MAX_HORIZON][2],
+                                int *steps) {
     double T = p->scn.params.sample_period_s, a_max = p->scn.params.a_max_mps2;
     int n = l0;
     for (int l = l0; l < l0 + SMALL_HORIZON && l < ARM_MAX_HORIZON; l++) {
@@ -918,13 +917,13 @@ static bool recover_clear(arm_planner_t *p, const arm_team_state_t *team, const 
             for (int l = 0; l < q; l++) memcpy(x[i][l], c->x[i][1 + l], sizeof x[i][l]);
             for (int l = 0; l + 1 < q; l++) memcpy(u[i][l], c->u[i][1 + l], sizeof u[i][l]);
         }
-        if (q > 1 && !paths_clear(p, alive, (const double(*)[ARM_MAX_HORIZON + 1][4])x,
+        if (q > 1 && !paths_clear(p, alive, (const double(*)[ARM_MAX_HORIZON + 1][4]) x,
                                   (const double(*)[ARM_MAX_HORIZON][2])u, q - 1))
             break; /* the plan's own path from x(1) is not clear beyond here */
         for (int k = 0; k < (int)(sizeof lambdas / sizeof lambdas[0]); k++) {
             int steps = 0;
             recover_brake_paths(p, alive, lambdas[k], q - 1, x, u, &steps);
-            if (paths_clear(p, alive, (const double(*)[ARM_MAX_HORIZON + 1][4])x,
+            if (paths_clear(p, alive, (const double(*)[ARM_MAX_HORIZON + 1][4]) x,
                             (const double(*)[ARM_MAX_HORIZON][2])u, steps)) {
                 if (p->set.verbosity >= 2)
                     fprintf(stderr,
@@ -960,7 +959,7 @@ static bool recover_clear(arm_planner_t *p, const arm_team_state_t *team, const 
     if (arm_milp_build(p->small, b, &o) == ARM_OK) {
         if (arm_milp_solve(p->small, &lim, &p->ssol) == ARM_OK &&
             (p->ssol.result == ARM_MILP_OPTIMAL || p->ssol.result == ARM_MILP_FEASIBLE))
-            ok = paths_clear(p, alive, (const double(*)[ARM_MAX_HORIZON + 1][4])p->ssol.x,
+            ok = paths_clear(p, alive, (const double(*)[ARM_MAX_HORIZON + 1][4]) p->ssol.x,
                              (const double(*)[ARM_MAX_HORIZON][2])p->ssol.u, h);
     }
     if (p->set.verbosity >= 2)
@@ -1015,9 +1014,8 @@ static arm_plan_guarantee_t sampled_plan_check(arm_planner_t *p, const arm_team_
  * of limits_from and work_cap in *lim (a fresh one in deterministic mode, else what is left
  * of the step's); incumbent: the shifted previous plan when warm (and warm_start), else the
  * rollout. Its nodes count into plan->nodes. true when it found a plan (in p->sol). */
-static bool solve_variant(arm_planner_t *p, const arm_team_state_t *team,
-                          const arm_milp_opts_t *o, bool warm, double deadline,
-                          arm_milp_limits_t *lim, arm_plan_t *plan) {
+static bool solve_variant(arm_planner_t *p, const arm_team_state_t *team, const arm_milp_opts_t *o,
+                          bool warm, double deadline, arm_milp_limits_t *lim, arm_plan_t *plan) {
     const arm_milp_problem_t *pb = &p->pb;
     arm_milp_opts_t keep = p->opts;
     p->opts = *o;

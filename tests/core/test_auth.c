@@ -196,8 +196,7 @@ static void test_reordering_within_the_window_is_accepted_beyond_it_stale(void *
     assert_int_equal(verify_plan(&p.v, msg[1], len[1]), ARM_AUTH_OK);
     assert_int_equal(verify_plan(&p.v, msg[1], len[1]), ARM_AUTH_REPLAYED);
     /* fill the window with the later ones: the first three fall out of it */
-    for (int i = 3; i < N; i++)
-        assert_int_equal(verify_plan(&p.v, msg[i], len[i]), ARM_AUTH_OK);
+    for (int i = 3; i < N; i++) assert_int_equal(verify_plan(&p.v, msg[i], len[i]), ARM_AUTH_OK);
     assert_int_equal(verify_plan(&p.v, msg[2], len[2]), ARM_AUTH_STALE);
     assert_int_equal(verify_plan(&p.v, msg[3], len[3]), ARM_AUTH_STALE);
     assert_int_equal(verify_plan(&p.v, msg[4], len[4]), ARM_AUTH_REPLAYED);

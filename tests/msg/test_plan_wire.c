@@ -54,9 +54,22 @@ static void assert_same_bits(double want, double got, const char *what, int i, i
  * first, then seeded random doubles of [-1000, 1000] with every mantissa bit drawn. */
 static double wire_value(arm_rng_t *g, int k) {
     static const double special[] = {
-        0.0, -0.0, DBL_MIN, -DBL_MIN, DBL_TRUE_MIN, -DBL_TRUE_MIN, DBL_MIN - DBL_TRUE_MIN,
-        0.1, -1.0 / 3.0, 1.0 + DBL_EPSILON, 999.9999999999999, -ARM_CHECK_MAX_ABS,
-        ARM_CHECK_MAX_ABS, 1e-300, -0x1p-1074 * 3, 3.141592653589793,
+        0.0,
+        -0.0,
+        DBL_MIN,
+        -DBL_MIN,
+        DBL_TRUE_MIN,
+        -DBL_TRUE_MIN,
+        DBL_MIN - DBL_TRUE_MIN,
+        0.1,
+        -1.0 / 3.0,
+        1.0 + DBL_EPSILON,
+        999.9999999999999,
+        -ARM_CHECK_MAX_ABS,
+        ARM_CHECK_MAX_ABS,
+        1e-300,
+        -0x1p-1074 * 3,
+        3.141592653589793,
     };
     const int n_special = (int)(sizeof special / sizeof special[0]);
     if (k < n_special) return special[k];
@@ -136,8 +149,8 @@ static void test_every_double_decodes_bit_for_bit(void **st) {
     assert_rows_equal(&g_plan, &g_back);
     assert_true(signbit(g_back.robot_x[0][0][1]) && g_back.robot_x[0][0][1] == 0.0);
     assert_true(fpclassify(g_back.robot_x[0][1][0]) == FP_SUBNORMAL); /* the largest subnormal */
-    const double diag_sent[] = { g_plan.objective, g_plan.best_bound, g_plan.gap,
-                                 g_plan.predict_ms, g_plan.build_ms, g_plan.solve_ms };
+    const double diag_sent[] = { g_plan.objective,  g_plan.best_bound, g_plan.gap,
+                                 g_plan.predict_ms, g_plan.build_ms,   g_plan.solve_ms };
     const double diag_got[] = { g_back.objective,  g_back.best_bound, g_back.gap,
                                 g_back.predict_ms, g_back.build_ms,   g_back.solve_ms };
     for (int d = 0; d < 6; d++) assert_same_bits(diag_sent[d], diag_got[d], "diagnostic", d, 0, 0);

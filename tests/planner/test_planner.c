@@ -519,7 +519,8 @@ static void test_recover_check_rejects_a_trapped_plan_and_accepts_a_clear_one(vo
     arm_scenario_t s;
     fx_load_scenario(&s, "env1_sparse");
     assert_true(s.obstacle[2][2] && s.obstacle[1][2]); /* the column x in [2, 3], y in [1, 3] */
-    assert_true(fabs(s.params.a_max_mps2 - 5.0) < 1e-12 && fabs(s.params.robot_size_m - 0.5) < 1e-12);
+    assert_true(fabs(s.params.a_max_mps2 - 5.0) < 1e-12 &&
+                fabs(s.params.robot_size_m - 0.5) < 1e-12);
     arm_policy_table_t t;
     assert_int_equal(fx_load_table(&t, &s), ARM_OK);
     arm_planner_settings_t set;

@@ -29,12 +29,12 @@ static inline int sim_fx_setup(void **state) {
     char err[ARM_ERRMSG_LEN];
     assert_non_null(f);
     assert_int_equal(arm_scenario_load(&f->scn, SIM_FX_SCN_PATH, err, sizeof err), ARM_OK);
-    assert_int_equal(arm_policy_table_load(&f->pi, SIM_FX_PI_PATH, &f->scn, ARM_POLICY_HUMAN, err,
-                                           sizeof err),
-                     ARM_OK);
-    assert_int_equal(arm_policy_table_load(&f->hat, SIM_FX_HAT_PATH, &f->scn, ARM_POLICY_AIRL, err,
-                                           sizeof err),
-                     ARM_OK);
+    assert_int_equal(
+        arm_policy_table_load(&f->pi, SIM_FX_PI_PATH, &f->scn, ARM_POLICY_HUMAN, err, sizeof err),
+        ARM_OK);
+    assert_int_equal(
+        arm_policy_table_load(&f->hat, SIM_FX_HAT_PATH, &f->scn, ARM_POLICY_AIRL, err, sizeof err),
+        ARM_OK);
     *state = f;
     return 0;
 }

@@ -243,7 +243,8 @@ static void test_lcm_host_equals_in_process(void **state) {
     assert_int_equal(
         arm_planner_create(&pp.p, &f->scn, f->scn.n_robots, &f->hat, &ms.planner, err, sizeof err),
         ARM_OK);
-    lcm_subscription_t *sub = lcm_subscribe(lcm, ARM_CHAN_TEAM_STATE, sim_fx_peer_on_team_state, &pp);
+    lcm_subscription_t *sub =
+        lcm_subscribe(lcm, ARM_CHAN_TEAM_STATE, sim_fx_peer_on_team_state, &pp);
     assert_non_null(sub);
     arm_ctrl_settings_t cs;
     arm_ctrl_default_settings(&cs);
