@@ -2,7 +2,8 @@
 """When things happen in a campaign's missions: event steps from trajectory dumps.
 
     python scripts/campaign_events.py --scenario env1_sparse --method open-loop
-            [--model ours|paper] [--seeds 1-40] [--human-epsilon E] [--json]
+            [--model ours|paper] [--seeds 1-40] [--human-epsilon E]
+            [--capture-rule allocated|any-pass] [--json]
 
 Runs each seed as `armchair-sim --in-process --deterministic --dump` (the campaign's
 missions: same runner, same planner mode, same seeds) and tallies, over the missions:
@@ -35,7 +36,7 @@ def parse_seeds(s: str):
     return out
 
 
-def run(scenario, method, model, seed, eps, tmp):
+def run(scenario, method, model, seed, eps, tmp, capture_rule="allocated"):
     dump = os.path.join(tmp, f"d{seed}.txt")
     cmd = [SIM, "--scenario", os.path.join(REPO, "scenarios", scenario + ".scn"),
            "--in-process", "--deterministic", "--method", method, "--seed", str(seed),
@@ -44,6 +45,8 @@ def run(scenario, method, model, seed, eps, tmp):
         cmd += ["--model", model]
     if eps:
         cmd += ["--human-epsilon", str(eps)]
+    if capture_rule != "allocated":
+        cmd += ["--capture-rule", capture_rule]
     subprocess.run(cmd, check=True, cwd=REPO, capture_output=True)
     m = {"seed": seed, "events": [], "plans": [], "steps": 0, "n_robots": 0}
     with open(dump) as f:
@@ -67,6 +70,8 @@ def main(argv=None) -> int:
     ap.add_argument("--model", default="ours", choices=("ours", "paper"))
     ap.add_argument("--seeds", default="1-40")
     ap.add_argument("--human-epsilon", type=float, default=0.0)
+    ap.add_argument("--capture-rule", default="allocated", choices=("allocated", "any-pass"),
+                    help="the world's robot-capture rule (docs/SYSTEM.md rule 3)")
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args(argv)
     if not os.access(SIM, os.X_OK):
@@ -74,12 +79,12 @@ def main(argv=None) -> int:
         return 2
     seeds = parse_seeds(a.seeds)
     rep = {"scenario": a.scenario, "method": a.method, "model": a.model, "seeds": a.seeds,
-           "human_epsilon": a.human_epsilon}
+           "human_epsilon": a.human_epsilon, "capture_rule": a.capture_rule}
     disc, fb, cap, red, coll_s, coll_x, arrive, alloc0 = (Counter() for _ in range(8))
     n_disc_missions = 0
     with tempfile.TemporaryDirectory() as tmp:
         for s in seeds:
-            m = run(a.scenario, a.method, a.model, s, a.human_epsilon, tmp)
+            m = run(a.scenario, a.method, a.model, s, a.human_epsilon, tmp, a.capture_rule)
             ev = m["events"]
             d = [e[0] for e in ev if e[1] == EV_DISCONNECTION]
             n_disc_missions += bool(d)
