@@ -13,7 +13,7 @@
 #   make campaign-deviation only the deviation sweep and its plots
 #   make campaign-tables   re-aggregate what is there (suite.md, deviation plots) and put
 #                          the tables into README.md (between its campaign-suite and
-#                          campaign-deviation markers)
+#                          campaign-deviation markers), the plots into docs/campaign/deviation/
 #   make campaign-quick    the seeded CI campaign and its assertions (suite "campaign")
 #   make campaign-mechanisms  the mechanisms behind each difference with the paper
 #                          (scripts/campaign_mechanisms.py: the rows, and missions
@@ -71,11 +71,14 @@ campaign-ablation: $(CAMPAIGN_BIN)
 campaign-deviation: $(CAMPAIGN_BIN)
 	$(call CAMPAIGN_SUITE,deviation)
 
-# The README's campaign tables: suite.md and deviation.md between the README's markers.
+# The README's campaign tables: suite.md and deviation.md between the README's markers;
+# the deviation plots copied to docs/campaign/deviation/, where the README links them.
 campaign-tables:
 	.venv/bin/python scripts/campaign_aggregate.py --suite $(CAMPAIGN_OUT) --readme README.md --quiet
 	.venv/bin/python scripts/campaign_deviation.py $(CAMPAIGN_OUT) \
 	    --missions $(CAMPAIGN_DEVIATION_MISSIONS) --readme README.md --quiet
+	mkdir -p docs/campaign/deviation
+	cp $(CAMPAIGN_OUT)/deviation/*.png docs/campaign/deviation/
 
 # all: the mission-log checks replay missions with armchair-sim, -planner and -robot.
 campaign-quick: all
