@@ -6,6 +6,9 @@
 #   make bench-offline    this host's env steps/s (MDP, PPO, AIRL), the projected make train
 #                         time, and the stage wall times of the last run
 #   make offline-figures  the AIRL evidence figures in docs/figures/offline (from data/models)
+#   make offline-ceiling  what corr(f, r) can reach at AIRL's optimum (log pi*, the exact soft and
+#                         hard advantage of the true reward) beside pi_hat's f, g and returns:
+#                         docs/figures/offline/reward_ceiling.{json,png}
 #   make offline-runs     the table of tuning runs (data/runs/*.json) as markdown
 #   make offline-smoke    every stage at a tiny size in a temporary folder
 #   make train-check      the whole make train in a temporary folder, compared with data/:
@@ -57,6 +60,9 @@ train-check: $(BIN)/armchair-tablegen
 offline-figures:
 	$(PY) -m armchair_offline.figures
 
+offline-ceiling:
+	$(PY) -m armchair_offline.reward_ceiling
+
 offline-runs:
 	$(PY) -m armchair_offline.runs table
 
@@ -71,4 +77,4 @@ train-seeds-table:
 	$(call TRAIN_SEEDS_PY,table)
 
 .PHONY: train-seeds campaign-seeds train-seeds-table
-.PHONY: train bench-offline offline-smoke train-check offline-figures offline-runs
+.PHONY: train bench-offline offline-smoke train-check offline-figures offline-runs offline-ceiling
