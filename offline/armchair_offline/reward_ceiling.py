@@ -436,7 +436,7 @@ def figure(res, path):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(1, 2, figsize=(12, 4.8), gridspec_kw=dict(width_ratios=[1.1, 1]))
+    fig, ax = plt.subplots(1, 2, figsize=(12, 5.4), gridspec_kw=dict(width_ratios=[1.1, 1]))
     names = [k for k, _ in MEASURES]
     y = np.arange(len(names))
     for off, (pol, col) in zip((-0.2, 0.2), (("pi_star", "C0"), ("pi_hat", "C1"))):
@@ -453,7 +453,7 @@ def figure(res, path):
     ax[0].set_yticklabels([lab for _, lab in MEASURES], fontsize=7)
     ax[0].invert_yaxis()
     ax[0].set_xlabel("Pearson correlation with the true step reward (bars, 95 % CI)")
-    ax[0].legend(fontsize=6, loc="lower right")
+    ax[0].legend(fontsize=6, loc="upper center", bbox_to_anchor=(0.4, -0.13), ncol=2)
     ax[0].set_title("corr with r on fresh rollouts", fontsize=9)
     show = ("reward", "f", "g_s", "logpi_star", "soft_A_fit", "hard_A")
     be = res["rollouts"]["pi_hat"]["by_event"]
@@ -463,8 +463,9 @@ def figure(res, path):
         ax[1].bar(np.arange(len(EVENTS)) + (j - len(show) / 2 + 0.5) * w, z, width=w,
                   label=k)
     ax[1].set_xticks(range(len(EVENTS)))
-    ax[1].set_xticklabels([f"{ev}\n(n={be['reward'].get(ev, {}).get('n', 0)})"
-                           for ev in EVENTS], fontsize=7)
+    ax[1].set_xticklabels([f"{ev.replace(' / ', ' /' + chr(10))}\n"
+                           f"(n={be['reward'].get(ev, {}).get('n', 0)})" for ev in EVENTS],
+                          fontsize=7)
     ax[1].axhline(0, color="k", lw=0.5)
     ax[1].set_ylabel("mean by transition type, in sd of the measure")
     ax[1].legend(fontsize=6, loc="lower left")
