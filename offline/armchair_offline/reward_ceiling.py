@@ -2,7 +2,7 @@
 
     python -m armchair_offline.reward_ceiling [--models data/models]
         [--out docs/figures/offline] [--env-seed 424242] [--n-envs 200] [--episodes 4]
-        [--act-seed 424243] [--boot 1000] [--boot-seed 12345]
+        [--act-seed 424243] [--boot 500] [--boot-seed 12345] [--no-figure]
 
 At the AIRL optimum the discriminator's f*(s, a, s') is log pi_E(a|s) (Fu et al. 2018:
 D = exp f / (exp f + pi) is 1/2 everywhere once pi = pi_E), i.e. the expert's soft
@@ -53,8 +53,8 @@ EVENTS = ("collect B", "collect A", "move", "blocked move / idle collect", "arri
 
 # ---- exact values of the true reward ---------------------------------------------------------
 
-def env_of(targets, start=None) -> mdp.Env:
-    """The fixed-layout MDP with targets [(type, flat cell)] (start is not part of it)."""
+def env_of(targets) -> mdp.Env:
+    """The fixed-layout MDP with targets [(type, flat cell)] (the start is not part of it)."""
     return mdp.fixed_layout_env().with_targets([(int(t), int(c) % GRID, int(c) // GRID)
                                                 for t, c in targets])
 
@@ -485,12 +485,18 @@ def main(argv=None):
                     help="folder with pi_star.pt and pi_hat.pt (default %(default)s)")
     ap.add_argument("--out", default=os.path.join(ROOT, "docs", "figures", "offline"),
                     help="folder for reward_ceiling.json / .png (default %(default)s)")
-    ap.add_argument("--env-seed", type=int, default=424242)
-    ap.add_argument("--n-envs", type=int, default=200)
-    ap.add_argument("--episodes", type=int, default=4, help="episodes per env and policy")
-    ap.add_argument("--act-seed", type=int, default=424243)
-    ap.add_argument("--boot", type=int, default=500)
-    ap.add_argument("--boot-seed", type=int, default=12345)
+    ap.add_argument("--env-seed", type=int, default=424242,
+                    help="Rng seed of the new environments (default %(default)s)")
+    ap.add_argument("--n-envs", type=int, default=200,
+                    help="new environments (default %(default)s)")
+    ap.add_argument("--episodes", type=int, default=4,
+                    help="episodes per environment and policy (default %(default)s)")
+    ap.add_argument("--act-seed", type=int, default=424243,
+                    help="torch seed of the sampled actions (default %(default)s)")
+    ap.add_argument("--boot", type=int, default=500,
+                    help="bootstrap resamples over episodes (default %(default)s)")
+    ap.add_argument("--boot-seed", type=int, default=12345,
+                    help="numpy seed of the bootstrap (default %(default)s)")
     ap.add_argument("--no-figure", action="store_true", help="JSON and table only")
     a = ap.parse_args(argv)
     for name in ("n_envs", "episodes"):
