@@ -1,6 +1,7 @@
 /* The planning MILP with GLPK (see milp.h). */
 #include "planner/milp.h"
 
+#include <float.h>
 #include <glpk.h>
 #include <limits.h>
 #include <math.h>
@@ -19,6 +20,12 @@
 #define MILP_SOFT_SLACK        5e-7 /* soft overlap: sigma may reach the x0 depth plus this, m */
 #define MILP_SOFT_WEIGHT       1.0  /* objective units per m of remaining overlap, per step */
 #define MILP_MAX_EDGES         (R_MAX * (R_MAX - 1) / 2 + R_MAX)
+/* Work of one tableau-row evaluation of the branching (glp_eval_tab_row: a BTRAN, then a
+ * pass over every row and column with each column's nonzeros), in row-iterations per
+ * (rows + columns + nonzeros). Measured against the simplex on the 9-robot model
+ * (docs/PLANNER.md "Bounded deterministic mode"). */
+#define MILP_EVAL_WORK_PER_NZ 1.0
+#define MILP_DTH_EPS          1e-9 /* GLPK's dual ratio test tolerance of the rule */
 
 enum { LINK_ABSENT = 0, LINK_ALWAYS = 1, LINK_BINARY = 2 };
 
@@ -54,6 +61,12 @@ typedef struct milp_lexpr {
     double coef[MILP_MAX_LEXPR];
     double cst;
 } milp_lexpr_t;
+
+/* A branching candidate. */
+typedef struct milp_cand {
+    double key; /* distance of the value from 1/2 */
+    int j;
+} milp_cand_t;
 
 struct arm_milp {
     const arm_scenario_t *scn;
@@ -107,6 +120,16 @@ struct arm_milp {
     int cb_nodes;
     int cb_last_improve;
     bool stopped_by_gap;
+    arm_milp_stop_t cb_stop; /* why the callback ended the search */
+    /* work of the current solve (deterministic: work_cap is what it may spend) */
+    int it0;          /* glp_get_it_cnt at its start */
+    double work_cap;  /* row-iterations, INFINITY when not deterministic */
+    double eval_work; /* row-iterations of the branching's evaluations */
+    int n_evals;
+    /* branching buffers (cap_cols + 1) */
+    int *br_ind;
+    double *br_val;
+    milp_cand_t *br_cand;
 };
 
 double arm_milp_now_s(void) {
@@ -165,9 +188,12 @@ int arm_milp_create(arm_milp_t **out, const arm_scenario_t *scn, int n_robots, i
     m->inc = malloc(sizeof(double) * (m->cap_cols + 1));
     m->disj = malloc(sizeof(milp_disj_t) * m->cap_disj);
     m->tgt = malloc(sizeof(milp_tgt_t) * m->cap_tgt);
+    m->br_ind = malloc(sizeof(int) * (m->cap_cols + 1));
+    m->br_val = malloc(sizeof(double) * (m->cap_cols + 1));
+    m->br_cand = malloc(sizeof(milp_cand_t) * (m->cap_cols + 1));
     if (!m->ia || !m->ja || !m->ar || !m->row_type || !m->row_lb || !m->row_ub || !m->act ||
         !m->col_type || !m->col_lb || !m->col_ub || !m->col_obj || !m->col_bin || !m->pt ||
-        !m->inc || !m->disj || !m->tgt) {
+        !m->inc || !m->disj || !m->tgt || !m->br_ind || !m->br_val || !m->br_cand) {
         arm_milp_destroy(m);
         *out = NULL;
         return ARM_ERR_NOMEM;
@@ -204,6 +230,9 @@ void arm_milp_destroy(arm_milp_t *m) {
     free(m->inc);
     free(m->disj);
     free(m->tgt);
+    free(m->br_ind);
+    free(m->br_val);
+    free(m->br_cand);
     free(m);
 }
 
@@ -1163,6 +1192,30 @@ static void derive_binaries(arm_milp_t *m, double *pt, double link_slack) {
     }
 }
 
+/* ---- deterministic work ------------------------------------------------------------ */
+
+/* Row-iterations a deterministic solve of m may spend: max_iterations x rows, at most what
+ * is left in the account (milp.h arm_milp_limits_t). */
+static double work_budget(const arm_milp_t *m, const arm_milp_limits_t *lim) {
+    double rows = m->n_rows > 0 ? m->n_rows : 1;
+    double w = lim->max_iterations > 0 ? (double)lim->max_iterations * rows : INFINITY;
+    if (lim->work_left) w = fmin(w, fmax(*lim->work_left, 0.0));
+    return w;
+}
+
+static void work_take(const arm_milp_limits_t *lim, double w) {
+    if (lim == NULL || lim->work_left == NULL) return;
+    *lim->work_left -= w;
+    if (*lim->work_left < 0) *lim->work_left = 0;
+}
+
+/* Work of the current solve so far (row-iterations): its simplex iterations x rows and the
+ * branching's evaluations. */
+static double work_spent(const arm_milp_t *m, glp_prob *P) {
+    double rows = m->n_rows > 0 ? m->n_rows : 1;
+    return (glp_get_it_cnt(P) - m->it0) * rows + m->eval_work;
+}
+
 bool arm_milp_set_incumbent(arm_milp_t *m, const double (*x)[ARM_MAX_HORIZON + 1][4],
                             const double (*u)[ARM_MAX_HORIZON][2], bool repair,
                             const arm_milp_limits_t *lim) {
@@ -1196,6 +1249,11 @@ bool arm_milp_set_incumbent(arm_milp_t *m, const double (*x)[ARM_MAX_HORIZON + 1
         m->has_inc = true;
     }
     if (!repair) return raw_ok;
+    /* Deterministic: the repair LP is limited to the work left (none left: no repair). */
+    bool det = lim && lim->deterministic;
+    double rows = m->n_rows > 0 ? m->n_rows : 1;
+    double it_cap = det ? floor(work_budget(m, lim) / rows) : INFINITY;
+    if (it_cap < 1) return raw_ok;
     /* Fix the binaries (for an infeasible point, links within reach of a small move count)
      * and find the best continuous part for them: repairs small violations and polishes
      * the effort of a feasible point. */
@@ -1206,16 +1264,18 @@ bool arm_milp_set_incumbent(arm_milp_t *m, const double (*x)[ARM_MAX_HORIZON + 1
     glp_init_smcp(&sm);
     sm.msg_lev = lim && lim->verbosity >= 2 ? GLP_MSG_ON : GLP_MSG_OFF;
     sm.meth = GLP_DUALP;
-    if (lim && lim->deterministic)
-        sm.it_lim = lim->max_iterations > 0 ? lim->max_iterations : INT_MAX;
+    if (det)
+        sm.it_lim = it_cap < INT_MAX ? (int)it_cap : INT_MAX;
     else if (lim) {
         double left_ms = (lim->deadline_s - arm_milp_now_s()) * 1e3;
         sm.tm_lim = left_ms < 1 ? 1 : (int)left_ms;
     }
     if (lim && lim->stop && *lim->stop) sm.tm_lim = 1;
     int term = glp_term_out(lim && lim->verbosity >= 2 ? GLP_ON : GLP_OFF);
+    int it_before = glp_get_it_cnt(m->P);
     int ret = glp_simplex(m->P, &sm);
     glp_term_out(term);
+    if (det) work_take(lim, (glp_get_it_cnt(m->P) - it_before) * rows);
     bool ok = ret == 0 && glp_get_status(m->P) == GLP_OPT;
     if (ok)
         for (int j = 1; j <= m->n_cols; j++)
@@ -1232,6 +1292,109 @@ bool arm_milp_set_incumbent(arm_milp_t *m, const double (*x)[ARM_MAX_HORIZON + 1
 }
 
 /* ---- solve ------------------------------------------------------------------------- */
+
+const char *arm_milp_stop_name(arm_milp_stop_t s) {
+    static const char *const names[] = { "none", "work", "nodes", "time",
+                                         "stall", "gap", "signal", "lp" };
+    return (unsigned)s < sizeof names / sizeof names[0] ? names[s] : "?";
+}
+
+static int cmp_cand_key(const void *a, const void *b) {
+    const milp_cand_t *x = a, *y = b;
+    if (x->key != y->key) return x->key < y->key ? -1 : 1;
+    return (x->j > y->j) - (x->j < y->j);
+}
+
+static int cmp_cand_j(const void *a, const void *b) {
+    const milp_cand_t *x = a, *y = b;
+    return (x->j > y->j) - (x->j < y->j);
+}
+
+/* Objective change (>= 0, minimisation) of the first dual simplex step after the basic
+ * column j with value x gets the bound floor(x) (dir -1) or ceil(x) (dir +1), from its
+ * tableau row (ind, val, len): the Driebeck-Tomlin estimate with Tomlin's rounding for an
+ * integer entering column. DBL_MAX when the ratio test finds no entering column (that
+ * branch is infeasible). */
+static double dth_change(glp_prob *P, int n_rows, const int *ind, const double *val, int len,
+                         double x, int dir) {
+    int pos = glp_dual_rtest(P, len, ind, val, dir, MILP_DTH_EPS);
+    if (pos == 0) return DBL_MAX;
+    int k = ind[pos];
+    double dk_move = ((dir < 0 ? floor(x) : ceil(x)) - x) / val[pos];
+    if (k > n_rows && glp_get_col_kind(P, k - n_rows) != GLP_CV &&
+        fabs(dk_move - floor(dk_move + 0.5)) > 1e-3)
+        dk_move = dk_move > 0 ? ceil(dk_move) : floor(dk_move);
+    int stat = k <= n_rows ? glp_get_row_stat(P, k) : glp_get_col_stat(P, k - n_rows);
+    double d = k <= n_rows ? glp_get_row_dual(P, k) : glp_get_col_dual(P, k - n_rows);
+    /* reduced costs of the wrong sign (round-off at a degenerate basis) count as 0 */
+    if ((stat == GLP_NL && d < 0) || (stat == GLP_NU && d > 0) || stat == GLP_NF) d = 0;
+    double dz = d * dk_move;
+    return dz > 0 ? dz : 0;
+}
+
+/* The branching of GLP_IBRANCH (br_tech GLP_BR_DTH): among the fractional columns, the one
+ * whose worse branch degrades the objective most (Driebeck-Tomlin), its better branch
+ * next; when no evaluated column degrades it measurably, the most fractional column.
+ * Deterministic: at most as many tableau rows as the work left pays for, the most
+ * fractional candidates first (ties by index); else every candidate in index order until
+ * the deadline. Unbounded, the choice is GLPK's own DTH rule's. */
+static void dth_branch(arm_milp_t *m, glp_tree *T) {
+    const arm_milp_limits_t *lim = m->lim;
+    glp_prob *P = glp_ios_get_prob(T);
+    if (glp_get_status(P) != GLP_OPT || !glp_bf_exists(P)) return; /* GLPK's rule then */
+    int n_rows = glp_get_num_rows(P), n_cols = glp_get_num_cols(P);
+    if (n_cols > m->cap_cols) return;
+    int nc = 0, mf = 0, mf_next = GLP_DN_BRNCH;
+    double most = DBL_MAX;
+    for (int j = 1; j <= n_cols; j++) {
+        if (!glp_ios_can_branch(T, j)) continue;
+        double x = glp_get_col_prim(P, j), mid = floor(x) + 0.5;
+        if (most > fabs(x - mid)) {
+            most = fabs(x - mid);
+            mf = j;
+            mf_next = x < mid ? GLP_DN_BRNCH : GLP_UP_BRNCH;
+        }
+        m->br_cand[nc].key = fabs(x - mid);
+        m->br_cand[nc++].j = j;
+    }
+    if (nc == 0) return;
+    double cost = MILP_EVAL_WORK_PER_NZ * ((double)n_rows + n_cols + glp_get_num_nz(P));
+    int n_eval = nc;
+    if (lim->deterministic) {
+        double left = m->work_cap - work_spent(m, P);
+        double afford = left > 0 ? floor(left / cost) : 0;
+        if (afford < n_eval) {
+            n_eval = (int)afford;
+            qsort(m->br_cand, nc, sizeof m->br_cand[0], cmp_cand_key);
+            qsort(m->br_cand, n_eval, sizeof m->br_cand[0], cmp_cand_j);
+        }
+    }
+    int best = 0, best_next = GLP_DN_BRNCH;
+    double degrad = -1.0;
+    for (int c = 0; c < n_eval; c++) {
+        if (!lim->deterministic && (arm_milp_now_s() >= lim->deadline_s || (lim->stop && *lim->stop)))
+            break;
+        int j = m->br_cand[c].j;
+        if (glp_get_col_stat(P, j) != GLP_BS) continue; /* fractional means basic */
+        double x = glp_get_col_prim(P, j);
+        int len = glp_eval_tab_row(P, n_rows + j, m->br_ind, m->br_val);
+        m->n_evals++;
+        m->eval_work += cost;
+        double dn = dth_change(P, n_rows, m->br_ind, m->br_val, len, x, -1);
+        double up = dth_change(P, n_rows, m->br_ind, m->br_val, len, x, +1);
+        if (degrad < dn || degrad < up) {
+            best = j;
+            best_next = dn < up ? GLP_DN_BRNCH : GLP_UP_BRNCH;
+            degrad = dn < up ? up : dn;
+            if (degrad == DBL_MAX) break; /* an infeasible branch: no need to look further */
+        }
+    }
+    if (best == 0 || degrad < 1e-6 * (1.0 + 0.001 * fabs(glp_get_obj_val(P)))) {
+        best = mf;
+        best_next = mf_next;
+    }
+    glp_ios_branch_upon(T, best, best_next);
+}
 
 static void milp_callback(glp_tree *T, void *info) {
     arm_milp_t *m = info;
@@ -1252,6 +1415,7 @@ static void milp_callback(glp_tree *T, void *info) {
         if (b > m->cb_bound) m->cb_bound = b;
     }
     if (lim->stop && *lim->stop) { /* a signal: stop now, with what the search has */
+        m->cb_stop = ARM_MILP_STOP_SIGNAL;
         glp_ios_terminate(T);
         return;
     }
@@ -1263,6 +1427,7 @@ static void milp_callback(glp_tree *T, void *info) {
         if ((st == GLP_FEAS || st == GLP_OPT) && best != 0 &&
             glp_mip_obj_val(P) - m->cb_bound <= lim->abs_gap) {
             m->stopped_by_gap = true;
+            m->cb_stop = ARM_MILP_STOP_GAP;
             glp_ios_terminate(T);
             return;
         }
@@ -1270,17 +1435,28 @@ static void milp_callback(glp_tree *T, void *info) {
     if (lim->stall_nodes > 0 && t_cnt - m->cb_last_improve >= lim->stall_nodes) {
         int st = glp_mip_status(glp_ios_get_prob(T));
         if (st == GLP_FEAS || st == GLP_OPT) {
+            m->cb_stop = ARM_MILP_STOP_STALL;
             glp_ios_terminate(T);
             return;
         }
     }
     if (lim->deterministic) {
-        if ((lim->max_nodes > 0 && t_cnt >= lim->max_nodes) ||
-            (lim->max_iterations > 0 && glp_get_it_cnt(glp_ios_get_prob(T)) >= lim->max_iterations))
+        if (lim->max_nodes > 0 && t_cnt >= lim->max_nodes) {
+            m->cb_stop = ARM_MILP_STOP_NODES;
             glp_ios_terminate(T);
+            return;
+        }
+        if (work_spent(m, glp_ios_get_prob(T)) >= m->work_cap) {
+            m->cb_stop = ARM_MILP_STOP_WORK;
+            glp_ios_terminate(T);
+            return;
+        }
     } else if (arm_milp_now_s() >= lim->deadline_s) {
+        m->cb_stop = ARM_MILP_STOP_TIME;
         glp_ios_terminate(T);
+        return;
     }
+    if (reason == GLP_IBRANCH && lim->br_tech == GLP_BR_DTH) dth_branch(m, T);
 }
 
 static void solution_from_point(arm_milp_t *m, const double *pt, arm_milp_solution_t *sol) {
@@ -1317,14 +1493,33 @@ static void solution_from_point(arm_milp_t *m, const double *pt, arm_milp_soluti
 static int milp_solve(arm_milp_t *m, const arm_milp_limits_t *lim, arm_milp_solution_t *sol);
 
 /* GLPK prints some messages ("Constructing conflict graph...") whatever msg_lev says: its
- * terminal output is switched by verbosity for the call only. */
+ * terminal output is switched by verbosity for the call only. The work account is settled
+ * here, whatever path the solve took. */
 int arm_milp_solve(arm_milp_t *m, const arm_milp_limits_t *lim, arm_milp_solution_t *sol) {
     if (m == NULL || lim == NULL || sol == NULL) return ARM_ERR_INVALID;
     if (!m->built) return ARM_ERR_STATE;
+    m->lim = lim;
+    m->it0 = m->P ? glp_get_it_cnt(m->P) : 0;
+    m->work_cap = lim->deterministic ? work_budget(m, lim) : INFINITY;
+    m->eval_work = 0.0;
+    m->n_evals = 0;
+    m->cb_stop = ARM_MILP_STOP_NONE;
     int term = glp_term_out(lim->verbosity >= 2 ? GLP_ON : GLP_OFF);
     int rc = milp_solve(m, lim, sol);
     glp_term_out(term);
+    if (m->P && !m->overflow && !m->infeasible) {
+        sol->work = work_spent(m, m->P);
+        sol->branch_evals = m->n_evals;
+        if (lim->deterministic) work_take(lim, sol->work);
+    }
     return rc;
+}
+
+/* Iteration limit of an LP of the current solve: what is left of its work (deterministic). */
+static int lp_it_lim(const arm_milp_t *m) {
+    double rows = m->n_rows > 0 ? m->n_rows : 1;
+    double it = floor((m->work_cap - work_spent(m, m->P)) / rows);
+    return it < 0 ? 0 : it < INT_MAX ? (int)it : INT_MAX;
 }
 
 static int milp_solve(arm_milp_t *m, const arm_milp_limits_t *lim, arm_milp_solution_t *sol) {
@@ -1332,6 +1527,7 @@ static int milp_solve(arm_milp_t *m, const arm_milp_limits_t *lim, arm_milp_solu
     sol->horizon = m->pb.horizon;
     sol->best_bound = -INFINITY;
     sol->gap = INFINITY;
+    sol->stop = ARM_MILP_STOP_NONE;
     if (m->overflow) {
         sol->result = ARM_MILP_CAPACITY;
         return ARM_OK;
@@ -1345,19 +1541,24 @@ static int milp_solve(arm_milp_t *m, const arm_milp_limits_t *lim, arm_milp_solu
     glp_init_smcp(&sm);
     sm.msg_lev = msg;
     sm.meth = GLP_DUALP;
-    if (lim->deterministic) {
-        sm.it_lim = lim->max_iterations > 0 ? lim->max_iterations : INT_MAX;
-    } else {
-        double left_ms = (lim->deadline_s - arm_milp_now_s()) * 1e3;
-        sm.tm_lim = left_ms < 1 ? 1 : (int)left_ms;
-    }
-    if (lim->stop && *lim->stop) sm.tm_lim = 1;
-    int ret = glp_simplex(m->P, &sm);
-    int lp = glp_get_status(m->P);
-    if (ret != 0 && (ret == GLP_EBADB || ret == GLP_ESING || ret == GLP_ECOND)) {
-        glp_std_basis(m->P);
+    int ret = GLP_EITLIM, lp = GLP_UNDEF;
+    /* The root LP: a deterministic solve with nothing left does not start it. */
+    if (!lim->deterministic || lp_it_lim(m) >= 1) {
+        if (lim->deterministic) {
+            sm.it_lim = lp_it_lim(m);
+        } else {
+            double left_ms = (lim->deadline_s - arm_milp_now_s()) * 1e3;
+            sm.tm_lim = left_ms < 1 ? 1 : (int)left_ms;
+        }
+        if (lim->stop && *lim->stop) sm.tm_lim = 1;
         ret = glp_simplex(m->P, &sm);
         lp = glp_get_status(m->P);
+        if (ret == GLP_EBADB || ret == GLP_ESING || ret == GLP_ECOND) {
+            glp_std_basis(m->P);
+            if (lim->deterministic) sm.it_lim = lp_it_lim(m);
+            ret = lim->deterministic && sm.it_lim < 1 ? GLP_EITLIM : glp_simplex(m->P, &sm);
+            lp = glp_get_status(m->P);
+        }
     }
     if (ret == 0 && lp == GLP_NOFEAS) {
         sol->result = ARM_MILP_INFEASIBLE;
@@ -1365,6 +1566,11 @@ static int milp_solve(arm_milp_t *m, const arm_milp_limits_t *lim, arm_milp_solu
         return ARM_OK;
     }
     bool root_ok = ret == 0 && lp == GLP_OPT;
+    if (!root_ok)
+        sol->stop = lim->stop && *lim->stop ? ARM_MILP_STOP_SIGNAL
+                    : ret == GLP_EITLIM      ? ARM_MILP_STOP_WORK
+                    : ret == GLP_ETMLIM      ? ARM_MILP_STOP_TIME
+                                             : ARM_MILP_STOP_LP;
     if (root_ok) {
         glp_iocp io;
         glp_init_iocp(&io);
@@ -1384,7 +1590,6 @@ static int milp_solve(arm_milp_t *m, const arm_milp_limits_t *lim, arm_milp_solu
         }
         io.cb_func = milp_callback;
         io.cb_info = m;
-        m->lim = lim;
         m->inc_given = false;
         m->cb_bound = -INFINITY;
         m->cb_nodes = 0;
@@ -1395,6 +1600,10 @@ static int milp_solve(arm_milp_t *m, const arm_milp_limits_t *lim, arm_milp_solu
         sol->nodes = m->cb_nodes;
         sol->iterations = glp_get_it_cnt(m->P);
         sol->used_incumbent = m->inc_given;
+        sol->stop = m->cb_stop != ARM_MILP_STOP_NONE ? m->cb_stop
+                    : ret == GLP_ETMLIM              ? ARM_MILP_STOP_TIME
+                    : ret == GLP_EMIPGAP             ? ARM_MILP_STOP_GAP
+                                                     : ARM_MILP_STOP_NONE;
         if (st == GLP_OPT || st == GLP_FEAS) {
             for (int j = 1; j <= m->n_cols; j++) m->pt[j] = glp_mip_col_val(m->P, j);
             for (int j = 1; j <= m->n_cols; j++)
@@ -1419,6 +1628,7 @@ static int milp_solve(arm_milp_t *m, const arm_milp_limits_t *lim, arm_milp_solu
         }
     }
     /* No solution from the search: the checked incumbent, if any. */
+    sol->iterations = glp_get_it_cnt(m->P);
     if (m->has_inc) {
         solution_from_point(m, m->inc, sol);
         double z = point_objective(m, m->inc);

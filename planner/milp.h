@@ -137,13 +137,33 @@ typedef struct arm_milp_problem {
     double frozen_u[ARM_MAX_ROBOTS][ARM_MAX_HORIZON][2];
 } arm_milp_problem_t;
 
-/* Solve limits and search settings. */
+/* Solve limits and search settings.
+ *
+ * Deterministic work (docs/PLANNER.md "Bounded deterministic mode"): a solve's work is
+ * counted in row-iterations, simplex iterations x the model's rows (every LP: the repair
+ * LP of arm_milp_set_incumbent, the root LP, the node LPs of the search) plus the
+ * branching's tableau-row evaluations (Driebeck-Tomlin, each counted as
+ * MILP_EVAL_WORK_PER_NZ x (rows + columns + nonzeros)). Every LP that arm_milp_solve or
+ * arm_milp_set_incumbent start themselves gets the exact iteration limit of what is left
+ * (glp_smcp.it_lim); the node LPs inside glp_intopt cannot be limited (GLPK 5.0's glp_iocp
+ * has no iteration limit and its node solver sets only tm_lim), so the search is ended at
+ * the first callback after the limit: it overshoots by at most one node LP (a warm-started
+ * dual simplex from the parent's basis). The branching evaluations are bounded by the
+ * work left before they start (the most fractional candidates first). */
 typedef struct arm_milp_limits {
     bool deterministic;   /* work limits (iterations, nodes), never wall time */
     double deadline_s;    /* wall-clock deadline (arm_milp_now_s scale); ignored when
-                                deterministic */
+                                deterministic; also checked between the branching's
+                                tableau-row evaluations */
     int max_nodes;        /* deterministic: branch-and-bound nodes */
-    int max_iterations;   /* deterministic: simplex iterations, root LP included */
+    int max_iterations;   /* deterministic: simplex iterations of one solve (root LP
+                                included; branching evaluations counted as their work
+                                divided by the rows) */
+    double *work_left;    /* deterministic: a work account in row-iterations shared by
+                                the solves that point at it (a planner step's); each
+                                solve or repair LP is limited to what is left and takes
+                                off what it spent (never below 0). NULL = max_iterations
+                                alone */
     int stall_nodes;      /* stop when the incumbent has not improved for this many
                                 nodes (0 = never); deterministic in both modes */
     double mip_gap;       /* relative gap tolerance */
@@ -156,6 +176,21 @@ typedef struct arm_milp_limits {
                                 and bound ends at its next callback (glp_ios_terminate), an
                                 LP not started yet gets 1 ms; NULL = never */
 } arm_milp_limits_t;
+
+/* Why a solve stopped (arm_milp_solution_t.stop). */
+typedef enum arm_milp_stop {
+    ARM_MILP_STOP_NONE = 0,   /* ended by itself: proven, infeasible, or the tree exhausted */
+    ARM_MILP_STOP_WORK = 1,   /* deterministic: the work account or max_iterations, in an LP
+                                 (its it_lim) or between nodes */
+    ARM_MILP_STOP_NODES = 2,  /* deterministic: max_nodes */
+    ARM_MILP_STOP_TIME = 3,   /* wall clock: deadline_s */
+    ARM_MILP_STOP_STALL = 4,  /* stall_nodes without a better incumbent */
+    ARM_MILP_STOP_GAP = 5,    /* abs_gap reached (counted as optimal) */
+    ARM_MILP_STOP_SIGNAL = 6, /* lim->stop */
+    ARM_MILP_STOP_LP = 7      /* the root LP failed (numerical trouble), not a limit */
+} arm_milp_stop_t;
+
+const char *arm_milp_stop_name(arm_milp_stop_t s);
 
 typedef enum arm_milp_result {
     ARM_MILP_OPTIMAL = 0,     /* proven within mip_gap / abs_gap */
@@ -175,8 +210,13 @@ typedef struct arm_milp_solution {
     int target_robot[ARM_MAX_TARGETS]; /* robot taking e, -1 */
     int target_step[ARM_MAX_TARGETS];  /* its step, -1 */
     double objective, best_bound, gap;
-    int nodes, iterations;
-    bool used_incumbent; /* the supplied incumbent was accepted */
+    int nodes, iterations; /* search nodes; simplex iterations of the problem since its
+                              build (the repair LP included) */
+    arm_milp_stop_t stop;  /* why it stopped */
+    double work;           /* row-iterations this solve spent (the repair LP of the
+                              incumbent counted at arm_milp_set_incumbent) */
+    int branch_evals;      /* tableau rows evaluated by the branching */
+    bool used_incumbent;   /* the supplied incumbent was accepted */
 } arm_milp_solution_t;
 
 typedef struct arm_milp arm_milp_t; /* opaque: GLPK problem, index maps, buffers */
@@ -213,9 +253,16 @@ bool arm_milp_set_incumbent(arm_milp_t *m, const double (*x)[ARM_MAX_HORIZON + 1
                             const double (*u)[ARM_MAX_HORIZON][2], bool repair,
                             const arm_milp_limits_t *lim);
 
-/* Solve the last build: root LP (dual simplex), then branch and bound with presolve off,
- * the incumbent (if any) supplied at the first heuristic callback, the limits of lim.
- * Fills sol. Returns ARM_OK (see sol->result), or ARM_ERR_STATE when nothing was built. */
+/* Solve the last build: root LP (dual simplex, glp_smcp.it_lim from the work left in
+ * deterministic mode, tm_lim from the deadline otherwise), then branch and bound on that
+ * basis with presolve off, the incumbent (if any) supplied at the first heuristic callback,
+ * the limits of lim. With br_tech GLP_BR_DTH the branching is ours (the callback's
+ * GLP_IBRANCH): the Driebeck-Tomlin rule, bounded by the work left (deterministic: at most
+ * that many tableau-row evaluations, the most fractional candidates first) or by the
+ * deadline (checked before each evaluation); unbounded, it picks what GLPK's own rule
+ * picks. A deterministic solve with no work left solves nothing (its incumbent or
+ * NO_SOLUTION, stop WORK). Fills sol. Returns ARM_OK (see sol->result and sol->stop), or
+ * ARM_ERR_STATE when nothing was built. */
 int arm_milp_solve(arm_milp_t *m, const arm_milp_limits_t *lim, arm_milp_solution_t *sol);
 
 /* Monotonic wall clock, seconds. */

@@ -20,6 +20,7 @@
 #define ROLLOUT_BACKTRACKS  4 /* dead ends: retries from an earlier step, longer window */
 #define ROLLOUT_MAX_WINDOW  6
 #define BRAKE_MAX_NODES     200
+#define BRAKE_WORK_SHARE    0.25 /* deterministic: the braking MILP's reserve, of det_max_work */
 
 struct arm_planner {
     arm_scenario_t scn;
@@ -366,31 +367,17 @@ void arm_planner_last_model_size(const arm_planner_t *p, int *rows, int *cols, i
 
 /* ---- helpers ----------------------------------------------------------------------- */
 
-/* Deterministic work bound: the iteration cap of the next solve of m from what is left of
- * the step's det_max_work, and the work a solve spent. */
-static void work_cap(const arm_planner_t *p, const arm_milp_t *m, arm_milp_limits_t *lim) {
-    if (!p->set.deterministic || p->set.det_max_work <= 0) return;
-    arm_milp_size_t sz;
-    arm_milp_get_size(m, &sz);
-    double it = p->work_left / (sz.rows > 0 ? sz.rows : 1);
-    if (it < 100) it = 100;
-    if (it < lim->max_iterations) lim->max_iterations = (int)it;
-}
-
-static void work_spend(arm_planner_t *p, const arm_milp_t *m, const arm_milp_solution_t *s) {
-    arm_milp_size_t sz;
-    arm_milp_get_size(m, &sz);
-    p->work_left -= (double)s->iterations * (sz.rows > 0 ? sz.rows : 1);
-    if (p->work_left < 0) p->work_left = 0;
-}
-
-static void limits_from(const arm_planner_t *p, double deadline, int max_nodes,
+/* Deterministic mode: every solve and repair LP of a step (main, retries, rollout windows)
+ * draws on the step's work account p->work_left (det_max_work, milp.h
+ * arm_milp_limits_t.work_left); the braking MILP on a reserve of its own (plan_brake). */
+static void limits_from(arm_planner_t *p, double deadline, int max_nodes,
                         arm_milp_limits_t *lim) {
     static const int br[] = { GLP_BR_FFV, GLP_BR_LFV, GLP_BR_MFV, GLP_BR_DTH, GLP_BR_PCH };
     static const int bt[] = { GLP_BT_DFS, GLP_BT_BFS, GLP_BT_BLB, GLP_BT_BPH };
     const arm_planner_settings_t *s = &p->set;
     memset(lim, 0, sizeof *lim);
     lim->deterministic = s->deterministic;
+    lim->work_left = s->deterministic && s->det_max_work > 0 ? &p->work_left : NULL;
     lim->deadline_s = deadline;
     lim->max_nodes = max_nodes;
     lim->max_iterations = s->det_max_iterations;
@@ -408,6 +395,7 @@ static void limits_from(const arm_planner_t *p, double deadline, int max_nodes,
     lim->stop = s->stop;
     if (s->stop && *s->stop) { /* interrupted: every later solve of the step gets no time */
         lim->deterministic = false;
+        lim->work_left = NULL;
         lim->deadline_s = arm_milp_now_s();
     }
 }
@@ -538,6 +526,8 @@ static void plan_brake(arm_planner_t *p, const arm_team_state_t *team, double de
     arm_milp_limits_t lim;
     limits_from(p, deadline, BRAKE_MAX_NODES, &lim);
     lim.deadline_s = fmax(deadline, arm_milp_now_s() + 0.05); /* a braking plan gets 50 ms */
+    double reserve = p->set.det_max_work * BRAKE_WORK_SHARE; /* deterministic: its own */
+    if (lim.work_left) lim.work_left = &reserve;
     if (arm_milp_build(p->small, b, &o) == ARM_OK) {
         plan_analytic_brake(p, team->robot_x, h, plan);
         arm_milp_set_incumbent(p->small, (const double(*)[ARM_MAX_HORIZON + 1][4]) plan->x,
@@ -888,12 +878,10 @@ static bool first_step_retry(arm_planner_t *p, const arm_milp_problem_t *pb, dou
     p->opts.human_continuous = false;
     arm_milp_build(p->milp, pb, &p->opts);
     limits_from(p, deadline, p->set.det_max_nodes, &lim);
-    work_cap(p, p->milp, &lim);
     if (p->set.rollout && rollout(p, deadline))
         arm_milp_set_incumbent(p->milp, (const double(*)[ARM_MAX_HORIZON + 1][4]) p->rx,
                                (const double(*)[ARM_MAX_HORIZON][2])p->ru, true, &lim);
     arm_milp_solve(p->milp, &lim, &p->sol);
-    work_spend(p, p->milp, &p->sol);
     p->opts = keep;
     plan->nodes += p->sol.nodes;
     bool ok = p->sol.result == ARM_MILP_OPTIMAL || p->sol.result == ARM_MILP_FEASIBLE;
@@ -997,8 +985,7 @@ static bool step_retries(arm_planner_t *p, const arm_team_state_t *team, int N,
         p->opts.human_continuous = false;
         arm_milp_build(p->milp, pb, &p->opts);
         limits_from(p, deadline, p->set.det_max_nodes, &lim);
-        work_cap(p, p->milp, &lim);
-        bool inc = false;
+            bool inc = false;
         if (p->set.warm_start && shifted_previous(p, team, N, p->rx, p->ru))
             inc = arm_milp_set_incumbent(p->milp, (const double(*)[ARM_MAX_HORIZON + 1][4]) p->rx,
                                          (const double(*)[ARM_MAX_HORIZON][2])p->ru, true, &lim);
@@ -1006,8 +993,7 @@ static bool step_retries(arm_planner_t *p, const arm_team_state_t *team, int N,
             arm_milp_set_incumbent(p->milp, (const double(*)[ARM_MAX_HORIZON + 1][4]) p->rx,
                                    (const double(*)[ARM_MAX_HORIZON][2])p->ru, true, &lim);
         arm_milp_solve(p->milp, &lim, &p->sol);
-        work_spend(p, p->milp, &p->sol);
-        p->opts = keep;
+            p->opts = keep;
         plan->nodes += s->nodes;
         solved = *paths_only = s->result == ARM_MILP_OPTIMAL || s->result == ARM_MILP_FEASIBLE;
         if (p->set.verbosity >= 2)
@@ -1027,13 +1013,11 @@ static bool step_retries(arm_planner_t *p, const arm_team_state_t *team, int N,
         p->opts.continuous = false; /* the rollout and the incumbent use p->opts */
         arm_milp_build(p->milp, pb, &p->opts);
         limits_from(p, deadline, p->set.det_max_nodes, &lim);
-        work_cap(p, p->milp, &lim);
-        if (p->set.rollout && rollout(p, deadline))
+            if (p->set.rollout && rollout(p, deadline))
             arm_milp_set_incumbent(p->milp, (const double(*)[ARM_MAX_HORIZON + 1][4]) p->rx,
                                    (const double(*)[ARM_MAX_HORIZON][2])p->ru, true, &lim);
         arm_milp_solve(p->milp, &lim, &p->sol);
-        work_spend(p, p->milp, &p->sol);
-        p->opts = keep;
+            p->opts = keep;
         plan->nodes += s->nodes;
         solved = s->result == ARM_MILP_OPTIMAL || s->result == ARM_MILP_FEASIBLE;
         plan->sampled_only = solved;
@@ -1139,7 +1123,6 @@ int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t 
 
     arm_milp_limits_t lim;
     limits_from(p, deadline, p->set.det_max_nodes, &lim);
-    work_cap(p, p->milp, &lim);
     bool have_inc = false;
     if (p->set.warm_start) {
         double(*x)[ARM_MAX_HORIZON + 1][4] = p->rx;
@@ -1162,7 +1145,6 @@ int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t 
         }
     }
     arm_milp_solve(p->milp, &lim, &p->sol);
-    work_spend(p, p->milp, &p->sol);
     const arm_milp_solution_t *s = &p->sol;
     plan->nodes = s->nodes;
     bool solved = s->result == ARM_MILP_OPTIMAL || s->result == ARM_MILP_FEASIBLE;

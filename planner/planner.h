@@ -196,12 +196,15 @@ typedef struct arm_planner_settings {
                                  the exact braking condition on the velocity at step 1
                                  (milp.h exact_first_segment) instead of being waived.
                                  Default true */
-    /* Deterministic work bound (issue 13): simplex iterations times model rows, summed over
-     * the step's main and retry solves (root LP, repair LP and branch-and-bound of each);
-     * each solve gets at most what is left divided by its row count (at least 100, at
-     * most det_max_iterations). A machine-independent proxy of the LP work (an iteration
-     * costs about its rows' worth). 0 = off (det_max_iterations per solve as before).
-     * Default 5e6 (docs/PLANNER.md "Bounded deterministic mode"). */
+    /* Deterministic work bound (issue 13): row-iterations (simplex iterations times model
+     * rows, plus the branching's tableau-row evaluations, milp.h arm_milp_limits_t) of a
+     * whole step, one account for every solve of it: main, retries, rollout windows and
+     * the repair LPs of their incumbents; the braking MILP has a reserve of its own (a
+     * quarter of it). Each LP the planner starts gets the exact iteration limit of what
+     * is left; a search ends at its first callback past it (one node LP over at most).
+     * A machine-independent proxy of the LP work (an iteration costs about its rows'
+     * worth). 0 = off (det_max_iterations per solve). Default 5e6 (docs/PLANNER.md
+     * "Bounded deterministic mode"). */
     double det_max_work;
 } arm_planner_settings_t;
 
