@@ -22,9 +22,10 @@
 #define MILP_MAX_EDGES         (R_MAX * (R_MAX - 1) / 2 + R_MAX)
 /* Work of one tableau-row evaluation of the branching (glp_eval_tab_row: a BTRAN, then a
  * pass over every row and column with each column's nonzeros), in row-iterations per
- * (rows + columns + nonzeros). Measured against the simplex on the 9-robot model
- * (docs/PLANNER.md "Bounded deterministic mode"). */
-#define MILP_EVAL_WORK_PER_NZ 1.0
+ * (rows + columns + nonzeros): measured 0.034 against the search's simplex iterations
+ * (node work included) on a 2-robot model, rounded up (docs/PLANNER.md "Bounded
+ * deterministic mode"). */
+#define MILP_EVAL_WORK_PER_NZ 0.05
 #define MILP_DTH_EPS          1e-9 /* GLPK's dual ratio test tolerance of the rule */
 
 enum { LINK_ABSENT = 0, LINK_ALWAYS = 1, LINK_BINARY = 2 };
