@@ -547,6 +547,127 @@ static void test_soft_overlap_with_the_human_box(void **st) {
 /* The workspace of the largest instance (9 robots, horizon 40, every target, the human
  * in reach, continuous rows with the human's swept boxes) holds its model: no capacity
  * error, and the size stays below every capacity. */
+/* The deterministic work bound (milp.h arm_milp_limits_t.work_left), in the root LP: a
+ * model whose root LP needs more iterations than the account pays for stops at exactly
+ * that many (glp_smcp.it_lim), with its own stop reason (WORK): no solution, or the supplied
+ * incumbent as the plan (FEASIBLE); the account is charged what was spent and an empty
+ * account starts no LP at all. */
+static void test_work_limit_stops_the_root_lp_at_its_limit(void **st) {
+    (void)st;
+    const double xy[2][2] = { { 2.5, 0.5 }, { 0.5, 2.5 } };
+    arm_milp_problem_t p = problem(2, xy, 8, 0, 0, 15u);
+    arm_milp_opts_t o = opts();
+    arm_milp_t *m = NULL;
+    assert_int_equal(arm_milp_create(&m, &scn, 2, 10), ARM_OK);
+    assert_int_equal(arm_milp_build(m, &p, &o), ARM_OK);
+    arm_milp_size_t sz;
+    arm_milp_get_size(m, &sz);
+    /* Unbounded, the root LP alone (one node): what it needs. */
+    arm_milp_limits_t l = limits();
+    l.max_nodes = 1;
+    assert_int_equal(arm_milp_solve(m, &l, &sol), ARM_OK);
+    int root_it = sol.iterations;
+    print_message("root LP: %d iterations, %d rows\n", root_it, sz.rows);
+    assert_true(root_it > 20);
+    /* An account of 10 iterations' work. */
+    double account = 10.0 * sz.rows;
+    l = limits();
+    l.work_left = &account;
+    assert_int_equal(arm_milp_build(m, &p, &o), ARM_OK);
+    assert_int_equal(arm_milp_solve(m, &l, &sol), ARM_OK);
+    assert_int_equal(sol.result, ARM_MILP_NO_SOLUTION);
+    assert_int_equal(sol.stop, ARM_MILP_STOP_WORK);
+    assert_string_equal(arm_milp_stop_name(sol.stop), "work");
+    assert_int_equal(sol.iterations, 10);
+    assert_true(fabs(sol.work - 10.0 * sz.rows) < 1e-9);
+    assert_true(account == 0.0);
+    /* The same with an incumbent (both robots holding still): it is the plan. */
+    static double x[ARM_MAX_ROBOTS][ARM_MAX_HORIZON + 1][4], u[ARM_MAX_ROBOTS][ARM_MAX_HORIZON][2];
+    memset(x, 0, sizeof x);
+    memset(u, 0, sizeof u);
+    for (int i = 0; i < 2; i++)
+        for (int q = 0; q <= 8; q++) {
+            x[i][q][0] = xy[i][0];
+            x[i][q][2] = xy[i][1];
+        }
+    assert_int_equal(arm_milp_build(m, &p, &o), ARM_OK);
+    assert_true(arm_milp_set_incumbent(m, (const double(*)[ARM_MAX_HORIZON + 1][4]) x,
+                                       (const double(*)[ARM_MAX_HORIZON][2])u, false, &l));
+    account = 10.0 * sz.rows;
+    assert_int_equal(arm_milp_solve(m, &l, &sol), ARM_OK);
+    assert_int_equal(sol.result, ARM_MILP_FEASIBLE);
+    assert_int_equal(sol.stop, ARM_MILP_STOP_WORK);
+    assert_true(sol.used_incumbent);
+    assert_int_equal(sol.iterations, 10);
+    for (int q = 0; q <= 8; q++) assert_true(sol.x[1][q][0] == xy[1][0] && sol.x[1][q][2] == xy[1][1]);
+    assert_true(account == 0.0);
+    /* An empty account: no LP is started. */
+    assert_int_equal(arm_milp_build(m, &p, &o), ARM_OK);
+    assert_int_equal(arm_milp_solve(m, &l, &sol), ARM_OK);
+    assert_int_equal(sol.result, ARM_MILP_NO_SOLUTION);
+    assert_int_equal(sol.stop, ARM_MILP_STOP_WORK);
+    assert_int_equal(sol.iterations, 0);
+    /* Without an account, max_iterations alone bounds it the same way. */
+    l = limits();
+    l.max_iterations = 7;
+    assert_int_equal(arm_milp_build(m, &p, &o), ARM_OK);
+    assert_int_equal(arm_milp_solve(m, &l, &sol), ARM_OK);
+    assert_int_equal(sol.stop, ARM_MILP_STOP_WORK);
+    assert_int_equal(sol.iterations, 7);
+    arm_milp_destroy(m);
+}
+
+/* The bound in the search: an account that the search (300 nodes) needs twice over ends it
+ * at the first callback past the limit (stop WORK, fewer nodes), overshooting by less than a
+ * root LP from scratch (one node LP, warm-started), the branching's evaluations counted;
+ * the same input gives the same solution, work and node count. */
+static void test_work_limit_ends_the_search_and_repeats(void **st) {
+    (void)st;
+    const double xy[2][2] = { { 2.5, 0.5 }, { 0.5, 2.5 } };
+    arm_milp_problem_t p = problem(2, xy, 8, 0, 0, 15u);
+    arm_milp_opts_t o = opts();
+    arm_milp_t *m = NULL;
+    assert_int_equal(arm_milp_create(&m, &scn, 2, 10), ARM_OK);
+    arm_milp_limits_t l = limits();
+    l.max_nodes = 300; /* a search of 300 nodes (it does not end sooner at gap 1e-6) */
+    double big = 1e12;
+    l.work_left = &big;
+    assert_int_equal(arm_milp_build(m, &p, &o), ARM_OK);
+    assert_int_equal(arm_milp_solve(m, &l, &sol), ARM_OK);
+    double w_full = sol.work;
+    int nodes_full = sol.nodes;
+    assert_true(nodes_full > 4);
+    assert_true(sol.branch_evals > 0);
+    assert_true(fabs(big - (1e12 - w_full)) < 1.0);
+    l.max_nodes = 1;
+    assert_int_equal(arm_milp_build(m, &p, &o), ARM_OK);
+    assert_int_equal(arm_milp_solve(m, &l, &sol), ARM_OK);
+    double w_root = sol.work;
+    print_message("work: full search %.0f (%d nodes), root %.0f\n", w_full, nodes_full, w_root);
+    assert_true(w_full > 2 * w_root);
+    double cap = w_root + (w_full - w_root) / 2, account = cap;
+    l = limits();
+    l.max_nodes = 300;
+    l.work_left = &account;
+    assert_int_equal(arm_milp_build(m, &p, &o), ARM_OK);
+    assert_int_equal(arm_milp_solve(m, &l, &sol), ARM_OK);
+    assert_int_equal(sol.stop, ARM_MILP_STOP_WORK);
+    assert_true(sol.nodes < nodes_full);
+    assert_true(sol.work >= cap && sol.work < cap + w_root);
+    assert_true(account == 0.0);
+    account = cap;
+    assert_int_equal(arm_milp_build(m, &p, &o), ARM_OK);
+    assert_int_equal(arm_milp_solve(m, &l, &sol2), ARM_OK);
+    assert_int_equal(sol.result, sol2.result);
+    assert_int_equal(sol.nodes, sol2.nodes);
+    assert_int_equal(sol.iterations, sol2.iterations);
+    assert_int_equal(sol.branch_evals, sol2.branch_evals);
+    assert_true(sol.work == sol2.work);
+    assert_memory_equal(sol.x, sol2.x, sizeof sol.x);
+    assert_memory_equal(sol.u, sol2.u, sizeof sol.u);
+    arm_milp_destroy(m);
+}
+
 static void test_capacity_holds_nine_robots_at_horizon_forty(void **st) {
     (void)st;
     double xy[9][2];
@@ -615,6 +736,8 @@ int main(void) {
         cmocka_unit_test(test_soft_overlap_never_deepens_and_separates_where_possible),
         cmocka_unit_test(test_soft_overlap_with_the_human_box),
         cmocka_unit_test(test_model_size_grows_with_robots),
+        cmocka_unit_test(test_work_limit_stops_the_root_lp_at_its_limit),
+        cmocka_unit_test(test_work_limit_ends_the_search_and_repeats),
         cmocka_unit_test(test_capacity_holds_nine_robots_at_horizon_forty),
     };
     return cmocka_run_group_tests(tests, setup, NULL);
