@@ -31,10 +31,11 @@
  *                      [--deterministic] [--no-continuous] [--scenario PATH]... [--verbose]
  *                      [--reference FILE | --no-reference]
  *                      [--write-reference FILE [--reference-work W]]
- * The committed reference was written by
+ * The full reference sample is written by
  *   bench-planner --robots 2,3,4,5 --missions 1 --max-steps 9 --deterministic
  *                 --write-reference bench/planner_reference.txt
- * (seed 1, both scenarios; its sample: mission 0, steps BENCH_REF_STEPS, of each family).
+ * (seed 1, both scenarios; its sample: mission 0, steps BENCH_REF_STEPS, of each family);
+ * the committed file's header names the command that wrote it.
  */
 #include <math.h>
 #include <limits.h>
