@@ -246,6 +246,7 @@ static void ref_solve(const arm_scenario_t *s, const arm_policy_table_t *airl,
                       const arm_planner_settings_t *bench_set, ref_inst_t *r) {
     arm_planner_settings_t set = *bench_set;
     set.deterministic = true;
+    set.work_bound = true; /* the whole step within ref_work */
     set.det_max_work = ref_work;
     set.det_max_nodes = 1000000;
     set.det_max_iterations = 1000000000;
@@ -537,7 +538,8 @@ int main(int argc, char **argv) {
         O_REFERENCE,
         O_NO_REFERENCE,
         O_WRITE_REFERENCE,
-        O_REFERENCE_WORK
+        O_REFERENCE_WORK,
+        O_WORK_BOUND
     };
     static const struct option options[] = {
         { "missions", required_argument, NULL, O_MISSIONS },
@@ -563,12 +565,13 @@ int main(int argc, char **argv) {
         { "no-reference", no_argument, NULL, O_NO_REFERENCE },
         { "write-reference", required_argument, NULL, O_WRITE_REFERENCE },
         { "reference-work", required_argument, NULL, O_REFERENCE_WORK },
+        { "work-bound", no_argument, NULL, O_WORK_BOUND },
         { NULL, 0, NULL, 0 },
     };
     const char *usage_text =
         "usage: bench-planner [--missions M] [--seed S] [--robots 2,3] "
         "[--time-limit-ms T] [--deterministic] [--no-warm-start] [--no-rollout] "
-        "[--no-continuous] [--human-continuous] [--det-max-work W] "
+        "[--no-continuous] [--human-continuous] [--det-max-work W] [--work-bound] "
         "[--degree] [--branching 0..4] [--backtracking 0..3] [--stall-nodes N] [--mip-gap G] "
         "[--max-steps N] [--scenario PATH]... [--verbose] [--glpk-verbose] "
         "[--reference FILE | --no-reference] [--write-reference FILE [--reference-work W]] "
@@ -577,7 +580,9 @@ int main(int argc, char **argv) {
         "bench/planner_reference.txt):\n"
         "                          prints the share of them solved within 5 % of their effort\n"
         "  --write-reference FILE  write that sample (mission 0, steps 0, 4, 8 of each family)\n"
-        "                          with deterministic solves of W row-iterations (default 2e8)\n";
+        "                          with deterministic solves of W row-iterations (default 2e8)\n"
+        "  --work-bound            planner setting work_bound (issue 13 item 3: one work\n"
+        "                          account per step, every LP and the branching bounded)\n";
     arm_cli_t c; /* core/cli.h */
     arm_cli_init(&c, "bench-planner", argc, argv, options, "", false);
     for (int id; (id = arm_cli_next(&c)) != ARM_CLI_END;) {
@@ -609,6 +614,7 @@ int main(int argc, char **argv) {
             ref_explicit = true;
             break;
         case O_NO_REFERENCE: ref_path = NULL; break;
+        case O_WORK_BOUND: set.work_bound = true; break;
         case O_WRITE_REFERENCE: write_ref = c.arg; break;
         case O_REFERENCE_WORK:
             if (arm_cli_real_arg(&c, 1e4, 1e12, &ref_work)) return 2;

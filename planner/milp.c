@@ -1252,8 +1252,11 @@ bool arm_milp_set_incumbent(arm_milp_t *m, const double (*x)[ARM_MAX_HORIZON + 1
     if (!repair) return raw_ok;
     /* Deterministic: the repair LP is limited to the work left (none left: no repair). */
     bool det = lim && lim->deterministic;
+    bool bounded = det && lim->bounded;
     double rows = m->n_rows > 0 ? m->n_rows : 1;
-    double it_cap = det ? floor(work_budget(m, lim) / rows) : INFINITY;
+    double it_cap = bounded ? floor(work_budget(m, lim) / rows)
+                    : det   ? (lim->max_iterations > 0 ? lim->max_iterations : INFINITY)
+                            : INFINITY;
     if (it_cap < 1) return raw_ok;
     /* Fix the binaries (for an infeasible point, links within reach of a small move count)
      * and find the best continuous part for them: repairs small violations and polishes
@@ -1276,7 +1279,7 @@ bool arm_milp_set_incumbent(arm_milp_t *m, const double (*x)[ARM_MAX_HORIZON + 1
     int it_before = glp_get_it_cnt(m->P);
     int ret = glp_simplex(m->P, &sm);
     glp_term_out(term);
-    if (det) work_take(lim, (glp_get_it_cnt(m->P) - it_before) * rows);
+    if (bounded) work_take(lim, (glp_get_it_cnt(m->P) - it_before) * rows);
     bool ok = ret == 0 && glp_get_status(m->P) == GLP_OPT;
     if (ok)
         for (int j = 1; j <= m->n_cols; j++)
@@ -1447,7 +1450,9 @@ static void milp_callback(glp_tree *T, void *info) {
             glp_ios_terminate(T);
             return;
         }
-        if (work_spent(m, glp_ios_get_prob(T)) >= m->work_cap) {
+        glp_prob *P = glp_ios_get_prob(T);
+        if (lim->bounded ? work_spent(m, P) >= m->work_cap
+                         : lim->max_iterations > 0 && glp_get_it_cnt(P) >= lim->max_iterations) {
             m->cb_stop = ARM_MILP_STOP_WORK;
             glp_ios_terminate(T);
             return;
@@ -1457,7 +1462,7 @@ static void milp_callback(glp_tree *T, void *info) {
         glp_ios_terminate(T);
         return;
     }
-    if (reason == GLP_IBRANCH && lim->br_tech == GLP_BR_DTH) dth_branch(m, T);
+    if (reason == GLP_IBRANCH && lim->bounded && lim->br_tech == GLP_BR_DTH) dth_branch(m, T);
 }
 
 static void solution_from_point(arm_milp_t *m, const double *pt, arm_milp_solution_t *sol) {
@@ -1501,7 +1506,7 @@ int arm_milp_solve(arm_milp_t *m, const arm_milp_limits_t *lim, arm_milp_solutio
     if (!m->built) return ARM_ERR_STATE;
     m->lim = lim;
     m->it0 = m->P ? glp_get_it_cnt(m->P) : 0;
-    m->work_cap = lim->deterministic ? work_budget(m, lim) : INFINITY;
+    m->work_cap = lim->deterministic && lim->bounded ? work_budget(m, lim) : INFINITY;
     m->eval_work = 0.0;
     m->n_evals = 0;
     m->cb_stop = ARM_MILP_STOP_NONE;
@@ -1511,7 +1516,7 @@ int arm_milp_solve(arm_milp_t *m, const arm_milp_limits_t *lim, arm_milp_solutio
     if (m->P && !m->overflow && !m->infeasible) {
         sol->work = work_spent(m, m->P);
         sol->branch_evals = m->n_evals;
-        if (lim->deterministic) work_take(lim, sol->work);
+        if (lim->deterministic && lim->bounded) work_take(lim, sol->work);
     }
     return rc;
 }
@@ -1543,10 +1548,13 @@ static int milp_solve(arm_milp_t *m, const arm_milp_limits_t *lim, arm_milp_solu
     sm.msg_lev = msg;
     sm.meth = GLP_DUALP;
     int ret = GLP_EITLIM, lp = GLP_UNDEF;
-    /* The root LP: a deterministic solve with nothing left does not start it. */
-    if (!lim->deterministic || lp_it_lim(m) >= 1) {
-        if (lim->deterministic) {
+    bool bounded = lim->deterministic && lim->bounded;
+    /* The root LP: a bounded deterministic solve with nothing left does not start it. */
+    if (!bounded || lp_it_lim(m) >= 1) {
+        if (bounded) {
             sm.it_lim = lp_it_lim(m);
+        } else if (lim->deterministic) {
+            sm.it_lim = lim->max_iterations > 0 ? lim->max_iterations : INT_MAX;
         } else {
             double left_ms = (lim->deadline_s - arm_milp_now_s()) * 1e3;
             sm.tm_lim = left_ms < 1 ? 1 : (int)left_ms;
@@ -1556,8 +1564,8 @@ static int milp_solve(arm_milp_t *m, const arm_milp_limits_t *lim, arm_milp_solu
         lp = glp_get_status(m->P);
         if (ret == GLP_EBADB || ret == GLP_ESING || ret == GLP_ECOND) {
             glp_std_basis(m->P);
-            if (lim->deterministic) sm.it_lim = lp_it_lim(m);
-            ret = lim->deterministic && sm.it_lim < 1 ? GLP_EITLIM : glp_simplex(m->P, &sm);
+            if (bounded) sm.it_lim = lp_it_lim(m);
+            ret = bounded && sm.it_lim < 1 ? GLP_EITLIM : glp_simplex(m->P, &sm);
             lp = glp_get_status(m->P);
         }
     }
@@ -1628,8 +1636,9 @@ static int milp_solve(arm_milp_t *m, const arm_milp_limits_t *lim, arm_milp_solu
             return ARM_OK;
         }
     }
-    /* No solution from the search: the checked incumbent, if any. */
-    sol->iterations = glp_get_it_cnt(m->P);
+    /* No solution from the search: the checked incumbent, if any. (Not bounded: the
+     * iteration count of before, 0 when the search did not run.) */
+    if (bounded || root_ok) sol->iterations = glp_get_it_cnt(m->P);
     if (m->has_inc) {
         solution_from_point(m, m->inc, sol);
         double z = point_objective(m, m->inc);

@@ -152,6 +152,12 @@ typedef struct arm_milp_problem {
  * work left before they start (the most fractional candidates first). */
 typedef struct arm_milp_limits {
     bool deterministic;   /* work limits (iterations, nodes), never wall time */
+    bool bounded;         /* the bounds described above (planner setting work_bound): the
+                                work account and max_iterations per solve, our branching
+                                with br_tech GLP_BR_DTH. false: the limits of before (the
+                                root and repair LPs get it_lim = max_iterations, the search
+                                ends when the problem's iteration count since its build
+                                reaches it, GLPK's own branching) */
     double deadline_s;    /* wall-clock deadline (arm_milp_now_s scale); ignored when
                                 deterministic; also checked between the branching's
                                 tableau-row evaluations */
@@ -159,7 +165,7 @@ typedef struct arm_milp_limits {
     int max_iterations;   /* deterministic: simplex iterations of one solve (root LP
                                 included; branching evaluations counted as their work
                                 divided by the rows) */
-    double *work_left;    /* deterministic: a work account in row-iterations shared by
+    double *work_left;    /* bounded, deterministic: a work account in row-iterations shared by
                                 the solves that point at it (a planner step's); each
                                 solve or repair LP is limited to what is left and takes
                                 off what it spent (never below 0). NULL = max_iterations
@@ -256,11 +262,11 @@ bool arm_milp_set_incumbent(arm_milp_t *m, const double (*x)[ARM_MAX_HORIZON + 1
 /* Solve the last build: root LP (dual simplex, glp_smcp.it_lim from the work left in
  * deterministic mode, tm_lim from the deadline otherwise), then branch and bound on that
  * basis with presolve off, the incumbent (if any) supplied at the first heuristic callback,
- * the limits of lim. With br_tech GLP_BR_DTH the branching is ours (the callback's
+ * the limits of lim. bounded, with br_tech GLP_BR_DTH the branching is ours (the callback's
  * GLP_IBRANCH): the Driebeck-Tomlin rule, bounded by the work left (deterministic: at most
  * that many tableau-row evaluations, the most fractional candidates first) or by the
  * deadline (checked before each evaluation); unbounded, it picks what GLPK's own rule
- * picks. A deterministic solve with no work left solves nothing (its incumbent or
+ * picks. A bounded deterministic solve with no work left solves nothing (its incumbent or
  * NO_SOLUTION, stop WORK). Fills sol. Returns ARM_OK (see sol->result and sol->stop), or
  * ARM_ERR_STATE when nothing was built. */
 int arm_milp_solve(arm_milp_t *m, const arm_milp_limits_t *lim, arm_milp_solution_t *sol);

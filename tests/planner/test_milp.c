@@ -547,7 +547,7 @@ static void test_soft_overlap_with_the_human_box(void **st) {
 /* The workspace of the largest instance (9 robots, horizon 40, every target, the human
  * in reach, continuous rows with the human's swept boxes) holds its model: no capacity
  * error, and the size stays below every capacity. */
-/* The deterministic work bound (milp.h arm_milp_limits_t.work_left), in the root LP: a
+/* The deterministic work bound (milp.h arm_milp_limits_t bounded, work_left), in the root LP: a
  * model whose root LP needs more iterations than the account pays for stops at exactly
  * that many (glp_smcp.it_lim), with its own stop reason (WORK): no solution, or the supplied
  * incumbent as the plan (FEASIBLE); the account is charged what was spent and an empty
@@ -564,6 +564,7 @@ static void test_work_limit_stops_the_root_lp_at_its_limit(void **st) {
     arm_milp_get_size(m, &sz);
     /* Unbounded, the root LP alone (one node): what it needs. */
     arm_milp_limits_t l = limits();
+    l.bounded = true;
     l.max_nodes = 1;
     assert_int_equal(arm_milp_solve(m, &l, &sol), ARM_OK);
     int root_it = sol.iterations;
@@ -572,6 +573,7 @@ static void test_work_limit_stops_the_root_lp_at_its_limit(void **st) {
     /* An account of 10 iterations' work. */
     double account = 10.0 * sz.rows;
     l = limits();
+    l.bounded = true;
     l.work_left = &account;
     assert_int_equal(arm_milp_build(m, &p, &o), ARM_OK);
     assert_int_equal(arm_milp_solve(m, &l, &sol), ARM_OK);
@@ -609,6 +611,7 @@ static void test_work_limit_stops_the_root_lp_at_its_limit(void **st) {
     assert_int_equal(sol.iterations, 0);
     /* Without an account, max_iterations alone bounds it the same way. */
     l = limits();
+    l.bounded = true;
     l.max_iterations = 7;
     assert_int_equal(arm_milp_build(m, &p, &o), ARM_OK);
     assert_int_equal(arm_milp_solve(m, &l, &sol), ARM_OK);
@@ -629,6 +632,7 @@ static void test_work_limit_ends_the_search_and_repeats(void **st) {
     arm_milp_t *m = NULL;
     assert_int_equal(arm_milp_create(&m, &scn, 2, 10), ARM_OK);
     arm_milp_limits_t l = limits();
+    l.bounded = true;
     l.max_nodes = 300; /* a search of 300 nodes (it does not end sooner at gap 1e-6) */
     double big = 1e12;
     l.work_left = &big;
@@ -647,6 +651,7 @@ static void test_work_limit_ends_the_search_and_repeats(void **st) {
     assert_true(w_full > 2 * w_root);
     double cap = w_root + (w_full - w_root) / 2, account = cap;
     l = limits();
+    l.bounded = true;
     l.max_nodes = 300;
     l.work_left = &account;
     assert_int_equal(arm_milp_build(m, &p, &o), ARM_OK);
