@@ -20,6 +20,7 @@
 #define ROLLOUT_BACKTRACKS  4 /* dead ends: retries from an earlier step, longer window */
 #define ROLLOUT_MAX_WINDOW  6
 #define BRAKE_MAX_NODES     200
+#define BRAKE_WORK_SHARE    0.25 /* work_bound: the braking MILP's reserve, of det_max_work */
 #define RECOVER_MAX_FOLLOW  4 /* recover_clear: the plan followed up to step 4, then a brake */
 
 struct arm_planner {
@@ -103,6 +104,7 @@ void arm_planner_default_settings(arm_planner_settings_t *s) {
     s->exact_first_segment = true;
     s->recover_check = true;
     s->det_max_work = 5e6;
+    s->work_bound = false;
 }
 
 int arm_planner_validate_settings(const arm_planner_settings_t *s, char *err, size_t errlen) {
@@ -374,9 +376,10 @@ void arm_planner_last_model_size(const arm_planner_t *p, int *rows, int *cols, i
 /* ---- helpers ----------------------------------------------------------------------- */
 
 /* Deterministic work bound: the iteration cap of the next solve of m from what is left of
- * the step's det_max_work, and the work a solve spent. */
+ * the step's det_max_work, and the work a solve spent. With work_bound the account is the
+ * MILP's (limits_from sets lim->work_left): these two do nothing. */
 static void work_cap(const arm_planner_t *p, const arm_milp_t *m, arm_milp_limits_t *lim) {
-    if (!p->set.deterministic || p->set.det_max_work <= 0) return;
+    if (!p->set.deterministic || p->set.det_max_work <= 0 || p->set.work_bound) return;
     arm_milp_size_t sz;
     arm_milp_get_size(m, &sz);
     double it = p->work_left / (sz.rows > 0 ? sz.rows : 1);
@@ -385,19 +388,26 @@ static void work_cap(const arm_planner_t *p, const arm_milp_t *m, arm_milp_limit
 }
 
 static void work_spend(arm_planner_t *p, const arm_milp_t *m, const arm_milp_solution_t *s) {
+    if (p->set.work_bound) return;
     arm_milp_size_t sz;
     arm_milp_get_size(m, &sz);
     p->work_left -= (double)s->iterations * (sz.rows > 0 ? sz.rows : 1);
     if (p->work_left < 0) p->work_left = 0;
 }
 
-static void limits_from(const arm_planner_t *p, double deadline, int max_nodes,
+/* work_bound: every solve and repair LP of a step in deterministic mode (main, retries,
+ * rollout windows) draws on the step's account p->work_left (milp.h
+ * arm_milp_limits_t.work_left); the braking MILP on a reserve of its own (plan_brake). */
+static void limits_from(arm_planner_t *p, double deadline, int max_nodes,
                         arm_milp_limits_t *lim) {
     static const int br[] = { GLP_BR_FFV, GLP_BR_LFV, GLP_BR_MFV, GLP_BR_DTH, GLP_BR_PCH };
     static const int bt[] = { GLP_BT_DFS, GLP_BT_BFS, GLP_BT_BLB, GLP_BT_BPH };
     const arm_planner_settings_t *s = &p->set;
     memset(lim, 0, sizeof *lim);
     lim->deterministic = s->deterministic;
+    lim->bounded = s->work_bound;
+    lim->work_left =
+        s->work_bound && s->deterministic && s->det_max_work > 0 ? &p->work_left : NULL;
     lim->deadline_s = deadline;
     lim->max_nodes = max_nodes;
     lim->max_iterations = s->det_max_iterations;
@@ -415,6 +425,7 @@ static void limits_from(const arm_planner_t *p, double deadline, int max_nodes,
     lim->stop = s->stop;
     if (s->stop && *s->stop) { /* interrupted: every later solve of the step gets no time */
         lim->deterministic = false;
+        lim->work_left = NULL;
         lim->deadline_s = arm_milp_now_s();
     }
 }
@@ -545,6 +556,8 @@ static void plan_brake(arm_planner_t *p, const arm_team_state_t *team, double de
     arm_milp_limits_t lim;
     limits_from(p, deadline, BRAKE_MAX_NODES, &lim);
     lim.deadline_s = fmax(deadline, arm_milp_now_s() + 0.05); /* a braking plan gets 50 ms */
+    double reserve = p->set.det_max_work * BRAKE_WORK_SHARE; /* work_bound: its own */
+    if (lim.work_left) lim.work_left = &reserve;
     if (arm_milp_build(p->small, b, &o) == ARM_OK) {
         plan_analytic_brake(p, team->robot_x, h, plan);
         arm_milp_set_incumbent(p->small, (const double(*)[ARM_MAX_HORIZON + 1][4]) plan->x,

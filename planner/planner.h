@@ -214,6 +214,13 @@ typedef struct arm_planner_settings {
      * costs about its rows' worth). 0 = off (det_max_iterations per solve as before).
      * Default 5e6 (docs/PLANNER.md "Bounded deterministic mode"). */
     double det_max_work;
+    /* Issue 13 item 3 (docs/PLANNER.md "Bounded deterministic mode (item 3, session 5)"):
+     * det_max_work becomes one account for every solve of a step (main, retries, rollout
+     * windows, the repair LPs; the braking MILP a reserve of a quarter), every LP the
+     * planner starts stops at the exact iteration limit of what is left, and the branching
+     * is ours (milp.h): bounded by the work left (deterministic) or by the deadline (wall
+     * clock). Default false (the behaviour the session-5 campaign measured). */
+    bool work_bound;
 } arm_planner_settings_t;
 
 void arm_planner_default_settings(arm_planner_settings_t *s);
