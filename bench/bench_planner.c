@@ -57,8 +57,9 @@
 #define BENCH_MAX_STEPS 4096
 #define BENCH_MAX_SCN   4
 #define BENCH_REF_MAX   256
-#define BENCH_REF_STEPS { 0, 4, 8 } /* the reference sample: these steps of mission 0 */
-#define BENCH_REF_TOL   0.05        /* effort within 5 % of the best known */
+#define BENCH_REF_STEPS \
+    { 0, 4, 8 }            /* the reference sample: these steps of mission 0 */
+#define BENCH_REF_TOL 0.05 /* effort within 5 % of the best known */
 
 typedef struct sample {
     double ms, cpu_ms;
@@ -379,7 +380,8 @@ static void run_family(const arm_scenario_t *s, const arm_policy_table_t *airl,
             team.utime = (int64_t)k * 1000000;
             team.human_cell = hs.pos;
             team.remaining = hs.remaining;
-            for (size_t q = 0; ref_out && mi == 0 && q < sizeof ref_steps / sizeof ref_steps[0]; q++)
+            for (size_t q = 0; ref_out && mi == 0 && q < sizeof ref_steps / sizeof ref_steps[0];
+                 q++)
                 if (ref_steps[q] == k) {
                     ref_inst_t *r = &pending[n_pending++];
                     memset(r, 0, sizeof *r);
@@ -489,7 +491,8 @@ static void run_family(const arm_scenario_t *s, const arm_policy_table_t *airl,
     for (int q = 0; q < n_pending; q++) {
         ref_solve(s, airl, set, &pending[q]);
         ref_write(ref_out, &pending[q]);
-        fprintf(stderr, "bench-planner: reference %s %d robots step %d: %d targets, effort %.4f, %s\n",
+        fprintf(stderr,
+                "bench-planner: reference %s %d robots step %d: %d targets, effort %.4f, %s\n",
                 s->name, n_robots, pending[q].team.step, pending[q].targets, pending[q].effort,
                 arm_plan_status_name((arm_plan_status_t)pending[q].status));
     }

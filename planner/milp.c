@@ -1298,8 +1298,8 @@ bool arm_milp_set_incumbent(arm_milp_t *m, const double (*x)[ARM_MAX_HORIZON + 1
 /* ---- solve ------------------------------------------------------------------------- */
 
 const char *arm_milp_stop_name(arm_milp_stop_t s) {
-    static const char *const names[] = { "none", "work", "nodes", "time",
-                                         "stall", "gap", "signal", "lp" };
+    static const char *const names[] = { "none",  "work", "nodes",  "time",
+                                         "stall", "gap",  "signal", "lp" };
     return (unsigned)s < sizeof names / sizeof names[0] ? names[s] : "?";
 }
 
@@ -1376,7 +1376,8 @@ static void dth_branch(arm_milp_t *m, glp_tree *T) {
     int best = 0, best_next = GLP_DN_BRNCH;
     double degrad = -1.0;
     for (int c = 0; c < n_eval; c++) {
-        if (!lim->deterministic && (arm_milp_now_s() >= lim->deadline_s || (lim->stop && *lim->stop)))
+        if (!lim->deterministic &&
+            (arm_milp_now_s() >= lim->deadline_s || (lim->stop && *lim->stop)))
             break;
         int j = m->br_cand[c].j;
         if (glp_get_col_stat(P, j) != GLP_BS) continue; /* fractional means basic */
@@ -1577,9 +1578,9 @@ static int milp_solve(arm_milp_t *m, const arm_milp_limits_t *lim, arm_milp_solu
     bool root_ok = ret == 0 && lp == GLP_OPT;
     if (!root_ok)
         sol->stop = lim->stop && *lim->stop ? ARM_MILP_STOP_SIGNAL
-                    : ret == GLP_EITLIM      ? ARM_MILP_STOP_WORK
-                    : ret == GLP_ETMLIM      ? ARM_MILP_STOP_TIME
-                                             : ARM_MILP_STOP_LP;
+                    : ret == GLP_EITLIM     ? ARM_MILP_STOP_WORK
+                    : ret == GLP_ETMLIM     ? ARM_MILP_STOP_TIME
+                                            : ARM_MILP_STOP_LP;
     if (root_ok) {
         glp_iocp io;
         glp_init_iocp(&io);

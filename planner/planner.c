@@ -21,7 +21,7 @@
 #define ROLLOUT_MAX_WINDOW  6
 #define BRAKE_MAX_NODES     200
 #define BRAKE_WORK_SHARE    0.25 /* work_bound: the braking MILP's reserve, of det_max_work */
-#define RECOVER_MAX_FOLLOW  4 /* recover_clear: the plan followed up to step 4, then a brake */
+#define RECOVER_MAX_FOLLOW  4    /* recover_clear: the plan followed up to step 4, then a brake */
 
 struct arm_planner {
     arm_scenario_t scn;
@@ -398,8 +398,7 @@ static void work_spend(arm_planner_t *p, const arm_milp_t *m, const arm_milp_sol
 /* work_bound: every solve and repair LP of a step in deterministic mode (main, retries,
  * rollout windows) draws on the step's account p->work_left (milp.h
  * arm_milp_limits_t.work_left); the braking MILP on a reserve of its own (plan_brake). */
-static void limits_from(arm_planner_t *p, double deadline, int max_nodes,
-                        arm_milp_limits_t *lim) {
+static void limits_from(arm_planner_t *p, double deadline, int max_nodes, arm_milp_limits_t *lim) {
     static const int br[] = { GLP_BR_FFV, GLP_BR_LFV, GLP_BR_MFV, GLP_BR_DTH, GLP_BR_PCH };
     static const int bt[] = { GLP_BT_DFS, GLP_BT_BFS, GLP_BT_BLB, GLP_BT_BPH };
     const arm_planner_settings_t *s = &p->set;
@@ -556,7 +555,7 @@ static void plan_brake(arm_planner_t *p, const arm_team_state_t *team, double de
     arm_milp_limits_t lim;
     limits_from(p, deadline, BRAKE_MAX_NODES, &lim);
     lim.deadline_s = fmax(deadline, arm_milp_now_s() + 0.05); /* a braking plan gets 50 ms */
-    double reserve = p->set.det_max_work * BRAKE_WORK_SHARE; /* work_bound: its own */
+    double reserve = p->set.det_max_work * BRAKE_WORK_SHARE;  /* work_bound: its own */
     if (lim.work_left) lim.work_left = &reserve;
     if (arm_milp_build(p->small, b, &o) == ARM_OK) {
         plan_analytic_brake(p, team->robot_x, h, plan);

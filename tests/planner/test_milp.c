@@ -601,7 +601,8 @@ static void test_work_limit_stops_the_root_lp_at_its_limit(void **st) {
     assert_int_equal(sol.stop, ARM_MILP_STOP_WORK);
     assert_true(sol.used_incumbent);
     assert_int_equal(sol.iterations, 10);
-    for (int q = 0; q <= 8; q++) assert_true(sol.x[1][q][0] == xy[1][0] && sol.x[1][q][2] == xy[1][1]);
+    for (int q = 0; q <= 8; q++)
+        assert_true(sol.x[1][q][0] == xy[1][0] && sol.x[1][q][2] == xy[1][1]);
     assert_true(account == 0.0);
     /* An empty account: no LP is started. */
     assert_int_equal(arm_milp_build(m, &p, &o), ARM_OK);
