@@ -532,25 +532,35 @@ static arm_plan_guarantee_t model_guarantee(const arm_planner_t *p, bool fallbac
     return p->opts.human_continuous && !fallback ? ARM_GUARANTEE_CONTINUOUS : ARM_GUARANTEE_PATHS;
 }
 
-static void plan_brake(arm_planner_t *p, const arm_team_state_t *team, double deadline,
-                       arm_plan_t *plan) {
-    int h = p->set.brake_horizon;
+/* The braking MILP's problem in p->spb (horizon brake_horizon, the human at (hx, hy) at every
+ * step, dead robots frozen) and its options: no targets, no connectivity, stop at the end.
+ * The caller sets b->x0 and the options that differ. */
+static arm_milp_problem_t *brake_problem(arm_planner_t *p, double hx, double hy,
+                                         arm_milp_opts_t *o) {
     arm_milp_problem_t *b = &p->spb;
     memset(b, 0, sizeof *b);
     b->scn = &p->scn;
     b->n_robots = p->n_robots;
-    b->horizon = h;
-    memcpy(b->x0, team->robot_x, sizeof b->x0);
-    double hx = arm_cell_x_m(team->human_cell), hy = arm_cell_y_m(team->human_cell);
-    for (int l = 0; l <= h; l++) {
+    b->horizon = p->set.brake_horizon;
+    for (int l = 0; l <= b->horizon; l++) {
         b->human_xy[l][0] = hx;
         b->human_xy[l][1] = hy;
     }
+    *o = p->opts;
+    o->with_targets = false;
+    o->with_connectivity = false;
+    o->stop_at_end = true;
+    return b;
+}
+
+static void plan_brake(arm_planner_t *p, const arm_team_state_t *team, double deadline,
+                       arm_plan_t *plan) {
+    int h = p->set.brake_horizon;
+    arm_milp_opts_t o;
+    arm_milp_problem_t *b =
+        brake_problem(p, arm_cell_x_m(team->human_cell), arm_cell_y_m(team->human_cell), &o);
+    memcpy(b->x0, team->robot_x, sizeof b->x0);
     freeze_dead(p, b);
-    arm_milp_opts_t o = p->opts;
-    o.with_targets = false;
-    o.with_connectivity = false;
-    o.stop_at_end = true;
     o.soft_overlap = true;
     arm_milp_limits_t lim;
     limits_from(p, deadline, BRAKE_MAX_NODES, &lim);
@@ -949,18 +959,10 @@ static bool recover_clear(arm_planner_t *p, const arm_team_state_t *team, const 
     /* The braking MILP (plan_brake's model without the human: her box rows dropped by
      * placing her far outside the arena), from x(1). */
     int h = p->set.brake_horizon;
-    arm_milp_problem_t *b = &p->spb;
-    memset(b, 0, sizeof *b);
-    b->scn = &p->scn;
-    b->n_robots = p->n_robots;
-    b->horizon = h;
+    arm_milp_opts_t o;
+    arm_milp_problem_t *b = brake_problem(p, -100.0 * ARM_GRID, -100.0 * ARM_GRID, &o);
     for (int i = 0; i < p->n_robots; i++) memcpy(b->x0[i], c->x[i][1], sizeof b->x0[i]);
-    for (int l = 0; l <= h; l++) b->human_xy[l][0] = b->human_xy[l][1] = -100.0 * ARM_GRID;
     freeze_dead(p, b);
-    arm_milp_opts_t o = p->opts;
-    o.with_targets = false;
-    o.with_connectivity = false;
-    o.stop_at_end = true;
     o.soft_overlap = false;
     o.human_continuous = false;
     o.continuous_steps = 0;
