@@ -44,7 +44,7 @@ STAGES = ("ppo", "demos", "bc", "airl", "eval", "export")
 # 1.6e6 steps against -0.04 (A 0.47, B 0.73) for this config at 2e6 steps on Table 5's 1000
 # environments, although it led at 3e5 steps (data/runs/ppo_ent05_3e5.json). By the issue's
 # own rule the regulariser stays. Steps (session 5, same seed, the schedules stretched with
-# them; evaluated as armchair_offline.runs does, 1000 environments): 2e6 -0.04, 3e6 -0.065, 4e6 +0.005
+# them; python -m armchair_offline.runs ppo NAME --steps N, Table 5's first 1000 environments): 2e6 -0.04, 3e6 -0.065, 4e6 +0.005
 # (A 0.52, B 0.80, entropy 0.18, 100 % reach F): 4e6 is the default.
 PPO_FULL = dict(total_steps=4_000_000, n_envs=64, n_steps=32, epochs=5, minibatches=4,
                 lr=1e-3, lr_final=2e-4, gamma=0.999, lam=0.95, clip=0.1, ent_coef=0.0,
