@@ -45,6 +45,7 @@
 #include "core/cli.h"
 #include "core/policy_table.h"
 #include "core/scenario.h"
+#include "planner/checker.h"
 #include "planner/planner.h"
 #include "sim/mission.h"
 
@@ -67,11 +68,97 @@ typedef struct plan_stats {
 /* The statistics of the mission being run (NULL: not recording). */
 static plan_stats_t *g_plan_stats = NULL;
 
+/* ---- the causes of the strict collisions (column strict_causes) ------------------------ */
+
+/* Each strict collision of a mission as one token STEP:ROBOT:KIND:CAUSE:PLAN[:inside]
+ * (docs/CAMPAIGN.md): the step whose substeps made it, the robot (1-based), the partner's
+ * kind, the cause (planner/checker.h arm_check_contact: plan, deviation, tracking) and the
+ * plan the robots tracked over that step (contact_plan_name); ":inside" when the robot
+ * started the step inside the box her body swept (robot-human). Classified at the next
+ * planner call (the world has scored the step by then) and after the mission. */
+#define CAUSES_LEN 1536
+typedef struct cause_log {
+    const arm_mission_t *mission;
+    bool have;             /* plan and team hold the step before the world's latest events */
+    arm_plan_t plan;       /* the plan of the last planner call */
+    arm_team_state_t team; /* the team state it answered */
+    char text[CAUSES_LEN];
+    size_t len;
+    int dropped; /* tokens that did not fit */
+} cause_log_t;
+
+static cause_log_t *g_causes = NULL;
+_Static_assert(ARM_CHECK_PARTNER_OBSTACLE == ARM_AGENT_OBSTACLE &&
+                   ARM_CHECK_PARTNER_WALL == ARM_AGENT_WALL,
+               "the checker names a contact's partner as the world's events do");
+
+/* The plan the robots tracked, by status and guarantee. */
+static const char *contact_plan_name(const arm_plan_t *p) {
+    switch (p->status) {
+    case ARM_PLAN_OPTIMAL:
+    case ARM_PLAN_FEASIBLE:
+        return p->guarantee == ARM_GUARANTEE_CONTINUOUS   ? "milp-continuous"
+               : p->guarantee == ARM_GUARANTEE_PATHS      ? "milp-paths"
+               : p->guarantee == ARM_GUARANTEE_FIRST_STEP ? "milp-first-step"
+                                                          : "milp-samples";
+    case ARM_PLAN_FALLBACK_SHIFTED: return "shifted";
+    case ARM_PLAN_FALLBACK_BRAKE:
+        return p->guarantee == ARM_GUARANTEE_NONE ? "brake-analytic" : "brake-milp";
+    case ARM_PLAN_REJECTED_INPUT: return "rejected";
+    case ARM_PLAN_DONE: return "done";
+    }
+    return "?";
+}
+
+static const char *contact_kind_name(int partner, int n_robots) {
+    if (partner >= 0 && partner < n_robots) return "robot";
+    if (partner == n_robots) return "human";
+    return partner == ARM_AGENT_OBSTACLE ? "obstacle" : "wall";
+}
+
+/* Classify the collision events the world holds (those of the step the stored plan
+ * answered); human_next: her cell at the instant that ended it. */
+static void causes_take(cause_log_t *c, arm_cell_t human_next) {
+    if (!c->have) return;
+    const arm_world_t *w = &c->mission->world;
+    const arm_event_t *ev;
+    int n_ev = arm_world_events(w, &ev);
+    for (int e = 0; e < n_ev; e++) {
+        if (ev[e].type != ARM_EVENT_COLLISION || ev[e].step != c->team.step + 1) continue;
+        arm_contact_report_t r;
+        const char *cause = "?";
+        bool inside = false;
+        if (arm_check_contact(&c->mission->scn, &c->team, &c->plan, human_next, ev[e].agent_a,
+                              ev[e].agent_b, w->metrics.set.tol_m, &r) == ARM_OK) {
+            cause = arm_contact_cause_name(r.cause);
+            inside = r.inside_at_start;
+        }
+        char tok[96];
+        int n = snprintf(tok, sizeof tok, "%s%d:%d:%s:%s:%s%s", c->len ? " " : "", c->team.step,
+                         ev[e].agent_a + 1, contact_kind_name(ev[e].agent_b, c->plan.n_robots),
+                         cause, contact_plan_name(&c->plan), inside ? ":inside" : "");
+        if (n > 0 && c->len + (size_t)n < sizeof c->text - 8) {
+            memcpy(c->text + c->len, tok, (size_t)n + 1);
+            c->len += (size_t)n;
+        } else {
+            c->dropped++;
+        }
+    }
+    c->have = false;
+}
+
 int __real_arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t *plan);
 int __wrap_arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t *plan);
 
 int __wrap_arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t *plan) {
+    cause_log_t *c = g_causes;
+    if (c) causes_take(c, team->human_cell); /* the step before this one */
     int rc = __real_arm_planner_step(p, team, plan);
+    if (rc == ARM_OK && c) {
+        c->plan = *plan;
+        c->team = *team;
+        c->have = true;
+    }
     plan_stats_t *s = g_plan_stats;
     if (rc == ARM_OK && s) {
         s->n++;
@@ -352,7 +439,7 @@ static const char *const k_columns =
     "plans_optimal,plans_feasible,plans_fallback_shifted,"
     "plans_fallback_brake,plans_rejected_input,plans_done,nodes_total,nodes_max,human_return,"
     "events_lost,solve_mean_ms,solve_max_ms,plan_step_mean_ms,plan_step_max_ms,mission_wall_ms,"
-    "mission_cpu_ms,plans_samples_only,plans_unguaranteed";
+    "mission_cpu_ms,plans_samples_only,plans_unguaranteed,strict_causes";
 
 static double now_s(clockid_t clk) {
     struct timespec ts;
@@ -363,14 +450,14 @@ static double now_s(clockid_t clk) {
 /* One CSV line into buf (with the newline); returns its length, or -1 when it does not fit. */
 static int format_row(char *buf, size_t len, long long index, uint64_t seed, const char *scn,
                       arm_method_t method, const arm_mission_result_t *r, const plan_stats_t *ps,
-                      double wall_ms, double cpu_ms) {
+                      double wall_ms, double cpu_ms, const char *causes) {
     const arm_metrics_counts_t *c = &r->counts;
     double np = ps->n > 0 ? (double)ps->n : 1.0;
     int n = snprintf(
         buf, len,
         "%lld,%" PRIu64
         ",%s,%s,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,%d,"
-        "%d,%d,%d,%d,%d,%d,%lld,%d,%.17g,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%d,%d\n",
+        "%d,%d,%d,%d,%d,%d,%lld,%d,%.17g,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%d,%d,%s\n",
         index, seed, scn, arm_method_name(method), r->steps, (int)r->end_status, r->n_targets,
         r->targets_total, c->targets_by_human, c->targets_by_robots, c->collisions_sample,
         c->collisions_strict, c->collisions_sample_by_kind[ARM_COLL_ROBOT_ROBOT],
@@ -387,7 +474,8 @@ static int format_row(char *buf, size_t len, long long index, uint64_t seed, con
         ps->by_status[ARM_PLAN_FALLBACK_BRAKE], ps->by_status[ARM_PLAN_REJECTED_INPUT],
         ps->by_status[ARM_PLAN_DONE], ps->nodes_total, ps->nodes_max, r->human_return,
         r->events_lost, ps->solve_ms_sum / np, ps->solve_ms_max, ps->step_ms_sum / np,
-        ps->step_ms_max, wall_ms, cpu_ms, r->plans_samples_only, r->plans_unguaranteed);
+        ps->step_ms_max, wall_ms, cpu_ms, r->plans_samples_only, r->plans_unguaranteed,
+        causes[0] ? causes : "-");
     if (n < 0 || (size_t)n >= len) return -1;
     return n;
 }
@@ -556,6 +644,7 @@ static void on_signal(int sig) {
 int main(int argc, char **argv) {
     static arm_scenario_t scn;
     static arm_mission_t mission;
+    static cause_log_t causes;
     options_t o;
     char err[ARM_ERRMSG_LEN];
     char path_pi[512], path_hat[512], path_out[1200], fingerprint[1024], label[256];
@@ -762,7 +851,18 @@ int main(int argc, char **argv) {
         memset(&ps, 0, sizeof ps);
         double w0 = now_s(CLOCK_MONOTONIC), c0 = now_s(CLOCK_PROCESS_CPUTIME_ID);
         g_plan_stats = &ps;
+        causes.mission = &mission;
+        causes.have = false;
+        causes.len = 0;
+        causes.text[0] = '\0';
+        causes.dropped = 0;
+        g_causes = &causes;
         rc = arm_mission_run(&mission, seed, (int64_t)seed, NULL, &res, err, sizeof err);
+        if (rc == ARM_OK) causes_take(&causes, mission.world.human.pos); /* the last step */
+        if (causes.dropped)
+            snprintf(causes.text + causes.len, sizeof causes.text - causes.len, " +%d",
+                     causes.dropped);
+        g_causes = NULL;
         g_plan_stats = NULL;
         double wall_ms = 1e3 * (now_s(CLOCK_MONOTONIC) - w0);
         double cpu_ms = 1e3 * (now_s(CLOCK_PROCESS_CPUTIME_ID) - c0);
@@ -773,9 +873,9 @@ int main(int argc, char **argv) {
             status = 1;
             break;
         }
-        char row[2048];
-        int n =
-            format_row(row, sizeof row, i, seed, scn.name, o.method, &res, &ps, wall_ms, cpu_ms);
+        char row[2048 + CAUSES_LEN];
+        int n = format_row(row, sizeof row, i, seed, scn.name, o.method, &res, &ps, wall_ms, cpu_ms,
+                           causes.text);
         if (n < 0) {
             fprintf(stderr, "%sarmchair-campaign: mission %lld: row too long\n", pg.tty ? "\n" : "",
                     i);

@@ -754,3 +754,78 @@ int arm_check_plan_safety_opts(const arm_scenario_t *scn, const arm_team_state_t
     rep->objective_recomputed = input_cost(p, plan);
     return rep->n_violations ? ARM_ERR_INVALID : ARM_OK;
 }
+
+/* ---- why a contact happened -------------------------------------------------------- */
+
+const char *arm_contact_cause_name(arm_contact_cause_t c) {
+    static const char *const names[ARM_CONTACT_N_CAUSES] = { "plan", "deviation", "tracking" };
+    if ((int)c < 0 || c >= ARM_CONTACT_N_CAUSES) return "?";
+    return names[c];
+}
+
+/* Robot i's centre at time t of the plan's step 0 (standing still for a hold). */
+static void step0_at(const arm_plan_t *plan, int i, double t, double *x, double *y) {
+    if (plan->horizon < 1) {
+        *x = plan->x[i][0][0];
+        *y = plan->x[i][0][2];
+        return;
+    }
+    *x = path_at(plan, i, 0, 0, t);
+    *y = path_at(plan, i, 0, 1, t);
+}
+
+int arm_check_contact(const arm_scenario_t *scn, const arm_team_state_t *team,
+                      const arm_plan_t *plan, arm_cell_t human_next, int robot, int partner,
+                      double tol_m, arm_contact_report_t *rep) {
+    if (!scn || !team || !plan || !rep) return ARM_ERR_INVALID;
+    const int n = plan->n_robots;
+    if (n < 1 || n > ARM_MAX_ROBOTS || robot < 0 || robot >= n || partner == robot || partner > n ||
+        partner < ARM_CHECK_PARTNER_WALL)
+        return ARM_ERR_INVALID;
+    const arm_params_t *p = &scn->params;
+    const double s = p->robot_size_m / 2, ts = p->sample_period_s;
+    const double wx = p->human_size_x_m / 2 + s, wy = p->human_size_y_m / 2 + s;
+    /* her predicted move (the plan's) and her actual one */
+    double ax, ay, bx, by;
+    human_at(plan, 0, &ax, &ay);
+    human_at(plan, 1, &bx, &by);
+    const double cx = arm_cell_x_m(human_next), cy = arm_cell_y_m(human_next);
+    arm_contact_report_t r = { ARM_CONTACT_PLAN, false, false, -INFINITY };
+    const int samples = CONT_SAMPLES;
+    for (int k = 0; k <= samples; k++) {
+        double t = ts * k / samples, f = (double)k / samples, x, y, d;
+        step0_at(plan, robot, t, &x, &y);
+        if (partner >= 0 && partner < n) {
+            double ox, oy;
+            step0_at(plan, partner, t, &ox, &oy);
+            d = box_depth(x, y, ox, oy, 2 * s, 2 * s);
+        } else if (partner == n) {
+            d = box_depth(x, y, ax + f * (bx - ax), ay + f * (by - ay), wx, wy);
+        } else if (partner == ARM_CHECK_PARTNER_OBSTACLE) {
+            d = -INFINITY;
+            for (int rr = 0; rr < ARM_GRID; rr++)
+                for (int c = 0; c < ARM_GRID; c++)
+                    if (scn->obstacle[rr][c])
+                        d = fmax(d, box_depth(x, y, c + 0.5, rr + 0.5, 0.5 + s, 0.5 + s));
+        } else { /* the wall: out of the centre box by d */
+            d = fmax(fmax(s - x, x - (ARENA_M - s)), fmax(s - y, y - (ARENA_M - s)));
+        }
+        if (d > r.depth) r.depth = d;
+    }
+    const bool plan_hits = r.depth > tol_m;
+    if (partner == n) {
+        int m = plan->n_pred > 1 ? 1 : 0;
+        r.human_followed = arm_cell_eq(plan->human_pred_cell[m], human_next);
+        double x0 = plan->x[robot][0][0], y0 = plan->x[robot][0][2];
+        double hx0 = arm_cell_x_m(team->human_cell), hy0 = arm_cell_y_m(team->human_cell);
+        r.inside_at_start = x0 > fmin(hx0, cx) - wx + tol_m && x0 < fmax(hx0, cx) + wx - tol_m &&
+                            y0 > fmin(hy0, cy) - wy + tol_m && y0 < fmax(hy0, cy) + wy - tol_m;
+        r.cause = plan_hits          ? ARM_CONTACT_PLAN
+                  : r.human_followed ? ARM_CONTACT_TRACKING
+                                     : ARM_CONTACT_DEVIATION;
+    } else {
+        r.cause = plan_hits ? ARM_CONTACT_PLAN : ARM_CONTACT_TRACKING;
+    }
+    *rep = r;
+    return ARM_OK;
+}

@@ -221,4 +221,51 @@ int arm_check_plan_safety_opts(const arm_scenario_t *scn, const arm_team_state_t
 /* Short lower-case name of a family ("dynamics", "human safety", ...); "?" outside. */
 const char *arm_check_family_name(arm_check_family_t f);
 
+/* ---- why a contact happened (issue 13: the causes of the strict collisions) ---------------- */
+
+/* Partners of a contact, as the world's collision events name them (core/metrics.h):
+ * 0..n_robots-1 a robot, n_robots the human, and these two. */
+#define ARM_CHECK_PARTNER_OBSTACLE (-1)
+#define ARM_CHECK_PARTNER_WALL     (-2)
+
+typedef enum arm_contact_cause {
+    /* (b) the plan's own first-step path (x(0), u(0) of the plan the robot tracks) makes
+     * the contact: with the obstacle, the wall, the other robot's first-step path, or the
+     * human walking from h(0) to her predicted h(1) (the plan's prediction) */
+    ARM_CONTACT_PLAN = 0,
+    /* (a) robot-human only: her cell at the next instant is not the predicted one and the
+     * plan's path is clear of her predicted body: she walked into it */
+    ARM_CONTACT_DEVIATION,
+    /* neither: the plan's path is clear of the partner (and of her predicted body, she
+     * walked as predicted), so the robot's actual path left its plan (tracking) */
+    ARM_CONTACT_TRACKING,
+    ARM_CONTACT_N_CAUSES
+} arm_contact_cause_t;
+
+typedef struct arm_contact_report {
+    arm_contact_cause_t cause;
+    bool human_followed;  /* her actual next cell is the predicted h(1) (robot-human only) */
+    bool inside_at_start; /* robot-human only: the robot's centre at the step's start is
+                           * inside the box her body sweeps over the step (her actual move)
+                           * grown by the robot's half size: no first-step path avoids her
+                           * if she makes that move at once */
+    double depth;         /* the plan path's deepest overlap with the partner over the step
+                           * (the predicted human for robot-human), m; <= 0 clear */
+} arm_contact_report_t;
+
+/* Classify a contact of robot `robot` with `partner` during the step that `plan` answers
+ * (team: its team state; human_next: her actual cell at the next instant). The plan's
+ * first step is sampled at 65 instants of [0, T] (both instants included) with the
+ * world's rule (core/metrics.h): a contact is a centre strictly inside the partner's body
+ * grown by the robot's half size, less tol_m; the wall, a centre out of [s/2, 7 - s/2]^2
+ * by more than tol_m; the human walks from h(0) to h(1) at constant speed. A plan of
+ * horizon 0 (a hold) is a robot standing still. Returns ARM_OK, or ARM_ERR_INVALID for a
+ * NULL argument or a robot / partner out of range (rep unchanged). */
+int arm_check_contact(const arm_scenario_t *scn, const arm_team_state_t *team,
+                      const arm_plan_t *plan, arm_cell_t human_next, int robot, int partner,
+                      double tol_m, arm_contact_report_t *rep);
+
+/* "plan", "deviation", "tracking"; "?" outside. */
+const char *arm_contact_cause_name(arm_contact_cause_t c);
+
 #endif /* ARM_CHECKER_H */

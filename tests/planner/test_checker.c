@@ -746,6 +746,108 @@ static void test_family_names(void **state) {
         assert_true(strlen(arm_check_family_name((arm_check_family_t)k)) > 1);
 }
 
+/* ---- why a contact happened (arm_check_contact) -------------------------------------- */
+
+#define HUMAN_OF(f) ((f)->plan.n_robots) /* the human's partner index */
+
+/* Robot 1 drives west at 1 m/s from (1.5, 1.5) into the cell where the human is predicted
+ * to stay, and she stays: the plan's own path made the contact. */
+static void test_contact_plan_path_into_the_predicted_human(void **state) {
+    fixture_t *f = *state;
+    const double x1[4] = { 1.5, -1.0, 1.5, 0 };
+    set_robot(f, 0, x1, ZERO_U);
+    arm_contact_report_t r;
+    assert_int_equal(arm_check_contact(&f->scn, &f->team, &f->plan, (arm_cell_t){ 0, 1 }, 0,
+                                       HUMAN_OF(f), 1e-6, &r),
+                     ARM_OK);
+    assert_int_equal(r.cause, ARM_CONTACT_PLAN);
+    assert_true(r.human_followed);
+    assert_near(r.depth, 0.395, 1e-9); /* at t = T on her centre: 0.145 + 0.25 deep in y */
+    assert_string_equal(arm_contact_cause_name(r.cause), "plan");
+}
+
+/* Robot 1 holds at (2.0, 1.5), 1.5 m east of the human predicted to stay at (0.5, 1.5);
+ * she walks east into (1, 1) instead: her deviation, and the robot was outside the box
+ * her body swept (its east side at 1.5 + 0.455); at (1.9, 1.5) it was inside. */
+static void test_contact_deviation_with_and_without_a_robot_inside(void **state) {
+    fixture_t *f = *state;
+    const double x1[4] = { 2.0, 0, 1.5, 0 };
+    set_robot(f, 0, x1, ZERO_U);
+    arm_contact_report_t r;
+    assert_int_equal(arm_check_contact(&f->scn, &f->team, &f->plan, (arm_cell_t){ 1, 1 }, 0,
+                                       HUMAN_OF(f), 1e-6, &r),
+                     ARM_OK);
+    assert_int_equal(r.cause, ARM_CONTACT_DEVIATION);
+    assert_false(r.human_followed);
+    assert_false(r.inside_at_start);
+    assert_true(r.depth < 0);
+    const double x1b[4] = { 1.9, 0, 1.5, 0 };
+    set_robot(f, 0, x1b, ZERO_U);
+    assert_int_equal(arm_check_contact(&f->scn, &f->team, &f->plan, (arm_cell_t){ 1, 1 }, 0,
+                                       HUMAN_OF(f), 1e-6, &r),
+                     ARM_OK);
+    assert_int_equal(r.cause, ARM_CONTACT_DEVIATION);
+    assert_true(r.inside_at_start);
+}
+
+/* The same hold with her on the predicted cell: the plan's path is clear of her, so a
+ * contact there is the robot's tracking, not the plan and not her. */
+static void test_contact_tracking_when_the_plan_is_clear(void **state) {
+    fixture_t *f = *state;
+    arm_contact_report_t r;
+    assert_int_equal(arm_check_contact(&f->scn, &f->team, &f->plan, (arm_cell_t){ 0, 1 }, 0,
+                                       HUMAN_OF(f), 1e-6, &r),
+                     ARM_OK);
+    assert_int_equal(r.cause, ARM_CONTACT_TRACKING);
+    assert_int_equal(arm_check_contact(&f->scn, &f->team, &f->plan, (arm_cell_t){ 0, 1 }, 0,
+                                       ARM_CHECK_PARTNER_OBSTACLE, 1e-6, &r),
+                     ARM_OK);
+    assert_int_equal(r.cause, ARM_CONTACT_TRACKING);
+}
+
+/* Obstacle, wall and robot pair: the plan's first step runs into each. */
+static void test_contact_plan_path_into_obstacle_wall_and_robot(void **state) {
+    fixture_t *f = *state;
+    arm_contact_report_t r;
+    const double xo[4] = { 3.5, 1.0, 4.5, 0 }; /* east into obstacle (4, 4): box from 3.75 */
+    set_robot(f, 0, xo, ZERO_U);
+    assert_int_equal(arm_check_contact(&f->scn, &f->team, &f->plan, (arm_cell_t){ 0, 1 }, 0,
+                                       ARM_CHECK_PARTNER_OBSTACLE, 1e-6, &r),
+                     ARM_OK);
+    assert_int_equal(r.cause, ARM_CONTACT_PLAN);
+    assert_near(r.depth, 0.75, 1e-9);
+    const double xw[4] = { 0.3, -1.0, 2.5, 0 }; /* west out of [0.25, 6.75] */
+    set_robot(f, 0, xw, ZERO_U);
+    assert_int_equal(arm_check_contact(&f->scn, &f->team, &f->plan, (arm_cell_t){ 0, 1 }, 0,
+                                       ARM_CHECK_PARTNER_WALL, 1e-6, &r),
+                     ARM_OK);
+    assert_int_equal(r.cause, ARM_CONTACT_PLAN);
+    assert_near(r.depth, 0.95, 1e-9);
+    const double xr[4] = { 2.1, 0, 1.5, -1.0 }; /* robot 1 south onto robot 2 at (2.1, 0.5) */
+    set_robot(f, 0, xr, ZERO_U);
+    assert_int_equal(
+        arm_check_contact(&f->scn, &f->team, &f->plan, (arm_cell_t){ 0, 1 }, 0, 1, 1e-6, &r),
+        ARM_OK);
+    assert_int_equal(r.cause, ARM_CONTACT_PLAN);
+    assert_near(r.depth, 0.5, 1e-9);
+}
+
+static void test_contact_rejects_bad_partners(void **state) {
+    fixture_t *f = *state;
+    arm_contact_report_t r = { ARM_CONTACT_TRACKING, true, true, 7.0 };
+    assert_int_equal(
+        arm_check_contact(&f->scn, &f->team, &f->plan, (arm_cell_t){ 0, 1 }, 0, 0, 1e-6, &r),
+        ARM_ERR_INVALID); /* itself */
+    assert_int_equal(
+        arm_check_contact(&f->scn, &f->team, &f->plan, (arm_cell_t){ 0, 1 }, 2, 0, 1e-6, &r),
+        ARM_ERR_INVALID); /* robot 3 of 2 */
+    assert_int_equal(
+        arm_check_contact(&f->scn, &f->team, &f->plan, (arm_cell_t){ 0, 1 }, 0, -3, 1e-6, &r),
+        ARM_ERR_INVALID);
+    assert_near(r.depth, 7.0, 0); /* unchanged */
+    assert_string_equal(arm_contact_cause_name(ARM_CONTACT_N_CAUSES), "?");
+}
+
 #define T(f) cmocka_unit_test_setup(f, setup)
 
 /* ---- robots that are not alive ----------------------------------------------------- */
@@ -846,6 +948,11 @@ int main(void) {
         T(test_safety_hold_horizon_zero),
         T(test_safety_skips_nonfinite_team_components),
         T(test_family_names),
+        T(test_contact_plan_path_into_the_predicted_human),
+        T(test_contact_deviation_with_and_without_a_robot_inside),
+        T(test_contact_tracking_when_the_plan_is_clear),
+        T(test_contact_plan_path_into_obstacle_wall_and_robot),
+        T(test_contact_rejects_bad_partners),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
