@@ -402,6 +402,21 @@ static void point_expr(const arm_milp_t *m, const milp_disj_t *d, const milp_sid
     }
 }
 
+/* The terminal control point r(l) + v(l) T/2 of the side's expression at step l (milp.h
+ * terminal_room): P1 of a segment after the horizon. */
+static void term_expr(const arm_milp_t *m, const milp_disj_t *d, const milp_side_t *s,
+                      milp_lexpr_t *e) {
+    side_expr(d, s, e);
+    double h = m->scn->params.sample_period_s / 2;
+    int n0 = e->n;
+    for (int k = 0; k < n0; k++) {
+        e->rob[e->n] = e->rob[k];
+        e->axis[e->n] = e->axis[k];
+        e->var[e->n] = 1;
+        e->coef[e->n++] = h * e->coef[k];
+    }
+}
+
 /* Robot i (minus robot j when j >= 0) outside the open box b at step l (b in the
  * coordinates of p_i - p_j), one side binary per side that can hold. hull: the control
  * points P0, P1 of segment l-1 -> l on the same side (milp.h "continuous"); at l = 1 they
@@ -461,8 +476,11 @@ static void add_box_disjunction_hb(arm_milp_t *m, int i, int j, int l, arm_box_t
     d.j = j;
     d.l = l;
     double sig = soft_max > 0 ? soft_max : 0.0;
-    double Ms[4][3];
-    bool need[4][3];
+    /* terminal_room: an obstacle's box at the last step holds r(N) + v(N) T/2 too */
+    const bool term = m->opts.terminal_room && m->opts.continuous && !m->opts.stop_at_end &&
+                      j < 0 && hb == NULL && l == m->pb.horizon;
+    double Ms[4][4];
+    bool need[4][4];
     int passes[4], n_pass = 0;
     if (hull) passes[n_pass++] = PASS_HULL;
     if (l == 1 && !(hull && m->opts.strict_first_segment)) {
@@ -480,8 +498,8 @@ static void add_box_disjunction_hb(arm_milp_t *m, int i, int j, int l, arm_box_t
         d.n = 0;
         for (int k = 0; k < 4; k++) {
             bool always = true, cannot = false;
-            double Mk[3] = { 0, 0, 0 };
-            bool nk[3] = { false, false, false };
+            double Mk[4] = { 0, 0, 0, 0 };
+            bool nk[4] = { false, false, false, false };
             for (int w = 0; w <= w_max; w++) {
                 milp_lexpr_t e;
                 double mn, mx;
@@ -495,6 +513,16 @@ static void add_box_disjunction_hb(arm_milp_t *m, int i, int j, int l, arm_box_t
                 if (mn - sig > beta - tol) cannot = true;
                 Mk[w] = mx - beta;
                 nk[w] = mx > beta + MILP_EPS;
+            }
+            if (term) {
+                milp_lexpr_t e;
+                double mn, mx;
+                term_expr(m, &d, &cand[k], &e);
+                lexpr_range(m, &e, &mn, &mx);
+                if (mx > cand[k].beta + MILP_EPS) always = false;
+                if (mn > cand[k].beta + MILP_EPS) cannot = true;
+                Mk[3] = mx - cand[k].beta;
+                nk[3] = mx > cand[k].beta + MILP_EPS;
             }
             bool ex = false;
             double vb = 0, vM = 0;
@@ -517,7 +545,7 @@ static void add_box_disjunction_hb(arm_milp_t *m, int i, int j, int l, arm_box_t
             }
             if (always) return; /* always holds: nothing to enforce */
             if (cannot) continue;
-            for (int w = 0; w < 3; w++) {
+            for (int w = 0; w < 4; w++) {
                 Ms[d.n][w] = Mk[w];
                 need[d.n][w] = nk[w];
             }
@@ -549,6 +577,13 @@ static void add_box_disjunction_hb(arm_milp_t *m, int i, int j, int l, arm_box_t
             point_expr(m, &d, &d.side[k], w, &e);
             emit_le_soft(m, &e, w > 0 ? d.side[k].cbeta : d.side[k].beta,
                          d.n >= 2 ? d.side[k].col : 0, d.n >= 2 ? Ms[k][w] : 0.0, d.soft_col);
+        }
+    for (int k = 0; term && k < d.n; k++)
+        if (need[k][3]) {
+            milp_lexpr_t e;
+            term_expr(m, &d, &d.side[k], &e);
+            emit_le_soft(m, &e, d.side[k].beta, d.n >= 2 ? d.side[k].col : 0,
+                         d.n >= 2 ? Ms[k][3] : 0.0, d.soft_col);
         }
     for (int k = 0; k < d.n; k++)
         if (d.side[k].exact0) {
@@ -949,8 +984,9 @@ int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_o
                 arm_box_t sw = human_swept_box(p, pb->human_xy[l - 1], pb->human_xy[l], s / 2 + g);
                 add_box_disjunction_hb(
                     m, i, -1, l, hb, &sw,
-                    hull && o->human_continuous && !o->human_box_first_step_only, g,
-                    o->soft_overlap && depth > 0 ? depth + MILP_SOFT_SLACK : 0.0);
+                    hull && (o->human_continuous || l <= o->human_first_steps) &&
+                        !o->human_box_first_step_only,
+                    g, o->soft_overlap && depth > 0 ? depth + MILP_SOFT_SLACK : 0.0);
             }
             for (int j = i + 1; j < n; j++) {
                 if (pb->frozen[i] && pb->frozen[j]) continue; /* nobody plans that pair */
@@ -994,10 +1030,12 @@ int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_o
                     }
                 }
             }
+    /* terminal_room: P1 of a segment after the horizon, r(N) + v(N) T/2, in the arena too */
+    const int n_arena_p1 = N + (o->terminal_room && !o->stop_at_end ? 1 : 0);
     if (hull)
         for (int i = 0; i < n; i++)
-            for (int l = 1;
-                 l < N && !pb->frozen[i] && (o->continuous_steps <= 0 || l < o->continuous_steps);
+            for (int l = 1; l < n_arena_p1 && !pb->frozen[i] &&
+                            (o->continuous_steps <= 0 || l < o->continuous_steps);
                  l++)
                 for (int a = 0; a < 2; a++) {
                     double amin = a == 0 ? arena.xmin : arena.ymin,

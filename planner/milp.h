@@ -109,6 +109,19 @@ typedef struct arm_milp_opts {
      * (milp.c exact0_bound), before the nominal box's waiver: a robot heading into an
      * obstacle, a robot or a wall brakes clear of it where its reach allows. */
     bool exact_first_segment;
+    /* continuous: room at the end of the horizon (issue 13): the control point r(N) +
+     * v(N) T/2 of a segment after the last step held in the arena and on the side of every
+     * obstacle box that r(N) takes (same binary), so that from x(N) the robot can stop
+     * within one step (u = -v(N)/T, |v| <= a_max T) along a straight path clear of the
+     * walls and obstacles: the next plan's segment 0 is not trapped when the human does
+     * not end the mission as predicted. Not with stop_at_end (P1 = r(N) there). */
+    bool terminal_room;
+    /* continuous, human_continuous off: the swept box of human_continuous on the first
+     * human_first_steps steps only (l = 1..k: her body from h(l-1) to h(l)), the later
+     * steps with her box at the instants; 0 = none. Segment 0 starts from the measured
+     * state (waived when that is already heading into her box), so the step that keeps a
+     * robot off her path is often segment 1, whose end is the next plan's start. */
+    int human_first_steps;
 } arm_milp_opts_t;
 
 /* One instance to plan. */

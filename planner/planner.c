@@ -88,6 +88,8 @@ void arm_planner_default_settings(arm_planner_settings_t *s) {
     s->margin_m = 0.02;
     s->target_margin_m = 0.05;
     s->continuous = true;
+    s->terminal_room = true;
+    s->human_first_steps = 0;
     s->sampled_retry = true;
     s->pred_skip_stays = true;
     s->exactly_one_side = true;
@@ -144,6 +146,8 @@ int arm_planner_validate_settings(const arm_planner_settings_t *s, char *err, si
         BAD("margin_m = %g: must be in [0, 0.2]", s->margin_m);
     if (!(s->target_margin_m >= 0 && s->target_margin_m <= 0.45))
         BAD("target_margin_m = %g: must be in [0, 0.45]", s->target_margin_m);
+    if (s->human_first_steps < 0 || s->human_first_steps > ARM_MAX_HORIZON)
+        BAD("human_first_steps = %d: must be in 0..%d", s->human_first_steps, ARM_MAX_HORIZON);
     if (s->brake_horizon < 1 || s->brake_horizon > SMALL_HORIZON)
         BAD("brake_horizon = %d: must be in 1..%d", s->brake_horizon, SMALL_HORIZON);
     if (s->verbosity < 0 || s->verbosity > 2) BAD("verbosity = %d: must be in 0..2", s->verbosity);
@@ -172,6 +176,8 @@ int arm_planner_apply_model(arm_planner_settings_t *s, arm_planner_model_t model
         s->human_continuous = false; /* ours' extras: off in the model as printed */
         s->first_step_retry = false;
         s->recover_check = false;
+        s->terminal_room = false;
+        s->human_first_steps = 0;
     }
     return ARM_OK;
 }
@@ -327,6 +333,8 @@ int arm_planner_create(arm_planner_t **out, const arm_scenario_t *scn, int n_rob
     p->opts.human_continuous = s->continuous && s->human_continuous;
     p->opts.continuous_steps = 0;
     p->opts.exact_first_segment = s->continuous && s->exact_first_segment;
+    p->opts.terminal_room = false; /* per step (arm_planner_step) */
+    p->opts.human_first_steps = s->continuous && !s->human_continuous ? s->human_first_steps : 0;
     p->opts.soft_overlap = false;
     p->opts.aggregate_targets = s->aggregate_targets;
     p->opts.with_targets = true;
@@ -671,6 +679,8 @@ static bool rollout(arm_planner_t *p, double deadline) {
         rollout_goals(p, p->rx, l, avail, b);
         freeze_dead(p, b);
         o.strict_first_segment = l > 0; /* an inner segment of the full plan */
+        o.terminal_room = p->opts.terminal_room && l + b->horizon == N; /* the plan's end */
+        o.human_first_steps = p->opts.human_first_steps - l > 0 ? p->opts.human_first_steps - l : 0;
         if (arm_milp_build(p->small, b, &o) != ARM_OK) return false;
         if (arm_milp_solve(p->small, &lim, &p->ssol) != ARM_OK) return false;
         if (p->ssol.result != ARM_MILP_OPTIMAL && p->ssol.result != ARM_MILP_FEASIBLE) {
@@ -1061,6 +1071,7 @@ static bool first_step_retry(arm_planner_t *p, const arm_team_state_t *team, int
     arm_milp_opts_t o = p->opts;
     o.continuous_steps = steps;
     o.human_continuous = false;
+    o.human_first_steps = 0;
     bool ok = solve_variant(p, team, &o, false, deadline, &lim, plan);
     if (p->set.verbosity >= 2)
         fprintf(stderr, "planner: first-step retry (%d step%s) %s\n", steps, steps > 1 ? "s" : "",
@@ -1129,6 +1140,7 @@ static void step_fallback(arm_planner_t *p, const arm_team_state_t *team, int N,
         o.with_targets = false;
         o.with_connectivity = false;
         o.human_box_first_step_only = true;
+        o.terminal_room = false; /* its end is a cut of the previous plan, not an end */
         o.margin_m = 0.0;
         o.soft_overlap = true;
         if (arm_milp_build(p->small, b, &o) == ARM_OK &&
@@ -1180,13 +1192,15 @@ static bool step_retries(arm_planner_t *p, const arm_team_state_t *team, int N,
                          arm_plan_t *plan, bool *paths_only, bool *first_only) {
     arm_milp_limits_t lim = *lim_io;
     bool solved = false;
-    if (!solved && p->opts.continuous && p->opts.human_continuous && p->set.paths_retry) {
+    if (!solved && p->opts.continuous &&
+        (p->opts.human_continuous || p->opts.human_first_steps > 0) && p->set.paths_retry) {
         /* No plan clear of the human's swept boxes (she walks into a robot's way, or it is
          * in a pocket beside her path): the same model with her safety box at the instants
          * only keeps the obstacles and robot pairs clear along the paths. Incumbents as for
          * the main model; fresh budget (deterministic mode) or what is left of the step's. */
         arm_milp_opts_t o = p->opts;
         o.human_continuous = false;
+        o.human_first_steps = 0;
         solved = *paths_only = solve_variant(p, team, &o, true, deadline, &lim, plan);
         if (p->set.verbosity >= 2)
             fprintf(stderr, "planner: paths retry %s\n", solved ? "found a plan" : "failed");
@@ -1320,6 +1334,9 @@ int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t 
     /* Phase 3: the MILP instance of this step (horizon, human, targets, frozen robots). */
     int N = p->pred.n < 1 ? 1 : p->pred.n > p->h_cap ? p->h_cap : p->pred.n;
     uint32_t human_taken = step_problem(p, team, N);
+    /* terminal_room: a one-step plan's end state is the next plan's start (the mission
+     * goes on when she does not reach F as predicted) */
+    p->opts.terminal_room = p->set.continuous && p->set.terminal_room && N == 1;
     arm_milp_problem_t *pb = &p->pb;
 
     /* Phase 4: the main model. */

@@ -207,6 +207,22 @@ typedef struct arm_planner_settings {
                                  retry, then the fallbacks). Without it such a plan may leave
                                  the next plan's segment 0 trapped (docs/PLANNER.md).
                                  Default true (ours; the paper preset off) */
+    bool terminal_room;       /* with continuous: a one-step plan (N = 1: the human is
+                                 predicted at F next) ends with room to stop: r(1) + v(1) T/2
+                                 in the arena and on the side of every obstacle that r(1)
+                                 takes (milp.h terminal_room), so the next plan's segment 0
+                                 is not trapped when she does not reach F as predicted
+                                 (docs/PLANNER.md "The strict collisions that are left").
+                                 Default true (ours; the paper preset off) */
+    int human_first_steps;    /* with continuous and human_continuous off: the main model
+                                 holds the paths of its first k steps clear of the box her
+                                 body sweeps over each (milp.h human_first_steps; segment 0
+                                 is waived where the measured state already heads into her
+                                 box, so it is step 2 of a plan that keeps the robot off
+                                 her path at the next plan's start); when that model has no
+                                 plan, paths_retry solves it without. 0 = off. Default 0
+                                 (measured: env2's robot-human contacts go, env1 gets
+                                 fallbacks and brakes; docs/PLANNER.md) */
     /* Deterministic work bound (issue 13): simplex iterations times model rows, summed over
      * the step's main and retry solves (root LP, repair LP and branch-and-bound of each);
      * each solve gets at most what is left divided by its row count (at least 100, at

@@ -22,8 +22,8 @@ static int setup(void **st) {
 }
 
 static arm_milp_opts_t opts(void) {
-    arm_milp_opts_t o = { ARM_CONN_CUTS, 0.02,  0.05,  true,  true,  true, true, false,
-                          true,          false, false, false, false, true, 0,    true };
+    arm_milp_opts_t o = { ARM_CONN_CUTS, 0.02,  0.05,  true,  true, true, true, false, true,
+                          false,         false, false, false, true, 0,    true, false, false };
     return o;
 }
 
@@ -716,6 +716,76 @@ static void test_model_size_grows_with_robots(void **st) {
     assert_true(s3.rows > s2.rows && s3.binaries > s2.binaries && s2.binaries > 0);
 }
 
+/* ---- room at the end of the horizon, the human's box on the first step (issue 13) ------ */
+
+/* One step left (the human predicted at F next), a robot at y = 6.2 going north at
+ * 0.5 m/s: the cheapest plan coasts to y = 6.7 still going north, with P1 = r + v T/2 of
+ * the next step 0.2 m beyond the north wall (y <= 6.75): if the mission goes on, that
+ * segment is trapped (env2 seed 129 step 18). With terminal_room the end state leaves room. */
+static void test_terminal_room_leaves_the_next_step_room_at_the_wall(void **st) {
+    (void)st;
+    const double xy[1][2] = { { 3.5, 6.2 } };
+    arm_milp_problem_t p = problem(1, xy, 1, 0, 0, 0u);
+    p.x0[0][3] = 0.5;
+    arm_milp_opts_t o = opts();
+    o.with_connectivity = false;
+    solve(&p, o, &sol);
+    assert_int_equal(sol.result, ARM_MILP_OPTIMAL);
+    assert_true(sol.x[0][1][2] + sol.x[0][1][3] / 2 > 6.9); /* no room: the old model */
+    o.terminal_room = true;
+    solve(&p, o, &sol);
+    assert_int_equal(sol.result, ARM_MILP_OPTIMAL);
+    assert_true(sol.x[0][1][2] + sol.x[0][1][3] / 2 <= 6.75 + 1e-7);
+}
+
+/* The same before a box side: one step left, at x = 0.9 heading east at 0.8 m/s towards
+ * the bar of column 2 (the centre beside it at x <= 1.75): coasting ends at x = 1.7 with
+ * P1 of the next step at 2.1, inside the bar; with terminal_room it stops short of it. */
+static void test_terminal_room_leaves_the_next_step_room_at_the_bar(void **st) {
+    (void)st;
+    const double xy[1][2] = { { 0.9, 2.0 } };
+    arm_milp_problem_t p = problem(1, xy, 1, 0, 5, 0u);
+    p.x0[0][1] = 0.8;
+    arm_milp_opts_t o = opts();
+    o.with_connectivity = false;
+    solve(&p, o, &sol);
+    assert_int_equal(sol.result, ARM_MILP_OPTIMAL);
+    assert_true(sol.x[0][1][0] + sol.x[0][1][1] / 2 > 1.75 + 0.1);
+    o.terminal_room = true;
+    solve(&p, o, &sol);
+    assert_int_equal(sol.result, ARM_MILP_OPTIMAL);
+    assert_true(sol.x[0][1][0] + sol.x[0][1][1] / 2 <= 1.75 + 1e-7);
+}
+
+/* The walking human of test_continuous_robot_does_not_cross_the_walking_human: with her
+ * box at the instants only, the plan's second step cuts 0.13 m through her body (re-planned
+ * from its end, that segment 0 is the measured state's and waived: the contact of the
+ * campaign); with human_first_steps = 2 the first two steps are clear of her body. */
+static void test_human_first_steps_keep_the_first_two_steps_off_her_body(void **st) {
+    (void)st;
+    const double xy[1][2] = { { 3.8, 5.5 } };
+    arm_milp_problem_t p = problem(1, xy, 4, 0, 0, 0u);
+    for (int l = 0; l <= 4; l++) {
+        p.human_xy[l][0] = 5.5 - l; /* (5,3) -> (1,3) */
+        p.human_xy[l][1] = 3.5;
+    }
+    p.goal_weight = 10.0;
+    p.has_goal[0] = true;
+    p.goal[0][0] = 3.8, p.goal[0][1] = 0.5;
+    arm_milp_opts_t o = opts();
+    o.with_connectivity = false;
+    o.human_continuous = false; /* her box at the instants only */
+    arm_milp_problem_t two = p;
+    two.horizon = 2;
+    solve(&p, o, &sol);
+    assert_int_equal(sol.result, ARM_MILP_OPTIMAL);
+    assert_true(human_path_overlap(&two, &sol, 0) > 0.1);
+    o.human_first_steps = 2;
+    solve(&p, o, &sol);
+    assert_int_equal(sol.result, ARM_MILP_OPTIMAL);
+    assert_true(human_path_overlap(&two, &sol, 0) <= 1e-7);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_dynamics_and_input_bounds_hold),
@@ -745,6 +815,9 @@ int main(void) {
         cmocka_unit_test(test_work_limit_stops_the_root_lp_at_its_limit),
         cmocka_unit_test(test_work_limit_ends_the_search_and_repeats),
         cmocka_unit_test(test_capacity_holds_nine_robots_at_horizon_forty),
+        cmocka_unit_test(test_terminal_room_leaves_the_next_step_room_at_the_wall),
+        cmocka_unit_test(test_terminal_room_leaves_the_next_step_room_at_the_bar),
+        cmocka_unit_test(test_human_first_steps_keep_the_first_two_steps_off_her_body),
     };
     return cmocka_run_group_tests(tests, setup, NULL);
 }
