@@ -126,8 +126,8 @@ def stage_ppo(a, log):
     save_nets(path, policy=ppo.policy, value=ppo.value,
               meta=dict(stage="ppo", config=dataclasses.asdict(cfg), last=_no_clock(hist[-10:]),
                         history=_no_clock(hist), torch=torch.__version__, host=host_record()))
-    return cfg.total_steps
     log(f"[ppo] wrote {path}")
+    return cfg.total_steps
 
 
 def stage_demos(a, log):
