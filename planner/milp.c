@@ -797,13 +797,12 @@ static arm_box_t human_swept_box(const arm_params_t *p, const double a[2], const
     return r;
 }
 
-int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_opts_t *o) {
-    if (m == NULL || pb == NULL || o == NULL) return ARM_ERR_INVALID;
-    if (pb->n_robots != m->n_robots || pb->horizon < 1 || pb->horizon > m->max_h)
-        return ARM_ERR_INVALID;
+/* The phases of arm_milp_build, in its order; each appends its columns and rows. */
+
+/* Phase 0: the problem and options kept, counts and column maps cleared, the octagons. */
+static void build_reset(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_opts_t *o) {
     const arm_params_t *p = &m->scn->params;
-    int n = m->n_robots, N = pb->horizon;
-    double T = p->sample_period_s;
+    int n = m->n_robots;
     m->pb = *pb;
     m->opts = *o;
     m->frozen_mask = 0;
@@ -827,10 +826,15 @@ int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_o
     arm_octagon_t hc;
     arm_geom_human_link_region(p, &hc);
     arm_geom_octagon_shrink_box(&hc, o->margin_m, o->margin_m, &m->human_oct);
-    arm_box_t arena = arm_geom_arena_centre_box(p);
+}
 
-    /* Bounds: reach intervals within the arena and the speed cap; a frozen robot's
-     * trajectory is data (fixed columns). */
+/* Phase 1: reach intervals within the arena and the speed cap (m->plo/phi/vlo/vhi);
+ * a frozen robot's trajectory is data. Sets m->infeasible on an empty interval. */
+static void build_bounds(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_opts_t *o) {
+    const arm_params_t *p = &m->scn->params;
+    int n = m->n_robots, N = pb->horizon;
+    double T = p->sample_period_s;
+    arm_box_t arena = arm_geom_arena_centre_box(p);
     for (int i = 0; i < n; i++)
         for (int a = 0; a < 2; a++) {
             if (pb->frozen[i]) {
@@ -864,8 +868,14 @@ int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_o
                 if (m->vlo[i][l][a] > m->vhi[i][l][a]) m->vlo[i][l][a] = m->vhi[i][l][a];
             }
         }
+}
 
-    /* Continuous columns. */
+/* Phase 2: position, velocity and acceleration (u+, u-) columns. */
+static void build_motion_columns(arm_milp_t *m, const arm_milp_problem_t *pb,
+                                 const arm_milp_opts_t *o) {
+    const arm_params_t *p = &m->scn->params;
+    int n = m->n_robots, N = pb->horizon;
+    (void)o;
     for (int i = 0; i < n; i++) {
         for (int l = 1; l <= N; l++)
             for (int a = 0; a < 2; a++) {
@@ -885,8 +895,15 @@ int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_o
                 m->col_um[i][l][a] = add_col(m, 0, p->a_max_mps2, p->gamma_u, false);
             }
     }
+}
 
-    /* Dynamics and the velocity octagon (not for a frozen robot: its columns are data). */
+/* Phase 3: double-integrator dynamics and the velocity octagon (not for a frozen
+ * robot: its columns are data). */
+static void build_dynamics(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_opts_t *o) {
+    const arm_params_t *p = &m->scn->params;
+    int n = m->n_robots, N = pb->horizon;
+    double T = p->sample_period_s;
+    (void)o;
     for (int i = 0; i < n; i++)
         for (int l = 0; l < N && !pb->frozen[i]; l++)
             for (int a = 0; a < 2; a++) {
@@ -917,9 +934,13 @@ int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_o
                 row_add(m, m->col_v[i][l][1], v->ny[k]);
                 row_end(m, -INFINITY, v->d[k]);
             }
+}
 
-    /* Avoidance: obstacles, the human's safety box, robot pairs; with o->continuous the
-     * segments between the samples too (milp.h). */
+/* Phase 4: avoidance of obstacles, the human's safety box and robot pairs at each
+ * sample; with o->continuous the segments between the samples too (milp.h). */
+static void build_avoidance(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_opts_t *o) {
+    const arm_params_t *p = &m->scn->params;
+    int n = m->n_robots, N = pb->horizon;
     double g = o->margin_m, s = p->robot_size_m;
     bool hull = o->continuous;
     double soft[R_MAX][R_MAX];
@@ -958,9 +979,18 @@ int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_o
                 add_box_disjunction(m, i, j, l, rb, hull, g, soft[i][j]);
             }
         }
-    hull = o->continuous;
-    /* The arena between the samples: P1 = r(l) + T/2 v(l) inside it (l >= 1; at l = 0 P1 is
-     * data: inside, or the segment is waived). P0 and P2 are inside by the bounds. */
+}
+
+/* Phase 5: the arena between the samples: P1 = r(l) + T/2 v(l) inside it (l >= 1; at
+ * l = 0 P1 is data: inside, the exact braking row of segment 0, or the segment waived).
+ * P0 and P2 are inside by the bounds. */
+static void build_arena_between(arm_milp_t *m, const arm_milp_problem_t *pb,
+                                const arm_milp_opts_t *o) {
+    const arm_params_t *p = &m->scn->params;
+    int n = m->n_robots, N = pb->horizon;
+    double T = p->sample_period_s;
+    arm_box_t arena = arm_geom_arena_centre_box(p);
+    bool hull = o->continuous;
     if (hull && o->strict_first_segment)
         for (int i = 0; i < n; i++)
             for (int a = 0; a < 2 && !pb->frozen[i]; a++) {
@@ -1011,8 +1041,11 @@ int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_o
                     row_add(m, m->col_v[i][l][a], T / 2);
                     row_end(m, nlo ? amin : -INFINITY, nhi ? amax : INFINITY);
                 }
+}
 
-    /* Targets, at most once over the horizon. */
+/* Phase 6: target visits, each target at most once over the horizon. */
+static void build_targets(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_opts_t *o) {
+    int n = m->n_robots, N = pb->horizon;
     if (o->with_targets) {
         for (int l = 1; l <= N; l++)
             for (int i = 0; i < n; i++)
@@ -1027,16 +1060,23 @@ int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_o
             row_end(m, -INFINITY, 1.0);
         }
     }
+}
 
-    /* Links and connectivity. */
+/* Phase 7: links and connectivity at every step. */
+static void build_links(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_opts_t *o) {
+    int N = pb->horizon;
     if (o->with_connectivity) {
         for (int l = 1; l <= N; l++) {
             for (int e = 0; e < m->n_edges; e++) add_link(m, e, l);
             add_connectivity(m, l);
         }
     }
+}
 
-    /* Guidance term of the rollout. */
+/* Phase 8: the rollout's guidance term |r_i(N) - goal_i| (L1, two columns a robot). */
+static void build_guidance(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_opts_t *o) {
+    int n = m->n_robots, N = pb->horizon;
+    (void)o;
     if (pb->goal_weight > 0) {
         for (int i = 0; i < n; i++) {
             if (!pb->has_goal[i] || pb->frozen[i]) continue;
@@ -1054,8 +1094,11 @@ int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_o
             }
         }
     }
+}
 
-    /* Hand it to GLPK. */
+/* Phase 9: the rows and columns handed to a new GLPK problem, scaled. */
+static void build_load_glpk(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_opts_t *o) {
+    (void)o;
     if (m->P) glp_delete_prob(m->P);
     m->P = glp_create_prob();
     glp_set_obj_dir(m->P, GLP_MIN);
@@ -1073,6 +1116,22 @@ int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_o
     int term = glp_term_out(GLP_OFF); /* glp_scale_prob reports whatever msg_lev says */
     glp_scale_prob(m->P, GLP_SF_AUTO);
     glp_term_out(term);
+}
+
+int arm_milp_build(arm_milp_t *m, const arm_milp_problem_t *pb, const arm_milp_opts_t *o) {
+    if (m == NULL || pb == NULL || o == NULL) return ARM_ERR_INVALID;
+    if (pb->n_robots != m->n_robots || pb->horizon < 1 || pb->horizon > m->max_h)
+        return ARM_ERR_INVALID;
+    build_reset(m, pb, o);
+    build_bounds(m, pb, o);
+    build_motion_columns(m, pb, o);
+    build_dynamics(m, pb, o);
+    build_avoidance(m, pb, o);
+    build_arena_between(m, pb, o);
+    build_targets(m, pb, o);
+    build_links(m, pb, o);
+    build_guidance(m, pb, o);
+    build_load_glpk(m, pb, o);
     m->built = true;
     return m->overflow ? ARM_ERR_CAPACITY : ARM_OK;
 }
