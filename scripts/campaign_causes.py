@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """The strict collisions of a campaign by cause and kind (issue 13), from its rows.
 
-    python scripts/campaign_causes.py OUT_DIR_OR_CSV... [--method armchair] [--list] [--json]
+    python scripts/campaign_causes.py OUT_DIR_OR_CSV... [--method armchair] [--pool] [--list]
+                                      [--json]
 
 Reads the column `strict_causes` of armchair-campaign's rows (docs/CAMPAIGN.md): one token
 per strict collision, STEP:ROBOT:KIND:CAUSE:PLAN[:inside], classified in the campaign by
@@ -19,7 +20,8 @@ planner/checker.h `arm_check_contact` against the plan the robots tracked over t
 
 Prints, per scenario and method: missions, strict collisions (the rows' sum, which the
 tokens must match), the table cause x kind, the table plan x kind, and with --list every
-mission with a contact and its tokens. Exit status 0, 1 when tokens and counts disagree
+mission with a contact and its tokens; --pool: one table per method over all the
+scenarios found (the random layouts of make campaign-random, one scenario each). Exit status 0, 1 when tokens and counts disagree
 or a row has no strict_causes column, 2 on bad usage.
 """
 
@@ -123,15 +125,20 @@ def main(argv=None) -> int:
     ap.add_argument("paths", nargs="+", help="campaign output folders or row files")
     ap.add_argument("--method", default=None, help="only this method (e.g. armchair)")
     ap.add_argument("--list", action="store_true", help="list the missions with a contact")
+    ap.add_argument("--pool", action="store_true",
+                    help="one table per method over every scenario (random layouts)")
     ap.add_argument("--json", action="store_true")
     a = ap.parse_args(argv)
     try:
         _, groups = ca.merge(a.paths)
-        res = OrderedDict()
+        pooled = OrderedDict()
         for (scn, meth), g in sorted(groups.items()):
             if a.method and meth != a.method:
                 continue
-            res[(scn, meth)] = tabulate(g["rows"])
+            key = (f"{len({s for s, m in groups if m == meth})} scenarios", meth) if a.pool \
+                else (scn, meth)
+            pooled.setdefault(key, []).extend(g["rows"])
+        res = OrderedDict((k, tabulate(rows)) for k, rows in pooled.items())
     except (ca.CampaignError, ValueError, KeyError) as e:
         print(f"campaign_causes: {e}", file=sys.stderr)
         return 1

@@ -63,3 +63,18 @@ def test_a_malformed_token_is_an_error():
         cc.parse_cell("3:1:wall:plan:shifted +2")
     assert cc.parse_cell("-") == []
     assert cc.parse_token("4:2:human:tracking:shifted:inside")["inside"] is True
+
+
+def test_pool_adds_the_scenarios_of_a_method(tmp_path, capsys):
+    for name, causes in (("rnd_a", "1:1:human:plan:milp-paths"), ("rnd_b", "2:2:human:plan:shifted")):
+        d = tmp_path / name
+        d.mkdir()
+        with open(d / f"{name}.armchair.shard-0-of-1.csv", "w") as f:
+            f.write(f"# armchair-campaign 2\n# config scenario={name} method=armchair "
+                    "base_seed=1 shard=0/1\n" + ",".join(COLS) + "\n")
+            r = row(0, causes, human=1)
+            f.write(",".join(str(r[c]) for c in COLS) + "\n")
+    assert cc.main([str(tmp_path / "rnd_a"), str(tmp_path / "rnd_b"), "--pool"]) == 0
+    out = capsys.readouterr().out
+    assert "### 2 scenarios / armchair: 2 missions, 2 strict collisions" in out
+    assert "| plan | 2 | 0 | 0 | 0 | 2 |" in out
