@@ -1,15 +1,20 @@
-/* Shared fixtures of the planner tests: scenarios, tables, team states. */
+/* Shared fixtures of the planner tests: scenarios, tables, team states, and a planner on a
+ * scenario's start (fx_planner_t, with cmocka set-up and tear-down). Include after
+ * <cmocka.h>. */
 #ifndef PLANNER_FIXTURE_H
 #define PLANNER_FIXTURE_H
 
 #include <math.h>
+#include <stdbool.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "core/mdp.h"
 #include "core/policy_table.h"
 #include "core/scenario.h"
 #include "core/team.h"
+#include "planner/planner.h"
 
 static inline void fx_load_scenario(arm_scenario_t *s, const char *name) {
     char path[256], err[ARM_ERRMSG_LEN];
@@ -73,5 +78,80 @@ static inline arm_team_state_t fx_start_state(const arm_scenario_t *s, int n_rob
     }
     return t;
 }
+
+/* ---- a planner on a scenario's start ------------------------------------------------ */
+
+/* The planner tests' settings: the defaults, deterministic (results independent of the
+ * sanitizer's slowness). */
+static inline void fx_test_settings(arm_planner_settings_t *s) {
+    arm_planner_default_settings(s);
+    s->deterministic = true;
+}
+
+/* A test's planner. fx_planner_open loads the scenario and sets the settings; the test
+ * changes what it needs (set, or t for a table of its own), then fx_planner_start creates
+ * the planner and the start state; fx_planner_close frees what the fixture made. */
+typedef struct fx_planner {
+    arm_scenario_t s;
+    arm_policy_table_t t;       /* the fixture table (fx_load_table) unless set before start */
+    bool own_table;             /* t loaded by fx_planner_start: freed by fx_planner_close */
+    arm_planner_settings_t set; /* fx_test_settings until the test changes them */
+    arm_planner_t *p;           /* NULL before fx_planner_start */
+    arm_team_state_t team;      /* the start state of fx_planner_start's n robots */
+} fx_planner_t;
+
+static inline void fx_planner_open(fx_planner_t *f, const char *scenario) {
+    memset(f, 0, sizeof *f);
+    fx_load_scenario(&f->s, scenario);
+    fx_test_settings(&f->set);
+}
+
+/* Planner over n robots with f->set and f->t, and f->team at the start. */
+static inline void fx_planner_start(fx_planner_t *f, int n_robots) {
+    if (f->t.probs == NULL) {
+        assert_int_equal(fx_load_table(&f->t, &f->s), ARM_OK);
+        f->own_table = true;
+    }
+    char err[ARM_ERRMSG_LEN];
+    if (arm_planner_create(&f->p, &f->s, n_robots, &f->t, &f->set, err, sizeof err) != ARM_OK)
+        fail_msg("fixture: %s", err);
+    f->team = fx_start_state(&f->s, n_robots);
+}
+
+static inline void fx_planner_close(fx_planner_t *f) {
+    arm_planner_destroy(f->p);
+    f->p = NULL;
+    if (f->own_table) arm_policy_table_destroy(&f->t);
+    f->own_table = false;
+}
+
+/* cmocka set-up (env1 or env2, *state a fx_planner_t) and tear-down; FX_ENV1_TEST(test)
+ * and FX_ENV2_TEST(test) list a test with them. */
+static inline int fx_planner_setup(void **state, const char *scenario) {
+    fx_planner_t *f = malloc(sizeof *f);
+    assert_non_null(f);
+    fx_planner_open(f, scenario);
+    if (f->s.n_targets == 0) { /* not loaded (fx_load_scenario said why) */
+        free(f);
+        return -1;
+    }
+    *state = f;
+    return 0;
+}
+static inline int fx_planner_setup_env1(void **state) {
+    return fx_planner_setup(state, "env1_sparse");
+}
+static inline int fx_planner_setup_env2(void **state) {
+    return fx_planner_setup(state, "env2_grouped");
+}
+static inline int fx_planner_teardown(void **state) {
+    fx_planner_close(*state);
+    free(*state);
+    return 0;
+}
+#define FX_ENV1_TEST(test) \
+    cmocka_unit_test_setup_teardown(test, fx_planner_setup_env1, fx_planner_teardown)
+#define FX_ENV2_TEST(test) \
+    cmocka_unit_test_setup_teardown(test, fx_planner_setup_env2, fx_planner_teardown)
 
 #endif /* PLANNER_FIXTURE_H */

@@ -147,16 +147,21 @@ static void test_obstacle_is_avoided_at_every_instant(void **st) {
         assert_false(arm_geom_box_interior(bar, sol.x[0][l][0], sol.x[0][l][2], 1e-7));
 }
 
-static void test_robots_keep_their_separation(void **st) {
-    (void)st;
-    /* Two robots 0.6 m apart head for targets on each other's side. */
+/* Two robots 0.6 m apart in row 3, each pulled by the rollout's goal term to a point on the
+ * other's side (horizon 3, no targets). */
+static arm_milp_problem_t swap_problem(void) {
     const double xy[2][2] = { { 3.2, 3.5 }, { 3.8, 3.5 } };
     arm_milp_problem_t p = problem(2, xy, 3, 0, 0, 0u);
-    /* Pull them through each other with the rollout's goal term. */
     p.goal_weight = 1.0;
     p.has_goal[0] = p.has_goal[1] = true;
     p.goal[0][0] = 4.5, p.goal[0][1] = 3.5;
     p.goal[1][0] = 2.5, p.goal[1][1] = 3.5;
+    return p;
+}
+
+static void test_robots_keep_their_separation(void **st) {
+    (void)st;
+    arm_milp_problem_t p = swap_problem();
     arm_milp_opts_t o = opts();
     o.with_connectivity = false;
     solve(&p, o, &sol);
@@ -340,12 +345,7 @@ static void test_continuous_path_goes_round_the_bar_not_through_it(void **st) {
  * other's bodies; continuous, they go round. */
 static void test_continuous_robots_do_not_pass_through_each_other(void **st) {
     (void)st;
-    const double xy[2][2] = { { 3.2, 3.5 }, { 3.8, 3.5 } };
-    arm_milp_problem_t p = problem(2, xy, 3, 0, 0, 0u);
-    p.goal_weight = 1.0;
-    p.has_goal[0] = p.has_goal[1] = true;
-    p.goal[0][0] = 4.5, p.goal[0][1] = 3.5;
-    p.goal[1][0] = 2.5, p.goal[1][1] = 3.5;
+    arm_milp_problem_t p = swap_problem();
     arm_milp_opts_t o = opts();
     o.with_connectivity = false;
     o.continuous = false;
@@ -544,9 +544,22 @@ static void test_soft_overlap_with_the_human_box(void **st) {
                 sol.x[0][2][2] >= 0.5 + 1.395 + 0.02 - 1e-6);
 }
 
-/* The workspace of the largest instance (9 robots, horizon 40, every target, the human
- * in reach, continuous rows with the human's swept boxes) holds its model: no capacity
- * error, and the size stays below every capacity. */
+/* The work-limit tests' instance: two robots at rest at WORK_XY, horizon 8, every target,
+ * the human on (0, 0); *m a fresh workspace for it. */
+static const double work_xy[2][2] = { { 2.5, 0.5 }, { 0.5, 2.5 } };
+static arm_milp_problem_t work_problem(arm_milp_t **m) {
+    *m = NULL;
+    assert_int_equal(arm_milp_create(m, &scn, 2, 10), ARM_OK);
+    return problem(2, work_xy, 8, 0, 0, 15u);
+}
+
+/* Build p into the workspace m and solve it under l. */
+static void build_and_solve(arm_milp_t *m, const arm_milp_problem_t *p, const arm_milp_opts_t *o,
+                            const arm_milp_limits_t *l, arm_milp_solution_t *out) {
+    assert_int_equal(arm_milp_build(m, p, o), ARM_OK);
+    assert_int_equal(arm_milp_solve(m, l, out), ARM_OK);
+}
+
 /* The deterministic work bound (milp.h arm_milp_limits_t bounded, work_left), in the root LP: a
  * model whose root LP needs more iterations than the account pays for stops at exactly
  * that many (glp_smcp.it_lim), with its own stop reason (WORK): no solution, or the supplied
@@ -554,11 +567,9 @@ static void test_soft_overlap_with_the_human_box(void **st) {
  * account starts no LP at all. */
 static void test_work_limit_stops_the_root_lp_at_its_limit(void **st) {
     (void)st;
-    const double xy[2][2] = { { 2.5, 0.5 }, { 0.5, 2.5 } };
-    arm_milp_problem_t p = problem(2, xy, 8, 0, 0, 15u);
+    arm_milp_t *m;
+    arm_milp_problem_t p = work_problem(&m);
     arm_milp_opts_t o = opts();
-    arm_milp_t *m = NULL;
-    assert_int_equal(arm_milp_create(&m, &scn, 2, 10), ARM_OK);
     assert_int_equal(arm_milp_build(m, &p, &o), ARM_OK);
     arm_milp_size_t sz;
     arm_milp_get_size(m, &sz);
@@ -575,8 +586,7 @@ static void test_work_limit_stops_the_root_lp_at_its_limit(void **st) {
     l = limits();
     l.bounded = true;
     l.work_left = &account;
-    assert_int_equal(arm_milp_build(m, &p, &o), ARM_OK);
-    assert_int_equal(arm_milp_solve(m, &l, &sol), ARM_OK);
+    build_and_solve(m, &p, &o, &l, &sol);
     assert_int_equal(sol.result, ARM_MILP_NO_SOLUTION);
     assert_int_equal(sol.stop, ARM_MILP_STOP_WORK);
     assert_string_equal(arm_milp_stop_name(sol.stop), "work");
@@ -589,8 +599,8 @@ static void test_work_limit_stops_the_root_lp_at_its_limit(void **st) {
     memset(u, 0, sizeof u);
     for (int i = 0; i < 2; i++)
         for (int q = 0; q <= 8; q++) {
-            x[i][q][0] = xy[i][0];
-            x[i][q][2] = xy[i][1];
+            x[i][q][0] = work_xy[i][0];
+            x[i][q][2] = work_xy[i][1];
         }
     assert_int_equal(arm_milp_build(m, &p, &o), ARM_OK);
     assert_true(arm_milp_set_incumbent(m, (const double(*)[ARM_MAX_HORIZON + 1][4]) x,
@@ -602,11 +612,10 @@ static void test_work_limit_stops_the_root_lp_at_its_limit(void **st) {
     assert_true(sol.used_incumbent);
     assert_int_equal(sol.iterations, 10);
     for (int q = 0; q <= 8; q++)
-        assert_true(sol.x[1][q][0] == xy[1][0] && sol.x[1][q][2] == xy[1][1]);
+        assert_true(sol.x[1][q][0] == work_xy[1][0] && sol.x[1][q][2] == work_xy[1][1]);
     assert_true(account == 0.0);
     /* An empty account: no LP is started. */
-    assert_int_equal(arm_milp_build(m, &p, &o), ARM_OK);
-    assert_int_equal(arm_milp_solve(m, &l, &sol), ARM_OK);
+    build_and_solve(m, &p, &o, &l, &sol);
     assert_int_equal(sol.result, ARM_MILP_NO_SOLUTION);
     assert_int_equal(sol.stop, ARM_MILP_STOP_WORK);
     assert_int_equal(sol.iterations, 0);
@@ -614,8 +623,7 @@ static void test_work_limit_stops_the_root_lp_at_its_limit(void **st) {
     l = limits();
     l.bounded = true;
     l.max_iterations = 7;
-    assert_int_equal(arm_milp_build(m, &p, &o), ARM_OK);
-    assert_int_equal(arm_milp_solve(m, &l, &sol), ARM_OK);
+    build_and_solve(m, &p, &o, &l, &sol);
     assert_int_equal(sol.stop, ARM_MILP_STOP_WORK);
     assert_int_equal(sol.iterations, 7);
     arm_milp_destroy(m);
@@ -627,26 +635,22 @@ static void test_work_limit_stops_the_root_lp_at_its_limit(void **st) {
  * the same input gives the same solution, work and node count. */
 static void test_work_limit_ends_the_search_and_repeats(void **st) {
     (void)st;
-    const double xy[2][2] = { { 2.5, 0.5 }, { 0.5, 2.5 } };
-    arm_milp_problem_t p = problem(2, xy, 8, 0, 0, 15u);
+    arm_milp_t *m;
+    arm_milp_problem_t p = work_problem(&m);
     arm_milp_opts_t o = opts();
-    arm_milp_t *m = NULL;
-    assert_int_equal(arm_milp_create(&m, &scn, 2, 10), ARM_OK);
     arm_milp_limits_t l = limits();
     l.bounded = true;
     l.max_nodes = 300; /* a search of 300 nodes (it does not end sooner at gap 1e-6) */
     double big = 1e12;
     l.work_left = &big;
-    assert_int_equal(arm_milp_build(m, &p, &o), ARM_OK);
-    assert_int_equal(arm_milp_solve(m, &l, &sol), ARM_OK);
+    build_and_solve(m, &p, &o, &l, &sol);
     double w_full = sol.work;
     int nodes_full = sol.nodes;
     assert_true(nodes_full > 4);
     assert_true(sol.branch_evals > 0);
     assert_true(fabs(big - (1e12 - w_full)) < 1.0);
     l.max_nodes = 1;
-    assert_int_equal(arm_milp_build(m, &p, &o), ARM_OK);
-    assert_int_equal(arm_milp_solve(m, &l, &sol), ARM_OK);
+    build_and_solve(m, &p, &o, &l, &sol);
     double w_root = sol.work;
     print_message("work: full search %.0f (%d nodes), root %.0f\n", w_full, nodes_full, w_root);
     assert_true(w_full > 2 * w_root);
@@ -655,15 +659,13 @@ static void test_work_limit_ends_the_search_and_repeats(void **st) {
     l.bounded = true;
     l.max_nodes = 300;
     l.work_left = &account;
-    assert_int_equal(arm_milp_build(m, &p, &o), ARM_OK);
-    assert_int_equal(arm_milp_solve(m, &l, &sol), ARM_OK);
+    build_and_solve(m, &p, &o, &l, &sol);
     assert_int_equal(sol.stop, ARM_MILP_STOP_WORK);
     assert_true(sol.nodes < nodes_full);
     assert_true(sol.work >= cap && sol.work < cap + w_root);
     assert_true(account == 0.0);
     account = cap;
-    assert_int_equal(arm_milp_build(m, &p, &o), ARM_OK);
-    assert_int_equal(arm_milp_solve(m, &l, &sol2), ARM_OK);
+    build_and_solve(m, &p, &o, &l, &sol2);
     assert_int_equal(sol.result, sol2.result);
     assert_int_equal(sol.nodes, sol2.nodes);
     assert_int_equal(sol.iterations, sol2.iterations);
@@ -674,6 +676,9 @@ static void test_work_limit_ends_the_search_and_repeats(void **st) {
     arm_milp_destroy(m);
 }
 
+/* The workspace of the largest instance (9 robots, horizon 40, every target, the human
+ * in reach, continuous rows with the human's swept boxes) holds its model: no capacity
+ * error, and the size stays below every capacity. */
 static void test_capacity_holds_nine_robots_at_horizon_forty(void **st) {
     (void)st;
     double xy[9][2];

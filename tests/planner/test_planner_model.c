@@ -20,8 +20,7 @@ static bool solved(const arm_plan_t *p) {
 }
 
 static void paper_settings(arm_planner_settings_t *s) {
-    arm_planner_default_settings(s);
-    s->deterministic = true;
+    fx_test_settings(s);
     assert_int_equal(arm_planner_apply_model(s, ARM_PLANNER_MODEL_PAPER), ARM_OK);
 }
 
@@ -108,26 +107,19 @@ static void test_model_names_and_bad_values(void **st) {
  * 1) and one of them linked to the predicted human at the same step (the printed index),
  * in the link region shrunk by the human's safety region. */
 static void test_paper_plan_links_robots_and_the_human_at_the_same_step(void **st) {
-    (void)st;
-    arm_scenario_t s;
-    fx_load_scenario(&s, "env1_sparse");
-    arm_policy_table_t t;
-    assert_int_equal(fx_load_table(&t, &s), ARM_OK);
-    arm_planner_settings_t set;
-    paper_settings(&set);
-    arm_planner_t *p = NULL;
-    assert_int_equal(arm_planner_create(&p, &s, 2, &t, &set, NULL, 0), ARM_OK);
-    arm_team_state_t team = fx_start_state(&s, 2);
-    assert_int_equal(arm_planner_step(p, &team, &plan), ARM_OK);
+    fx_planner_t *f = *st;
+    paper_settings(&f->set);
+    fx_planner_start(f, 2);
+    assert_int_equal(arm_planner_step(f->p, &f->team, &plan), ARM_OK);
     assert_true(solved(&plan));
     assert_false(plan.sampled_only); /* no retry: the sampled model is the model */
     arm_check_report_t rep;
     arm_check_opts_t o = { .continuous = false };
-    if (arm_check_plan_safety_opts(&s, &team, &plan, &o, &rep) != ARM_OK)
+    if (arm_check_plan_safety_opts(&f->s, &f->team, &plan, &o, &rep) != ARM_OK)
         fail_msg("safety checker: %s", rep.first);
     arm_octagon_t c, ch;
-    arm_geom_octagon(s.params.comm_radius_m, &c);
-    arm_geom_human_link_region(&s.params, &ch);
+    arm_geom_octagon(f->s.params.comm_radius_m, &c);
+    arm_geom_human_link_region(&f->s.params, &ch);
     double tol = 1e-6;
     for (int l = 1; l <= plan.horizon; l++) {
         assert_true(arm_geom_octagon_contains(&c, plan.x[0][l][0] - plan.x[1][l][0],
@@ -140,36 +132,27 @@ static void test_paper_plan_links_robots_and_the_human_at_the_same_step(void **s
         if (!linked)
             fail_msg("step %d: no robot in the shrunk link region of the human at %d", l, q);
     }
-    arm_planner_destroy(p);
-    arm_policy_table_destroy(&t);
 }
 
 /* The step where ours falls back to the shifted previous plan (tests/planner/test_planner.c
  * test_infeasible_step_falls_back_to_the_shifted_previous_plan): without shifted-fallback
  * the robots brake at once. */
 static void test_without_shifted_fallback_the_robots_brake(void **st) {
-    (void)st;
-    arm_scenario_t s;
-    fx_load_scenario(&s, "env1_sparse");
-    arm_policy_table_t t;
-    assert_int_equal(fx_load_table(&t, &s), ARM_OK);
+    fx_planner_t *f = *st;
     for (int shifted = 1; shifted >= 0; shifted--) {
-        arm_planner_settings_t set;
-        arm_planner_default_settings(&set);
-        set.deterministic = true;
-        assert_int_equal(arm_planner_switch_set(&set, "shifted-fallback", shifted), ARM_OK);
-        arm_planner_t *p = NULL;
-        assert_int_equal(arm_planner_create(&p, &s, 2, &t, &set, NULL, 0), ARM_OK);
-        arm_team_state_t team = fx_start_state(&s, 2);
-        assert_int_equal(arm_planner_step(p, &team, &plan), ARM_OK);
+        fx_test_settings(&f->set);
+        assert_int_equal(arm_planner_switch_set(&f->set, "shifted-fallback", shifted), ARM_OK);
+        fx_planner_start(f, 2);
+        arm_team_state_t *team = &f->team;
+        assert_int_equal(arm_planner_step(f->p, team, &plan), ARM_OK);
         assert_true(solved(&plan));
-        team.step = 1;
-        team.utime = 1000000;
-        for (int i = 0; i < 2; i++) memcpy(team.robot_x[i], plan.x[i][1], sizeof team.robot_x[i]);
-        team.robot_x[0][0] += 2e-3;
-        team.robot_x[1][2] -= 1e-3;
-        team.human_cell = (arm_cell_t){ 6, 5 };
-        assert_int_equal(arm_planner_step(p, &team, &plan2), ARM_OK);
+        team->step = 1;
+        team->utime = 1000000;
+        for (int i = 0; i < 2; i++) memcpy(team->robot_x[i], plan.x[i][1], sizeof team->robot_x[i]);
+        team->robot_x[0][0] += 2e-3;
+        team->robot_x[1][2] -= 1e-3;
+        team->human_cell = (arm_cell_t){ 6, 5 };
+        assert_int_equal(arm_planner_step(f->p, team, &plan2), ARM_OK);
         assert_int_equal(plan2.status,
                          shifted ? ARM_PLAN_FALLBACK_SHIFTED : ARM_PLAN_FALLBACK_BRAKE);
         if (!shifted)
@@ -177,9 +160,8 @@ static void test_without_shifted_fallback_the_robots_brake(void **st) {
                 assert_true(fabs(plan2.x[i][plan2.horizon][1]) < 1e-6);
                 assert_true(fabs(plan2.x[i][plan2.horizon][3]) < 1e-6);
             }
-        arm_planner_destroy(p);
+        fx_planner_close(f);
     }
-    arm_policy_table_destroy(&t);
 }
 
 int main(void) {
@@ -188,8 +170,8 @@ int main(void) {
         cmocka_unit_test(test_paper_preset_turns_every_switch_off),
         cmocka_unit_test(test_each_switch_by_name),
         cmocka_unit_test(test_model_names_and_bad_values),
-        cmocka_unit_test(test_paper_plan_links_robots_and_the_human_at_the_same_step),
-        cmocka_unit_test(test_without_shifted_fallback_the_robots_brake),
+        FX_ENV1_TEST(test_paper_plan_links_robots_and_the_human_at_the_same_step),
+        FX_ENV1_TEST(test_without_shifted_fallback_the_robots_brake),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
