@@ -256,6 +256,38 @@ static bool common_side(const double a[2], const double b[2], double xmin, doubl
            (a[1] <= ymin + t && b[1] <= ymin + t) || (a[1] >= ymax - t && b[1] >= ymax - t);
 }
 
+/* A box's centre over one step: robot `robot`'s path (robot >= 0), else the point going
+ * from a to b at constant speed (a fixed point when a = b). */
+typedef struct mover {
+    int robot;
+    double a[2], b[2];
+} mover_t;
+
+/* The deepest overlap of robot i's centre over step l with the open box of half-widths
+ * (wx, wy) around c, at the CONT_SAMPLES - 1 interior instants: its depth (0 when clear)
+ * and, in *at, its time. */
+static double worst_between(const arm_plan_t *plan, int i, int l, double ts, mover_t c, double wx,
+                            double wy, double *at) {
+    double worst = 0, worst_t = 0;
+    for (int k = 1; k < CONT_SAMPLES; k++) {
+        double t = ts * k / CONT_SAMPLES, f = (double)k / CONT_SAMPLES, cx, cy;
+        if (c.robot >= 0) {
+            cx = path_at(plan, c.robot, l, 0, t);
+            cy = path_at(plan, c.robot, l, 1, t);
+        } else {
+            cx = c.a[0] + f * (c.b[0] - c.a[0]);
+            cy = c.a[1] + f * (c.b[1] - c.a[1]);
+        }
+        double d = box_depth(path_at(plan, i, l, 0, t), path_at(plan, i, l, 1, t), cx, cy, wx, wy);
+        if (d > worst) {
+            worst = d;
+            worst_t = t;
+        }
+    }
+    *at = worst_t;
+    return worst;
+}
+
 /* segs: the steps checked between the instants (0 none, plan->horizon all). */
 static void check_arena_obstacles(const arm_scenario_t *scn, const arm_team_state_t *team,
                                   const arm_plan_t *plan, int segs, arm_check_report_t *rep) {
@@ -320,16 +352,9 @@ static void check_arena_obstacles(const arm_scenario_t *scn, const arm_team_stat
             for (int r = 0; r < ARM_GRID; r++)
                 for (int c = 0; c < ARM_GRID; c++) {
                     if (!scn->obstacle[r][c]) continue;
-                    double worst = 0, worst_t = 0;
-                    for (int k = 1; k < CONT_SAMPLES; k++) {
-                        double t = ts * k / CONT_SAMPLES;
-                        double d = box_depth(path_at(plan, i, l, 0, t), path_at(plan, i, l, 1, t),
-                                             c + 0.5, r + 0.5, 0.5 + hs, 0.5 + hs);
-                        if (d > worst) {
-                            worst = d;
-                            worst_t = t;
-                        }
-                    }
+                    const mover_t cell = { -1, { c + 0.5, r + 0.5 }, { c + 0.5, r + 0.5 } };
+                    double worst_t,
+                        worst = worst_between(plan, i, l, ts, cell, 0.5 + hs, 0.5 + hs, &worst_t);
                     if (worst > ARM_CHECK_TOL)
                         violate(rep, ARM_CHECK_OBSTACLE, worst,
                                 "robot %d between steps %d and %d: body overlaps obstacle "
@@ -374,18 +399,9 @@ static void check_robot_robot(const arm_scenario_t *scn, const arm_team_state_t 
                 p1[a] = a1[a] - b1[a];
             }
             bool waive0 = !common_side(p0, p1, -s, s, -s, s);
+            const mover_t other = { .robot = j };
             for (int l = waive0 ? 1 : 0; l < plan->horizon && l < segs; l++) {
-                double worst = 0, worst_t = 0;
-                for (int k = 1; k < CONT_SAMPLES; k++) {
-                    double t = ts * k / CONT_SAMPLES;
-                    double d =
-                        box_depth(path_at(plan, i, l, 0, t), path_at(plan, i, l, 1, t),
-                                  path_at(plan, j, l, 0, t), path_at(plan, j, l, 1, t), s, s);
-                    if (d > worst) {
-                        worst = d;
-                        worst_t = t;
-                    }
-                }
+                double worst_t, worst = worst_between(plan, i, l, ts, other, s, s, &worst_t);
                 if (worst > ARM_CHECK_TOL)
                     violate(rep, ARM_CHECK_ROBOT_ROBOT, worst,
                             "robots %d and %d between steps %d and %d: bodies overlap at t = "
@@ -441,16 +457,8 @@ static void check_human_between(const arm_params_t *p, const arm_team_state_t *t
                                  fmax(ay, by) + wy))
                     continue;
             }
-            double worst = 0, worst_t = 0;
-            for (int k = 1; k < CONT_SAMPLES; k++) {
-                double t = ts * k / CONT_SAMPLES, f = (double)k / CONT_SAMPLES;
-                double d = box_depth(path_at(plan, i, l, 0, t), path_at(plan, i, l, 1, t),
-                                     ax + f * (bx - ax), ay + f * (by - ay), wx, wy);
-                if (d > worst) {
-                    worst = d;
-                    worst_t = t;
-                }
-            }
+            const mover_t human = { -1, { ax, ay }, { bx, by } };
+            double worst_t, worst = worst_between(plan, i, l, ts, human, wx, wy, &worst_t);
             if (worst > ARM_CHECK_TOL)
                 violate(rep, ARM_CHECK_HUMAN_SAFETY, worst,
                         "robot %d between steps %d and %d: body overlaps the predicted human "
