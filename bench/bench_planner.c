@@ -653,7 +653,12 @@ int main(int argc, char **argv) {
             break;
         case O_ROBOTS: {
             n_rob = 0;
-            char *list = (char *)c.arg; /* argv is writable */
+            /* a copy: strtok_r cuts what it reads, and the reference file's header prints argv */
+            char list[64];
+            if (snprintf(list, sizeof list, "%s", c.arg) >= (int)sizeof list) {
+                arm_cli_fail(&c, "expected at most 8 team sizes like 2,3, got '%s'", c.arg);
+                return 2;
+            }
             char *save = NULL;
             for (char *t = strtok_r(list, ",", &save); t; t = strtok_r(NULL, ",", &save)) {
                 if (n_rob >= 8) {
