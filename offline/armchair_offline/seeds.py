@@ -130,6 +130,19 @@ def _f(x, nd=3):
     return "-" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.{nd}f}"
 
 
+def _spread_cells(s):
+    """The seeds, mean, sd, min and max cells of a markdown row, from a spread() record."""
+    return f"{s['n']} | {_f(s['mean'])} | {_f(s['sd'])} | {_f(s['min'])} | {_f(s['max'])}"
+
+
+def _write_md(path, lines):
+    """Write the lines as a markdown file and return its text."""
+    md = "\n".join(lines) + "\n"
+    with open(path, "w") as f:
+        f.write(md)
+    return md
+
+
 # ---- reading runs --------------------------------------------------------------------------
 
 def seed_dir(out, k):
@@ -313,8 +326,7 @@ def write_table5(out, runs, ref, ref_dir, wanted=None, diffs=None, name="seeds")
             continue
         ci = (f"({_f(s['ref_ci_lo'], 2)}, {_f(s['ref_ci_hi'], 2)})"
               if s["ref_ci_lo"] is not None else "")
-        lines.append(f"| {s['title']} | {s['metric_title']} | {s['n']} | {_f(s['mean'])} | "
-                     f"{_f(s['sd'])} | {_f(s['min'])} | {_f(s['max'])} | "
+        lines.append(f"| {s['title']} | {s['metric_title']} | {_spread_cells(s)} | "
                      f"{_f(s['ref_mean'])} | {ci} |" +
                      (f" {_f(s['pooled_mean'])} | {_f(s['pooled_sd'])} |" if pool else ""))
     lines += ["", "The argmax of each policy in the same environments (means):", "",
@@ -322,13 +334,9 @@ def write_table5(out, runs, ref, ref_dir, wanted=None, diffs=None, name="seeds")
               "|---|---|---|---|---|---|---|---|"]
     for s in stats:
         if s["view"] == "argmax":
-            lines.append(f"| {s['title']} | {s['metric_title']} | {s['n']} | {_f(s['mean'])} "
-                         f"| {_f(s['sd'])} | {_f(s['min'])} | {_f(s['max'])} | "
+            lines.append(f"| {s['title']} | {s['metric_title']} | {_spread_cells(s)} | "
                          f"{_f(s['ref_mean'])} |")
-    md = "\n".join(lines) + "\n"
-    with open(os.path.join(out, f"{name}.md"), "w") as f:
-        f.write(md)
-    return md, stats
+    return _write_md(os.path.join(out, f"{name}.md"), lines), stats
 
 
 # ---- campaign over seeds -------------------------------------------------------------------
@@ -427,13 +435,9 @@ def write_campaign(out, per_seed, ref, ref_label, name="seeds"):
         for s in rows:
             ref_cell = (f"{_f(s['ref_mean'])} ({_f(s['ref_ci_lo'])}, {_f(s['ref_ci_hi'])})"
                         if s["ref_mean"] is not None else "")
-            lines.append(f"| {METHOD_TITLES[s['method']]} | {s['title']} | {s['n']} | "
-                         f"{_f(s['mean'])} | {_f(s['sd'])} | {_f(s['min'])} | {_f(s['max'])} "
+            lines.append(f"| {METHOD_TITLES[s['method']]} | {s['title']} | {_spread_cells(s)} "
                          f"| {ref_cell} |")
-    md = "\n".join(lines) + "\n"
-    with open(os.path.join(out, f"campaign-{name}.md"), "w") as f:
-        f.write(md)
-    return md, stats
+    return _write_md(os.path.join(out, f"campaign-{name}.md"), lines), stats
 
 
 # ---- commands ------------------------------------------------------------------------------
