@@ -9,6 +9,7 @@
 #define ARM_POLICY_TABLE_H
 
 #include "core/arm_common.h"
+#include "core/hash.h" /* arm_crc32, arm_fnv1a64: the table's checksums */
 #include "core/scenario.h"
 
 #define ARM_TABLE_VERSION      1
@@ -70,9 +71,5 @@ const char *arm_policy_table_default_path(const char *given, const char *name,
 void arm_policy_table_missing_hint(int rc, const char *given, const char *name,
                                    arm_policy_kind_t kind, const char *scenario_path, char *err,
                                    size_t errlen);
-
-/* CRC-32 (IEEE, zlib-compatible) and FNV-1a 64 used by the formats. */
-uint32_t arm_crc32(const uint8_t *buf, size_t len);
-uint64_t arm_fnv1a64(const uint8_t *buf, size_t len);
 
 #endif /* ARM_POLICY_TABLE_H */

@@ -4,7 +4,7 @@
  * and messages as armchair_offline/scenario.py. No allocation: files are streamed line by line.
  */
 #include "core/scenario.h"
-#include "core/policy_table.h"
+#include "core/hash.h"
 
 #include <errno.h>
 #include <math.h>

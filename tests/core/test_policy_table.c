@@ -447,17 +447,6 @@ static void test_row_not_summing_to_1_is_rejected(void **state) {
     free(b);
 }
 
-static void test_crc32_and_fnv1a64_known_vectors(void **state) {
-    const uint8_t *d = (const uint8_t *)"123456789";
-
-    (void)state;
-    assert_true(arm_crc32(d, 9) == 0xCBF43926u);
-    assert_true(arm_crc32(d, 0) == 0u);
-    assert_true(arm_fnv1a64(d, 0) == 0xcbf29ce484222325ULL);
-    assert_true(arm_fnv1a64((const uint8_t *)"a", 1) == 0xaf63dc4c8601ec8cULL);
-    assert_true(arm_fnv1a64((const uint8_t *)"foobar", 6) == 0x85944171f73967e8ULL);
-}
-
 /* Random corruptions with a fixed CRC: accepted or rejected with a message, never a
  * sanitizer report, never a leak (the sanitizer checks at exit). */
 static void test_corrupted_tables_never_crash(void **state) {
@@ -505,7 +494,6 @@ static void test_default_path_prefers_given_then_data_then_fixture(void **state)
 
 int main(void) {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_crc32_and_fnv1a64_known_vectors),
         cmocka_unit_test_setup_teardown(test_valid_table_loads_from_file_with_its_header, setup,
                                         teardown),
         cmocka_unit_test_setup_teardown(test_lookup_returns_the_row_of_mask_and_cell, setup,

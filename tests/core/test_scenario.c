@@ -15,7 +15,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "core/policy_table.h"
+#include "core/hash.h"
 #include "core/rng.h"
 #include "core/scenario.h"
 

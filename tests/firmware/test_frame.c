@@ -7,7 +7,7 @@
 #include <string.h>
 #include <cmocka.h>
 
-#include "core/policy_table.h"
+#include "core/hash.h"
 #include "core/rng.h"
 #include "firmware/frame.h"
 
