@@ -68,7 +68,7 @@ typedef struct bridge {
     int icount_shift;
     int corrupt_every, drop_every; /* frames to the MCU; 0: no fault */
     int plans_after;               /* >= 0: every PLAN frame after this many is corrupted */
-    int cut_after;                 /* > 0: after this many frames send half a frame and exit 3 */
+    int cut_after; /* > 0: after this many frames and a command, send half a frame and exit 3 */
     uint64_t fault_seed;
     int quiet;
     arm_ctrl_settings_t set;
@@ -87,6 +87,7 @@ typedef struct bridge {
     int64_t frames_out, corrupted, dropped, cmds, publish_errors, plans, states;
     bool have_stats;
     int64_t stats[ARM_PIL_STATS_N];
+    int64_t cmds_at_stats; /* cmds when stats arrived: the firmware sent them after those */
     arm_msg_auth_settings_t auth_set;
     arm_msg_auth_t auth; /* verifies PLAN / ROBOT_STATE, signs ROBOT_CMD */
     int64_t auth_refused, auth_log_ms;
@@ -118,7 +119,8 @@ static void usage(FILE *f) {
             "  --fault-corrupt-every N  flip one byte of every N-th frame to the MCU\n"
             "  --fault-drop-every N     lose one byte of every N-th frame to the MCU\n"
             "  --fault-plans-after N corrupt every PLAN frame after the first N (a stale plan)\n"
-            "  --fault-cut-after N   after N frames send half of the next and exit 3 (a crash)\n"
+            "  --fault-cut-after N   after N frames, once the firmware has answered, send half\n"
+            "                        of the next and exit 3 (a crash)\n"
             "  --fault-seed S        seed of the fault positions (default 1)\n"
             "  --key FILE            the mission's key (mode 0600): verify PLAN and the states\n"
             "                        before the UART, sign the commands (docs/SECURITY.md)\n"
@@ -267,7 +269,10 @@ static int send_frame(bridge_t *b, uint8_t type, const uint8_t *p, size_t n) {
     size_t w = arm_frame_encode(type, p, n, b->out, sizeof b->out);
     if (w == 0) return -1;
     b->frames_out++;
-    if (b->cut_after > 0 && b->frames_out > b->cut_after) {
+    /* the cut waits for a command: the firmware has answered this bridge (a loaded QEMU
+     * may not have taken the first frames yet), so a restart test can tell its counters
+     * ran on (scripts/test_suite_pil.sh) */
+    if (b->cut_after > 0 && b->frames_out > b->cut_after && b->cmds > 0) {
         (void)write_all(b->fd, b->out, w / 2);
         /* let QEMU take the half frame before the connection drops (it discards what it
          * has not passed to the UART when the peer goes): the socket drained, then 1 s */
@@ -330,6 +335,7 @@ static void on_end(void *user, bool ok) {
     } else if (b->type == ARM_FRAME_STATS &&
                arm_pil_stats_decode(b->in, b->in_len, b->stats) == ARM_PIL_STATS_BYTES) {
         b->have_stats = true;
+        b->cmds_at_stats = b->cmds;
         write_stats_file(b); /* every second (the CONFIG's answer): a killed bridge leaves
                               * counters at most a second old */
     }
@@ -465,12 +471,13 @@ static void write_stats_file(const bridge_t *b) {
     }
     fprintf(f,
             "{\"bridge\": {\"frames_out\": %lld, \"corrupted\": %lld, \"cut\": %lld, "
-            "\"plans\": %lld, \"states\": %lld, \"cmds\": %lld, \"publish_errors\": %lld, "
-            "\"rx_frames_ok\": %u, \"rx_crc_errors\": %u, \"rx_format_errors\": %u}",
+            "\"plans\": %lld, \"states\": %lld, \"cmds\": %lld, \"cmds_at_stats\": %lld, "
+            "\"publish_errors\": %lld, \"rx_frames_ok\": %u, \"rx_crc_errors\": %u, "
+            "\"rx_format_errors\": %u}",
             (long long)b->frames_out, (long long)b->corrupted, (long long)b->dropped,
             (long long)b->plans, (long long)b->states, (long long)b->cmds,
-            (long long)b->publish_errors, b->rx.stats.frames_ok, b->rx.stats.crc_errors,
-            b->rx.stats.format_errors);
+            (long long)b->cmds_at_stats, (long long)b->publish_errors, b->rx.stats.frames_ok,
+            b->rx.stats.crc_errors, b->rx.stats.format_errors);
     if (b->have_stats) {
         fprintf(f, ", \"firmware\": {");
         for (int i = 0; i < ARM_PIL_STATS_N; i++)

@@ -2,16 +2,17 @@
 # Test helper of the suite "pil" (a bridge restart): stands in for armchair-pil-bridge in
 # scripts/run_mission.sh (ARM_PIL_BRIDGE="scripts/pil_restart_bridge.sh N"). Starts QEMU
 # itself with the image (the --qemu ELF among the options) on a unix socket, runs the bridge
-# on that socket with the other options and --fault-cut-after N (it sends half a frame and
-# exits 3, as a crash would), then starts it again without the cut against the same running
-# firmware; SIGTERM is passed on; QEMU is stopped at the end.
+# on that socket with the other options and --fault-cut-after N (past N frames and the
+# firmware's first command it sends half a frame and exits 3, as a crash would), then starts
+# it again without the cut against the same running firmware; SIGTERM is passed on; QEMU is
+# stopped at the end.
 # usage: scripts/pil_restart_bridge.sh N BRIDGE-OPTIONS...
 set -uo pipefail
 SELF=$(readlink -f "$0")
 ARM_PROG=pil_restart_bridge
 . "$(dirname "$SELF")/lib_cli.sh"
 REPO=$(cd "$(dirname "$SELF")/.." && pwd)
-case "${1:-}" in -h|--help) sed -n '2,8p' "$SELF" | sed 's/^# \{0,1\}//'; exit 0 ;; esac
+case "${1:-}" in -h|--help) sed -n '2,9p' "$SELF" | sed 's/^# \{0,1\}//'; exit 0 ;; esac
 [ $# -ge 1 ] || arm_usage "usage: pil_restart_bridge.sh N BRIDGE-OPTIONS..."
 arm_int N "$1" 1 1000000; cut=$1; shift
 args=(); elf=""

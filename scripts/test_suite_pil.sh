@@ -110,13 +110,21 @@ restart_mission() {
   "$PY" - "$OUT/restart/pil_stats.json" <<'PYEOF'
 import json, sys
 f = json.load(open(sys.argv[1]))["firmware"]
-b = json.load(open(sys.argv[1]))["bridge"]
+b = json.load(open(sys.argv[1]))["bridge"]  # the second bridge's
 assert f["configs"] == 1, "the firmware was re-initialised: %r" % f
-assert b["cmds"] > 0 and f["cmds"] > b["cmds"], "no commands after the restart: %r" % f
+assert b["cmds"] > 0, "no commands through the second bridge: %r" % b
+# The firmware's counters may be a second old (its last STATS before the final one, which a
+# loaded QEMU can answer too late): compare them with what this bridge had carried when they
+# came. More means the same firmware answered the first bridge too (it cuts only after a
+# command) and its count ran on.
+assert f["cmds"] > b["cmds_at_stats"], \
+    "the firmware's commands not beyond the second bridge's: %r, %r" % (f, b)
 assert f["format_errors"] <= 1, "more than the half frame rejected: %r" % f
 print("note: after the restart: configs %d, format errors %d (the half frame, when QEMU "
-      "passed it on), %d states, %d commands (%d through the second bridge)"
-      % (f["configs"], f["format_errors"], f["states"], f["cmds"], b["cmds"]))
+      "passed it on), %d states, %d commands, %d of them then through the second bridge "
+      "(%d at its end)"
+      % (f["configs"], f["format_errors"], f["states"], f["cmds"], b["cmds_at_stats"],
+         b["cmds"]))
 PYEOF
 }
 check "bridge restart: resynchronised on the running firmware" restart_mission
