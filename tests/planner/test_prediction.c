@@ -3,6 +3,7 @@
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
+#include <stdlib.h>
 #include <string.h>
 #include <cmocka.h>
 
@@ -59,156 +60,144 @@ static int east_west(const arm_mdp_env_t *e, arm_cell_t c, uint32_t rem) {
     return c.c == 0 ? ARM_EAST : ARM_WEST;
 }
 
-static void test_follows_argmax_to_terminal_and_collects_on_the_way(void **st) {
-    (void)st;
+/* The tests' state (*st): the layout, a table over it (east_then_north's unless the test
+ * makes another) and a prediction. */
+typedef struct fixture {
     arm_mdp_env_t e;
-    layout(&e);
-    arm_policy_table_t t = make_table(&e, east_then_north);
+    arm_policy_table_t t;
     arm_prediction_t p;
-    arm_cell_t s = { 0, 0 };
-    assert_int_equal(arm_predict_human(&e, &t, s, 3u, 30, ARM_PRED_LOOP_STOP, &p), ARM_OK);
+} fixture_t;
+
+static int setup(void **st) {
+    fixture_t *f = calloc(1, sizeof *f);
+    if (f == NULL) return -1;
+    layout(&f->e);
+    f->t = make_table(&f->e, east_then_north);
+    *st = f;
+    return 0;
+}
+
+static int teardown(void **st) {
+    free(*st);
+    return 0;
+}
+#define FX_TEST(test) cmocka_unit_test_setup_teardown(test, setup, teardown)
+
+/* Algorithm 1 from cell (c, r) with the remaining set rem, N_max 30, loops stopped. */
+static const arm_prediction_t *predict(fixture_t *f, int c, int r, uint32_t rem) {
+    const arm_cell_t s = { c, r };
+    assert_int_equal(arm_predict_human(&f->e, &f->t, s, rem, 30, ARM_PRED_LOOP_STOP, &f->p),
+                     ARM_OK);
+    return &f->p;
+}
+
+static void test_follows_argmax_to_terminal_and_collects_on_the_way(void **st) {
+    fixture_t *f = *st;
+    const arm_prediction_t *p = predict(f, 0, 0, 3u);
     /* 6 moves east, 6 moves north, two collects. */
-    assert_int_equal(p.n, 14);
-    assert_true(p.reached_terminal);
-    assert_false(p.truncated);
-    assert_false(p.loop);
-    assert_int_equal(p.action[3], ARM_COLLECT); /* at (3,0) after 3 moves */
-    assert_int_equal(p.take_step[0], 4);
-    assert_true(arm_cell_eq(p.cell[3], p.cell[4]));
-    assert_int_equal(p.take_step[1], 4 + 3 + 3 + 1);
-    assert_int_equal(p.taken, 3u);
-    assert_int_equal(p.remaining[p.n], 0u);
-    assert_int_equal(p.cell[p.n].c, 6);
-    assert_int_equal(p.cell[p.n].r, 6);
+    assert_int_equal(p->n, 14);
+    assert_true(p->reached_terminal);
+    assert_false(p->truncated);
+    assert_false(p->loop);
+    assert_int_equal(p->action[3], ARM_COLLECT); /* at (3,0) after 3 moves */
+    assert_int_equal(p->take_step[0], 4);
+    assert_true(arm_cell_eq(p->cell[3], p->cell[4]));
+    assert_int_equal(p->take_step[1], 4 + 3 + 3 + 1);
+    assert_int_equal(p->taken, 3u);
+    assert_int_equal(p->remaining[p->n], 0u);
+    assert_int_equal(p->cell[p->n].c, 6);
+    assert_int_equal(p->cell[p->n].r, 6);
 }
 
 static void test_waypoints_are_cell_centres_and_clamp_beyond_the_end(void **st) {
-    (void)st;
-    arm_mdp_env_t e;
-    layout(&e);
-    arm_policy_table_t t = make_table(&e, east_then_north);
-    arm_prediction_t p;
-    arm_cell_t s = { 5, 5 };
-    assert_int_equal(arm_predict_human(&e, &t, s, 0u, 30, ARM_PRED_LOOP_STOP, &p), ARM_OK);
-    assert_int_equal(p.n, 2);
-    assert_true(fabs(p.xy[1][0] - 6.5) < 1e-12 && fabs(p.xy[1][1] - 5.5) < 1e-12);
-    const double *far = arm_prediction_xy(&p, 25);
+    fixture_t *f = *st;
+    const arm_prediction_t *p = predict(f, 5, 5, 0u);
+    assert_int_equal(p->n, 2);
+    assert_true(fabs(p->xy[1][0] - 6.5) < 1e-12 && fabs(p->xy[1][1] - 5.5) < 1e-12);
+    const double *far = arm_prediction_xy(p, 25);
     assert_true(fabs(far[0] - 6.5) < 1e-12 && fabs(far[1] - 6.5) < 1e-12);
 }
 
 static void test_ties_go_to_the_lowest_action(void **st) {
-    (void)st;
-    arm_mdp_env_t e;
-    layout(&e);
-    arm_policy_table_t t = make_table(&e, east_then_north);
+    fixture_t *f = *st;
     for (int i = 0; i < ARM_N_CELLS; i++)
         for (int k = 0; k < ARM_N_ACTIONS; k++) probs[0][i][k] = 0.2f;
-    arm_prediction_t p;
-    arm_cell_t s = { 0, 3 };
     /* Uniform rows: north (0) every time, up to the wall, then a blocked move: a loop. */
-    assert_int_equal(arm_predict_human(&e, &t, s, 0u, 30, ARM_PRED_LOOP_STOP, &p), ARM_OK);
-    for (int l = 0; l < p.n; l++) assert_int_equal(p.action[l], ARM_NORTH);
-    assert_int_equal(p.n, 3);
-    assert_int_equal(p.cell[3].r, 6);
+    const arm_prediction_t *p = predict(f, 0, 3, 0u);
+    for (int l = 0; l < p->n; l++) assert_int_equal(p->action[l], ARM_NORTH);
+    assert_int_equal(p->n, 3);
+    assert_int_equal(p->cell[3].r, 6);
 }
 
 static void test_blocked_move_is_a_loop_reported_and_stopped(void **st) {
-    (void)st;
-    arm_mdp_env_t e;
-    layout(&e);
-    arm_policy_table_t t = make_table(&e, east_then_north);
+    fixture_t *f = *st;
     for (int i = 0; i < ARM_N_CELLS; i++)
         for (int k = 0; k < ARM_N_ACTIONS; k++) probs[0][i][k] = 0.2f;
-    arm_prediction_t p;
-    arm_cell_t s = { 0, 5 };
-    assert_int_equal(arm_predict_human(&e, &t, s, 0u, 30, ARM_PRED_LOOP_STOP, &p), ARM_OK);
-    assert_true(p.loop);
-    assert_true(p.truncated);
-    assert_false(p.reached_terminal);
-    assert_int_equal(p.loop_start, 1);
-    assert_int_equal(p.n, 1);
+    const arm_prediction_t *p = predict(f, 0, 5, 0u);
+    assert_true(p->loop);
+    assert_true(p->truncated);
+    assert_false(p->reached_terminal);
+    assert_int_equal(p->loop_start, 1);
+    assert_int_equal(p->n, 1);
 }
 
 static void test_collect_on_nothing_loops_at_once(void **st) {
-    (void)st;
-    arm_mdp_env_t e;
-    layout(&e);
-    arm_policy_table_t t = make_table(&e, always_collect);
-    arm_prediction_t p;
-    arm_cell_t s = { 1, 1 };
-    assert_int_equal(arm_predict_human(&e, &t, s, 3u, 30, ARM_PRED_LOOP_STOP, &p), ARM_OK);
-    assert_int_equal(p.n, 0);
-    assert_true(p.loop);
-    assert_int_equal(p.loop_start, 0);
-    assert_int_equal(p.taken, 0u);
+    fixture_t *f = *st;
+    f->t = make_table(&f->e, always_collect);
+    const arm_prediction_t *p = predict(f, 1, 1, 3u);
+    assert_int_equal(p->n, 0);
+    assert_true(p->loop);
+    assert_int_equal(p->loop_start, 0);
+    assert_int_equal(p->taken, 0u);
 }
 
 static void test_two_cell_cycle_unrolls_to_n_max_when_asked(void **st) {
-    (void)st;
-    arm_mdp_env_t e;
-    layout(&e);
-    arm_policy_table_t t = make_table(&e, east_west);
-    arm_prediction_t p;
+    fixture_t *f = *st;
+    f->t = make_table(&f->e, east_west);
     arm_cell_t s = { 0, 4 };
-    assert_int_equal(arm_predict_human(&e, &t, s, 0u, 9, ARM_PRED_LOOP_UNROLL, &p), ARM_OK);
-    assert_int_equal(p.n, 9);
-    assert_true(p.loop);
-    assert_int_equal(p.loop_start, 0);
-    for (int l = 0; l <= 9; l++) assert_int_equal(p.cell[l].c, l % 2);
-    assert_int_equal(arm_predict_human(&e, &t, s, 0u, 9, ARM_PRED_LOOP_STOP, &p), ARM_OK);
-    assert_int_equal(p.n, 1);
+    assert_int_equal(arm_predict_human(&f->e, &f->t, s, 0u, 9, ARM_PRED_LOOP_UNROLL, &f->p),
+                     ARM_OK);
+    assert_int_equal(f->p.n, 9);
+    assert_true(f->p.loop);
+    assert_int_equal(f->p.loop_start, 0);
+    for (int l = 0; l <= 9; l++) assert_int_equal(f->p.cell[l].c, l % 2);
+    assert_int_equal(arm_predict_human(&f->e, &f->t, s, 0u, 9, ARM_PRED_LOOP_STOP, &f->p), ARM_OK);
+    assert_int_equal(f->p.n, 1);
 }
 
 static void test_truncates_at_n_max(void **st) {
-    (void)st;
-    arm_mdp_env_t e;
-    layout(&e);
-    arm_policy_table_t t = make_table(&e, east_then_north);
-    arm_prediction_t p;
+    fixture_t *f = *st;
     arm_cell_t s = { 0, 0 };
-    assert_int_equal(arm_predict_human(&e, &t, s, 0u, 5, ARM_PRED_LOOP_STOP, &p), ARM_OK);
-    assert_int_equal(p.n, 5);
-    assert_true(p.truncated);
-    assert_false(p.loop);
+    assert_int_equal(arm_predict_human(&f->e, &f->t, s, 0u, 5, ARM_PRED_LOOP_STOP, &f->p), ARM_OK);
+    assert_int_equal(f->p.n, 5);
+    assert_true(f->p.truncated);
+    assert_false(f->p.loop);
 }
 
 static void test_captured_target_is_not_collected(void **st) {
-    (void)st;
-    arm_mdp_env_t e;
-    layout(&e);
-    arm_policy_table_t t = make_table(&e, east_then_north);
-    arm_prediction_t p;
-    arm_cell_t s = { 0, 0 };
+    fixture_t *f = *st;
     /* Target 0 captured by a robot: the human walks past it. */
-    assert_int_equal(arm_predict_human(&e, &t, s, 2u, 30, ARM_PRED_LOOP_STOP, &p), ARM_OK);
-    assert_int_equal(p.take_step[0], 0);
-    assert_int_equal(p.taken, 2u);
-    assert_int_equal(p.n, 13);
+    const arm_prediction_t *p = predict(f, 0, 0, 2u);
+    assert_int_equal(p->take_step[0], 0);
+    assert_int_equal(p->taken, 2u);
+    assert_int_equal(p->n, 13);
 }
 
 static void test_start_on_terminal_predicts_nothing(void **st) {
-    (void)st;
-    arm_mdp_env_t e;
-    layout(&e);
-    arm_policy_table_t t = make_table(&e, east_then_north);
-    arm_prediction_t p;
-    assert_int_equal(arm_predict_human(&e, &t, e.terminal, 3u, 30, ARM_PRED_LOOP_STOP, &p), ARM_OK);
-    assert_int_equal(p.n, 0);
-    assert_true(p.reached_terminal);
+    fixture_t *f = *st;
+    const arm_prediction_t *p = predict(f, f->e.terminal.c, f->e.terminal.r, 3u);
+    assert_int_equal(p->n, 0);
+    assert_true(p->reached_terminal);
 }
 
 static void test_rejects_obstacle_start_and_mismatched_table(void **st) {
-    (void)st;
-    arm_mdp_env_t e;
-    layout(&e);
-    arm_policy_table_t t = make_table(&e, east_then_north);
-    arm_prediction_t p;
+    fixture_t *f = *st;
     arm_cell_t obst = { 2, 1 }, out = { 7, 0 }, ok = { 0, 0 };
-    assert_int_equal(arm_predict_human(&e, &t, obst, 0u, 30, 0, &p), ARM_ERR_INVALID);
-    assert_int_equal(arm_predict_human(&e, &t, out, 0u, 30, 0, &p), ARM_ERR_INVALID);
-    assert_int_equal(arm_predict_human(&e, &t, ok, 0u, 41, 0, &p), ARM_ERR_INVALID);
-    t.n_targets = 3;
-    assert_int_equal(arm_predict_human(&e, &t, ok, 0u, 30, 0, &p), ARM_ERR_INVALID);
+    assert_int_equal(arm_predict_human(&f->e, &f->t, obst, 0u, 30, 0, &f->p), ARM_ERR_INVALID);
+    assert_int_equal(arm_predict_human(&f->e, &f->t, out, 0u, 30, 0, &f->p), ARM_ERR_INVALID);
+    assert_int_equal(arm_predict_human(&f->e, &f->t, ok, 0u, 41, 0, &f->p), ARM_ERR_INVALID);
+    f->t.n_targets = 3;
+    assert_int_equal(arm_predict_human(&f->e, &f->t, ok, 0u, 30, 0, &f->p), ARM_ERR_INVALID);
 }
 
 /* A self-loop of the argmax (collect on an empty cell): SKIP_STAYS takes the most likely
@@ -218,11 +207,9 @@ static int collect_except_on_row_6(const arm_mdp_env_t *e, arm_cell_t c, uint32_
     return c.r == 6 ? ARM_EAST : ARM_COLLECT;
 }
 static void test_skip_stays_leaves_a_self_loop_by_the_most_likely_move(void **st) {
-    (void)st;
-    arm_mdp_env_t e;
-    layout(&e);
-    e.n_targets = 0;
-    arm_policy_table_t t = make_table(&e, collect_except_on_row_6);
+    fixture_t *f = *st;
+    f->e.n_targets = 0;
+    f->t = make_table(&f->e, collect_except_on_row_6);
     /* in every cell but row 6: collect 0.6, then north 0.2, others 0.1/3 */
     for (uint32_t m = 0; m < (1u << N_T); m++)
         for (int i = 0; i < ARM_N_CELLS; i++)
@@ -231,54 +218,53 @@ static void test_skip_stays_leaves_a_self_loop_by_the_most_likely_move(void **st
                 probs[m][i][ARM_NORTH] = 0.2f;
                 probs[m][i][ARM_SOUTH] = probs[m][i][ARM_WEST] = probs[m][i][ARM_EAST] = 0.2f / 3;
             }
-    t.n_targets = 0;
-    arm_prediction_t p;
+    f->t.n_targets = 0;
+    const arm_prediction_t *p = predict(f, 6, 0, 0u);
+    assert_true(p->loop); /* plain Algorithm 1: stuck at the start */
+    assert_int_equal(p->n, 0);
     arm_cell_t s = { 6, 0 };
-    assert_int_equal(arm_predict_human(&e, &t, s, 0u, 30, ARM_PRED_LOOP_STOP, &p), ARM_OK);
-    assert_true(p.loop); /* plain Algorithm 1: stuck at the start */
-    assert_int_equal(p.n, 0);
-    assert_int_equal(arm_predict_human(&e, &t, s, 0u, 30, ARM_PRED_LOOP_SKIP_STAYS, &p), ARM_OK);
-    assert_false(p.loop);
-    assert_true(p.reached_terminal);
-    assert_int_equal(p.n, 6); /* north x6 from (6,0) to F (6,6) */
-    for (int l = 0; l < p.n; l++) assert_int_equal(p.action[l], ARM_NORTH);
+    assert_int_equal(arm_predict_human(&f->e, &f->t, s, 0u, 30, ARM_PRED_LOOP_SKIP_STAYS, &f->p),
+                     ARM_OK);
+    assert_false(p->loop);
+    assert_true(p->reached_terminal);
+    assert_int_equal(p->n, 6); /* north x6 from (6,0) to F (6,6) */
+    for (int l = 0; l < p->n; l++) assert_int_equal(p->action[l], ARM_NORTH);
 }
 
 /* SKIP_STAYS keeps a real collect (it changes the remaining set) and still stops a longer
  * cycle. */
 static void test_skip_stays_keeps_collects_and_stops_cycles(void **st) {
-    (void)st;
-    arm_mdp_env_t e;
-    layout(&e);
-    arm_policy_table_t t = make_table(&e, east_then_north);
-    arm_prediction_t p, q;
+    fixture_t *f = *st;
+    const arm_prediction_t *p = predict(f, 0, 0, 3u);
+    arm_prediction_t q;
     arm_cell_t s = { 0, 0 };
-    assert_int_equal(arm_predict_human(&e, &t, s, 3u, 30, ARM_PRED_LOOP_STOP, &p), ARM_OK);
-    assert_int_equal(arm_predict_human(&e, &t, s, 3u, 30, ARM_PRED_LOOP_SKIP_STAYS, &q), ARM_OK);
-    assert_int_equal(q.n, p.n);
-    assert_int_equal(q.taken, p.taken);
+    assert_int_equal(arm_predict_human(&f->e, &f->t, s, 3u, 30, ARM_PRED_LOOP_SKIP_STAYS, &q),
+                     ARM_OK);
+    assert_int_equal(q.n, p->n);
+    assert_int_equal(q.taken, p->taken);
     assert_true(q.taken != 0);
-    arm_policy_table_t t2 = make_table(&e, east_west);
+    f->t = make_table(&f->e, east_west);
     arm_cell_t s2 = { 0, 3 };
-    assert_int_equal(arm_predict_human(&e, &t2, s2, 0u, 30, ARM_PRED_LOOP_SKIP_STAYS, &q), ARM_OK);
+    assert_int_equal(arm_predict_human(&f->e, &f->t, s2, 0u, 30, ARM_PRED_LOOP_SKIP_STAYS, &q),
+                     ARM_OK);
     assert_true(q.loop);
     assert_true(q.truncated);
 }
 
 int main(void) {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_skip_stays_leaves_a_self_loop_by_the_most_likely_move),
-        cmocka_unit_test(test_skip_stays_keeps_collects_and_stops_cycles),
-        cmocka_unit_test(test_follows_argmax_to_terminal_and_collects_on_the_way),
-        cmocka_unit_test(test_waypoints_are_cell_centres_and_clamp_beyond_the_end),
-        cmocka_unit_test(test_ties_go_to_the_lowest_action),
-        cmocka_unit_test(test_blocked_move_is_a_loop_reported_and_stopped),
-        cmocka_unit_test(test_collect_on_nothing_loops_at_once),
-        cmocka_unit_test(test_two_cell_cycle_unrolls_to_n_max_when_asked),
-        cmocka_unit_test(test_truncates_at_n_max),
-        cmocka_unit_test(test_captured_target_is_not_collected),
-        cmocka_unit_test(test_start_on_terminal_predicts_nothing),
-        cmocka_unit_test(test_rejects_obstacle_start_and_mismatched_table),
+        FX_TEST(test_skip_stays_leaves_a_self_loop_by_the_most_likely_move),
+        FX_TEST(test_skip_stays_keeps_collects_and_stops_cycles),
+        FX_TEST(test_follows_argmax_to_terminal_and_collects_on_the_way),
+        FX_TEST(test_waypoints_are_cell_centres_and_clamp_beyond_the_end),
+        FX_TEST(test_ties_go_to_the_lowest_action),
+        FX_TEST(test_blocked_move_is_a_loop_reported_and_stopped),
+        FX_TEST(test_collect_on_nothing_loops_at_once),
+        FX_TEST(test_two_cell_cycle_unrolls_to_n_max_when_asked),
+        FX_TEST(test_truncates_at_n_max),
+        FX_TEST(test_captured_target_is_not_collected),
+        FX_TEST(test_start_on_terminal_predicts_nothing),
+        FX_TEST(test_rejects_obstacle_start_and_mismatched_table),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
