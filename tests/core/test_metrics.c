@@ -31,17 +31,30 @@ static void make_scenario(arm_scenario_t *s) {
     s->n_robots = 2;
 }
 
+/* Metrics over the hand-made scenario for n robots, with the given settings. */
+static void init_metrics_with(arm_metrics_t *m, int n_robots, const arm_metrics_settings_t *set) {
+    arm_scenario_t s;
+    char err[ARM_ERRMSG_LEN];
+    make_scenario(&s);
+    assert_int_equal(arm_metrics_init(m, &s, n_robots, set, err, sizeof err), ARM_OK);
+}
+
 /* The geometric tests below score captures under the any-pass capture rule (a robot centre
  * in the cell is enough); the default allocated rule has tests of its own
  * (test_capture_needs_allocation and after). */
 static void init_metrics(arm_metrics_t *m, int n_robots) {
-    arm_scenario_t s;
     arm_metrics_settings_t set;
-    char err[ARM_ERRMSG_LEN];
-    make_scenario(&s);
     arm_metrics_default_settings(&set);
     set.capture_rule = ARM_CAPTURE_ANY_PASS;
-    assert_int_equal(arm_metrics_init(m, &s, n_robots, &set, err, sizeof err), ARM_OK);
+    init_metrics_with(m, n_robots, &set);
+}
+
+/* One sampling instant into ev (ARM_METRICS_MAX_EVENTS), which must succeed. */
+static void sample(arm_metrics_t *m, const double robot_xy[][2], const double human_xy[2],
+                   arm_cell_t human_cell, bool human_collects, arm_event_t *ev, int *n_ev) {
+    assert_int_equal(arm_metrics_sample(m, robot_xy, human_xy, human_cell, human_collects, ev,
+                                        ARM_METRICS_MAX_EVENTS, n_ev),
+                     ARM_OK);
 }
 
 static int count_type(const arm_event_t *ev, int n, arm_event_type_t t) {
@@ -61,19 +74,13 @@ static void test_touching_is_no_collision(void **state) {
     arm_metrics_substep(&m, x, human);
     x[1][0] = 1.5 - 1e-7; /* within tolerance */
     arm_metrics_substep(&m, x, human);
-    assert_int_equal(arm_metrics_sample(&m, x, human, m.target_cell[0], false, ev,
-                                        ARM_METRICS_MAX_EVENTS, &n_ev),
-                     ARM_OK);
+    sample(&m, x, human, m.target_cell[0], false, ev, &n_ev);
     assert_int_equal(count_type(ev, n_ev, ARM_EVENT_COLLISION), 0);
     x[1][0] = 1.49;
-    assert_int_equal(arm_metrics_sample(&m, x, human, m.target_cell[0], false, ev,
-                                        ARM_METRICS_MAX_EVENTS, &n_ev),
-                     ARM_OK);
+    sample(&m, x, human, m.target_cell[0], false, ev, &n_ev);
     assert_int_equal(count_type(ev, n_ev, ARM_EVENT_COLLISION), 1);
     x[1][1] = 4.6; /* separated along y */
-    assert_int_equal(arm_metrics_sample(&m, x, human, m.target_cell[0], false, ev,
-                                        ARM_METRICS_MAX_EVENTS, &n_ev),
-                     ARM_OK);
+    sample(&m, x, human, m.target_cell[0], false, ev, &n_ev);
     assert_int_equal(count_type(ev, n_ev, ARM_EVENT_COLLISION), 0);
 }
 
@@ -101,14 +108,10 @@ static void test_capture_on_cell_border(void **state) {
     init_metrics(&m, 1);
     double human[2] = { 0.5, 0.5 };
     double x[1][2] = { { 4.01, 2.0 } }; /* 1 cm outside target 0's cell */
-    assert_int_equal(arm_metrics_sample(&m, x, human, m.target_cell[0], false, ev,
-                                        ARM_METRICS_MAX_EVENTS, &n_ev),
-                     ARM_OK);
+    sample(&m, x, human, m.target_cell[0], false, ev, &n_ev);
     assert_int_equal(m.counts.targets_by_robots, 0);
     x[0][0] = 4.0 + 5e-7; /* on the corner, within tolerance */
-    assert_int_equal(arm_metrics_sample(&m, x, human, m.target_cell[0], false, ev,
-                                        ARM_METRICS_MAX_EVENTS, &n_ev),
-                     ARM_OK);
+    sample(&m, x, human, m.target_cell[0], false, ev, &n_ev);
     assert_int_equal(m.counts.targets_by_robots, 1);
     assert_int_equal(m.captured_step[0], 1);
 }
@@ -123,16 +126,12 @@ static void test_collision_once_per_interval(void **state) {
     double far[2][2] = { { 3.5, 0.5 }, { 3.5, 3.5 } };
     double close[2][2] = { { 3.5, 3.3 }, { 3.5, 3.5 } };
     /* instant 0: nothing */
-    assert_int_equal(arm_metrics_sample(&m, far, human, m.target_cell[0], false, ev,
-                                        ARM_METRICS_MAX_EVENTS, &n_ev),
-                     ARM_OK);
+    sample(&m, far, human, m.target_cell[0], false, ev, &n_ev);
     assert_int_equal(count_type(ev, n_ev, ARM_EVENT_COLLISION), 0);
     /* interval 0: overlapping at three substeps, apart at the instant */
     for (int j = 0; j < 3; j++) arm_metrics_substep(&m, close, human);
     arm_metrics_substep(&m, far, human);
-    assert_int_equal(arm_metrics_sample(&m, far, human, m.target_cell[0], false, ev,
-                                        ARM_METRICS_MAX_EVENTS, &n_ev),
-                     ARM_OK);
+    sample(&m, far, human, m.target_cell[0], false, ev, &n_ev);
     assert_int_equal(count_type(ev, n_ev, ARM_EVENT_COLLISION), 1);
     assert_int_equal(ev[0].agent_a, 0);
     assert_int_equal(ev[0].agent_b, 1);
@@ -142,9 +141,7 @@ static void test_collision_once_per_interval(void **state) {
     assert_int_equal(m.counts.collisions_sample, 0);
     /* interval 1: overlapping at a substep and at the instant: one pair, at_sample */
     arm_metrics_substep(&m, close, human);
-    assert_int_equal(arm_metrics_sample(&m, close, human, m.target_cell[0], false, ev,
-                                        ARM_METRICS_MAX_EVENTS, &n_ev),
-                     ARM_OK);
+    sample(&m, close, human, m.target_cell[0], false, ev, &n_ev);
     assert_int_equal(count_type(ev, n_ev, ARM_EVENT_COLLISION), 1);
     assert_true(ev[0].at_sample);
     assert_int_equal(m.counts.collisions_strict, 2);
@@ -162,9 +159,7 @@ static void test_collision_kinds(void **state) {
     double human[2] = { 0.5, 0.5 };
     /* robot 0 on the human, robot 1 into obstacle (2,1), robot 2 through the wall */
     double x[3][2] = { { 0.7, 0.6 }, { 2.0, 1.5 }, { 6.9, 4.5 } };
-    assert_int_equal(arm_metrics_sample(&m, x, human, m.target_cell[0], false, ev,
-                                        ARM_METRICS_MAX_EVENTS, &n_ev),
-                     ARM_OK);
+    sample(&m, x, human, m.target_cell[0], false, ev, &n_ev);
     assert_int_equal(count_type(ev, n_ev, ARM_EVENT_COLLISION), 3);
     assert_int_equal(m.counts.collisions_sample_by_kind[ARM_COLL_ROBOT_HUMAN], 1);
     assert_int_equal(m.counts.collisions_sample_by_kind[ARM_COLL_ROBOT_OBSTACLE], 1);
@@ -175,22 +170,17 @@ static void test_collision_kinds(void **state) {
     /* a robot touching an obstacle and the wall exactly is no collision */
     double y[3][2] = { { 1.75, 1.5 }, { 4.5, 3.75 }, { 6.75, 0.25 } };
     double h2[2] = { 0.5, 6.5 };
-    assert_int_equal(
-        arm_metrics_sample(&m, y, h2, m.target_cell[0], false, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
-        ARM_OK);
+    sample(&m, y, h2, m.target_cell[0], false, ev, &n_ev);
     assert_int_equal(count_type(ev, n_ev, ARM_EVENT_COLLISION), 0);
 }
 
 /* init_metrics with a chosen redundant-visit rule. */
 static void init_metrics_rule(arm_metrics_t *m, int n_robots, arm_redundant_rule_t rule) {
-    arm_scenario_t s;
     arm_metrics_settings_t set;
-    char err[ARM_ERRMSG_LEN];
-    make_scenario(&s);
     arm_metrics_default_settings(&set);
     set.redundant_rule = rule;
     set.capture_rule = ARM_CAPTURE_ANY_PASS;
-    assert_int_equal(arm_metrics_init(m, &s, n_robots, &set, err, sizeof err), ARM_OK);
+    init_metrics_with(m, n_robots, &set);
 }
 
 static void test_captures_and_redundant(void **state) {
@@ -204,8 +194,7 @@ static void test_captures_and_redundant(void **state) {
     assert_int_equal(arm_metrics_remaining(&m), 3u);
     /* robot 1 on the border of target 0's cell (x = 4.0) captures it; robot 0 elsewhere */
     double x[2][2] = { { 0.5, 3.5 }, { 4.0, 2.5 } };
-    assert_int_equal(arm_metrics_sample(&m, x, human, hc, false, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
-                     ARM_OK);
+    sample(&m, x, human, hc, false, ev, &n_ev);
     assert_int_equal(count_type(ev, n_ev, ARM_EVENT_TARGET_CAPTURED), 1);
     assert_int_equal(m.captured_by[0], 1);
     assert_int_equal(m.counts.targets_by_robots, 1);
@@ -215,23 +204,19 @@ static void test_captures_and_redundant(void **state) {
     const int alloc[2] = { 0, ARM_AGENT_NONE_TEST };
     arm_metrics_set_allocation(&m, alloc, 2);
     double y[2][2] = { { 3.5, 2.5 }, { 4.0, 2.5 } };
-    for (int t = 0; t < 3; t++)
-        assert_int_equal(
-            arm_metrics_sample(&m, y, human, hc, false, ev, ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
+    for (int t = 0; t < 3; t++) sample(&m, y, human, hc, false, ev, &n_ev);
     assert_int_equal(m.counts.redundant_visits, 1);
     /* the human collects on the captured target's cell: redundant once */
     double hp[2] = { 3.5, 2.5 };
     arm_cell_t tc = { 3, 2 };
     double z[2][2] = { { 0.5, 3.5 }, { 0.5, 5.5 } };
-    assert_int_equal(arm_metrics_sample(&m, z, hp, tc, true, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
-                     ARM_OK);
+    sample(&m, z, hp, tc, true, ev, &n_ev);
     assert_int_equal(n_ev, 1);
     assert_int_equal(ev[0].type, ARM_EVENT_REDUNDANT_VISIT);
     assert_int_equal(ev[0].agent_a, 2); /* the human */
     assert_int_equal(ev[0].agent_b, 1); /* captured by robot 1 */
     assert_int_equal(ev[0].target, 0);
-    assert_int_equal(arm_metrics_sample(&m, z, hp, tc, true, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
-                     ARM_OK);
+    sample(&m, z, hp, tc, true, ev, &n_ev);
     assert_int_equal(m.counts.redundant_visits, 2);
 }
 
@@ -250,19 +235,13 @@ static void test_pass_through_is_not_redundant(void **state) {
     for (int rule = ARM_REDUNDANT_ALLOCATED; rule <= ARM_REDUNDANT_ANY_PASS; rule++) {
         arm_metrics_t m;
         init_metrics_rule(&m, 2, (arm_redundant_rule_t)rule);
-        assert_int_equal(
-            arm_metrics_sample(&m, x0, human, hc, false, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
-            ARM_OK);
+        sample(&m, x0, human, hc, false, ev, &n_ev);
         assert_int_equal(m.captured_by[0], 1);
         /* robot 0 goes to target 1, robot 1 nothing */
         const int alloc[2] = { ARM_AGENT_NONE_TEST, 0 };
         arm_metrics_set_allocation(&m, alloc, 2);
-        assert_int_equal(
-            arm_metrics_sample(&m, x1, human, hc, false, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
-            ARM_OK);
-        assert_int_equal(
-            arm_metrics_sample(&m, x2, human, hc, false, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
-            ARM_OK);
+        sample(&m, x1, human, hc, false, ev, &n_ev);
+        sample(&m, x2, human, hc, false, ev, &n_ev);
         if (rule == ARM_REDUNDANT_ALLOCATED) {
             assert_int_equal(m.counts.redundant_visits, 0);
         } else {
@@ -284,15 +263,13 @@ static void test_allocation_decides(void **state) {
     arm_cell_t hc = { 5, 1 };
     /* the human collects target 1 at (5,1) at instant 0 */
     double away[3][2] = { { 0.5, 5.5 }, { 1.5, 5.5 }, { 2.5, 5.5 } };
-    assert_int_equal(arm_metrics_sample(&m, away, hp, hc, true, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
-                     ARM_OK);
+    sample(&m, away, hp, hc, true, ev, &n_ev);
     assert_int_equal(m.captured_by[1], 3);
     assert_int_equal(m.alloc[1], ARM_AGENT_NONE_TEST); /* no plan yet */
     /* robot 2 on target 1's cell: no plan, then a plan giving it to the human, to robot 0,
      * to nobody, and one of length 1 (target 1 left out): never redundant */
     double on[3][2] = { { 0.5, 5.5 }, { 1.5, 5.5 }, { 5.5, 1.5 } };
-    assert_int_equal(arm_metrics_sample(&m, on, hp, hc, false, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
-                     ARM_OK);
+    sample(&m, on, hp, hc, false, ev, &n_ev);
     const int to_human[2] = { ARM_AGENT_NONE_TEST, 3 };
     const int to_r0[2] = { ARM_AGENT_NONE_TEST, 0 };
     const int nobody[2] = { ARM_AGENT_NONE_TEST, ARM_AGENT_NONE_TEST };
@@ -300,19 +277,16 @@ static void test_allocation_decides(void **state) {
     const int *const seq[] = { to_human, to_r0, nobody };
     for (int q = 0; q < 3; q++) {
         arm_metrics_set_allocation(&m, seq[q], 2);
-        assert_int_equal(
-            arm_metrics_sample(&m, on, hp, hc, false, ev, ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
+        sample(&m, on, hp, hc, false, ev, &n_ev);
     }
     arm_metrics_set_allocation(&m, r2_short, 1);
     assert_int_equal(m.alloc[0], 2);
     assert_int_equal(m.alloc[1], ARM_AGENT_NONE_TEST);
-    assert_int_equal(arm_metrics_sample(&m, on, hp, hc, false, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
-                     ARM_OK);
+    sample(&m, on, hp, hc, false, ev, &n_ev);
     assert_int_equal(m.counts.redundant_visits, 0);
     /* the plan now sends robot 2 to target 1: redundant at the next instant, once */
     arm_metrics_set_allocation(&m, r2_short, 2);
-    assert_int_equal(arm_metrics_sample(&m, on, hp, hc, false, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
-                     ARM_OK);
+    sample(&m, on, hp, hc, false, ev, &n_ev);
     assert_int_equal(count_type(ev, n_ev, ARM_EVENT_REDUNDANT_VISIT), 1);
     for (int q = 0; q < n_ev; q++)
         if (ev[q].type == ARM_EVENT_REDUNDANT_VISIT) {
@@ -320,8 +294,7 @@ static void test_allocation_decides(void **state) {
             assert_int_equal(ev[q].agent_b, 3);
             assert_int_equal(ev[q].target, 1);
         }
-    assert_int_equal(arm_metrics_sample(&m, on, hp, hc, false, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
-                     ARM_OK);
+    sample(&m, on, hp, hc, false, ev, &n_ev);
     assert_int_equal(m.counts.redundant_visits, 1);
     /* clearing */
     arm_metrics_set_allocation(&m, NULL, 0);
@@ -344,8 +317,7 @@ static void test_human_first_and_lowest_robot(void **state) {
         init_metrics(&m, 3);
         const int alloc[2] = { 1, 2 };
         if (planned) arm_metrics_set_allocation(&m, alloc, 2);
-        assert_int_equal(arm_metrics_sample(&m, x, hp, hc, true, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
-                         ARM_OK);
+        sample(&m, x, hp, hc, true, ev, &n_ev);
         assert_int_equal(m.captured_by[1], 3);
         assert_int_equal(m.captured_by[0], 0);
         assert_int_equal(m.counts.targets_by_human, 1);
@@ -353,8 +325,7 @@ static void test_human_first_and_lowest_robot(void **state) {
         assert_int_equal(m.counts.redundant_visits, planned ? 2 : 0);
         assert_int_equal(arm_metrics_remaining(&m), 0u);
         /* the human collecting on an empty cell or on its own capture: nothing */
-        assert_int_equal(arm_metrics_sample(&m, x, hp, hc, true, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
-                         ARM_OK);
+        sample(&m, x, hp, hc, true, ev, &n_ev);
         assert_int_equal(m.counts.redundant_visits, planned ? 2 : 0);
         assert_int_equal(m.counts.targets_by_human, 1);
     }
@@ -370,14 +341,10 @@ static void test_disconnections(void **state) {
     arm_cell_t hc = { 0, 0 };
     double linked[2][2] = { { 3.5, 0.5 }, { 3.5, 3.5 } };
     double apart[2][2] = { { 0.5, 3.5 }, { 6.5, 6.5 } };
-    assert_int_equal(
-        arm_metrics_sample(&m, linked, human, hc, false, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
-        ARM_OK);
+    sample(&m, linked, human, hc, false, ev, &n_ev);
     assert_int_equal(m.counts.disconnections, 0);
-    assert_int_equal(
-        arm_metrics_sample(&m, apart, human, hc, false, ev, ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
-    assert_int_equal(
-        arm_metrics_sample(&m, apart, human, hc, false, ev, ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
+    sample(&m, apart, human, hc, false, ev, &n_ev);
+    sample(&m, apart, human, hc, false, ev, &n_ev);
     assert_int_equal(m.counts.disconnections, 2);
     assert_int_equal(ev[n_ev - 1].type, ARM_EVENT_DISCONNECTION);
     assert_int_equal(m.counts.instants, 3);
@@ -392,8 +359,7 @@ static void test_no_robots(void **state) {
     double hp[2] = { 3.5, 2.5 };
     arm_cell_t hc = { 3, 2 };
     arm_metrics_substep(&m, NULL, hp);
-    assert_int_equal(arm_metrics_sample(&m, NULL, hp, hc, true, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
-                     ARM_OK);
+    sample(&m, NULL, hp, hc, true, ev, &n_ev);
     assert_int_equal(n_ev, 1);
     assert_int_equal(ev[0].type, ARM_EVENT_TARGET_CAPTURED);
     assert_int_equal(ev[0].agent_a, 0); /* the human is agent n_robots = 0 */
@@ -446,13 +412,10 @@ static void test_settings(void **state) {
 
 /* init_metrics with the default settings (allocated capture and redundant rules). */
 static void init_metrics_default(arm_metrics_t *m, int n_robots) {
-    arm_scenario_t s;
     arm_metrics_settings_t set;
-    char err[ARM_ERRMSG_LEN];
-    make_scenario(&s);
     arm_metrics_default_settings(&set);
     assert_int_equal(set.capture_rule, ARM_CAPTURE_ALLOCATED);
-    assert_int_equal(arm_metrics_init(m, &s, n_robots, &set, err, sizeof err), ARM_OK);
+    init_metrics_with(m, n_robots, &set);
 }
 
 /* Default rule: a robot centre in a remaining target's cell captures it only while the
@@ -467,8 +430,7 @@ static void test_capture_needs_allocation(void **state) {
     double human[2] = { 0.5, 0.5 };
     arm_cell_t hc = { 0, 0 };
     double x[2][2] = { { 0.5, 5.5 }, { 3.5, 2.5 } }; /* robot 1 in target 0's cell */
-    assert_int_equal(arm_metrics_sample(&m, x, human, hc, false, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
-                     ARM_OK);
+    sample(&m, x, human, hc, false, ev, &n_ev);
     assert_int_equal(m.counts.targets_by_robots, 0); /* no plan yet */
     const int to_human[2] = { 2, ARM_AGENT_NONE_TEST };
     const int to_r0[2] = { 0, ARM_AGENT_NONE_TEST };
@@ -476,16 +438,14 @@ static void test_capture_needs_allocation(void **state) {
     const int *const seq[] = { to_human, to_r0, nobody };
     for (int q = 0; q < 3; q++) {
         arm_metrics_set_allocation(&m, seq[q], 2);
-        assert_int_equal(
-            arm_metrics_sample(&m, x, human, hc, false, ev, ARM_METRICS_MAX_EVENTS, &n_ev), ARM_OK);
+        sample(&m, x, human, hc, false, ev, &n_ev);
         assert_int_equal(count_type(ev, n_ev, ARM_EVENT_TARGET_CAPTURED), 0);
     }
     assert_int_equal(m.counts.targets_by_robots, 0);
     assert_int_equal(arm_metrics_remaining(&m), 3u);
     const int to_r1[2] = { 1, ARM_AGENT_NONE_TEST };
     arm_metrics_set_allocation(&m, to_r1, 2);
-    assert_int_equal(arm_metrics_sample(&m, x, human, hc, false, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
-                     ARM_OK);
+    sample(&m, x, human, hc, false, ev, &n_ev);
     assert_int_equal(count_type(ev, n_ev, ARM_EVENT_TARGET_CAPTURED), 1);
     assert_int_equal(m.captured_by[0], 1);
     assert_int_equal(arm_metrics_remaining(&m), 2u);
@@ -504,13 +464,11 @@ static void test_pass_leaves_human_target(void **state) {
     double human[2] = { 0.5, 0.5 };
     double x[1][2] = { { 3.5, 2.5 } };
     arm_cell_t hc = { 0, 0 };
-    assert_int_equal(arm_metrics_sample(&m, x, human, hc, false, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
-                     ARM_OK);
+    sample(&m, x, human, hc, false, ev, &n_ev);
     double hp[2] = { 3.5, 2.5 };
     arm_cell_t tc = { 3, 2 };
     double y[1][2] = { { 0.5, 4.5 } };
-    assert_int_equal(arm_metrics_sample(&m, y, hp, tc, true, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
-                     ARM_OK);
+    sample(&m, y, hp, tc, true, ev, &n_ev);
     assert_int_equal(m.captured_by[0], 1); /* the human (agent n_robots = 1) */
     assert_int_equal(m.counts.targets_by_human, 1);
     assert_int_equal(m.counts.targets_by_robots, 0);
@@ -531,24 +489,16 @@ static void test_both_redundant_rules_counted(void **state) {
     for (int rule = ARM_REDUNDANT_ALLOCATED; rule <= ARM_REDUNDANT_ANY_PASS; rule++) {
         arm_metrics_t m;
         init_metrics_rule(&m, 2, (arm_redundant_rule_t)rule);
-        assert_int_equal(
-            arm_metrics_sample(&m, x0, human, hc, false, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
-            ARM_OK);
+        sample(&m, x0, human, hc, false, ev, &n_ev);
         const int alloc[2] = { ARM_AGENT_NONE_TEST, 0 };
         arm_metrics_set_allocation(&m, alloc, 2);
-        for (int t = 0; t < 2; t++)
-            assert_int_equal(
-                arm_metrics_sample(&m, x1, human, hc, false, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
-                ARM_OK);
+        for (int t = 0; t < 2; t++) sample(&m, x1, human, hc, false, ev, &n_ev);
         assert_int_equal(m.counts.redundant_allocated, 0);
         assert_int_equal(m.counts.redundant_any_pass, 1);
         /* now the plan sends robot 0 to target 0: the allocated rule counts it too, once */
         const int alloc2[2] = { 0, 0 };
         arm_metrics_set_allocation(&m, alloc2, 2);
-        for (int t = 0; t < 2; t++)
-            assert_int_equal(
-                arm_metrics_sample(&m, x1, human, hc, false, ev, ARM_METRICS_MAX_EVENTS, &n_ev),
-                ARM_OK);
+        for (int t = 0; t < 2; t++) sample(&m, x1, human, hc, false, ev, &n_ev);
         assert_int_equal(m.counts.redundant_allocated, 1);
         assert_int_equal(m.counts.redundant_any_pass, 1);
         assert_int_equal(m.counts.redundant_visits, 1);
