@@ -6,7 +6,7 @@
  *                     [--human-table FILE] [--airl-table FILE]
  *                     [--redundant-rule allocated|any-pass] [--capture-rule allocated|any-pass]
  *                     [--model ours|paper] [--without SWITCH]... [--human-epsilon E]
- *                     [--quiet] [--help]
+ *                     [--robots N] [--work-bound|--no-work-bound] [--quiet] [--help]
  *
  * Mission i (0 <= i < N) uses seed BASE + i and mission id BASE + i; shard i/n runs the
  * missions whose index is i modulo n. Every mission runs in this process through the
@@ -43,6 +43,7 @@
 
 #include "core/atomic_file.h"
 #include "core/cli.h"
+#include "core/geometry.h"
 #include "core/policy_table.h"
 #include "core/scenario.h"
 #include "planner/planner.h"
@@ -66,12 +67,26 @@ typedef struct plan_stats {
 
 /* The statistics of the mission being run (NULL: not recording). */
 static plan_stats_t *g_plan_stats = NULL;
+/* --step-cpu: one line per plan (mission index, step, status, CPU ms, wall ms), or NULL. */
+static FILE *g_step_cpu = NULL;
+static long long g_mission_index = 0;
+
+static double thread_cpu_ms(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return 1e3 * (double)ts.tv_sec + 1e-6 * (double)ts.tv_nsec;
+}
 
 int __real_arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t *plan);
 int __wrap_arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t *plan);
 
 int __wrap_arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t *plan) {
+    double c0 = g_step_cpu ? thread_cpu_ms() : 0.0;
     int rc = __real_arm_planner_step(p, team, plan);
+    if (rc == ARM_OK && g_step_cpu)
+        fprintf(g_step_cpu, "%lld %d %d %.3f %.3f\n", g_mission_index, team->step,
+                (int)plan->status, thread_cpu_ms() - c0,
+                plan->predict_ms + plan->build_ms + plan->solve_ms);
     plan_stats_t *s = g_plan_stats;
     if (rc == ARM_OK && s) {
         s->n++;
@@ -107,6 +122,9 @@ typedef struct options {
     double human_epsilon;
     bool quiet;
     bool human_continuous, first_step_retry, no_sampled_retry; /* planner switches */
+    int work_bound;       /* -1 the planner's default, 0 --no-work-bound, 1 --work-bound */
+    int robots;           /* 0 the scenario's robots, else this many (--robots) */
+    const char *step_cpu; /* --step-cpu FILE, or NULL */
 } options_t;
 
 static void usage(FILE *f) {
@@ -140,11 +158,19 @@ static void usage(FILE *f) {
             "  --human-continuous  planner: paths clear of the predicted human's swept body too\n"
             "  --first-step-retry  planner: the first-step retry before the sampled one\n"
             "  --no-sampled-retry  planner: no sampled retry (fallbacks instead)\n"
+            "  --work-bound        planner: one deterministic work account per step, every\n"
+            "                      LP stopped at its limit (work_bound; docs/PLANNER.md)\n"
+            "  --no-work-bound     planner: without it (the session-5 behaviour)\n"
+            "  --robots N          N robots (1..%d): the scenario's starts, then the free cells\n"
+            "                      bench-planner adds (default: the scenario's robots)\n"
+            "  --step-cpu FILE     append one line per plan: mission index, step, plan status,\n"
+            "                      the step's CPU ms (arm_planner_step's thread) and wall ms\n"
             "  --quiet             no progress line\n"
             "  --help              this text\n"
             "output: DIR/<scenario>.<method>.shard-<i>-of-<n>.csv; a rerun skips the missions\n"
             "already there (same configuration only).\n"
-            "exit status: 0 done, 1 a mission or a write failed, 2 bad usage or input\n");
+            "exit status: 0 done, 1 a mission or a write failed, 2 bad usage or input\n",
+            ARM_MAX_ROBOTS);
 }
 
 static int parse_shard(const char *s, int *i, int *n) {
@@ -172,6 +198,7 @@ static int parse_options(int argc, char **argv, options_t *o) {
     o->seed = 1;
     o->shard = 0;
     o->n_shards = 1;
+    o->work_bound = -1;
     enum {
         O_QUIET = 256,
         O_SCENARIO,
@@ -189,7 +216,11 @@ static int parse_options(int argc, char **argv, options_t *o) {
         O_SHARD,
         O_HUMAN_CONTINUOUS,
         O_FIRST_STEP_RETRY,
-        O_NO_SAMPLED_RETRY
+        O_NO_SAMPLED_RETRY,
+        O_WORK_BOUND,
+        O_NO_WORK_BOUND,
+        O_ROBOTS,
+        O_STEP_CPU
     };
     static const struct option options[] = {
         { "quiet", no_argument, NULL, O_QUIET },
@@ -209,6 +240,10 @@ static int parse_options(int argc, char **argv, options_t *o) {
         { "human-continuous", no_argument, NULL, O_HUMAN_CONTINUOUS },
         { "first-step-retry", no_argument, NULL, O_FIRST_STEP_RETRY },
         { "no-sampled-retry", no_argument, NULL, O_NO_SAMPLED_RETRY },
+        { "work-bound", no_argument, NULL, O_WORK_BOUND },
+        { "no-work-bound", no_argument, NULL, O_NO_WORK_BOUND },
+        { "robots", required_argument, NULL, O_ROBOTS },
+        { "step-cpu", required_argument, NULL, O_STEP_CPU },
         { NULL, 0, NULL, 0 },
     };
     arm_cli_t c; /* core/cli.h */
@@ -223,6 +258,13 @@ static int parse_options(int argc, char **argv, options_t *o) {
         case O_HUMAN_CONTINUOUS: o->human_continuous = true; break;
         case O_FIRST_STEP_RETRY: o->first_step_retry = true; break;
         case O_NO_SAMPLED_RETRY: o->no_sampled_retry = true; break;
+        case O_WORK_BOUND: o->work_bound = 1; break;
+        case O_NO_WORK_BOUND: o->work_bound = 0; break;
+        case O_STEP_CPU: o->step_cpu = val; break;
+        case O_ROBOTS:
+            if (arm_cli_int_arg(&c, 1, ARM_MAX_ROBOTS, &v)) return -1;
+            o->robots = (int)v;
+            break;
         case O_SCENARIO: o->scenario = val; break;
         case O_HUMAN_TABLE: o->human_table = val; break;
         case O_AIRL_TABLE: o->airl_table = val; break;
@@ -531,6 +573,37 @@ static void progress_show(progress_t *p, long long ran, bool final) {
     fflush(stderr);
 }
 
+/* ---- more robots ------------------------------------------------------------------------ */
+
+/* n robots on s (--robots): the scenario's first n starts, then the free cells that
+ * bench-planner's robot_starts adds, in its order (not an obstacle, a target, the terminal
+ * or under the human's safety box at her start; one cell clear of every start so far).
+ * ARM_OK, or ARM_ERR_INVALID when the list runs out. */
+static int more_robots(arm_scenario_t *s, int n, char *err, size_t errlen) {
+    static const int extra[][2] = { { 0, 3 }, { 3, 6 }, { 6, 0 }, { 0, 6 }, { 5, 2 },
+                                    { 3, 3 }, { 1, 5 }, { 6, 2 }, { 5, 6 } };
+    int k = n < s->n_robots ? n : s->n_robots;
+    arm_box_t hb = arm_geom_human_safety_box(&s->params, arm_cell_x_m(s->human_start),
+                                             arm_cell_y_m(s->human_start));
+    for (size_t e = 0; k < n && e < sizeof extra / sizeof extra[0]; e++) {
+        arm_cell_t c = { extra[e][0], extra[e][1] };
+        if (arm_scenario_is_obstacle(s, c) || arm_scenario_target_at(s, c) >= 0 ||
+            arm_cell_eq(c, s->terminal) || arm_geom_box_interior(hb, c.c + 0.5, c.r + 0.5, 0))
+            continue;
+        bool clash = false;
+        for (int j = 0; j < k; j++)
+            if (abs(s->robot_start[j].c - c.c) < 1 && abs(s->robot_start[j].r - c.r) < 1)
+                clash = true;
+        if (!clash) s->robot_start[k++] = c;
+    }
+    if (k < n) {
+        snprintf(err, errlen, "--robots %d: only %d start cells on %s", n, k, s->name);
+        return ARM_ERR_INVALID;
+    }
+    s->n_robots = n;
+    return ARM_OK;
+}
+
 /* ---- main -------------------------------------------------------------------------------- */
 
 static volatile sig_atomic_t g_stop = 0;
@@ -594,6 +667,11 @@ int main(int argc, char **argv) {
             goto out;
         }
     }
+    if (o.robots > 0 && more_robots(&scn, o.robots, err, sizeof err) != ARM_OK) {
+        fprintf(stderr, "armchair-campaign: %s\n", err);
+        status = 2;
+        goto out;
+    }
     uint64_t h_scn = 0, h_pi = 0, h_hat = 0;
     if (file_hash(o.scenario, &h_scn) != ARM_OK || file_hash(tpi, &h_pi) != ARM_OK ||
         (that && file_hash(that, &h_hat) != ARM_OK)) {
@@ -609,6 +687,7 @@ int main(int argc, char **argv) {
     if (o.human_continuous) ms.planner.human_continuous = true;
     if (o.first_step_retry) ms.planner.first_step_retry = true;
     if (o.no_sampled_retry) ms.planner.sampled_retry = false;
+    if (o.work_bound >= 0) ms.planner.work_bound = o.work_bound != 0;
     ms.world.metrics.redundant_rule = o.redundant_rule;
     ms.world.metrics.capture_rule = o.capture_rule;
     ms.world.human_epsilon = o.human_epsilon;
@@ -647,7 +726,8 @@ int main(int argc, char **argv) {
                  "horizon_max=%d det_max_nodes=%d det_max_iterations=%d mip_gap=%g "
                  "abs_gap=%g margin_m=%g redundant_rule=%s tol_m=%g capture_rule=%s "
                  "model=%s switches=%s human_epsilon=%g human_continuous=%d "
-                 "first_step_retry=%d sampled_retry=%d det_max_work=%g",
+                 "first_step_retry=%d sampled_retry=%d det_max_work=%g work_bound=%d "
+                 "robots=%d",
                  scn.name, h_scn, arm_method_name(o.method), o.seed, o.shard, o.n_shards, h_pi,
                  h_hat, w->substeps > 0 ? w->substeps : scn.params.substeps,
                  w->max_steps > 0 ? w->max_steps : scn.params.max_steps, p->horizon_max,
@@ -655,7 +735,7 @@ int main(int argc, char **argv) {
                  arm_metrics_redundant_rule_name(w->metrics.redundant_rule), w->metrics.tol_m,
                  arm_metrics_capture_rule_name(w->metrics.capture_rule), model_label, switches,
                  w->human_epsilon, p->human_continuous, p->first_step_retry, p->sampled_retry,
-                 p->det_max_work);
+                 p->det_max_work, p->work_bound, scn.n_robots);
     }
 
     if (mkdir_p(o.out) != 0) {
@@ -750,6 +830,15 @@ int main(int argc, char **argv) {
     sa.sa_handler = on_alarm;
     sigaction(SIGALRM, &sa, NULL);
 
+    if (o.step_cpu) {
+        g_step_cpu = fopen(o.step_cpu, "a");
+        if (!g_step_cpu) {
+            fprintf(stderr, "armchair-campaign: --step-cpu %s: cannot open: %s\n", o.step_cpu,
+                    strerror(errno));
+            status = 2;
+            goto out;
+        }
+    }
     long long ran = 0;
     double cpu0 = now_s(CLOCK_PROCESS_CPUTIME_ID), wall0 = now_s(CLOCK_MONOTONIC);
     progress_show(&pg, 0, false);
@@ -762,6 +851,7 @@ int main(int argc, char **argv) {
         memset(&ps, 0, sizeof ps);
         double w0 = now_s(CLOCK_MONOTONIC), c0 = now_s(CLOCK_PROCESS_CPUTIME_ID);
         g_plan_stats = &ps;
+        g_mission_index = i;
         rc = arm_mission_run(&mission, seed, (int64_t)seed, NULL, &res, err, sizeof err);
         g_plan_stats = NULL;
         double wall_ms = 1e3 * (now_s(CLOCK_MONOTONIC) - w0);
@@ -810,6 +900,10 @@ int main(int argc, char **argv) {
         status = 1;
     }
 out:
+    if (g_step_cpu && fclose(g_step_cpu) != 0 && status == 0) {
+        fprintf(stderr, "armchair-campaign: --step-cpu %s: close failed\n", o.step_cpu);
+        status = 1;
+    }
     free(done);
     if (out && fclose(out) != 0 && status == 0) {
         fprintf(stderr, "armchair-campaign: %s: close failed\n", path_out);
