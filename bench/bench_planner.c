@@ -542,7 +542,8 @@ int main(int argc, char **argv) {
         O_NO_REFERENCE,
         O_WRITE_REFERENCE,
         O_REFERENCE_WORK,
-        O_WORK_BOUND
+        O_WORK_BOUND,
+        O_NO_WORK_BOUND
     };
     static const struct option options[] = {
         { "missions", required_argument, NULL, O_MISSIONS },
@@ -569,12 +570,14 @@ int main(int argc, char **argv) {
         { "write-reference", required_argument, NULL, O_WRITE_REFERENCE },
         { "reference-work", required_argument, NULL, O_REFERENCE_WORK },
         { "work-bound", no_argument, NULL, O_WORK_BOUND },
+        { "no-work-bound", no_argument, NULL, O_NO_WORK_BOUND },
         { NULL, 0, NULL, 0 },
     };
     const char *usage_text =
         "usage: bench-planner [--missions M] [--seed S] [--robots 2,3] "
         "[--time-limit-ms T] [--deterministic] [--no-warm-start] [--no-rollout] "
-        "[--no-continuous] [--human-continuous] [--det-max-work W] [--work-bound] "
+        "[--no-continuous] [--human-continuous] [--det-max-work W] [--work-bound | "
+        "--no-work-bound] "
         "[--degree] [--branching 0..4] [--backtracking 0..3] [--stall-nodes N] [--mip-gap G] "
         "[--max-steps N] [--scenario PATH]... [--verbose] [--glpk-verbose] "
         "[--reference FILE | --no-reference] [--write-reference FILE [--reference-work W]] "
@@ -585,7 +588,8 @@ int main(int argc, char **argv) {
         "  --write-reference FILE  write that sample (mission 0, steps 0, 4, 8 of each family)\n"
         "                          with deterministic solves of W row-iterations (default 2e8)\n"
         "  --work-bound            planner setting work_bound (issue 13 item 3: one work\n"
-        "                          account per step, every LP and the branching bounded)\n";
+        "                          account per step, every LP and the branching bounded)\n"
+        "  --no-work-bound         without it\n";
     arm_cli_t c; /* core/cli.h */
     arm_cli_init(&c, "bench-planner", argc, argv, options, "", false);
     for (int id; (id = arm_cli_next(&c)) != ARM_CLI_END;) {
@@ -618,6 +622,7 @@ int main(int argc, char **argv) {
             break;
         case O_NO_REFERENCE: ref_path = NULL; break;
         case O_WORK_BOUND: set.work_bound = true; break;
+        case O_NO_WORK_BOUND: set.work_bound = false; break;
         case O_WRITE_REFERENCE: write_ref = c.arg; break;
         case O_REFERENCE_WORK:
             if (arm_cli_real_arg(&c, 1e4, 1e12, &ref_work)) return 2;
@@ -698,8 +703,9 @@ int main(int argc, char **argv) {
         ref_path = NULL;
     }
     if (ref_path && ref_load(ref_path) != 0) return 1;
-    printf("bench-planner: %d missions per family, seed %llu, time limit %d ms%s\n", missions,
-           (unsigned long long)seed, set.time_limit_ms, set.deterministic ? ", deterministic" : "");
+    printf("bench-planner: %d missions per family, seed %llu, time limit %d ms%s%s\n", missions,
+           (unsigned long long)seed, set.time_limit_ms, set.deterministic ? ", deterministic" : "",
+           set.work_bound ? ", work bound" : ", no work bound");
     for (int k = 0; k < n_scn; k++) {
         arm_scenario_t s;
         if (arm_scenario_load(&s, scns[k], err, sizeof err) != ARM_OK) {
