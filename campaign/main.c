@@ -125,6 +125,7 @@ typedef struct options {
     int work_bound;       /* -1 the planner's default, 0 --no-work-bound, 1 --work-bound */
     int robots;           /* 0 the scenario's robots, else this many (--robots) */
     const char *step_cpu; /* --step-cpu FILE, or NULL */
+    double det_max_work;  /* --det-max-work W, or -1: the planner's default */
 } options_t;
 
 static void usage(FILE *f) {
@@ -161,6 +162,8 @@ static void usage(FILE *f) {
             "  --work-bound        planner: one deterministic work account per step, every\n"
             "                      LP stopped at its limit (work_bound; docs/PLANNER.md)\n"
             "  --no-work-bound     planner: without it (the session-5 behaviour)\n"
+            "  --det-max-work W    planner: the deterministic work of a step, simplex\n"
+            "                      iterations x rows, 0 = off (default 5e6)\n"
             "  --robots N          N robots (1..%d): the scenario's starts, then the free cells\n"
             "                      bench-planner adds (default: the scenario's robots)\n"
             "  --step-cpu FILE     append one line per plan: mission index, step, plan status,\n"
@@ -199,6 +202,7 @@ static int parse_options(int argc, char **argv, options_t *o) {
     o->shard = 0;
     o->n_shards = 1;
     o->work_bound = -1;
+    o->det_max_work = -1;
     enum {
         O_QUIET = 256,
         O_SCENARIO,
@@ -220,7 +224,8 @@ static int parse_options(int argc, char **argv, options_t *o) {
         O_WORK_BOUND,
         O_NO_WORK_BOUND,
         O_ROBOTS,
-        O_STEP_CPU
+        O_STEP_CPU,
+        O_DET_MAX_WORK
     };
     static const struct option options[] = {
         { "quiet", no_argument, NULL, O_QUIET },
@@ -244,6 +249,7 @@ static int parse_options(int argc, char **argv, options_t *o) {
         { "no-work-bound", no_argument, NULL, O_NO_WORK_BOUND },
         { "robots", required_argument, NULL, O_ROBOTS },
         { "step-cpu", required_argument, NULL, O_STEP_CPU },
+        { "det-max-work", required_argument, NULL, O_DET_MAX_WORK },
         { NULL, 0, NULL, 0 },
     };
     arm_cli_t c; /* core/cli.h */
@@ -261,6 +267,9 @@ static int parse_options(int argc, char **argv, options_t *o) {
         case O_WORK_BOUND: o->work_bound = 1; break;
         case O_NO_WORK_BOUND: o->work_bound = 0; break;
         case O_STEP_CPU: o->step_cpu = val; break;
+        case O_DET_MAX_WORK:
+            if (arm_cli_real_arg(&c, 0.0, 1e12, &o->det_max_work)) return -1;
+            break;
         case O_ROBOTS:
             if (arm_cli_int_arg(&c, 1, ARM_MAX_ROBOTS, &v)) return -1;
             o->robots = (int)v;
@@ -688,6 +697,7 @@ int main(int argc, char **argv) {
     if (o.first_step_retry) ms.planner.first_step_retry = true;
     if (o.no_sampled_retry) ms.planner.sampled_retry = false;
     if (o.work_bound >= 0) ms.planner.work_bound = o.work_bound != 0;
+    if (o.det_max_work >= 0) ms.planner.det_max_work = o.det_max_work;
     ms.world.metrics.redundant_rule = o.redundant_rule;
     ms.world.metrics.capture_rule = o.capture_rule;
     ms.world.human_epsilon = o.human_epsilon;
