@@ -163,7 +163,7 @@ static void usage(FILE *f) {
             "                      LP stopped at its limit (work_bound; docs/PLANNER.md)\n"
             "  --no-work-bound     planner: without it (the session-5 behaviour)\n"
             "  --det-max-work W    planner: the deterministic work of a step, simplex\n"
-            "                      iterations x rows, 0 = off (default 5e6)\n"
+            "                      iterations x rows, 0 = off (default 1e7)\n"
             "  --robots N          N robots (1..%d): the scenario's starts, then the free cells\n"
             "                      bench-planner adds (default: the scenario's robots)\n"
             "  --step-cpu FILE     append one line per plan: mission index, step, plan status,\n"

@@ -103,8 +103,8 @@ void arm_planner_default_settings(arm_planner_settings_t *s) {
     s->sampled_check = true;
     s->exact_first_segment = true;
     s->recover_check = true;
-    s->det_max_work = 5e6;
-    s->work_bound = false;
+    s->det_max_work = 1e7; /* docs/PLANNER.md "The work bound by default (session 6)" */
+    s->work_bound = true;
 }
 
 int arm_planner_validate_settings(const arm_planner_settings_t *s, char *err, size_t errlen) {

@@ -212,14 +212,18 @@ typedef struct arm_planner_settings {
      * each solve gets at most what is left divided by its row count (at least 100, at
      * most det_max_iterations). A machine-independent proxy of the LP work (an iteration
      * costs about its rows' worth). 0 = off (det_max_iterations per solve as before).
-     * Default 5e6 (docs/PLANNER.md "Bounded deterministic mode"). */
+     * Default 1e7 (session 6; 5e6 before: with work_bound it made 6 of 200 env1 missions
+     * brake, docs/PLANNER.md "The work bound by default (session 6)"). */
     double det_max_work;
     /* Issue 13 item 3 (docs/PLANNER.md "Bounded deterministic mode (item 3, session 5)"):
      * det_max_work becomes one account for every solve of a step (main, retries, rollout
      * windows, the repair LPs; the braking MILP a reserve of a quarter), every LP the
      * planner starts stops at the exact iteration limit of what is left, and the branching
      * is ours (milp.h): bounded by the work left (deterministic) or by the deadline (wall
-     * clock). Default false (the behaviour the session-5 campaign measured). */
+     * clock). Default true since session 6 (campaign rows equal to those without it on
+     * 200 + 200 missions but 2 of env1, every step bounded; docs/PLANNER.md "The work
+     * bound by default (session 6)"); false with det_max_work 5e6 is the session-5
+     * planner (armchair-campaign / bench-planner --no-work-bound --det-max-work 5e6). */
     bool work_bound;
 } arm_planner_settings_t;
 

@@ -182,6 +182,40 @@ static void test_without_shifted_fallback_the_robots_brake(void **st) {
     arm_policy_table_destroy(&t);
 }
 
+/* The work bound is on by default (session 6, docs/PLANNER.md "The work bound by default"):
+ * with an account of one row-iteration a deterministic step starts no LP (the root LP,
+ * the rollout, the retries and the braking MILP all draw on it), so it proves nothing and
+ * answers with a safe fallback; the same step without the bound gives every solve 100
+ * iterations at least. Same input, same plan. */
+static void test_defaults_bound_the_deterministic_work(void **st) {
+    (void)st;
+    arm_planner_settings_t set;
+    arm_planner_default_settings(&set);
+    assert_true(set.work_bound);
+    assert_true(set.det_max_work == 1e7);
+    arm_scenario_t s;
+    fx_load_scenario(&s, "env1_sparse");
+    arm_policy_table_t t;
+    assert_int_equal(fx_load_table(&t, &s), ARM_OK);
+    set.deterministic = true;
+    set.det_max_work = 1;
+    arm_team_state_t team = fx_start_state(&s, 2);
+    arm_planner_t *p = NULL, *q = NULL;
+    assert_int_equal(arm_planner_create(&p, &s, 2, &t, &set, NULL, 0), ARM_OK);
+    assert_int_equal(arm_planner_create(&q, &s, 2, &t, &set, NULL, 0), ARM_OK);
+    assert_int_equal(arm_planner_step(p, &team, &plan), ARM_OK);
+    assert_int_equal(arm_planner_step(q, &team, &plan2), ARM_OK);
+    assert_false(solved(&plan));
+    assert_int_equal(plan.nodes, 0);
+    arm_check_report_t rep;
+    assert_int_equal(arm_check_plan_safety(&s, &team, &plan, &rep), ARM_OK);
+    assert_int_equal(plan.status, plan2.status);
+    assert_memory_equal(plan.x, plan2.x, sizeof plan.x);
+    arm_planner_destroy(p);
+    arm_planner_destroy(q);
+    arm_policy_table_destroy(&t);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_defaults_are_ours),
@@ -190,6 +224,7 @@ int main(void) {
         cmocka_unit_test(test_model_names_and_bad_values),
         cmocka_unit_test(test_paper_plan_links_robots_and_the_human_at_the_same_step),
         cmocka_unit_test(test_without_shifted_fallback_the_robots_brake),
+        cmocka_unit_test(test_defaults_bound_the_deterministic_work),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
