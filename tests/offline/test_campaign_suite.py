@@ -66,11 +66,21 @@ def test_a_resume_with_another_model_is_refused(suite_dir):
 def test_bad_options_are_named(tmp_path):
     for args, word in ((["--model", "both"], "--model"), (["--without", "x"], "--without"),
                        (["--human-epsilon", "1.5"], "--human-epsilon"),
-                       (["--capture-rule", "all"], "--capture-rule")):
+                       (["--capture-rule", "all"], "--capture-rule"),
+                       (["--robots", "12"], "--robots"), (["--det-max-work", "-1"], "--det-max-work")):
         r = subprocess.run([BIN, "--scenario", os.path.join(REPO, "scenarios", "env1_sparse.scn"),
                             "--method", "armchair", "--out", str(tmp_path), *args], cwd=REPO,
                            capture_output=True, text=True)
         assert r.returncode == 2 and word in r.stderr
+
+
+def test_robots_and_work_bound_are_in_the_config(tmp_path):
+    campaign(tmp_path, "armchair", "--robots", "1", "--no-work-bound", missions=1)
+    f = [x for x in os.listdir(tmp_path) if x.endswith(".csv")][0]
+    with open(tmp_path / f) as fh:
+        config = [l for l in fh if l.startswith("# config ")][0]
+    assert " work_bound=0 " in config and config.rstrip().endswith(" robots=1")
+    assert len(rows(tmp_path)) == 1
 
 
 def test_suite_tables(suite_dir):
