@@ -86,6 +86,9 @@ def steps(paths):
                     v.append(float(t[3]))
         v = np.array(v)
         st = np.array(st)
+        if not len(v):
+            print(f"| {p} | 0 | | | | | | | |")
+            continue
         print(f"| {p} | {len(v)} | {np.median(v):.1f} | {np.percentile(v, 95):.1f} | "
               f"{np.percentile(v, 99):.1f} | {v.max():.1f} | {int((v > 300).sum())} | "
               f"{int((v > 1000).sum())} | {int((st == 3).sum())} |")

@@ -891,6 +891,7 @@ int main(int argc, char **argv) {
             break;
         }
         ran++;
+        if (g_step_cpu) fflush(g_step_cpu); /* a mission's lines whole, for a reader meanwhile */
         progress_show(&pg, ran, false);
     }
     double wall = now_s(CLOCK_MONOTONIC) - wall0, cpu = now_s(CLOCK_PROCESS_CPUTIME_ID) - cpu0;
