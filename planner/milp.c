@@ -477,8 +477,8 @@ static void add_box_disjunction_hb(arm_milp_t *m, int i, int j, int l, arm_box_t
     d.l = l;
     double sig = soft_max > 0 ? soft_max : 0.0;
     /* terminal_room: an obstacle's box at the last step holds r(N) + v(N) T/2 too */
-    const bool term = m->opts.terminal_room && m->opts.continuous && !m->opts.stop_at_end &&
-                      j < 0 && hb == NULL && l == m->pb.horizon;
+    const bool term =
+        m->opts.terminal_room && !m->opts.stop_at_end && j < 0 && hb == NULL && l == m->pb.horizon;
     double Ms[4][4];
     bool need[4][4];
     int passes[4], n_pass = 0;
@@ -1060,25 +1060,26 @@ static void build_arena_between(arm_milp_t *m, const arm_milp_problem_t *pb,
                     }
                 }
             }
-    /* terminal_room: P1 of a segment after the horizon, r(N) + v(N) T/2, in the arena too */
-    const int n_arena_p1 = N + (o->terminal_room && !o->stop_at_end ? 1 : 0);
-    if (hull)
-        for (int i = 0; i < n; i++)
-            for (int l = 1; l < n_arena_p1 && !pb->frozen[i] &&
-                            (o->continuous_steps <= 0 || l < o->continuous_steps);
-                 l++)
-                for (int a = 0; a < 2; a++) {
-                    double amin = a == 0 ? arena.xmin : arena.ymin,
-                           amax = a == 0 ? arena.xmax : arena.ymax;
-                    double lo = m->plo[i][l][a] + T / 2 * m->vlo[i][l][a];
-                    double hi = m->phi[i][l][a] + T / 2 * m->vhi[i][l][a];
-                    bool nlo = lo<amin - MILP_EPS, nhi = hi> amax + MILP_EPS;
-                    if (!nlo && !nhi) continue;
-                    row_begin(m);
-                    row_add(m, m->col_r[i][l][a], 1.0);
-                    row_add(m, m->col_v[i][l][a], T / 2);
-                    row_end(m, nlo ? amin : -INFINITY, nhi ? amax : INFINITY);
-                }
+    /* terminal_room: P1 of a segment after the horizon, r(N) + v(N) T/2, in the arena too
+     * (whatever the model between the instants: the sampled and first-step retries too) */
+    const bool term = o->terminal_room && !o->stop_at_end;
+    for (int i = 0; i < n; i++)
+        for (int l = 1; l <= N && !pb->frozen[i]; l++) {
+            bool inner = hull && l < N && (o->continuous_steps <= 0 || l < o->continuous_steps);
+            if (!inner && !(term && l == N)) continue;
+            for (int a = 0; a < 2; a++) {
+                double amin = a == 0 ? arena.xmin : arena.ymin,
+                       amax = a == 0 ? arena.xmax : arena.ymax;
+                double lo = m->plo[i][l][a] + T / 2 * m->vlo[i][l][a];
+                double hi = m->phi[i][l][a] + T / 2 * m->vhi[i][l][a];
+                bool nlo = lo<amin - MILP_EPS, nhi = hi> amax + MILP_EPS;
+                if (!nlo && !nhi) continue;
+                row_begin(m);
+                row_add(m, m->col_r[i][l][a], 1.0);
+                row_add(m, m->col_v[i][l][a], T / 2);
+                row_end(m, nlo ? amin : -INFINITY, nhi ? amax : INFINITY);
+            }
+        }
 }
 
 /* Phase 6: target visits, each target at most once over the horizon. */

@@ -762,6 +762,38 @@ static void test_terminal_room_leaves_the_next_step_room_at_the_bar(void **st) {
     assert_true(sol.x[0][1][0] + sol.x[0][1][1] / 2 <= 1.75 + 1e-7);
 }
 
+/* The same in the sampled model (continuous off: the sampled retry) and the first-step
+ * retry's (continuous on step 1 only): the end state of a one-step plan leaves room there
+ * too (env1 seed 899 step 12: a sampled-retry plan coasted to 0.02 m from obstacle (4, 5) at
+ * 1.35 m/s). */
+static void test_terminal_room_holds_in_the_sampled_and_first_step_models(void **st) {
+    (void)st;
+    const double xy[1][2] = { { 3.5, 6.2 } };
+    arm_milp_problem_t p = problem(1, xy, 1, 0, 0, 0u);
+    p.x0[0][3] = 0.5;
+    arm_milp_opts_t o = opts();
+    o.with_connectivity = false;
+    o.continuous = false;
+    o.human_continuous = false;
+    o.terminal_room = true;
+    solve(&p, o, &sol);
+    assert_int_equal(sol.result, ARM_MILP_OPTIMAL);
+    assert_true(sol.x[0][1][2] + sol.x[0][1][3] / 2 <= 6.75 + 1e-7);
+    o.continuous = true;
+    o.continuous_steps = 1;
+    solve(&p, o, &sol);
+    assert_int_equal(sol.result, ARM_MILP_OPTIMAL);
+    assert_true(sol.x[0][1][2] + sol.x[0][1][3] / 2 <= 6.75 + 1e-7);
+    const double xb[1][2] = { { 0.9, 2.0 } }; /* the bar, sampled model */
+    arm_milp_problem_t q = problem(1, xb, 1, 0, 5, 0u);
+    q.x0[0][1] = 0.8;
+    o.continuous = false;
+    o.continuous_steps = 0;
+    solve(&q, o, &sol);
+    assert_int_equal(sol.result, ARM_MILP_OPTIMAL);
+    assert_true(sol.x[0][1][0] + sol.x[0][1][1] / 2 <= 1.75 + 1e-7);
+}
+
 /* The walking human of test_continuous_robot_does_not_cross_the_walking_human: with her
  * box at the instants only, the plan's second step cuts 0.13 m through her body (re-planned
  * from its end, that segment 0 is the measured state's and waived: the contact of the
@@ -822,6 +854,7 @@ int main(void) {
         cmocka_unit_test(test_capacity_holds_nine_robots_at_horizon_forty),
         cmocka_unit_test(test_terminal_room_leaves_the_next_step_room_at_the_wall),
         cmocka_unit_test(test_terminal_room_leaves_the_next_step_room_at_the_bar),
+        cmocka_unit_test(test_terminal_room_holds_in_the_sampled_and_first_step_models),
         cmocka_unit_test(test_human_first_steps_keep_the_first_two_steps_off_her_body),
     };
     return cmocka_run_group_tests(tests, setup, NULL);
