@@ -109,12 +109,13 @@ typedef struct arm_milp_opts {
      * (milp.c exact0_bound), before the nominal box's waiver: a robot heading into an
      * obstacle, a robot or a wall brakes clear of it where its reach allows. */
     bool exact_first_segment;
-    /* continuous: room at the end of the horizon (issue 13): the control point r(N) +
-     * v(N) T/2 of a segment after the last step held in the arena and on the side of every
-     * obstacle box that r(N) takes (same binary), so that from x(N) the robot can stop
-     * within one step (u = -v(N)/T, |v| <= a_max T) along a straight path clear of the
-     * walls and obstacles: the next plan's segment 0 is not trapped when the human does
-     * not end the mission as predicted. Not with stop_at_end (P1 = r(N) there). */
+    /* Room at the end of the horizon (issue 13): the control point r(N) + v(N) T/2 of a
+     * segment after the last step held in the arena and on the side of every obstacle box
+     * that r(N) takes (same binary), so that from x(N) the robot can stop within one step
+     * (u = -v(N)/T, |v| <= a_max T) along a straight path clear of the walls and obstacles:
+     * the next plan's segment 0 is not trapped when the human does not end the mission as
+     * predicted. In every model (continuous or not); not with stop_at_end (P1 = r(N)).
+     * The planner sets it for one-step plans (planner.h terminal_room). */
     bool terminal_room;
     /* continuous, human_continuous off: the swept box of human_continuous on the first
      * human_first_steps steps only (l = 1..k: her body from h(l-1) to h(l)), the later
