@@ -21,8 +21,9 @@ planner/checker.h `arm_check_contact` against the plan the robots tracked over t
 Prints, per scenario and method: missions, strict collisions (the rows' sum, which the
 tokens must match), the table cause x kind, the table plan x kind, and with --list every
 mission with a contact and its tokens; --pool: one table per method over all the
-scenarios found (the random layouts of make campaign-random, one scenario each). Exit status 0, 1 when tokens and counts disagree
-or a row has no strict_causes column, 2 on bad usage.
+scenarios found (the random layouts of make campaign-random, one scenario each).
+Exit status 0, 1 when tokens and counts disagree or a row has no strict_causes column,
+2 on bad usage.
 """
 
 from __future__ import annotations

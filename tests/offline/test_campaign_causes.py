@@ -66,7 +66,8 @@ def test_a_malformed_token_is_an_error():
 
 
 def test_pool_adds_the_scenarios_of_a_method(tmp_path, capsys):
-    for name, causes in (("rnd_a", "1:1:human:plan:milp-paths"), ("rnd_b", "2:2:human:plan:shifted")):
+    for name, causes in (("rnd_a", "1:1:human:plan:milp-paths"),
+                         ("rnd_b", "2:2:human:plan:shifted")):
         d = tmp_path / name
         d.mkdir()
         with open(d / f"{name}.armchair.shard-0-of-1.csv", "w") as f:
