@@ -210,6 +210,7 @@ typedef struct options {
     bool quiet;
     bool human_continuous, first_step_retry, no_sampled_retry; /* planner switches */
     int work_bound;       /* -1 the planner's default, 0 --no-work-bound, 1 --work-bound */
+    int human_step_check; /* -1 the planner's default, 0 --no-human-step-check, 1 on */
     int robots;           /* 0 the scenario's robots, else this many (--robots) */
     const char *step_cpu; /* --step-cpu FILE, or NULL */
     double det_max_work;  /* --det-max-work W, or -1: the planner's default */
@@ -249,6 +250,10 @@ static void usage(FILE *f) {
             "  --work-bound        planner: one deterministic work account per step, every\n"
             "                      LP stopped at its limit (work_bound; docs/PLANNER.md)\n"
             "  --no-work-bound     planner: without it (the session-5 behaviour)\n"
+            "  --human-step-check  planner: a plan whose first step crosses the predicted\n"
+            "                      human is solved again with her swept box on that step\n"
+            "                      (human_step_check)\n"
+            "  --no-human-step-check  planner: without that retry\n"
             "  --det-max-work W    planner: the deterministic work of a step, simplex\n"
             "                      iterations x rows, 0 = off (default 1e7)\n"
             "  --robots N          N robots (1..%d): the scenario's starts, then the free cells\n"
@@ -289,6 +294,7 @@ static int parse_options(int argc, char **argv, options_t *o) {
     o->shard = 0;
     o->n_shards = 1;
     o->work_bound = -1;
+    o->human_step_check = -1;
     o->det_max_work = -1;
     enum {
         O_QUIET = 256,
@@ -310,6 +316,8 @@ static int parse_options(int argc, char **argv, options_t *o) {
         O_NO_SAMPLED_RETRY,
         O_WORK_BOUND,
         O_NO_WORK_BOUND,
+        O_HUMAN_STEP_CHECK,
+        O_NO_HUMAN_STEP_CHECK,
         O_ROBOTS,
         O_STEP_CPU,
         O_DET_MAX_WORK
@@ -334,6 +342,8 @@ static int parse_options(int argc, char **argv, options_t *o) {
         { "no-sampled-retry", no_argument, NULL, O_NO_SAMPLED_RETRY },
         { "work-bound", no_argument, NULL, O_WORK_BOUND },
         { "no-work-bound", no_argument, NULL, O_NO_WORK_BOUND },
+        { "human-step-check", no_argument, NULL, O_HUMAN_STEP_CHECK },
+        { "no-human-step-check", no_argument, NULL, O_NO_HUMAN_STEP_CHECK },
         { "robots", required_argument, NULL, O_ROBOTS },
         { "step-cpu", required_argument, NULL, O_STEP_CPU },
         { "det-max-work", required_argument, NULL, O_DET_MAX_WORK },
@@ -353,6 +363,8 @@ static int parse_options(int argc, char **argv, options_t *o) {
         case O_NO_SAMPLED_RETRY: o->no_sampled_retry = true; break;
         case O_WORK_BOUND: o->work_bound = 1; break;
         case O_NO_WORK_BOUND: o->work_bound = 0; break;
+        case O_HUMAN_STEP_CHECK: o->human_step_check = 1; break;
+        case O_NO_HUMAN_STEP_CHECK: o->human_step_check = 0; break;
         case O_STEP_CPU: o->step_cpu = val; break;
         case O_DET_MAX_WORK:
             if (arm_cli_real_arg(&c, 0.0, 1e12, &o->det_max_work)) return -1;
@@ -786,6 +798,7 @@ int main(int argc, char **argv) {
     if (o.first_step_retry) ms.planner.first_step_retry = true;
     if (o.no_sampled_retry) ms.planner.sampled_retry = false;
     if (o.work_bound >= 0) ms.planner.work_bound = o.work_bound != 0;
+    if (o.human_step_check >= 0) ms.planner.human_step_check = o.human_step_check != 0;
     if (o.det_max_work >= 0) ms.planner.det_max_work = o.det_max_work;
     ms.world.metrics.redundant_rule = o.redundant_rule;
     ms.world.metrics.capture_rule = o.capture_rule;
@@ -826,7 +839,7 @@ int main(int argc, char **argv) {
                  "abs_gap=%g margin_m=%g redundant_rule=%s tol_m=%g capture_rule=%s "
                  "model=%s switches=%s human_epsilon=%g human_continuous=%d "
                  "first_step_retry=%d sampled_retry=%d det_max_work=%g work_bound=%d "
-                 "robots=%d",
+                 "robots=%d human_step_check=%d",
                  scn.name, h_scn, arm_method_name(o.method), o.seed, o.shard, o.n_shards, h_pi,
                  h_hat, w->substeps > 0 ? w->substeps : scn.params.substeps,
                  w->max_steps > 0 ? w->max_steps : scn.params.max_steps, p->horizon_max,
@@ -834,7 +847,7 @@ int main(int argc, char **argv) {
                  arm_metrics_redundant_rule_name(w->metrics.redundant_rule), w->metrics.tol_m,
                  arm_metrics_capture_rule_name(w->metrics.capture_rule), model_label, switches,
                  w->human_epsilon, p->human_continuous, p->first_step_retry, p->sampled_retry,
-                 p->det_max_work, p->work_bound, scn.n_robots);
+                 p->det_max_work, p->work_bound, scn.n_robots, p->human_step_check);
     }
 
     if (mkdir_p(o.out) != 0) {

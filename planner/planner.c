@@ -35,6 +35,7 @@ struct arm_planner {
     arm_milp_t *milp, *small;
     arm_milp_problem_t pb, spb;
     arm_milp_solution_t sol, ssol;
+    arm_milp_solution_t sol_keep; /* human_step_check: the main solution while it retries */
     arm_prediction_t pred;
     /* previous plan (warm start, shifted fallback) */
     bool has_prev;
@@ -90,6 +91,7 @@ void arm_planner_default_settings(arm_planner_settings_t *s) {
     s->continuous = true;
     s->terminal_room = true;
     s->human_first_steps = 0;
+    s->human_step_check = true;
     s->sampled_retry = true;
     s->pred_skip_stays = true;
     s->exactly_one_side = true;
@@ -178,6 +180,7 @@ int arm_planner_apply_model(arm_planner_settings_t *s, arm_planner_model_t model
         s->recover_check = false;
         s->terminal_room = false;
         s->human_first_steps = 0;
+        s->human_step_check = false;
     }
     return ARM_OK;
 }
@@ -890,6 +893,31 @@ static bool segment0_clear(const arm_planner_t *p, const arm_team_state_t *team,
                        (const double(*)[ARM_MAX_HORIZON][2])c->u, 1);
 }
 
+/* human_step_check: steps 0..steps-1 of the paths x, u against the predicted human's body
+ * walking h(l) -> h(l+1) at constant speed, 64 instants a step: no live robot's body
+ * overlaps hers. */
+static bool human_steps_clear(const arm_planner_t *p, const bool *alive,
+                              const double (*x)[ARM_MAX_HORIZON + 1][4],
+                              const double (*u)[ARM_MAX_HORIZON][2], int steps) {
+    const arm_params_t *pr = &p->scn.params;
+    double T = pr->sample_period_s, h = pr->robot_size_m / 2, tol = 1e-6;
+    double wx = pr->human_size_x_m / 2 + h, wy = pr->human_size_y_m / 2 + h;
+    for (int l = 0; l < steps && l < p->pb.horizon; l++) {
+        const double *h0 = p->pb.human_xy[l], *h1 = p->pb.human_xy[l + 1];
+        for (int k = 1; k <= 64; k++) {
+            double t = T * k / 64.0, f = k / 64.0;
+            double hx = h0[0] + (h1[0] - h0[0]) * f, hy = h0[1] + (h1[1] - h0[1]) * f;
+            for (int i = 0; i < p->n_robots; i++) {
+                if (!alive[i]) continue;
+                double rx = x[i][l][0] + x[i][l][1] * t + 0.5 * u[i][l][0] * t * t;
+                double ry = x[i][l][2] + x[i][l][3] * t + 0.5 * u[i][l][1] * t * t;
+                if (fabs(rx - hx) < wx - tol && fabs(ry - hy) < wy - tol) return false;
+            }
+        }
+    }
+    return true;
+}
+
 /* Braking laws of recover_clear, per robot from x[l0] for up to SMALL_HORIZON steps (until
  * every robot is at rest); *steps gets l0 + their count. Per axis, while the velocity
  * keeps the sign it has in x[l0]: the deceleration |v|/T + lambda (a_max - |v|/T) (at most a_max;
@@ -1265,6 +1293,33 @@ static bool step_retries(arm_planner_t *p, const arm_team_state_t *team, int N,
     return solved;
 }
 
+/* human_step_check: the main model's solution p->sol, its first HUMAN_CHECK_STEPS steps
+ * against the predicted human's walking body; crossing her, the model again with her swept
+ * box on those steps. The retry's solution replaces p->sol when those steps are clear of
+ * her. Two steps: a robot that is to cross her path at step 1 -> 2 often cannot brake clear
+ * once step 1 is reached (env2 seed 180), so the plan one step earlier must see it. */
+#define HUMAN_CHECK_STEPS 2
+static void human_step_retry(arm_planner_t *p, const arm_team_state_t *team, double deadline,
+                             arm_milp_limits_t *lim, arm_plan_t *plan) {
+    if (!p->set.human_step_check || !p->opts.continuous || p->opts.human_continuous ||
+        p->opts.human_first_steps > 0 || p->pb.horizon < 1)
+        return;
+    if (human_steps_clear(p, team->robot_alive, (const double(*)[ARM_MAX_HORIZON + 1][4]) p->sol.x,
+                          (const double(*)[ARM_MAX_HORIZON][2])p->sol.u, HUMAN_CHECK_STEPS))
+        return;
+    p->sol_keep = p->sol;
+    arm_milp_opts_t o = p->opts;
+    o.human_first_steps = HUMAN_CHECK_STEPS;
+    bool ok =
+        solve_variant(p, team, &o, true, deadline, lim, plan) &&
+        human_steps_clear(p, team->robot_alive, (const double(*)[ARM_MAX_HORIZON + 1][4]) p->sol.x,
+                          (const double(*)[ARM_MAX_HORIZON][2])p->sol.u, HUMAN_CHECK_STEPS);
+    if (!ok) p->sol = p->sol_keep;
+    if (p->set.verbosity >= 2)
+        fprintf(stderr, "planner: step %d: the first steps cross the predicted human: %s\n",
+                team->step, ok ? "retry with her swept box" : "no clear retry, plan kept");
+}
+
 /* One planner step, in phases: 1 admission (a new mission resets, a bad team state gets a
  * REJECTED_INPUT plan), open loop's stored plan; 2 the prediction (Algorithm 1; DONE at
  * F); 3 the MILP instance (step_problem); 4 the main model: build, incumbent (warm start,
@@ -1383,6 +1438,8 @@ int arm_planner_step(arm_planner_t *p, const arm_team_state_t *team, arm_plan_t 
     if (!solved)
         solved =
             step_retries(p, team, N, human_taken, deadline, &lim, plan, &paths_only, &first_only);
+    else
+        human_step_retry(p, team, deadline, &lim, plan);
 
     /* Phase 6: the plan. */
     if (solved) {

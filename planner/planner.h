@@ -223,6 +223,17 @@ typedef struct arm_planner_settings {
                                  plan, paths_retry solves it without. 0 = off. Default 0
                                  (measured: env2's robot-human contacts go, env1 gets
                                  fallbacks and brakes; docs/PLANNER.md) */
+    bool human_step_check;    /* with continuous, human_continuous off and human_first_steps
+                                 0: a main-model plan whose first step (the one the robots
+                                 track until the next plan) brings a robot's body into the
+                                 predicted human's body as she walks h(0) -> h(1) (sampled
+                                 at 64 instants) is solved again with her swept box on that
+                                 step (human_first_steps = 1: the hull rows, else the exact
+                                 braking row of exact_first_segment); the retry's plan
+                                 replaces it when its first step is clear of her, else the
+                                 first plan stays (ARM_GUARANTEE_PATHS either way). Other
+                                 steps are untouched. Default in planner.c (docs/PLANNER.md
+                                 "A retry when the first step crosses her (session 6)") */
     /* Deterministic work bound (issue 13): simplex iterations times model rows, summed over
      * the step's main and retry solves (root LP, repair LP and branch-and-bound of each);
      * each solve gets at most what is left divided by its row count (at least 100, at

@@ -44,7 +44,9 @@ static void test_paper_preset_turns_every_switch_off(void **st) {
         assert_int_equal(arm_planner_switch_get(&s, arm_planner_switch_name(i)), 0);
     assert_int_equal(n, 7);
     assert_int_equal(s.connectivity, ARM_PLANNER_CONN_DEGREE_PRINTED);
-    assert_true(s.deterministic); /* the preset keeps the other fields */
+    assert_true(s.deterministic);     /* the preset keeps the other fields */
+    assert_false(s.human_step_check); /* ours' extras are off in the model as printed */
+    assert_false(s.terminal_room);
     arm_planner_model_t m = ARM_PLANNER_MODEL_OURS;
     assert_int_equal(arm_planner_settings_model(&s, &m), ARM_OK);
     assert_int_equal(m, ARM_PLANNER_MODEL_PAPER);

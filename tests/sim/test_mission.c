@@ -85,6 +85,46 @@ static void test_no_instant_only_plans_no_strict_contact(void **state) {
     }
 }
 
+/* Issue 13 item 1, env2 seed 180 with the committed trained tables (data/tables; a retrain
+ * may need another seed): the plan of step 7 crosses the predicted human's path on its
+ * second step, and at step 8 robot 2 can no longer brake clear: a robot-human contact
+ * between the instants while she walks as predicted. With human_step_check the step-7 plan
+ * is solved again with her swept box on its first two steps, and the mission has none. */
+static void test_human_step_check_keeps_robots_off_her_predicted_path(void **state) {
+    (void)state;
+    static arm_mission_t m;
+    char err[ARM_ERRMSG_LEN];
+    arm_scenario_t scn;
+    arm_policy_table_t pi, hat;
+    assert_int_equal(arm_scenario_load(&scn, "scenarios/env2_grouped.scn", err, sizeof err),
+                     ARM_OK);
+    assert_int_equal(arm_policy_table_load(&pi, "data/tables/env2_grouped.human.tbl", &scn,
+                                           ARM_POLICY_HUMAN, err, sizeof err),
+                     ARM_OK);
+    assert_int_equal(arm_policy_table_load(&hat, "data/tables/env2_grouped.airl.tbl", &scn,
+                                           ARM_POLICY_AIRL, err, sizeof err),
+                     ARM_OK);
+    for (int pass = 0; pass < 2; pass++) {
+        arm_mission_settings_t ms;
+        arm_mission_default_settings(&ms);
+        ms.method = ARM_METHOD_ARMCHAIR;
+        ms.planner.deterministic = true;
+        assert_true(ms.planner.human_step_check); /* the default */
+        ms.planner.human_step_check = pass == 1;
+        arm_mission_result_t r;
+        assert_int_equal(arm_mission_init(&m, &scn, &pi, &hat, &ms, err, sizeof err), ARM_OK);
+        assert_int_equal(arm_mission_run(&m, 180, 180, NULL, &r, err, sizeof err), ARM_OK);
+        arm_mission_destroy(&m);
+        if (pass == 0)
+            assert_true(r.counts.collisions_strict_by_kind[ARM_COLL_ROBOT_HUMAN] > 0);
+        else
+            assert_int_equal(r.counts.collisions_strict, 0);
+        assert_int_equal(r.counts.collisions_sample, 0);
+    }
+    arm_policy_table_destroy(&pi);
+    arm_policy_table_destroy(&hat);
+}
+
 static void test_method_names(void **state) {
     (void)state;
     arm_method_t m;
@@ -335,6 +375,7 @@ int main(void) {
         cmocka_unit_test(test_lcm_host_equals_in_process),
         cmocka_unit_test(test_lcm_host_no_planner),
         cmocka_unit_test(test_no_instant_only_plans_no_strict_contact),
+        cmocka_unit_test(test_human_step_check_keeps_robots_off_her_predicted_path),
     };
     return cmocka_run_group_tests(tests, sim_fx_setup, sim_fx_teardown);
 }
