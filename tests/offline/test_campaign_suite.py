@@ -75,11 +75,13 @@ def test_bad_options_are_named(tmp_path):
 
 
 def test_robots_and_work_bound_are_in_the_config(tmp_path):
-    campaign(tmp_path, "armchair", "--robots", "1", "--no-work-bound", missions=1)
+    campaign(tmp_path, "armchair", "--robots", "1", "--no-work-bound", "--no-human-step-check",
+             missions=1)
     f = [x for x in os.listdir(tmp_path) if x.endswith(".csv")][0]
     with open(tmp_path / f) as fh:
         config = [l for l in fh if l.startswith("# config ")][0]
-    assert " work_bound=0 " in config and config.rstrip().endswith(" robots=1")
+    assert " work_bound=0 " in config and " robots=1 " in config
+    assert config.rstrip().endswith(" human_step_check=0")
     assert len(rows(tmp_path)) == 1
 
 
