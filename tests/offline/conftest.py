@@ -111,7 +111,7 @@ def esc(text: str) -> str:
 
 @pytest.fixture(scope="session")
 def c_core(tmp_path_factory):
-    """Path of a program built from core/scenario.c and core/policy_table.c; skips when no
+    """Path of a program built from core/scenario.c, policy_table.c and hash.c; skips when no
     C compiler is installed."""
     import shutil
     import subprocess
@@ -122,7 +122,8 @@ def c_core(tmp_path_factory):
     src = d / "harness.c"
     src.write_text(_HARNESS_C)
     exe = str(d / "harness")
-    srcs = [os.path.join(REPO, "core", f) for f in ("scenario.c", "policy_table.c", "arm_common.c")]
+    srcs = [os.path.join(REPO, "core", f)
+            for f in ("scenario.c", "policy_table.c", "hash.c", "arm_common.c")]
     r = subprocess.run([cc, "-std=c11", "-D_DEFAULT_SOURCE", "-D_GNU_SOURCE", "-O0", "-I", REPO,
                         str(src), *srcs, "-o", exe, "-lm"], capture_output=True, text=True)
     assert r.returncode == 0, "cannot build core/ for the comparison:\n" + r.stderr
