@@ -383,30 +383,8 @@ static void side_expr(const milp_disj_t *d, const milp_side_t *s, milp_lexpr_t *
     }
 }
 
-/* A control point of the side's expression: w = 0 the sample at step l (P2 of segment
- * l-1 -> l), w = 1 P0 = the position at l-1, w = 2 P1 = position + T/2 velocity at l-1. */
-static void point_expr(const arm_milp_t *m, const milp_disj_t *d, const milp_side_t *s, int w,
-                       milp_lexpr_t *e) {
-    side_expr(d, s, e);
-    if (w == 0) return;
-    e->l = d->l - 1;
-    if (w == 2) {
-        double h = m->scn->params.sample_period_s / 2;
-        int n0 = e->n;
-        for (int k = 0; k < n0; k++) {
-            e->rob[e->n] = e->rob[k];
-            e->axis[e->n] = e->axis[k];
-            e->var[e->n] = 1;
-            e->coef[e->n++] = h * e->coef[k];
-        }
-    }
-}
-
-/* The terminal control point r(l) + v(l) T/2 of the side's expression at step l (milp.h
- * terminal_room): P1 of a segment after the horizon. */
-static void term_expr(const arm_milp_t *m, const milp_disj_t *d, const milp_side_t *s,
-                      milp_lexpr_t *e) {
-    side_expr(d, s, e);
+/* e (positions r(l) only) plus T/2 times the same terms on v(l): r(l) + v(l) T/2. */
+static void add_half_step_velocity(const arm_milp_t *m, milp_lexpr_t *e) {
     double h = m->scn->params.sample_period_s / 2;
     int n0 = e->n;
     for (int k = 0; k < n0; k++) {
@@ -415,6 +393,24 @@ static void term_expr(const arm_milp_t *m, const milp_disj_t *d, const milp_side
         e->var[e->n] = 1;
         e->coef[e->n++] = h * e->coef[k];
     }
+}
+
+/* A control point of the side's expression: w = 0 the sample at step l (P2 of segment
+ * l-1 -> l), w = 1 P0 = the position at l-1, w = 2 P1 = position + T/2 velocity at l-1. */
+static void point_expr(const arm_milp_t *m, const milp_disj_t *d, const milp_side_t *s, int w,
+                       milp_lexpr_t *e) {
+    side_expr(d, s, e);
+    if (w == 0) return;
+    e->l = d->l - 1;
+    if (w == 2) add_half_step_velocity(m, e);
+}
+
+/* The terminal control point r(l) + v(l) T/2 of the side's expression at step l (milp.h
+ * terminal_room): P1 of a segment after the horizon. */
+static void term_expr(const arm_milp_t *m, const milp_disj_t *d, const milp_side_t *s,
+                      milp_lexpr_t *e) {
+    side_expr(d, s, e);
+    add_half_step_velocity(m, e);
 }
 
 /* Robot i (minus robot j when j >= 0) outside the open box b at step l (b in the
